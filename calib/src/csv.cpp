@@ -1,0 +1,203 @@
+#include "pa10/calib/csv.hpp"
+
+#include "pa10/compensator/errors.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <set>
+
+namespace pa10::calib {
+namespace {
+
+std::string trim(std::string_view s) {
+  std::size_t b = 0, e = s.size();
+  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r')) ++b;
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;
+  return std::string(s.substr(b, e - b));
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t pos = line.find(',', start);
+    out.push_back(trim(std::string_view(line).substr(start, pos == std::string::npos ? std::string::npos : pos - start)));
+    if (pos == std::string::npos) break;
+    start = pos + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+int CsvTable::column(std::string_view name) const {
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (columns[i] == name) return static_cast<int>(i);
+  }
+  throw FileError(origin, 1, std::string(name), "required column missing from the header");
+}
+
+bool CsvTable::has_column(std::string_view name) const {
+  for (const auto& c : columns) {
+    if (c == name) return true;
+  }
+  return false;
+}
+
+double CsvTable::number(std::size_t row, int col) const {
+  const std::string& s = cells[row][col];
+  double v = 0.0;
+  const char* b = s.data();
+  const char* e = s.data() + s.size();
+  const auto [ptr, ec] = std::from_chars(b, e, v);
+  if (s.empty() || ec != std::errc() || ptr != e) {
+    throw FileError(origin, lines[row], columns[col], "not a number: '" + s + "'");
+  }
+  if (!std::isfinite(v)) throw FileError(origin, lines[row], columns[col], "not finite: '" + s + "'");
+  return v;
+}
+
+CsvTable parse_csv(std::istream& in, const std::string& origin) {
+  CsvTable t;
+  t.origin = origin;
+  std::string line;
+  int lineno = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const std::string s = trim(line);
+    if (s.empty() || s[0] == '#') continue;
+    auto fields = split(s);
+    if (!header) {
+      std::set<std::string> seen;
+      for (const auto& f : fields) {
+        if (f.empty()) throw FileError(origin, lineno, "", "empty column name in the header");
+        if (!seen.insert(f).second) throw FileError(origin, lineno, f, "duplicate column in the header");
+      }
+      t.columns = std::move(fields);
+      header = true;
+      continue;
+    }
+    if (fields.size() != t.columns.size()) {
+      throw FileError(origin, lineno, "",
+                      "row has " + std::to_string(fields.size()) + " fields, the header has " +
+                          std::to_string(t.columns.size()));
+    }
+    t.cells.push_back(std::move(fields));
+    t.lines.push_back(lineno);
+  }
+  if (!header) throw FileError(origin, lineno, "", "no header row (a CSV file needs column names)");
+  return t;
+}
+
+CsvTable read_csv(const std::string& path) {
+  if (path == "-") return parse_csv(std::cin, "<stdin>");
+  std::ifstream in(path);
+  if (!in) throw FileError(path, 0, "", std::string("cannot open: ") + std::strerror(errno));
+  return parse_csv(in, path);
+}
+
+std::vector<std::string> joint_columns() {
+  std::vector<std::string> c;
+  for (int j = 1; j <= kNumJoints; ++j) c.push_back("q" + std::to_string(j) + "_rad");
+  return c;
+}
+
+std::vector<std::string> position_columns() { return {"x_mm", "y_mm", "z_mm"}; }
+
+std::vector<Vector7d> joints_from(const CsvTable& t) {
+  std::vector<int> idx;
+  for (const auto& c : joint_columns()) idx.push_back(t.column(c));
+  std::vector<Vector7d> out(t.size());
+  for (std::size_t r = 0; r < t.size(); ++r) {
+    for (int j = 0; j < kNumJoints; ++j) out[r][j] = t.number(r, idx[j]);
+  }
+  return out;
+}
+
+std::vector<Vector3d> positions_from(const CsvTable& t) {
+  std::vector<int> idx;
+  for (const auto& c : position_columns()) idx.push_back(t.column(c));
+  std::vector<Vector3d> out(t.size());
+  for (std::size_t r = 0; r < t.size(); ++r) {
+    for (int k = 0; k < 3; ++k) out[r][k] = t.number(r, idx[k]) * 1e-3;
+  }
+  return out;
+}
+
+std::vector<Measurement> measurements_from(const CsvTable& t) {
+  const auto q = joints_from(t);
+  const auto p = positions_from(t);
+  std::vector<Measurement> m(t.size());
+  for (std::size_t r = 0; r < t.size(); ++r) m[r] = {q[r], p[r], t.lines[r]};
+  return m;
+}
+
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
+    : path_(path), ncols_(columns.size()) {
+  if (path == "-") {
+    f_ = stdout;
+  } else {
+    f_ = std::fopen(path.c_str(), "w");
+    if (!f_) throw FileError(path, 0, "", std::string("cannot write: ") + std::strerror(errno));
+    own_ = true;
+  }
+  std::string h;
+  for (std::size_t i = 0; i < columns.size(); ++i) h += (i ? "," : "") + columns[i];
+  std::fprintf(f_, "%s\n", h.c_str());
+}
+
+CsvWriter::~CsvWriter() {
+  if (own_ && f_) std::fclose(f_);
+  else if (f_) std::fflush(f_);
+}
+
+void CsvWriter::comment(const std::string& text) { std::fprintf(f_, "# %s\n", text.c_str()); }
+
+void CsvWriter::row(const std::vector<double>& v) {
+  if (v.size() != ncols_) throw Error("CsvWriter(" + path_ + "): row size does not match the header");
+  for (std::size_t i = 0; i < v.size(); ++i) std::fprintf(f_, i ? ",%.12g" : "%.12g", v[i]);
+  std::fputc('\n', f_);
+  if (std::ferror(f_)) throw FileError(path_, 0, "", "write failed");
+}
+
+void CsvWriter::sync() {
+  std::fflush(f_);
+  if (own_) ::fsync(::fileno(f_));
+}
+
+void write_measurements(const std::string& path, const std::vector<Measurement>& m,
+                        const std::string& comment) {
+  auto cols = joint_columns();
+  for (const auto& c : position_columns()) cols.push_back(c);
+  CsvWriter w(path, cols);
+  if (!comment.empty()) w.comment(comment);
+  for (const auto& x : m) {
+    std::vector<double> r(x.q_rad.data(), x.q_rad.data() + kNumJoints);
+    for (int k = 0; k < 3; ++k) r.push_back(x.p_tracker_m[k] * 1e3);
+    w.row(r);
+  }
+}
+
+void write_joints(const std::string& path, const std::vector<Vector7d>& q,
+                  const std::string& comment) {
+  CsvWriter w(path, joint_columns());
+  if (!comment.empty()) w.comment(comment);
+  for (const auto& x : q) w.row(std::vector<double>(x.data(), x.data() + kNumJoints));
+}
+
+void write_positions(const std::string& path, const std::vector<Vector3d>& p_m,
+                     const std::string& comment) {
+  CsvWriter w(path, position_columns());
+  if (!comment.empty()) w.comment(comment);
+  for (const auto& x : p_m) w.row({x[0] * 1e3, x[1] * 1e3, x[2] * 1e3});
+}
+
+}  // namespace pa10::calib

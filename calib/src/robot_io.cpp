@@ -1,0 +1,191 @@
+#include "pa10/calib/robot_io.hpp"
+
+#include "pa10/compensator/errors.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+namespace pa10::calib {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+struct Ctx {
+  std::string origin;
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& field, const std::string& msg) const {
+    const int line = n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0;
+    throw FileError(origin, line, field, msg);
+  }
+};
+
+void check_keys(const Ctx& c, const YAML::Node& map, const std::string& where,
+                const std::set<std::string>& allowed) {
+  if (!map.IsMap()) c.fail(map, where, "expected a mapping");
+  for (const auto& kv : map) {
+    const auto key = kv.first.as<std::string>();
+    if (!allowed.count(key)) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      c.fail(kv.first, where.empty() ? key : where + "." + key,
+             "unknown key (allowed: " + list + ")");
+    }
+  }
+}
+
+double number(const Ctx& c, const YAML::Node& n, const std::string& field) {
+  if (!n.IsScalar()) c.fail(n, field, "expected a number");
+  double v = 0.0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    c.fail(n, field, "not a number: '" + n.Scalar() + "'");
+  }
+  if (!std::isfinite(v)) c.fail(n, field, "must be finite, got '" + n.Scalar() + "'");
+  return v;
+}
+
+/// An angle given either as `key` (rad) or `key_deg` (degrees); exactly one must be present
+/// unless `optional`.
+double angle(const Ctx& c, const YAML::Node& map, const std::string& key, const std::string& where,
+             bool optional, double def = 0.0) {
+  const YAML::Node r = map[key], d = map[key + "_deg"];
+  if (r && d) c.fail(d, where + "." + key, "given both as '" + key + "' and '" + key + "_deg'");
+  if (r) return number(c, r, where + "." + key);
+  if (d) return number(c, d, where + "." + key + "_deg") * kDeg;
+  if (!optional) c.fail(map, where + "." + key, "missing (give '" + key + "' in rad or '" + key + "_deg')");
+  return def;
+}
+
+double length(const Ctx& c, const YAML::Node& map, const std::string& key, const std::string& where) {
+  const YAML::Node n = map[key];
+  if (!n) c.fail(map, where + "." + key, "missing (length in m)");
+  return number(c, n, where + "." + key);
+}
+
+}  // namespace
+
+RobotDescription parse_robot_yaml(const std::string& text, const std::string& origin) {
+  const Ctx c{origin};
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw FileError(origin, e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+  }
+  if (!root || !root.IsMap()) throw FileError(origin, 1, "", "expected a YAML mapping at the top level");
+  check_keys(c, root, "",
+             {"name", "convention", "notes", "joints", "base_in_tracker", "reflector_in_flange",
+              "reference_posture", "reference_posture_deg"});
+  RobotDescription r;
+  if (!root["name"]) c.fail(root, "name", "missing");
+  r.name = root["name"].as<std::string>();
+  const YAML::Node conv = root["convention"];
+  if (!conv) c.fail(root, "convention", "missing (must be 'standard_dh')");
+  if (conv.as<std::string>() != "standard_dh") {
+    c.fail(conv, "convention", "unsupported '" + conv.as<std::string>() + "' (must be 'standard_dh')");
+  }
+  const YAML::Node joints = root["joints"];
+  if (!joints) c.fail(root, "joints", "missing");
+  if (!joints.IsSequence()) c.fail(joints, "joints", "expected a list of 7 joints");
+  if (joints.size() != kNumJoints) {
+    c.fail(joints, "joints", "expected 7 joints, got " + std::to_string(joints.size()));
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    const YAML::Node n = joints[j];
+    const std::string where = "joints[" + std::to_string(j + 1) + "]";
+    check_keys(c, n, where,
+               {"name", "theta", "theta_deg", "d", "a", "alpha", "alpha_deg", "lower", "lower_deg",
+                "upper", "upper_deg", "gear_ratio"});
+    JointDescription& jd = r.joints[j];
+    jd.theta_offset_rad = angle(c, n, "theta", where, true);
+    jd.d_m = length(c, n, "d", where);
+    jd.a_m = length(c, n, "a", where);
+    jd.alpha_rad = angle(c, n, "alpha", where, false);
+    jd.lower_rad = angle(c, n, "lower", where, false);
+    jd.upper_rad = angle(c, n, "upper", where, false);
+    if (!(jd.lower_rad < jd.upper_rad)) {
+      c.fail(n, where + ".lower", "limits reversed or empty: lower must be < upper");
+    }
+    const YAML::Node g = n["gear_ratio"];
+    if (!g) c.fail(n, where + ".gear_ratio", "missing (reduction ratio motor:joint)");
+    jd.gear_ratio = number(c, g, where + ".gear_ratio");
+    if (!(jd.gear_ratio > 0)) c.fail(g, where + ".gear_ratio", "must be > 0");
+  }
+  const YAML::Node b = root["base_in_tracker"];
+  if (b) {
+    check_keys(c, b, "base_in_tracker",
+               {"x", "y", "z", "roll", "roll_deg", "pitch", "pitch_deg", "yaw", "yaw_deg"});
+    r.base_in_tracker[0] = length(c, b, "x", "base_in_tracker");
+    r.base_in_tracker[1] = length(c, b, "y", "base_in_tracker");
+    r.base_in_tracker[2] = length(c, b, "z", "base_in_tracker");
+    r.base_in_tracker[3] = angle(c, b, "roll", "base_in_tracker", false);
+    r.base_in_tracker[4] = angle(c, b, "pitch", "base_in_tracker", false);
+    r.base_in_tracker[5] = angle(c, b, "yaw", "base_in_tracker", false);
+  } else {
+    c.fail(root, "base_in_tracker", "missing (nominal pose of the base in the tracker frame)");
+  }
+  const YAML::Node rf = root["reflector_in_flange"];
+  if (!rf) c.fail(root, "reflector_in_flange", "missing (reflector offset in the flange frame, m)");
+  check_keys(c, rf, "reflector_in_flange", {"x", "y", "z"});
+  for (int i = 0; i < 3; ++i) {
+    r.reflector_in_flange_m[i] = length(c, rf, std::string(1, "xyz"[i]), "reflector_in_flange");
+  }
+  const YAML::Node pr = root["reference_posture"], pd = root["reference_posture_deg"];
+  if (pr && pd) c.fail(pd, "reference_posture", "given both in rad and in deg");
+  if (pr || pd) {
+    const YAML::Node n = pr ? pr : pd;
+    const std::string f = pr ? "reference_posture" : "reference_posture_deg";
+    if (!n.IsSequence() || n.size() != kNumJoints) c.fail(n, f, "expected a list of 7 angles");
+    for (int j = 0; j < kNumJoints; ++j) {
+      r.reference_posture_rad[j] =
+          number(c, n[j], f + "[" + std::to_string(j + 1) + "]") * (pd ? kDeg : 1.0);
+      if (r.reference_posture_rad[j] < r.joints[j].lower_rad ||
+          r.reference_posture_rad[j] > r.joints[j].upper_rad) {
+        c.fail(n[j], f + "[" + std::to_string(j + 1) + "]", "outside the joint limits");
+      }
+    }
+  }
+  return r;
+}
+
+RobotDescription load_robot_yaml(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path, 0, "", "cannot open robot description");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_robot_yaml(ss.str(), path);
+}
+
+std::string robot_to_yaml(const RobotDescription& r) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << YAML::BeginMap << YAML::Key << "name" << YAML::Value << r.name;
+  e << YAML::Key << "convention" << YAML::Value << "standard_dh";
+  e << YAML::Key << "joints" << YAML::Value << YAML::BeginSeq;
+  for (const auto& j : r.joints) {
+    e << YAML::Flow << YAML::BeginMap << YAML::Key << "theta" << YAML::Value << j.theta_offset_rad
+      << YAML::Key << "d" << YAML::Value << j.d_m << YAML::Key << "a" << YAML::Value << j.a_m
+      << YAML::Key << "alpha" << YAML::Value << j.alpha_rad << YAML::Key << "lower"
+      << YAML::Value << j.lower_rad << YAML::Key << "upper" << YAML::Value << j.upper_rad
+      << YAML::Key << "gear_ratio" << YAML::Value << j.gear_ratio << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+  const char* bn[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+  e << YAML::Key << "base_in_tracker" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  for (int i = 0; i < 6; ++i) e << YAML::Key << bn[i] << YAML::Value << r.base_in_tracker[i];
+  e << YAML::EndMap;
+  e << YAML::Key << "reflector_in_flange" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  for (int i = 0; i < 3; ++i) e << YAML::Key << bn[i] << YAML::Value << r.reflector_in_flange_m[i];
+  e << YAML::EndMap;
+  e << YAML::Key << "reference_posture" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (int j = 0; j < kNumJoints; ++j) e << r.reference_posture_rad[j];
+  e << YAML::EndSeq << YAML::EndMap;
+  return e.c_str();
+}
+
+}  // namespace pa10::calib

@@ -1,0 +1,34 @@
+# Warning flags and sanitizer handling shared by every target (through pa10_options).
+add_library(pa10_options INTERFACE)
+add_library(pa10::options ALIAS pa10_options)
+target_compile_options(pa10_options INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor
+  -Woverloaded-virtual -Wdouble-promotion -Wformat=2)
+if(PA10_WERROR)
+  target_compile_options(pa10_options INTERFACE -Werror)
+endif()
+
+if(PA10_SANITIZE)
+  set(_san ${PA10_SANITIZE})
+  list(SORT _san)
+  list(REMOVE_DUPLICATES _san)
+  foreach(s IN LISTS _san)
+    if(NOT s MATCHES "^(address|undefined|thread)$")
+      message(FATAL_ERROR "PA10_SANITIZE: unknown sanitizer '${s}' (allowed: address, undefined, thread)")
+    endif()
+  endforeach()
+  if("thread" IN_LIST _san AND "address" IN_LIST _san)
+    message(FATAL_ERROR "PA10_SANITIZE: 'thread' cannot be combined with 'address' (the runtimes conflict)")
+  endif()
+  list(JOIN _san "," _san_flag)
+  target_compile_options(pa10_options INTERFACE -fsanitize=${_san_flag} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(pa10_options INTERFACE -fsanitize=${_san_flag})
+  message(STATUS "pa10cal: sanitizers ${_san_flag}")
+endif()
+
+# Flags for the hot path (compensator, benchmarks of it). KDL peers never get these.
+add_library(pa10_hot INTERFACE)
+add_library(pa10::hot ALIAS pa10_hot)
+if(PA10_NATIVE)
+  target_compile_options(pa10_hot INTERFACE -march=native)
+endif()

@@ -1,0 +1,14 @@
+# The embedded core: kinematic model, FK/Jacobians, IK, MLP, per-cycle correction.
+# Depends on Eigen only; fixed-size, allocation-free in its hot calls.
+add_library(pa10_compensator STATIC
+  src/parameters.cpp src/robot.cpp src/kinematics.cpp src/ik.cpp)
+add_library(pa10::compensator ALIAS pa10_compensator)
+target_include_directories(pa10_compensator PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(pa10_compensator PUBLIC Eigen3::Eigen PRIVATE pa10::options pa10::hot)
+
+if(PA10_BUILD_BENCHMARKS)
+  # Benchmarks are programs that print numbers, not tests.
+  add_executable(pa10_bench_kinematics kinematics_benchmark.cpp)
+  target_link_libraries(pa10_bench_kinematics PRIVATE pa10::compensator pa10::calib pa10_alloc_hook pa10::hot)
+  target_compile_definitions(pa10_bench_kinematics PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -1,0 +1,79 @@
+#pragma once
+/// @file csv.hpp
+/// The CSV files of pa10cal (docs/file-formats.md). A header row is required; `#` starts a
+/// comment line; blank lines are skipped; extra columns are kept as text and ignored by readers
+/// that do not need them. Units are in the column names: joints `q1_rad..q7_rad`, positions
+/// `x_mm,y_mm,z_mm` (tracker frame unless a file says otherwise). Every error names the line.
+#include "pa10/compensator/parameters.hpp"
+
+#include <iosfwd>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace pa10::calib {
+
+struct CsvTable {
+  std::string origin;                          ///< file name for messages
+  std::vector<std::string> columns;
+  std::vector<std::vector<std::string>> cells;  ///< one vector per data row, same size as columns
+  std::vector<int> lines;                       ///< 1-based file line of every data row
+
+  /// Index of a column; throws FileError naming the file if it is missing.
+  int column(std::string_view name) const;
+  bool has_column(std::string_view name) const;
+  /// Numeric value of a cell; throws FileError naming file, line and column if not a finite number.
+  double number(std::size_t row, int col) const;
+  std::size_t size() const { return cells.size(); }
+};
+
+/// Parse CSV text; `origin` names it in messages.
+CsvTable parse_csv(std::istream& in, const std::string& origin);
+/// Read a file ("-" reads stdin).
+CsvTable read_csv(const std::string& path);
+
+/// Column names q1_rad..q7_rad.
+std::vector<std::string> joint_columns();
+/// Column names x_mm, y_mm, z_mm.
+std::vector<std::string> position_columns();
+
+std::vector<Vector7d> joints_from(const CsvTable& t);
+/// Positions in m (the file holds mm).
+std::vector<Vector3d> positions_from(const CsvTable& t);
+
+struct Measurement {
+  Vector7d q_rad;
+  Vector3d p_tracker_m;
+  int line = 0;  ///< where it came from
+};
+std::vector<Measurement> measurements_from(const CsvTable& t);
+
+/// A writer that goes to a file or, for "-", to stdout. Numbers with 10 significant digits
+/// beyond the mm (positions) / rad (joints) resolution the tools need.
+class CsvWriter {
+ public:
+  CsvWriter(const std::string& path, const std::vector<std::string>& columns);
+  ~CsvWriter();
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+  void comment(const std::string& text);
+  void row(const std::vector<double>& values);
+  /// Flush to the OS and, for files, fsync (a measured point survives a crash).
+  void sync();
+
+ private:
+  std::string path_;
+  std::size_t ncols_;
+  std::FILE* f_ = nullptr;
+  bool own_ = false;
+};
+
+/// Convenience: rows of joints + positions (m → mm) as a measurement file.
+void write_measurements(const std::string& path, const std::vector<Measurement>& m,
+                        const std::string& comment = {});
+void write_joints(const std::string& path, const std::vector<Vector7d>& q,
+                  const std::string& comment = {});
+void write_positions(const std::string& path, const std::vector<Vector3d>& p_m,
+                     const std::string& comment = {});
+
+}  // namespace pa10::calib

@@ -1,0 +1,57 @@
+#pragma once
+/// @file ik.hpp
+/// Position-only numerical IK for a redundant 7-R arm: damped least squares on the 3 position
+/// equations with a full null-space step toward a reference posture. Each iteration solves
+///     dq = J+ e + (I - J+ J) (q_ref - q),   J+ = J^T (J J^T + lambda^2 I)^-1,
+/// i.e. the smallest change that removes the linearised error while moving toward q_ref.
+/// Its fixed point is the posture closest to q_ref (Euclidean in joint space) that reaches the
+/// target, so IK is a smooth, deterministic function of the target for a given q_ref.
+/// Fixed-size, no allocation, no exceptions; the iteration count is capped.
+#include "pa10/compensator/kinematics.hpp"
+
+#include <string_view>
+
+namespace pa10 {
+
+enum class IkStatus : int {
+  kConverged = 0,      ///< |error| <= tolerance, within joint limits
+  kIterationLimit,     ///< not converged within max_iterations
+  kUnreachable,        ///< target outside the reach of the arm (or stalled at a boundary)
+  kLimitBound,         ///< not converged and a joint sits at a limit
+  kInvalidInput,       ///< non-finite target, seed or reference
+};
+std::string_view to_string(IkStatus s);
+
+struct IkSettings {
+  int max_iterations = 60;
+  double tolerance_m = 1e-10;       ///< position error to stop at (0.1 nm)
+  double step_tolerance_rad = 1e-9; ///< and the step must be this small (null space settled)
+  double damping = 1e-4;            ///< lambda at singularity [m]; vanishes when well conditioned
+  double singular_threshold = 1e-2; ///< sigma_min [m] below which damping switches on
+  double max_step_rad = 0.4;        ///< largest joint step per iteration (inf-norm)
+  double nullspace_gain = 1.0;      ///< 1 = full step toward the reference posture
+};
+
+struct IkResult {
+  IkStatus status = IkStatus::kInvalidInput;
+  Vector7d q_rad = Vector7d::Zero();
+  double error_m = 0.0;
+  int iterations = 0;
+};
+
+struct JointLimits {
+  Vector7d lower_rad;
+  Vector7d upper_rad;
+};
+
+/// Solve model.position(q) = target (tracker frame, m) starting from `seed`.
+/// Joints are kept within `limits`. The seed is clamped into the limits first.
+IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
+                           const Vector3d& target_m, const Vector7d& seed,
+                           const Vector7d& reference, const IkSettings& settings = {});
+
+/// A bound on the distance from joint 2's axis point to any reachable tip position [m],
+/// used to declare far targets unreachable at once.
+double reach_bound_m(const KinematicModel& model, Vector3d& shoulder_m);
+
+}  // namespace pa10

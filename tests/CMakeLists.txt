@@ -1,0 +1,29 @@
+find_package(Catch2 2.13 REQUIRED)
+find_package(orocos_kdl REQUIRED)
+include(Catch)
+
+add_library(pa10_catch_main STATIC catch_main.cpp)
+target_link_libraries(pa10_catch_main PUBLIC Catch2::Catch2)
+
+# Unit tests: one executable, every TEST_CASE registered with CTest.
+add_executable(pa10_unit_tests
+  test_robot_io.cpp test_csv.cpp test_kinematics.cpp test_ik.cpp)
+target_link_libraries(pa10_unit_tests PRIVATE pa10_catch_main pa10::calib pa10::compensator pa10::options)
+target_compile_definitions(pa10_unit_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+catch_discover_tests(pa10_unit_tests TEST_PREFIX "unit: ")
+
+# FK cross-check against KDL (an implementation nobody here wrote).
+add_executable(pa10_kdl_tests test_kdl.cpp)
+target_include_directories(pa10_kdl_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(pa10_kdl_tests PRIVATE pa10_catch_main pa10::calib pa10::compensator ${orocos_kdl_LIBRARIES})
+target_compile_definitions(pa10_kdl_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+catch_discover_tests(pa10_kdl_tests TEST_PREFIX "kdl: ")
+
+# Allocation tests: a counting global operator new/malloc hook, Eigen's malloc check on,
+# NDEBUG off (so Eigen's check is active whatever the build type).
+add_executable(pa10_alloc_tests test_allocations.cpp)
+target_compile_options(pa10_alloc_tests PRIVATE -UNDEBUG)
+target_compile_definitions(pa10_alloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(pa10_alloc_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10::calib pa10::compensator)
+catch_discover_tests(pa10_alloc_tests TEST_PREFIX "alloc: ")

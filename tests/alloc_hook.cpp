@@ -1,0 +1,52 @@
+#include "alloc_hook.hpp"
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<std::size_t> g_count{0};
+void note() {
+  if (g_counting.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+// glibc's own allocator entry point, so that the hook needs no dlsym (which may allocate).
+extern "C" void* __libc_malloc(std::size_t);
+static void* real_malloc(std::size_t n) { return __libc_malloc(n); }
+
+namespace pa10::test {
+void start_counting() {
+  g_count = 0;
+  g_counting = true;
+}
+std::size_t stop_counting() {
+  g_counting = false;
+  return g_count.load();
+}
+}  // namespace pa10::test
+
+// malloc itself (catches C allocations and Eigen's aligned_malloc, which calls malloc).
+extern "C" void* malloc(std::size_t n) {
+  note();
+  return real_malloc(n);
+}
+
+void* operator new(std::size_t n) {
+  note();
+  if (void* p = real_malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  note();
+  return real_malloc(n ? n : 1);
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  return operator new(n, std::nothrow);
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }

@@ -1,0 +1,10 @@
+#pragma once
+// A counting global allocation hook for tests: every operator new and malloc in the process
+// goes through these counters while counting is on.
+#include <cstddef>
+
+namespace pa10::test {
+void start_counting();
+/// Stops counting and returns the number of allocations since start_counting().
+std::size_t stop_counting();
+}  // namespace pa10::test

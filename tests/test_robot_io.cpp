@@ -1,0 +1,106 @@
+#include "pa10/calib/robot_io.hpp"
+#include "pa10/compensator/errors.hpp"
+#include "test_util.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <regex>
+
+using namespace pa10;
+
+namespace {
+const char* kGood = R"(name: test
+convention: standard_dh
+joints:
+  - {theta_deg: 0, d: 0.317, a: 0, alpha_deg: -90, lower_deg: -177, upper_deg: 177, gear_ratio: 160}
+  - {theta_deg: 0, d: 0.0, a: 0, alpha_deg: 90, lower_deg: -94, upper_deg: 94, gear_ratio: 160}
+  - {theta_deg: 0, d: 0.450, a: 0, alpha_deg: -90, lower_deg: -174, upper_deg: 174, gear_ratio: 120}
+  - {theta_deg: 0, d: 0.0, a: 0, alpha_deg: 90, lower_deg: -137, upper_deg: 137, gear_ratio: 120}
+  - {theta_deg: 0, d: 0.480, a: 0, alpha_deg: -90, lower_deg: -255, upper_deg: 255, gear_ratio: 100}
+  - {theta_deg: 0, d: 0.0, a: 0, alpha_deg: 90, lower_deg: -165, upper_deg: 165, gear_ratio: 100}
+  - {theta_deg: 0, d: 0.070, a: 0, alpha: 0, lower_deg: -255, upper_deg: 255, gear_ratio: 100}
+base_in_tracker: {x: 1, y: 2, z: 3, roll: 0, pitch: 0, yaw_deg: 90}
+reflector_in_flange: {x: 0, y: 0, z: 0.1}
+)";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  REQUIRE(pos != std::string::npos);
+  return s.replace(pos, from.size(), to);
+}
+
+/// Parse and expect a FileError whose message names the line and the field.
+void expect_error(const std::string& text, int line, const std::string& field_part) {
+  try {
+    calib::parse_robot_yaml(text, "bad.yaml");
+    FAIL("no error raised");
+  } catch (const FileError& e) {
+    INFO(e.what());
+    CHECK(e.file() == "bad.yaml");
+    CHECK(e.line() == line);
+    CHECK(std::string(e.what()).find(field_part) != std::string::npos);
+    CHECK(std::string(e.what()).rfind("bad.yaml:" + std::to_string(line) + ":", 0) == 0);
+  }
+}
+}  // namespace
+
+TEST_CASE("shipped robot descriptions load with the documented values", "[robot]") {
+  const auto pa10 = test::pa10_robot();
+  CHECK(pa10.name == "PA10-7C");
+  CHECK(pa10.joints[0].d_m == Approx(0.317));
+  CHECK(pa10.joints[2].d_m == Approx(0.450));
+  CHECK(pa10.joints[4].d_m == Approx(0.480));
+  CHECK(pa10.joints[6].d_m == Approx(0.070));
+  CHECK(pa10.joints[0].alpha_rad == Approx(-std::numbers::pi / 2));
+  CHECK(pa10.joints[1].alpha_rad == Approx(std::numbers::pi / 2));
+  CHECK(pa10.joints[6].alpha_rad == 0.0);
+  CHECK(pa10.joints[3].upper_rad == Approx(137.0 * std::numbers::pi / 180));
+  const auto mot = test::motoman_robot();
+  CHECK(mot.joints[1].d_m == Approx(1.4159));
+  CHECK(mot.joints[2].a_m == Approx(0.614));
+  CHECK(mot.joints[0].alpha_rad == Approx(-15.0 * std::numbers::pi / 180));
+  CHECK(mot.reflector_in_flange_m.z() == Approx(0.25));
+}
+
+TEST_CASE("a robot description round-trips through YAML", "[robot]") {
+  const auto a = test::pa10_robot();
+  const auto b = calib::parse_robot_yaml(calib::robot_to_yaml(a), "roundtrip");
+  CHECK(a.nominal_parameters() == b.nominal_parameters());
+  CHECK(a.lower_limits() == b.lower_limits());
+  CHECK(a.reference_posture_rad == b.reference_posture_rad);
+}
+
+TEST_CASE("bad robot descriptions are rejected naming file, line and field", "[robot]") {
+  REQUIRE_NOTHROW(calib::parse_robot_yaml(kGood, "good.yaml"));
+  SECTION("missing joint (wrong count)") {
+    std::string t = kGood;
+    const auto pos = t.find("  - {theta_deg: 0, d: 0.070");
+    t.erase(pos, t.find('\n', pos) - pos + 1);
+    expect_error(t, 4, "expected 7 joints, got 6");
+  }
+  SECTION("too many joints") {
+    expect_error(replace(kGood, "base_in_tracker",
+                         "  - {d: 0, a: 0, alpha: 0, lower: -1, upper: 1, gear_ratio: 1}\nbase_in_tracker"),
+                 4, "got 8");
+  }
+  SECTION("NaN") { expect_error(replace(kGood, "d: 0.450", "d: .nan"), 6, "joints[3].d"); }
+  SECTION("text in a number") { expect_error(replace(kGood, "a: 0, alpha_deg: 90, lower_deg: -137", "a: abc, alpha_deg: 90, lower_deg: -137"), 7, "joints[4].a"); }
+  SECTION("limits reversed") {
+    expect_error(replace(kGood, "lower_deg: -94, upper_deg: 94", "lower_deg: 94, upper_deg: -94"), 5,
+                 "limits reversed");
+  }
+  SECTION("unknown key") { expect_error(replace(kGood, "gear_ratio: 160}", "gear_ratio: 160, mass: 3}"), 4, "joints[1].mass: unknown key"); }
+  SECTION("unknown top-level key") { expect_error(std::string(kGood) + "colour: red\n", 13, "colour: unknown key"); }
+  SECTION("missing field") { expect_error(replace(kGood, "d: 0.480, ", ""), 8, "joints[5].d: missing"); }
+  SECTION("angle given twice") { expect_error(replace(kGood, "alpha: 0,", "alpha: 0, alpha_deg: 0,"), 10, "given both"); }
+  SECTION("non-positive gear ratio") { expect_error(replace(kGood, "gear_ratio: 120}", "gear_ratio: 0}"), 6, "gear_ratio: must be > 0"); }
+  SECTION("wrong convention") { expect_error(replace(kGood, "standard_dh", "modified_dh"), 2, "convention"); }
+  SECTION("YAML syntax error") { expect_error(replace(kGood, "reflector_in_flange: {", "reflector_in_flange: {{"), 12, "YAML syntax"); }
+}
+
+TEST_CASE("a missing robot file is reported by name", "[robot]") {
+  CHECK_THROWS_WITH(calib::load_robot_yaml("/nonexistent/robot.yaml"),
+                    Catch::Contains("/nonexistent/robot.yaml"));
+}

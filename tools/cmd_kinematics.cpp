@@ -1,0 +1,143 @@
+// pa10cal fk / ik / demo (the FK/IK part).
+#include "commands.hpp"
+#include "pa10/calib/csv.hpp"
+#include "pa10/calib/robot_io.hpp"
+#include "pa10/calib/workspace.hpp"
+#include "pa10/compensator/errors.hpp"
+#include "pa10/compensator/ik.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+namespace pa10::tools {
+namespace {
+
+Vector7d parse_posture(const std::string& s, const RobotDescription& r) {
+  if (s.empty()) return r.reference_posture_rad;
+  std::stringstream ss(s);
+  std::string item;
+  Vector7d q;
+  int n = 0;
+  while (std::getline(ss, item, ',')) {
+    if (n >= kNumJoints) throw Error("--seed-posture: more than 7 values");
+    try {
+      q[n++] = std::stod(item);
+    } catch (const std::exception&) {
+      throw Error("--seed-posture: not a number: '" + item + "'");
+    }
+  }
+  if (n != kNumJoints) throw Error("--seed-posture: expected 7 comma-separated angles in rad");
+  return q;
+}
+
+}  // namespace
+
+void add_kinematics_commands(CLI::App& app, Action& run) {
+  struct Opts {
+    std::string robot = shipped_robot("pa10-7c"), joints, targets, out = "-", posture, frame = "tracker";
+  };
+  auto o = std::make_shared<Opts>();
+
+  auto* fk = app.add_subcommand(
+      "fk", "Forward kinematics of the nominal model: joints CSV (q1_rad..q7_rad) -> reflector "
+            "positions CSV (x_mm,y_mm,z_mm) in the tracker frame.");
+  fk->add_option("--robot", o->robot, "Robot description YAML")->capture_default_str();
+  fk->add_option("--joints", o->joints, "Joints CSV (q1_rad..q7_rad)")->required();
+  fk->add_option("--out", o->out, "Output positions CSV, '-' = stdout")->capture_default_str();
+  fk->callback([o, &run] {
+    run = [o] {
+      const auto robot = calib::load_robot_yaml(o->robot);
+      const KinematicModel model(robot.nominal_parameters());
+      const auto q = calib::joints_from(calib::read_csv(o->joints));
+      std::vector<Vector3d> p;
+      for (const auto& x : q) p.push_back(model.position(x));
+      calib::write_positions(o->out, p, "reflector in the tracker frame, nominal model of " + robot.name);
+      return 0;
+    };
+  });
+
+  auto* ik = app.add_subcommand(
+      "ik", "Position IK of the nominal model: targets CSV (x_mm,y_mm,z_mm) -> joints CSV "
+            "(q1_rad..q7_rad). Damped least squares with a null-space pull toward the reference "
+            "posture; adds a 'status' column (0 converged, 1 iteration limit, 2 unreachable, "
+            "3 limit-bound) and 'error_mm'. Exits 1 if any target did not converge.");
+  ik->add_option("--robot", o->robot, "Robot description YAML")->capture_default_str();
+  ik->add_option("--targets", o->targets, "Targets CSV (x_mm,y_mm,z_mm)")->required();
+  ik->add_option("--frame", o->frame, "Frame of the targets: tracker or base")
+      ->check(CLI::IsMember({"tracker", "base"}))
+      ->capture_default_str();
+  ik->add_option("--seed-posture", o->posture,
+                 "Reference/seed posture, 7 comma-separated rad (default: the description's)");
+  ik->add_option("--out", o->out, "Output joints CSV, '-' = stdout")->capture_default_str();
+  ik->callback([o, &run] {
+    run = [o] {
+      const auto robot = calib::load_robot_yaml(o->robot);
+      const KinematicModel model(robot.nominal_parameters());
+      auto targets = calib::positions_from(calib::read_csv(o->targets));
+      if (o->frame == "base") targets = calib::transform(calib::tracker_from_base(model.parameters()), targets);
+      const Vector7d ref = parse_posture(o->posture, robot);
+      const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
+      auto cols = calib::joint_columns();
+      cols.push_back("status");
+      cols.push_back("error_mm");
+      calib::CsvWriter w(o->out, cols);
+      int failed = 0;
+      for (const auto& t : targets) {
+        const IkResult r = solve_position_ik(model, lim, t, ref, ref);
+        std::vector<double> row(r.q_rad.data(), r.q_rad.data() + kNumJoints);
+        row.push_back(static_cast<double>(r.status));
+        row.push_back(r.error_m * 1e3);
+        w.row(row);
+        if (r.status != IkStatus::kConverged) ++failed;
+      }
+      if (failed) std::fprintf(stderr, "pa10cal ik: %d of %zu targets did not converge\n", failed, targets.size());
+      return failed ? 1 : 0;
+    };
+  });
+
+  auto* demo = app.add_subcommand(
+      "demo", "Short FK/IK demo on the PA10-7C: IK over the paper's 100-point teaching grid and "
+              "the two verification circles, FK round trip, timing.");
+  demo->add_option("--robot", o->robot, "Robot description YAML")->capture_default_str();
+  demo->callback([o, &run] {
+    run = [o] {
+      const auto robot = calib::load_robot_yaml(o->robot);
+      const KinematicModel model(robot.nominal_parameters());
+      const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
+      const auto T = calib::tracker_from_base(model.parameters());
+      std::printf("pa10cal demo: %s, nominal model, tracker frame = world (docs/frames.md)\n",
+                  robot.name.c_str());
+      struct Set { const char* name; std::vector<Vector3d> pts; };
+      const Set sets[] = {{"teaching grid 5x5x4", calib::paper_grid_base()},
+                          {"circle z=600 mm", calib::trial_circle_base(1)},
+                          {"circle z=700 mm", calib::trial_circle_base(3)}};
+      std::printf("%-22s %6s %10s %14s %10s %10s\n", "point set", "points", "converged",
+                  "max error mm", "mean iter", "mean us");
+      int bad = 0;
+      for (const auto& set : sets) {
+        int ok = 0, iters = 0;
+        double worst = 0, us = 0;
+        for (const auto& pb : set.pts) {
+          const Vector3d t = T * pb;
+          const auto a = std::chrono::steady_clock::now();
+          const IkResult r = solve_position_ik(model, lim, t, robot.reference_posture_rad,
+                                               robot.reference_posture_rad);
+          us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - a).count();
+          ok += r.status == IkStatus::kConverged;
+          iters += r.iterations;
+          worst = std::max(worst, (model.position(r.q_rad) - t).norm());
+        }
+        const double n = static_cast<double>(set.pts.size());
+        std::printf("%-22s %6zu %10d %14.3g %10.2f %10.2f\n", set.name, set.pts.size(), ok,
+                    worst * 1e3, iters / n, us / n);
+        bad += static_cast<int>(set.pts.size()) - ok;
+      }
+      std::printf("%s\n", bad ? "demo: some targets did not converge" : "demo: all targets reached");
+      return bad ? 1 : 0;
+    };
+  });
+}
+
+}  // namespace pa10::tools

@@ -1,0 +1,18 @@
+#pragma once
+// Subcommand registration for the pa10cal CLI (one file per group of commands).
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+
+namespace pa10::tools {
+
+/// Every subcommand registers itself and sets `run` to its action when it is selected.
+using Action = std::function<int()>;
+
+void add_kinematics_commands(CLI::App& app, Action& run);
+
+/// Default path of a shipped robot description (robots/<name>.yaml in the source tree).
+std::string shipped_robot(const std::string& name);
+
+}  // namespace pa10::tools

@@ -1,0 +1,1 @@
+# Stand-ins for hardware: digital twin, controller and tracker emulators, UML/vcan scripts.
