@@ -1,7 +1,7 @@
 # The embedded core: kinematic model, FK/Jacobians, IK, MLP, per-cycle correction.
 # Depends on Eigen only; fixed-size, allocation-free in its hot calls.
 add_library(pa10_compensator STATIC
-  src/parameters.cpp src/robot.cpp src/kinematics.cpp src/ik.cpp)
+  src/parameters.cpp src/robot.cpp src/kinematics.cpp src/ik.cpp src/compensator.cpp)
 add_library(pa10::compensator ALIAS pa10_compensator)
 target_include_directories(pa10_compensator PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(pa10_compensator PUBLIC Eigen3::Eigen PRIVATE pa10::options pa10::hot)

@@ -11,6 +11,7 @@ namespace pa10::tools {
 using Action = std::function<int()>;
 
 void add_kinematics_commands(CLI::App& app, Action& run);
+void add_calib_commands(CLI::App& app, Action& run);
 
 /// Default path of a shipped robot description (robots/<name>.yaml in the source tree).
 std::string shipped_robot(const std::string& name);

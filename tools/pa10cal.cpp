@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   pa10::tools::Action run;
   pa10::tools::add_kinematics_commands(app, run);
+  pa10::tools::add_calib_commands(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

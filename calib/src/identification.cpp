@@ -1,0 +1,254 @@
+#include "pa10/calib/identification.hpp"
+
+#include "pa10/compensator/errors.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+#include <chrono>
+#include <cmath>
+
+namespace pa10::calib {
+
+ParamVector register_base(const ParamVector& p, const std::vector<Measurement>& m) {
+  if (m.size() < 3) throw NumericalError("registration needs at least 3 measurements, got " + std::to_string(m.size()));
+  ParamVector base_free = p;
+  base_free.head<6>().setZero();  // model points in the base frame
+  const KinematicModel model(base_free);
+  Eigen::Matrix3Xd src(3, m.size()), dst(3, m.size());
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    src.col(i) = model.position(m[i].q_rad);
+    dst.col(i) = m[i].p_tracker_m;
+  }
+  const Eigen::Matrix4d T = Eigen::umeyama(src, dst, false);
+  const Eigen::Matrix3d R = T.block<3, 3>(0, 0);
+  ParamVector out = p;
+  out.head<3>() = T.block<3, 1>(0, 3);
+  // R = Rz(yaw) Ry(pitch) Rx(roll)
+  out[param::kBasePitch] = -std::asin(std::clamp(R(2, 0), -1.0, 1.0));
+  out[param::kBaseRoll] = std::atan2(R(2, 1), R(2, 2));
+  out[param::kBaseYaw] = std::atan2(R(1, 0), R(0, 0));
+  return out;
+}
+
+ErrorStats error_stats(const std::vector<double>& e) {
+  ErrorStats s;
+  s.n = e.size();
+  if (e.empty()) return s;
+  double sum = 0, sq = 0;
+  for (double x : e) {
+    sum += x;
+    sq += x * x;
+    s.max_m = std::max(s.max_m, x);
+  }
+  s.mean_m = sum / static_cast<double>(e.size());
+  s.rms_m = std::sqrt(sq / static_cast<double>(e.size()));
+  return s;
+}
+
+ErrorStats model_errors(const KinematicModel& model, const std::vector<Measurement>& m) {
+  std::vector<double> e;
+  e.reserve(m.size());
+  for (const auto& x : m) e.push_back((model.position(x.q_rad) - x.p_tracker_m).norm());
+  return error_stats(e);
+}
+
+Eigen::MatrixXd stacked_parameter_jacobian(const KinematicModel& model, const std::vector<Vector7d>& q) {
+  Eigen::MatrixXd B(3 * q.size(), kNumParams);
+  Vector3d p;
+  ParamJacobian J;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    model.parameter_jacobian(q[i], p, J);
+    B.block<3, kNumParams>(3 * i, 0) = J;
+  }
+  return B;
+}
+
+Eigen::VectorXd column_scales(const Eigen::MatrixXd& B) {
+  Eigen::VectorXd s(B.cols());
+  for (Eigen::Index c = 0; c < B.cols(); ++c) {
+    const double n = B.col(c).norm();
+    s[c] = n > 0 ? n : 1.0;
+  }
+  return s;
+}
+
+Identifiability analyse_identifiability(const KinematicModel& model, const std::vector<Vector7d>& q,
+                                        const ParamMask& mask, double rel) {
+  Identifiability id;
+  id.relative_threshold = rel;
+  for (int i = 0; i < kNumParams; ++i) {
+    if (mask.test(i)) id.candidates.push_back(i);
+  }
+  const Eigen::MatrixXd Bfull = stacked_parameter_jacobian(model, q);
+  Eigen::MatrixXd B(Bfull.rows(), static_cast<Eigen::Index>(id.candidates.size()));
+  for (std::size_t k = 0; k < id.candidates.size(); ++k) B.col(k) = Bfull.col(id.candidates[k]);
+  const Eigen::VectorXd sc = column_scales(B);
+  for (Eigen::Index c = 0; c < B.cols(); ++c) B.col(c) /= sc[c];
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(B);
+  id.singular_values = svd.singularValues();
+  const double smax = id.singular_values.size() ? id.singular_values[0] : 0.0;
+  id.effective_rank = 0;
+  for (Eigen::Index i = 0; i < id.singular_values.size(); ++i) {
+    if (id.singular_values[i] > rel * smax) ++id.effective_rank;
+  }
+  // Column-pivoted QR: the first r pivots are a well-conditioned independent subset.
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(B);
+  const auto& perm = qr.colsPermutation().indices();
+  std::vector<bool> keep(id.candidates.size(), false);
+  for (int k = 0; k < id.effective_rank; ++k) keep[perm[k]] = true;
+  for (std::size_t k = 0; k < id.candidates.size(); ++k) {
+    (keep[k] ? id.identifiable : id.unidentifiable).push_back(id.candidates[k]);
+  }
+  return id;
+}
+
+FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement>& m,
+                         const ParamMask& mask, const LmSettings& s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FitResult r;
+  std::vector<Vector7d> q;
+  q.reserve(m.size());
+  for (const auto& x : m) q.push_back(x.q_rad);
+  KinematicModel model(start);
+  r.identifiability = analyse_identifiability(model, q, mask, s.relative_threshold);
+  const std::vector<int>& free = r.identifiability.identifiable;
+  const Eigen::Index n = static_cast<Eigen::Index>(free.size());
+  const Eigen::Index rows = static_cast<Eigen::Index>(3 * m.size());
+  if (rows < n) {
+    throw NumericalError("calibration: " + std::to_string(m.size()) + " measurements give " +
+                         std::to_string(rows) + " equations for " + std::to_string(n) + " parameters");
+  }
+  for (int i : free) r.identified.set(i);
+  r.before = model_errors(model, m);
+
+  auto residuals = [&](const KinematicModel& km, Eigen::VectorXd& res) {
+    res.resize(rows);
+    for (std::size_t i = 0; i < m.size(); ++i) res.segment<3>(3 * i) = km.position(m[i].q_rad) - m[i].p_tracker_m;
+  };
+  auto jacobian = [&](const KinematicModel& km, Eigen::MatrixXd& Jr) {
+    Jr.resize(rows, n);
+    Vector3d p;
+    ParamJacobian J;
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      km.parameter_jacobian(m[i].q_rad, p, J);
+      for (Eigen::Index k = 0; k < n; ++k) Jr.block<3, 1>(3 * i, k) = J.col(free[k]);
+    }
+  };
+
+  ParamVector p = start;
+  Eigen::VectorXd res, res_new;
+  Eigen::MatrixXd Jr;
+  residuals(model, res);
+  double cost = 0.5 * res.squaredNorm();
+  jacobian(model, Jr);
+  // Column scaling from the start Jacobian (fixed for the whole run, like MINPACK's diag).
+  const Eigen::VectorXd D = column_scales(Jr);
+  double mu = s.initial_mu;
+  r.converged = false;
+  r.termination = "iteration limit reached";
+  for (r.iterations = 0; r.iterations < s.max_iterations; ++r.iterations) {
+    const Eigen::MatrixXd Js = Jr * D.cwiseInverse().asDiagonal();
+    const Eigen::MatrixXd H = Js.transpose() * Js;
+    const Eigen::VectorXd g = Js.transpose() * res;
+    if (g.lpNorm<Eigen::Infinity>() < 1e-15 * std::max(1.0, res.norm())) {
+      r.converged = true;
+      r.termination = "gradient vanished";
+      break;
+    }
+    // Step in the eigenbasis of the (scaled) normal matrix, truncated: directions whose singular
+    // value is below the identifiability threshold get no step at all (they would only crawl
+    // along a flat valley, driven by noise), the rest a Levenberg-damped Gauss-Newton step.
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
+    const Eigen::VectorXd lam = eig.eigenvalues().cwiseMax(0.0);
+    const double lmax = lam.maxCoeff();
+    const double cut = r.identifiability.relative_threshold * r.identifiability.relative_threshold * lmax;
+    const Eigen::VectorXd vg = eig.eigenvectors().transpose() * g;
+    bool accepted = false;
+    for (int tries = 0; tries < 30 && !accepted; ++tries) {
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        if (lam[k] > cut) c[k] = -vg[k] / (lam[k] + mu * lmax);
+      }
+      const Eigen::VectorXd dz = eig.eigenvectors() * c;
+      const Eigen::VectorXd dx = D.cwiseInverse().cwiseProduct(dz);
+      ParamVector pn = p;
+      for (Eigen::Index k = 0; k < n; ++k) pn[free[k]] += dx[k];
+      const KinematicModel mn(pn);
+      residuals(mn, res_new);
+      const double cost_new = 0.5 * res_new.squaredNorm();
+      if (std::isfinite(cost_new) && cost_new < cost) {
+        const double rel_decrease = (cost - cost_new) / std::max(cost, 1e-300);
+        Eigen::VectorXd z(n);
+        for (Eigen::Index k = 0; k < n; ++k) z[k] = D[k] * p[free[k]];
+        const double rel_step = dz.norm() / (z.norm() + s.step_tolerance);
+        p = pn;
+        model = mn;
+        res = res_new;
+        cost = cost_new;
+        mu = std::max(mu / 10.0, 1e-12);
+        accepted = true;
+        if (rel_decrease < s.function_tolerance || rel_step < s.step_tolerance) {
+          r.converged = true;
+          r.termination = "converged (relative cost decrease " + std::to_string(rel_decrease) + ")";
+        }
+      } else {
+        mu *= 10.0;
+      }
+    }
+    if (!accepted) {
+      // No step reduces the cost: we are at a minimum to machine precision.
+      r.converged = true;
+      r.termination = "converged (no further decrease possible)";
+      break;
+    }
+    if (r.converged) {
+      ++r.iterations;
+      break;
+    }
+    jacobian(model, Jr);
+  }
+  if (!r.converged) {
+    throw NumericalError("calibration did not converge after " + std::to_string(r.iterations) +
+                         " iterations (RMS residual " + std::to_string(std::sqrt(2 * cost / static_cast<double>(rows)) * 1e3) +
+                         " mm); nothing written");
+  }
+  r.parameters = p;
+  r.after = model_errors(model, m);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+FitResult calibrate_geometric(const RobotDescription& robot, const std::vector<Measurement>& m,
+                              const LmSettings& s) {
+  const ParamVector start = register_base(robot.nominal_parameters(), m);
+  return fit_parameters(start, m, geometric_mask(), s);
+}
+
+FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measurement>& m,
+                            const LmSettings& s) {
+  return fit_parameters(geometric.parameters, m, method1_mask(), s);
+}
+
+Vector7d joint_correction_target(const KinematicModel& model, const Measurement& m, double* residual_m) {
+  Vector7d dq = Vector7d::Zero();
+  Vector3d p;
+  Jacobian3x7 J;
+  double err = 0;
+  for (int it = 0; it < 20; ++it) {
+    model.position_and_jacobian(m.q_rad + dq, p, J);
+    const Vector3d e = m.p_tracker_m - p;
+    err = e.norm();
+    if (err < 1e-12) break;
+    // Minimum-norm update that keeps dq the minimum-norm solution of the linearised system.
+    const Eigen::Matrix3d JJt = J * J.transpose();
+    const Vector3d rhs = e + J * dq;
+    dq = J.transpose() * JJt.ldlt().solve(rhs);
+  }
+  if (residual_m) *residual_m = err;
+  return dq;
+}
+
+}  // namespace pa10::calib

@@ -1,0 +1,89 @@
+#pragma once
+/// @file identification.hpp
+/// Geometric (37) and Method I (68) identification by Levenberg-Marquardt with column scaling,
+/// preceded by a rigid registration, with automatic identifiability analysis.
+#include "pa10/calib/csv.hpp"
+#include "pa10/compensator/kinematics.hpp"
+#include "pa10/compensator/robot.hpp"
+
+#include <Eigen/Dense>
+
+#include <string>
+#include <vector>
+
+namespace pa10::calib {
+
+/// Rigid registration (Umeyama, no scale) of the model's points onto the measured ones: returns
+/// `p` with the base pose replaced so that T_tracker_base best maps the model onto the data.
+ParamVector register_base(const ParamVector& p, const std::vector<Measurement>& m);
+
+/// Mean/max/RMS of |model(q) - measured| over a set [m].
+struct ErrorStats {
+  double mean_m = 0, max_m = 0, rms_m = 0;
+  std::size_t n = 0;
+};
+ErrorStats model_errors(const KinematicModel& model, const std::vector<Measurement>& m);
+ErrorStats error_stats(const std::vector<double>& errors_m);
+
+/// The stacked (3m x n) parameter Jacobian of `model` at the measurement postures.
+Eigen::MatrixXd stacked_parameter_jacobian(const KinematicModel& model,
+                                           const std::vector<Vector7d>& q);
+
+/// Column scaling used throughout (identification, observability): each column of the
+/// stacked Jacobian divided by its Euclidean norm (Jacobi scaling), so that metre and radian
+/// columns are compared on equal terms. Columns of norm 0 keep scale 1 (and are unidentifiable).
+Eigen::VectorXd column_scales(const Eigen::MatrixXd& B);
+
+struct Identifiability {
+  std::vector<int> candidates;       ///< parameter indices analysed (the mask)
+  std::vector<int> identifiable;     ///< kept free
+  std::vector<int> unidentifiable;   ///< fixed at their start value
+  Eigen::VectorXd singular_values;   ///< of the scaled Jacobian over the candidates, descending
+  int effective_rank = 0;
+  double relative_threshold = 0;     ///< sigma_i / sigma_max below this counts as zero
+};
+
+/// Which of the parameters in `mask` the postures can identify: SVD of the column-scaled
+/// stacked Jacobian gives the rank r (singular values above `relative_threshold` * sigma_max);
+/// a column-pivoted QR picks the r best-conditioned columns; the rest are unidentifiable.
+Identifiability analyse_identifiability(const KinematicModel& model, const std::vector<Vector7d>& q,
+                                        const ParamMask& mask, double relative_threshold = 1e-4);
+
+struct LmSettings {
+  int max_iterations = 100;
+  double function_tolerance = 1e-12;  ///< relative cost decrease to stop at
+  double step_tolerance = 1e-12;      ///< relative (scaled) step size to stop at
+  double initial_mu = 1e-3;
+  /// Identifiability threshold: scaled singular values below this x sigma_max count as zero
+  /// (their parameters are fixed; LM takes no step along such directions).
+  double relative_threshold = 1e-3;
+};
+
+struct FitResult {
+  ParamVector parameters;
+  ParamMask identified;          ///< parameters that were estimated
+  Identifiability identifiability;
+  ErrorStats before, after;      ///< on the fitted measurements
+  int iterations = 0;
+  bool converged = false;
+  std::string termination;       ///< human message
+  double seconds = 0;
+};
+
+/// Levenberg-Marquardt on the parameters of `mask` (minus the unidentifiable ones), from `start`.
+/// Throws pa10::NumericalError (and returns nothing) if it does not converge.
+FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement>& m,
+                         const ParamMask& mask, const LmSettings& s = {});
+
+/// The whole geometric calibration: registration of the nominal model, then 37-parameter LM.
+FitResult calibrate_geometric(const RobotDescription& robot, const std::vector<Measurement>& m,
+                              const LmSettings& s = {});
+/// Method I: the 68-parameter model started from a geometric result.
+FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measurement>& m,
+                            const LmSettings& s = {});
+
+/// Joint-offset targets of Method II: the minimum-norm dq with model(q + dq) = measured,
+/// solved by Gauss-Newton on the 3 equations (7 unknowns) from dq = 0.
+Vector7d joint_correction_target(const KinematicModel& model, const Measurement& m, double* residual_m = nullptr);
+
+}  // namespace pa10::calib

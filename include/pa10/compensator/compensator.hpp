@@ -1,0 +1,83 @@
+#pragma once
+/// @file compensator.hpp
+/// The per-cycle correction (paper Fig. 7): target X_r (tracker frame) -> network dq(X_r) ->
+/// calibrated model -> numerical IK -> corrected joint command q = IK_cal(X_r) - dq.
+/// (The network was trained so that the real arm at command q reaches model(q + dq).)
+///
+/// Parameters (read-only, validated once) are separate from the workspace (fixed-size state
+/// carried between cycles). `correct()` never throws, never allocates, and runs a bounded
+/// number of operations: at most `ik.max_iterations` IK iterations, and for the joint-input
+/// network `joint_fixed_point_iterations` network evaluations.
+#include "pa10/compensator/ik.hpp"
+#include "pa10/compensator/mlp.hpp"
+
+#include <string_view>
+
+namespace pa10 {
+
+enum class NetworkInput : int { kNone = 0, kPosition = 1, kJoints = 2 };
+
+enum class CorrectionStatus : int {
+  kOk = 0,
+  kIterationLimit,      ///< IK did not converge within its cap: refused
+  kUnreachable,         ///< target outside the workspace or IK says unreachable: refused
+  kInputInvalid,        ///< non-finite target: refused
+  kOutputClamped,       ///< the corrected command broke a joint limit or the step limit: refused
+  kCorrectionTooLarge,  ///< network correction above max_correction_rad: refused
+};
+std::string_view to_string(CorrectionStatus s);
+
+struct CompensatorSettings {
+  IkSettings ik{.max_iterations = 20,
+                .tolerance_m = 1e-9,
+                .step_tolerance_rad = 1e-7,
+                .damping = 1e-4,
+                .singular_threshold = 1e-2,
+                .max_step_rad = 0.4,
+                .nullspace_gain = 1.0};
+  double max_correction_rad = 5e-3;   ///< largest network correction accepted (inf-norm)
+  double max_step_rad = 0.02;         ///< largest change of the command per cycle (inf-norm);
+                                      ///< infinity disables the check (offline use)
+  int joint_fixed_point_iterations = 3;
+  double workspace_margin = 1.0;      ///< targets farther than margin * reach bound: unreachable
+};
+
+struct CompensatorParams {
+  KinematicModel model;          ///< calibrated (geometric or Method I)
+  KinematicModel nominal;        ///< nominal model (registered), for joint-space targets
+  JointLimits limits{Vector7d::Constant(-3.0), Vector7d::Constant(3.0)};
+  Vector7d reference = Vector7d::Zero();  ///< IK reference posture (posture family)
+  NetworkInput input = NetworkInput::kNone;
+  Mlp<3> net_position;
+  Mlp<7> net_joints;
+  CompensatorSettings settings;
+  Vector3d shoulder_m = Vector3d::Zero();  ///< set by finalize()
+  double reach_m = 0.0;
+
+  /// Derive the cached quantities and validate; returns false with a reason if invalid.
+  bool finalize(std::string* why = nullptr);
+};
+
+struct CompensatorWorkspace {
+  Vector7d q_cal = Vector7d::Zero();   ///< previous IK solution on the calibrated model (warm start)
+  Vector7d q_sent = Vector7d::Zero();  ///< previous accepted command
+  bool warm = false;
+  bool have_sent = false;
+  int last_iterations = 0;
+  Vector7d last_correction = Vector7d::Zero();
+  /// Forget the history (next call is a cold start from the reference posture).
+  void reset() { warm = have_sent = false; }
+};
+
+/// Correct one Cartesian target. On kOk, q_out is the command to send. On any other status,
+/// q_out is the safe fallback (the last accepted command, or the reference posture when there is
+/// none), always finite and within limits; the caller must treat it as "hold", not as new.
+CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, const Vector3d& target_m,
+                         Vector7d& q_out) noexcept;
+
+/// Correct the nominal joint target of an offline-taught program: its target position is the
+/// nominal model's FK of q_nominal; then as above.
+CorrectionStatus correct_joint_target(const CompensatorParams& p, CompensatorWorkspace& w,
+                                      const Vector7d& q_nominal, Vector7d& q_out) noexcept;
+
+}  // namespace pa10

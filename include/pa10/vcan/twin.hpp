@@ -1,0 +1,90 @@
+#pragma once
+/// @file twin.hpp
+/// The digital twin: a simulated PA10-7C that is *not* the nominal model, and a simulated
+/// SMART310 reading of it. Shared by `pa10cal simulate`, the experiment and the emulators.
+///
+/// What the twin adds to the nominal description (each scaled from the twin file):
+///  - geometric deviations: seeded normal deviations of every DH entry, the base pose and the
+///    reflector offset;
+///  - gear transmission error (Eq. 2): first and second output harmonics per joint, plus a
+///    motor-side ripple at 2 x gear_ratio x q (not in any model of this project);
+///  - compliance of joints 2 and 4 (Eq. 3-4) under gravity;
+///  - unmodelled smooth errors: per joint, a sum of low-frequency sinusoids of the whole
+///    configuration, sin(w . q + phi) (no model in pa10cal names them).
+///  - tracker: noise of the SMART310 class: distance repeatability (ppm of range, random per
+///    reading), a fixed distance scale error (accuracy, ppm, fixed per seed), and transverse
+///    noise from the angle encoders of the same relative size.
+#include "pa10/compensator/kinematics.hpp"
+#include "pa10/compensator/robot.hpp"
+
+#include <array>
+#include <random>
+#include <string>
+
+namespace pa10::vcan {
+
+struct TwinConfig {
+  std::string robot_path;  ///< robot description the twin deviates from
+  unsigned seed = 1;
+  // Geometric deviations (1 sigma).
+  double dh_length_sigma_m = 0.6e-3;
+  double dh_angle_sigma_rad = 0.6e-3;
+  double base_length_sigma_m = 2e-3;
+  double base_angle_sigma_rad = 2e-3;
+  double reflector_sigma_m = 0.5e-3;
+  double geometric_scale = 1.0;
+  // Gear transmission (amplitude of the first harmonic, 1 sigma; second is half).
+  double gear_amplitude_rad = 1.0e-4;
+  double motor_ripple_rad = 1.0e-5;
+  double gear_scale = 1.0;
+  // Compliance [rad at full gravity torque].
+  double compliance_j2_rad = 2.0e-4;
+  double compliance_j2_forearm_rad = 1.0e-4;
+  double compliance_j4_rad = 1.5e-4;
+  double compliance_scale = 1.0;
+  // Unmodelled smooth errors (amplitude per term, 1 sigma).
+  double unmodelled_amplitude_rad = 3e-5;
+  int unmodelled_terms = 3;
+  double unmodelled_scale = 1.0;
+  // Tracker.
+  double repeatability_ppm = 5.0;
+  double accuracy_ppm = 10.0;
+  double tracker_scale = 1.0;
+};
+
+/// Load a twin file (YAML; docs/digital-twin.md). `robot` in it is relative to the file.
+TwinConfig load_twin_config(const std::string& path);
+
+class DigitalTwin {
+ public:
+  DigitalTwin(const RobotDescription& nominal, const TwinConfig& cfg);
+
+  const RobotDescription& nominal() const { return nominal_; }
+  /// The twin's true 68 parameters (geometric deviations + Eq. 2-4 terms).
+  const ParamVector& true_parameters() const { return p_true_; }
+  /// Joint deflection that no model names (motor ripple + unmodelled terms) [rad].
+  Vector7d unmodelled_deflection(const Vector7d& q) const;
+  /// True reflector position in the tracker frame [m] for commanded joints q.
+  Vector3d true_position(const Vector7d& q) const;
+  /// A tracker reading of it (noise drawn from `rng`).
+  Vector3d measure(const Vector7d& q, std::mt19937_64& rng) const;
+  /// Noise for a given true position (the tracker sits at the tracker-frame origin).
+  Vector3d tracker_reading(const Vector3d& p_true, std::mt19937_64& rng) const;
+
+ private:
+  RobotDescription nominal_;
+  TwinConfig cfg_;
+  ParamVector p_true_;
+  KinematicModel model_;
+  std::array<double, kNumJoints> ripple_amp_{}, ripple_phase_{};
+  struct Term {
+    Vector7d w;
+    double amp;
+    double phase;
+  };
+  std::array<std::array<Term, 8>, kNumJoints> terms_{};
+  int nterms_ = 0;
+  double scale_error_ = 0.0;  ///< fixed distance scale error of this tracker
+};
+
+}  // namespace pa10::vcan

@@ -1,0 +1,187 @@
+// pa10cal simulate / calibrate / predict / correct / export-header / experiment.
+#include "commands.hpp"
+#include "experiment.hpp"
+#include "pa10/calib/csv.hpp"
+#include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/robot_io.hpp"
+#include "pa10/compensator/errors.hpp"
+#include "pa10/vcan/twin.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+namespace pa10::tools {
+
+std::string shipped_twin() { return std::string(PA10_SOURCE_DIR) + "/twins/default.yaml"; }
+
+void add_calib_commands(CLI::App& app, Action& run) {
+  struct Opts {
+    std::string twin = shipped_twin(), robot = shipped_robot("pa10-7c"), joints, measurements, out = "-",
+                method = "geometric", input = "position", calibration, targets, out_dir = "experiment";
+    unsigned seed = 1;
+  };
+  auto o = std::make_shared<Opts>();
+
+  auto* sim = app.add_subcommand("simulate",
+                                 "Measure joint configurations on the digital twin: joints CSV -> measurements CSV "
+                                 "(q1_rad..q7_rad,x_mm,y_mm,z_mm; reflector in the tracker frame, with tracker noise).");
+  sim->add_option("--twin", o->twin, "Twin file (YAML, docs/digital-twin.md)")->capture_default_str();
+  sim->add_option("--joints", o->joints, "Joints CSV")->required();
+  sim->add_option("--out", o->out, "Measurements CSV, '-' = stdout")->capture_default_str();
+  sim->add_option("--seed", o->seed, "Seed of the tracker noise")->capture_default_str();
+  sim->callback([o, &run] {
+    run = [o] {
+      const auto cfg = vcan::load_twin_config(o->twin);
+      const vcan::DigitalTwin twin(calib::load_robot_yaml(cfg.robot_path), cfg);
+      std::mt19937_64 rng(o->seed);
+      std::vector<calib::Measurement> m;
+      for (const auto& q : calib::joints_from(calib::read_csv(o->joints))) m.push_back({q, twin.measure(q, rng), 0});
+      calib::write_measurements(o->out, m, "simulated on twin " + o->twin + ", noise seed " + std::to_string(o->seed));
+      return 0;
+    };
+  });
+
+  auto* cal = app.add_subcommand(
+      "calibrate",
+      "Identify the model from measurements: registration (Umeyama), then Levenberg-Marquardt on the 37 "
+      "geometric parameters (geometric), plus the 31 non-geometric ones (method1), or plus the Method II "
+      "network (nn). Unidentifiable parameters are found by SVD/QR, fixed at nominal and reported. "
+      "Writes the calibration JSON (docs/calibration-file.md); writes nothing if the fit fails.");
+  cal->add_option("--robot", o->robot, "Robot description YAML")->capture_default_str();
+  cal->add_option("--measurements", o->measurements, "Measurements CSV")->required();
+  cal->add_option("--method", o->method, "geometric | method1 | nn")
+      ->check(CLI::IsMember({"geometric", "method1", "nn"}))
+      ->capture_default_str();
+  cal->add_option("--network-input", o->input,
+                  "nn: position (the paper's; postures must be a function of the position) | joints")
+      ->check(CLI::IsMember({"position", "joints"}))
+      ->capture_default_str();
+  cal->add_option("--seed", o->seed, "Seed of the network's split and initialisation")->capture_default_str();
+  cal->add_option("--out", o->out, "Calibration JSON")->required();
+  cal->callback([o, &run] {
+    run = [o] {
+      const auto robot = calib::load_robot_yaml(o->robot);
+      const auto m = calib::measurements_from(calib::read_csv(o->measurements));
+      calib::CalibrateOptions co;
+      co.method = o->method;
+      co.network_input = o->input;
+      co.seed = o->seed;
+      co.progress = [](const std::string& s) { std::fprintf(stderr, "calibrate: %s\n", s.c_str()); };
+      const auto c = calib::calibrate(robot, m, co);
+      // Report: identifiability and singular values.
+      const auto& g = c.fit["geometric"];
+      std::printf("identifiability (geometric, scaled Jacobian, threshold %.0e x sigma_max): rank %d of 37\n",
+                  g["relative_threshold"].get<double>(), g["effective_rank"].get<int>());
+      std::printf("fixed at nominal (unidentifiable):");
+      for (const auto& n : g["unidentifiable"]) std::printf(" %s", n.get<std::string>().c_str());
+      std::printf("\nsingular values:");
+      for (const auto& s : g["singular_values_scaled"]) std::printf(" %.3g", s.get<double>());
+      std::printf("\n");
+      if (c.fit.contains("method1")) {
+        const auto& m1 = c.fit["method1"];
+        std::printf("method1: rank %d of 68; fixed:", m1["effective_rank"].get<int>());
+        for (const auto& n : m1["unidentifiable"]) std::printf(" %s", n.get<std::string>().c_str());
+        std::printf("\n");
+      }
+      const auto& last = c.fit.contains("method1") ? c.fit["method1"] : g;
+      std::printf("mean error on the measurements: %.4f mm before, %.4f mm after (%s)\n",
+                  last["mean_before_mm"].get<double>(), last["mean_after_mm"].get<double>(), o->method.c_str());
+      calib::save_calibration(o->out, c);
+      std::printf("wrote %s\n", o->out.c_str());
+      return 0;
+    };
+  });
+
+  auto* pred = app.add_subcommand("predict",
+                                  "Positions the calibrated model (with its compensation) expects for joint commands: "
+                                  "joints CSV -> positions CSV (tracker frame).");
+  pred->add_option("--calibration", o->calibration, "Calibration JSON")->required();
+  pred->add_option("--joints", o->joints, "Joints CSV")->required();
+  pred->add_option("--out", o->out, "Positions CSV, '-' = stdout")->capture_default_str();
+  pred->callback([o, &run] {
+    run = [o] {
+      const auto c = calib::load_calibration(o->calibration);
+      const auto p = calib::make_compensator_params(c);
+      std::vector<Vector3d> x;
+      for (const auto& q : calib::joints_from(calib::read_csv(o->joints))) x.push_back(calib::predict(c, p, q));
+      calib::write_positions(o->out, x, "predicted by a '" + c.method + "' calibration");
+      return 0;
+    };
+  });
+
+  auto* cor = app.add_subcommand(
+      "correct",
+      "Joint commands that put the real tip on each target (tracker frame), computed by the compensator "
+      "code the control loop runs: targets CSV -> joints CSV with a 'status' column "
+      "(0 ok, 1 iteration limit, 2 unreachable, 3 input invalid, 4 output clamped, 5 correction too large). "
+      "Exits 1 if any target was refused.");
+  cor->add_option("--calibration", o->calibration, "Calibration JSON")->required();
+  cor->add_option("--targets", o->targets, "Targets CSV (x_mm,y_mm,z_mm, tracker frame)")->required();
+  cor->add_option("--out", o->out, "Joints CSV, '-' = stdout")->capture_default_str();
+  cor->callback([o, &run] {
+    run = [o] {
+      const auto c = calib::load_calibration(o->calibration);
+      const auto p = calib::make_compensator_params(c);
+      const auto res = calib::correct_targets(p, calib::positions_from(calib::read_csv(o->targets)));
+      auto cols = calib::joint_columns();
+      cols.push_back("status");
+      calib::CsvWriter w(o->out, cols);
+      int refused = 0;
+      for (const auto& r : res) {
+        std::vector<double> row(r.q_rad.data(), r.q_rad.data() + kNumJoints);
+        row.push_back(static_cast<double>(r.status));
+        w.row(row);
+        refused += r.status != CorrectionStatus::kOk;
+      }
+      if (refused) std::fprintf(stderr, "pa10cal correct: %d targets refused (see the status column)\n", refused);
+      return refused ? 1 : 0;
+    };
+  });
+
+  auto* exp = app.add_subcommand("export-header",
+                                 "Write the calibration's parameters and network as a C++ header of constexpr arrays "
+                                 "(for builds that compile the weights in).");
+  exp->add_option("--calibration", o->calibration, "Calibration JSON")->required();
+  exp->add_option("--out", o->out, "Header file, '-' = stdout")->capture_default_str();
+  exp->callback([o, &run] {
+    run = [o] {
+      const std::string h = calib::export_header(calib::load_calibration(o->calibration));
+      if (o->out == "-") {
+        std::fputs(h.c_str(), stdout);
+      } else {
+        std::ofstream f(o->out);
+        f << h;
+        if (!f) throw FileError(o->out, 0, "", "cannot write");
+      }
+      return 0;
+    };
+  });
+
+  auto* ex = app.add_subcommand(
+      "experiment",
+      "The paper's experiment on the digital twin: teaching grid (5x5x4) measured, all methods calibrated, "
+      "Trials 1-3 (circles) executed with each method's compensation and measured; prints the Table II "
+      "equivalent and writes Fig. 10 (gnuplot) into --out-dir.");
+  ex->add_option("--twin", o->twin, "Twin file")->capture_default_str();
+  ex->add_option("--seed", o->seed, "Seed of noise and network")->capture_default_str();
+  ex->add_option("--network-input", o->input, "position | joints")
+      ->check(CLI::IsMember({"position", "joints"}))
+      ->capture_default_str();
+  ex->add_option("--out-dir", o->out_dir, "Folder for the plot and its data")->capture_default_str();
+  ex->callback([o, &run] {
+    run = [o] {
+      ExperimentOptions eo;
+      eo.twin_path = o->twin;
+      eo.seed = o->seed;
+      eo.network_input = o->input;
+      const auto r = run_experiment(eo);
+      std::printf("%s", format_table(r).c_str());
+      const std::string png = write_fig10(r, o->out_dir);
+      std::printf("Fig. 10: %s\n", png.empty() ? (o->out_dir + "/fig10_trial1.csv (gnuplot missing)").c_str() : png.c_str());
+      return 0;
+    };
+  });
+}
+
+}  // namespace pa10::tools

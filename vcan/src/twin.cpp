@@ -1,0 +1,146 @@
+#include "pa10/vcan/twin.hpp"
+
+#include "pa10/compensator/errors.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <numbers>
+
+namespace pa10::vcan {
+
+TwinConfig load_twin_config(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw FileError(path, 0, "", "cannot open twin file");
+  } catch (const YAML::ParserException& e) {
+    throw FileError(path, e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+  }
+  TwinConfig c;
+  std::map<std::string, double*> num = {
+      {"dh_length_sigma_m", &c.dh_length_sigma_m}, {"dh_angle_sigma_rad", &c.dh_angle_sigma_rad},
+      {"base_length_sigma_m", &c.base_length_sigma_m}, {"base_angle_sigma_rad", &c.base_angle_sigma_rad},
+      {"reflector_sigma_m", &c.reflector_sigma_m}, {"geometric_scale", &c.geometric_scale},
+      {"gear_amplitude_rad", &c.gear_amplitude_rad}, {"motor_ripple_rad", &c.motor_ripple_rad},
+      {"gear_scale", &c.gear_scale}, {"compliance_j2_rad", &c.compliance_j2_rad},
+      {"compliance_j2_forearm_rad", &c.compliance_j2_forearm_rad},
+      {"compliance_j4_rad", &c.compliance_j4_rad}, {"compliance_scale", &c.compliance_scale},
+      {"unmodelled_amplitude_rad", &c.unmodelled_amplitude_rad},
+      {"unmodelled_scale", &c.unmodelled_scale}, {"repeatability_ppm", &c.repeatability_ppm},
+      {"accuracy_ppm", &c.accuracy_ppm}, {"tracker_scale", &c.tracker_scale}};
+  if (!root.IsMap()) throw FileError(path, 1, "", "expected a YAML mapping");
+  for (const auto& kv : root) {
+    const auto key = kv.first.as<std::string>();
+    const int line = kv.first.Mark().line + 1;
+    try {
+      if (key == "robot") {
+        const std::filesystem::path rp = kv.second.as<std::string>();
+        c.robot_path = rp.is_absolute() ? rp.string()
+                                        : (std::filesystem::path(path).parent_path() / rp).string();
+      } else if (key == "seed") {
+        c.seed = kv.second.as<unsigned>();
+      } else if (key == "unmodelled_terms") {
+        c.unmodelled_terms = kv.second.as<int>();
+        if (c.unmodelled_terms < 0 || c.unmodelled_terms > 8) throw FileError(path, line, key, "must be 0..8");
+      } else if (auto it = num.find(key); it != num.end()) {
+        *it->second = kv.second.as<double>();
+        if (!std::isfinite(*it->second) || *it->second < 0) throw FileError(path, line, key, "must be a finite number >= 0");
+      } else {
+        throw FileError(path, line, key, "unknown key");
+      }
+    } catch (const YAML::Exception&) {
+      throw FileError(path, line, key, "bad value '" + (kv.second.IsScalar() ? kv.second.Scalar() : "") + "'");
+    }
+  }
+  if (c.robot_path.empty()) throw FileError(path, 1, "robot", "missing (path of the robot description)");
+  return c;
+}
+
+DigitalTwin::DigitalTwin(const RobotDescription& nominal, const TwinConfig& cfg)
+    : nominal_(nominal), cfg_(cfg) {
+  std::mt19937_64 rng(cfg.seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> uphase(-std::numbers::pi, std::numbers::pi);
+  ParamVector p = nominal.nominal_parameters();
+  const double g = cfg.geometric_scale;
+  for (int i = 0; i < 3; ++i) p[i] += g * cfg.base_length_sigma_m * n01(rng);
+  for (int i = 3; i < 6; ++i) p[i] += g * cfg.base_angle_sigma_rad * n01(rng);
+  for (int j = 0; j < kNumJoints; ++j) {
+    p[param::dh(j, param::kTheta)] += g * cfg.dh_angle_sigma_rad * n01(rng);
+    p[param::dh(j, param::kD)] += g * cfg.dh_length_sigma_m * n01(rng);
+    p[param::dh(j, param::kA)] += g * cfg.dh_length_sigma_m * n01(rng);
+    p[param::dh(j, param::kAlpha)] += g * cfg.dh_angle_sigma_rad * n01(rng);
+  }
+  for (int i = 0; i < 3; ++i) p[param::kReflector + i] += g * cfg.reflector_sigma_m * n01(rng);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double a1 = cfg.gear_scale * cfg.gear_amplitude_rad * std::abs(n01(rng));
+    const double a2 = 0.5 * cfg.gear_scale * cfg.gear_amplitude_rad * std::abs(n01(rng));
+    const double f1 = uphase(rng), f2 = uphase(rng);
+    // P sin(q + phi) = P cos(phi) sin q + P sin(phi) cos q
+    p[param::gear(j, param::kG1s)] = a1 * std::cos(f1);
+    p[param::gear(j, param::kG1c)] = a1 * std::sin(f1);
+    p[param::gear(j, param::kG2s)] = a2 * std::cos(f2);
+    p[param::gear(j, param::kG2c)] = a2 * std::sin(f2);
+    ripple_amp_[j] = cfg.gear_scale * cfg.motor_ripple_rad * std::abs(n01(rng));
+    ripple_phase_[j] = uphase(rng);
+  }
+  // Gravity pulls the arm down: with q2 > 0 leaning forward, the joint sags further forward.
+  p[param::kCompliance] = cfg.compliance_scale * cfg.compliance_j2_rad;
+  p[param::kCompliance + 1] = cfg.compliance_scale * cfg.compliance_j2_forearm_rad;
+  p[param::kCompliance + 2] = cfg.compliance_scale * cfg.compliance_j4_rad;
+  p_true_ = p;
+  model_ = KinematicModel(p_true_);
+  nterms_ = cfg.unmodelled_terms;
+  for (int j = 0; j < kNumJoints; ++j) {
+    for (int k = 0; k < nterms_; ++k) {
+      Term& t = terms_[j][k];
+      for (int i = 0; i < kNumJoints; ++i) t.w[i] = 0.8 * n01(rng);  // low frequency, ~1 rad^-1
+      t.amp = cfg.unmodelled_scale * cfg.unmodelled_amplitude_rad * n01(rng);
+      t.phase = uphase(rng);
+    }
+  }
+  scale_error_ = cfg.tracker_scale * cfg.accuracy_ppm * 1e-6 * n01(rng);
+}
+
+Vector7d DigitalTwin::unmodelled_deflection(const Vector7d& q) const {
+  Vector7d d = Vector7d::Zero();
+  for (int j = 0; j < kNumJoints; ++j) {
+    d[j] = ripple_amp_[j] * std::sin(2.0 * nominal_.joints[j].gear_ratio * q[j] + ripple_phase_[j]);
+    for (int k = 0; k < nterms_; ++k) d[j] += terms_[j][k].amp * std::sin(terms_[j][k].w.dot(q) + terms_[j][k].phase);
+  }
+  return d;
+}
+
+Vector3d DigitalTwin::true_position(const Vector7d& q) const {
+  // Model deflections (Eq. 2-4) act on the commanded angle; the unmodelled ones add on top.
+  const Vector7d extra = unmodelled_deflection(q);
+  const Vector7d qe = q + joint_deflection<double, double>(q, p_true_) + extra;
+  ParamVector geo = p_true_;
+  geo.tail<kNumParams - kNumGeometricParams>().setZero();
+  return reflector_in_tracker<double, double>(qe, geo);
+}
+
+Vector3d DigitalTwin::tracker_reading(const Vector3d& p, std::mt19937_64& rng) const {
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const double r = p.norm();
+  if (r == 0.0) return p;
+  const Vector3d u = p / r;
+  // Two directions transverse to the line of sight.
+  Vector3d a = u.cross(Vector3d::UnitZ());
+  if (a.norm() < 1e-6) a = u.cross(Vector3d::UnitX());
+  a.normalize();
+  const Vector3d b = u.cross(a);
+  const double sig = cfg_.tracker_scale * cfg_.repeatability_ppm * 1e-6 * r;
+  const double radial = r * scale_error_ + sig * n01(rng);
+  return p + u * radial + a * (sig * n01(rng)) + b * (sig * n01(rng));
+}
+
+Vector3d DigitalTwin::measure(const Vector7d& q, std::mt19937_64& rng) const {
+  return tracker_reading(true_position(q), rng);
+}
+
+}  // namespace pa10::vcan
