@@ -13,6 +13,13 @@ target_compile_definitions(pa10_unit_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SO
   PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 catch_discover_tests(pa10_unit_tests TEST_PREFIX "unit: ")
 
+# Calibration chain (twin, identification, file, experiment, real data).
+add_executable(pa10_calib_tests test_calibration.cpp)
+target_link_libraries(pa10_calib_tests PRIVATE pa10_catch_main pa10_experiment pa10::calib pa10::vcan)
+target_compile_definitions(pa10_calib_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: ")
+
 # FK cross-check against KDL (an implementation nobody here wrote).
 add_executable(pa10_kdl_tests test_kdl.cpp)
 target_include_directories(pa10_kdl_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS})

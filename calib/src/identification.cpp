@@ -188,7 +188,7 @@ FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement
         model = mn;
         res = res_new;
         cost = cost_new;
-        mu = std::max(mu / 10.0, 1e-12);
+        mu = std::max(mu / 10.0, 1e-18);
         accepted = true;
         if (rel_decrease < s.function_tolerance || rel_step < s.step_tolerance) {
           r.converged = true;

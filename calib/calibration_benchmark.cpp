@@ -1,0 +1,54 @@
+// Benchmark of the offline chain on the default twin's 100-point grid (a program, not a test):
+// geometric calibration (registration + LM), Method I, network training. Prints median and max
+// of repeated runs.
+#include "pa10/calib/identification.hpp"
+#include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/robot_io.hpp"
+#include "pa10/calib/workspace.hpp"
+#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/compensator/ik.hpp"
+#include "pa10/vcan/twin.hpp"
+
+#include <chrono>
+#include <cstdio>
+
+using namespace pa10;
+
+int main(int argc, char** argv) {
+  const int reps = argc > 1 ? std::atoi(argv[1]) : 20;
+  const auto cfg = vcan::load_twin_config(std::string(PA10_SOURCE_DIR) + "/twins/default.yaml");
+  const auto robot = calib::load_robot_yaml(cfg.robot_path);
+  const vcan::DigitalTwin twin(robot, cfg);
+  const KinematicModel nominal(robot.nominal_parameters());
+  const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
+  const auto T = calib::tracker_from_base(robot.nominal_parameters());
+  std::mt19937_64 rng(1);
+  std::vector<calib::Measurement> m;
+  for (const auto& pb : calib::paper_grid_base()) {
+    const auto ik = solve_position_ik(nominal, lim, T * pb, robot.reference_posture_rad, robot.reference_posture_rad);
+    m.push_back({ik.q_rad, twin.measure(ik.q_rad, rng), 0});
+  }
+  auto time = [&](const char* name, int n, auto&& f) {
+    std::vector<double> t;
+    for (int i = 0; i < n; ++i) {
+      const auto a = std::chrono::steady_clock::now();
+      f();
+      t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+    }
+    const auto s = timing_stats(t);
+    std::printf("%-40s %10.2f %10.2f %6d\n", name, s.median, s.max, n);
+  };
+  std::printf("pa10cal calibration benchmark (default twin, 100 grid points, milliseconds)\n");
+  std::printf("%-40s %10s %10s %6s\n", "step", "median", "max", "runs");
+  calib::FitResult geo;
+  time("geometric (registration + LM, 37)", reps, [&] { geo = calib::calibrate_geometric(robot, m); });
+  std::printf("  -> %d iterations, rank %d, mean residual %.4f mm\n", geo.iterations, geo.identifiability.effective_rank,
+              geo.after.mean_m * 1e3);
+  time("method I (LM, 68, from geometric)", reps, [&] { (void)calib::calibrate_method1(geo, m); });
+  calib::CalibrateOptions o;
+  o.method = "nn";
+  time("method II (geometric + targets + RPROP)", std::max(1, reps / 4), [&] { (void)calib::calibrate(robot, m, o); });
+  o.network_input = "joints";
+  time("method II, joint-space input", std::max(1, reps / 4), [&] { (void)calib::calibrate(robot, m, o); });
+  return 0;
+}

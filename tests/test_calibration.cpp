@@ -1,0 +1,207 @@
+#include "experiment.hpp"
+#include "pa10/calib/calibration_file.hpp"
+#include "pa10/calib/csv.hpp"
+#include "pa10/calib/identification.hpp"
+#include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/workspace.hpp"
+#include "pa10/compensator/errors.hpp"
+#include "pa10/vcan/twin.hpp"
+#include "test_util.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+
+using namespace pa10;
+
+namespace {
+vcan::DigitalTwin default_twin() {
+  const auto cfg = vcan::load_twin_config(test::source_path("twins/default.yaml"));
+  return vcan::DigitalTwin(calib::load_robot_yaml(cfg.robot_path), cfg);
+}
+
+std::vector<calib::Measurement> grid_measurements(const vcan::DigitalTwin& twin, unsigned seed) {
+  const auto& r = twin.nominal();
+  const KinematicModel nominal(r.nominal_parameters());
+  const JointLimits lim{r.lower_limits(), r.upper_limits()};
+  const auto T = calib::tracker_from_base(r.nominal_parameters());
+  std::mt19937_64 rng(seed);
+  std::vector<calib::Measurement> m;
+  for (const auto& pb : calib::paper_grid_base()) {
+    const auto ik = solve_position_ik(nominal, lim, T * pb, r.reference_posture_rad, r.reference_posture_rad);
+    REQUIRE(ik.status == IkStatus::kConverged);
+    m.push_back({ik.q_rad, twin.measure(ik.q_rad, rng), 0});
+  }
+  return m;
+}
+}  // namespace
+
+TEST_CASE("the twin is deterministic per seed and differs from the nominal model", "[twin]") {
+  const auto a = default_twin();
+  const auto b = default_twin();
+  CHECK(a.true_parameters() == b.true_parameters());
+  const ParamVector nominal = a.nominal().nominal_parameters();
+  CHECK((a.true_parameters().head<kNumGeometricParams>() - nominal.head<kNumGeometricParams>()).norm() > 1e-3);
+  CHECK(a.true_parameters().tail<kNumParams - kNumGeometricParams>().norm() > 1e-4);
+  std::mt19937_64 r1(5), r2(5);
+  const Vector7d q = a.nominal().reference_posture_rad;
+  CHECK(a.measure(q, r1) == b.measure(q, r2));
+  // Tracker noise of the SMART310 class: about 5 ppm of ~2 m, i.e. ~10 um, not mm.
+  std::mt19937_64 r3(9);
+  double worst = 0;
+  for (int i = 0; i < 200; ++i) worst = std::max(worst, (a.measure(q, r3) - a.true_position(q)).norm());
+  CHECK(worst < 1e-4);
+  CHECK(worst > 1e-6);
+}
+
+TEST_CASE("geometric calibration recovers a noise-free geometric twin exactly", "[calib]") {
+  // Only geometric deviations and no noise: the fit must reach the noise-free floor.
+  auto cfg = vcan::load_twin_config(test::source_path("twins/default.yaml"));
+  cfg.gear_scale = cfg.compliance_scale = cfg.unmodelled_scale = cfg.tracker_scale = 0.0;
+  const vcan::DigitalTwin twin(calib::load_robot_yaml(cfg.robot_path), cfg);
+  const auto m = grid_measurements(twin, 1);
+  // Noise-free data identify even the weak directions: fix only the structural zeros.
+  calib::LmSettings lm;
+  lm.relative_threshold = 1e-9;
+  lm.max_iterations = 3000;
+  const auto fit = calib::calibrate_geometric(twin.nominal(), m, lm);
+  INFO("after " << fit.after.max_m * 1e3 << " mm, " << fit.termination);
+  CHECK(fit.before.mean_m > 1e-3);
+  CHECK(fit.after.max_m < 1e-6);
+  CHECK(fit.converged);
+}
+
+TEST_CASE("identifiability on the 100-point grid names the unidentifiable parameters", "[calib]") {
+  const auto twin = default_twin();
+  const auto m = grid_measurements(twin, 1);
+  const auto fit = calib::calibrate_geometric(twin.nominal(), m);
+  const auto& id = fit.identifiability;
+  CHECK(id.candidates.size() == 37);
+  CHECK(id.identifiable.size() + id.unidentifiable.size() == 37);
+  CHECK(static_cast<int>(id.identifiable.size()) == id.effective_rank);
+  CHECK(id.singular_values.size() == 37);
+  // Structural redundancies that hold for any data: base yaw vs joint 1 offset, base z vs d1.
+  auto fixed = [&](const char* n) {
+    return std::count(id.unidentifiable.begin(), id.unidentifiable.end(), parameter_index(n)) == 1;
+  };
+  CHECK((fixed("base_yaw") || fixed("j1_theta")));
+  CHECK((fixed("base_z") || fixed("j1_d")));
+  CHECK(id.effective_rank >= 20);
+  CHECK(id.effective_rank <= 31);
+  // The singular values below the threshold are exactly the dropped count.
+  int below = 0;
+  for (Eigen::Index i = 0; i < id.singular_values.size(); ++i) {
+    below += id.singular_values[i] <= id.relative_threshold * id.singular_values[0];
+  }
+  CHECK(below == static_cast<int>(id.unidentifiable.size()));
+}
+
+TEST_CASE("too few measurements: the calibration says so and returns nothing", "[calib]") {
+  const auto twin = default_twin();
+  auto m = grid_measurements(twin, 1);
+  m.resize(2);
+  CHECK_THROWS_AS(calib::calibrate_geometric(twin.nominal(), m), NumericalError);
+}
+
+TEST_CASE("real data: Motoman left arm geometric calibration on a 2/3 - 1/3 split", "[calib][real]") {
+  const auto robot = test::motoman_robot();
+  const auto all = calib::measurements_from(
+      calib::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-left-leica/measurements.csv"));
+  REQUIRE(all.size() == 208);
+  std::vector<std::size_t> idx(all.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::mt19937_64 rng(2022);
+  std::shuffle(idx.begin(), idx.end(), rng);
+  std::vector<calib::Measurement> train, test;
+  for (std::size_t k = 0; k < idx.size(); ++k) (k < idx.size() * 2 / 3 ? train : test).push_back(all[idx[k]]);
+  const ParamVector registered = calib::register_base(robot.nominal_parameters(), train);
+  const auto before = calib::model_errors(KinematicModel(registered), test);
+  const auto fit = calib::calibrate_geometric(robot, train);
+  const auto after = calib::model_errors(KinematicModel(fit.parameters), test);
+  INFO("test mean error: registered nominal " << before.mean_m * 1e3 << " mm, calibrated " << after.mean_m * 1e3
+                                              << " mm; rank " << fit.identifiability.effective_rank);
+  CHECK(before.mean_m > 0.25e-3);
+  CHECK(before.mean_m < 0.6e-3);
+  CHECK(after.mean_m <= 0.09e-3);
+  // The turntable never moves in this set: its offset cannot be identified.
+  CHECK(std::count(fit.identifiability.unidentifiable.begin(), fit.identifiability.unidentifiable.end(),
+                   parameter_index("j1_theta")) + std::count(fit.identifiability.unidentifiable.begin(),
+                   fit.identifiability.unidentifiable.end(), parameter_index("base_yaw")) >= 1);
+}
+
+TEST_CASE("calibration file round-trips and rejects broken content by field", "[calibfile]") {
+  const auto twin = default_twin();
+  const auto m = grid_measurements(twin, 1);
+  calib::CalibrateOptions o;
+  o.method = "nn";
+  const auto c = calib::calibrate(twin.nominal(), m, o);
+  const std::string path = "/tmp/pa10_cal_" + std::to_string(::getpid()) + ".json";
+  calib::save_calibration(path, c);
+  const auto back = calib::load_calibration(path);
+  CHECK(back.method == "nn");
+  CHECK((back.parameters - c.parameters).norm() == 0.0);
+  CHECK(back.identified == c.identified);
+  REQUIRE(back.network);
+  CHECK((back.network->W1 - c.network->W1).norm() == 0.0);
+  const auto p1 = calib::make_compensator_params(c);
+  const auto p2 = calib::make_compensator_params(back);
+  const Vector3d target = m[10].p_tracker_m;
+  CompensatorWorkspace w1, w2;
+  Vector7d q1, q2;
+  CHECK(correct(p1, w1, target, q1) == CorrectionStatus::kOk);
+  CHECK(correct(p2, w2, target, q2) == CorrectionStatus::kOk);
+  CHECK(q1 == q2);
+  std::remove(path.c_str());
+
+  auto j = calib::to_json(c);
+  auto expect = [&](nlohmann::json bad, const std::string& part) {
+    try {
+      calib::from_json(bad, "c.json");
+      FAIL("accepted: " << part);
+    } catch (const FileError& e) {
+      INFO(e.what());
+      CHECK(std::string(e.what()).find(part) != std::string::npos);
+    }
+  };
+  auto bad = j;
+  bad["version"] = 99;
+  expect(bad, "version");
+  bad = j;
+  bad["parameters"].erase(3);
+  expect(bad, "expected 68 parameters");
+  bad = j;
+  bad["parameters"][5]["value"] = "x";
+  expect(bad, "parameters[5].value");
+  bad = j;
+  bad["network"]["W1"].erase(0);
+  expect(bad, "network.W1");
+  bad = j;
+  bad["network"]["b2"][3] = nullptr;
+  expect(bad, "network.b2[3]");
+  bad = j;
+  bad["network"]["input_scale"][0] = -1.0;
+  expect(bad, "network.input_scale");
+  bad = j;
+  bad["parameters"][0]["name"] = "j1_d";
+  expect(bad, "parameters[0].name");
+}
+
+TEST_CASE("the paper's experiment on the default twin: ordering and bounds", "[experiment]") {
+  tools::ExperimentOptions o;
+  o.twin_path = test::source_path("twins/default.yaml");
+  o.quiet = true;
+  const auto r = tools::run_experiment(o);
+  INFO(tools::format_table(r));
+  const double nominal = r.at("nominal", 1).mean_m, geo = r.at("geometric", 1).mean_m,
+               m1 = r.at("method1", 1).mean_m, nn = r.at("nn", 1).mean_m;
+  CHECK(nominal > 3e-3);
+  CHECK(nominal < 8e-3);
+  CHECK(geo <= 0.30e-3);
+  CHECK(m1 < geo);
+  CHECK(nn < geo);
+  for (const auto& t : r.trials) CHECK(t.refused == 0);
+  CHECK(r.geometric_seconds < 0.5);  // loose sanity; the benchmark measures it
+}
