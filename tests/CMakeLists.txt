@@ -34,3 +34,32 @@ target_compile_options(pa10_alloc_tests PRIVATE -UNDEBUG)
 target_compile_definitions(pa10_alloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(pa10_alloc_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10::calib pa10::compensator)
 catch_discover_tests(pa10_alloc_tests TEST_PREFIX "alloc: ")
+
+# A Method II calibration made at build time with the CLI (points -> ik -> simulate -> calibrate ->
+# export-header): the compensator tests load it from JSON and compile it in.
+set(PA10_GEN ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_command(
+  OUTPUT ${PA10_GEN}/calibration_nn.json ${PA10_GEN}/compiled_calibration.hpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${PA10_GEN}
+  COMMAND $<TARGET_FILE:pa10cal> points --set grid --out ${PA10_GEN}/grid.csv
+  COMMAND $<TARGET_FILE:pa10cal> ik --targets ${PA10_GEN}/grid.csv --out ${PA10_GEN}/grid_q.csv
+  COMMAND $<TARGET_FILE:pa10cal> simulate --joints ${PA10_GEN}/grid_q.csv --out ${PA10_GEN}/grid_m.csv
+  COMMAND $<TARGET_FILE:pa10cal> calibrate --method nn --measurements ${PA10_GEN}/grid_m.csv
+          --out ${PA10_GEN}/calibration_nn.json > ${PA10_GEN}/calibrate.log 2>&1
+  COMMAND $<TARGET_FILE:pa10cal> export-header --calibration ${PA10_GEN}/calibration_nn.json
+          --out ${PA10_GEN}/compiled_calibration.hpp
+  DEPENDS pa10cal ${PROJECT_SOURCE_DIR}/twins/default.yaml ${PROJECT_SOURCE_DIR}/robots/pa10-7c.yaml
+  COMMENT "pa10cal: generating a Method II calibration for the compensator tests"
+  VERBATIM)
+add_custom_target(pa10_generated_calibration DEPENDS ${PA10_GEN}/compiled_calibration.hpp)
+
+add_executable(pa10_compensator_tests test_compensator.cpp)
+add_dependencies(pa10_compensator_tests pa10_generated_calibration pa10cal)
+target_compile_options(pa10_compensator_tests PRIVATE -UNDEBUG)
+target_compile_definitions(pa10_compensator_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
+  PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PA10_GENERATED_CALIBRATION="${PA10_GEN}/calibration_nn.json"
+  PA10_COMPILED_HEADER="${PA10_GEN}/compiled_calibration.hpp"
+  PA10CAL_EXE="$<TARGET_FILE:pa10cal>")
+target_link_libraries(pa10_compensator_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10::calib pa10::compensator)
+catch_discover_tests(pa10_compensator_tests TEST_PREFIX "compensator: ")

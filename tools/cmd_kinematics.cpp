@@ -138,6 +138,30 @@ void add_kinematics_commands(CLI::App& app, Action& run) {
       return bad ? 1 : 0;
     };
   });
+
+  struct PointsOpts {
+    std::string set = "grid", frame = "tracker", out = "-", robot = shipped_robot("pa10-7c");
+  };
+  auto po = std::make_shared<PointsOpts>();
+  auto* pts = app.add_subcommand(
+      "points", "Write one of the paper's point sets as a targets CSV (x_mm,y_mm,z_mm): the 5x5x4 teaching grid, "
+                "the Trial 1/2 circle (z = 600 mm) or the Trial 3 circle (z = 700 mm), 100 points each.");
+  pts->add_option("--set", po->set, "grid | circle1 | circle3")->check(CLI::IsMember({"grid", "circle1", "circle3"}))->capture_default_str();
+  pts->add_option("--frame", po->frame, "base (as in the paper) or tracker (via the description's base pose)")
+      ->check(CLI::IsMember({"tracker", "base"}))
+      ->capture_default_str();
+  pts->add_option("--robot", po->robot, "Robot description (for the tracker frame)")->capture_default_str();
+  pts->add_option("--out", po->out, "Targets CSV, '-' = stdout")->capture_default_str();
+  pts->callback([po, &run] {
+    run = [po] {
+      auto p = po->set == "grid" ? calib::paper_grid_base() : calib::trial_circle_base(po->set == "circle3" ? 3 : 1);
+      if (po->frame == "tracker") {
+        p = calib::transform(calib::tracker_from_base(calib::load_robot_yaml(po->robot).nominal_parameters()), p);
+      }
+      calib::write_positions(po->out, p, po->set + " in the " + po->frame + " frame");
+      return 0;
+    };
+  });
 }
 
 }  // namespace pa10::tools

@@ -193,24 +193,10 @@ CompensatorParams make_compensator_params(const Calibration& c, const Compensato
     }
     if (n.input == "position") {
       p.input = NetworkInput::kPosition;
-      p.net_position.W1 = n.W1;
-      p.net_position.b1 = n.b1;
-      p.net_position.W2 = n.W2;
-      p.net_position.b2 = n.b2;
-      p.net_position.in_mean = n.in_mean;
-      p.net_position.in_scale = n.in_scale;
-      p.net_position.out_mean = n.out_mean;
-      p.net_position.out_scale = n.out_scale;
+      p.net_position.set(n.W1, n.b1, n.W2, n.b2, n.in_mean, n.in_scale, n.out_mean, n.out_scale);
     } else {
       p.input = NetworkInput::kJoints;
-      p.net_joints.W1 = n.W1;
-      p.net_joints.b1 = n.b1;
-      p.net_joints.W2 = n.W2;
-      p.net_joints.b2 = n.b2;
-      p.net_joints.in_mean = n.in_mean;
-      p.net_joints.in_scale = n.in_scale;
-      p.net_joints.out_mean = n.out_mean;
-      p.net_joints.out_scale = n.out_scale;
+      p.net_joints.set(n.W1, n.b1, n.W2, n.b2, n.in_mean, n.in_scale, n.out_mean, n.out_scale);
     }
   }
   std::string why;
@@ -250,7 +236,10 @@ std::string export_header(const Calibration& c) {
     arr("kOutputMean", n.out_mean.data(), n.out_mean.size());
     arr("kOutputScale", n.out_scale.data(), n.out_scale.size());
   } else {
-    o << "inline constexpr int kNetworkInput = 0;\n";
+    o << "inline constexpr int kNetworkInput = 0;\ninline constexpr int kInputs = 3, kHidden = 0;\n";
+    for (const char* n : {"kW1", "kB1", "kW2", "kB2", "kInputMean", "kInputScale", "kOutputMean", "kOutputScale"}) {
+      o << "inline constexpr std::array<double, 0> " << n << " = {};\n";
+    }
   }
   o << "\n}  // namespace pa10::compiled\n";
   return o.str();

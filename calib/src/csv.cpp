@@ -163,7 +163,7 @@ void CsvWriter::comment(const std::string& text) { std::fprintf(f_, "# %s\n", te
 
 void CsvWriter::row(const std::vector<double>& v) {
   if (v.size() != ncols_) throw Error("CsvWriter(" + path_ + "): row size does not match the header");
-  for (std::size_t i = 0; i < v.size(); ++i) std::fprintf(f_, i ? ",%.12g" : "%.12g", v[i]);
+  for (std::size_t i = 0; i < v.size(); ++i) std::fprintf(f_, i ? ",%.17g" : "%.17g", v[i]);
   std::fputc('\n', f_);
   if (std::ferror(f_)) throw FileError(path_, 0, "", "write failed");
 }

@@ -69,14 +69,17 @@ IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limit
     const Vector3d e = target - p;
     err = e.norm();
     const Matrix3d JJt = J * J.transpose();
-    // Smallest singular value of J from the smallest eigenvalue of J J^T (closed form, 3x3).
-    Eigen::SelfAdjointEigenSolver<Matrix3d> eig;
-    eig.computeDirect(JJt, Eigen::EigenvaluesOnly);
-    const double smin = std::sqrt(std::max(eig.eigenvalues()[0], 0.0));
+    // Damping only near a singularity. sigma_min^2 = lambda_min(J J^T) >= 4 det / trace^2
+    // (since lambda_mid * lambda_max <= (trace / 2)^2): when that cheap bound clears the
+    // threshold, no eigen-decomposition is needed.
     double lambda2 = 0.0;
-    if (smin < s.singular_threshold) {
-      const double ratio = smin / s.singular_threshold;
-      lambda2 = s.damping * s.damping * (1.0 - ratio * ratio);
+    const double thr2 = s.singular_threshold * s.singular_threshold;
+    const double tr = JJt.trace();
+    if (4.0 * JJt.determinant() < thr2 * tr * tr) {
+      Eigen::SelfAdjointEigenSolver<Matrix3d> eig;
+      eig.computeDirect(JJt, Eigen::EigenvaluesOnly);
+      const double smin2 = std::max(eig.eigenvalues()[0], 0.0);
+      if (smin2 < thr2) lambda2 = s.damping * s.damping * (1.0 - smin2 / thr2);
     }
     const Eigen::LDLT<Matrix3d> ldlt(JJt + lambda2 * Matrix3d::Identity());
     const Vector7d dq_task = J.transpose() * ldlt.solve(e);

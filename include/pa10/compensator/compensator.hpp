@@ -28,9 +28,10 @@ enum class CorrectionStatus : int {
 std::string_view to_string(CorrectionStatus s);
 
 struct CompensatorSettings {
+  /// IK to 0.1 um (the loop's requirement is < 1 um), null space settled to 1e-6 rad.
   IkSettings ik{.max_iterations = 20,
-                .tolerance_m = 1e-9,
-                .step_tolerance_rad = 1e-7,
+                .tolerance_m = 1e-7,
+                .step_tolerance_rad = 1e-6,
                 .damping = 1e-4,
                 .singular_threshold = 1e-2,
                 .max_step_rad = 0.4,

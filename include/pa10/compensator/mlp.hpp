@@ -1,13 +1,20 @@
 #pragma once
 /// @file mlp.hpp
 /// Fixed-size evaluation of the Method II network: In -> kHidden (tanh) -> 7 (linear), with
-/// input and output normalisation: y = out_mean + out_scale .* (W2 tanh(W1 ((x - in_mean) ./ in_scale) + b1) + b2).
+/// input and output normalisation:
+///   y = out_mean + out_scale .* (W2 tanh(W1 ((x - in_mean) ./ in_scale) + b1) + b2).
 /// In = 3 (tip position in the tracker frame, m; the paper's network) or 7 (joint angles, rad).
+///
+/// The hidden layer runs in `Scalar` (float by default: Eigen's vectorised float tanh, 4 lanes
+/// per SSE register; the weights are trained in double and rounded once). Float keeps a relative
+/// precision of ~1e-7 of a correction of ~1e-3 rad, i.e. ~1e-10 rad; the benchmark
+/// (pa10_bench_compensator) measures float, double with the exp form, and double std::tanh.
 #include "pa10/compensator/parameters.hpp"
 
 #include <Eigen/Core>
 
 #include <cmath>
+#include <type_traits>
 
 #ifndef PA10_MLP_HIDDEN
 #define PA10_MLP_HIDDEN 100
@@ -17,30 +24,59 @@ namespace pa10 {
 
 inline constexpr int kHidden = PA10_MLP_HIDDEN;
 
-template <int In>
+template <int In, class Scalar = float>
 struct Mlp {
   static constexpr int kIn = In;
   using Input = Eigen::Matrix<double, In, 1>;
-  Eigen::Matrix<double, kHidden, In> W1 = Eigen::Matrix<double, kHidden, In>::Zero();
-  Eigen::Matrix<double, kHidden, 1> b1 = Eigen::Matrix<double, kHidden, 1>::Zero();
-  Eigen::Matrix<double, kNumJoints, kHidden> W2 = Eigen::Matrix<double, kNumJoints, kHidden>::Zero();
+  using Hidden = Eigen::Matrix<Scalar, kHidden, 1>;
+  Eigen::Matrix<Scalar, kHidden, In> W1 = Eigen::Matrix<Scalar, kHidden, In>::Zero();
+  Hidden b1 = Hidden::Zero();
+  /// Row-major so that W2 * h is 7 dot products of length kHidden (vectorises; measured).
+  Eigen::Matrix<Scalar, kNumJoints, kHidden, Eigen::RowMajor> W2 =
+      Eigen::Matrix<Scalar, kNumJoints, kHidden, Eigen::RowMajor>::Zero();
   Vector7d b2 = Vector7d::Zero();
   Input in_mean = Input::Zero();
   Input in_scale = Input::Ones();
   Vector7d out_mean = Vector7d::Zero();
   Vector7d out_scale = Vector7d::Ones();
 
-  /// Evaluate; no allocation (all fixed-size).
+  /// Evaluate; no allocation (all fixed-size), vectorised tanh.
   Vector7d evaluate(const Input& x) const {
-    const Input xn = (x - in_mean).cwiseQuotient(in_scale);
-    Eigen::Matrix<double, kHidden, 1> h = W1 * xn + b1;
+    const Eigen::Matrix<Scalar, In, 1> xn = (x - in_mean).cwiseQuotient(in_scale).template cast<Scalar>();
+    Hidden h = W1 * xn + b1;
+    if constexpr (std::is_same_v<Scalar, float>) {
+      h = h.array().tanh().matrix();  // Eigen's vectorised float tanh
+    } else {
+      h = (Scalar(1) - Scalar(2) / ((Scalar(2) * h.array()).exp() + Scalar(1))).matrix();
+    }
+    const Vector7d y = (W2 * h).template cast<double>() + b2;
+    return out_mean + out_scale.cwiseProduct(y);
+  }
+  /// Reference evaluation with std::tanh per hidden unit (for the benchmark and tests).
+  Vector7d evaluate_scalar(const Input& x) const {
+    const Eigen::Matrix<Scalar, In, 1> xn = (x - in_mean).cwiseQuotient(in_scale).template cast<Scalar>();
+    Hidden h = W1 * xn + b1;
     for (int i = 0; i < kHidden; ++i) h[i] = std::tanh(h[i]);
-    return out_mean + out_scale.cwiseProduct(W2 * h + b2);
+    const Vector7d y = (W2 * h).template cast<double>() + b2;
+    return out_mean + out_scale.cwiseProduct(y);
   }
   bool all_finite() const {
     return W1.allFinite() && b1.allFinite() && W2.allFinite() && b2.allFinite() &&
            in_mean.allFinite() && in_scale.allFinite() && out_mean.allFinite() &&
            out_scale.allFinite() && (in_scale.array() > 0).all() && (out_scale.array() > 0).all();
+  }
+  /// Load from double matrices of the right shape (weights rounded to Scalar once).
+  template <class M1, class V1, class M2, class V2, class VI, class VO>
+  void set(const M1& w1, const V1& bias1, const M2& w2, const V2& bias2, const VI& imean, const VI& iscale,
+           const VO& omean, const VO& oscale) {
+    W1 = w1.template cast<Scalar>();
+    b1 = bias1.template cast<Scalar>();
+    W2 = w2.template cast<Scalar>();
+    b2 = bias2;
+    in_mean = imean;
+    in_scale = iscale;
+    out_mean = omean;
+    out_scale = oscale;
   }
 };
 

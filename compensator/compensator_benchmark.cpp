@@ -1,0 +1,201 @@
+// Benchmark of the real-time compensator against KDL's ChainIkSolverPos_LMA (a program, not a
+// test). Same binary, same calibrated chain, same targets: the Trial 1 circle, warm-started from
+// the previous point (the control-loop case) and cold from the reference posture.
+// Usage: pa10_bench_compensator [--json]
+#include "alloc_hook.hpp"
+#include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/robot_io.hpp"
+#include "pa10/calib/workspace.hpp"
+#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/compensator/compensator.hpp"
+#include "pa10/vcan/twin.hpp"
+
+#include <kdl/chain.hpp>
+#include <kdl/chainiksolverpos_lma.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+
+using namespace pa10;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Row {
+  TimingStats t;
+  double allocs_per_call = 0;
+  double iterations = 0;
+};
+
+template <class F>
+Row measure(int reps, F&& f) {
+  std::vector<double> t;
+  t.reserve(reps);
+  for (int i = 0; i < std::min(reps, 2000); ++i) f(i);  // warm-up
+  double iters = 0;
+  test::start_counting();
+  for (int i = 0; i < reps; ++i) {
+    const auto a = Clock::now();
+    iters += f(i);
+    const auto b = Clock::now();
+    t.push_back(std::chrono::duration<double, std::micro>(b - a).count());
+  }
+  Row r;
+  r.allocs_per_call = static_cast<double>(test::stop_counting()) / reps;
+  r.t = timing_stats(t);
+  r.iterations = iters / reps;
+  return r;
+}
+
+KDL::Chain kdl_chain(const ParamVector& p) {
+  KDL::Chain c;
+  c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
+                            KDL::Frame(KDL::Rotation::RPY(p[3], p[4], p[5]), KDL::Vector(p[0], p[1], p[2]))));
+  for (int j = 0; j < kNumJoints; ++j) {
+    c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ),
+                              KDL::Frame::DH(p[param::dh(j, param::kA)], p[param::dh(j, param::kAlpha)],
+                                             p[param::dh(j, param::kD)], p[param::dh(j, param::kTheta)])));
+  }
+  c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), KDL::Frame(KDL::Vector(p[34], p[35], p[36]))));
+  return c;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool json = argc > 1 && std::strcmp(argv[1], "--json") == 0;
+  // A Method II calibration of the default twin (prepared before anything is timed).
+  const auto cfg = vcan::load_twin_config(std::string(PA10_SOURCE_DIR) + "/twins/default.yaml");
+  const auto robot = calib::load_robot_yaml(cfg.robot_path);
+  const vcan::DigitalTwin twin(robot, cfg);
+  const KinematicModel nominal(robot.nominal_parameters());
+  const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
+  const auto T = calib::tracker_from_base(robot.nominal_parameters());
+  std::mt19937_64 rng(1);
+  std::vector<calib::Measurement> m;
+  for (const auto& pb : calib::paper_grid_base()) {
+    const auto ik = solve_position_ik(nominal, lim, T * pb, robot.reference_posture_rad, robot.reference_posture_rad);
+    m.push_back({ik.q_rad, twin.measure(ik.q_rad, rng), 0});
+  }
+  calib::CalibrateOptions o;
+  o.method = "nn";
+  const auto cal = calib::calibrate(robot, m, o);
+  const CompensatorParams params = calib::make_compensator_params(cal);
+  // The control loop's targets: the Trial 1 circle, 2 ms apart along a 10 s program
+  // (5000 cycles), i.e. ~0.13 mm per cycle.
+  const auto circle = calib::transform(T, calib::circle_base(Vector3d(0.5, 0.1, 0.6), 0.1, 5000));
+  CompensatorWorkspace w;
+  Vector7d q;
+  const int reps = 100000;
+  volatile double sink = 0;
+  const Row warm = measure(reps, [&](int i) {
+    const auto s = correct(params, w, circle[i % circle.size()], q);
+    sink = sink + q[0] + static_cast<double>(s);
+    return static_cast<double>(w.last_iterations);
+  });
+  const Row cold = measure(reps / 10, [&](int i) {
+    w.reset();
+    const auto s = correct(params, w, circle[(i * 37) % circle.size()], q);
+    sink = sink + q[0] + static_cast<double>(s);
+    return static_cast<double>(w.last_iterations);
+  });
+  const Row mlp = measure(reps, [&](int i) {
+    sink = sink + params.net_position.evaluate(circle[i % circle.size()])[0];
+    return 0.0;
+  });
+  Mlp<3, double> mlp_double;
+  {
+    const auto& n = *cal.network;
+    mlp_double.set(n.W1, n.b1, n.W2, n.b2, n.in_mean, n.in_scale, n.out_mean, n.out_scale);
+  }
+  const Row mlp_d = measure(reps, [&](int i) {
+    sink = sink + mlp_double.evaluate(circle[i % circle.size()])[0];
+    return 0.0;
+  });
+  const Row mlp_scalar = measure(reps, [&](int i) {
+    sink = sink + mlp_double.evaluate_scalar(circle[i % circle.size()])[0];
+    return 0.0;
+  });
+  double mlp_float_vs_double = 0;
+  for (const auto& c : circle) {
+    mlp_float_vs_double = std::max(mlp_float_vs_double,
+                                   (params.net_position.evaluate(c) - mlp_double.evaluate_scalar(c)).cwiseAbs().maxCoeff());
+  }
+  std::vector<Vector7d> qs(circle.size());
+  {
+    CompensatorWorkspace w2;
+    for (std::size_t i = 0; i < circle.size(); ++i) correct(params, w2, circle[i], qs[i]);
+  }
+  const Row fk = measure(reps, [&](int i) {
+    sink = sink + params.model.position(qs[i % qs.size()])[0];
+    return 0.0;
+  });
+  // KDL LMA on the same calibrated chain, position-only weights, same tolerance (1e-9 m).
+  const KDL::Chain chain = kdl_chain(params.model.parameters());
+  Eigen::Matrix<double, 6, 1> L;
+  L << 1, 1, 1, 0, 0, 0;
+  // Same tolerance as the compensator IK (params.settings.ik.tolerance_m).
+  KDL::ChainIkSolverPos_LMA lma(chain, L, params.settings.ik.tolerance_m, 500, 1e-15);
+  KDL::JntArray seed(kNumJoints), out(kNumJoints);
+  auto frame = [&](const Vector3d& p) { return KDL::Frame(KDL::Vector(p.x(), p.y(), p.z())); };
+  // Warm: seeded with the calibrated-model solution of the previous cycle (the compensator's
+  // warm start is the calibrated IK solution too; KDL gets no network, so it does less work).
+  std::vector<KDL::JntArray> prev_cal(circle.size(), KDL::JntArray(kNumJoints));
+  {
+    CompensatorParams nonet = params;
+    nonet.input = NetworkInput::kNone;
+    CompensatorWorkspace w3;
+    Vector7d qq;
+    for (std::size_t i = 0; i < circle.size(); ++i) {
+      correct(nonet, w3, circle[(i + circle.size() - 1) % circle.size()], qq);
+      for (int j = 0; j < kNumJoints; ++j) prev_cal[i](j) = qq[j];
+    }
+  }
+  int kdl_fail = 0;
+  const Row kdl_warm = measure(reps / 5, [&](int i) {
+    const std::size_t k = i % circle.size();
+    const int rc = lma.CartToJnt(prev_cal[k], frame(circle[k]), out);
+    kdl_fail += rc < 0;
+    sink = sink + out(0);
+    return static_cast<double>(lma.lastNrOfIter);
+  });
+  for (int j = 0; j < kNumJoints; ++j) seed(j) = params.reference[j];
+  const Row kdl_cold = measure(reps / 20, [&](int i) {
+    const int rc = lma.CartToJnt(seed, frame(circle[(i * 37) % circle.size()]), out);
+    kdl_fail += rc < 0;
+    sink = sink + out(0);
+    return static_cast<double>(lma.lastNrOfIter);
+  });
+  const double speedup = kdl_warm.t.median / warm.t.median;
+  if (json) {
+    std::printf(
+        "{\"compensator_median_us\":%.4f,\"compensator_p99_us\":%.4f,\"compensator_max_us\":%.4f,"
+        "\"compensator_allocations_per_cycle\":%.4f,\"compensator_iterations\":%.3f,"
+        "\"compensator_cold_median_us\":%.4f,\"kdl_lma_median_us\":%.4f,\"kdl_lma_p99_us\":%.4f,"
+        "\"kdl_lma_allocations_per_solve\":%.4f,\"kdl_lma_cold_median_us\":%.4f,\"speedup_vs_kdl\":%.3f,"
+        "\"mlp_median_us\":%.4f,\"mlp_double_median_us\":%.4f,\"mlp_scalar_tanh_median_us\":%.4f,\"fk_median_us\":%.4f}\n",
+        warm.t.median, warm.t.p99, warm.t.max, warm.allocs_per_call, warm.iterations, cold.t.median,
+        kdl_warm.t.median, kdl_warm.t.p99, kdl_warm.allocs_per_call, kdl_cold.t.median, speedup, mlp.t.median,
+        mlp_d.t.median, mlp_scalar.t.median, fk.t.median);
+    return 0;
+  }
+  std::printf("pa10cal compensator benchmark: Method II calibration of the default twin, Trial 1 circle\n");
+  std::printf("(%d-point program at 2 ms; microseconds per call)\n", static_cast<int>(circle.size()));
+  std::printf("%-44s %8s %8s %8s %8s %10s\n", "call", "median", "p99", "max", "iter", "alloc/call");
+  auto row = [](const char* n, const Row& r) {
+    std::printf("%-44s %8.3f %8.3f %8.2f %8.2f %10.3f\n", n, r.t.median, r.t.p99, r.t.max, r.iterations,
+                r.allocs_per_call);
+  };
+  row("(a) compensator: MLP + IK, warm (loop)", warm);
+  row("(a) compensator: MLP + IK, cold (reference)", cold);
+  row("(b) KDL ChainIkSolverPos_LMA, warm", kdl_warm);
+  row("(b) KDL ChainIkSolverPos_LMA, cold", kdl_cold);
+  row("(c) MLP 3-100-7 alone (float, vectorised tanh)", mlp);
+  row("(c) MLP 3-100-7 alone (double, exp-form tanh)", mlp_d);
+  row("(c) MLP 3-100-7 alone (double, std::tanh)", mlp_scalar);
+  std::printf("float vs double network output: max difference %.2e rad over the circle\n", mlp_float_vs_double);
+  row("(d) FK alone", fk);
+  std::printf("speed-up vs KDL LMA (warm medians): %.1fx; KDL failures: %d\n", speedup, kdl_fail);
+  return 0;
+}

@@ -1,0 +1,197 @@
+// The real-time compensator: allocation-free over 1e5 cycles, randomized robustness over 1e6
+// inputs, guards, and equality with `pa10cal correct` and with the compiled-in weights.
+#include "alloc_hook.hpp"
+#include "pa10/calib/calibration_file.hpp"
+#include "pa10/calib/csv.hpp"
+#include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/workspace.hpp"
+#include "pa10/compensator/compensator.hpp"
+#include "test_util.hpp"
+
+#include PA10_COMPILED_HEADER
+#include "pa10/compensator/compiled.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+
+using namespace pa10;
+
+namespace {
+const calib::Calibration& calibration() {
+  static const calib::Calibration c = calib::load_calibration(PA10_GENERATED_CALIBRATION);
+  return c;
+}
+std::vector<Vector3d> circle_targets(int n) {
+  const auto T = calib::tracker_from_base(calibration().robot.nominal_parameters());
+  return calib::transform(T, calib::circle_base(Vector3d(0.5, 0.1, 0.6), 0.1, n));
+}
+}  // namespace
+
+TEST_CASE("the generated calibration is a Method II network", "[compensator]") {
+  REQUIRE(calibration().method == "nn");
+  const auto p = calib::make_compensator_params(calibration());
+  CHECK(p.input == NetworkInput::kPosition);
+}
+
+TEST_CASE("zero allocations across 1e5 cycles over the verification circle", "[compensator][alloc]") {
+  for (const char* input : {"position", "joints"}) {
+    CompensatorParams p = calib::make_compensator_params(calibration());
+    if (std::string(input) == "joints") {
+      // The joint-space variant with weights of the same size (seeded random, small outputs).
+      std::srand(3);
+      p.input = NetworkInput::kJoints;
+      p.net_joints.W1.setRandom();
+      p.net_joints.b1.setRandom();
+      p.net_joints.W2.setRandom();
+      p.net_joints.out_scale.setConstant(1e-5);
+      p.net_joints.in_mean = calibration().robot.reference_posture_rad;
+      REQUIRE(p.finalize());
+    }
+    const auto targets = circle_targets(5000);
+    CompensatorWorkspace w;
+    Vector7d q;
+    int ok = 0;
+    Eigen::internal::set_is_malloc_allowed(false);
+    test::start_counting();
+    for (int i = 0; i < 100000; ++i) ok += correct(p, w, targets[i % targets.size()], q) == CorrectionStatus::kOk;
+    const std::size_t n = test::stop_counting();
+    Eigen::internal::set_is_malloc_allowed(true);
+    INFO(input);
+    CHECK(n == 0);
+    CHECK(ok == 100000);
+  }
+}
+
+TEST_CASE("corrected commands put the calibrated model + network on the target", "[compensator]") {
+  const auto p = calib::make_compensator_params(calibration());
+  CompensatorWorkspace w;
+  for (const auto& t : circle_targets(200)) {
+    Vector7d q;
+    REQUIRE(correct(p, w, t, q) == CorrectionStatus::kOk);
+    // The real arm at q reaches model(q + dq(t)) by the network's definition.
+    CHECK((p.model.position(q + p.net_position.evaluate(t)) - t).norm() < 1e-6);
+  }
+}
+
+TEST_CASE("randomized: 1e6 inputs, no NaN leaves, never outside limits, statuses right", "[compensator][random]") {
+  const auto p = calib::make_compensator_params(calibration());
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> kind(0, 9);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const auto circle = circle_targets(1000);
+  CompensatorWorkspace w;
+  int counts[6] = {0, 0, 0, 0, 0, 0};
+  for (int i = 0; i < 1000000; ++i) {
+    Vector3d t = circle[i % circle.size()];
+    const int k = kind(rng);
+    bool invalid = false, far = false;
+    switch (k) {
+      case 0: t[i % 3] = nan; invalid = true; break;
+      case 1: t[i % 3] = (i & 1) ? inf : -inf; invalid = true; break;
+      case 2: t[i % 3] = u(rng) * 1e300; far = true; break;               // huge
+      case 3: t = p.shoulder_m + Vector3d(u(rng), u(rng), u(rng)).normalized() * (p.reach_m * (1.01 + std::abs(u(rng)))); far = true; break;
+      case 4: t += Vector3d(u(rng), u(rng), u(rng)) * 0.3; break;          // anywhere nearby, maybe reachable
+      case 5: t += Vector3d(u(rng), u(rng), u(rng)) * 1e-3; break;         // jitter
+      default: break;                                                       // on the program
+    }
+    if (k == 2 && !std::isfinite(t[i % 3])) invalid = true;
+    Vector7d q;
+    const CorrectionStatus s = correct(p, w, t, q);
+    ++counts[static_cast<int>(s)];
+    REQUIRE(q.allFinite());
+    REQUIRE((q.array() >= p.limits.lower_rad.array()).all());
+    REQUIRE((q.array() <= p.limits.upper_rad.array()).all());
+    if (invalid) REQUIRE(s == CorrectionStatus::kInputInvalid);
+    if (far) REQUIRE(s == CorrectionStatus::kUnreachable);
+    if (s == CorrectionStatus::kOk) {
+      REQUIRE((p.model.position(q + p.net_position.evaluate(t)) - t).norm() < 1e-6);
+    } else {
+      REQUIRE(q == (w.have_sent ? w.q_sent : p.reference));  // held, nothing new
+    }
+  }
+  for (int s = 0; s < 6; ++s) INFO(to_string(static_cast<CorrectionStatus>(s)) << ": " << counts[s]);
+  CHECK(counts[static_cast<int>(CorrectionStatus::kOk)] > 300000);
+  CHECK(counts[static_cast<int>(CorrectionStatus::kInputInvalid)] > 100000);
+  CHECK(counts[static_cast<int>(CorrectionStatus::kUnreachable)] > 100000);
+  CHECK(counts[static_cast<int>(CorrectionStatus::kOutputClamped)] > 0);  // step limit on jumps
+}
+
+TEST_CASE("guards: bad parameters are rejected once, at set-up", "[compensator]") {
+  auto p = calib::make_compensator_params(calibration());
+  std::string why;
+  auto bad = p;
+  std::swap(bad.limits.lower_rad[1], bad.limits.upper_rad[1]);  // wrong-sign limits
+  CHECK_FALSE(bad.finalize(&why));
+  CHECK(why.find("limits") != std::string::npos);
+  bad = p;
+  bad.net_position.W2(2, 5) = std::numeric_limits<float>::quiet_NaN();
+  CHECK_FALSE(bad.finalize(&why));
+  bad = p;
+  bad.reference[3] = 10.0;
+  CHECK_FALSE(bad.finalize(&why));
+  bad = p;
+  bad.settings.ik.max_iterations = 0;
+  CHECK_FALSE(bad.finalize(&why));
+}
+
+TEST_CASE("guards: large corrections and large steps are refused and the arm holds", "[compensator]") {
+  auto p = calib::make_compensator_params(calibration());
+  const auto circle = circle_targets(5000);
+  SECTION("correction above the bound") {
+    p.settings.max_correction_rad = 1e-9;
+    CompensatorWorkspace w;
+    Vector7d q;
+    CHECK(correct(p, w, circle[0], q) == CorrectionStatus::kCorrectionTooLarge);
+    CHECK(q == p.reference);
+  }
+  SECTION("a jump of the target beyond the per-cycle step") {
+    CompensatorWorkspace w;
+    Vector7d q0, q1;
+    REQUIRE(correct(p, w, circle[0], q0) == CorrectionStatus::kOk);
+    CHECK(correct(p, w, circle[2500], q1) == CorrectionStatus::kOutputClamped);  // opposite side
+    CHECK(q1 == q0);
+    // Coming back along the program works again.
+    CHECK(correct(p, w, circle[1], q1) == CorrectionStatus::kOk);
+  }
+}
+
+TEST_CASE("the compensator equals `pa10cal correct` (same code path)", "[compensator][cli]") {
+  const std::string dir = "/tmp/pa10_correct_" + std::to_string(::getpid());
+  std::system(("mkdir -p " + dir).c_str());
+  const auto targets = circle_targets(100);
+  calib::write_positions(dir + "/t.csv", targets);
+  const std::string cmd = std::string(PA10CAL_EXE) + " correct --calibration " + PA10_GENERATED_CALIBRATION +
+                          " --targets " + dir + "/t.csv --out " + dir + "/q.csv";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const auto q_cli = calib::joints_from(calib::read_csv(dir + "/q.csv"));
+  const auto targets_read = calib::positions_from(calib::read_csv(dir + "/t.csv"));  // what the CLI saw
+  const auto p = calib::make_compensator_params(calibration());
+  REQUIRE(q_cli.size() == targets.size());
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    CompensatorWorkspace w;  // `correct` treats each target on its own (cold)
+    CompensatorParams offline = p;
+    offline.settings.max_step_rad = std::numeric_limits<double>::infinity();
+    Vector7d q;
+    REQUIRE(correct(offline, w, targets_read[i], q) == CorrectionStatus::kOk);
+    CHECK(q == q_cli[i]);  // CSV numbers are written with 17 significant digits: lossless
+  }
+  std::system(("rm -rf " + dir).c_str());
+}
+
+TEST_CASE("compiled-in weights give the same commands as the calibration file", "[compensator][compiled]") {
+  CompensatorParams compiled;
+  std::string why;
+  REQUIRE(make_compiled_params(compiled, {}, &why));
+  const auto loaded = calib::make_compensator_params(calibration());
+  CompensatorWorkspace w1, w2;
+  for (const auto& t : circle_targets(500)) {
+    Vector7d a, b;
+    REQUIRE(correct(compiled, w1, t, a) == CorrectionStatus::kOk);
+    REQUIRE(correct(loaded, w2, t, b) == CorrectionStatus::kOk);
+    CHECK(a == b);
+  }
+}
