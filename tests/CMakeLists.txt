@@ -7,7 +7,7 @@ target_link_libraries(pa10_catch_main PUBLIC Catch2::Catch2)
 
 # Unit tests: one executable, every TEST_CASE registered with CTest.
 add_executable(pa10_unit_tests
-  test_robot_io.cpp test_csv.cpp test_kinematics.cpp test_ik.cpp)
+  test_robot_io.cpp test_csv.cpp test_kinematics.cpp test_ik.cpp test_observability.cpp)
 target_link_libraries(pa10_unit_tests PRIVATE pa10_catch_main pa10::calib pa10::compensator pa10::options)
 target_compile_definitions(pa10_unit_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

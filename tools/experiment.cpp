@@ -142,3 +142,183 @@ std::string write_fig10(const ExperimentResult& r, const std::string& dir) {
 }
 
 }  // namespace pa10::tools
+
+#include "pa10/calib/point_selection.hpp"
+
+namespace pa10::tools {
+
+const SelectionRow& SelectionExperimentResult::find(int k, const std::string& stage) const {
+  for (const auto& r : rows) {
+    if (r.k == k && r.stage == stage) return r;
+  }
+  throw Error("selection experiment: no row k=" + std::to_string(k) + " " + stage);
+}
+
+double SelectionExperimentResult::mean_random_oi(int k) const {
+  double s = 0;
+  int n = 0;
+  for (const auto& r : rows) {
+    if (r.k == k && r.stage == "random") {
+      s += r.oi;
+      ++n;
+    }
+  }
+  return n ? s / n : 0;
+}
+
+SelectionExperimentResult run_selection_experiment(const SelectionExperimentOptions& o) {
+  const vcan::TwinConfig cfg = vcan::load_twin_config(o.twin_path);
+  const RobotDescription robot = calib::load_robot_yaml(cfg.robot_path);
+  const vcan::DigitalTwin twin(robot, cfg);
+  const KinematicModel nominal(robot.nominal_parameters());
+  const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
+  const auto T = calib::tracker_from_base(robot.nominal_parameters());
+  const calib::Box box{Vector3d(0.3, -0.1, 0.45), Vector3d(0.7, 0.3, 0.75)};  // the paper's 400x400x300 mm
+  calib::PointSelectionProblem prob(nominal, lim, robot.reference_posture_rad, T, box, {});
+  const auto targets = calib::transform(T, calib::trial_circle_base(1));
+  std::mt19937_64 noise(o.seed * 7919u);
+  auto verify = [&](const std::vector<Vector7d>& qs, std::string& note) -> double {
+    std::vector<calib::Measurement> m;
+    for (const auto& q : qs) m.push_back({q, twin.measure(q, noise), 0});
+    try {
+      calib::CalibrateOptions co;
+      const auto cal = calib::calibrate(robot, m, co);
+      const auto params = calib::make_compensator_params(cal);
+      const auto cmds = calib::correct_targets(params, targets);
+      std::vector<double> e;
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        if (cmds[i].status == CorrectionStatus::kOk) e.push_back((twin.measure(cmds[i].q_rad, noise) - targets[i]).norm());
+      }
+      if (e.size() < targets.size()) note = std::to_string(targets.size() - e.size()) + " targets refused";
+      return calib::error_stats(e).mean_m;
+    } catch (const Error& ex) {
+      note = ex.what();
+      return -1;
+    }
+  };
+  auto joints_of = [&](const std::vector<std::uint32_t>& codes) {
+    std::vector<Vector7d> qs;
+    for (auto c : codes) {
+      Vector7d q;
+      if (prob.joints(c, q)) qs.push_back(q);
+    }
+    return qs;
+  };
+  SelectionExperimentResult r;
+  // Reference: the 100-point grid.
+  {
+    std::vector<std::uint32_t> grid;
+    for (const auto& p : calib::paper_grid_base()) grid.push_back(prob.encode(p));
+    SelectionRow row{100, "grid", prob.fitness(grid), 0, ""};
+    row.error_mean_m = verify(joints_of(grid), row.note);
+    r.rows.push_back(row);
+  }
+  const std::vector<int> snaps{0, 10, 30, 100, 300, o.generations};
+  for (int k : o.ks) {
+    std::mt19937_64 rng(o.seed * 31u + static_cast<unsigned>(k));
+    for (int i = 0; i < o.random_sets; ++i) {
+      const auto codes = calib::random_codes(k, rng);
+      SelectionRow row{k, "random", prob.fitness(codes), 0, ""};
+      row.error_mean_m = verify(joints_of(codes), row.note);
+      r.rows.push_back(row);
+    }
+    calib::GaSettings gs;
+    gs.points = k;
+    gs.generations = o.generations;
+    gs.seed = o.seed + static_cast<unsigned>(k);
+    const std::size_t ev0 = prob.evaluations();
+    const auto ga = calib::select_points_ga(prob, gs, snaps);
+    if (k == 8) {
+      r.ga_seconds_k8 = ga.seconds;
+      for (const auto& h : ga.history) r.ga_curve_k8.emplace_back(h.evaluations - ev0, h.best);
+      for (auto c : ga.codes) r.ga8_points_base.push_back(prob.decode(c));
+    }
+    for (const auto& [gen, codes] : ga.snapshots) {
+      SelectionRow row{k, "ga gen " + std::to_string(gen), prob.fitness(codes), 0, ""};
+      row.error_mean_m = verify(joints_of(codes), row.note);
+      r.rows.push_back(row);
+    }
+    const std::size_t budget = static_cast<std::size_t>(gs.population) * static_cast<std::size_t>(o.generations + 1);
+    const auto ex = calib::select_points_exchange(prob, k, 9, budget, o.seed + 100u + static_cast<unsigned>(k));
+    if (k == 8) {
+      for (const auto& h : ex.history) r.exchange_curve_k8.emplace_back(h.evaluations, h.best);
+    }
+    SelectionRow row{k, "exchange", ex.oi, 0, ""};
+    row.error_mean_m = verify(joints_of(ex.codes), row.note);
+    r.rows.push_back(row);
+    const auto es = calib::select_points_es(prob, k, budget, o.seed + 200u + static_cast<unsigned>(k));
+    if (k == 8) {
+      for (const auto& h : es.history) r.es_curve_k8.emplace_back(h.evaluations, h.best);
+    }
+    SelectionRow row2{k, "es", es.oi, 0, ""};
+    row2.error_mean_m = verify(joints_of(es.codes), row2.note);
+    r.rows.push_back(row2);
+    if (!o.quiet) std::fprintf(stderr, "select-experiment: k = %d done\n", k);
+  }
+  return r;
+}
+
+std::string format_selection_table(const SelectionExperimentResult& r) {
+  std::ostringstream o;
+  char buf[256];
+  o << "Fig. 12 equivalent: observability index O1 and Trial 1 verification error (geometric calibration\n"
+       "on the twin's measurements of the chosen points, commands through the compensator)\n";
+  std::snprintf(buf, sizeof buf, "%4s %-14s %8s %14s\n", "k", "set", "O1", "error mean mm");
+  o << buf;
+  for (const auto& row : r.rows) {
+    std::snprintf(buf, sizeof buf, "%4d %-14s %8.4f %14s %s\n", row.k, row.stage.c_str(), row.oi,
+                  row.error_mean_m < 0 ? "failed" : std::to_string(row.error_mean_m * 1e3).substr(0, 6).c_str(),
+                  row.note.c_str());
+    o << buf;
+  }
+  o << "\nOI reached vs O1 evaluations, k = 8 (GA population 6; DETMAX-style exchange over 9^3 candidates;\n"
+       "(1+1)-ES with 1/5th-rule step size):\n";
+  std::snprintf(buf, sizeof buf, "%12s %10s %10s %10s\n", "evaluations", "GA", "exchange", "(1+1)-ES");
+  o << buf;
+  auto at = [](const std::vector<std::pair<std::size_t, double>>& c, std::size_t e) {
+    double b = 0;
+    for (const auto& [ev, v] : c) {
+      if (ev <= e) b = std::max(b, v);
+    }
+    return b;
+  };
+  for (std::size_t e : {6u, 60u, 300u, 1000u, 3000u, 6006u}) {
+    std::snprintf(buf, sizeof buf, "%12zu %10.4f %10.4f %10.4f\n", e, at(r.ga_curve_k8, e), at(r.exchange_curve_k8, e),
+                  at(r.es_curve_k8, e));
+    o << buf;
+  }
+  std::snprintf(buf, sizeof buf, "GA k = 8, 1000 generations: %.3f s\n", r.ga_seconds_k8);
+  o << buf;
+  return o.str();
+}
+
+std::vector<std::string> write_fig12_13(const SelectionExperimentResult& r, const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir + "/fig12.csv");
+    f << "k,stage,oi,error_mm\n";
+    for (const auto& row : r.rows) {
+      if (row.error_mean_m >= 0) f << row.k << "," << row.stage << "," << row.oi << "," << row.error_mean_m * 1e3 << "\n";
+    }
+    std::ofstream g(dir + "/fig13.csv");
+    g << "x_mm,y_mm,z_mm\n";
+    for (const auto& p : r.ga8_points_base) g << p.x() * 1e3 << "," << p.y() * 1e3 << "," << p.z() * 1e3 << "\n";
+  }
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return {};
+  {
+    std::ofstream g(dir + "/fig12_13.gp");
+    g << "set terminal pngcairo size 800,550 noenhanced\nset datafile separator ','\n"
+      << "set output '" << dir << "/fig12.png'\nset title 'Fig. 12: observability index vs verification error'\n"
+      << "set xlabel 'O1'\nset ylabel 'Trial 1 mean error [mm]'\nset logscale xy\nset key outside\n"
+      << "plot '" << dir << "/fig12.csv' using (strcol(2) eq 'random' ? $3 : 1/0):4 with points pt 6 title 'random',"
+      << " '' using (strcol(2) ne 'random' && strcol(2) ne 'grid' ? $3 : 1/0):4 with points pt 7 title 'GA / exchange',"
+      << " '' using (strcol(2) eq 'grid' ? $3 : 1/0):4 with points pt 5 ps 2 title '100-point grid'\n"
+      << "unset logscale\nset output '" << dir << "/fig13.png'\nset title 'Fig. 13: 8 points chosen by the GA (base frame)'\n"
+      << "set xlabel 'x [mm]'\nset ylabel 'y [mm]'\nset zlabel 'z [mm]'\nset xrange [300:700]\nset yrange [-100:300]\n"
+      << "set zrange [450:750]\nset ticslevel 0\nsplot '" << dir << "/fig13.csv' every ::1 using 1:2:3 with points pt 7 ps 2 title 'GA points'\n";
+  }
+  if (std::system(("gnuplot '" + dir + "/fig12_13.gp' 2>/dev/null").c_str()) != 0) return {};
+  return {dir + "/fig12.png", dir + "/fig13.png"};
+}
+
+}  // namespace pa10::tools

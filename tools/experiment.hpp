@@ -40,3 +40,38 @@ std::string format_table(const ExperimentResult& r);
 std::string write_fig10(const ExperimentResult& r, const std::string& dir);
 
 }  // namespace pa10::tools
+
+namespace pa10::tools {
+
+struct SelectionExperimentOptions {
+  std::string twin_path;
+  unsigned seed = 1;
+  int generations = 1000;
+  int random_sets = 10;
+  std::vector<int> ks{8, 12, 15};
+  bool quiet = false;
+};
+
+struct SelectionRow {
+  int k = 0;
+  std::string stage;  ///< "random", "ga gen N", "exchange", "es", "grid"
+  double oi = 0;
+  double error_mean_m = -1;  ///< Trial 1 verification, geometric calibration on these points; < 0 failed
+  std::string note;
+};
+
+struct SelectionExperimentResult {
+  std::vector<SelectionRow> rows;
+  std::vector<Vector3d> ga8_points_base;  ///< the GA's final 8 points (Fig. 13)
+  double ga_seconds_k8 = 0;
+  std::vector<std::pair<std::size_t, double>> ga_curve_k8, exchange_curve_k8, es_curve_k8;  ///< evaluations -> best O1
+  const SelectionRow& find(int k, const std::string& stage) const;
+  double mean_random_oi(int k) const;
+};
+
+SelectionExperimentResult run_selection_experiment(const SelectionExperimentOptions& o);
+std::string format_selection_table(const SelectionExperimentResult& r);
+/// Fig. 12 (OI vs error) and Fig. 13 (GA points in 3-D) into `dir`; returns the PNG paths.
+std::vector<std::string> write_fig12_13(const SelectionExperimentResult& r, const std::string& dir);
+
+}  // namespace pa10::tools

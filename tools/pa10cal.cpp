@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   pa10::tools::Action run;
   pa10::tools::add_kinematics_commands(app, run);
   pa10::tools::add_calib_commands(app, run);
+  pa10::tools::add_points_commands(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

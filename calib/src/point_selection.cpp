@@ -1,0 +1,266 @@
+#include "pa10/calib/point_selection.hpp"
+
+#include "pa10/calib/identification.hpp"
+#include "pa10/compensator/errors.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+namespace pa10::calib {
+
+PointSelectionProblem::PointSelectionProblem(const KinematicModel& nominal, const JointLimits& limits,
+                                             const Vector7d& reference, const Eigen::Isometry3d& T,
+                                             const Box& box, const std::vector<int>& params)
+    : model_(nominal), limits_(limits), reference_(reference), T_(T), box_(box) {
+  // Column scaling from a 5 x 5 x 5 reference grid of the box (fixed for the whole search).
+  std::vector<Vector7d> ref;
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 5; ++j) {
+      for (int k = 0; k < 5; ++k) {
+        const Vector3d f(i / 4.0, j / 4.0, k / 4.0);
+        const Vector3d p = box.lo_m + (box.hi_m - box.lo_m).cwiseProduct(f);
+        const auto ik = solve_position_ik(model_, limits_, T_ * p, reference_, reference_);
+        if (ik.status == IkStatus::kConverged) ref.push_back(ik.q_rad);
+      }
+    }
+  }
+  if (ref.size() < 10) {
+    throw Error("point selection: only " + std::to_string(ref.size()) +
+                " of the 125 points of a 5x5x5 grid of the box are reachable by the nominal IK; choose a box inside the workspace");
+  }
+  std::vector<int> use = params;
+  if (use.empty()) {
+    // The parameters this box can identify at all (identifiability of the reference grid).
+    use = analyse_identifiability(model_, ref, geometric_mask(), 1e-3).identifiable;
+  }
+  scaling_ = column_scaling(model_, ref, use);
+}
+
+Vector3d PointSelectionProblem::decode(std::uint32_t code) const {
+  const Vector3d f((code & 0xff) / 255.0, ((code >> 8) & 0xff) / 255.0, ((code >> 16) & 0xff) / 255.0);
+  return box_.lo_m + (box_.hi_m - box_.lo_m).cwiseProduct(f);
+}
+
+std::uint32_t PointSelectionProblem::encode(const Vector3d& p) const {
+  std::uint32_t code = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double f = (p[a] - box_.lo_m[a]) / (box_.hi_m[a] - box_.lo_m[a]);
+    const auto v = static_cast<std::uint32_t>(std::clamp(std::lround(f * 255.0), 0L, 255L));
+    code |= v << (8 * a);
+  }
+  return code;
+}
+
+const PointSelectionProblem::Entry& PointSelectionProblem::entry(std::uint32_t code) {
+  auto it = cache_.find(code);
+  if (it != cache_.end()) return it->second;
+  Entry e;
+  e.repaired = code;
+  auto ik = solve_position_ik(model_, limits_, T_ * decode(code), reference_, reference_);
+  // Repair: move an unreachable point toward the box centre in eighths until the IK reaches it.
+  const Vector3d centre = 0.5 * (box_.lo_m + box_.hi_m);
+  for (int step = 1; step <= 8 && ik.status != IkStatus::kConverged; ++step) {
+    const Vector3d p = decode(code) + (centre - decode(code)) * (step / 8.0);
+    e.repaired = encode(p);
+    ik = solve_position_ik(model_, limits_, T_ * decode(e.repaired), reference_, reference_);
+  }
+  e.reachable = ik.status == IkStatus::kConverged;
+  if (!e.reachable) e.repaired = code;
+  e.q = ik.q_rad;
+  if (e.reachable) e.rows = scaled_jacobian(model_, {e.q}, scaling_);
+  return cache_.emplace(code, std::move(e)).first->second;
+}
+
+std::uint32_t PointSelectionProblem::repaired(std::uint32_t code) { return entry(code).repaired; }
+
+bool PointSelectionProblem::joints(std::uint32_t code, Vector7d& q) {
+  const Entry& e = entry(code);
+  q = e.q;
+  return e.reachable;
+}
+
+double PointSelectionProblem::fitness(const std::vector<std::uint32_t>& codes) {
+  ++evaluations_;
+  const Eigen::Index n = static_cast<Eigen::Index>(scaling_.params.size());
+  B_.resize(3 * static_cast<Eigen::Index>(codes.size()), n);
+  Eigen::Index rows = 0;
+  for (auto c : codes) {
+    const Entry& e = entry(c);
+    if (!e.reachable) continue;
+    B_.middleRows(rows, 3) = e.rows;
+    rows += 3;
+  }
+  const std::size_t reach = static_cast<std::size_t>(rows / 3);
+  if (reach == 0) return 0.0;
+  const double oi = observability_index(B_.topRows(rows), reach);
+  const double f = static_cast<double>(reach) / static_cast<double>(codes.size());
+  return oi * f * f;
+}
+
+std::vector<std::uint32_t> random_codes(int k, std::mt19937_64& rng) {
+  std::uniform_int_distribution<std::uint32_t> u(0, 0xffffff);
+  std::vector<std::uint32_t> c(k);
+  for (auto& x : c) x = u(rng);
+  return c;
+}
+
+SelectionResult select_points_ga(PointSelectionProblem& prob, const GaSettings& s,
+                                 const std::vector<int>& snaps, const std::function<void(int, double)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::mt19937_64 rng(s.seed);
+  const int k = s.points, L = 24 * k;
+  const double pm = s.mutation_probability < 0 ? 1.0 / L : s.mutation_probability;
+  std::vector<std::vector<std::uint32_t>> pop(s.population);
+  for (auto& c : pop) c = random_codes(k, rng);
+  std::vector<double> fit(s.population);
+  for (int i = 0; i < s.population; ++i) fit[i] = prob.fitness(pop[i]);
+  SelectionResult r;
+  auto best_index = [&] { return static_cast<int>(std::max_element(fit.begin(), fit.end()) - fit.begin()); };
+  auto record = [&](int gen) {
+    const int b = best_index();
+    r.history.push_back({gen, prob.evaluations(), fit[b], std::accumulate(fit.begin(), fit.end(), 0.0) / static_cast<double>(fit.size())});
+    if (std::find(snaps.begin(), snaps.end(), gen) != snaps.end()) {
+      std::vector<std::uint32_t> c = pop[b];
+      for (auto& x : c) x = prob.repaired(x);
+      r.snapshots.emplace_back(gen, c);
+    }
+  };
+  record(0);
+  std::uniform_real_distribution<double> u01(0, 1);
+  std::uniform_int_distribution<int> pick(0, s.population - 1);
+  auto tournament = [&]() -> const std::vector<std::uint32_t>& {
+    const int a = pick(rng), b = pick(rng);
+    return fit[a] >= fit[b] ? pop[a] : pop[b];
+  };
+  auto get_bit = [](const std::vector<std::uint32_t>& c, int i) { return (c[i / 24] >> (i % 24)) & 1u; };
+  auto set_bit = [](std::vector<std::uint32_t>& c, int i, std::uint32_t v) {
+    c[i / 24] = (c[i / 24] & ~(1u << (i % 24))) | (v << (i % 24));
+  };
+  std::vector<std::vector<std::uint32_t>> next(s.population);
+  for (int gen = 1; gen <= s.generations; ++gen) {
+    next[0] = pop[best_index()];  // elitism
+    for (int i = 1; i < s.population; i += 2) {
+      std::vector<std::uint32_t> a = tournament(), b = tournament();
+      if (u01(rng) < s.crossover_probability) {
+        const int cut = std::uniform_int_distribution<int>(1, L - 1)(rng);
+        for (int bit = cut; bit < L; ++bit) {
+          const auto x = get_bit(a, bit), y = get_bit(b, bit);
+          set_bit(a, bit, y);
+          set_bit(b, bit, x);
+        }
+      }
+      for (auto* c : {&a, &b}) {
+        for (int bit = 0; bit < L; ++bit) {
+          if (u01(rng) < pm) set_bit(*c, bit, get_bit(*c, bit) ^ 1u);
+        }
+      }
+      next[i] = std::move(a);
+      if (i + 1 < s.population) next[i + 1] = std::move(b);
+    }
+    pop.swap(next);
+    for (int i = 0; i < s.population; ++i) fit[i] = prob.fitness(pop[i]);
+    record(gen);
+    if (progress) progress(gen, r.history.back().best);
+  }
+  const int b = best_index();
+  r.codes = pop[b];
+  for (auto& x : r.codes) x = prob.repaired(x);
+  r.oi = fit[b];
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+SelectionResult select_points_exchange(PointSelectionProblem& prob, int k, int per_axis, std::size_t budget,
+                                       unsigned seed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::mt19937_64 rng(seed);
+  std::vector<std::uint32_t> cand;
+  for (int i = 0; i < per_axis; ++i) {
+    for (int j = 0; j < per_axis; ++j) {
+      for (int l = 0; l < per_axis; ++l) {
+        const auto v = [&](int t) { return static_cast<std::uint32_t>(std::lround(255.0 * t / (per_axis - 1))); };
+        const std::uint32_t c = v(i) | (v(j) << 8) | (v(l) << 16);
+        Vector7d q;
+        if (prob.joints(c, q)) cand.push_back(c);
+      }
+    }
+  }
+  SelectionResult r;
+  const std::size_t start = prob.evaluations();
+  std::vector<std::uint32_t> set(k);
+  for (auto& c : set) c = cand[std::uniform_int_distribution<std::size_t>(0, cand.size() - 1)(rng)];
+  double best = prob.fitness(set);
+  r.history.push_back({0, prob.evaluations() - start, best, best});
+  int round = 0;
+  bool improved = true;
+  while (improved && prob.evaluations() - start < budget) {
+    improved = false;
+    ++round;
+    // One pass: for each position, the best replacement among all candidates.
+    for (int pos = 0; pos < k && prob.evaluations() - start < budget; ++pos) {
+      std::uint32_t best_c = set[pos];
+      for (auto c : cand) {
+        if (prob.evaluations() - start >= budget) break;
+        std::vector<std::uint32_t> trial = set;
+        trial[pos] = c;
+        const double f = prob.fitness(trial);
+        if (f > best * (1 + 1e-12)) {
+          best = f;
+          best_c = c;
+          improved = true;
+        }
+      }
+      set[pos] = best_c;
+      r.history.push_back({round, prob.evaluations() - start, best, best});
+    }
+  }
+  r.codes = set;
+  r.oi = best;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+SelectionResult select_points_es(PointSelectionProblem& prob, int k, std::size_t budget, unsigned seed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n01(0, 1);
+  std::uniform_int_distribution<int> pick(0, k - 1);
+  const std::size_t start = prob.evaluations();
+  SelectionResult r;
+  std::vector<std::uint32_t> set = random_codes(k, rng);
+  for (auto& c : set) c = prob.repaired(c);
+  double best = prob.fitness(set);
+  double sigma = 0.15;  // of the box edge
+  int tries = 0, wins = 0;
+  r.history.push_back({0, prob.evaluations() - start, best, best});
+  while (prob.evaluations() - start < budget) {
+    std::vector<std::uint32_t> trial = set;
+    const int i = pick(rng);
+    std::uint32_t c = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double v = static_cast<double>((set[i] >> (8 * a)) & 0xff) + sigma * 255.0 * n01(rng);
+      c |= static_cast<std::uint32_t>(std::clamp(std::lround(v), 0L, 255L)) << (8 * a);
+    }
+    trial[i] = prob.repaired(c);
+    const double f = prob.fitness(trial);
+    ++tries;
+    if (f >= best) {
+      wins += f > best;
+      best = f;
+      set = trial;
+    }
+    if (tries == 20) {  // 1/5th success rule
+      sigma = std::clamp(sigma * (wins * 5 > tries ? 1.5 : 0.7), 1.0 / 255.0, 0.5);
+      tries = wins = 0;
+    }
+    r.history.push_back({0, prob.evaluations() - start, best, best});
+  }
+  r.codes = set;
+  r.oi = best;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace pa10::calib

@@ -1,0 +1,130 @@
+#include "pa10/calib/identification.hpp"
+#include "pa10/calib/observability.hpp"
+#include "pa10/calib/point_selection.hpp"
+#include "pa10/calib/workspace.hpp"
+#include "test_util.hpp"
+
+#include "pa10/compensator/errors.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/SVD>
+
+using namespace pa10;
+
+namespace {
+struct Setup {
+  RobotDescription r = test::pa10_robot();
+  KinematicModel m{r.nominal_parameters()};
+  JointLimits lim{r.lower_limits(), r.upper_limits()};
+  Eigen::Isometry3d T = calib::tracker_from_base(r.nominal_parameters());
+  std::vector<Vector7d> grid_q() const {
+    std::vector<Vector7d> q;
+    for (const auto& p : calib::paper_grid_base()) {
+      q.push_back(solve_position_ik(m, lim, T * p, r.reference_posture_rad, r.reference_posture_rad).q_rad);
+    }
+    return q;
+  }
+};
+}  // namespace
+
+TEST_CASE("indices from hand-computed singular values", "[oi]") {
+  Eigen::VectorXd sv(3);
+  sv << 4, 2, 1;
+  const auto o = calib::indices_from_singular_values(sv, 2);
+  CHECK(o.O1 == Approx(2.0 / std::sqrt(2.0)));  // (4*2*1)^(1/3) / sqrt(2)
+  CHECK(o.O2 == Approx(0.25));
+  CHECK(o.O3 == Approx(1.0));
+  CHECK(o.O4 == Approx(0.25));
+  CHECK(o.effective_rank == 3);
+  // A diagonal B: the fast O1 (via Cholesky of B^T B) equals the definition.
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(6, 3);
+  B(0, 0) = 4;
+  B(1, 1) = 2;
+  B(5, 2) = 1;
+  CHECK(calib::observability_index(B, 2) == Approx(o.O1).epsilon(1e-12));
+  // Rank-deficient: O1 is 0, never NaN.
+  B(5, 2) = 0;
+  CHECK(calib::observability_index(B, 2) == 0.0);
+}
+
+TEST_CASE("indices agree with a brute-force SVD of a finite-difference Jacobian", "[oi]") {
+  Setup s;
+  const auto q = s.grid_q();
+  const auto id = calib::analyse_identifiability(s.m, q, geometric_mask(), 1e-3);
+  const auto sc = calib::column_scaling(s.m, q, id.identifiable);
+  const auto o = calib::observability(s.m, q, sc);
+  // Independent: finite differences of FK, own scaling, Eigen's BDC SVD.
+  const Eigen::Index n = static_cast<Eigen::Index>(id.identifiable.size());
+  Eigen::MatrixXd B(3 * q.size(), n);
+  const double h = 1e-6;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    ParamVector pp = s.m.parameters(), pm = pp;
+    pp[id.identifiable[k]] += h;
+    pm[id.identifiable[k]] -= h;
+    const KinematicModel mp(pp), mm(pm);
+    for (std::size_t i = 0; i < q.size(); ++i) B.block<3, 1>(3 * i, k) = (mp.position(q[i]) - mm.position(q[i])) / (2 * h);
+    B.col(k) /= std::sqrt(B.col(k).squaredNorm() / static_cast<double>(q.size()));
+  }
+  const Eigen::VectorXd sv = Eigen::BDCSVD<Eigen::MatrixXd>(B).singularValues();
+  double logsum = 0;
+  for (Eigen::Index i = 0; i < n; ++i) logsum += std::log(sv[i]);
+  const double O1 = std::exp(logsum / static_cast<double>(n)) / std::sqrt(static_cast<double>(q.size()));
+  CHECK(o.O1 == Approx(O1).epsilon(1e-6));
+  CHECK(o.O2 == Approx(sv[n - 1] / sv[0]).epsilon(1e-5));
+  CHECK(o.O3 == Approx(sv[n - 1]).epsilon(1e-5));
+  CHECK(o.O4 == Approx(sv[n - 1] * sv[n - 1] / sv[0]).epsilon(1e-5));
+  CHECK(calib::observability_index(calib::scaled_jacobian(s.m, q, sc), q.size()) == Approx(o.O1).epsilon(1e-9));
+  // The paper found 23 effective parameters of 37 on this grid.
+  CHECK(id.effective_rank == 23);
+}
+
+TEST_CASE("GA: deterministic per seed, far above random sets; exchange as good on the same budget", "[ga]") {
+  Setup s;
+  const calib::Box box{Vector3d(0.3, -0.1, 0.45), Vector3d(0.7, 0.3, 0.75)};
+  calib::PointSelectionProblem prob(s.m, s.lim, s.r.reference_posture_rad, s.T, box, {});
+  calib::GaSettings g;
+  g.seed = 4;
+  const auto a = calib::select_points_ga(prob, g);
+  const auto b = calib::select_points_ga(prob, g);
+  CHECK(a.codes == b.codes);
+  CHECK(a.oi == b.oi);
+  REQUIRE(a.history.size() == 1001);
+  for (std::size_t i = 1; i < a.history.size(); ++i) CHECK(a.history[i].best >= a.history[i - 1].best);  // elitism
+  std::mt19937_64 rng(99);
+  double mean = 0;
+  for (int i = 0; i < 50; ++i) mean += prob.fitness(calib::random_codes(8, rng)) / 50;
+  INFO("GA O1 " << a.oi << ", random mean " << mean);
+  CHECK(a.oi > 2.0 * mean);  // measured 2.9x (the paper reports 5.8x; see docs/observability.md)
+  const auto ex = calib::select_points_exchange(prob, 8, 9, 6006, 4);
+  CHECK(ex.oi > 0.9 * a.oi);
+  // The (1+1)-ES: at least the GA's O1 on half the GA's budget.
+  const auto es = calib::select_points_es(prob, 8, 3003, 4);
+  CHECK(es.oi > 0.97 * a.oi);
+  // Every chosen point is reachable.
+  for (auto c : a.codes) {
+    Vector7d q;
+    CHECK(prob.joints(c, q));
+  }
+}
+
+TEST_CASE("GA: a box out of reach is refused; partly unreachable points are penalised", "[ga]") {
+  Setup s;
+  const calib::Box far{Vector3d(2.0, 2.0, 2.0), Vector3d(2.4, 2.4, 2.3)};  // beyond the reach
+  CHECK_THROWS_WITH(calib::PointSelectionProblem(s.m, s.lim, s.r.reference_posture_rad, s.T, far, {}),
+                    Catch::Contains("reachable"));
+  // A box that sticks out of the workspace: the GA keeps only reachable points.
+  const calib::Box big{Vector3d(0.3, -0.1, 0.45), Vector3d(1.3, 0.3, 0.75)};
+  calib::PointSelectionProblem prob(s.m, s.lim, s.r.reference_posture_rad, s.T, big, {});
+  // A point out of reach is repaired toward the centre, into reach.
+  const std::uint32_t out = prob.encode(Vector3d(1.3, 0.3, 0.75));
+  Vector7d q;
+  REQUIRE(prob.joints(out, q));
+  CHECK(prob.repaired(out) != out);
+  CHECK((s.m.position(q) - s.T * prob.decode(prob.repaired(out))).norm() < 1e-9);
+  CHECK((s.T * prob.decode(out) - s.m.position(q)).norm() > 0.05);
+  calib::GaSettings g;
+  g.generations = 300;
+  const auto r = calib::select_points_ga(prob, g);
+  for (auto c : r.codes) CHECK(prob.joints(c, q));
+}

@@ -1,0 +1,179 @@
+// pa10cal oi / select-points / select-experiment.
+#include "commands.hpp"
+#include "experiment.hpp"
+#include "pa10/calib/csv.hpp"
+#include "pa10/calib/identification.hpp"
+#include "pa10/calib/point_selection.hpp"
+#include "pa10/calib/robot_io.hpp"
+#include "pa10/calib/workspace.hpp"
+#include "pa10/compensator/errors.hpp"
+
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <unistd.h>
+
+namespace pa10::tools {
+namespace {
+
+calib::Box parse_box(const std::string& s) {
+  std::stringstream ss(s);
+  std::string item;
+  std::vector<double> v;
+  while (std::getline(ss, item, ',')) {
+    try {
+      v.push_back(std::stod(item) * 1e-3);
+    } catch (const std::exception&) {
+      throw Error("--box: not a number: '" + item + "'");
+    }
+  }
+  if (v.size() != 6) throw Error("--box: expected xmin,xmax,ymin,ymax,zmin,zmax in mm");
+  calib::Box b{Vector3d(v[0], v[2], v[4]), Vector3d(v[1], v[3], v[5])};
+  if ((b.lo_m.array() >= b.hi_m.array()).any()) throw Error("--box: each min must be < its max");
+  return b;
+}
+
+}  // namespace
+
+std::string shipped_twin();
+
+void add_points_commands(CLI::App& app, Action& run) {
+  struct Opts {
+    std::string robot = shipped_robot("pa10-7c"), joints, targets, frame = "base",
+                box = "300,700,-100,300,450,750", out = "-", history, twin = shipped_twin(), out_dir = "selection";
+    int count = 8, generations = 1000, population = 6;
+    unsigned seed = 1;
+  };
+  auto o = std::make_shared<Opts>();
+
+  auto* oi = app.add_subcommand(
+      "oi", "Observability of a point set: O1 (the paper's OI, Borm & Menq), O2 (inverse condition number), O3 "
+            "(minimum singular value), O4 (noise amplification), the singular values of the column-scaled "
+            "parameter Jacobian and its effective rank (docs/observability.md).");
+  oi->add_option("--robot", o->robot, "Robot description")->capture_default_str();
+  auto* jo = oi->add_option("--joints", o->joints, "Joints CSV (q1_rad..q7_rad)");
+  oi->add_option("--targets", o->targets, "Targets CSV (x_mm,y_mm,z_mm), solved by nominal IK")->excludes(jo);
+  oi->add_option("--frame", o->frame, "Frame of --targets: base or tracker")
+      ->check(CLI::IsMember({"tracker", "base"}))
+      ->capture_default_str();
+  oi->callback([o, &run] {
+    run = [o] {
+      const auto robot = calib::load_robot_yaml(o->robot);
+      const KinematicModel model(robot.nominal_parameters());
+      std::vector<Vector7d> q;
+      if (!o->joints.empty()) {
+        q = calib::joints_from(calib::read_csv(o->joints));
+      } else if (!o->targets.empty()) {
+        auto t = calib::positions_from(calib::read_csv(o->targets));
+        if (o->frame == "base") t = calib::transform(calib::tracker_from_base(model.parameters()), t);
+        const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
+        for (const auto& x : t) {
+          const auto ik = solve_position_ik(model, lim, x, robot.reference_posture_rad, robot.reference_posture_rad);
+          if (ik.status != IkStatus::kConverged) throw Error("oi: a target is unreachable by IK: " + std::string(to_string(ik.status)));
+          q.push_back(ik.q_rad);
+        }
+      } else {
+        throw Error("oi: give --joints or --targets");
+      }
+      const auto id = calib::analyse_identifiability(model, q, geometric_mask(), 1e-3);
+      const auto sc = calib::column_scaling(model, q, id.identifiable);
+      const auto ind = calib::observability(model, q, sc, 1e-3);
+      std::printf("points %zu, identifiable geometric parameters %zu of 37 (threshold 1e-3)\n", q.size(), id.identifiable.size());
+      std::printf("O1 (OI) %.6g\nO2 %.6g\nO3 %.6g\nO4 %.6g\neffective rank %d of %zu\n", ind.O1, ind.O2, ind.O3, ind.O4,
+                  ind.effective_rank, id.identifiable.size());
+      std::printf("singular values (scaled, over the identifiable parameters):");
+      for (Eigen::Index i = 0; i < ind.singular_values.size(); ++i) std::printf(" %.4g", ind.singular_values[i]);
+      std::printf("\nfull-set singular values (all 37, scaled by column norms):");
+      for (Eigen::Index i = 0; i < id.singular_values.size(); ++i) std::printf(" %.3g", id.singular_values[i]);
+      std::printf("\nnot identifiable:");
+      for (int i : id.unidentifiable) std::printf(" %s", parameter_table()[i].name.c_str());
+      std::printf("\n");
+      return 0;
+    };
+  });
+
+  auto* sp = app.add_subcommand(
+      "select-points",
+      "Choose measuring points that maximise O1 with the paper's genetic algorithm (k points x 3 coordinates x 8 "
+      "bits in a box, population 6, tournament selection, single-point crossover, bit-flip mutation, elitism). "
+      "Points the nominal IK cannot reach within the joint limits contribute nothing and the fitness is multiplied "
+      "by (reachable/k)^2. Writes the targets CSV (x_mm,y_mm,z_mm in --frame) and optionally the OI history.");
+  sp->add_option("--robot", o->robot, "Robot description")->capture_default_str();
+  sp->add_option("--count", o->count, "Number of points k")->check(CLI::Range(1, 1000))->capture_default_str();
+  sp->add_option("--box", o->box, "xmin,xmax,ymin,ymax,zmin,zmax [mm] in --frame")->capture_default_str();
+  sp->add_option("--frame", o->frame, "Frame of the box and the output: base or tracker")
+      ->check(CLI::IsMember({"tracker", "base"}))
+      ->capture_default_str();
+  sp->add_option("--generations", o->generations, "GA generations")->check(CLI::Range(0, 10000000))->capture_default_str();
+  sp->add_option("--population", o->population, "GA population")->check(CLI::Range(2, 100000))->capture_default_str();
+  sp->add_option("--seed", o->seed, "Seed")->capture_default_str();
+  sp->add_option("--history", o->history, "OI history CSV (generation,evaluations,best_oi,mean_oi)");
+  sp->add_option("--out", o->out, "Targets CSV, '-' = stdout")->capture_default_str();
+  sp->callback([o, &run] {
+    run = [o] {
+      const auto robot = calib::load_robot_yaml(o->robot);
+      const KinematicModel model(robot.nominal_parameters());
+      const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
+      const Eigen::Isometry3d T = o->frame == "base" ? calib::tracker_from_base(model.parameters()) : Eigen::Isometry3d::Identity();
+      calib::PointSelectionProblem prob(model, lim, robot.reference_posture_rad, T, parse_box(o->box), {});
+      calib::GaSettings gs;
+      gs.points = o->count;
+      gs.generations = o->generations;
+      gs.population = o->population;
+      gs.seed = o->seed;
+      const bool tty = ::isatty(2);
+      const int every = std::max(1, o->generations / 50);
+      const auto res = calib::select_points_ga(prob, gs, {}, [&](int gen, double best) {
+        if (gen % every && gen != o->generations) return;
+        const int w = 40, done = static_cast<int>(40.0 * gen / std::max(1, o->generations));
+        if (tty) {
+          std::fprintf(stderr, "\r[%s%s] %d/%d  O1 %.4f", std::string(done, '#').c_str(), std::string(w - done, '.').c_str(),
+                       gen, o->generations, best);
+        } else if (gen % (every * 10) == 0 || gen == o->generations) {
+          std::fprintf(stderr, "select-points: generation %d/%d, best O1 %.4f\n", gen, o->generations, best);
+        }
+      });
+      if (tty) std::fprintf(stderr, "\n");
+      std::vector<Vector3d> pts;
+      for (auto c : res.codes) pts.push_back(prob.decode(c));
+      calib::write_positions(o->out, pts, "select-points: k=" + std::to_string(o->count) + " O1=" + std::to_string(res.oi) +
+                                              " seed=" + std::to_string(o->seed) + ", " + o->frame + " frame");
+      if (!o->history.empty()) {
+        calib::CsvWriter h(o->history, {"generation", "evaluations", "best_oi", "mean_oi"});
+        for (const auto& x : res.history) h.row({double(x.generation), double(x.evaluations), x.best, x.mean});
+      }
+      std::fprintf(stderr, "select-points: O1 %.4f after %d generations (%zu evaluations, %.3f s)\n", res.oi,
+                   o->generations, prob.evaluations(), res.seconds);
+      return 0;
+    };
+  });
+
+  auto* se = app.add_subcommand(
+      "select-experiment",
+      "The paper's Fig. 12/13 on the digital twin: for k = 8, 12, 15, O1 and the Trial 1 verification error of "
+      "random sets, of the GA at several generations and of the exchange optimiser, with the 100-point grid for "
+      "reference; prints the table and the OI-vs-evaluations comparison, writes fig12.png and fig13.png.");
+  se->add_option("--twin", o->twin, "Twin file")->capture_default_str();
+  se->add_option("--seed", o->seed, "Seed")->capture_default_str();
+  se->add_option("--generations", o->generations, "GA generations")->capture_default_str();
+  se->add_option("--out-dir", o->out_dir, "Folder for the plots")->capture_default_str();
+  se->callback([o, &run] {
+    run = [o] {
+      SelectionExperimentOptions so;
+      so.twin_path = o->twin;
+      so.seed = o->seed;
+      so.generations = o->generations;
+      const auto r = run_selection_experiment(so);
+      std::printf("%s", format_selection_table(r).c_str());
+      for (int k : so.ks) {
+        std::printf("k = %2d: GA O1 %.4f = %.1fx the mean of random sets (%.4f)\n", k,
+                    r.find(k, "ga gen " + std::to_string(so.generations)).oi,
+                    r.find(k, "ga gen " + std::to_string(so.generations)).oi / r.mean_random_oi(k), r.mean_random_oi(k));
+      }
+      for (const auto& p : write_fig12_13(r, o->out_dir)) std::printf("plot: %s\n", p.c_str());
+      return 0;
+    };
+  });
+}
+
+}  // namespace pa10::tools
