@@ -31,6 +31,7 @@ target_include_directories(pa10_alloc_hook PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 add_subdirectory(firmware_iface)
 add_subdirectory(compensator)
 add_subdirectory(calib)
+add_subdirectory(drivers)
 add_subdirectory(vcan)
 add_subdirectory(tools)
 

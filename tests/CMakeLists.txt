@@ -20,6 +20,11 @@ target_compile_definitions(pa10_calib_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_S
   PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: ")
 
+# CAN protocol and driver/emulator over the in-process bus.
+add_executable(pa10_can_tests test_can.cpp)
+target_link_libraries(pa10_can_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan pa10::firmware_iface)
+catch_discover_tests(pa10_can_tests TEST_PREFIX "can: ")
+
 # FK cross-check against KDL (an implementation nobody here wrote).
 add_executable(pa10_kdl_tests test_kdl.cpp)
 target_include_directories(pa10_kdl_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS})

@@ -1,6 +1,7 @@
 // pa10cal: calibration and compensation of a 7-axis arm measured with a laser tracker.
 #include "commands.hpp"
 #include "pa10/compensator/errors.hpp"
+#include "pa10/drivers/can_bus.hpp"
 
 #include <cstdio>
 #include <exception>
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   pa10::tools::add_kinematics_commands(app, run);
   pa10::tools::add_calib_commands(app, run);
   pa10::tools::add_points_commands(app, run);
+  pa10::tools::add_drive_commands(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -29,6 +31,9 @@ int main(int argc, char** argv) {
   }
   try {
     return run ? run() : 0;
+  } catch (const pa10::drivers::CanError& e) {
+    std::fprintf(stderr, "pa10cal: CAN error: %s\n", e.what());
+    return 2;
   } catch (const pa10::Error& e) {
     std::fprintf(stderr, "pa10cal: error: %s\n", e.what());
     return 2;

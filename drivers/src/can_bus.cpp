@@ -1,0 +1,211 @@
+#include "pa10/drivers/can_bus.hpp"
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/posix/stream_descriptor.hpp>
+
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <mutex>
+
+namespace pa10::drivers {
+namespace {
+
+std::chrono::nanoseconds steady_now() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch());
+}
+
+class SocketCanBus final : public CanBus {
+ public:
+  explicit SocketCanBus(const std::string& ifname) : ifname_(ifname), desc_(ctx_) {
+    const int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
+    if (fd < 0) throw CanError("SocketCAN: socket(PF_CAN) failed (" + std::string(std::strerror(errno)) + "): this kernel has no CAN support");
+    ifreq ifr{};
+    std::strncpy(ifr.ifr_name, ifname.c_str(), IFNAMSIZ - 1);
+    if (::ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
+      ::close(fd);
+      throw CanError("SocketCAN: no interface '" + ifname + "' (" + std::strerror(errno) + ")");
+    }
+    const can_err_mask_t err_mask = CAN_ERR_MASK;
+    ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask);
+    const int one = 1;
+    ::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one);
+    sockaddr_can addr{};
+    addr.can_family = AF_CAN;
+    addr.can_ifindex = ifr.ifr_ifindex;
+    if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) {
+      ::close(fd);
+      throw CanError("SocketCAN: bind to '" + ifname + "' failed (" + std::strerror(errno) + ")");
+    }
+    desc_.assign(fd);
+  }
+
+  void send(const fw::Frame& f) override {
+    can_frame cf{};
+    cf.can_id = f.id & CAN_SFF_MASK;
+    cf.can_dlc = f.dlc;
+    std::memcpy(cf.data, f.data.data(), 8);
+    for (int attempt = 0;; ++attempt) {
+      const ssize_t n = ::write(desc_.native_handle(), &cf, sizeof cf);
+      if (n == static_cast<ssize_t>(sizeof cf)) return;
+      if (n < 0 && errno == ENOBUFS && attempt < 50) {  // tx queue full: give it 20 us
+        ::usleep(20);
+        continue;
+      }
+      throw CanError("SocketCAN " + ifname_ + ": write of frame 0x" + hex(f.id) + " failed (" + std::strerror(errno) + ")");
+    }
+  }
+
+  std::optional<Received> receive(std::chrono::microseconds timeout) override {
+    if (auto r = read_now()) return r;
+    // Wait for readability on Asio, bounded by the timeout.
+    bool ready = false;
+    desc_.async_wait(boost::asio::posix::stream_descriptor::wait_read, [&](const boost::system::error_code& ec) { ready = !ec; });
+    ctx_.restart();
+    ctx_.run_for(timeout);
+    if (!ready) {
+      desc_.cancel();
+      ctx_.restart();
+      ctx_.poll();  // let the cancelled handler run
+      return std::nullopt;
+    }
+    return read_now();
+  }
+
+  void set_filters(const std::vector<std::uint32_t>& ids) override {
+    std::vector<can_filter> f;
+    for (auto id : ids) f.push_back({id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
+    if (ids.empty()) f.push_back({0, 0});
+    ::setsockopt(desc_.native_handle(), SOL_CAN_RAW, CAN_RAW_FILTER, f.data(), static_cast<socklen_t>(f.size() * sizeof(can_filter)));
+  }
+  std::string name() const override { return ifname_; }
+
+ private:
+  static std::string hex(std::uint32_t v) {
+    char b[16];
+    std::snprintf(b, sizeof b, "%03X", v);
+    return b;
+  }
+  std::optional<Received> read_now() {
+    can_frame cf{};
+    iovec iov{&cf, sizeof cf};
+    alignas(cmsghdr) char ctrl[CMSG_SPACE(sizeof(timespec)) + 64];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = ctrl;
+    msg.msg_controllen = sizeof ctrl;
+    const ssize_t n = ::recvmsg(desc_.native_handle(), &msg, MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno == EAGAIN || errno == EWOULDBLOCK) return std::nullopt;
+      throw CanError("SocketCAN " + ifname_ + ": read failed (" + std::strerror(errno) + ")");
+    }
+    Received r;
+    r.timestamp = steady_now();
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS) {
+        timespec ts;
+        std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+        r.timestamp = std::chrono::seconds(ts.tv_sec) + std::chrono::nanoseconds(ts.tv_nsec);
+      }
+    }
+    if (cf.can_id & CAN_ERR_FLAG) {
+      r.error_frame = true;
+      r.bus_off = (cf.can_id & CAN_ERR_BUSOFF) != 0;
+      r.frame.id = cf.can_id & CAN_ERR_MASK;
+    } else {
+      r.frame.id = cf.can_id & CAN_SFF_MASK;
+    }
+    r.frame.dlc = cf.can_dlc;
+    std::memcpy(r.frame.data.data(), cf.data, 8);
+    return r;
+  }
+  std::string ifname_;
+  boost::asio::io_context ctx_;
+  boost::asio::posix::stream_descriptor desc_;
+};
+
+}  // namespace
+
+struct LoopbackHub::Impl {
+  struct Queue {
+    std::mutex m;
+    std::condition_variable cv;
+    std::deque<Received> q;
+    std::vector<std::uint32_t> filters;
+  };
+  std::mutex m;
+  std::vector<std::weak_ptr<Queue>> queues;
+};
+
+namespace {
+class LoopbackBus final : public CanBus {
+ public:
+  LoopbackBus(std::shared_ptr<LoopbackHub::Impl> hub, std::string name) : hub_(std::move(hub)), name_(std::move(name)) {
+    me_ = std::make_shared<LoopbackHub::Impl::Queue>();
+    std::lock_guard<std::mutex> l(hub_->m);
+    hub_->queues.push_back(me_);
+  }
+  void send(const fw::Frame& f) override {
+    Received r;
+    r.frame = f;
+    r.timestamp = steady_now();
+    std::lock_guard<std::mutex> l(hub_->m);
+    for (auto& w : hub_->queues) {
+      auto q = w.lock();
+      if (!q || q == me_) continue;
+      std::lock_guard<std::mutex> lq(q->m);
+      if (!q->filters.empty() && std::find(q->filters.begin(), q->filters.end(), f.id) == q->filters.end()) continue;
+      q->q.push_back(r);
+      q->cv.notify_one();
+    }
+  }
+  std::optional<Received> receive(std::chrono::microseconds timeout) override {
+    std::unique_lock<std::mutex> l(me_->m);
+    if (!me_->cv.wait_for(l, timeout, [&] { return !me_->q.empty(); })) return std::nullopt;
+    Received r = me_->q.front();
+    me_->q.pop_front();
+    return r;
+  }
+  void set_filters(const std::vector<std::uint32_t>& ids) override {
+    std::lock_guard<std::mutex> l(me_->m);
+    me_->filters = ids;
+  }
+  std::string name() const override { return name_; }
+
+ private:
+  std::shared_ptr<LoopbackHub::Impl> hub_;
+  std::shared_ptr<LoopbackHub::Impl::Queue> me_;
+  std::string name_;
+};
+}  // namespace
+
+std::shared_ptr<LoopbackHub> LoopbackHub::create() {
+  auto h = std::make_shared<LoopbackHub>();
+  h->impl_ = std::make_shared<Impl>();
+  return h;
+}
+
+std::unique_ptr<CanBus> LoopbackHub::endpoint(const std::string& name) { return std::make_unique<LoopbackBus>(impl_, name); }
+
+std::unique_ptr<CanBus> open_socketcan(const std::string& ifname) { return std::make_unique<SocketCanBus>(ifname); }
+
+std::unique_ptr<CanBus> open_bus(const std::string& spec, const std::shared_ptr<LoopbackHub>& hub) {
+  if (spec == "loopback") {
+    if (!hub) throw CanError("CAN 'loopback' needs an in-process hub (use it from pa10cal's embedded mode)");
+    return hub->endpoint();
+  }
+  return open_socketcan(spec);
+}
+
+}  // namespace pa10::drivers

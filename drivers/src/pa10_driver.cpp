@@ -1,0 +1,212 @@
+#include "pa10/drivers/pa10_driver.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <thread>
+
+namespace pa10::drivers {
+
+std::string_view to_string(DriverFault f) {
+  switch (f) {
+    case DriverFault::kNone: return "none";
+    case DriverFault::kFeedbackTimeout: return "feedback-timeout";
+    case DriverFault::kWrongDlc: return "wrong-dlc";
+    case DriverFault::kUnknownId: return "unknown-id";
+    case DriverFault::kOutOfRange: return "out-of-range";
+    case DriverFault::kSequenceGap: return "sequence-gap";
+    case DriverFault::kControllerFault: return "controller-fault";
+    case DriverFault::kBusOff: return "bus-off";
+    case DriverFault::kBringUpFailed: return "bring-up-failed";
+  }
+  return "?";
+}
+
+Pa10Driver::Pa10Driver(CanBus& bus, const DriverConfig& cfg) : bus_(bus), cfg_(cfg) {}
+
+void Pa10Driver::set_fault(DriverFault f, const std::string& msg) {
+  if (fault_ != DriverFault::kNone) return;  // keep the first cause
+  fault_ = f;
+  fault_msg_ = std::string(to_string(f)) + ": " + msg;
+}
+
+namespace {
+std::string hex(std::uint32_t v) {
+  char b[16];
+  std::snprintf(b, sizeof b, "0x%03X", v);
+  return b;
+}
+}  // namespace
+
+CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlword) {
+  ++stats_.cycles;
+  sync_ = fw::next_sync_counter(sync_);
+  // Targets in counts; the caller has validated them against limits and step.
+  std::array<std::int32_t, 7> c{};
+  for (int j = 0; j < 7; ++j) c[j] = fw::to_counts(target[j]).value_or(0);
+  bus_.send(fw::encode_sync(sync_));
+  bus_.send(fw::encode_positions(fw::kIdRpdo1, {{c[0], c[1], c[2]}}));
+  bus_.send(fw::encode_positions(fw::kIdRpdo2, {{c[3], c[4], c[5]}}));
+  bus_.send(fw::encode_command({c[6], controlword, sync_, controlword == fw::cw::kEnableOperation}));
+  // Feedback of this SYNC: TPDO1, 2, 3 with sequence = sync_ (TPDO3 carries it; 1 and 2 precede it).
+  const auto deadline = std::chrono::steady_clock::now() + cfg_.feedback_timeout;
+  bool got1 = false, got2 = false, got3 = false;
+  Feedback f = fb_;
+  while (!(got1 && got2 && got3)) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) break;
+    auto r = bus_.receive(std::chrono::duration_cast<std::chrono::microseconds>(deadline - now));
+    if (!r) break;
+    if (r->error_frame) {
+      if (r->bus_off) set_fault(DriverFault::kBusOff, "bus-off reported on " + bus_.name());
+      continue;
+    }
+    const auto& fr = r->frame;
+    const std::uint8_t want = fw::expected_dlc(fr.id);
+    if (want == 0 || fr.id == fw::kIdSync || fr.id == fw::kIdRpdo1 || fr.id == fw::kIdRpdo2 || fr.id == fw::kIdRpdo3 ||
+        fr.id == fw::kIdNmt) {
+      if (fr.id == fw::kIdFaultInject) continue;  // test hook for the emulator, not ours
+      set_fault(DriverFault::kUnknownId, "frame " + hex(fr.id) + " is not one the controller sends");
+      continue;
+    }
+    if (fr.dlc != want) {
+      set_fault(DriverFault::kWrongDlc, "frame " + hex(fr.id) + " has DLC " + std::to_string(fr.dlc) + ", expected " + std::to_string(want));
+      continue;
+    }
+    if (fr.id == fw::kIdHeartbeat) continue;
+    if (fr.id == fw::kIdEmcy) {
+      const auto e = fw::decode_emcy(fr);
+      if (e.code != fw::ErrorCode::kNone) {
+        set_fault(DriverFault::kControllerFault, "EMCY " + std::string(fw::to_string(e.code)) + " (joint " + std::to_string(e.joint) + ")");
+      }
+      continue;
+    }
+    if (fr.id == fw::kIdTpdo1 || fr.id == fw::kIdTpdo2) {
+      const auto p = fw::decode_positions(fr);
+      const int base = fr.id == fw::kIdTpdo1 ? 0 : 3;
+      for (int i = 0; i < 3; ++i) f.q_rad[base + i] = fw::to_rad(p.counts[i]);
+      (fr.id == fw::kIdTpdo1 ? got1 : got2) = true;
+      continue;
+    }
+    // TPDO3
+    const auto s = fw::decode_status(fr);
+    const auto st = fw::state_from_statusword(s.statusword);
+    if (!st) {
+      set_fault(DriverFault::kOutOfRange, "statusword 0x" + std::to_string(s.statusword) + " codes no state");
+      continue;
+    }
+    if (s.sequence != sync_) {
+      const std::uint8_t prev = sync_ == 1 ? fw::kSyncCounterMax : static_cast<std::uint8_t>(sync_ - 1);
+      if (s.sequence == prev) {
+        ++stats_.late;  // the previous cycle's answer, late: ignore it
+        got1 = got2 = false;
+        continue;
+      }
+      set_fault(DriverFault::kSequenceGap, "feedback answers SYNC " + std::to_string(s.sequence) + ", expected " + std::to_string(sync_));
+      continue;
+    }
+    f.q_rad[6] = fw::to_rad(s.joint7_counts);
+    f.statusword = s.statusword;
+    f.state = *st;
+    f.sequence = s.sequence;
+    f.stamp = r->timestamp;
+    got3 = true;
+  }
+  if (got1 && got2 && got3) {
+    // Out of range: beyond the joint limits by more than 0.05 rad is no real arm's position.
+    for (int j = 0; j < 7; ++j) {
+      if (f.q_rad[j] < cfg_.lower_rad[j] - 0.05 || f.q_rad[j] > cfg_.upper_rad[j] + 0.05) {
+        set_fault(DriverFault::kOutOfRange, "joint " + std::to_string(j + 1) + " reports " + std::to_string(f.q_rad[j]) + " rad");
+      }
+    }
+    if (f.state == fw::State::kFault && fault_ == DriverFault::kNone) set_fault(DriverFault::kControllerFault, "statusword reports fault");
+    fb_ = f;
+    have_fb_ = true;
+    missed_in_row_ = 0;
+    return fault_ == DriverFault::kNone ? CycleStatus::kOk : CycleStatus::kFaulted;
+  }
+  ++stats_.missed;
+  if (++missed_in_row_ >= cfg_.max_missed) {
+    set_fault(DriverFault::kFeedbackTimeout, std::to_string(missed_in_row_) + " cycles without complete feedback");
+  }
+  return fault_ == DriverFault::kNone ? CycleStatus::kMissedFeedback : CycleStatus::kFaulted;
+}
+
+CycleStatus Pa10Driver::cycle(const Vector7d& target) {
+  if (fault_ != DriverFault::kNone) {
+    // Hold: quick stop at the last target; never a new one.
+    exchange(have_target_ ? last_target_ : fb_.q_rad, fw::cw::kQuickStop);
+    return CycleStatus::kFaulted;
+  }
+  bool ok = target.allFinite();
+  for (int j = 0; ok && j < 7; ++j) {
+    ok = target[j] >= cfg_.lower_rad[j] && target[j] <= cfg_.upper_rad[j] &&
+         (!have_target_ || std::abs(target[j] - last_target_[j]) <= cfg_.max_step_rad);
+  }
+  if (!ok) {
+    ++stats_.refused;
+    const CycleStatus s = exchange(have_target_ ? last_target_ : fb_.q_rad, controlword_);
+    return s == CycleStatus::kFaulted ? s : CycleStatus::kTargetRefused;
+  }
+  last_target_ = target;
+  have_target_ = true;
+  return exchange(target, controlword_);
+}
+
+CycleStatus Pa10Driver::command(std::uint16_t controlword) {
+  controlword_ = controlword;
+  return exchange(have_target_ ? last_target_ : fb_.q_rad, controlword);
+}
+
+void Pa10Driver::bring_up(std::chrono::milliseconds timeout) {
+  bus_.send(fw::encode_nmt(fw::NmtCommand::kStart));
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  auto next = std::chrono::steady_clock::now();
+  auto wait_cycle = [&] {
+    next += std::chrono::microseconds(2000);
+    std::this_thread::sleep_until(next);
+  };
+  // First feedback: learn the actual position so that holding it is the first target.
+  std::uint16_t cwd = fw::cw::kShutdown;
+  if (fb_.state == fw::State::kFault) cwd = fw::cw::kFaultReset;
+  while (std::chrono::steady_clock::now() < end) {
+    const CycleStatus s = command(cwd);
+    if (s == CycleStatus::kFaulted) throw CanError("PA10 bring-up: " + fault_msg_);
+    if (have_fb_ && !have_target_) {
+      last_target_ = fb_.q_rad;
+      have_target_ = true;
+    }
+    if (have_fb_) {
+      switch (fb_.state) {
+        case fw::State::kFault: cwd = cwd == fw::cw::kFaultReset ? fw::cw::kShutdown : fw::cw::kFaultReset; break;
+        case fw::State::kSwitchOnDisabled: cwd = fw::cw::kShutdown; break;
+        case fw::State::kReadyToSwitchOn: cwd = fw::cw::kSwitchOn; break;
+        case fw::State::kSwitchedOn: cwd = fw::cw::kEnableOperation; break;
+        case fw::State::kOperationEnabled:
+          controlword_ = fw::cw::kEnableOperation;
+          last_target_ = fb_.q_rad;
+          return;
+        default: cwd = fw::cw::kDisableVoltage; break;
+      }
+    }
+    wait_cycle();
+  }
+  set_fault(DriverFault::kBringUpFailed, std::string("stuck in ") + std::string(fw::to_string(fb_.state)));
+  throw CanError("PA10 bring-up on " + bus_.name() + ": " + fault_msg_);
+}
+
+void Pa10Driver::hold_and_shutdown() {
+  auto next = std::chrono::steady_clock::now();
+  for (int i = 0; i < 10; ++i) {  // quick stop, held for 20 ms
+    command(fw::cw::kQuickStop);
+    next += std::chrono::microseconds(2000);
+    std::this_thread::sleep_until(next);
+  }
+  for (int i = 0; i < 3; ++i) {
+    command(fw::cw::kDisableVoltage);
+    next += std::chrono::microseconds(2000);
+    std::this_thread::sleep_until(next);
+  }
+  bus_.send(fw::encode_nmt(fw::NmtCommand::kStop));
+}
+
+}  // namespace pa10::drivers

@@ -1,0 +1,93 @@
+#pragma once
+/// @file pa10_driver.hpp
+/// The PA10 driver: brings the servo controller through its CiA 402 states, streams joint
+/// targets every cycle (the driver is the SYNC producer), decodes feedback, counts missed
+/// cycles, and faults safely when feedback stops, is late or malformed. It never sends a target
+/// outside the joint limits or beyond the per-cycle step bound (docs/can-protocol.md).
+#include "pa10/compensator/parameters.hpp"
+#include "pa10/drivers/can_bus.hpp"
+
+#include <chrono>
+#include <string>
+#include <string_view>
+
+namespace pa10::drivers {
+
+enum class DriverFault : int {
+  kNone = 0,
+  kFeedbackTimeout,   ///< max_missed consecutive cycles without complete feedback
+  kWrongDlc,
+  kUnknownId,
+  kOutOfRange,        ///< a position or statusword that cannot be
+  kSequenceGap,       ///< feedback answering neither this SYNC nor the previous one
+  kControllerFault,   ///< the controller reported a fault (EMCY or statusword)
+  kBusOff,
+  kBringUpFailed,
+};
+std::string_view to_string(DriverFault f);
+
+enum class CycleStatus : int {
+  kOk = 0,
+  kTargetRefused,  ///< outside limits / beyond the step bound: the previous target was sent instead
+  kMissedFeedback, ///< no complete feedback this cycle (not yet a fault)
+  kFaulted,        ///< the driver is in fault: nothing but hold/stop is sent
+};
+
+struct DriverConfig {
+  Vector7d lower_rad = Vector7d::Constant(-3.0);
+  Vector7d upper_rad = Vector7d::Constant(3.0);
+  double max_step_rad = 0.01;  ///< per 2 ms cycle and joint (5 rad/s)
+  std::chrono::microseconds feedback_timeout{1500};
+  int max_missed = 3;
+};
+
+struct Feedback {
+  Vector7d q_rad = Vector7d::Zero();
+  std::uint16_t statusword = 0;
+  fw::State state = fw::State::kNotReadyToSwitchOn;
+  std::uint8_t sequence = 0;
+  std::chrono::nanoseconds stamp{0};
+};
+
+struct DriverStats {
+  long cycles = 0, missed = 0, late = 0, refused = 0;
+};
+
+class Pa10Driver {
+ public:
+  Pa10Driver(CanBus& bus, const DriverConfig& cfg);
+  /// NMT start, then shutdown -> switch on -> enable operation, one command per cycle, holding
+  /// the actual position. Throws CanError naming the state it got stuck in.
+  void bring_up(std::chrono::milliseconds timeout = std::chrono::milliseconds(2000));
+  /// One cycle: SYNC + targets (or hold), wait for this cycle's feedback.
+  CycleStatus cycle(const Vector7d& target_rad);
+  /// Hold (quick stop at the last position), then disable voltage (servo off, brakes on).
+  void hold_and_shutdown();
+  /// Send a controlword without a new target (hold): for state changes and the e-stop.
+  CycleStatus command(std::uint16_t controlword);
+
+  DriverFault fault() const { return fault_; }
+  const std::string& fault_message() const { return fault_msg_; }
+  const Feedback& feedback() const { return fb_; }
+  const Vector7d& last_target() const { return last_target_; }
+  const DriverStats& stats() const { return stats_; }
+  bool have_feedback() const { return have_fb_; }
+
+ private:
+  CycleStatus exchange(const Vector7d& target, std::uint16_t controlword);
+  void set_fault(DriverFault f, const std::string& msg);
+  CanBus& bus_;
+  DriverConfig cfg_;
+  std::uint8_t sync_ = 0;
+  Feedback fb_;
+  bool have_fb_ = false;
+  Vector7d last_target_ = Vector7d::Zero();
+  bool have_target_ = false;
+  int missed_in_row_ = 0;
+  DriverFault fault_ = DriverFault::kNone;
+  std::string fault_msg_;
+  DriverStats stats_;
+  std::uint16_t controlword_ = fw::cw::kShutdown;
+};
+
+}  // namespace pa10::drivers

@@ -1,0 +1,79 @@
+#pragma once
+/// @file controller_emulator.hpp
+/// The PA10 servo controller emulator: speaks firmware_iface's protocol on a CAN bus; joint
+/// dynamics that track targets within velocity and acceleration limits; encoder quantisation;
+/// the 3-missed-cycles watchdog (brake + fault, like the real one); joint-limit and e-stop
+/// handling; fault injection on request (in-process or by a kIdFaultInject frame).
+#include "pa10/compensator/parameters.hpp"
+#include "pa10/drivers/can_bus.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <mutex>
+
+namespace pa10::vcan {
+
+enum class InjectedFault : std::uint8_t {
+  kNone = 0,
+  kDrop = 1,           ///< answer no SYNC for `count` cycles
+  kDelay = 2,          ///< answer `count` SYNCs `param` x 100 us late
+  kCorrupt = 3,        ///< `count` feedback frames with a wrong DLC
+  kBusOff = 4,         ///< silent for `count` cycles, then EMCY bus-off-recovered
+  kStopAnswering = 5,  ///< silent from now on
+  kOutOfRange = 6,     ///< `count` feedback sets with an impossible position
+  kWrongSequence = 7,  ///< `count` feedback sets answering the wrong SYNC
+};
+
+struct EmulatorConfig {
+  Vector7d lower_rad = Vector7d::Constant(-3.0);
+  Vector7d upper_rad = Vector7d::Constant(3.0);
+  Vector7d initial_rad = Vector7d::Zero();
+  double max_velocity_rad_s = 1.0;
+  double max_acceleration_rad_s2 = 10.0;
+  double max_step_rad = 0.02;  ///< targets jumping further per cycle are refused (fault)
+  int watchdog_cycles = 3;
+  std::chrono::milliseconds heartbeat_period{100};
+};
+
+struct EmulatorSnapshot {
+  Vector7d q_rad = Vector7d::Zero();  ///< true (unquantised) joint angles
+  Vector7d v_rad_s = Vector7d::Zero();
+  fw::State state = fw::State::kSwitchOnDisabled;
+  bool brake_engaged = true;
+  fw::ErrorCode last_error = fw::ErrorCode::kNone;
+  long syncs = 0, commands = 0, watchdog_trips = 0;
+  std::chrono::nanoseconds last_command_time{0};  ///< steady clock
+  std::chrono::nanoseconds brake_time{0};          ///< when the watchdog braked (steady clock)
+};
+
+class ControllerEmulator {
+ public:
+  ControllerEmulator(drivers::CanBus& bus, const EmulatorConfig& cfg);
+  /// Serve until `stop` becomes true.
+  void run(const std::atomic<bool>& stop);
+  EmulatorSnapshot snapshot() const;
+  void inject(InjectedFault f, int count, int param = 0);
+
+ private:
+  void on_frame(const drivers::Received& r);
+  void on_sync(std::uint8_t counter);
+  void tick(double dt);
+  void fault(fw::ErrorCode e, std::uint8_t joint = 0);
+  void send_feedback(std::uint8_t counter);
+
+  drivers::CanBus& bus_;
+  EmulatorConfig cfg_;
+  mutable std::mutex m_;
+  EmulatorSnapshot s_;
+  fw::NmtState nmt_ = fw::NmtState::kPreOperational;
+  std::uint8_t last_sync_ = 0;
+  std::array<std::int32_t, 7> pending_{};
+  bool got1_ = false, got2_ = false;
+  Vector7d target_ = Vector7d::Zero();
+  bool have_target_ = false;
+  InjectedFault inj_ = InjectedFault::kNone;
+  int inj_count_ = 0, inj_param_ = 0;
+  std::uint16_t prev_cw_ = 0;
+};
+
+}  // namespace pa10::vcan

@@ -1,0 +1,197 @@
+// CAN protocol round trips, bus load, state machine; driver + emulator over the in-process bus.
+#include "pa10/drivers/pa10_driver.hpp"
+#include "pa10/firmware_iface/protocol.hpp"
+#include "pa10/vcan/controller_emulator.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <thread>
+
+using namespace pa10;
+
+TEST_CASE("positions frames round-trip at every field boundary", "[can][protocol]") {
+  for (std::int32_t a : {fw::kCountMin, -1, 0, 1, fw::kCountMax}) {
+    for (std::int32_t b : {fw::kCountMax, 0, fw::kCountMin}) {
+      const fw::PositionsFrame p{{a, b, -a - 1 < fw::kCountMin ? fw::kCountMin : -a - 1}};
+      const auto f = fw::encode_positions(fw::kIdRpdo1, p);
+      CHECK(f.dlc == 8);
+      CHECK((f.data[7] & 0x80) == 0);  // bit 63 reserved
+      CHECK(fw::decode_positions(f).counts == p.counts);
+    }
+  }
+  for (double rad : {-2.5, -1e-6, 0.0, 3.7e-6, 1.0, fw::kPositionMaxRad}) {
+    const auto c = fw::to_counts(rad);
+    REQUIRE(c);
+    CHECK(std::abs(fw::to_rad(*c) - rad) <= fw::kCountRad / 2 + 1e-15);
+  }
+  CHECK_FALSE(fw::to_counts(fw::kPositionMaxRad + fw::kCountRad));
+  CHECK_FALSE(fw::to_counts(std::numeric_limits<double>::quiet_NaN()));
+}
+
+TEST_CASE("command, status, EMCY, SYNC, NMT and heartbeat frames round-trip", "[can][protocol]") {
+  for (std::uint16_t cw : {std::uint16_t{0}, std::uint16_t{0xFFFF}, fw::cw::kEnableOperation}) {
+    for (std::uint8_t seq : {std::uint8_t{0}, std::uint8_t{1}, std::uint8_t{240}, std::uint8_t{255}}) {
+      for (std::int32_t j7 : {fw::kCountMin, 0, fw::kCountMax}) {
+        for (bool br : {false, true}) {
+          const fw::CommandFrame c{j7, cw, seq, br};
+          const auto d = fw::decode_command(fw::encode_command(c));
+          CHECK(d.joint7_counts == j7);
+          CHECK(d.controlword == cw);
+          CHECK(d.sequence == seq);
+          CHECK(d.brake_release == br);
+          const fw::StatusFrame s{j7, cw, seq, static_cast<std::uint8_t>(255 - seq)};
+          const auto e = fw::decode_status(fw::encode_status(s));
+          CHECK(e.joint7_counts == j7);
+          CHECK(e.statusword == cw);
+          CHECK(e.sequence == seq);
+          CHECK(e.error_low == 255 - seq);
+        }
+      }
+    }
+  }
+  const fw::Emergency em{fw::ErrorCode::kCommandTimeout, 0x81, 7, 0xDEADBEEF};
+  const auto e2 = fw::decode_emcy(fw::encode_emcy(em));
+  CHECK(e2.code == em.code);
+  CHECK(e2.error_register == 0x81);
+  CHECK(e2.joint == 7);
+  CHECK(e2.detail == 0xDEADBEEF);
+  CHECK(fw::encode_sync(240).data[0] == 240);
+  CHECK(fw::next_sync_counter(240) == 1);
+  CHECK(fw::next_sync_counter(1) == 2);
+  CHECK(fw::encode_nmt(fw::NmtCommand::kStart).data[0] == 1);
+  CHECK(fw::encode_heartbeat(fw::NmtState::kOperational).data[0] == 5);
+  for (auto id : {fw::kIdSync, fw::kIdEmcy, fw::kIdTpdo1, fw::kIdTpdo2, fw::kIdTpdo3, fw::kIdRpdo1, fw::kIdRpdo2, fw::kIdRpdo3, fw::kIdHeartbeat}) {
+    CHECK(fw::expected_dlc(id) > 0);
+  }
+  CHECK(fw::expected_dlc(0x123) == 0);
+}
+
+TEST_CASE("cyclic traffic fits in half of a 1 Mbit/s bus, worst-case stuffing", "[can][protocol]") {
+  CHECK(fw::worst_case_frame_bits(8) == 135);
+  CHECK(fw::worst_case_frame_bits(1) == 65);
+  CHECK(fw::cyclic_bits_per_cycle() == 875);
+  CHECK(fw::cyclic_bus_load() == Approx(0.4375));
+}
+
+TEST_CASE("CiA 402 state machine and statusword coding", "[can][protocol]") {
+  using S = fw::State;
+  using C = fw::Command;
+  CHECK(fw::transition(S::kSwitchOnDisabled, C::kShutdown) == S::kReadyToSwitchOn);
+  CHECK(fw::transition(S::kReadyToSwitchOn, C::kSwitchOn) == S::kSwitchedOn);
+  CHECK(fw::transition(S::kSwitchedOn, C::kEnableOperation) == S::kOperationEnabled);
+  CHECK(fw::transition(S::kOperationEnabled, C::kQuickStop) == S::kQuickStopActive);
+  CHECK(fw::transition(S::kQuickStopActive, C::kDisableVoltage) == S::kSwitchOnDisabled);
+  CHECK(fw::transition(S::kFault, C::kEnableOperation) == S::kFault);
+  CHECK(fw::transition(S::kFault, C::kFaultReset) == S::kSwitchOnDisabled);
+  CHECK(fw::transition(S::kOperationEnabled, C::kEmergencyStop) == S::kFault);
+  CHECK(fw::transition(S::kSwitchOnDisabled, C::kEnableOperation) == S::kSwitchOnDisabled);  // no skipping
+  CHECK(fw::decode_controlword(fw::cw::kShutdown) == C::kShutdown);
+  CHECK(fw::decode_controlword(fw::cw::kSwitchOn) == C::kSwitchOn);
+  CHECK(fw::decode_controlword(fw::cw::kEnableOperation) == C::kEnableOperation);
+  CHECK(fw::decode_controlword(fw::cw::kQuickStop) == C::kQuickStop);
+  CHECK(fw::decode_controlword(fw::cw::kDisableVoltage) == C::kDisableVoltage);
+  CHECK(fw::decode_controlword(fw::cw::kFaultReset) == C::kFaultReset);
+  for (int s = 0; s <= static_cast<int>(S::kFault); ++s) {
+    const auto st = static_cast<S>(s);
+    INFO(fw::to_string(st));
+    CHECK(fw::state_from_statusword(fw::state_bits(st) | fw::sw::kRemote | fw::sw::kBrakeReleased) == st);
+  }
+}
+
+namespace {
+struct Rig {
+  std::shared_ptr<drivers::LoopbackHub> hub = drivers::LoopbackHub::create();
+  std::unique_ptr<drivers::CanBus> a = hub->endpoint("driver"), b = hub->endpoint("controller");
+  vcan::ControllerEmulator emu;
+  std::atomic<bool> stop{false};
+  std::thread t;
+  drivers::Pa10Driver drv;
+  Rig() : emu(*b, {}), drv(*a, {}) {
+    t = std::thread([this] { emu.run(stop); });
+  }
+  ~Rig() {
+    stop = true;
+    t.join();
+  }
+  drivers::CycleStatus stream(double seconds, double amp = 0.05) {
+    const Vector7d q0 = drv.feedback().q_rad;
+    auto next = std::chrono::steady_clock::now();
+    drivers::CycleStatus s = drivers::CycleStatus::kOk;
+    for (int k = 0; k < seconds / 0.002; ++k) {
+      Vector7d q = q0;
+      for (int j = 0; j < 7; ++j) q[j] += amp * std::sin(k * 0.002 * 3.0 + j) - amp * std::sin(j);
+      s = drv.cycle(q);
+      if (s == drivers::CycleStatus::kFaulted) return s;
+      next += std::chrono::microseconds(2000);
+      std::this_thread::sleep_until(next);
+    }
+    return s;
+  }
+};
+}  // namespace
+
+TEST_CASE("driver and emulator over the in-process bus: bring-up, motion, shutdown", "[can][loopback]") {
+  Rig r;
+  r.drv.bring_up();
+  CHECK(r.emu.snapshot().state == fw::State::kOperationEnabled);
+  CHECK_FALSE(r.emu.snapshot().brake_engaged);
+  r.stream(1.0);
+  CHECK(r.drv.fault() == drivers::DriverFault::kNone);
+  CHECK(r.drv.stats().cycles > 450);
+  // The arm follows: the actual position is within a few cycles' travel of the target.
+  CHECK((r.emu.snapshot().q_rad - r.drv.last_target()).cwiseAbs().maxCoeff() < 0.01);
+  r.drv.hold_and_shutdown();
+  std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  CHECK(r.emu.snapshot().state == fw::State::kSwitchOnDisabled);
+  CHECK(r.emu.snapshot().brake_engaged);
+}
+
+TEST_CASE("watchdog: commands stop -> the emulator brakes within 3 cycles", "[can][loopback]") {
+  Rig r;
+  r.drv.bring_up();
+  r.stream(0.2);
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));  // the driver "dies"
+  const auto s = r.emu.snapshot();
+  CHECK(s.state == fw::State::kFault);
+  CHECK(s.last_error == fw::ErrorCode::kCommandTimeout);
+  CHECK(s.brake_engaged);
+  const double reaction_ms = std::chrono::duration<double, std::milli>(s.brake_time - s.last_command_time).count();
+  INFO("reaction " << reaction_ms << " ms");
+  CHECK(reaction_ms > 6.0);
+  CHECK(reaction_ms <= 8.5);  // 3 cycles + one 2 ms tick of the emulator's clock (+ scheduling)
+}
+
+TEST_CASE("injected faults are reported by name and the arm ends held", "[can][loopback]") {
+  struct Case {
+    vcan::InjectedFault f;
+    int count;
+    int param;
+    drivers::DriverFault expect;
+  };
+  const Case cases[] = {
+      {vcan::InjectedFault::kDrop, 5, 0, drivers::DriverFault::kFeedbackTimeout},
+      {vcan::InjectedFault::kDelay, 5, 30, drivers::DriverFault::kFeedbackTimeout},
+      {vcan::InjectedFault::kCorrupt, 1, 0, drivers::DriverFault::kWrongDlc},
+      {vcan::InjectedFault::kBusOff, 10, 0, drivers::DriverFault::kFeedbackTimeout},
+      {vcan::InjectedFault::kStopAnswering, 0, 0, drivers::DriverFault::kFeedbackTimeout},
+      {vcan::InjectedFault::kOutOfRange, 1, 0, drivers::DriverFault::kOutOfRange},
+      {vcan::InjectedFault::kWrongSequence, 1, 0, drivers::DriverFault::kSequenceGap},
+  };
+  for (const auto& c : cases) {
+    Rig r;
+    r.drv.bring_up();
+    r.stream(0.1);
+    r.emu.inject(c.f, c.count, c.param);
+    const auto s = r.stream(0.3);
+    INFO("fault " << static_cast<int>(c.f) << ": driver says " << r.drv.fault_message());
+    CHECK(s == drivers::CycleStatus::kFaulted);
+    CHECK(r.drv.fault() == c.expect);
+    const Vector7d held = r.drv.last_target();
+    for (int i = 0; i < 20; ++i) r.drv.cycle(held + Vector7d::Constant(0.001 * i));  // further targets are not sent
+    CHECK((r.drv.last_target() - held).norm() == 0.0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const auto e = r.emu.snapshot();
+    CHECK(e.v_rad_s.norm() < 1e-9);  // standing still
+    CHECK(e.brake_engaged);
+  }
+}

@@ -1,0 +1,82 @@
+// pa10cal drive: bring the arm up over CAN, stream a smooth joint motion at 2 ms, shut down;
+// prints cycle statistics. The CAN integration tests drive the emulator with it.
+#include "commands.hpp"
+#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/drivers/pa10_driver.hpp"
+
+#include <csignal>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <thread>
+
+namespace pa10::tools {
+
+void add_drive_commands(CLI::App& app, Action& run) {
+  struct Opts {
+    std::string can = "vcan0";
+    double seconds = 10, amplitude_deg = 10;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* d = app.add_subcommand("drive",
+                               "Bring the PA10 controller up over CAN, stream a smooth sinusoidal joint motion at 2 ms for "
+                               "--seconds, hold and shut down. Prints cycle statistics; on any fault, holds the arm, names "
+                               "the fault and exits 1.");
+  d->add_option("--can", o->can, "SocketCAN interface")->capture_default_str();
+  d->add_option("--seconds", o->seconds, "Duration of the motion")->capture_default_str();
+  d->add_option("--amplitude-deg", o->amplitude_deg, "Amplitude per joint")->capture_default_str();
+  d->callback([o, &run] {
+    run = [o] {
+      auto bus = drivers::open_socketcan(o->can);
+      drivers::DriverConfig cfg;
+      cfg.lower_rad = Vector7d::Constant(-2.5);
+      cfg.upper_rad = Vector7d::Constant(2.5);
+      drivers::Pa10Driver drv(*bus, cfg);
+      drv.bring_up();
+      const Vector7d q0 = drv.feedback().q_rad;
+      std::printf("drive: operation enabled at q = [%s] rad\n", [&] {
+        std::string s;
+        for (int j = 0; j < 7; ++j) s += (j ? " " : "") + std::to_string(q0[j]).substr(0, 7);
+        return s;
+      }().c_str());
+      const int n = static_cast<int>(o->seconds / 0.002);
+      std::vector<double> periods;
+      periods.reserve(n);
+      auto next = std::chrono::steady_clock::now();
+      auto prev = next;
+      int faulted_at = -1;
+      const double A = o->amplitude_deg * 3.14159265358979 / 180.0;
+      for (int k = 0; k < n; ++k) {
+        const double t = k * 0.002;
+        Vector7d q = q0;
+        // Smooth start: amplitude ramps over 1 s; 0.25 Hz sine per joint with phase offsets.
+        const double ramp = std::min(1.0, t);
+        for (int j = 0; j < 7; ++j) q[j] += ramp * ramp * A * std::sin(2 * 3.14159265358979 * 0.25 * t + j);
+        const auto s = drv.cycle(q);
+        const auto now = std::chrono::steady_clock::now();
+        if (k) periods.push_back(std::chrono::duration<double, std::micro>(now - prev).count());
+        prev = now;
+        if (s == drivers::CycleStatus::kFaulted) {
+          faulted_at = k;
+          break;
+        }
+        next += std::chrono::microseconds(2000);
+        std::this_thread::sleep_until(next);
+      }
+      const auto st = timing_stats(periods);
+      std::printf("drive: %ld cycles, missed %ld, late %ld, refused %ld; period median %.1f us, p99 %.1f us, max %.1f us\n",
+                  drv.stats().cycles, drv.stats().missed, drv.stats().late, drv.stats().refused, st.median, st.p99, st.max);
+      if (faulted_at >= 0) {
+        std::printf("drive: FAULT %s (cycle %d); holding\n", drv.fault_message().c_str(), faulted_at);
+        std::fflush(stdout);
+        drv.hold_and_shutdown();
+        return 1;
+      }
+      drv.hold_and_shutdown();
+      std::printf("drive: done, arm held and servo off\n");
+      return 0;
+    };
+  });
+}
+
+}  // namespace pa10::tools

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Runs a shell command against a real vcan0: natively if this kernel has CAN (and we may create
+# vcan0), otherwise inside user-mode Linux (Debian's linux.uml with its CAN modules), with the
+# host filesystem as the guest's root. Exit status = the command's.
+#   vcan/scripts/run-in-uml.sh 'cd build && ctest -L vcan'
+set -uo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+cmd="$*"
+if [ -z "$cmd" ]; then echo "usage: $0 COMMAND..." >&2; exit 2; fi
+native_can() {
+  ip link show vcan0 >/dev/null 2>&1 && return 0
+  modprobe vcan 2>/dev/null && ip link add dev vcan0 type vcan 2>/dev/null && ip link set up vcan0 2>/dev/null
+}
+if [ "${PA10_FORCE_UML:-0}" != 1 ] && native_can; then
+  echo "run-in-uml: kernel has CAN, running natively on vcan0"
+  bash -c "$cmd"
+  exit $?
+fi
+UML=${PA10_UML:-/usr/bin/linux.uml}
+if [ ! -x "$UML" ]; then echo "run-in-uml: $UML missing (apt-get install user-mode-linux)" >&2; exit 3; fi
+work=$(mktemp -d /tmp/pa10-uml.XXXXXX)
+cmdfile="$work/cmd.sh"
+{
+  echo "export HOME=/root PA10_IN_UML=1"
+  echo "cd '$PWD'"
+  echo "$cmd"
+} > "$cmdfile"
+echo "run-in-uml: booting $UML (mem=${PA10_UML_MEM:-768M}) for: $cmd"
+# The guest's console goes to our stdout; stdin is closed so CI without a terminal works.
+timeout "${PA10_UML_TIMEOUT:-2400}" "$UML" mem=${PA10_UML_MEM:-768M} rootfstype=hostfs rw \
+  init="$here/uml-init.sh" pa10cmd="$cmdfile" quiet loglevel=1 con=null con0=fd:0,fd:1 </dev/null 2>&1 | \
+  sed -u 's/\r$//' | grep -v -E '^(Core dump|\s+(soft|hard) -|Adding .* bytes to physical memory|Checking|Powering off|reboot: System halted|$)' || true
+if [ ! -f "$cmdfile.rc" ]; then
+  echo "run-in-uml: the guest wrote no exit status (crashed or timed out)" >&2
+  rm -rf "$work"
+  exit 4
+fi
+rc=$(cat "$cmdfile.rc")
+rm -rf "$work"
+echo "run-in-uml: exit status $rc"
+exit "$rc"

@@ -1,0 +1,30 @@
+#!/bin/sh
+# init of the user-mode Linux guest (run as PID 1 by linux.uml init=...): mounts, loads the CAN
+# modules, creates vcan0, runs the command in $PA10_UML_CMD_FILE, writes its exit status to
+# $PA10_UML_RC_FILE, powers off. The host's filesystem is the guest's root (hostfs).
+PATH=/usr/sbin:/usr/bin:/sbin:/bin
+export PATH
+mount -t proc proc /proc
+mount -t sysfs sys /sys
+mount -t tmpfs tmp /dev/shm 2>/dev/null
+mount -t devpts devpts /dev/pts 2>/dev/null
+CMDFILE=$(cat /proc/cmdline | tr ' ' '\n' | sed -n 's/^pa10cmd=//p')
+RCFILE="$CMDFILE.rc"
+KV=$(uname -r)
+M=/usr/lib/uml/modules/$KV/kernel
+rc=0
+for mod in drivers/net/can/dev/can-dev.ko net/can/can.ko net/can/can-raw.ko drivers/net/can/vcan.ko; do
+  insmod "$M/$mod" || { echo "uml-init: insmod $mod failed"; rc=90; }
+done
+ip link set lo up
+if [ $rc -eq 0 ]; then
+  ip link add dev vcan0 type vcan && ip link set up vcan0 || rc=91
+fi
+if [ $rc -eq 0 ]; then
+  cd "$(dirname "$CMDFILE")"
+  sh "$CMDFILE"
+  rc=$?
+fi
+echo "$rc" > "$RCFILE"
+sync
+poweroff -f

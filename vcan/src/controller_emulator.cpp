@@ -1,0 +1,229 @@
+#include "pa10/vcan/controller_emulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+namespace pa10::vcan {
+namespace {
+std::chrono::nanoseconds now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch());
+}
+}  // namespace
+
+ControllerEmulator::ControllerEmulator(drivers::CanBus& bus, const EmulatorConfig& cfg) : bus_(bus), cfg_(cfg) {
+  s_.q_rad = cfg.initial_rad;
+  target_ = cfg.initial_rad;
+  s_.state = fw::State::kSwitchOnDisabled;
+}
+
+EmulatorSnapshot ControllerEmulator::snapshot() const {
+  std::lock_guard<std::mutex> l(m_);
+  return s_;
+}
+
+void ControllerEmulator::inject(InjectedFault f, int count, int param) {
+  std::lock_guard<std::mutex> l(m_);
+  inj_ = f;
+  inj_count_ = count;
+  inj_param_ = param;
+}
+
+void ControllerEmulator::fault(fw::ErrorCode e, std::uint8_t joint) {
+  if (s_.state == fw::State::kFault) return;
+  s_.state = fw::State::kFault;
+  s_.brake_engaged = true;
+  s_.v_rad_s.setZero();
+  s_.last_error = e;
+  bus_.send(fw::encode_emcy({e, 0x01, joint, 0}));
+}
+
+void ControllerEmulator::send_feedback(std::uint8_t counter) {
+  std::array<std::int32_t, 7> c{};
+  for (int j = 0; j < 7; ++j) c[j] = fw::to_counts(s_.q_rad[j]).value_or(0);  // encoder quantisation
+  std::uint16_t sw = fw::state_bits(s_.state) | fw::sw::kRemote;
+  if (!s_.brake_engaged) sw |= fw::sw::kBrakeReleased;
+  if (s_.state == fw::State::kOperationEnabled) sw |= fw::sw::kTargetFollowed;
+  if (s_.last_error == fw::ErrorCode::kCommandTimeout) sw |= fw::sw::kWatchdog;
+  if (s_.last_error == fw::ErrorCode::kEmergencyStop) sw |= fw::sw::kEmergencyStop;
+  if ((target_ - s_.q_rad).cwiseAbs().maxCoeff() < 1e-4) sw |= fw::sw::kTargetReached;
+  std::uint8_t seq = counter;
+  bool corrupt = false;
+  if (inj_count_ > 0) {
+    if (inj_ == InjectedFault::kOutOfRange) c[2] = fw::kCountMax;
+    if (inj_ == InjectedFault::kWrongSequence) seq = static_cast<std::uint8_t>(counter + 17);
+    if (inj_ == InjectedFault::kCorrupt) corrupt = true;
+    if (inj_ == InjectedFault::kOutOfRange || inj_ == InjectedFault::kWrongSequence || inj_ == InjectedFault::kCorrupt) --inj_count_;
+  }
+  fw::Frame f1 = fw::encode_positions(fw::kIdTpdo1, {{c[0], c[1], c[2]}});
+  if (corrupt) f1.dlc = 6;
+  bus_.send(f1);
+  bus_.send(fw::encode_positions(fw::kIdTpdo2, {{c[3], c[4], c[5]}}));
+  bus_.send(fw::encode_status({c[6], sw, seq, static_cast<std::uint8_t>(static_cast<std::uint16_t>(s_.last_error) & 0xff)}));
+}
+
+void ControllerEmulator::on_sync(std::uint8_t counter) {
+  ++s_.syncs;
+  last_sync_ = counter;
+  got1_ = got2_ = false;
+  if (nmt_ != fw::NmtState::kOperational) return;
+  if (inj_count_ != 0 || inj_ == InjectedFault::kStopAnswering) {
+    switch (inj_) {
+      case InjectedFault::kStopAnswering: return;
+      case InjectedFault::kDrop: --inj_count_; return;
+      case InjectedFault::kBusOff:
+        if (--inj_count_ == 0) bus_.send(fw::encode_emcy({fw::ErrorCode::kBusOffRecovered, 0x10, 0, 0}));
+        return;
+      case InjectedFault::kDelay: {
+        --inj_count_;
+        const int us = inj_param_ * 100;
+        m_.unlock();
+        std::this_thread::sleep_for(std::chrono::microseconds(us));
+        m_.lock();
+        break;
+      }
+      default: break;
+    }
+  }
+  send_feedback(counter);
+}
+
+void ControllerEmulator::on_frame(const drivers::Received& r) {
+  if (r.error_frame) return;
+  const fw::Frame& f = r.frame;
+  switch (f.id) {
+    case fw::kIdNmt:
+      if (f.dlc == 2 && (f.data[1] == 0 || f.data[1] == fw::kNodeId)) {
+        const auto c = static_cast<fw::NmtCommand>(f.data[0]);
+        if (c == fw::NmtCommand::kStart) nmt_ = fw::NmtState::kOperational;
+        if (c == fw::NmtCommand::kStop) nmt_ = fw::NmtState::kStopped;
+        if (c == fw::NmtCommand::kPreOperational) nmt_ = fw::NmtState::kPreOperational;
+      }
+      return;
+    case fw::kIdSync:
+      if (f.dlc == 1) on_sync(f.data[0]);
+      return;
+    case fw::kIdFaultInject:
+      inj_ = static_cast<InjectedFault>(f.data[0]);
+      inj_count_ = f.data[1] | (f.data[2] << 8);
+      inj_param_ = f.data[3] | (f.data[4] << 8);
+      return;
+    case fw::kIdRpdo1:
+    case fw::kIdRpdo2:
+    case fw::kIdRpdo3: break;
+    default: return;
+  }
+  if (nmt_ != fw::NmtState::kOperational) return;
+  if (f.dlc != 8) {
+    fault(fw::ErrorCode::kPdoLength);
+    return;
+  }
+  if (f.id == fw::kIdRpdo1 || f.id == fw::kIdRpdo2) {
+    const auto p = fw::decode_positions(f);
+    const int base = f.id == fw::kIdRpdo1 ? 0 : 3;
+    for (int i = 0; i < 3; ++i) pending_[base + i] = p.counts[i];
+    (f.id == fw::kIdRpdo1 ? got1_ : got2_) = true;
+    return;
+  }
+  const auto c = fw::decode_command(f);
+  if (!(got1_ && got2_)) return;  // incomplete set: does not count as a command
+  if (c.sequence != last_sync_) {
+    fault(fw::ErrorCode::kSequenceGap);
+    return;
+  }
+  pending_[6] = c.joint7_counts;
+  got1_ = got2_ = false;
+  ++s_.commands;
+  s_.last_command_time = now_ns();
+  const fw::Command cmd = fw::decode_controlword(c.controlword);
+  if (cmd == fw::Command::kEmergencyStop) {
+    fault(fw::ErrorCode::kEmergencyStop);
+    return;
+  }
+  const bool reset_edge = cmd == fw::Command::kFaultReset && !(prev_cw_ & fw::cw::kFaultReset);
+  prev_cw_ = c.controlword;
+  if (cmd == fw::Command::kFaultReset && !reset_edge) return;
+  const fw::State before = s_.state;
+  s_.state = fw::transition(s_.state, cmd);
+  if (s_.state == fw::State::kSwitchOnDisabled && before == fw::State::kFault) s_.last_error = fw::ErrorCode::kNone;
+  Vector7d t;
+  for (int j = 0; j < 7; ++j) t[j] = fw::to_rad(pending_[j]);
+  if (s_.state == fw::State::kOperationEnabled) {
+    for (int j = 0; j < 7; ++j) {
+      if (t[j] < cfg_.lower_rad[j] || t[j] > cfg_.upper_rad[j]) {
+        fault(fw::ErrorCode::kJointLimit, static_cast<std::uint8_t>(j + 1));
+        return;
+      }
+      if (before == fw::State::kOperationEnabled && std::abs(t[j] - target_[j]) > cfg_.max_step_rad) {
+        fault(fw::ErrorCode::kStepLimit, static_cast<std::uint8_t>(j + 1));
+        return;
+      }
+    }
+    if (before != fw::State::kOperationEnabled) t = s_.q_rad;  // enabling: hold where we are
+    target_ = t;
+    s_.brake_engaged = false;
+  } else {
+    target_ = s_.q_rad;
+  }
+}
+
+void ControllerEmulator::tick(double dt) {
+  const auto now = now_ns();
+  const bool moving_state = s_.state == fw::State::kOperationEnabled || s_.state == fw::State::kQuickStopActive;
+  // Watchdog: the real PA10 brakes when 3 cycles pass without a command.
+  if (moving_state && s_.last_command_time.count() > 0 &&
+      now - s_.last_command_time > std::chrono::microseconds(2000) * cfg_.watchdog_cycles) {
+    ++s_.watchdog_trips;
+    s_.brake_time = now;
+    fault(fw::ErrorCode::kCommandTimeout);
+    return;
+  }
+  if (s_.state == fw::State::kOperationEnabled) {
+    for (int j = 0; j < 7; ++j) {
+      const double vdes = std::clamp((target_[j] - s_.q_rad[j]) / dt, -cfg_.max_velocity_rad_s, cfg_.max_velocity_rad_s);
+      const double a = std::clamp((vdes - s_.v_rad_s[j]) / dt, -cfg_.max_acceleration_rad_s2, cfg_.max_acceleration_rad_s2);
+      s_.v_rad_s[j] += a * dt;
+      s_.q_rad[j] += s_.v_rad_s[j] * dt;
+    }
+  } else if (s_.state == fw::State::kQuickStopActive) {
+    bool stopped = true;
+    for (int j = 0; j < 7; ++j) {
+      const double dv = cfg_.max_acceleration_rad_s2 * dt;
+      s_.v_rad_s[j] = std::abs(s_.v_rad_s[j]) <= dv ? 0.0 : s_.v_rad_s[j] - std::copysign(dv, s_.v_rad_s[j]);
+      s_.q_rad[j] += s_.v_rad_s[j] * dt;
+      stopped = stopped && s_.v_rad_s[j] == 0.0;
+    }
+    if (stopped) s_.brake_engaged = true;  // held at standstill; stays quick-stop until disabled
+  } else {
+    s_.v_rad_s.setZero();
+    s_.brake_engaged = true;
+  }
+}
+
+void ControllerEmulator::run(const std::atomic<bool>& stop) {
+  using clock = std::chrono::steady_clock;
+  auto next_tick = clock::now() + std::chrono::microseconds(2000);
+  auto next_hb = clock::now();
+  while (!stop.load()) {
+    const auto now = clock::now();
+    if (now >= next_tick) {
+      std::lock_guard<std::mutex> l(m_);
+      tick(0.002);
+      next_tick += std::chrono::microseconds(2000);
+      if (now - next_tick > std::chrono::milliseconds(20)) next_tick = now + std::chrono::microseconds(2000);
+      continue;
+    }
+    if (now >= next_hb) {
+      std::lock_guard<std::mutex> l(m_);
+      bus_.send(fw::encode_heartbeat(nmt_));
+      next_hb += cfg_.heartbeat_period;
+    }
+    auto r = bus_.receive(std::chrono::duration_cast<std::chrono::microseconds>(std::min(next_tick, next_hb) - now));
+    if (r) {
+      std::lock_guard<std::mutex> l(m_);
+      on_frame(*r);
+    }
+  }
+}
+
+}  // namespace pa10::vcan
