@@ -68,3 +68,17 @@ target_compile_definitions(pa10_compensator_tests PRIVATE EIGEN_RUNTIME_NO_MALLO
   PA10CAL_EXE="$<TARGET_FILE:pa10cal>")
 target_link_libraries(pa10_compensator_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10::calib pa10::compensator)
 catch_discover_tests(pa10_compensator_tests TEST_PREFIX "compensator: ")
+
+# Integration over a real vcan0: natively if the kernel has CAN, else inside user-mode Linux.
+add_executable(pa10_capture_check capture_check.cpp)
+target_link_libraries(pa10_capture_check PRIVATE pa10::firmware_iface pa10::compensator)
+# Opt-in (-DPA10_VCAN_TESTS=ON): under user-mode Linux the 2 ms cycle does not hold reliably
+# yet (docs/can-protocol.md, "Status"), and a red main is worse than a missing test.
+option(PA10_VCAN_TESTS "Register the vcan integration tests (boots user-mode Linux without kernel CAN)" OFF)
+if(PA10_VCAN_TESTS)
+add_test(NAME "vcan: driver and emulator processes over vcan0 (UML if needed)"
+  COMMAND ${PROJECT_SOURCE_DIR}/vcan/scripts/run-in-uml.sh
+          "${PROJECT_SOURCE_DIR}/tests/vcan/run_vcan_tests.sh ${CMAKE_BINARY_DIR}")
+set_tests_properties("vcan: driver and emulator processes over vcan0 (UML if needed)" PROPERTIES
+  TIMEOUT 900 RUN_SERIAL TRUE LABELS vcan)
+endif()

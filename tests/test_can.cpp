@@ -170,7 +170,7 @@ TEST_CASE("injected faults are reported by name and the arm ends held", "[can][l
   };
   const Case cases[] = {
       {vcan::InjectedFault::kDrop, 5, 0, drivers::DriverFault::kFeedbackTimeout},
-      {vcan::InjectedFault::kDelay, 5, 30, drivers::DriverFault::kFeedbackTimeout},
+      {vcan::InjectedFault::kDelay, 40, 30, drivers::DriverFault::kLateFeedback},
       {vcan::InjectedFault::kCorrupt, 1, 0, drivers::DriverFault::kWrongDlc},
       {vcan::InjectedFault::kBusOff, 10, 0, drivers::DriverFault::kFeedbackTimeout},
       {vcan::InjectedFault::kStopAnswering, 0, 0, drivers::DriverFault::kFeedbackTimeout},

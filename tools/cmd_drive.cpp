@@ -16,6 +16,7 @@ void add_drive_commands(CLI::App& app, Action& run) {
   struct Opts {
     std::string can = "vcan0";
     double seconds = 10, amplitude_deg = 10;
+    int feedback_timeout_us = 1500;
   };
   auto o = std::make_shared<Opts>();
   auto* d = app.add_subcommand("drive",
@@ -25,20 +26,19 @@ void add_drive_commands(CLI::App& app, Action& run) {
   d->add_option("--can", o->can, "SocketCAN interface")->capture_default_str();
   d->add_option("--seconds", o->seconds, "Duration of the motion")->capture_default_str();
   d->add_option("--amplitude-deg", o->amplitude_deg, "Amplitude per joint")->capture_default_str();
+  d->add_option("--feedback-timeout-us", o->feedback_timeout_us, "Wait this long for a cycle's feedback")
+      ->check(CLI::Range(100, 1990))
+      ->capture_default_str();
   d->callback([o, &run] {
     run = [o] {
       auto bus = drivers::open_socketcan(o->can);
       drivers::DriverConfig cfg;
       cfg.lower_rad = Vector7d::Constant(-2.5);
       cfg.upper_rad = Vector7d::Constant(2.5);
+      cfg.feedback_timeout = std::chrono::microseconds(o->feedback_timeout_us);
       drivers::Pa10Driver drv(*bus, cfg);
       drv.bring_up();
       const Vector7d q0 = drv.feedback().q_rad;
-      std::printf("drive: operation enabled at q = [%s] rad\n", [&] {
-        std::string s;
-        for (int j = 0; j < 7; ++j) s += (j ? " " : "") + std::to_string(q0[j]).substr(0, 7);
-        return s;
-      }().c_str());
       const int n = static_cast<int>(o->seconds / 0.002);
       std::vector<double> periods;
       periods.reserve(n);
@@ -63,6 +63,12 @@ void add_drive_commands(CLI::App& app, Action& run) {
         next += std::chrono::microseconds(2000);
         std::this_thread::sleep_until(next);
       }
+      // (No I/O between enabling and streaming: the controller's watchdog allows 3 cycles.)
+      std::printf("drive: operation enabled at q = [%s] rad\n", [&] {
+        std::string s;
+        for (int j = 0; j < 7; ++j) s += (j ? " " : "") + std::to_string(q0[j]).substr(0, 7);
+        return s;
+      }().c_str());
       const auto st = timing_stats(periods);
       std::printf("drive: %ld cycles, missed %ld, late %ld, refused %ld; period median %.1f us, p99 %.1f us, max %.1f us\n",
                   drv.stats().cycles, drv.stats().missed, drv.stats().late, drv.stats().refused, st.median, st.p99, st.max);

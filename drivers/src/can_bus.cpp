@@ -8,6 +8,7 @@
 #include <linux/can/raw.h>
 #include <net/if.h>
 #include <sys/ioctl.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -66,19 +67,44 @@ class SocketCanBus final : public CanBus {
     }
   }
 
+  void send_batch(const fw::Frame* frames, std::size_t n) override {
+    std::array<can_frame, 8> cf{};
+    std::array<iovec, 8> iov{};
+    std::array<mmsghdr, 8> msgs{};
+    std::size_t done = 0;
+    while (done < n) {
+      const std::size_t k = std::min<std::size_t>(8, n - done);
+      for (std::size_t i = 0; i < k; ++i) {
+        cf[i] = {};
+        cf[i].can_id = frames[done + i].id & CAN_SFF_MASK;
+        cf[i].can_dlc = frames[done + i].dlc;
+        std::memcpy(cf[i].data, frames[done + i].data.data(), 8);
+        iov[i] = {&cf[i], sizeof(can_frame)};
+        msgs[i] = {};
+        msgs[i].msg_hdr.msg_iov = &iov[i];
+        msgs[i].msg_hdr.msg_iovlen = 1;
+      }
+      const int sent = ::sendmmsg(desc_.native_handle(), msgs.data(), static_cast<unsigned>(k), 0);
+      if (sent <= 0) {
+        if (sent < 0 && errno != ENOBUFS) {
+          throw CanError("SocketCAN " + ifname_ + ": sendmmsg failed (" + std::strerror(errno) + ")");
+        }
+        send(frames[done]);  // tx queue full: the single-frame path retries
+        ++done;
+        continue;
+      }
+      done += static_cast<std::size_t>(sent);
+    }
+  }
+
   std::optional<Received> receive(std::chrono::microseconds timeout) override {
     if (auto r = read_now()) return r;
-    // Wait for readability on Asio, bounded by the timeout.
-    bool ready = false;
-    desc_.async_wait(boost::asio::posix::stream_descriptor::wait_read, [&](const boost::system::error_code& ec) { ready = !ec; });
-    ctx_.restart();
-    ctx_.run_for(timeout);
-    if (!ready) {
-      desc_.cancel();
-      ctx_.restart();
-      ctx_.poll();  // let the cancelled handler run
-      return std::nullopt;
-    }
+    // Bounded wait for readability. poll(2) on the Asio descriptor's handle: a single system
+    // call (Asio's reactor needs several per wait, which costs milliseconds under user-mode Linux).
+    pollfd p{desc_.native_handle(), POLLIN, 0};
+    timespec ts{timeout.count() / 1000000, (timeout.count() % 1000000) * 1000};
+    const int rc = ::ppoll(&p, 1, &ts, nullptr);
+    if (rc <= 0) return std::nullopt;
     return read_now();
   }
 
@@ -96,40 +122,60 @@ class SocketCanBus final : public CanBus {
     std::snprintf(b, sizeof b, "%03X", v);
     return b;
   }
+  /// Everything queued in the socket, in one recvmmsg call (fewer system calls matter under
+  /// user-mode Linux, where each costs tens of microseconds); returns the oldest.
   std::optional<Received> read_now() {
-    can_frame cf{};
-    iovec iov{&cf, sizeof cf};
-    alignas(cmsghdr) char ctrl[CMSG_SPACE(sizeof(timespec)) + 64];
-    msghdr msg{};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = ctrl;
-    msg.msg_controllen = sizeof ctrl;
-    const ssize_t n = ::recvmsg(desc_.native_handle(), &msg, MSG_DONTWAIT);
+    if (!buf_.empty()) {
+      Received r = buf_.front();
+      buf_.pop_front();
+      return r;
+    }
+    constexpr int kMax = 16;
+    std::array<can_frame, kMax> cf{};
+    std::array<iovec, kMax> iov{};
+    std::array<mmsghdr, kMax> msgs{};
+    alignas(cmsghdr) static thread_local char ctrl[kMax][CMSG_SPACE(sizeof(timespec)) + 64];
+    for (int i = 0; i < kMax; ++i) {
+      iov[i] = {&cf[i], sizeof(can_frame)};
+      msgs[i] = {};
+      msgs[i].msg_hdr.msg_iov = &iov[i];
+      msgs[i].msg_hdr.msg_iovlen = 1;
+      msgs[i].msg_hdr.msg_control = ctrl[i];
+      msgs[i].msg_hdr.msg_controllen = sizeof ctrl[i];
+    }
+    const int n = ::recvmmsg(desc_.native_handle(), msgs.data(), kMax, MSG_DONTWAIT, nullptr);
     if (n < 0) {
       if (errno == EAGAIN || errno == EWOULDBLOCK) return std::nullopt;
       throw CanError("SocketCAN " + ifname_ + ": read failed (" + std::strerror(errno) + ")");
     }
-    Received r;
-    r.timestamp = steady_now();
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS) {
-        timespec ts;
-        std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
-        r.timestamp = std::chrono::seconds(ts.tv_sec) + std::chrono::nanoseconds(ts.tv_nsec);
+    const auto fallback = steady_now();
+    for (int i = 0; i < n; ++i) {
+      Received r;
+      r.timestamp = fallback;
+      for (cmsghdr* c = CMSG_FIRSTHDR(&msgs[i].msg_hdr); c; c = CMSG_NXTHDR(&msgs[i].msg_hdr, c)) {
+        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS) {
+          timespec ts;
+          std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+          r.timestamp = std::chrono::seconds(ts.tv_sec) + std::chrono::nanoseconds(ts.tv_nsec);
+        }
       }
+      if (cf[i].can_id & CAN_ERR_FLAG) {
+        r.error_frame = true;
+        r.bus_off = (cf[i].can_id & CAN_ERR_BUSOFF) != 0;
+        r.frame.id = cf[i].can_id & CAN_ERR_MASK;
+      } else {
+        r.frame.id = cf[i].can_id & CAN_SFF_MASK;
+      }
+      r.frame.dlc = cf[i].can_dlc;
+      std::memcpy(r.frame.data.data(), cf[i].data, 8);
+      buf_.push_back(r);
     }
-    if (cf.can_id & CAN_ERR_FLAG) {
-      r.error_frame = true;
-      r.bus_off = (cf.can_id & CAN_ERR_BUSOFF) != 0;
-      r.frame.id = cf.can_id & CAN_ERR_MASK;
-    } else {
-      r.frame.id = cf.can_id & CAN_SFF_MASK;
-    }
-    r.frame.dlc = cf.can_dlc;
-    std::memcpy(r.frame.data.data(), cf.data, 8);
+    if (buf_.empty()) return std::nullopt;
+    Received r = buf_.front();
+    buf_.pop_front();
     return r;
   }
+  std::deque<Received> buf_;
   std::string ifname_;
   boost::asio::io_context ctx_;
   boost::asio::posix::stream_descriptor desc_;

@@ -17,6 +17,7 @@ std::string_view to_string(DriverFault f) {
     case DriverFault::kControllerFault: return "controller-fault";
     case DriverFault::kBusOff: return "bus-off";
     case DriverFault::kBringUpFailed: return "bring-up-failed";
+    case DriverFault::kLateFeedback: return "late-feedback";
   }
   return "?";
 }
@@ -39,22 +40,17 @@ std::string hex(std::uint32_t v) {
 
 CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlword) {
   ++stats_.cycles;
-  sync_ = fw::next_sync_counter(sync_);
-  // Targets in counts; the caller has validated them against limits and step.
-  std::array<std::int32_t, 7> c{};
-  for (int j = 0; j < 7; ++j) c[j] = fw::to_counts(target[j]).value_or(0);
-  bus_.send(fw::encode_sync(sync_));
-  bus_.send(fw::encode_positions(fw::kIdRpdo1, {{c[0], c[1], c[2]}}));
-  bus_.send(fw::encode_positions(fw::kIdRpdo2, {{c[3], c[4], c[5]}}));
-  bus_.send(fw::encode_command({c[6], controlword, sync_, controlword == fw::cw::kEnableOperation}));
-  // Feedback of this SYNC: TPDO1, 2, 3 with sequence = sync_ (TPDO3 carries it; 1 and 2 precede it).
-  const auto deadline = std::chrono::steady_clock::now() + cfg_.feedback_timeout;
-  bool got1 = false, got2 = false, got3 = false;
+  // 1. Feedback: everything the controller sent since the last cycle, without blocking beyond
+  //    `feedback_timeout` after our previous SYNC. TPDO1 and TPDO2 belong to the TPDO3 after them;
+  //    a complete set answering one of the last `max_feedback_age` SYNCs is accepted.
+  bool got1 = false, got2 = false, fresh = false;
   Feedback f = fb_;
-  while (!(got1 && got2 && got3)) {
+  const auto deadline = last_send_ + cfg_.feedback_timeout;
+  for (;;) {
     const auto now = std::chrono::steady_clock::now();
-    if (now >= deadline) break;
-    auto r = bus_.receive(std::chrono::duration_cast<std::chrono::microseconds>(deadline - now));
+    const bool waiting = sync_ != 0 && !fresh && now < deadline;
+    auto r = bus_.receive(waiting ? std::chrono::duration_cast<std::chrono::microseconds>(deadline - now)
+                                  : std::chrono::microseconds(0));
     if (!r) break;
     if (r->error_frame) {
       if (r->bus_off) set_fault(DriverFault::kBusOff, "bus-off reported on " + bus_.name());
@@ -62,9 +58,9 @@ CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlwo
     }
     const auto& fr = r->frame;
     const std::uint8_t want = fw::expected_dlc(fr.id);
+    if (fr.id == fw::kIdFaultInject) continue;  // test hook for the emulator, not ours
     if (want == 0 || fr.id == fw::kIdSync || fr.id == fw::kIdRpdo1 || fr.id == fw::kIdRpdo2 || fr.id == fw::kIdRpdo3 ||
         fr.id == fw::kIdNmt) {
-      if (fr.id == fw::kIdFaultInject) continue;  // test hook for the emulator, not ours
       set_fault(DriverFault::kUnknownId, "frame " + hex(fr.id) + " is not one the controller sends");
       continue;
     }
@@ -87,48 +83,62 @@ CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlwo
       (fr.id == fw::kIdTpdo1 ? got1 : got2) = true;
       continue;
     }
-    // TPDO3
-    const auto s = fw::decode_status(fr);
+    const auto s = fw::decode_status(fr);  // TPDO3
     const auto st = fw::state_from_statusword(s.statusword);
     if (!st) {
-      set_fault(DriverFault::kOutOfRange, "statusword 0x" + std::to_string(s.statusword) + " codes no state");
+      set_fault(DriverFault::kOutOfRange, "statusword " + std::to_string(s.statusword) + " codes no state");
       continue;
     }
-    if (s.sequence != sync_) {
-      const std::uint8_t prev = sync_ == 1 ? fw::kSyncCounterMax : static_cast<std::uint8_t>(sync_ - 1);
-      if (s.sequence == prev) {
-        ++stats_.late;  // the previous cycle's answer, late: ignore it
-        got1 = got2 = false;
-        continue;
-      }
-      set_fault(DriverFault::kSequenceGap, "feedback answers SYNC " + std::to_string(s.sequence) + ", expected " + std::to_string(sync_));
+    // Age of the answer in cycles (SYNC counter 1..240).
+    const int age = (static_cast<int>(sync_) - static_cast<int>(s.sequence) + fw::kSyncCounterMax) % fw::kSyncCounterMax;
+    if (s.sequence == 0 || s.sequence > fw::kSyncCounterMax || age >= cfg_.max_feedback_age) {
+      set_fault(age < 20 && s.sequence != 0 ? DriverFault::kLateFeedback : DriverFault::kSequenceGap,
+                "feedback answers SYNC " + std::to_string(s.sequence) + ", the last SYNC sent was " + std::to_string(sync_));
+      got1 = got2 = false;
       continue;
     }
+    if (!(got1 && got2)) continue;  // incomplete set
+    if (age > 0) ++stats_.late;
     f.q_rad[6] = fw::to_rad(s.joint7_counts);
     f.statusword = s.statusword;
     f.state = *st;
     f.sequence = s.sequence;
     f.stamp = r->timestamp;
-    got3 = true;
-  }
-  if (got1 && got2 && got3) {
-    // Out of range: beyond the joint limits by more than 0.05 rad is no real arm's position.
+    got1 = got2 = false;
+    fresh = true;
     for (int j = 0; j < 7; ++j) {
+      // Beyond the joint limits by more than 0.05 rad is no real arm's position.
       if (f.q_rad[j] < cfg_.lower_rad[j] - 0.05 || f.q_rad[j] > cfg_.upper_rad[j] + 0.05) {
         set_fault(DriverFault::kOutOfRange, "joint " + std::to_string(j + 1) + " reports " + std::to_string(f.q_rad[j]) + " rad");
       }
     }
-    if (f.state == fw::State::kFault && fault_ == DriverFault::kNone) set_fault(DriverFault::kControllerFault, "statusword reports fault");
-    fb_ = f;
-    have_fb_ = true;
-    missed_in_row_ = 0;
-    return fault_ == DriverFault::kNone ? CycleStatus::kOk : CycleStatus::kFaulted;
+    if (fault_ == DriverFault::kNone) {
+      fb_ = f;
+      have_fb_ = true;
+    }
+    if (f.state == fw::State::kFault) set_fault(DriverFault::kControllerFault, "statusword reports fault");
   }
-  ++stats_.missed;
-  if (++missed_in_row_ >= cfg_.max_missed) {
-    set_fault(DriverFault::kFeedbackTimeout, std::to_string(missed_in_row_) + " cycles without complete feedback");
+  if (sync_ != 0) {
+    if (fresh) {
+      missed_in_row_ = 0;
+    } else {
+      ++stats_.missed;
+      if (++missed_in_row_ >= cfg_.max_missed) {
+        set_fault(DriverFault::kFeedbackTimeout, std::to_string(missed_in_row_) + " cycles without new feedback");
+      }
+    }
   }
-  return fault_ == DriverFault::kNone ? CycleStatus::kMissedFeedback : CycleStatus::kFaulted;
+  // 2. This cycle's SYNC and command.
+  sync_ = fw::next_sync_counter(sync_);
+  std::array<std::int32_t, 7> c{};
+  for (int j = 0; j < 7; ++j) c[j] = fw::to_counts(target[j]).value_or(0);
+  const fw::Frame out[4] = {fw::encode_sync(sync_), fw::encode_positions(fw::kIdRpdo1, {{c[0], c[1], c[2]}}),
+                            fw::encode_positions(fw::kIdRpdo2, {{c[3], c[4], c[5]}}),
+                            fw::encode_command({c[6], controlword, sync_, controlword == fw::cw::kEnableOperation})};
+  bus_.send_batch(out, 4);
+  last_send_ = std::chrono::steady_clock::now();
+  if (fault_ != DriverFault::kNone) return CycleStatus::kFaulted;
+  return fresh || stats_.cycles == 1 ? CycleStatus::kOk : CycleStatus::kMissedFeedback;
 }
 
 CycleStatus Pa10Driver::cycle(const Vector7d& target) {

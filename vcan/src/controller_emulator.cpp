@@ -55,11 +55,11 @@ void ControllerEmulator::send_feedback(std::uint8_t counter) {
     if (inj_ == InjectedFault::kCorrupt) corrupt = true;
     if (inj_ == InjectedFault::kOutOfRange || inj_ == InjectedFault::kWrongSequence || inj_ == InjectedFault::kCorrupt) --inj_count_;
   }
-  fw::Frame f1 = fw::encode_positions(fw::kIdTpdo1, {{c[0], c[1], c[2]}});
-  if (corrupt) f1.dlc = 6;
-  bus_.send(f1);
-  bus_.send(fw::encode_positions(fw::kIdTpdo2, {{c[3], c[4], c[5]}}));
-  bus_.send(fw::encode_status({c[6], sw, seq, static_cast<std::uint8_t>(static_cast<std::uint16_t>(s_.last_error) & 0xff)}));
+  fw::Frame out[3] = {fw::encode_positions(fw::kIdTpdo1, {{c[0], c[1], c[2]}}),
+                      fw::encode_positions(fw::kIdTpdo2, {{c[3], c[4], c[5]}}),
+                      fw::encode_status({c[6], sw, seq, static_cast<std::uint8_t>(static_cast<std::uint16_t>(s_.last_error) & 0xff)})};
+  if (corrupt) out[0].dlc = 6;
+  bus_.send_batch(out, 3);
 }
 
 void ControllerEmulator::on_sync(std::uint8_t counter) {

@@ -31,6 +31,10 @@ class CanBus {
   virtual ~CanBus() = default;
   /// Send one frame; throws CanError on a failed write (the message names the interface).
   virtual void send(const fw::Frame& f) = 0;
+  /// Send several frames in order (SocketCAN: one sendmmsg system call).
+  virtual void send_batch(const fw::Frame* frames, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) send(frames[i]);
+  }
   /// Next frame, or nullopt after `timeout`.
   virtual std::optional<Received> receive(std::chrono::microseconds timeout) = 0;
   /// Accept only these identifiers (empty: all). Error frames always pass.

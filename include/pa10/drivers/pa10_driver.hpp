@@ -23,6 +23,7 @@ enum class DriverFault : int {
   kControllerFault,   ///< the controller reported a fault (EMCY or statusword)
   kBusOff,
   kBringUpFailed,
+  kLateFeedback,      ///< feedback answering a SYNC max_feedback_age or more cycles old
 };
 std::string_view to_string(DriverFault f);
 
@@ -37,8 +38,11 @@ struct DriverConfig {
   Vector7d lower_rad = Vector7d::Constant(-3.0);
   Vector7d upper_rad = Vector7d::Constant(3.0);
   double max_step_rad = 0.01;  ///< per 2 ms cycle and joint (5 rad/s)
+  /// How long after its SYNC the driver waits for the answer before the next cycle goes out
+  /// (the cycle call blocks at most this long; the rest of the 2 ms is the caller's).
   std::chrono::microseconds feedback_timeout{1500};
-  int max_missed = 3;
+  int max_missed = 3;        ///< consecutive cycles without new feedback -> fault
+  int max_feedback_age = 3;  ///< feedback answering a SYNC this many cycles old -> late-feedback fault
 };
 
 struct Feedback {
@@ -84,6 +88,7 @@ class Pa10Driver {
   Vector7d last_target_ = Vector7d::Zero();
   bool have_target_ = false;
   int missed_in_row_ = 0;
+  std::chrono::steady_clock::time_point last_send_{};
   DriverFault fault_ = DriverFault::kNone;
   std::string fault_msg_;
   DriverStats stats_;
