@@ -10,6 +10,8 @@
 #include <memory>
 #include <thread>
 
+#include <sys/mman.h>
+
 namespace pa10::tools {
 
 void add_drive_commands(CLI::App& app, Action& run) {
@@ -37,11 +39,14 @@ void add_drive_commands(CLI::App& app, Action& run) {
       cfg.upper_rad = Vector7d::Constant(2.5);
       cfg.feedback_timeout = std::chrono::microseconds(o->feedback_timeout_us);
       drivers::Pa10Driver drv(*bus, cfg);
+      // Everything the loop touches is allocated and paged in before the arm is enabled: a page
+      // fault costs milliseconds under user-mode Linux, and the controller allows 3 cycles.
+      const int n = static_cast<int>(o->seconds / 0.002);
+      std::vector<double> periods(static_cast<std::size_t>(n) + 1, 0.0);
+      periods.clear();
+      if (::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) std::fprintf(stderr, "drive: mlockall failed (not fatal)\n");
       drv.bring_up();
       const Vector7d q0 = drv.feedback().q_rad;
-      const int n = static_cast<int>(o->seconds / 0.002);
-      std::vector<double> periods;
-      periods.reserve(n);
       auto next = std::chrono::steady_clock::now();
       auto prev = next;
       int faulted_at = -1;

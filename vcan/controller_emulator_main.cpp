@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <fstream>
 
+#include <sys/mman.h>
+
 namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
@@ -28,6 +30,7 @@ int main(int argc, char** argv) {
     cfg.lower_rad = pa10::Vector7d::Constant(-2.5);
     cfg.upper_rad = pa10::Vector7d::Constant(2.5);
     pa10::vcan::ControllerEmulator emu(*bus, cfg);
+    if (::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) std::fprintf(stderr, "pa10-controller-emulator: mlockall failed (not fatal)\n");
     std::printf("pa10-controller-emulator: serving on %s\n", can.c_str());
     std::fflush(stdout);
     emu.run(g_stop);

@@ -14,17 +14,19 @@ ok() { echo "PASS: $*"; pass=$((pass + 1)); }
 ko() { echo "FAIL: $*"; fail=$((fail + 1)); }
 state() { sed -n "s/^$2=//p" "$1"; }
 start_emulator() {  # $1 state file
-  "$EMU" --can vcan0 --state-file "$1" > "$1.log" 2>&1 &
+  # The controller is its own hardware: it gets the guest's CPU first (SCHED_FIFO 30), the
+  # driver next (20, as pa10rt would ask for), candump and the rest last.
+  chrt -f 30 "$EMU" --can vcan0 --state-file "$1" > "$1.log" 2>&1 &
   EMU_PID=$!
   sleep 0.3
 }
 stop_emulator() { kill -TERM "$EMU_PID" 2>/dev/null; wait "$EMU_PID" 2>/dev/null; }
 
 echo "== 1. bring-up, 10 s motion at 2 ms, shutdown; candump capture"
-candump -L vcan0 > "$T/motion.log" &
+chrt -f 10 candump -L vcan0 > "$T/motion.log" &
 DUMP=$!
 start_emulator "$T/emu1.state"
-"$PA10CAL" drive --can vcan0 --seconds 10 > "$T/drive1.log" 2>&1
+chrt -f 20 "$PA10CAL" drive --can vcan0 --seconds 10 > "$T/drive1.log" 2>&1
 rc=$?
 sleep 0.1
 kill "$DUMP"; wait "$DUMP" 2>/dev/null
@@ -36,10 +38,10 @@ cat "$T/drive1.log"
   && ok "emulator ends servo-off with brakes" || ko "emulator final state $(state "$T/emu1.state" state)"
 
 echo "== 2. watchdog: the driver process is killed mid-motion"
-candump -L vcan0 > "$T/watchdog.log" &
+chrt -f 10 candump -L vcan0 > "$T/watchdog.log" &
 DUMP=$!
 start_emulator "$T/emu2.state"
-"$PA10CAL" drive --can vcan0 --seconds 10 > "$T/drive2.log" 2>&1 &
+chrt -f 20 "$PA10CAL" drive --can vcan0 --seconds 10 > "$T/drive2.log" 2>&1 &
 DRV=$!
 sleep 2
 kill -KILL "$DRV"; wait "$DRV" 2>/dev/null
@@ -57,7 +59,7 @@ echo "== 3. fault injection over the bus (cansend to the emulator's test hook 0x
 # kind count_lo count_hi param_lo param_hi : expected driver fault name
 while read -r kind count param expect; do
   start_emulator "$T/emu3-$kind.state"
-  "$PA10CAL" drive --can vcan0 --seconds 4 > "$T/drive3-$kind.log" 2>&1 &
+  chrt -f 20 "$PA10CAL" drive --can vcan0 --seconds 4 > "$T/drive3-$kind.log" 2>&1 &
   DRV=$!
   sleep 1.5
   cansend vcan0 "601#$(printf '%02X%02X%02X%02X%02X000000' "$kind" $((count & 255)) $((count >> 8)) $((param & 255)) $((param >> 8)))"

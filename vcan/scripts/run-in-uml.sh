@@ -27,8 +27,8 @@ cmdfile="$work/cmd.sh"
 } > "$cmdfile"
 echo "run-in-uml: booting $UML (mem=${PA10_UML_MEM:-768M}) for: $cmd"
 # The guest's console goes to our stdout; stdin is closed so CI without a terminal works.
-timeout "${PA10_UML_TIMEOUT:-2400}" "$UML" mem=${PA10_UML_MEM:-768M} rootfstype=hostfs rw \
-  init="$here/uml-init.sh" pa10cmd="$cmdfile" quiet loglevel=1 con=null con0=fd:0,fd:1 </dev/null 2>&1 | \
+timeout "${PA10_UML_TIMEOUT:-2400}" chrt -f 20 "$UML" mem=${PA10_UML_MEM:-768M} rootfstype=hostfs rw \
+  ${PA10_UML_EXTRA:-} init="$here/uml-init.sh" pa10cmd="$cmdfile" quiet loglevel=1 con=null con0=fd:0,fd:1 </dev/null 2>&1 | \
   sed -u 's/\r$//' | grep -v -E '^(Core dump|\s+(soft|hard) -|Adding .* bytes to physical memory|Checking|Powering off|reboot: System halted|$)' || true
 if [ ! -f "$cmdfile.rc" ]; then
   echo "run-in-uml: the guest wrote no exit status (crashed or timed out)" >&2

@@ -17,6 +17,9 @@ for mod in drivers/net/can/dev/can-dev.ko net/can/can.ko net/can/can-raw.ko driv
   insmod "$M/$mod" || { echo "uml-init: insmod $mod failed"; rc=90; }
 done
 ip link set lo up
+# No RT throttling: the emulated controller and the driver run SCHED_FIFO (a real controller has
+# its own CPU); the default 95 % budget would freeze them for 50 ms every second.
+echo -1 > /proc/sys/kernel/sched_rt_runtime_us 2>/dev/null
 if [ $rc -eq 0 ]; then
   ip link add dev vcan0 type vcan && ip link set up vcan0 || rc=91
 fi

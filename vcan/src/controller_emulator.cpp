@@ -135,6 +135,7 @@ void ControllerEmulator::on_frame(const drivers::Received& r) {
   got1_ = got2_ = false;
   ++s_.commands;
   s_.last_command_time = now_ns();
+  ticks_without_command_ = 0;
   const fw::Command cmd = fw::decode_controlword(c.controlword);
   if (cmd == fw::Command::kEmergencyStop) {
     fault(fw::ErrorCode::kEmergencyStop);
@@ -170,9 +171,10 @@ void ControllerEmulator::on_frame(const drivers::Received& r) {
 void ControllerEmulator::tick(double dt) {
   const auto now = now_ns();
   const bool moving_state = s_.state == fw::State::kOperationEnabled || s_.state == fw::State::kQuickStopActive;
-  // Watchdog: the real PA10 brakes when 3 cycles pass without a command.
-  if (moving_state && s_.last_command_time.count() > 0 &&
-      now - s_.last_command_time > std::chrono::microseconds(2000) * cfg_.watchdog_cycles) {
+  // Watchdog: the real PA10 brakes when 3 of *its* cycles pass without a command. Counted in
+  // executed ticks: when the emulator itself was not scheduled (a stall of the whole virtual
+  // machine), no controller cycle ran, and none is counted (run() does not replay missed ticks).
+  if (moving_state && s_.last_command_time.count() > 0 && ++ticks_without_command_ > cfg_.watchdog_cycles) {
     ++s_.watchdog_trips;
     s_.brake_time = now;
     fault(fw::ErrorCode::kCommandTimeout);
@@ -210,7 +212,7 @@ void ControllerEmulator::run(const std::atomic<bool>& stop) {
       std::lock_guard<std::mutex> l(m_);
       tick(0.002);
       next_tick += std::chrono::microseconds(2000);
-      if (now - next_tick > std::chrono::milliseconds(20)) next_tick = now + std::chrono::microseconds(2000);
+      if (next_tick < now) next_tick = now + std::chrono::microseconds(2000);  // stalled: no replay
       continue;
     }
     if (now >= next_hb) {

@@ -74,6 +74,7 @@ class ControllerEmulator {
   InjectedFault inj_ = InjectedFault::kNone;
   int inj_count_ = 0, inj_param_ = 0;
   std::uint16_t prev_cw_ = 0;
+  int ticks_without_command_ = 0;
 };
 
 }  // namespace pa10::vcan
