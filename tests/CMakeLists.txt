@@ -25,6 +25,11 @@ add_executable(pa10_can_tests test_can.cpp)
 target_link_libraries(pa10_can_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan pa10::firmware_iface)
 catch_discover_tests(pa10_can_tests TEST_PREFIX "can: ")
 
+# SMART310 client and emulator over loopback TCP and a pty.
+add_executable(pa10_tracker_tests test_tracker.cpp)
+target_link_libraries(pa10_tracker_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan)
+catch_discover_tests(pa10_tracker_tests TEST_PREFIX "tracker: ")
+
 # FK cross-check against KDL (an implementation nobody here wrote).
 add_executable(pa10_kdl_tests test_kdl.cpp)
 target_include_directories(pa10_kdl_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS})
