@@ -87,3 +87,11 @@ add_test(NAME "vcan: driver and emulator processes over vcan0 (UML if needed)"
 set_tests_properties("vcan: driver and emulator processes over vcan0 (UML if needed)" PROPERTIES
   TIMEOUT 900 RUN_SERIAL TRUE LABELS vcan)
 endif()
+
+# libFuzzer runs of the tracker parsers (clang, address + undefined), bounded in time.
+set(PA10_FUZZ_SECONDS 60 CACHE STRING "Seconds per fuzzer in the test run")
+foreach(fz fuzz_tcp_packets fuzz_serial_lines)
+  add_test(NAME "fuzz: ${fz} (${PA10_FUZZ_SECONDS} s)"
+    COMMAND ${PROJECT_SOURCE_DIR}/fuzz/run_fuzzers.sh ${fz} ${PA10_FUZZ_SECONDS} ${CMAKE_BINARY_DIR}/fuzz)
+  set_tests_properties("fuzz: ${fz} (${PA10_FUZZ_SECONDS} s)" PROPERTIES TIMEOUT 600 LABELS fuzz)
+endforeach()

@@ -6,3 +6,7 @@ target_link_libraries(pa10_vcan PUBLIC pa10::compensator pa10::drivers PRIVATE y
 
 add_executable(pa10-controller-emulator controller_emulator_main.cpp)
 target_link_libraries(pa10-controller-emulator PRIVATE pa10::vcan pa10::drivers CLI11::CLI11 pa10::options)
+
+add_executable(pa10-tracker-emulator tracker_emulator_main.cpp)
+target_link_libraries(pa10-tracker-emulator PRIVATE pa10::vcan pa10::drivers pa10::calib CLI11::CLI11 pa10::options)
+target_compile_definitions(pa10-tracker-emulator PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
