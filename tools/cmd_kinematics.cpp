@@ -98,7 +98,7 @@ void add_kinematics_commands(CLI::App& app, Action& run) {
   });
 
   auto* demo = app.add_subcommand(
-      "demo", "Short FK/IK demo on the PA10-7C: IK over the paper's 100-point teaching grid and "
+      "kinematics-demo", "Short FK/IK demo on the PA10-7C: IK over the paper's 100-point teaching grid and "
               "the two verification circles, FK round trip, timing.");
   demo->add_option("--robot", o->robot, "Robot description YAML")->capture_default_str();
   demo->callback([o, &run] {

@@ -14,6 +14,7 @@ void add_kinematics_commands(CLI::App& app, Action& run);
 void add_calib_commands(CLI::App& app, Action& run);
 void add_points_commands(CLI::App& app, Action& run);
 void add_drive_commands(CLI::App& app, Action& run);
+void add_campaign_commands(CLI::App& app, Action& run);
 
 /// Default path of a shipped robot description (robots/<name>.yaml in the source tree).
 std::string shipped_robot(const std::string& name);

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   pa10::tools::add_calib_commands(app, run);
   pa10::tools::add_points_commands(app, run);
   pa10::tools::add_drive_commands(app, run);
+  pa10::tools::add_campaign_commands(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

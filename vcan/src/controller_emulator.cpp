@@ -15,11 +15,12 @@ ControllerEmulator::ControllerEmulator(drivers::CanBus& bus, const EmulatorConfi
   s_.q_rad = cfg.initial_rad;
   target_ = cfg.initial_rad;
   s_.state = fw::State::kSwitchOnDisabled;
+  pub_ = s_;
 }
 
 EmulatorSnapshot ControllerEmulator::snapshot() const {
-  std::lock_guard<std::mutex> l(m_);
-  return s_;
+  std::lock_guard<std::mutex> l(pub_m_);
+  return pub_;
 }
 
 void ControllerEmulator::inject(InjectedFault f, int count, int param) {
@@ -211,6 +212,7 @@ void ControllerEmulator::run(const std::atomic<bool>& stop) {
     if (now >= next_tick) {
       std::lock_guard<std::mutex> l(m_);
       tick(0.002);
+      publish();
       next_tick += std::chrono::microseconds(2000);
       if (next_tick < now) next_tick = now + std::chrono::microseconds(2000);  // stalled: no replay
       continue;
@@ -224,6 +226,7 @@ void ControllerEmulator::run(const std::atomic<bool>& stop) {
     if (r) {
       std::lock_guard<std::mutex> l(m_);
       on_frame(*r);
+      publish();
     }
   }
 }

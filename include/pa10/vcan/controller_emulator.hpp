@@ -65,6 +65,14 @@ class ControllerEmulator {
   EmulatorConfig cfg_;
   mutable std::mutex m_;
   EmulatorSnapshot s_;
+  /// Copy of s_ published after every tick and frame under its own short-held lock, so that
+  /// readers (the tracker emulator, tests) never hold up the controller loop.
+  mutable std::mutex pub_m_;
+  EmulatorSnapshot pub_;
+  void publish() {
+    std::lock_guard<std::mutex> l(pub_m_);
+    pub_ = s_;
+  }
   fw::NmtState nmt_ = fw::NmtState::kPreOperational;
   std::uint8_t last_sync_ = 0;
   std::array<std::int32_t, 7> pending_{};

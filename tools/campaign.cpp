@@ -1,0 +1,252 @@
+#include "campaign.hpp"
+
+#include "pa10/calib/robot_io.hpp"
+#include "pa10/compensator/errors.hpp"
+#include "pa10/drivers/pa10_driver.hpp"
+#include "pa10/drivers/tracker_client.hpp"
+#include "pa10/vcan/controller_emulator.hpp"
+#include "pa10/vcan/tracker_emulator.hpp"
+#include "pa10/vcan/twin.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <future>
+#include <filesystem>
+#include <set>
+#include <thread>
+
+namespace pa10::tools {
+
+namespace {
+
+/// Quintic smoothstep from a to b over T: peak velocity 1.875 |b-a|/T, peak acceleration 5.77 |b-a|/T^2.
+double duration_for(const Vector7d& a, const Vector7d& b, double vmax, double amax) {
+  double T = 0.02;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double d = std::abs(b[j] - a[j]);
+    T = std::max({T, 1.875 * d / vmax, std::sqrt(5.7735 * d / amax)});
+  }
+  return T;
+}
+
+struct Embedded {
+  std::shared_ptr<drivers::LoopbackHub> hub;
+  std::unique_ptr<drivers::CanBus> ctrl_bus;
+  std::unique_ptr<vcan::ControllerEmulator> ctrl;
+  std::unique_ptr<vcan::TrackerEmulator> tracker;
+  std::unique_ptr<vcan::DigitalTwin> twin;
+  std::atomic<bool> stop{false};
+  std::thread t;
+  ~Embedded() {
+    stop = true;
+    if (t.joinable()) t.join();
+    if (tracker) tracker->stop();
+  }
+};
+
+}  // namespace
+
+CampaignResult run_campaign(const RobotDescription& robot, const std::vector<CampaignPoint>& points,
+                            const std::string& out_csv, bool resume, const CampaignOptions& o,
+                            const std::atomic<bool>& stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CampaignResult res;
+  // Resume: which points are already in the file.
+  std::set<int> done;
+  const bool exists = std::filesystem::exists(out_csv);
+  if (exists && !resume) throw Error(out_csv + ": exists; use --resume to continue it or choose another --out");
+  if (exists) {
+    const auto t = calib::read_csv(out_csv);
+    const int c = t.column("point_id");
+    for (std::size_t r = 0; r < t.size(); ++r) done.insert(static_cast<int>(t.number(r, c)));
+  }
+  std::FILE* f = std::fopen(out_csv.c_str(), exists ? "a" : "w");
+  if (!f) throw FileError(out_csv, 0, "", "cannot open for writing");
+  if (!exists) {
+    std::fprintf(f, "point_id,q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad,x_mm,y_mm,z_mm\n");
+    std::fflush(f);
+    ::fsync(::fileno(f));
+  }
+  // Buses, emulators, tracker.
+  Embedded emb;
+  std::unique_ptr<drivers::CanBus> bus;
+  std::string tracker_addr = o.tracker;
+  if (o.can == "loopback") {
+    const auto cfg = vcan::load_twin_config(o.twin_path);
+    emb.twin = std::make_unique<vcan::DigitalTwin>(calib::load_robot_yaml(cfg.robot_path), cfg);
+    emb.hub = drivers::LoopbackHub::create();
+    emb.ctrl_bus = emb.hub->endpoint("controller");
+    bus = emb.hub->endpoint("driver");
+    vcan::EmulatorConfig ec;
+    ec.lower_rad = robot.lower_limits();
+    ec.upper_rad = robot.upper_limits();
+    ec.initial_rad = robot.reference_posture_rad;
+    ec.max_velocity_rad_s = 2 * o.max_velocity_rad_s;
+    ec.max_acceleration_rad_s2 = 4 * o.max_acceleration_rad_s2;
+    ec.watchdog_cycles = o.embedded_timing_cycles;
+    emb.ctrl = std::make_unique<vcan::ControllerEmulator>(*emb.ctrl_bus, ec);
+    emb.t = std::thread([&emb] {
+      // The emulated controller stands for its own hardware: highest priority when allowed.
+      sched_param sp{};
+      sp.sched_priority = 30;
+      (void)::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp);
+      emb.ctrl->run(emb.stop);
+    });
+    if (tracker_addr.empty()) {
+      vcan::TrackerEmulatorConfig tc;
+      tc.position_m = [&emb] { return emb.twin->true_position(emb.ctrl->snapshot().q_rad); };
+      tc.reading = [&emb](const Vector3d& p, std::mt19937_64& rng) { return emb.twin->tracker_reading(p, rng); };
+      tc.seed = o.seed;
+      emb.tracker = std::make_unique<vcan::TrackerEmulator>(tc);
+      tracker_addr = "tcp://127.0.0.1:" + std::to_string(emb.tracker->start_tcp(0));
+    }
+  } else {
+    bus = drivers::open_socketcan(o.can);
+  }
+  if (tracker_addr.empty()) throw Error("campaign: give --tracker (tcp://HOST:PORT or serial:/dev/…)");
+  drivers::TrackerClientConfig tcfg;
+  tcfg.address = tracker_addr;
+  drivers::TrackerClient tracker(tcfg);
+  tracker.connect();
+  drivers::DriverConfig dcfg;
+  dcfg.lower_rad = robot.lower_limits();
+  dcfg.upper_rad = robot.upper_limits();
+  if (o.can == "loopback") {
+    dcfg.max_missed = o.embedded_timing_cycles;
+    dcfg.max_feedback_age = o.embedded_timing_cycles;
+  }
+  drivers::Pa10Driver drv(*bus, dcfg);
+  // Real-time policy (ignore mode): SCHED_FIFO and locked memory when the system allows them.
+  {
+    sched_param sp{};
+    sp.sched_priority = 20;
+    const bool fifo = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp) == 0;
+    const bool locked = ::mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+    if ((!fifo || !locked) && !o.quiet) {
+      std::fprintf(stderr, "campaign: warning: running without %s%s%s (real-time policy: ignore)\n", fifo ? "" : "SCHED_FIFO",
+                   !fifo && !locked ? " and " : "", locked ? "" : "mlockall");
+    }
+  }
+  drv.bring_up();
+  using clock = std::chrono::steady_clock;
+  auto next = clock::now();
+  double worst_cycle_ms = 0, worst_gap_ms = 0;
+  auto last_tick = clock::now();
+  auto tick = [&](const Vector7d& q) {
+    const auto c0 = clock::now();
+    worst_gap_ms = std::max(worst_gap_ms, std::chrono::duration<double, std::milli>(c0 - last_tick).count());
+    const auto s = drv.cycle(q);
+    last_tick = clock::now();
+    worst_cycle_ms = std::max(worst_cycle_ms, std::chrono::duration<double, std::milli>(last_tick - c0).count());
+    next += std::chrono::microseconds(2000);
+    std::this_thread::sleep_until(next);
+    if (s == drivers::CycleStatus::kFaulted) {
+      throw Error("campaign: the arm faulted: " + drv.fault_message() + " (cycles " + std::to_string(drv.stats().cycles) +
+                  ", missed " + std::to_string(drv.stats().missed) + ", late " + std::to_string(drv.stats().late) + "; worst cycle call " +
+                  std::to_string(worst_cycle_ms) + " ms, worst gap between cycles " + std::to_string(worst_gap_ms) + " ms)");
+    }
+  };
+  // Run `work` on another thread while this one keeps commanding `q` every cycle.
+  auto while_cycling = [&](const Vector7d& q, const std::function<void()>& work) {
+    auto fut = std::async(std::launch::async, work);
+    while (fut.wait_for(std::chrono::seconds(0)) != std::future_status::ready) tick(q);
+    fut.get();
+  };
+  const bool tty = ::isatty(2) && !o.quiet;
+  int index = 0;
+  try {
+    for (const auto& pt : points) {
+      ++index;
+      if (done.count(pt.id)) {
+        ++res.skipped;
+        continue;
+      }
+      if (stop) {
+        res.interrupted = true;
+        break;
+      }
+      // Trajectory from the last target to this point, streamed at 2 ms.
+      const Vector7d q0 = drv.last_target();
+      const double T = duration_for(q0, pt.q_rad, o.max_velocity_rad_s, o.max_acceleration_rad_s2);
+      const int n = static_cast<int>(std::ceil(T / 0.002));
+      for (int k = 1; k <= n && !stop; ++k) {
+        const double s = static_cast<double>(k) / n;
+        const double b = s * s * s * (10 - 15 * s + 6 * s * s);
+        tick(q0 + b * (pt.q_rad - q0));
+      }
+      if (stop) {
+        res.interrupted = true;
+        break;
+      }
+      // Settle: feedback within settle_rad of the target for settle_cycles cycles.
+      int still = 0;
+      for (int k = 0; k < 2000 && still < o.settle_cycles; ++k) {
+        tick(pt.q_rad);
+        still = (drv.feedback().q_rad - pt.q_rad).cwiseAbs().maxCoeff() < o.settle_rad ? still + 1 : 0;
+      }
+      if (still < o.settle_cycles) {
+        ++res.failed;
+        continue;
+      }
+      // Measure while the arm keeps being commanded (the controller allows 3 cycles without a
+      // command; a measurement with retries and reconnects takes longer than that).
+      drivers::TrackerMeasurement m;
+      bool ok = true;
+      std::string why;
+      while_cycling(pt.q_rad, [&] {
+        try {
+          m = tracker.measure(o.readings, o.max_spread_m, o.retries);
+        } catch (const drivers::TrackerError& e) {
+          ok = false;
+          why = e.what();
+        }
+      });
+      if (!ok && !o.quiet) std::fprintf(stderr, "\ncampaign: point %d not measured: %s\n", pt.id, why.c_str());
+      if (!ok) {
+        ++res.failed;
+        continue;
+      }
+      const Vector7d qf = drv.feedback().q_rad;
+      std::fprintf(f, "%d", pt.id);
+      for (int j = 0; j < kNumJoints; ++j) std::fprintf(f, ",%.17g", qf[j]);
+      for (int k = 0; k < 3; ++k) std::fprintf(f, ",%.17g", m.p_tracker_m[k] * 1e3);
+      std::fprintf(f, "\n");
+      // Durable before the arm moves on; fsync can take milliseconds, so the loop keeps cycling.
+      while_cycling(pt.q_rad, [&] {
+        std::fflush(f);
+        ::fsync(::fileno(f));
+      });
+      res.rows.push_back({qf, m.p_tracker_m, 0});
+      ++res.measured;
+      if (!o.quiet) {
+        const double el = std::chrono::duration<double>(clock::now() - t0).count();
+        const double eta = el / index * static_cast<double>(points.size() - static_cast<std::size_t>(index));
+        if (tty) {
+          const int w = 30, d = static_cast<int>(30.0 * index / static_cast<double>(points.size()));
+          std::fprintf(stderr, "\r[%s%s] %d/%zu  ETA %4.0f s", std::string(d, '#').c_str(), std::string(w - d, '.').c_str(), index,
+                       points.size(), eta);
+        } else if (index % 10 == 0 || index == static_cast<int>(points.size())) {
+          std::fprintf(stderr, "campaign: %d/%zu points, ETA %.0f s\n", index, points.size(), eta);
+        }
+      }
+    }
+  } catch (...) {
+    if (tty) std::fprintf(stderr, "\n");
+    drv.hold_and_shutdown();
+    std::fclose(f);
+    throw;
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  drv.hold_and_shutdown();
+  std::fclose(f);
+  res.seconds = std::chrono::duration<double>(clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace pa10::tools

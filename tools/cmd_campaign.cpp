@@ -1,0 +1,190 @@
+// pa10cal campaign / demo.
+#include "campaign.hpp"
+#include "commands.hpp"
+#include "experiment.hpp"
+#include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/robot_io.hpp"
+#include "pa10/calib/workspace.hpp"
+#include "pa10/compensator/errors.hpp"
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+namespace pa10::tools {
+
+std::string shipped_twin();
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_sigint(int) { g_stop = true; }
+
+std::vector<CampaignPoint> points_from_targets(const RobotDescription& robot, const std::vector<Vector3d>& targets) {
+  const KinematicModel nominal(robot.nominal_parameters());
+  const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
+  std::vector<CampaignPoint> pts;
+  int id = 0;
+  for (const auto& t : targets) {
+    const auto ik = solve_position_ik(nominal, lim, t, robot.reference_posture_rad, robot.reference_posture_rad);
+    if (ik.status != IkStatus::kConverged) throw Error("campaign: target " + std::to_string(id) + " unreachable by the nominal IK");
+    pts.push_back({id++, ik.q_rad});
+  }
+  return pts;
+}
+}  // namespace
+
+void add_campaign_commands(CLI::App& app, Action& run) {
+  struct Opts {
+    std::string robot = shipped_robot("pa10-7c"), targets, out, frame = "tracker", report = "report";
+    bool resume = false;
+    CampaignOptions c;
+  };
+  auto o = std::make_shared<Opts>();
+  o->c.twin_path = shipped_twin();
+  auto* cp = app.add_subcommand(
+      "campaign",
+      "Measure a point set: for each target, nominal IK, a smooth joint trajectory (velocity/acceleration limits) streamed "
+      "at 2 ms over CAN, settle detection, a stationary tracker measurement (averaged, bounded spread, retried), then the "
+      "row appended and fsync'ed. Ctrl-C holds the arm and brings it to servo-off; --resume continues without measuring "
+      "a point twice. --can loopback runs the controller and tracker emulators inside the process.");
+  cp->add_option("--robot", o->robot, "Robot description")->capture_default_str();
+  cp->add_option("--targets", o->targets, "Targets CSV (x_mm,y_mm,z_mm)")->required();
+  cp->add_option("--frame", o->frame, "Frame of the targets: tracker or base")->check(CLI::IsMember({"tracker", "base"}))->capture_default_str();
+  cp->add_option("--can", o->c.can, "loopback, vcan0, can0, …")->capture_default_str();
+  cp->add_option("--tracker", o->c.tracker, "tcp://HOST:PORT or serial:/dev/… (default with loopback: embedded emulator)");
+  cp->add_option("--twin", o->c.twin_path, "Digital twin of the embedded emulators")->capture_default_str();
+  cp->add_option("--out", o->out, "Measurements CSV (point_id, q1_rad..q7_rad, x_mm..z_mm)")->required();
+  cp->add_flag("--resume", o->resume, "Continue an interrupted campaign in --out");
+  cp->add_option("--seed", o->c.seed, "Tracker noise seed (embedded)")->capture_default_str();
+  cp->callback([o, &run] {
+    run = [o] {
+      std::signal(SIGINT, on_sigint);
+      const auto robot = calib::load_robot_yaml(o->robot);
+      auto t = calib::positions_from(calib::read_csv(o->targets));
+      if (o->frame == "base") t = calib::transform(calib::tracker_from_base(robot.nominal_parameters()), t);
+      const auto r = run_campaign(robot, points_from_targets(robot, t), o->out, o->resume, o->c, g_stop);
+      std::printf("campaign: %d measured, %d already in the file, %d failed, %.1f s%s\n", r.measured, r.skipped, r.failed, r.seconds,
+                  r.interrupted ? " (interrupted: resume with --resume)" : "");
+      return r.interrupted ? 130 : (r.failed ? 1 : 0);
+    };
+  });
+
+  auto* demo = app.add_subcommand(
+      "demo",
+      "The one-command demo on the embedded default: campaign on the 100 grid points (controller and tracker emulators "
+      "in-process, CAN loopback, tracker on 127.0.0.1 TCP) -> calibration with every method -> Trials 1-3 executed on the "
+      "emulated arm with each method's compensation and measured by the emulated tracker -> the Table II equivalent and a "
+      "report folder (index.html with plots).");
+  demo->add_option("--report", o->report, "Report folder")->capture_default_str();
+  demo->add_option("--twin", o->c.twin_path, "Digital twin")->capture_default_str();
+  demo->callback([o, &run] {
+    run = [o] {
+      std::signal(SIGINT, on_sigint);
+      const auto t0 = std::chrono::steady_clock::now();
+      // The demo's arm is the twin's robot.
+      const auto robot = calib::load_robot_yaml(vcan::load_twin_config(o->c.twin_path).robot_path);
+      std::filesystem::create_directories(o->report);
+      CampaignOptions c = o->c;
+      c.readings = 3;
+      c.quiet = false;
+      c.max_velocity_rad_s = 2.0;  // the demo moves briskly; the emulated joints allow twice this
+      c.max_acceleration_rad_s2 = 10.0;
+      const auto T = calib::tracker_from_base(robot.nominal_parameters());
+      const std::string grid_csv = o->report + "/grid_measurements.csv";
+      std::filesystem::remove(grid_csv);
+      std::printf("demo: 1/3 campaign on the 100-point teaching grid (CAN loopback, tracker tcp://127.0.0.1)\n");
+      std::fflush(stdout);
+      const auto grid = run_campaign(robot, points_from_targets(robot, calib::transform(T, calib::paper_grid_base())), grid_csv, false, c,
+                                     g_stop);
+      if (grid.interrupted) return 130;
+      std::printf("demo: %d points measured in %.1f s -> %s\n", grid.measured, grid.seconds, grid_csv.c_str());
+      std::printf("demo: 2/3 calibration: geometric, Method I, Method II network\n");
+      std::vector<calib::Calibration> cals{calib::nominal_calibration(robot, grid.rows)};
+      for (const char* m : {"geometric", "method1", "nn"}) {
+        calib::CalibrateOptions co;
+        co.method = m;
+        cals.push_back(calib::calibrate(robot, grid.rows, co));
+        calib::save_calibration(o->report + "/calibration_" + m + ".json", cals.back());
+      }
+      std::printf("demo: 3/3 trials on the emulated arm, commands from each method's compensator\n");
+      ExperimentResult er;
+      er.calibrations = cals;
+      const auto& g = cals[1].fit["geometric"];
+      er.effective_rank_geometric = g["effective_rank"].get<int>();
+      er.unidentifiable_geometric = g["unidentifiable"].get<std::vector<std::string>>();
+      er.geometric_seconds = g["seconds"].get<double>();
+      er.network_seconds = cals[3].fit["network"]["seconds"].get<double>();
+      for (int trial = 1; trial <= 3; ++trial) {
+        const auto targets = calib::transform(T, calib::trial_circle_base(trial));
+        for (const auto& cal : cals) {
+          const auto params = calib::make_compensator_params(cal);
+          const auto cmds = calib::correct_targets(params, targets);
+          std::vector<CampaignPoint> pts;
+          int refused_targets = 0;
+          // Every 4th point of the 100-point circle (25 per trial and method) keeps the demo
+          // under 2 minutes; `pa10cal experiment` evaluates all 100 directly on the twin.
+          for (std::size_t i = 0; i < cmds.size(); i += 4) {
+            if (cmds[i].status != CorrectionStatus::kOk) {
+              ++refused_targets;
+              continue;
+            }
+            pts.push_back({static_cast<int>(i), cmds[i].q_rad});
+          }
+          CampaignOptions tc = c;
+          tc.seed = c.seed * 100u + static_cast<unsigned>(trial);
+          tc.quiet = true;
+          const std::string csv = o->report + "/trial" + std::to_string(trial) + "_" + cal.method + ".csv";
+          std::filesystem::remove(csv);
+          const auto r = run_campaign(robot, pts, csv, false, tc, g_stop);
+          if (r.interrupted) return 130;
+          TrialErrors te;
+          te.method = cal.method;
+          te.trial = trial;
+          te.refused = refused_targets + r.failed;
+          const auto tbl = calib::read_csv(csv);
+          const int idc = tbl.column("point_id");
+          const auto meas = calib::positions_from(tbl);
+          for (std::size_t k = 0; k < meas.size(); ++k) {
+            te.errors_m.push_back((meas[k] - targets[static_cast<std::size_t>(tbl.number(k, idc))]).norm());
+          }
+          const auto st = calib::error_stats(te.errors_m);
+          te.mean_m = st.mean_m;
+          te.max_m = st.max_m;
+          er.trials.push_back(te);
+        }
+        std::printf("demo: trial %d done\n", trial);
+        std::fflush(stdout);
+      }
+      std::printf("%s", format_table(er).c_str());
+      const std::string png = write_fig10(er, o->report);
+      // Error histograms (Trial 1).
+      {
+        std::ofstream h(o->report + "/hist.gp");
+        h << "set terminal pngcairo size 800,450 noenhanced\nset output '" << o->report << "/histogram_trial1.png'\n"
+          << "set datafile separator ','\nset title 'Trial 1 error histogram (emulated arm)'\nset xlabel 'error [mm]'\n"
+          << "set ylabel 'points'\nset style fill transparent solid 0.4\nbinwidth=0.02\nbin(x)=binwidth*floor(x/binwidth)\n"
+          << "set xrange [0:0.8]\nplot '" << o->report << "/fig10_trial1.csv' every ::1 using (bin($3)):(1.0) smooth freq with boxes title 'geometric',"
+          << " '' every ::1 using (bin($4)):(1.0) smooth freq with boxes title 'method I',"
+          << " '' every ::1 using (bin($5)):(1.0) smooth freq with boxes title 'network'\n";
+      }
+      if (std::system(("gnuplot '" + o->report + "/hist.gp' 2>/dev/null").c_str()) != 0) std::fprintf(stderr, "demo: gnuplot failed\n");
+      {
+        std::ofstream html(o->report + "/index.html");
+        html << "<!doctype html><html><head><meta charset='utf-8'><title>pa10cal demo report</title></head><body>\n"
+             << "<h1>pa10cal demo: PA10-7C digital twin, CAN loopback, emulated SMART310</h1>\n<pre>" << format_table(er) << "</pre>\n"
+             << "<h2>Fig. 10: error along the Trial 1 circle</h2><img src='fig10_trial1.png'>\n"
+             << "<h2>Error histograms, Trial 1</h2><img src='histogram_trial1.png'>\n"
+             << "<h2>OI vs error</h2><p>Run <code>pa10cal select-experiment --out-dir " << o->report
+             << "</code> for Fig. 12 (fig12.png) and Fig. 13 (fig13.png); not part of the timed demo.</p>\n"
+             << "<p>Data: grid_measurements.csv, trial*_*.csv, calibration_*.json.</p></body></html>\n";
+      }
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("demo: report in %s/index.html (%.0f s)%s\n", o->report.c_str(), secs, png.empty() ? " (gnuplot missing: no plots)" : "");
+      return 0;
+    };
+  });
+}
+
+}  // namespace pa10::tools
