@@ -30,6 +30,12 @@ add_executable(pa10_tracker_tests test_tracker.cpp)
 target_link_libraries(pa10_tracker_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan)
 catch_discover_tests(pa10_tracker_tests TEST_PREFIX "tracker: ")
 
+# Campaign with the embedded emulators (loopback CAN, 127.0.0.1 TCP tracker).
+add_executable(pa10_campaign_tests test_campaign.cpp)
+target_link_libraries(pa10_campaign_tests PRIVATE pa10_catch_main pa10_experiment)
+target_compile_definitions(pa10_campaign_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+catch_discover_tests(pa10_campaign_tests TEST_PREFIX "campaign: ")
+
 # FK cross-check against KDL (an implementation nobody here wrote).
 add_executable(pa10_kdl_tests test_kdl.cpp)
 target_include_directories(pa10_kdl_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS})
