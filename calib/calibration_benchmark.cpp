@@ -19,15 +19,7 @@ int main(int argc, char** argv) {
   const auto cfg = vcan::load_twin_config(std::string(PA10_SOURCE_DIR) + "/twins/default.yaml");
   const auto robot = calib::load_robot_yaml(cfg.robot_path);
   const vcan::DigitalTwin twin(robot, cfg);
-  const KinematicModel nominal(robot.nominal_parameters());
-  const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
-  const auto T = calib::tracker_from_base(robot.nominal_parameters());
-  std::mt19937_64 rng(1);
-  std::vector<calib::Measurement> m;
-  for (const auto& pb : calib::paper_grid_base()) {
-    const auto ik = solve_position_ik(nominal, lim, T * pb, robot.reference_posture_rad, robot.reference_posture_rad);
-    m.push_back({ik.q_rad, twin.measure(ik.q_rad, rng), 0});
-  }
+  const auto m = vcan::measure_teaching_grid(twin, 1);
   auto time = [&](const char* name, int n, auto&& f) {
     std::vector<double> t;
     for (int i = 0; i < n; ++i) {

@@ -24,18 +24,7 @@ vcan::DigitalTwin default_twin() {
 }
 
 std::vector<calib::Measurement> grid_measurements(const vcan::DigitalTwin& twin, unsigned seed) {
-  const auto& r = twin.nominal();
-  const KinematicModel nominal(r.nominal_parameters());
-  const JointLimits lim{r.lower_limits(), r.upper_limits()};
-  const auto T = calib::tracker_from_base(r.nominal_parameters());
-  std::mt19937_64 rng(seed);
-  std::vector<calib::Measurement> m;
-  for (const auto& pb : calib::paper_grid_base()) {
-    const auto ik = solve_position_ik(nominal, lim, T * pb, r.reference_posture_rad, r.reference_posture_rad);
-    REQUIRE(ik.status == IkStatus::kConverged);
-    m.push_back({ik.q_rad, twin.measure(ik.q_rad, rng), 0});
-  }
-  return m;
+  return vcan::measure_teaching_grid(twin, seed);
 }
 }  // namespace
 

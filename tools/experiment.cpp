@@ -23,20 +23,12 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   const vcan::TwinConfig cfg = vcan::load_twin_config(o.twin_path);
   const RobotDescription robot = calib::load_robot_yaml(cfg.robot_path);
   const vcan::DigitalTwin twin(robot, cfg);
-  const KinematicModel nominal(robot.nominal_parameters());
-  const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
   const auto T = calib::tracker_from_base(robot.nominal_parameters());
   auto say = [&](const std::string& s) {
     if (!o.quiet) std::fprintf(stderr, "experiment: %s\n", s.c_str());
   };
   // Teaching set: the grid, joint angles by nominal IK, measured on the twin.
-  std::mt19937_64 rng(o.seed);
-  std::vector<calib::Measurement> teach;
-  for (const auto& pb : calib::paper_grid_base()) {
-    const IkResult ik = solve_position_ik(nominal, lim, T * pb, robot.reference_posture_rad, robot.reference_posture_rad);
-    if (ik.status != IkStatus::kConverged) throw Error("experiment: nominal IK failed on a grid point");
-    teach.push_back({ik.q_rad, twin.measure(ik.q_rad, rng), 0});
-  }
+  const std::vector<calib::Measurement> teach = vcan::measure_teaching_grid(twin, o.seed);
   say("measured " + std::to_string(teach.size()) + " teaching points on the twin");
   ExperimentResult r;
   r.calibrations.push_back(calib::nominal_calibration(robot, teach));

@@ -1,6 +1,8 @@
 #include "pa10/vcan/twin.hpp"
 
+#include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
+#include "pa10/compensator/ik.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -141,6 +143,21 @@ Vector3d DigitalTwin::tracker_reading(const Vector3d& p, std::mt19937_64& rng) c
 
 Vector3d DigitalTwin::measure(const Vector7d& q, std::mt19937_64& rng) const {
   return tracker_reading(true_position(q), rng);
+}
+
+std::vector<calib::Measurement> measure_teaching_grid(const DigitalTwin& twin, std::uint64_t seed) {
+  const RobotDescription& r = twin.nominal();
+  const KinematicModel nominal(r.nominal_parameters());
+  const JointLimits lim{r.lower_limits(), r.upper_limits()};
+  const auto T = calib::tracker_from_base(r.nominal_parameters());
+  std::mt19937_64 rng(seed);
+  std::vector<calib::Measurement> m;
+  for (const auto& pb : calib::paper_grid_base()) {
+    const IkResult ik = solve_position_ik(nominal, lim, T * pb, r.reference_posture_rad, r.reference_posture_rad);
+    if (ik.status != IkStatus::kConverged) throw Error("teaching grid: nominal IK failed on a grid point");
+    m.push_back({ik.q_rad, twin.measure(ik.q_rad, rng), 0});
+  }
+  return m;
 }
 
 }  // namespace pa10::vcan
