@@ -7,12 +7,7 @@
 using namespace pa10;
 
 namespace {
-struct Setup {
-  RobotDescription r = test::pa10_robot();
-  KinematicModel m{r.nominal_parameters()};
-  JointLimits lim{r.lower_limits(), r.upper_limits()};
-  Eigen::Isometry3d T = calib::tracker_from_base(r.nominal_parameters());
-};
+using Setup = test::NominalPa10;
 
 void check_converges(const Setup& s, const std::vector<Vector3d>& base_pts, const char* what) {
   double worst = 0.0;

@@ -13,19 +13,7 @@
 using namespace pa10;
 
 namespace {
-struct Setup {
-  RobotDescription r = test::pa10_robot();
-  KinematicModel m{r.nominal_parameters()};
-  JointLimits lim{r.lower_limits(), r.upper_limits()};
-  Eigen::Isometry3d T = calib::tracker_from_base(r.nominal_parameters());
-  std::vector<Vector7d> grid_q() const {
-    std::vector<Vector7d> q;
-    for (const auto& p : calib::paper_grid_base()) {
-      q.push_back(solve_position_ik(m, lim, T * p, r.reference_posture_rad, r.reference_posture_rad).q_rad);
-    }
-    return q;
-  }
-};
+using Setup = test::NominalPa10;
 }  // namespace
 
 TEST_CASE("indices from hand-computed singular values", "[oi]") {

@@ -1,5 +1,7 @@
 #pragma once
 #include "pa10/calib/robot_io.hpp"
+#include "pa10/calib/workspace.hpp"
+#include "pa10/compensator/ik.hpp"
 #include "pa10/compensator/robot.hpp"
 
 #include <random>
@@ -33,5 +35,20 @@ inline ParamVector perturbed(const ParamVector& p, std::mt19937& rng, bool nonge
   }
   return out;
 }
+
+/// The nominal PA10-7C with its limits and base pose, and the joints of the teaching grid.
+struct NominalPa10 {
+  RobotDescription r = pa10_robot();
+  KinematicModel m{r.nominal_parameters()};
+  JointLimits lim{r.lower_limits(), r.upper_limits()};
+  Eigen::Isometry3d T = calib::tracker_from_base(r.nominal_parameters());
+  std::vector<Vector7d> grid_q() const {
+    std::vector<Vector7d> q;
+    for (const auto& p : calib::paper_grid_base()) {
+      q.push_back(solve_position_ik(m, lim, T * p, r.reference_posture_rad, r.reference_posture_rad).q_rad);
+    }
+    return q;
+  }
+};
 
 }  // namespace pa10::test
