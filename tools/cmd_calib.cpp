@@ -104,7 +104,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
       const auto c = calib::load_calibration(o->calibration);
       const auto p = calib::make_compensator_params(c);
       std::vector<Vector3d> x;
-      for (const auto& q : calib::joints_from(calib::read_csv(o->joints))) x.push_back(calib::predict(c, p, q));
+      for (const auto& q : calib::joints_from(calib::read_csv(o->joints))) x.push_back(calib::predict(p, q));
       calib::write_positions(o->out, x, "predicted by a '" + c.method + "' calibration");
       return 0;
     };

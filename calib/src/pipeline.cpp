@@ -109,8 +109,7 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   return c;
 }
 
-Vector3d predict(const Calibration& c, const CompensatorParams& p, const Vector7d& q) {
-  (void)c;
+Vector3d predict(const CompensatorParams& p, const Vector7d& q) {
   if (p.input == NetworkInput::kJoints) return p.model.position(q + p.net_joints.evaluate(q));
   if (p.input == NetworkInput::kPosition) {
     // x = model(q + dq(x)): fixed point, contraction for small corrections.

@@ -288,19 +288,17 @@ TrackerMeasurement TrackerClient::measure(int n, double max_spread_m, int max_re
       return out;
     } catch (const TrackerNoReflector&) {
       throw;  // retrying does not bring a reflector back
+    } catch (const TrackerBeamBroken&) {
+      if (attempt >= max_retries) throw;  // beam break: measure again
+    } catch (const TrackerNoisy&) {
+      if (attempt >= max_retries) throw;  // too much spread: measure again
     } catch (const TrackerError&) {
+      // Lost connection, protocol error or timeout: the stream may be desynchronised, so
+      // reconnect (with back-off, in the next attempt) before measuring again.
       if (attempt >= max_retries) throw;
-      ++stats_.retries;
-      // Beam break or noisy: measure again. Lost connection / protocol error / timeout: the
-      // stream may be desynchronised: reconnect (with back-off) before retrying.
-      try {
-        throw;
-      } catch (const TrackerBeamBroken&) {
-      } catch (const TrackerNoisy&) {
-      } catch (const TrackerError&) {
-        disconnect();
-      }
+      disconnect();
     }
+    ++stats_.retries;
   }
 }
 

@@ -48,8 +48,8 @@ struct Measurement {
 };
 std::vector<Measurement> measurements_from(const CsvTable& t);
 
-/// A writer that goes to a file or, for "-", to stdout. Numbers with 10 significant digits
-/// beyond the mm (positions) / rad (joints) resolution the tools need.
+/// A writer that goes to a file or, for "-", to stdout. Numbers are written with 17 significant
+/// digits, so a double survives a write and a read exactly.
 class CsvWriter {
  public:
   CsvWriter(const std::string& path, const std::vector<std::string>& columns);

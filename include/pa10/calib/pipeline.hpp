@@ -26,7 +26,7 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
 Calibration nominal_calibration(const RobotDescription& robot, const std::vector<Measurement>& m);
 
 /// Positions the calibration expects for commands q (model + network compensation) [m].
-Vector3d predict(const Calibration& c, const CompensatorParams& p, const Vector7d& q);
+Vector3d predict(const CompensatorParams& p, const Vector7d& q);
 
 struct Correction {
   Vector7d q_rad;
