@@ -23,7 +23,8 @@ catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: ")
 # CAN protocol and driver/emulator over the in-process bus.
 add_executable(pa10_can_tests test_can.cpp)
 target_link_libraries(pa10_can_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan pa10::firmware_iface)
-catch_discover_tests(pa10_can_tests TEST_PREFIX "can: ")
+# Timing-sensitive (2 ms cycles, 3-cycle watchdog): not run beside other tests.
+catch_discover_tests(pa10_can_tests TEST_PREFIX "can: " PROPERTIES RUN_SERIAL TRUE)
 
 # SMART310 client and emulator over loopback TCP and a pty.
 add_executable(pa10_tracker_tests test_tracker.cpp)

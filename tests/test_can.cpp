@@ -113,13 +113,20 @@ struct Rig {
     stop = true;
     t.join();
   }
+  /// Largest gap between two consecutive driver cycles of this rig (the test thread's own
+  /// scheduling: on a loaded machine it can exceed the emulator's 3-cycle watchdog).
+  double max_gap_ms = 0.0;
   drivers::CycleStatus stream(double seconds, double amp = 0.05) {
     const Vector7d q0 = drv.feedback().q_rad;
     auto next = std::chrono::steady_clock::now();
+    auto last = next;
     drivers::CycleStatus s = drivers::CycleStatus::kOk;
     for (int k = 0; k < seconds / 0.002; ++k) {
       Vector7d q = q0;
       for (int j = 0; j < 7; ++j) q[j] += amp * std::sin(k * 0.002 * 3.0 + j) - amp * std::sin(j);
+      const auto now = std::chrono::steady_clock::now();
+      max_gap_ms = std::max(max_gap_ms, std::chrono::duration<double, std::milli>(now - last).count());
+      last = now;
       s = drv.cycle(q);
       if (s == drivers::CycleStatus::kFaulted) return s;
       next += std::chrono::microseconds(2000);
@@ -178,20 +185,32 @@ TEST_CASE("injected faults are reported by name and the arm ends held", "[can][l
       {vcan::InjectedFault::kWrongSequence, 1, 0, drivers::DriverFault::kSequenceGap},
   };
   for (const auto& c : cases) {
-    Rig r;
-    r.drv.bring_up();
-    r.stream(0.1);
-    r.emu.inject(c.f, c.count, c.param);
-    const auto s = r.stream(0.3);
-    INFO("fault " << static_cast<int>(c.f) << ": driver says " << r.drv.fault_message());
-    CHECK(s == drivers::CycleStatus::kFaulted);
-    CHECK(r.drv.fault() == c.expect);
-    const Vector7d held = r.drv.last_target();
-    for (int i = 0; i < 20; ++i) r.drv.cycle(held + Vector7d::Constant(0.001 * i));  // further targets are not sent
-    CHECK((r.drv.last_target() - held).norm() == 0.0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    const auto e = r.emu.snapshot();
-    CHECK(e.v_rad_s.norm() < 1e-9);  // standing still
-    CHECK(e.brake_engaged);
+    // A stall of this test thread longer than the emulator's watchdog window makes the emulator
+    // brake first (EMCY command-timeout): the safe answer, but not the fault under test. Such a
+    // run is repeated, only when the stall is measured, at most 3 times.
+    for (int attempt = 0;; ++attempt) {
+      Rig r;
+      r.drv.bring_up();
+      r.stream(0.1);
+      r.emu.inject(c.f, c.count, c.param);
+      const auto s = r.stream(0.3);
+      const bool stalled_first = r.drv.fault() == drivers::DriverFault::kControllerFault &&
+                                 r.emu.snapshot().last_error == fw::ErrorCode::kCommandTimeout && r.max_gap_ms > 6.0;
+      if (stalled_first && attempt < 3) {
+        WARN("fault " << static_cast<int>(c.f) << ": test thread stalled " << r.max_gap_ms << " ms, emulator braked first; repeating");
+        continue;
+      }
+      INFO("fault " << static_cast<int>(c.f) << ": driver says " << r.drv.fault_message() << " (largest cycle gap " << r.max_gap_ms << " ms)");
+      CHECK(s == drivers::CycleStatus::kFaulted);
+      CHECK(r.drv.fault() == c.expect);
+      const Vector7d held = r.drv.last_target();
+      for (int i = 0; i < 20; ++i) r.drv.cycle(held + Vector7d::Constant(0.001 * i));  // further targets are not sent
+      CHECK((r.drv.last_target() - held).norm() == 0.0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      const auto e = r.emu.snapshot();
+      CHECK(e.v_rad_s.norm() < 1e-9);  // standing still
+      CHECK(e.brake_engaged);
+      break;
+    }
   }
 }
