@@ -67,7 +67,7 @@ TEST_CASE("indices agree with a brute-force SVD of a finite-difference Jacobian"
   CHECK(id.effective_rank == 23);
 }
 
-TEST_CASE("GA: deterministic per seed, far above random sets; exchange as good on the same budget", "[ga]") {
+TEST_CASE("GA: deterministic per seed, far above random sets, exchange as good on the same budget", "[ga]") {
   Setup s;
   const calib::Box box{Vector3d(0.3, -0.1, 0.45), Vector3d(0.7, 0.3, 0.75)};
   calib::PointSelectionProblem prob(s.m, s.lim, s.r.reference_posture_rad, s.T, box, {});
@@ -96,7 +96,7 @@ TEST_CASE("GA: deterministic per seed, far above random sets; exchange as good o
   }
 }
 
-TEST_CASE("GA: a box out of reach is refused; partly unreachable points are penalised", "[ga]") {
+TEST_CASE("GA: a box out of reach is refused, partly unreachable points are penalised", "[ga]") {
   Setup s;
   const calib::Box far{Vector3d(2.0, 2.0, 2.0), Vector3d(2.4, 2.4, 2.3)};  // beyond the reach
   CHECK_THROWS_WITH(calib::PointSelectionProblem(s.m, s.lim, s.r.reference_posture_rad, s.T, far, {}),
