@@ -16,8 +16,40 @@
 #include <cerrno>
 #include <condition_variable>
 #include <cstring>
-#include <deque>
 #include <mutex>
+
+namespace pa10::drivers {
+namespace {
+/// A fixed-capacity FIFO: receive queues allocate nothing once created (the real-time loop sends
+/// and receives through them every cycle). Full: the newest frame is dropped and counted, as a
+/// CAN controller's receive FIFO overruns.
+template <class T, std::size_t N>
+class FixedRing {
+ public:
+  bool empty() const { return count_ == 0; }
+  bool push(const T& v) {
+    if (count_ == N) {
+      ++overruns_;
+      return false;
+    }
+    buf_[(head_ + count_) % N] = v;
+    ++count_;
+    return true;
+  }
+  T pop() {
+    T v = buf_[head_];
+    head_ = (head_ + 1) % N;
+    --count_;
+    return v;
+  }
+  std::size_t overruns() const { return overruns_; }
+
+ private:
+  std::array<T, N> buf_{};
+  std::size_t head_ = 0, count_ = 0, overruns_ = 0;
+};
+}  // namespace
+}  // namespace pa10::drivers
 
 namespace pa10::drivers {
 namespace {
@@ -125,12 +157,7 @@ class SocketCanBus final : public CanBus {
   /// Everything queued in the socket, in one recvmmsg call (fewer system calls matter under
   /// user-mode Linux, where each costs tens of microseconds); returns the oldest.
   std::optional<Received> read_now() {
-    if (!buf_.empty()) {
-      Received r = buf_.front();
-      buf_.pop_front();
-      return r;
-    }
-    constexpr int kMax = 16;
+    if (!buf_.empty()) return buf_.pop();
     std::array<can_frame, kMax> cf{};
     std::array<iovec, kMax> iov{};
     std::array<mmsghdr, kMax> msgs{};
@@ -168,14 +195,13 @@ class SocketCanBus final : public CanBus {
       }
       r.frame.dlc = cf[i].can_dlc;
       std::memcpy(r.frame.data.data(), cf[i].data, 8);
-      buf_.push_back(r);
+      buf_.push(r);
     }
     if (buf_.empty()) return std::nullopt;
-    Received r = buf_.front();
-    buf_.pop_front();
-    return r;
+    return buf_.pop();
   }
-  std::deque<Received> buf_;
+  static constexpr int kMax = 16;  // frames per recvmmsg; read only when buf_ is empty
+  FixedRing<Received, kMax> buf_;
   std::string ifname_;
   boost::asio::io_context ctx_;
   boost::asio::posix::stream_descriptor desc_;
@@ -187,7 +213,7 @@ struct LoopbackHub::Impl {
   struct Queue {
     std::mutex m;
     std::condition_variable cv;
-    std::deque<Received> q;
+    FixedRing<Received, 1024> q;  // 1024 frames = 146 cycles of the cyclic traffic
     std::vector<std::uint32_t> filters;
   };
   std::mutex m;
@@ -212,16 +238,13 @@ class LoopbackBus final : public CanBus {
       if (!q || q == me_) continue;
       std::lock_guard<std::mutex> lq(q->m);
       if (!q->filters.empty() && std::find(q->filters.begin(), q->filters.end(), f.id) == q->filters.end()) continue;
-      q->q.push_back(r);
-      q->cv.notify_one();
+      if (q->q.push(r)) q->cv.notify_one();
     }
   }
   std::optional<Received> receive(std::chrono::microseconds timeout) override {
     std::unique_lock<std::mutex> l(me_->m);
     if (!me_->cv.wait_for(l, timeout, [&] { return !me_->q.empty(); })) return std::nullopt;
-    Received r = me_->q.front();
-    me_->q.pop_front();
-    return r;
+    return me_->q.pop();
   }
   void set_filters(const std::vector<std::uint32_t>& ids) override {
     std::lock_guard<std::mutex> l(me_->m);
