@@ -1,9 +1,11 @@
 // Checks a `candump -L` capture of the pa10cal CAN protocol (used by the vcan integration tests).
-//   pa10_capture_check motion FILE   frame ids and counts per cycle, SYNC period, gaps
-//   pa10_capture_check watchdog FILE last command -> EMCY command-timeout reaction time
+//   pa10_capture_check motion FILE [CYCLE_US] [SECONDS]  frame ids and counts per cycle, SYNC period, gaps
+//   pa10_capture_check watchdog FILE [CYCLE_US]         last command -> EMCY command-timeout reaction
+// CYCLE_US is the bus cycle the run used (2000 unless the run was slowed down for UML).
 // Prints the measured numbers; exits 1 when a check fails.
 #include "pa10/compensator/bench_stats.hpp"
 #include "pa10/firmware_iface/protocol.hpp"
+#include "candump.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -15,37 +17,18 @@
 
 using namespace pa10;
 
-struct Rec {
-  double t;
-  fw::Frame f;
-};
-
-static std::vector<Rec> load(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<Rec> v;
-  std::string line;
-  while (std::getline(in, line)) {
-    // (1702563456.123456) vcan0 081#0102030405060708
-    const auto l = line.find('('), r = line.find(')'), h = line.find('#');
-    if (l == std::string::npos || r == std::string::npos || h == std::string::npos) continue;
-    Rec rec{};
-    rec.t = std::stod(line.substr(l + 1, r - l - 1));
-    const auto sp = line.rfind(' ', h);
-    rec.f.id = static_cast<std::uint32_t>(std::stoul(line.substr(sp + 1, h - sp - 1), nullptr, 16));
-    const std::string hex = line.substr(h + 1);
-    rec.f.dlc = static_cast<std::uint8_t>(hex.size() / 2);
-    for (int i = 0; i < rec.f.dlc && i < 8; ++i) rec.f.data[i] = static_cast<std::uint8_t>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
-    v.push_back(rec);
-  }
-  return v;
-}
+using Rec = test::CapturedFrame;
+static std::vector<Rec> load(const std::string& path) { return test::load_candump(path); }
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: %s motion|watchdog FILE\n", argv[0]);
+  if (argc < 3 || argc > 5) {
+    std::fprintf(stderr, "usage: %s motion|watchdog FILE [CYCLE_US] [SECONDS]\n", argv[0]);
     return 2;
   }
   const std::string mode = argv[1];
+  const double cycle_s = (argc > 3 ? std::atof(argv[3]) : 2000.0) * 1e-6;
+  const double seconds = argc > 4 ? std::atof(argv[4]) : 10.0;
+  const double expected = seconds / cycle_s;
   const auto recs = load(argv[2]);
   std::printf("capture: %zu frames\n", recs.size());
   int fails = 0;
@@ -58,7 +41,9 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < recs.size(); ++i) {
       if (recs[i].f.id == fw::kIdSync) syncs.push_back(i);
     }
-    check(syncs.size() > 4000, "SYNC frames: " + std::to_string(syncs.size()) + " (10 s at 2 ms = 5000)");
+    check(static_cast<double>(syncs.size()) > 0.8 * expected,
+          "SYNC frames: " + std::to_string(syncs.size()) + " (" + std::to_string(seconds) + " s at " + std::to_string(cycle_s * 1e3) +
+              " ms = " + std::to_string(static_cast<long>(expected)) + ")");
     std::vector<double> periods;
     double max_gap = 0;
     long complete = 0, cycles = 0;
@@ -78,8 +63,9 @@ int main(int argc, char** argv) {
     }
     const auto st = timing_stats(periods);
     std::printf("  SYNC period: median %.1f us, p99 %.1f us, max %.1f us\n", st.median, st.p99, st.max);
-    check(st.median > 1900 && st.median < 2100, "median cycle 2 ms");
-    check(max_gap <= 3 * 0.002, "no gap > 3 cycles (max " + std::to_string(max_gap * 1e3) + " ms)");
+    check(st.median > 0.95e6 * cycle_s && st.median < 1.05e6 * cycle_s, "median cycle " + std::to_string(cycle_s * 1e3) + " ms");
+    check(max_gap <= 3 * cycle_s, "no gap > 3 cycles (max " + std::to_string(max_gap * 1e3) + " ms = " +
+                                      std::to_string(max_gap / cycle_s) + " cycles)");
     const double frac = cycles ? static_cast<double>(complete) / static_cast<double>(cycles) : 0;
     std::printf("  cycles with exactly RPDO1-3 + TPDO1-3 after their SYNC: %ld of %ld (%.2f %%)\n", complete, cycles, 100 * frac);
     check(frac > 0.99, "frame ids and counts per cycle as documented (>= 99 % of cycles)");
@@ -92,8 +78,11 @@ int main(int argc, char** argv) {
     check(last_cmd > 0, "a last command before the driver died");
     check(emcy > 0, "EMCY command-timeout sent");
     const double reaction_ms = (emcy - last_cmd) * 1e3;
-    std::printf("  watchdog reaction (last RPDO3 -> EMCY command-timeout): %.2f ms = %.2f cycles\n", reaction_ms, reaction_ms / 2);
-    check(reaction_ms > 0 && reaction_ms <= 8.5, "brake within 3 cycles (+ one 2 ms emulator tick)");
+    std::printf("  watchdog reaction (last RPDO3 -> EMCY command-timeout): %.2f ms = %.2f cycles\n", reaction_ms,
+                reaction_ms / (cycle_s * 1e3));
+    // 3 cycles without a command, counted in the emulator's ticks: the trip comes on the 4th tick
+    // after the last command, so at most 4 cycles after it.
+    check(reaction_ms > 0 && reaction_ms <= 4 * cycle_s * 1e3 + 0.5, "brake within 3 cycles (+ one emulator tick)");
   } else {
     return 2;
   }
