@@ -1,12 +1,11 @@
 #include "campaign.hpp"
 
+#include "embedded.hpp"
+
 #include "pa10/calib/robot_io.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/drivers/pa10_driver.hpp"
 #include "pa10/drivers/tracker_client.hpp"
-#include "pa10/vcan/controller_emulator.hpp"
-#include "pa10/vcan/tracker_emulator.hpp"
-#include "pa10/vcan/twin.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -35,21 +34,6 @@ double duration_for(const Vector7d& a, const Vector7d& b, double vmax, double am
   return T;
 }
 
-struct Embedded {
-  std::shared_ptr<drivers::LoopbackHub> hub;
-  std::unique_ptr<drivers::CanBus> ctrl_bus;
-  std::unique_ptr<vcan::ControllerEmulator> ctrl;
-  std::unique_ptr<vcan::TrackerEmulator> tracker;
-  std::unique_ptr<vcan::DigitalTwin> twin;
-  std::atomic<bool> stop{false};
-  std::thread t;
-  ~Embedded() {
-    stop = true;
-    if (t.joinable()) t.join();
-    if (tracker) tracker->stop();
-  }
-};
-
 }  // namespace
 
 CampaignResult run_campaign(const RobotDescription& robot, const std::vector<CampaignPoint>& points,
@@ -74,38 +58,20 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
     ::fsync(::fileno(f));
   }
   // Buses, emulators, tracker.
-  Embedded emb;
+  std::unique_ptr<EmbeddedSystem> emb;
   std::unique_ptr<drivers::CanBus> bus;
   std::string tracker_addr = o.tracker;
   if (o.can == "loopback") {
-    const auto cfg = vcan::load_twin_config(o.twin_path);
-    emb.twin = std::make_unique<vcan::DigitalTwin>(calib::load_robot_yaml(cfg.robot_path), cfg);
-    emb.hub = drivers::LoopbackHub::create();
-    emb.ctrl_bus = emb.hub->endpoint("controller");
-    bus = emb.hub->endpoint("driver");
-    vcan::EmulatorConfig ec;
-    ec.lower_rad = robot.lower_limits();
-    ec.upper_rad = robot.upper_limits();
-    ec.initial_rad = robot.reference_posture_rad;
-    ec.max_velocity_rad_s = 2 * o.max_velocity_rad_s;
-    ec.max_acceleration_rad_s2 = 4 * o.max_acceleration_rad_s2;
-    ec.watchdog_cycles = o.embedded_timing_cycles;
-    emb.ctrl = std::make_unique<vcan::ControllerEmulator>(*emb.ctrl_bus, ec);
-    emb.t = std::thread([&emb] {
-      // The emulated controller stands for its own hardware: highest priority when allowed.
-      sched_param sp{};
-      sp.sched_priority = 30;
-      (void)::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp);
-      emb.ctrl->run(emb.stop);
-    });
-    if (tracker_addr.empty()) {
-      vcan::TrackerEmulatorConfig tc;
-      tc.position_m = [&emb] { return emb.twin->true_position(emb.ctrl->snapshot().q_rad); };
-      tc.reading = [&emb](const Vector3d& p, std::mt19937_64& rng) { return emb.twin->tracker_reading(p, rng); };
-      tc.seed = o.seed;
-      emb.tracker = std::make_unique<vcan::TrackerEmulator>(tc);
-      tracker_addr = "tcp://127.0.0.1:" + std::to_string(emb.tracker->start_tcp(0));
-    }
+    EmbeddedOptions eo;
+    eo.twin_path = o.twin_path;
+    eo.seed = o.seed;
+    eo.max_velocity_rad_s = 2 * o.max_velocity_rad_s;
+    eo.max_acceleration_rad_s2 = 4 * o.max_acceleration_rad_s2;
+    eo.watchdog_cycles = o.embedded_timing_cycles;
+    eo.tracker = tracker_addr.empty();
+    emb = std::make_unique<EmbeddedSystem>(robot, eo);
+    bus = emb->driver_bus();
+    if (tracker_addr.empty()) tracker_addr = emb->tracker_address();
   } else {
     bus = drivers::open_socketcan(o.can);
   }
@@ -121,6 +87,11 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
     dcfg.max_missed = o.embedded_timing_cycles;
     dcfg.max_feedback_age = o.embedded_timing_cycles;
   }
+  const auto cycle = std::chrono::microseconds(o.can == "loopback" ? 2000 : o.cycle_us);
+  const double dt = static_cast<double>(cycle.count()) * 1e-6;
+  dcfg.cycle_period = cycle;
+  dcfg.feedback_timeout = cycle * 3 / 4;
+  dcfg.max_step_rad *= dt / 0.002;  // the bound is a joint speed
   drivers::Pa10Driver drv(*bus, dcfg);
   // Real-time policy (ignore mode): SCHED_FIFO and locked memory when the system allows them.
   {
@@ -144,7 +115,7 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
     const auto s = drv.cycle(q);
     last_tick = clock::now();
     worst_cycle_ms = std::max(worst_cycle_ms, std::chrono::duration<double, std::milli>(last_tick - c0).count());
-    next += std::chrono::microseconds(2000);
+    next += cycle;
     std::this_thread::sleep_until(next);
     if (s == drivers::CycleStatus::kFaulted) {
       throw Error("campaign: the arm faulted: " + drv.fault_message() + " (cycles " + std::to_string(drv.stats().cycles) +
@@ -174,7 +145,7 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
       // Trajectory from the last target to this point, streamed at 2 ms.
       const Vector7d q0 = drv.last_target();
       const double T = duration_for(q0, pt.q_rad, o.max_velocity_rad_s, o.max_acceleration_rad_s2);
-      const int n = static_cast<int>(std::ceil(T / 0.002));
+      const int n = static_cast<int>(std::ceil(T / dt));
       for (int k = 1; k <= n && !stop; ++k) {
         const double s = static_cast<double>(k) / n;
         const double b = s * s * s * (10 - 15 * s + 6 * s * s);
@@ -186,7 +157,7 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
       }
       // Settle: feedback within settle_rad of the target for settle_cycles cycles.
       int still = 0;
-      for (int k = 0; k < 2000 && still < o.settle_cycles; ++k) {
+      for (int k = 0; k < static_cast<int>(4.0 / dt) && still < o.settle_cycles; ++k) {  // at most 4 s
         tick(pt.q_rad);
         still = (drv.feedback().q_rad - pt.q_rad).cwiseAbs().maxCoeff() < o.settle_rad ? still + 1 : 0;
       }

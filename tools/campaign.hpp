@@ -30,6 +30,9 @@ struct CampaignOptions {
   /// in-process demo would otherwise fault every few tens of seconds. With a SocketCAN bus the
   /// driver keeps its own defaults (3).
   int embedded_timing_cycles = 25;
+  /// Bus cycle over SocketCAN (2000 us on the PA10; longer only for slow test kernels such as
+  /// user-mode Linux, docs/can-protocol.md). The embedded mode always runs 2 ms.
+  int cycle_us = 2000;
 };
 
 struct CampaignPoint {

@@ -2,6 +2,7 @@
 #include "campaign.hpp"
 #include "commands.hpp"
 #include "experiment.hpp"
+#include "rt_loop.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
@@ -15,7 +16,6 @@
 
 namespace pa10::tools {
 
-std::string shipped_twin();
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -58,6 +58,10 @@ void add_campaign_commands(CLI::App& app, Action& run) {
   cp->add_option("--out", o->out, "Measurements CSV (point_id, q1_rad..q7_rad, x_mm..z_mm)")->required();
   cp->add_flag("--resume", o->resume, "Continue an interrupted campaign in --out");
   cp->add_option("--seed", o->c.seed, "Tracker noise seed (embedded)")->capture_default_str();
+  cp->add_option("--cycle-us", o->c.cycle_us, "Bus cycle over SocketCAN (2000 on the PA10; longer only for slow test kernels)")
+      ->check(CLI::Range(500, 100000))
+      ->capture_default_str();
+  cp->add_option("--max-velocity", o->c.max_velocity_rad_s, "Joint velocity bound of the trajectories, rad/s")->capture_default_str();
   cp->callback([o, &run] {
     run = [o] {
       std::signal(SIGINT, on_sigint);
@@ -111,6 +115,12 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       std::printf("demo: 3/3 trials on the emulated arm, commands from each method's compensator\n");
       ExperimentResult er;
       er.calibrations = cals;
+      struct RtRun {
+        int trial;
+        std::string method;
+        RtResult r;
+      };
+      std::vector<RtRun> rt_stats;
       const auto& g = cals[1].fit["geometric"];
       er.effective_rank_geometric = g["effective_rank"].get<int>();
       er.unidentifiable_geometric = g["unidentifiable"].get<std::vector<std::string>>();
@@ -119,46 +129,73 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       for (int trial = 1; trial <= 3; ++trial) {
         const auto targets = calib::transform(T, calib::trial_circle_base(trial));
         for (const auto& cal : cals) {
+          // The trial is a Cartesian program through the circle, executed by the real-time loop
+          // with this method's compensator correcting every 2 ms cycle; it stops to measure at
+          // every 4th of the 100 circle points (25 per trial and method: the demo stays under 2
+          // minutes; `pa10cal experiment` evaluates all 100 directly on the twin).
           const auto params = calib::make_compensator_params(cal);
-          const auto cmds = calib::correct_targets(params, targets);
-          std::vector<CampaignPoint> pts;
-          int refused_targets = 0;
-          // Every 4th point of the 100-point circle (25 per trial and method) keeps the demo
-          // under 2 minutes; `pa10cal experiment` evaluates all 100 directly on the twin.
-          for (std::size_t i = 0; i < cmds.size(); i += 4) {
-            if (cmds[i].status != CorrectionStatus::kOk) {
-              ++refused_targets;
-              continue;
-            }
-            pts.push_back({static_cast<int>(i), cmds[i].q_rad});
-          }
-          CampaignOptions tc = c;
-          tc.seed = c.seed * 100u + static_cast<unsigned>(trial);
-          tc.quiet = true;
-          const std::string csv = o->report + "/trial" + std::to_string(trial) + "_" + cal.method + ".csv";
-          std::filesystem::remove(csv);
-          const auto r = run_campaign(robot, pts, csv, false, tc, g_stop);
-          if (r.interrupted) return 130;
+          const auto program = program_through(targets, 0.4, 4);
+          RtOptions ro;
+          ro.twin_path = c.twin_path;
+          ro.seed = c.seed * 100u + static_cast<unsigned>(trial);
+          ro.policy = RtPolicy::kIgnore;
+          ro.quiet = true;
+          ro.readings = c.readings;
+          ro.max_velocity_rad_s = c.max_velocity_rad_s;
+          ro.max_acceleration_rad_s2 = c.max_acceleration_rad_s2;
+          ro.embedded_timing_cycles = c.embedded_timing_cycles;
+          const std::string stem = o->report + "/trial" + std::to_string(trial) + "_" + cal.method;
+          ro.measurements_csv = stem + ".csv";
+          ro.log_csv = stem + "_cycles.csv";
+          std::filesystem::remove(ro.measurements_csv);
+          const auto r = run_program(robot, params, program, ro, g_stop);
+          if (g_stop) return 130;
+          if (!r.completed) std::printf("demo: trial %d, %s: %s\n", trial, cal.method.c_str(), r.abort_reason.c_str());
           TrialErrors te;
           te.method = cal.method;
           te.trial = trial;
-          te.refused = refused_targets + r.failed;
-          const auto tbl = calib::read_csv(csv);
-          const int idc = tbl.column("point_id");
-          const auto meas = calib::positions_from(tbl);
-          for (std::size_t k = 0; k < meas.size(); ++k) {
-            te.errors_m.push_back((meas[k] - targets[static_cast<std::size_t>(tbl.number(k, idc))]).norm());
+          for (const auto& st : r.stops) {
+            if (st.ok) {
+              te.errors_m.push_back((st.measured_m - targets[static_cast<std::size_t>(st.point_id)]).norm());
+            } else {
+              ++te.refused;
+            }
           }
+          te.refused += static_cast<int>(r.refused);
           const auto st = calib::error_stats(te.errors_m);
           te.mean_m = st.mean_m;
           te.max_m = st.max_m;
+          rt_stats.push_back({trial, cal.method, r});
           er.trials.push_back(te);
         }
         std::printf("demo: trial %d done\n", trial);
         std::fflush(stdout);
       }
       std::printf("%s", format_table(er).c_str());
+      // The real-time loop's own numbers for every trial run.
+      std::string rt_table = "Real-time loop (2 ms, CAN loopback; this machine is not a real-time one):\n"
+                             "trial method      cycles  period p99/max [us]  overruns  missed fb  compensator median/p99/max [us]\n";
+      for (const auto& x : rt_stats) {
+        char b[256];
+        std::snprintf(b, sizeof b, "%5d %-10s %7ld  %8.0f /%8.0f  %8ld  %9ld  %6.2f /%6.2f /%7.2f%s\n", x.trial, x.method.c_str(), x.r.cycles,
+                      x.r.period_us.p99, x.r.period_us.max, x.r.overruns, x.r.missed_feedback, x.r.compensator_us.median,
+                      x.r.compensator_us.p99, x.r.compensator_us.max, x.r.completed ? "" : "  ABORTED");
+        rt_table += b;
+      }
+      std::printf("%s", rt_table.c_str());
       const std::string png = write_fig10(er, o->report);
+      // OI vs error (paper Fig. 12/13) for k = 8: random sets, GA stages, the grid.
+      std::printf("demo: OI vs verification error for 8-point sets (GA, 1000 generations)\n");
+      std::fflush(stdout);
+      SelectionExperimentOptions so;
+      so.twin_path = c.twin_path;
+      so.seed = c.seed;
+      so.ks = {8};
+      so.quiet = true;
+      const auto sel = run_selection_experiment(so);
+      const auto figs = write_fig12_13(sel, o->report);
+      const std::string sel_table = format_selection_table(sel);
+      std::printf("%s", sel_table.c_str());
       // Error histograms (Trial 1).
       {
         std::ofstream h(o->report + "/hist.gp");
@@ -176,8 +213,10 @@ void add_campaign_commands(CLI::App& app, Action& run) {
              << "<h1>pa10cal demo: PA10-7C digital twin, CAN loopback, emulated SMART310</h1>\n<pre>" << format_table(er) << "</pre>\n"
              << "<h2>Fig. 10: error along the Trial 1 circle</h2><img src='fig10_trial1.png'>\n"
              << "<h2>Error histograms, Trial 1</h2><img src='histogram_trial1.png'>\n"
-             << "<h2>OI vs error</h2><p>Run <code>pa10cal select-experiment --out-dir " << o->report
-             << "</code> for Fig. 12 (fig12.png) and Fig. 13 (fig13.png); not part of the timed demo.</p>\n"
+             << "<h2>Real-time loop</h2><pre>" << rt_table << "</pre><p>Per-cycle logs: trial*_*_cycles.csv.</p>\n"
+             << "<h2>OI vs error (Fig. 12) and the GA's 8 points (Fig. 13)</h2><pre>" << sel_table << "</pre>\n"
+             << "<img src='fig12.png'> <img src='fig13.png'>\n"
+             << "<p>k = 12 and 15: <code>pa10cal select-experiment</code>.</p>\n"
              << "<p>Data: grid_measurements.csv, trial*_*.csv, calibration_*.json.</p></body></html>\n";
       }
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

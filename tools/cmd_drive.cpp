@@ -18,7 +18,8 @@ void add_drive_commands(CLI::App& app, Action& run) {
   struct Opts {
     std::string can = "vcan0";
     double seconds = 10, amplitude_deg = 10;
-    int feedback_timeout_us = 1500;
+    int feedback_timeout_us = 0;  // 0: 3/4 of the cycle
+    int cycle_us = 2000;
   };
   auto o = std::make_shared<Opts>();
   auto* d = app.add_subcommand("drive",
@@ -28,20 +29,26 @@ void add_drive_commands(CLI::App& app, Action& run) {
   d->add_option("--can", o->can, "SocketCAN interface")->capture_default_str();
   d->add_option("--seconds", o->seconds, "Duration of the motion")->capture_default_str();
   d->add_option("--amplitude-deg", o->amplitude_deg, "Amplitude per joint")->capture_default_str();
-  d->add_option("--feedback-timeout-us", o->feedback_timeout_us, "Wait this long for a cycle's feedback")
-      ->check(CLI::Range(100, 1990))
+  d->add_option("--cycle-us", o->cycle_us, "Bus cycle (2000 on the PA10; longer only for slow test kernels such as UML)")
+      ->check(CLI::Range(500, 100000))
       ->capture_default_str();
+  d->add_option("--feedback-timeout-us", o->feedback_timeout_us, "Wait this long for a cycle's feedback (default 3/4 of the cycle)")
+      ->check(CLI::Range(0, 99000));
   d->callback([o, &run] {
     run = [o] {
       auto bus = drivers::open_socketcan(o->can);
       drivers::DriverConfig cfg;
       cfg.lower_rad = Vector7d::Constant(-2.5);
       cfg.upper_rad = Vector7d::Constant(2.5);
-      cfg.feedback_timeout = std::chrono::microseconds(o->feedback_timeout_us);
+      cfg.cycle_period = std::chrono::microseconds(o->cycle_us);
+      cfg.feedback_timeout = std::chrono::microseconds(o->feedback_timeout_us > 0 ? o->feedback_timeout_us : o->cycle_us * 3 / 4);
+      if (cfg.feedback_timeout >= cfg.cycle_period) throw std::runtime_error("drive: --feedback-timeout-us must be shorter than the cycle");
+      const double dt = o->cycle_us * 1e-6;
+      cfg.max_step_rad *= o->cycle_us / 2000.0;  // the bound is a joint speed (5 rad/s)
       drivers::Pa10Driver drv(*bus, cfg);
       // Everything the loop touches is allocated and paged in before the arm is enabled: a page
       // fault costs milliseconds under user-mode Linux, and the controller allows 3 cycles.
-      const int n = static_cast<int>(o->seconds / 0.002);
+      const int n = static_cast<int>(o->seconds / dt);
       std::vector<double> periods(static_cast<std::size_t>(n) + 1, 0.0);
       periods.clear();
       if (::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) std::fprintf(stderr, "drive: mlockall failed (not fatal)\n");
@@ -52,7 +59,7 @@ void add_drive_commands(CLI::App& app, Action& run) {
       int faulted_at = -1;
       const double A = o->amplitude_deg * 3.14159265358979 / 180.0;
       for (int k = 0; k < n; ++k) {
-        const double t = k * 0.002;
+        const double t = k * dt;
         Vector7d q = q0;
         // Smooth start: amplitude ramps over 1 s; 0.25 Hz sine per joint with phase offsets.
         const double ramp = std::min(1.0, t);
@@ -65,7 +72,7 @@ void add_drive_commands(CLI::App& app, Action& run) {
           faulted_at = k;
           break;
         }
-        next += std::chrono::microseconds(2000);
+        next += cfg.cycle_period;
         std::this_thread::sleep_until(next);
       }
       // (No I/O between enabling and streaming: the controller's watchdog allows 3 cycles.)

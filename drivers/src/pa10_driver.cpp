@@ -172,7 +172,7 @@ void Pa10Driver::bring_up(std::chrono::milliseconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   auto next = std::chrono::steady_clock::now();
   auto wait_cycle = [&] {
-    next += std::chrono::microseconds(2000);
+    next += cfg_.cycle_period;
     std::this_thread::sleep_until(next);
   };
   // First feedback: learn the actual position so that holding it is the first target.
@@ -208,12 +208,12 @@ void Pa10Driver::hold_and_shutdown() {
   auto next = std::chrono::steady_clock::now();
   for (int i = 0; i < 10; ++i) {  // quick stop, held for 20 ms
     command(fw::cw::kQuickStop);
-    next += std::chrono::microseconds(2000);
+    next += cfg_.cycle_period;
     std::this_thread::sleep_until(next);
   }
   for (int i = 0; i < 3; ++i) {
     command(fw::cw::kDisableVoltage);
-    next += std::chrono::microseconds(2000);
+    next += cfg_.cycle_period;
     std::this_thread::sleep_until(next);
   }
   bus_.send(fw::encode_nmt(fw::NmtCommand::kStop));

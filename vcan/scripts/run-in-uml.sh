@@ -27,7 +27,18 @@ cmdfile="$work/cmd.sh"
 } > "$cmdfile"
 echo "run-in-uml: booting $UML (mem=${PA10_UML_MEM:-768M}) for: $cmd"
 # The guest's console goes to our stdout; stdin is closed so CI without a terminal works.
-timeout "${PA10_UML_TIMEOUT:-2400}" chrt -f 20 "$UML" mem=${PA10_UML_MEM:-768M} rootfstype=hostfs rw \
+# The host's RT throttling (95 % per second by default) would freeze the SCHED_FIFO guest for up to
+# 50 ms a second; it is switched off while the guest runs and restored afterwards.
+rt=/proc/sys/kernel/sched_rt_runtime_us
+rt_saved=$(cat "$rt" 2>/dev/null || true)
+if [ -n "$rt_saved" ] && [ "$rt_saved" != -1 ] && echo -1 > "$rt" 2>/dev/null; then
+  trap 'echo "$rt_saved" > "$rt"' EXIT
+fi
+# The guest runs SCHED_FIFO on the host when allowed (PA10_UML_HOST_PRIO, "none" = normal).
+prio=${PA10_UML_HOST_PRIO:-20}
+host_chrt=""
+if [ "$prio" != none ] && chrt -f "$prio" true 2>/dev/null; then host_chrt="chrt -f $prio"; fi
+timeout "${PA10_UML_TIMEOUT:-2400}" $host_chrt "$UML" mem=${PA10_UML_MEM:-768M} rootfstype=hostfs rw \
   ${PA10_UML_EXTRA:-} init="$here/uml-init.sh" pa10cmd="$cmdfile" quiet loglevel=1 con=null con0=fd:0,fd:1 </dev/null 2>&1 | \
   sed -u 's/\r$//' | grep -v -E '^(Core dump|\s+(soft|hard) -|Adding .* bytes to physical memory|Checking|Powering off|reboot: System halted|$)' || true
 if [ ! -f "$cmdfile.rc" ]; then

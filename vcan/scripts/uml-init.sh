@@ -7,6 +7,9 @@ export PATH
 mount -t proc proc /proc
 mount -t sysfs sys /sys
 mount -t tmpfs tmp /dev/shm 2>/dev/null
+# A guest-private tmpfs for logs and captures: writing them through hostfs blocks the whole
+# (single-threaded) UML kernel for milliseconds at a time.
+mkdir -p /tmp/pa10-guest && mount -t tmpfs -o size=256m guest /tmp/pa10-guest && export PA10_GUEST_TMP=/tmp/pa10-guest
 mount -t devpts devpts /dev/pts 2>/dev/null
 CMDFILE=$(cat /proc/cmdline | tr ' ' '\n' | sed -n 's/^pa10cmd=//p')
 RCFILE="$CMDFILE.rc"

@@ -205,16 +205,21 @@ void ControllerEmulator::tick(double dt) {
 
 void ControllerEmulator::run(const std::atomic<bool>& stop) {
   using clock = std::chrono::steady_clock;
-  auto next_tick = clock::now() + std::chrono::microseconds(2000);
+  const auto period = cfg_.cycle_period;
+  const double dt = std::chrono::duration<double>(period).count();
+  auto next_tick = clock::now() + period;
   auto next_hb = clock::now();
+  auto last_tick = clock::now();
   while (!stop.load()) {
     const auto now = clock::now();
     if (now >= next_tick) {
       std::lock_guard<std::mutex> l(m_);
-      tick(0.002);
+      s_.max_tick_gap = std::max(s_.max_tick_gap, std::chrono::duration_cast<std::chrono::nanoseconds>(now - last_tick));
+      last_tick = now;
+      tick(dt);
       publish();
-      next_tick += std::chrono::microseconds(2000);
-      if (next_tick < now) next_tick = now + std::chrono::microseconds(2000);  // stalled: no replay
+      next_tick += period;
+      if (next_tick < now) next_tick = now + period;  // stalled: no replay
       continue;
     }
     if (now >= next_hb) {

@@ -41,6 +41,9 @@ struct DriverConfig {
   /// How long after its SYNC the driver waits for the answer before the next cycle goes out
   /// (the cycle call blocks at most this long; the rest of the 2 ms is the caller's).
   std::chrono::microseconds feedback_timeout{1500};
+  /// The bus cycle (2 ms on the PA10; longer only for the user-mode Linux tests). Used by the
+  /// driver's own bring-up and shutdown sequences; the caller paces cycle().
+  std::chrono::microseconds cycle_period{2000};
   int max_missed = 3;        ///< consecutive cycles without new feedback -> fault
   int max_feedback_age = 3;  ///< feedback answering a SYNC this many cycles old -> late-feedback fault
 };

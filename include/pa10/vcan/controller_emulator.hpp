@@ -32,6 +32,9 @@ struct EmulatorConfig {
   double max_acceleration_rad_s2 = 10.0;
   double max_step_rad = 0.02;  ///< targets jumping further per cycle are refused (fault)
   int watchdog_cycles = 3;
+  /// The controller's cycle (2 ms on the PA10). Only the user-mode Linux integration tests set a
+  /// longer one: UML cannot hold 2 ms (docs/can-protocol.md, "Cycle time under UML").
+  std::chrono::microseconds cycle_period{2000};
   std::chrono::milliseconds heartbeat_period{100};
 };
 
@@ -42,6 +45,9 @@ struct EmulatorSnapshot {
   bool brake_engaged = true;
   fw::ErrorCode last_error = fw::ErrorCode::kNone;
   long syncs = 0, commands = 0, watchdog_trips = 0;
+  /// Longest time between two of the emulator's own ticks: a stall of the emulator itself
+  /// (its host not scheduling it), which no watchdog of a real controller would see.
+  std::chrono::nanoseconds max_tick_gap{0};
   std::chrono::nanoseconds last_command_time{0};  ///< steady clock
   std::chrono::nanoseconds brake_time{0};          ///< when the watchdog braked (steady clock)
 };

@@ -1,0 +1,111 @@
+# Sourced by run_vcan_tests.sh (uses its CYCLE, T, ok/ko, scenario). A campaign over vcan0 with the
+# controller emulator and the tracker emulator as separate processes (the tracker learns the
+# joint angles from the controller's feedback frames), both killed at a random point and
+# restarted, then `--resume`: the file holds every point exactly once, equal to an uninterrupted
+# run's within tracker noise.
+TRK=$B/vcan/pa10-tracker-emulator
+CAMPAIGN_POINTS=10
+
+start_rig() {  # $1 dir, $2 tag
+  chrt -f 30 "$EMU" --cycle-us "$CYCLE" --can vcan0 --state-file "$1/emu-$2.state" > "$1/emu-$2.log" 2>&1 &
+  RIG_EMU=$!
+  "$TRK" --can vcan0 --port 0 --seed 5 > "$1/trk-$2.log" 2>&1 &
+  RIG_TRK=$!
+  local i
+  for i in $(seq 50); do
+    PORT=$(sed -n 's/.*tcp 127.0.0.1:\([0-9]*\).*/\1/p' "$1/trk-$2.log")
+    [ -n "$PORT" ] && break
+    sleep 0.1
+  done
+  sleep 0.2
+}
+kill_rig() { kill -"${1:-TERM}" "$RIG_EMU" "$RIG_TRK" 2>/dev/null; wait "$RIG_EMU" "$RIG_TRK" 2>/dev/null; }
+campaign() {  # $1 dir, $2 out csv, extra args
+  local d=$1 out=$2
+  shift 2
+  chrt -f 20 "$PA10CAL" campaign --can vcan0 --cycle-us "$CYCLE" --tracker "tcp://127.0.0.1:$PORT" --targets "$d/points.csv" \
+    --frame tracker --max-velocity 0.5 --out "$out" "$@"
+}
+# The campaign's fault message carries the worst gap between its cycles; > 3 cycles = a stall.
+campaign_stalled() {  # $1 log
+  local g
+  g=$(sed -n 's/.*worst gap between cycles \([0-9]*\)\.[0-9]* ms.*/\1/p' "$1" | tail -1)
+  [ -n "$g" ] && [ $((g * 1000)) -gt $((3 * CYCLE)) ] && { echo "campaign not scheduled for ${g} ms"; return 0; }
+  return 1
+}
+
+campaign_resume() {
+  local d=$1 rc
+  "$PA10CAL" points --set grid --frame tracker --out "$d/grid.csv" > /dev/null
+  { grep -v '^#' "$d/grid.csv" | head -n $((CAMPAIGN_POINTS + 1)); } > "$d/points.csv"
+  # Uninterrupted reference.
+  start_rig "$d" ref
+  campaign "$d" "$d/full.csv" > "$d/full.log" 2>&1
+  rc=$?
+  kill_rig
+  cat "$d/full.log"
+  if [ $rc -ne 0 ] && campaign_stalled "$d/full.log" > "$d/stall"; then return 2; fi
+  [ $rc -eq 0 ] || { ko "uninterrupted campaign exited $rc"; return 1; }
+  # Interrupted: both emulators killed (SIGKILL) at a random time, seeded and printed.
+  local seed=${PA10_VCAN_SEED:-$RANDOM}
+  local ms=$((8000 + (seed * 7919) % 9000))  # 8-17 s of a ~20 s campaign
+  echo "campaign: emulators killed after ${ms} ms (seed $seed)"
+  start_rig "$d" cut
+  campaign "$d" "$d/cut.csv" > "$d/cut.log" 2>&1 &
+  local cp=$!
+  sleep "$((ms / 1000)).$(printf '%03d' $((ms % 1000)))"
+  kill_rig KILL
+  wait "$cp"
+  rc=$?
+  cat "$d/cut.log"
+  local before
+  before=$(grep -c '^[0-9]' "$d/cut.csv" 2>/dev/null || true)
+  before=${before:-0}
+  echo "campaign: $before points in the file when the emulators died (campaign exit $rc)"
+  [ $rc -ne 0 ] || echo "campaign: finished before the kill"
+  # Resume on a fresh controller and tracker; a measured stall ends a resume like any other
+  # interruption, and it is resumed again (at most 3 times).
+  local k
+  for k in 1 2 3 4; do
+    start_rig "$d" "resume$k"
+    campaign "$d" "$d/cut.csv" --resume > "$d/resume$k.log" 2>&1
+    rc=$?
+    kill_rig
+    cat "$d/resume$k.log"
+    [ $rc -eq 0 ] && break
+    if campaign_stalled "$d/resume$k.log" > "$d/stall"; then
+      echo "REPEAT: resume $k interrupted by a stall ($(cat "$d/stall")); resuming again"
+      repeats=$((repeats + 1))
+      continue
+    fi
+    break
+  done
+  [ $rc -eq 0 ] || { ko "resumed campaign exited $rc"; return 1; }
+  # Every point exactly once, and equal to the reference within tracker noise.
+  if /usr/bin/python3 - "$d/full.csv" "$d/cut.csv" "$CAMPAIGN_POINTS" <<'PY'; then
+import csv, sys
+def rows(p):
+    with open(p) as f:
+        r = [x for x in csv.DictReader(l for l in f if not l.startswith('#'))]
+    return r
+full, cut, n = rows(sys.argv[1]), rows(sys.argv[2]), int(sys.argv[3])
+ids = [int(float(x['point_id'])) for x in cut]
+ok = True
+if sorted(ids) != list(range(n)):
+    print(f"  ids in the resumed file: {sorted(ids)} (want each of 0..{n - 1} once)"); ok = False
+ref = {int(float(x['point_id'])): x for x in full}
+worst = 0.0
+for x in cut:
+    r = ref[int(float(x['point_id']))]
+    d = sum((float(x[c]) - float(r[c])) ** 2 for c in ('x_mm', 'y_mm', 'z_mm')) ** 0.5
+    worst = max(worst, d)
+print(f"  {len(cut)} rows, ids unique: {len(set(ids)) == len(ids)}; largest difference to the uninterrupted run {worst * 1000:.1f} um")
+sys.exit(0 if ok and worst < 0.05 else 1)
+PY
+    ok "campaign killed after $before points and resumed: every point once, equal within noise"
+  else
+    ko "campaign kill/resume comparison"
+    return 1
+  fi
+  return 0
+}
