@@ -11,38 +11,40 @@ add_executable(pa10_unit_tests
 target_link_libraries(pa10_unit_tests PRIVATE pa10_catch_main pa10::calib pa10::compensator pa10::options)
 target_compile_definitions(pa10_unit_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-catch_discover_tests(pa10_unit_tests TEST_PREFIX "unit: ")
+# Every test runs with "-w NoTests": a test whose name CTest mangled (a ";" splits it) fails
+# instead of silently running nothing.
+catch_discover_tests(pa10_unit_tests TEST_PREFIX "unit: " EXTRA_ARGS -w NoTests)
 
 # Calibration chain (twin, identification, file, experiment, real data).
 add_executable(pa10_calib_tests test_calibration.cpp)
 target_link_libraries(pa10_calib_tests PRIVATE pa10_catch_main pa10_experiment pa10::calib pa10::vcan)
 target_compile_definitions(pa10_calib_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: ")
+catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: " EXTRA_ARGS -w NoTests)
 
 # CAN protocol and driver/emulator over the in-process bus.
 add_executable(pa10_can_tests test_can.cpp)
 target_link_libraries(pa10_can_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan pa10::firmware_iface)
 # Timing-sensitive (2 ms cycles, 3-cycle watchdog): not run beside other tests.
-catch_discover_tests(pa10_can_tests TEST_PREFIX "can: " PROPERTIES RUN_SERIAL TRUE)
+catch_discover_tests(pa10_can_tests TEST_PREFIX "can: " EXTRA_ARGS -w NoTests PROPERTIES RUN_SERIAL TRUE)
 
 # SMART310 client and emulator over loopback TCP and a pty.
 add_executable(pa10_tracker_tests test_tracker.cpp)
 target_link_libraries(pa10_tracker_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan)
-catch_discover_tests(pa10_tracker_tests TEST_PREFIX "tracker: ")
+catch_discover_tests(pa10_tracker_tests TEST_PREFIX "tracker: " EXTRA_ARGS -w NoTests)
 
 # Campaign with the embedded emulators (loopback CAN, 127.0.0.1 TCP tracker).
 add_executable(pa10_campaign_tests test_campaign.cpp)
 target_link_libraries(pa10_campaign_tests PRIVATE pa10_catch_main pa10_experiment)
 target_compile_definitions(pa10_campaign_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-catch_discover_tests(pa10_campaign_tests TEST_PREFIX "campaign: ")
+catch_discover_tests(pa10_campaign_tests TEST_PREFIX "campaign: " EXTRA_ARGS -w NoTests)
 
 # FK cross-check against KDL (an implementation nobody here wrote).
 add_executable(pa10_kdl_tests test_kdl.cpp)
 target_include_directories(pa10_kdl_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(pa10_kdl_tests PRIVATE pa10_catch_main pa10::calib pa10::compensator ${orocos_kdl_LIBRARIES})
 target_compile_definitions(pa10_kdl_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-catch_discover_tests(pa10_kdl_tests TEST_PREFIX "kdl: ")
+catch_discover_tests(pa10_kdl_tests TEST_PREFIX "kdl: " EXTRA_ARGS -w NoTests)
 
 # Allocation tests: a counting global operator new/malloc hook, Eigen's malloc check on,
 # NDEBUG off (so Eigen's check is active whatever the build type).
@@ -50,7 +52,7 @@ add_executable(pa10_alloc_tests test_allocations.cpp)
 target_compile_options(pa10_alloc_tests PRIVATE -UNDEBUG)
 target_compile_definitions(pa10_alloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(pa10_alloc_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10::calib pa10::compensator)
-catch_discover_tests(pa10_alloc_tests TEST_PREFIX "alloc: ")
+catch_discover_tests(pa10_alloc_tests TEST_PREFIX "alloc: " EXTRA_ARGS -w NoTests)
 
 # A Method II calibration made at build time with the CLI (points -> ik -> simulate -> calibrate ->
 # export-header): the compensator tests load it from JSON and compile it in.
@@ -79,7 +81,16 @@ target_compile_definitions(pa10_compensator_tests PRIVATE EIGEN_RUNTIME_NO_MALLO
   PA10_COMPILED_HEADER="${PA10_GEN}/compiled_calibration.hpp"
   PA10CAL_EXE="$<TARGET_FILE:pa10cal>")
 target_link_libraries(pa10_compensator_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10::calib pa10::compensator)
-catch_discover_tests(pa10_compensator_tests TEST_PREFIX "compensator: ")
+catch_discover_tests(pa10_compensator_tests TEST_PREFIX "compensator: " EXTRA_ARGS -w NoTests)
+
+# The real-time loop over the embedded emulators (uses the generated calibration).
+add_executable(pa10_rt_tests test_rt_loop.cpp)
+add_dependencies(pa10_rt_tests pa10_generated_calibration)
+target_link_libraries(pa10_rt_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10_experiment)
+target_compile_definitions(pa10_rt_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PA10_GENERATED_CALIBRATION="${PA10_GEN}/calibration_nn.json")
+# Timing-sensitive like the CAN tests: not beside other tests.
+catch_discover_tests(pa10_rt_tests TEST_PREFIX "rt: " EXTRA_ARGS -w NoTests PROPERTIES RUN_SERIAL TRUE)
 
 # Integration over a real vcan0: natively if the kernel has CAN, else inside user-mode Linux.
 add_executable(pa10_capture_check capture_check.cpp)
@@ -102,3 +113,12 @@ foreach(fz fuzz_tcp_packets fuzz_serial_lines)
     COMMAND ${PROJECT_SOURCE_DIR}/fuzz/run_fuzzers.sh ${fz} ${PA10_FUZZ_SECONDS} ${CMAKE_BINARY_DIR}/fuzz)
   set_tests_properties("fuzz: ${fz} (${PA10_FUZZ_SECONDS} s)" PROPERTIES TIMEOUT 600 LABELS fuzz)
 endforeach()
+
+# The DBC file against the C++ decoder: frames at every field boundary plus random ones, and a
+# capture recorded on a real vcan0, decoded by python3-canmatrix from firmware_iface/pa10.dbc.
+add_executable(pa10_frame_decode dbc/frame_decode.cpp)
+target_include_directories(pa10_frame_decode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pa10_frame_decode PRIVATE pa10::firmware_iface pa10::options)
+add_test(NAME "dbc: canmatrix decodes generated and captured frames as the C++ decoder does"
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dbc/run_crosscheck.sh $<TARGET_FILE:pa10_frame_decode>
+          ${PROJECT_SOURCE_DIR}/firmware_iface/pa10.dbc ${CMAKE_CURRENT_SOURCE_DIR}/data/vcan_capture.log)

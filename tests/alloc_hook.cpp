@@ -7,8 +7,11 @@
 namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<std::size_t> g_count{0};
+thread_local bool t_counting = false;
+thread_local std::size_t t_count = 0;
 void note() {
   if (g_counting.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
+  if (t_counting) ++t_count;
 }
 }  // namespace
 
@@ -24,6 +27,14 @@ void start_counting() {
 std::size_t stop_counting() {
   g_counting = false;
   return g_count.load();
+}
+void start_counting_this_thread() {
+  t_count = 0;
+  t_counting = true;
+}
+std::size_t stop_counting_this_thread() {
+  t_counting = false;
+  return t_count;
 }
 }  // namespace pa10::test
 

@@ -7,4 +7,7 @@ namespace pa10::test {
 void start_counting();
 /// Stops counting and returns the number of allocations since start_counting().
 std::size_t stop_counting();
+/// The same, counting only the allocations of the calling thread (other threads may allocate).
+void start_counting_this_thread();
+std::size_t stop_counting_this_thread();
 }  // namespace pa10::test

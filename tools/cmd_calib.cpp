@@ -13,7 +13,6 @@
 
 namespace pa10::tools {
 
-std::string shipped_twin() { return std::string(PA10_SOURCE_DIR) + "/twins/default.yaml"; }
 
 void add_calib_commands(CLI::App& app, Action& run) {
   struct Opts {

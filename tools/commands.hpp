@@ -15,8 +15,13 @@ void add_calib_commands(CLI::App& app, Action& run);
 void add_points_commands(CLI::App& app, Action& run);
 void add_drive_commands(CLI::App& app, Action& run);
 void add_campaign_commands(CLI::App& app, Action& run);
+void add_run_commands(CLI::App& app, Action& run);
+/// The real-time loop's options and action on `cmd` (pa10cal run, and the pa10rt program).
+void setup_run_command(CLI::App& cmd, Action& run);
 
 /// Default path of a shipped robot description (robots/<name>.yaml in the source tree).
 std::string shipped_robot(const std::string& name);
+/// Default path of the shipped digital twin (twins/default.yaml).
+std::string shipped_twin();
 
 }  // namespace pa10::tools

@@ -6,12 +6,6 @@
 #include <cstdio>
 #include <exception>
 
-namespace pa10::tools {
-std::string shipped_robot(const std::string& name) {
-  return std::string(PA10_SOURCE_DIR) + "/robots/" + name + ".yaml";
-}
-}  // namespace pa10::tools
-
 int main(int argc, char** argv) {
   CLI::App app{
       "pa10cal: kinematic calibration and real-time compensation of a 7-axis arm (Mitsubishi "
@@ -25,6 +19,7 @@ int main(int argc, char** argv) {
   pa10::tools::add_points_commands(app, run);
   pa10::tools::add_drive_commands(app, run);
   pa10::tools::add_campaign_commands(app, run);
+  pa10::tools::add_run_commands(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

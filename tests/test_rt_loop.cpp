@@ -1,0 +1,208 @@
+// The real-time correction loop: programs, a full run over the embedded emulators (loopback CAN,
+// tracker on 127.0.0.1 TCP), no allocation on the loop thread, Ctrl-C, the enforce policy.
+#include "alloc_hook.hpp"
+#include "rt_loop.hpp"
+#include "pa10/calib/calibration_file.hpp"
+#include "pa10/calib/csv.hpp"
+#include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/robot_io.hpp"
+#include "pa10/calib/workspace.hpp"
+#include "pa10/compensator/errors.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+using namespace pa10;
+
+namespace {
+const std::string kSrc = PA10_SOURCE_DIR;
+std::string tmp(const std::string& name) { return "/tmp/pa10_rt_" + std::to_string(::getpid()) + "_" + name; }
+std::vector<Vector3d> circle_tracker(const RobotDescription& robot, std::size_t n) {
+  auto c = calib::transform(calib::tracker_from_base(robot.nominal_parameters()), calib::trial_circle_base(1));
+  c.resize(n);
+  return c;
+}
+}  // namespace
+
+TEST_CASE("Cartesian programs: interpolation, generated programs, errors name the line", "[rt]") {
+  tools::CartesianProgram p;
+  p.waypoints = {{0.0, Vector3d(0, 0, 0), false, 0}, {1.0, Vector3d(1, 0, 0), false, 1}, {3.0, Vector3d(1, 2, 0), true, 2}};
+  CHECK(p.at(-1.0).isApprox(Vector3d(0, 0, 0)));
+  CHECK(p.at(0.25).isApprox(Vector3d(0.25, 0, 0)));
+  CHECK(p.at(2.0).isApprox(Vector3d(1, 1, 0)));
+  CHECK(p.at(9.0).isApprox(Vector3d(1, 2, 0)));
+  CHECK(p.duration_s() == 3.0);
+  // Generated: passes through every target, stops at every 2nd with zero speed, peak speed bound.
+  const std::vector<Vector3d> t{{0, 0, 0}, {0.1, 0, 0}, {0.1, 0.1, 0}, {0, 0.1, 0}, {0, 0, 0}};
+  const auto g = tools::program_through(t, 0.2, 2);
+  int stops = 0;
+  double vmax = 0;
+  for (std::size_t i = 0; i + 1 < g.waypoints.size(); ++i) {
+    const auto& a = g.waypoints[i];
+    const auto& b = g.waypoints[i + 1];
+    REQUIRE(b.t_s > a.t_s);
+    vmax = std::max(vmax, (b.p_m - a.p_m).norm() / (b.t_s - a.t_s));
+    stops += a.measure;
+  }
+  stops += g.waypoints.back().measure;
+  CHECK(stops == 3);  // targets 0, 2 and 4
+  CHECK(vmax <= 0.2 * 1.01);
+  CHECK(vmax > 0.15);
+  for (const auto& w : g.waypoints) {
+    if (w.point_id >= 0) CHECK((w.p_m - t[static_cast<std::size_t>(w.point_id)]).norm() < 1e-12);
+  }
+  // Round trip through the file, and bad files.
+  const std::string f = tmp("prog.csv");
+  tools::save_program(f, g);
+  const auto r = tools::load_program(f);
+  REQUIRE(r.waypoints.size() == g.waypoints.size());
+  CHECK((r.at(0.3) - g.at(0.3)).norm() < 1e-12);
+  auto bad = [&](const std::string& body, const std::string& expect) {
+    std::ofstream(f) << body;
+    try {
+      tools::load_program(f);
+      FAIL("accepted: " << body);
+    } catch (const FileError& e) {
+      INFO(e.what());
+      CHECK(std::string(e.what()).find(expect) != std::string::npos);
+    }
+  };
+  bad("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n0.5,1,2,3\n0.5,1,2,4\n", ":4: t_s: times must increase");
+  bad("t_s,x_mm,y_mm,z_mm\n0.1,1,2,3\n", ":2: t_s: the first waypoint must be at t_s = 0");
+  bad("t_s,x_mm,y_mm,z_mm,measure\n0,1,2,3,2\n", ":2: measure: must be 0 or 1");
+  bad("t_s,x_mm,y_mm\n0,1,2\n", "z_mm");
+  bad("t_s,x_mm,y_mm,z_mm\n0,1,nan,3\n", ":2: y_mm");
+  std::filesystem::remove(f);
+}
+
+TEST_CASE("real-time loop on the embedded arm: program completes, stops measured, commands as offline, no allocation",
+          "[rt][loopback]") {
+  const auto robot = calib::load_robot_yaml(kSrc + "/robots/pa10-7c.yaml");
+  const auto cal = calib::load_calibration(PA10_GENERATED_CALIBRATION);
+  const auto params = calib::make_compensator_params(cal);
+  const auto targets = circle_tracker(robot, 21);
+  const auto program = tools::program_through(targets, 0.4, 4);
+  tools::RtOptions o;
+  o.twin_path = kSrc + "/twins/default.yaml";
+  o.policy = tools::RtPolicy::kIgnore;
+  o.quiet = true;
+  o.log_csv = tmp("log.csv");
+  o.measurements_csv = tmp("m.csv");
+  std::filesystem::remove(o.measurements_csv);
+  std::size_t loop_allocations = 999;
+  o.loop_probe = [&](bool start) {
+    if (start) {
+      test::start_counting_this_thread();
+    } else {
+      loop_allocations = test::stop_counting_this_thread();
+    }
+  };
+  std::atomic<bool> never{false};
+  const auto r = tools::run_program(robot, params, program, o, never);
+  INFO(tools::format_rt_stats(r));
+  REQUIRE(r.completed);
+  CHECK(loop_allocations == 0);
+  CHECK(r.refused == 0);
+  REQUIRE(r.stops.size() == 6);  // targets 0, 4, 8, 12, 16, 20
+  // Each stop's command is the offline correction of its target (same compensator, warm start
+  // in the loop vs one call offline: equal to the IK tolerance), and the twin's reflector is
+  // where the Method II calibration says (its Trial 1 error on the twin is ~0.15 mm).
+  const auto offline = calib::correct_targets(params, targets);
+  double worst = 0;
+  for (const auto& s : r.stops) {
+    REQUIRE(s.ok);
+    const auto& off = offline[static_cast<std::size_t>(s.point_id)];
+    REQUIRE(off.status == CorrectionStatus::kOk);
+    CHECK((s.q_cmd_rad - off.q_rad).cwiseAbs().maxCoeff() < 1e-6);
+    worst = std::max(worst, (s.measured_m - targets[static_cast<std::size_t>(s.point_id)]).norm());
+  }
+  INFO("worst error at a stop " << worst * 1e3 << " mm");
+  CHECK(worst < 0.4e-3);
+  // The files: one measurement row per stop, one log row per cycle.
+  const auto m = calib::read_csv(o.measurements_csv);
+  CHECK(m.size() == 6);
+  const auto log = calib::read_csv(o.log_csv);
+  CHECK(static_cast<long>(log.size()) == r.cycles);
+  CHECK(log.has_column("compensator_us"));
+  CHECK(r.cycles > static_cast<long>(program.duration_s() / 0.002));
+  CHECK(r.period_us.median == Approx(2000).margin(100));
+  std::filesystem::remove(o.log_csv);
+  std::filesystem::remove(o.measurements_csv);
+}
+
+TEST_CASE("real-time loop interrupted (Ctrl-C): the arm is held, the log and the measurements stay valid", "[rt][loopback]") {
+  const auto robot = calib::load_robot_yaml(kSrc + "/robots/pa10-7c.yaml");
+  const auto params = calib::make_compensator_params(calib::load_calibration(PA10_GENERATED_CALIBRATION));
+  const auto program = tools::program_through(circle_tracker(robot, 60), 0.1, 3);
+  tools::RtOptions o;
+  o.twin_path = kSrc + "/twins/default.yaml";
+  o.policy = tools::RtPolicy::kIgnore;
+  o.quiet = true;
+  o.log_csv = tmp("log2.csv");
+  o.log_capacity = 256;  // smaller than the run: the ring keeps the last 256 cycles
+  o.measurements_csv = tmp("m2.csv");
+  std::filesystem::remove(o.measurements_csv);
+  std::atomic<bool> stop{false};
+  std::thread t([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    stop = true;
+  });
+  const auto r = tools::run_program(robot, params, program, o, stop);
+  t.join();
+  INFO(tools::format_rt_stats(r));
+  CHECK_FALSE(r.completed);
+  CHECK(r.abort_reason.rfind("interrupted", 0) == 0);
+  CHECK(r.logged == 256);
+  CHECK(r.log_overwritten == static_cast<std::size_t>(r.cycles) - 256);
+  CHECK(calib::read_csv(o.log_csv).size() == 256);
+  // Every stop measured before the interruption is in the file, each once.
+  long measured = 0;
+  for (const auto& s : r.stops) measured += s.ok;
+  CHECK(measured >= 1);
+  CHECK(static_cast<long>(calib::read_csv(o.measurements_csv).size()) == measured);
+  std::filesystem::remove(o.log_csv);
+  std::filesystem::remove(o.measurements_csv);
+}
+
+TEST_CASE("real-time policy: enforce refuses to start without SCHED_FIFO, ignore runs", "[rt]") {
+  const auto robot = calib::load_robot_yaml(kSrc + "/robots/pa10-7c.yaml");
+  const auto params = calib::make_compensator_params(calib::load_calibration(PA10_GENERATED_CALIBRATION));
+  const auto program = tools::program_through(circle_tracker(robot, 2), 0.2, 0);
+  tools::RtOptions o;
+  o.twin_path = kSrc + "/twins/default.yaml";
+  o.quiet = true;
+  o.policy = tools::RtPolicy::kEnforce;
+  // As root SCHED_FIFO is always granted: test the refusal in a child without privileges.
+  if (::geteuid() != 0) {
+    SUCCEED("not root: the policy is tested as it is");
+  }
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    if (::geteuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) ::_exit(3);
+    std::atomic<bool> never{false};
+    try {
+      const auto r = tools::run_program(robot, params, program, o, never);
+      ::_exit(r.realtime ? 4 : 1);  // ran: fine only if real time was really granted
+    } catch (const Error& e) {
+      const std::string w = e.what();
+      ::_exit(w.find("enforce") != std::string::npos && w.find("SCHED_FIFO") != std::string::npos ? 0 : 2);
+    }
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  const int code = WEXITSTATUS(status);
+  INFO("child exit " << code);
+  CHECK((code == 0 || code == 4));
+  // Ignore mode runs the same program (warning only).
+  o.policy = tools::RtPolicy::kIgnore;
+  std::atomic<bool> never{false};
+  CHECK(tools::run_program(robot, params, program, o, never).completed);
+}

@@ -1,0 +1,499 @@
+#include "rt_loop.hpp"
+
+#include "embedded.hpp"
+#include "pa10/calib/csv.hpp"
+#include "pa10/compensator/errors.hpp"
+#include "pa10/drivers/pa10_driver.hpp"
+#include "pa10/drivers/tracker_client.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+namespace pa10::tools {
+
+// ---------------------------------------------------------------------------------------------
+// Programs
+
+Vector3d CartesianProgram::at(double t_s) const noexcept {
+  if (waypoints.empty()) return Vector3d::Zero();
+  if (t_s <= waypoints.front().t_s) return waypoints.front().p_m;
+  if (t_s >= waypoints.back().t_s) return waypoints.back().p_m;
+  // Binary search: bounded (log2 of the program length), no allocation.
+  std::size_t lo = 0, hi = waypoints.size() - 1;
+  while (hi - lo > 1) {
+    const std::size_t mid = (lo + hi) / 2;
+    (waypoints[mid].t_s <= t_s ? lo : hi) = mid;
+  }
+  const auto& a = waypoints[lo];
+  const auto& b = waypoints[hi];
+  const double s = (t_s - a.t_s) / (b.t_s - a.t_s);
+  return a.p_m + s * (b.p_m - a.p_m);
+}
+
+CartesianProgram load_program(const std::string& path) {
+  const auto t = calib::read_csv(path);
+  const int ct = t.column("t_s");
+  const auto pos = calib::positions_from(t);
+  const int cm = t.has_column("measure") ? t.column("measure") : -1;
+  const int ci = t.has_column("point_id") ? t.column("point_id") : -1;
+  CartesianProgram p;
+  for (std::size_t r = 0; r < t.size(); ++r) {
+    Waypoint w;
+    w.t_s = t.number(r, ct);
+    w.p_m = pos[r];
+    if (cm >= 0) {
+      const double m = t.number(r, cm);
+      if (m != 0.0 && m != 1.0) throw FileError(path, t.lines[r], "measure", "must be 0 or 1");
+      w.measure = m == 1.0;
+    }
+    w.point_id = ci >= 0 ? static_cast<int>(t.number(r, ci)) : static_cast<int>(r);
+    if (r == 0 && w.t_s != 0.0) throw FileError(path, t.lines[r], "t_s", "the first waypoint must be at t_s = 0");
+    if (r > 0 && !(w.t_s > p.waypoints.back().t_s)) {
+      throw FileError(path, t.lines[r], "t_s", "times must increase strictly (previous " + std::to_string(p.waypoints.back().t_s) + ")");
+    }
+    p.waypoints.push_back(w);
+  }
+  if (p.waypoints.empty()) throw FileError(path, 0, "", "no waypoints");
+  return p;
+}
+
+void save_program(const std::string& path, const CartesianProgram& p) {
+  calib::CsvWriter w(path, {"t_s", "x_mm", "y_mm", "z_mm", "measure", "point_id"});
+  w.comment("pa10cal Cartesian program: timed waypoints (tracker frame), linear interpolation at 2 ms");
+  for (const auto& q : p.waypoints) {
+    w.row({q.t_s, q.p_m.x() * 1e3, q.p_m.y() * 1e3, q.p_m.z() * 1e3, q.measure ? 1.0 : 0.0, static_cast<double>(q.point_id)});
+  }
+  w.sync();
+}
+
+namespace {
+double quintic(double x) { return x * x * x * (10 - 15 * x + 6 * x * x); }
+/// Inverse of the quintic smoothstep on [0, 1] (bisection; offline only).
+double quintic_inverse(double s) {
+  double lo = 0, hi = 1;
+  for (int i = 0; i < 60; ++i) {
+    const double m = 0.5 * (lo + hi);
+    (quintic(m) < s ? lo : hi) = m;
+  }
+  return 0.5 * (lo + hi);
+}
+}  // namespace
+
+CartesianProgram program_through(const std::vector<Vector3d>& targets, double speed_m_s, int measure_every) {
+  if (targets.empty()) throw Error("program_through: no targets");
+  if (!(speed_m_s > 0)) throw Error("program_through: speed must be positive");
+  // Legs run from stop to stop (the first and last targets are stops too); along a leg the
+  // path is the polyline through the targets, timed by a quintic smoothstep of its arc length so
+  // that the arm starts and stops without a velocity step. Peak speed 1.875 L / T = speed_m_s.
+  std::vector<std::size_t> stops{0};
+  for (std::size_t i = 1; i + 1 < targets.size(); ++i) {
+    if (measure_every > 0 && i % static_cast<std::size_t>(measure_every) == 0) stops.push_back(i);
+  }
+  if (targets.size() > 1) stops.push_back(targets.size() - 1);
+  CartesianProgram p;
+  double t = 0;
+  auto push = [&](double time, const Vector3d& x, bool measure, int id) { p.waypoints.push_back({time, x, measure, id}); };
+  push(0.0, targets[0], measure_every > 0, 0);
+  constexpr int kSub = 16;  // sub-waypoints per polyline segment
+  for (std::size_t l = 0; l + 1 < stops.size(); ++l) {
+    const std::size_t a = stops[l], b = stops[l + 1];
+    double L = 0;
+    for (std::size_t i = a; i < b; ++i) L += (targets[i + 1] - targets[i]).norm();
+    if (L < 1e-9) continue;
+    const double T = std::max(0.05, 1.875 * L / speed_m_s);
+    double s0 = 0;
+    for (std::size_t i = a; i < b; ++i) {
+      const double seg = (targets[i + 1] - targets[i]).norm();
+      for (int k = 1; k <= kSub; ++k) {
+        const double f = static_cast<double>(k) / kSub;
+        const double s = (s0 + f * seg) / L;
+        const double time = t + T * quintic_inverse(std::min(1.0, s));
+        const bool end = k == kSub;
+        const bool is_stop = end && i + 1 == b;
+        push(std::max(time, p.waypoints.back().t_s + 1e-6), targets[i] + f * (targets[i + 1] - targets[i]),
+             is_stop && measure_every > 0, end ? static_cast<int>(i + 1) : -1);
+      }
+      s0 += seg;
+    }
+    t += T;
+  }
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The loop
+
+namespace {
+
+constexpr std::int64_t kPeriodNs = 2'000'000;
+
+void prefault_stack() {
+  // Touch the stack the loop will use, so that no page fault happens inside it (libfranka and
+  // the RT-preempt guides do the same).
+  volatile unsigned char buf[256 * 1024];
+  for (std::size_t i = 0; i < sizeof buf; i += 4096) buf[i] = 0;
+}
+
+timespec to_timespec(std::int64_t ns) { return {static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)}; }
+std::int64_t mono_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+/// Tracker requests from the loop to the measurement thread: the loop stores the index of the
+/// stop (+1) in `request`; the thread measures and stores the same value in `done`.
+struct MeasureChannel {
+  std::atomic<int> request{0}, done{0};
+  std::atomic<bool> quit{false};
+};
+
+void write_log(const std::string& path, const std::vector<CycleRecord>& ring, std::size_t n) {
+  calib::CsvWriter w(path, [] {
+    std::vector<std::string> c{"t_s", "period_us", "compensator_us", "compensator_status", "driver_status", "program_t_s", "x_mm", "y_mm", "z_mm"};
+    for (int j = 1; j <= 7; ++j) c.push_back("q" + std::to_string(j) + "_cmd_rad");
+    for (int j = 1; j <= 7; ++j) c.push_back("q" + std::to_string(j) + "_fb_rad");
+    return c;
+  }());
+  w.comment("pa10cal real-time loop log: one row per 2 ms cycle (the last " + std::to_string(ring.size()) + " cycles at most)");
+  const std::size_t cap = ring.size();
+  const std::size_t first = n > cap ? n - cap : 0;
+  std::vector<double> row;
+  for (std::size_t k = first; k < n; ++k) {
+    const auto& r = ring[k % cap];
+    row = {static_cast<double>(r.t_ns) * 1e-9, r.period_ns * 1e-3, r.compensator_ns * 1e-3, static_cast<double>(r.compensator_status),
+           static_cast<double>(r.driver_status), static_cast<double>(r.program_t_s)};
+    for (float x : r.target_m) row.push_back(static_cast<double>(x) * 1e3);
+    for (float q : r.q_cmd_rad) row.push_back(static_cast<double>(q));
+    for (float q : r.q_fb_rad) row.push_back(static_cast<double>(q));
+    w.row(row);
+  }
+  w.sync();
+}
+
+}  // namespace
+
+std::string format_rt_stats(const RtResult& r) {
+  std::ostringstream s;
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "rt: %s; %ld cycles, %.1f s%s\n"
+                "rt: period  median %.1f us, p99 %.1f us, max %.1f us; jitter |T-2ms| median %.1f us, p99 %.1f us, max %.1f us\n"
+                "rt: overruns %ld, skipped cycles %ld, missed feedback %ld, late feedback %ld, refused targets %ld\n"
+                "rt: compensator median %.2f us, p99 %.2f us, max %.2f us\n"
+                "rt: log %zu cycles kept (%zu overwritten); %zu stops measured of %zu\n",
+                r.completed ? "program completed" : ("ABORTED: " + r.abort_reason).c_str(), r.cycles, r.seconds,
+                r.realtime ? " (SCHED_FIFO, memory locked)" : " (not real-time: policy ignore)", r.period_us.median, r.period_us.p99,
+                r.period_us.max, r.jitter_us.median, r.jitter_us.p99, r.jitter_us.max, r.overruns, r.skipped_cycles, r.missed_feedback,
+                r.late_feedback, r.refused, r.compensator_us.median, r.compensator_us.p99, r.compensator_us.max, r.logged,
+                r.log_overwritten, static_cast<std::size_t>(std::count_if(r.stops.begin(), r.stops.end(), [](const MeasuredStop& m) { return m.ok; })),
+                r.stops.size());
+  s << b;
+  return s.str();
+}
+
+RtResult run_program(const RobotDescription& robot, const CompensatorParams& params, const CartesianProgram& program,
+                     const RtOptions& o, const std::atomic<bool>& stop) {
+  if (program.waypoints.empty()) throw Error("rt: empty program");
+  RtResult res;
+  const auto wall0 = std::chrono::steady_clock::now();
+  // --- Real-time policy, before anything touches the arm; the caller's policy comes back at the end.
+  struct RestoreScheduling {
+    int policy = SCHED_OTHER;
+    sched_param param{};
+    RestoreScheduling() { (void)::pthread_getschedparam(::pthread_self(), &policy, &param); }
+    ~RestoreScheduling() { (void)::pthread_setschedparam(::pthread_self(), policy, &param); }
+  } restore_scheduling;
+  {
+    sched_param sp{};
+    sp.sched_priority = o.priority;
+    const int e1 = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp);
+    const int e2 = ::mlockall(MCL_CURRENT | MCL_FUTURE) == 0 ? 0 : errno;
+    res.realtime = e1 == 0 && e2 == 0;
+    if (!res.realtime) {
+      std::string why;
+      if (e1) why += "SCHED_FIFO priority " + std::to_string(o.priority) + " refused (" + std::strerror(e1) + ")";
+      if (e2) why += std::string(why.empty() ? "" : "; ") + "mlockall refused (" + std::strerror(e2) + ")";
+      if (o.policy == RtPolicy::kEnforce) {
+        throw Error("rt: real-time policy enforce: " + why +
+                    ". Run as root or grant rtprio and memlock (/etc/security/limits.conf), or use --rt-policy ignore.");
+      }
+      if (!o.quiet) std::fprintf(stderr, "rt: warning: %s; running anyway (--rt-policy ignore)\n", why.c_str());
+    }
+  }
+  // --- Everything the loop touches, allocated now.
+  std::vector<CycleRecord> ring(std::max<std::size_t>(o.log_capacity, 16));
+  std::vector<std::size_t> stop_index;  // waypoint index of each measurement stop
+  for (std::size_t i = 0; i < program.waypoints.size(); ++i) {
+    if (program.waypoints[i].measure) stop_index.push_back(i);
+  }
+  res.stops.resize(stop_index.size());
+  prefault_stack();
+
+  // --- Bus, emulators, tracker.
+  std::unique_ptr<EmbeddedSystem> emb;
+  std::unique_ptr<drivers::CanBus> bus;
+  std::string tracker_addr = o.tracker;
+  const bool loopback = o.can == "loopback";
+  if (loopback) {
+    EmbeddedOptions eo;
+    eo.twin_path = o.twin_path;
+    eo.seed = o.seed;
+    eo.max_velocity_rad_s = 2 * o.max_velocity_rad_s;
+    eo.max_acceleration_rad_s2 = 4 * o.max_acceleration_rad_s2;
+    eo.watchdog_cycles = o.embedded_timing_cycles;
+    eo.tracker = tracker_addr.empty() && !stop_index.empty();
+    emb = std::make_unique<EmbeddedSystem>(robot, eo);
+    bus = emb->driver_bus();
+    if (tracker_addr.empty()) tracker_addr = emb->tracker_address();
+  } else {
+    bus = drivers::open_socketcan(o.can);
+  }
+  std::unique_ptr<drivers::TrackerClient> tracker;
+  if (!stop_index.empty()) {
+    if (tracker_addr.empty()) throw Error("rt: the program has measurement stops: give --tracker (tcp://HOST:PORT or serial:/dev/…)");
+    drivers::TrackerClientConfig tc;
+    tc.address = tracker_addr;
+    tracker = std::make_unique<drivers::TrackerClient>(tc);
+    tracker->connect();
+  }
+  drivers::DriverConfig dcfg;
+  dcfg.lower_rad = robot.lower_limits();
+  dcfg.upper_rad = robot.upper_limits();
+  if (loopback) {
+    dcfg.max_missed = o.embedded_timing_cycles;
+    dcfg.max_feedback_age = o.embedded_timing_cycles;
+  }
+  drivers::Pa10Driver drv(*bus, dcfg);
+
+  // --- Measurement thread (not real-time): measures, appends and fsyncs each stop's row.
+  MeasureChannel ch;
+  std::unique_ptr<calib::CsvWriter> mcsv;
+  if (!o.measurements_csv.empty() && !stop_index.empty()) {
+    mcsv = std::make_unique<calib::CsvWriter>(o.measurements_csv, [] {
+      std::vector<std::string> c{"point_id"};
+      for (const auto& j : calib::joint_columns()) c.push_back(j);
+      for (const auto& x : calib::position_columns()) c.push_back(x);
+      return c;
+    }());
+  }
+  std::thread meas;
+  if (tracker) {
+    meas = std::thread([&] {
+      sched_param sp{};
+      (void)::pthread_setschedparam(::pthread_self(), SCHED_OTHER, &sp);
+      int served = 0;
+      while (true) {
+        ch.request.wait(served);
+        if (ch.quit) return;
+        const int req = ch.request.load();
+        auto& st = res.stops[static_cast<std::size_t>(req - 1)];
+        try {
+          const auto m = tracker->measure(o.readings, o.max_spread_m, o.retries);
+          st.measured_m = m.p_tracker_m;
+          st.ok = true;
+          if (mcsv) {
+            std::vector<double> row{static_cast<double>(st.point_id)};
+            for (int j = 0; j < kNumJoints; ++j) row.push_back(st.q_fb_rad[j]);
+            for (int k = 0; k < 3; ++k) row.push_back(st.measured_m[k] * 1e3);
+            mcsv->row(row);
+            mcsv->sync();
+          }
+        } catch (const std::exception& e) {
+          st.error = e.what();
+        }
+        served = req;
+        ch.done.store(req);
+      }
+    });
+  }
+  auto finish_meas = [&] {
+    if (meas.joinable()) {
+      ch.quit = true;
+      ch.request.fetch_add(1000000);
+      ch.request.notify_one();
+      meas.join();
+    }
+  };
+
+  std::size_t n = 0;  // cycles logged
+  try {
+    drv.bring_up();
+  } catch (...) {
+    finish_meas();
+    throw;
+  }
+
+  // --- Approach: the compensated command of the first waypoint, reached by a joint-space
+  // quintic from where the arm is (cold IK from the reference posture).
+  CompensatorWorkspace ws;
+  Vector7d q_first;
+  const auto s_first = correct(params, ws, program.waypoints.front().p_m, q_first);
+  const double dt = kPeriodNs * 1e-9;
+  std::int64_t next = mono_ns();
+  auto sleep_next = [&] {
+    next += kPeriodNs;
+    const std::int64_t now = mono_ns();
+    if (now > next + kPeriodNs) next = now;  // far behind: re-phase instead of bursting
+    const timespec ts = to_timespec(next);
+    while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+  };
+  std::string abort;
+  if (s_first != CorrectionStatus::kOk) {
+    abort = "the first waypoint cannot be corrected: " + std::string(to_string(s_first));
+  } else {
+    const Vector7d q0 = drv.feedback().q_rad;
+    double T = 0.02;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double d = std::abs(q_first[j] - q0[j]);
+      T = std::max({T, 1.875 * d / o.max_velocity_rad_s, std::sqrt(5.7735 * d / o.max_acceleration_rad_s2)});
+    }
+    const int steps = static_cast<int>(std::ceil(T / dt));
+    for (int k = 1; k <= steps && abort.empty(); ++k) {
+      if (stop) abort = "interrupted";
+      const double s = quintic(static_cast<double>(k) / steps);
+      if (drv.cycle(q0 + s * (q_first - q0)) == drivers::CycleStatus::kFaulted) abort = "driver fault during the approach: " + drv.fault_message();
+      sleep_next();
+    }
+  }
+
+  // --- The program: one correction and one bus cycle per 2 ms, nothing else.
+  if (o.loop_probe) o.loop_probe(true);
+  const std::int64_t t_start = mono_ns();
+  std::int64_t prev_start = t_start;
+  double t_prog = 0;
+  std::size_t next_stop = 0;  // index into stop_index
+  bool paused = false, requested = false;
+  int still = 0;
+  Vector7d q_cmd = q_first;
+  const char* abort_what = nullptr;  // set inside the loop without allocating
+  CorrectionStatus abort_status = CorrectionStatus::kOk;
+  next = mono_ns();
+  while (abort.empty() && abort_what == nullptr) {
+    const std::int64_t c0 = mono_ns();
+    if (stop) {
+      abort_what = "interrupted";
+      break;
+    }
+    const Vector3d target = program.at(t_prog);
+    const CorrectionStatus cs = correct(params, ws, target, q_cmd);
+    const std::int64_t c1 = mono_ns();
+    if (cs != CorrectionStatus::kOk) {
+      ++res.refused;  // q_cmd is the compensator's hold (the last accepted command)
+      abort_what = "the compensator refused a target";
+      abort_status = cs;
+    }
+    const drivers::CycleStatus ds = drv.cycle(q_cmd);
+    if (ds == drivers::CycleStatus::kFaulted) abort_what = "driver fault";
+    // Log (preallocated ring).
+    CycleRecord& r = ring[n % ring.size()];
+    r.t_ns = c0 - t_start;
+    r.period_ns = static_cast<std::int32_t>(std::min<std::int64_t>(c0 - prev_start, INT32_MAX));
+    r.compensator_ns = static_cast<std::int32_t>(c1 - c0);
+    r.compensator_status = static_cast<std::int16_t>(cs);
+    r.driver_status = static_cast<std::int16_t>(ds);
+    r.program_t_s = static_cast<float>(t_prog);
+    for (int k = 0; k < 3; ++k) r.target_m[k] = static_cast<float>(target[k]);
+    const Vector7d& fb = drv.feedback().q_rad;
+    for (int j = 0; j < kNumJoints; ++j) {
+      r.q_cmd_rad[j] = static_cast<float>(q_cmd[j]);
+      r.q_fb_rad[j] = static_cast<float>(fb[j]);
+    }
+    ++n;
+    prev_start = c0;
+    if (abort_what) break;
+    // Program clock and measurement stops.
+    if (paused) {
+      still = (fb - q_cmd).cwiseAbs().maxCoeff() < o.settle_rad ? still + 1 : 0;
+      if (!requested && still >= o.settle_cycles) {
+        auto& st = res.stops[next_stop];
+        const auto& w = program.waypoints[stop_index[next_stop]];
+        st.point_id = w.point_id;
+        st.target_m = w.p_m;
+        st.q_cmd_rad = q_cmd;
+        st.q_fb_rad = fb;
+        ch.request.store(static_cast<int>(next_stop) + 1);
+        ch.request.notify_one();
+        requested = true;
+      }
+      if (requested && ch.done.load() == static_cast<int>(next_stop) + 1) {
+        paused = requested = false;
+        ++next_stop;
+      }
+    } else if (next_stop < stop_index.size() && t_prog >= program.waypoints[stop_index[next_stop]].t_s) {
+      t_prog = program.waypoints[stop_index[next_stop]].t_s;
+      paused = true;
+      still = 0;
+    } else if (t_prog >= program.duration_s()) {
+      break;  // done
+    } else {
+      t_prog = std::min(t_prog + dt, program.duration_s());
+    }
+    // Pace: absolute deadlines; a cycle that ends after its successor should have started is an
+    // overrun; far behind, the loop re-phases (and counts the cycles it skipped).
+    next += kPeriodNs;
+    const std::int64_t now = mono_ns();
+    if (now > next) {
+      ++res.overruns;
+      if (now > next + kPeriodNs) {
+        res.skipped_cycles += (now - next) / kPeriodNs;
+        next = now;
+      }
+    }
+    const timespec ts = to_timespec(next);
+    while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+  }
+  if (o.loop_probe) o.loop_probe(false);
+  if (abort.empty() && abort_what) {
+    abort = abort_what;
+    if (abort_status != CorrectionStatus::kOk) abort += std::string(": ") + std::string(to_string(abort_status));
+    if (drv.fault() != drivers::DriverFault::kNone) abort += ": " + drv.fault_message();
+    char b[96];
+    std::snprintf(b, sizeof b, " (program time %.3f s)", t_prog);
+    abort += b;
+  }
+  res.completed = abort.empty() && next_stop == stop_index.size();
+  res.abort_reason = abort;
+  // --- Safe end: hold, servo off; then the measurement thread, the log, the statistics.
+  drv.hold_and_shutdown();
+  finish_meas();
+  res.cycles = static_cast<long>(n);
+  res.missed_feedback = drv.stats().missed;
+  res.late_feedback = drv.stats().late;
+  res.logged = std::min(n, ring.size());
+  res.log_overwritten = n - res.logged;
+  {
+    std::vector<double> per, jit, comp;
+    const std::size_t first = n - res.logged;
+    for (std::size_t k = first; k < n; ++k) {
+      const auto& r = ring[k % ring.size()];
+      comp.push_back(r.compensator_ns * 1e-3);
+      if (k == 0) continue;  // the first cycle has no predecessor
+      per.push_back(r.period_ns * 1e-3);
+      jit.push_back(static_cast<double>(std::abs(r.period_ns - kPeriodNs)) * 1e-3);
+    }
+    res.period_us = timing_stats(per);
+    res.jitter_us = timing_stats(jit);
+    res.compensator_us = timing_stats(comp);
+  }
+  if (!o.log_csv.empty()) write_log(o.log_csv, ring, n);
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace pa10::tools
