@@ -1,6 +1,7 @@
 // Checks a `candump -L` capture of the pa10cal CAN protocol (used by the vcan integration tests).
 //   pa10_capture_check motion FILE [CYCLE_US] [SECONDS]  frame ids and counts per cycle, SYNC period, gaps
 //   pa10_capture_check watchdog FILE [CYCLE_US]         last command -> EMCY command-timeout reaction
+//   pa10_capture_check soak FILE                        injected fault -> quick stop, in cycles
 // CYCLE_US is the bus cycle the run used (2000 unless the run was slowed down for UML).
 // Prints the measured numbers; exits 1 when a check fails.
 #include "pa10/compensator/bench_stats.hpp"
@@ -83,6 +84,50 @@ int main(int argc, char** argv) {
     // 3 cycles without a command, counted in the emulator's ticks: the trip comes on the 4th tick
     // after the last command, so at most 4 cycles after it.
     check(reaction_ms > 0 && reaction_ms <= 4 * cycle_s * 1e3 + 0.5, "brake within 3 cycles (+ one emulator tick)");
+  } else if (mode == "soak") {
+    // For every CAN fault injected through the test hook (0x601, kind < 0x80): onset = the first
+    // SYNC after it (the emulator acts on SYNCs); held = the first RPDO3 after the onset whose
+    // controlword is quick stop. Fault -> held in cycles = SYNCs from the onset to that RPDO3's
+    // SYNC. Counted in SYNCs, the number cannot be inflated by a stall of the whole machine.
+    std::map<int, long> hist;
+    long injected = 0, tracker = 0, not_stopping = 0;
+    int worst = -1;
+    std::size_t sync_i = 0;
+    std::vector<std::size_t> sync_idx;
+    for (std::size_t i = 0; i < recs.size(); ++i) {
+      if (recs[i].f.id == fw::kIdSync) sync_idx.push_back(i);
+    }
+    for (std::size_t i = 0; i < recs.size(); ++i) {
+      if (recs[i].f.id != fw::kIdFaultInject) continue;
+      if (recs[i].f.data[0] >= fw::kInjectTrackerBase) {
+        ++tracker;
+        continue;
+      }
+      ++injected;
+      while (sync_i < sync_idx.size() && sync_idx[sync_i] < i) ++sync_i;
+      if (sync_i >= sync_idx.size()) break;
+      int cycles = -1;
+      std::size_t k = sync_i;
+      for (std::size_t j = sync_idx[sync_i]; j < recs.size(); ++j) {
+        while (k + 1 < sync_idx.size() && sync_idx[k + 1] < j) ++k;
+        if (recs[j].f.id == fw::kIdRpdo3 && fw::decode_command(recs[j].f).controlword == fw::cw::kQuickStop) {
+          cycles = static_cast<int>(k - sync_i);
+          break;
+        }
+        if (k - sync_i > 100) break;
+      }
+      if (cycles < 0) {
+        ++not_stopping;  // e.g. injected while the arm was being disabled: nothing to hold
+        continue;
+      }
+      ++hist[cycles];
+      worst = std::max(worst, cycles);
+    }
+    std::printf("  CAN faults injected: %ld (tracker faults: %ld); followed by a hold: %ld; not (arm already stopping): %ld\n",
+                injected, tracker, injected - not_stopping, not_stopping);
+    for (const auto& [c, n] : hist) std::printf("  fault -> held in %d cycles: %ld\n", c, n);
+    check(injected > 0, "faults found in the capture");
+    check(worst >= 0 && worst <= 3, "worst fault -> held: " + std::to_string(worst) + " cycles (<= 3)");
   } else {
     return 2;
   }

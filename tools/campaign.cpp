@@ -50,8 +50,9 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
     const int c = t.column("point_id");
     for (std::size_t r = 0; r < t.size(); ++r) done.insert(static_cast<int>(t.number(r, c)));
   }
-  std::FILE* f = std::fopen(out_csv.c_str(), exists ? "a" : "w");
-  if (!f) throw FileError(out_csv, 0, "", "cannot open for writing");
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(out_csv.c_str(), exists ? "a" : "w"), &std::fclose);
+  if (!file) throw FileError(out_csv, 0, "", "cannot open for writing");
+  std::FILE* f = file.get();  // closed on every path out, an exception during set-up included
   if (!exists) {
     std::fprintf(f, "point_id,q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad,x_mm,y_mm,z_mm\n");
     std::fflush(f);
@@ -79,7 +80,17 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
   drivers::TrackerClientConfig tcfg;
   tcfg.address = tracker_addr;
   drivers::TrackerClient tracker(tcfg);
-  tracker.connect();
+  // A tracker that drops the connection while it is being set up (power, network, a fault) is
+  // asked again, with back-off, before the campaign gives up.
+  for (int attempt = 1;; ++attempt) {
+    try {
+      tracker.connect();
+      break;
+    } catch (const drivers::TrackerError&) {
+      if (attempt >= 5) throw;
+      std::this_thread::sleep_for(std::chrono::milliseconds(25 << attempt));
+    }
+  }
   drivers::DriverConfig dcfg;
   dcfg.lower_rad = robot.lower_limits();
   dcfg.upper_rad = robot.upper_limits();
@@ -105,6 +116,15 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
     }
   }
   drv.bring_up();
+  struct StreamingFlag {
+    std::atomic<bool>* f;
+    explicit StreamingFlag(std::atomic<bool>* p) : f(p) {
+      if (f) *f = true;
+    }
+    ~StreamingFlag() {
+      if (f) *f = false;
+    }
+  } streaming_flag(o.streaming);
   using clock = std::chrono::steady_clock;
   auto next = clock::now();
   double worst_cycle_ms = 0, worst_gap_ms = 0;
@@ -209,13 +229,14 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
     }
   } catch (...) {
     if (tty) std::fprintf(stderr, "\n");
+    if (o.streaming) *o.streaming = false;
     drv.hold_and_shutdown();
-    std::fclose(f);
     throw;
   }
   if (tty) std::fprintf(stderr, "\n");
+  if (o.streaming) *o.streaming = false;
   drv.hold_and_shutdown();
-  std::fclose(f);
+  file.reset();
   res.seconds = std::chrono::duration<double>(clock::now() - t0).count();
   return res;
 }

@@ -33,6 +33,9 @@ struct CampaignOptions {
   /// Bus cycle over SocketCAN (2000 us on the PA10; longer only for slow test kernels such as
   /// user-mode Linux, docs/can-protocol.md). The embedded mode always runs 2 ms.
   int cycle_us = 2000;
+  /// When set: true while the arm is enabled and streamed (after bring-up, before the hold and
+  /// servo-off), for fault injectors that must hit a moving arm.
+  std::atomic<bool>* streaming = nullptr;
 };
 
 struct CampaignPoint {

@@ -3,6 +3,7 @@
 #include "commands.hpp"
 #include "experiment.hpp"
 #include "rt_loop.hpp"
+#include "soak.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
@@ -72,6 +73,41 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       std::printf("campaign: %d measured, %d already in the file, %d failed, %.1f s%s\n", r.measured, r.skipped, r.failed, r.seconds,
                   r.interrupted ? " (interrupted: resume with --resume)" : "");
       return r.interrupted ? 130 : (r.failed ? 1 : 0);
+    };
+  });
+
+  struct SoakOpts {
+    std::string robot = shipped_robot("pa10-7c"), targets, out;
+    SoakOptions s;
+  };
+  auto sko = std::make_shared<SoakOpts>();
+  sko->s.campaign.can = "vcan0";
+  sko->s.campaign.max_velocity_rad_s = 0.5;
+  auto* sk = app.add_subcommand(
+      "soak",
+      "Fault soak over SocketCAN against the emulator processes: campaign passes over --targets while a seeded injector "
+      "sends --faults faults (CAN drops, corruption, bus-off, late/out-of-range/out-of-sequence feedback; tracker beam "
+      "breaks, no reflector, disconnects) through the emulators' test hook 0x601. Every fault that stops the arm ends the "
+      "run (held, servo off) and the soak resumes it. Prints the faults, the runs, and the points lost or measured twice "
+      "(exit 1 unless both are 0).");
+  sk->add_option("--robot", sko->robot, "Robot description")->capture_default_str();
+  sk->add_option("--targets", sko->targets, "Targets CSV (x_mm,y_mm,z_mm, tracker frame)")->required();
+  sk->add_option("--out", sko->out, "Measurements CSV (replaced)")->required();
+  sk->add_option("--can", sko->s.campaign.can, "SocketCAN interface")->capture_default_str();
+  sk->add_option("--tracker", sko->s.campaign.tracker, "tcp://HOST:PORT of the tracker emulator")->required();
+  sk->add_option("--cycle-us", sko->s.campaign.cycle_us, "Bus cycle")->check(CLI::Range(500, 100000))->capture_default_str();
+  sk->add_option("--max-velocity", sko->s.campaign.max_velocity_rad_s, "Joint velocity bound, rad/s")->capture_default_str();
+  sk->add_option("--faults", sko->s.faults, "Faults to inject")->check(CLI::Range(1, 1000000))->capture_default_str();
+  sk->add_option("--seed", sko->s.seed, "Injector seed")->capture_default_str();
+  sk->add_option("--max-seconds", sko->s.max_seconds, "Give up after this long")->capture_default_str();
+  sk->callback([sko, &run] {
+    run = [sko] {
+      std::signal(SIGINT, on_sigint);
+      const auto robot = calib::load_robot_yaml(sko->robot);
+      const auto t = calib::positions_from(calib::read_csv(sko->targets));
+      const auto r = run_soak(robot, points_from_targets(robot, t), sko->out, sko->s, g_stop);
+      std::printf("%s", format_soak(r).c_str());
+      return r.lost == 0 && r.duplicated == 0 && r.injected >= sko->s.faults ? 0 : 1;
     };
   });
 

@@ -59,6 +59,12 @@ int main(int argc, char** argv) {
       if (!r || r->error_frame) continue;
       const auto& f = r->frame;
       if (f.dlc != 8) continue;
+      if (f.id == pa10::fw::kIdFaultInject && f.data[0] >= pa10::fw::kInjectTrackerBase) {
+        // Test hook on the bus (docs/can-protocol.md): kind - 0x80, count u16, param u16.
+        emu.inject(static_cast<pa10::vcan::TrackerFault>(f.data[0] - pa10::fw::kInjectTrackerBase), f.data[1] | (f.data[2] << 8),
+                   f.data[3] | (f.data[4] << 8));
+        continue;
+      }
       std::lock_guard<std::mutex> l(m);
       if (f.id == pa10::fw::kIdTpdo1 || f.id == pa10::fw::kIdTpdo2) {
         const auto p = pa10::fw::decode_positions(f);

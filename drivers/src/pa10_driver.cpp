@@ -43,7 +43,7 @@ CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlwo
   // 1. Feedback: everything the controller sent since the last cycle, without blocking beyond
   //    `feedback_timeout` after our previous SYNC. TPDO1 and TPDO2 belong to the TPDO3 after them;
   //    a complete set answering one of the last `max_feedback_age` SYNCs is accepted.
-  bool got1 = false, got2 = false, fresh = false;
+  bool got1 = false, got2 = false, fresh = false, late_seen = false;
   Feedback f = fb_;
   const auto deadline = last_send_ + cfg_.feedback_timeout;
   for (;;) {
@@ -71,7 +71,7 @@ CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlwo
     if (fr.id == fw::kIdHeartbeat) continue;
     if (fr.id == fw::kIdEmcy) {
       const auto e = fw::decode_emcy(fr);
-      if (e.code != fw::ErrorCode::kNone) {
+      if (e.code != fw::ErrorCode::kNone && !bringing_up_) {
         set_fault(DriverFault::kControllerFault, "EMCY " + std::string(fw::to_string(e.code)) + " (joint " + std::to_string(e.joint) + ")");
       }
       continue;
@@ -92,20 +92,29 @@ CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlwo
     // Age of the answer in cycles (SYNC counter 1..240).
     const int age = (static_cast<int>(sync_) - static_cast<int>(s.sequence) + fw::kSyncCounterMax) % fw::kSyncCounterMax;
     if (s.sequence == 0 || s.sequence > fw::kSyncCounterMax || age >= cfg_.max_feedback_age) {
+      if (bringing_up_) {  // an answer to a previous session's SYNC: stale, not ours
+        got1 = got2 = false;
+        continue;
+      }
       set_fault(age < 20 && s.sequence != 0 ? DriverFault::kLateFeedback : DriverFault::kSequenceGap,
                 "feedback answers SYNC " + std::to_string(s.sequence) + ", the last SYNC sent was " + std::to_string(sync_));
       got1 = got2 = false;
       continue;
     }
     if (!(got1 && got2)) continue;  // incomplete set
-    if (age > 0) ++stats_.late;
+    // On time = the answer to the last SYNC, there before the next SYNC goes out. A late answer
+    // (to an older SYNC) is still the arm's position and is used, but the cycle counts as missed.
+    if (age > 0) {
+      ++stats_.late;
+      late_seen = true;
+    }
     f.q_rad[6] = fw::to_rad(s.joint7_counts);
     f.statusword = s.statusword;
     f.state = *st;
     f.sequence = s.sequence;
     f.stamp = r->timestamp;
     got1 = got2 = false;
-    fresh = true;
+    fresh = age == 0;
     for (int j = 0; j < 7; ++j) {
       // Beyond the joint limits by more than 0.05 rad is no real arm's position.
       if (f.q_rad[j] < cfg_.lower_rad[j] - 0.05 || f.q_rad[j] > cfg_.upper_rad[j] + 0.05) {
@@ -116,27 +125,40 @@ CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlwo
       fb_ = f;
       have_fb_ = true;
     }
-    if (f.state == fw::State::kFault) set_fault(DriverFault::kControllerFault, "statusword reports fault");
+    // (During bring-up a controller in fault is expected: fault reset is the way out.)
+    if (f.state == fw::State::kFault && !bringing_up_) set_fault(DriverFault::kControllerFault, "statusword reports fault");
   }
   if (sync_ != 0) {
     if (fresh) {
       missed_in_row_ = 0;
+      late_in_row_ = false;
     } else {
       ++stats_.missed;
+      late_in_row_ = late_in_row_ || late_seen;
       if (++missed_in_row_ >= cfg_.max_missed) {
-        set_fault(DriverFault::kFeedbackTimeout, std::to_string(missed_in_row_) + " cycles without new feedback");
+        if (late_in_row_) {
+          set_fault(DriverFault::kLateFeedback, std::to_string(missed_in_row_) + " cycles without an answer in time (answers came late)");
+        } else {
+          set_fault(DriverFault::kFeedbackTimeout, std::to_string(missed_in_row_) + " cycles without new feedback");
+        }
       }
     }
   }
-  // 2. This cycle's SYNC and command.
+  // 2. This cycle's SYNC and command. A fault found in step 1 already holds this cycle: quick
+  //    stop at the last target sent, not the new one.
+  const bool hold = fault_ != DriverFault::kNone;
+  const Vector7d& send = hold && have_sent_ ? sent_target_ : target;
+  if (hold) controlword = fw::cw::kQuickStop;
   sync_ = fw::next_sync_counter(sync_);
   std::array<std::int32_t, 7> c{};
-  for (int j = 0; j < 7; ++j) c[j] = fw::to_counts(target[j]).value_or(0);
+  for (int j = 0; j < 7; ++j) c[j] = fw::to_counts(send[j]).value_or(0);
   const fw::Frame out[4] = {fw::encode_sync(sync_), fw::encode_positions(fw::kIdRpdo1, {{c[0], c[1], c[2]}}),
                             fw::encode_positions(fw::kIdRpdo2, {{c[3], c[4], c[5]}}),
                             fw::encode_command({c[6], controlword, sync_, controlword == fw::cw::kEnableOperation})};
   bus_.send_batch(out, 4);
   last_send_ = std::chrono::steady_clock::now();
+  sent_target_ = send;
+  have_sent_ = true;
   if (fault_ != DriverFault::kNone) return CycleStatus::kFaulted;
   return fresh || stats_.cycles == 1 ? CycleStatus::kOk : CycleStatus::kMissedFeedback;
 }
@@ -159,7 +181,9 @@ CycleStatus Pa10Driver::cycle(const Vector7d& target) {
   }
   last_target_ = target;
   have_target_ = true;
-  return exchange(target, controlword_);
+  const CycleStatus s = exchange(target, controlword_);
+  if (s == CycleStatus::kFaulted) last_target_ = sent_target_;  // the new target was not sent
+  return s;
 }
 
 CycleStatus Pa10Driver::command(std::uint16_t controlword) {
@@ -168,6 +192,15 @@ CycleStatus Pa10Driver::command(std::uint16_t controlword) {
 }
 
 void Pa10Driver::bring_up(std::chrono::milliseconds timeout) {
+  struct BringingUp {
+    bool& b;
+    explicit BringingUp(bool& x) : b(x) { b = true; }
+    ~BringingUp() { b = false; }
+  } bringing_up(bringing_up_);
+  if (fault_ == DriverFault::kControllerFault) {  // a new bring-up is the recovery from it
+    fault_ = DriverFault::kNone;
+    fault_msg_.clear();
+  }
   bus_.send(fw::encode_nmt(fw::NmtCommand::kStart));
   const auto end = std::chrono::steady_clock::now() + timeout;
   auto next = std::chrono::steady_clock::now();

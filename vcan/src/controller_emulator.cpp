@@ -105,6 +105,7 @@ void ControllerEmulator::on_frame(const drivers::Received& r) {
       if (f.dlc == 1) on_sync(f.data[0]);
       return;
     case fw::kIdFaultInject:
+      if (f.data[0] >= fw::kInjectTrackerBase) return;  // the tracker emulator's
       inj_ = static_cast<InjectedFault>(f.data[0]);
       inj_count_ = f.data[1] | (f.data[2] << 8);
       inj_param_ = f.data[3] | (f.data[4] << 8);

@@ -15,7 +15,7 @@ namespace pa10::drivers {
 
 enum class DriverFault : int {
   kNone = 0,
-  kFeedbackTimeout,   ///< max_missed consecutive cycles without complete feedback
+  kFeedbackTimeout,   ///< max_missed consecutive cycles without a complete answer in time
   kWrongDlc,
   kUnknownId,
   kOutOfRange,        ///< a position or statusword that cannot be
@@ -23,7 +23,8 @@ enum class DriverFault : int {
   kControllerFault,   ///< the controller reported a fault (EMCY or statusword)
   kBusOff,
   kBringUpFailed,
-  kLateFeedback,      ///< feedback answering a SYNC max_feedback_age or more cycles old
+  kLateFeedback,      ///< max_missed cycles without an answer in time, answers coming late instead;
+                      ///< or an answer to a SYNC max_feedback_age or more cycles old
 };
 std::string_view to_string(DriverFault f);
 
@@ -44,7 +45,7 @@ struct DriverConfig {
   /// The bus cycle (2 ms on the PA10; longer only for the user-mode Linux tests). Used by the
   /// driver's own bring-up and shutdown sequences; the caller paces cycle().
   std::chrono::microseconds cycle_period{2000};
-  int max_missed = 3;        ///< consecutive cycles without new feedback -> fault
+  int max_missed = 3;        ///< consecutive cycles without an answer in time (before the next SYNC) -> fault
   int max_feedback_age = 3;  ///< feedback answering a SYNC this many cycles old -> late-feedback fault
 };
 
@@ -90,7 +91,11 @@ class Pa10Driver {
   bool have_fb_ = false;
   Vector7d last_target_ = Vector7d::Zero();
   bool have_target_ = false;
+  Vector7d sent_target_ = Vector7d::Zero();  ///< the last target on the bus
+  bool have_sent_ = false;
+  bool bringing_up_ = false;  ///< controller faults are expected (and reset) during bring-up
   int missed_in_row_ = 0;
+  bool late_in_row_ = false;  ///< a late answer came during the current run of missed cycles
   std::chrono::steady_clock::time_point last_send_{};
   DriverFault fault_ = DriverFault::kNone;
   std::string fault_msg_;

@@ -35,6 +35,9 @@ inline constexpr std::uint32_t kIdRpdo1 = 0x200 + kNodeId;      ///< targets joi
 inline constexpr std::uint32_t kIdRpdo2 = 0x300 + kNodeId;      ///< targets joints 4-6
 inline constexpr std::uint32_t kIdRpdo3 = 0x400 + kNodeId;      ///< target joint 7 + controlword
 inline constexpr std::uint32_t kIdFaultInject = 0x600 + kNodeId;  ///< emulator only (test hook)
+/// Fault-injection kinds from this value up are for the tracker emulator (kind - 0x80 =
+/// vcan::TrackerFault), which listens on the same bus; the controller emulator ignores them.
+inline constexpr std::uint8_t kInjectTrackerBase = 0x80;
 inline constexpr std::uint32_t kIdHeartbeat = 0x700 + kNodeId;
 
 struct Frame {
