@@ -95,15 +95,16 @@ catch_discover_tests(pa10_rt_tests TEST_PREFIX "rt: " EXTRA_ARGS -w NoTests PROP
 # Integration over a real vcan0: natively if the kernel has CAN, else inside user-mode Linux.
 add_executable(pa10_capture_check capture_check.cpp)
 target_link_libraries(pa10_capture_check PRIVATE pa10::firmware_iface pa10::compensator)
-# Opt-in (-DPA10_VCAN_TESTS=ON): under user-mode Linux the 2 ms cycle does not hold reliably
-# yet (docs/can-protocol.md, "Status"), and a red main is worse than a missing test.
-option(PA10_VCAN_TESTS "Register the vcan integration tests (boots user-mode Linux without kernel CAN)" OFF)
+# On by default (CI runs it): natively when the kernel has CAN, else inside user-mode Linux, where
+# the bus cycle is 20 ms (the soak 5 ms) and a scenario the machine measurably stalled is
+# repeated (docs/can-protocol.md, "Cycle time under user-mode Linux"). About 7 minutes.
+option(PA10_VCAN_TESTS "Register the vcan integration tests (boots user-mode Linux without kernel CAN)" ON)
 if(PA10_VCAN_TESTS)
-add_test(NAME "vcan: driver and emulator processes over vcan0 (UML if needed)"
+add_test(NAME "vcan: driver, emulators, campaign and 1000-fault soak as processes over vcan0 (UML if needed)"
   COMMAND ${PROJECT_SOURCE_DIR}/vcan/scripts/run-in-uml.sh
           "${PROJECT_SOURCE_DIR}/tests/vcan/run_vcan_tests.sh ${CMAKE_BINARY_DIR}")
-set_tests_properties("vcan: driver and emulator processes over vcan0 (UML if needed)" PROPERTIES
-  TIMEOUT 900 RUN_SERIAL TRUE LABELS vcan)
+set_tests_properties("vcan: driver, emulators, campaign and 1000-fault soak as processes over vcan0 (UML if needed)" PROPERTIES
+  TIMEOUT 2400 RUN_SERIAL TRUE LABELS vcan)
 endif()
 
 # libFuzzer runs of the tracker parsers (clang, address + undefined), bounded in time.

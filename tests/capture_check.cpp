@@ -122,7 +122,29 @@ int main(int argc, char** argv) {
       }
       ++hist[cycles];
       worst = std::max(worst, cycles);
+      if (cycles > 3) {  // show what happened, frame by frame
+        std::printf("  fault kind %d count %d at t = %.6f held after %d cycles:\n", recs[i].f.data[0], recs[i].f.data[1] | (recs[i].f.data[2] << 8),
+                    recs[i].t, cycles);
+        for (std::size_t j = i >= 8 ? i - 8 : 0; j < recs.size() && j < i + 48; ++j) {
+          const auto& fr = recs[j].f;
+          std::printf("    %.6f %03X", recs[j].t, fr.id);
+          if (fr.id == fw::kIdSync) std::printf(" SYNC %d", fr.data[0]);
+          if (fr.id == fw::kIdRpdo3) std::printf(" cw 0x%04X seq %d", fw::decode_command(fr).controlword, fw::decode_command(fr).sequence);
+          if (fr.id == fw::kIdTpdo3) std::printf(" sw 0x%04X seq %d", fw::decode_status(fr).statusword, fw::decode_status(fr).sequence);
+          if (fr.id == fw::kIdTpdo1) std::printf(" dlc %d", fr.dlc);
+          std::printf("\n");
+        }
+      }
     }
+    // The capture must be complete for the count to mean anything: SYNC counters consecutive
+    // (a new session starts again at 1).
+    long gaps = 0;
+    for (std::size_t q = 1; q < sync_idx.size(); ++q) {
+      const int a = recs[sync_idx[q - 1]].f.data[0], b = recs[sync_idx[q]].f.data[0];
+      if (b != fw::next_sync_counter(static_cast<std::uint8_t>(a)) && b != 1) ++gaps;
+    }
+    std::printf("  SYNC frames %zu, counter gaps (frames the capture lost) %ld\n", sync_idx.size(), gaps);
+    check(gaps == 0, "the capture is complete");
     std::printf("  CAN faults injected: %ld (tracker faults: %ld); followed by a hold: %ld; not (arm already stopping): %ld\n",
                 injected, tracker, injected - not_stopping, not_stopping);
     for (const auto& [c, n] : hist) std::printf("  fault -> held in %d cycles: %ld\n", c, n);

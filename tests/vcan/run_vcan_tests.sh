@@ -21,6 +21,7 @@ else
   CYCLE=2000
 fi
 T=$(mktemp -d "${PA10_GUEST_TMP:-/tmp}/pa10-vcan.XXXXXX")
+mkdir -p "$T/soak"
 PA10CAL=$B/tools/pa10cal
 EMU=$B/vcan/pa10-controller-emulator
 CHECK=$B/tests/pa10_capture_check
@@ -166,6 +167,9 @@ CASES
 echo "== 4. campaign over vcan0, controller and tracker emulators as processes, killed and resumed"
 . "$(dirname "$0")/campaign_resume.sh"
 scenario "campaign kill/resume" campaign_resume
+echo "== 5. soak: ${PA10_SOAK_FAULTS:-1000} injected faults during campaign passes"
+. "$(dirname "$0")/soak.sh"
+soak "$T/soak" || true
 
 rm -rf "$T"
 echo "vcan integration: $pass passed, $fail failed, $repeats attempts repeated after a measured stall (cycle ${CYCLE} us)"
