@@ -119,6 +119,14 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       "report folder (index.html with plots).");
   demo->add_option("--report", o->report, "Report folder")->capture_default_str();
   demo->add_option("--twin", o->c.twin_path, "Digital twin")->capture_default_str();
+  demo->add_option("--can", o->c.can,
+                   "loopback (the embedded emulators), or a SocketCAN interface with pa10-controller-emulator and "
+                   "pa10-tracker-emulator running as processes on it (give --tracker then)")
+      ->capture_default_str();
+  demo->add_option("--tracker", o->c.tracker, "tcp://HOST:PORT of the tracker emulator (with a SocketCAN --can)");
+  demo->add_option("--cycle-us", o->c.cycle_us, "Bus cycle over SocketCAN (2000; longer only for slow test kernels)")
+      ->check(CLI::Range(500, 100000))
+      ->capture_default_str();
   demo->callback([o, &run] {
     run = [o] {
       std::signal(SIGINT, on_sigint);
@@ -134,7 +142,9 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       const auto T = calib::tracker_from_base(robot.nominal_parameters());
       const std::string grid_csv = o->report + "/grid_measurements.csv";
       std::filesystem::remove(grid_csv);
-      std::printf("demo: 1/3 campaign on the 100-point teaching grid (CAN loopback, tracker tcp://127.0.0.1)\n");
+      if (c.can != "loopback" && c.tracker.empty()) throw Error("demo: with --can " + c.can + " give --tracker tcp://HOST:PORT");
+      std::printf("demo: 1/3 campaign on the 100-point teaching grid (CAN %s, tracker %s)\n", c.can.c_str(),
+                  c.tracker.empty() ? "tcp://127.0.0.1 (embedded)" : c.tracker.c_str());
       std::fflush(stdout);
       const auto grid = run_campaign(robot, points_from_targets(robot, calib::transform(T, calib::paper_grid_base())), grid_csv, false, c,
                                      g_stop);
@@ -173,6 +183,9 @@ void add_campaign_commands(CLI::App& app, Action& run) {
           const auto program = program_through(targets, 0.4, 4);
           RtOptions ro;
           ro.twin_path = c.twin_path;
+          ro.can = c.can;
+          ro.tracker = c.tracker;
+          ro.cycle_us = c.cycle_us;
           ro.seed = c.seed * 100u + static_cast<unsigned>(trial);
           ro.policy = RtPolicy::kIgnore;
           ro.quiet = true;
@@ -209,7 +222,8 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       }
       std::printf("%s", format_table(er).c_str());
       // The real-time loop's own numbers for every trial run.
-      std::string rt_table = "Real-time loop (2 ms, CAN loopback; this machine is not a real-time one):\n"
+      std::string rt_table = "Real-time loop (" + std::to_string(c.can == "loopback" ? 2000 : c.cycle_us) + " us cycle, CAN " + c.can +
+                             "; this machine is not a real-time one):\n"
                              "trial method      cycles  period p99/max [us]  overruns  missed fb  compensator median/p99/max [us]\n";
       for (const auto& x : rt_stats) {
         char b[256];
@@ -246,7 +260,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       {
         std::ofstream html(o->report + "/index.html");
         html << "<!doctype html><html><head><meta charset='utf-8'><title>pa10cal demo report</title></head><body>\n"
-             << "<h1>pa10cal demo: PA10-7C digital twin, CAN loopback, emulated SMART310</h1>\n<pre>" << format_table(er) << "</pre>\n"
+             << "<h1>pa10cal demo: PA10-7C digital twin, CAN " << c.can << ", emulated SMART310</h1>\n<pre>" << format_table(er) << "</pre>\n"
              << "<h2>Fig. 10: error along the Trial 1 circle</h2><img src='fig10_trial1.png'>\n"
              << "<h2>Error histograms, Trial 1</h2><img src='histogram_trial1.png'>\n"
              << "<h2>Real-time loop</h2><pre>" << rt_table << "</pre><p>Per-cycle logs: trial*_*_cycles.csv.</p>\n"

@@ -44,6 +44,9 @@ void setup_run_command(CLI::App& cmd, Action& run) {
   cmd.add_option("--log-capacity", o->r.log_capacity, "Cycles kept in the ring buffer")->check(CLI::Range(16, 1 << 24))->capture_default_str();
   cmd.add_option("--measurements", o->r.measurements_csv, "Measured stops (point_id, q1_rad..q7_rad, x_mm..z_mm), fsync'ed per row");
   cmd.add_option("--seed", o->r.seed, "Tracker noise seed (embedded)")->capture_default_str();
+  cmd.add_option("--cycle-us", o->r.cycle_us, "Bus cycle over SocketCAN (2000 on the PA10; longer only for slow test kernels)")
+      ->check(CLI::Range(500, 100000))
+      ->capture_default_str();
   cmd.callback([o, &run] {
     run = [o] {
       std::signal(SIGINT, on_sigint);

@@ -138,7 +138,6 @@ CartesianProgram program_through(const std::vector<Vector3d>& targets, double sp
 
 namespace {
 
-constexpr std::int64_t kPeriodNs = 2'000'000;
 
 void prefault_stack() {
   // Touch the stack the loop will use, so that no page fault happens inside it (libfranka and
@@ -168,7 +167,7 @@ void write_log(const std::string& path, const std::vector<CycleRecord>& ring, st
     for (int j = 1; j <= 7; ++j) c.push_back("q" + std::to_string(j) + "_fb_rad");
     return c;
   }());
-  w.comment("pa10cal real-time loop log: one row per 2 ms cycle (the last " + std::to_string(ring.size()) + " cycles at most)");
+  w.comment("pa10cal real-time loop log: one row per bus cycle (the last " + std::to_string(ring.size()) + " cycles at most)");
   const std::size_t cap = ring.size();
   const std::size_t first = n > cap ? n - cap : 0;
   std::vector<double> row;
@@ -191,7 +190,7 @@ std::string format_rt_stats(const RtResult& r) {
   char b[512];
   std::snprintf(b, sizeof b,
                 "rt: %s; %ld cycles, %.1f s%s\n"
-                "rt: period  median %.1f us, p99 %.1f us, max %.1f us; jitter |T-2ms| median %.1f us, p99 %.1f us, max %.1f us\n"
+                "rt: period  median %.1f us, p99 %.1f us, max %.1f us; jitter |T - cycle| median %.1f us, p99 %.1f us, max %.1f us\n"
                 "rt: overruns %ld, skipped cycles %ld, missed feedback %ld, late feedback %ld, refused targets %ld\n"
                 "rt: compensator median %.2f us, p99 %.2f us, max %.2f us\n"
                 "rt: log %zu cycles kept (%zu overwritten); %zu stops measured of %zu\n",
@@ -277,6 +276,11 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
     dcfg.max_missed = o.embedded_timing_cycles;
     dcfg.max_feedback_age = o.embedded_timing_cycles;
   }
+  // The cycle: 2 ms; over SocketCAN the caller may slow it down for test kernels (UML).
+  const std::int64_t kPeriodNs = loopback ? 2'000'000 : static_cast<std::int64_t>(o.cycle_us) * 1000;
+  dcfg.cycle_period = std::chrono::microseconds(kPeriodNs / 1000);
+  dcfg.feedback_timeout = dcfg.cycle_period * 3 / 4;
+  dcfg.max_step_rad *= static_cast<double>(kPeriodNs) / 2e6;  // a joint speed
   drivers::Pa10Driver drv(*bus, dcfg);
 
   // --- Measurement thread (not real-time): measures, appends and fsyncs each stop's row.
@@ -342,7 +346,7 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
   CompensatorWorkspace ws;
   Vector7d q_first;
   const auto s_first = correct(params, ws, program.waypoints.front().p_m, q_first);
-  const double dt = kPeriodNs * 1e-9;
+  const double dt = static_cast<double>(kPeriodNs) * 1e-9;
   std::int64_t next = mono_ns();
   auto sleep_next = [&] {
     next += kPeriodNs;

@@ -67,6 +67,9 @@ struct RtOptions {
   /// Timing tolerance of the embedded (loopback) mode in cycles, as in CampaignOptions: this
   /// machine is not a real-time one. With a SocketCAN bus the driver keeps 3.
   int embedded_timing_cycles = 25;
+  /// Bus cycle over SocketCAN (2000 us on the PA10; longer only for slow test kernels such as
+  /// user-mode Linux). The embedded mode always runs 2 ms.
+  int cycle_us = 2000;
   bool quiet = false;
   /// Called on the loop thread with true just before the first program cycle and false just
   /// after the last (tests count allocations in between).
@@ -102,7 +105,7 @@ struct RtResult {
   bool realtime = false;    ///< SCHED_FIFO and mlockall were in effect
   long cycles = 0, overruns = 0, skipped_cycles = 0, missed_feedback = 0, late_feedback = 0;
   long refused = 0;         ///< compensator statuses other than ok (the arm held)
-  TimingStats period_us, jitter_us, compensator_us;  ///< jitter = |period - 2 ms|
+  TimingStats period_us, jitter_us, compensator_us;  ///< jitter = |period - cycle| (2 ms)
   std::size_t logged = 0, log_overwritten = 0;
   std::vector<MeasuredStop> stops;
   double seconds = 0;
