@@ -59,23 +59,9 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
     ::fsync(::fileno(f));
   }
   // Buses, emulators, tracker.
-  std::unique_ptr<EmbeddedSystem> emb;
-  std::unique_ptr<drivers::CanBus> bus;
-  std::string tracker_addr = o.tracker;
-  if (o.can == "loopback") {
-    EmbeddedOptions eo;
-    eo.twin_path = o.twin_path;
-    eo.seed = o.seed;
-    eo.max_velocity_rad_s = 2 * o.max_velocity_rad_s;
-    eo.max_acceleration_rad_s2 = 4 * o.max_acceleration_rad_s2;
-    eo.watchdog_cycles = o.embedded_timing_cycles;
-    eo.tracker = tracker_addr.empty();
-    emb = std::make_unique<EmbeddedSystem>(robot, eo);
-    bus = emb->driver_bus();
-    if (tracker_addr.empty()) tracker_addr = emb->tracker_address();
-  } else {
-    bus = drivers::open_socketcan(o.can);
-  }
+  auto conn = connect_run(robot, o.can, o.tracker, o.twin_path, o.seed, o.max_velocity_rad_s, o.max_acceleration_rad_s2,
+                          o.embedded_timing_cycles, true);
+  const std::string& tracker_addr = conn.tracker;
   if (tracker_addr.empty()) throw Error("campaign: give --tracker (tcp://HOST:PORT or serial:/dev/…)");
   drivers::TrackerClientConfig tcfg;
   tcfg.address = tracker_addr;
@@ -103,7 +89,7 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
   dcfg.cycle_period = cycle;
   dcfg.feedback_timeout = cycle * 3 / 4;
   dcfg.max_step_rad *= dt / 0.002;  // the bound is a joint speed
-  drivers::Pa10Driver drv(*bus, dcfg);
+  drivers::Pa10Driver drv(*conn.bus, dcfg);
   // Real-time policy (ignore mode): SCHED_FIFO and locked memory when the system allows them.
   {
     sched_param sp{};

@@ -19,6 +19,10 @@ void add_run_commands(CLI::App& app, Action& run);
 /// The real-time loop's options and action on `cmd` (pa10cal run, and the pa10rt program).
 void setup_run_command(CLI::App& cmd, Action& run);
 
+/// Parse, run the selected action, and turn errors into one line on stderr and an exit code
+/// (2: CAN, file or set-up error; 3: anything unexpected).
+int parse_and_run(CLI::App& app, Action& run, int argc, char** argv, const char* program);
+
 /// Default path of a shipped robot description (robots/<name>.yaml in the source tree).
 std::string shipped_robot(const std::string& name);
 /// Default path of the shipped digital twin (twins/default.yaml).

@@ -46,4 +46,26 @@ EmbeddedSystem::~EmbeddedSystem() {
 
 std::unique_ptr<drivers::CanBus> EmbeddedSystem::driver_bus() { return std::move(drv_bus_); }
 
+RunConnections connect_run(const RobotDescription& robot, const std::string& can, const std::string& tracker,
+                           const std::string& twin_path, unsigned seed, double max_velocity_rad_s, double max_acceleration_rad_s2,
+                           int embedded_timing_cycles, bool need_tracker) {
+  RunConnections c;
+  c.tracker = tracker;
+  if (can != "loopback") {
+    c.bus = drivers::open_socketcan(can);
+    return c;
+  }
+  EmbeddedOptions eo;
+  eo.twin_path = twin_path;
+  eo.seed = seed;
+  eo.max_velocity_rad_s = 2 * max_velocity_rad_s;
+  eo.max_acceleration_rad_s2 = 4 * max_acceleration_rad_s2;
+  eo.watchdog_cycles = embedded_timing_cycles;
+  eo.tracker = need_tracker && tracker.empty();
+  c.embedded = std::make_unique<EmbeddedSystem>(robot, eo);
+  c.bus = c.embedded->driver_bus();
+  if (c.tracker.empty()) c.tracker = c.embedded->tracker_address();
+  return c;
+}
+
 }  // namespace pa10::tools

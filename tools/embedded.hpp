@@ -48,4 +48,17 @@ class EmbeddedSystem {
   std::thread thread_;
 };
 
+/// The bus and the tracker address of a run. For "loopback": an EmbeddedSystem whose emulated
+/// joints allow twice the run's velocity bound and four times its acceleration bound, and whose
+/// tracker emulator is started when `need_tracker` and no address is given. Otherwise a
+/// SocketCAN bus on `can` and the given tracker address.
+struct RunConnections {
+  std::unique_ptr<EmbeddedSystem> embedded;  // declared first: outlives the bus
+  std::unique_ptr<drivers::CanBus> bus;
+  std::string tracker;
+};
+RunConnections connect_run(const RobotDescription& robot, const std::string& can, const std::string& tracker,
+                           const std::string& twin_path, unsigned seed, double max_velocity_rad_s, double max_acceleration_rad_s2,
+                           int embedded_timing_cycles, bool need_tracker);
+
 }  // namespace pa10::tools

@@ -243,24 +243,10 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
   prefault_stack();
 
   // --- Bus, emulators, tracker.
-  std::unique_ptr<EmbeddedSystem> emb;
-  std::unique_ptr<drivers::CanBus> bus;
-  std::string tracker_addr = o.tracker;
   const bool loopback = o.can == "loopback";
-  if (loopback) {
-    EmbeddedOptions eo;
-    eo.twin_path = o.twin_path;
-    eo.seed = o.seed;
-    eo.max_velocity_rad_s = 2 * o.max_velocity_rad_s;
-    eo.max_acceleration_rad_s2 = 4 * o.max_acceleration_rad_s2;
-    eo.watchdog_cycles = o.embedded_timing_cycles;
-    eo.tracker = tracker_addr.empty() && !stop_index.empty();
-    emb = std::make_unique<EmbeddedSystem>(robot, eo);
-    bus = emb->driver_bus();
-    if (tracker_addr.empty()) tracker_addr = emb->tracker_address();
-  } else {
-    bus = drivers::open_socketcan(o.can);
-  }
+  auto conn = connect_run(robot, o.can, o.tracker, o.twin_path, o.seed, o.max_velocity_rad_s, o.max_acceleration_rad_s2,
+                          o.embedded_timing_cycles, !stop_index.empty());
+  const std::string& tracker_addr = conn.tracker;
   std::unique_ptr<drivers::TrackerClient> tracker;
   if (!stop_index.empty()) {
     if (tracker_addr.empty()) throw Error("rt: the program has measurement stops: give --tracker (tcp://HOST:PORT or serial:/dev/…)");
@@ -281,7 +267,7 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
   dcfg.cycle_period = std::chrono::microseconds(kPeriodNs / 1000);
   dcfg.feedback_timeout = dcfg.cycle_period * 3 / 4;
   dcfg.max_step_rad *= static_cast<double>(kPeriodNs) / 2e6;  // a joint speed
-  drivers::Pa10Driver drv(*bus, dcfg);
+  drivers::Pa10Driver drv(*conn.bus, dcfg);
 
   // --- Measurement thread (not real-time): measures, appends and fsyncs each stop's row.
   MeasureChannel ch;
