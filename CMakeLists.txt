@@ -26,6 +26,8 @@ find_package(Threads REQUIRED)
 # A counting global allocation hook (tests and benchmarks link it; never the product).
 add_library(pa10_alloc_hook STATIC tests/alloc_hook.cpp)
 target_include_directories(pa10_alloc_hook PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+# Built with the project's flags, sanitizers included: the hook replaces nothing under ASan/TSan.
+target_link_libraries(pa10_alloc_hook PRIVATE pa10::options)
 
 # One target per top-level folder of the design; public headers under include/pa10/<component>/.
 add_subdirectory(firmware_iface)

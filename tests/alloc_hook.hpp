@@ -4,6 +4,9 @@
 #include <cstddef>
 
 namespace pa10::test {
+/// False in AddressSanitizer / ThreadSanitizer builds, where the hook cannot replace the
+/// allocator: the counters then stay 0 and tests must not read them as a result.
+bool counting_supported();
 void start_counting();
 /// Stops counting and returns the number of allocations since start_counting().
 std::size_t stop_counting();

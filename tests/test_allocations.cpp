@@ -12,6 +12,10 @@
 using namespace pa10;
 
 TEST_CASE("the hook counts allocations (it can fail)", "[alloc]") {
+  if (!test::counting_supported()) {
+    WARN("sanitizer build: the allocation hook is off, only Eigen's malloc check applies");
+    return;
+  }
   static void* volatile keep = nullptr;
   test::start_counting();
   void* a = ::operator new(64);

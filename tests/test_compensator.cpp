@@ -60,6 +60,7 @@ TEST_CASE("zero allocations across 1e5 cycles over the verification circle", "[c
     const std::size_t n = test::stop_counting();
     Eigen::internal::set_is_malloc_allowed(true);
     INFO(input);
+    if (!test::counting_supported()) WARN("sanitizer build: only Eigen's malloc check applies, operator new is not counted");
     CHECK(n == 0);
     CHECK(ok == 100000);
   }

@@ -107,7 +107,11 @@ TEST_CASE("real-time loop on the embedded arm: program completes, stops measured
   const auto r = tools::run_program(robot, params, program, o, never);
   INFO(tools::format_rt_stats(r));
   REQUIRE(r.completed);
-  CHECK(loop_allocations == 0);
+  if (test::counting_supported()) {
+    CHECK(loop_allocations == 0);
+  } else {
+    WARN("sanitizer build: allocations on the loop thread are not counted");
+  }
   CHECK(r.refused == 0);
   REQUIRE(r.stops.size() == 6);  // targets 0, 4, 8, 12, 16, 20
   // Each stop's command is the offline correction of its target (same compensator, warm start
