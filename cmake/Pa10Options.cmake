@@ -21,8 +21,12 @@ if(PA10_SANITIZE)
     message(FATAL_ERROR "PA10_SANITIZE: 'thread' cannot be combined with 'address' (the runtimes conflict)")
   endif()
   list(JOIN _san "," _san_flag)
-  target_compile_options(pa10_options INTERFACE -fsanitize=${_san_flag} -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  target_link_options(pa10_options INTERFACE -fsanitize=${_san_flag})
+  # For every target, the tests and the allocation hook included: translation units built with
+  # and without ASan disagree on Eigen's aligned allocation (Eigen turns its "malloc is already
+  # aligned" shortcut off under __SANITIZE_ADDRESS__), and memory allocated in one is freed
+  # wrongly in the other.
+  add_compile_options(-fsanitize=${_san_flag} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${_san_flag})
   message(STATUS "pa10cal: sanitizers ${_san_flag}")
 endif()
 
