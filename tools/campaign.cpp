@@ -1,6 +1,7 @@
 #include "campaign.hpp"
 
 #include "embedded.hpp"
+#include "trajectory.hpp"
 
 #include "pa10/calib/robot_io.hpp"
 #include "pa10/compensator/errors.hpp"
@@ -22,19 +23,6 @@
 
 namespace pa10::tools {
 
-namespace {
-
-/// Quintic smoothstep from a to b over T: peak velocity 1.875 |b-a|/T, peak acceleration 5.77 |b-a|/T^2.
-double duration_for(const Vector7d& a, const Vector7d& b, double vmax, double amax) {
-  double T = 0.02;
-  for (int j = 0; j < kNumJoints; ++j) {
-    const double d = std::abs(b[j] - a[j]);
-    T = std::max({T, 1.875 * d / vmax, std::sqrt(5.7735 * d / amax)});
-  }
-  return T;
-}
-
-}  // namespace
 
 CampaignResult run_campaign(const RobotDescription& robot, const std::vector<CampaignPoint>& points,
                             const std::string& out_csv, bool resume, const CampaignOptions& o,
@@ -67,28 +55,11 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
   tcfg.address = tracker_addr;
   drivers::TrackerClient tracker(tcfg);
   // A tracker that drops the connection while it is being set up (power, network, a fault) is
-  // asked again, with back-off, before the campaign gives up.
-  for (int attempt = 1;; ++attempt) {
-    try {
-      tracker.connect();
-      break;
-    } catch (const drivers::TrackerError&) {
-      if (attempt >= 5) throw;
-      std::this_thread::sleep_for(std::chrono::milliseconds(25 << attempt));
-    }
-  }
-  drivers::DriverConfig dcfg;
-  dcfg.lower_rad = robot.lower_limits();
-  dcfg.upper_rad = robot.upper_limits();
-  if (o.can == "loopback") {
-    dcfg.max_missed = o.embedded_timing_cycles;
-    dcfg.max_feedback_age = o.embedded_timing_cycles;
-  }
-  const auto cycle = std::chrono::microseconds(o.can == "loopback" ? 2000 : o.cycle_us);
+  // asked again, with the client's back-off, before the campaign gives up.
+  tracker.reconnect();
+  const drivers::DriverConfig dcfg = run_driver_config(robot, o.can, o.cycle_us, o.embedded_timing_cycles);
+  const auto cycle = dcfg.cycle_period;
   const double dt = static_cast<double>(cycle.count()) * 1e-6;
-  dcfg.cycle_period = cycle;
-  dcfg.feedback_timeout = cycle * 3 / 4;
-  dcfg.max_step_rad *= dt / 0.002;  // the bound is a joint speed
   drivers::Pa10Driver drv(*conn.bus, dcfg);
   // Real-time policy (ignore mode): SCHED_FIFO and locked memory when the system allows them.
   {
@@ -124,7 +95,7 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
     next += cycle;
     std::this_thread::sleep_until(next);
     if (s == drivers::CycleStatus::kFaulted) {
-      throw Error("campaign: the arm faulted: " + drv.fault_message() + " (cycles " + std::to_string(drv.stats().cycles) +
+      throw ArmFaulted(drv.fault(), "campaign: the arm faulted: " + drv.fault_message() + " (cycles " + std::to_string(drv.stats().cycles) +
                   ", missed " + std::to_string(drv.stats().missed) + ", late " + std::to_string(drv.stats().late) + "; worst cycle call " +
                   std::to_string(worst_cycle_ms) + " ms, worst gap between cycles " + std::to_string(worst_gap_ms) + " ms)");
     }
@@ -150,12 +121,10 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
       }
       // Trajectory from the last target to this point, streamed at 2 ms.
       const Vector7d q0 = drv.last_target();
-      const double T = duration_for(q0, pt.q_rad, o.max_velocity_rad_s, o.max_acceleration_rad_s2);
+      const double T = quintic_duration(q0, pt.q_rad, o.max_velocity_rad_s, o.max_acceleration_rad_s2);
       const int n = static_cast<int>(std::ceil(T / dt));
       for (int k = 1; k <= n && !stop; ++k) {
-        const double s = static_cast<double>(k) / n;
-        const double b = s * s * s * (10 - 15 * s + 6 * s * s);
-        tick(q0 + b * (pt.q_rad - q0));
+        tick(q0 + quintic(static_cast<double>(k) / n) * (pt.q_rad - q0));
       }
       if (stop) {
         res.interrupted = true;

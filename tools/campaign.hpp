@@ -3,7 +3,9 @@
 // with the tracker, append + fsync each row; resumable. Embedded mode ("loopback") runs the
 // controller emulator and the tracker emulator (127.0.0.1 TCP) inside the process.
 #include "pa10/calib/csv.hpp"
+#include "pa10/compensator/errors.hpp"
 #include "pa10/compensator/robot.hpp"
+#include "pa10/drivers/pa10_driver.hpp"
 
 #include <atomic>
 #include <functional>
@@ -36,6 +38,16 @@ struct CampaignOptions {
   /// When set: true while the arm is enabled and streamed (after bring-up, before the hold and
   /// servo-off), for fault injectors that must hit a moving arm.
   std::atomic<bool>* streaming = nullptr;
+};
+
+/// The arm faulted during a campaign (it has been held and switched off): which driver fault.
+class ArmFaulted : public Error {
+ public:
+  ArmFaulted(drivers::DriverFault f, const std::string& msg) : Error(msg), fault_(f) {}
+  drivers::DriverFault fault() const { return fault_; }
+
+ private:
+  drivers::DriverFault fault_;
 };
 
 struct CampaignPoint {

@@ -40,11 +40,10 @@ void add_drive_commands(CLI::App& app, Action& run) {
       drivers::DriverConfig cfg;
       cfg.lower_rad = Vector7d::Constant(-2.5);
       cfg.upper_rad = Vector7d::Constant(2.5);
-      cfg.cycle_period = std::chrono::microseconds(o->cycle_us);
-      cfg.feedback_timeout = std::chrono::microseconds(o->feedback_timeout_us > 0 ? o->feedback_timeout_us : o->cycle_us * 3 / 4);
+      cfg.set_cycle(std::chrono::microseconds(o->cycle_us));
+      if (o->feedback_timeout_us > 0) cfg.feedback_timeout = std::chrono::microseconds(o->feedback_timeout_us);
       if (cfg.feedback_timeout >= cfg.cycle_period) throw std::runtime_error("drive: --feedback-timeout-us must be shorter than the cycle");
       const double dt = o->cycle_us * 1e-6;
-      cfg.max_step_rad *= o->cycle_us / 2000.0;  // the bound is a joint speed (5 rad/s)
       drivers::Pa10Driver drv(*bus, cfg);
       // Everything the loop touches is allocated and paged in before the arm is enabled: a page
       // fault costs milliseconds under user-mode Linux, and the controller allows 3 cycles.

@@ -46,6 +46,20 @@ EmbeddedSystem::~EmbeddedSystem() {
 
 std::unique_ptr<drivers::CanBus> EmbeddedSystem::driver_bus() { return std::move(drv_bus_); }
 
+drivers::DriverConfig run_driver_config(const RobotDescription& robot, const std::string& can, int cycle_us,
+                                        int embedded_timing_cycles) {
+  drivers::DriverConfig c;
+  c.lower_rad = robot.lower_limits();
+  c.upper_rad = robot.upper_limits();
+  if (can == "loopback") {
+    c.max_missed = embedded_timing_cycles;
+    c.max_feedback_age = embedded_timing_cycles;
+  } else {
+    c.set_cycle(std::chrono::microseconds(cycle_us));
+  }
+  return c;
+}
+
 RunConnections connect_run(const RobotDescription& robot, const std::string& can, const std::string& tracker,
                            const std::string& twin_path, unsigned seed, double max_velocity_rad_s, double max_acceleration_rad_s2,
                            int embedded_timing_cycles, bool need_tracker) {

@@ -4,6 +4,7 @@
 // campaign, the real-time loop and the demo so that they run on any machine.
 #include "pa10/compensator/robot.hpp"
 #include "pa10/drivers/can_bus.hpp"
+#include "pa10/drivers/pa10_driver.hpp"
 #include "pa10/vcan/controller_emulator.hpp"
 #include "pa10/vcan/tracker_emulator.hpp"
 #include "pa10/vcan/twin.hpp"
@@ -47,6 +48,11 @@ class EmbeddedSystem {
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
+
+/// The driver settings of a run: the robot's joint limits; on "loopback" the embedded timing slack
+/// (in cycles) and the 2 ms cycle, over SocketCAN the driver's own limits and `cycle_us`.
+drivers::DriverConfig run_driver_config(const RobotDescription& robot, const std::string& can, int cycle_us,
+                                        int embedded_timing_cycles);
 
 /// The bus and the tracker address of a run. For "loopback": an EmbeddedSystem whose emulated
 /// joints allow twice the run's velocity bound and four times its acceleration bound, and whose

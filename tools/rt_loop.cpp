@@ -1,6 +1,7 @@
 #include "rt_loop.hpp"
 
 #include "embedded.hpp"
+#include "trajectory.hpp"
 #include "pa10/calib/csv.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/drivers/pa10_driver.hpp"
@@ -80,7 +81,6 @@ void save_program(const std::string& path, const CartesianProgram& p) {
 }
 
 namespace {
-double quintic(double x) { return x * x * x * (10 - 15 * x + 6 * x * x); }
 /// Inverse of the quintic smoothstep on [0, 1] (bisection; offline only).
 double quintic_inverse(double s) {
   double lo = 0, hi = 1;
@@ -243,7 +243,6 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
   prefault_stack();
 
   // --- Bus, emulators, tracker.
-  const bool loopback = o.can == "loopback";
   auto conn = connect_run(robot, o.can, o.tracker, o.twin_path, o.seed, o.max_velocity_rad_s, o.max_acceleration_rad_s2,
                           o.embedded_timing_cycles, !stop_index.empty());
   const std::string& tracker_addr = conn.tracker;
@@ -253,20 +252,11 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
     drivers::TrackerClientConfig tc;
     tc.address = tracker_addr;
     tracker = std::make_unique<drivers::TrackerClient>(tc);
-    tracker->connect();
-  }
-  drivers::DriverConfig dcfg;
-  dcfg.lower_rad = robot.lower_limits();
-  dcfg.upper_rad = robot.upper_limits();
-  if (loopback) {
-    dcfg.max_missed = o.embedded_timing_cycles;
-    dcfg.max_feedback_age = o.embedded_timing_cycles;
+    tracker->reconnect();  // with back-off, as the campaign
   }
   // The cycle: 2 ms; over SocketCAN the caller may slow it down for test kernels (UML).
-  const std::int64_t kPeriodNs = loopback ? 2'000'000 : static_cast<std::int64_t>(o.cycle_us) * 1000;
-  dcfg.cycle_period = std::chrono::microseconds(kPeriodNs / 1000);
-  dcfg.feedback_timeout = dcfg.cycle_period * 3 / 4;
-  dcfg.max_step_rad *= static_cast<double>(kPeriodNs) / 2e6;  // a joint speed
+  const drivers::DriverConfig dcfg = run_driver_config(robot, o.can, o.cycle_us, o.embedded_timing_cycles);
+  const std::int64_t kPeriodNs = static_cast<std::int64_t>(dcfg.cycle_period.count()) * 1000;
   drivers::Pa10Driver drv(*conn.bus, dcfg);
 
   // --- Measurement thread (not real-time): measures, appends and fsyncs each stop's row.
@@ -347,11 +337,7 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
     abort = "the first waypoint cannot be corrected: " + std::string(to_string(s_first));
   } else {
     const Vector7d q0 = drv.feedback().q_rad;
-    double T = 0.02;
-    for (int j = 0; j < kNumJoints; ++j) {
-      const double d = std::abs(q_first[j] - q0[j]);
-      T = std::max({T, 1.875 * d / o.max_velocity_rad_s, std::sqrt(5.7735 * d / o.max_acceleration_rad_s2)});
-    }
+    const double T = quintic_duration(q0, q_first, o.max_velocity_rad_s, o.max_acceleration_rad_s2);
     const int steps = static_cast<int>(std::ceil(T / dt));
     for (int k = 1; k <= steps && abort.empty(); ++k) {
       if (stop) abort = "interrupted";

@@ -107,13 +107,10 @@ SoakResult run_soak(const RobotDescription& robot, const std::vector<CampaignPoi
           cause = std::string("CAN error: ") + e.what();
         } catch (const drivers::TrackerError& e) {
           cause = std::string("tracker: ") + e.what();
+        } catch (const ArmFaulted& e) {
+          cause = std::string(drivers::to_string(e.fault()));
         } catch (const Error& e) {
-          // "campaign: the arm faulted: <driver fault name>: …"
-          const std::string w = e.what();
-          const auto a = w.find("faulted: ");
-          cause = a == std::string::npos ? w : w.substr(a + 9);
-          const auto colon = cause.find(':');
-          if (colon != std::string::npos) cause = cause.substr(0, colon);
+          cause = e.what();
         }
         ++res.stops_by_cause[cause];
         // A run that stops before streaming again and again is a broken set-up, not a fault.

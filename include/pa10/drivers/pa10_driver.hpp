@@ -45,6 +45,13 @@ struct DriverConfig {
   /// The bus cycle (2 ms on the PA10; longer only for the user-mode Linux tests). Used by the
   /// driver's own bring-up and shutdown sequences; the caller paces cycle().
   std::chrono::microseconds cycle_period{2000};
+  /// Another bus cycle: the feedback window stays 3/4 of it, and the step bound stays the same
+  /// joint speed (0.01 rad per 2 ms = 5 rad/s).
+  void set_cycle(std::chrono::microseconds period) {
+    max_step_rad = max_step_rad * static_cast<double>(period.count()) / static_cast<double>(cycle_period.count());
+    cycle_period = period;
+    feedback_timeout = period * 3 / 4;
+  }
   int max_missed = 3;        ///< consecutive cycles without an answer in time (before the next SYNC) -> fault
   int max_feedback_age = 3;  ///< feedback answering a SYNC this many cycles old -> late-feedback fault
 };

@@ -72,6 +72,9 @@ class TrackerClient {
 
   /// Connect and initialise (Initialize, units mm, stationary mode). Throws TrackerError.
   void connect();
+  /// connect(), retried with back-off (backoff_initial, doubling) up to reconnect_attempts
+  /// times; each attempt counts in stats().reconnects. Throws the last TrackerError.
+  void reconnect();
   void disconnect();
   /// One request; returns the matching CommandReply. Throws the typed error of an ErrorReply,
   /// TrackerTimeout after the deadline, TrackerProtocolError / TrackerDisconnected.
@@ -88,7 +91,6 @@ class TrackerClient {
 
  private:
   tracker::Reply wait_reply(std::chrono::steady_clock::time_point deadline);
-  void reconnect();
   TrackerClientConfig cfg_;
   std::unique_ptr<Impl> impl_;
   TrackerStats stats_;
