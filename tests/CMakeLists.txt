@@ -123,3 +123,9 @@ target_link_libraries(pa10_frame_decode PRIVATE pa10::firmware_iface pa10::optio
 add_test(NAME "dbc: canmatrix decodes generated and captured frames as the C++ decoder does"
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dbc/run_crosscheck.sh $<TARGET_FILE:pa10_frame_decode>
           ${PROJECT_SOURCE_DIR}/firmware_iface/pa10.dbc ${CMAKE_CURRENT_SOURCE_DIR}/data/vcan_capture.log)
+
+# pa10cal select-points --candidates on the real Motoman poses (rows verbatim, seeded, errors named).
+add_test(NAME "cli: select-points chooses real poses among candidates"
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/select_points.sh $<TARGET_FILE:pa10cal> ${PROJECT_SOURCE_DIR}
+          ${PROJECT_SOURCE_DIR}/../shared)
+set_tests_properties("cli: select-points chooses real poses among candidates" PROPERTIES TIMEOUT 120)

@@ -121,6 +121,34 @@ TEST_CASE("real data: Motoman left arm geometric calibration on a 2/3 - 1/3 spli
                    fit.identifiability.unidentifiable.end(), parameter_index("base_yaw")) >= 1);
 }
 
+TEST_CASE("real data: points chosen by O1 among the Motoman poses calibrate better than random ones", "[calib][real][ga]") {
+  // Issue 4 on measurements no simulator made: a seeded third of the 208 poses is held out; sets
+  // of 8 are chosen among the other 139; each is calibrated from its own measurements and
+  // verified on the held-out poses. Measured: GA O1 1.8x the random mean; GA error 0.102 mm
+  // (10 seeds) against 0.132 mm for random sets and 0.072 mm for all 139 (1.41x).
+  tools::CandidateExperimentOptions o;
+  o.robot_path = test::source_path("robots/motoman-left.yaml");
+  o.measurements_path = std::string(PA10_SHARED_DIR) + "/data/motoman-left-leica/measurements.csv";
+  o.ks = {8};
+  o.quiet = true;
+  const auto r = tools::run_candidate_experiment(o);
+  INFO(tools::format_candidate_table(r));
+  REQUIRE(r.candidates == 139);
+  REQUIRE(r.test == 69);
+  const auto& every = r.find(139, "all");
+  const auto& rnd = r.find(8, "random");
+  const auto& ga = r.find(8, "ga");
+  const auto& ex = r.find(8, "exchange");
+  CHECK(every.error_mean_m < 0.09e-3);
+  CHECK(rnd.failed == 0);
+  CHECK(ga.failed == 0);
+  CHECK(ga.oi > 1.5 * rnd.oi);
+  CHECK(ex.oi >= ga.oi);
+  CHECK(ga.error_mean_m < 0.85 * rnd.error_mean_m);
+  CHECK(ga.error_mean_m < 1.5 * every.error_mean_m);
+  CHECK(ex.error_mean_m < 1.6 * every.error_mean_m);
+}
+
 TEST_CASE("calibration file round-trips and rejects broken content by field", "[calibfile]") {
   const auto twin = default_twin();
   const auto m = grid_measurements(twin, 1);

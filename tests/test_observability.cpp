@@ -116,3 +116,55 @@ TEST_CASE("GA: a box out of reach is refused, partly unreachable points are pena
   const auto r = calib::select_points_ga(prob, g);
   for (auto c : r.codes) CHECK(prob.joints(c, q));
 }
+
+TEST_CASE("candidate selection: codes cover every candidate, repeats count once, O1 equals the SVD", "[ga]") {
+  Setup s;
+  std::vector<Vector7d> qs;
+  for (const auto& p : calib::paper_grid_base()) {
+    const auto ik = solve_position_ik(s.m, s.lim, s.T * p, s.r.reference_posture_rad, s.r.reference_posture_rad);
+    REQUIRE(ik.status == IkStatus::kConverged);
+    qs.push_back(ik.q_rad);
+  }
+  calib::CandidateSelectionProblem prob(s.m, qs, {});
+  REQUIRE(prob.size() == 100);
+  CHECK(prob.bits_per_point() == 7);
+  CHECK(prob.scaling().params.size() == 23);  // as on the box's grid (the paper's 23)
+  std::vector<int> hits(100, 0);
+  for (std::uint32_t c = 0; c < 128; ++c) {
+    REQUIRE(prob.index(c) < 100);
+    ++hits[prob.index(c)];
+  }
+  for (std::size_t i = 0; i < 100; ++i) {
+    CHECK(hits[i] >= 1);
+    CHECK(hits[i] <= 2);
+    CHECK(prob.index(prob.code_of(i)) == i);
+  }
+  // O1 of the chosen rows against an SVD of their scaled Jacobian.
+  const std::vector<std::size_t> pick{3, 17, 24, 40, 55, 61, 78, 90, 99};
+  std::vector<std::uint32_t> codes;
+  std::vector<Vector7d> q9;
+  for (auto i : pick) {
+    codes.push_back(prob.code_of(i));
+    q9.push_back(qs[i]);
+  }
+  const double o9 = calib::observability(s.m, q9, prob.scaling(), 1e-3).O1;
+  CHECK(prob.fitness(codes) == Approx(o9).epsilon(1e-9));
+  // A repeat adds no rows and costs (distinct / k)^2.
+  codes.push_back(codes[4]);
+  CHECK(prob.fitness(codes) == Approx(o9 * 0.81).epsilon(1e-9));
+  // Too few distinct candidates for the parameters: O1 = 0.
+  CHECK(prob.fitness(std::vector<std::uint32_t>(8, codes[0])) == 0.0);
+  // GA and exchange over the candidates: deterministic, far above random subsets.
+  calib::GaSettings g;
+  g.seed = 5;
+  const auto a = calib::select_points_ga(prob, g);
+  CHECK(calib::select_points_ga(prob, g).codes == a.codes);
+  std::mt19937_64 rng(7);
+  double mean = 0;
+  for (int i = 0; i < 50; ++i) mean += prob.fitness(calib::random_codes(8, prob.bits_per_point(), rng)) / 50;
+  INFO("GA O1 " << a.oi << ", random mean " << mean);
+  CHECK(a.oi > 2.0 * mean);
+  const auto ex = calib::select_points_exchange(prob, 8, 0, 6006, 5);
+  CHECK(ex.oi > 0.9 * a.oi);
+  CHECK_THROWS_WITH(calib::CandidateSelectionProblem(s.m, {qs[0]}, {}), Catch::Contains("at least 2"));
+}

@@ -8,7 +8,9 @@
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <unistd.h>
@@ -33,17 +35,83 @@ calib::Box parse_box(const std::string& s) {
   return b;
 }
 
+
+
+struct Opts {
+  std::string robot = shipped_robot("pa10-7c"), joints, targets, frame = "base", candidates, measurements,
+              box = "300,700,-100,300,450,750", out = "-", history, twin = shipped_twin(), out_dir = "selection",
+              method = "ga";
+  int count = 8, generations = 1000, population = 6;
+  unsigned seed = 1;
+};
+
+/// A progress bar on a terminal, a line every 10 % otherwise.
+std::function<void(int, double)> ga_progress(int generations) {
+  const bool tty = ::isatty(2);
+  const int every = std::max(1, generations / 50);
+  return [tty, every, generations](int gen, double best) {
+    if (gen % every && gen != generations) return;
+    const int w = 40, done = static_cast<int>(40.0 * gen / std::max(1, generations));
+    if (tty) {
+      std::fprintf(stderr, "\r[%s%s] %d/%d  O1 %.4f%s", std::string(done, '#').c_str(), std::string(w - done, '.').c_str(), gen,
+                   generations, best, gen == generations ? "\n" : "");
+    } else if (gen % (every * 5) == 0 || gen == generations) {
+      std::fprintf(stderr, "select-points: generation %d/%d, best O1 %.4f\n", gen, generations, best);
+    }
+  };
+}
+
+void write_history(const std::string& path, const calib::SelectionResult& res) {
+  if (path.empty()) return;
+  calib::CsvWriter h(path, {"generation", "evaluations", "best_oi", "mean_oi"});
+  for (const auto& x : res.history) h.row({double(x.generation), double(x.evaluations), x.best, x.mean});
+}
+
+int select_from_candidates(const Opts& o, const RobotDescription& robot) {
+  const auto table = calib::read_csv(o.candidates);
+  const auto q = calib::joints_from(table);
+  if (static_cast<std::size_t>(o.count) > q.size()) {
+    throw Error("select-points: " + o.candidates + " has " + std::to_string(q.size()) + " postures, fewer than --count " +
+                std::to_string(o.count));
+  }
+  const KinematicModel model(robot.nominal_parameters());
+  calib::CandidateSelectionProblem prob(model, q, {});
+  calib::SelectionResult res;
+  if (o.method == "exchange") {
+    const std::size_t budget = static_cast<std::size_t>(o.population) * static_cast<std::size_t>(o.generations + 1);
+    res = calib::select_points_exchange(prob, o.count, 0, budget, o.seed);
+  } else {
+    calib::GaSettings gs;
+    gs.points = o.count;
+    gs.generations = o.generations;
+    gs.population = o.population;
+    gs.seed = o.seed;
+    res = calib::select_points_ga(prob, gs, {}, ga_progress(o.generations));
+  }
+  std::vector<std::size_t> rows;
+  for (auto c : res.codes) {
+    const std::size_t i = prob.index(c);
+    if (std::find(rows.begin(), rows.end(), i) == rows.end()) rows.push_back(i);
+  }
+  std::sort(rows.begin(), rows.end());
+  calib::write_rows(o.out, table, rows,
+                    "select-points: " + std::to_string(rows.size()) + " of " + std::to_string(q.size()) + " postures of " +
+                        o.candidates + ", O1=" + std::to_string(res.oi) + " over " +
+                        std::to_string(prob.scaling().params.size()) + " parameters, " + o.method + " seed=" +
+                        std::to_string(o.seed));
+  write_history(o.history, res);
+  std::fprintf(stderr, "select-points: %zu of %zu postures (lines", rows.size(), q.size());
+  for (auto r : rows) std::fprintf(stderr, " %d", table.lines[r]);
+  std::fprintf(stderr, "), O1 %.4f (%zu evaluations, %.3f s)\n", res.oi, prob.evaluations(), res.seconds);
+  if (rows.size() < static_cast<std::size_t>(o.count)) {
+    std::fprintf(stderr, "select-points: warning: only %zu distinct postures could be chosen\n", rows.size());
+  }
+  return 0;
+}
+
 }  // namespace
 
-std::string shipped_twin();
-
 void add_points_commands(CLI::App& app, Action& run) {
-  struct Opts {
-    std::string robot = shipped_robot("pa10-7c"), joints, targets, frame = "base",
-                box = "300,700,-100,300,450,750", out = "-", history, twin = shipped_twin(), out_dir = "selection";
-    int count = 8, generations = 1000, population = 6;
-    unsigned seed = 1;
-  };
   auto o = std::make_shared<Opts>();
 
   auto* oi = app.add_subcommand(
@@ -108,10 +176,17 @@ void add_points_commands(CLI::App& app, Action& run) {
   sp->add_option("--population", o->population, "GA population")->check(CLI::Range(2, 100000))->capture_default_str();
   sp->add_option("--seed", o->seed, "Seed")->capture_default_str();
   sp->add_option("--history", o->history, "OI history CSV (generation,evaluations,best_oi,mean_oi)");
-  sp->add_option("--out", o->out, "Targets CSV, '-' = stdout")->capture_default_str();
+  sp->add_option("--out", o->out, "Targets CSV, '-' = stdout (with --candidates: the chosen rows)")->capture_default_str();
+  sp->add_option("--candidates", o->candidates,
+                 "Choose among these postures instead of a box: a joints CSV (q1_rad..q7_rad, e.g. poses planned "
+                 "collision-free, or a campaign already measured); --out gets the chosen rows verbatim");
+  sp->add_option("--method", o->method, "Optimiser: ga (the paper's) or exchange (DETMAX-style)")
+      ->check(CLI::IsMember({"ga", "exchange"}))
+      ->capture_default_str();
   sp->callback([o, &run] {
     run = [o] {
       const auto robot = calib::load_robot_yaml(o->robot);
+      if (!o->candidates.empty()) return select_from_candidates(*o, robot);
       const KinematicModel model(robot.nominal_parameters());
       const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
       const Eigen::Isometry3d T = o->frame == "base" ? calib::tracker_from_base(model.parameters()) : Eigen::Isometry3d::Identity();
@@ -121,27 +196,18 @@ void add_points_commands(CLI::App& app, Action& run) {
       gs.generations = o->generations;
       gs.population = o->population;
       gs.seed = o->seed;
-      const bool tty = ::isatty(2);
-      const int every = std::max(1, o->generations / 50);
-      const auto res = calib::select_points_ga(prob, gs, {}, [&](int gen, double best) {
-        if (gen % every && gen != o->generations) return;
-        const int w = 40, done = static_cast<int>(40.0 * gen / std::max(1, o->generations));
-        if (tty) {
-          std::fprintf(stderr, "\r[%s%s] %d/%d  O1 %.4f", std::string(done, '#').c_str(), std::string(w - done, '.').c_str(),
-                       gen, o->generations, best);
-        } else if (gen % (every * 10) == 0 || gen == o->generations) {
-          std::fprintf(stderr, "select-points: generation %d/%d, best O1 %.4f\n", gen, o->generations, best);
-        }
-      });
-      if (tty) std::fprintf(stderr, "\n");
+      calib::SelectionResult res;
+      if (o->method == "exchange") {
+        const std::size_t budget = static_cast<std::size_t>(o->population) * static_cast<std::size_t>(o->generations + 1);
+        res = calib::select_points_exchange(prob, o->count, 9, budget, o->seed);
+      } else {
+        res = calib::select_points_ga(prob, gs, {}, ga_progress(o->generations));
+      }
       std::vector<Vector3d> pts;
       for (auto c : res.codes) pts.push_back(prob.decode(c));
       calib::write_positions(o->out, pts, "select-points: k=" + std::to_string(o->count) + " O1=" + std::to_string(res.oi) +
                                               " seed=" + std::to_string(o->seed) + ", " + o->frame + " frame");
-      if (!o->history.empty()) {
-        calib::CsvWriter h(o->history, {"generation", "evaluations", "best_oi", "mean_oi"});
-        for (const auto& x : res.history) h.row({double(x.generation), double(x.evaluations), x.best, x.mean});
-      }
+      write_history(o->history, res);
       std::fprintf(stderr, "select-points: O1 %.4f after %d generations (%zu evaluations, %.3f s)\n", res.oi,
                    o->generations, prob.evaluations(), res.seconds);
       return 0;
@@ -152,13 +218,27 @@ void add_points_commands(CLI::App& app, Action& run) {
       "select-experiment",
       "The paper's Fig. 12/13 on the digital twin: for k = 8, 12, 15, O1 and the Trial 1 verification error of "
       "random sets, of the GA at several generations and of the exchange optimiser, with the 100-point grid for "
-      "reference; prints the table and the OI-vs-evaluations comparison, writes fig12.png and fig13.png.");
+      "reference; prints the table and the OI-vs-evaluations comparison, writes fig12.png and fig13.png. "
+      "With --measurements, the same question on real measurements instead: a seeded third of the poses is held "
+      "out, sets are chosen among the others and verified on the held-out poses (docs/observability.md).");
   se->add_option("--twin", o->twin, "Twin file")->capture_default_str();
+  auto* mo = se->add_option("--measurements", o->measurements,
+                            "Real measurements CSV (q1_rad..q7_rad, x_mm,y_mm,z_mm): choose among them instead of the twin");
+  se->add_option("--robot", o->robot, "Robot description (with --measurements)")->needs(mo)->capture_default_str();
   se->add_option("--seed", o->seed, "Seed")->capture_default_str();
   se->add_option("--generations", o->generations, "GA generations")->capture_default_str();
   se->add_option("--out-dir", o->out_dir, "Folder for the plots")->capture_default_str();
   se->callback([o, &run] {
     run = [o] {
+      if (!o->measurements.empty()) {
+        CandidateExperimentOptions co;
+        co.robot_path = o->robot;
+        co.measurements_path = o->measurements;
+        if (o->seed != 1) co.seed = o->seed;
+        co.generations = o->generations;
+        std::printf("%s", format_candidate_table(run_candidate_experiment(co)).c_str());
+        return 0;
+      }
       SelectionExperimentOptions so;
       so.twin_path = o->twin;
       so.seed = o->seed;

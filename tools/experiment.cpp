@@ -1,13 +1,18 @@
 #include "experiment.hpp"
 
+#include "pa10/calib/identification.hpp"
+#include "pa10/calib/point_selection.hpp"
 #include "pa10/calib/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
+#include <random>
 #include <sstream>
 
 namespace pa10::tools {
@@ -311,6 +316,168 @@ std::vector<std::string> write_fig12_13(const SelectionExperimentResult& r, cons
   }
   if (std::system(("gnuplot '" + dir + "/fig12_13.gp' 2>/dev/null").c_str()) != 0) return {};
   return {dir + "/fig12.png", dir + "/fig13.png"};
+}
+
+const CandidateRow& CandidateExperimentResult::find(int k, const std::string& set) const {
+  for (const auto& r : rows) {
+    if (r.k == k && r.set == set) return r;
+  }
+  throw Error("candidate experiment: no row for k = " + std::to_string(k) + ", " + set);
+}
+
+CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOptions& o) {
+  const RobotDescription robot = calib::load_robot_yaml(o.robot_path);
+  const auto all = calib::measurements_from(calib::read_csv(o.measurements_path));
+  if (!(o.test_fraction > 0 && o.test_fraction < 1)) throw Error("candidate experiment: the test fraction must be in (0, 1)");
+  std::vector<std::size_t> idx(all.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::mt19937_64 rng(o.seed);
+  std::shuffle(idx.begin(), idx.end(), rng);
+  const auto ntest = static_cast<std::size_t>(std::lround(o.test_fraction * static_cast<double>(all.size())));
+  std::vector<calib::Measurement> cand, test;
+  for (std::size_t i = 0; i < idx.size(); ++i) (i < all.size() - ntest ? cand : test).push_back(all[idx[i]]);
+  const int kmax = o.ks.empty() ? 0 : *std::max_element(o.ks.begin(), o.ks.end());
+  if (test.empty() || cand.size() < static_cast<std::size_t>(kmax) + 1) {
+    throw Error("candidate experiment: " + o.measurements_path + ": " + std::to_string(all.size()) +
+                " poses are too few for k = " + std::to_string(kmax) + " and a test set");
+  }
+  // O1 over the parameters all candidates identify, on the registered nominal model.
+  const KinematicModel model(calib::register_base(robot.nominal_parameters(), cand));
+  std::vector<Vector7d> qs;
+  for (const auto& m : cand) qs.push_back(m.q_rad);
+  calib::CandidateSelectionProblem prob(model, qs, {});
+  CandidateExperimentResult r;
+  r.candidates = cand.size();
+  r.test = test.size();
+  r.identifiable = prob.scaling().params.size();
+  auto verify = [&](const std::vector<std::uint32_t>& codes) -> double {
+    std::vector<calib::Measurement> m;
+    std::vector<char> used(cand.size(), 0);
+    for (auto c : codes) {
+      const std::size_t i = prob.index(c);
+      if (!used[i]) m.push_back(cand[i]);
+      used[i] = 1;
+    }
+    try {
+      const auto fit = calib::calibrate_geometric(robot, m);
+      return calib::model_errors(KinematicModel(fit.parameters), test).mean_m;
+    } catch (const NumericalError&) {
+      return -1;
+    }
+  };
+  {
+    std::vector<std::uint32_t> every = prob.exchange_candidates(0);
+    CandidateRow row;
+    row.k = static_cast<int>(cand.size());
+    row.set = "all";
+    row.oi = prob.fitness(every);
+    row.error_mean_m = verify(every);
+    r.rows.push_back(row);
+  }
+  for (int k : o.ks) {
+    CandidateRow rnd;
+    rnd.k = k;
+    rnd.set = "random";
+    rnd.sets = 0;
+    std::vector<double> e;
+    double oi = 0;
+    std::mt19937_64 pick(o.seed * 31u + static_cast<unsigned>(k));
+    for (int t = 0; t < o.random_sets; ++t) {
+      // k distinct candidates, uniformly.
+      std::vector<std::size_t> p(cand.size());
+      std::iota(p.begin(), p.end(), 0);
+      for (int i = 0; i < k; ++i) std::swap(p[static_cast<std::size_t>(i)], p[std::uniform_int_distribution<std::size_t>(static_cast<std::size_t>(i), p.size() - 1)(pick)]);
+      std::vector<std::uint32_t> codes;
+      for (int i = 0; i < k; ++i) codes.push_back(prob.code_of(p[static_cast<std::size_t>(i)]));
+      oi += prob.fitness(codes);
+      const double err = verify(codes);
+      if (err < 0) {
+        ++rnd.failed;
+      } else {
+        e.push_back(err);
+      }
+      ++rnd.sets;
+    }
+    rnd.oi = oi / std::max(1, rnd.sets);
+    if (!e.empty()) {
+      rnd.error_mean_m = std::accumulate(e.begin(), e.end(), 0.0) / static_cast<double>(e.size());
+      std::sort(e.begin(), e.end());
+      rnd.error_p10_m = e[e.size() / 10];
+      rnd.error_p90_m = e[e.size() * 9 / 10];
+    }
+    r.rows.push_back(rnd);
+    // The optimisers from several seeds: one run says little about a method.
+    CandidateRow g, x;
+    g.k = x.k = k;
+    g.set = "ga";
+    x.set = "exchange";
+    g.sets = x.sets = 0;
+    std::vector<double> eg, ex;
+    for (int t = 0; t < o.optimiser_runs; ++t) {
+      calib::GaSettings gs;
+      gs.points = k;
+      gs.generations = o.generations;
+      gs.seed = o.seed + static_cast<unsigned>(1000 * t + k);
+      const auto ga = calib::select_points_ga(prob, gs);
+      const std::size_t budget = static_cast<std::size_t>(gs.population) * static_cast<std::size_t>(o.generations + 1);
+      const auto xr = calib::select_points_exchange(prob, k, 0, budget, gs.seed + 100u);
+      for (auto [row, res, errs] : {std::tuple{&g, &ga, &eg}, std::tuple{&x, &xr, &ex}}) {
+        row->oi += res->oi / o.optimiser_runs;
+        ++row->sets;
+        const double err = verify(res->codes);
+        if (err < 0) {
+          ++row->failed;
+        } else {
+          errs->push_back(err);
+        }
+      }
+    }
+    for (auto [row, errs] : {std::pair{&g, &eg}, std::pair{&x, &ex}}) {
+      if (errs->empty()) continue;
+      row->error_mean_m = std::accumulate(errs->begin(), errs->end(), 0.0) / static_cast<double>(errs->size());
+      std::sort(errs->begin(), errs->end());
+      row->error_p10_m = errs->front();
+      row->error_p90_m = errs->back();
+    }
+    r.rows.push_back(g);
+    r.rows.push_back(x);
+    if (!o.quiet) std::fprintf(stderr, "select-experiment: k = %d done\n", k);
+  }
+  return r;
+}
+
+std::string format_candidate_table(const CandidateExperimentResult& r) {
+  std::ostringstream o;
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "Point selection on real measurements: %zu candidate poses, %zu held out for verification;\n"
+                "O1 over the %zu geometric parameters the candidates identify; each set calibrated (geometric)\n"
+                "from its own measurements, error = mean over the held-out poses\n",
+                r.candidates, r.test, r.identifiable);
+  o << buf;
+  std::snprintf(buf, sizeof buf, "%5s %-10s %8s %12s   %s\n", "k", "set", "O1 (mean)", "error mm", "spread of the error over the sets [mm]");
+  o << buf;
+  auto mm = [](double v) { return v < 0 ? std::string("failed") : std::to_string(v * 1e3).substr(0, 6); };
+  for (const auto& row : r.rows) {
+    std::string spread;
+    if (row.set != "all") {
+      spread = (row.set == "random" ? "p10 " : "min ") + mm(row.error_p10_m) + (row.set == "random" ? ", p90 " : ", max ") +
+               mm(row.error_p90_m) + " (" + std::to_string(row.sets) + (row.set == "random" ? " sets" : " seeds");
+      spread += row.failed ? ", " + std::to_string(row.failed) + " failed)" : ")";
+    }
+    std::snprintf(buf, sizeof buf, "%5d %-10s %9.4f %12s   %s\n", row.k, row.set.c_str(), row.oi, mm(row.error_mean_m).c_str(),
+                  spread.c_str());
+    o << buf;
+  }
+  for (const auto& row : r.rows) {
+    if (row.set != "ga") continue;
+    const auto& rnd = r.find(row.k, "random");
+    const auto& every = r.find(static_cast<int>(r.candidates), "all");
+    std::snprintf(buf, sizeof buf, "k = %2d: GA O1 = %.1fx the random mean; GA error = %.2fx the random mean, %.2fx all candidates'\n",
+                  row.k, row.oi / rnd.oi, row.error_mean_m / rnd.error_mean_m, row.error_mean_m / every.error_mean_m);
+    o << buf;
+  }
+  return o.str();
 }
 
 }  // namespace pa10::tools

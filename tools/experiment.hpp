@@ -74,4 +74,39 @@ std::string format_selection_table(const SelectionExperimentResult& r);
 /// Fig. 12 (OI vs error) and Fig. 13 (GA points in 3-D) into `dir`; returns the PNG paths.
 std::vector<std::string> write_fig12_13(const SelectionExperimentResult& r, const std::string& dir);
 
+/// Point selection on real measurements, with no simulator in the loop: the measured poses are split
+/// at random (seeded) into candidates and a held-out test set. For each k: random k-subsets of the
+/// candidates, the GA and the exchange over the candidates (CandidateSelectionProblem); every chosen
+/// set is calibrated (geometric) from its own measurements and verified on the held-out poses;
+/// the calibration from all candidates is the reference.
+struct CandidateExperimentOptions {
+  std::string robot_path, measurements_path;
+  unsigned seed = 2022;
+  double test_fraction = 1.0 / 3.0;
+  std::vector<int> ks{6, 8, 12};
+  int random_sets = 200;
+  int optimiser_runs = 10;  ///< GA and exchange runs (seeds) per k
+  int generations = 1000;
+  bool quiet = false;
+};
+
+struct CandidateRow {
+  int k = 0;
+  std::string set;           ///< "random", "ga", "exchange", "all"
+  double oi = 0;             ///< O1, mean over the sets (random) or seeds (GA, exchange)
+  double error_mean_m = -1;  ///< mean error on the held-out poses, mean over the sets or seeds
+  double error_p10_m = -1, error_p90_m = -1;  ///< spread: random p10 / p90; GA, exchange min / max
+  int sets = 1, failed = 0;  ///< sets (or seeds) calibrated, calibrations that failed
+};
+
+struct CandidateExperimentResult {
+  std::size_t candidates = 0, test = 0;
+  std::size_t identifiable = 0;  ///< parameters O1 is computed over
+  std::vector<CandidateRow> rows;
+  const CandidateRow& find(int k, const std::string& set) const;
+};
+
+CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOptions& o);
+std::string format_candidate_table(const CandidateExperimentResult& r);
+
 }  // namespace pa10::tools

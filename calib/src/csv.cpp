@@ -200,4 +200,30 @@ void write_positions(const std::string& path, const std::vector<Vector3d>& p_m,
   for (const auto& x : p_m) w.row({x[0] * 1e3, x[1] * 1e3, x[2] * 1e3});
 }
 
+void write_rows(const std::string& path, const CsvTable& t, const std::vector<std::size_t>& rows,
+                const std::string& comment) {
+  std::FILE* f = path == "-" ? stdout : std::fopen(path.c_str(), "w");
+  if (!f) throw FileError(path, 0, "", std::string("cannot write: ") + std::strerror(errno));
+  std::string line;
+  for (std::size_t i = 0; i < t.columns.size(); ++i) line += (i ? "," : "") + t.columns[i];
+  std::fprintf(f, "%s\n", line.c_str());
+  if (!comment.empty()) std::fprintf(f, "# %s\n", comment.c_str());
+  for (std::size_t r : rows) {
+    if (r >= t.cells.size()) {
+      if (f != stdout) std::fclose(f);
+      throw Error("write_rows(" + path + "): row " + std::to_string(r) + " is not in " + t.origin);
+    }
+    line.clear();
+    for (std::size_t i = 0; i < t.cells[r].size(); ++i) line += (i ? "," : "") + t.cells[r][i];
+    std::fprintf(f, "%s\n", line.c_str());
+  }
+  const bool bad = std::ferror(f) != 0;
+  if (f == stdout) {
+    std::fflush(f);
+  } else if (std::fclose(f) != 0 || bad) {
+    throw FileError(path, 0, "", "write failed");
+  }
+  if (bad) throw FileError(path, 0, "", "write failed");
+}
+
 }  // namespace pa10::calib

@@ -99,21 +99,89 @@ double PointSelectionProblem::fitness(const std::vector<std::uint32_t>& codes) {
   return oi * f * f;
 }
 
-std::vector<std::uint32_t> random_codes(int k, std::mt19937_64& rng) {
-  std::uniform_int_distribution<std::uint32_t> u(0, 0xffffff);
-  std::vector<std::uint32_t> c(k);
+std::vector<std::uint32_t> PointSelectionProblem::exchange_candidates(int per_axis) {
+  std::vector<std::uint32_t> cand;
+  const int n = std::max(2, per_axis);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      for (int l = 0; l < n; ++l) {
+        const auto v = [&](int t) { return static_cast<std::uint32_t>(std::lround(255.0 * t / (n - 1))); };
+        const std::uint32_t c = v(i) | (v(j) << 8) | (v(l) << 16);
+        Vector7d q;
+        if (joints(c, q)) cand.push_back(c);
+      }
+    }
+  }
+  return cand;
+}
+
+CandidateSelectionProblem::CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<Vector7d>& candidates,
+                                                     const std::vector<int>& params)
+    : n_(candidates.size()) {
+  if (n_ < 2) throw Error("point selection: need at least 2 candidate postures, got " + std::to_string(n_));
+  if (n_ > (std::size_t{1} << 24)) throw Error("point selection: more than 2^24 candidate postures");
+  bits_ = 1;
+  while ((std::size_t{1} << bits_) < n_) ++bits_;
+  std::vector<int> use = params;
+  if (use.empty()) use = analyse_identifiability(nominal, candidates, geometric_mask(), 1e-3).identifiable;
+  scaling_ = column_scaling(nominal, candidates, use);
+  rows_ = scaled_jacobian(nominal, candidates, scaling_);
+  seen_.assign(n_, 0);
+}
+
+std::size_t CandidateSelectionProblem::index(std::uint32_t code) const {
+  const std::uint64_t c = code & ((std::uint64_t{1} << bits_) - 1);
+  return static_cast<std::size_t>((c * n_) >> bits_);
+}
+
+std::uint32_t CandidateSelectionProblem::code_of(std::size_t i) const {
+  // The smallest code that maps to i: ceil(i * 2^bits / N).
+  return static_cast<std::uint32_t>(((static_cast<std::uint64_t>(i) << bits_) + n_ - 1) / n_);
+}
+
+std::vector<std::uint32_t> CandidateSelectionProblem::exchange_candidates(int) {
+  std::vector<std::uint32_t> c(n_);
+  for (std::size_t i = 0; i < n_; ++i) c[i] = code_of(i);
+  return c;
+}
+
+double CandidateSelectionProblem::fitness(const std::vector<std::uint32_t>& codes) {
+  ++evaluations_;
+  const Eigen::Index n = rows_.cols();
+  B_.resize(3 * static_cast<Eigen::Index>(codes.size()), n);
+  Eigen::Index rows = 0;
+  for (auto c : codes) {
+    const std::size_t i = index(c);
+    if (seen_[i]) continue;
+    seen_[i] = 1;
+    B_.middleRows(rows, 3) = rows_.middleRows(3 * static_cast<Eigen::Index>(i), 3);
+    rows += 3;
+  }
+  for (auto c : codes) seen_[index(c)] = 0;
+  const std::size_t distinct = static_cast<std::size_t>(rows / 3);
+  if (distinct == 0) return 0.0;
+  const double f = static_cast<double>(distinct) / static_cast<double>(codes.size());
+  return observability_index(B_.topRows(rows), distinct) * f * f;
+}
+
+std::vector<std::uint32_t> random_codes(int k, int bits, std::mt19937_64& rng) {
+  std::uniform_int_distribution<std::uint32_t> u(0, static_cast<std::uint32_t>((std::uint64_t{1} << bits) - 1));
+  std::vector<std::uint32_t> c(static_cast<std::size_t>(k));
   for (auto& x : c) x = u(rng);
   return c;
 }
 
-SelectionResult select_points_ga(PointSelectionProblem& prob, const GaSettings& s,
+std::vector<std::uint32_t> random_codes(int k, std::mt19937_64& rng) { return random_codes(k, 24, rng); }
+
+SelectionResult select_points_ga(SelectionProblem& prob, const GaSettings& s,
                                  const std::vector<int>& snaps, const std::function<void(int, double)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   std::mt19937_64 rng(s.seed);
-  const int k = s.points, L = 24 * k;
+  const int bits = prob.bits_per_point();
+  const int k = s.points, L = bits * k;
   const double pm = s.mutation_probability < 0 ? 1.0 / L : s.mutation_probability;
   std::vector<std::vector<std::uint32_t>> pop(s.population);
-  for (auto& c : pop) c = random_codes(k, rng);
+  for (auto& c : pop) c = random_codes(k, bits, rng);
   std::vector<double> fit(s.population);
   for (int i = 0; i < s.population; ++i) fit[i] = prob.fitness(pop[i]);
   SelectionResult r;
@@ -134,9 +202,9 @@ SelectionResult select_points_ga(PointSelectionProblem& prob, const GaSettings& 
     const int a = pick(rng), b = pick(rng);
     return fit[a] >= fit[b] ? pop[a] : pop[b];
   };
-  auto get_bit = [](const std::vector<std::uint32_t>& c, int i) { return (c[i / 24] >> (i % 24)) & 1u; };
-  auto set_bit = [](std::vector<std::uint32_t>& c, int i, std::uint32_t v) {
-    c[i / 24] = (c[i / 24] & ~(1u << (i % 24))) | (v << (i % 24));
+  auto get_bit = [bits](const std::vector<std::uint32_t>& c, int i) { return (c[i / bits] >> (i % bits)) & 1u; };
+  auto set_bit = [bits](std::vector<std::uint32_t>& c, int i, std::uint32_t v) {
+    c[i / bits] = (c[i / bits] & ~(1u << (i % bits))) | (v << (i % bits));
   };
   std::vector<std::vector<std::uint32_t>> next(s.population);
   for (int gen = 1; gen <= s.generations; ++gen) {
@@ -172,25 +240,24 @@ SelectionResult select_points_ga(PointSelectionProblem& prob, const GaSettings& 
   return r;
 }
 
-SelectionResult select_points_exchange(PointSelectionProblem& prob, int k, int per_axis, std::size_t budget,
+SelectionResult select_points_exchange(SelectionProblem& prob, int k, int per_axis, std::size_t budget,
                                        unsigned seed) {
   const auto t0 = std::chrono::steady_clock::now();
   std::mt19937_64 rng(seed);
-  std::vector<std::uint32_t> cand;
-  for (int i = 0; i < per_axis; ++i) {
-    for (int j = 0; j < per_axis; ++j) {
-      for (int l = 0; l < per_axis; ++l) {
-        const auto v = [&](int t) { return static_cast<std::uint32_t>(std::lround(255.0 * t / (per_axis - 1))); };
-        const std::uint32_t c = v(i) | (v(j) << 8) | (v(l) << 16);
-        Vector7d q;
-        if (prob.joints(c, q)) cand.push_back(c);
-      }
-    }
-  }
+  const std::vector<std::uint32_t> cand = prob.exchange_candidates(per_axis);
+  if (cand.empty()) throw Error("point selection: no candidate point for the exchange");
   SelectionResult r;
   const std::size_t start = prob.evaluations();
-  std::vector<std::uint32_t> set(k);
-  for (auto& c : set) c = cand[std::uniform_int_distribution<std::size_t>(0, cand.size() - 1)(rng)];
+  // Start from k distinct candidates (with replacement only if there are fewer than k).
+  std::vector<std::uint32_t> pool = cand, set(static_cast<std::size_t>(k));
+  for (std::size_t i = 0; i < set.size(); ++i) {
+    if (i < pool.size()) {
+      std::swap(pool[i], pool[std::uniform_int_distribution<std::size_t>(i, pool.size() - 1)(rng)]);
+      set[i] = pool[i];
+    } else {
+      set[i] = cand[std::uniform_int_distribution<std::size_t>(0, cand.size() - 1)(rng)];
+    }
+  }
   double best = prob.fitness(set);
   r.history.push_back({0, prob.evaluations() - start, best, best});
   int round = 0;

@@ -75,5 +75,8 @@ void write_joints(const std::string& path, const std::vector<Vector7d>& q,
                   const std::string& comment = {});
 void write_positions(const std::string& path, const std::vector<Vector3d>& p_m,
                      const std::string& comment = {});
+/// Rows `rows` of a table, verbatim (all columns, as read), under its header.
+void write_rows(const std::string& path, const CsvTable& t, const std::vector<std::size_t>& rows,
+                const std::string& comment = {});
 
 }  // namespace pa10::calib

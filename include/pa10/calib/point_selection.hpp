@@ -1,7 +1,9 @@
 #pragma once
 /// @file point_selection.hpp
 /// Choosing measuring points that maximise the observability index O1 (docs/observability.md):
-/// the paper's genetic algorithm (Section V.B) and a DETMAX-style exchange over a candidate grid.
+/// the paper's genetic algorithm (Section V.B) and a DETMAX-style exchange, either over positions
+/// in a box (solved by the nominal IK) or over a finite set of candidate postures (poses planned
+/// beforehand, or already measured).
 #include "pa10/calib/observability.hpp"
 #include "pa10/compensator/ik.hpp"
 
@@ -17,10 +19,28 @@ struct Box {
   Vector3d lo_m, hi_m;  ///< corners in the box frame
 };
 
+/// What the optimisers search: sets of k points, each coded in `bits_per_point()` bits, scored by
+/// O1. Implemented for a box (PointSelectionProblem) and for a candidate list (CandidateSelectionProblem).
+class SelectionProblem {
+ public:
+  virtual ~SelectionProblem() = default;
+  virtual int bits_per_point() const = 0;
+  /// O1 of the set (with the problem's penalties); counts one evaluation.
+  virtual double fitness(const std::vector<std::uint32_t>& codes) = 0;
+  /// The code a point is repaired to (itself when nothing needs repairing).
+  virtual std::uint32_t repaired(std::uint32_t code) = 0;
+  /// Every code that is a valid point, for exhaustive exchange passes.
+  virtual std::vector<std::uint32_t> exchange_candidates(int per_axis) = 0;
+  std::size_t evaluations() const { return evaluations_; }
+
+ protected:
+  std::size_t evaluations_ = 0;
+};
+
 /// The problem: a box (in a frame given by T_tracker_box), the nominal model, IK settings and
 /// the column scaling of B (RMS per point over a 5x5x5 grid of the box; with `params` empty, the
 /// parameters are those identifiable on that grid, threshold 1e-3). Points are coded as 3 x 8 bits (256 levels per axis across the box).
-class PointSelectionProblem {
+class PointSelectionProblem final : public SelectionProblem {
  public:
   PointSelectionProblem(const KinematicModel& nominal, const JointLimits& limits, const Vector7d& reference,
                         const Eigen::Isometry3d& T_tracker_box, const Box& box, const std::vector<int>& params);
@@ -33,12 +53,14 @@ class PointSelectionProblem {
   /// reach within the joint limits is *repaired*: moved toward the box centre in eighths of the
   /// way until it is reachable. A point that stays unreachable contributes no rows, and the
   /// fitness is multiplied by (reachable / k)^2.
-  double fitness(const std::vector<std::uint32_t>& codes);
+  double fitness(const std::vector<std::uint32_t>& codes) override;
   /// The code a point is repaired to (itself when reachable or irreparable).
-  std::uint32_t repaired(std::uint32_t code);
+  std::uint32_t repaired(std::uint32_t code) override;
+  int bits_per_point() const override { return 24; }
+  /// The reachable points of a regular `per_axis`^3 grid of the box.
+  std::vector<std::uint32_t> exchange_candidates(int per_axis) override;
   /// Joint angles (nominal IK from the reference posture) of a (repaired) point, false if unreachable.
   bool joints(std::uint32_t code, Vector7d& q);
-  std::size_t evaluations() const { return evaluations_; }
   const ColumnScaling& scaling() const { return scaling_; }
   const Eigen::Isometry3d& T_tracker_box() const { return T_; }
 
@@ -57,8 +79,38 @@ class PointSelectionProblem {
   Box box_;
   ColumnScaling scaling_;
   std::unordered_map<std::uint32_t, Entry> cache_;
-  std::size_t evaluations_ = 0;
   Eigen::MatrixXd B_;
+};
+
+/// Selection among N candidate postures (a joints CSV: poses planned collision-free, or a
+/// campaign already measured). A point is a candidate index, coded in ceil(log2 N) bits and
+/// mapped to index (code * N) >> bits, so every index has one or two codes. The column scaling
+/// is the RMS per point over all candidates; with `params` empty, the parameters are those the
+/// candidates identify (threshold 1e-3). A candidate chosen twice counts once: its repeat adds no
+/// rows and the fitness is multiplied by (distinct / k)^2.
+class CandidateSelectionProblem final : public SelectionProblem {
+ public:
+  CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<Vector7d>& candidates,
+                            const std::vector<int>& params);
+  int bits_per_point() const override { return bits_; }
+  double fitness(const std::vector<std::uint32_t>& codes) override;
+  std::uint32_t repaired(std::uint32_t code) override { return code; }
+  /// One code per candidate (`per_axis` is ignored).
+  std::vector<std::uint32_t> exchange_candidates(int per_axis) override;
+  /// Candidate index of a code.
+  std::size_t index(std::uint32_t code) const;
+  /// A code of candidate `i`.
+  std::uint32_t code_of(std::size_t i) const;
+  std::size_t size() const { return n_; }
+  const ColumnScaling& scaling() const { return scaling_; }
+
+ private:
+  std::size_t n_;
+  int bits_;
+  ColumnScaling scaling_;
+  Eigen::MatrixXd rows_;  ///< 3N x n scaled Jacobian of all candidates
+  Eigen::MatrixXd B_;
+  std::vector<char> seen_;
 };
 
 struct GaSettings {
@@ -85,16 +137,16 @@ struct SelectionResult {
   double seconds = 0;
 };
 
-/// The paper's GA: population of chromosomes of k x 24 bits, tournament selection (2),
-/// single-point crossover, bit-flip mutation, elitism (the best survives), fitness = O1.
-SelectionResult select_points_ga(PointSelectionProblem& prob, const GaSettings& s,
+/// The paper's GA: population of chromosomes of k x bits_per_point() bits (24 in a box), tournament
+/// selection (2), single-point crossover, bit-flip mutation, elitism (the best survives), fitness = O1.
+SelectionResult select_points_ga(SelectionProblem& prob, const GaSettings& s,
                                  const std::vector<int>& snapshot_generations = {},
                                  const std::function<void(int, double)>& progress = {});
 
-/// DETMAX-style exchange: start from k random candidates of a regular grid of the box
-/// (`per_axis` levels), then repeatedly replace one point by the candidate that raises O1 most,
-/// until no exchange helps or `max_evaluations` O1 evaluations are spent.
-SelectionResult select_points_exchange(PointSelectionProblem& prob, int points, int per_axis,
+/// DETMAX-style exchange: start from k random candidates (in a box: a regular grid of `per_axis`
+/// levels; otherwise the candidate list), then repeatedly replace one point by the candidate that
+/// raises O1 most, until no exchange helps or `max_evaluations` O1 evaluations are spent.
+SelectionResult select_points_exchange(SelectionProblem& prob, int points, int per_axis,
                                        std::size_t max_evaluations, unsigned seed);
 
 /// A (1+1) evolution strategy over the point coordinates: move one random point by a Gaussian
@@ -104,5 +156,7 @@ SelectionResult select_points_es(PointSelectionProblem& prob, int points, std::s
 
 /// k random point codes (uniform in the box): the paper's generation-0 sets.
 std::vector<std::uint32_t> random_codes(int k, std::mt19937_64& rng);
+/// k random codes of `bits` bits each (uniform over the codes).
+std::vector<std::uint32_t> random_codes(int k, int bits, std::mt19937_64& rng);
 
 }  // namespace pa10::calib
