@@ -210,6 +210,46 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
     row.error_mean_m = verify(joints_of(grid), row.note);
     r.rows.push_back(row);
   }
+  // k = 8 over many seeds: one GA run and ten random sets say little about either.
+  {
+    auto summarise = [](std::vector<std::pair<double, double>> v) {  // (O1, error)
+      RunSummary s;
+      s.runs = static_cast<int>(v.size());
+      s.error_min_m = 1e9;
+      int ok = 0;
+      for (const auto& [oi, e] : v) {
+        s.oi_mean += oi / static_cast<double>(v.size());
+        if (e < 0) {
+          ++s.failed;
+          continue;
+        }
+        ++ok;
+        s.error_mean_m += e;
+        s.error_min_m = std::min(s.error_min_m, e);
+        s.error_max_m = std::max(s.error_max_m, e);
+      }
+      s.error_mean_m = ok ? s.error_mean_m / ok : -1;
+      if (!ok) s.error_min_m = -1;
+      return s;
+    };
+    std::vector<std::pair<double, double>> ga, rnd;
+    std::string note;
+    for (int t = 0; t < o.seed_runs; ++t) {
+      calib::GaSettings gs;
+      gs.points = 8;
+      gs.generations = o.generations;
+      gs.seed = o.seed * 1000u + 500u + static_cast<unsigned>(t);
+      const auto res = calib::select_points_ga(prob, gs);
+      ga.emplace_back(res.oi, verify(joints_of(res.codes), note));
+    }
+    std::mt19937_64 rng(o.seed * 1000u + 777u);
+    for (int t = 0; t < 2 * o.seed_runs; ++t) {
+      const auto codes = calib::random_codes(8, rng);
+      rnd.emplace_back(prob.fitness(codes), verify(joints_of(codes), note));
+    }
+    r.ga8_seeds = summarise(ga);
+    r.random8_sets = summarise(rnd);
+  }
   const std::vector<int> snaps{0, 10, 30, 100, 300, o.generations};
   for (int k : o.ks) {
     std::mt19937_64 rng(o.seed * 31u + static_cast<unsigned>(k));
@@ -285,6 +325,17 @@ std::string format_selection_table(const SelectionExperimentResult& r) {
     o << buf;
   }
   std::snprintf(buf, sizeof buf, "GA k = 8, 1000 generations: %.3f s\n", r.ga_seconds_k8);
+  o << buf;
+  const auto& grid = r.find(100, "grid");
+  o << "\nk = 8 over seeds (one run says little):\n";
+  for (const auto& [name, s] : {std::pair{"GA, 1000 generations", &r.ga8_seeds}, std::pair{"random sets", &r.random8_sets}}) {
+    std::snprintf(buf, sizeof buf, "  %-22s %3d runs: O1 mean %.4f; error mean %.3f mm (min %.3f, max %.3f) = %.2fx the grid's%s\n", name,
+                  s->runs, s->oi_mean, s->error_mean_m * 1e3, s->error_min_m * 1e3, s->error_max_m * 1e3,
+                  s->error_mean_m / grid.error_mean_m, s->failed ? (", " + std::to_string(s->failed) + " failed").c_str() : "");
+    o << buf;
+  }
+  std::snprintf(buf, sizeof buf, "  GA O1 = %.1fx the random mean (acceptance: >= 5x); GA error = %.2fx the grid's (acceptance: <= 1.5x)\n",
+                r.ga8_seeds.oi_mean / r.random8_sets.oi_mean, r.ga8_seeds.error_mean_m / grid.error_mean_m);
   o << buf;
   return o.str();
 }

@@ -49,7 +49,14 @@ struct SelectionExperimentOptions {
   int generations = 1000;
   int random_sets = 10;
   std::vector<int> ks{8, 12, 15};
+  int seed_runs = 10;  ///< k = 8: GA runs from this many seeds, and as many more random sets, for the summary
   bool quiet = false;
+};
+
+/// Mean, min and max over runs (errors in m; failed calibrations are counted, not averaged).
+struct RunSummary {
+  int runs = 0, failed = 0;
+  double oi_mean = 0, error_mean_m = 0, error_min_m = 0, error_max_m = 0;
 };
 
 struct SelectionRow {
@@ -64,6 +71,7 @@ struct SelectionExperimentResult {
   std::vector<SelectionRow> rows;
   std::vector<Vector3d> ga8_points_base;  ///< the GA's final 8 points (Fig. 13)
   double ga_seconds_k8 = 0;
+  RunSummary ga8_seeds, random8_sets;  ///< k = 8 over seed_runs GA seeds and 2 x seed_runs random sets
   std::vector<std::pair<std::size_t, double>> ga_curve_k8, exchange_curve_k8, es_curve_k8;  ///< evaluations -> best O1
   const SelectionRow& find(int k, const std::string& stage) const;
   double mean_random_oi(int k) const;
