@@ -147,6 +147,8 @@ TEST_CASE("real data: points chosen by O1 among the Motoman poses calibrate bett
   CHECK(ga.error_mean_m < 0.85 * rnd.error_mean_m);
   CHECK(ga.error_mean_m < 1.5 * every.error_mean_m);
   CHECK(ex.error_mean_m < 1.6 * every.error_mean_m);
+  // What the geometric model leaves on this robot changes from pose to pose (measured 0.22).
+  CHECK(r.residuals.neighbour_correlation < 0.4);
 }
 
 TEST_CASE("calibration file round-trips and rejects broken content by field", "[calibfile]") {

@@ -168,3 +168,22 @@ TEST_CASE("candidate selection: codes cover every candidate, repeats count once,
   CHECK(ex.oi > 0.9 * a.oi);
   CHECK_THROWS_WITH(calib::CandidateSelectionProblem(s.m, {qs[0]}, {}), Catch::Contains("at least 2"));
 }
+
+TEST_CASE("residual structure: a constant offset correlates fully, alternating errors anti-correlate", "[oi]") {
+  Setup s;
+  const auto q = s.grid_q();
+  std::vector<calib::Measurement> same, alternating;
+  const Vector3d d(30e-6, -40e-6, 0);  // 50 um
+  for (std::size_t i = 0; i < 25; ++i) {  // the bottom layer: a 5 x 5 grid, 100 mm apart
+    const Vector3d p = s.m.position(q[i]);
+    same.push_back({q[i], p - d, 0});
+    const int ix = static_cast<int>(i % 5), iy = static_cast<int>(i / 5);
+    alternating.push_back({q[i], p - ((ix + iy) % 2 ? d : Vector3d(-d)), 0});
+  }
+  const auto a = calib::residual_structure(s.m, same);
+  CHECK(a.neighbour_correlation == Approx(1.0).epsilon(1e-12));
+  CHECK(a.rms_per_axis_m == Approx(50e-6 / std::sqrt(3.0)).epsilon(1e-9));
+  CHECK(a.neighbour_distance_m == Approx(0.1).epsilon(1e-6));
+  // On a checkerboard every nearest neighbour has the opposite error.
+  CHECK(calib::residual_structure(s.m, alternating).neighbour_correlation == Approx(-1.0).epsilon(1e-12));
+}

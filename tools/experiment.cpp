@@ -210,6 +210,20 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
     row.error_mean_m = verify(joints_of(grid), row.note);
     r.rows.push_back(row);
   }
+  {
+    std::vector<calib::Measurement> dense;
+    for (int i = 0; i < 7; ++i) {
+      for (int j = 0; j < 7; ++j) {
+        for (int l = 0; l < 6; ++l) {
+          const Vector3d p = box.lo_m + (box.hi_m - box.lo_m).cwiseProduct(Vector3d(i / 6.0, j / 6.0, l / 5.0));
+          const std::uint32_t c = prob.encode(p);
+          Vector7d q;
+          if (prob.joints(c, q)) dense.push_back({q, twin.measure(q, noise), 0});
+        }
+      }
+    }
+    r.residuals = calib::residual_structure(KinematicModel(calib::calibrate_geometric(robot, dense).parameters), dense);
+  }
   // k = 8 over many seeds: one GA run and ten random sets say little about either.
   {
     auto summarise = [](std::vector<std::pair<double, double>> v) {  // (O1, error)
@@ -337,6 +351,11 @@ std::string format_selection_table(const SelectionExperimentResult& r) {
   std::snprintf(buf, sizeof buf, "  GA O1 = %.1fx the random mean (acceptance: >= 5x); GA error = %.2fx the grid's (acceptance: <= 1.5x)\n",
                 r.ga8_seeds.oi_mean / r.random8_sets.oi_mean, r.ga8_seeds.error_mean_m / grid.error_mean_m);
   o << buf;
+  std::snprintf(buf, sizeof buf,
+                "\nResiduals of a geometric calibration on a 7x7x6 grid of the box: %.4f mm RMS per axis, correlation with "
+                "the nearest point (%.0f mm away) %.2f\n",
+                r.residuals.rms_per_axis_m * 1e3, r.residuals.neighbour_distance_m * 1e3, r.residuals.neighbour_correlation);
+  o << buf;
   return o.str();
 }
 
@@ -424,6 +443,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
     row.oi = prob.fitness(every);
     row.error_mean_m = verify(every);
     r.rows.push_back(row);
+    r.residuals = calib::residual_structure(KinematicModel(calib::calibrate_geometric(robot, cand).parameters), all);
   }
   for (int k : o.ks) {
     CandidateRow rnd;
@@ -505,6 +525,11 @@ std::string format_candidate_table(const CandidateExperimentResult& r) {
                 "O1 over the %zu geometric parameters the candidates identify; each set calibrated (geometric)\n"
                 "from its own measurements, error = mean over the held-out poses\n",
                 r.candidates, r.test, r.identifiable);
+  o << buf;
+  std::snprintf(buf, sizeof buf,
+                "residuals of the all-candidates calibration: %.4f mm RMS per axis, correlation with the nearest pose "
+                "(%.0f mm away) %.2f\n",
+                r.residuals.rms_per_axis_m * 1e3, r.residuals.neighbour_distance_m * 1e3, r.residuals.neighbour_correlation);
   o << buf;
   std::snprintf(buf, sizeof buf, "%5s %-10s %8s %12s   %s\n", "k", "set", "O1 (mean)", "error mm", "spread of the error over the sets [mm]");
   o << buf;

@@ -1,5 +1,6 @@
 #pragma once
 // The paper's experiment on the digital twin (Section IV, Table II, Fig. 10).
+#include "pa10/calib/identification.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/vcan/twin.hpp"
 
@@ -72,6 +73,9 @@ struct SelectionExperimentResult {
   std::vector<Vector3d> ga8_points_base;  ///< the GA's final 8 points (Fig. 13)
   double ga_seconds_k8 = 0;
   RunSummary ga8_seeds, random8_sets;  ///< k = 8 over seed_runs GA seeds and 2 x seed_runs random sets
+  /// Residuals of a geometric calibration on a 7 x 7 x 6 grid of the box (about 60 mm apart, as
+  /// the real Motoman poses): how smooth the twin's errors are that the geometric model misses.
+  calib::ResidualStructure residuals;
   std::vector<std::pair<std::size_t, double>> ga_curve_k8, exchange_curve_k8, es_curve_k8;  ///< evaluations -> best O1
   const SelectionRow& find(int k, const std::string& stage) const;
   double mean_random_oi(int k) const;
@@ -110,6 +114,7 @@ struct CandidateRow {
 struct CandidateExperimentResult {
   std::size_t candidates = 0, test = 0;
   std::size_t identifiable = 0;  ///< parameters O1 is computed over
+  calib::ResidualStructure residuals;  ///< of the all-candidates calibration, over all poses
   std::vector<CandidateRow> rows;
   const CandidateRow& find(int k, const std::string& set) const;
 };

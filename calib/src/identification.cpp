@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace pa10::calib {
 
@@ -53,6 +54,33 @@ ErrorStats model_errors(const KinematicModel& model, const std::vector<Measureme
   e.reserve(m.size());
   for (const auto& x : m) e.push_back((model.position(x.q_rad) - x.p_tracker_m).norm());
   return error_stats(e);
+}
+
+ResidualStructure residual_structure(const KinematicModel& model, const std::vector<Measurement>& m) {
+  ResidualStructure s;
+  if (m.size() < 2) return s;
+  std::vector<Vector3d> r(m.size());
+  for (std::size_t i = 0; i < m.size(); ++i) r[i] = model.position(m[i].q_rad) - m[i].p_tracker_m;
+  double num = 0, den = 0, dist = 0;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    std::size_t nn = i;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < m.size(); ++j) {
+      const double d = (m[i].p_tracker_m - m[j].p_tracker_m).norm();
+      if (j != i && d < best) {
+        best = d;
+        nn = j;
+      }
+    }
+    num += r[i].dot(r[nn]);
+    den += r[i].squaredNorm();
+    dist += best;
+  }
+  const double n = static_cast<double>(m.size());
+  s.rms_per_axis_m = std::sqrt(den / (3.0 * n));
+  s.neighbour_distance_m = dist / n;
+  s.neighbour_correlation = den > 0 ? num / den : 0;
+  return s;
 }
 
 Eigen::MatrixXd stacked_parameter_jacobian(const KinematicModel& model, const std::vector<Vector7d>& q) {

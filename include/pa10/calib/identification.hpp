@@ -25,6 +25,18 @@ struct ErrorStats {
 ErrorStats model_errors(const KinematicModel& model, const std::vector<Measurement>& m);
 ErrorStats error_stats(const std::vector<double>& errors_m);
 
+/// How smooth the residuals of a model are across the workspace: for every measurement, the
+/// residual (model - measured) is paired with that of its nearest neighbour (by measured
+/// position). correlation = sum r_i . r_nn(i) / sum |r_i|^2: near 1 for a smooth error field a
+/// richer model could still learn, near 0 for errors that change from pose to pose (noise,
+/// repeatability).
+struct ResidualStructure {
+  double rms_per_axis_m = 0;
+  double neighbour_distance_m = 0;  ///< mean distance to the nearest neighbour
+  double neighbour_correlation = 0;
+};
+ResidualStructure residual_structure(const KinematicModel& model, const std::vector<Measurement>& m);
+
 /// The stacked (3m x n) parameter Jacobian of `model` at the measurement postures.
 Eigen::MatrixXd stacked_parameter_jacobian(const KinematicModel& model,
                                            const std::vector<Vector7d>& q);
