@@ -125,7 +125,7 @@ add_test(NAME "dbc: canmatrix decodes generated and captured frames as the C++ d
           ${PROJECT_SOURCE_DIR}/firmware_iface/pa10.dbc ${CMAKE_CURRENT_SOURCE_DIR}/data/vcan_capture.log)
 
 # pa10cal select-points --candidates on the real Motoman poses (rows verbatim, seeded, errors named).
-add_test(NAME "cli: select-points chooses real poses among candidates"
+add_test(NAME "cli: select-points chooses among candidate poses, campaign --joints measures them"
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/select_points.sh $<TARGET_FILE:pa10cal> ${PROJECT_SOURCE_DIR}
           ${PROJECT_SOURCE_DIR}/../shared)
-set_tests_properties("cli: select-points chooses real poses among candidates" PROPERTIES TIMEOUT 120)
+set_tests_properties("cli: select-points chooses among candidate poses, campaign --joints measures them" PROPERTIES TIMEOUT 120)

@@ -34,11 +34,29 @@ std::vector<CampaignPoint> points_from_targets(const RobotDescription& robot, co
   }
   return pts;
 }
+
+/// Postures straight from a joints CSV (e.g. `select-points --candidates` output); each must lie
+/// within the joint limits. Ids are the row numbers, so --resume works on the same file.
+std::vector<CampaignPoint> points_from_joints(const RobotDescription& robot, const calib::CsvTable& t) {
+  const auto q = calib::joints_from(t);
+  const Vector7d lo = robot.lower_limits(), hi = robot.upper_limits();
+  std::vector<CampaignPoint> pts;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (q[i][j] < lo[j] || q[i][j] > hi[j]) {
+        throw FileError(t.origin, t.lines[i], "q" + std::to_string(j + 1) + "_rad",
+                        "outside the joint limits [" + std::to_string(lo[j]) + ", " + std::to_string(hi[j]) + "] of " + robot.name);
+      }
+    }
+    pts.push_back({static_cast<int>(i), q[i]});
+  }
+  return pts;
+}
 }  // namespace
 
 void add_campaign_commands(CLI::App& app, Action& run) {
   struct Opts {
-    std::string robot = shipped_robot("pa10-7c"), targets, out, frame = "tracker", report = "report";
+    std::string robot = shipped_robot("pa10-7c"), targets, joints, out, frame = "tracker", report = "report";
     bool resume = false;
     CampaignOptions c;
   };
@@ -51,7 +69,10 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       "row appended and fsync'ed. Ctrl-C holds the arm and brings it to servo-off; --resume continues without measuring "
       "a point twice. --can loopback runs the controller and tracker emulators inside the process.");
   cp->add_option("--robot", o->robot, "Robot description")->capture_default_str();
-  cp->add_option("--targets", o->targets, "Targets CSV (x_mm,y_mm,z_mm)")->required();
+  auto* tg = cp->add_option("--targets", o->targets, "Targets CSV (x_mm,y_mm,z_mm), solved by the nominal IK");
+  cp->add_option("--joints", o->joints,
+                 "Postures CSV (q1_rad..q7_rad), driven as they are (e.g. `select-points --candidates` output)")
+      ->excludes(tg);
   cp->add_option("--frame", o->frame, "Frame of the targets: tracker or base")->check(CLI::IsMember({"tracker", "base"}))->capture_default_str();
   cp->add_option("--can", o->c.can, "loopback, vcan0, can0, …")->capture_default_str();
   cp->add_option("--tracker", o->c.tracker, "tcp://HOST:PORT or serial:/dev/… (default with loopback: embedded emulator)");
@@ -67,9 +88,17 @@ void add_campaign_commands(CLI::App& app, Action& run) {
     run = [o] {
       std::signal(SIGINT, on_sigint);
       const auto robot = calib::load_robot_yaml(o->robot);
-      auto t = calib::positions_from(calib::read_csv(o->targets));
-      if (o->frame == "base") t = calib::transform(calib::tracker_from_base(robot.nominal_parameters()), t);
-      const auto r = run_campaign(robot, points_from_targets(robot, t), o->out, o->resume, o->c, g_stop);
+      std::vector<CampaignPoint> points;
+      if (!o->joints.empty()) {
+        points = points_from_joints(robot, calib::read_csv(o->joints));
+      } else if (!o->targets.empty()) {
+        auto t = calib::positions_from(calib::read_csv(o->targets));
+        if (o->frame == "base") t = calib::transform(calib::tracker_from_base(robot.nominal_parameters()), t);
+        points = points_from_targets(robot, t);
+      } else {
+        throw Error("campaign: give --targets or --joints");
+      }
+      const auto r = run_campaign(robot, points, o->out, o->resume, o->c, g_stop);
       std::printf("campaign: %d measured, %d already in the file, %d failed, %.1f s%s\n", r.measured, r.skipped, r.failed, r.seconds,
                   r.interrupted ? " (interrupted: resume with --resume)" : "");
       return r.interrupted ? 130 : (r.failed ? 1 : 0);

@@ -41,4 +41,21 @@ if "$pa10cal" select-points --robot "$robot" --candidates "$tmp/bad.csv" --count
   fail "a non-numeric angle was accepted"
 fi
 grep -q "bad.csv" "$tmp/err2.log" && grep -q "q2_rad" "$tmp/err2.log" || fail "unclear error: $(cat "$tmp/err2.log")"
-echo "select-points --candidates: ga and exchange chose 8 distinct rows of the input, deterministic; bad input named"
+
+# PA10 end to end: grid -> IK -> choose 8 postures -> measure exactly those (embedded emulators)
+# -> calibrate from the 8.
+"$pa10cal" points --set grid --out "$tmp/grid.csv" 2>/dev/null
+"$pa10cal" ik --targets "$tmp/grid.csv" --out "$tmp/grid_q.csv" 2>/dev/null
+"$pa10cal" select-points --candidates "$tmp/grid_q.csv" --count 8 --out "$tmp/pa10_8.csv" 2>/dev/null
+"$pa10cal" campaign --joints "$tmp/pa10_8.csv" --out "$tmp/m8.csv" > "$tmp/campaign.log" 2>&1 || fail "campaign --joints: $(tail -3 "$tmp/campaign.log")"
+[ "$(grep -vc '^#' "$tmp/m8.csv")" -eq 9 ] || fail "campaign --joints did not measure the 8 postures"
+"$pa10cal" calibrate --measurements "$tmp/m8.csv" --out "$tmp/cal8.json" > "$tmp/cal.log" 2>&1 || fail "calibrate from 8: $(tail -3 "$tmp/cal.log")"
+# A posture outside the joint limits is refused before the arm moves, naming file, line, column.
+{ head -1 "$tmp/grid_q.csv"; echo "0,0,0,3.5,0,0,0,0,0"; } > "$tmp/limits.csv"
+if "$pa10cal" campaign --joints "$tmp/limits.csv" --out "$tmp/never.csv" 2>"$tmp/err3.log" >/dev/null; then
+  fail "a posture outside the limits was driven"
+fi
+grep -q "limits.csv:2: q4_rad" "$tmp/err3.log" || fail "unclear error: $(cat "$tmp/err3.log")"
+[ ! -e "$tmp/never.csv" ] || fail "a measurement file was started for a refused campaign"
+echo "select-points --candidates: ga and exchange chose 8 distinct rows of the input, deterministic; bad input named;"
+echo "PA10: 8 chosen grid postures measured with campaign --joints and calibrated"
