@@ -1,6 +1,7 @@
 // The real-time correction loop: programs, a full run over the embedded emulators (loopback CAN,
 // tracker on 127.0.0.1 TCP), no allocation on the loop thread, Ctrl-C, the enforce policy.
 #include "alloc_hook.hpp"
+#include "realtime.hpp"
 #include "rt_loop.hpp"
 #include "pa10/calib/calibration_file.hpp"
 #include "pa10/calib/csv.hpp"
@@ -11,6 +12,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <pthread.h>
+#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -209,4 +212,29 @@ TEST_CASE("real-time policy: enforce refuses to start without SCHED_FIFO, ignore
   o.policy = tools::RtPolicy::kIgnore;
   std::atomic<bool> never{false};
   CHECK(tools::run_program(robot, params, program, o, never).completed);
+}
+
+TEST_CASE("real-time scope: SCHED_FIFO inside when granted, the caller's policy back after", "[rt]") {
+  int before = -1;
+  sched_param p{};
+  REQUIRE(::pthread_getschedparam(::pthread_self(), &before, &p) == 0);
+  const int prio_before = p.sched_priority;
+  {
+    const tools::RealtimeScope rt(15);
+    int inside = -1;
+    REQUIRE(::pthread_getschedparam(::pthread_self(), &inside, &p) == 0);
+    if (rt.realtime()) {
+      CHECK(inside == SCHED_FIFO);
+      CHECK(p.sched_priority == 15);
+      CHECK(rt.why_not().empty());
+    } else {
+      INFO(rt.why_not());
+      CHECK_FALSE(rt.why_not().empty());
+      WARN("not granted here: " << rt.why_not());
+    }
+  }
+  int after = -1;
+  REQUIRE(::pthread_getschedparam(::pthread_self(), &after, &p) == 0);
+  CHECK(after == before);
+  CHECK(p.sched_priority == prio_before);
 }

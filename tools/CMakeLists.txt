@@ -1,5 +1,5 @@
 # The pa10cal command line, and the experiment library its tests link.
-add_library(pa10_experiment STATIC experiment.cpp campaign.cpp embedded.cpp rt_loop.cpp soak.cpp)
+add_library(pa10_experiment STATIC experiment.cpp campaign.cpp embedded.cpp realtime.cpp rt_loop.cpp soak.cpp)
 target_include_directories(pa10_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pa10_experiment PUBLIC pa10::calib pa10::vcan pa10::drivers PRIVATE pa10::options)
 

@@ -1,6 +1,7 @@
 #include "campaign.hpp"
 
 #include "embedded.hpp"
+#include "realtime.hpp"
 #include "trajectory.hpp"
 
 #include "pa10/calib/robot_io.hpp"
@@ -8,9 +9,6 @@
 #include "pa10/drivers/pa10_driver.hpp"
 #include "pa10/drivers/tracker_client.hpp"
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -61,16 +59,11 @@ CampaignResult run_campaign(const RobotDescription& robot, const std::vector<Cam
   const auto cycle = dcfg.cycle_period;
   const double dt = static_cast<double>(cycle.count()) * 1e-6;
   drivers::Pa10Driver drv(*conn.bus, dcfg);
-  // Real-time policy (ignore mode): SCHED_FIFO and locked memory when the system allows them.
-  {
-    sched_param sp{};
-    sp.sched_priority = 20;
-    const bool fifo = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp) == 0;
-    const bool locked = ::mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-    if ((!fifo || !locked) && !o.quiet) {
-      std::fprintf(stderr, "campaign: warning: running without %s%s%s (real-time policy: ignore)\n", fifo ? "" : "SCHED_FIFO",
-                   !fifo && !locked ? " and " : "", locked ? "" : "mlockall");
-    }
+  // Real-time policy (ignore mode): SCHED_FIFO and locked memory when the system allows them;
+  // the caller's scheduling comes back when the campaign returns.
+  const RealtimeScope realtime(20);
+  if (!realtime.realtime() && !o.quiet) {
+    std::fprintf(stderr, "campaign: warning: %s; running anyway (real-time policy: ignore)\n", realtime.why_not().c_str());
   }
   drv.bring_up();
   struct StreamingFlag {

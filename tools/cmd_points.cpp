@@ -236,7 +236,10 @@ void add_points_commands(CLI::App& app, Action& run) {
         co.measurements_path = o->measurements;
         if (o->seed != 1) co.seed = o->seed;
         co.generations = o->generations;
-        std::printf("%s", format_candidate_table(run_candidate_experiment(co)).c_str());
+        const auto cr = run_candidate_experiment(co);
+        std::printf("%s", format_candidate_table(cr).c_str());
+        const std::string png = write_candidate_fig12(cr, o->out_dir);
+        std::printf("plot: %s\n", png.empty() ? (o->out_dir + "/fig12_real.csv (gnuplot missing)").c_str() : png.c_str());
         return 0;
       }
       SelectionExperimentOptions so;

@@ -460,8 +460,10 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
       for (int i = 0; i < k; ++i) std::swap(p[static_cast<std::size_t>(i)], p[std::uniform_int_distribution<std::size_t>(static_cast<std::size_t>(i), p.size() - 1)(pick)]);
       std::vector<std::uint32_t> codes;
       for (int i = 0; i < k; ++i) codes.push_back(prob.code_of(p[static_cast<std::size_t>(i)]));
-      oi += prob.fitness(codes);
+      const double f = prob.fitness(codes);
+      oi += f;
       const double err = verify(codes);
+      if (err >= 0) r.sets.push_back({k, "random", f, err});
       if (err < 0) {
         ++rnd.failed;
       } else {
@@ -500,6 +502,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
           ++row->failed;
         } else {
           errs->push_back(err);
+          r.sets.push_back({k, row->set, res->oi, err});
         }
       }
     }
@@ -554,6 +557,35 @@ std::string format_candidate_table(const CandidateExperimentResult& r) {
     o << buf;
   }
   return o.str();
+}
+
+std::string write_candidate_fig12(const CandidateExperimentResult& r, const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  const std::string csv = dir + "/fig12_real.csv";
+  {
+    calib::CsvWriter f(csv, {"k", "set", "oi", "error_mm"});
+    f.comment("set: 0 random, 1 ga, 2 exchange; error on the held-out poses");
+    for (const auto& p : r.sets) {
+      f.row({double(p.k), p.set == "random" ? 0.0 : p.set == "ga" ? 1.0 : 2.0, p.oi, p.error_m * 1e3});
+    }
+  }
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return "";
+  const std::string png = dir + "/fig12_real.png";
+  {
+    std::ofstream g(dir + "/fig12_real.gp");
+    g << "set terminal pngcairo size 800,550 noenhanced\nset datafile separator ','\n"
+      << "set output '" << png << "'\nset title 'Fig. 12 on real measurements: O1 vs held-out error (" << r.candidates
+      << " candidates, " << r.test << " held out)'\n"
+      << "set xlabel 'O1'\nset ylabel 'mean error on the held-out poses [mm]'\nset logscale y\nset key outside\n"
+      << "set arrow from graph 0, first " << r.find(static_cast<int>(r.candidates), "all").error_mean_m * 1e3
+      << " to graph 1, first " << r.find(static_cast<int>(r.candidates), "all").error_mean_m * 1e3 << " nohead dt 2\n"
+      << "plot '" << csv << "' using ($2 == 0 ? $3 : 1/0):4 with points pt 6 ps 0.6 title 'random',"
+      << " '' using ($2 == 1 ? $3 : 1/0):4 with points pt 7 title 'GA',"
+      << " '' using ($2 == 2 ? $3 : 1/0):4 with points pt 5 title 'exchange',"
+      << " 1/0 with lines dt 2 lc black title 'all candidates'\n";
+  }
+  if (std::system(("gnuplot '" + dir + "/fig12_real.gp' 2>/dev/null").c_str()) != 0) return "";
+  return png;
 }
 
 }  // namespace pa10::tools

@@ -116,10 +116,19 @@ struct CandidateExperimentResult {
   std::size_t identifiable = 0;  ///< parameters O1 is computed over
   calib::ResidualStructure residuals;  ///< of the all-candidates calibration, over all poses
   std::vector<CandidateRow> rows;
+  struct SetPoint {
+    int k;
+    std::string set;  ///< "random", "ga", "exchange"
+    double oi, error_m;
+  };
+  std::vector<SetPoint> sets;  ///< every calibrated set, for the O1-vs-error plot
   const CandidateRow& find(int k, const std::string& set) const;
 };
 
 CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOptions& o);
 std::string format_candidate_table(const CandidateExperimentResult& r);
+/// Fig. 12 on real data (O1 vs held-out error of every set) as CSV + gnuplot PNG in `dir`;
+/// returns the PNG path ("" if gnuplot is missing; the CSV is always written).
+std::string write_candidate_fig12(const CandidateExperimentResult& r, const std::string& dir);
 
 }  // namespace pa10::tools

@@ -1,6 +1,7 @@
 #include "rt_loop.hpp"
 
 #include "embedded.hpp"
+#include "realtime.hpp"
 #include "trajectory.hpp"
 #include "pa10/calib/csv.hpp"
 #include "pa10/compensator/errors.hpp"
@@ -9,12 +10,10 @@
 
 #include <pthread.h>
 #include <sched.h>
-#include <sys/mman.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -210,28 +209,14 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
   RtResult res;
   const auto wall0 = std::chrono::steady_clock::now();
   // --- Real-time policy, before anything touches the arm; the caller's policy comes back at the end.
-  struct RestoreScheduling {
-    int policy = SCHED_OTHER;
-    sched_param param{};
-    RestoreScheduling() { (void)::pthread_getschedparam(::pthread_self(), &policy, &param); }
-    ~RestoreScheduling() { (void)::pthread_setschedparam(::pthread_self(), policy, &param); }
-  } restore_scheduling;
-  {
-    sched_param sp{};
-    sp.sched_priority = o.priority;
-    const int e1 = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp);
-    const int e2 = ::mlockall(MCL_CURRENT | MCL_FUTURE) == 0 ? 0 : errno;
-    res.realtime = e1 == 0 && e2 == 0;
-    if (!res.realtime) {
-      std::string why;
-      if (e1) why += "SCHED_FIFO priority " + std::to_string(o.priority) + " refused (" + std::strerror(e1) + ")";
-      if (e2) why += std::string(why.empty() ? "" : "; ") + "mlockall refused (" + std::strerror(e2) + ")";
-      if (o.policy == RtPolicy::kEnforce) {
-        throw Error("rt: real-time policy enforce: " + why +
-                    ". Run as root or grant rtprio and memlock (/etc/security/limits.conf), or use --rt-policy ignore.");
-      }
-      if (!o.quiet) std::fprintf(stderr, "rt: warning: %s; running anyway (--rt-policy ignore)\n", why.c_str());
+  const RealtimeScope realtime(o.priority);
+  res.realtime = realtime.realtime();
+  if (!res.realtime) {
+    if (o.policy == RtPolicy::kEnforce) {
+      throw Error("rt: real-time policy enforce: " + realtime.why_not() +
+                  ". Run as root or grant rtprio and memlock (/etc/security/limits.conf), or use --rt-policy ignore.");
     }
+    if (!o.quiet) std::fprintf(stderr, "rt: warning: %s; running anyway (--rt-policy ignore)\n", realtime.why_not().c_str());
   }
   // --- Everything the loop touches, allocated now.
   std::vector<CycleRecord> ring(std::max<std::size_t>(o.log_capacity, 16));
