@@ -137,6 +137,24 @@ struct Rig {
 };
 }  // namespace
 
+TEST_CASE("a longer cycle scales the per-cycle step bounds of driver and emulator alike", "[can][protocol]") {
+  using std::chrono::microseconds;
+  drivers::DriverConfig d;
+  vcan::EmulatorConfig e;
+  const double d2 = d.max_step_rad, e2 = e.max_step_rad;
+  d.set_cycle(microseconds(20000));
+  e.set_cycle(microseconds(20000));
+  CHECK(d.cycle_period == microseconds(20000));
+  CHECK(e.cycle_period == microseconds(20000));
+  CHECK(d.max_step_rad == Approx(10 * d2));
+  CHECK(e.max_step_rad == Approx(10 * e2));
+  CHECK(d.feedback_timeout == microseconds(15000));
+  // The emulator still accepts every step the driver may send.
+  CHECK(e.max_step_rad > d.max_step_rad);
+  e.set_cycle(microseconds(2000));
+  CHECK(e.max_step_rad == Approx(e2));
+}
+
 TEST_CASE("driver and emulator over the in-process bus: bring-up, motion, shutdown", "[can][loopback]") {
   Rig r;
   r.drv.bring_up();

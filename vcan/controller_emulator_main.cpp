@@ -33,9 +33,7 @@ int main(int argc, char** argv) {
     pa10::vcan::EmulatorConfig cfg;
     cfg.lower_rad = pa10::Vector7d::Constant(-2.5);
     cfg.upper_rad = pa10::Vector7d::Constant(2.5);
-    cfg.cycle_period = std::chrono::microseconds(cycle_us);
-    // Joint speed limits are per second; the per-cycle step bound scales with the cycle.
-    cfg.max_step_rad *= cycle_us / 2000.0;
+    cfg.set_cycle(std::chrono::microseconds(cycle_us));
     pa10::vcan::ControllerEmulator emu(*bus, cfg);
     if (::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) std::fprintf(stderr, "pa10-controller-emulator: mlockall failed (not fatal)\n");
     std::printf("pa10-controller-emulator: serving on %s\n", can.c_str());

@@ -36,6 +36,12 @@ struct EmulatorConfig {
   /// longer one: UML cannot hold 2 ms (docs/can-protocol.md, "Cycle time under UML").
   std::chrono::microseconds cycle_period{2000};
   std::chrono::milliseconds heartbeat_period{100};
+  /// Another cycle, with the per-cycle step bound scaled to it (joint speeds are per second), as
+  /// drivers::DriverConfig::set_cycle does for the driver.
+  void set_cycle(std::chrono::microseconds period) {
+    max_step_rad = max_step_rad * static_cast<double>(period.count()) / static_cast<double>(cycle_period.count());
+    cycle_period = period;
+  }
 };
 
 struct EmulatorSnapshot {
