@@ -208,8 +208,9 @@ void add_points_commands(CLI::App& app, Action& run) {
       calib::write_positions(o->out, pts, "select-points: k=" + std::to_string(o->count) + " O1=" + std::to_string(res.oi) +
                                               " seed=" + std::to_string(o->seed) + ", " + o->frame + " frame");
       write_history(o->history, res);
-      std::fprintf(stderr, "select-points: O1 %.4f after %d generations (%zu evaluations, %.3f s)\n", res.oi,
-                   o->generations, prob.evaluations(), res.seconds);
+      const std::string how = o->method == "exchange" ? std::string("exchange") : std::to_string(o->generations) + " GA generations";
+      std::fprintf(stderr, "select-points: O1 %.4f (%s, %zu evaluations, %.3f s)\n", res.oi, how.c_str(), prob.evaluations(),
+                   res.seconds);
       return 0;
     };
   });
