@@ -67,6 +67,21 @@ void write_history(const std::string& path, const calib::SelectionResult& res) {
   for (const auto& x : res.history) h.row({double(x.generation), double(x.evaluations), x.best, x.mean});
 }
 
+/// The optimiser --method names, on either problem (`per_axis`: the exchange's grid in a box).
+calib::SelectionResult run_optimiser(calib::SelectionProblem& prob, const Opts& o, int per_axis) {
+  calib::GaSettings gs;
+  gs.points = o.count;
+  gs.generations = o.generations;
+  gs.population = o.population;
+  gs.seed = o.seed;
+  if (o.method == "exchange") return calib::select_points_exchange(prob, o.count, per_axis, gs.evaluations(), o.seed);
+  return calib::select_points_ga(prob, gs, {}, ga_progress(o.generations));
+}
+
+std::string optimiser_name(const Opts& o) {
+  return o.method == "exchange" ? std::string("exchange") : std::to_string(o.generations) + " GA generations";
+}
+
 int select_from_candidates(const Opts& o, const RobotDescription& robot) {
   const auto table = calib::read_csv(o.candidates);
   const auto q = calib::joints_from(table);
@@ -76,18 +91,7 @@ int select_from_candidates(const Opts& o, const RobotDescription& robot) {
   }
   const KinematicModel model(robot.nominal_parameters());
   calib::CandidateSelectionProblem prob(model, q, {});
-  calib::SelectionResult res;
-  if (o.method == "exchange") {
-    const std::size_t budget = static_cast<std::size_t>(o.population) * static_cast<std::size_t>(o.generations + 1);
-    res = calib::select_points_exchange(prob, o.count, 0, budget, o.seed);
-  } else {
-    calib::GaSettings gs;
-    gs.points = o.count;
-    gs.generations = o.generations;
-    gs.population = o.population;
-    gs.seed = o.seed;
-    res = calib::select_points_ga(prob, gs, {}, ga_progress(o.generations));
-  }
+  const calib::SelectionResult res = run_optimiser(prob, o, 0);
   std::vector<std::size_t> rows;
   for (auto c : res.codes) {
     const std::size_t i = prob.index(c);
@@ -102,7 +106,8 @@ int select_from_candidates(const Opts& o, const RobotDescription& robot) {
   write_history(o.history, res);
   std::fprintf(stderr, "select-points: %zu of %zu postures (lines", rows.size(), q.size());
   for (auto r : rows) std::fprintf(stderr, " %d", table.lines[r]);
-  std::fprintf(stderr, "), O1 %.4f (%zu evaluations, %.3f s)\n", res.oi, prob.evaluations(), res.seconds);
+  std::fprintf(stderr, "), O1 %.4f (%s, %zu evaluations, %.3f s)\n", res.oi, optimiser_name(o).c_str(), prob.evaluations(),
+               res.seconds);
   if (rows.size() < static_cast<std::size_t>(o.count)) {
     std::fprintf(stderr, "select-points: warning: only %zu distinct postures could be chosen\n", rows.size());
   }
@@ -191,26 +196,14 @@ void add_points_commands(CLI::App& app, Action& run) {
       const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
       const Eigen::Isometry3d T = o->frame == "base" ? calib::tracker_from_base(model.parameters()) : Eigen::Isometry3d::Identity();
       calib::PointSelectionProblem prob(model, lim, robot.reference_posture_rad, T, parse_box(o->box), {});
-      calib::GaSettings gs;
-      gs.points = o->count;
-      gs.generations = o->generations;
-      gs.population = o->population;
-      gs.seed = o->seed;
-      calib::SelectionResult res;
-      if (o->method == "exchange") {
-        const std::size_t budget = static_cast<std::size_t>(o->population) * static_cast<std::size_t>(o->generations + 1);
-        res = calib::select_points_exchange(prob, o->count, 9, budget, o->seed);
-      } else {
-        res = calib::select_points_ga(prob, gs, {}, ga_progress(o->generations));
-      }
+      const calib::SelectionResult res = run_optimiser(prob, *o, 9);
       std::vector<Vector3d> pts;
       for (auto c : res.codes) pts.push_back(prob.decode(c));
       calib::write_positions(o->out, pts, "select-points: k=" + std::to_string(o->count) + " O1=" + std::to_string(res.oi) +
                                               " seed=" + std::to_string(o->seed) + ", " + o->frame + " frame");
       write_history(o->history, res);
-      const std::string how = o->method == "exchange" ? std::string("exchange") : std::to_string(o->generations) + " GA generations";
-      std::fprintf(stderr, "select-points: O1 %.4f (%s, %zu evaluations, %.3f s)\n", res.oi, how.c_str(), prob.evaluations(),
-                   res.seconds);
+      std::fprintf(stderr, "select-points: O1 %.4f (%s, %zu evaluations, %.3f s)\n", res.oi, optimiser_name(*o).c_str(),
+                   prob.evaluations(), res.seconds);
       return 0;
     };
   });

@@ -17,6 +17,24 @@
 
 namespace pa10::tools {
 
+namespace {
+/// Mean, spread and extremes of errors (m) over sets or runs.
+struct ErrorSpread {
+  double mean = -1, p10 = -1, p90 = -1, min = -1, max = -1;
+};
+ErrorSpread spread_of(std::vector<double> e) {
+  ErrorSpread s;
+  if (e.empty()) return s;
+  s.mean = std::accumulate(e.begin(), e.end(), 0.0) / static_cast<double>(e.size());
+  std::sort(e.begin(), e.end());
+  s.p10 = e[e.size() / 10];
+  s.p90 = e[e.size() * 9 / 10];
+  s.min = e.front();
+  s.max = e.back();
+  return s;
+}
+}  // namespace
+
 const TrialErrors& ExperimentResult::at(const std::string& method, int trial) const {
   for (const auto& t : trials) {
     if (t.method == method && t.trial == trial) return t;
@@ -226,24 +244,22 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
   }
   // k = 8 over many seeds: one GA run and ten random sets say little about either.
   {
-    auto summarise = [](std::vector<std::pair<double, double>> v) {  // (O1, error)
+    auto summarise = [](const std::vector<std::pair<double, double>>& v) {  // (O1, error)
       RunSummary s;
       s.runs = static_cast<int>(v.size());
-      s.error_min_m = 1e9;
-      int ok = 0;
+      std::vector<double> ok;
       for (const auto& [oi, e] : v) {
         s.oi_mean += oi / static_cast<double>(v.size());
         if (e < 0) {
           ++s.failed;
-          continue;
+        } else {
+          ok.push_back(e);
         }
-        ++ok;
-        s.error_mean_m += e;
-        s.error_min_m = std::min(s.error_min_m, e);
-        s.error_max_m = std::max(s.error_max_m, e);
       }
-      s.error_mean_m = ok ? s.error_mean_m / ok : -1;
-      if (!ok) s.error_min_m = -1;
+      const ErrorSpread e = spread_of(ok);
+      s.error_mean_m = e.mean;
+      s.error_min_m = e.min;
+      s.error_max_m = e.max;
       return s;
     };
     std::vector<std::pair<double, double>> ga, rnd;
@@ -289,7 +305,7 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
       row.error_mean_m = verify(joints_of(codes), row.note);
       r.rows.push_back(row);
     }
-    const std::size_t budget = static_cast<std::size_t>(gs.population) * static_cast<std::size_t>(o.generations + 1);
+    const std::size_t budget = gs.evaluations();
     const auto ex = calib::select_points_exchange(prob, k, 9, budget, o.seed + 100u + static_cast<unsigned>(k));
     if (k == 8) {
       for (const auto& h : ex.history) r.exchange_curve_k8.emplace_back(h.evaluations, h.best);
@@ -436,14 +452,15 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
     }
   };
   {
-    std::vector<std::uint32_t> every = prob.exchange_candidates(0);
+    // The reference: all candidates, one calibration for its error and its residuals.
+    const KinematicModel fit(calib::calibrate_geometric(robot, cand).parameters);
     CandidateRow row;
     row.k = static_cast<int>(cand.size());
     row.set = "all";
-    row.oi = prob.fitness(every);
-    row.error_mean_m = verify(every);
+    row.oi = prob.fitness(prob.exchange_candidates(0));
+    row.error_mean_m = calib::model_errors(fit, test).mean_m;
     r.rows.push_back(row);
-    r.residuals = calib::residual_structure(KinematicModel(calib::calibrate_geometric(robot, cand).parameters), all);
+    r.residuals = calib::residual_structure(fit, all);
   }
   for (int k : o.ks) {
     CandidateRow rnd;
@@ -454,30 +471,24 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
     double oi = 0;
     std::mt19937_64 pick(o.seed * 31u + static_cast<unsigned>(k));
     for (int t = 0; t < o.random_sets; ++t) {
-      // k distinct candidates, uniformly.
-      std::vector<std::size_t> p(cand.size());
-      std::iota(p.begin(), p.end(), 0);
-      for (int i = 0; i < k; ++i) std::swap(p[static_cast<std::size_t>(i)], p[std::uniform_int_distribution<std::size_t>(static_cast<std::size_t>(i), p.size() - 1)(pick)]);
-      std::vector<std::uint32_t> codes;
-      for (int i = 0; i < k; ++i) codes.push_back(prob.code_of(p[static_cast<std::size_t>(i)]));
+      std::vector<std::uint32_t> codes;  // k distinct candidates, uniformly
+      for (auto i : calib::sample_distinct(cand.size(), static_cast<std::size_t>(k), pick)) codes.push_back(prob.code_of(i));
       const double f = prob.fitness(codes);
       oi += f;
       const double err = verify(codes);
-      if (err >= 0) r.sets.push_back({k, "random", f, err});
       if (err < 0) {
         ++rnd.failed;
       } else {
         e.push_back(err);
+        r.sets.push_back({k, "random", f, err});
       }
       ++rnd.sets;
     }
     rnd.oi = oi / std::max(1, rnd.sets);
-    if (!e.empty()) {
-      rnd.error_mean_m = std::accumulate(e.begin(), e.end(), 0.0) / static_cast<double>(e.size());
-      std::sort(e.begin(), e.end());
-      rnd.error_p10_m = e[e.size() / 10];
-      rnd.error_p90_m = e[e.size() * 9 / 10];
-    }
+    const ErrorSpread sr = spread_of(e);
+    rnd.error_mean_m = sr.mean;
+    rnd.error_p10_m = sr.p10;
+    rnd.error_p90_m = sr.p90;
     r.rows.push_back(rnd);
     // The optimisers from several seeds: one run says little about a method.
     CandidateRow g, x;
@@ -492,8 +503,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
       gs.generations = o.generations;
       gs.seed = o.seed + static_cast<unsigned>(1000 * t + k);
       const auto ga = calib::select_points_ga(prob, gs);
-      const std::size_t budget = static_cast<std::size_t>(gs.population) * static_cast<std::size_t>(o.generations + 1);
-      const auto xr = calib::select_points_exchange(prob, k, 0, budget, gs.seed + 100u);
+      const auto xr = calib::select_points_exchange(prob, k, 0, gs.evaluations(), gs.seed + 100u);
       for (auto [row, res, errs] : {std::tuple{&g, &ga, &eg}, std::tuple{&x, &xr, &ex}}) {
         row->oi += res->oi / o.optimiser_runs;
         ++row->sets;
@@ -507,11 +517,10 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
       }
     }
     for (auto [row, errs] : {std::pair{&g, &eg}, std::pair{&x, &ex}}) {
-      if (errs->empty()) continue;
-      row->error_mean_m = std::accumulate(errs->begin(), errs->end(), 0.0) / static_cast<double>(errs->size());
-      std::sort(errs->begin(), errs->end());
-      row->error_p10_m = errs->front();
-      row->error_p90_m = errs->back();
+      const ErrorSpread so = spread_of(*errs);
+      row->error_mean_m = so.mean;
+      row->error_p10_m = so.min;
+      row->error_p90_m = so.max;
     }
     r.rows.push_back(g);
     r.rows.push_back(x);
@@ -571,14 +580,14 @@ std::string write_candidate_fig12(const CandidateExperimentResult& r, const std:
   }
   if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return "";
   const std::string png = dir + "/fig12_real.png";
+  const double every_mm = r.find(static_cast<int>(r.candidates), "all").error_mean_m * 1e3;
   {
     std::ofstream g(dir + "/fig12_real.gp");
     g << "set terminal pngcairo size 800,550 noenhanced\nset datafile separator ','\n"
       << "set output '" << png << "'\nset title 'Fig. 12 on real measurements: O1 vs held-out error (" << r.candidates
       << " candidates, " << r.test << " held out)'\n"
       << "set xlabel 'O1'\nset ylabel 'mean error on the held-out poses [mm]'\nset logscale y\nset key outside\n"
-      << "set arrow from graph 0, first " << r.find(static_cast<int>(r.candidates), "all").error_mean_m * 1e3
-      << " to graph 1, first " << r.find(static_cast<int>(r.candidates), "all").error_mean_m * 1e3 << " nohead dt 2\n"
+      << "set arrow from graph 0, first " << every_mm << " to graph 1, first " << every_mm << " nohead dt 2\n"
       << "plot '" << csv << "' using ($2 == 0 ? $3 : 1/0):4 with points pt 6 ps 0.6 title 'random',"
       << " '' using ($2 == 1 ? $3 : 1/0):4 with points pt 7 title 'GA',"
       << " '' using ($2 == 2 ? $3 : 1/0):4 with points pt 5 title 'exchange',"

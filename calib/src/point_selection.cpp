@@ -164,6 +164,15 @@ double CandidateSelectionProblem::fitness(const std::vector<std::uint32_t>& code
   return observability_index(B_.topRows(rows), distinct) * f * f;
 }
 
+std::vector<std::size_t> sample_distinct(std::size_t n, std::size_t k, std::mt19937_64& rng) {
+  if (k > n) throw Error("sample_distinct: " + std::to_string(k) + " distinct of " + std::to_string(n));
+  std::vector<std::size_t> p(n);
+  std::iota(p.begin(), p.end(), 0);
+  for (std::size_t i = 0; i < k; ++i) std::swap(p[i], p[std::uniform_int_distribution<std::size_t>(i, n - 1)(rng)]);
+  p.resize(k);
+  return p;
+}
+
 std::vector<std::uint32_t> random_codes(int k, int bits, std::mt19937_64& rng) {
   std::uniform_int_distribution<std::uint32_t> u(0, static_cast<std::uint32_t>((std::uint64_t{1} << bits) - 1));
   std::vector<std::uint32_t> c(static_cast<std::size_t>(k));
@@ -249,14 +258,10 @@ SelectionResult select_points_exchange(SelectionProblem& prob, int k, int per_ax
   SelectionResult r;
   const std::size_t start = prob.evaluations();
   // Start from k distinct candidates (with replacement only if there are fewer than k).
-  std::vector<std::uint32_t> pool = cand, set(static_cast<std::size_t>(k));
-  for (std::size_t i = 0; i < set.size(); ++i) {
-    if (i < pool.size()) {
-      std::swap(pool[i], pool[std::uniform_int_distribution<std::size_t>(i, pool.size() - 1)(rng)]);
-      set[i] = pool[i];
-    } else {
-      set[i] = cand[std::uniform_int_distribution<std::size_t>(0, cand.size() - 1)(rng)];
-    }
+  std::vector<std::uint32_t> set;
+  for (auto i : sample_distinct(cand.size(), std::min(cand.size(), static_cast<std::size_t>(k)), rng)) set.push_back(cand[i]);
+  while (set.size() < static_cast<std::size_t>(k)) {
+    set.push_back(cand[std::uniform_int_distribution<std::size_t>(0, cand.size() - 1)(rng)]);
   }
   double best = prob.fitness(set);
   r.history.push_back({0, prob.evaluations() - start, best, best});

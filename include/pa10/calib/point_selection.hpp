@@ -120,6 +120,11 @@ struct GaSettings {
   double crossover_probability = 0.9;
   double mutation_probability = -1;  ///< per bit; < 0 means 1 / chromosome length
   unsigned seed = 1;
+  /// O1 evaluations of a run (the initial population and one per child and generation): the
+  /// budget the other optimisers get when they are compared with the GA.
+  std::size_t evaluations() const {
+    return static_cast<std::size_t>(population) * static_cast<std::size_t>(generations + 1);
+  }
 };
 
 struct SelectionHistory {
@@ -156,6 +161,8 @@ SelectionResult select_points_es(PointSelectionProblem& prob, int points, std::s
 
 /// k random point codes (uniform in the box): the paper's generation-0 sets.
 std::vector<std::uint32_t> random_codes(int k, std::mt19937_64& rng);
+/// k distinct indices of 0..n-1, uniformly (a partial Fisher-Yates shuffle); k <= n.
+std::vector<std::size_t> sample_distinct(std::size_t n, std::size_t k, std::mt19937_64& rng);
 /// k random codes of `bits` bits each (uniform over the codes).
 std::vector<std::uint32_t> random_codes(int k, int bits, std::mt19937_64& rng);
 
