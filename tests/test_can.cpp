@@ -2,6 +2,7 @@
 #include "pa10/drivers/pa10_driver.hpp"
 #include "pa10/firmware_iface/protocol.hpp"
 #include "pa10/vcan/controller_emulator.hpp"
+#include "realtime.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -106,27 +107,38 @@ struct Rig {
   std::atomic<bool> stop{false};
   std::thread t;
   drivers::Pa10Driver drv;
+  /// The driver side (this thread) and the controller side run SCHED_FIFO where granted, as the
+  /// real-time loop and a real controller do; elsewhere they run as they are, and a measured
+  /// stall repeats the test (stalled_into_watchdog).
+  tools::RealtimeScope rt_driver{70};
   Rig() : emu(*b, {}), drv(*a, {}) {
-    t = std::thread([this] { emu.run(stop); });
+    t = std::thread([this] {
+      const tools::RealtimeScope rt_controller(80);
+      emu.run(stop);
+    });
   }
   ~Rig() {
     stop = true;
     t.join();
   }
-  /// Largest gap between two consecutive driver cycles of this rig (the test thread's own
-  /// scheduling: on a loaded machine it can exceed the emulator's 3-cycle watchdog).
-  double max_gap_ms = 0.0;
+  /// The emulator braked on its watchdog (EMCY command-timeout) and the driver really did not
+  /// send for longer than the watchdog window: this test thread was not scheduled (a loaded
+  /// machine), which is the safe answer but not what a test is about. Measured where the
+  /// watchdog sees it, the driver's largest gap between two sends: a preemption inside cycle()
+  /// does not show in the test loop's period (once 9.5 ms between sends, 5.6 ms in the loop).
+  bool stalled_into_watchdog() const {
+    const double window_ms = 2.0 * vcan::EmulatorConfig{}.watchdog_cycles;
+    return drv.fault() == drivers::DriverFault::kControllerFault && emu.snapshot().last_error == fw::ErrorCode::kCommandTimeout &&
+           send_gap_ms() > window_ms;
+  }
+  double send_gap_ms() const { return drv.stats().max_send_gap.count() / 1e6; }
   drivers::CycleStatus stream(double seconds, double amp = 0.05) {
     const Vector7d q0 = drv.feedback().q_rad;
     auto next = std::chrono::steady_clock::now();
-    auto last = next;
     drivers::CycleStatus s = drivers::CycleStatus::kOk;
     for (int k = 0; k < seconds / 0.002; ++k) {
       Vector7d q = q0;
       for (int j = 0; j < 7; ++j) q[j] += amp * std::sin(k * 0.002 * 3.0 + j) - amp * std::sin(j);
-      const auto now = std::chrono::steady_clock::now();
-      max_gap_ms = std::max(max_gap_ms, std::chrono::duration<double, std::milli>(now - last).count());
-      last = now;
       s = drv.cycle(q);
       if (s == drivers::CycleStatus::kFaulted) return s;
       next += std::chrono::microseconds(2000);
@@ -156,34 +168,59 @@ TEST_CASE("a longer cycle scales the per-cycle step bounds of driver and emulato
 }
 
 TEST_CASE("driver and emulator over the in-process bus: bring-up, motion, shutdown", "[can][loopback]") {
-  Rig r;
-  r.drv.bring_up();
-  CHECK(r.emu.snapshot().state == fw::State::kOperationEnabled);
-  CHECK_FALSE(r.emu.snapshot().brake_engaged);
-  r.stream(1.0);
-  CHECK(r.drv.fault() == drivers::DriverFault::kNone);
-  CHECK(r.drv.stats().cycles > 450);
-  // The arm follows: the actual position is within a few cycles' travel of the target.
-  CHECK((r.emu.snapshot().q_rad - r.drv.last_target()).cwiseAbs().maxCoeff() < 0.01);
-  r.drv.hold_and_shutdown();
-  std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  CHECK(r.emu.snapshot().state == fw::State::kSwitchOnDisabled);
-  CHECK(r.emu.snapshot().brake_engaged);
+  // A run in which this thread measurably stalled past the watchdog is repeated, at most 3 times.
+  for (int attempt = 0;; ++attempt) {
+    Rig r;
+    r.drv.bring_up();
+    CHECK(r.emu.snapshot().state == fw::State::kOperationEnabled);
+    CHECK_FALSE(r.emu.snapshot().brake_engaged);
+    r.stream(1.0);
+    if (r.stalled_into_watchdog() && attempt < 3) {
+      WARN("test thread stalled, " << r.send_gap_ms() << " ms between two sends, emulator braked; repeating");
+      continue;
+    }
+    INFO("largest send gap " << r.send_gap_ms() << " ms; " << r.drv.fault_message());
+    CHECK(r.drv.fault() == drivers::DriverFault::kNone);
+    CHECK(r.drv.stats().cycles > 450);
+    // The arm follows: the actual position is within a few cycles' travel of the target.
+    CHECK((r.emu.snapshot().q_rad - r.drv.last_target()).cwiseAbs().maxCoeff() < 0.01);
+    r.drv.hold_and_shutdown();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    CHECK(r.emu.snapshot().state == fw::State::kSwitchOnDisabled);
+    CHECK(r.emu.snapshot().brake_engaged);
+    break;
+  }
 }
 
 TEST_CASE("watchdog: commands stop -> the emulator brakes within 3 cycles", "[can][loopback]") {
-  Rig r;
-  r.drv.bring_up();
-  r.stream(0.2);
-  std::this_thread::sleep_for(std::chrono::milliseconds(30));  // the driver "dies"
-  const auto s = r.emu.snapshot();
-  CHECK(s.state == fw::State::kFault);
-  CHECK(s.last_error == fw::ErrorCode::kCommandTimeout);
-  CHECK(s.brake_engaged);
-  const double reaction_ms = std::chrono::duration<double, std::milli>(s.brake_time - s.last_command_time).count();
-  INFO("reaction " << reaction_ms << " ms");
-  CHECK(reaction_ms > 6.0);
-  CHECK(reaction_ms <= 8.5);  // 3 cycles + one 2 ms tick of the emulator's clock (+ scheduling)
+  // Repeated (at most 3 times) when measurably not about the watchdog's logic: the test thread
+  // stalled into the watchdog while still streaming, or the emulator's own thread was not
+  // scheduled for more than 1.5 cycles (its tick then comes late, and so does the brake).
+  for (int attempt = 0;; ++attempt) {
+    Rig r;
+    r.drv.bring_up();
+    const auto streamed = r.stream(0.2);
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));  // the driver "dies"
+    const auto s = r.emu.snapshot();
+    const double tick_gap_ms = s.max_tick_gap.count() / 1e6;
+    if ((r.stalled_into_watchdog() || tick_gap_ms > 3.0) && attempt < 3) {
+      WARN("stalled: " << r.send_gap_ms() << " ms between two sends, " << tick_gap_ms << " ms between two emulator ticks; repeating");
+      continue;
+    }
+    INFO("largest send gap " << r.send_gap_ms() << " ms, largest tick gap " << tick_gap_ms << " ms");
+    CHECK(streamed != drivers::CycleStatus::kFaulted);
+    CHECK(s.state == fw::State::kFault);
+    CHECK(s.last_error == fw::ErrorCode::kCommandTimeout);
+    CHECK(s.brake_engaged);
+    CHECK(s.watchdog_trips == 1);
+    const double reaction_ms = s.watchdog_silence.count() / 1e6;
+    INFO("reaction " << reaction_ms << " ms");
+    CHECK(reaction_ms > 6.0);
+    CHECK(reaction_ms <= 8.5);  // 3 cycles + one 2 ms tick of the emulator's clock (+ scheduling)
+    // The silence is the time from the last command to the brake.
+    CHECK(std::chrono::duration<double, std::milli>(s.brake_time - s.last_command_time).count() == Approx(reaction_ms));
+    break;
+  }
 }
 
 TEST_CASE("injected faults are reported by name and the arm ends held", "[can][loopback]") {
@@ -205,20 +242,21 @@ TEST_CASE("injected faults are reported by name and the arm ends held", "[can][l
   for (const auto& c : cases) {
     // A stall of this test thread longer than the emulator's watchdog window makes the emulator
     // brake first (EMCY command-timeout): the safe answer, but not the fault under test. Such a
-    // run is repeated, only when the stall is measured, at most 3 times.
+    // run is repeated, only when the stall is measured (Rig::stalled_into_watchdog), at most 3 times.
     for (int attempt = 0;; ++attempt) {
       Rig r;
       r.drv.bring_up();
       r.stream(0.1);
       r.emu.inject(c.f, c.count, c.param);
       const auto s = r.stream(0.3);
-      const bool stalled_first = r.drv.fault() == drivers::DriverFault::kControllerFault &&
-                                 r.emu.snapshot().last_error == fw::ErrorCode::kCommandTimeout && r.max_gap_ms > 6.0;
-      if (stalled_first && attempt < 3) {
-        WARN("fault " << static_cast<int>(c.f) << ": test thread stalled " << r.max_gap_ms << " ms, emulator braked first; repeating");
+      const double send_gap_ms = r.send_gap_ms();
+      if (r.stalled_into_watchdog() && attempt < 3) {
+        WARN("fault " << static_cast<int>(c.f) << ": test thread stalled, " << send_gap_ms << " ms between two sends, emulator braked first; repeating");
         continue;
       }
-      INFO("fault " << static_cast<int>(c.f) << ": driver says " << r.drv.fault_message() << " (largest cycle gap " << r.max_gap_ms << " ms)");
+      const auto es = r.emu.snapshot();
+      INFO("fault " << static_cast<int>(c.f) << ": driver says " << r.drv.fault_message() << " (largest send gap " << send_gap_ms << " ms; emulator: largest tick gap " << es.max_tick_gap.count() / 1e6 << " ms, watchdog silence "
+                    << es.watchdog_silence.count() / 1e6 << " ms)");
       CHECK(s == drivers::CycleStatus::kFaulted);
       CHECK(r.drv.fault() == c.expect);
       const Vector7d held = r.drv.last_target();

@@ -1,9 +1,7 @@
 #include "embedded.hpp"
 
 #include "pa10/calib/robot_io.hpp"
-
-#include <pthread.h>
-#include <sched.h>
+#include "realtime.hpp"
 
 namespace pa10::tools {
 
@@ -23,9 +21,7 @@ EmbeddedSystem::EmbeddedSystem(const RobotDescription& robot, const EmbeddedOpti
   ctrl_ = std::make_unique<vcan::ControllerEmulator>(*ctrl_bus_, ec);
   thread_ = std::thread([this] {
     // The emulated controller stands for its own hardware: highest priority when allowed.
-    sched_param sp{};
-    sp.sched_priority = 30;
-    (void)::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp);
+    const RealtimeScope realtime(30);
     ctrl_->run(stop_);
   });
   if (o.tracker) {

@@ -156,7 +156,9 @@ CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlwo
                             fw::encode_positions(fw::kIdRpdo2, {{c[3], c[4], c[5]}}),
                             fw::encode_command({c[6], controlword, sync_, controlword == fw::cw::kEnableOperation})};
   bus_.send_batch(out, 4);
-  last_send_ = std::chrono::steady_clock::now();
+  const auto sent_at = std::chrono::steady_clock::now();
+  if (have_sent_) stats_.max_send_gap = std::max(stats_.max_send_gap, std::chrono::duration_cast<std::chrono::nanoseconds>(sent_at - last_send_));
+  last_send_ = sent_at;
   sent_target_ = send;
   have_sent_ = true;
   if (fault_ != DriverFault::kNone) return CycleStatus::kFaulted;

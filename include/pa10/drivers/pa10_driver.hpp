@@ -66,6 +66,9 @@ struct Feedback {
 
 struct DriverStats {
   long cycles = 0, missed = 0, late = 0, refused = 0;
+  /// Longest time between two consecutive sends of SYNC + command: the controller's watchdog
+  /// sees this gap (the caller's own scheduling included), not the caller's loop period.
+  std::chrono::nanoseconds max_send_gap{0};
 };
 
 class Pa10Driver {

@@ -7,6 +7,7 @@
 #include "pa10/compensator/parameters.hpp"
 #include "pa10/drivers/can_bus.hpp"
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <mutex>
@@ -56,6 +57,9 @@ struct EmulatorSnapshot {
   std::chrono::nanoseconds max_tick_gap{0};
   std::chrono::nanoseconds last_command_time{0};  ///< steady clock
   std::chrono::nanoseconds brake_time{0};          ///< when the watchdog braked (steady clock)
+  /// At the watchdog's trip: the time since the last command (3 cycles and more when the
+  /// commands really stopped).
+  std::chrono::nanoseconds watchdog_silence{0};
 };
 
 class ControllerEmulator {
@@ -72,6 +76,7 @@ class ControllerEmulator {
   void tick(double dt);
   void fault(fw::ErrorCode e, std::uint8_t joint = 0);
   void send_feedback(std::uint8_t counter);
+  void send_due_feedback(std::chrono::steady_clock::time_point now);
 
   drivers::CanBus& bus_;
   EmulatorConfig cfg_;
@@ -95,6 +100,13 @@ class ControllerEmulator {
   int inj_count_ = 0, inj_param_ = 0;
   std::uint16_t prev_cw_ = 0;
   int ticks_without_command_ = 0;
+  /// Answers held back by InjectedFault::kDelay: a fixed ring, no allocation.
+  struct Delayed {
+    std::uint8_t counter = 0;
+    std::chrono::steady_clock::time_point due{};
+  };
+  std::array<Delayed, 16> delayed_{};
+  std::size_t delayed_head_ = 0, delayed_n_ = 0;
 };
 
 }  // namespace pa10::vcan
