@@ -33,6 +33,13 @@ ErrorSpread spread_of(std::vector<double> e) {
   s.max = e.back();
   return s;
 }
+void set_spread(CandidateRow& row, const ErrorSpread& s) {
+  row.error_mean_m = s.mean;
+  row.error_p10_m = s.p10;
+  row.error_p90_m = s.p90;
+  row.error_min_m = s.min;
+  row.error_max_m = s.max;
+}
 }  // namespace
 
 const TrialErrors& ExperimentResult::at(const std::string& method, int trial) const {
@@ -485,10 +492,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
       ++rnd.sets;
     }
     rnd.oi = oi / std::max(1, rnd.sets);
-    const ErrorSpread sr = spread_of(e);
-    rnd.error_mean_m = sr.mean;
-    rnd.error_p10_m = sr.p10;
-    rnd.error_p90_m = sr.p90;
+    set_spread(rnd, spread_of(e));
     r.rows.push_back(rnd);
     // The optimisers from several seeds: one run says little about a method.
     CandidateRow g, x;
@@ -517,10 +521,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
       }
     }
     for (auto [row, errs] : {std::pair{&g, &eg}, std::pair{&x, &ex}}) {
-      const ErrorSpread so = spread_of(*errs);
-      row->error_mean_m = so.mean;
-      row->error_p10_m = so.min;
-      row->error_p90_m = so.max;
+      set_spread(*row, spread_of(*errs));
     }
     r.rows.push_back(g);
     r.rows.push_back(x);
@@ -549,8 +550,10 @@ std::string format_candidate_table(const CandidateExperimentResult& r) {
   for (const auto& row : r.rows) {
     std::string spread;
     if (row.set != "all") {
-      spread = (row.set == "random" ? "p10 " : "min ") + mm(row.error_p10_m) + (row.set == "random" ? ", p90 " : ", max ") +
-               mm(row.error_p90_m) + " (" + std::to_string(row.sets) + (row.set == "random" ? " sets" : " seeds");
+      // Many random sets: their percentiles; a few optimiser seeds: the range.
+      const bool random = row.set == "random";
+      spread = random ? "p10 " + mm(row.error_p10_m) + ", p90 " + mm(row.error_p90_m) + " (" + std::to_string(row.sets) + " sets"
+                      : "min " + mm(row.error_min_m) + ", max " + mm(row.error_max_m) + " (" + std::to_string(row.sets) + " seeds";
       spread += row.failed ? ", " + std::to_string(row.failed) + " failed)" : ")";
     }
     std::snprintf(buf, sizeof buf, "%5d %-10s %9.4f %12s   %s\n", row.k, row.set.c_str(), row.oi, mm(row.error_mean_m).c_str(),

@@ -107,7 +107,8 @@ struct CandidateRow {
   std::string set;           ///< "random", "ga", "exchange", "all"
   double oi = 0;             ///< O1, mean over the sets (random) or seeds (GA, exchange)
   double error_mean_m = -1;  ///< mean error on the held-out poses, mean over the sets or seeds
-  double error_p10_m = -1, error_p90_m = -1;  ///< spread: random p10 / p90; GA, exchange min / max
+  double error_p10_m = -1, error_p90_m = -1;  ///< 10th and 90th percentile over the sets or seeds
+  double error_min_m = -1, error_max_m = -1;  ///< smallest and largest
   int sets = 1, failed = 0;  ///< sets (or seeds) calibrated, calibrations that failed
 };
 
