@@ -94,7 +94,7 @@ catch_discover_tests(pa10_rt_tests TEST_PREFIX "rt: " EXTRA_ARGS -w NoTests PROP
 
 # Integration over a real vcan0: natively if the kernel has CAN, else inside user-mode Linux.
 add_executable(pa10_capture_check capture_check.cpp)
-target_link_libraries(pa10_capture_check PRIVATE pa10::firmware_iface pa10::compensator)
+target_link_libraries(pa10_capture_check PRIVATE pa10::firmware_iface pa10::compensator pa10::vcan)
 # On by default (CI runs it): natively when the kernel has CAN, else inside user-mode Linux, where
 # the bus cycle is 20 ms (the soak 5 ms) and a scenario the machine measurably stalled is
 # repeated (docs/can-protocol.md, "Cycle time under user-mode Linux"). About 7 minutes.

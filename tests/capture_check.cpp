@@ -6,6 +6,7 @@
 // Prints the measured numbers; exits 1 when a check fails.
 #include "pa10/compensator/bench_stats.hpp"
 #include "pa10/firmware_iface/protocol.hpp"
+#include "pa10/vcan/controller_emulator.hpp"
 #include "candump.hpp"
 
 #include <cstdio>
@@ -86,9 +87,13 @@ int main(int argc, char** argv) {
     check(reaction_ms > 0 && reaction_ms <= 4 * cycle_s * 1e3 + 0.5, "brake within 3 cycles (+ one emulator tick)");
   } else if (mode == "soak") {
     // For every CAN fault injected through the test hook (0x601, kind < 0x80): onset = the first
-    // SYNC after it (the emulator acts on SYNCs); held = the first RPDO3 after the onset whose
-    // controlword is quick stop. Fault -> held in cycles = SYNCs from the onset to that RPDO3's
-    // SYNC. Counted in SYNCs, the number cannot be inflated by a stall of the whole machine.
+    // bad cycle, i.e. the first SYNC after it (the emulator acts on SYNCs); for a delay, the
+    // first SYNC after it whose answer (TPDO3 with its counter) is not there before the next
+    // SYNC: when the driver's own cycle stretched, a delayed answer can still come in time, and
+    // that cycle is not bad. Held = the first RPDO3 after the onset whose controlword is quick
+    // stop. Fault -> held in cycles = SYNCs from the onset to that RPDO3's SYNC. Counted in
+    // SYNCs, the number cannot be inflated by a stall of the whole machine.
+    long delays_in_time = 0;  // delay faults whose first SYNC(s) were still answered in time
     std::map<int, long> hist;
     long injected = 0, tracker = 0, not_stopping = 0;
     int worst = -1;
@@ -97,6 +102,14 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < recs.size(); ++i) {
       if (recs[i].f.id == fw::kIdSync) sync_idx.push_back(i);
     }
+    auto answered_in_time = [&](std::size_t s) {
+      if (s + 1 >= sync_idx.size()) return false;
+      const int counter = recs[sync_idx[s]].f.data[0];
+      for (std::size_t j = sync_idx[s] + 1; j < sync_idx[s + 1]; ++j) {
+        if (recs[j].f.id == fw::kIdTpdo3 && fw::decode_status(recs[j].f).sequence == counter) return true;
+      }
+      return false;
+    };
     for (std::size_t i = 0; i < recs.size(); ++i) {
       if (recs[i].f.id != fw::kIdFaultInject) continue;
       if (recs[i].f.data[0] >= fw::kInjectTrackerBase) {
@@ -106,15 +119,20 @@ int main(int argc, char** argv) {
       ++injected;
       while (sync_i < sync_idx.size() && sync_idx[sync_i] < i) ++sync_i;
       if (sync_i >= sync_idx.size()) break;
+      std::size_t onset = sync_i;
+      if (recs[i].f.data[0] == static_cast<std::uint8_t>(vcan::InjectedFault::kDelay)) {
+        while (onset < sync_i + 40 && answered_in_time(onset)) ++onset;
+        if (onset != sync_i) ++delays_in_time;
+      }
       int cycles = -1;
-      std::size_t k = sync_i;
-      for (std::size_t j = sync_idx[sync_i]; j < recs.size(); ++j) {
+      std::size_t k = onset;
+      for (std::size_t j = sync_idx[onset]; j < recs.size(); ++j) {
         while (k + 1 < sync_idx.size() && sync_idx[k + 1] < j) ++k;
         if (recs[j].f.id == fw::kIdRpdo3 && fw::decode_command(recs[j].f).controlword == fw::cw::kQuickStop) {
-          cycles = static_cast<int>(k - sync_i);
+          cycles = static_cast<int>(k - onset);
           break;
         }
-        if (k - sync_i > 100) break;
+        if (k - onset > 100) break;
       }
       if (cycles < 0) {
         ++not_stopping;  // e.g. injected while the arm was being disabled: nothing to hold
@@ -147,6 +165,8 @@ int main(int argc, char** argv) {
     check(gaps == 0, "the capture is complete");
     std::printf("  CAN faults injected: %ld (tracker faults: %ld); followed by a hold: %ld; not (arm already stopping): %ld\n",
                 injected, tracker, injected - not_stopping, not_stopping);
+    std::printf("  delay faults whose first cycle(s) were still answered in time (onset moved to the first late one): %ld\n",
+                delays_in_time);
     for (const auto& [c, n] : hist) std::printf("  fault -> held in %d cycles: %ld\n", c, n);
     check(injected > 0, "faults found in the capture");
     check(worst >= 0 && worst <= 3, "worst fault -> held: " + std::to_string(worst) + " cycles (<= 3)");

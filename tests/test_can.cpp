@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <future>
 #include <thread>
 
 using namespace pa10;
@@ -112,26 +113,34 @@ struct Rig {
   /// stall repeats the test (stalled_into_watchdog).
   tools::RealtimeScope rt_driver{70};
   Rig() : emu(*b, {}), drv(*a, {}) {
-    t = std::thread([this] {
+    // Returns once the controller thread is serving: its SCHED_FIFO + mlockall set-up can take
+    // longer than the driver's 3-cycle bring-up allowance (seen under ThreadSanitizer).
+    std::promise<void> serving;
+    auto ready = serving.get_future();
+    t = std::thread([this, &serving] {
       const tools::RealtimeScope rt_controller(80);
+      serving.set_value();
       emu.run(stop);
     });
+    ready.wait();
   }
   ~Rig() {
     stop = true;
     t.join();
   }
-  /// The emulator braked on its watchdog (EMCY command-timeout) and the driver really did not
-  /// send for longer than the watchdog window: this test thread was not scheduled (a loaded
-  /// machine), which is the safe answer but not what a test is about. Measured where the
-  /// watchdog sees it, the driver's largest gap between two sends: a preemption inside cycle()
-  /// does not show in the test loop's period (once 9.5 ms between sends, 5.6 ms in the loop).
+  /// The emulator braked on its watchdog (EMCY command-timeout) and a thread measurably was not
+  /// scheduled: the driver did not send for longer than the watchdog window, or the emulator's
+  /// own ticks were more than 1.5 cycles apart. The brake is the safe answer to that, but not
+  /// what a test is about. The driver's side is measured where the watchdog sees it, between two
+  /// sends: a preemption inside cycle() does not show in the test loop's period (once 9.5 ms
+  /// between sends, 5.6 ms in the loop).
   bool stalled_into_watchdog() const {
     const double window_ms = 2.0 * vcan::EmulatorConfig{}.watchdog_cycles;
     return drv.fault() == drivers::DriverFault::kControllerFault && emu.snapshot().last_error == fw::ErrorCode::kCommandTimeout &&
-           send_gap_ms() > window_ms;
+           (send_gap_ms() > window_ms || tick_gap_ms() > 3.0);
   }
   double send_gap_ms() const { return drv.stats().max_send_gap.count() / 1e6; }
+  double tick_gap_ms() const { return emu.snapshot().max_tick_gap.count() / 1e6; }
   drivers::CycleStatus stream(double seconds, double amp = 0.05) {
     const Vector7d q0 = drv.feedback().q_rad;
     auto next = std::chrono::steady_clock::now();
@@ -176,10 +185,10 @@ TEST_CASE("driver and emulator over the in-process bus: bring-up, motion, shutdo
     CHECK_FALSE(r.emu.snapshot().brake_engaged);
     r.stream(1.0);
     if (r.stalled_into_watchdog() && attempt < 3) {
-      WARN("test thread stalled, " << r.send_gap_ms() << " ms between two sends, emulator braked; repeating");
+      WARN("stalled: " << r.send_gap_ms() << " ms between two sends, " << r.tick_gap_ms() << " ms between two emulator ticks, emulator braked; repeating");
       continue;
     }
-    INFO("largest send gap " << r.send_gap_ms() << " ms; " << r.drv.fault_message());
+    INFO("largest send gap " << r.send_gap_ms() << " ms, largest tick gap " << r.tick_gap_ms() << " ms; " << r.drv.fault_message());
     CHECK(r.drv.fault() == drivers::DriverFault::kNone);
     CHECK(r.drv.stats().cycles > 450);
     // The arm follows: the actual position is within a few cycles' travel of the target.
@@ -202,12 +211,11 @@ TEST_CASE("watchdog: commands stop -> the emulator brakes within 3 cycles", "[ca
     const auto streamed = r.stream(0.2);
     std::this_thread::sleep_for(std::chrono::milliseconds(30));  // the driver "dies"
     const auto s = r.emu.snapshot();
-    const double tick_gap_ms = s.max_tick_gap.count() / 1e6;
-    if ((r.stalled_into_watchdog() || tick_gap_ms > 3.0) && attempt < 3) {
-      WARN("stalled: " << r.send_gap_ms() << " ms between two sends, " << tick_gap_ms << " ms between two emulator ticks; repeating");
+    if (r.stalled_into_watchdog() && attempt < 3) {
+      WARN("stalled: " << r.send_gap_ms() << " ms between two sends, " << r.tick_gap_ms() << " ms between two emulator ticks; repeating");
       continue;
     }
-    INFO("largest send gap " << r.send_gap_ms() << " ms, largest tick gap " << tick_gap_ms << " ms");
+    INFO("largest send gap " << r.send_gap_ms() << " ms, largest tick gap " << r.tick_gap_ms() << " ms");
     CHECK(streamed != drivers::CycleStatus::kFaulted);
     CHECK(s.state == fw::State::kFault);
     CHECK(s.last_error == fw::ErrorCode::kCommandTimeout);
@@ -221,6 +229,27 @@ TEST_CASE("watchdog: commands stop -> the emulator brakes within 3 cycles", "[ca
     CHECK(std::chrono::duration<double, std::milli>(s.brake_time - s.last_command_time).count() == Approx(reaction_ms));
     break;
   }
+}
+
+TEST_CASE("a late answer split across two cycles is completed and counted late, not lost", "[can][loopback]") {
+  // The controller side by hand: no emulator, no timing but the driver's own 1.5 ms wait.
+  auto hub = drivers::LoopbackHub::create();
+  auto a = hub->endpoint("driver"), b = hub->endpoint("controller");
+  drivers::Pa10Driver drv(*a, {});
+  const std::uint16_t sw = fw::state_bits(fw::State::kSwitchOnDisabled) | fw::sw::kRemote;
+  drv.command(fw::cw::kShutdown);  // SYNC 1
+  b->send(fw::encode_positions(fw::kIdTpdo1, {{100, 200, 300}}));
+  b->send(fw::encode_positions(fw::kIdTpdo2, {{400, 500, 600}}));
+  CHECK(drv.command(fw::cw::kShutdown) == drivers::CycleStatus::kMissedFeedback);  // reads TPDO1-2 of SYNC 1; sends SYNC 2
+  b->send(fw::encode_status({700, sw, 1, 0}));  // TPDO3 of SYNC 1, one cycle late
+  CHECK(drv.command(fw::cw::kShutdown) == drivers::CycleStatus::kMissedFeedback);  // late: still missed
+  CHECK(drv.fault() == drivers::DriverFault::kNone);
+  CHECK(drv.stats().late == 1);
+  REQUIRE(drv.have_feedback());
+  CHECK(drv.feedback().sequence == 1);
+  CHECK(drv.feedback().q_rad[0] == fw::to_rad(100));
+  CHECK(drv.feedback().q_rad[5] == fw::to_rad(600));
+  CHECK(drv.feedback().q_rad[6] == fw::to_rad(700));
 }
 
 TEST_CASE("injected faults are reported by name and the arm ends held", "[can][loopback]") {
@@ -251,7 +280,8 @@ TEST_CASE("injected faults are reported by name and the arm ends held", "[can][l
       const auto s = r.stream(0.3);
       const double send_gap_ms = r.send_gap_ms();
       if (r.stalled_into_watchdog() && attempt < 3) {
-        WARN("fault " << static_cast<int>(c.f) << ": test thread stalled, " << send_gap_ms << " ms between two sends, emulator braked first; repeating");
+        WARN("fault " << static_cast<int>(c.f) << ": stalled, " << send_gap_ms << " ms between two sends, " << r.tick_gap_ms()
+                       << " ms between two emulator ticks, emulator braked first; repeating");
         continue;
       }
       const auto es = r.emu.snapshot();

@@ -43,8 +43,13 @@ CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlwo
   // 1. Feedback: everything the controller sent since the last cycle, without blocking beyond
   //    `feedback_timeout` after our previous SYNC. TPDO1 and TPDO2 belong to the TPDO3 after them;
   //    a complete set answering one of the last `max_feedback_age` SYNCs is accepted.
-  bool got1 = false, got2 = false, fresh = false, late_seen = false;
-  Feedback f = fb_;
+  // The set being received (rx_, rx1_, rx2_) lives across cycles: a late answer whose frames
+  // straddle this cycle's read (TPDO1-2 now, TPDO3 after) is completed in the next cycle, and
+  // counted as late, not lost and counted as missing.
+  bool& got1 = rx1_;
+  bool& got2 = rx2_;
+  bool fresh = false, late_seen = false;
+  Feedback& f = rx_;
   const auto deadline = last_send_ + cfg_.feedback_timeout;
   for (;;) {
     const auto now = std::chrono::steady_clock::now();

@@ -76,17 +76,12 @@ void ControllerEmulator::on_sync(std::uint8_t counter) {
         if (--inj_count_ == 0) bus_.send(fw::encode_emcy({fw::ErrorCode::kBusOffRecovered, 0x10, 0, 0}));
         return;
       case InjectedFault::kDelay: {
-        // The answer goes out param x 100 us after the SYNC, sent by run() when it is due. The
-        // emulator keeps running meanwhile: commands are received and the watchdog ticks.
         --inj_count_;
-        if (delayed_n_ == delayed_.size()) {  // more answers in flight than the ring holds: the oldest now
-          send_feedback(delayed_[delayed_head_].counter);
-          delayed_head_ = (delayed_head_ + 1) % delayed_.size();
-          --delayed_n_;
-        }
-        delayed_[(delayed_head_ + delayed_n_) % delayed_.size()] = {counter, std::chrono::steady_clock::now() + std::chrono::microseconds(inj_param_ * 100)};
-        ++delayed_n_;
-        return;
+        const int us = inj_param_ * 100;
+        m_.unlock();
+        std::this_thread::sleep_for(std::chrono::microseconds(us));
+        m_.lock();
+        break;
       }
       default: break;
     }
@@ -210,14 +205,6 @@ void ControllerEmulator::tick(double dt) {
   }
 }
 
-void ControllerEmulator::send_due_feedback(std::chrono::steady_clock::time_point now) {
-  while (delayed_n_ > 0 && delayed_[delayed_head_].due <= now) {
-    send_feedback(delayed_[delayed_head_].counter);
-    delayed_head_ = (delayed_head_ + 1) % delayed_.size();
-    --delayed_n_;
-  }
-}
-
 void ControllerEmulator::run(const std::atomic<bool>& stop) {
   using clock = std::chrono::steady_clock;
   const auto period = cfg_.cycle_period;
@@ -226,22 +213,11 @@ void ControllerEmulator::run(const std::atomic<bool>& stop) {
   auto next_hb = clock::now();
   auto last_tick = clock::now();
   while (!stop.load()) {
-    auto now = clock::now();
+    const auto now = clock::now();
     if (now >= next_tick) {
       std::lock_guard<std::mutex> l(m_);
-      // Frames already on the bus belong to this cycle, as in a real controller's receive
-      // mailbox: when this thread itself was late, a command that arrived in time still counts
-      // before the watchdog looks. Bounded (two cycles' traffic) so a flooded bus cannot starve
-      // the tick.
-      for (int i = 0; i < 16; ++i) {
-        auto r = bus_.receive(std::chrono::microseconds(0));
-        if (!r) break;
-        on_frame(*r);
-      }
-      now = clock::now();
       s_.max_tick_gap = std::max(s_.max_tick_gap, std::chrono::duration_cast<std::chrono::nanoseconds>(now - last_tick));
       last_tick = now;
-      send_due_feedback(now);
       tick(dt);
       publish();
       next_tick += period;
@@ -253,13 +229,7 @@ void ControllerEmulator::run(const std::atomic<bool>& stop) {
       bus_.send(fw::encode_heartbeat(nmt_));
       next_hb += cfg_.heartbeat_period;
     }
-    auto wake = std::min(next_tick, next_hb);
-    {
-      std::lock_guard<std::mutex> l(m_);
-      send_due_feedback(now);
-      if (delayed_n_ > 0) wake = std::min(wake, delayed_[delayed_head_].due);
-    }
-    auto r = bus_.receive(std::chrono::duration_cast<std::chrono::microseconds>(std::max(wake - now, clock::duration::zero())));
+    auto r = bus_.receive(std::chrono::duration_cast<std::chrono::microseconds>(std::min(next_tick, next_hb) - now));
     if (r) {
       std::lock_guard<std::mutex> l(m_);
       on_frame(*r);

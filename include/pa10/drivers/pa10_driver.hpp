@@ -99,6 +99,8 @@ class Pa10Driver {
   std::uint8_t sync_ = 0;
   Feedback fb_;
   bool have_fb_ = false;
+  Feedback rx_;                     ///< the answer being received (TPDO1-3), across cycles
+  bool rx1_ = false, rx2_ = false;  ///< its TPDO1 / TPDO2 are in
   Vector7d last_target_ = Vector7d::Zero();
   bool have_target_ = false;
   Vector7d sent_target_ = Vector7d::Zero();  ///< the last target on the bus

@@ -7,7 +7,6 @@
 #include "pa10/compensator/parameters.hpp"
 #include "pa10/drivers/can_bus.hpp"
 
-#include <array>
 #include <atomic>
 #include <chrono>
 #include <mutex>
@@ -76,7 +75,6 @@ class ControllerEmulator {
   void tick(double dt);
   void fault(fw::ErrorCode e, std::uint8_t joint = 0);
   void send_feedback(std::uint8_t counter);
-  void send_due_feedback(std::chrono::steady_clock::time_point now);
 
   drivers::CanBus& bus_;
   EmulatorConfig cfg_;
@@ -100,13 +98,6 @@ class ControllerEmulator {
   int inj_count_ = 0, inj_param_ = 0;
   std::uint16_t prev_cw_ = 0;
   int ticks_without_command_ = 0;
-  /// Answers held back by InjectedFault::kDelay: a fixed ring, no allocation.
-  struct Delayed {
-    std::uint8_t counter = 0;
-    std::chrono::steady_clock::time_point due{};
-  };
-  std::array<Delayed, 16> delayed_{};
-  std::size_t delayed_head_ = 0, delayed_n_ = 0;
 };
 
 }  // namespace pa10::vcan
