@@ -101,6 +101,24 @@ TEST_CASE("CiA 402 state machine and statusword coding", "[can][protocol]") {
 }
 
 namespace {
+/// The in-process tests run the protocol at a 10 ms cycle, not the PA10's 2 ms. Every rule is
+/// counted in cycles (docs/can-protocol.md). On this 2-core VM, idle, the test's threads were
+/// sometimes not scheduled for 5-6 ms even at SCHED_FIFO (the VM's own scheduling): at 2 ms that
+/// is the 3-cycle window, and 8 of 32 runs of this binary failed on it within half an hour. The
+/// 2 ms cycle is exercised by the real-time loop tests (rt:, embedded) and by the vcan suite
+/// natively on a kernel with CAN (20 ms under UML).
+constexpr std::chrono::microseconds kCycle{10000};
+constexpr double kCycleS = 0.010, kCycleMs = 10.0;
+drivers::DriverConfig driver_config() {
+  drivers::DriverConfig c;
+  c.set_cycle(kCycle);
+  return c;
+}
+vcan::EmulatorConfig emulator_config() {
+  vcan::EmulatorConfig c;
+  c.set_cycle(kCycle);
+  return c;
+}
 struct Rig {
   std::shared_ptr<drivers::LoopbackHub> hub = drivers::LoopbackHub::create();
   std::unique_ptr<drivers::CanBus> a = hub->endpoint("driver"), b = hub->endpoint("controller");
@@ -112,7 +130,7 @@ struct Rig {
   /// real-time loop and a real controller do; elsewhere they run as they are, and a measured
   /// stall repeats the test (stalled_into_watchdog).
   tools::RealtimeScope rt_driver{70};
-  Rig() : emu(*b, {}), drv(*a, {}) {
+  Rig() : emu(*b, emulator_config()), drv(*a, driver_config()) {
     // Returns once the controller thread is serving: its SCHED_FIFO + mlockall set-up can take
     // longer than the driver's 3-cycle bring-up allowance (seen under ThreadSanitizer).
     std::promise<void> serving;
@@ -135,9 +153,9 @@ struct Rig {
   /// sends: a preemption inside cycle() does not show in the test loop's period (once 9.5 ms
   /// between sends, 5.6 ms in the loop).
   bool stalled_into_watchdog() const {
-    const double window_ms = 2.0 * vcan::EmulatorConfig{}.watchdog_cycles;
+    const double window_ms = kCycleMs * vcan::EmulatorConfig{}.watchdog_cycles;
     return drv.fault() == drivers::DriverFault::kControllerFault && emu.snapshot().last_error == fw::ErrorCode::kCommandTimeout &&
-           (send_gap_ms() > window_ms || tick_gap_ms() > 3.0);
+           (send_gap_ms() > window_ms || tick_gap_ms() > 1.5 * kCycleMs);
   }
   double send_gap_ms() const { return drv.stats().max_send_gap.count() / 1e6; }
   double tick_gap_ms() const { return emu.snapshot().max_tick_gap.count() / 1e6; }
@@ -145,12 +163,12 @@ struct Rig {
     const Vector7d q0 = drv.feedback().q_rad;
     auto next = std::chrono::steady_clock::now();
     drivers::CycleStatus s = drivers::CycleStatus::kOk;
-    for (int k = 0; k < seconds / 0.002; ++k) {
+    for (int k = 0; k < seconds / kCycleS; ++k) {
       Vector7d q = q0;
-      for (int j = 0; j < 7; ++j) q[j] += amp * std::sin(k * 0.002 * 3.0 + j) - amp * std::sin(j);
+      for (int j = 0; j < 7; ++j) q[j] += amp * std::sin(k * kCycleS * 3.0 + j) - amp * std::sin(j);
       s = drv.cycle(q);
       if (s == drivers::CycleStatus::kFaulted) return s;
-      next += std::chrono::microseconds(2000);
+      next += kCycle;
       std::this_thread::sleep_until(next);
     }
     return s;
@@ -190,11 +208,11 @@ TEST_CASE("driver and emulator over the in-process bus: bring-up, motion, shutdo
     }
     INFO("largest send gap " << r.send_gap_ms() << " ms, largest tick gap " << r.tick_gap_ms() << " ms; " << r.drv.fault_message());
     CHECK(r.drv.fault() == drivers::DriverFault::kNone);
-    CHECK(r.drv.stats().cycles > 450);
+    CHECK(r.drv.stats().cycles > 0.9 * 1.0 / kCycleS);
     // The arm follows: the actual position is within a few cycles' travel of the target.
     CHECK((r.emu.snapshot().q_rad - r.drv.last_target()).cwiseAbs().maxCoeff() < 0.01);
     r.drv.hold_and_shutdown();
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(kCycle * 5);
     CHECK(r.emu.snapshot().state == fw::State::kSwitchOnDisabled);
     CHECK(r.emu.snapshot().brake_engaged);
     break;
@@ -209,7 +227,7 @@ TEST_CASE("watchdog: commands stop -> the emulator brakes within 3 cycles", "[ca
     Rig r;
     r.drv.bring_up();
     const auto streamed = r.stream(0.2);
-    std::this_thread::sleep_for(std::chrono::milliseconds(30));  // the driver "dies"
+    std::this_thread::sleep_for(kCycle * 8);  // the driver "dies"
     const auto s = r.emu.snapshot();
     if (r.stalled_into_watchdog() && attempt < 3) {
       WARN("stalled: " << r.send_gap_ms() << " ms between two sends, " << r.tick_gap_ms() << " ms between two emulator ticks; repeating");
@@ -223,8 +241,8 @@ TEST_CASE("watchdog: commands stop -> the emulator brakes within 3 cycles", "[ca
     CHECK(s.watchdog_trips == 1);
     const double reaction_ms = s.watchdog_silence.count() / 1e6;
     INFO("reaction " << reaction_ms << " ms");
-    CHECK(reaction_ms > 6.0);
-    CHECK(reaction_ms <= 8.5);  // 3 cycles + one 2 ms tick of the emulator's clock (+ scheduling)
+    CHECK(reaction_ms > 3 * kCycleMs);
+    CHECK(reaction_ms <= 4 * kCycleMs + 0.5);  // 3 cycles + one tick of the emulator's clock (+ 0.5 ms scheduling)
     // The silence is the time from the last command to the brake.
     CHECK(std::chrono::duration<double, std::milli>(s.brake_time - s.last_command_time).count() == Approx(reaction_ms));
     break;
@@ -261,7 +279,7 @@ TEST_CASE("injected faults are reported by name and the arm ends held", "[can][l
   };
   const Case cases[] = {
       {vcan::InjectedFault::kDrop, 5, 0, drivers::DriverFault::kFeedbackTimeout},
-      {vcan::InjectedFault::kDelay, 40, 30, drivers::DriverFault::kLateFeedback},
+      {vcan::InjectedFault::kDelay, 40, static_cast<int>(15 * kCycleMs), drivers::DriverFault::kLateFeedback},  // 1.5 cycles
       {vcan::InjectedFault::kCorrupt, 1, 0, drivers::DriverFault::kWrongDlc},
       {vcan::InjectedFault::kBusOff, 10, 0, drivers::DriverFault::kFeedbackTimeout},
       {vcan::InjectedFault::kStopAnswering, 0, 0, drivers::DriverFault::kFeedbackTimeout},
@@ -292,7 +310,7 @@ TEST_CASE("injected faults are reported by name and the arm ends held", "[can][l
       const Vector7d held = r.drv.last_target();
       for (int i = 0; i < 20; ++i) r.drv.cycle(held + Vector7d::Constant(0.001 * i));  // further targets are not sent
       CHECK((r.drv.last_target() - held).norm() == 0.0);
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      std::this_thread::sleep_for(kCycle * 10);
       const auto e = r.emu.snapshot();
       CHECK(e.v_rad_s.norm() < 1e-9);  // standing still
       CHECK(e.brake_engaged);
