@@ -25,7 +25,7 @@ catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: " EXTRA_ARGS -w NoTest
 # CAN protocol and driver/emulator over the in-process bus.
 add_executable(pa10_can_tests test_can.cpp)
 target_link_libraries(pa10_can_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan pa10::firmware_iface pa10_realtime)
-# Timing-sensitive (2 ms cycles, 3-cycle watchdog): not run beside other tests.
+# Timing-sensitive (10 ms cycles here, 3-cycle watchdog): not run beside other tests.
 catch_discover_tests(pa10_can_tests TEST_PREFIX "can: " EXTRA_ARGS -w NoTests PROPERTIES RUN_SERIAL TRUE)
 
 # SMART310 client and emulator over loopback TCP and a pty.

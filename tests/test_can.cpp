@@ -108,7 +108,8 @@ namespace {
 /// 2 ms cycle is exercised by the real-time loop tests (rt:, embedded) and by the vcan suite
 /// natively on a kernel with CAN (20 ms under UML).
 constexpr std::chrono::microseconds kCycle{10000};
-constexpr double kCycleS = 0.010, kCycleMs = 10.0;
+constexpr double kCycleS = std::chrono::duration<double>(kCycle).count();
+constexpr double kCycleMs = 1e3 * kCycleS;
 drivers::DriverConfig driver_config() {
   drivers::DriverConfig c;
   c.set_cycle(kCycle);
@@ -302,9 +303,9 @@ TEST_CASE("injected faults are reported by name and the arm ends held", "[can][l
                        << " ms between two emulator ticks, emulator braked first; repeating");
         continue;
       }
-      const auto es = r.emu.snapshot();
-      INFO("fault " << static_cast<int>(c.f) << ": driver says " << r.drv.fault_message() << " (largest send gap " << send_gap_ms << " ms; emulator: largest tick gap " << es.max_tick_gap.count() / 1e6 << " ms, watchdog silence "
-                    << es.watchdog_silence.count() / 1e6 << " ms)");
+      INFO("fault " << static_cast<int>(c.f) << ": driver says " << r.drv.fault_message() << " (largest send gap " << send_gap_ms
+                    << " ms; emulator: largest tick gap " << r.tick_gap_ms() << " ms, watchdog silence "
+                    << r.emu.snapshot().watchdog_silence.count() / 1e6 << " ms)");
       CHECK(s == drivers::CycleStatus::kFaulted);
       CHECK(r.drv.fault() == c.expect);
       const Vector7d held = r.drv.last_target();
