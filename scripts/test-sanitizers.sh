@@ -1,13 +1,12 @@
 #!/usr/bin/env bash
 # The deterministic tests again under sanitizers (-fno-sanitize-recover: any report fails):
 # 1. AddressSanitizer + UndefinedBehaviorSanitizer: unit, calib, compensator, KDL, tracker,
-#    real-time loop and CAN (driver and controller emulator over the in-process bus);
-# 2. ThreadSanitizer: the threaded parts — tracker client and emulator, real-time loop (tracker
-#    thread, embedded emulators), campaign.
-# Left out: the CAN tests under TSan (its slow-down stalls the emulator thread for 4 ms even at
-#    SCHED_FIFO: 2 of 30 runs faulted on feedback timeouts, which is timing, not a race; TSan
-#    reported none), the allocation tests (the counting hook replaces nothing under ASan/TSan),
-#    vcan0 (UML) and the fuzzers (their own ASan build). CI runs this after scripts/test.sh.
+#    real-time loop, campaign and CAN (driver and controller emulator in lockstep on simulated
+#    time, so the sanitizers' slow-down changes no outcome);
+# 2. ThreadSanitizer: the threaded parts — tracker client and emulator, real-time loop and
+#    campaign (tracker worker thread, tracker emulator threads), CAN.
+# Left out: the allocation tests (the counting hook replaces nothing under ASan/TSan), vcan0
+#    (UML) and the fuzzers (their own ASan build). CI runs this after scripts/test.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -19,17 +18,17 @@ configure() {  # dir sanitizers
 ASAN_DIR=${PA10_ASAN_BUILD_DIR:-build-asan}
 configure "$ASAN_DIR" "address;undefined"
 cmake --build "$ASAN_DIR" -j"$(nproc)" --target pa10_unit_tests pa10_calib_tests pa10_compensator_tests \
-  pa10_kdl_tests pa10_tracker_tests pa10_rt_tests pa10_can_tests
+  pa10_kdl_tests pa10_tracker_tests pa10_rt_tests pa10_can_tests pa10_campaign_tests
 (
   cd "$ASAN_DIR"
   ASAN_OPTIONS=detect_leaks=1:check_initialization_order=1:strict_init_order=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    ctest --output-on-failure -j"$(nproc)" -R '^(unit|calib|compensator|kdl|tracker|rt|can):'
+    ctest --output-on-failure -j"$(nproc)" -R '^(unit|calib|compensator|kdl|tracker|rt|can|campaign):'
 )
 
 TSAN_DIR=${PA10_TSAN_BUILD_DIR:-build-tsan}
 configure "$TSAN_DIR" "thread"
-cmake --build "$TSAN_DIR" -j"$(nproc)" --target pa10_tracker_tests pa10_rt_tests pa10_campaign_tests
+cmake --build "$TSAN_DIR" -j"$(nproc)" --target pa10_tracker_tests pa10_rt_tests pa10_campaign_tests pa10_can_tests
 (
   cd "$TSAN_DIR"
-  TSAN_OPTIONS=second_deadlock_stack=1 ctest --output-on-failure -j"$(nproc)" -R '^(tracker|rt|campaign):'
+  TSAN_OPTIONS=second_deadlock_stack=1 ctest --output-on-failure -j"$(nproc)" -R '^(tracker|rt|campaign|can):'
 )

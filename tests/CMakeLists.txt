@@ -22,20 +22,20 @@ target_compile_definitions(pa10_calib_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_S
   PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: " EXTRA_ARGS -w NoTests)
 
-# CAN protocol and driver/emulator over the in-process bus.
+# CAN protocol, and the driver against the controller emulator in lockstep on simulated time at
+# the 2 ms cycle (deterministic: no wall clock, no repeats).
 add_executable(pa10_can_tests test_can.cpp)
-target_link_libraries(pa10_can_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan pa10::firmware_iface pa10_realtime)
-# Timing-sensitive (10 ms cycles here, 3-cycle watchdog): not run beside other tests.
-catch_discover_tests(pa10_can_tests TEST_PREFIX "can: " EXTRA_ARGS -w NoTests PROPERTIES RUN_SERIAL TRUE)
+target_link_libraries(pa10_can_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan pa10::firmware_iface)
+catch_discover_tests(pa10_can_tests TEST_PREFIX "can: " EXTRA_ARGS -w NoTests)
 
 # SMART310 client and emulator over loopback TCP and a pty.
 add_executable(pa10_tracker_tests test_tracker.cpp)
 target_link_libraries(pa10_tracker_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan)
 catch_discover_tests(pa10_tracker_tests TEST_PREFIX "tracker: " EXTRA_ARGS -w NoTests)
 
-# Campaign with the embedded emulators (loopback CAN, 127.0.0.1 TCP tracker).
+# Campaign on the embedded arm in simulated time (127.0.0.1 TCP tracker): deterministic.
 add_executable(pa10_campaign_tests test_campaign.cpp)
-target_link_libraries(pa10_campaign_tests PRIVATE pa10_catch_main pa10_experiment)
+target_link_libraries(pa10_campaign_tests PRIVATE pa10_catch_main pa10_experiment pa10::runtime pa10::vcan)
 target_compile_definitions(pa10_campaign_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(pa10_campaign_tests TEST_PREFIX "campaign: " EXTRA_ARGS -w NoTests)
 
@@ -86,11 +86,12 @@ catch_discover_tests(pa10_compensator_tests TEST_PREFIX "compensator: " EXTRA_AR
 # The real-time loop over the embedded emulators (uses the generated calibration).
 add_executable(pa10_rt_tests test_rt_loop.cpp)
 add_dependencies(pa10_rt_tests pa10_generated_calibration)
-target_link_libraries(pa10_rt_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10_experiment)
+target_link_libraries(pa10_rt_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10_experiment pa10::runtime pa10::vcan)
 target_compile_definitions(pa10_rt_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_GENERATED_CALIBRATION="${PA10_GEN}/calibration_nn.json")
-# Timing-sensitive like the CAN tests: not beside other tests.
-catch_discover_tests(pa10_rt_tests TEST_PREFIX "rt: " EXTRA_ARGS -w NoTests PROPERTIES RUN_SERIAL TRUE)
+# On the embedded arm in simulated time (deterministic); the enforce-policy case uses the wall clock
+# but only refuses to start.
+catch_discover_tests(pa10_rt_tests TEST_PREFIX "rt: " EXTRA_ARGS -w NoTests)
 
 # Integration over a real vcan0: natively if the kernel has CAN, else inside user-mode Linux.
 add_executable(pa10_capture_check capture_check.cpp)
@@ -104,7 +105,7 @@ add_test(NAME "vcan: driver, emulators, campaign and 1000-fault soak as processe
   COMMAND ${PROJECT_SOURCE_DIR}/vcan/scripts/run-in-uml.sh
           "${PROJECT_SOURCE_DIR}/tests/vcan/run_vcan_tests.sh ${CMAKE_BINARY_DIR}")
 set_tests_properties("vcan: driver, emulators, campaign and 1000-fault soak as processes over vcan0 (UML if needed)" PROPERTIES
-  TIMEOUT 2400 RUN_SERIAL TRUE LABELS vcan)
+  TIMEOUT 2400 RUN_SERIAL TRUE LABELS vcan SKIP_RETURN_CODE 77)
 endif()
 
 # libFuzzer runs of the tracker parsers (clang, address + undefined), bounded in time.

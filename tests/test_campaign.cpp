@@ -1,6 +1,8 @@
 // Campaign over the in-process bus with the embedded emulators: interrupted and resumed, the file
 // holds every point exactly once and agrees with an uninterrupted run within tracker noise.
-#include "campaign.hpp"
+#include "embedded.hpp"
+#include "pa10/runtime/campaign.hpp"
+#include "pa10/vcan/sim.hpp"
 #include "pa10/calib/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/ik.hpp"
@@ -14,12 +16,18 @@
 using namespace pa10;
 
 namespace {
-std::vector<tools::CampaignPoint> points(const RobotDescription& r, int n) {
+tools::EmbeddedOptions embedded() {
+  tools::EmbeddedOptions e;
+  e.twin_path = std::string(PA10_SOURCE_DIR) + "/twins/default.yaml";
+  e.sim_pace = 0;  // simulated time as fast as it computes
+  return e;
+}
+std::vector<runtime::CampaignPoint> points(const RobotDescription& r, int n) {
   const KinematicModel m(r.nominal_parameters());
   const JointLimits lim{r.lower_limits(), r.upper_limits()};
   const auto T = calib::tracker_from_base(r.nominal_parameters());
   const auto grid = calib::paper_grid_base();
-  std::vector<tools::CampaignPoint> p;
+  std::vector<runtime::CampaignPoint> p;
   for (int i = 0; i < n; ++i) {
     p.push_back({i, solve_position_ik(m, lim, T * grid[static_cast<std::size_t>(i * 7 % 100)], r.reference_posture_rad,
                                       r.reference_posture_rad).q_rad});
@@ -40,19 +48,25 @@ std::map<int, Vector3d> read_rows(const std::string& path) {
 }  // namespace
 
 TEST_CASE("campaign interrupted and resumed: every point exactly once, equal within noise", "[campaign]") {
-  const std::string twin = std::string(PA10_SOURCE_DIR) + "/twins/default.yaml";
   const auto robot = calib::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
   const auto pts = points(robot, 8);
   const std::string dir = "/tmp/pa10_campaign_" + std::to_string(::getpid());
   std::filesystem::create_directories(dir);
-  tools::CampaignOptions o;
-  o.twin_path = twin;
-  o.quiet = true;
-  o.max_velocity_rad_s = 2.0;
-  o.max_acceleration_rad_s2 = 10.0;
+  runtime::CampaignOptions o;
+  o.run.quiet = true;
+  o.run.max_velocity_rad_s = 2.0;
+  o.run.max_acceleration_rad_s2 = 10.0;
+  auto run = [&](const std::string& file, bool resume, const std::atomic<bool>& stop) {
+    tools::EmbeddedArm arm(robot, o.run, embedded(), true);
+    auto r = runtime::run_campaign(pts, file, resume, arm.link(), o, stop);
+    const auto e = arm.controller().snapshot();
+    CHECK(e.state == fw::State::kSwitchOnDisabled);  // every run ends servo-off
+    CHECK(e.brake_engaged);
+    return r;
+  };
   // Uninterrupted reference.
   std::atomic<bool> never{false};
-  const auto full = tools::run_campaign(robot, pts, dir + "/full.csv", false, o, never);
+  const auto full = run(dir + "/full.csv", false, never);
   REQUIRE(full.measured == 8);
   // Interrupted after about 3 points, then resumed.
   std::atomic<bool> stop{false};
@@ -66,21 +80,72 @@ TEST_CASE("campaign interrupted and resumed: every point exactly once, equal wit
       }
     };
     while (rows() < 3) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     stop = true;
   });
-  const auto first = tools::run_campaign(robot, pts, dir + "/part.csv", false, o, stop);
+  const auto first = run(dir + "/part.csv", false, stop);
   stopper.join();
   CHECK(first.interrupted);
   CHECK(first.measured >= 3);
   CHECK(first.measured < 8);
-  CHECK_THROWS(tools::run_campaign(robot, pts, dir + "/part.csv", false, o, never));  // no silent overwrite
-  const auto second = tools::run_campaign(robot, pts, dir + "/part.csv", true, o, never);
+  CHECK_THROWS_WITH(run(dir + "/part.csv", false, never), Catch::Contains("--resume"));  // no silent overwrite
+  const auto second = run(dir + "/part.csv", true, never);
   CHECK(second.skipped == first.measured);
   CHECK(first.measured + second.measured == 8);
   const auto a = read_rows(dir + "/full.csv"), b = read_rows(dir + "/part.csv");
   REQUIRE(b.size() == 8);
   for (const auto& [id, p] : a) CHECK((b.at(id) - p).norm() < 1e-4);  // tracker noise is ~10 um
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("campaign: a bus failure holds the arm, switches it off, keeps every row, and resume completes", "[campaign][exit-paths]") {
+  const auto robot = calib::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
+  const auto pts = points(robot, 6);
+  const std::string dir = "/tmp/pa10_campaign_fail_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string file = dir + "/m.csv";
+  runtime::CampaignOptions o;
+  o.run.quiet = true;
+  o.run.max_velocity_rad_s = 2.0;
+  o.run.max_acceleration_rad_s2 = 10.0;
+  std::atomic<bool> never{false};
+  for (const auto kind : {vcan::FaultyBus::Kind::kSend, vcan::FaultyBus::Kind::kReceive, vcan::FaultyBus::Kind::kBusOff}) {
+    std::filesystem::remove(file);
+    int runs = 0;
+    for (bool resume = false;; resume = true) {
+      REQUIRE(++runs <= 10);
+      tools::EmbeddedArm arm(robot, o.run, embedded(), true);
+      vcan::FaultyBus bus(*arm.link().bus);
+      auto link = arm.link();
+      link.bus = &bus;
+      // Fail once, in the middle of the move to the next point, in every run but the last.
+      if (runs < 3) bus.fail_when([&, n0 = -1L]() mutable {
+          if (n0 < 0) n0 = bus.sends();
+          return bus.sends() >= n0 + 150 + 40 * runs;
+        }, kind, kind == vcan::FaultyBus::Kind::kSend ? ENOBUFS : EIO);
+      const auto rows_before = std::filesystem::exists(file) ? calib::read_csv(file).size() : 0;
+      bool faulted = false;
+      try {
+        const auto r = runtime::run_campaign(pts, file, resume, link, o, never);
+        CHECK(r.failed == 0);
+      } catch (const runtime::ArmFaulted& e) {
+        faulted = true;
+        INFO(e.what());
+        CHECK((e.fault() == drivers::DriverFault::kSendFailed || e.fault() == drivers::DriverFault::kReceiveFailed ||
+               e.fault() == drivers::DriverFault::kBusOff));
+      }
+      const auto e = arm.controller().snapshot();
+      CHECK(e.state == fw::State::kSwitchOnDisabled);
+      CHECK(e.brake_engaged);
+      CHECK(e.v_rad_s.norm() == 0.0);
+      CHECK(calib::read_csv(file).size() >= rows_before);  // nothing measured is lost
+      CHECK(faulted == bus.triggered());
+      if (!faulted) break;
+    }
+    CHECK(runs == 3);
+    const auto rows = read_rows(file);  // never measured twice (REQUIREd inside)
+    CHECK(rows.size() == pts.size());
+  }
   std::filesystem::remove_all(dir);
 }

@@ -2,12 +2,11 @@
 #include "pa10/drivers/pa10_driver.hpp"
 #include "pa10/firmware_iface/protocol.hpp"
 #include "pa10/vcan/controller_emulator.hpp"
-#include "realtime.hpp"
+#include "pa10/vcan/sim.hpp"
 
 #include <catch2/catch.hpp>
 
-#include <future>
-#include <thread>
+#include <cerrno>
 
 using namespace pa10;
 
@@ -101,79 +100,44 @@ TEST_CASE("CiA 402 state machine and statusword coding", "[can][protocol]") {
 }
 
 namespace {
-/// The in-process tests run the protocol at a 10 ms cycle, not the PA10's 2 ms. Every rule is
-/// counted in cycles (docs/can-protocol.md). On this 2-core VM, idle, the test's threads were
-/// sometimes not scheduled for 5-6 ms even at SCHED_FIFO (the VM's own scheduling): at 2 ms that
-/// is the 3-cycle window, and 8 of 32 runs of this binary failed on it within half an hour. The
-/// 2 ms cycle is exercised by the real-time loop tests (rt:, embedded) and by the vcan suite
-/// natively on a kernel with CAN (20 ms under UML).
-constexpr std::chrono::microseconds kCycle{10000};
-constexpr double kCycleS = std::chrono::duration<double>(kCycle).count();
-constexpr double kCycleMs = 1e3 * kCycleS;
-drivers::DriverConfig driver_config() {
-  drivers::DriverConfig c;
-  c.set_cycle(kCycle);
-  return c;
-}
-vcan::EmulatorConfig emulator_config() {
-  vcan::EmulatorConfig c;
-  c.set_cycle(kCycle);
-  return c;
-}
-struct Rig {
-  std::shared_ptr<drivers::LoopbackHub> hub = drivers::LoopbackHub::create();
-  std::unique_ptr<drivers::CanBus> a = hub->endpoint("driver"), b = hub->endpoint("controller");
-  vcan::ControllerEmulator emu;
-  std::atomic<bool> stop{false};
-  std::thread t;
-  drivers::Pa10Driver drv;
-  /// The driver side (this thread) and the controller side run SCHED_FIFO where granted, as the
-  /// real-time loop and a real controller do; elsewhere they run as they are, and a measured
-  /// stall repeats the test (stalled_into_watchdog).
-  tools::RealtimeScope rt_driver{70};
-  Rig() : emu(*b, emulator_config()), drv(*a, driver_config()) {
-    // Returns once the controller thread is serving: its SCHED_FIFO + mlockall set-up can take
-    // longer than the driver's 3-cycle bring-up allowance (seen under ThreadSanitizer).
-    std::promise<void> serving;
-    auto ready = serving.get_future();
-    t = std::thread([this, &serving] {
-      const tools::RealtimeScope rt_controller(80);
-      serving.set_value();
-      emu.run(stop);
-    });
-    ready.wait();
-  }
-  ~Rig() {
-    stop = true;
-    t.join();
-  }
-  /// The emulator braked on its watchdog (EMCY command-timeout) and a thread measurably was not
-  /// scheduled: the driver did not send for longer than the watchdog window, or the emulator's
-  /// own ticks were more than 1.5 cycles apart. The brake is the safe answer to that, but not
-  /// what a test is about. The driver's side is measured where the watchdog sees it, between two
-  /// sends: a preemption inside cycle() does not show in the test loop's period (once 9.5 ms
-  /// between sends, 5.6 ms in the loop).
-  bool stalled_into_watchdog() const {
-    const double window_ms = kCycleMs * vcan::EmulatorConfig{}.watchdog_cycles;
-    return drv.fault() == drivers::DriverFault::kControllerFault && emu.snapshot().last_error == fw::ErrorCode::kCommandTimeout &&
-           (send_gap_ms() > window_ms || tick_gap_ms() > 1.5 * kCycleMs);
-  }
-  double send_gap_ms() const { return drv.stats().max_send_gap.count() / 1e6; }
-  double tick_gap_ms() const { return emu.snapshot().max_tick_gap.count() / 1e6; }
-  drivers::CycleStatus stream(double seconds, double amp = 0.05) {
+/// The driver and the controller emulator in lockstep on simulated time, at the PA10's 2 ms
+/// cycle (vcan/sim.hpp): every rule counted in cycles is checked exactly, with no dependence on
+/// how the machine schedules threads, and nothing is repeated. The real-time behaviour over a
+/// real vcan0 is the integration suite's (tests/vcan).
+using std::chrono::microseconds;
+using std::chrono::nanoseconds;
+constexpr auto kCycle = std::chrono::microseconds(2000);
+constexpr double kCycleS = 0.002;
+struct SimRig {
+  vcan::SimClock clock;
+  vcan::SimCanHub hub{clock};
+  vcan::SimulatedController ctrl{hub, vcan::EmulatorConfig{}};
+  vcan::ControllerEmulator& emu = ctrl.emulator();
+  std::unique_ptr<drivers::CanBus> raw = hub.endpoint("driver");
+  vcan::FaultyBus bus{*raw};
+  drivers::Pa10Driver drv{bus, drivers::DriverConfig{}, clock};
+  drivers::Pacer pacer{clock, kCycle};
+  /// A frame on the bus from a third node (a scripted misbehaving controller, a tester).
+  std::unique_ptr<drivers::CanBus> other = hub.endpoint("other");
+  long cycles_to_fault = -1;
+  /// Stream a smooth motion for `n` cycles, paced; stops at the first fault (cycles_to_fault).
+  drivers::CycleStatus stream(int n, double amp = 0.05) {
     const Vector7d q0 = drv.feedback().q_rad;
-    auto next = std::chrono::steady_clock::now();
     drivers::CycleStatus s = drivers::CycleStatus::kOk;
-    for (int k = 0; k < seconds / kCycleS; ++k) {
+    for (int k = 0; k < n; ++k) {
       Vector7d q = q0;
       for (int j = 0; j < 7; ++j) q[j] += amp * std::sin(k * kCycleS * 3.0 + j) - amp * std::sin(j);
       s = drv.cycle(q);
-      if (s == drivers::CycleStatus::kFaulted) return s;
-      next += kCycle;
-      std::this_thread::sleep_until(next);
+      pacer.wait();
+      if (s == drivers::CycleStatus::kFaulted) {
+        cycles_to_fault = k + 1;
+        return s;
+      }
     }
     return s;
   }
+  /// Let simulated time pass with nobody commanding.
+  void idle(int cycles) { clock.advance_to(clock.now() + cycles * kCycle); }
 };
 }  // namespace
 
@@ -195,59 +159,206 @@ TEST_CASE("a longer cycle scales the per-cycle step bounds of driver and emulato
   CHECK(e.max_step_rad == Approx(e2));
 }
 
-TEST_CASE("driver and emulator over the in-process bus: bring-up, motion, shutdown", "[can][loopback]") {
-  // A run in which this thread measurably stalled past the watchdog is repeated, at most 3 times.
-  for (int attempt = 0;; ++attempt) {
-    Rig r;
+TEST_CASE("driver and emulator in lockstep at 2 ms: bring-up, motion, shutdown", "[can][sim]") {
+  SimRig r;
+  r.drv.bring_up();
+  CHECK(r.emu.snapshot().state == fw::State::kOperationEnabled);
+  CHECK_FALSE(r.emu.snapshot().brake_engaged);
+  CHECK(r.stream(500) == drivers::CycleStatus::kOk);  // 1 s
+  INFO(r.drv.fault_message());
+  CHECK(r.drv.fault() == drivers::DriverFault::kNone);
+  CHECK(r.drv.stats().missed == 0);
+  CHECK(r.drv.stats().late == 0);
+  CHECK(r.drv.stats().max_send_gap == kCycle);  // paced exactly
+  // The arm follows within a few cycles' travel.
+  CHECK((r.emu.snapshot().q_rad - r.drv.last_target()).cwiseAbs().maxCoeff() < 0.01);
+  CHECK(r.emu.snapshot().watchdog_trips == 0);
+  r.drv.hold_and_shutdown();
+  r.idle(5);
+  CHECK(r.emu.snapshot().state == fw::State::kSwitchOnDisabled);
+  CHECK(r.emu.snapshot().brake_engaged);
+  CHECK(r.emu.snapshot().v_rad_s.norm() == 0.0);
+}
+
+TEST_CASE("the cycle waits for the answer at most feedback_timeout after its SYNC", "[can][sim]") {
+  SimRig r;
+  r.drv.bring_up();
+  r.stream(10);
+  r.emu.inject(vcan::InjectedFault::kStopAnswering, 0);
+  const nanoseconds t0 = r.clock.now();
+  r.drv.cycle(r.drv.last_target());  // answers the last SYNC: on time
+  r.pacer.wait();
+  const nanoseconds sent = r.clock.now();
+  r.drv.cycle(r.drv.last_target());  // no answer: waits until the window closes, no longer
+  const nanoseconds waited = r.clock.now() - sent;
+  CHECK(waited <= std::chrono::duration_cast<nanoseconds>(drivers::DriverConfig{}.feedback_timeout));
+  CHECK(waited >= std::chrono::duration_cast<nanoseconds>(drivers::DriverConfig{}.feedback_timeout) - kCycle);
+  CHECK(r.clock.now() - t0 < 2 * kCycle);
+}
+
+TEST_CASE("watchdog: commands stop -> the emulator brakes after exactly 3 cycles", "[can][sim]") {
+  SimRig r;
+  r.drv.bring_up();
+  CHECK(r.stream(100) != drivers::CycleStatus::kFaulted);
+  r.idle(8);  // the driver "dies"
+  const auto s = r.emu.snapshot();
+  CHECK(s.state == fw::State::kFault);
+  CHECK(s.last_error == fw::ErrorCode::kCommandTimeout);
+  CHECK(s.brake_engaged);
+  CHECK(s.watchdog_trips == 1);
+  // 3 cycles without a command trip on the emulator's 4th tick after the last command.
+  CHECK(s.watchdog_silence > 3 * kCycle);
+  CHECK(s.watchdog_silence <= 4 * kCycle);
+  CHECK(s.brake_time - s.last_command_time == s.watchdog_silence);
+}
+
+TEST_CASE("missed and late answers below the limits are counted, not faults", "[can][sim]") {
+  SimRig r;
+  r.drv.bring_up();
+  r.stream(20);
+  r.emu.inject(vcan::InjectedFault::kDrop, 2);  // 2 < 3 missed cycles
+  CHECK(r.stream(20) != drivers::CycleStatus::kFaulted);
+  CHECK(r.drv.stats().missed == 2);
+  r.emu.inject(vcan::InjectedFault::kDelay, 1, 30);  // one answer 1.5 cycles late
+  CHECK(r.stream(20) != drivers::CycleStatus::kFaulted);
+  INFO(r.drv.fault_message());
+  CHECK(r.drv.fault() == drivers::DriverFault::kNone);
+  CHECK(r.drv.stats().late == 1);
+  CHECK(r.drv.stats().missed == 3);
+  // Two drops, an answer, two drops: the count of missed cycles in a row starts again.
+  r.emu.inject(vcan::InjectedFault::kDrop, 2);
+  r.stream(3);
+  r.emu.inject(vcan::InjectedFault::kDrop, 2);
+  CHECK(r.stream(20) != drivers::CycleStatus::kFaulted);
+}
+
+TEST_CASE("injected faults are named in the cycle the rule says, and the same cycle holds", "[can][sim]") {
+  struct Case {
+    vcan::InjectedFault f;
+    int count, param;
+    drivers::DriverFault expect;
+    long cycles;  ///< cycle() calls from the injection to the one that returns kFaulted
+  };
+  // The injection acts from the next SYNC on. Drop / stop / bus-off: the 3rd cycle without an
+  // answer faults (the cycle after the SYNC that got none reads nothing). Delay by 1.5 cycles:
+  // every answer arrives one cycle late, so 3 missed cycles in a row with late answers. Corrupt,
+  // out-of-range, wrong sequence: the cycle that reads the bad answer.
+  const Case cases[] = {
+      {vcan::InjectedFault::kDrop, 5, 0, drivers::DriverFault::kFeedbackTimeout, 4},
+      {vcan::InjectedFault::kStopAnswering, 0, 0, drivers::DriverFault::kFeedbackTimeout, 4},
+      {vcan::InjectedFault::kBusOff, 10, 0, drivers::DriverFault::kFeedbackTimeout, 4},
+      {vcan::InjectedFault::kDelay, 40, 30, drivers::DriverFault::kLateFeedback, 4},
+      {vcan::InjectedFault::kCorrupt, 1, 0, drivers::DriverFault::kWrongDlc, 2},
+      {vcan::InjectedFault::kOutOfRange, 1, 0, drivers::DriverFault::kOutOfRange, 2},
+      {vcan::InjectedFault::kWrongSequence, 1, 0, drivers::DriverFault::kSequenceGap, 2},
+  };
+  for (const auto& c : cases) {
+    SimRig r;
     r.drv.bring_up();
-    CHECK(r.emu.snapshot().state == fw::State::kOperationEnabled);
-    CHECK_FALSE(r.emu.snapshot().brake_engaged);
-    r.stream(1.0);
-    if (r.stalled_into_watchdog() && attempt < 3) {
-      WARN("stalled: " << r.send_gap_ms() << " ms between two sends, " << r.tick_gap_ms() << " ms between two emulator ticks, emulator braked; repeating");
-      continue;
+    r.stream(50);
+    r.emu.inject(c.f, c.count, c.param);
+    const auto s = r.stream(150);
+    INFO("fault " << static_cast<int>(c.f) << ": " << r.drv.fault_message());
+    CHECK(s == drivers::CycleStatus::kFaulted);
+    CHECK(r.drv.fault() == c.expect);
+    CHECK(r.cycles_to_fault == c.cycles);
+    CHECK(r.drv.fault_message().rfind(std::string(drivers::to_string(c.expect)), 0) == 0);
+    // The faulting cycle sent quick stop: the emulator is stopping, not following.
+    r.idle(1);
+    const auto e0 = r.emu.snapshot();
+    CHECK((e0.state == fw::State::kQuickStopActive || e0.state == fw::State::kFault));
+    const Vector7d held = r.drv.last_target();
+    for (int i = 0; i < 20; ++i) {
+      r.drv.cycle(held + Vector7d::Constant(0.001 * i));  // further targets are not sent
+      r.pacer.wait();
     }
-    INFO("largest send gap " << r.send_gap_ms() << " ms, largest tick gap " << r.tick_gap_ms() << " ms; " << r.drv.fault_message());
-    CHECK(r.drv.fault() == drivers::DriverFault::kNone);
-    CHECK(r.drv.stats().cycles > 0.9 * 1.0 / kCycleS);
-    // The arm follows: the actual position is within a few cycles' travel of the target.
-    CHECK((r.emu.snapshot().q_rad - r.drv.last_target()).cwiseAbs().maxCoeff() < 0.01);
+    CHECK((r.drv.last_target() - held).norm() == 0.0);
     r.drv.hold_and_shutdown();
-    std::this_thread::sleep_for(kCycle * 5);
-    CHECK(r.emu.snapshot().state == fw::State::kSwitchOnDisabled);
-    CHECK(r.emu.snapshot().brake_engaged);
-    break;
+    r.idle(10);
+    const auto e = r.emu.snapshot();
+    CHECK(e.v_rad_s.norm() == 0.0);  // standing still
+    CHECK(e.brake_engaged);
+    CHECK((e.state == fw::State::kSwitchOnDisabled || e.state == fw::State::kFault));  // servo off
   }
 }
 
-TEST_CASE("watchdog: commands stop -> the emulator brakes within 3 cycles", "[can][loopback]") {
-  // Repeated (at most 3 times) when measurably not about the watchdog's logic: the test thread
-  // stalled into the watchdog while still streaming, or the emulator's own thread was not
-  // scheduled for more than 1.5 cycles (its tick then comes late, and so does the brake).
-  for (int attempt = 0;; ++attempt) {
-    Rig r;
+TEST_CASE("frames the controller never sends are faults, heartbeat and the test hook are not", "[can][sim]") {
+  for (const auto& [frame, expect] : std::vector<std::pair<fw::Frame, drivers::DriverFault>>{
+           {fw::Frame{0x123, 8, {}}, drivers::DriverFault::kUnknownId},
+           {fw::encode_sync(5), drivers::DriverFault::kUnknownId},  // a second SYNC producer
+           {fw::Frame{fw::kIdEmcy, 3, {}}, drivers::DriverFault::kWrongDlc},
+           {fw::encode_emcy({fw::ErrorCode::kJointLimit, 1, 4, 0}), drivers::DriverFault::kControllerFault},
+           {fw::encode_heartbeat(fw::NmtState::kOperational), drivers::DriverFault::kNone},
+           {fw::Frame{fw::kIdFaultInject, 8, {}}, drivers::DriverFault::kNone},
+       }) {
+    SimRig r;
     r.drv.bring_up();
-    const auto streamed = r.stream(0.2);
-    std::this_thread::sleep_for(kCycle * 8);  // the driver "dies"
-    const auto s = r.emu.snapshot();
-    if (r.stalled_into_watchdog() && attempt < 3) {
-      WARN("stalled: " << r.send_gap_ms() << " ms between two sends, " << r.tick_gap_ms() << " ms between two emulator ticks; repeating");
-      continue;
-    }
-    INFO("largest send gap " << r.send_gap_ms() << " ms, largest tick gap " << r.tick_gap_ms() << " ms");
-    CHECK(streamed != drivers::CycleStatus::kFaulted);
-    CHECK(s.state == fw::State::kFault);
-    CHECK(s.last_error == fw::ErrorCode::kCommandTimeout);
-    CHECK(s.brake_engaged);
-    CHECK(s.watchdog_trips == 1);
-    const double reaction_ms = s.watchdog_silence.count() / 1e6;
-    INFO("reaction " << reaction_ms << " ms");
-    CHECK(reaction_ms > 3 * kCycleMs);
-    CHECK(reaction_ms <= 4 * kCycleMs + 0.5);  // 3 cycles + one tick of the emulator's clock (+ 0.5 ms scheduling)
-    // The silence is the time from the last command to the brake.
-    CHECK(std::chrono::duration<double, std::milli>(s.brake_time - s.last_command_time).count() == Approx(reaction_ms));
-    break;
+    r.stream(10);
+    r.other->send(frame);
+    r.stream(5);
+    INFO("frame 0x" << std::hex << frame.id << ": " << r.drv.fault_message());
+    CHECK(r.drv.fault() == expect);
+    if (expect == drivers::DriverFault::kNone) continue;
+    // Sent at a cycle boundary, after that cycle's read: it arrives during the first cycle's
+    // period and the second cycle reads it.
+    CHECK(r.cycles_to_fault == 2);
   }
+}
+
+TEST_CASE("a failing bus is a driver fault, never an exception, and the arm still ends servo-off", "[can][sim]") {
+  struct Case {
+    const char* what;
+    std::function<void(vcan::FaultyBus&)> arm;
+    drivers::DriverFault expect;
+  };
+  const Case cases[] = {
+      {"send fails (ENOBUFS)", [](vcan::FaultyBus& b) { b.fail_send(b.sends() + 3, ENOBUFS); }, drivers::DriverFault::kSendFailed},
+      {"send fails (ENETDOWN)", [](vcan::FaultyBus& b) { b.fail_send(b.sends() + 1, ENETDOWN); }, drivers::DriverFault::kSendFailed},
+      {"receive fails", [](vcan::FaultyBus& b) { b.fail_receive(b.receives() + 2, EIO); }, drivers::DriverFault::kReceiveFailed},
+      {"bus-off error frame", [](vcan::FaultyBus& b) { b.bus_off_at_receive(b.receives() + 1); }, drivers::DriverFault::kBusOff},
+  };
+  for (const auto& c : cases) {
+    SimRig r;
+    r.drv.bring_up();
+    r.stream(20);
+    c.arm(r.bus);
+    CHECK(r.stream(20) == drivers::CycleStatus::kFaulted);
+    INFO(c.what << ": " << r.drv.fault_message());
+    CHECK(r.drv.fault() == c.expect);
+    r.drv.hold_and_shutdown();
+    r.idle(10);
+    const auto e = r.emu.snapshot();
+    CHECK(e.brake_engaged);
+    CHECK(e.v_rad_s.norm() == 0.0);
+    CHECK((e.state == fw::State::kSwitchOnDisabled || e.state == fw::State::kFault));
+  }
+  // A bus that went away for good: hold_and_shutdown() returns, and the controller's watchdog
+  // brakes the arm.
+  SimRig r;
+  r.drv.bring_up();
+  r.stream(20);
+  r.bus.fail_sends_from(r.bus.sends() + 1, ENETDOWN);
+  CHECK(r.stream(5) == drivers::CycleStatus::kFaulted);
+  r.drv.hold_and_shutdown();
+  r.idle(10);
+  CHECK(r.emu.snapshot().last_error == fw::ErrorCode::kCommandTimeout);
+  CHECK(r.emu.snapshot().brake_engaged);
+}
+
+TEST_CASE("targets beyond the step bound or the limits are refused, the previous one is sent", "[can][sim]") {
+  SimRig r;
+  r.drv.bring_up();
+  r.stream(5);
+  const Vector7d q = r.drv.last_target();
+  CHECK(r.drv.cycle(q + Vector7d::Constant(0.02)) == drivers::CycleStatus::kTargetRefused);
+  CHECK(r.drv.last_target() == q);
+  Vector7d nan = q;
+  nan[3] = std::numeric_limits<double>::quiet_NaN();
+  r.pacer.wait();
+  CHECK(r.drv.cycle(nan) == drivers::CycleStatus::kTargetRefused);
+  r.pacer.wait();
+  CHECK(r.drv.cycle(q + Vector7d::Constant(0.005)) == drivers::CycleStatus::kOk);
+  CHECK(r.drv.stats().refused == 2);
 }
 
 TEST_CASE("a late answer split across two cycles is completed and counted late, not lost", "[can][loopback]") {
@@ -271,51 +382,3 @@ TEST_CASE("a late answer split across two cycles is completed and counted late, 
   CHECK(drv.feedback().q_rad[6] == fw::to_rad(700));
 }
 
-TEST_CASE("injected faults are reported by name and the arm ends held", "[can][loopback]") {
-  struct Case {
-    vcan::InjectedFault f;
-    int count;
-    int param;
-    drivers::DriverFault expect;
-  };
-  const Case cases[] = {
-      {vcan::InjectedFault::kDrop, 5, 0, drivers::DriverFault::kFeedbackTimeout},
-      {vcan::InjectedFault::kDelay, 40, static_cast<int>(15 * kCycleMs), drivers::DriverFault::kLateFeedback},  // 1.5 cycles
-      {vcan::InjectedFault::kCorrupt, 1, 0, drivers::DriverFault::kWrongDlc},
-      {vcan::InjectedFault::kBusOff, 10, 0, drivers::DriverFault::kFeedbackTimeout},
-      {vcan::InjectedFault::kStopAnswering, 0, 0, drivers::DriverFault::kFeedbackTimeout},
-      {vcan::InjectedFault::kOutOfRange, 1, 0, drivers::DriverFault::kOutOfRange},
-      {vcan::InjectedFault::kWrongSequence, 1, 0, drivers::DriverFault::kSequenceGap},
-  };
-  for (const auto& c : cases) {
-    // A stall of this test thread longer than the emulator's watchdog window makes the emulator
-    // brake first (EMCY command-timeout): the safe answer, but not the fault under test. Such a
-    // run is repeated, only when the stall is measured (Rig::stalled_into_watchdog), at most 3 times.
-    for (int attempt = 0;; ++attempt) {
-      Rig r;
-      r.drv.bring_up();
-      r.stream(0.1);
-      r.emu.inject(c.f, c.count, c.param);
-      const auto s = r.stream(0.3);
-      const double send_gap_ms = r.send_gap_ms();
-      if (r.stalled_into_watchdog() && attempt < 3) {
-        WARN("fault " << static_cast<int>(c.f) << ": stalled, " << send_gap_ms << " ms between two sends, " << r.tick_gap_ms()
-                       << " ms between two emulator ticks, emulator braked first; repeating");
-        continue;
-      }
-      INFO("fault " << static_cast<int>(c.f) << ": driver says " << r.drv.fault_message() << " (largest send gap " << send_gap_ms
-                    << " ms; emulator: largest tick gap " << r.tick_gap_ms() << " ms, watchdog silence "
-                    << r.emu.snapshot().watchdog_silence.count() / 1e6 << " ms)");
-      CHECK(s == drivers::CycleStatus::kFaulted);
-      CHECK(r.drv.fault() == c.expect);
-      const Vector7d held = r.drv.last_target();
-      for (int i = 0; i < 20; ++i) r.drv.cycle(held + Vector7d::Constant(0.001 * i));  // further targets are not sent
-      CHECK((r.drv.last_target() - held).norm() == 0.0);
-      std::this_thread::sleep_for(kCycle * 10);
-      const auto e = r.emu.snapshot();
-      CHECK(e.v_rad_s.norm() < 1e-9);  // standing still
-      CHECK(e.brake_engaged);
-      break;
-    }
-  }
-}

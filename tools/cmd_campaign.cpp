@@ -1,8 +1,9 @@
 // pa10cal campaign / demo.
-#include "campaign.hpp"
+#include "pa10/runtime/campaign.hpp"
 #include "commands.hpp"
+#include "embedded.hpp"
 #include "experiment.hpp"
-#include "rt_loop.hpp"
+#include "pa10/runtime/rt_loop.hpp"
 #include "soak.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/robot_io.hpp"
@@ -16,6 +17,7 @@
 #include <memory>
 
 namespace pa10::tools {
+using namespace runtime;
 
 
 namespace {
@@ -59,9 +61,10 @@ void add_campaign_commands(CLI::App& app, Action& run) {
     std::string robot = shipped_robot("pa10-7c"), targets, joints, out, frame = "tracker", report = "report";
     bool resume = false;
     CampaignOptions c;
+    EmbeddedOptions e;
   };
   auto o = std::make_shared<Opts>();
-  o->c.twin_path = shipped_twin();
+  o->e.twin_path = shipped_twin();
   auto* cp = app.add_subcommand(
       "campaign",
       "Measure a point set: for each target, nominal IK, a smooth joint trajectory (velocity/acceleration limits) streamed "
@@ -74,16 +77,10 @@ void add_campaign_commands(CLI::App& app, Action& run) {
                  "Postures CSV (q1_rad..q7_rad), driven as they are (e.g. `select-points --candidates` output)")
       ->excludes(tg);
   cp->add_option("--frame", o->frame, "Frame of the targets: tracker or base")->check(CLI::IsMember({"tracker", "base"}))->capture_default_str();
-  cp->add_option("--can", o->c.can, "loopback, vcan0, can0, …")->capture_default_str();
-  cp->add_option("--tracker", o->c.tracker, "tcp://HOST:PORT or serial:/dev/… (default with loopback: embedded emulator)");
-  cp->add_option("--twin", o->c.twin_path, "Digital twin of the embedded emulators")->capture_default_str();
+  add_run_options(*cp, o->c.run, "loopback (the embedded emulators), vcan0, can0, …");
+  add_embedded_options(*cp, o->e);
   cp->add_option("--out", o->out, "Measurements CSV (point_id, q1_rad..q7_rad, x_mm..z_mm)")->required();
   cp->add_flag("--resume", o->resume, "Continue an interrupted campaign in --out");
-  cp->add_option("--seed", o->c.seed, "Tracker noise seed (embedded)")->capture_default_str();
-  cp->add_option("--cycle-us", o->c.cycle_us, "Bus cycle over SocketCAN (2000 on the PA10; longer only for slow test kernels)")
-      ->check(CLI::Range(500, 100000))
-      ->capture_default_str();
-  cp->add_option("--max-velocity", o->c.max_velocity_rad_s, "Joint velocity bound of the trajectories, rad/s")->capture_default_str();
   cp->callback([o, &run] {
     run = [o] {
       std::signal(SIGINT, on_sigint);
@@ -98,7 +95,8 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       } else {
         throw Error("campaign: give --targets or --joints");
       }
-      const auto r = run_campaign(robot, points, o->out, o->resume, o->c, g_stop);
+      const auto conn = connect(robot, o->c.run, o->e, true);
+      const auto r = run_campaign(points, o->out, o->resume, conn.link, o->c, g_stop);
       std::printf("campaign: %d measured, %d already in the file, %d failed, %.1f s%s\n", r.measured, r.skipped, r.failed, r.seconds,
                   r.interrupted ? " (interrupted: resume with --resume)" : "");
       return r.interrupted ? 130 : (r.failed ? 1 : 0);
@@ -110,8 +108,8 @@ void add_campaign_commands(CLI::App& app, Action& run) {
     SoakOptions s;
   };
   auto sko = std::make_shared<SoakOpts>();
-  sko->s.campaign.can = "vcan0";
-  sko->s.campaign.max_velocity_rad_s = 0.5;
+  sko->s.campaign.run.can = "vcan0";
+  sko->s.campaign.run.max_velocity_rad_s = 0.5;
   auto* sk = app.add_subcommand(
       "soak",
       "Fault soak over SocketCAN against the emulator processes: campaign passes over --targets while a seeded injector "
@@ -122,10 +120,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
   sk->add_option("--robot", sko->robot, "Robot description")->capture_default_str();
   sk->add_option("--targets", sko->targets, "Targets CSV (x_mm,y_mm,z_mm, tracker frame)")->required();
   sk->add_option("--out", sko->out, "Measurements CSV (replaced)")->required();
-  sk->add_option("--can", sko->s.campaign.can, "SocketCAN interface")->capture_default_str();
-  sk->add_option("--tracker", sko->s.campaign.tracker, "tcp://HOST:PORT of the tracker emulator")->required();
-  sk->add_option("--cycle-us", sko->s.campaign.cycle_us, "Bus cycle")->check(CLI::Range(500, 100000))->capture_default_str();
-  sk->add_option("--max-velocity", sko->s.campaign.max_velocity_rad_s, "Joint velocity bound, rad/s")->capture_default_str();
+  add_run_options(*sk, sko->s.campaign.run, "SocketCAN interface with the emulator processes on it");
   sk->add_option("--faults", sko->s.faults, "Faults to inject")->check(CLI::Range(1, 1000000))->capture_default_str();
   sk->add_option("--seed", sko->s.seed, "Injector seed")->capture_default_str();
   sk->add_option("--max-seconds", sko->s.max_seconds, "Give up after this long")->capture_default_str();
@@ -147,36 +142,34 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       "emulated arm with each method's compensation and measured by the emulated tracker -> the Table II equivalent and a "
       "report folder (index.html with plots).");
   demo->add_option("--report", o->report, "Report folder")->capture_default_str();
-  demo->add_option("--twin", o->c.twin_path, "Digital twin")->capture_default_str();
-  demo->add_option("--can", o->c.can,
-                   "loopback (the embedded emulators), or a SocketCAN interface with pa10-controller-emulator and "
-                   "pa10-tracker-emulator running as processes on it (give --tracker then)")
-      ->capture_default_str();
-  demo->add_option("--tracker", o->c.tracker, "tcp://HOST:PORT of the tracker emulator (with a SocketCAN --can)");
-  demo->add_option("--cycle-us", o->c.cycle_us, "Bus cycle over SocketCAN (2000; longer only for slow test kernels)")
-      ->check(CLI::Range(500, 100000))
-      ->capture_default_str();
+  add_run_options(*demo, o->c.run,
+                  "loopback (the embedded emulators), or a SocketCAN interface with pa10-controller-emulator and "
+                  "pa10-tracker-emulator running as processes on it (give --tracker then)");
+  add_embedded_options(*demo, o->e);
   demo->callback([o, &run] {
     run = [o] {
       std::signal(SIGINT, on_sigint);
       const auto t0 = std::chrono::steady_clock::now();
       // The demo's arm is the twin's robot.
-      const auto robot = calib::load_robot_yaml(vcan::load_twin_config(o->c.twin_path).robot_path);
+      const auto robot = calib::load_robot_yaml(vcan::load_twin_config(o->e.twin_path).robot_path);
       std::filesystem::create_directories(o->report);
       CampaignOptions c = o->c;
-      c.readings = 3;
-      c.quiet = false;
-      c.max_velocity_rad_s = 2.0;  // the demo moves briskly; the emulated joints allow twice this
-      c.max_acceleration_rad_s2 = 10.0;
+      c.run.readings = 3;
+      c.run.quiet = false;
+      c.run.max_velocity_rad_s = 2.0;  // the demo moves briskly; the emulated joints allow twice this
+      c.run.max_acceleration_rad_s2 = 10.0;
       const auto T = calib::tracker_from_base(robot.nominal_parameters());
       const std::string grid_csv = o->report + "/grid_measurements.csv";
       std::filesystem::remove(grid_csv);
-      if (c.can != "loopback" && c.tracker.empty()) throw Error("demo: with --can " + c.can + " give --tracker tcp://HOST:PORT");
-      std::printf("demo: 1/3 campaign on the 100-point teaching grid (CAN %s, tracker %s)\n", c.can.c_str(),
-                  c.tracker.empty() ? "tcp://127.0.0.1 (embedded)" : c.tracker.c_str());
+      if (c.run.can != "loopback" && c.run.tracker.empty()) throw Error("demo: with --can " + c.run.can + " give --tracker tcp://HOST:PORT");
+      std::printf("demo: 1/3 campaign on the 100-point teaching grid (CAN %s%s, tracker %s)\n", c.run.can.c_str(),
+                  c.run.can == "loopback" ? (o->e.wall_clock ? ", wall clock" : ", simulated time") : "",
+                  c.run.tracker.empty() ? "tcp://127.0.0.1 (embedded)" : c.run.tracker.c_str());
       std::fflush(stdout);
-      const auto grid = run_campaign(robot, points_from_targets(robot, calib::transform(T, calib::paper_grid_base())), grid_csv, false, c,
-                                     g_stop);
+      const auto grid = [&] {
+        const auto conn = connect(robot, c.run, o->e, true);
+        return run_campaign(points_from_targets(robot, calib::transform(T, calib::paper_grid_base())), grid_csv, false, conn.link, c, g_stop);
+      }();
       if (grid.interrupted) return 130;
       std::printf("demo: %d points measured in %.1f s -> %s\n", grid.measured, grid.seconds, grid_csv.c_str());
       std::printf("demo: 2/3 calibration: geometric, Method I, Method II network\n");
@@ -211,22 +204,17 @@ void add_campaign_commands(CLI::App& app, Action& run) {
           const auto params = calib::make_compensator_params(cal);
           const auto program = program_through(targets, 0.4, 4);
           RtOptions ro;
-          ro.twin_path = c.twin_path;
-          ro.can = c.can;
-          ro.tracker = c.tracker;
-          ro.cycle_us = c.cycle_us;
-          ro.seed = c.seed * 100u + static_cast<unsigned>(trial);
+          ro.run = c.run;
+          ro.run.quiet = true;
           ro.policy = RtPolicy::kIgnore;
-          ro.quiet = true;
-          ro.readings = c.readings;
-          ro.max_velocity_rad_s = c.max_velocity_rad_s;
-          ro.max_acceleration_rad_s2 = c.max_acceleration_rad_s2;
-          ro.embedded_timing_cycles = c.embedded_timing_cycles;
+          EmbeddedOptions eo = o->e;
+          eo.seed = o->e.seed * 100u + static_cast<unsigned>(trial);
           const std::string stem = o->report + "/trial" + std::to_string(trial) + "_" + cal.method;
           ro.measurements_csv = stem + ".csv";
           ro.log_csv = stem + "_cycles.csv";
           std::filesystem::remove(ro.measurements_csv);
-          const auto r = run_program(robot, params, program, ro, g_stop);
+          const auto conn = connect(robot, ro.run, eo, true);
+          const auto r = run_program(params, program, conn.link, ro, g_stop);
           if (g_stop) return 130;
           if (!r.completed) std::printf("demo: trial %d, %s: %s\n", trial, cal.method.c_str(), r.abort_reason.c_str());
           TrialErrors te;
@@ -251,8 +239,11 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       }
       std::printf("%s", format_table(er).c_str());
       // The real-time loop's own numbers for every trial run.
-      std::string rt_table = "Real-time loop (" + std::to_string(c.can == "loopback" ? 2000 : c.cycle_us) + " us cycle, CAN " + c.can +
-                             "; this machine is not a real-time one):\n"
+      const bool simulated = c.run.can == "loopback" && !o->e.wall_clock;
+      std::string rt_table = "Real-time loop (" + std::to_string(c.run.can == "loopback" ? 2000 : c.run.cycle_us) + " us cycle, CAN " +
+                             c.run.can +
+                             (simulated ? "; simulated time: periods exact by construction, compensator times measured):\n"
+                                        : "; this machine is not a real-time one):\n") +
                              "trial method      cycles  period p99/max [us]  overruns  missed fb  compensator median/p99/max [us]\n";
       for (const auto& x : rt_stats) {
         char b[256];
@@ -267,8 +258,8 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       std::printf("demo: OI vs verification error for 8-point sets (GA, 1000 generations)\n");
       std::fflush(stdout);
       SelectionExperimentOptions so;
-      so.twin_path = c.twin_path;
-      so.seed = c.seed;
+      so.twin_path = o->e.twin_path;
+      so.seed = o->e.seed;
       so.ks = {8};
       so.quiet = true;
       const auto sel = run_selection_experiment(so);
@@ -289,7 +280,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       {
         std::ofstream html(o->report + "/index.html");
         html << "<!doctype html><html><head><meta charset='utf-8'><title>pa10cal demo report</title></head><body>\n"
-             << "<h1>pa10cal demo: PA10-7C digital twin, CAN " << c.can << ", emulated SMART310</h1>\n<pre>" << format_table(er) << "</pre>\n"
+             << "<h1>pa10cal demo: PA10-7C digital twin, CAN " << c.run.can << ", emulated SMART310</h1>\n<pre>" << format_table(er) << "</pre>\n"
              << "<h2>Fig. 10: error along the Trial 1 circle</h2><img src='fig10_trial1.png'>\n"
              << "<h2>Error histograms, Trial 1</h2><img src='histogram_trial1.png'>\n"
              << "<h2>Real-time loop</h2><pre>" << rt_table << "</pre><p>Per-cycle logs: trial*_*_cycles.csv.</p>\n"

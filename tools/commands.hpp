@@ -1,8 +1,12 @@
 #pragma once
 // Subcommand registration for the pa10cal CLI (one file per group of commands).
+#include "pa10/compensator/robot.hpp"
+#include "pa10/runtime/session.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <memory>
 #include <string>
 
 namespace pa10::tools {
@@ -16,11 +20,28 @@ void add_points_commands(CLI::App& app, Action& run);
 void add_drive_commands(CLI::App& app, Action& run);
 void add_campaign_commands(CLI::App& app, Action& run);
 void add_run_commands(CLI::App& app, Action& run);
+
+/// Opens the link of a run (the returned pointer keeps the bus, or the embedded arm, alive).
+using Connector = std::function<std::shared_ptr<runtime::ArmLink>(const RobotDescription&, const runtime::RunOptions&, bool need_tracker)>;
+/// The production connector: SocketCAN on --can, the monotonic clock (pa10rt's only one).
+Connector socketcan_connector();
+/// What differs between `pa10cal run` and the pa10rt program: the default bus, options of
+/// their own (pa10cal: the embedded arm's), and how the link is opened.
+struct RunCommandContext {
+  std::string default_can = "can0";
+  std::string can_help = "SocketCAN interface (can0, vcan0, …)";
+  std::function<void(CLI::App&)> add_options;
+  Connector connect = socketcan_connector();
+};
 /// The real-time loop's options and action on `cmd` (pa10cal run, and the pa10rt program).
-void setup_run_command(CLI::App& cmd, Action& run);
+void setup_run_command(CLI::App& cmd, Action& run, const RunCommandContext& ctx);
+/// pa10cal's context for `run` (the embedded default; pa10cal only).
+RunCommandContext embedded_run_context();
+/// The options every command that moves the arm shares (--can, --tracker, --cycle-us, speeds).
+void add_run_options(CLI::App& cmd, runtime::RunOptions& o, const std::string& can_help);
 
 /// Parse, run the selected action, and turn errors into one line on stderr and an exit code
-/// (2: CAN, file or set-up error; 3: anything unexpected).
+/// (2: any pa10::Error: CAN, tracker, file or set-up; 3: anything unexpected).
 int parse_and_run(CLI::App& app, Action& run, int argc, char** argv, const char* program);
 
 /// Default path of a shipped robot description (robots/<name>.yaml in the source tree).

@@ -1,11 +1,20 @@
 #pragma once
-// The embedded default ("--can loopback"): the controller emulator on an in-process CAN bus and
-// the tracker emulator on 127.0.0.1 TCP, both answering from one digital twin. Used by the
-// campaign, the real-time loop and the demo so that they run on any machine.
+// The embedded default ("--can loopback", pa10cal only; pa10rt links none of this): the
+// controller emulator on an in-process CAN bus and the tracker emulator on 127.0.0.1 TCP, both
+// answering from one digital twin, so that the campaign, the real-time loop and the demo run on
+// any machine.
+//
+// Time: by default the bus and the emulated controller run on simulated time, in lockstep with
+// the driver (vcan/sim.hpp): deterministic, the protocol's own limits (3 cycles), whatever the
+// machine's scheduling. `--clock wall` runs the emulator on its own thread against the wall
+// clock instead; this machine is not a real-time one (a plain 2 ms sleep loop here sees 14-16 ms
+// stalls), so that mode widens the driver's and the emulator's timing limits to
+// `wall_timing_cycles`.
 #include "pa10/compensator/robot.hpp"
 #include "pa10/drivers/can_bus.hpp"
-#include "pa10/drivers/pa10_driver.hpp"
+#include "pa10/runtime/session.hpp"
 #include "pa10/vcan/controller_emulator.hpp"
+#include "pa10/vcan/sim.hpp"
 #include "pa10/vcan/tracker_emulator.hpp"
 #include "pa10/vcan/twin.hpp"
 
@@ -17,54 +26,62 @@
 namespace pa10::tools {
 
 struct EmbeddedOptions {
-  std::string twin_path;
-  unsigned seed = 1;             ///< tracker noise
-  double max_velocity_rad_s = 2.0, max_acceleration_rad_s2 = 20.0;  ///< the emulated joints
-  int watchdog_cycles = 3;
-  bool tracker = true;           ///< start the tracker emulator
+  std::string twin_path;   ///< the emulators' digital twin
+  unsigned seed = 1;       ///< tracker noise
+  bool wall_clock = false; ///< the emulator on its own thread, real time (see above)
+  /// Timing tolerance of the wall-clock mode in cycles (watchdog, missed and late feedback).
+  int wall_timing_cycles = 25;
+  /// Simulated time: 1 = never ahead of the wall clock (the CLI's default: a run takes as long as
+  /// on the arm), 0 = as fast as it computes (the tests).
+  double sim_pace = 1.0;
 };
 
-class EmbeddedSystem {
+class EmbeddedArm {
  public:
-  EmbeddedSystem(const RobotDescription& robot, const EmbeddedOptions& o);
-  ~EmbeddedSystem();
-  EmbeddedSystem(const EmbeddedSystem&) = delete;
-  EmbeddedSystem& operator=(const EmbeddedSystem&) = delete;
-  /// The driver's end of the in-process bus (call once).
-  std::unique_ptr<drivers::CanBus> driver_bus();
-  /// "tcp://127.0.0.1:PORT" of the tracker emulator (empty without one).
-  const std::string& tracker_address() const { return tracker_address_; }
-  vcan::ControllerEmulator& controller() { return *ctrl_; }
+  /// The emulated joints allow twice the run's velocity bound and four times its acceleration
+  /// bound; the tracker emulator is started when `need_tracker` and no --tracker is given.
+  EmbeddedArm(const RobotDescription& robot, const runtime::RunOptions& run, const EmbeddedOptions& e, bool need_tracker);
+  ~EmbeddedArm();
+  EmbeddedArm(const EmbeddedArm&) = delete;
+  EmbeddedArm& operator=(const EmbeddedArm&) = delete;
+  const runtime::ArmLink& link() const { return link_; }
+  vcan::ControllerEmulator& controller() { return sim_ctrl_ ? sim_ctrl_->emulator() : *ctrl_; }
   vcan::TrackerEmulator* tracker() { return tracker_.get(); }
   const vcan::DigitalTwin& twin() const { return *twin_; }
 
  private:
   std::unique_ptr<vcan::DigitalTwin> twin_;
+  // Simulated time.
+  std::unique_ptr<vcan::SimClock> clock_;
+  std::unique_ptr<vcan::SimCanHub> sim_hub_;
+  std::unique_ptr<vcan::SimulatedController> sim_ctrl_;
+  // Wall clock.
   std::shared_ptr<drivers::LoopbackHub> hub_;
-  std::unique_ptr<drivers::CanBus> ctrl_bus_, drv_bus_;
+  std::unique_ptr<drivers::CanBus> ctrl_bus_;
   std::unique_ptr<vcan::ControllerEmulator> ctrl_;
-  std::unique_ptr<vcan::TrackerEmulator> tracker_;
-  std::string tracker_address_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
+  // Both.
+  std::unique_ptr<drivers::CanBus> drv_bus_;
+  std::unique_ptr<vcan::TrackerEmulator> tracker_;
+  runtime::ArmLink link_;
 };
 
-/// The driver settings of a run: the robot's joint limits; on "loopback" the embedded timing slack
-/// (in cycles) and the 2 ms cycle, over SocketCAN the driver's own limits and `cycle_us`.
-drivers::DriverConfig run_driver_config(const RobotDescription& robot, const std::string& can, int cycle_us,
-                                        int embedded_timing_cycles);
-
-/// The bus and the tracker address of a run. For "loopback": an EmbeddedSystem whose emulated
-/// joints allow twice the run's velocity bound and four times its acceleration bound, and whose
-/// tracker emulator is started when `need_tracker` and no address is given. Otherwise a
-/// SocketCAN bus on `can` and the given tracker address.
-struct RunConnections {
-  std::unique_ptr<EmbeddedSystem> embedded;  // declared first: outlives the bus
-  std::unique_ptr<drivers::CanBus> bus;
-  std::string tracker;
+/// The link of a run, as --can picks it: "loopback" is the embedded arm, anything else a
+/// SocketCAN interface with the given tracker address.
+struct Connection {
+  std::unique_ptr<EmbeddedArm> embedded;
+  runtime::SocketCanLink socketcan;
+  runtime::ArmLink link;
 };
-RunConnections connect_run(const RobotDescription& robot, const std::string& can, const std::string& tracker,
-                           const std::string& twin_path, unsigned seed, double max_velocity_rad_s, double max_acceleration_rad_s2,
-                           int embedded_timing_cycles, bool need_tracker);
+Connection connect(const RobotDescription& robot, const runtime::RunOptions& run, const EmbeddedOptions& e, bool need_tracker);
 
+}  // namespace pa10::tools
+
+namespace CLI {
+class App;
+}
+namespace pa10::tools {
+/// --twin, --seed, --clock sim|wall on `cmd` (pa10cal's commands that move the arm).
+void add_embedded_options(CLI::App& cmd, EmbeddedOptions& e);
 }  // namespace pa10::tools

@@ -2,6 +2,7 @@
 #include "commands.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/drivers/can_bus.hpp"
+#include "pa10/drivers/tracker_client.hpp"
 
 #include <cstdio>
 #include <exception>
@@ -9,6 +10,25 @@
 namespace pa10::tools {
 std::string shipped_robot(const std::string& name) { return std::string(PA10_SOURCE_DIR) + "/robots/" + name + ".yaml"; }
 std::string shipped_twin() { return std::string(PA10_SOURCE_DIR) + "/twins/default.yaml"; }
+
+Connector socketcan_connector() {
+  return [](const RobotDescription& robot, const runtime::RunOptions& o, bool) {
+    auto s = std::make_shared<runtime::SocketCanLink>(runtime::open_socketcan_link(robot, o));
+    return std::shared_ptr<runtime::ArmLink>(s, &s->link);
+  };
+}
+
+void add_run_options(CLI::App& cmd, runtime::RunOptions& o, const std::string& can_help) {
+  cmd.add_option("--can", o.can, can_help)->capture_default_str();
+  cmd.add_option("--tracker", o.tracker, "tcp://HOST:PORT or serial:/dev/… (with loopback: the embedded emulator by default)");
+  cmd.add_option("--cycle-us", o.cycle_us, "Bus cycle over SocketCAN (2000 on the PA10; longer only for slow test kernels)")
+      ->check(CLI::Range(500, 100000))
+      ->capture_default_str();
+  cmd.add_option("--max-velocity", o.max_velocity_rad_s, "Joint velocity bound of joint-space moves, rad/s")
+      ->check(CLI::Range(0.01, 3.0))
+      ->capture_default_str();
+  cmd.add_option("--readings", o.readings, "Tracker readings averaged per measured point")->check(CLI::Range(1, 100))->capture_default_str();
+}
 
 int parse_and_run(CLI::App& app, Action& run, int argc, char** argv, const char* program) {
   try {
@@ -18,11 +38,11 @@ int parse_and_run(CLI::App& app, Action& run, int argc, char** argv, const char*
   }
   try {
     return run ? run() : 0;
-  } catch (const drivers::CanError& e) {
-    std::fprintf(stderr, "%s: CAN error: %s\n", program, e.what());
-    return 2;
-  } catch (const Error& e) {
-    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
+  } catch (const Error& e) {  // the one root: CanError, TrackerError, FileError, …
+    const char* kind = dynamic_cast<const drivers::CanError*>(&e)       ? "CAN error"
+                       : dynamic_cast<const drivers::TrackerError*>(&e) ? "tracker error"
+                                                                         : "error";
+    std::fprintf(stderr, "%s: %s: %s\n", program, kind, e.what());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: unexpected error: %s\n", program, e.what());

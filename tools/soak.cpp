@@ -41,9 +41,9 @@ constexpr Kind kTrackerKinds[] = {
 };
 }  // namespace
 
-SoakResult run_soak(const RobotDescription& robot, const std::vector<CampaignPoint>& points, const std::string& out_csv,
+SoakResult run_soak(const RobotDescription& robot, const std::vector<runtime::CampaignPoint>& points, const std::string& out_csv,
                     const SoakOptions& o, const std::atomic<bool>& stop) {
-  if (o.campaign.can == "loopback") throw Error("soak: needs a SocketCAN bus with the emulators as processes (e.g. --can vcan0)");
+  if (o.campaign.run.can == "loopback") throw Error("soak: needs a SocketCAN bus with the emulators as processes (e.g. --can vcan0)");
   if (points.empty()) throw Error("soak: no points");
   const auto t0 = std::chrono::steady_clock::now();
   SoakResult res;
@@ -53,11 +53,11 @@ SoakResult run_soak(const RobotDescription& robot, const std::vector<CampaignPoi
   // The injector: its own socket on the bus; counts streamed cycles by the clock while the arm
   // is enabled, then sends one fault.
   std::thread injector([&] {
-    auto bus = drivers::open_socketcan(o.campaign.can);
+    auto bus = drivers::open_socketcan(o.campaign.run.can);
     std::mt19937_64 rng(o.seed);
     std::uniform_int_distribution<int> gap(o.min_gap_cycles, o.max_gap_cycles);
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    const auto cycle = std::chrono::microseconds(o.campaign.cycle_us);
+    const auto cycle = std::chrono::microseconds(o.campaign.run.cycle_us);
     while (!done && injected < o.faults) {
       const int g = gap(rng);
       for (int k = 0; k < g && !done;) {
@@ -67,7 +67,7 @@ SoakResult run_soak(const RobotDescription& robot, const std::vector<CampaignPoi
       if (done || !streaming) continue;
       const bool trk = u(rng) < o.tracker_share;
       const Kind& kd = trk ? kTrackerKinds[rng() % std::size(kTrackerKinds)] : kCanKinds[rng() % std::size(kCanKinds)];
-      const int param = kd.param < 0 ? 15 * o.campaign.cycle_us / 1000 : kd.param;
+      const int param = kd.param < 0 ? 15 * o.campaign.run.cycle_us / 1000 : kd.param;
       fw::Frame f{fw::kIdFaultInject, 8, {}};
       f.data[0] = static_cast<std::uint8_t>(kd.tracker ? fw::kInjectTrackerBase + kd.code : kd.code);
       f.data[1] = static_cast<std::uint8_t>(kd.count & 0xff);
@@ -81,16 +81,16 @@ SoakResult run_soak(const RobotDescription& robot, const std::vector<CampaignPoi
       ++(kd.tracker ? res.injected_tracker : res.injected_can);
     }
   });
-  CampaignOptions co = o.campaign;
+  runtime::CampaignOptions co = o.campaign;
   co.streaming = &streaming;
-  co.quiet = true;
+  co.run.quiet = true;
   std::filesystem::remove(out_csv);
   const int P = static_cast<int>(points.size());
   std::string error, last_cause;
   int consecutive_same = 0;
   try {
     for (int pass = 0; !stop; ++pass) {
-      std::vector<CampaignPoint> pts = points;
+      std::vector<runtime::CampaignPoint> pts = points;
       for (int i = 0; i < P; ++i) pts[static_cast<std::size_t>(i)].id = pass * P + i;
       for (;;) {  // until every point of this pass is in the file
         if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > o.max_seconds) {
@@ -99,7 +99,8 @@ SoakResult run_soak(const RobotDescription& robot, const std::vector<CampaignPoi
         ++res.runs;
         std::string cause;
         try {
-          const auto r = run_campaign(robot, pts, out_csv, true, co, stop);
+          const auto link = runtime::open_socketcan_link(robot, co.run);
+          const auto r = runtime::run_campaign(pts, out_csv, true, link.link, co, stop);
           if (r.interrupted) break;
           if (r.failed == 0) break;
           cause = "points not measured (tracker faults beyond the retries)";
@@ -107,7 +108,7 @@ SoakResult run_soak(const RobotDescription& robot, const std::vector<CampaignPoi
           cause = std::string("CAN error: ") + e.what();
         } catch (const drivers::TrackerError& e) {
           cause = std::string("tracker: ") + e.what();
-        } catch (const ArmFaulted& e) {
+        } catch (const runtime::ArmFaulted& e) {
           cause = std::string(drivers::to_string(e.fault()));
         } catch (const Error& e) {
           cause = e.what();

@@ -5,7 +5,7 @@
 // emulators' test hook (0x601, docs/can-protocol.md). Every fault that stops the arm ends that
 // campaign run (held, servo off); the soak resumes it. At the end every point of every pass must
 // be in the file exactly once.
-#include "campaign.hpp"
+#include "pa10/runtime/campaign.hpp"
 
 #include <map>
 #include <string>
@@ -13,7 +13,7 @@
 namespace pa10::tools {
 
 struct SoakOptions {
-  CampaignOptions campaign;     ///< can (a SocketCAN interface), tracker, cycle_us, velocities
+  runtime::CampaignOptions campaign;  ///< run: can (a SocketCAN interface), tracker, cycle_us, velocities
   int faults = 1000;            ///< faults to inject
   unsigned seed = 1;
   int min_gap_cycles = 8, max_gap_cycles = 30;  ///< streamed cycles between two injections
@@ -31,7 +31,7 @@ struct SoakResult {
   double seconds = 0;
 };
 
-SoakResult run_soak(const RobotDescription& robot, const std::vector<CampaignPoint>& points, const std::string& out_csv,
+SoakResult run_soak(const RobotDescription& robot, const std::vector<runtime::CampaignPoint>& points, const std::string& out_csv,
                     const SoakOptions& o, const std::atomic<bool>& stop);
 std::string format_soak(const SoakResult& r);
 

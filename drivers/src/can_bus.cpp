@@ -52,6 +52,27 @@ class FixedRing {
 }  // namespace pa10::drivers
 
 namespace pa10::drivers {
+
+int CanBus::try_send_batch(const fw::Frame* frames, std::size_t n) noexcept {
+  try {
+    send_batch(frames, n);
+    return 0;
+  } catch (...) {
+    return EIO;
+  }
+}
+
+int CanBus::try_receive(std::chrono::microseconds timeout, Received& out) noexcept {
+  try {
+    auto r = receive(timeout);
+    if (!r) return 0;
+    out = *r;
+    return 1;
+  } catch (...) {
+    return -EIO;
+  }
+}
+
 namespace {
 
 std::chrono::nanoseconds steady_now() {
@@ -84,22 +105,21 @@ class SocketCanBus final : public CanBus {
   }
 
   void send(const fw::Frame& f) override {
-    can_frame cf{};
-    cf.can_id = f.id & CAN_SFF_MASK;
-    cf.can_dlc = f.dlc;
-    std::memcpy(cf.data, f.data.data(), 8);
-    for (int attempt = 0;; ++attempt) {
-      const ssize_t n = ::write(desc_.native_handle(), &cf, sizeof cf);
-      if (n == static_cast<ssize_t>(sizeof cf)) return;
-      if (n < 0 && errno == ENOBUFS && attempt < 50) {  // tx queue full: give it 20 us
-        ::usleep(20);
-        continue;
-      }
-      throw CanError("SocketCAN " + ifname_ + ": write of frame 0x" + hex(f.id) + " failed (" + std::strerror(errno) + ")");
+    int e = try_send_batch(&f, 1);
+    if (e == ENOBUFS) {  // transmit queue full: wait (at most 1 ms) until the socket can take it
+      pollfd p{desc_.native_handle(), POLLOUT, 0};
+      const timespec ts{0, 1000000};
+      ::ppoll(&p, 1, &ts, nullptr);
+      e = try_send_batch(&f, 1);
     }
+    if (e != 0) throw CanError("SocketCAN " + ifname_ + ": write of frame 0x" + hex(f.id) + " failed (" + std::strerror(e) + ")");
   }
 
   void send_batch(const fw::Frame* frames, std::size_t n) override {
+    for (std::size_t i = 0; i < n; ++i) send(frames[i]);
+  }
+
+  int try_send_batch(const fw::Frame* frames, std::size_t n) noexcept override {
     std::array<can_frame, 8> cf{};
     std::array<iovec, 8> iov{};
     std::array<mmsghdr, 8> msgs{};
@@ -116,28 +136,33 @@ class SocketCanBus final : public CanBus {
         msgs[i].msg_hdr.msg_iov = &iov[i];
         msgs[i].msg_hdr.msg_iovlen = 1;
       }
-      const int sent = ::sendmmsg(desc_.native_handle(), msgs.data(), static_cast<unsigned>(k), 0);
-      if (sent <= 0) {
-        if (sent < 0 && errno != ENOBUFS) {
-          throw CanError("SocketCAN " + ifname_ + ": sendmmsg failed (" + std::strerror(errno) + ")");
-        }
-        send(frames[done]);  // tx queue full: the single-frame path retries
-        ++done;
-        continue;
-      }
+      const int sent = ::sendmmsg(desc_.native_handle(), msgs.data(), static_cast<unsigned>(k), MSG_DONTWAIT);
+      if (sent < 0) return errno == EAGAIN ? ENOBUFS : errno;
+      if (sent == 0) return ENOBUFS;
       done += static_cast<std::size_t>(sent);
     }
+    return 0;
   }
 
-  std::optional<Received> receive(std::chrono::microseconds timeout) override {
-    if (auto r = read_now()) return r;
+  int try_receive(std::chrono::microseconds timeout, Received& out) noexcept override {
+    int r = read_now(out);
+    if (r != 0) return r;
     // Bounded wait for readability. poll(2) on the Asio descriptor's handle: a single system
     // call (Asio's reactor needs several per wait, which costs milliseconds under user-mode Linux).
     pollfd p{desc_.native_handle(), POLLIN, 0};
-    timespec ts{timeout.count() / 1000000, (timeout.count() % 1000000) * 1000};
+    const timespec ts{static_cast<time_t>(timeout.count() / 1000000), static_cast<long>((timeout.count() % 1000000) * 1000)};
     const int rc = ::ppoll(&p, 1, &ts, nullptr);
-    if (rc <= 0) return std::nullopt;
-    return read_now();
+    if (rc < 0) return errno == EINTR ? 0 : -errno;
+    if (rc == 0) return 0;
+    return read_now(out);
+  }
+
+  std::optional<Received> receive(std::chrono::microseconds timeout) override {
+    Received r;
+    const int rc = try_receive(timeout, r);
+    if (rc < 0) throw CanError("SocketCAN " + ifname_ + ": read failed (" + std::strerror(-rc) + ")");
+    if (rc == 0) return std::nullopt;
+    return r;
   }
 
   void set_filters(const std::vector<std::uint32_t>& ids) override {
@@ -156,8 +181,11 @@ class SocketCanBus final : public CanBus {
   }
   /// Everything queued in the socket, in one recvmmsg call (fewer system calls matter under
   /// user-mode Linux, where each costs tens of microseconds); returns the oldest.
-  std::optional<Received> read_now() {
-    if (!buf_.empty()) return buf_.pop();
+  int read_now(Received& out) noexcept {
+    if (!buf_.empty()) {
+      out = buf_.pop();
+      return 1;
+    }
     std::array<can_frame, kMax> cf{};
     std::array<iovec, kMax> iov{};
     std::array<mmsghdr, kMax> msgs{};
@@ -171,10 +199,7 @@ class SocketCanBus final : public CanBus {
       msgs[i].msg_hdr.msg_controllen = sizeof ctrl[i];
     }
     const int n = ::recvmmsg(desc_.native_handle(), msgs.data(), kMax, MSG_DONTWAIT, nullptr);
-    if (n < 0) {
-      if (errno == EAGAIN || errno == EWOULDBLOCK) return std::nullopt;
-      throw CanError("SocketCAN " + ifname_ + ": read failed (" + std::strerror(errno) + ")");
-    }
+    if (n < 0) return errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR ? 0 : -errno;
     const auto fallback = steady_now();
     for (int i = 0; i < n; ++i) {
       Received r;
@@ -197,8 +222,9 @@ class SocketCanBus final : public CanBus {
       std::memcpy(r.frame.data.data(), cf[i].data, 8);
       buf_.push(r);
     }
-    if (buf_.empty()) return std::nullopt;
-    return buf_.pop();
+    if (buf_.empty()) return 0;
+    out = buf_.pop();
+    return 1;
   }
   static constexpr int kMax = 16;  // frames per recvmmsg; read only when buf_ is empty
   FixedRing<Received, kMax> buf_;

@@ -1,8 +1,9 @@
 #include "pa10/drivers/pa10_driver.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <thread>
+#include <cstring>
 
 namespace pa10::drivers {
 
@@ -18,120 +19,186 @@ std::string_view to_string(DriverFault f) {
     case DriverFault::kBusOff: return "bus-off";
     case DriverFault::kBringUpFailed: return "bring-up-failed";
     case DriverFault::kLateFeedback: return "late-feedback";
+    case DriverFault::kSendFailed: return "send-failed";
+    case DriverFault::kReceiveFailed: return "receive-failed";
   }
   return "?";
 }
 
-Pa10Driver::Pa10Driver(CanBus& bus, const DriverConfig& cfg) : bus_(bus), cfg_(cfg) {}
-
-void Pa10Driver::set_fault(DriverFault f, const std::string& msg) {
-  if (fault_ != DriverFault::kNone) return;  // keep the first cause
-  fault_ = f;
-  fault_msg_ = std::string(to_string(f)) + ": " + msg;
+std::string describe(const FaultDetail& d, const std::string& bus_name) {
+  char b[256];
+  switch (d.fault) {
+    case DriverFault::kNone: return "none";
+    case DriverFault::kFeedbackTimeout:
+      std::snprintf(b, sizeof b, "%d cycles without new feedback", d.cycles);
+      break;
+    case DriverFault::kLateFeedback:
+      if (d.cycles > 0) {
+        std::snprintf(b, sizeof b, "%d cycles without an answer in time (answers came late)", d.cycles);
+      } else {
+        std::snprintf(b, sizeof b, "feedback answers SYNC %d, the last SYNC sent was %d", d.sequence, d.last_sync);
+      }
+      break;
+    case DriverFault::kSequenceGap:
+      std::snprintf(b, sizeof b, "feedback answers SYNC %d, the last SYNC sent was %d", d.sequence, d.last_sync);
+      break;
+    case DriverFault::kWrongDlc:
+      std::snprintf(b, sizeof b, "frame 0x%03X has DLC %d, expected %d", d.frame_id, d.dlc, d.expected_dlc);
+      break;
+    case DriverFault::kUnknownId:
+      std::snprintf(b, sizeof b, "frame 0x%03X is not one the controller sends", d.frame_id);
+      break;
+    case DriverFault::kOutOfRange:
+      if (d.joint > 0) {
+        std::snprintf(b, sizeof b, "joint %d reports %.6f rad", d.joint, d.value);
+      } else {
+        std::snprintf(b, sizeof b, "statusword 0x%04X codes no state", d.statusword);
+      }
+      break;
+    case DriverFault::kControllerFault:
+      if (d.emcy != fw::ErrorCode::kNone) {
+        std::snprintf(b, sizeof b, "EMCY %.*s (joint %d)", static_cast<int>(fw::to_string(d.emcy).size()), fw::to_string(d.emcy).data(),
+                      d.joint);
+      } else {
+        std::snprintf(b, sizeof b, "statusword 0x%04X reports fault", d.statusword);
+      }
+      break;
+    case DriverFault::kBusOff: std::snprintf(b, sizeof b, "bus-off reported on %s", bus_name.c_str()); break;
+    case DriverFault::kBringUpFailed:
+      std::snprintf(b, sizeof b, "stuck in %.*s", static_cast<int>(fw::to_string(d.state).size()), fw::to_string(d.state).data());
+      break;
+    case DriverFault::kSendFailed:
+      std::snprintf(b, sizeof b, "sending on %s failed (%s)", bus_name.c_str(), std::strerror(d.error));
+      break;
+    case DriverFault::kReceiveFailed:
+      std::snprintf(b, sizeof b, "reading %s failed (%s)", bus_name.c_str(), std::strerror(d.error));
+      break;
+  }
+  char c[48];
+  std::snprintf(c, sizeof c, " [cycle %ld]", d.cycle);
+  return std::string(to_string(d.fault)) + ": " + b + c;
 }
 
-namespace {
-std::string hex(std::uint32_t v) {
-  char b[16];
-  std::snprintf(b, sizeof b, "0x%03X", v);
-  return b;
-}
-}  // namespace
+Pa10Driver::Pa10Driver(CanBus& bus, const DriverConfig& cfg, Clock& clock)
+    : bus_(bus), cfg_(cfg), clock_(clock), bus_name_(bus.name()) {}
 
-CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlword) {
+FaultDetail& Pa10Driver::set_fault(DriverFault f) noexcept {
+  if (detail_.fault != DriverFault::kNone) return scratch_ = {};  // keep the first cause
+  detail_ = {};
+  detail_.fault = f;
+  detail_.cycle = stats_.cycles;
+  return detail_;
+}
+
+void Pa10Driver::handle(const Received& r, bool& fresh, bool& late_seen) noexcept {
+  if (r.error_frame) {
+    if (r.bus_off) set_fault(DriverFault::kBusOff);
+    return;
+  }
+  const auto& fr = r.frame;
+  const std::uint8_t want = fw::expected_dlc(fr.id);
+  if (fr.id == fw::kIdFaultInject) return;  // test hook for the emulator, not ours
+  if (want == 0 || fr.id == fw::kIdSync || fr.id == fw::kIdRpdo1 || fr.id == fw::kIdRpdo2 || fr.id == fw::kIdRpdo3 || fr.id == fw::kIdNmt) {
+    set_fault(DriverFault::kUnknownId).frame_id = fr.id;
+    return;
+  }
+  if (fr.dlc != want) {
+    auto& d = set_fault(DriverFault::kWrongDlc);
+    d.frame_id = fr.id;
+    d.dlc = fr.dlc;
+    d.expected_dlc = want;
+    return;
+  }
+  if (fr.id == fw::kIdHeartbeat) return;
+  if (fr.id == fw::kIdEmcy) {
+    const auto e = fw::decode_emcy(fr);
+    if (e.code != fw::ErrorCode::kNone && !bringing_up_) {
+      auto& d = set_fault(DriverFault::kControllerFault);
+      d.emcy = e.code;
+      d.joint = e.joint;
+    }
+    return;
+  }
+  // TPDO1 and TPDO2 belong to the TPDO3 after them. The set being received (rx_, rx1_, rx2_)
+  // lives across cycles: a late answer whose frames straddle a cycle's read (TPDO1-2 now, TPDO3
+  // after) is completed in the next cycle and counted late, not lost and counted missing.
+  Feedback& f = rx_;
+  if (fr.id == fw::kIdTpdo1 || fr.id == fw::kIdTpdo2) {
+    const auto p = fw::decode_positions(fr);
+    const int base = fr.id == fw::kIdTpdo1 ? 0 : 3;
+    for (int i = 0; i < 3; ++i) f.q_rad[base + i] = fw::to_rad(p.counts[i]);
+    (fr.id == fw::kIdTpdo1 ? rx1_ : rx2_) = true;
+    return;
+  }
+  const auto s = fw::decode_status(fr);  // TPDO3
+  const auto st = fw::state_from_statusword(s.statusword);
+  if (!st) {
+    set_fault(DriverFault::kOutOfRange).statusword = s.statusword;
+    return;
+  }
+  // Age of the answer in cycles (SYNC counter 1..240).
+  const int age = (static_cast<int>(sync_) - static_cast<int>(s.sequence) + fw::kSyncCounterMax) % fw::kSyncCounterMax;
+  if (s.sequence == 0 || s.sequence > fw::kSyncCounterMax || age >= cfg_.max_feedback_age) {
+    rx1_ = rx2_ = false;
+    if (bringing_up_) return;  // an answer to a previous session's SYNC: stale, not ours
+    auto& d = set_fault(age < 20 && s.sequence != 0 ? DriverFault::kLateFeedback : DriverFault::kSequenceGap);
+    d.sequence = s.sequence;
+    d.last_sync = sync_;
+    return;
+  }
+  if (!(rx1_ && rx2_)) return;  // incomplete set
+  // On time = the answer to the last SYNC, there before the next SYNC goes out. A late answer
+  // (to an older SYNC) is still the arm's position and is used, but the cycle counts as missed.
+  if (age > 0) {
+    ++stats_.late;
+    late_seen = true;
+    if (fresh) {  // older than this cycle's answer, which came first: counted, not used
+      rx1_ = rx2_ = false;
+      return;
+    }
+  }
+  f.q_rad[6] = fw::to_rad(s.joint7_counts);
+  f.statusword = s.statusword;
+  f.state = *st;
+  f.sequence = s.sequence;
+  f.stamp = r.timestamp;
+  rx1_ = rx2_ = false;
+  fresh = age == 0;
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (f.q_rad[j] < cfg_.lower_rad[j] - cfg_.position_margin_rad || f.q_rad[j] > cfg_.upper_rad[j] + cfg_.position_margin_rad) {
+      auto& d = set_fault(DriverFault::kOutOfRange);
+      d.joint = j + 1;
+      d.value = f.q_rad[j];
+    }
+  }
+  if (detail_.fault == DriverFault::kNone) {
+    fb_ = f;
+    have_fb_ = true;
+  }
+  // (During bring-up a controller in fault is expected: fault reset is the way out.)
+  if (f.state == fw::State::kFault && !bringing_up_) set_fault(DriverFault::kControllerFault).statusword = f.statusword;
+}
+
+CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlword) noexcept {
   ++stats_.cycles;
   // 1. Feedback: everything the controller sent since the last cycle, without blocking beyond
-  //    `feedback_timeout` after our previous SYNC. TPDO1 and TPDO2 belong to the TPDO3 after them;
-  //    a complete set answering one of the last `max_feedback_age` SYNCs is accepted.
-  // The set being received (rx_, rx1_, rx2_) lives across cycles: a late answer whose frames
-  // straddle this cycle's read (TPDO1-2 now, TPDO3 after) is completed in the next cycle, and
-  // counted as late, not lost and counted as missing.
-  bool& got1 = rx1_;
-  bool& got2 = rx2_;
+  //    `feedback_timeout` after our previous SYNC; a complete set answering one of the last
+  //    `max_feedback_age` SYNCs is accepted.
   bool fresh = false, late_seen = false;
-  Feedback& f = rx_;
-  const auto deadline = last_send_ + cfg_.feedback_timeout;
+  const auto deadline = last_send_ + std::chrono::duration_cast<std::chrono::nanoseconds>(cfg_.feedback_timeout);
   for (;;) {
-    const auto now = std::chrono::steady_clock::now();
+    const auto now = clock_.now();
     const bool waiting = sync_ != 0 && !fresh && now < deadline;
-    auto r = bus_.receive(waiting ? std::chrono::duration_cast<std::chrono::microseconds>(deadline - now)
-                                  : std::chrono::microseconds(0));
-    if (!r) break;
-    if (r->error_frame) {
-      if (r->bus_off) set_fault(DriverFault::kBusOff, "bus-off reported on " + bus_.name());
-      continue;
+    Received r;
+    const int rc = bus_.try_receive(waiting ? std::chrono::duration_cast<std::chrono::microseconds>(deadline - now)
+                                            : std::chrono::microseconds(0),
+                                    r);
+    if (rc < 0) {
+      set_fault(DriverFault::kReceiveFailed).error = -rc;
+      break;
     }
-    const auto& fr = r->frame;
-    const std::uint8_t want = fw::expected_dlc(fr.id);
-    if (fr.id == fw::kIdFaultInject) continue;  // test hook for the emulator, not ours
-    if (want == 0 || fr.id == fw::kIdSync || fr.id == fw::kIdRpdo1 || fr.id == fw::kIdRpdo2 || fr.id == fw::kIdRpdo3 ||
-        fr.id == fw::kIdNmt) {
-      set_fault(DriverFault::kUnknownId, "frame " + hex(fr.id) + " is not one the controller sends");
-      continue;
-    }
-    if (fr.dlc != want) {
-      set_fault(DriverFault::kWrongDlc, "frame " + hex(fr.id) + " has DLC " + std::to_string(fr.dlc) + ", expected " + std::to_string(want));
-      continue;
-    }
-    if (fr.id == fw::kIdHeartbeat) continue;
-    if (fr.id == fw::kIdEmcy) {
-      const auto e = fw::decode_emcy(fr);
-      if (e.code != fw::ErrorCode::kNone && !bringing_up_) {
-        set_fault(DriverFault::kControllerFault, "EMCY " + std::string(fw::to_string(e.code)) + " (joint " + std::to_string(e.joint) + ")");
-      }
-      continue;
-    }
-    if (fr.id == fw::kIdTpdo1 || fr.id == fw::kIdTpdo2) {
-      const auto p = fw::decode_positions(fr);
-      const int base = fr.id == fw::kIdTpdo1 ? 0 : 3;
-      for (int i = 0; i < 3; ++i) f.q_rad[base + i] = fw::to_rad(p.counts[i]);
-      (fr.id == fw::kIdTpdo1 ? got1 : got2) = true;
-      continue;
-    }
-    const auto s = fw::decode_status(fr);  // TPDO3
-    const auto st = fw::state_from_statusword(s.statusword);
-    if (!st) {
-      set_fault(DriverFault::kOutOfRange, "statusword " + std::to_string(s.statusword) + " codes no state");
-      continue;
-    }
-    // Age of the answer in cycles (SYNC counter 1..240).
-    const int age = (static_cast<int>(sync_) - static_cast<int>(s.sequence) + fw::kSyncCounterMax) % fw::kSyncCounterMax;
-    if (s.sequence == 0 || s.sequence > fw::kSyncCounterMax || age >= cfg_.max_feedback_age) {
-      if (bringing_up_) {  // an answer to a previous session's SYNC: stale, not ours
-        got1 = got2 = false;
-        continue;
-      }
-      set_fault(age < 20 && s.sequence != 0 ? DriverFault::kLateFeedback : DriverFault::kSequenceGap,
-                "feedback answers SYNC " + std::to_string(s.sequence) + ", the last SYNC sent was " + std::to_string(sync_));
-      got1 = got2 = false;
-      continue;
-    }
-    if (!(got1 && got2)) continue;  // incomplete set
-    // On time = the answer to the last SYNC, there before the next SYNC goes out. A late answer
-    // (to an older SYNC) is still the arm's position and is used, but the cycle counts as missed.
-    if (age > 0) {
-      ++stats_.late;
-      late_seen = true;
-    }
-    f.q_rad[6] = fw::to_rad(s.joint7_counts);
-    f.statusword = s.statusword;
-    f.state = *st;
-    f.sequence = s.sequence;
-    f.stamp = r->timestamp;
-    got1 = got2 = false;
-    fresh = age == 0;
-    for (int j = 0; j < 7; ++j) {
-      // Beyond the joint limits by more than 0.05 rad is no real arm's position.
-      if (f.q_rad[j] < cfg_.lower_rad[j] - 0.05 || f.q_rad[j] > cfg_.upper_rad[j] + 0.05) {
-        set_fault(DriverFault::kOutOfRange, "joint " + std::to_string(j + 1) + " reports " + std::to_string(f.q_rad[j]) + " rad");
-      }
-    }
-    if (fault_ == DriverFault::kNone) {
-      fb_ = f;
-      have_fb_ = true;
-    }
-    // (During bring-up a controller in fault is expected: fault reset is the way out.)
-    if (f.state == fw::State::kFault && !bringing_up_) set_fault(DriverFault::kControllerFault, "statusword reports fault");
+    if (rc == 0) break;
+    handle(r, fresh, late_seen);
   }
   if (sync_ != 0) {
     if (fresh) {
@@ -141,43 +208,41 @@ CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlwo
       ++stats_.missed;
       late_in_row_ = late_in_row_ || late_seen;
       if (++missed_in_row_ >= cfg_.max_missed) {
-        if (late_in_row_) {
-          set_fault(DriverFault::kLateFeedback, std::to_string(missed_in_row_) + " cycles without an answer in time (answers came late)");
-        } else {
-          set_fault(DriverFault::kFeedbackTimeout, std::to_string(missed_in_row_) + " cycles without new feedback");
-        }
+        set_fault(late_in_row_ ? DriverFault::kLateFeedback : DriverFault::kFeedbackTimeout).cycles = missed_in_row_;
       }
     }
   }
   // 2. This cycle's SYNC and command. A fault found in step 1 already holds this cycle: quick
-  //    stop at the last target sent, not the new one.
-  const bool hold = fault_ != DriverFault::kNone;
+  //    stop at the last target sent, not the new one. A driver in fault sends nothing but quick
+  //    stop and, from hold_and_shutdown(), disable voltage (servo off).
+  const bool hold = detail_.fault != DriverFault::kNone;
   const Vector7d& send = hold && have_sent_ ? sent_target_ : target;
-  if (hold) controlword = fw::cw::kQuickStop;
+  if (hold && controlword != fw::cw::kDisableVoltage) controlword = fw::cw::kQuickStop;
   sync_ = fw::next_sync_counter(sync_);
-  std::array<std::int32_t, 7> c{};
-  for (int j = 0; j < 7; ++j) c[j] = fw::to_counts(send[j]).value_or(0);
+  std::array<std::int32_t, kNumJoints> c{};
+  for (int j = 0; j < kNumJoints; ++j) c[j] = fw::to_counts(send[j]).value_or(0);
   const fw::Frame out[4] = {fw::encode_sync(sync_), fw::encode_positions(fw::kIdRpdo1, {{c[0], c[1], c[2]}}),
                             fw::encode_positions(fw::kIdRpdo2, {{c[3], c[4], c[5]}}),
                             fw::encode_command({c[6], controlword, sync_, controlword == fw::cw::kEnableOperation})};
-  bus_.send_batch(out, 4);
-  const auto sent_at = std::chrono::steady_clock::now();
-  if (have_sent_) stats_.max_send_gap = std::max(stats_.max_send_gap, std::chrono::duration_cast<std::chrono::nanoseconds>(sent_at - last_send_));
+  const int e = bus_.try_send_batch(out, 4);
+  if (e != 0) set_fault(DriverFault::kSendFailed).error = e;
+  const auto sent_at = clock_.now();
+  if (have_sent_) stats_.max_send_gap = std::max(stats_.max_send_gap, sent_at - last_send_);
   last_send_ = sent_at;
   sent_target_ = send;
   have_sent_ = true;
-  if (fault_ != DriverFault::kNone) return CycleStatus::kFaulted;
+  if (detail_.fault != DriverFault::kNone) return CycleStatus::kFaulted;
   return fresh || stats_.cycles == 1 ? CycleStatus::kOk : CycleStatus::kMissedFeedback;
 }
 
-CycleStatus Pa10Driver::cycle(const Vector7d& target) {
-  if (fault_ != DriverFault::kNone) {
+CycleStatus Pa10Driver::cycle(const Vector7d& target) noexcept {
+  if (detail_.fault != DriverFault::kNone) {
     // Hold: quick stop at the last target; never a new one.
     exchange(have_target_ ? last_target_ : fb_.q_rad, fw::cw::kQuickStop);
     return CycleStatus::kFaulted;
   }
   bool ok = target.allFinite();
-  for (int j = 0; ok && j < 7; ++j) {
+  for (int j = 0; ok && j < kNumJoints; ++j) {
     ok = target[j] >= cfg_.lower_rad[j] && target[j] <= cfg_.upper_rad[j] &&
          (!have_target_ || std::abs(target[j] - last_target_[j]) <= cfg_.max_step_rad);
   }
@@ -193,7 +258,7 @@ CycleStatus Pa10Driver::cycle(const Vector7d& target) {
   return s;
 }
 
-CycleStatus Pa10Driver::command(std::uint16_t controlword) {
+CycleStatus Pa10Driver::command(std::uint16_t controlword) noexcept {
   controlword_ = controlword;
   return exchange(have_target_ ? last_target_ : fb_.q_rad, controlword);
 }
@@ -204,23 +269,20 @@ void Pa10Driver::bring_up(std::chrono::milliseconds timeout) {
     explicit BringingUp(bool& x) : b(x) { b = true; }
     ~BringingUp() { b = false; }
   } bringing_up(bringing_up_);
-  if (fault_ == DriverFault::kControllerFault) {  // a new bring-up is the recovery from it
-    fault_ = DriverFault::kNone;
-    fault_msg_.clear();
+  if (detail_.fault == DriverFault::kControllerFault) detail_ = {};  // a new bring-up is the recovery from it
+  const fw::Frame nmt = fw::encode_nmt(fw::NmtCommand::kStart);
+  if (const int e = bus_.try_send_batch(&nmt, 1); e != 0) {
+    set_fault(DriverFault::kSendFailed).error = e;
+    throw CanError("PA10 bring-up: " + fault_message());
   }
-  bus_.send(fw::encode_nmt(fw::NmtCommand::kStart));
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  auto next = std::chrono::steady_clock::now();
-  auto wait_cycle = [&] {
-    next += cfg_.cycle_period;
-    std::this_thread::sleep_until(next);
-  };
+  Pacer pace(clock_, cfg_.cycle_period);
+  const auto end = clock_.now() + timeout;
   // First feedback: learn the actual position so that holding it is the first target.
   std::uint16_t cwd = fw::cw::kShutdown;
   if (fb_.state == fw::State::kFault) cwd = fw::cw::kFaultReset;
-  while (std::chrono::steady_clock::now() < end) {
+  while (clock_.now() < end) {
     const CycleStatus s = command(cwd);
-    if (s == CycleStatus::kFaulted) throw CanError("PA10 bring-up: " + fault_msg_);
+    if (s == CycleStatus::kFaulted) throw CanError("PA10 bring-up: " + fault_message());
     if (have_fb_ && !have_target_) {
       last_target_ = fb_.q_rad;
       have_target_ = true;
@@ -238,25 +300,24 @@ void Pa10Driver::bring_up(std::chrono::milliseconds timeout) {
         default: cwd = fw::cw::kDisableVoltage; break;
       }
     }
-    wait_cycle();
+    pace.wait();
   }
-  set_fault(DriverFault::kBringUpFailed, std::string("stuck in ") + std::string(fw::to_string(fb_.state)));
-  throw CanError("PA10 bring-up on " + bus_.name() + ": " + fault_msg_);
+  set_fault(DriverFault::kBringUpFailed).state = fb_.state;
+  throw CanError("PA10 bring-up on " + bus_name_ + ": " + fault_message());
 }
 
-void Pa10Driver::hold_and_shutdown() {
-  auto next = std::chrono::steady_clock::now();
-  for (int i = 0; i < 10; ++i) {  // quick stop, held for 20 ms
+void Pa10Driver::hold_and_shutdown() noexcept {
+  Pacer pace(clock_, cfg_.cycle_period);
+  for (int i = 0, n = cfg_.quick_stop_cycles(); i < n; ++i) {
     command(fw::cw::kQuickStop);
-    next += cfg_.cycle_period;
-    std::this_thread::sleep_until(next);
+    pace.wait();
   }
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < cfg_.disable_cycles; ++i) {
     command(fw::cw::kDisableVoltage);
-    next += cfg_.cycle_period;
-    std::this_thread::sleep_until(next);
+    pace.wait();
   }
-  bus_.send(fw::encode_nmt(fw::NmtCommand::kStop));
+  const fw::Frame nmt = fw::encode_nmt(fw::NmtCommand::kStop);
+  (void)bus_.try_send_batch(&nmt, 1);
 }
 
 }  // namespace pa10::drivers

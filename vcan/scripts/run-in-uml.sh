@@ -40,8 +40,23 @@ host_chrt=""
 if [ "$prio" != none ] && chrt -f "$prio" true 2>/dev/null; then host_chrt="chrt -f $prio"; fi
 timeout "${PA10_UML_TIMEOUT:-2400}" $host_chrt "$UML" mem=${PA10_UML_MEM:-768M} rootfstype=hostfs rw \
   ${PA10_UML_EXTRA:-} init="$here/uml-init.sh" pa10cmd="$cmdfile" quiet loglevel=1 con=null con0=fd:0,fd:1 </dev/null 2>&1 | \
-  sed -u 's/\r$//' | grep -v -E '^(Core dump|\s+(soft|hard) -|Adding .* bytes to physical memory|Checking|Powering off|reboot: System halted|$)' || true
+  sed -u 's/\r$//' | tee "$work/console.log" | \
+  grep -v -E '^(Core dump|\s+(soft|hard) -|Adding .* bytes to physical memory|Checking|Powering off|reboot: System halted|$)' || true
 if [ ! -f "$cmdfile.rc" ]; then
+  # Debian 12's UML (6.1) cannot restore a guest process's registers on a host whose XSAVE area
+  # is larger than the one it was built for (AMX: Sapphire Rapids and later); the host answers
+  # EFAULT and the guest's init dies before it runs anything. That is this machine, not the
+  # project: exit 77, which CTest reports as skipped (SKIP_RETURN_CODE), with the reason.
+  # (quiet boot: the panic's stack shows it, "Attempted to kill init" in put_fp_registers.)
+  if grep -q "ptrace set fp regs failed" "$work/console.log" ||
+     { grep -q "Attempted to kill init" "$work/console.log" && grep -q "put_fp_registers" "$work/console.log"; }; then
+    amx=""
+    grep -q -w amx_tile /proc/cpuinfo 2>/dev/null && amx=" (this CPU has AMX tile state)"
+    echo "run-in-uml: SKIPPED: this host's user-mode Linux cannot start a guest process: 'ptrace set fp regs failed'$amx." >&2
+    echo "run-in-uml: Debian 12's linux.uml 6.1 does not handle the host's XSAVE area size; run on a host without AMX or with kernel CAN (vcan)." >&2
+    rm -rf "$work"
+    exit 77
+  fi
   echo "run-in-uml: the guest wrote no exit status (crashed or timed out)" >&2
   rm -rf "$work"
   exit 4

@@ -19,6 +19,7 @@ rc=0
 for mod in drivers/net/can/dev/can-dev.ko net/can/can.ko net/can/can-raw.ko drivers/net/can/vcan.ko; do
   insmod "$M/$mod" || { echo "uml-init: insmod $mod failed"; rc=90; }
 done
+[ $rc -eq 0 ] || dmesg | tail -5
 ip link set lo up
 # No RT throttling: the emulated controller and the driver run SCHED_FIFO (a real controller has
 # its own CPU); the default 95 % budget would freeze them for 50 ms every second.

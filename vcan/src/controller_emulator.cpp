@@ -5,17 +5,20 @@
 #include <thread>
 
 namespace pa10::vcan {
-namespace {
-std::chrono::nanoseconds now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch());
-}
-}  // namespace
 
-ControllerEmulator::ControllerEmulator(drivers::CanBus& bus, const EmulatorConfig& cfg) : bus_(bus), cfg_(cfg) {
+ControllerEmulator::ControllerEmulator(drivers::CanBus& bus, const EmulatorConfig& cfg, drivers::Clock& clock)
+    : bus_(bus), cfg_(cfg), clock_(clock) {
   s_.q_rad = cfg.initial_rad;
   target_ = cfg.initial_rad;
   s_.state = fw::State::kSwitchOnDisabled;
   pub_ = s_;
+  reset_timing(clock_.now());
+}
+
+void ControllerEmulator::reset_timing(std::chrono::nanoseconds now) {
+  next_tick_ = now + cfg_.cycle_period;
+  next_hb_ = now;
+  last_tick_ = now;
 }
 
 EmulatorSnapshot ControllerEmulator::snapshot() const {
@@ -77,9 +80,13 @@ void ControllerEmulator::on_sync(std::uint8_t counter) {
         return;
       case InjectedFault::kDelay: {
         --inj_count_;
-        const int us = inj_param_ * 100;
+        const auto delay = std::chrono::microseconds(inj_param_ * 100);
+        if (!threaded_) {  // stepped: answer when due (service())
+          if (n_deferred_ < deferred_.size()) deferred_[n_deferred_++] = {(clock_.now() + delay).count(), counter};
+          return;
+        }
         m_.unlock();
-        std::this_thread::sleep_for(std::chrono::microseconds(us));
+        clock_.sleep_until(clock_.now() + delay);
         m_.lock();
         break;
       }
@@ -136,7 +143,7 @@ void ControllerEmulator::on_frame(const drivers::Received& r) {
   pending_[6] = c.joint7_counts;
   got1_ = got2_ = false;
   ++s_.commands;
-  s_.last_command_time = now_ns();
+  s_.last_command_time = clock_.now();
   ticks_without_command_ = 0;
   const fw::Command cmd = fw::decode_controlword(c.controlword);
   if (cmd == fw::Command::kEmergencyStop) {
@@ -171,7 +178,7 @@ void ControllerEmulator::on_frame(const drivers::Received& r) {
 }
 
 void ControllerEmulator::tick(double dt) {
-  const auto now = now_ns();
+  const auto now = clock_.now();
   const bool moving_state = s_.state == fw::State::kOperationEnabled || s_.state == fw::State::kQuickStopActive;
   // Watchdog: the real PA10 brakes when 3 of *its* cycles pass without a command. Counted in
   // executed ticks: when the emulator itself was not scheduled (a stall of the whole virtual
@@ -205,36 +212,51 @@ void ControllerEmulator::tick(double dt) {
   }
 }
 
+void ControllerEmulator::deliver(const drivers::Received& r) {
+  std::lock_guard<std::mutex> l(m_);
+  on_frame(r);
+  publish();
+}
+
+std::chrono::nanoseconds ControllerEmulator::next_due() const {
+  std::chrono::nanoseconds d = std::min(next_tick_, next_hb_);
+  if (n_deferred_ > 0) d = std::min(d, std::chrono::nanoseconds(deferred_[0].due_ns));
+  return d;
+}
+
+void ControllerEmulator::service(std::chrono::nanoseconds now) {
+  std::lock_guard<std::mutex> l(m_);
+  if (now >= next_tick_) {
+    s_.max_tick_gap = std::max(s_.max_tick_gap, now - last_tick_);
+    last_tick_ = now;
+    tick(std::chrono::duration<double>(cfg_.cycle_period).count());
+    next_tick_ += cfg_.cycle_period;
+    if (next_tick_ < now) next_tick_ = now + cfg_.cycle_period;  // stalled: no replay
+  } else if (now >= next_hb_) {
+    bus_.send(fw::encode_heartbeat(nmt_));
+    next_hb_ += cfg_.heartbeat_period;
+  }
+  while (n_deferred_ > 0 && deferred_[0].due_ns <= now.count()) {
+    const std::uint8_t c = deferred_[0].counter;
+    for (std::size_t i = 1; i < n_deferred_; ++i) deferred_[i - 1] = deferred_[i];
+    --n_deferred_;
+    if (nmt_ == fw::NmtState::kOperational) send_feedback(c);
+  }
+  publish();
+}
+
 void ControllerEmulator::run(const std::atomic<bool>& stop) {
-  using clock = std::chrono::steady_clock;
-  const auto period = cfg_.cycle_period;
-  const double dt = std::chrono::duration<double>(period).count();
-  auto next_tick = clock::now() + period;
-  auto next_hb = clock::now();
-  auto last_tick = clock::now();
+  threaded_ = true;
+  reset_timing(clock_.now());
   while (!stop.load()) {
-    const auto now = clock::now();
-    if (now >= next_tick) {
-      std::lock_guard<std::mutex> l(m_);
-      s_.max_tick_gap = std::max(s_.max_tick_gap, std::chrono::duration_cast<std::chrono::nanoseconds>(now - last_tick));
-      last_tick = now;
-      tick(dt);
-      publish();
-      next_tick += period;
-      if (next_tick < now) next_tick = now + period;  // stalled: no replay
+    const auto now = clock_.now();
+    const auto due = next_due();
+    if (now >= due) {
+      service(now);
       continue;
     }
-    if (now >= next_hb) {
-      std::lock_guard<std::mutex> l(m_);
-      bus_.send(fw::encode_heartbeat(nmt_));
-      next_hb += cfg_.heartbeat_period;
-    }
-    auto r = bus_.receive(std::chrono::duration_cast<std::chrono::microseconds>(std::min(next_tick, next_hb) - now));
-    if (r) {
-      std::lock_guard<std::mutex> l(m_);
-      on_frame(*r);
-      publish();
-    }
+    auto r = bus_.receive(std::chrono::duration_cast<std::chrono::microseconds>(due - now));
+    if (r) deliver(*r);
   }
 }
 

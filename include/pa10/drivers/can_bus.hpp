@@ -2,6 +2,7 @@
 /// @file can_bus.hpp
 /// A CAN bus endpoint: SocketCAN (raw socket on Boost.Asio, kernel timestamps, receive filters,
 /// error frames) or an in-process loopback hub (unit tests, the embedded default).
+#include "pa10/compensator/errors.hpp"
 #include "pa10/firmware_iface/protocol.hpp"
 
 #include <chrono>
@@ -14,9 +15,10 @@
 
 namespace pa10::drivers {
 
-class CanError : public std::runtime_error {
+/// A CAN interface could not be opened or used (outside the cycle; the cycle reports faults).
+class CanError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 struct Received {
@@ -35,8 +37,15 @@ class CanBus {
   virtual void send_batch(const fw::Frame* frames, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) send(frames[i]);
   }
-  /// Next frame, or nullopt after `timeout`.
+  /// Next frame, or nullopt after `timeout`. Throws CanError on a failed read.
   virtual std::optional<Received> receive(std::chrono::microseconds timeout) = 0;
+  /// The bus cycle's path (the driver's cycle calls only these two): never throws, never sleeps
+  /// beyond `timeout`, never allocates (SocketCAN and the in-process buses). 0 when every frame
+  /// was handed to the bus, else an errno value (ENOBUFS: transmit queue full; EIO: any other
+  /// failure of a bus that only throws); frames after the first failed one were not sent.
+  virtual int try_send_batch(const fw::Frame* frames, std::size_t n) noexcept;
+  /// 1 with the next frame in `out`, 0 after `timeout` without one, or -errno on a failed read.
+  virtual int try_receive(std::chrono::microseconds timeout, Received& out) noexcept;
   /// Accept only these identifiers (empty: all). Error frames always pass.
   virtual void set_filters(const std::vector<std::uint32_t>& ids) = 0;
   virtual std::string name() const = 0;

@@ -6,7 +6,9 @@
 /// outside the joint limits or beyond the per-cycle step bound (docs/can-protocol.md).
 #include "pa10/compensator/parameters.hpp"
 #include "pa10/drivers/can_bus.hpp"
+#include "pa10/drivers/clock.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 #include <string_view>
@@ -25,6 +27,8 @@ enum class DriverFault : int {
   kBringUpFailed,
   kLateFeedback,      ///< max_missed cycles without an answer in time, answers coming late instead;
                       ///< or an answer to a SYNC max_feedback_age or more cycles old
+  kSendFailed,        ///< the bus refused this cycle's frames (transmit queue full, interface down)
+  kReceiveFailed,     ///< reading the bus failed
 };
 std::string_view to_string(DriverFault f);
 
@@ -52,9 +56,37 @@ struct DriverConfig {
     cycle_period = period;
     feedback_timeout = period * 3 / 4;
   }
-  int max_missed = 3;        ///< consecutive cycles without an answer in time (before the next SYNC) -> fault
-  int max_feedback_age = 3;  ///< feedback answering a SYNC this many cycles old -> late-feedback fault
+  int max_missed = fw::kWatchdogCycles;        ///< consecutive cycles without an answer in time -> fault
+  int max_feedback_age = fw::kWatchdogCycles;  ///< feedback answering a SYNC this many cycles old -> late-feedback fault
+  /// hold_and_shutdown(): quick stop for this long, then disable voltage for `disable_cycles`.
+  std::chrono::microseconds quick_stop_hold{20000};
+  int disable_cycles = 3;
+  /// Reported positions beyond the joint limits by more than this are no real arm's position.
+  double position_margin_rad = 0.05;
+  /// Cycles of quick_stop_hold at this cycle (at least one).
+  int quick_stop_cycles() const {
+    return static_cast<int>(std::max<long>(1, (quick_stop_hold.count() + cycle_period.count() - 1) / cycle_period.count()));
+  }
 };
+
+/// Everything known about the first fault, kept as numbers (the cycle never builds text);
+/// describe() makes the message, outside the loop.
+struct FaultDetail {
+  DriverFault fault = DriverFault::kNone;
+  long cycle = 0;                 ///< the driver's cycle count when it was found
+  std::uint32_t frame_id = 0;     ///< wrong-dlc, unknown-id
+  int dlc = 0, expected_dlc = 0;  ///< wrong-dlc
+  int joint = 0;                  ///< out-of-range, EMCY: 1..7 (0: none)
+  double value = 0;               ///< out-of-range: the reported position, rad
+  int sequence = 0, last_sync = 0;  ///< sequence-gap, late-feedback: answered SYNC, last sent SYNC
+  int cycles = 0;                 ///< feedback-timeout, late-feedback: cycles in a row
+  fw::ErrorCode emcy = fw::ErrorCode::kNone;  ///< controller-fault by EMCY
+  std::uint16_t statusword = 0;   ///< out-of-range statusword, controller-fault by statusword
+  int error = 0;                  ///< send-failed, receive-failed: errno
+  fw::State state = fw::State::kNotReadyToSwitchOn;  ///< bring-up-failed: where it got stuck
+};
+/// "late-feedback: 3 cycles without an answer in time (answers came late)", … (allocates).
+std::string describe(const FaultDetail& d, const std::string& bus_name);
 
 struct Feedback {
   Vector7d q_rad = Vector7d::Zero();
@@ -73,29 +105,43 @@ struct DriverStats {
 
 class Pa10Driver {
  public:
-  Pa10Driver(CanBus& bus, const DriverConfig& cfg);
+  /// `clock` times the feedback window and paces bring-up and shutdown (the caller paces cycle()).
+  Pa10Driver(CanBus& bus, const DriverConfig& cfg, Clock& clock = monotonic_clock());
   /// NMT start, then shutdown -> switch on -> enable operation, one command per cycle, holding
   /// the actual position. Throws CanError naming the state it got stuck in.
   void bring_up(std::chrono::milliseconds timeout = std::chrono::milliseconds(2000));
-  /// One cycle: SYNC + targets (or hold), wait for this cycle's feedback.
-  CycleStatus cycle(const Vector7d& target_rad);
-  /// Hold (quick stop at the last position), then disable voltage (servo off, brakes on).
-  void hold_and_shutdown();
+  /// One cycle: read the feedback that came since the last cycle (waiting at most until
+  /// feedback_timeout after the last SYNC), then SYNC + targets (or hold). Never throws, never
+  /// allocates, never sleeps beyond the feedback window: a failing bus is a fault (send-failed,
+  /// receive-failed) like any other, and the cycle returns kFaulted.
+  CycleStatus cycle(const Vector7d& target_rad) noexcept;
+  /// Hold (quick stop at the last position for quick_stop_hold), then disable voltage (servo
+  /// off, brakes on), then NMT stop, paced by the driver's clock. Never throws: on a dead bus
+  /// the frames are lost and the controller's watchdog brakes.
+  void hold_and_shutdown() noexcept;
   /// Send a controlword without a new target (hold): for state changes and the e-stop.
-  CycleStatus command(std::uint16_t controlword);
+  CycleStatus command(std::uint16_t controlword) noexcept;
 
-  DriverFault fault() const { return fault_; }
-  const std::string& fault_message() const { return fault_msg_; }
+  DriverFault fault() const { return detail_.fault; }
+  const FaultDetail& fault_detail() const { return detail_; }
+  /// The first fault as text (allocates: call it outside the loop).
+  std::string fault_message() const { return describe(detail_, bus_name_); }
+  const DriverConfig& config() const { return cfg_; }
+  Clock& clock() const { return clock_; }
   const Feedback& feedback() const { return fb_; }
   const Vector7d& last_target() const { return last_target_; }
   const DriverStats& stats() const { return stats_; }
   bool have_feedback() const { return have_fb_; }
 
  private:
-  CycleStatus exchange(const Vector7d& target, std::uint16_t controlword);
-  void set_fault(DriverFault f, const std::string& msg);
+  CycleStatus exchange(const Vector7d& target, std::uint16_t controlword) noexcept;
+  /// Keeps the first fault; returns the detail to fill in (a scratch one when a fault is kept).
+  FaultDetail& set_fault(DriverFault f) noexcept;
+  void handle(const Received& r, bool& fresh, bool& late_seen) noexcept;
   CanBus& bus_;
   DriverConfig cfg_;
+  Clock& clock_;
+  std::string bus_name_;
   std::uint8_t sync_ = 0;
   Feedback fb_;
   bool have_fb_ = false;
@@ -108,9 +154,8 @@ class Pa10Driver {
   bool bringing_up_ = false;  ///< controller faults are expected (and reset) during bring-up
   int missed_in_row_ = 0;
   bool late_in_row_ = false;  ///< a late answer came during the current run of missed cycles
-  std::chrono::steady_clock::time_point last_send_{};
-  DriverFault fault_ = DriverFault::kNone;
-  std::string fault_msg_;
+  std::chrono::nanoseconds last_send_{0};
+  FaultDetail detail_, scratch_;
   DriverStats stats_;
   std::uint16_t controlword_ = fw::cw::kShutdown;
 };

@@ -5,6 +5,7 @@
 /// malformed packets rejected with a clear error, unknown packets skipped and counted, beam break
 /// and missing reflector as typed errors, reconnect with back-off (docs/tracker-protocol.md).
 #include "pa10/compensator/parameters.hpp"
+#include "pa10/compensator/errors.hpp"
 #include "pa10/drivers/tracker_protocol.hpp"
 
 #include <chrono>
@@ -14,9 +15,10 @@
 
 namespace pa10::drivers {
 
-class TrackerError : public std::runtime_error {
+/// The tracker could not be reached or refused a measurement (one root: pa10::Error).
+class TrackerError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 class TrackerBeamBroken : public TrackerError {
  public:

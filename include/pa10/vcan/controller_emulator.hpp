@@ -6,6 +6,7 @@
 /// handling; fault injection on request (in-process or by a kIdFaultInject frame).
 #include "pa10/compensator/parameters.hpp"
 #include "pa10/drivers/can_bus.hpp"
+#include "pa10/drivers/clock.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -63,13 +64,25 @@ struct EmulatorSnapshot {
 
 class ControllerEmulator {
  public:
-  ControllerEmulator(drivers::CanBus& bus, const EmulatorConfig& cfg);
-  /// Serve until `stop` becomes true.
+  /// `clock` times the controller's cycle, its watchdog and its timestamps.
+  ControllerEmulator(drivers::CanBus& bus, const EmulatorConfig& cfg, drivers::Clock& clock = drivers::monotonic_clock());
+  /// Serve on this thread until `stop` becomes true (real time: receive frames, tick every cycle).
   void run(const std::atomic<bool>& stop);
   EmulatorSnapshot snapshot() const;
   void inject(InjectedFault f, int count, int param = 0);
 
+  // Stepped use (simulated time, vcan/sim.hpp): the simulation calls these on its one thread
+  // instead of run(). A delayed answer (InjectedFault::kDelay) is then sent when due; run()
+  // sleeps its thread instead, so that under a slow kernel the lateness adds up as before.
+  /// A frame arrives.
+  void deliver(const drivers::Received& r);
+  /// When the next tick, heartbeat or delayed answer is due.
+  std::chrono::nanoseconds next_due() const;
+  /// Run what is due at `now`.
+  void service(std::chrono::nanoseconds now);
+
  private:
+  void reset_timing(std::chrono::nanoseconds now);
   void on_frame(const drivers::Received& r);
   void on_sync(std::uint8_t counter);
   void tick(double dt);
@@ -78,6 +91,15 @@ class ControllerEmulator {
 
   drivers::CanBus& bus_;
   EmulatorConfig cfg_;
+  drivers::Clock& clock_;
+  bool threaded_ = false;  ///< run() serves: a delayed answer sleeps the thread
+  std::chrono::nanoseconds next_tick_{0}, next_hb_{0}, last_tick_{0};
+  struct Deferred {
+    std::int64_t due_ns = 0;
+    std::uint8_t counter = 0;
+  };
+  std::array<Deferred, 8> deferred_{};  ///< delayed answers (stepped), in due order
+  std::size_t n_deferred_ = 0;
   mutable std::mutex m_;
   EmulatorSnapshot s_;
   /// Copy of s_ published after every tick and frame under its own short-held lock, so that

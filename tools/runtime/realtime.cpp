@@ -1,4 +1,4 @@
-#include "realtime.hpp"
+#include "pa10/runtime/realtime.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -6,7 +6,7 @@
 #include <sched.h>
 #include <sys/mman.h>
 
-namespace pa10::tools {
+namespace pa10::runtime {
 
 RealtimeScope::RealtimeScope(int priority) {
   sched_param old{};
@@ -27,4 +27,4 @@ RealtimeScope::~RealtimeScope() {
   (void)::pthread_setschedparam(::pthread_self(), old_policy_, &sp);
 }
 
-}  // namespace pa10::tools
+}  // namespace pa10::runtime

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace pa10::tools {
+namespace pa10::runtime {
 
 /// s(x) = 10x³ - 15x⁴ + 6x⁵ on [0, 1]: zero velocity and acceleration at both ends.
 inline double quintic(double x) { return x * x * x * (10 - 15 * x + 6 * x * x); }
@@ -22,4 +22,4 @@ inline double quintic_duration(const Vector7d& a, const Vector7d& b, double vmax
   return T;
 }
 
-}  // namespace pa10::tools
+}  // namespace pa10::runtime

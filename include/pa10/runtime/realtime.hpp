@@ -5,7 +5,7 @@
 // per process and harmless to keep).
 #include <string>
 
-namespace pa10::tools {
+namespace pa10::runtime {
 
 class RealtimeScope {
  public:
@@ -26,4 +26,4 @@ class RealtimeScope {
   std::string why_not_;
 };
 
-}  // namespace pa10::tools
+}  // namespace pa10::runtime

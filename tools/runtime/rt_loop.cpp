@@ -1,8 +1,7 @@
-#include "rt_loop.hpp"
+#include "pa10/runtime/rt_loop.hpp"
 
-#include "embedded.hpp"
-#include "realtime.hpp"
-#include "trajectory.hpp"
+#include "pa10/runtime/realtime.hpp"
+#include "pa10/runtime/trajectory.hpp"
 #include "pa10/calib/csv.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/drivers/pa10_driver.hpp"
@@ -22,7 +21,7 @@
 #include <sstream>
 #include <thread>
 
-namespace pa10::tools {
+namespace pa10::runtime {
 
 // ---------------------------------------------------------------------------------------------
 // Programs
@@ -145,19 +144,12 @@ void prefault_stack() {
   for (std::size_t i = 0; i < sizeof buf; i += 4096) buf[i] = 0;
 }
 
-timespec to_timespec(std::int64_t ns) { return {static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)}; }
 std::int64_t mono_ns() {
   timespec ts{};
   ::clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-/// Tracker requests from the loop to the measurement thread: the loop stores the index of the
-/// stop (+1) in `request`; the thread measures and stores the same value in `done`.
-struct MeasureChannel {
-  std::atomic<int> request{0}, done{0};
-  std::atomic<bool> quit{false};
-};
 
 void write_log(const std::string& path, const std::vector<CycleRecord>& ring, std::size_t n) {
   calib::CsvWriter w(path, [] {
@@ -194,7 +186,8 @@ std::string format_rt_stats(const RtResult& r) {
                 "rt: compensator median %.2f us, p99 %.2f us, max %.2f us\n"
                 "rt: log %zu cycles kept (%zu overwritten); %zu stops measured of %zu\n",
                 r.completed ? "program completed" : ("ABORTED: " + r.abort_reason).c_str(), r.cycles, r.seconds,
-                r.realtime ? " (SCHED_FIFO, memory locked)" : " (not real-time: policy ignore)", r.period_us.median, r.period_us.p99,
+                r.simulated ? " (simulated time: periods exact by construction)"
+                : r.realtime ? " (SCHED_FIFO, memory locked)" : " (not real-time: policy ignore)", r.period_us.median, r.period_us.p99,
                 r.period_us.max, r.jitter_us.median, r.jitter_us.p99, r.jitter_us.max, r.overruns, r.skipped_cycles, r.missed_feedback,
                 r.late_feedback, r.refused, r.compensator_us.median, r.compensator_us.p99, r.compensator_us.max, r.logged,
                 r.log_overwritten, static_cast<std::size_t>(std::count_if(r.stops.begin(), r.stops.end(), [](const MeasuredStop& m) { return m.ok; })),
@@ -203,20 +196,22 @@ std::string format_rt_stats(const RtResult& r) {
   return s.str();
 }
 
-RtResult run_program(const RobotDescription& robot, const CompensatorParams& params, const CartesianProgram& program,
-                     const RtOptions& o, const std::atomic<bool>& stop) {
+RtResult run_program(const CompensatorParams& params, const CartesianProgram& program, const ArmLink& link, const RtOptions& o,
+                     const std::atomic<bool>& stop) {
   if (program.waypoints.empty()) throw Error("rt: empty program");
   RtResult res;
+  res.simulated = link.simulated;
   const auto wall0 = std::chrono::steady_clock::now();
-  // --- Real-time policy, before anything touches the arm; the caller's policy comes back at the end.
+  // --- Real-time policy, before anything touches the arm; the caller's policy comes back at the
+  // end. (On simulated time there is no deadline to keep: the policy does not apply.)
   const RealtimeScope realtime(o.priority);
   res.realtime = realtime.realtime();
-  if (!res.realtime) {
+  if (!res.realtime && !link.simulated) {
     if (o.policy == RtPolicy::kEnforce) {
       throw Error("rt: real-time policy enforce: " + realtime.why_not() +
                   ". Run as root or grant rtprio and memlock (/etc/security/limits.conf), or use --rt-policy ignore.");
     }
-    if (!o.quiet) std::fprintf(stderr, "rt: warning: %s; running anyway (--rt-policy ignore)\n", realtime.why_not().c_str());
+    if (!o.run.quiet) std::fprintf(stderr, "rt: warning: %s; running anyway (--rt-policy ignore)\n", realtime.why_not().c_str());
   }
   // --- Everything the loop touches, allocated now.
   std::vector<CycleRecord> ring(std::max<std::size_t>(o.log_capacity, 16));
@@ -227,132 +222,72 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
   res.stops.resize(stop_index.size());
   prefault_stack();
 
-  // --- Bus, emulators, tracker.
-  auto conn = connect_run(robot, o.can, o.tracker, o.twin_path, o.seed, o.max_velocity_rad_s, o.max_acceleration_rad_s2,
-                          o.embedded_timing_cycles, !stop_index.empty());
-  const std::string& tracker_addr = conn.tracker;
-  std::unique_ptr<drivers::TrackerClient> tracker;
+  // --- The measurement file and the tracker worker (measurement stops only), then the session:
+  // declared in this order, the session's guard (hold, servo off) runs first on every way out,
+  // then the worker is joined, then the file is closed.
+  std::unique_ptr<MeasurementLog> mlog;
+  if (!o.measurements_csv.empty() && !stop_index.empty()) mlog = std::make_unique<MeasurementLog>(o.measurements_csv, true);
+  std::unique_ptr<TrackerWorker> tracker;
   if (!stop_index.empty()) {
-    if (tracker_addr.empty()) throw Error("rt: the program has measurement stops: give --tracker (tcp://HOST:PORT or serial:/dev/…)");
-    drivers::TrackerClientConfig tc;
-    tc.address = tracker_addr;
-    tracker = std::make_unique<drivers::TrackerClient>(tc);
-    tracker->reconnect();  // with back-off, as the campaign
+    if (link.tracker.empty()) throw Error("rt: the program has measurement stops: give --tracker (tcp://HOST:PORT or serial:/dev/…)");
+    tracker = std::make_unique<TrackerWorker>(link.tracker, o.run, mlog.get());
   }
-  // The cycle: 2 ms; over SocketCAN the caller may slow it down for test kernels (UML).
-  const drivers::DriverConfig dcfg = run_driver_config(robot, o.can, o.cycle_us, o.embedded_timing_cycles);
-  const std::int64_t kPeriodNs = static_cast<std::int64_t>(dcfg.cycle_period.count()) * 1000;
-  drivers::Pa10Driver drv(*conn.bus, dcfg);
-
-  // --- Measurement thread (not real-time): measures, appends and fsyncs each stop's row.
-  MeasureChannel ch;
-  std::unique_ptr<calib::CsvWriter> mcsv;
-  if (!o.measurements_csv.empty() && !stop_index.empty()) {
-    mcsv = std::make_unique<calib::CsvWriter>(o.measurements_csv, [] {
-      std::vector<std::string> c{"point_id"};
-      for (const auto& j : calib::joint_columns()) c.push_back(j);
-      for (const auto& x : calib::position_columns()) c.push_back(x);
-      return c;
-    }());
-  }
-  std::thread meas;
-  if (tracker) {
-    meas = std::thread([&] {
-      sched_param sp{};
-      (void)::pthread_setschedparam(::pthread_self(), SCHED_OTHER, &sp);
-      int served = 0;
-      while (true) {
-        ch.request.wait(served);
-        if (ch.quit) return;
-        const int req = ch.request.load();
-        auto& st = res.stops[static_cast<std::size_t>(req - 1)];
-        try {
-          const auto m = tracker->measure(o.readings, o.max_spread_m, o.retries);
-          st.measured_m = m.p_tracker_m;
-          st.ok = true;
-          if (mcsv) {
-            std::vector<double> row{static_cast<double>(st.point_id)};
-            for (int j = 0; j < kNumJoints; ++j) row.push_back(st.q_fb_rad[j]);
-            for (int k = 0; k < 3; ++k) row.push_back(st.measured_m[k] * 1e3);
-            mcsv->row(row);
-            mcsv->sync();
-          }
-        } catch (const std::exception& e) {
-          st.error = e.what();
-        }
-        served = req;
-        ch.done.store(req);
-      }
-    });
-  }
-  auto finish_meas = [&] {
-    if (meas.joinable()) {
-      ch.quit = true;
-      ch.request.fetch_add(1000000);
-      ch.request.notify_one();
-      meas.join();
-    }
-  };
-
-  std::size_t n = 0;  // cycles logged
-  try {
-    drv.bring_up();
-  } catch (...) {
-    finish_meas();
-    throw;
-  }
+  ArmSession session(link);
+  const std::int64_t kPeriodNs = std::chrono::duration_cast<std::chrono::nanoseconds>(link.driver.cycle_period).count();
+  drivers::Pa10Driver& drv = session.driver();
+  drivers::Clock& clock = session.clock();
+  session.bring_up();
 
   // --- Approach: the compensated command of the first waypoint, reached by a joint-space
   // quintic from where the arm is (cold IK from the reference posture).
   CompensatorWorkspace ws;
   Vector7d q_first;
   const auto s_first = correct(params, ws, program.waypoints.front().p_m, q_first);
-  const double dt = static_cast<double>(kPeriodNs) * 1e-9;
-  std::int64_t next = mono_ns();
-  auto sleep_next = [&] {
-    next += kPeriodNs;
-    const std::int64_t now = mono_ns();
-    if (now > next + kPeriodNs) next = now;  // far behind: re-phase instead of bursting
-    const timespec ts = to_timespec(next);
-    while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-    }
-  };
+  const double dt = session.cycle_s();
+  const char* abort_what = nullptr;  // set inside the loops without allocating
+  bool fault_in_approach = false;
   std::string abort;
   if (s_first != CorrectionStatus::kOk) {
     abort = "the first waypoint cannot be corrected: " + std::string(to_string(s_first));
   } else {
     const Vector7d q0 = drv.feedback().q_rad;
-    const double T = quintic_duration(q0, q_first, o.max_velocity_rad_s, o.max_acceleration_rad_s2);
+    const double T = quintic_duration(q0, q_first, o.run.max_velocity_rad_s, o.run.max_acceleration_rad_s2);
     const int steps = static_cast<int>(std::ceil(T / dt));
-    for (int k = 1; k <= steps && abort.empty(); ++k) {
-      if (stop) abort = "interrupted";
+    for (int k = 1; k <= steps && !abort_what; ++k) {
+      if (stop) {
+        abort_what = "interrupted";
+        break;
+      }
       const double s = quintic(static_cast<double>(k) / steps);
-      if (drv.cycle(q0 + s * (q_first - q0)) == drivers::CycleStatus::kFaulted) abort = "driver fault during the approach: " + drv.fault_message();
-      sleep_next();
+      if (session.step(q0 + s * (q_first - q0)) == drivers::CycleStatus::kFaulted) {
+        abort_what = "driver fault during the approach";
+        fault_in_approach = true;
+      }
     }
   }
 
-  // --- The program: one correction and one bus cycle per 2 ms, nothing else.
+  // --- The program: one correction and one bus cycle per cycle, nothing else.
   if (o.loop_probe) o.loop_probe(true);
-  const std::int64_t t_start = mono_ns();
+  const std::int64_t t_start = clock.now().count();
   std::int64_t prev_start = t_start;
   double t_prog = 0;
   std::size_t next_stop = 0;  // index into stop_index
   bool paused = false, requested = false;
   int still = 0;
   Vector7d q_cmd = q_first;
-  const char* abort_what = nullptr;  // set inside the loop without allocating
   CorrectionStatus abort_status = CorrectionStatus::kOk;
-  next = mono_ns();
+  const long overruns0 = session.pacer().overruns(), skipped0 = session.pacer().skipped();
+  std::size_t n = 0;  // cycles logged
   while (abort.empty() && abort_what == nullptr) {
-    const std::int64_t c0 = mono_ns();
+    const std::int64_t c0 = clock.now().count();
     if (stop) {
       abort_what = "interrupted";
       break;
     }
     const Vector3d target = program.at(t_prog);
+    const std::int64_t k0 = mono_ns();  // the compensator's own time is always measured on the real clock
     const CorrectionStatus cs = correct(params, ws, target, q_cmd);
-    const std::int64_t c1 = mono_ns();
+    const std::int64_t k1 = mono_ns();
     if (cs != CorrectionStatus::kOk) {
       ++res.refused;  // q_cmd is the compensator's hold (the last accepted command)
       abort_what = "the compensator refused a target";
@@ -364,7 +299,7 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
     CycleRecord& r = ring[n % ring.size()];
     r.t_ns = c0 - t_start;
     r.period_ns = static_cast<std::int32_t>(std::min<std::int64_t>(c0 - prev_start, INT32_MAX));
-    r.compensator_ns = static_cast<std::int32_t>(c1 - c0);
+    r.compensator_ns = static_cast<std::int32_t>(k1 - k0);
     r.compensator_status = static_cast<std::int16_t>(cs);
     r.driver_status = static_cast<std::int16_t>(ds);
     r.program_t_s = static_cast<float>(t_prog);
@@ -379,19 +314,21 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
     if (abort_what) break;
     // Program clock and measurement stops.
     if (paused) {
-      still = (fb - q_cmd).cwiseAbs().maxCoeff() < o.settle_rad ? still + 1 : 0;
-      if (!requested && still >= o.settle_cycles) {
+      still = (fb - q_cmd).cwiseAbs().maxCoeff() < o.run.settle_rad ? still + 1 : 0;
+      if (!requested && still >= o.run.settle_cycles) {
         auto& st = res.stops[next_stop];
         const auto& w = program.waypoints[stop_index[next_stop]];
         st.point_id = w.point_id;
         st.target_m = w.p_m;
         st.q_cmd_rad = q_cmd;
         st.q_fb_rad = fb;
-        ch.request.store(static_cast<int>(next_stop) + 1);
-        ch.request.notify_one();
+        tracker->start(w.point_id, fb);
         requested = true;
       }
-      if (requested && ch.done.load() == static_cast<int>(next_stop) + 1) {
+      if (requested && tracker->done()) {
+        auto& st = res.stops[next_stop];
+        st.ok = tracker->result().ok;
+        st.measured_m = tracker->result().m.p_tracker_m;
         paused = requested = false;
         ++next_stop;
       }
@@ -404,35 +341,40 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
     } else {
       t_prog = std::min(t_prog + dt, program.duration_s());
     }
-    // Pace: absolute deadlines; a cycle that ends after its successor should have started is an
-    // overrun; far behind, the loop re-phases (and counts the cycles it skipped).
-    next += kPeriodNs;
-    const std::int64_t now = mono_ns();
-    if (now > next) {
-      ++res.overruns;
-      if (now > next + kPeriodNs) {
-        res.skipped_cycles += (now - next) / kPeriodNs;
-        next = now;
-      }
-    }
-    const timespec ts = to_timespec(next);
-    while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-    }
+    session.pacer().wait();
   }
   if (o.loop_probe) o.loop_probe(false);
+  res.overruns = session.pacer().overruns() - overruns0;
+  res.skipped_cycles = session.pacer().skipped() - skipped0;
+  // --- Safe end: hold, servo off (the guard would do it on any other way out too); then the
+  // measurement thread, the log, the statistics.
+  session.shutdown();
+  if (requested) {  // a stop being measured when the run ended: its measurement finishes (row written)
+    while (!tracker->done()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    auto& st = res.stops[next_stop];
+    st.ok = tracker->result().ok;
+    st.measured_m = tracker->result().m.p_tracker_m;
+  }
+  if (tracker) {
+    const auto h = tracker->history();
+    for (std::size_t i = 0; i < h.size() && i < res.stops.size(); ++i) {
+      if (!h[i].ok) res.stops[i].error = h[i].error;
+    }
+  }
+  tracker.reset();
+  for (auto& st : res.stops) {
+    if (!st.ok && st.error.empty()) st.error = "not measured (the run ended before this stop)";
+  }
   if (abort.empty() && abort_what) {
     abort = abort_what;
     if (abort_status != CorrectionStatus::kOk) abort += std::string(": ") + std::string(to_string(abort_status));
     if (drv.fault() != drivers::DriverFault::kNone) abort += ": " + drv.fault_message();
     char b[96];
-    std::snprintf(b, sizeof b, " (program time %.3f s)", t_prog);
+    std::snprintf(b, sizeof b, fault_in_approach ? " (before the program started)" : " (program time %.3f s)", t_prog);
     abort += b;
   }
   res.completed = abort.empty() && next_stop == stop_index.size();
   res.abort_reason = abort;
-  // --- Safe end: hold, servo off; then the measurement thread, the log, the statistics.
-  drv.hold_and_shutdown();
-  finish_meas();
   res.cycles = static_cast<long>(n);
   res.missed_feedback = drv.stats().missed;
   res.late_feedback = drv.stats().late;
@@ -457,4 +399,4 @@ RtResult run_program(const RobotDescription& robot, const CompensatorParams& par
   return res;
 }
 
-}  // namespace pa10::tools
+}  // namespace pa10::runtime

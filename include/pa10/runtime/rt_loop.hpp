@@ -10,6 +10,7 @@
 #include "pa10/compensator/bench_stats.hpp"
 #include "pa10/compensator/compensator.hpp"
 #include "pa10/compensator/robot.hpp"
+#include "pa10/runtime/session.hpp"
 
 #include <atomic>
 #include <cstdint>
@@ -17,7 +18,7 @@
 #include <string>
 #include <vector>
 
-namespace pa10::tools {
+namespace pa10::runtime {
 
 /// One waypoint: at program time t_s the target is p_m (tracker frame). `measure` makes the
 /// loop stop there (program clock paused), settle, and have the tracker measure the reflector.
@@ -47,30 +48,12 @@ CartesianProgram program_through(const std::vector<Vector3d>& targets, double sp
 enum class RtPolicy { kEnforce, kIgnore };
 
 struct RtOptions {
-  std::string can = "loopback";  ///< "loopback" (embedded emulators) or a SocketCAN interface
-  std::string tracker;           ///< tcp://… or serial:…; empty with loopback: embedded emulator
-  std::string twin_path;         ///< digital twin of the embedded emulators
-  unsigned seed = 1;             ///< embedded tracker noise
+  RunOptions run;                ///< bus, tracker, approach speed, measurement stops
   RtPolicy policy = RtPolicy::kIgnore;
   int priority = 80;             ///< SCHED_FIFO priority of the loop thread
   std::size_t log_capacity = 1u << 16;  ///< cycles kept in the ring buffer (131 s at 2 ms)
   std::string log_csv;           ///< where the ring buffer is written (empty: not written)
   std::string measurements_csv;  ///< measured stops (point_id, q1_rad..q7_rad, x_mm..z_mm)
-  // Approach to the first waypoint (joint space, before the program starts).
-  double max_velocity_rad_s = 1.0, max_acceleration_rad_s2 = 5.0;
-  // Measurement stops.
-  double settle_rad = 2e-5;
-  int settle_cycles = 10;
-  int readings = 3;
-  double max_spread_m = 50e-6;
-  int retries = 3;
-  /// Timing tolerance of the embedded (loopback) mode in cycles, as in CampaignOptions: this
-  /// machine is not a real-time one. With a SocketCAN bus the driver keeps 3.
-  int embedded_timing_cycles = 25;
-  /// Bus cycle over SocketCAN (2000 us on the PA10; longer only for slow test kernels such as
-  /// user-mode Linux). The embedded mode always runs 2 ms.
-  int cycle_us = 2000;
-  bool quiet = false;
   /// Called on the loop thread with true just before the first program cycle and false just
   /// after the last (tests count allocations in between).
   std::function<void(bool)> loop_probe;
@@ -109,15 +92,18 @@ struct RtResult {
   std::size_t logged = 0, log_overwritten = 0;
   std::vector<MeasuredStop> stops;
   double seconds = 0;
+  bool simulated = false;   ///< the cycle ran on simulated time (periods are exact by construction)
 };
 
-/// Run `program` on the arm with `params` correcting every cycle. Never throws once the arm is
-/// enabled: a fault or a refused target holds the arm, brings it to servo-off and ends the run
-/// with abort_reason; the log and the measurements are written in every case.
-RtResult run_program(const RobotDescription& robot, const CompensatorParams& params, const CartesianProgram& program,
-                     const RtOptions& o, const std::atomic<bool>& stop);
+/// Run `program` on the arm behind `link` with `params` correcting every cycle. Throws only
+/// before the arm moves (policy refused, bus or tracker unreachable, bring-up failed). Once the
+/// arm is enabled it never throws: a driver fault (the bus failing included), a refused target
+/// or `stop` holds the arm, brings it to servo-off and ends the run with abort_reason; the log
+/// and the measurements taken are written in every case.
+RtResult run_program(const CompensatorParams& params, const CartesianProgram& program, const ArmLink& link, const RtOptions& o,
+                     const std::atomic<bool>& stop);
 
 /// Human-readable end-of-run statistics.
 std::string format_rt_stats(const RtResult& r);
 
-}  // namespace pa10::tools
+}  // namespace pa10::runtime

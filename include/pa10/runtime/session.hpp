@@ -1,0 +1,167 @@
+#pragma once
+/// @file session.hpp
+/// The runtime that moves the arm: one session for every program that does (the real-time
+/// loop `pa10rt` / `pa10cal run`, the measurement campaign, the soak). It owns the PA10 driver,
+/// the cycle pacer, the tracker worker and the measurement file, and guarantees one thing on
+/// every exit path: once the arm was brought up, it ends held and switched off (quick stop,
+/// then disable voltage, then NMT stop), whether the algorithm returns, the driver faults, an
+/// exception unwinds the stack or a signal asks the program to stop (the signal handler only
+/// sets the stop flag the algorithms poll; the session does the rest).
+///
+/// Seams, as libfranka's ControlLoop over an abstract RobotControl: the bus (drivers::CanBus),
+/// the clock that times and paces the cycle (drivers::Clock) and the tracker's address come in
+/// an ArmLink chosen by the program's main: SocketCAN and the monotonic clock for the arm, or
+/// (pa10cal only) the embedded emulators on simulated time. The runtime itself links no
+/// emulator and no digital twin.
+#include "pa10/compensator/robot.hpp"
+#include "pa10/drivers/can_bus.hpp"
+#include "pa10/drivers/clock.hpp"
+#include "pa10/drivers/pa10_driver.hpp"
+#include "pa10/drivers/tracker_client.hpp"
+
+#include <atomic>
+#include <cstdio>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace pa10::runtime {
+
+/// The options every run that moves the arm shares (campaign, real-time loop, soak).
+struct RunOptions {
+  std::string can = "loopback";  ///< "loopback" (pa10cal's embedded emulators) or a SocketCAN interface
+  std::string tracker;           ///< "tcp://HOST:PORT" / "serial:/dev/…"; empty with loopback: embedded
+  /// Joint-space moves (campaign points, the approach of a program).
+  double max_velocity_rad_s = 1.0, max_acceleration_rad_s2 = 5.0;
+  double settle_rad = 2e-5;  ///< |feedback - target| per joint to count as settled
+  int settle_cycles = 10;    ///< ... for this many cycles in a row
+  double settle_timeout_s = 4.0;
+  int readings = 3;          ///< tracker readings averaged per point
+  double max_spread_m = 50e-6;
+  int retries = 3;
+  /// Bus cycle (2000 us on the PA10; longer only for slow test kernels such as user-mode Linux).
+  int cycle_us = 2000;
+  bool quiet = false;
+};
+
+/// What a run talks to, picked by the program's main.
+struct ArmLink {
+  drivers::CanBus* bus = nullptr;
+  drivers::Clock* clock = &drivers::monotonic_clock();
+  drivers::DriverConfig driver;
+  std::string tracker;  ///< address; empty: no tracker
+  bool simulated = false;  ///< simulated time (the embedded default): no real-time policy applies
+};
+
+/// The driver settings of a run on `robot`: its joint limits, the bus cycle `cycle_us`.
+drivers::DriverConfig driver_config(const RobotDescription& robot, int cycle_us);
+
+/// A SocketCAN link for the arm (the production path): bus on `o.can`, monotonic clock.
+struct SocketCanLink {
+  std::unique_ptr<drivers::CanBus> bus;
+  ArmLink link;
+};
+SocketCanLink open_socketcan_link(const RobotDescription& robot, const RunOptions& o);
+
+/// The measurement file of a run (columns point_id, q1_rad..q7_rad, x_mm, y_mm, z_mm): appended
+/// one fsync'ed row at a time, so that a run stopped at any point loses nothing it measured.
+class MeasurementLog {
+ public:
+  /// Create `path`, or with `resume` continue it (the ids already in it are read first);
+  /// an existing file without `resume` is an error, as is an unreadable one.
+  MeasurementLog(const std::string& path, bool resume);
+  ~MeasurementLog();
+  MeasurementLog(const MeasurementLog&) = delete;
+  MeasurementLog& operator=(const MeasurementLog&) = delete;
+  bool contains(int point_id) const { return ids_.count(point_id) > 0; }
+  /// Append and fsync one row (joints in rad, position in the tracker frame in m, written in mm).
+  void append(int point_id, const Vector7d& q_rad, const Vector3d& p_m);
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::FILE* f_ = nullptr;
+  std::set<int> ids_;
+};
+
+/// One stop's measurement, as the tracker worker left it.
+struct StopResult {
+  bool ok = false;
+  int point_id = -1;
+  Vector7d q_rad = Vector7d::Zero();  ///< the controller's report when the measurement began
+  drivers::TrackerMeasurement m;
+  std::string error;  ///< why not ok
+};
+
+/// The tracker on a thread of its own (not real-time): the loop starts a stop's measurement and
+/// keeps commanding the arm every cycle while the worker measures, writes the row to the
+/// measurement log (when there is one) and reports done. Nothing the loop calls blocks or
+/// allocates. The destructor joins the thread on every path.
+class TrackerWorker {
+ public:
+  /// Connects (with the client's back-off); throws TrackerError when it cannot.
+  TrackerWorker(const std::string& address, const RunOptions& o, MeasurementLog* log);
+  ~TrackerWorker();
+  TrackerWorker(const TrackerWorker&) = delete;
+  TrackerWorker& operator=(const TrackerWorker&) = delete;
+  /// Start measuring (loop thread; the previous measurement must be done).
+  void start(int point_id, const Vector7d& q_rad) noexcept;
+  /// The measurement started last is finished (result() is valid).
+  bool done() const noexcept { return done_.load(std::memory_order_acquire) == started_; }
+  const StopResult& result() const { return result_; }
+  /// Every measurement's result so far, in order (read it after the loop: it copies).
+  std::vector<StopResult> history() const;
+
+ private:
+  void serve();
+  drivers::TrackerClient client_;
+  RunOptions o_;
+  MeasurementLog* log_;
+  StopResult result_;
+  mutable std::mutex history_m_;
+  std::vector<StopResult> history_;
+  int started_ = 0;
+  std::atomic<int> request_{0}, done_{0};
+  std::atomic<bool> quit_{false};
+  std::thread thread_;
+};
+
+/// The session: driver + pacer on the link, the guard that holds and switches off the arm.
+class ArmSession {
+ public:
+  explicit ArmSession(const ArmLink& link);
+  /// shutdown(): every exit path ends with the arm held and switched off.
+  ~ArmSession();
+  ArmSession(const ArmSession&) = delete;
+  ArmSession& operator=(const ArmSession&) = delete;
+
+  /// Bring the controller up (CiA 402 to operation enabled). Throws CanError; from the first
+  /// command on, the guard is armed.
+  void bring_up();
+  /// One bus cycle with target `q_rad`, then wait for the next cycle's deadline. Never throws;
+  /// kFaulted: the driver holds the arm (quick stop), the algorithm should end.
+  drivers::CycleStatus step(const Vector7d& q_rad) noexcept;
+  /// Hold (quick stop), servo off, NMT stop; once (later calls do nothing). Never throws: a bus
+  /// that has gone leaves the arm to the controller's watchdog brake.
+  void shutdown() noexcept;
+  /// The arm has been commanded and not yet shut down.
+  bool armed() const { return armed_; }
+
+  drivers::Pa10Driver& driver() { return driver_; }
+  const drivers::Pa10Driver& driver() const { return driver_; }
+  drivers::Pacer& pacer() { return pacer_; }
+  drivers::Clock& clock() { return *link_.clock; }
+  double cycle_s() const { return std::chrono::duration<double>(link_.driver.cycle_period).count(); }
+  const ArmLink& link() const { return link_; }
+
+ private:
+  ArmLink link_;
+  drivers::Pa10Driver driver_;
+  drivers::Pacer pacer_;
+  bool armed_ = false;
+};
+
+}  // namespace pa10::runtime

@@ -1,0 +1,115 @@
+#include "pa10/runtime/campaign.hpp"
+
+#include "pa10/compensator/errors.hpp"
+#include "pa10/runtime/realtime.hpp"
+#include "pa10/runtime/trajectory.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace pa10::runtime {
+
+CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std::string& out_csv, bool resume, const ArmLink& link,
+                            const CampaignOptions& o, const std::atomic<bool>& stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CampaignResult res;
+  // Declared in this order: on every way out the session's guard holds and switches off the arm
+  // first, then the tracker worker is joined, then the file is closed.
+  MeasurementLog log(out_csv, resume);
+  TrackerWorker tracker(link.tracker, o.run, &log);
+  ArmSession session(link);
+  // Real-time policy (ignore mode): SCHED_FIFO and locked memory when the system allows them;
+  // the caller's scheduling comes back when the campaign returns.
+  const RealtimeScope realtime(o.priority);
+  if (!realtime.realtime() && !o.run.quiet && !link.simulated) {
+    std::fprintf(stderr, "campaign: warning: %s; running anyway (real-time policy: ignore)\n", realtime.why_not().c_str());
+  }
+  session.bring_up();
+  struct StreamingFlag {
+    std::atomic<bool>* f;
+    explicit StreamingFlag(std::atomic<bool>* p) : f(p) {
+      if (f) *f = true;
+    }
+    ~StreamingFlag() {
+      if (f) *f = false;
+    }
+  } streaming_flag(o.streaming);
+  const double dt = session.cycle_s();
+  drivers::Pa10Driver& drv = session.driver();
+  auto tick = [&](const Vector7d& q) {
+    if (session.step(q) != drivers::CycleStatus::kFaulted) return;
+    if (o.streaming) *o.streaming = false;
+    session.shutdown();
+    const auto& st = drv.stats();
+    throw ArmFaulted(drv.fault(), "campaign: the arm faulted: " + drv.fault_message() + " (cycles " + std::to_string(st.cycles) +
+                                      ", missed " + std::to_string(st.missed) + ", late " + std::to_string(st.late) +
+                                      "; largest gap between sends " + std::to_string(std::chrono::duration<double, std::milli>(st.max_send_gap).count()) + " ms)");
+  };
+  const bool tty = ::isatty(2) && !o.run.quiet;
+  int index = 0;
+  for (const auto& pt : points) {
+    ++index;
+    if (log.contains(pt.id)) {
+      ++res.skipped;
+      continue;
+    }
+    if (stop) {
+      res.interrupted = true;
+      break;
+    }
+    // Trajectory from the last target to this point, streamed every cycle.
+    const Vector7d q0 = drv.last_target();
+    const double T = quintic_duration(q0, pt.q_rad, o.run.max_velocity_rad_s, o.run.max_acceleration_rad_s2);
+    const int n = static_cast<int>(std::ceil(T / dt));
+    for (int k = 1; k <= n && !stop; ++k) tick(q0 + quintic(static_cast<double>(k) / n) * (pt.q_rad - q0));
+    if (stop) {
+      res.interrupted = true;
+      break;
+    }
+    // Settle: feedback within settle_rad of the target for settle_cycles cycles.
+    int still = 0;
+    for (int k = 0; k < static_cast<int>(o.run.settle_timeout_s / dt) && still < o.run.settle_cycles; ++k) {
+      tick(pt.q_rad);
+      still = (drv.feedback().q_rad - pt.q_rad).cwiseAbs().maxCoeff() < o.run.settle_rad ? still + 1 : 0;
+    }
+    if (still < o.run.settle_cycles) {
+      ++res.failed;
+      continue;
+    }
+    // Measure (and write the row, fsync'ed) while the arm keeps being commanded: the controller
+    // allows 3 cycles without a command, and a measurement with retries takes far longer.
+    const Vector7d qf = drv.feedback().q_rad;
+    tracker.start(pt.id, qf);
+    while (!tracker.done()) tick(pt.q_rad);
+    const StopResult& r = tracker.result();
+    if (!r.ok) {
+      if (!o.run.quiet) std::fprintf(stderr, "\ncampaign: point %d not measured: %s\n", pt.id, r.error.c_str());
+      ++res.failed;
+      continue;
+    }
+    res.rows.push_back({qf, r.m.p_tracker_m, 0});
+    ++res.measured;
+    if (!o.run.quiet) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double eta = el / index * static_cast<double>(points.size() - static_cast<std::size_t>(index));
+      if (tty) {
+        const int w = 30, d = static_cast<int>(30.0 * index / static_cast<double>(points.size()));
+        std::fprintf(stderr, "\r[%s%s] %d/%zu  ETA %4.0f s", std::string(d, '#').c_str(), std::string(w - d, '.').c_str(), index,
+                     points.size(), eta);
+      } else if (index % 10 == 0 || index == static_cast<int>(points.size())) {
+        std::fprintf(stderr, "campaign: %d/%zu points, ETA %.0f s\n", index, points.size(), eta);
+      }
+    }
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  if (o.streaming) *o.streaming = false;
+  session.shutdown();
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace pa10::runtime
