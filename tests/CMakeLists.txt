@@ -130,3 +130,9 @@ add_test(NAME "cli: select-points chooses among candidate poses, campaign --join
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/select_points.sh $<TARGET_FILE:pa10cal> ${PROJECT_SOURCE_DIR}
           ${PROJECT_SOURCE_DIR}/../shared)
 set_tests_properties("cli: select-points chooses among candidate poses, campaign --joints measures them" PROPERTIES TIMEOUT 120)
+
+# The 1000-fault soak on the embedded arm in simulated time: >= 300 points, 0 lost, 0 twice,
+# spontaneous stops <= 5 %, fault -> hold <= 3 cycles from the bus capture; deterministic per seed.
+add_test(NAME "soak: 1000 faults on the simulated arm, every point once, fault to hold within 3 cycles, reproducible"
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/soak_sim.sh $<TARGET_FILE:pa10cal> $<TARGET_FILE:pa10_capture_check>)
+set_tests_properties("soak: 1000 faults on the simulated arm, every point once, fault to hold within 3 cycles, reproducible" PROPERTIES TIMEOUT 300)

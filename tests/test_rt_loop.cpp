@@ -212,8 +212,8 @@ TEST_CASE("real-time loop: a failing bus in the approach, the program or a measu
   const auto params = calib::make_compensator_params(calib::load_calibration(PA10_GENERATED_CALIBRATION));
   const auto program = runtime::program_through(circle_tracker(robot, 13), 0.4, 4);  // stops at 0, 4, 8, 12
   // Where: in the approach (the n-th cycle of it), during the first measurement stop (after the
-  // tracker's first reading of that stop, its replies slowed down so that the stop lasts), and
-  // in the program between two stops. Each as a failed send, a failed receive and a bus-off
+  // tracker's first reading, while the measurement's duration passes with the arm held), and in
+  // the program between two stops. Each as a failed send, a failed receive and a bus-off
   // error frame. All on simulated time: the same cycle every run.
   runtime::RtOptions o;
   o.policy = runtime::RtPolicy::kIgnore;
@@ -238,7 +238,6 @@ TEST_CASE("real-time loop: a failing bus in the approach, the program or a measu
         if (where == "approach") {
           trigger = [&] { return bus.sends() == 20; };  // bring-up is ~5 cycles; the approach ~240
         } else if (where == "measurement stop") {
-          trk.inject(vcan::TrackerFault::kSlowReply, 2, 100);  // replies 2 and 3 of the stop 100 ms late
           trigger = [&] { return trk.measurements() >= 1; };
         } else {
           // 50 cycles after the arm moves again once the first stop is measured: on the way to

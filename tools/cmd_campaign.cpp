@@ -106,32 +106,56 @@ void add_campaign_commands(CLI::App& app, Action& run) {
   struct SoakOpts {
     std::string robot = shipped_robot("pa10-7c"), targets, out;
     SoakOptions s;
+    int min_points = 0;
+    double max_spontaneous = 1.0;
   };
   auto sko = std::make_shared<SoakOpts>();
   sko->s.campaign.run.can = "vcan0";
   sko->s.campaign.run.max_velocity_rad_s = 0.5;
+  sko->s.embedded.twin_path = shipped_twin();
   auto* sk = app.add_subcommand(
       "soak",
-      "Fault soak over SocketCAN against the emulator processes: campaign passes over --targets while a seeded injector "
-      "sends --faults faults (CAN drops, corruption, bus-off, late/out-of-range/out-of-sequence feedback; tracker beam "
-      "breaks, no reflector, disconnects) through the emulators' test hook 0x601. Every fault that stops the arm ends the "
-      "run (held, servo off) and the soak resumes it. Prints the faults, the runs, and the points lost or measured twice "
-      "(exit 1 unless both are 0).");
+      "Fault soak: campaign passes over --targets while a seeded injector sends --faults faults (CAN drops, corruption, "
+      "bus-off, late/out-of-range/out-of-sequence feedback; tracker beam breaks, no reflector, disconnects) through the "
+      "emulators' test hook. Over SocketCAN against the emulator processes (real time), or --can loopback on the embedded "
+      "arm in simulated time (deterministic for a seed). Every fault that stops the arm ends the run (held, servo off) and "
+      "the soak resumes it. Prints the faults, the runs and their causes (attributed to an injected fault or spontaneous), "
+      "and the points lost or measured twice (exit 1 unless both are 0 and the --min-points / --max-spontaneous bounds hold).");
   sk->add_option("--robot", sko->robot, "Robot description")->capture_default_str();
   sk->add_option("--targets", sko->targets, "Targets CSV (x_mm,y_mm,z_mm, tracker frame)")->required();
   sk->add_option("--out", sko->out, "Measurements CSV (replaced)")->required();
-  add_run_options(*sk, sko->s.campaign.run, "SocketCAN interface with the emulator processes on it");
+  add_run_options(*sk, sko->s.campaign.run, "SocketCAN interface with the emulator processes on it, or loopback (simulated time)");
+  sk->add_option("--twin", sko->s.embedded.twin_path, "Digital twin of the embedded arm (--can loopback)")->capture_default_str();
   sk->add_option("--faults", sko->s.faults, "Faults to inject")->check(CLI::Range(1, 1000000))->capture_default_str();
   sk->add_option("--seed", sko->s.seed, "Injector seed")->capture_default_str();
+  sk->add_option("--gap-min", sko->s.min_gap_cycles, "Fewest streamed cycles between two faults")->check(CLI::Range(1, 100000))->capture_default_str();
+  sk->add_option("--gap-max", sko->s.max_gap_cycles, "Most streamed cycles between two faults")->check(CLI::Range(1, 100000))->capture_default_str();
+  sk->add_option("--capture", sko->s.capture_path, "--can loopback: write every frame of the bus here (candump -L format)");
+  sk->add_option("--min-points", sko->min_points, "Fail unless at least this many points were measured")->capture_default_str();
+  sk->add_option("--max-spontaneous", sko->max_spontaneous, "Fail if more than this share of the runs stopped without an injected fault")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   sk->add_option("--max-seconds", sko->s.max_seconds, "Give up after this long")->capture_default_str();
   sk->callback([sko, &run] {
     run = [sko] {
       std::signal(SIGINT, on_sigint);
+      if (sko->s.min_gap_cycles > sko->s.max_gap_cycles) throw Error("soak: --gap-min is larger than --gap-max");
       const auto robot = calib::load_robot_yaml(sko->robot);
       const auto t = calib::positions_from(calib::read_csv(sko->targets));
       const auto r = run_soak(robot, points_from_targets(robot, t), sko->out, sko->s, g_stop);
       std::printf("%s", format_soak(r).c_str());
-      return r.lost == 0 && r.duplicated == 0 && r.injected >= sko->s.faults ? 0 : 1;
+      const double spont = r.runs ? static_cast<double>(r.spontaneous) / r.runs : 0.0;
+      bool ok = r.lost == 0 && r.duplicated == 0 && r.injected >= sko->s.faults;
+      if (r.points_in_file < sko->min_points) {
+        std::printf("soak: FAIL: %d points measured, fewer than --min-points %d\n", r.points_in_file, sko->min_points);
+        ok = false;
+      }
+      if (spont > sko->max_spontaneous) {
+        std::printf("soak: FAIL: %.1f %% of the runs stopped spontaneously, more than --max-spontaneous %.1f %%\n", 100 * spont,
+                    100 * sko->max_spontaneous);
+        ok = false;
+      }
+      return ok ? 0 : 1;
     };
   });
 

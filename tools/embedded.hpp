@@ -48,6 +48,9 @@ class EmbeddedArm {
   vcan::ControllerEmulator& controller() { return sim_ctrl_ ? sim_ctrl_->emulator() : *ctrl_; }
   vcan::TrackerEmulator* tracker() { return tracker_.get(); }
   const vcan::DigitalTwin& twin() const { return *twin_; }
+  /// The simulated bus and clock (simulated time only, else null).
+  vcan::SimCanHub* sim_hub() { return sim_hub_.get(); }
+  vcan::SimClock* sim_clock() { return clock_.get(); }
 
  private:
   std::unique_ptr<vcan::DigitalTwin> twin_;

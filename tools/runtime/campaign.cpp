@@ -40,14 +40,18 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
   } streaming_flag(o.streaming);
   const double dt = session.cycle_s();
   drivers::Pa10Driver& drv = session.driver();
-  auto tick = [&](const Vector7d& q) {
-    if (session.step(q) != drivers::CycleStatus::kFaulted) return;
+  // A driver fault ends the campaign: the arm held and switched off first, then ArmFaulted.
+  auto faulted = [&] {
     if (o.streaming) *o.streaming = false;
     session.shutdown();
     const auto& st = drv.stats();
     throw ArmFaulted(drv.fault(), "campaign: the arm faulted: " + drv.fault_message() + " (cycles " + std::to_string(st.cycles) +
                                       ", missed " + std::to_string(st.missed) + ", late " + std::to_string(st.late) +
-                                      "; largest gap between sends " + std::to_string(std::chrono::duration<double, std::milli>(st.max_send_gap).count()) + " ms)");
+                                      "; largest gap between sends " +
+                                      std::to_string(std::chrono::duration<double, std::milli>(st.max_send_gap).count()) + " ms)");
+  };
+  auto tick = [&](const Vector7d& q) {
+    if (session.step(q) == drivers::CycleStatus::kFaulted) faulted();
   };
   const bool tty = ::isatty(2) && !o.run.quiet;
   int index = 0;
@@ -84,7 +88,7 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
     // allows 3 cycles without a command, and a measurement with retries takes far longer.
     const Vector7d qf = drv.feedback().q_rad;
     tracker.start(pt.id, qf);
-    while (!tracker.done()) tick(pt.q_rad);
+    if (!session.hold_while_measuring(pt.q_rad, tracker, o.run.sim_measure_cycles)) faulted();
     const StopResult& r = tracker.result();
     if (!r.ok) {
       if (!o.run.quiet) std::fprintf(stderr, "\ncampaign: point %d not measured: %s\n", pt.id, r.error.c_str());

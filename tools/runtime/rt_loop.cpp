@@ -273,7 +273,7 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
   double t_prog = 0;
   std::size_t next_stop = 0;  // index into stop_index
   bool paused = false, requested = false;
-  int still = 0;
+  int still = 0, measuring = 0;
   Vector7d q_cmd = q_first;
   CorrectionStatus abort_status = CorrectionStatus::kOk;
   const long overruns0 = session.pacer().overruns(), skipped0 = session.pacer().skipped();
@@ -324,8 +324,14 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
         st.q_fb_rad = fb;
         tracker->start(w.point_id, fb);
         requested = true;
+        measuring = 0;
+        // Simulated time stands still while the tracker thread measures; the measurement's
+        // duration then passes with the arm held (RunOptions::sim_measure_cycles).
+        if (link.simulated) {
+          while (!tracker->done()) std::this_thread::sleep_for(std::chrono::microseconds(50));
+        }
       }
-      if (requested && tracker->done()) {
+      if (requested && tracker->done() && (!link.simulated || ++measuring >= o.run.sim_measure_cycles)) {
         auto& st = res.stops[next_stop];
         st.ok = tracker->result().ok;
         st.measured_m = tracker->result().m.p_tracker_m;

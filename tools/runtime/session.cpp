@@ -151,6 +151,23 @@ drivers::CycleStatus ArmSession::step(const Vector7d& q) noexcept {
   return s;
 }
 
+bool ArmSession::hold_while_measuring(const Vector7d& q, const TrackerWorker& tracker, int sim_measure_cycles) noexcept {
+  if (link_.simulated) {
+    // Simulated time stands still while the tracker thread measures (nothing of the simulation
+    // runs meanwhile: the same seed gives the same run), then the measurement's duration passes
+    // with the arm held.
+    while (!tracker.done()) std::this_thread::sleep_for(std::chrono::microseconds(50));
+    for (int k = 0; k < sim_measure_cycles; ++k) {
+      if (step(q) == drivers::CycleStatus::kFaulted) return false;
+    }
+    return true;
+  }
+  while (!tracker.done()) {
+    if (step(q) == drivers::CycleStatus::kFaulted) return false;
+  }
+  return true;
+}
+
 void ArmSession::shutdown() noexcept {
   if (!armed_) return;
   armed_ = false;

@@ -103,7 +103,14 @@ void ControllerEmulator::on_frame(const drivers::Received& r) {
     case fw::kIdNmt:
       if (f.dlc == 2 && (f.data[1] == 0 || f.data[1] == fw::kNodeId)) {
         const auto c = static_cast<fw::NmtCommand>(f.data[0]);
-        if (c == fw::NmtCommand::kStart) nmt_ = fw::NmtState::kOperational;
+        if (c == fw::NmtCommand::kStart) {
+          nmt_ = fw::NmtState::kOperational;
+          // A new session: what was injected into the last one is over (a delay of 40 answers
+          // that stopped the arm after 4 must not fail the next bring-ups too).
+          inj_ = InjectedFault::kNone;
+          inj_count_ = 0;
+          n_deferred_ = 0;
+        }
         if (c == fw::NmtCommand::kStop) nmt_ = fw::NmtState::kStopped;
         if (c == fw::NmtCommand::kPreOperational) nmt_ = fw::NmtState::kPreOperational;
       }

@@ -44,6 +44,12 @@ struct RunOptions {
   int retries = 3;
   /// Bus cycle (2000 us on the PA10; longer only for slow test kernels such as user-mode Linux).
   int cycle_us = 2000;
+  /// On simulated time (ArmLink::simulated): simulated time stands still while the tracker
+  /// thread measures, then the measurement's duration, this many cycles, passes with the arm
+  /// held. Nothing of the simulation runs while the tracker works, so a simulated run is the same
+  /// for the same seed whatever the machine's speed. On the real clock the arm is commanded every
+  /// cycle until the measurement is done, however long it takes.
+  int sim_measure_cycles = 25;
   bool quiet = false;
 };
 
@@ -149,6 +155,9 @@ class ArmSession {
   void shutdown() noexcept;
   /// The arm has been commanded and not yet shut down.
   bool armed() const { return armed_; }
+  /// Keep commanding `q_rad` every cycle while `tracker` finishes the measurement started last
+  /// (see RunOptions::sim_measure_cycles for simulated time). false: the driver faulted.
+  bool hold_while_measuring(const Vector7d& q_rad, const TrackerWorker& tracker, int sim_measure_cycles) noexcept;
 
   drivers::Pa10Driver& driver() { return driver_; }
   const drivers::Pa10Driver& driver() const { return driver_; }
