@@ -2,6 +2,7 @@
 // Reading `candump -L` lines: "(1702563456.123456) vcan0 081#0102030405060708".
 #include "pa10/firmware_iface/protocol.hpp"
 
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -23,13 +24,25 @@ inline std::vector<CapturedFrame> load_candump(const std::string& path) {
     CapturedFrame rec{};
     rec.t = std::stod(line.substr(l + 1, r - l - 1));
     const auto sp = line.rfind(' ', h);
-    rec.f.id = static_cast<std::uint32_t>(std::stoul(line.substr(sp + 1, h - sp - 1), nullptr, 16));
+    const std::string id = line.substr(sp + 1, h - sp - 1);  // 3 hex digits: 11-bit, 8: 29-bit
+    rec.f.id = static_cast<std::uint32_t>(std::stoul(id, nullptr, 16)) | (id.size() == 8 ? fw::kExtendedFlag : 0u);
     const std::string hex = line.substr(h + 1);
     rec.f.dlc = static_cast<std::uint8_t>(hex.size() / 2);
     for (int i = 0; i < rec.f.dlc && i < 8; ++i) rec.f.data[i] = static_cast<std::uint8_t>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
     v.push_back(rec);
   }
   return v;
+}
+
+/// The identifier as candump writes it: 3 hex digits (11-bit) or 8 (29-bit).
+inline std::string candump_id(std::uint32_t id) {
+  char b[16];
+  if (fw::is_extended(id)) {
+    std::snprintf(b, sizeof b, "%08X", id & fw::kExtendedMask);
+  } else {
+    std::snprintf(b, sizeof b, "%03X", id);
+  }
+  return b;
 }
 
 }  // namespace pa10::test

@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
                     recs[i].t, cycles);
         for (std::size_t j = i >= 8 ? i - 8 : 0; j < recs.size() && j < i + 48; ++j) {
           const auto& fr = recs[j].f;
-          std::printf("    %.6f %03X", recs[j].t, fr.id);
+          std::printf("    %.6f %s", recs[j].t, test::candump_id(fr.id).c_str());
           if (fr.id == fw::kIdSync) std::printf(" SYNC %d", fr.data[0]);
           if (fr.id == fw::kIdRpdo3) std::printf(" cw 0x%04X seq %d", fw::decode_command(fr).controlword, fw::decode_command(fr).sequence);
           if (fr.id == fw::kIdTpdo3) std::printf(" sw 0x%04X seq %d", fw::decode_status(fr).statusword, fw::decode_status(fr).sequence);

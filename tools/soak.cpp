@@ -121,7 +121,12 @@ class SimCapture {
   SimCapture(vcan::SimCanHub& hub, const std::string& path) : f_(std::fopen(path.c_str(), "w")) {
     if (!f_) throw FileError(path, 0, "", "cannot open for writing");
     bus_ = hub.endpoint("capture", [this](const drivers::Received& r) {
-      std::fprintf(f_, "(%.6f) vcan0 %03X#", static_cast<double>(r.timestamp.count()) * 1e-9, r.frame.id);
+      const double t = static_cast<double>(r.timestamp.count()) * 1e-9;
+      if (fw::is_extended(r.frame.id)) {  // candump: 8 hex digits for a 29-bit identifier
+        std::fprintf(f_, "(%.6f) vcan0 %08X#", t, r.frame.id & fw::kExtendedMask);
+      } else {
+        std::fprintf(f_, "(%.6f) vcan0 %03X#", t, r.frame.id);
+      }
       for (int i = 0; i < r.frame.dlc; ++i) std::fprintf(f_, "%02X", r.frame.data[static_cast<std::size_t>(i)]);
       std::fputc('\n', f_);
     });

@@ -128,7 +128,8 @@ class SocketCanBus final : public CanBus {
       const std::size_t k = std::min<std::size_t>(8, n - done);
       for (std::size_t i = 0; i < k; ++i) {
         cf[i] = {};
-        cf[i].can_id = frames[done + i].id & CAN_SFF_MASK;
+        const std::uint32_t id = frames[done + i].id;
+        cf[i].can_id = fw::is_extended(id) ? (id & CAN_EFF_MASK) | CAN_EFF_FLAG : id & CAN_SFF_MASK;
         cf[i].can_dlc = frames[done + i].dlc;
         std::memcpy(cf[i].data, frames[done + i].data.data(), 8);
         iov[i] = {&cf[i], sizeof(can_frame)};
@@ -215,6 +216,8 @@ class SocketCanBus final : public CanBus {
         r.error_frame = true;
         r.bus_off = (cf[i].can_id & CAN_ERR_BUSOFF) != 0;
         r.frame.id = cf[i].can_id & CAN_ERR_MASK;
+      } else if (cf[i].can_id & CAN_EFF_FLAG) {
+        r.frame.id = (cf[i].can_id & CAN_EFF_MASK) | fw::kExtendedFlag;
       } else {
         r.frame.id = cf[i].can_id & CAN_SFF_MASK;
       }

@@ -96,8 +96,8 @@ void Pa10Driver::handle(const Received& r, bool& fresh, bool& late_seen) noexcep
     return;
   }
   const auto& fr = r.frame;
+  if (fw::is_extended(fr.id)) return;  // 29-bit: not this protocol's (it is 11-bit only)
   const std::uint8_t want = fw::expected_dlc(fr.id);
-  if (fr.id == fw::kIdFaultInject) return;  // test hook for the emulator, not ours
   if (want == 0 || fr.id == fw::kIdSync || fr.id == fw::kIdRpdo1 || fr.id == fw::kIdRpdo2 || fr.id == fw::kIdRpdo3 || fr.id == fw::kIdNmt) {
     set_fault(DriverFault::kUnknownId).frame_id = fr.id;
     return;

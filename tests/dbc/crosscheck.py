@@ -21,7 +21,8 @@ def load_capture(path):
             if not line or "#" not in line:
                 continue
             ident, data = line.split()[-1].split("#")
-            frames.append((n, int(ident, 16), bytes.fromhex(data)))
+            # candump: 3 hex digits for an 11-bit identifier, 8 for a 29-bit one
+            frames.append((n, int(ident, 16), len(ident) == 8, bytes.fromhex(data)))
     return frames
 
 
@@ -38,12 +39,12 @@ def main():
     checked = 0
     rejected = 0
     per_id = {}
-    for (line, ident, data), exp in zip(frames, expected):
+    for (line, ident, extended, data), exp in zip(frames, expected):
         if exp["id"] != ident:
             print(f"FAIL: {capture}:{line}: id {ident:#x}, C++ says {exp['id']:#x}")
             bad += 1
             continue
-        fr = db.frame_by_id(canmatrix.ArbitrationId(ident))
+        fr = db.frame_by_id(canmatrix.ArbitrationId(ident, extended=extended))
         if fr is None:
             print(f"FAIL: {capture}:{line}: id {ident:#05x} is not in {dbc}")
             bad += 1

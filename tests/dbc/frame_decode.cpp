@@ -15,7 +15,7 @@ using namespace pa10;
 
 namespace {
 void put(std::FILE* out, double t, const fw::Frame& f) {
-  std::fprintf(out, "(%.6f) vcan0 %03X#", t, f.id);
+  std::fprintf(out, "(%.6f) vcan0 %s#", t, test::candump_id(f.id).c_str());
   for (int i = 0; i < f.dlc; ++i) std::fprintf(out, "%02X", f.data[static_cast<std::size_t>(i)]);
   std::fprintf(out, "\n");
 }
@@ -48,6 +48,11 @@ int generate(const char* path, unsigned seed, int n) {
   emit(fw::encode_heartbeat(fw::NmtState::kPreOperational));
   emit(fw::encode_emcy({fw::ErrorCode::kCommandTimeout, 0x81, 7, 0xFFFFFFFFu}));
   emit(fw::encode_emcy({fw::ErrorCode::kEmergencyStop, 0, 0, 0}));
+  for (std::uint8_t kind : {std::uint8_t{1}, std::uint8_t{7}, fw::kInjectTrackerBase}) {  // the test hook (29-bit)
+    fw::Frame f{fw::kIdFaultInject, 8, {}};
+    f.data = {kind, 0x34, 0x12, 0xFF, 0xFF, 0, 0, 0};
+    emit(f);
+  }
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<std::int32_t> c(fw::kCountMin, fw::kCountMax);
   std::uniform_int_distribution<int> u16(0, 0xFFFF), u8(0, 255), sc(1, 240);
@@ -76,7 +81,7 @@ int decode(const char* path) {
   for (const auto& r : test::load_candump(path)) {
     const auto& f = r.f;
     if (fw::expected_dlc(f.id) != 0 && f.dlc != fw::expected_dlc(f.id)) {  // the driver rejects it (wrong-dlc)
-      std::printf("{\"id\": %u, \"rejected\": \"dlc\"}\n", f.id);
+      std::printf("{\"id\": %u, \"rejected\": \"dlc\"}\n", f.id & fw::kExtendedMask);
       continue;
     }
     std::string s;
@@ -117,7 +122,7 @@ int decode(const char* path) {
       case fw::kIdHeartbeat: std::snprintf(b, sizeof b, "\"nmt_state\": %d", f.data[0]); s = b; break;
       default: break;
     }
-    std::printf("{\"id\": %u, \"signals\": {%s}}\n", f.id, s.c_str());
+    std::printf("{\"id\": %u, \"signals\": {%s}}\n", f.id & fw::kExtendedMask, s.c_str());
   }
   return 0;
 }

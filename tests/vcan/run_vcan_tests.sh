@@ -126,7 +126,7 @@ fault() {
   drive --seconds 6 > "$d/drive.log" 2>&1 &
   local drv=$!
   sleep 1.5
-  cansend vcan0 "601#$(printf '%02X%02X%02X%02X%02X000000' "$FAULT_KIND" $((FAULT_COUNT & 255)) $((FAULT_COUNT >> 8)) \
+  cansend vcan0 "1F0A1001#$(printf '%02X%02X%02X%02X%02X000000' "$FAULT_KIND" $((FAULT_COUNT & 255)) $((FAULT_COUNT >> 8)) \
     $((FAULT_PARAM & 255)) $((FAULT_PARAM >> 8)))"
   wait "$drv"
   rc=$?
@@ -150,7 +150,7 @@ echo "== 1. bring-up, 10 s motion, shutdown; candump capture"
 scenario "motion" motion
 echo "== 2. watchdog: the driver process is killed mid-motion"
 scenario "watchdog" watchdog
-echo "== 3. fault injection over the bus (cansend to the emulator's test hook 0x601)"
+echo "== 3. fault injection over the bus (cansend to the emulators' test hook, 29-bit id 1F0A1001)"
 while read -r FAULT_KIND FAULT_COUNT FAULT_PARAM FAULT_EXPECT; do
   [ "$FAULT_PARAM" = delay ] && FAULT_PARAM=$((15 * CYCLE / 1000))
   scenario "fault kind $FAULT_KIND" fault

@@ -34,7 +34,15 @@ inline constexpr std::uint32_t kIdTpdo3 = 0x380 + kNodeId;      ///< feedback jo
 inline constexpr std::uint32_t kIdRpdo1 = 0x200 + kNodeId;      ///< targets joints 1-3
 inline constexpr std::uint32_t kIdRpdo2 = 0x300 + kNodeId;      ///< targets joints 4-6
 inline constexpr std::uint32_t kIdRpdo3 = 0x400 + kNodeId;      ///< target joint 7 + controlword
-inline constexpr std::uint32_t kIdFaultInject = 0x600 + kNodeId;  ///< emulator only (test hook)
+/// Frame::id of a 29-bit (extended) frame carries this flag, as SocketCAN's CAN_EFF_FLAG does.
+/// The protocol itself is 11-bit only (CANopen's predefined connection set).
+inline constexpr std::uint32_t kExtendedFlag = 0x80000000u;
+inline constexpr std::uint32_t kExtendedMask = 0x1FFFFFFFu;
+constexpr bool is_extended(std::uint32_t id) { return (id & kExtendedFlag) != 0; }
+/// The emulators' test hook (fault injection): a 29-bit frame, so that it lies outside every
+/// 11-bit CANopen identifier (0x601 would be the SDO request to node 1); no real controller
+/// acts on it, and the driver, which speaks 11-bit frames only, ignores every 29-bit frame.
+inline constexpr std::uint32_t kIdFaultInject = kExtendedFlag | 0x1F0A1001u;
 /// Fault-injection kinds from this value up are for the tracker emulator (kind - 0x80 =
 /// vcan::TrackerFault), which listens on the same bus; the controller emulator ignores them.
 inline constexpr std::uint8_t kInjectTrackerBase = 0x80;
