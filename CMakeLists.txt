@@ -29,6 +29,14 @@ target_include_directories(pa10_alloc_hook PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 # Built with the project's flags, sanitizers included: the hook replaces nothing under ASan/TSan.
 target_link_libraries(pa10_alloc_hook PRIVATE pa10::options)
 
+include(GNUInstallDirs)
+# The shipped robot descriptions and twins, where the programs look for them (calib::shipped_data_dir):
+# <build>/share/pa10cal here, <prefix>/share/pa10cal installed.
+add_custom_target(pa10_data ALL
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/robots ${CMAKE_BINARY_DIR}/share/pa10cal/robots
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/twins ${CMAKE_BINARY_DIR}/share/pa10cal/twins
+  COMMENT "pa10cal: robots/ and twins/ into share/pa10cal")
+
 # One target per top-level folder of the design; public headers under include/pa10/<component>/.
 add_subdirectory(firmware_iface)
 add_subdirectory(compensator)
@@ -36,6 +44,27 @@ add_subdirectory(calib)
 add_subdirectory(drivers)
 add_subdirectory(vcan)
 add_subdirectory(tools)
+
+# The installable package: libraries, headers, programs, data, pa10calConfig.cmake with pa10::
+# targets (find_package(pa10cal); tests/install builds a consumer against it).
+set(PA10_EXPORTED pa10_options pa10_hot pa10_firmware_iface pa10_compensator pa10_calib pa10_drivers pa10_runtime)
+foreach(t IN LISTS PA10_EXPORTED)
+  string(REGEX REPLACE "^pa10_" "" _n ${t})
+  set_target_properties(${t} PROPERTIES EXPORT_NAME ${_n})
+endforeach()
+install(TARGETS ${PA10_EXPORTED} EXPORT pa10calTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS pa10cal pa10rt pa10-controller-emulator pa10-tracker-emulator RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/pa10 DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY robots twins DESTINATION ${CMAKE_INSTALL_DATADIR}/pa10cal)
+install(FILES firmware_iface/pa10.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/pa10cal)
+install(EXPORT pa10calTargets NAMESPACE pa10:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pa10cal)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/pa10calConfig.cmake.in ${CMAKE_BINARY_DIR}/pa10calConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pa10cal)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/pa10calConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/pa10calConfig.cmake ${CMAKE_BINARY_DIR}/pa10calConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pa10cal)
 
 if(PA10_BUILD_TESTS)
   enable_testing()

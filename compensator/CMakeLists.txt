@@ -3,7 +3,7 @@
 add_library(pa10_compensator STATIC
   src/parameters.cpp src/robot.cpp src/kinematics.cpp src/ik.cpp src/compensator.cpp)
 add_library(pa10::compensator ALIAS pa10_compensator)
-target_include_directories(pa10_compensator PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(pa10_compensator PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(pa10_compensator PUBLIC Eigen3::Eigen PRIVATE pa10::options pa10::hot)
 
 if(PA10_BUILD_BENCHMARKS)

@@ -136,3 +136,9 @@ set_tests_properties("cli: select-points chooses among candidate poses, campaign
 add_test(NAME "soak: 1000 faults on the simulated arm, every point once, fault to hold within 3 cycles, reproducible"
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/soak_sim.sh $<TARGET_FILE:pa10cal> $<TARGET_FILE:pa10_capture_check>)
 set_tests_properties("soak: 1000 faults on the simulated arm, every point once, fault to hold within 3 cycles, reproducible" PROPERTIES TIMEOUT 300)
+
+# The installed package: cmake --install into a temporary prefix, a consumer project with
+# find_package(pa10cal) built and run against it, the installed pa10cal finding its data.
+add_test(NAME "install: find_package(pa10cal) consumer builds and runs, installed programs use the installed data"
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.sh ${CMAKE_BINARY_DIR})
+set_tests_properties("install: find_package(pa10cal) consumer builds and runs, installed programs use the installed data" PROPERTIES TIMEOUT 300)

@@ -15,9 +15,7 @@ target_link_libraries(pa10_experiment PUBLIC pa10::runtime pa10::calib pa10::vca
 add_executable(pa10cal pa10cal.cpp cmd_kinematics.cpp cmd_calib.cpp cmd_points.cpp cmd_drive.cpp cmd_campaign.cpp cmd_run.cpp
                cmd_embedded.cpp paths.cpp)
 target_link_libraries(pa10cal PRIVATE pa10_experiment pa10::runtime pa10::calib pa10::compensator pa10::vcan pa10::drivers CLI11::CLI11 pa10::options)
-target_compile_definitions(pa10cal PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The real-time loop as its own program (= pa10cal run on SocketCAN): no emulator, no twin.
 add_executable(pa10rt pa10rt.cpp cmd_run.cpp paths.cpp)
 target_link_libraries(pa10rt PRIVATE pa10::runtime pa10::calib pa10::compensator pa10::drivers CLI11::CLI11 pa10::options)
-target_compile_definitions(pa10rt PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -9,4 +9,3 @@ target_link_libraries(pa10-controller-emulator PRIVATE pa10::vcan pa10::drivers 
 
 add_executable(pa10-tracker-emulator tracker_emulator_main.cpp)
 target_link_libraries(pa10-tracker-emulator PRIVATE pa10::vcan pa10::drivers pa10::calib CLI11::CLI11 pa10::options)
-target_compile_definitions(pa10-tracker-emulator PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -20,7 +20,14 @@ void on_signal(int) { g_stop = true; }
 
 int main(int argc, char** argv) {
   CLI::App app{"SMART310 laser tracker emulator (emScon TCP subset and ASCII serial; docs/tracker-protocol.md)."};
-  std::string twin_path = std::string(PA10_SOURCE_DIR) + "/twins/default.yaml", can;
+  std::string twin_path = [] {
+    try {
+      return pa10::calib::shipped_data_dir() + "/twins/default.yaml";
+    } catch (const std::exception&) {
+      return std::string("twins/default.yaml");
+    }
+  }(),
+              can;
   int port = 0;
   bool serial = false;
   unsigned seed = 1;

@@ -5,6 +5,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <set>
@@ -188,4 +190,22 @@ std::string robot_to_yaml(const RobotDescription& r) {
   return e.c_str();
 }
 
+}  // namespace pa10::calib
+
+namespace pa10::calib {
+std::string shipped_data_dir() {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("PA10CAL_DATA_DIR"); env && *env) {
+    if (!fs::is_directory(fs::path(env) / "robots")) throw Error(std::string("PA10CAL_DATA_DIR=") + env + ": no robots/ in it");
+    return env;
+  }
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const fs::path dir = exe.parent_path().parent_path() / "share" / "pa10cal";
+  if (!ec && fs::is_directory(dir / "robots")) return dir.lexically_normal().string();
+  // Programs one level deeper in the build tree (build/tests/cli, …).
+  const fs::path up = exe.parent_path().parent_path().parent_path() / "share" / "pa10cal";
+  if (!ec && fs::is_directory(up / "robots")) return up.lexically_normal().string();
+  throw Error("no shipped robot descriptions found (looked in " + dir.string() + "); give --robot/--twin or set PA10CAL_DATA_DIR");
+}
 }  // namespace pa10::calib

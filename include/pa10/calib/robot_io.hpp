@@ -14,4 +14,10 @@ RobotDescription parse_robot_yaml(const std::string& text, const std::string& or
 /// Write a description back as YAML (rad and m, full precision).
 std::string robot_to_yaml(const RobotDescription& r);
 
+/// Where the shipped robot descriptions and digital twins are (robots/, twins/): $PA10CAL_DATA_DIR
+/// if set, else <directory of the running program>/../share/pa10cal — the install layout
+/// (bin/ beside share/pa10cal/) and the build tree's (the build copies them to
+/// <build>/share/pa10cal). Throws Error naming the places it looked when neither exists.
+std::string shipped_data_dir();
+
 }  // namespace pa10::calib
