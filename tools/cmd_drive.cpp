@@ -1,6 +1,7 @@
 // pa10cal drive: bring the arm up over CAN, stream a smooth joint motion at 2 ms, shut down;
 // prints cycle statistics. The CAN integration tests drive the emulator with it.
 #include "commands.hpp"
+#include "pa10/runtime/session.hpp"
 #include "pa10/compensator/bench_stats.hpp"
 #include "pa10/drivers/pa10_driver.hpp"
 
@@ -44,17 +45,20 @@ void add_drive_commands(CLI::App& app, Action& run) {
       if (o->feedback_timeout_us > 0) cfg.feedback_timeout = std::chrono::microseconds(o->feedback_timeout_us);
       if (cfg.feedback_timeout >= cfg.cycle_period) throw std::runtime_error("drive: --feedback-timeout-us must be shorter than the cycle");
       const double dt = o->cycle_us * 1e-6;
-      drivers::Pa10Driver drv(*bus, cfg);
+      runtime::ArmLink link;
+      link.bus = bus.get();
+      link.driver = cfg;
       // Everything the loop touches is allocated and paged in before the arm is enabled: a page
       // fault costs milliseconds under user-mode Linux, and the controller allows 3 cycles.
       const int n = static_cast<int>(o->seconds / dt);
       std::vector<double> periods(static_cast<std::size_t>(n) + 1, 0.0);
       periods.clear();
       if (::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) std::fprintf(stderr, "drive: mlockall failed (not fatal)\n");
-      drv.bring_up();
+      runtime::ArmSession session(link);  // its guard holds and switches the arm off on every way out
+      drivers::Pa10Driver& drv = session.driver();
+      session.bring_up();
       const Vector7d q0 = drv.feedback().q_rad;
-      auto next = std::chrono::steady_clock::now();
-      auto prev = next;
+      auto prev = session.clock().now();
       int faulted_at = -1;
       const double A = o->amplitude_deg * 3.14159265358979 / 180.0;
       for (int k = 0; k < n; ++k) {
@@ -64,15 +68,14 @@ void add_drive_commands(CLI::App& app, Action& run) {
         const double ramp = std::min(1.0, t);
         for (int j = 0; j < 7; ++j) q[j] += ramp * ramp * A * std::sin(2 * 3.14159265358979 * 0.25 * t + j);
         const auto s = drv.cycle(q);
-        const auto now = std::chrono::steady_clock::now();
+        const auto now = session.clock().now();
         if (k) periods.push_back(std::chrono::duration<double, std::micro>(now - prev).count());
         prev = now;
         if (s == drivers::CycleStatus::kFaulted) {
           faulted_at = k;
           break;
         }
-        next += cfg.cycle_period;
-        std::this_thread::sleep_until(next);
+        session.pacer().wait();
       }
       // (No I/O between enabling and streaming: the controller's watchdog allows 3 cycles.)
       std::printf("drive: operation enabled at q = [%s] rad\n", [&] {
@@ -86,10 +89,10 @@ void add_drive_commands(CLI::App& app, Action& run) {
       if (faulted_at >= 0) {
         std::printf("drive: FAULT %s (cycle %d); holding\n", drv.fault_message().c_str(), faulted_at);
         std::fflush(stdout);
-        drv.hold_and_shutdown();
+        session.shutdown();
         return 1;
       }
-      drv.hold_and_shutdown();
+      session.shutdown();
       std::printf("drive: done, arm held and servo off\n");
       return 0;
     };

@@ -1,4 +1,5 @@
 #include "experiment.hpp"
+#include "pa10/compensator/bench_stats.hpp"
 
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/point_selection.hpp"
@@ -27,8 +28,8 @@ ErrorSpread spread_of(std::vector<double> e) {
   if (e.empty()) return s;
   s.mean = std::accumulate(e.begin(), e.end(), 0.0) / static_cast<double>(e.size());
   std::sort(e.begin(), e.end());
-  s.p10 = e[e.size() / 10];
-  s.p90 = e[e.size() * 9 / 10];
+  s.p10 = percentile_sorted(e, 0.1);
+  s.p90 = percentile_sorted(e, 0.9);
   s.min = e.front();
   s.max = e.back();
   return s;
