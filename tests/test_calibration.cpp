@@ -165,6 +165,17 @@ TEST_CASE("calibration file round-trips and rejects broken content by field", "[
   CHECK(back.identified == c.identified);
   REQUIRE(back.network);
   CHECK((back.network->W1 - c.network->W1).norm() == 0.0);
+  // The fit statistics are typed and survive the file.
+  REQUIRE(c.fit.geometric);
+  REQUIRE(back.fit.geometric);
+  CHECK(back.fit.geometric->effective_rank == c.fit.geometric->effective_rank);
+  CHECK(back.fit.geometric->unidentifiable == c.fit.geometric->unidentifiable);
+  CHECK(back.fit.geometric->singular_values_scaled == c.fit.geometric->singular_values_scaled);
+  CHECK(back.fit.geometric->mean_after_mm == c.fit.geometric->mean_after_mm);
+  REQUIRE(back.fit.network);
+  CHECK(back.fit.network->epochs == c.fit.network->epochs);
+  CHECK(back.fit.network->input == c.fit.network->input);
+  CHECK_FALSE(back.fit.method1);
   const auto p1 = calib::make_compensator_params(c);
   const auto p2 = calib::make_compensator_params(back);
   const Vector3d target = m[10].p_tracker_m;
@@ -176,6 +187,7 @@ TEST_CASE("calibration file round-trips and rejects broken content by field", "[
   std::remove(path.c_str());
 
   auto j = calib::to_json(c);
+  CHECK(calib::from_json(j, "c.json").fit.geometric->effective_rank == c.fit.geometric->effective_rank);
   auto expect = [&](nlohmann::json bad, const std::string& part) {
     try {
       calib::from_json(bad, "c.json");
@@ -206,6 +218,9 @@ TEST_CASE("calibration file round-trips and rejects broken content by field", "[
   bad = j;
   bad["parameters"][0]["name"] = "j1_d";
   expect(bad, "parameters[0].name");
+  bad = j;
+  bad["fit"]["geometric"]["effective_rank"] = "many";
+  expect(bad, "fit.geometric.effective_rank");
 }
 
 TEST_CASE("the paper's experiment on the default twin: ordering and bounds", "[experiment]") {

@@ -69,23 +69,22 @@ void add_calib_commands(CLI::App& app, Action& run) {
       co.progress = [](const std::string& s) { std::fprintf(stderr, "calibrate: %s\n", s.c_str()); };
       const auto c = calib::calibrate(robot, m, co);
       // Report: identifiability and singular values.
-      const auto& g = c.fit["geometric"];
-      std::printf("identifiability (geometric, scaled Jacobian, threshold %.0e x sigma_max): rank %d of 37\n",
-                  g["relative_threshold"].get<double>(), g["effective_rank"].get<int>());
+      const calib::FitSummary& g = *c.fit.geometric;
+      std::printf("identifiability (geometric, scaled Jacobian, threshold %.0e x sigma_max): rank %d of 37\n", g.relative_threshold,
+                  g.effective_rank);
       std::printf("fixed at nominal (unidentifiable):");
-      for (const auto& n : g["unidentifiable"]) std::printf(" %s", n.get<std::string>().c_str());
+      for (const auto& n : g.unidentifiable) std::printf(" %s", n.c_str());
       std::printf("\nsingular values:");
-      for (const auto& s : g["singular_values_scaled"]) std::printf(" %.3g", s.get<double>());
+      for (double s : g.singular_values_scaled) std::printf(" %.3g", s);
       std::printf("\n");
-      if (c.fit.contains("method1")) {
-        const auto& m1 = c.fit["method1"];
-        std::printf("method1: rank %d of 68; fixed:", m1["effective_rank"].get<int>());
-        for (const auto& n : m1["unidentifiable"]) std::printf(" %s", n.get<std::string>().c_str());
+      if (c.fit.method1) {
+        std::printf("method1: rank %d of 68; fixed:", c.fit.method1->effective_rank);
+        for (const auto& n : c.fit.method1->unidentifiable) std::printf(" %s", n.c_str());
         std::printf("\n");
       }
-      const auto& last = c.fit.contains("method1") ? c.fit["method1"] : g;
-      std::printf("mean error on the measurements: %.4f mm before, %.4f mm after (%s)\n",
-                  last["mean_before_mm"].get<double>(), last["mean_after_mm"].get<double>(), o->method.c_str());
+      const calib::FitSummary& last = *c.fit.last();
+      std::printf("mean error on the measurements: %.4f mm before, %.4f mm after (%s)\n", last.mean_before_mm, last.mean_after_mm,
+                  o->method.c_str());
       calib::save_calibration(o->out, c);
       std::printf("wrote %s\n", o->out.c_str());
       return 0;

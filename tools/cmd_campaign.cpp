@@ -213,11 +213,11 @@ void add_campaign_commands(CLI::App& app, Action& run) {
         RtResult r;
       };
       std::vector<RtRun> rt_stats;
-      const auto& g = cals[1].fit["geometric"];
-      er.effective_rank_geometric = g["effective_rank"].get<int>();
-      er.unidentifiable_geometric = g["unidentifiable"].get<std::vector<std::string>>();
-      er.geometric_seconds = g["seconds"].get<double>();
-      er.network_seconds = cals[3].fit["network"]["seconds"].get<double>();
+      const calib::FitSummary& g = *calib::find_method(cals, "geometric").fit.geometric;
+      er.effective_rank_geometric = g.effective_rank;
+      er.unidentifiable_geometric = g.unidentifiable;
+      er.geometric_seconds = g.seconds;
+      er.network_seconds = calib::find_method(cals, "nn").fit.network->seconds;
       for (int trial = 1; trial <= 3; ++trial) {
         const auto targets = calib::transform(T, calib::trial_circle_base(trial));
         for (const auto& cal : cals) {

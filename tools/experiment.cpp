@@ -72,11 +72,11 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     r.calibrations.push_back(calib::calibrate(robot, teach, co));
   }
   {
-    const auto& g = r.calibrations[1].fit["geometric"];
-    r.effective_rank_geometric = g["effective_rank"].get<int>();
-    r.unidentifiable_geometric = g["unidentifiable"].get<std::vector<std::string>>();
-    r.geometric_seconds = g["seconds"].get<double>();
-    r.network_seconds = r.calibrations[3].fit["network"]["seconds"].get<double>();
+    const calib::FitSummary& g = *calib::find_method(r.calibrations, "geometric").fit.geometric;
+    r.effective_rank_geometric = g.effective_rank;
+    r.unidentifiable_geometric = g.unidentifiable;
+    r.geometric_seconds = g.seconds;
+    r.network_seconds = calib::find_method(r.calibrations, "nn").fit.network->seconds;
   }
   // Verification: targets in the tracker (world) frame; each method computes the commands through
   // the compensator, the twin executes them and the tracker measures where the tip went.

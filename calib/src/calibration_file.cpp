@@ -88,8 +88,47 @@ json to_json(const Calibration& c) {
   } else {
     j["network"] = nullptr;
   }
-  j["fit"] = c.fit;
+  json fit = json::object();
+  auto summary = [](const FitSummary& f) {
+    return json{{"iterations", f.iterations},
+                {"termination", f.termination},
+                {"seconds", f.seconds},
+                {"rms_before_mm", f.rms_before_mm},
+                {"mean_before_mm", f.mean_before_mm},
+                {"rms_after_mm", f.rms_after_mm},
+                {"mean_after_mm", f.mean_after_mm},
+                {"max_after_mm", f.max_after_mm},
+                {"candidates", f.candidates},
+                {"effective_rank", f.effective_rank},
+                {"relative_threshold", f.relative_threshold},
+                {"unidentifiable", f.unidentifiable},
+                {"singular_values_scaled", f.singular_values_scaled}};
+  };
+  if (c.fit.geometric) fit["geometric"] = summary(*c.fit.geometric);
+  if (c.fit.method1) fit["method1"] = summary(*c.fit.method1);
+  if (c.fit.network) {
+    const auto& n = *c.fit.network;
+    fit["network"] = {{"input", n.input},
+                      {"epochs", n.epochs},
+                      {"best_epoch", n.best_epoch},
+                      {"train_rmse_rad", n.train_rmse_rad},
+                      {"validation_rmse_rad", n.validation_rmse_rad},
+                      {"n_train", n.n_train},
+                      {"n_validation", n.n_validation},
+                      {"seed", n.seed},
+                      {"seconds", n.seconds},
+                      {"target_solve_worst_residual_m", n.target_solve_worst_residual_m}};
+  }
+  if (c.fit.mean_after_mm) fit["mean_after_mm"] = *c.fit.mean_after_mm;
+  j["fit"] = fit;
   return j;
+}
+
+const Calibration& find_method(const std::vector<Calibration>& cals, const std::string& method) {
+  for (const auto& c : cals) {
+    if (c.method == method) return c;
+  }
+  throw Error("no '" + method + "' calibration among the " + std::to_string(cals.size()) + " given");
 }
 
 Calibration from_json(const json& j, const std::string& origin) {
@@ -151,7 +190,58 @@ Calibration from_json(const json& j, const std::string& origin) {
   } else if (c.method == "nn") {
     rd.fail("network", "method 'nn' needs a network");
   }
-  if (j.contains("fit")) c.fit = j["fit"];
+  // "fit" is informative (statistics of how the file was made): read what is there, typed;
+  // a value of the wrong type is an error naming its path.
+  if (j.contains("fit") && j["fit"].is_object()) {
+    const json& f = j["fit"];
+    auto get = [&](const json& o, const char* key, auto& out, const std::string& path) {
+      if (!o.contains(key)) return;
+      try {
+        o.at(key).get_to(out);
+      } catch (const json::exception&) {
+        rd.fail(path + "." + key, "has the wrong type");
+      }
+    };
+    auto summary = [&](const json& o, const std::string& path) {
+      FitSummary s;
+      get(o, "iterations", s.iterations, path);
+      get(o, "termination", s.termination, path);
+      get(o, "seconds", s.seconds, path);
+      get(o, "rms_before_mm", s.rms_before_mm, path);
+      get(o, "mean_before_mm", s.mean_before_mm, path);
+      get(o, "rms_after_mm", s.rms_after_mm, path);
+      get(o, "mean_after_mm", s.mean_after_mm, path);
+      get(o, "max_after_mm", s.max_after_mm, path);
+      get(o, "candidates", s.candidates, path);
+      get(o, "effective_rank", s.effective_rank, path);
+      get(o, "relative_threshold", s.relative_threshold, path);
+      get(o, "unidentifiable", s.unidentifiable, path);
+      get(o, "singular_values_scaled", s.singular_values_scaled, path);
+      return s;
+    };
+    if (f.contains("geometric") && f["geometric"].is_object()) c.fit.geometric = summary(f["geometric"], "fit.geometric");
+    if (f.contains("method1") && f["method1"].is_object()) c.fit.method1 = summary(f["method1"], "fit.method1");
+    if (f.contains("network") && f["network"].is_object()) {
+      const json& o = f["network"];
+      NetworkSummary n;
+      get(o, "input", n.input, "fit.network");
+      get(o, "epochs", n.epochs, "fit.network");
+      get(o, "best_epoch", n.best_epoch, "fit.network");
+      get(o, "train_rmse_rad", n.train_rmse_rad, "fit.network");
+      get(o, "validation_rmse_rad", n.validation_rmse_rad, "fit.network");
+      get(o, "n_train", n.n_train, "fit.network");
+      get(o, "n_validation", n.n_validation, "fit.network");
+      get(o, "seed", n.seed, "fit.network");
+      get(o, "seconds", n.seconds, "fit.network");
+      get(o, "target_solve_worst_residual_m", n.target_solve_worst_residual_m, "fit.network");
+      c.fit.network = n;
+    }
+    if (f.contains("mean_after_mm")) {
+      double v = 0;
+      get(f, "mean_after_mm", v, "fit");
+      c.fit.mean_after_mm = v;
+    }
+  }
   return c;
 }
 

@@ -9,26 +9,24 @@
 namespace pa10::calib {
 namespace {
 
-nlohmann::json fit_json(const FitResult& f) {
-  nlohmann::json j;
+FitSummary summary_of(const FitResult& f) {
+  FitSummary s;
   const auto& t = parameter_table();
-  std::vector<std::string> unid;
-  for (int i : f.identifiability.unidentifiable) unid.push_back(t[i].name);
-  j["iterations"] = f.iterations;
-  j["termination"] = f.termination;
-  j["seconds"] = f.seconds;
-  j["rms_before_mm"] = f.before.rms_m * 1e3;
-  j["mean_before_mm"] = f.before.mean_m * 1e3;
-  j["rms_after_mm"] = f.after.rms_m * 1e3;
-  j["mean_after_mm"] = f.after.mean_m * 1e3;
-  j["max_after_mm"] = f.after.max_m * 1e3;
-  j["candidates"] = f.identifiability.candidates.size();
-  j["effective_rank"] = f.identifiability.effective_rank;
-  j["relative_threshold"] = f.identifiability.relative_threshold;
-  j["unidentifiable"] = unid;
+  for (int i : f.identifiability.unidentifiable) s.unidentifiable.push_back(t[i].name);
+  s.iterations = f.iterations;
+  s.termination = f.termination;
+  s.seconds = f.seconds;
+  s.rms_before_mm = f.before.rms_m * 1e3;
+  s.mean_before_mm = f.before.mean_m * 1e3;
+  s.rms_after_mm = f.after.rms_m * 1e3;
+  s.mean_after_mm = f.after.mean_m * 1e3;
+  s.max_after_mm = f.after.max_m * 1e3;
+  s.candidates = static_cast<int>(f.identifiability.candidates.size());
+  s.effective_rank = f.identifiability.effective_rank;
+  s.relative_threshold = f.identifiability.relative_threshold;
   const auto& sv = f.identifiability.singular_values;
-  j["singular_values_scaled"] = std::vector<double>(sv.data(), sv.data() + sv.size());
-  return j;
+  s.singular_values_scaled.assign(sv.data(), sv.data() + sv.size());
+  return s;
 }
 
 }  // namespace
@@ -39,7 +37,7 @@ Calibration nominal_calibration(const RobotDescription& robot, const std::vector
   c.method = "nominal";
   c.nominal_registered = register_base(robot.nominal_parameters(), m);
   c.parameters = c.nominal_registered;
-  c.fit["mean_after_mm"] = model_errors(KinematicModel(c.parameters), m).mean_m * 1e3;
+  c.fit.mean_after_mm = model_errors(KinematicModel(c.parameters), m).mean_m * 1e3;
   return c;
 }
 
@@ -60,14 +58,14 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   const FitResult geo = calibrate_geometric(robot, m, o.lm);
   say("geometric: " + std::to_string(geo.identifiability.identifiable.size()) + " of 37 parameters identifiable, mean error " +
       std::to_string(geo.after.mean_m * 1e3) + " mm (" + std::to_string(geo.iterations) + " iterations)");
-  c.fit["geometric"] = fit_json(geo);
+  c.fit.geometric = summary_of(geo);
   c.parameters = geo.parameters;
   c.identified = geo.identified;
   if (o.method == "method1") {
     const FitResult m1 = calibrate_method1(geo, m, o.lm);
     say("method1: " + std::to_string(m1.identifiability.identifiable.size()) + " of 68 parameters identifiable, mean error " +
         std::to_string(m1.after.mean_m * 1e3) + " mm");
-    c.fit["method1"] = fit_json(m1);
+    c.fit.method1 = summary_of(m1);
     c.parameters = m1.parameters;
     c.identified = m1.identified;
   } else if (o.method == "nn") {
@@ -95,16 +93,18 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
         " epochs, best at " + std::to_string(tr.best_epoch) + ", validation RMSE " +
         std::to_string(tr.validation_rmse * 1e3) + " mrad, " + std::to_string(tr.seconds) + " s");
     c.network = tr.weights;
-    c.fit["network"] = {{"input", o.network_input},
-                        {"epochs", tr.epochs},
-                        {"best_epoch", tr.best_epoch},
-                        {"train_rmse_rad", tr.train_rmse},
-                        {"validation_rmse_rad", tr.validation_rmse},
-                        {"n_train", tr.n_train},
-                        {"n_validation", tr.n_validation},
-                        {"seed", o.seed},
-                        {"seconds", tr.seconds},
-                        {"target_solve_worst_residual_m", worst}};
+    NetworkSummary ns;
+    ns.input = o.network_input;
+    ns.epochs = tr.epochs;
+    ns.best_epoch = tr.best_epoch;
+    ns.train_rmse_rad = tr.train_rmse;
+    ns.validation_rmse_rad = tr.validation_rmse;
+    ns.n_train = static_cast<int>(tr.n_train);
+    ns.n_validation = static_cast<int>(tr.n_validation);
+    ns.seed = o.seed;
+    ns.seconds = tr.seconds;
+    ns.target_solve_worst_residual_m = worst;
+    c.fit.network = ns;
   }
   return c;
 }

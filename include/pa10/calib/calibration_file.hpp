@@ -11,10 +11,38 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace pa10::calib {
 
 inline constexpr int kCalibrationSchemaVersion = 1;
+
+/// The statistics of one identification (geometric or Method I), as the file's "fit" keeps them.
+struct FitSummary {
+  int iterations = 0;
+  std::string termination;
+  double seconds = 0;
+  double rms_before_mm = 0, mean_before_mm = 0, rms_after_mm = 0, mean_after_mm = 0, max_after_mm = 0;
+  int candidates = 0, effective_rank = 0;
+  double relative_threshold = 0;
+  std::vector<std::string> unidentifiable;  ///< parameter names fixed at nominal
+  std::vector<double> singular_values_scaled;
+};
+/// The network training of Method II.
+struct NetworkSummary {
+  std::string input;
+  int epochs = 0, best_epoch = 0, n_train = 0, n_validation = 0;
+  double train_rmse_rad = 0, validation_rmse_rad = 0, seconds = 0, target_solve_worst_residual_m = 0;
+  unsigned seed = 0;
+};
+/// What a calibration reports about its fits: typed here, JSON only in the file.
+struct FitReport {
+  std::optional<FitSummary> geometric, method1;
+  std::optional<NetworkSummary> network;
+  std::optional<double> mean_after_mm;  ///< the registered nominal model (method "nominal")
+  /// The last identification: Method I's when there is one, else the geometric one.
+  const FitSummary* last() const { return method1 ? &*method1 : geometric ? &*geometric : nullptr; }
+};
 
 struct Calibration {
   RobotDescription robot;
@@ -23,8 +51,11 @@ struct Calibration {
   ParamMask identified;           ///< which were estimated
   ParamVector nominal_registered; ///< nominal model with the registered base (joint-target mode)
   std::optional<NetworkWeights> network;
-  nlohmann::json fit = nlohmann::json::object();  ///< fit statistics, free-form
+  FitReport fit;                  ///< fit statistics ("fit" in the file)
 };
+
+/// The calibration of `method` among `cals`; throws pa10::Error naming it when there is none.
+const Calibration& find_method(const std::vector<Calibration>& cals, const std::string& method);
 
 nlohmann::json to_json(const Calibration& c);
 /// Validates schema, version, shapes and finiteness; errors name `origin` and the JSON path.
