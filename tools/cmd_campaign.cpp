@@ -264,7 +264,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       std::printf("%s", format_table(er).c_str());
       // The real-time loop's own numbers for every trial run.
       const bool simulated = c.run.can == "loopback" && !o->e.wall_clock;
-      std::string rt_table = "Real-time loop (" + std::to_string(c.run.can == "loopback" ? 2000 : c.run.cycle_us) + " us cycle, CAN " +
+      std::string rt_table = "Real-time loop (" + std::to_string(c.run.can == "loopback" ? fw::kCycleUs : c.run.cycle_us) + " us cycle, CAN " +
                              c.run.can +
                              (simulated ? "; simulated time: periods exact by construction, compensator times measured):\n"
                                         : "; this machine is not a real-time one):\n") +

@@ -14,7 +14,7 @@ EmbeddedArm::EmbeddedArm(const RobotDescription& robot, const runtime::RunOption
   ec.initial_rad = robot.reference_posture_rad;
   ec.max_velocity_rad_s = 2 * run.max_velocity_rad_s;
   ec.max_acceleration_rad_s2 = 4 * run.max_acceleration_rad_s2;
-  link_.driver = runtime::driver_config(robot, 2000);  // the embedded arm always runs the PA10's 2 ms
+  link_.driver = runtime::driver_config(robot, fw::kCycleUs);  // the embedded arm always runs the PA10's cycle
   if (e.wall_clock) {
     ec.watchdog_cycles = e.wall_timing_cycles;
     link_.driver.max_missed = e.wall_timing_cycles;

@@ -48,7 +48,7 @@ struct DriverConfig {
   std::chrono::microseconds feedback_timeout{1500};
   /// The bus cycle (2 ms on the PA10; longer only for the user-mode Linux tests). Used by the
   /// driver's own bring-up and shutdown sequences; the caller paces cycle().
-  std::chrono::microseconds cycle_period{2000};
+  std::chrono::microseconds cycle_period{fw::kCycleUs};
   /// Another bus cycle: the feedback window stays 3/4 of it, and the step bound stays the same
   /// joint speed (0.01 rad per 2 ms = 5 rad/s).
   void set_cycle(std::chrono::microseconds period) {

@@ -21,7 +21,8 @@ namespace pa10::fw {
 
 inline constexpr int kJoints = 7;
 inline constexpr std::uint8_t kNodeId = 1;
-inline constexpr double kCyclePeriodS = 0.002;
+inline constexpr int kCycleUs = 2000;  ///< the PA10's bus cycle
+inline constexpr double kCyclePeriodS = kCycleUs * 1e-6;
 inline constexpr int kWatchdogCycles = 3;  ///< the controller brakes after this many cycles without a command
 
 // ---- identifiers (11-bit) -------------------------------------------------------------------

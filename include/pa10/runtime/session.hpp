@@ -43,7 +43,7 @@ struct RunOptions {
   double max_spread_m = 50e-6;
   int retries = 3;
   /// Bus cycle (2000 us on the PA10; longer only for slow test kernels such as user-mode Linux).
-  int cycle_us = 2000;
+  int cycle_us = fw::kCycleUs;
   /// On simulated time (ArmLink::simulated): simulated time stands still while the tracker
   /// thread measures, then the measurement's duration, this many cycles, passes with the arm
   /// held. Nothing of the simulation runs while the tracker works, so a simulated run is the same

@@ -32,10 +32,10 @@ struct EmulatorConfig {
   double max_velocity_rad_s = 1.0;
   double max_acceleration_rad_s2 = 10.0;
   double max_step_rad = 0.02;  ///< targets jumping further per cycle are refused (fault)
-  int watchdog_cycles = 3;
+  int watchdog_cycles = fw::kWatchdogCycles;
   /// The controller's cycle (2 ms on the PA10). Only the user-mode Linux integration tests set a
   /// longer one: UML cannot hold 2 ms (docs/can-protocol.md, "Cycle time under UML").
-  std::chrono::microseconds cycle_period{2000};
+  std::chrono::microseconds cycle_period{fw::kCycleUs};
   std::chrono::milliseconds heartbeat_period{100};
   /// Another cycle, with the per-cycle step bound scaled to it (joint speeds are per second), as
   /// drivers::DriverConfig::set_cycle does for the driver.
