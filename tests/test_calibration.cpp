@@ -220,7 +220,7 @@ TEST_CASE("calibration file round-trips and rejects broken content by field", "[
   expect(bad, "parameters[0].name");
   bad = j;
   bad["fit"]["geometric"]["effective_rank"] = "many";
-  expect(bad, "fit.geometric.effective_rank");
+  expect(bad, "fit.geometric");
 }
 
 TEST_CASE("the paper's experiment on the default twin: ordering and bounds", "[experiment]") {

@@ -9,6 +9,14 @@
 #include <sstream>
 
 namespace pa10::calib {
+
+// The fit statistics in the file: every field by name, a missing one keeps its default.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FitSummary, iterations, termination, seconds, rms_before_mm, mean_before_mm,
+                                                rms_after_mm, mean_after_mm, max_after_mm, candidates, effective_rank,
+                                                relative_threshold, unidentifiable, singular_values_scaled)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NetworkSummary, input, epochs, best_epoch, n_train, n_validation, train_rmse_rad,
+                                                validation_rmse_rad, seconds, target_solve_worst_residual_m, seed)
+
 namespace {
 
 using json = nlohmann::json;
@@ -89,36 +97,9 @@ json to_json(const Calibration& c) {
     j["network"] = nullptr;
   }
   json fit = json::object();
-  auto summary = [](const FitSummary& f) {
-    return json{{"iterations", f.iterations},
-                {"termination", f.termination},
-                {"seconds", f.seconds},
-                {"rms_before_mm", f.rms_before_mm},
-                {"mean_before_mm", f.mean_before_mm},
-                {"rms_after_mm", f.rms_after_mm},
-                {"mean_after_mm", f.mean_after_mm},
-                {"max_after_mm", f.max_after_mm},
-                {"candidates", f.candidates},
-                {"effective_rank", f.effective_rank},
-                {"relative_threshold", f.relative_threshold},
-                {"unidentifiable", f.unidentifiable},
-                {"singular_values_scaled", f.singular_values_scaled}};
-  };
-  if (c.fit.geometric) fit["geometric"] = summary(*c.fit.geometric);
-  if (c.fit.method1) fit["method1"] = summary(*c.fit.method1);
-  if (c.fit.network) {
-    const auto& n = *c.fit.network;
-    fit["network"] = {{"input", n.input},
-                      {"epochs", n.epochs},
-                      {"best_epoch", n.best_epoch},
-                      {"train_rmse_rad", n.train_rmse_rad},
-                      {"validation_rmse_rad", n.validation_rmse_rad},
-                      {"n_train", n.n_train},
-                      {"n_validation", n.n_validation},
-                      {"seed", n.seed},
-                      {"seconds", n.seconds},
-                      {"target_solve_worst_residual_m", n.target_solve_worst_residual_m}};
-  }
+  if (c.fit.geometric) fit["geometric"] = *c.fit.geometric;
+  if (c.fit.method1) fit["method1"] = *c.fit.method1;
+  if (c.fit.network) fit["network"] = *c.fit.network;
   if (c.fit.mean_after_mm) fit["mean_after_mm"] = *c.fit.mean_after_mm;
   j["fit"] = fit;
   return j;
@@ -190,57 +171,22 @@ Calibration from_json(const json& j, const std::string& origin) {
   } else if (c.method == "nn") {
     rd.fail("network", "method 'nn' needs a network");
   }
-  // "fit" is informative (statistics of how the file was made): read what is there, typed;
-  // a value of the wrong type is an error naming its path.
+  // "fit" is informative (statistics of how the file was made): read what is there, typed (a
+  // missing key keeps its default); a value of the wrong type is an error naming its path.
   if (j.contains("fit") && j["fit"].is_object()) {
     const json& f = j["fit"];
-    auto get = [&](const json& o, const char* key, auto& out, const std::string& path) {
-      if (!o.contains(key)) return;
+    auto read = [&](const char* key, auto& out) {
+      if (!f.contains(key) || f[key].is_null()) return;
       try {
-        o.at(key).get_to(out);
-      } catch (const json::exception&) {
-        rd.fail(path + "." + key, "has the wrong type");
+        out = f[key].get<typename std::decay_t<decltype(out)>::value_type>();
+      } catch (const json::exception& e) {
+        rd.fail(std::string("fit.") + key, std::string("wrong type (") + e.what() + ")");
       }
     };
-    auto summary = [&](const json& o, const std::string& path) {
-      FitSummary s;
-      get(o, "iterations", s.iterations, path);
-      get(o, "termination", s.termination, path);
-      get(o, "seconds", s.seconds, path);
-      get(o, "rms_before_mm", s.rms_before_mm, path);
-      get(o, "mean_before_mm", s.mean_before_mm, path);
-      get(o, "rms_after_mm", s.rms_after_mm, path);
-      get(o, "mean_after_mm", s.mean_after_mm, path);
-      get(o, "max_after_mm", s.max_after_mm, path);
-      get(o, "candidates", s.candidates, path);
-      get(o, "effective_rank", s.effective_rank, path);
-      get(o, "relative_threshold", s.relative_threshold, path);
-      get(o, "unidentifiable", s.unidentifiable, path);
-      get(o, "singular_values_scaled", s.singular_values_scaled, path);
-      return s;
-    };
-    if (f.contains("geometric") && f["geometric"].is_object()) c.fit.geometric = summary(f["geometric"], "fit.geometric");
-    if (f.contains("method1") && f["method1"].is_object()) c.fit.method1 = summary(f["method1"], "fit.method1");
-    if (f.contains("network") && f["network"].is_object()) {
-      const json& o = f["network"];
-      NetworkSummary n;
-      get(o, "input", n.input, "fit.network");
-      get(o, "epochs", n.epochs, "fit.network");
-      get(o, "best_epoch", n.best_epoch, "fit.network");
-      get(o, "train_rmse_rad", n.train_rmse_rad, "fit.network");
-      get(o, "validation_rmse_rad", n.validation_rmse_rad, "fit.network");
-      get(o, "n_train", n.n_train, "fit.network");
-      get(o, "n_validation", n.n_validation, "fit.network");
-      get(o, "seed", n.seed, "fit.network");
-      get(o, "seconds", n.seconds, "fit.network");
-      get(o, "target_solve_worst_residual_m", n.target_solve_worst_residual_m, "fit.network");
-      c.fit.network = n;
-    }
-    if (f.contains("mean_after_mm")) {
-      double v = 0;
-      get(f, "mean_after_mm", v, "fit");
-      c.fit.mean_after_mm = v;
-    }
+    read("geometric", c.fit.geometric);
+    read("method1", c.fit.method1);
+    read("network", c.fit.network);
+    read("mean_after_mm", c.fit.mean_after_mm);
   }
   return c;
 }
