@@ -19,3 +19,7 @@ target_link_libraries(pa10cal PRIVATE pa10_experiment pa10::runtime pa10::calib 
 # The real-time loop as its own program (= pa10cal run on SocketCAN): no emulator, no twin.
 add_executable(pa10rt pa10rt.cpp cmd_run.cpp paths.cpp)
 target_link_libraries(pa10rt PRIVATE pa10::runtime pa10::calib pa10::compensator pa10::drivers CLI11::CLI11 pa10::options)
+
+# The programs find the shipped robots and twins in <build>/share/pa10cal: built with them.
+add_dependencies(pa10cal pa10_data)
+add_dependencies(pa10rt pa10_data)

@@ -9,3 +9,4 @@ target_link_libraries(pa10-controller-emulator PRIVATE pa10::vcan pa10::drivers 
 
 add_executable(pa10-tracker-emulator tracker_emulator_main.cpp)
 target_link_libraries(pa10-tracker-emulator PRIVATE pa10::vcan pa10::drivers pa10::calib CLI11::CLI11 pa10::options)
+add_dependencies(pa10-tracker-emulator pa10_data)
