@@ -47,7 +47,7 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
     const auto& st = drv.stats();
     throw ArmFaulted(drv.fault(), "campaign: the arm faulted: " + drv.fault_message() + " (cycles " + std::to_string(st.cycles) +
                                       ", missed " + std::to_string(st.missed) + ", late " + std::to_string(st.late) +
-                                      "; largest gap between sends " +
+                                      "; worst gap between cycles " +  // (tests/vcan/campaign_resume.sh reads it)
                                       std::to_string(std::chrono::duration<double, std::milli>(st.max_send_gap).count()) + " ms)");
   };
   auto tick = [&](const Vector7d& q) {
