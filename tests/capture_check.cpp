@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
     // after the last command, so at most 4 cycles after it.
     check(reaction_ms > 0 && reaction_ms <= 4 * cycle_s * 1e3 + 0.5, "brake within 3 cycles (+ one emulator tick)");
   } else if (mode == "soak") {
-    // For every CAN fault injected through the test hook (0x601, kind < 0x80): onset = the first
+    // For every CAN fault injected through the test hook (29-bit 0x1F0A1001, kind < 0x80): onset = the first
     // bad cycle, i.e. the first SYNC after it (the emulator acts on SYNCs); for a delay, the
     // first SYNC after it whose answer (TPDO3 with its counter) is not there before the next
     // SYNC: when the driver's own cycle stretched, a delayed answer can still come in time, and
