@@ -84,6 +84,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
   cp->callback([o, &run] {
     run = [o] {
       std::signal(SIGINT, on_sigint);
+      std::signal(SIGTERM, on_sigint);
       const auto robot = calib::load_robot_yaml(o->robot);
       std::vector<CampaignPoint> points;
       if (!o->joints.empty()) {
@@ -139,6 +140,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
   sk->callback([sko, &run] {
     run = [sko] {
       std::signal(SIGINT, on_sigint);
+      std::signal(SIGTERM, on_sigint);
       if (sko->s.min_gap_cycles > sko->s.max_gap_cycles) throw Error("soak: --gap-min is larger than --gap-max");
       const auto robot = calib::load_robot_yaml(sko->robot);
       const auto t = calib::positions_from(calib::read_csv(sko->targets));
@@ -173,6 +175,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
   demo->callback([o, &run] {
     run = [o] {
       std::signal(SIGINT, on_sigint);
+      std::signal(SIGTERM, on_sigint);
       const auto t0 = std::chrono::steady_clock::now();
       // The demo's arm is the twin's robot.
       const auto robot = calib::load_robot_yaml(vcan::load_twin_config(o->e.twin_path).robot_path);

@@ -18,16 +18,16 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
   const auto t0 = std::chrono::steady_clock::now();
   CampaignResult res;
   // Declared in this order: on every way out the session's guard holds and switches off the arm
-  // first, then the tracker worker is joined, then the file is closed.
+  // first (still at the real-time policy), then the tracker worker is joined, then the file is
+  // closed, then the caller's scheduling comes back.
   MeasurementLog log(out_csv, resume);
-  TrackerWorker tracker(link.tracker, o.run, &log);
-  ArmSession session(link);
-  // Real-time policy (ignore mode): SCHED_FIFO and locked memory when the system allows them;
-  // the caller's scheduling comes back when the campaign returns.
+  TrackerWorker tracker(link.tracker, o.run, &log);  // its thread sets itself SCHED_OTHER
+  // Real-time policy (ignore mode): SCHED_FIFO and locked memory when the system allows them.
   const RealtimeScope realtime(o.priority);
   if (!realtime.realtime() && !o.run.quiet && !link.simulated) {
     std::fprintf(stderr, "campaign: warning: %s; running anyway (real-time policy: ignore)\n", realtime.why_not().c_str());
   }
+  ArmSession session(link);
   session.bring_up();
   struct StreamingFlag {
     std::atomic<bool>* f;
