@@ -5,7 +5,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev libboost-dev libboost-system-dev
   catch2 libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
-  liborocos-kdl-dev
+  liborocos-kdl-dev libkdl-parser-dev liburdfdom-tools
   can-utils user-mode-linux kmod iproute2
   gnuplot-nox python3 python3-canmatrix
   clang libclang-rt-14-dev

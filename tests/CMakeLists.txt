@@ -142,3 +142,16 @@ set_tests_properties("soak: 1000 faults on the simulated arm, every point once, 
 add_test(NAME "install: find_package(pa10cal) consumer builds and runs, installed programs use the installed data"
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.sh ${CMAKE_BINARY_DIR})
 set_tests_properties("install: find_package(pa10cal) consumer builds and runs, installed programs use the installed data" PROPERTIES TIMEOUT 300)
+
+# export-urdf against urdfdom (check_urdf) and ROS's kdl_parser (Debian liburdfdom-tools, libkdl-parser-dev).
+# (The library and header directly: kdl_parser's CMake package pulls in ROS 2's ament machinery.)
+find_path(PA10_KDL_PARSER_INCLUDE kdl_parser/kdl_parser.hpp REQUIRED)
+find_library(PA10_KDL_PARSER_LIB kdl_parser REQUIRED)
+add_executable(pa10_urdf_tests test_urdf.cpp)
+target_include_directories(pa10_urdf_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${PA10_KDL_PARSER_INCLUDE})
+target_link_libraries(pa10_urdf_tests PRIVATE pa10_catch_main pa10::calib pa10::vcan ${PA10_KDL_PARSER_LIB} ${orocos_kdl_LIBRARIES})
+target_compile_definitions(pa10_urdf_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+catch_discover_tests(pa10_urdf_tests TEST_PREFIX "urdf: " EXTRA_ARGS -w NoTests)
+add_test(NAME "cli: export-urdf writes a URDF check_urdf accepts, names bad input"
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/export_urdf.sh $<TARGET_FILE:pa10cal> ${PA10_GEN}/calibration_nn.json)
+set_tests_properties("cli: export-urdf writes a URDF check_urdf accepts, names bad input" PROPERTIES TIMEOUT 60)

@@ -4,6 +4,7 @@
 #include "pa10/calib/csv.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/robot_io.hpp"
+#include "pa10/calib/urdf.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/vcan/twin.hpp"
 
@@ -151,6 +152,49 @@ void add_calib_commands(CLI::App& app, Action& run) {
         std::ofstream f(o->out);
         f << h;
         if (!f) throw FileError(o->out, 0, "", "cannot write");
+      }
+      return 0;
+    };
+  });
+
+  struct UrdfOpts {
+    std::string calibration, out, name;
+    double velocity = 1.0, effort = 0.0;
+  };
+  auto uo = std::make_shared<UrdfOpts>();
+  auto* ur = app.add_subcommand("export-urdf",
+                                "Write the calibrated geometric chain as a URDF for ROS / MoveIt / KDL: the tracker frame as the "
+                                "root, the calibrated tracker->base pose, one revolute joint per calibrated DH row (position "
+                                "limits from the robot description), the reflector as a fixed link. Method I terms and the "
+                                "network cannot be expressed in a URDF and are left out (said in the file and on stderr).");
+  ur->add_option("--calibration", uo->calibration, "Calibration JSON")->required()->check(CLI::ExistingFile);
+  ur->add_option("--out", uo->out, "URDF file, '-' = stdout")->required();
+  ur->add_option("--name", uo->name, "Robot name in the URDF (default: the calibration's robot)");
+  ur->add_option("--velocity", uo->velocity, "Joint velocity limit written for every joint, rad/s (the description has none)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  ur->add_option("--effort", uo->effort, "Joint effort limit written for every joint, N m (0: not given)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  ur->callback([uo, &run] {
+    run = [uo] {
+      const auto c = calib::load_calibration(uo->calibration);
+      calib::UrdfOptions opt;
+      opt.robot_name = uo->name;
+      opt.velocity_rad_s = uo->velocity;
+      opt.effort_nm = uo->effort;
+      const std::string x = calib::export_urdf(c, opt);
+      if (!c.parameters.tail<kNumParams - kNumGeometricParams>().isZero(0.0) || c.network) {
+        std::fprintf(stderr, "export-urdf: %s: the URDF holds the geometric chain only; this calibration's %s not in it "
+                     "(the compensator applies them: pa10cal correct, pa10rt)\n",
+                     uo->calibration.c_str(), c.network ? "network is" : "Method I terms are");
+      }
+      if (uo->out == "-") {
+        std::fputs(x.c_str(), stdout);
+      } else {
+        std::ofstream f(uo->out);
+        f << x;
+        if (!f) throw FileError(uo->out, 0, "", "cannot write");
       }
       return 0;
     };
