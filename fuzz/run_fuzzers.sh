@@ -7,8 +7,22 @@ name=$1; secs=${2:-60}; work=${3:-/tmp/pa10-fuzz}
 src=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$work/corpus-$name"
 bin="$work/$name"
-clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -I"$src/include" \
-  "$src/fuzz/$name.cpp" "$src/drivers/src/tracker_protocol.cpp" -o "$bin"
+# The sources each harness needs (compiled here with clang: libFuzzer + ASan + UBSan).
+compensator=("$src"/compensator/src/*.cpp)
+libs=()
+case "$name" in
+  fuzz_tcp_packets|fuzz_serial_lines) sources=("$src/drivers/src/tracker_protocol.cpp") ;;
+  fuzz_can_frames) sources=("$src/drivers/src/pa10_driver.cpp" "$src/drivers/src/can_bus.cpp" "$src/drivers/src/clock.cpp"); libs=(-lpthread) ;;
+  fuzz_csv_readers) sources=("$src/calib/src/csv.cpp" "$src/tools/runtime/program.cpp") ;;
+  fuzz_calibration_json) sources=("$src/calib/src/calibration_file.cpp" "$src/calib/src/robot_io.cpp" "$src/calib/src/network.cpp"
+                                  "${compensator[@]}"); libs=(-lyaml-cpp) ;;
+  fuzz_yaml_loaders) sources=("$src/calib/src/robot_io.cpp" "$src/vcan/src/twin_config.cpp" "${compensator[@]}"); libs=(-lyaml-cpp) ;;
+  *) echo "fuzz: unknown harness $name" >&2; exit 2 ;;
+esac
+if [ ! -x "$bin" ] || [ -n "$(find "$src/fuzz/$name.cpp" "${sources[@]}" "$src/include" -newer "$bin" -print -quit)" ]; then
+  clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -I"$src/include" -I/usr/include/eigen3 \
+    "$src/fuzz/$name.cpp" "${sources[@]}" "${libs[@]}" -o "$bin"
+fi
 cd "$work"
 # Seeds: a few valid packets/lines, written by the harness's own codec at first run.
 rc=0

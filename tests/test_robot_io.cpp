@@ -98,6 +98,10 @@ TEST_CASE("bad robot descriptions are rejected naming file, line and field", "[r
   SECTION("non-positive gear ratio") { expect_error(replace(kGood, "gear_ratio: 120}", "gear_ratio: 0}"), 6, "gear_ratio: must be > 0"); }
   SECTION("wrong convention") { expect_error(replace(kGood, "standard_dh", "modified_dh"), 2, "convention"); }
   SECTION("YAML syntax error") { expect_error(replace(kGood, "reflector_in_flange: {", "reflector_in_flange: {{"), 12, "YAML syntax"); }
+  // Found by fuzz/fuzz_yaml_loaders: a key or a name that is not a plain scalar escaped as a
+  // yaml-cpp exception (std::terminate in the programs); now a FileError naming the line.
+  SECTION("a mapping as a key (fuzzer)") { expect_error("{{a: 1}: 2}\n", 1, "keys must be plain names"); }
+  SECTION("a list as the name") { expect_error(replace(kGood, "name: ", "name: [a, b] #"), 1, "bad value"); }
 }
 
 TEST_CASE("a missing robot file is reported by name", "[robot]") {

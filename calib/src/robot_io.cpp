@@ -29,7 +29,8 @@ void check_keys(const Ctx& c, const YAML::Node& map, const std::string& where,
                 const std::set<std::string>& allowed) {
   if (!map.IsMap()) c.fail(map, where, "expected a mapping");
   for (const auto& kv : map) {
-    const auto key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) c.fail(kv.first, where, "keys must be plain names");
+    const std::string key = kv.first.Scalar();
     if (!allowed.count(key)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -71,7 +72,19 @@ double length(const Ctx& c, const YAML::Node& map, const std::string& key, const
 
 }  // namespace
 
+RobotDescription parse_robot_yaml_checked(const std::string& text, const std::string& origin);
+
 RobotDescription parse_robot_yaml(const std::string& text, const std::string& origin) {
+  // Every YAML conversion the checks below do not anticipate (a list where a name belongs, …)
+  // is still an error that names the file and the line, not a yaml-cpp exception.
+  try {
+    return parse_robot_yaml_checked(text, origin);
+  } catch (const YAML::Exception& e) {
+    throw FileError(origin, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "bad value: " + e.msg);
+  }
+}
+
+RobotDescription parse_robot_yaml_checked(const std::string& text, const std::string& origin) {
   const Ctx c{origin};
   YAML::Node root;
   try {

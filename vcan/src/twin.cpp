@@ -13,55 +13,6 @@
 
 namespace pa10::vcan {
 
-TwinConfig load_twin_config(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw FileError(path, 0, "", "cannot open twin file");
-  } catch (const YAML::ParserException& e) {
-    throw FileError(path, e.mark.line + 1, "", "YAML syntax error: " + e.msg);
-  }
-  TwinConfig c;
-  std::map<std::string, double*> num = {
-      {"dh_length_sigma_m", &c.dh_length_sigma_m}, {"dh_angle_sigma_rad", &c.dh_angle_sigma_rad},
-      {"base_length_sigma_m", &c.base_length_sigma_m}, {"base_angle_sigma_rad", &c.base_angle_sigma_rad},
-      {"reflector_sigma_m", &c.reflector_sigma_m}, {"geometric_scale", &c.geometric_scale},
-      {"gear_amplitude_rad", &c.gear_amplitude_rad}, {"motor_ripple_rad", &c.motor_ripple_rad},
-      {"gear_scale", &c.gear_scale}, {"compliance_j2_rad", &c.compliance_j2_rad},
-      {"compliance_j2_forearm_rad", &c.compliance_j2_forearm_rad},
-      {"compliance_j4_rad", &c.compliance_j4_rad}, {"compliance_scale", &c.compliance_scale},
-      {"unmodelled_amplitude_rad", &c.unmodelled_amplitude_rad},
-      {"unmodelled_scale", &c.unmodelled_scale}, {"repeatability_ppm", &c.repeatability_ppm},
-      {"accuracy_ppm", &c.accuracy_ppm}, {"tracker_scale", &c.tracker_scale}};
-  if (!root.IsMap()) throw FileError(path, 1, "", "expected a YAML mapping");
-  for (const auto& kv : root) {
-    const auto key = kv.first.as<std::string>();
-    const int line = kv.first.Mark().line + 1;
-    try {
-      if (key == "robot") {
-        const std::filesystem::path rp = kv.second.as<std::string>();
-        c.robot_path = rp.is_absolute() ? rp.string()
-                                        : (std::filesystem::path(path).parent_path() / rp).string();
-      } else if (key == "seed") {
-        c.seed = kv.second.as<unsigned>();
-      } else if (key == "unmodelled_terms") {
-        c.unmodelled_terms = kv.second.as<int>();
-        if (c.unmodelled_terms < 0 || c.unmodelled_terms > 8) throw FileError(path, line, key, "must be 0..8");
-      } else if (auto it = num.find(key); it != num.end()) {
-        *it->second = kv.second.as<double>();
-        if (!std::isfinite(*it->second) || *it->second < 0) throw FileError(path, line, key, "must be a finite number >= 0");
-      } else {
-        throw FileError(path, line, key, "unknown key");
-      }
-    } catch (const YAML::Exception&) {
-      throw FileError(path, line, key, "bad value '" + (kv.second.IsScalar() ? kv.second.Scalar() : "") + "'");
-    }
-  }
-  if (c.robot_path.empty()) throw FileError(path, 1, "robot", "missing (path of the robot description)");
-  return c;
-}
-
 DigitalTwin::DigitalTwin(const RobotDescription& nominal, const TwinConfig& cfg)
     : nominal_(nominal), cfg_(cfg) {
   std::mt19937_64 rng(cfg.seed);

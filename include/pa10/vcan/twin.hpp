@@ -55,6 +55,8 @@ struct TwinConfig {
 
 /// Load a twin file (YAML; docs/digital-twin.md). `robot` in it is relative to the file.
 TwinConfig load_twin_config(const std::string& path);
+/// The same from text; errors name `origin` (a relative robot path is taken relative to it).
+TwinConfig parse_twin_config(const std::string& text, const std::string& origin);
 
 class DigitalTwin {
  public:

@@ -1,0 +1,27 @@
+// libFuzzer harness: the CSV readers (measurements, joints, targets/positions, Cartesian
+// programs). Bad input must be a pa10::Error (which names file, line and column), nothing else.
+#include "pa10/calib/csv.hpp"
+#include "pa10/compensator/errors.hpp"
+#include "pa10/runtime/rt_loop.hpp"
+
+#include <cstdint>
+#include <sstream>
+#include <string>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace pa10;
+  std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
+  try {
+    const auto t = calib::parse_csv(in, "fuzz.csv");
+    try { (void)calib::measurements_from(t); } catch (const Error&) {}
+    try { (void)calib::joints_from(t); } catch (const Error&) {}
+    try { (void)calib::positions_from(t); } catch (const Error&) {}
+    try {
+      const auto p = runtime::program_from_table(t);
+      (void)p.at(0.5 * p.duration_s());
+    } catch (const Error&) {
+    }
+  } catch (const Error&) {
+  }
+  return 0;
+}

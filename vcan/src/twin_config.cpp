@@ -1,0 +1,73 @@
+// The digital twin's configuration file (YAML): parse_twin_config / load_twin_config.
+#include "pa10/compensator/errors.hpp"
+#include "pa10/vcan/twin.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace pa10::vcan {
+
+TwinConfig parse_twin_config(const std::string& text, const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw FileError(path, e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw FileError(path, 0, "", std::string("YAML: ") + e.what());
+  }
+  TwinConfig c;
+  std::map<std::string, double*> num = {
+      {"dh_length_sigma_m", &c.dh_length_sigma_m}, {"dh_angle_sigma_rad", &c.dh_angle_sigma_rad},
+      {"base_length_sigma_m", &c.base_length_sigma_m}, {"base_angle_sigma_rad", &c.base_angle_sigma_rad},
+      {"reflector_sigma_m", &c.reflector_sigma_m}, {"geometric_scale", &c.geometric_scale},
+      {"gear_amplitude_rad", &c.gear_amplitude_rad}, {"motor_ripple_rad", &c.motor_ripple_rad},
+      {"gear_scale", &c.gear_scale}, {"compliance_j2_rad", &c.compliance_j2_rad},
+      {"compliance_j2_forearm_rad", &c.compliance_j2_forearm_rad},
+      {"compliance_j4_rad", &c.compliance_j4_rad}, {"compliance_scale", &c.compliance_scale},
+      {"unmodelled_amplitude_rad", &c.unmodelled_amplitude_rad},
+      {"unmodelled_scale", &c.unmodelled_scale}, {"repeatability_ppm", &c.repeatability_ppm},
+      {"accuracy_ppm", &c.accuracy_ppm}, {"tracker_scale", &c.tracker_scale}};
+  if (!root.IsMap()) throw FileError(path, 1, "", "expected a YAML mapping");
+  for (const auto& kv : root) {
+    const int line = kv.first.Mark().line + 1;
+    if (!kv.first.IsScalar()) throw FileError(path, line, "", "keys must be plain names");
+    const std::string key = kv.first.Scalar();
+    try {
+      if (key == "robot") {
+        const std::filesystem::path rp = kv.second.as<std::string>();
+        c.robot_path = rp.is_absolute() ? rp.string()
+                                        : (std::filesystem::path(path).parent_path() / rp).string();
+      } else if (key == "seed") {
+        c.seed = kv.second.as<unsigned>();
+      } else if (key == "unmodelled_terms") {
+        c.unmodelled_terms = kv.second.as<int>();
+        if (c.unmodelled_terms < 0 || c.unmodelled_terms > 8) throw FileError(path, line, key, "must be 0..8");
+      } else if (auto it = num.find(key); it != num.end()) {
+        *it->second = kv.second.as<double>();
+        if (!std::isfinite(*it->second) || *it->second < 0) throw FileError(path, line, key, "must be a finite number >= 0");
+      } else {
+        throw FileError(path, line, key, "unknown key");
+      }
+    } catch (const YAML::Exception&) {
+      throw FileError(path, line, key, "bad value '" + (kv.second.IsScalar() ? kv.second.Scalar() : "") + "'");
+    }
+  }
+  if (c.robot_path.empty()) throw FileError(path, 1, "robot", "missing (path of the robot description)");
+  return c;
+}
+
+TwinConfig load_twin_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path, 0, "", "cannot open twin file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_twin_config(text.str(), path);
+}
+
+}  // namespace pa10::vcan
