@@ -382,3 +382,21 @@ TEST_CASE("a late answer split across two cycles is completed and counted late, 
   CHECK(drv.feedback().q_rad[6] == fw::to_rad(700));
 }
 
+
+TEST_CASE("bring-up refuses an arm outside its joint limits (no frame carries a target outside them)", "[can][sim]") {
+  // Found by fuzz/fuzz_can_frames: holding "where the arm reports to be" could send a target up to
+  // position_margin_rad beyond the limits.
+  vcan::SimClock clock;
+  vcan::SimCanHub hub{clock};
+  vcan::EmulatorConfig ec;
+  ec.initial_rad[1] = 3.03;  // the driver's limits are +-3 rad
+  vcan::SimulatedController ctrl{hub, ec};
+  auto raw = hub.endpoint("driver");
+  drivers::Pa10Driver drv(*raw, drivers::DriverConfig{}, clock);
+  CHECK_THROWS_WITH(drv.bring_up(), Catch::Contains("outside its joint limits") && Catch::Contains("joint 2"));
+  CHECK(drv.fault() == drivers::DriverFault::kOutOfRange);
+  drv.hold_and_shutdown();
+  clock.advance_to(clock.now() + 10 * kCycle);
+  CHECK(ctrl.emulator().snapshot().state != fw::State::kOperationEnabled);
+  CHECK(ctrl.emulator().snapshot().last_error != fw::ErrorCode::kJointLimit);
+}

@@ -235,10 +235,16 @@ CycleStatus Pa10Driver::exchange(const Vector7d& target, std::uint16_t controlwo
   return fresh || stats_.cycles == 1 ? CycleStatus::kOk : CycleStatus::kMissedFeedback;
 }
 
+Vector7d Pa10Driver::hold_target() const noexcept {
+  // The last target; before there is one, the reported position, inside the limits (the arm may
+  // report up to position_margin_rad beyond them: no frame ever carries a target outside).
+  return have_target_ ? last_target_ : fb_.q_rad.cwiseMax(cfg_.lower_rad).cwiseMin(cfg_.upper_rad);
+}
+
 CycleStatus Pa10Driver::cycle(const Vector7d& target) noexcept {
   if (detail_.fault != DriverFault::kNone) {
     // Hold: quick stop at the last target; never a new one.
-    exchange(have_target_ ? last_target_ : fb_.q_rad, fw::cw::kQuickStop);
+    exchange(hold_target(), fw::cw::kQuickStop);
     return CycleStatus::kFaulted;
   }
   bool ok = target.allFinite();
@@ -248,7 +254,7 @@ CycleStatus Pa10Driver::cycle(const Vector7d& target) noexcept {
   }
   if (!ok) {
     ++stats_.refused;
-    const CycleStatus s = exchange(have_target_ ? last_target_ : fb_.q_rad, controlword_);
+    const CycleStatus s = exchange(hold_target(), controlword_);
     return s == CycleStatus::kFaulted ? s : CycleStatus::kTargetRefused;
   }
   last_target_ = target;
@@ -260,7 +266,18 @@ CycleStatus Pa10Driver::cycle(const Vector7d& target) noexcept {
 
 CycleStatus Pa10Driver::command(std::uint16_t controlword) noexcept {
   controlword_ = controlword;
-  return exchange(have_target_ ? last_target_ : fb_.q_rad, controlword);
+  return exchange(hold_target(), controlword);
+}
+
+void Pa10Driver::require_within_limits() {
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (fb_.q_rad[j] < cfg_.lower_rad[j] || fb_.q_rad[j] > cfg_.upper_rad[j]) {
+      auto& d = set_fault(DriverFault::kOutOfRange);
+      d.joint = j + 1;
+      d.value = fb_.q_rad[j];
+      throw CanError("PA10 bring-up: the arm is outside its joint limits, not enabled (move it back first): " + fault_message());
+    }
+  }
 }
 
 void Pa10Driver::bring_up(std::chrono::milliseconds timeout) {
@@ -283,7 +300,7 @@ void Pa10Driver::bring_up(std::chrono::milliseconds timeout) {
   while (clock_.now() < end) {
     const CycleStatus s = command(cwd);
     if (s == CycleStatus::kFaulted) throw CanError("PA10 bring-up: " + fault_message());
-    if (have_fb_ && !have_target_) {
+    if (have_fb_ && !have_target_ && fb_.q_rad.cwiseMax(cfg_.lower_rad).cwiseMin(cfg_.upper_rad) == fb_.q_rad) {
       last_target_ = fb_.q_rad;
       have_target_ = true;
     }
@@ -292,10 +309,15 @@ void Pa10Driver::bring_up(std::chrono::milliseconds timeout) {
         case fw::State::kFault: cwd = cwd == fw::cw::kFaultReset ? fw::cw::kShutdown : fw::cw::kFaultReset; break;
         case fw::State::kSwitchOnDisabled: cwd = fw::cw::kShutdown; break;
         case fw::State::kReadyToSwitchOn: cwd = fw::cw::kSwitchOn; break;
-        case fw::State::kSwitchedOn: cwd = fw::cw::kEnableOperation; break;
+        case fw::State::kSwitchedOn:
+          require_within_limits();  // enabling holds the arm where it is: a target the driver may send
+          cwd = fw::cw::kEnableOperation;
+          break;
         case fw::State::kOperationEnabled:
+          require_within_limits();
           controlword_ = fw::cw::kEnableOperation;
           last_target_ = fb_.q_rad;
+          have_target_ = true;
           return;
         default: cwd = fw::cw::kDisableVoltage; break;
       }

@@ -135,6 +135,8 @@ class Pa10Driver {
 
  private:
   CycleStatus exchange(const Vector7d& target, std::uint16_t controlword) noexcept;
+  Vector7d hold_target() const noexcept;
+  void require_within_limits();  ///< bring-up: throws CanError (out-of-range) if the arm is outside its limits
   /// Keeps the first fault; returns the detail to fill in (a scratch one when a fault is kept).
   FaultDetail& set_fault(DriverFault f) noexcept;
   void handle(const Received& r, bool& fresh, bool& late_seen) noexcept;
