@@ -13,6 +13,19 @@
 #include <memory>
 
 namespace pa10::tools {
+namespace {
+/// `text` to `path` ('-': stdout); a failed write names the file.
+void write_text(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::fputs(text.c_str(), stdout);
+    return;
+  }
+  std::ofstream f(path);
+  f << text;
+  if (!f) throw FileError(path, 0, "", "cannot write");
+}
+}  // namespace
+
 
 
 void add_calib_commands(CLI::App& app, Action& run) {
@@ -145,14 +158,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
   exp->add_option("--out", o->out, "Header file, '-' = stdout")->capture_default_str();
   exp->callback([o, &run] {
     run = [o] {
-      const std::string h = calib::export_header(calib::load_calibration(o->calibration));
-      if (o->out == "-") {
-        std::fputs(h.c_str(), stdout);
-      } else {
-        std::ofstream f(o->out);
-        f << h;
-        if (!f) throw FileError(o->out, 0, "", "cannot write");
-      }
+      write_text(o->out, calib::export_header(calib::load_calibration(o->calibration)));
       return 0;
     };
   });
@@ -189,13 +195,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
                      "(the compensator applies them: pa10cal correct, pa10rt)\n",
                      uo->calibration.c_str(), c.network ? "network is" : "Method I terms are");
       }
-      if (uo->out == "-") {
-        std::fputs(x.c_str(), stdout);
-      } else {
-        std::ofstream f(uo->out);
-        f << x;
-        if (!f) throw FileError(uo->out, 0, "", "cannot write");
-      }
+      write_text(uo->out, x);
       return 0;
     };
   });
