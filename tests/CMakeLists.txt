@@ -111,7 +111,7 @@ endif()
 # libFuzzer runs of every input the programs read (clang, address + undefined), bounded in time:
 # the tracker's TCP packets and serial lines, the CAN frames the driver receives, the CSV readers
 # (measurements, joints, targets, programs), the calibration JSON, the robot and twin YAML.
-set(PA10_FUZZ_SECONDS 60 CACHE STRING "Seconds per fuzzer in the test run")
+set(PA10_FUZZ_SECONDS 30 CACHE STRING "Seconds per fuzzer in the test run (the longer runs: docs/fuzzing.md)")
 foreach(fz fuzz_tcp_packets fuzz_serial_lines fuzz_can_frames fuzz_csv_readers fuzz_calibration_json fuzz_yaml_loaders)
   add_test(NAME "fuzz: ${fz} (${PA10_FUZZ_SECONDS} s)"
     COMMAND ${PROJECT_SOURCE_DIR}/fuzz/run_fuzzers.sh ${fz} ${PA10_FUZZ_SECONDS} ${CMAKE_BINARY_DIR}/fuzz)
