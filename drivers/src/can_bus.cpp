@@ -115,10 +115,6 @@ class SocketCanBus final : public CanBus {
     if (e != 0) throw CanError("SocketCAN " + ifname_ + ": write of frame 0x" + hex(f.id) + " failed (" + std::strerror(e) + ")");
   }
 
-  void send_batch(const fw::Frame* frames, std::size_t n) override {
-    for (std::size_t i = 0; i < n; ++i) send(frames[i]);
-  }
-
   int try_send_batch(const fw::Frame* frames, std::size_t n) noexcept override {
     std::array<can_frame, 8> cf{};
     std::array<iovec, 8> iov{};

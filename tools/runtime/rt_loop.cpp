@@ -7,11 +7,6 @@
 #include "pa10/drivers/pa10_driver.hpp"
 #include "pa10/drivers/tracker_client.hpp"
 
-#include <pthread.h>
-#include <sched.h>
-#include <time.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -36,11 +31,6 @@ void prefault_stack() {
   for (std::size_t i = 0; i < sizeof buf; i += 4096) buf[i] = 0;
 }
 
-std::int64_t mono_ns() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 
 void write_log(const std::string& path, const std::vector<CycleRecord>& ring, std::size_t n) {
@@ -128,6 +118,7 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
   const std::int64_t kPeriodNs = std::chrono::duration_cast<std::chrono::nanoseconds>(link.driver.cycle_period).count();
   drivers::Pa10Driver& drv = session.driver();
   drivers::Clock& clock = session.clock();
+  drivers::Clock& wall = drivers::monotonic_clock();
   session.bring_up();
 
   // --- Approach: the compensated command of the first waypoint, reached by a joint-space
@@ -177,9 +168,9 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
       break;
     }
     const Vector3d target = program.at(t_prog);
-    const std::int64_t k0 = mono_ns();  // the compensator's own time is always measured on the real clock
+    const std::int64_t k0 = wall.now().count();  // the compensator's own time is always measured on the real clock
     const CorrectionStatus cs = correct(params, ws, target, q_cmd);
-    const std::int64_t k1 = mono_ns();
+    const std::int64_t k1 = wall.now().count();
     if (cs != CorrectionStatus::kOk) {
       ++res.refused;  // q_cmd is the compensator's hold (the last accepted command)
       abort_what = "the compensator refused a target";
@@ -220,7 +211,7 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
         // Simulated time stands still while the tracker thread measures; the measurement's
         // duration then passes with the arm held (RunOptions::sim_measure_cycles).
         if (link.simulated) {
-          while (!tracker->done()) std::this_thread::sleep_for(std::chrono::microseconds(50));
+          tracker->wait();
         }
       }
       if (requested && tracker->done() && (!link.simulated || ++measuring >= o.run.sim_measure_cycles)) {
@@ -248,7 +239,7 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
   // measurement thread, the log, the statistics.
   session.shutdown();
   if (requested) {  // a stop being measured when the run ended: its measurement finishes (row written)
-    while (!tracker->done()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    tracker->wait();
     auto& st = res.stops[next_stop];
     st.ok = tracker->result().ok;
     st.measured_m = tracker->result().m.p_tracker_m;

@@ -122,6 +122,7 @@ void TrackerWorker::serve() {
     }
     served = req;
     done_.store(req, std::memory_order_release);
+    done_.notify_all();
   }
 }
 
@@ -156,7 +157,7 @@ bool ArmSession::hold_while_measuring(const Vector7d& q, const TrackerWorker& tr
     // Simulated time stands still while the tracker thread measures (nothing of the simulation
     // runs meanwhile: the same seed gives the same run), then the measurement's duration passes
     // with the arm held.
-    while (!tracker.done()) std::this_thread::sleep_for(std::chrono::microseconds(50));
+    tracker.wait();
     for (int k = 0; k < sim_measure_cycles; ++k) {
       if (step(q) == drivers::CycleStatus::kFaulted) return false;
     }

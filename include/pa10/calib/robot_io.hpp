@@ -9,6 +9,8 @@ namespace pa10::calib {
 
 /// Load and validate a description; throws pa10::FileError naming file, line and field.
 RobotDescription load_robot_yaml(const std::string& path);
+/// The whole text of a file; a file that cannot be opened is a FileError "cannot open `what`".
+std::string read_text_file(const std::string& path, const std::string& what);
 /// Same, from text (`origin` names it in error messages).
 RobotDescription parse_robot_yaml(const std::string& text, const std::string& origin);
 /// Write a description back as YAML (rad and m, full precision).

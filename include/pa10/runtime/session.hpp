@@ -117,6 +117,10 @@ class TrackerWorker {
   void start(int point_id, const Vector7d& q_rad) noexcept;
   /// The measurement started last is finished (result() is valid).
   bool done() const noexcept { return done_.load(std::memory_order_acquire) == started_; }
+  /// Block until done() (off the cycle: simulated time standing still, or after the hold).
+  void wait() const noexcept {
+    for (int d = done_.load(std::memory_order_acquire); d != started_; d = done_.load(std::memory_order_acquire)) done_.wait(d);
+  }
   const StopResult& result() const { return result_; }
   /// Every measurement's result so far, in order (read it after the loop: it copies).
   std::vector<StopResult> history() const;
