@@ -31,8 +31,9 @@ void write_text(const std::string& path, const std::string& text) {
 void add_calib_commands(CLI::App& app, Action& run) {
   struct Opts {
     std::string twin = shipped_twin(), robot = shipped_robot("pa10-7c"), joints, measurements, out = "-",
-                method = "geometric", input = "position", calibration, targets, out_dir = "experiment";
-    unsigned seed = 1;
+                method = "auto", input = "position", calibration, targets, out_dir = "experiment";
+    unsigned seed = 1, cv_seed = 1;
+    int cv_folds = 5;
   };
   auto o = std::make_shared<Opts>();
 
@@ -58,14 +59,21 @@ void add_calib_commands(CLI::App& app, Action& run) {
   auto* cal = app.add_subcommand(
       "calibrate",
       "Identify the model from measurements: registration (Umeyama), then Levenberg-Marquardt on the 37 "
-      "geometric parameters (geometric), plus the 31 non-geometric ones (method1), or plus the Method II "
-      "network (nn). Unidentifiable parameters are found by SVD/QR, fixed at nominal and reported. "
-      "Writes the calibration JSON (docs/calibration-file.md); writes nothing if the fit fails.");
+      "geometric parameters (geometric), plus the 31 non-geometric ones (method1), plus the Method II "
+      "network (nn), or plus a residual model (Gaussian process in joint space, residual). The default, auto, "
+      "cross-validates every method inside the measurements, prints the table and ships the best only where it "
+      "beats geometric by more than the paired standard error (docs/calibration.md). Unidentifiable parameters "
+      "are found by SVD/QR, fixed at nominal and reported. Writes the calibration JSON (docs/calibration-file.md); "
+      "writes nothing if the fit fails.");
   cal->add_option("--robot", o->robot, "Robot description YAML")->capture_default_str();
   cal->add_option("--measurements", o->measurements, "Measurements CSV")->required();
-  cal->add_option("--method", o->method, "geometric | method1 | nn")
-      ->check(CLI::IsMember({"geometric", "method1", "nn"}))
+  cal->add_option("--method", o->method, "auto | geometric | method1 | nn | residual")
+      ->check(CLI::IsMember({"auto", "geometric", "method1", "nn", "residual"}))
       ->capture_default_str();
+  cal->add_option("--cv-folds", o->cv_folds, "auto: folds of the cross-validation")
+      ->check(CLI::Range(2, 100))
+      ->capture_default_str();
+  cal->add_option("--cv-seed", o->cv_seed, "auto: seed of the fold assignment")->capture_default_str();
   cal->add_option("--network-input", o->input,
                   "nn: position (the paper's; postures must be a function of the position) | joints")
       ->check(CLI::IsMember({"position", "joints"}))
@@ -80,8 +88,25 @@ void add_calib_commands(CLI::App& app, Action& run) {
       co.method = o->method;
       co.network_input = o->input;
       co.seed = o->seed;
+      co.cv_folds = o->cv_folds;
+      co.cv_seed = o->cv_seed;
       co.progress = [](const std::string& s) { std::fprintf(stderr, "calibrate: %s\n", s.c_str()); };
       const auto c = calib::calibrate(robot, m, co);
+      if (c.fit.cross_validation) {
+        const auto& cv = *c.fit.cross_validation;
+        std::printf("%d-fold cross-validation over %d poses (seed %u), errors of the left-out poses in mm:\n", cv.folds,
+                    cv.poses, cv.seed);
+        std::printf("%-10s %8s %8s %8s %8s %8s %18s\n", "method", "mean", "+-se", "median", "p95", "max", "vs geometric");
+        for (const auto& r : cv.rows) {
+          if (!r.error.empty()) {
+            std::printf("%-10s left out (%s)\n", r.method.c_str(), r.error.c_str());
+            continue;
+          }
+          std::printf("%-10s %8.3f %8.3f %8.3f %8.3f %8.3f %9.3f +- %5.3f\n", r.method.c_str(), r.mean_mm, r.se_mm, r.median_mm,
+                      r.p95_mm, r.max_mm, r.paired_diff_mm, r.paired_se_mm);
+        }
+        std::printf("shipped: %s (%s)\n", cv.shipped.c_str(), cv.reason.c_str());
+      }
       // Report: identifiability and singular values.
       const calib::FitSummary& g = *c.fit.geometric;
       std::printf("identifiability (geometric, scaled Jacobian, threshold %.0e x sigma_max): rank %d of 37\n", g.relative_threshold,
@@ -98,7 +123,11 @@ void add_calib_commands(CLI::App& app, Action& run) {
       }
       const calib::FitSummary& last = *c.fit.last();
       std::printf("mean error on the measurements: %.4f mm before, %.4f mm after (%s)\n", last.mean_before_mm, last.mean_after_mm,
-                  o->method.c_str());
+                  c.method.c_str());
+      if (c.fit.residual) {
+        std::printf("with the residual model: %.4f mm on the measurements (optimistic: see the cross-validation)\n",
+                    c.fit.residual->train_mean_mm);
+      }
       calib::save_calibration(o->out, c);
       std::printf("wrote %s\n", o->out.c_str());
       return 0;
@@ -107,17 +136,30 @@ void add_calib_commands(CLI::App& app, Action& run) {
 
   auto* pred = app.add_subcommand("predict",
                                   "Positions the calibrated model (with its compensation) expects for joint commands: "
-                                  "joints CSV -> positions CSV (tracker frame).");
+                                  "joints CSV -> positions CSV (tracker frame) with the predicted 1-sigma uncertainty per "
+                                  "axis (sigma_mm: the residual model's posterior, or the parameter covariance "
+                                  "propagated) and whether the pose lies inside the calibration data (covered, 1/0).");
   pred->add_option("--calibration", o->calibration, "Calibration JSON")->required();
   pred->add_option("--joints", o->joints, "Joints CSV")->required();
   pred->add_option("--out", o->out, "Positions CSV, '-' = stdout")->capture_default_str();
   pred->callback([o, &run] {
     run = [o] {
       const auto c = calib::load_calibration(o->calibration);
-      const auto p = calib::make_compensator_params(c);
-      std::vector<Vector3d> x;
-      for (const auto& q : calib::joints_from(calib::read_csv(o->joints))) x.push_back(calib::predict(p, q));
-      calib::write_positions(o->out, x, "predicted by a '" + c.method + "' calibration");
+      const auto p = std::make_unique<CompensatorParams>(calib::make_compensator_params(c));
+      const auto qs = calib::joints_from(calib::read_csv(o->joints));
+      const auto sigma = calib::predicted_sigma_m(c, qs);
+      calib::CsvWriter w(o->out, {"x_mm", "y_mm", "z_mm", "sigma_mm", "covered"});
+      w.comment("predicted by a '" + c.method + "' calibration; sigma_mm: 1-sigma per axis; covered: inside the data");
+      int outside = 0;
+      for (std::size_t i = 0; i < qs.size(); ++i) {
+        const Vector3d x = calib::predict(*p, qs[i]);
+        double d = 0;
+        p->residual.evaluate(qs[i], p->model.position(qs[i]), &d);
+        const bool covered = p->residual.empty() || d <= p->residual.coverage_radius;
+        outside += !covered;
+        w.row({x[0] * 1e3, x[1] * 1e3, x[2] * 1e3, sigma[i] * 1e3, covered ? 1.0 : 0.0});
+      }
+      if (outside) std::fprintf(stderr, "pa10cal predict: %d poses outside the calibration data (covered = 0)\n", outside);
       return 0;
     };
   });
@@ -125,27 +167,32 @@ void add_calib_commands(CLI::App& app, Action& run) {
   auto* cor = app.add_subcommand(
       "correct",
       "Joint commands that put the real tip on each target (tracker frame), computed by the compensator "
-      "code the control loop runs: targets CSV -> joints CSV with a 'status' column "
-      "(0 ok, 1 iteration limit, 2 unreachable, 3 input invalid, 4 output clamped, 5 correction too large). "
-      "Exits 1 if any target was refused.");
+      "code the control loop runs (posture-keeping: the smallest step from the nominal-IK posture): targets CSV "
+      "-> joints CSV with a 'status' column (0 ok, 1 iteration limit, 2 unreachable, 3 input invalid, 4 output "
+      "clamped, 5 correction too large) and a 'coverage' column (1 inside the calibration data, 2 outside: an "
+      "extrapolation, 0 unknown). Exits 1 if any target was refused.");
   cor->add_option("--calibration", o->calibration, "Calibration JSON")->required();
   cor->add_option("--targets", o->targets, "Targets CSV (x_mm,y_mm,z_mm, tracker frame)")->required();
   cor->add_option("--out", o->out, "Joints CSV, '-' = stdout")->capture_default_str();
   cor->callback([o, &run] {
     run = [o] {
       const auto c = calib::load_calibration(o->calibration);
-      const auto p = calib::make_compensator_params(c);
-      const auto res = calib::correct_targets(p, calib::positions_from(calib::read_csv(o->targets)));
+      const auto p = std::make_unique<CompensatorParams>(calib::make_compensator_params(c));
+      const auto res = calib::correct_targets(*p, calib::positions_from(calib::read_csv(o->targets)));
       auto cols = calib::joint_columns();
       cols.push_back("status");
+      cols.push_back("coverage");
       calib::CsvWriter w(o->out, cols);
-      int refused = 0;
+      int refused = 0, outside = 0;
       for (const auto& r : res) {
         std::vector<double> row(r.q_rad.data(), r.q_rad.data() + kNumJoints);
         row.push_back(static_cast<double>(r.status));
+        row.push_back(static_cast<double>(r.coverage));
         w.row(row);
         refused += r.status != CorrectionStatus::kOk;
+        outside += r.status == CorrectionStatus::kOk && r.coverage == Coverage::kOutside;
       }
+      if (outside) std::fprintf(stderr, "pa10cal correct: %d targets outside the calibration data (coverage 2)\n", outside);
       if (refused) std::fprintf(stderr, "pa10cal correct: %d targets refused (see the status column)\n", refused);
       return refused ? 1 : 0;
     };

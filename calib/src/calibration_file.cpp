@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <iomanip>
 #include <sstream>
 
@@ -16,6 +17,11 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FitSummary, iterations, terminat
                                                 relative_threshold, unidentifiable, singular_values_scaled)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NetworkSummary, input, epochs, best_epoch, n_train, n_validation, train_rmse_rad,
                                                 validation_rmse_rad, seconds, target_solve_worst_residual_m, seed)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ResidualSummary, base, support, excluded, iterations, inputs, signal_std_mm,
+                                                noise_std_mm, log_marginal_likelihood, seconds, train_mean_mm)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CvRow, method, mean_mm, median_mm, p95_mm, max_mm, se_mm, paired_diff_mm,
+                                                paired_se_mm, seconds, error)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CrossValidation, folds, poses, seed, rows, shipped, reason)
 
 namespace {
 
@@ -65,6 +71,60 @@ struct Reader {
   }
 };
 
+json residual_json(const ResidualModel& r) {
+  json in = {{"joints_used", std::vector<bool>(r.inputs.joint_used.begin(), r.inputs.joint_used.end())},
+             {"position_used", r.inputs.position_used},
+             {"position_center_m", vector_json(r.inputs.position_center_m)}};
+  json j = {{"inputs", in},
+            {"inverse_length_scales", vector_json(r.inverse_length)},
+            {"coverage_radius", r.coverage_radius},
+            {"support_q_rad", matrix_json(r.support_q)}};
+  if (r.has_mean()) {
+    j["signal_std_m"] = r.signal_std_m;
+    j["noise_std_m"] = r.noise_std_m;
+    j["alpha_m"] = matrix_json(r.alpha);
+    j["excluded"] = r.excluded;
+    j["iterations"] = r.iterations;
+    j["log_marginal_likelihood"] = r.log_marginal_likelihood;
+  }
+  return j;
+}
+
+ResidualModel read_residual(const Reader& rd, const json& j, const std::string& path, bool with_mean) {
+  ResidualModel r;
+  const json& in = rd.at(j, "inputs", path);
+  const json& ju = rd.at(in, "joints_used", path + ".inputs");
+  if (!ju.is_array() || ju.size() != kNumJoints) rd.fail(path + ".inputs.joints_used", "expected 7 true/false");
+  for (int k = 0; k < kNumJoints; ++k) {
+    if (!ju[k].is_boolean()) rd.fail(path + ".inputs.joints_used[" + std::to_string(k) + "]", "expected true/false");
+    r.inputs.joint_used[k] = ju[k].get<bool>();
+  }
+  const json& pu = rd.at(in, "position_used", path + ".inputs");
+  if (!pu.is_boolean()) rd.fail(path + ".inputs.position_used", "expected true/false");
+  r.inputs.position_used = pu.get<bool>();
+  r.inputs.position_center_m = rd.vec(rd.at(in, "position_center_m", path + ".inputs"), 3, path + ".inputs.position_center_m");
+  const Eigen::Index d = r.inputs.count();
+  r.inverse_length = rd.vec(rd.at(j, "inverse_length_scales", path), d, path + ".inverse_length_scales");
+  if ((r.inverse_length.array() <= 0).any()) rd.fail(path + ".inverse_length_scales", "must be > 0");
+  r.coverage_radius = rd.number(rd.at(j, "coverage_radius", path), path + ".coverage_radius");
+  if (r.coverage_radius < 0) rd.fail(path + ".coverage_radius", "must be >= 0");
+  const json& sq = rd.at(j, "support_q_rad", path);
+  if (!sq.is_array() || sq.size() > static_cast<std::size_t>(kResidualMaxSupport)) {
+    rd.fail(path + ".support_q_rad", "expected up to " + std::to_string(kResidualMaxSupport) + " rows (PA10_RESIDUAL_MAX_SUPPORT)");
+  }
+  const Eigen::Index n = static_cast<Eigen::Index>(sq.size());
+  r.support_q = rd.mat(sq, n, kNumJoints, path + ".support_q_rad");
+  if (with_mean) {
+    r.signal_std_m = rd.number(rd.at(j, "signal_std_m", path), path + ".signal_std_m");
+    r.noise_std_m = rd.number(rd.at(j, "noise_std_m", path), path + ".noise_std_m");
+    if (!(r.signal_std_m > 0) || !(r.noise_std_m > 0)) rd.fail(path + ".signal_std_m", "standard deviations must be > 0");
+    r.alpha = rd.mat(rd.at(j, "alpha_m", path), n, 3, path + ".alpha_m");
+    if (j.contains("excluded") && j["excluded"].is_number_integer()) r.excluded = j["excluded"].get<int>();
+    if (j.contains("iterations") && j["iterations"].is_number_integer()) r.iterations = j["iterations"].get<int>();
+  }
+  return r;
+}
+
 }  // namespace
 
 json to_json(const Calibration& c) {
@@ -80,6 +140,7 @@ json to_json(const Calibration& c) {
                       {"value", c.parameters[i]},
                       {"unit", std::string(unit_name(t[i].unit))},
                       {"identified", c.identified.test(i)},
+                      {"std", c.parameter_std[i]},
                       {"nominal_registered", c.nominal_registered[i]}});
   }
   j["parameters"] = params;
@@ -96,13 +157,52 @@ json to_json(const Calibration& c) {
   } else {
     j["network"] = nullptr;
   }
+  if (c.parameter_covariance.rows() == kNumParams) {
+    std::vector<int> idx;
+    for (int i = 0; i < kNumParams; ++i) {
+      if (c.identified.test(i)) idx.push_back(i);
+    }
+    json names = json::array();
+    Eigen::MatrixXd C(idx.size(), idx.size());
+    for (std::size_t a = 0; a < idx.size(); ++a) {
+      names.push_back(t[idx[a]].name);
+      for (std::size_t b = 0; b < idx.size(); ++b) C(a, b) = c.parameter_covariance(idx[a], idx[b]);
+    }
+    j["parameter_covariance"] = {{"names", names}, {"matrix", matrix_json(C)}, {"units", "SI (m, rad) products"}};
+  }
+  j["residual_model"] = c.residual ? residual_json(*c.residual) : json(nullptr);
+  j["data_region"] = c.data_region ? residual_json(*c.data_region) : json(nullptr);
   json fit = json::object();
   if (c.fit.geometric) fit["geometric"] = *c.fit.geometric;
   if (c.fit.method1) fit["method1"] = *c.fit.method1;
   if (c.fit.network) fit["network"] = *c.fit.network;
   if (c.fit.mean_after_mm) fit["mean_after_mm"] = *c.fit.mean_after_mm;
+  if (c.fit.residual) fit["residual"] = *c.fit.residual;
+  if (c.fit.cross_validation) fit["cross_validation"] = *c.fit.cross_validation;
   j["fit"] = fit;
   return j;
+}
+
+std::vector<double> predicted_sigma_m(const Calibration& c, const std::vector<Vector7d>& qs) {
+  const KinematicModel model(c.parameters);
+  std::vector<double> out;
+  if (c.residual) {
+    const auto pred = std::make_unique<ResidualPredictor>(*c.residual, model);
+    for (const auto& q : qs) out.push_back((*pred)(q).sigma_m);
+    return out;
+  }
+  for (const auto& q : qs) {
+    if (c.parameter_covariance.rows() != kNumParams) {
+      out.push_back(0.0);
+      continue;
+    }
+    Vector3d p;
+    ParamJacobian J;
+    model.parameter_jacobian(q, p, J);
+    const double tr = (J * c.parameter_covariance * J.transpose()).trace();
+    out.push_back(std::sqrt(std::max(tr, 0.0) / 3.0));
+  }
+  return out;
 }
 
 const Calibration& find_method(const std::vector<Calibration>& cals, const std::string& method) {
@@ -125,7 +225,8 @@ Calibration from_json(const json& j, const std::string& origin) {
   const json& method = rd.at(j, "method", "");
   if (!method.is_string()) rd.fail("method", "expected a string");
   c.method = method.get<std::string>();
-  if (c.method != "nominal" && c.method != "geometric" && c.method != "method1" && c.method != "nn") {
+  if (c.method != "nominal" && c.method != "geometric" && c.method != "method1" && c.method != "nn" &&
+      c.method != "residual") {
     rd.fail("method", "unknown method '" + c.method + "'");
   }
   const json& ry = rd.at(j, "robot_yaml", "");
@@ -145,6 +246,10 @@ Calibration from_json(const json& j, const std::string& origin) {
     const json& idf = rd.at(ps[i], "identified", path);
     if (!idf.is_boolean()) rd.fail(path + ".identified", "expected true/false");
     c.identified.set(i, idf.get<bool>());
+    if (ps[i].contains("std")) {  // optional (files before the uncertainty)
+      c.parameter_std[i] = rd.number(ps[i]["std"], path + ".std");
+      if (c.parameter_std[i] < 0) rd.fail(path + ".std", "must be >= 0");
+    }
   }
   const json& net = rd.at(j, "network", "");
   if (!net.is_null()) {
@@ -171,6 +276,31 @@ Calibration from_json(const json& j, const std::string& origin) {
   } else if (c.method == "nn") {
     rd.fail("network", "method 'nn' needs a network");
   }
+  if (j.contains("parameter_covariance") && !j["parameter_covariance"].is_null()) {
+    const json& pc = j["parameter_covariance"];
+    const json& names = rd.at(pc, "names", "parameter_covariance");
+    if (!names.is_array()) rd.fail("parameter_covariance.names", "expected an array of parameter names");
+    std::vector<int> idx;
+    for (std::size_t a = 0; a < names.size(); ++a) {
+      const int i = names[a].is_string() ? parameter_index(names[a].get<std::string>()) : -1;
+      if (i < 0) rd.fail("parameter_covariance.names[" + std::to_string(a) + "]", "not a parameter name");
+      idx.push_back(i);
+    }
+    const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
+    const Eigen::MatrixXd C = rd.mat(rd.at(pc, "matrix", "parameter_covariance"), n, n, "parameter_covariance.matrix");
+    c.parameter_covariance.setZero(kNumParams, kNumParams);
+    for (Eigen::Index a = 0; a < n; ++a) {
+      for (Eigen::Index b = 0; b < n; ++b) c.parameter_covariance(idx[a], idx[b]) = C(a, b);
+    }
+  }
+  if (j.contains("residual_model") && !j["residual_model"].is_null()) {
+    c.residual = read_residual(rd, j["residual_model"], "residual_model", true);
+  } else if (c.method == "residual") {
+    rd.fail("residual_model", "method 'residual' needs a residual model");
+  }
+  if (j.contains("data_region") && !j["data_region"].is_null()) {
+    c.data_region = read_residual(rd, j["data_region"], "data_region", false);
+  }
   // "fit" is informative (statistics of how the file was made): read what is there, typed (a
   // missing key keeps its default); a value of the wrong type is an error naming its path.
   if (j.contains("fit") && j["fit"].is_object()) {
@@ -187,6 +317,8 @@ Calibration from_json(const json& j, const std::string& origin) {
     read("method1", c.fit.method1);
     read("network", c.fit.network);
     read("mean_after_mm", c.fit.mean_after_mm);
+    read("residual", c.fit.residual);
+    read("cross_validation", c.fit.cross_validation);
   }
   return c;
 }
@@ -235,12 +367,21 @@ CompensatorParams make_compensator_params(const Calibration& c, const Compensato
       p.net_joints.set(n.W1, n.b1, n.W2, n.b2, n.in_mean, n.in_scale, n.out_mean, n.out_scale);
     }
   }
+  if (c.residual) {
+    p.residual = make_residual_field(*c.residual, p.model);
+  } else if (c.data_region) {
+    p.residual = make_residual_field(*c.data_region, p.model);
+  }
   std::string why;
   if (!p.finalize(&why)) throw Error("calibration does not validate for the compensator: " + why);
   return p;
 }
 
 std::string export_header(const Calibration& c) {
+  if (c.residual) {
+    throw Error("export-header does not carry a residual model (its support poses and weights); "
+                "load the calibration file with make_compensator_params instead");
+  }
   std::ostringstream o;
   o << std::setprecision(17);
   o << "// Generated by pa10cal export-header from a '" << c.method << "' calibration. Do not edit.\n"

@@ -260,6 +260,45 @@ FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measur
   return fit_parameters(geometric.parameters, m, method1_mask(), s);
 }
 
+ParamVector parameter_std(const KinematicModel& model, const std::vector<Measurement>& m, const ParamMask& identified,
+                          Eigen::MatrixXd* covariance) {
+  ParamVector out = ParamVector::Zero();
+  if (covariance) covariance->setZero(kNumParams, kNumParams);
+  std::vector<int> cols;
+  for (int i = 0; i < kNumParams; ++i) {
+    if (identified.test(i)) cols.push_back(i);
+  }
+  const Eigen::Index p = static_cast<Eigen::Index>(cols.size()), rows = 3 * static_cast<Eigen::Index>(m.size());
+  if (p == 0 || rows <= p) return out;
+  std::vector<Vector7d> q;
+  double ssr = 0;
+  for (const auto& x : m) {
+    q.push_back(x.q_rad);
+    ssr += (model.position(x.q_rad) - x.p_tracker_m).squaredNorm();
+  }
+  const Eigen::MatrixXd Bfull = stacked_parameter_jacobian(model, q);
+  Eigen::MatrixXd B(rows, p);
+  for (Eigen::Index c = 0; c < p; ++c) B.col(c) = Bfull.col(cols[c]);
+  const Eigen::VectorXd sc = column_scales(B);
+  const Eigen::MatrixXd Bs = B * sc.cwiseInverse().asDiagonal();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Bs, Eigen::ComputeThinV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  const double s2 = ssr / static_cast<double>(rows - p);
+  Eigen::VectorXd inv2 = Eigen::VectorXd::Zero(sv.size());
+  for (Eigen::Index k = 0; k < sv.size(); ++k) {
+    if (sv[k] > 1e-12 * sv[0]) inv2[k] = 1.0 / (sv[k] * sv[k]);
+  }
+  // Cov(scaled) = s^2 V S^-2 V^T; unscale: p = p_scaled / sc.
+  const Eigen::MatrixXd Cs = s2 * svd.matrixV() * inv2.asDiagonal() * svd.matrixV().transpose();
+  for (Eigen::Index a = 0; a < p; ++a) {
+    out[cols[a]] = std::sqrt(std::max(Cs(a, a), 0.0)) / sc[a];
+    if (covariance) {
+      for (Eigen::Index b = 0; b < p; ++b) (*covariance)(cols[a], cols[b]) = Cs(a, b) / (sc[a] * sc[b]);
+    }
+  }
+  return out;
+}
+
 Vector7d joint_correction_target(const KinematicModel& model, const Measurement& m, double* residual_m) {
   Vector7d dq = Vector7d::Zero();
   Vector3d p;

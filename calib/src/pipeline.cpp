@@ -1,8 +1,14 @@
 #include "pa10/calib/pipeline.hpp"
 
+#include "pa10/compensator/bench_stats.hpp"
 #include "pa10/compensator/errors.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <memory>
+#include <numeric>
+#include <random>
 #include <cmath>
 #include <limits>
 
@@ -41,13 +47,86 @@ Calibration nominal_calibration(const RobotDescription& robot, const std::vector
   return c;
 }
 
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string mm(double v_m) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f mm", v_m * 1e3);
+  return b;
+}
+
+Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Measurement>& m, const CalibrateOptions& o) {
+  const std::vector<std::string> methods = o.cv_methods.empty() ? calibration_methods() : o.cv_methods;
+  if (std::find(methods.begin(), methods.end(), "geometric") == methods.end()) {
+    throw Error("--method auto compares against geometric: it must be among the candidates");
+  }
+  if (m.size() < 4 * static_cast<std::size_t>(o.cv_folds)) {
+    // Too few poses to compare models honestly: the plain model, said so.
+    if (o.progress) {
+      o.progress("auto: " + std::to_string(m.size()) + " measurements are too few for " + std::to_string(o.cv_folds) +
+                 "-fold cross-validation of the richer methods; ships geometric");
+    }
+    CalibrateOptions g = o;
+    g.method = "geometric";
+    Calibration c = calibrate(robot, m, g);
+    CrossValidation cv;
+    cv.folds = o.cv_folds;
+    cv.poses = static_cast<int>(m.size());
+    cv.seed = o.cv_seed;
+    cv.shipped = "geometric";
+    cv.reason = "too few measurements (" + std::to_string(m.size()) + ") for " + std::to_string(o.cv_folds) +
+                "-fold cross-validation; at least " + std::to_string(4 * o.cv_folds) + " needed";
+    c.fit.cross_validation = cv;
+    return c;
+  }
+  CrossValidation cv = cross_validate(robot, m, o, methods);
+  for (const auto& r : cv.rows) {
+    if (r.method == "geometric" && !r.error.empty()) throw Error("cross-validation: geometric: " + r.error);
+  }
+  // The richest method that beats geometric by more than the paired standard error, else
+  // geometric: a smaller mean that is within the noise of the folds is not a reason to ship a
+  // model that can extrapolate worse.
+  const CvRow* best = nullptr;
+  const CvRow* geo = nullptr;
+  for (const auto& r : cv.rows) {
+    if (r.method == "geometric") geo = &r;
+    if (r.method == "geometric" || !r.error.empty() || -r.paired_diff_mm <= r.paired_se_mm) continue;
+    if (!best || r.mean_mm < best->mean_mm) best = &r;
+  }
+  char why[256];
+  if (best) {
+    cv.shipped = best->method;
+    std::snprintf(why, sizeof why, "%s beats geometric by %.3f mm (paired standard error %.3f mm) in %d-fold cross-validation",
+                  best->method.c_str(), -best->paired_diff_mm, best->paired_se_mm, cv.folds);
+  } else {
+    cv.shipped = "geometric";
+    std::snprintf(why, sizeof why, "no method beats geometric (CV mean %.3f mm) by more than its paired standard error",
+                  geo->mean_mm);
+  }
+  cv.reason = why;
+  if (o.progress) o.progress("auto: ships " + cv.shipped + ": " + cv.reason);
+  CalibrateOptions final_o = o;
+  final_o.method = cv.shipped;
+  Calibration c = calibrate(robot, m, final_o);
+  c.fit.cross_validation = cv;
+  return c;
+}
+
+}  // namespace
+
 Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& m,
                       const CalibrateOptions& o) {
   auto say = [&](const std::string& s) {
     if (o.progress) o.progress(s);
   };
-  if (o.method != "geometric" && o.method != "method1" && o.method != "nn") {
-    throw Error("unknown method '" + o.method + "' (geometric, method1, nn)");
+  if (o.method == "auto") return calibrate_auto(robot, m, o);
+  const auto& known = calibration_methods();
+  if (std::find(known.begin(), known.end(), o.method) == known.end()) {
+    throw Error("unknown method '" + o.method + "' (geometric, method1, nn, residual, auto)");
   }
   Calibration c;
   c.robot = robot;
@@ -61,6 +140,7 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   c.fit.geometric = summary_of(geo);
   c.parameters = geo.parameters;
   c.identified = geo.identified;
+  c.parameter_std = parameter_std(KinematicModel(geo.parameters), m, geo.identified, &c.parameter_covariance);
   if (o.method == "method1") {
     const FitResult m1 = calibrate_method1(geo, m, o.lm);
     say("method1: " + std::to_string(m1.identifiability.identifiable.size()) + " of 68 parameters identifiable, mean error " +
@@ -68,6 +148,7 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
     c.fit.method1 = summary_of(m1);
     c.parameters = m1.parameters;
     c.identified = m1.identified;
+    c.parameter_std = parameter_std(KinematicModel(m1.parameters), m, m1.identified, &c.parameter_covariance);
   } else if (o.method == "nn") {
     const KinematicModel model(geo.parameters);
     const bool pos = o.network_input == "position";
@@ -105,11 +186,132 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
     ns.seconds = tr.seconds;
     ns.target_solve_worst_residual_m = worst;
     c.fit.network = ns;
+  } else if (o.method == "residual") {
+    const auto t0 = std::chrono::steady_clock::now();
+    const KinematicModel model(geo.parameters);
+    ResidualModel r = fit_residual(model, m, o.residual);
+    ResidualSummary rs;
+    rs.base = "geometric";
+    rs.support = static_cast<int>(r.support_q.rows());
+    rs.excluded = r.excluded;
+    rs.iterations = r.iterations;
+    rs.inputs = r.inputs.count();
+    rs.signal_std_mm = r.signal_std_m * 1e3;
+    rs.noise_std_mm = r.noise_std_m * 1e3;
+    rs.log_marginal_likelihood = r.log_marginal_likelihood;
+    rs.seconds = seconds_since(t0);
+    const ResidualField f = make_residual_field(r, model);
+    double sum = 0;
+    for (const auto& x : m) {
+      const Vector3d p = model.position(x.q_rad);
+      sum += (p + f.evaluate(x.q_rad, p) - x.p_tracker_m).norm();
+    }
+    rs.train_mean_mm = sum / static_cast<double>(m.size()) * 1e3;
+    say("residual model: " + std::to_string(rs.inputs) + " inputs, " + std::to_string(rs.support) + " support poses (" +
+        std::to_string(rs.excluded) + " left out as outliers), signal " + mm(r.signal_std_m) + ", noise " +
+        mm(r.noise_std_m) + " per axis, " + std::to_string(rs.iterations) + " iterations, " + std::to_string(rs.seconds) +
+        " s; mean error on the measurements " + std::to_string(rs.train_mean_mm) + " mm");
+    c.residual = std::move(r);
+    c.fit.residual = rs;
   }
+  if (!c.residual) c.data_region = data_region(m);
   return c;
 }
 
+CrossValidation cross_validate(const RobotDescription& robot, const std::vector<Measurement>& m,
+                               const CalibrateOptions& o, const std::vector<std::string>& methods,
+                               std::vector<std::vector<double>>* errors_out) {
+  const int k = o.cv_folds;
+  if (k < 2 || static_cast<std::size_t>(k) > m.size()) {
+    throw Error("cross-validation: " + std::to_string(k) + " folds for " + std::to_string(m.size()) + " measurements");
+  }
+  CrossValidation cv;
+  cv.folds = k;
+  cv.poses = static_cast<int>(m.size());
+  cv.seed = o.cv_seed;
+  std::vector<int> order(m.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(o.cv_seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<int> fold(m.size());
+  for (std::size_t i = 0; i < order.size(); ++i) fold[order[i]] = static_cast<int>(i % k);
+  std::vector<std::vector<double>> err(methods.size(), std::vector<double>(m.size(), 0.0));
+  std::vector<double> secs(methods.size(), 0.0);
+  std::vector<std::string> failed(methods.size());
+  for (int f = 0; f < k; ++f) {
+    std::vector<Measurement> train, test;
+    std::vector<int> test_idx;
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      if (fold[i] == f) {
+        test.push_back(m[i]);
+        test_idx.push_back(static_cast<int>(i));
+      } else {
+        train.push_back(m[i]);
+      }
+    }
+    for (std::size_t mi = 0; mi < methods.size(); ++mi) {
+      if (!failed[mi].empty()) continue;
+      const auto t0 = std::chrono::steady_clock::now();
+      CalibrateOptions fo = o;
+      fo.method = methods[mi];
+      fo.progress = nullptr;
+      try {
+        const Calibration c = calibrate(robot, train, fo);
+        const auto params = std::make_unique<CompensatorParams>(make_compensator_params(c));
+        for (std::size_t t = 0; t < test.size(); ++t) {
+          err[mi][test_idx[t]] = (predict(*params, test[t].q_rad) - test[t].p_tracker_m).norm();
+        }
+      } catch (const Error& e) {  // a method that cannot be fitted on a fold is out of the comparison
+        failed[mi] = "fold " + std::to_string(f + 1) + ": " + e.what();
+        if (o.progress) o.progress("cross-validation: " + methods[mi] + " left out: " + failed[mi]);
+      }
+      secs[mi] += seconds_since(t0);
+    }
+    if (o.progress) {
+      o.progress("cross-validation: fold " + std::to_string(f + 1) + " of " + std::to_string(k) + " done (" +
+                 std::to_string(static_cast<int>(std::accumulate(secs.begin(), secs.end(), 0.0))) + " s)");
+    }
+  }
+  const auto geo_it = std::find(methods.begin(), methods.end(), "geometric");
+  const std::vector<double>* geo = geo_it == methods.end() ? nullptr : &err[geo_it - methods.begin()];
+  const double n = static_cast<double>(m.size());
+  auto mean_se = [&](const std::vector<double>& v, double& mean, double& se) {
+    mean = std::accumulate(v.begin(), v.end(), 0.0) / n;
+    double ss = 0;
+    for (double x : v) ss += (x - mean) * (x - mean);
+    se = std::sqrt(ss / (n - 1) / n);
+  };
+  for (std::size_t mi = 0; mi < methods.size(); ++mi) {
+    CvRow r;
+    r.method = methods[mi];
+    std::vector<double> s = err[mi];
+    std::sort(s.begin(), s.end());
+    mean_se(err[mi], r.mean_mm, r.se_mm);
+    r.mean_mm *= 1e3;
+    r.se_mm *= 1e3;
+    r.median_mm = percentile_sorted(s, 0.5) * 1e3;
+    r.p95_mm = percentile_sorted(s, 0.95) * 1e3;
+    r.max_mm = s.back() * 1e3;
+    if (geo) {
+      std::vector<double> d(m.size());
+      for (std::size_t i = 0; i < m.size(); ++i) d[i] = err[mi][i] - (*geo)[i];
+      mean_se(d, r.paired_diff_mm, r.paired_se_mm);
+      r.paired_diff_mm *= 1e3;
+      r.paired_se_mm *= 1e3;
+    }
+    r.seconds = secs[mi];
+    r.error = failed[mi];
+    cv.rows.push_back(r);
+  }
+  if (errors_out) *errors_out = std::move(err);
+  return cv;
+}
+
 Vector3d predict(const CompensatorParams& p, const Vector7d& q) {
+  if (p.residual.has_mean) {
+    const Vector3d x = p.model.position(q);
+    return x + p.residual.evaluate(q, x);
+  }
   if (p.input == NetworkInput::kJoints) return p.model.position(q + p.net_joints.evaluate(q));
   if (p.input == NetworkInput::kPosition) {
     // x = model(q + dq(x)): fixed point, contraction for small corrections.
@@ -121,14 +323,18 @@ Vector3d predict(const CompensatorParams& p, const Vector7d& q) {
 }
 
 std::vector<Correction> correct_targets(const CompensatorParams& p, const std::vector<Vector3d>& targets) {
-  CompensatorParams offline = p;
+  const auto offline_ptr = std::make_unique<CompensatorParams>(p);
+  CompensatorParams& offline = *offline_ptr;
   offline.settings.max_step_rad = std::numeric_limits<double>::infinity();
+  offline.settings.residual_iterations_cold = 8;  // offline: converge the fixed point fully
   std::vector<Correction> out;
   out.reserve(targets.size());
   for (const auto& t : targets) {
     CompensatorWorkspace w;  // each target independent: cold start from the reference posture
     Correction c{};
     c.status = correct(offline, w, t, c.q_rad);
+    c.coverage = w.coverage;
+    c.distance = w.last_distance;
     out.push_back(c);
   }
   return out;

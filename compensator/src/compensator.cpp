@@ -18,6 +18,15 @@ std::string_view to_string(CorrectionStatus s) {
   return "unknown";
 }
 
+std::string_view to_string(Coverage c) {
+  switch (c) {
+    case Coverage::kUnknown: return "unknown";
+    case Coverage::kInside: return "inside";
+    case Coverage::kOutside: return "outside";
+  }
+  return "unknown";
+}
+
 bool CompensatorParams::finalize(std::string* why) {
   auto fail = [&](const char* m) {
     if (why) *why = m;
@@ -36,8 +45,16 @@ bool CompensatorParams::finalize(std::string* why) {
   if (input == NetworkInput::kJoints && !net_joints.all_finite()) return fail("network weights not finite");
   if (!(settings.max_correction_rad > 0) || !(settings.max_step_rad > 0) ||
       settings.ik.max_iterations < 1 || settings.ik.max_iterations > 1000 ||
-      settings.joint_fixed_point_iterations < 1 || settings.joint_fixed_point_iterations > 20) {
+      settings.joint_fixed_point_iterations < 1 || settings.joint_fixed_point_iterations > 20 ||
+      settings.residual_iterations_cold < 1 || settings.residual_iterations_cold > 20 ||
+      settings.residual_iterations_warm < 1 || settings.residual_iterations_warm > 20 ||
+      !(settings.max_residual_m > 0) || settings.posture_ik.max_iterations < 1 ||
+      settings.posture_ik.max_iterations > 1000) {
     return fail("compensator settings out of range");
+  }
+  if (!residual.empty() && (!residual.z.allFinite() || !residual.alpha.allFinite() ||
+                            !residual.inverse_length.allFinite() || !std::isfinite(residual.coverage_radius))) {
+    return fail("residual model not finite");
   }
   reach_m = reach_bound_m(model, shoulder_m);
   return true;
@@ -54,15 +71,26 @@ CorrectionStatus refuse(const CompensatorParams& p, const CompensatorWorkspace& 
 }
 }  // namespace
 
-CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, const Vector3d& target,
-                         Vector7d& q_out) noexcept {
+namespace {
+
+/// The shared body: q_posture is the posture to keep (nominal IK of the target, or the taught
+/// joints); the command is the smallest step from it that reaches the target on the calibrated
+/// model with its residual, minus the network correction.
+CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& w, const Vector3d& target,
+                              const Vector7d& q_posture, Vector7d& q_out) noexcept {
   const CompensatorSettings& s = p.settings;
-  if (!target.allFinite()) return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
-  if ((target - p.shoulder_m).norm() > s.workspace_margin * p.reach_m) {
-    return refuse(p, w, CorrectionStatus::kUnreachable, q_out);
+  const bool warm = w.warm;
+  Vector7d q = warm ? w.q_cal : q_posture;
+  Vector3d r = Vector3d::Zero();
+  double distance = 0.0;
+  IkResult ik;
+  const int passes = p.residual.has_mean ? (warm ? s.residual_iterations_warm : s.residual_iterations_cold) : 1;
+  for (int i = 0; i < passes; ++i) {
+    if (p.residual.has_mean) r = p.residual.evaluate(q, p.model.position(q), &distance);
+    ik = solve_position_ik(p.model, p.limits, target - r, q, q_posture, s.ik);
+    if (ik.status != IkStatus::kConverged) break;
+    q = ik.q_rad;
   }
-  const Vector7d seed = w.warm ? w.q_cal : p.reference;
-  const IkResult ik = solve_position_ik(p.model, p.limits, target, seed, p.reference, s.ik);
   w.last_iterations = ik.iterations;
   if (ik.status != IkStatus::kConverged) {
     w.warm = false;  // next cycle starts cold: never chase a bad solution
@@ -73,6 +101,11 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
   }
   w.q_cal = ik.q_rad;
   w.warm = true;
+  w.last_residual_m = r;
+  if (!r.allFinite() || r.norm() > s.max_residual_m) {
+    w.warm = false;
+    return refuse(p, w, CorrectionStatus::kCorrectionTooLarge, q_out);
+  }
   Vector7d dq = Vector7d::Zero();
   if (p.input == NetworkInput::kPosition) {
     dq = p.net_position.evaluate(target);
@@ -84,23 +117,59 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
   if (!dq.allFinite() || dq.cwiseAbs().maxCoeff() > s.max_correction_rad) {
     return refuse(p, w, CorrectionStatus::kCorrectionTooLarge, q_out);
   }
-  const Vector7d q = ik.q_rad - dq;
-  if ((q.array() < p.limits.lower_rad.array()).any() || (q.array() > p.limits.upper_rad.array()).any()) {
+  const Vector7d qc = ik.q_rad - dq;
+  if ((qc.array() < p.limits.lower_rad.array()).any() || (qc.array() > p.limits.upper_rad.array()).any()) {
     return refuse(p, w, CorrectionStatus::kOutputClamped, q_out);
   }
-  if (w.have_sent && std::isfinite(s.max_step_rad) && (q - w.q_sent).cwiseAbs().maxCoeff() > s.max_step_rad) {
+  if (w.have_sent && std::isfinite(s.max_step_rad) && (qc - w.q_sent).cwiseAbs().maxCoeff() > s.max_step_rad) {
     return refuse(p, w, CorrectionStatus::kOutputClamped, q_out);
   }
-  q_out = q;
-  w.q_sent = q;
+  // Coverage of the command's posture (the residual model's distances; the data region's when
+  // the calibration has no residual model).
+  if (p.residual.empty()) {
+    w.coverage = Coverage::kUnknown;
+  } else {
+    if (!p.residual.has_mean) p.residual.evaluate(qc, Vector3d::Zero(), &distance);
+    w.last_distance = distance;
+    w.coverage = distance <= p.residual.coverage_radius ? Coverage::kInside : Coverage::kOutside;
+  }
+  q_out = qc;
+  w.q_sent = qc;
   w.have_sent = true;
   return CorrectionStatus::kOk;
+}
+
+}  // namespace
+
+CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, const Vector3d& target,
+                         Vector7d& q_out) noexcept {
+  const CompensatorSettings& s = p.settings;
+  if (!target.allFinite()) return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
+  if ((target - p.shoulder_m).norm() > s.workspace_margin * p.reach_m) {
+    return refuse(p, w, CorrectionStatus::kUnreachable, q_out);
+  }
+  // The posture the uncorrected arm takes for this target (the calibration's posture family).
+  const IkResult posture = solve_position_ik(p.nominal, p.limits, target, w.warm ? w.q_nom : p.reference,
+                                             p.reference, s.posture_ik);
+  if (posture.status != IkStatus::kConverged) {
+    w.warm = false;
+    return refuse(p, w,
+                  posture.status == IkStatus::kIterationLimit ? CorrectionStatus::kIterationLimit
+                                                              : CorrectionStatus::kUnreachable,
+                  q_out);
+  }
+  w.q_nom = posture.q_rad;
+  return correct_from(p, w, target, posture.q_rad, q_out);
 }
 
 CorrectionStatus correct_joint_target(const CompensatorParams& p, CompensatorWorkspace& w,
                                       const Vector7d& q_nominal, Vector7d& q_out) noexcept {
   if (!q_nominal.allFinite()) return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
-  return correct(p, w, p.nominal.position(q_nominal), q_out);
+  if ((q_nominal.array() < p.limits.lower_rad.array()).any() || (q_nominal.array() > p.limits.upper_rad.array()).any()) {
+    return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
+  }
+  w.q_nom = q_nominal;
+  return correct_from(p, w, p.nominal.position(q_nominal), q_nominal, q_out);
 }
 
 }  // namespace pa10

@@ -4,6 +4,7 @@
 /// and its conversions: to the compensator's parameters, and to a C++ header for builds that
 /// compile the weights in.
 #include "pa10/calib/network.hpp"
+#include "pa10/calib/residual.hpp"
 #include "pa10/compensator/compensator.hpp"
 #include "pa10/compensator/robot.hpp"
 
@@ -35,10 +36,36 @@ struct NetworkSummary {
   double train_rmse_rad = 0, validation_rmse_rad = 0, seconds = 0, target_solve_worst_residual_m = 0;
   unsigned seed = 0;
 };
+/// The residual model's fit.
+struct ResidualSummary {
+  std::string base;  ///< the kinematic model underneath ("geometric")
+  int support = 0, excluded = 0, iterations = 0, inputs = 0;
+  double signal_std_mm = 0, noise_std_mm = 0, log_marginal_likelihood = 0, seconds = 0;
+  double train_mean_mm = 0;  ///< on the fitted measurements (optimistic; the CV table is not)
+};
+/// One method's row of the cross-validation table (errors of the left-out poses, mm).
+struct CvRow {
+  std::string method;
+  double mean_mm = 0, median_mm = 0, p95_mm = 0, max_mm = 0;
+  double se_mm = 0;              ///< standard error of the mean
+  double paired_diff_mm = 0;     ///< mean(error - geometric's error) on the same poses
+  double paired_se_mm = 0;       ///< its standard error
+  double seconds = 0;            ///< all folds
+  std::string error;             ///< non-empty: the method could not be fitted on some fold
+};
+struct CrossValidation {
+  int folds = 0, poses = 0;
+  unsigned seed = 0;
+  std::vector<CvRow> rows;
+  std::string shipped;  ///< the method the file carries
+  std::string reason;   ///< why
+};
 /// What a calibration reports about its fits: typed here, JSON only in the file.
 struct FitReport {
   std::optional<FitSummary> geometric, method1;
   std::optional<NetworkSummary> network;
+  std::optional<ResidualSummary> residual;
+  std::optional<CrossValidation> cross_validation;
   std::optional<double> mean_after_mm;  ///< the registered nominal model (method "nominal")
   /// The last identification: Method I's when there is one, else the geometric one.
   const FitSummary* last() const { return method1 ? &*method1 : geometric ? &*geometric : nullptr; }
@@ -46,13 +73,24 @@ struct FitReport {
 
 struct Calibration {
   RobotDescription robot;
-  std::string method;             ///< "nominal" (registered), "geometric", "method1" or "nn"
+  std::string method;             ///< "nominal" (registered), "geometric", "method1", "nn" or
+                                  ///< "residual" (geometric + residual model)
   ParamVector parameters;         ///< the calibrated 68-vector
   ParamMask identified;           ///< which were estimated
+  ParamVector parameter_std = ParamVector::Zero();  ///< 1-sigma of the estimated ones (0: fixed)
+  /// Their covariance (68 x 68, zero for the fixed ones; empty in older files).
+  Eigen::MatrixXd parameter_covariance;
   ParamVector nominal_registered; ///< nominal model with the registered base (joint-target mode)
   std::optional<NetworkWeights> network;
+  std::optional<ResidualModel> residual;     ///< method "residual"
+  std::optional<ResidualModel> data_region;  ///< the calibration poses (coverage), other methods
   FitReport fit;                  ///< fit statistics ("fit" in the file)
 };
+
+/// Predicted 1-sigma position uncertainty per axis of a calibration at each q [m]: the residual
+/// model's posterior standard deviation when there is one, else the parameter covariance
+/// propagated through the parameter Jacobian (sqrt(trace(J C J^T) / 3)); 0 if neither is known.
+std::vector<double> predicted_sigma_m(const Calibration& c, const std::vector<Vector7d>& q);
 
 /// The calibration of `method` among `cals`; throws pa10::Error naming it when there is none.
 const Calibration& find_method(const std::vector<Calibration>& cals, const std::string& method);

@@ -94,6 +94,13 @@ FitResult calibrate_geometric(const RobotDescription& robot, const std::vector<M
 FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measurement>& m,
                             const LmSettings& s = {});
 
+/// Standard deviations of the estimated parameters (`identified`) at `model`: the residual
+/// variance s^2 = |r|^2 / (3m - p) times the diagonal of (B^T B)^-1, B the stacked Jacobian of
+/// those parameters (computed column-scaled). Parameters not estimated get 0.
+/// `covariance` (optional) gets the full 68 x 68 matrix (zero rows/columns for the others).
+ParamVector parameter_std(const KinematicModel& model, const std::vector<Measurement>& m, const ParamMask& identified,
+                          Eigen::MatrixXd* covariance = nullptr);
+
 /// Joint-offset targets of Method II: the minimum-norm dq with model(q + dq) = measured,
 /// solved by Gauss-Newton on the 3 equations (7 unknowns) from dq = 0.
 Vector7d joint_correction_target(const KinematicModel& model, const Measurement& m, double* residual_m = nullptr);

@@ -10,20 +10,43 @@
 
 namespace pa10::calib {
 
+/// The methods `calibrate` knows, in the order `auto` compares them.
+inline const std::vector<std::string>& calibration_methods() {
+  static const std::vector<std::string> m{"geometric", "method1", "nn", "residual"};
+  return m;
+}
+
 struct CalibrateOptions {
-  std::string method = "geometric";       ///< geometric | method1 | nn
+  std::string method = "geometric";       ///< geometric | method1 | nn | residual | auto
   std::string network_input = "position"; ///< nn only: position (the paper's) | joints
   unsigned seed = 1;
   TrainSettings train;
   LmSettings lm;
+  ResidualSettings residual;
+  int cv_folds = 5;                        ///< auto: k of the k-fold cross-validation
+  unsigned cv_seed = 1;                    ///< auto: the fold assignment
+  std::vector<std::string> cv_methods;     ///< auto: the candidates (empty: all)
   std::function<void(const std::string&)> progress;  ///< optional progress lines
 };
 
-/// Registration + geometric LM (+ Method I, or + Method II network).
+/// Registration + geometric LM (+ Method I, + Method II network, or + the residual model).
+/// Method "auto": cross_validate() the candidates, ship the best only if it beats geometric by
+/// more than the paired standard error (else geometric), refit it on all poses; the table and
+/// the reason are in fit.cross_validation.
 Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& m,
                       const CalibrateOptions& o);
 /// The registered nominal model as a calibration (method "nominal"), for comparisons.
 Calibration nominal_calibration(const RobotDescription& robot, const std::vector<Measurement>& m);
+
+/// k-fold cross-validation of the whole pipeline for each method: folds from a seeded shuffle;
+/// each fold calibrates on the others (registration included) and predicts its own poses.
+/// `errors` (optional) gets every method's left-out errors [m], in pose order.
+CrossValidation cross_validate(const RobotDescription& robot, const std::vector<Measurement>& m,
+                               const CalibrateOptions& o, const std::vector<std::string>& methods,
+                               std::vector<std::vector<double>>* errors = nullptr);
+
+/// Positions the calibrated model (with the residual model, when there is one) expects [m].
+Vector3d predict(const CompensatorParams& p, const Vector7d& q);
 
 /// Positions the calibration expects for commands q (model + network compensation) [m].
 Vector3d predict(const CompensatorParams& p, const Vector7d& q);
@@ -31,6 +54,8 @@ Vector3d predict(const CompensatorParams& p, const Vector7d& q);
 struct Correction {
   Vector7d q_rad;
   CorrectionStatus status;
+  Coverage coverage = Coverage::kUnknown;  ///< of the corrected posture (calibration data region)
+  double distance = 0;                     ///< to the nearest calibration pose [length scales]
 };
 /// Joint commands for targets (tracker frame, m) through the compensator (the loop's code path),
 /// each target independent (cold start, no step limit).

@@ -1,8 +1,12 @@
 #pragma once
 /// @file compensator.hpp
-/// The per-cycle correction (paper Fig. 7): target X_r (tracker frame) -> network dq(X_r) ->
-/// calibrated model -> numerical IK -> corrected joint command q = IK_cal(X_r) - dq.
-/// (The network was trained so that the real arm at command q reaches model(q + dq).)
+/// The per-cycle correction (paper Fig. 7, posture-keeping): target X_r (tracker frame) ->
+/// the posture the uncorrected arm would take, q_nom = IK_nominal(X_r) (the posture family the
+/// calibration data were measured in) -> the smallest joint step from q_nom that puts the
+/// calibrated model (with its residual model r(q), when there is one) on the target,
+/// IK_cal(X_r - r) from and toward q_nom -> minus the network correction dq(X_r), when there is
+/// one: q = IK_cal - dq. (The network was trained so that the real arm at command q reaches
+/// model(q + dq).) For a taught joint target q_nom is the taught posture itself.
 ///
 /// Parameters (read-only, validated once) are separate from the workspace (fixed-size state
 /// carried between cycles). `correct()` never throws, never allocates, and runs a bounded
@@ -10,6 +14,7 @@
 /// network `joint_fixed_point_iterations` network evaluations.
 #include "pa10/compensator/ik.hpp"
 #include "pa10/compensator/mlp.hpp"
+#include "pa10/compensator/residual.hpp"
 
 #include <string_view>
 
@@ -23,9 +28,16 @@ enum class CorrectionStatus : int {
   kUnreachable,         ///< target outside the workspace or IK says unreachable: refused
   kInputInvalid,        ///< non-finite target: refused
   kOutputClamped,       ///< the corrected command broke a joint limit or the step limit: refused
-  kCorrectionTooLarge,  ///< network correction above max_correction_rad: refused
+  kCorrectionTooLarge,  ///< network correction above max_correction_rad, or residual above
+                        ///< max_residual_m: refused
 };
 std::string_view to_string(CorrectionStatus s);
+
+/// Where a corrected posture lies relative to the calibration data (ResidualField's distance
+/// to the nearest calibration pose against its coverage radius). Not a refusal: outside the
+/// data the correction is an extrapolation, and the caller decides (the loop counts and reports).
+enum class Coverage : int { kUnknown = 0, kInside = 1, kOutside = 2 };
+std::string_view to_string(Coverage c);
 
 struct CompensatorSettings {
   /// IK to 0.1 um (the loop's requirement is < 1 um), null space settled to 1e-6 rad.
@@ -40,6 +52,21 @@ struct CompensatorSettings {
   double max_step_rad = 0.02;         ///< largest change of the command per cycle (inf-norm);
                                       ///< infinity disables the check (offline use)
   int joint_fixed_point_iterations = 3;
+  /// The posture IK on the nominal model chooses the posture the command keeps; it is solved as
+  /// tightly as the command (a looser posture would move the command in the null space by as
+  /// much, and make the loop's command depend on the history).
+  IkSettings posture_ik{.max_iterations = 20,
+                        .tolerance_m = 1e-7,
+                        .step_tolerance_rad = 1e-6,
+                        .damping = 1e-4,
+                        .singular_threshold = 1e-2,
+                        .max_step_rad = 0.4,
+                        .nullspace_gain = 1.0};
+  /// Residual-model fixed point X_r - r(q): evaluations of r per call, from a cold start and
+  /// warm (r at the previous cycle's posture, which moves by far less than r's length scales).
+  int residual_iterations_cold = 3;
+  int residual_iterations_warm = 1;
+  double max_residual_m = 0.02;       ///< largest residual-model correction accepted
   double workspace_margin = 1.0;      ///< targets farther than margin * reach bound: unreachable
 };
 
@@ -51,6 +78,9 @@ struct CompensatorParams {
   NetworkInput input = NetworkInput::kNone;
   Mlp<3> net_position;
   Mlp<7> net_joints;
+  /// The residual model (has_mean) or only the calibration data's region (coverage status);
+  /// empty: no coverage information.
+  ResidualField residual;
   CompensatorSettings settings;
   Vector3d shoulder_m = Vector3d::Zero();  ///< set by finalize()
   double reach_m = 0.0;
@@ -60,12 +90,16 @@ struct CompensatorParams {
 };
 
 struct CompensatorWorkspace {
+  Vector7d q_nom = Vector7d::Zero();   ///< previous posture (nominal IK or taught joints)
   Vector7d q_cal = Vector7d::Zero();   ///< previous IK solution on the calibrated model (warm start)
   Vector7d q_sent = Vector7d::Zero();  ///< previous accepted command
   bool warm = false;
   bool have_sent = false;
   int last_iterations = 0;
   Vector7d last_correction = Vector7d::Zero();
+  Vector3d last_residual_m = Vector3d::Zero();  ///< residual-model correction of the last call
+  double last_distance = 0.0;                   ///< to the calibration data [length scales]
+  Coverage coverage = Coverage::kUnknown;       ///< of the last accepted command
   /// Forget the history (next call is a cold start from the reference posture).
   void reset() { warm = have_sent = false; }
 };
@@ -77,7 +111,8 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
                          Vector7d& q_out) noexcept;
 
 /// Correct the nominal joint target of an offline-taught program: its target position is the
-/// nominal model's FK of q_nominal; then as above.
+/// nominal model's FK of q_nominal, and the command is the smallest step from q_nominal (the
+/// taught posture, chosen by the user for collisions, is kept); then as above.
 CorrectionStatus correct_joint_target(const CompensatorParams& p, CompensatorWorkspace& w,
                                       const Vector7d& q_nominal, Vector7d& q_out) noexcept;
 

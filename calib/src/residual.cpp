@@ -1,0 +1,246 @@
+#include "pa10/calib/residual.hpp"
+
+#include "pa10/compensator/errors.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+namespace pa10::calib {
+namespace {
+
+constexpr double kLog2Pi = 1.8378770664093453;
+
+ResidualInputs choose_inputs(const std::vector<Measurement>& m, bool position, double threshold,
+                             const KinematicModel* model) {
+  ResidualInputs in;
+  for (int j = 0; j < kNumJoints; ++j) {
+    double mean = 0;
+    for (const auto& x : m) mean += x.q_rad[j];
+    mean /= static_cast<double>(m.size());
+    double var = 0;
+    for (const auto& x : m) var += (x.q_rad[j] - mean) * (x.q_rad[j] - mean);
+    in.joint_used[j] = std::sqrt(var / static_cast<double>(m.size())) > threshold;
+  }
+  in.position_used = position && model;
+  if (in.position_used) {
+    Vector3d c = Vector3d::Zero();
+    for (const auto& x : m) c += model->position(x.q_rad);
+    in.position_center_m = c / static_cast<double>(m.size());
+  }
+  return in;
+}
+
+Eigen::MatrixXd feature_matrix(const ResidualInputs& in, const KinematicModel& model, const Eigen::MatrixXd& Q) {
+  Eigen::MatrixXd F(Q.rows(), in.count());
+  Eigen::VectorXd f(in.count());
+  for (Eigen::Index i = 0; i < Q.rows(); ++i) {
+    const Vector7d q = Q.row(i).transpose();
+    in.features(q, in.position_used ? model.position(q) : Vector3d::Zero(), f);
+    F.row(i) = f.transpose();
+  }
+  return F;
+}
+
+Eigen::MatrixXd squared_distances(const Eigen::MatrixXd& Z) {
+  const Eigen::VectorXd n2 = Z.rowwise().squaredNorm();
+  Eigen::MatrixXd D = (-2.0 * Z * Z.transpose()).colwise() + n2;
+  D.rowwise() += n2.transpose();
+  return D.cwiseMax(0.0);
+}
+
+/// Log marginal likelihood of the three outputs Y under theta = [log w (d), log sf, log sn],
+/// and its gradient.
+double log_ml(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Y, const Eigen::VectorXd& theta,
+              Eigen::VectorXd* grad) {
+  const Eigen::Index n = F.rows(), d = F.cols();
+  const Eigen::VectorXd w = theta.head(d).array().exp();
+  const double sf2 = std::exp(2 * theta[d]), sn2 = std::exp(2 * theta[d + 1]);
+  const Eigen::MatrixXd Z = F * w.asDiagonal();
+  const Eigen::MatrixXd Kf = sf2 * (-0.5 * squared_distances(Z).array()).exp().matrix();
+  Eigen::MatrixXd K = Kf;
+  K.diagonal().array() += sn2;
+  const Eigen::LLT<Eigen::MatrixXd> llt(K);
+  if (llt.info() != Eigen::Success) return -INFINITY;
+  const Eigen::MatrixXd A = llt.solve(Y);
+  const double logdet = 2.0 * llt.matrixLLT().diagonal().array().log().sum();
+  const double L = -0.5 * (Y.array() * A.array()).sum() - 0.5 * static_cast<double>(Y.cols()) * logdet -
+                   0.5 * static_cast<double>(n * Y.cols()) * kLog2Pi;
+  if (grad) {
+    const Eigen::MatrixXd Kinv = llt.solve(Eigen::MatrixXd::Identity(n, n));
+    const Eigen::MatrixXd W = A * A.transpose() - static_cast<double>(Y.cols()) * Kinv;
+    const Eigen::MatrixXd M = W.cwiseProduct(Kf);
+    const Eigen::VectorXd msum = M.rowwise().sum();
+    const Eigen::MatrixXd MZ = M * Z;
+    grad->resize(d + 2);
+    for (Eigen::Index c = 0; c < d; ++c) {
+      // dK/dlog w_c = -Kf .* (z_ic - z_jc)^2; sum_ij M_ij (z_i - z_j)^2 = 2 (z^2 . msum - z . M z).
+      const double s = 2.0 * (Z.col(c).array().square() * msum.array()).sum() - 2.0 * Z.col(c).dot(MZ.col(c));
+      (*grad)[c] = -0.25 * s;
+    }
+    (*grad)[d] = M.sum();                 // 0.5 tr(W dK/dlog sf), dK/dlog sf = 2 Kf
+    (*grad)[d + 1] = sn2 * W.trace();     // 0.5 tr(W 2 sn^2 I)
+  }
+  return L;
+}
+
+}  // namespace
+
+ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& all,
+                           const ResidualSettings& s) {
+  if (all.size() < 10) throw Error("residual model: needs at least 10 measurements, got " + std::to_string(all.size()));
+  // Outliers (gross measurement errors) would pull a Gaussian fit everywhere near them.
+  std::vector<double> norms;
+  for (const auto& x : all) norms.push_back((x.p_tracker_m - model.position(x.q_rad)).norm());
+  std::vector<double> sorted = norms;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double limit = s.outlier_factor * sorted[sorted.size() / 2];
+  std::vector<Measurement> m;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (norms[i] <= limit) m.push_back(all[i]);
+  }
+  ResidualModel r;
+  r.excluded = static_cast<int>(all.size() - m.size());
+  // More poses than the loop can hold: an evenly spaced subset (deterministic).
+  if (m.size() > static_cast<std::size_t>(kResidualMaxSupport)) {
+    std::vector<Measurement> sub;
+    const double step = static_cast<double>(m.size()) / kResidualMaxSupport;
+    for (int i = 0; i < kResidualMaxSupport; ++i) sub.push_back(m[static_cast<std::size_t>(i * step)]);
+    r.excluded += static_cast<int>(m.size() - sub.size());
+    m = std::move(sub);
+  }
+  r.inputs = choose_inputs(m, s.position_input, s.varying_threshold_rad, &model);
+  const Eigen::Index n = static_cast<Eigen::Index>(m.size()), d = r.inputs.count();
+  if (d == 0) throw Error("residual model: no joint varies in the measurements");
+  r.support_q.resize(n, kNumJoints);
+  Eigen::MatrixXd Y(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    r.support_q.row(i) = m[i].q_rad.transpose();
+    Y.row(i) = (m[i].p_tracker_m - model.position(m[i].q_rad)).transpose();
+  }
+  const Eigen::MatrixXd F = feature_matrix(r.inputs, model, r.support_q);
+  const double rms = std::sqrt(Y.squaredNorm() / static_cast<double>(Y.size()));
+  Eigen::VectorXd theta(d + 2);
+  for (Eigen::Index c = 0; c < d; ++c) {
+    const bool pos = r.inputs.position_used && c >= d - 3;
+    theta[c] = -std::log(pos ? s.initial_length_position_m : s.initial_length_joint);
+  }
+  theta[d] = std::log(std::max(rms, 1e-9));
+  theta[d + 1] = std::log(std::max(0.3 * rms, 1e-9));
+  // iRPROP- ascent on the log hyperparameters: sign-based steps, robust to the scale of the
+  // gradient, deterministic.
+  Eigen::VectorXd g, gprev = Eigen::VectorXd::Zero(d + 2), step = Eigen::VectorXd::Constant(d + 2, 0.1);
+  Eigen::VectorXd best = theta;
+  double best_L = log_ml(F, Y, theta, &g);
+  const double min_log_sn = std::log(1e-6);
+  for (r.iterations = 1; r.iterations <= s.max_iterations; ++r.iterations) {
+    for (Eigen::Index c = 0; c < d + 2; ++c) {
+      const double prod = g[c] * gprev[c];
+      if (prod > 0) {
+        step[c] = std::min(step[c] * 1.2, 1.0);
+      } else if (prod < 0) {
+        step[c] = std::max(step[c] * 0.5, 1e-6);
+        g[c] = 0;
+      }
+      theta[c] += (g[c] > 0 ? 1.0 : g[c] < 0 ? -1.0 : 0.0) * step[c];
+      gprev[c] = g[c];
+    }
+    theta[d + 1] = std::max(theta[d + 1], min_log_sn);
+    theta.head(d) = theta.head(d).cwiseMin(std::log(1e3)).cwiseMax(std::log(1e-3));
+    Eigen::VectorXd gn;
+    const double L = log_ml(F, Y, theta, &gn);
+    if (!std::isfinite(L)) {  // a step into a singular kernel: back to the best, smaller steps
+      theta = best;
+      step *= 0.25;
+      gprev.setZero();
+      log_ml(F, Y, theta, &g);
+      continue;
+    }
+    if (L > best_L + 1e-9 * std::abs(best_L)) {
+      best_L = L;
+      best = theta;
+    }
+    g = gn;
+    if (step.maxCoeff() < 1e-4) break;
+  }
+  r.iterations = std::min(r.iterations, s.max_iterations);
+  r.inverse_length = best.head(d).array().exp();
+  r.signal_std_m = std::exp(best[d]);
+  r.noise_std_m = std::exp(best[d + 1]);
+  r.log_marginal_likelihood = best_L;
+  const Eigen::MatrixXd Z = F * r.inverse_length.asDiagonal();
+  Eigen::MatrixXd K = r.signal_std_m * r.signal_std_m * (-0.5 * squared_distances(Z).array()).exp().matrix();
+  K.diagonal().array() += r.noise_std_m * r.noise_std_m;
+  const Eigen::LLT<Eigen::MatrixXd> llt(K);
+  if (llt.info() != Eigen::Success) throw NumericalError("residual model: kernel matrix not positive definite");
+  r.alpha = r.signal_std_m * r.signal_std_m * llt.solve(Y);
+  r.coverage_radius = make_residual_field(r, model).coverage_radius;
+  return r;
+}
+
+ResidualModel data_region(const std::vector<Measurement>& all, double length, double threshold) {
+  ResidualModel r;
+  std::vector<Measurement> m = all;
+  if (m.size() > static_cast<std::size_t>(kResidualMaxSupport)) {
+    std::vector<Measurement> sub;
+    const double step = static_cast<double>(m.size()) / kResidualMaxSupport;
+    for (int i = 0; i < kResidualMaxSupport; ++i) sub.push_back(m[static_cast<std::size_t>(i * step)]);
+    m = std::move(sub);
+  }
+  if (m.empty()) return r;
+  r.inputs = choose_inputs(m, false, threshold, nullptr);
+  r.inverse_length = Eigen::VectorXd::Constant(r.inputs.count(), 1.0 / length);
+  r.support_q.resize(static_cast<Eigen::Index>(m.size()), kNumJoints);
+  for (std::size_t i = 0; i < m.size(); ++i) r.support_q.row(static_cast<Eigen::Index>(i)) = m[i].q_rad.transpose();
+  if (r.inputs.count() == 0) {
+    r.support_q.resize(0, kNumJoints);
+    return r;
+  }
+  ParamVector unused = ParamVector::Zero();
+  r.coverage_radius = make_residual_field(r, KinematicModel(unused)).coverage_radius;
+  return r;
+}
+
+ResidualField make_residual_field(const ResidualModel& r, const KinematicModel& model) {
+  ResidualField f;
+  if (r.support_q.rows() == 0) return f;
+  if (r.support_q.rows() > kResidualMaxSupport) {
+    throw Error("residual model has " + std::to_string(r.support_q.rows()) + " support poses; this build holds " +
+                std::to_string(kResidualMaxSupport) + " (PA10_RESIDUAL_MAX_SUPPORT)");
+  }
+  const Eigen::MatrixXd F = feature_matrix(r.inputs, model, r.support_q);
+  const Eigen::MatrixXd A = r.has_mean() ? r.alpha : Eigen::MatrixXd::Zero(F.rows(), 3);
+  if (!f.set(r.inputs, F, r.inverse_length, A, r.coverage_radius)) {
+    throw Error("residual model: shapes do not match or values not finite");
+  }
+  return f;
+}
+
+ResidualPredictor::ResidualPredictor(const ResidualModel& r, const KinematicModel& model)
+    : r_(r), model_(model), field_(make_residual_field(r, model)) {
+  if (!r.has_mean()) return;
+  Z_ = feature_matrix(r.inputs, model, r.support_q) * r.inverse_length.asDiagonal();
+  Eigen::MatrixXd K = r.signal_std_m * r.signal_std_m * (-0.5 * squared_distances(Z_).array()).exp().matrix();
+  K.diagonal().array() += r.noise_std_m * r.noise_std_m;
+  llt_.compute(K);
+}
+
+ResidualPredictor::Result ResidualPredictor::operator()(const Vector7d& q) const {
+  Result out;
+  const Vector3d x = model_.position(q);
+  out.residual_m = field_.evaluate(q, x, &out.distance);
+  out.covered = field_.empty() || out.distance <= field_.coverage_radius;
+  if (r_.has_mean()) {
+    Eigen::VectorXd f(r_.inputs.count());
+    r_.inputs.features(q, x, f);
+    const Eigen::RowVectorXd z = f.cwiseProduct(r_.inverse_length).transpose();
+    const Eigen::VectorXd k =
+        r_.signal_std_m * r_.signal_std_m * (-0.5 * (Z_.rowwise() - z).rowwise().squaredNorm().array()).exp().matrix();
+    const double var = r_.signal_std_m * r_.signal_std_m - k.dot(llt_.solve(k));
+    out.sigma_m = std::sqrt(std::max(var, 0.0));
+  }
+  return out;
+}
+
+}  // namespace pa10::calib

@@ -1,0 +1,80 @@
+#pragma once
+/// @file residual.hpp
+/// The residual model (docs/residual-model.md): a Gaussian process, in the joint space, of the
+/// error the calibrated kinematic model leaves at the measurements,
+///     measured(q) - model(q) ~ GP(0, sf^2 exp(-|W (f(q) - f(q'))|^2 / 2)) + N(0, sn^2 I),
+/// one process per tracker axis with shared hyperparameters. f(q): sin and cos of every joint
+/// that varies in the data (a joint that does not move is no input, never a scaled noise), and
+/// the model's position. The hyperparameters (one inverse length scale per input, sf, sn) are
+/// the maximum of the log marginal likelihood (RPROP on their logarithms, analytic gradient),
+/// so no held-out split is spent on them and a fit is deterministic.
+///
+/// Evaluated in the loop by pa10::ResidualField (compensator/residual.hpp); here: the fit, the
+/// offline prediction with its uncertainty, and the data region for calibrations without one.
+#include "pa10/calib/csv.hpp"
+#include "pa10/compensator/kinematics.hpp"
+#include "pa10/compensator/residual.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+
+#include <vector>
+
+namespace pa10::calib {
+
+struct ResidualSettings {
+  bool position_input = true;          ///< the model's position is an input beside sin/cos(q)
+  double varying_threshold_rad = 1e-3; ///< joints whose standard deviation is below: no input
+  int max_iterations = 150;            ///< marginal-likelihood iterations
+  double outlier_factor = 6.0;         ///< poses with |residual| > factor x median: not fitted
+  double initial_length_joint = 0.7;   ///< on sin/cos (unitless)
+  double initial_length_position_m = 0.5;
+};
+
+struct ResidualModel {
+  ResidualInputs inputs;
+  Eigen::VectorXd inverse_length;  ///< per input (1 / length scale)
+  double signal_std_m = 0;         ///< sf: prior standard deviation of the residual per axis
+  double noise_std_m = 0;          ///< sn: what the model attributes to noise per axis
+  Eigen::MatrixXd support_q;       ///< N x 7 support poses [rad]
+  Eigen::MatrixXd alpha;           ///< N x 3 weights times sf^2 [m]; empty: data region only
+  double coverage_radius = 0;      ///< in length scales (ResidualField)
+  int excluded = 0;                ///< poses left out as outliers
+  int iterations = 0;
+  double log_marginal_likelihood = 0;
+  bool has_mean() const { return alpha.size() > 0; }
+};
+
+/// Fit the residual model of `model` on the measurements. Deterministic.
+ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& m,
+                           const ResidualSettings& s = {});
+
+/// The data region only (no mean): sin/cos of the joints that vary, a length scale of
+/// `length` on them; used for the coverage status of calibrations without a residual model.
+ResidualModel data_region(const std::vector<Measurement>& m, double length = 0.5,
+                          double varying_threshold_rad = 1e-3);
+
+/// The real-time form (throws pa10::Error if the model does not fit kResidualMaxSupport).
+ResidualField make_residual_field(const ResidualModel& r, const KinematicModel& model);
+
+/// Offline prediction with the posterior standard deviation (per axis, without noise).
+class ResidualPredictor {
+ public:
+  ResidualPredictor(const ResidualModel& r, const KinematicModel& model);
+  struct Result {
+    Vector3d residual_m = Vector3d::Zero();
+    double sigma_m = 0;     ///< posterior standard deviation per axis
+    double distance = 0;    ///< to the nearest support pose [length scales]
+    bool covered = true;    ///< distance <= coverage radius
+  };
+  Result operator()(const Vector7d& q) const;
+
+ private:
+  ResidualModel r_;
+  KinematicModel model_;
+  ResidualField field_;
+  Eigen::MatrixXd Z_;  ///< scaled support inputs
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+};
+
+}  // namespace pa10::calib

@@ -1,0 +1,133 @@
+#pragma once
+/// @file residual.hpp
+/// Fixed-size evaluation of the residual model (docs/residual-model.md): the mean of a Gaussian
+/// process over the calibration poses that predicts what the calibrated kinematic model still
+/// gets wrong, as a function of the joint angles,
+///
+///     r(q) = sum_i alpha_i exp(-|z(q) - z_i|^2 / 2)          [m, tracker frame, 3 outputs]
+///     z(q) = W [sin q_j, cos q_j (joints that vary in the data) ; x_model(q) - x_center]
+///
+/// with W the diagonal of inverse length scales (one per input, found by marginal likelihood,
+/// calib/residual.hpp) and z_i the support poses (the calibration measurements). The same
+/// squared distances give the distance to the data, d(q) = min_i |z(q) - z_i| (in length
+/// scales): the compensator flags targets farther from every calibration pose than
+/// `coverage_radius` (the largest nearest-neighbour distance among the support poses).
+///
+/// Storage is fixed at compile time (`kResidualMaxSupport` support poses, 2 * 7 + 3 inputs);
+/// `evaluate()` is noexcept and allocation-free (tests/test_allocations.cpp), its cost is linear
+/// in the number of support poses (pa10_bench_compensator measures it).
+#include "pa10/compensator/parameters.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cmath>
+
+#ifndef PA10_RESIDUAL_MAX_SUPPORT
+#define PA10_RESIDUAL_MAX_SUPPORT 512
+#endif
+
+namespace pa10 {
+
+inline constexpr int kResidualMaxSupport = PA10_RESIDUAL_MAX_SUPPORT;
+inline constexpr int kResidualMaxInputs = 2 * kNumJoints + 3;
+
+/// Which inputs the residual model reads, and how it scales them (shared by the fit and the
+/// evaluation so that both compute the same z).
+struct ResidualInputs {
+  std::array<bool, kNumJoints> joint_used{};  ///< sin/cos of q_j are inputs
+  bool position_used = false;                 ///< the model's position is an input
+  Vector3d position_center_m = Vector3d::Zero();
+  int count() const {
+    int n = position_used ? 3 : 0;
+    for (bool b : joint_used) n += b ? 2 : 0;
+    return n;
+  }
+  /// Unscaled inputs (sin q_j, cos q_j for the used joints in order; then x - center [m]).
+  template <class Out>
+  void features(const Vector7d& q, const Vector3d& x_model, Out& f) const {
+    int k = 0;
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (!joint_used[j]) continue;
+      f[k++] = std::sin(q[j]);
+      f[k++] = std::cos(q[j]);
+    }
+    if (position_used) {
+      for (int c = 0; c < 3; ++c) f[k++] = x_model[c] - position_center_m[c];
+    }
+  }
+};
+
+struct ResidualField {
+  using Inputs = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kResidualMaxInputs, 1>;
+  using Support = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor,
+                                kResidualMaxSupport, kResidualMaxInputs>;
+  using SupportVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kResidualMaxSupport, 1>;
+  using Weights = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kResidualMaxSupport, 3>;
+
+  ResidualInputs inputs;
+  Inputs inverse_length;  ///< per input
+  Support z;              ///< scaled support inputs, one row per support pose
+  SupportVector z_norm2;  ///< |z_i|^2
+  Weights alpha;          ///< GP weights times the signal variance [m]; zero: coverage only
+  bool has_mean = false;  ///< alpha is not all zero (a residual model, not only a data region)
+  double coverage_radius = 0.0;  ///< distances above this are outside the data [length scales]
+
+  int support() const { return static_cast<int>(z.rows()); }
+  bool empty() const { return z.rows() == 0; }
+
+  /// Set from unscaled support inputs F (N x inputs) and the inverse length scales; computes
+  /// the scaled support, its norms and, unless given (> 0), the coverage radius.
+  template <class MF, class VW, class MA>
+  bool set(const ResidualInputs& in, const MF& F, const VW& inv_len, const MA& weights, double radius) {
+    if (F.rows() > kResidualMaxSupport || F.cols() != in.count() || inv_len.size() != in.count() ||
+        weights.rows() != F.rows() || weights.cols() != 3) {
+      return false;
+    }
+    inputs = in;
+    inverse_length = inv_len;
+    z.resize(F.rows(), F.cols());
+    for (Eigen::Index i = 0; i < F.rows(); ++i) {
+      for (Eigen::Index c = 0; c < F.cols(); ++c) z(i, c) = F(i, c) * inv_len[c];
+    }
+    z_norm2 = z.rowwise().squaredNorm();
+    alpha = weights;
+    has_mean = alpha.size() > 0 && alpha.cwiseAbs().maxCoeff() > 0;
+    coverage_radius = radius > 0 ? radius : largest_neighbour_distance();
+    return z.allFinite() && alpha.allFinite() && std::isfinite(coverage_radius);
+  }
+
+  /// The largest distance from a support pose to its nearest other support pose.
+  double largest_neighbour_distance() const {
+    double worst = 0;
+    for (Eigen::Index i = 0; i < z.rows(); ++i) {
+      double best = INFINITY;
+      for (Eigen::Index k = 0; k < z.rows(); ++k) {
+        if (k != i) best = std::min(best, (z.row(i) - z.row(k)).squaredNorm());
+      }
+      if (std::isfinite(best)) worst = std::max(worst, best);
+    }
+    return std::sqrt(worst);
+  }
+
+  /// Residual r(q) [m] (zero without a mean) and the distance to the data [length scales].
+  /// x_model: the calibrated model's position at q (an input when position_used).
+  Vector3d evaluate(const Vector7d& q, const Vector3d& x_model, double* distance = nullptr) const noexcept {
+    if (z.rows() == 0) {
+      if (distance) *distance = 0.0;
+      return Vector3d::Zero();
+    }
+    Inputs f(inverse_length.size());
+    inputs.features(q, x_model, f);
+    const Inputs s = f.cwiseProduct(inverse_length);
+    // |z - z_i|^2 = |z|^2 + |z_i|^2 - 2 z_i . z (one matrix-vector product).
+    SupportVector d2 = (z_norm2.array() + s.squaredNorm()).matrix() - 2.0 * (z * s);
+    d2 = d2.cwiseMax(0.0);
+    if (distance) *distance = std::sqrt(d2.minCoeff());
+    if (!has_mean) return Vector3d::Zero();
+    const SupportVector k = (-0.5 * d2.array()).exp().matrix();
+    return alpha.transpose() * k;
+  }
+};
+
+}  // namespace pa10
