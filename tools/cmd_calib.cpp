@@ -34,6 +34,8 @@ void add_calib_commands(CLI::App& app, Action& run) {
                 method = "auto", input = "position", calibration, targets, out_dir = "experiment";
     unsigned seed = 1, cv_seed = 1;
     int cv_folds = 5;
+    std::string loss = "tip";
+    std::vector<std::string> cv_methods;
   };
   auto o = std::make_shared<Opts>();
 
@@ -74,6 +76,14 @@ void add_calib_commands(CLI::App& app, Action& run) {
       ->check(CLI::Range(2, 100))
       ->capture_default_str();
   cal->add_option("--cv-seed", o->cv_seed, "auto: seed of the fold assignment")->capture_default_str();
+  cal->add_option("--cv-methods", o->cv_methods, "auto: the candidates (default: all; geometric must be among them)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"geometric", "method1", "nn", "residual"}));
+  cal->add_option("--network-loss", o->loss,
+                  "nn: tip (position-space loss through the model's Jacobian) | joint (standardised joint corrections, "
+                  "the original formulation)")
+      ->check(CLI::IsMember({"tip", "joint"}))
+      ->capture_default_str();
   cal->add_option("--network-input", o->input,
                   "nn: position (the paper's; postures must be a function of the position) | joints")
       ->check(CLI::IsMember({"position", "joints"}))
@@ -89,6 +99,8 @@ void add_calib_commands(CLI::App& app, Action& run) {
       co.network_input = o->input;
       co.seed = o->seed;
       co.cv_folds = o->cv_folds;
+      co.cv_methods = o->cv_methods;
+      co.network_loss = o->loss;
       co.cv_seed = o->cv_seed;
       co.progress = [](const std::string& s) { std::fprintf(stderr, "calibrate: %s\n", s.c_str()); };
       const auto c = calib::calibrate(robot, m, co);

@@ -63,13 +63,15 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   say("measured " + std::to_string(teach.size()) + " teaching points on the twin");
   ExperimentResult r;
   r.calibrations.push_back(calib::nominal_calibration(robot, teach));
-  for (const char* method : {"geometric", "method1", "nn"}) {
+  r.labels.push_back("nominal");
+  for (const auto& method : o.methods) {
     calib::CalibrateOptions co;
     co.method = method;
     co.network_input = o.network_input;
     co.seed = o.seed;
     if (!o.quiet) co.progress = [&](const std::string& s) { say(s); };
     r.calibrations.push_back(calib::calibrate(robot, teach, co));
+    r.labels.push_back(method);
   }
   {
     const calib::FitSummary& g = *calib::find_method(r.calibrations, "geometric").fit.geometric;
@@ -80,14 +82,16 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   }
   // Verification: targets in the tracker (world) frame; each method computes the commands through
   // the compensator, the twin executes them and the tracker measures where the tip went.
-  for (const auto& cal : r.calibrations) {
-    const CompensatorParams params = calib::make_compensator_params(cal);
+  for (std::size_t ci = 0; ci < r.calibrations.size(); ++ci) {
+    const calib::Calibration& cal = r.calibrations[ci];
+    const auto params_ptr = std::make_unique<CompensatorParams>(calib::make_compensator_params(cal));
+    const CompensatorParams& params = *params_ptr;
     for (int trial = 1; trial <= 3; ++trial) {
       std::mt19937_64 trng(o.seed * 1000u + static_cast<unsigned>(trial));
       const auto targets = calib::transform(T, calib::trial_circle_base(trial));
       const auto cmds = calib::correct_targets(params, targets);
       TrialErrors te;
-      te.method = cal.method;
+      te.method = r.labels[ci];
       te.trial = trial;
       for (std::size_t i = 0; i < targets.size(); ++i) {
         if (cmds[i].status != CorrectionStatus::kOk) {
@@ -109,11 +113,20 @@ std::string format_table(const ExperimentResult& r) {
   std::ostringstream o;
   char buf[256];
   o << "Table II equivalent: positioning error on the twin, commands from each method's compensation\n";
-  std::snprintf(buf, sizeof buf, "%-12s %19s %19s %19s\n", "method", "Trial 1 mean/max", "Trial 2 mean/max",
+  std::snprintf(buf, sizeof buf, "%-15s %19s %19s %19s\n", "method", "Trial 1 mean/max", "Trial 2 mean/max",
                 "Trial 3 mean/max");
   o << buf;
-  for (const char* m : {"nominal", "geometric", "method1", "nn"}) {
-    std::snprintf(buf, sizeof buf, "%-12s", m);
+  std::vector<std::string> rows = r.labels;
+  if (rows.empty()) {
+    for (const auto& c : r.calibrations) rows.push_back(c.method);
+  }
+  for (const auto& m : rows) {
+    std::string label = m;
+    if (m == "auto") {
+      const auto& c = r.calibrations[static_cast<std::size_t>(&m - rows.data())];
+      label = "auto: " + c.method;
+    }
+    std::snprintf(buf, sizeof buf, "%-15s", label.c_str());
     o << buf;
     for (int t = 1; t <= 3; ++t) {
       const auto& e = r.at(m, t);

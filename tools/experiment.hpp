@@ -14,6 +14,8 @@ struct ExperimentOptions {
   unsigned seed = 1;                       ///< measurement noise and network seed
   std::string network_input = "position";  ///< the paper's network input
   bool quiet = false;
+  /// Methods calibrated beside the registered nominal model ("auto": the one it ships).
+  std::vector<std::string> methods{"geometric", "method1", "nn", "residual", "auto"};
 };
 
 struct TrialErrors {
@@ -27,6 +29,9 @@ struct TrialErrors {
 struct ExperimentResult {
   std::vector<TrialErrors> trials;  ///< method-major: nominal, geometric, method1, nn; trials 1-3
   std::vector<calib::Calibration> calibrations;
+  /// The row label of each calibration (its method, or "auto" for the one --method auto chose);
+  /// empty: the methods.
+  std::vector<std::string> labels;
   std::vector<std::string> unidentifiable_geometric;
   int effective_rank_geometric = 0;
   double geometric_seconds = 0, network_seconds = 0;

@@ -15,8 +15,10 @@ namespace pa10::calib {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FitSummary, iterations, termination, seconds, rms_before_mm, mean_before_mm,
                                                 rms_after_mm, mean_after_mm, max_after_mm, candidates, effective_rank,
                                                 relative_threshold, unidentifiable, singular_values_scaled)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NetworkSummary, input, epochs, best_epoch, n_train, n_validation, train_rmse_rad,
-                                                validation_rmse_rad, seconds, target_solve_worst_residual_m, seed)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NetworkSummary, input, loss, epochs, best_epoch, n_train, n_validation,
+                                                train_rmse_rad, validation_rmse_rad, train_rmse_tip_mm,
+                                                validation_rmse_tip_mm, weight_decay, dropped_inputs, refit_on_all, excluded, seconds,
+                                                target_solve_worst_residual_m, seed)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ResidualSummary, base, support, excluded, iterations, inputs, signal_std_mm,
                                                 noise_std_mm, log_marginal_likelihood, seconds, train_mean_mm)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CvRow, method, mean_mm, median_mm, p95_mm, max_mm, se_mm, paired_diff_mm,

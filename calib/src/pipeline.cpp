@@ -118,8 +118,9 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
 
 }  // namespace
 
-Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& m,
+Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& all,
                       const CalibrateOptions& o) {
+  const std::vector<Measurement>& m = all;
   auto say = [&](const std::string& s) {
     if (o.progress) o.progress(s);
   };
@@ -151,37 +152,69 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
     c.parameter_std = parameter_std(KinematicModel(m1.parameters), m, m1.identified, &c.parameter_covariance);
   } else if (o.method == "nn") {
     const KinematicModel model(geo.parameters);
+    int excluded = 0;
+    const std::vector<Measurement> mt = without_gross_errors(model, all, o.residual.outlier_factor, &excluded);
     const bool pos = o.network_input == "position";
     if (!pos && o.network_input != "joints") throw Error("unknown network input '" + o.network_input + "' (position, joints)");
-    Eigen::MatrixXd X(m.size(), pos ? 3 : kNumJoints), Y(m.size(), kNumJoints);
+    Eigen::MatrixXd X(mt.size(), pos ? 3 : kNumJoints), Y(mt.size(), kNumJoints);
     double worst = 0;
-    for (std::size_t i = 0; i < m.size(); ++i) {
+    for (std::size_t i = 0; i < mt.size(); ++i) {
       double res = 0;
-      const Vector7d dq = joint_correction_target(model, m[i], &res);
+      const Vector7d dq = joint_correction_target(model, mt[i], &res);
       worst = std::max(worst, res);
       Y.row(i) = dq.transpose();
       if (pos) {
-        X.row(i) = m[i].p_tracker_m.transpose();
+        X.row(i) = mt[i].p_tracker_m.transpose();
       } else {
-        X.row(i) = m[i].q_rad.transpose();
+        X.row(i) = mt[i].q_rad.transpose();
       }
     }
     TrainSettings ts = o.train;
     ts.seed = o.seed;
     ts.hidden = kHidden;
-    const TrainResult tr = train_network(X, Y, o.network_input, ts);
-    say("network (" + o.network_input + " input, 3-" + std::to_string(ts.hidden) + "-7): " + std::to_string(tr.epochs) +
-        " epochs, best at " + std::to_string(tr.best_epoch) + ", validation RMSE " +
-        std::to_string(tr.validation_rmse * 1e3) + " mrad, " + std::to_string(tr.seconds) + " s");
+    const bool tip_loss = o.network_loss == "tip";
+    if (!tip_loss && o.network_loss != "joint") throw Error("unknown network loss '" + o.network_loss + "' (tip, joint)");
+    TrainResult tr;
+    if (tip_loss) {
+      TipTargets tt;
+      tt.E.resize(static_cast<Eigen::Index>(mt.size()), 3);
+      for (std::size_t i = 0; i < mt.size(); ++i) {
+        Vector3d p;
+        Jacobian3x7 J;
+        model.position_and_jacobian(mt[i].q_rad, p, J);
+        tt.J.push_back(J);
+        tt.E.row(static_cast<Eigen::Index>(i)) = (mt[i].p_tracker_m - p).transpose();
+      }
+      tr = train_network_tip(X, Y, tt, o.network_input, ts);
+    } else {
+      tr = train_network(X, Y, o.network_input, ts);
+    }
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "network (%s input, %d-%d-7, %s loss): %d epochs, best at %d, weight decay %g, validation RMSE %.4f %s, "
+                  "%.2f s",
+                  o.network_input.c_str(), static_cast<int>(X.cols()), ts.hidden, o.network_loss.c_str(), tr.epochs,
+                  tr.best_epoch, tr.weight_decay, tr.validation_rmse * 1e3, tip_loss ? "mm per axis" : "mrad", tr.seconds);
+    say(line);
     c.network = tr.weights;
     NetworkSummary ns;
     ns.input = o.network_input;
+    ns.loss = o.network_loss;
     ns.epochs = tr.epochs;
     ns.best_epoch = tr.best_epoch;
-    ns.train_rmse_rad = tr.train_rmse;
-    ns.validation_rmse_rad = tr.validation_rmse;
+    ns.weight_decay = tr.weight_decay;
+    ns.dropped_inputs = tr.dropped_inputs;
+    ns.refit_on_all = ts.refit_on_all;
+    if (tip_loss) {
+      ns.train_rmse_tip_mm = tr.train_rmse * 1e3;
+      ns.validation_rmse_tip_mm = tr.validation_rmse * 1e3;
+    } else {
+      ns.train_rmse_rad = tr.train_rmse;
+      ns.validation_rmse_rad = tr.validation_rmse;
+    }
     ns.n_train = static_cast<int>(tr.n_train);
     ns.n_validation = static_cast<int>(tr.n_validation);
+    ns.excluded = excluded;
     ns.seed = o.seed;
     ns.seconds = tr.seconds;
     ns.target_solve_worst_residual_m = worst;

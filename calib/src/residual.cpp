@@ -87,21 +87,28 @@ double log_ml(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Y, const Eigen::V
 
 }  // namespace
 
-ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& all,
-                           const ResidualSettings& s) {
-  if (all.size() < 10) throw Error("residual model: needs at least 10 measurements, got " + std::to_string(all.size()));
-  // Outliers (gross measurement errors) would pull a Gaussian fit everywhere near them.
+std::vector<Measurement> without_gross_errors(const KinematicModel& model, const std::vector<Measurement>& all, double factor,
+                                              int* excluded) {
   std::vector<double> norms;
   for (const auto& x : all) norms.push_back((x.p_tracker_m - model.position(x.q_rad)).norm());
   std::vector<double> sorted = norms;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double limit = s.outlier_factor * sorted[sorted.size() / 2];
   std::vector<Measurement> m;
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    if (norms[i] <= limit) m.push_back(all[i]);
+  if (!sorted.empty()) {
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    const double limit = factor * sorted[sorted.size() / 2];
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      if (norms[i] <= limit) m.push_back(all[i]);
+    }
   }
+  if (excluded) *excluded = static_cast<int>(all.size() - m.size());
+  return m;
+}
+
+ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& all,
+                           const ResidualSettings& s) {
+  if (all.size() < 10) throw Error("residual model: needs at least 10 measurements, got " + std::to_string(all.size()));
   ResidualModel r;
-  r.excluded = static_cast<int>(all.size() - m.size());
+  std::vector<Measurement> m = without_gross_errors(model, all, s.outlier_factor, &r.excluded);
   // More poses than the loop can hold: an evenly spaced subset (deterministic).
   if (m.size() > static_cast<std::size_t>(kResidualMaxSupport)) {
     std::vector<Measurement> sub;

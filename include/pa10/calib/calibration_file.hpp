@@ -32,8 +32,15 @@ struct FitSummary {
 /// The network training of Method II.
 struct NetworkSummary {
   std::string input;
+  std::string loss = "joint";  ///< "tip" (position space) or "joint" (standardised dq)
   int epochs = 0, best_epoch = 0, n_train = 0, n_validation = 0;
-  double train_rmse_rad = 0, validation_rmse_rad = 0, seconds = 0, target_solve_worst_residual_m = 0;
+  int excluded = 0;  ///< measurements left out as gross errors
+  double train_rmse_rad = 0, validation_rmse_rad = 0;          ///< joint loss
+  double train_rmse_tip_mm = 0, validation_rmse_tip_mm = 0;    ///< tip loss, per axis
+  double weight_decay = 0;
+  std::vector<int> dropped_inputs;  ///< inputs that did not vary (0-based)
+  bool refit_on_all = false;
+  double seconds = 0, target_solve_worst_residual_m = 0;
   unsigned seed = 0;
 };
 /// The residual model's fit.

@@ -19,6 +19,7 @@ inline const std::vector<std::string>& calibration_methods() {
 struct CalibrateOptions {
   std::string method = "geometric";       ///< geometric | method1 | nn | residual | auto
   std::string network_input = "position"; ///< nn only: position (the paper's) | joints
+  std::string network_loss = "tip";       ///< nn only: tip (position space) | joint (standardised dq)
   unsigned seed = 1;
   TrainSettings train;
   LmSettings lm;

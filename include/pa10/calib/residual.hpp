@@ -45,6 +45,11 @@ struct ResidualModel {
   bool has_mean() const { return alpha.size() > 0; }
 };
 
+/// The measurements without gross errors: those whose error under `model` exceeds `factor`
+/// times the median error are left out (a learned model would bend everywhere near them).
+std::vector<Measurement> without_gross_errors(const KinematicModel& model, const std::vector<Measurement>& m, double factor,
+                                              int* excluded = nullptr);
+
 /// Fit the residual model of `model` on the measurements. Deterministic.
 ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& m,
                            const ResidualSettings& s = {});
