@@ -24,6 +24,13 @@ catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: " EXTRA_ARGS -w NoTest
 
 # CAN protocol, and the driver against the controller emulator in lockstep on simulated time at
 # the 2 ms cycle (deterministic: no wall clock, no repeats).
+# Accuracy on real data and across twin seeds (issue 12): seconds of fitting, not sanitized.
+add_executable(pa10_accuracy_tests test_accuracy.cpp)
+target_link_libraries(pa10_accuracy_tests PRIVATE pa10_catch_main pa10_experiment pa10::calib pa10::vcan)
+target_compile_definitions(pa10_accuracy_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+catch_discover_tests(pa10_accuracy_tests TEST_PREFIX "accuracy: " EXTRA_ARGS -w NoTests)
+
 add_executable(pa10_can_tests test_can.cpp)
 target_link_libraries(pa10_can_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan pa10::firmware_iface)
 catch_discover_tests(pa10_can_tests TEST_PREFIX "can: " EXTRA_ARGS -w NoTests)
@@ -58,7 +65,7 @@ catch_discover_tests(pa10_alloc_tests TEST_PREFIX "alloc: " EXTRA_ARGS -w NoTest
 # export-header): the compensator tests load it from JSON and compile it in.
 set(PA10_GEN ${CMAKE_CURRENT_BINARY_DIR}/generated)
 add_custom_command(
-  OUTPUT ${PA10_GEN}/calibration_nn.json ${PA10_GEN}/compiled_calibration.hpp
+  OUTPUT ${PA10_GEN}/calibration_nn.json ${PA10_GEN}/compiled_calibration.hpp ${PA10_GEN}/calibration_residual.json
   COMMAND ${CMAKE_COMMAND} -E make_directory ${PA10_GEN}
   COMMAND $<TARGET_FILE:pa10cal> points --set grid --out ${PA10_GEN}/grid.csv
   COMMAND $<TARGET_FILE:pa10cal> ik --targets ${PA10_GEN}/grid.csv --out ${PA10_GEN}/grid_q.csv
@@ -67,6 +74,8 @@ add_custom_command(
           --out ${PA10_GEN}/calibration_nn.json > ${PA10_GEN}/calibrate.log 2>&1
   COMMAND $<TARGET_FILE:pa10cal> export-header --calibration ${PA10_GEN}/calibration_nn.json
           --out ${PA10_GEN}/compiled_calibration.hpp
+  COMMAND $<TARGET_FILE:pa10cal> calibrate --method residual --measurements ${PA10_GEN}/grid_m.csv
+          --out ${PA10_GEN}/calibration_residual.json > ${PA10_GEN}/calibrate_residual.log 2>&1
   DEPENDS pa10cal ${PROJECT_SOURCE_DIR}/twins/default.yaml ${PROJECT_SOURCE_DIR}/robots/pa10-7c.yaml
   COMMENT "pa10cal: generating a Method II calibration for the compensator tests"
   VERBATIM)
@@ -78,6 +87,7 @@ target_compile_options(pa10_compensator_tests PRIVATE -UNDEBUG)
 target_compile_definitions(pa10_compensator_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
   PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_GENERATED_CALIBRATION="${PA10_GEN}/calibration_nn.json"
+  PA10_GENERATED_RESIDUAL="${PA10_GEN}/calibration_residual.json"
   PA10_COMPILED_HEADER="${PA10_GEN}/compiled_calibration.hpp"
   PA10CAL_EXE="$<TARGET_FILE:pa10cal>")
 target_link_libraries(pa10_compensator_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10::calib pa10::compensator)
@@ -88,7 +98,8 @@ add_executable(pa10_rt_tests test_rt_loop.cpp)
 add_dependencies(pa10_rt_tests pa10_generated_calibration)
 target_link_libraries(pa10_rt_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10_experiment pa10::runtime pa10::vcan)
 target_compile_definitions(pa10_rt_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  PA10_GENERATED_CALIBRATION="${PA10_GEN}/calibration_nn.json")
+  PA10_GENERATED_CALIBRATION="${PA10_GEN}/calibration_nn.json"
+  PA10_GENERATED_RESIDUAL="${PA10_GEN}/calibration_residual.json")
 # On the embedded arm in simulated time (deterministic); the enforce-policy case uses the wall clock
 # but only refuses to start.
 catch_discover_tests(pa10_rt_tests TEST_PREFIX "rt: " EXTRA_ARGS -w NoTests)

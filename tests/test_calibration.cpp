@@ -236,6 +236,10 @@ TEST_CASE("the paper's experiment on the default twin: ordering and bounds", "[e
   CHECK(geo <= 0.30e-3);
   CHECK(m1 < geo);
   CHECK(nn < geo);
+  // Issue 12: the fixed network and the residual model on the default twin, Trial 1.
+  CHECK(nn <= 0.14e-3);
+  CHECK(std::min({m1, nn, r.at("residual", 1).mean_m}) <= 0.11e-3);
+  for (int t : {1, 3}) CHECK(r.at("auto", t).mean_m <= r.at("geometric", t).mean_m);
   for (const auto& t : r.trials) CHECK(t.refused == 0);
   CHECK(r.geometric_seconds < 0.5);  // loose sanity; the benchmark measures it
 }

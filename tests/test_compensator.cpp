@@ -6,6 +6,7 @@
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/compensator.hpp"
+#include "pa10/compensator/errors.hpp"
 #include "test_util.hpp"
 
 #include PA10_COMPILED_HEADER
@@ -16,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 
 using namespace pa10;
 
@@ -194,5 +196,126 @@ TEST_CASE("compiled-in weights give the same commands as the calibration file", 
     REQUIRE(correct(compiled, w1, t, a) == CorrectionStatus::kOk);
     REQUIRE(correct(loaded, w2, t, b) == CorrectionStatus::kOk);
     CHECK(a == b);
+  }
+}
+
+// ---- The residual model in the loop (issue 12) ----
+namespace {
+const calib::Calibration& residual_calibration() {
+  static const calib::Calibration c = calib::load_calibration(PA10_GENERATED_RESIDUAL);
+  return c;
+}
+}  // namespace
+
+TEST_CASE("residual model: 1e5 cycles allocate nothing, and every command puts model + residual on the target",
+          "[compensator][alloc][residual]") {
+  REQUIRE(residual_calibration().method == "residual");
+  const auto pp = std::make_unique<CompensatorParams>(calib::make_compensator_params(residual_calibration()));
+  const CompensatorParams& p = *pp;
+  REQUIRE(p.residual.has_mean);
+  REQUIRE(p.residual.support() == 100);
+  const auto targets = circle_targets(5000);
+  CompensatorWorkspace w;
+  Vector7d q;
+  int ok = 0;
+  Eigen::internal::set_is_malloc_allowed(false);
+  test::start_counting();
+  for (int i = 0; i < 100000; ++i) ok += correct(p, w, targets[i % targets.size()], q) == CorrectionStatus::kOk;
+  const std::size_t n = test::stop_counting();
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(n == 0);
+  CHECK(ok == 100000);
+  // Warm, the residual is evaluated once per cycle at the previous posture: the loop's fixed point
+  // error stays far below the IK tolerance's scale of interest (1 um).
+  CompensatorWorkspace w2;
+  double worst = 0;
+  for (const auto& t : targets) {
+    REQUIRE(correct(p, w2, t, q) == CorrectionStatus::kOk);
+    const Vector3d x = p.model.position(q);
+    worst = std::max(worst, (x + p.residual.evaluate(q, x) - t).norm());
+  }
+  INFO("worst |model + residual - target| in the loop: " << worst * 1e9 << " nm");
+  CHECK(worst < 1e-6);
+}
+
+TEST_CASE("posture-keeping: a taught joint target is corrected by the smallest step from the taught joints",
+          "[compensator][residual]") {
+  const auto pp = std::make_unique<CompensatorParams>(calib::make_compensator_params(residual_calibration()));
+  const CompensatorParams& p = *pp;
+  // Taught postures: the calibration's own measurement postures (the region the model covers).
+  const auto& support = residual_calibration().residual->support_q;
+  int checked = 0;
+  double worst_step = 0, worst_fresh = 0;
+  for (Eigen::Index i = 0; i < support.rows(); i += 3) {
+    const Vector7d qt = support.row(i).transpose();
+    CompensatorWorkspace w;  // cold: every target on its own
+    Vector7d q;
+    REQUIRE(correct_joint_target(p, w, qt, q) == CorrectionStatus::kOk);
+    const Vector3d target = p.nominal.position(qt);
+    const Vector3d x = p.model.position(q);
+    CHECK((x + p.residual.evaluate(q, x) - target).norm() < 1e-6);
+    // The smallest step: a combination of the rows of J (no null-space motion).
+    Vector3d pos;
+    Jacobian3x7 J;
+    p.model.position_and_jacobian(q, pos, J);
+    const Vector7d dq = q - qt;
+    const Vector7d in_row_space = J.transpose() * (J * J.transpose()).ldlt().solve(J * dq);
+    CHECK((dq - in_row_space).norm() <= 1e-3 * dq.norm() + 1e-9);
+    // Not a new posture: an IK of the same tip position pulled toward the reference posture (what
+    // the compensator did before) lands farther from the taught joints.
+    const IkResult fresh = solve_position_ik(p.model, p.limits, target - p.residual.evaluate(q, x), p.reference,
+                                             p.reference, p.settings.ik);
+    REQUIRE(fresh.status == IkStatus::kConverged);
+    CHECK(dq.norm() <= (fresh.q_rad - qt).norm() + 1e-9);
+    worst_step = std::max(worst_step, dq.cwiseAbs().maxCoeff());
+    worst_fresh = std::max(worst_fresh, (fresh.q_rad - qt).cwiseAbs().maxCoeff());
+    CHECK(w.coverage == Coverage::kInside);
+    ++checked;
+  }
+  CHECK(checked >= 30);
+  INFO("largest joint step from the taught joints " << worst_step << " rad; a fresh IK posture differs by up to "
+                                                     << worst_fresh << " rad");
+  CHECK(worst_step < 0.1);
+}
+
+TEST_CASE("coverage: the calibration poses are inside, a posture far from them is flagged outside",
+          "[compensator][residual]") {
+  const auto pp = std::make_unique<CompensatorParams>(calib::make_compensator_params(residual_calibration()));
+  const CompensatorParams& p = *pp;
+  const auto& support = residual_calibration().residual->support_q;
+  CompensatorWorkspace w;
+  Vector7d q;
+  REQUIRE(correct_joint_target(p, w, support.row(0).transpose(), q) == CorrectionStatus::kOk);
+  CHECK(w.coverage == Coverage::kInside);
+  // The wrist turned far from every teaching posture: the same tip region, other joints.
+  Vector7d far = support.row(0).transpose();
+  far[4] += 1.2;
+  far[6] -= 1.5;
+  far = far.cwiseMax(p.limits.lower_rad).cwiseMin(p.limits.upper_rad);
+  CompensatorWorkspace w2;
+  const CorrectionStatus s = correct_joint_target(p, w2, far, q);
+  INFO("status " << to_string(s) << ", distance " << w2.last_distance << " vs radius " << p.residual.coverage_radius);
+  REQUIRE(s == CorrectionStatus::kOk);
+  CHECK(w2.coverage == Coverage::kOutside);
+}
+
+TEST_CASE("residual calibration: the file round-trips and predicts the same", "[compensator][residual]") {
+  const auto& c = residual_calibration();
+  const auto back = calib::from_json(calib::to_json(c), "round-trip");
+  REQUIRE(back.residual);
+  const auto a = std::make_unique<CompensatorParams>(calib::make_compensator_params(c));
+  const auto b = std::make_unique<CompensatorParams>(calib::make_compensator_params(back));
+  for (Eigen::Index i = 0; i < c.residual->support_q.rows(); ++i) {
+    const Vector7d q = c.residual->support_q.row(i).transpose();
+    CHECK(calib::predict(*a, q) == calib::predict(*b, q));
+  }
+  // A broken weight matrix is named by its JSON path.
+  auto j = calib::to_json(c);
+  j["residual_model"]["alpha_m"][3] = {1.0, 2.0};
+  try {
+    calib::from_json(j, "broken.json");
+    FAIL("accepted a 2-column weight row");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()).find("residual_model.alpha_m[3]") != std::string::npos);
   }
 }

@@ -51,7 +51,8 @@ const TrialErrors& ExperimentResult::at(const std::string& method, int trial) co
 }
 
 ExperimentResult run_experiment(const ExperimentOptions& o) {
-  const vcan::TwinConfig cfg = vcan::load_twin_config(o.twin_path);
+  vcan::TwinConfig cfg = vcan::load_twin_config(o.twin_path);
+  if (o.twin_seed > 0) cfg.seed = o.twin_seed;
   const RobotDescription robot = calib::load_robot_yaml(cfg.robot_path);
   const vcan::DigitalTwin twin(robot, cfg);
   const auto T = calib::tracker_from_base(robot.nominal_parameters());
@@ -78,7 +79,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     r.effective_rank_geometric = g.effective_rank;
     r.unidentifiable_geometric = g.unidentifiable;
     r.geometric_seconds = g.seconds;
-    r.network_seconds = calib::find_method(r.calibrations, "nn").fit.network->seconds;
+    for (const auto& c : r.calibrations) {
+      if (c.fit.network) r.network_seconds = c.fit.network->seconds;
+    }
   }
   // Verification: targets in the tracker (world) frame; each method computes the commands through
   // the compensator, the twin executes them and the tracker measures where the tip went.

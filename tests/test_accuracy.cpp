@@ -1,0 +1,96 @@
+// Accuracy where it matters (issue 12): the learned compensation on real data, chosen by
+// cross-validation, and never worse than the plain fit on the twin. Fixed folds (seed 1), the
+// shipped defaults. Not run under the sanitizers (seconds of linear algebra, no new code paths
+// beyond tests/test_residual.cpp's).
+#include "experiment.hpp"
+#include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/robot_io.hpp"
+#include "test_util.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+
+using namespace pa10;
+
+namespace {
+// ../shared is present wherever the project is built (CI included): a missing file fails.
+std::string shared_data(const std::string& set) {
+  const std::string p = std::string(PA10_SHARED_DIR) + "/data/" + set + "/measurements.csv";
+  REQUIRE(std::filesystem::exists(p));
+  return p;
+}
+const calib::CvRow& row(const calib::CrossValidation& cv, const std::string& m) {
+  for (const auto& r : cv.rows) {
+    if (r.method == m) return r;
+  }
+  FAIL("no row " << m);
+  return cv.rows.front();
+}
+}  // namespace
+
+TEST_CASE("real data: Motoman right, 5-fold CV: auto ships the residual model, <= 1.0 mm mean", "[accuracy][real]") {
+  const std::string csv = shared_data("motoman-right-leica");
+  const auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  const auto m = calib::measurements_from(calib::read_csv(csv));
+  REQUIRE(m.size() == 391);
+  calib::CalibrateOptions o;
+  o.method = "auto";
+  o.cv_methods = {"geometric", "method1", "residual"};
+  const auto c = calib::calibrate(robot, m, o);
+  REQUIRE(c.fit.cross_validation);
+  const auto& cv = *c.fit.cross_validation;
+  for (const auto& r : cv.rows) {
+    INFO(r.method << ": mean " << r.mean_mm << " median " << r.median_mm << " p95 " << r.p95_mm << " max " << r.max_mm
+                  << " vs geometric " << r.paired_diff_mm << " +- " << r.paired_se_mm);
+    CHECK(r.error.empty());
+  }
+  CHECK(cv.shipped == "residual");
+  CHECK(c.method == "residual");
+  const auto& best = row(cv, cv.shipped);
+  CHECK(best.mean_mm <= 1.0);
+  CHECK(best.median_mm <= 0.55);
+  CHECK(row(cv, "geometric").mean_mm > 2.0);  // the data set is what its README says
+  // The shipped file's uncertainty is usable: every estimated parameter has a finite sigma.
+  for (int i = 0; i < kNumParams; ++i) {
+    if (c.identified.test(i)) CHECK((c.parameter_std[i] > 0 && std::isfinite(c.parameter_std[i])));
+  }
+}
+
+TEST_CASE("real data: Motoman right, 5-fold CV: the fixed Method II (joint input) <= 1.3 mm", "[accuracy][real]") {
+  const std::string csv = shared_data("motoman-right-leica");
+  const auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  const auto m = calib::measurements_from(calib::read_csv(csv));
+  calib::CalibrateOptions o;
+  o.network_input = "joints";
+  const auto cv = calib::cross_validate(robot, m, o, {"geometric", "nn"});
+  INFO("nn: mean " << row(cv, "nn").mean_mm << " geometric " << row(cv, "geometric").mean_mm);
+  CHECK(row(cv, "nn").mean_mm <= 1.3);
+  CHECK(row(cv, "nn").paired_diff_mm < -row(cv, "nn").paired_se_mm);
+}
+
+TEST_CASE("real data: Motoman left, geometric stays <= 0.09 mm held out and auto never loses to it", "[accuracy][real]") {
+  const std::string csv = shared_data("motoman-left-leica");
+  const auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-left.yaml"));
+  const auto m = calib::measurements_from(calib::read_csv(csv));
+  calib::CalibrateOptions o;
+  o.method = "auto";
+  const auto c = calib::calibrate(robot, m, o);
+  const auto& cv = *c.fit.cross_validation;
+  INFO(cv.shipped << ": " << cv.reason);
+  CHECK(row(cv, "geometric").mean_mm <= 0.09);
+  CHECK(row(cv, cv.shipped).mean_mm <= row(cv, "geometric").mean_mm);
+}
+
+TEST_CASE("twin, four seeds: auto's Trials 1 and 3 are never worse than geometric's", "[accuracy][twin]") {
+  for (unsigned seed : {1u, 2u, 3u, 4u}) {
+    tools::ExperimentOptions o;
+    o.twin_path = test::source_path("twins/default.yaml");
+    o.twin_seed = seed;
+    o.quiet = true;
+    o.methods = {"geometric", "auto"};
+    const auto r = tools::run_experiment(o);
+    INFO("twin seed " << seed << "\n" << tools::format_table(r));
+    for (int t : {1, 3}) CHECK(r.at("auto", t).mean_m <= r.at("geometric", t).mean_m);
+  }
+}
