@@ -14,6 +14,8 @@
 #include <kdl/chainiksolverpos_lma.hpp>
 
 #include <chrono>
+#include <memory>
+#include <random>
 #include <cstdio>
 #include <cstring>
 
@@ -160,6 +162,50 @@ int main(int argc, char** argv) {
     sink = sink + out(0);
     return static_cast<double>(lma.lastNrOfIter);
   });
+  // (e) The residual model (issue 12): a residual calibration of the same twin on the 100 grid
+  // poses, and one at the compile-time maximum of support poses (kResidualMaxSupport: the grid
+  // measured repeatedly with other noise seeds and small posture offsets), each in the loop.
+  calib::CalibrateOptions ro;
+  ro.method = "residual";
+  const auto rcal = calib::calibrate(robot, m, ro);
+  const auto rparams = std::make_unique<CompensatorParams>(calib::make_compensator_params(rcal));
+  std::vector<calib::Measurement> many;
+  {
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> n(0.0, 0.05);
+    for (int k = 0; static_cast<int>(many.size()) < kResidualMaxSupport; ++k) {
+      for (const auto& x : m) {
+        if (static_cast<int>(many.size()) == kResidualMaxSupport) break;
+        Vector7d q = x.q_rad;
+        if (k > 0) {
+          for (int j = 0; j < kNumJoints; ++j) q[j] += n(rng);
+        }
+        many.push_back({q, twin.measure(q, rng), 0});
+      }
+    }
+  }
+  const auto rcal_max = calib::calibrate(robot, many, ro);
+  const auto rparams_max = std::make_unique<CompensatorParams>(calib::make_compensator_params(rcal_max));
+  auto loop_row = [&](const CompensatorParams& pr) {
+    CompensatorWorkspace wr;
+    Vector7d qr;
+    return measure(reps, [&](int i) {
+      const auto s = correct(pr, wr, circle[i % circle.size()], qr);
+      sink = sink + qr[0] + static_cast<double>(s);
+      return static_cast<double>(wr.last_iterations);
+    });
+  };
+  const Row res_warm = loop_row(*rparams);
+  const Row res_warm_max = loop_row(*rparams_max);
+  auto eval_row = [&](const CompensatorParams& pr) {
+    return measure(reps, [&](int i) {
+      const Vector7d& qq = qs[i % qs.size()];
+      sink = sink + pr.residual.evaluate(qq, pr.model.position(qq))[0];
+      return 0.0;
+    });
+  };
+  const Row res_eval = eval_row(*rparams);
+  const Row res_eval_max = eval_row(*rparams_max);
   const double speedup = kdl_warm.t.median / warm.t.median;
   if (json) {
     std::printf(
@@ -167,10 +213,15 @@ int main(int argc, char** argv) {
         "\"compensator_allocations_per_cycle\":%.4f,\"compensator_iterations\":%.3f,"
         "\"compensator_cold_median_us\":%.4f,\"kdl_lma_median_us\":%.4f,\"kdl_lma_p99_us\":%.4f,"
         "\"kdl_lma_allocations_per_solve\":%.4f,\"kdl_lma_cold_median_us\":%.4f,\"speedup_vs_kdl\":%.3f,"
-        "\"mlp_median_us\":%.4f,\"mlp_double_median_us\":%.4f,\"mlp_scalar_tanh_median_us\":%.4f,\"fk_median_us\":%.4f}\n",
+        "\"mlp_median_us\":%.4f,\"mlp_double_median_us\":%.4f,\"mlp_scalar_tanh_median_us\":%.4f,\"fk_median_us\":%.4f,"
+        "\"residual_support\":%d,\"residual_median_us\":%.4f,\"residual_p99_us\":%.4f,\"residual_max_us\":%.4f,"
+        "\"residual_allocations_per_cycle\":%.4f,\"residual_max_support\":%d,\"residual_max_support_median_us\":%.4f,"
+        "\"residual_max_support_p99_us\":%.4f,\"residual_eval_median_us\":%.4f,\"residual_eval_max_support_median_us\":%.4f}\n",
         warm.t.median, warm.t.p99, warm.t.max, warm.allocs_per_call, warm.iterations, cold.t.median,
         kdl_warm.t.median, kdl_warm.t.p99, kdl_warm.allocs_per_call, kdl_cold.t.median, speedup, mlp.t.median,
-        mlp_d.t.median, mlp_scalar.t.median, fk.t.median);
+        mlp_d.t.median, mlp_scalar.t.median, fk.t.median, rparams->residual.support(), res_warm.t.median,
+        res_warm.t.p99, res_warm.t.max, res_warm.allocs_per_call, rparams_max->residual.support(),
+        res_warm_max.t.median, res_warm_max.t.p99, res_eval.t.median, res_eval_max.t.median);
     return 0;
   }
   std::printf("pa10cal compensator benchmark: Method II calibration of the default twin, Trial 1 circle\n");
@@ -190,5 +241,14 @@ int main(int argc, char** argv) {
   std::printf("float vs double network output: max difference %.2e rad over the circle\n", mlp_float_vs_double);
   row("(d) FK alone", fk);
   std::printf("speed-up vs KDL LMA (warm medians): %.1fx; KDL failures: %d\n", speedup, kdl_fail);
+  char label[96];
+  std::snprintf(label, sizeof label, "(e) compensator: residual (%d poses) + IK, warm", rparams->residual.support());
+  row(label, res_warm);
+  std::snprintf(label, sizeof label, "(e) compensator: residual (%d poses) + IK, warm", rparams_max->residual.support());
+  row(label, res_warm_max);
+  std::snprintf(label, sizeof label, "(f) residual model alone (%d poses)", rparams->residual.support());
+  row(label, res_eval);
+  std::snprintf(label, sizeof label, "(f) residual model alone (%d poses)", rparams_max->residual.support());
+  row(label, res_eval_max);
   return 0;
 }

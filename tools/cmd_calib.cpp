@@ -35,6 +35,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
     unsigned seed = 1, cv_seed = 1;
     int cv_folds = 5;
     std::string loss = "tip";
+    int residual_support = kResidualMaxSupport;
     std::vector<std::string> cv_methods;
   };
   auto o = std::make_shared<Opts>();
@@ -84,6 +85,11 @@ void add_calib_commands(CLI::App& app, Action& run) {
                   "the original formulation)")
       ->check(CLI::IsMember({"tip", "joint"}))
       ->capture_default_str();
+  cal->add_option("--residual-support", o->residual_support,
+                  "residual: support poses the loop evaluates (more fitted poses: inducing poses); at most this "
+                  "build's PA10_RESIDUAL_MAX_SUPPORT")
+      ->check(CLI::Range(1, kResidualMaxSupport))
+      ->capture_default_str();
   cal->add_option("--network-input", o->input,
                   "nn: position (the paper's; postures must be a function of the position) | joints")
       ->check(CLI::IsMember({"position", "joints"}))
@@ -101,6 +107,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
       co.cv_folds = o->cv_folds;
       co.cv_methods = o->cv_methods;
       co.network_loss = o->loss;
+      co.residual.max_support = o->residual_support;
       co.cv_seed = o->cv_seed;
       co.progress = [](const std::string& s) { std::fprintf(stderr, "calibrate: %s\n", s.c_str()); };
       const auto c = calib::calibrate(robot, m, co);

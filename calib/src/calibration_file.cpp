@@ -81,6 +81,7 @@ json residual_json(const ResidualModel& r) {
             {"inverse_length_scales", vector_json(r.inverse_length)},
             {"coverage_radius", r.coverage_radius},
             {"support_q_rad", matrix_json(r.support_q)}};
+  if (r.data_q.rows()) j["data_q_rad"] = matrix_json(r.data_q);
   if (r.has_mean()) {
     j["signal_std_m"] = r.signal_std_m;
     j["noise_std_m"] = r.noise_std_m;
@@ -116,6 +117,11 @@ ResidualModel read_residual(const Reader& rd, const json& j, const std::string& 
   }
   const Eigen::Index n = static_cast<Eigen::Index>(sq.size());
   r.support_q = rd.mat(sq, n, kNumJoints, path + ".support_q_rad");
+  if (j.contains("data_q_rad")) {
+    const json& dq = j["data_q_rad"];
+    if (!dq.is_array()) rd.fail(path + ".data_q_rad", "expected rows of 7 joint angles");
+    r.data_q = rd.mat(dq, static_cast<Eigen::Index>(dq.size()), kNumJoints, path + ".data_q_rad");
+  }
   if (with_mean) {
     r.signal_std_m = rd.number(rd.at(j, "signal_std_m", path), path + ".signal_std_m");
     r.noise_std_m = rd.number(rd.at(j, "noise_std_m", path), path + ".noise_std_m");

@@ -87,6 +87,23 @@ double log_ml(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Y, const Eigen::V
 
 }  // namespace
 
+double coverage_radius(const ResidualModel& r, const KinematicModel& model) {
+  // The largest distance of a calibration pose to the nearest support pose other than itself.
+  const Eigen::MatrixXd Zs = feature_matrix(r.inputs, model, r.support_q) * r.inverse_length.asDiagonal();
+  const Eigen::MatrixXd& Q = r.data_q.rows() ? r.data_q : r.support_q;
+  const Eigen::MatrixXd Zd = feature_matrix(r.inputs, model, Q) * r.inverse_length.asDiagonal();
+  double worst = 0;
+  for (Eigen::Index i = 0; i < Zd.rows(); ++i) {
+    double best = INFINITY;
+    for (Eigen::Index k = 0; k < Zs.rows(); ++k) {
+      const double d2 = (Zd.row(i) - Zs.row(k)).squaredNorm();
+      if (d2 > 0) best = std::min(best, d2);  // itself (distance 0) does not count
+    }
+    if (std::isfinite(best)) worst = std::max(worst, best);
+  }
+  return std::sqrt(worst);
+}
+
 std::vector<Measurement> without_gross_errors(const KinematicModel& model, const std::vector<Measurement>& all, double factor,
                                               int* excluded) {
   std::vector<double> norms;
@@ -109,14 +126,18 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
   if (all.size() < 10) throw Error("residual model: needs at least 10 measurements, got " + std::to_string(all.size()));
   ResidualModel r;
   std::vector<Measurement> m = without_gross_errors(model, all, s.outlier_factor, &r.excluded);
-  // More poses than the loop can hold: an evenly spaced subset (deterministic).
-  if (m.size() > static_cast<std::size_t>(kResidualMaxSupport)) {
+  // The hyperparameter fit is O(n^3) per iteration: beyond kMaxFitted poses, an evenly spaced
+  // subset (deterministic).
+  constexpr std::size_t kMaxFitted = 1500;
+  if (m.size() > kMaxFitted) {
     std::vector<Measurement> sub;
-    const double step = static_cast<double>(m.size()) / kResidualMaxSupport;
-    for (int i = 0; i < kResidualMaxSupport; ++i) sub.push_back(m[static_cast<std::size_t>(i * step)]);
+    const double step = static_cast<double>(m.size()) / static_cast<double>(kMaxFitted);
+    for (std::size_t i = 0; i < kMaxFitted; ++i) sub.push_back(m[static_cast<std::size_t>(static_cast<double>(i) * step)]);
     r.excluded += static_cast<int>(m.size() - sub.size());
     m = std::move(sub);
   }
+  const int max_support = std::min(s.max_support, kResidualMaxSupport);
+  if (max_support < 1) throw Error("residual model: max_support must be >= 1");
   r.inputs = choose_inputs(m, s.position_input, s.varying_threshold_rad, &model);
   const Eigen::Index n = static_cast<Eigen::Index>(m.size()), d = r.inputs.count();
   if (d == 0) throw Error("residual model: no joint varies in the measurements");
@@ -177,18 +198,56 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
   r.noise_std_m = std::exp(best[d + 1]);
   r.log_marginal_likelihood = best_L;
   const Eigen::MatrixXd Z = F * r.inverse_length.asDiagonal();
-  Eigen::MatrixXd K = r.signal_std_m * r.signal_std_m * (-0.5 * squared_distances(Z).array()).exp().matrix();
-  K.diagonal().array() += r.noise_std_m * r.noise_std_m;
-  const Eigen::LLT<Eigen::MatrixXd> llt(K);
-  if (llt.info() != Eigen::Success) throw NumericalError("residual model: kernel matrix not positive definite");
-  r.alpha = r.signal_std_m * r.signal_std_m * llt.solve(Y);
-  r.coverage_radius = make_residual_field(r, model).coverage_radius;
+  const double sf2 = r.signal_std_m * r.signal_std_m, sn2 = r.noise_std_m * r.noise_std_m;
+  if (n <= max_support) {
+    // Exact GP: every fitted pose is a support pose.
+    Eigen::MatrixXd K = sf2 * (-0.5 * squared_distances(Z).array()).exp().matrix();
+    K.diagonal().array() += sn2;
+    const Eigen::LLT<Eigen::MatrixXd> llt(K);
+    if (llt.info() != Eigen::Success) throw NumericalError("residual model: kernel matrix not positive definite");
+    r.alpha = sf2 * llt.solve(Y);
+  } else {
+    // Subset of regressors on `max_support` inducing poses chosen by farthest-point sampling in
+    // the scaled inputs (they cover the data evenly); every pose still informs the weights:
+    //   alpha = sf^2 (Kmn Knm + sn^2 Kmm)^-1 Kmn Y.
+    std::vector<Eigen::Index> chosen;
+    Eigen::VectorXd nearest = Eigen::VectorXd::Constant(n, INFINITY);
+    Eigen::Index next = 0;
+    (Z.rowwise() - Z.colwise().mean()).rowwise().squaredNorm().minCoeff(&next);
+    for (int k = 0; k < max_support; ++k) {
+      chosen.push_back(next);
+      nearest = nearest.cwiseMin((Z.rowwise() - Z.row(next)).rowwise().squaredNorm());
+      nearest.maxCoeff(&next);
+    }
+    Eigen::MatrixXd Zm(max_support, d);
+    for (int k = 0; k < max_support; ++k) Zm.row(k) = Z.row(chosen[static_cast<std::size_t>(k)]);
+    auto cross = [&](const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+      Eigen::MatrixXd D = (-2.0 * A * B.transpose()).colwise() + A.rowwise().squaredNorm();
+      D.rowwise() += B.rowwise().squaredNorm().transpose();
+      return Eigen::MatrixXd(sf2 * (-0.5 * D.cwiseMax(0.0).array()).exp().matrix());
+    };
+    const Eigen::MatrixXd Kmn = cross(Zm, Z);
+    Eigen::MatrixXd A = Kmn * Kmn.transpose() + sn2 * cross(Zm, Zm);
+    A.diagonal().array() += 1e-10 * A.trace() / static_cast<double>(max_support);  // jitter
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+    if (ldlt.info() != Eigen::Success) throw NumericalError("residual model: inducing-point system not solvable");
+    r.alpha = sf2 * ldlt.solve(Kmn * Y);
+    r.data_q = r.support_q;  // all fitted poses (offline variance, coverage)
+    Eigen::MatrixXd sq(max_support, kNumJoints);
+    for (int k = 0; k < max_support; ++k) sq.row(k) = r.data_q.row(chosen[static_cast<std::size_t>(k)]);
+    r.support_q = sq;
+  }
+  r.coverage_radius = coverage_radius(r, model);
   return r;
 }
 
 ResidualModel data_region(const std::vector<Measurement>& all, double length, double threshold) {
   ResidualModel r;
   std::vector<Measurement> m = all;
+  if (m.size() > static_cast<std::size_t>(kResidualMaxSupport)) {
+    r.data_q.resize(static_cast<Eigen::Index>(m.size()), kNumJoints);
+    for (std::size_t i = 0; i < m.size(); ++i) r.data_q.row(static_cast<Eigen::Index>(i)) = m[i].q_rad.transpose();
+  }
   if (m.size() > static_cast<std::size_t>(kResidualMaxSupport)) {
     std::vector<Measurement> sub;
     const double step = static_cast<double>(m.size()) / kResidualMaxSupport;
@@ -204,8 +263,7 @@ ResidualModel data_region(const std::vector<Measurement>& all, double length, do
     r.support_q.resize(0, kNumJoints);
     return r;
   }
-  ParamVector unused = ParamVector::Zero();
-  r.coverage_radius = make_residual_field(r, KinematicModel(unused)).coverage_radius;
+  r.coverage_radius = coverage_radius(r, KinematicModel(ParamVector::Zero()));
   return r;
 }
 
@@ -227,10 +285,27 @@ ResidualField make_residual_field(const ResidualModel& r, const KinematicModel& 
 ResidualPredictor::ResidualPredictor(const ResidualModel& r, const KinematicModel& model)
     : r_(r), model_(model), field_(make_residual_field(r, model)) {
   if (!r.has_mean()) return;
+  const double sf2 = r.signal_std_m * r.signal_std_m, sn2 = r.noise_std_m * r.noise_std_m;
   Z_ = feature_matrix(r.inputs, model, r.support_q) * r.inverse_length.asDiagonal();
-  Eigen::MatrixXd K = r.signal_std_m * r.signal_std_m * (-0.5 * squared_distances(Z_).array()).exp().matrix();
-  K.diagonal().array() += r.noise_std_m * r.noise_std_m;
-  llt_.compute(K);
+  const Eigen::MatrixXd Kmm = sf2 * (-0.5 * squared_distances(Z_).array()).exp().matrix();
+  if (r.data_q.rows() == 0) {  // exact GP: var = sf^2 - k^T (K + sn^2 I)^-1 k
+    Eigen::MatrixXd K = Kmm;
+    K.diagonal().array() += sn2;
+    llt_.compute(K);
+    return;
+  }
+  // Subset of regressors (DTC variance): var = sf^2 - k^T Kmm^-1 k + sn^2 k^T (sn^2 Kmm + Kmn Knm)^-1 k.
+  const Eigen::MatrixXd Zd = feature_matrix(r.inputs, model, r.data_q) * r.inverse_length.asDiagonal();
+  Eigen::MatrixXd D = (-2.0 * Z_ * Zd.transpose()).colwise() + Z_.rowwise().squaredNorm();
+  D.rowwise() += Zd.rowwise().squaredNorm().transpose();
+  const Eigen::MatrixXd Kmn = sf2 * (-0.5 * D.cwiseMax(0.0).array()).exp().matrix();
+  Eigen::MatrixXd Kj = Kmm;
+  Kj.diagonal().array() += 1e-8 * sf2;
+  llt_.compute(Kj);
+  Eigen::MatrixXd A = sn2 * Kmm + Kmn * Kmn.transpose();
+  A.diagonal().array() += 1e-10 * A.trace() / static_cast<double>(A.rows());
+  sor_.compute(A);
+  sor_ready_ = true;
 }
 
 ResidualPredictor::Result ResidualPredictor::operator()(const Vector7d& q) const {
@@ -244,7 +319,8 @@ ResidualPredictor::Result ResidualPredictor::operator()(const Vector7d& q) const
     const Eigen::RowVectorXd z = f.cwiseProduct(r_.inverse_length).transpose();
     const Eigen::VectorXd k =
         r_.signal_std_m * r_.signal_std_m * (-0.5 * (Z_.rowwise() - z).rowwise().squaredNorm().array()).exp().matrix();
-    const double var = r_.signal_std_m * r_.signal_std_m - k.dot(llt_.solve(k));
+    double var = r_.signal_std_m * r_.signal_std_m - k.dot(llt_.solve(k));
+    if (sor_ready_) var += r_.noise_std_m * r_.noise_std_m * k.dot(sor_.solve(k));
     out.sigma_m = std::sqrt(std::max(var, 0.0));
   }
   return out;

@@ -48,7 +48,7 @@ bool CompensatorParams::finalize(std::string* why) {
       settings.joint_fixed_point_iterations < 1 || settings.joint_fixed_point_iterations > 20 ||
       settings.residual_iterations_cold < 1 || settings.residual_iterations_cold > 20 ||
       settings.residual_iterations_warm < 1 || settings.residual_iterations_warm > 20 ||
-      !(settings.max_residual_m > 0) || settings.posture_ik.max_iterations < 1 ||
+      !(settings.max_residual_m > 0) || !(settings.posture_step_rad > 0) || settings.posture_ik.max_iterations < 1 ||
       settings.posture_ik.max_iterations > 1000) {
     return fail("compensator settings out of range");
   }
@@ -149,8 +149,24 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
     return refuse(p, w, CorrectionStatus::kUnreachable, q_out);
   }
   // The posture the uncorrected arm takes for this target (the calibration's posture family).
-  const IkResult posture = solve_position_ik(p.nominal, p.limits, target, w.warm ? w.q_nom : p.reference,
-                                             p.reference, s.posture_ik);
+  // Warm (the target moved a little since the last cycle): one Newton step of the same solver
+  // from the last posture, whose error is quadratic in the move (~1e-8 m for the 0.13 mm of a
+  // cycle); a larger step, a limit or a cold start: the full solve.
+  IkResult posture;
+  bool solved = false;
+  if (w.warm) {
+    const Vector7d dq = ik_step(p.nominal, target, w.q_nom, p.reference, s.posture_ik);
+    const Vector7d qn = w.q_nom + dq;
+    if (dq.cwiseAbs().maxCoeff() <= s.posture_step_rad && (qn.array() >= p.limits.lower_rad.array()).all() &&
+        (qn.array() <= p.limits.upper_rad.array()).all()) {
+      posture.status = IkStatus::kConverged;
+      posture.q_rad = qn;
+      solved = true;
+    }
+  }
+  if (!solved) {
+    posture = solve_position_ik(p.nominal, p.limits, target, w.warm ? w.q_nom : p.reference, p.reference, s.posture_ik);
+  }
   if (posture.status != IkStatus::kConverged) {
     w.warm = false;
     return refuse(p, w,

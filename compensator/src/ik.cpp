@@ -36,6 +36,33 @@ double reach_bound_m(const KinematicModel& model, Vector3d& shoulder_m) {
   return bound;
 }
 
+Vector7d ik_step(const KinematicModel& model, const Vector3d& target, const Vector7d& q, const Vector7d& qref,
+                 const IkSettings& s, double* error_m) noexcept {
+  Vector3d p;
+  Jacobian3x7 J;
+  model.position_and_jacobian(q, p, J);
+  const Vector3d e = target - p;
+  if (error_m) *error_m = e.norm();
+  const Matrix3d JJt = J * J.transpose();
+  // Damping only near a singularity. sigma_min^2 = lambda_min(J J^T) >= 4 det / trace^2
+  // (since lambda_mid * lambda_max <= (trace / 2)^2): when that cheap bound clears the
+  // threshold, no eigen-decomposition is needed.
+  double lambda2 = 0.0;
+  const double thr2 = s.singular_threshold * s.singular_threshold;
+  const double tr = JJt.trace();
+  if (4.0 * JJt.determinant() < thr2 * tr * tr) {
+    Eigen::SelfAdjointEigenSolver<Matrix3d> eig;
+    eig.computeDirect(JJt, Eigen::EigenvaluesOnly);
+    const double smin2 = std::max(eig.eigenvalues()[0], 0.0);
+    if (smin2 < thr2) lambda2 = s.damping * s.damping * (1.0 - smin2 / thr2);
+  }
+  const Eigen::LDLT<Matrix3d> ldlt(JJt + lambda2 * Matrix3d::Identity());
+  const Vector7d dq_task = J.transpose() * ldlt.solve(e);
+  const Vector7d v = s.nullspace_gain * (qref - q);
+  const Vector7d dq_null = v - J.transpose() * ldlt.solve(J * v);
+  return dq_task + dq_null;
+}
+
 IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
                            const Vector3d& target, const Vector7d& seed,
                            const Vector7d& reference, const IkSettings& s) {
@@ -58,34 +85,12 @@ IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limit
     return r;
   }
   const Vector7d qref = reference.cwiseMax(limits.lower_rad).cwiseMin(limits.upper_rad);
-  Vector3d p;
-  Jacobian3x7 J;
   double err = 0.0;
   double prev_err = std::numeric_limits<double>::infinity();
   int stall = 0;
   int it = 0;
   for (; it <= s.max_iterations; ++it) {
-    model.position_and_jacobian(q, p, J);
-    const Vector3d e = target - p;
-    err = e.norm();
-    const Matrix3d JJt = J * J.transpose();
-    // Damping only near a singularity. sigma_min^2 = lambda_min(J J^T) >= 4 det / trace^2
-    // (since lambda_mid * lambda_max <= (trace / 2)^2): when that cheap bound clears the
-    // threshold, no eigen-decomposition is needed.
-    double lambda2 = 0.0;
-    const double thr2 = s.singular_threshold * s.singular_threshold;
-    const double tr = JJt.trace();
-    if (4.0 * JJt.determinant() < thr2 * tr * tr) {
-      Eigen::SelfAdjointEigenSolver<Matrix3d> eig;
-      eig.computeDirect(JJt, Eigen::EigenvaluesOnly);
-      const double smin2 = std::max(eig.eigenvalues()[0], 0.0);
-      if (smin2 < thr2) lambda2 = s.damping * s.damping * (1.0 - smin2 / thr2);
-    }
-    const Eigen::LDLT<Matrix3d> ldlt(JJt + lambda2 * Matrix3d::Identity());
-    const Vector7d dq_task = J.transpose() * ldlt.solve(e);
-    const Vector7d v = s.nullspace_gain * (qref - q);
-    const Vector7d dq_null = v - J.transpose() * ldlt.solve(J * v);
-    Vector7d dq = dq_task + dq_null;
+    Vector7d dq = ik_step(model, target, q, qref, s, &err);
     const double step = dq.cwiseAbs().maxCoeff();
     if (err <= s.tolerance_m && step <= s.step_tolerance_rad) {
       r.status = IkStatus::kConverged;

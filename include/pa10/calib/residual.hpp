@@ -29,6 +29,9 @@ struct ResidualSettings {
   double outlier_factor = 6.0;         ///< poses with |residual| > factor x median: not fitted
   double initial_length_joint = 0.7;   ///< on sin/cos (unitless)
   double initial_length_position_m = 0.5;
+  /// Support poses the loop evaluates (at most kResidualMaxSupport): with more fitted poses, a
+  /// subset of regressors on this many inducing poses (farthest-point sampling).
+  int max_support = kResidualMaxSupport;
 };
 
 struct ResidualModel {
@@ -36,7 +39,8 @@ struct ResidualModel {
   Eigen::VectorXd inverse_length;  ///< per input (1 / length scale)
   double signal_std_m = 0;         ///< sf: prior standard deviation of the residual per axis
   double noise_std_m = 0;          ///< sn: what the model attributes to noise per axis
-  Eigen::MatrixXd support_q;       ///< N x 7 support poses [rad]
+  Eigen::MatrixXd support_q;       ///< N x 7 support poses [rad] (the loop's)
+  Eigen::MatrixXd data_q;          ///< all fitted poses when they are more than the support (else empty)
   Eigen::MatrixXd alpha;           ///< N x 3 weights times sf^2 [m]; empty: data region only
   double coverage_radius = 0;      ///< in length scales (ResidualField)
   int excluded = 0;                ///< poses left out as outliers
@@ -59,6 +63,10 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
 ResidualModel data_region(const std::vector<Measurement>& m, double length = 0.5,
                           double varying_threshold_rad = 1e-3);
 
+/// The largest distance [length scales] of a calibration pose to the nearest support pose other
+/// than itself: the coverage radius.
+double coverage_radius(const ResidualModel& r, const KinematicModel& model);
+
 /// The real-time form (throws pa10::Error if the model does not fit kResidualMaxSupport).
 ResidualField make_residual_field(const ResidualModel& r, const KinematicModel& model);
 
@@ -80,6 +88,8 @@ class ResidualPredictor {
   ResidualField field_;
   Eigen::MatrixXd Z_;  ///< scaled support inputs
   Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::LDLT<Eigen::MatrixXd> sor_;
+  bool sor_ready_ = false;
 };
 
 }  // namespace pa10::calib

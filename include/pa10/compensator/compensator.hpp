@@ -62,6 +62,8 @@ struct CompensatorSettings {
                         .singular_threshold = 1e-2,
                         .max_step_rad = 0.4,
                         .nullspace_gain = 1.0};
+  /// Warm cycles track the posture with one solver step when it moves less than this [rad].
+  double posture_step_rad = 1e-2;
   /// Residual-model fixed point X_r - r(q): evaluations of r per call, from a cold start and
   /// warm (r at the previous cycle's posture, which moves by far less than r's length scales).
   int residual_iterations_cold = 3;

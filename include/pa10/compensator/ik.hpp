@@ -44,6 +44,11 @@ struct JointLimits {
   Vector7d upper_rad;
 };
 
+/// One iteration of the solver below from q: dq = J+ e + (I - J+ J) gain (q_ref - q), e the
+/// position error (returned in *error_m, before the step). No limits applied.
+Vector7d ik_step(const KinematicModel& model, const Vector3d& target_m, const Vector7d& q, const Vector7d& reference,
+                 const IkSettings& settings, double* error_m = nullptr) noexcept;
+
 /// Solve model.position(q) = target (tracker frame, m) starting from `seed`.
 /// Joints are kept within `limits`. The seed is clamped into the limits first.
 IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,

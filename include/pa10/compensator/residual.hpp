@@ -24,7 +24,7 @@
 #include <cmath>
 
 #ifndef PA10_RESIDUAL_MAX_SUPPORT
-#define PA10_RESIDUAL_MAX_SUPPORT 512
+#define PA10_RESIDUAL_MAX_SUPPORT 256
 #endif
 
 namespace pa10 {
@@ -60,15 +60,19 @@ struct ResidualInputs {
 
 struct ResidualField {
   using Inputs = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kResidualMaxInputs, 1>;
-  using Support = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor,
+  /// The kernel runs in float (4 lanes per SSE register, Eigen's vectorised exp), column-major
+  /// so that each input is one contiguous pass over the support poses; squared distances are
+  /// summed from differences (no |a|^2 + |b|^2 - 2ab cancellation), the weights stay double.
+  /// Float's relative 6e-8 on distances of a few length scales changes r by well under 1 nm
+  /// (pa10_bench_compensator prints the largest difference to the double evaluation).
+  using Support = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
                                 kResidualMaxSupport, kResidualMaxInputs>;
-  using SupportVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kResidualMaxSupport, 1>;
+  using SupportVector = Eigen::Matrix<float, Eigen::Dynamic, 1, 0, kResidualMaxSupport, 1>;
   using Weights = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kResidualMaxSupport, 3>;
 
   ResidualInputs inputs;
   Inputs inverse_length;  ///< per input
   Support z;              ///< scaled support inputs, one row per support pose
-  SupportVector z_norm2;  ///< |z_i|^2
   Weights alpha;          ///< GP weights times the signal variance [m]; zero: coverage only
   bool has_mean = false;  ///< alpha is not all zero (a residual model, not only a data region)
   double coverage_radius = 0.0;  ///< distances above this are outside the data [length scales]
@@ -88,9 +92,8 @@ struct ResidualField {
     inverse_length = inv_len;
     z.resize(F.rows(), F.cols());
     for (Eigen::Index i = 0; i < F.rows(); ++i) {
-      for (Eigen::Index c = 0; c < F.cols(); ++c) z(i, c) = F(i, c) * inv_len[c];
+      for (Eigen::Index c = 0; c < F.cols(); ++c) z(i, c) = static_cast<float>(F(i, c) * inv_len[c]);
     }
-    z_norm2 = z.rowwise().squaredNorm();
     alpha = weights;
     has_mean = alpha.size() > 0 && alpha.cwiseAbs().maxCoeff() > 0;
     coverage_radius = radius > 0 ? radius : largest_neighbour_distance();
@@ -103,7 +106,7 @@ struct ResidualField {
     for (Eigen::Index i = 0; i < z.rows(); ++i) {
       double best = INFINITY;
       for (Eigen::Index k = 0; k < z.rows(); ++k) {
-        if (k != i) best = std::min(best, (z.row(i) - z.row(k)).squaredNorm());
+        if (k != i) best = std::min(best, static_cast<double>((z.row(i) - z.row(k)).squaredNorm()));
       }
       if (std::isfinite(best)) worst = std::max(worst, best);
     }
@@ -112,22 +115,8 @@ struct ResidualField {
 
   /// Residual r(q) [m] (zero without a mean) and the distance to the data [length scales].
   /// x_model: the calibrated model's position at q (an input when position_used).
-  Vector3d evaluate(const Vector7d& q, const Vector3d& x_model, double* distance = nullptr) const noexcept {
-    if (z.rows() == 0) {
-      if (distance) *distance = 0.0;
-      return Vector3d::Zero();
-    }
-    Inputs f(inverse_length.size());
-    inputs.features(q, x_model, f);
-    const Inputs s = f.cwiseProduct(inverse_length);
-    // |z - z_i|^2 = |z|^2 + |z_i|^2 - 2 z_i . z (one matrix-vector product).
-    SupportVector d2 = (z_norm2.array() + s.squaredNorm()).matrix() - 2.0 * (z * s);
-    d2 = d2.cwiseMax(0.0);
-    if (distance) *distance = std::sqrt(d2.minCoeff());
-    if (!has_mean) return Vector3d::Zero();
-    const SupportVector k = (-0.5 * d2.array()).exp().matrix();
-    return alpha.transpose() * k;
-  }
+  /// (compensator/src/residual.cpp, compiled with full vectorisation.)
+  Vector3d evaluate(const Vector7d& q, const Vector3d& x_model, double* distance = nullptr) const noexcept;
 };
 
 }  // namespace pa10
