@@ -152,17 +152,31 @@ FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement
   for (int i : free) r.identified.set(i);
   r.before = model_errors(model, m);
 
+  // A Gaussian prior on some parameters (MAP): one extra residual row each,
+  // prior_noise_m * (p - start) / prior_std, i.e. |r|^2 + sigma^2 sum ((p - p0) / s_p)^2.
+  std::vector<Eigen::Index> prior_cols;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (s.prior_std[free[k]] > 0) prior_cols.push_back(k);
+  }
+  const Eigen::Index total = rows + static_cast<Eigen::Index>(prior_cols.size());
   auto residuals = [&](const KinematicModel& km, Eigen::VectorXd& res) {
-    res.resize(rows);
+    res.resize(total);
     for (std::size_t i = 0; i < m.size(); ++i) res.segment<3>(3 * i) = km.position(m[i].q_rad) - m[i].p_tracker_m;
+    for (std::size_t k = 0; k < prior_cols.size(); ++k) {
+      const int pi = free[prior_cols[k]];
+      res[rows + static_cast<Eigen::Index>(k)] = s.prior_noise_m * (km.parameters()[pi] - start[pi]) / s.prior_std[pi];
+    }
   };
   auto jacobian = [&](const KinematicModel& km, Eigen::MatrixXd& Jr) {
-    Jr.resize(rows, n);
+    Jr.setZero(total, n);
     Vector3d p;
     ParamJacobian J;
     for (std::size_t i = 0; i < m.size(); ++i) {
       km.parameter_jacobian(m[i].q_rad, p, J);
       for (Eigen::Index k = 0; k < n; ++k) Jr.block<3, 1>(3 * i, k) = J.col(free[k]);
+    }
+    for (std::size_t k = 0; k < prior_cols.size(); ++k) {
+      Jr(rows + static_cast<Eigen::Index>(k), prior_cols[k]) = s.prior_noise_m / s.prior_std[free[prior_cols[k]]];
     }
   };
 
@@ -257,7 +271,16 @@ FitResult calibrate_geometric(const RobotDescription& robot, const std::vector<M
 
 FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measurement>& m,
                             const LmSettings& s) {
-  return fit_parameters(geometric.parameters, m, method1_mask(), s);
+  LmSettings ls = s;
+  if (s.nongeometric_prior_rad > 0) {
+    // The non-geometric terms are small physical effects (transmission error of a gear, the
+    // deflection of a joint under gravity): a prior of that size around zero keeps a weakly
+    // observed harmonic from taking hundreds of mrad to fit noise. Its weight is the geometric
+    // fit's residual per axis (what the data cannot explain geometrically).
+    for (int i = kNumGeometricParams; i < kNumParams; ++i) ls.prior_std[i] = s.nongeometric_prior_rad;
+    ls.prior_noise_m = std::max(geometric.after.rms_m / std::sqrt(3.0), 1e-9);
+  }
+  return fit_parameters(geometric.parameters, m, method1_mask(), ls);
 }
 
 ParamVector parameter_std(const KinematicModel& model, const std::vector<Measurement>& m, const ParamMask& identified,

@@ -69,6 +69,15 @@ struct LmSettings {
   /// Identifiability threshold: scaled singular values below this x sigma_max count as zero
   /// (their parameters are fixed; LM takes no step along such directions).
   double relative_threshold = 1e-3;
+  /// Gaussian prior (MAP) on the parameters with prior_std > 0, centred on the start values:
+  /// adds prior_noise_m * (p - p_start) / prior_std as residual rows.
+  ParamVector prior_std = ParamVector::Zero();
+  double prior_noise_m = 0.0;
+  /// Method I: 1-sigma prior of every non-geometric parameter around 0 [rad]; 0 = none.
+  /// 5 mrad: several times the transmission error of a harmonic drive (arc-minutes) and the
+  /// gravity deflection of a joint of this class (about 1-4 mrad), far below what fitting noise
+  /// through a weakly observed harmonic produces (hundreds of mrad on real data).
+  double nongeometric_prior_rad = 5e-3;
 };
 
 struct FitResult {
