@@ -204,6 +204,28 @@ int main(int argc, char** argv) {
       return 0.0;
     });
   };
+  // The float kernel against a double evaluation of the same mean, over the circle's postures.
+  double res_float_vs_double = 0;
+  {
+    const calib::ResidualModel& rm = *rcal_max.residual;
+    const KinematicModel& km = rparams_max->model;
+    const Eigen::Index n = rm.support_q.rows(), d = rm.inverse_length.size();
+    Eigen::MatrixXd Zs(n, d);
+    Eigen::VectorXd f(d);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Vector7d qi = rm.support_q.row(i).transpose();
+      rm.inputs.features(qi, km.position(qi), f);
+      Zs.row(i) = f.cwiseProduct(rm.inverse_length).transpose();
+    }
+    for (const auto& qq : qs) {
+      rm.inputs.features(qq, km.position(qq), f);
+      const Eigen::RowVectorXd z = f.cwiseProduct(rm.inverse_length).transpose();
+      const Eigen::VectorXd k = (-0.5 * (Zs.rowwise() - z).rowwise().squaredNorm().array()).exp().matrix();
+      const Vector3d exact = rm.alpha.transpose() * k;
+      res_float_vs_double =
+          std::max(res_float_vs_double, (exact - rparams_max->residual.evaluate(qq, km.position(qq))).norm());
+    }
+  }
   const Row res_eval = eval_row(*rparams);
   const Row res_eval_max = eval_row(*rparams_max);
   const double speedup = kdl_warm.t.median / warm.t.median;
@@ -216,12 +238,13 @@ int main(int argc, char** argv) {
         "\"mlp_median_us\":%.4f,\"mlp_double_median_us\":%.4f,\"mlp_scalar_tanh_median_us\":%.4f,\"fk_median_us\":%.4f,"
         "\"residual_support\":%d,\"residual_median_us\":%.4f,\"residual_p99_us\":%.4f,\"residual_max_us\":%.4f,"
         "\"residual_allocations_per_cycle\":%.4f,\"residual_max_support\":%d,\"residual_max_support_median_us\":%.4f,"
-        "\"residual_max_support_p99_us\":%.4f,\"residual_eval_median_us\":%.4f,\"residual_eval_max_support_median_us\":%.4f}\n",
+        "\"residual_max_support_p99_us\":%.4f,\"residual_eval_median_us\":%.4f,\"residual_eval_max_support_median_us\":%.4f,"
+        "\"residual_float_vs_double_m\":%.3e}\n",
         warm.t.median, warm.t.p99, warm.t.max, warm.allocs_per_call, warm.iterations, cold.t.median,
         kdl_warm.t.median, kdl_warm.t.p99, kdl_warm.allocs_per_call, kdl_cold.t.median, speedup, mlp.t.median,
         mlp_d.t.median, mlp_scalar.t.median, fk.t.median, rparams->residual.support(), res_warm.t.median,
         res_warm.t.p99, res_warm.t.max, res_warm.allocs_per_call, rparams_max->residual.support(),
-        res_warm_max.t.median, res_warm_max.t.p99, res_eval.t.median, res_eval_max.t.median);
+        res_warm_max.t.median, res_warm_max.t.p99, res_eval.t.median, res_eval_max.t.median, res_float_vs_double);
     return 0;
   }
   std::printf("pa10cal compensator benchmark: Method II calibration of the default twin, Trial 1 circle\n");
@@ -250,5 +273,7 @@ int main(int argc, char** argv) {
   row(label, res_eval);
   std::snprintf(label, sizeof label, "(f) residual model alone (%d poses)", rparams_max->residual.support());
   row(label, res_eval_max);
+  std::printf("float vs double residual model: max difference %.2e m over the circle (%d poses)\n", res_float_vs_double,
+              rparams_max->residual.support());
   return 0;
 }

@@ -63,8 +63,10 @@ struct ResidualField {
   /// The kernel runs in float (4 lanes per SSE register, Eigen's vectorised exp), column-major
   /// so that each input is one contiguous pass over the support poses; squared distances are
   /// summed from differences (no |a|^2 + |b|^2 - 2ab cancellation), the weights stay double.
-  /// Float's relative 6e-8 on distances of a few length scales changes r by well under 1 nm
-  /// (pa10_bench_compensator prints the largest difference to the double evaluation).
+  /// Float's relative 6e-8 on the kernel values, times weights that can be much larger than r,
+  /// moves r by up to 0.2 um in the benchmark's 256-pose case (pa10_bench_compensator prints the
+  /// largest difference to the double evaluation): below the loop's 1 um and the tracker's
+  /// ~10 um, and 2x faster.
   using Support = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
                                 kResidualMaxSupport, kResidualMaxInputs>;
   using SupportVector = Eigen::Matrix<float, Eigen::Dynamic, 1, 0, kResidualMaxSupport, 1>;
