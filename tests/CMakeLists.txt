@@ -165,6 +165,10 @@ target_include_directories(pa10_urdf_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${
 target_link_libraries(pa10_urdf_tests PRIVATE pa10_catch_main pa10::calib pa10::vcan ${PA10_KDL_PARSER_LIB} ${orocos_kdl_LIBRARIES})
 target_compile_definitions(pa10_urdf_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(pa10_urdf_tests TEST_PREFIX "urdf: " EXTRA_ARGS -w NoTests)
+add_test(NAME "cli: the report page renders in headless Chromium, every image loads, headline and tables present"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_page.sh $<TARGET_FILE:pa10cal>)
+set_tests_properties("cli: the report page renders in headless Chromium, every image loads, headline and tables present"
+  PROPERTIES TIMEOUT 300)
 add_test(NAME "cli: export-urdf writes a URDF check_urdf accepts, names bad input"
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/export_urdf.sh $<TARGET_FILE:pa10cal> ${PA10_GEN}/calibration_nn.json)
 set_tests_properties("cli: export-urdf writes a URDF check_urdf accepts, names bad input" PROPERTIES TIMEOUT 60)

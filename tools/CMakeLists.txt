@@ -8,7 +8,7 @@ target_include_directories(pa10_runtime PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURC
 target_link_libraries(pa10_runtime PUBLIC pa10::drivers pa10::compensator pa10::calib PRIVATE pa10::options)
 
 # pa10cal's embedded default, the experiments, the soak (these link the emulators and the twin).
-add_library(pa10_experiment STATIC experiment.cpp embedded.cpp soak.cpp)
+add_library(pa10_experiment STATIC experiment.cpp report.cpp embedded.cpp soak.cpp)
 target_include_directories(pa10_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pa10_experiment PUBLIC pa10::runtime pa10::calib pa10::vcan pa10::drivers CLI11::CLI11 PRIVATE pa10::options)
 

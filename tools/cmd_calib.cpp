@@ -1,6 +1,7 @@
 // pa10cal simulate / calibrate / predict / correct / export-header / experiment.
 #include "commands.hpp"
 #include "experiment.hpp"
+#include "report.hpp"
 #include "pa10/calib/csv.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/robot_io.hpp"
@@ -32,7 +33,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
   struct Opts {
     std::string twin = shipped_twin(), robot = shipped_robot("pa10-7c"), joints, measurements, out = "-",
                 method = "auto", input = "position", calibration, targets, out_dir = "experiment";
-    unsigned seed = 1, cv_seed = 1;
+    unsigned seed = 1, cv_seed = 1, twin_seed = 0;
     int cv_folds = 5;
     std::string loss = "tip";
     int residual_support = kResidualMaxSupport;
@@ -270,23 +271,37 @@ void add_calib_commands(CLI::App& app, Action& run) {
       "experiment",
       "The paper's experiment on the digital twin: teaching grid (5x5x4) measured, all methods calibrated, "
       "Trials 1-3 (circles) executed with each method's compensation and measured; prints the Table II "
-      "equivalent and writes Fig. 10 (gnuplot) into --out-dir.");
+      "equivalent and writes Fig. 10 (gnuplot) and the report page (index.html) into --out-dir.");
   ex->add_option("--twin", o->twin, "Twin file")->capture_default_str();
   ex->add_option("--seed", o->seed, "Seed of noise and network")->capture_default_str();
   ex->add_option("--network-input", o->input, "position | joints")
       ->check(CLI::IsMember({"position", "joints"}))
       ->capture_default_str();
-  ex->add_option("--out-dir", o->out_dir, "Folder for the plot and its data")->capture_default_str();
+  ex->add_option("--out-dir", o->out_dir, "Folder for the report, the plot and its data")->capture_default_str();
+  ex->add_option("--twin-seed", o->twin_seed, "Replace the twin file's seed (other error draws, same magnitudes); 0: keep")
+      ->capture_default_str();
   ex->callback([o, &run] {
     run = [o] {
       ExperimentOptions eo;
       eo.twin_path = o->twin;
       eo.seed = o->seed;
       eo.network_input = o->input;
+      eo.twin_seed = o->twin_seed;
       const auto r = run_experiment(eo);
       std::printf("%s", format_table(r).c_str());
       const std::string png = write_fig10(r, o->out_dir);
       std::printf("Fig. 10: %s\n", png.empty() ? (o->out_dir + "/fig10_trial1.csv (gnuplot missing)").c_str() : png.c_str());
+      ReportInput ri;
+      ri.title = "pa10cal experiment: the paper's Table II on the digital twin";
+      ri.setup = "The teaching grid (5 x 5 x 4, 100 poses) measured on the twin (" + o->twin +
+                 (o->twin_seed ? ", seed " + std::to_string(o->twin_seed) : std::string()) +
+                 "); every method calibrated on it; each method's compensation executed on the twin along the full Trial "
+                 "circles (100 points each) and measured.";
+      ri.experiment = &r;
+      ri.shipped_label = "auto";
+      if (!png.empty()) ri.figures = {{"fig10_trial1.png", "Fig. 10: position error along the Trial 1 circle (log scale)."}};
+      ri.data_files = {"fig10_trial1.csv"};
+      std::printf("report: %s\n", write_report(ri, o->out_dir).c_str());
       return 0;
     };
   });

@@ -3,6 +3,7 @@
 #include "commands.hpp"
 #include "embedded.hpp"
 #include "experiment.hpp"
+#include "report.hpp"
 #include "pa10/runtime/rt_loop.hpp"
 #include "soak.hpp"
 #include "pa10/calib/pipeline.hpp"
@@ -199,13 +200,20 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       }();
       if (grid.interrupted) return 130;
       std::printf("demo: %d points measured in %.1f s -> %s\n", grid.measured, grid.seconds, grid_csv.c_str());
-      std::printf("demo: 2/3 calibration: geometric, Method I, Method II network\n");
+      std::printf("demo: 2/3 calibration: geometric, Method I, Method II network, residual model; 5-fold cross-validation\n");
       std::vector<calib::Calibration> cals{calib::nominal_calibration(robot, grid.rows)};
-      for (const char* m : {"geometric", "method1", "nn"}) {
+      for (const char* m : {"geometric", "method1", "nn", "residual"}) {
         calib::CalibrateOptions co;
         co.method = m;
         cals.push_back(calib::calibrate(robot, grid.rows, co));
-        calib::save_calibration(o->report + "/calibration_" + m + ".json", cals.back());
+      }
+      // What --method auto would ship: the cross-validation of every method on the grid.
+      calib::CrossValidation cv = calib::cross_validate(robot, grid.rows, calib::CalibrateOptions{}, calib::calibration_methods());
+      calib::decide_shipped(cv);
+      std::printf("demo: cross-validation ships %s (%s)\n", cv.shipped.c_str(), cv.reason.c_str());
+      for (auto& cal : cals) {
+        if (cal.method == cv.shipped) cal.fit.cross_validation = cv;
+        if (cal.method != "nominal") calib::save_calibration(o->report + "/calibration_" + cal.method + ".json", cal);
       }
       std::printf("demo: 3/3 trials on the emulated arm, commands from each method's compensator\n");
       ExperimentResult er;
@@ -221,6 +229,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       er.unidentifiable_geometric = g.unidentifiable;
       er.geometric_seconds = g.seconds;
       er.network_seconds = calib::find_method(cals, "nn").fit.network->seconds;
+      std::vector<ReportRtRow> report_rt;
       for (int trial = 1; trial <= 3; ++trial) {
         const auto targets = calib::transform(T, calib::trial_circle_base(trial));
         for (const auto& cal : cals) {
@@ -259,6 +268,20 @@ void add_campaign_commands(CLI::App& app, Action& run) {
           te.mean_m = st.mean_m;
           te.max_m = st.max_m;
           rt_stats.push_back({trial, cal.method, r});
+          ReportRtRow rr;
+          rr.trial = trial;
+          rr.method = cal.method;
+          rr.cycles = r.cycles;
+          rr.overruns = r.overruns;
+          rr.missed_feedback = r.missed_feedback;
+          rr.refused = r.refused;
+          rr.period_p99_us = r.period_us.p99;
+          rr.period_max_us = r.period_us.max;
+          rr.comp_median_us = r.compensator_us.median;
+          rr.comp_p99_us = r.compensator_us.p99;
+          rr.comp_max_us = r.compensator_us.max;
+          rr.completed = r.completed;
+          report_rt.push_back(rr);
           er.trials.push_back(te);
         }
         std::printf("demo: trial %d done\n", trial);
@@ -305,16 +328,27 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       }
       if (std::system(("gnuplot '" + o->report + "/hist.gp' 2>/dev/null").c_str()) != 0) std::fprintf(stderr, "demo: gnuplot failed\n");
       {
-        std::ofstream html(o->report + "/index.html");
-        html << "<!doctype html><html><head><meta charset='utf-8'><title>pa10cal demo report</title></head><body>\n"
-             << "<h1>pa10cal demo: PA10-7C digital twin, CAN " << c.run.can << ", emulated SMART310</h1>\n<pre>" << format_table(er) << "</pre>\n"
-             << "<h2>Fig. 10: error along the Trial 1 circle</h2><img src='fig10_trial1.png'>\n"
-             << "<h2>Error histograms, Trial 1</h2><img src='histogram_trial1.png'>\n"
-             << "<h2>Real-time loop</h2><pre>" << rt_table << "</pre><p>Per-cycle logs: trial*_*_cycles.csv.</p>\n"
-             << "<h2>OI vs error (Fig. 12) and the GA's 8 points (Fig. 13)</h2><pre>" << sel_table << "</pre>\n"
-             << "<img src='fig12.png'> <img src='fig13.png'>\n"
-             << "<p>k = 12 and 15: <code>pa10cal select-experiment</code>.</p>\n"
-             << "<p>Data: grid_measurements.csv, trial*_*.csv, calibration_*.json.</p></body></html>\n";
+        ReportInput ri;
+        ri.title = "pa10cal demo: PA10-7C digital twin";
+        ri.setup = "A measurement campaign on the paper's 100 teaching points (5 x 5 x 4 grid) through the PA10 driver "
+                   "(controller emulator on CAN " + c.run.can + ") and the emulated SMART310 laser tracker; every method "
+                   "calibrated on them; Trials 1-3 (circles) executed by the real-time loop with each method's compensation, "
+                   "measured by the tracker at every 4th of the 100 circle points (25 poses per trial and method).";
+        ri.experiment = &er;
+        ri.shipped_label = cv.shipped;
+        ri.rt = report_rt;
+        ri.rt_note = simulated ? "Simulated time: the 2 ms periods are exact by construction; the compensator times are "
+                                 "measured on the real clock."
+                               : "This machine is not a real-time one: periods are what it delivered.";
+        ri.selection = &sel;
+        ri.figures = {{"fig10_trial1.png", "Fig. 10: position error along the Trial 1 circle for each method (log scale)."},
+                      {"histogram_trial1.png", "Trial 1 error histograms, geometric, Method I and the network."},
+                      {"fig12.png", "Fig. 12: observability O1 of 8-point sets against the Trial 1 error of a geometric "
+                                    "calibration from them (random sets, the GA's stages, the grid)."},
+                      {"fig13.png", "Fig. 13: the GA's 8 measuring points in the workspace."}};
+        ri.data_files = {"grid_measurements.csv", "calibration_geometric.json", "calibration_method1.json",
+                         "calibration_nn.json", "calibration_residual.json", "fig10_trial1.csv"};
+        write_report(ri, o->report);
       }
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::printf("demo: report in %s/index.html (%.0f s)%s\n", o->report.c_str(), secs, png.empty() ? " (gnuplot missing: no plots)" : "");

@@ -87,7 +87,19 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
   for (const auto& r : cv.rows) {
     if (r.method == "geometric" && !r.error.empty()) throw Error("cross-validation: geometric: " + r.error);
   }
-  // The richest method that beats geometric by more than the paired standard error, else
+  decide_shipped(cv);
+  if (o.progress) o.progress("auto: ships " + cv.shipped + ": " + cv.reason);
+  CalibrateOptions final_o = o;
+  final_o.method = cv.shipped;
+  Calibration c = calibrate(robot, m, final_o);
+  c.fit.cross_validation = cv;
+  return c;
+}
+
+}  // namespace
+
+void decide_shipped(CrossValidation& cv) {
+  // The best method that beats geometric by more than the paired standard error, else
   // geometric: a smaller mean that is within the noise of the folds is not a reason to ship a
   // model that can extrapolate worse.
   const CvRow* best = nullptr;
@@ -105,18 +117,10 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
   } else {
     cv.shipped = "geometric";
     std::snprintf(why, sizeof why, "no method beats geometric (CV mean %.3f mm) by more than its paired standard error",
-                  geo->mean_mm);
+                  geo ? geo->mean_mm : 0.0);
   }
   cv.reason = why;
-  if (o.progress) o.progress("auto: ships " + cv.shipped + ": " + cv.reason);
-  CalibrateOptions final_o = o;
-  final_o.method = cv.shipped;
-  Calibration c = calibrate(robot, m, final_o);
-  c.fit.cross_validation = cv;
-  return c;
 }
-
-}  // namespace
 
 Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& all,
                       const CalibrateOptions& o) {

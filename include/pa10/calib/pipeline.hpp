@@ -46,6 +46,10 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
                                const CalibrateOptions& o, const std::vector<std::string>& methods,
                                std::vector<std::vector<double>>* errors = nullptr);
 
+/// The rule of `auto`: sets cv.shipped and cv.reason (the lowest mean among the methods that beat
+/// geometric by more than their paired standard error; else geometric).
+void decide_shipped(CrossValidation& cv);
+
 /// Positions the calibrated model (with the residual model, when there is one) expects [m].
 Vector3d predict(const CompensatorParams& p, const Vector7d& q);
 

@@ -1,0 +1,228 @@
+#include "report.hpp"
+
+#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/compensator/errors.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace pa10::tools {
+namespace {
+
+std::string esc(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '\'': o += "&#39;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string num(double v, int decimals = 3) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", decimals, v);
+  return b;
+}
+
+std::string method_name(const std::string& m) {
+  if (m == "nominal") return "nominal (registered)";
+  if (m == "geometric") return "geometric (37 parameters)";
+  if (m == "method1") return "Method I (68 parameters)";
+  if (m == "nn") return "Method II (network)";
+  if (m == "residual") return "residual model (GP)";
+  return m;
+}
+
+struct Stats {
+  double mean = 0, p95 = 0, max = 0;
+  std::size_t n = 0;
+};
+Stats stats(std::vector<double> e) {
+  Stats s;
+  if (e.empty()) return s;
+  std::sort(e.begin(), e.end());
+  double sum = 0;
+  for (double x : e) sum += x;
+  s.n = e.size();
+  s.mean = sum / static_cast<double>(e.size());
+  s.p95 = percentile_sorted(e, 0.95);
+  s.max = e.back();
+  return s;
+}
+
+/// Every verification error of a row label over the trials.
+std::vector<double> all_errors(const ExperimentResult& r, const std::string& label) {
+  std::vector<double> e;
+  for (const auto& t : r.trials) {
+    if (t.method == label) e.insert(e.end(), t.errors_m.begin(), t.errors_m.end());
+  }
+  return e;
+}
+
+const calib::Calibration* calibration_of(const ExperimentResult& r, const std::string& label) {
+  for (std::size_t i = 0; i < r.calibrations.size(); ++i) {
+    const std::string l = i < r.labels.size() ? r.labels[i] : r.calibrations[i].method;
+    if (l == label) return &r.calibrations[i];
+  }
+  return nullptr;
+}
+
+std::vector<std::string> row_labels(const ExperimentResult& r) {
+  std::vector<std::string> out;
+  for (const auto& t : r.trials) {
+    if (std::find(out.begin(), out.end(), t.method) == out.end()) out.push_back(t.method);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string report_html(const ReportInput& in) {
+  if (!in.experiment) throw Error("report: no trial results");
+  const ExperimentResult& r = *in.experiment;
+  std::ostringstream h;
+  h << "<!doctype html>\n<html lang='en'><head><meta charset='utf-8'><title>" << esc(in.title) << "</title>\n"
+    << "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
+       "table{border-collapse:collapse;margin:0.5em 0 1.5em}th,td{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+       "th:first-child,td:first-child{text-align:left}th{background:#eee}.headline{font-size:1.3em;background:#f4f8ff;"
+       "border:1px solid #9ab;padding:0.6em 1em}figure{margin:1em 0}figcaption{font-size:0.9em;color:#444}"
+       "img{max-width:100%}.small{font-size:0.85em;color:#555}</style></head>\n<body>\n";
+  h << "<h1>" << esc(in.title) << "</h1>\n<p>" << esc(in.setup) << "</p>\n";
+  // Headline: nominal -> shipped, over every verification pose of the trials.
+  const Stats nom = stats(all_errors(r, "nominal"));
+  const std::string shipped = in.shipped_label.empty() ? row_labels(r).back() : in.shipped_label;
+  const Stats shp = stats(all_errors(r, shipped));
+  const calib::Calibration* sc = calibration_of(r, shipped);
+  const std::string shipped_method = sc ? sc->method : shipped;
+  h << "<div class='headline' id='headline'><table id='headline-table'>\n"
+    << "<tr><th>positioning error at the " << shp.n << " verification poses</th><th>mean</th><th>p95</th><th>max</th></tr>\n"
+    << "<tr><td>nominal (registered)</td><td>" << num(nom.mean * 1e3) << " mm</td><td>" << num(nom.p95 * 1e3)
+    << " mm</td><td>" << num(nom.max * 1e3) << " mm</td></tr>\n"
+    << "<tr><td><b>shipped: " << esc(method_name(shipped_method)) << (shipped == "auto" ? ", chosen by cross-validation" : "")
+    << "</b></td><td><b>" << num(shp.mean * 1e3) << " mm</b></td><td>" << num(shp.p95 * 1e3) << " mm</td><td>"
+    << num(shp.max * 1e3) << " mm</td></tr>\n</table>";
+  if (nom.mean > 0 && shp.mean > 0) h << "<p>" << num(nom.mean / shp.mean, 0) << "x more accurate than the registered nominal model.</p>";
+  h << "</div>\n";
+  // Methods x trials.
+  h << "<h2>Every method, every trial</h2>\n<table id='trials'><tr><th>method</th>";
+  int trials = 0;
+  for (const auto& t : r.trials) trials = std::max(trials, t.trial);
+  for (int t = 1; t <= trials; ++t) h << "<th>Trial " << t << " mean</th><th>Trial " << t << " max</th>";
+  h << "<th>refused</th></tr>\n";
+  for (const auto& label : row_labels(r)) {
+    const calib::Calibration* c = calibration_of(r, label);
+    std::string name = method_name(label);
+    if (label == "auto" && c) name = "auto (ships " + method_name(c->method) + ")";
+    h << "<tr><td>" << esc(name) << "</td>";
+    int refused = 0;
+    for (int t = 1; t <= trials; ++t) {
+      const auto& e = r.at(label, t);
+      refused += e.refused;
+      h << "<td>" << num(e.mean_m * 1e3) << " mm</td><td>" << num(e.max_m * 1e3) << " mm</td>";
+    }
+    h << "<td>" << refused << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  // Cross-validation (the shipped calibration's).
+  if (sc && sc->fit.cross_validation && !sc->fit.cross_validation->rows.empty()) {
+    const auto& cv = *sc->fit.cross_validation;
+    h << "<h2>Cross-validation of the calibration</h2>\n<p>" << cv.folds << "-fold, " << cv.poses
+      << " poses, seed " << cv.seed << ": errors of the left-out poses; the paired difference is to geometric on the "
+      << "same poses. Shipped: <b>" << esc(method_name(cv.shipped)) << "</b> (" << esc(cv.reason) << ").</p>\n"
+      << "<table id='cv'><tr><th>method</th><th>mean</th><th>&plusmn; se</th><th>median</th><th>p95</th><th>max</th>"
+         "<th>vs geometric</th><th>&plusmn; se</th></tr>\n";
+    for (const auto& row : cv.rows) {
+      if (!row.error.empty()) {
+        h << "<tr><td>" << esc(method_name(row.method)) << "</td><td colspan='7'>left out: " << esc(row.error) << "</td></tr>\n";
+        continue;
+      }
+      h << "<tr><td>" << esc(method_name(row.method)) << "</td><td>" << num(row.mean_mm) << " mm</td><td>" << num(row.se_mm)
+        << "</td><td>" << num(row.median_mm) << "</td><td>" << num(row.p95_mm) << "</td><td>" << num(row.max_mm) << "</td><td>"
+        << num(row.paired_diff_mm) << "</td><td>" << num(row.paired_se_mm) << "</td></tr>\n";
+    }
+    h << "</table>\n";
+  }
+  // Parameters of the shipped calibration.
+  if (sc) {
+    h << "<h2>Parameters of the shipped calibration</h2>\n<p class='small'>Value and 1-sigma standard deviation "
+         "(residual variance times the scaled covariance); parameters not identified are fixed at their nominal value. "
+         "Frames and the parameter layout: docs/frames.md, docs/calibration.md.</p>\n"
+      << "<table id='parameters'><tr><th>parameter</th><th>value</th><th>&sigma;</th><th>unit</th><th>identified</th></tr>\n";
+    const auto& t = parameter_table();
+    const int n = sc->method == "method1" ? kNumParams : kNumGeometricParams;
+    for (int i = 0; i < n; ++i) {
+      const bool m = t[i].unit == ParamUnit::kMetre;
+      const double scale = 1e3;  // mm and mrad
+      const char* unit = m ? "mm" : "mrad";
+      h << "<tr><td>" << esc(t[i].name) << "</td><td>" << num(sc->parameters[i] * scale, 4) << "</td><td>"
+        << (sc->identified.test(i) ? num(sc->parameter_std[i] * scale, 4) : std::string("&ndash;")) << "</td><td>" << unit
+        << "</td><td>" << (sc->identified.test(i) ? "yes" : "no") << "</td></tr>\n";
+    }
+    h << "</table>\n";
+    if (sc->fit.residual) {
+      const auto& rs = *sc->fit.residual;
+      h << "<p>Residual model: " << rs.inputs << " inputs, " << rs.support << " support poses (" << rs.excluded
+        << " left out as gross errors), signal " << num(rs.signal_std_mm) << " mm, noise " << num(rs.noise_std_mm)
+        << " mm per axis (docs/residual-model.md).</p>\n";
+    }
+  }
+  // Real-time loop.
+  if (!in.rt.empty()) {
+    h << "<h2>The real-time loop during the trials</h2>\n<p>" << esc(in.rt_note) << "</p>\n"
+      << "<table id='rt'><tr><th>trial</th><th>method</th><th>cycles</th><th>period p99</th><th>period max</th>"
+         "<th>overruns</th><th>missed feedback</th><th>refused</th><th>compensator median</th><th>p99</th><th>max</th></tr>\n";
+    for (const auto& x : in.rt) {
+      h << "<tr><td>" << x.trial << "</td><td>" << esc(method_name(x.method)) << (x.completed ? "" : " (aborted)") << "</td><td>"
+        << x.cycles << "</td><td>" << num(x.period_p99_us, 0) << " &micro;s</td><td>" << num(x.period_max_us, 0)
+        << " &micro;s</td><td>" << x.overruns << "</td><td>" << x.missed_feedback << "</td><td>" << x.refused << "</td><td>"
+        << num(x.comp_median_us, 2) << " &micro;s</td><td>" << num(x.comp_p99_us, 2) << " &micro;s</td><td>"
+        << num(x.comp_max_us, 2) << " &micro;s</td></tr>\n";
+    }
+    h << "</table>\n";
+  }
+  // Point selection.
+  if (in.selection) {
+    h << "<h2>Choosing measuring points (Fig. 12)</h2>\n<p>Observability index O1 of point sets and the Trial 1 error "
+         "of a geometric calibration from them, on the digital twin.</p>\n<table id='selection'><tr><th>points</th>"
+         "<th>set</th><th>O1</th><th>Trial 1 mean</th></tr>\n";
+    for (const auto& row : in.selection->rows) {
+      h << "<tr><td>" << row.k << "</td><td>" << esc(row.stage) << "</td><td>" << num(row.oi) << "</td><td>"
+        << (row.error_mean_m < 0 ? std::string("failed") : num(row.error_mean_m * 1e3) + " mm") << "</td></tr>\n";
+    }
+    h << "</table>\n";
+  }
+  for (const auto& f : in.figures) {
+    h << "<figure><img src='" << esc(f.file) << "' alt='" << esc(f.caption) << "'><figcaption>" << esc(f.caption)
+      << "</figcaption></figure>\n";
+  }
+  if (!in.data_files.empty()) {
+    h << "<h2>Data</h2><ul>";
+    for (const auto& d : in.data_files) h << "<li><a href='" << esc(d) << "'>" << esc(d) << "</a></li>";
+    h << "</ul>\n";
+  }
+  // The page checks its own images once loaded (the test reads this from the rendered DOM).
+  h << "<script>window.addEventListener('load',function(){var b=0,n=0;document.querySelectorAll('img').forEach("
+       "function(i){n++;if(!i.complete||i.naturalWidth===0)b++;});document.body.setAttribute('data-images',n);"
+       "document.body.setAttribute('data-broken-images',b);});</script>\n</body></html>\n";
+  return h.str();
+}
+
+std::string write_report(const ReportInput& in, const std::string& dir) {
+  const std::string path = dir + "/index.html";
+  std::ofstream f(path);
+  if (!f) throw FileError(path, 0, "", "cannot write the report");
+  f << report_html(in);
+  if (!f) throw FileError(path, 0, "", "write failed");
+  return path;
+}
+
+}  // namespace pa10::tools

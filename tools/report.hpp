@@ -1,0 +1,44 @@
+#pragma once
+// The report page (index.html, one self-contained folder with relative links): the headline
+// first, then real HTML tables (methods x trials, the shipped calibration's parameters with
+// value, unit, sigma and identified flag, the cross-validation table, the real-time loop's
+// statistics, the point-selection table) and the figures with captions. Written by `pa10cal
+// demo` and `pa10cal experiment`.
+#include "experiment.hpp"
+
+#include <string>
+#include <vector>
+
+namespace pa10::tools {
+
+struct ReportRtRow {
+  int trial = 0;
+  std::string method;
+  long cycles = 0, overruns = 0, missed_feedback = 0, refused = 0;
+  double period_p99_us = 0, period_max_us = 0, comp_median_us = 0, comp_p99_us = 0, comp_max_us = 0;
+  bool completed = true;
+};
+
+struct ReportFigure {
+  std::string file;     ///< relative to the report folder
+  std::string caption;
+};
+
+struct ReportInput {
+  std::string title;             ///< e.g. "pa10cal demo: PA10-7C digital twin"
+  std::string setup;             ///< one paragraph: what was measured, how
+  const ExperimentResult* experiment = nullptr;  ///< methods x trials (labels, calibrations)
+  std::string shipped_label;     ///< the row the headline reports ("auto", or a method)
+  std::vector<ReportRtRow> rt;   ///< optional
+  std::string rt_note;           ///< what the real-time numbers mean here
+  const SelectionExperimentResult* selection = nullptr;  ///< optional
+  std::vector<ReportFigure> figures;
+  std::vector<std::string> data_files;  ///< listed at the end (relative)
+};
+
+/// The page as HTML text.
+std::string report_html(const ReportInput& in);
+/// Write `dir/index.html`; returns its path.
+std::string write_report(const ReportInput& in, const std::string& dir);
+
+}  // namespace pa10::tools
