@@ -169,6 +169,10 @@ add_test(NAME "cli: the report page renders in headless Chromium, every image lo
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_page.sh $<TARGET_FILE:pa10cal>)
 set_tests_properties("cli: the report page renders in headless Chromium, every image loads, headline and tables present"
   PROPERTIES TIMEOUT 300)
+add_test(NAME "cli: calibrate auto prints and stores the CV table, predict sigma and coverage, correct coverage, errors named"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/accuracy_cli.sh $<TARGET_FILE:pa10cal> ${PA10_GEN})
+set_tests_properties("cli: calibrate auto prints and stores the CV table, predict sigma and coverage, correct coverage, errors named"
+  PROPERTIES TIMEOUT 300)
 add_test(NAME "cli: export-urdf writes a URDF check_urdf accepts, names bad input"
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/export_urdf.sh $<TARGET_FILE:pa10cal> ${PA10_GEN}/calibration_nn.json)
 set_tests_properties("cli: export-urdf writes a URDF check_urdf accepts, names bad input" PROPERTIES TIMEOUT 60)
