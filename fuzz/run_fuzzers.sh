@@ -15,6 +15,7 @@ case "$name" in
   fuzz_can_frames) sources=("$src/drivers/src/pa10_driver.cpp" "$src/drivers/src/can_bus.cpp" "$src/drivers/src/clock.cpp"); libs=(-lpthread) ;;
   fuzz_csv_readers) sources=("$src/calib/src/csv.cpp" "$src/tools/runtime/program.cpp") ;;
   fuzz_calibration_json) sources=("$src/calib/src/calibration_file.cpp" "$src/calib/src/robot_io.cpp" "$src/calib/src/network.cpp"
+                                  "$src/calib/src/residual.cpp"
                                   "${compensator[@]}"); libs=(-lyaml-cpp) ;;
   fuzz_yaml_loaders) sources=("$src/calib/src/robot_io.cpp" "$src/vcan/src/twin_config.cpp" "${compensator[@]}"); libs=(-lyaml-cpp) ;;
   *) echo "fuzz: unknown harness $name" >&2; exit 2 ;;
