@@ -9,7 +9,7 @@ PACKAGES=(
   can-utils user-mode-linux kmod iproute2
   gnuplot-nox python3 python3-canmatrix
   clang libclang-rt-14-dev
-  chromium
+  chromium fonts-liberation
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
