@@ -13,6 +13,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <cstdio>
+
 #include <pthread.h>
 #include <sched.h>
 #include <sys/wait.h>
@@ -297,15 +299,19 @@ TEST_CASE("real-time policy: enforce refuses to start without SCHED_FIFO, ignore
   const pid_t pid = ::fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
-    if (::geteuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) ::_exit(3);
     std::atomic<bool> never{false};
     try {
+      // The arm (and the twin file it reads) before the privileges go: the source tree may sit in
+      // a directory only root can enter (a clean clone in a mktemp -d folder).
       tools::EmbeddedArm arm(robot, o.run, wall, false);
+      if (::geteuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) ::_exit(3);
       const auto r = runtime::run_program(params, program, arm.link(), o, never);
       ::_exit(r.realtime ? 4 : 1);  // ran: fine only if real time was really granted
     } catch (const Error& e) {
       const std::string w = e.what();
-      ::_exit(w.find("enforce") != std::string::npos && w.find("SCHED_FIFO") != std::string::npos ? 0 : 2);
+      const bool refused = w.find("enforce") != std::string::npos && w.find("SCHED_FIFO") != std::string::npos;
+      if (!refused) std::fprintf(stderr, "child: unexpected error: %s\n", w.c_str());
+      ::_exit(refused ? 0 : 2);
     }
   }
   int status = 0;
