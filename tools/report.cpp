@@ -1,5 +1,6 @@
 #include "report.hpp"
 
+#include "pa10/calib/markup.hpp"
 #include "pa10/compensator/bench_stats.hpp"
 #include "pa10/compensator/errors.hpp"
 
@@ -12,20 +13,7 @@
 namespace pa10::tools {
 namespace {
 
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '\'': o += "&#39;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
+using calib::xml_escape;
 
 std::string num(double v, int decimals = 3) {
   char b[64];
@@ -90,13 +78,13 @@ std::string report_html(const ReportInput& in) {
   if (!in.experiment) throw Error("report: no trial results");
   const ExperimentResult& r = *in.experiment;
   std::ostringstream h;
-  h << "<!doctype html>\n<html lang='en'><head><meta charset='utf-8'><title>" << esc(in.title) << "</title>\n"
+  h << "<!doctype html>\n<html lang='en'><head><meta charset='utf-8'><title>" << xml_escape(in.title) << "</title>\n"
     << "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
        "table{border-collapse:collapse;margin:0.5em 0 1.5em}th,td{border:1px solid #bbb;padding:3px 8px;text-align:right}"
        "th:first-child,td:first-child{text-align:left}th{background:#eee}.headline{font-size:1.3em;background:#f4f8ff;"
        "border:1px solid #9ab;padding:0.6em 1em}figure{margin:1em 0}figcaption{font-size:0.9em;color:#444}"
        "img{max-width:100%}.small{font-size:0.85em;color:#555}</style></head>\n<body>\n";
-  h << "<h1>" << esc(in.title) << "</h1>\n<p>" << esc(in.setup) << "</p>\n";
+  h << "<h1>" << xml_escape(in.title) << "</h1>\n<p>" << xml_escape(in.setup) << "</p>\n";
   // Headline: nominal -> shipped, over every verification pose of the trials.
   const Stats nom = stats(all_errors(r, "nominal"));
   const std::string shipped = in.shipped_label.empty() ? row_labels(r).back() : in.shipped_label;
@@ -107,7 +95,7 @@ std::string report_html(const ReportInput& in) {
     << "<tr><th>positioning error at the " << shp.n << " verification poses</th><th>mean</th><th>p95</th><th>max</th></tr>\n"
     << "<tr><td>nominal (registered)</td><td>" << num(nom.mean * 1e3) << " mm</td><td>" << num(nom.p95 * 1e3)
     << " mm</td><td>" << num(nom.max * 1e3) << " mm</td></tr>\n"
-    << "<tr><td><b>shipped: " << esc(method_name(shipped_method)) << (shipped == "auto" ? ", chosen by cross-validation" : "")
+    << "<tr><td><b>shipped: " << xml_escape(method_name(shipped_method)) << (shipped == "auto" ? ", chosen by cross-validation" : "")
     << "</b></td><td><b>" << num(shp.mean * 1e3) << " mm</b></td><td>" << num(shp.p95 * 1e3) << " mm</td><td>"
     << num(shp.max * 1e3) << " mm</td></tr>\n</table>";
   if (nom.mean > 0 && shp.mean > 0) h << "<p>" << num(nom.mean / shp.mean, 0) << "x more accurate than the registered nominal model.</p>";
@@ -122,7 +110,7 @@ std::string report_html(const ReportInput& in) {
     const calib::Calibration* c = calibration_of(r, label);
     std::string name = method_name(label);
     if (label == "auto" && c) name = "auto (ships " + method_name(c->method) + ")";
-    h << "<tr><td>" << esc(name) << "</td>";
+    h << "<tr><td>" << xml_escape(name) << "</td>";
     int refused = 0;
     for (int t = 1; t <= trials; ++t) {
       const auto& e = r.at(label, t);
@@ -137,15 +125,15 @@ std::string report_html(const ReportInput& in) {
     const auto& cv = *sc->fit.cross_validation;
     h << "<h2>Cross-validation of the calibration</h2>\n<p>" << cv.folds << "-fold, " << cv.poses
       << " poses, seed " << cv.seed << ": errors of the left-out poses; the paired difference is to geometric on the "
-      << "same poses. Shipped: <b>" << esc(method_name(cv.shipped)) << "</b> (" << esc(cv.reason) << ").</p>\n"
+      << "same poses. Shipped: <b>" << xml_escape(method_name(cv.shipped)) << "</b> (" << xml_escape(cv.reason) << ").</p>\n"
       << "<table id='cv'><tr><th>method</th><th>mean</th><th>&plusmn; se</th><th>median</th><th>p95</th><th>max</th>"
          "<th>vs geometric</th><th>&plusmn; se</th></tr>\n";
     for (const auto& row : cv.rows) {
       if (!row.error.empty()) {
-        h << "<tr><td>" << esc(method_name(row.method)) << "</td><td colspan='7'>left out: " << esc(row.error) << "</td></tr>\n";
+        h << "<tr><td>" << xml_escape(method_name(row.method)) << "</td><td colspan='7'>left out: " << xml_escape(row.error) << "</td></tr>\n";
         continue;
       }
-      h << "<tr><td>" << esc(method_name(row.method)) << "</td><td>" << num(row.mean_mm) << " mm</td><td>" << num(row.se_mm)
+      h << "<tr><td>" << xml_escape(method_name(row.method)) << "</td><td>" << num(row.mean_mm) << " mm</td><td>" << num(row.se_mm)
         << "</td><td>" << num(row.median_mm) << "</td><td>" << num(row.p95_mm) << "</td><td>" << num(row.max_mm) << "</td><td>"
         << num(row.paired_diff_mm) << "</td><td>" << num(row.paired_se_mm) << "</td></tr>\n";
     }
@@ -163,7 +151,7 @@ std::string report_html(const ReportInput& in) {
       const bool m = t[i].unit == ParamUnit::kMetre;
       const double scale = 1e3;  // mm and mrad
       const char* unit = m ? "mm" : "mrad";
-      h << "<tr><td>" << esc(t[i].name) << "</td><td>" << num(sc->parameters[i] * scale, 4) << "</td><td>"
+      h << "<tr><td>" << xml_escape(t[i].name) << "</td><td>" << num(sc->parameters[i] * scale, 4) << "</td><td>"
         << (sc->identified.test(i) ? num(sc->parameter_std[i] * scale, 4) : std::string("&ndash;")) << "</td><td>" << unit
         << "</td><td>" << (sc->identified.test(i) ? "yes" : "no") << "</td></tr>\n";
     }
@@ -177,11 +165,11 @@ std::string report_html(const ReportInput& in) {
   }
   // Real-time loop.
   if (!in.rt.empty()) {
-    h << "<h2>The real-time loop during the trials</h2>\n<p>" << esc(in.rt_note) << "</p>\n"
+    h << "<h2>The real-time loop during the trials</h2>\n<p>" << xml_escape(in.rt_note) << "</p>\n"
       << "<table id='rt'><tr><th>trial</th><th>method</th><th>cycles</th><th>period p99</th><th>period max</th>"
          "<th>overruns</th><th>missed feedback</th><th>refused</th><th>compensator median</th><th>p99</th><th>max</th></tr>\n";
     for (const auto& x : in.rt) {
-      h << "<tr><td>" << x.trial << "</td><td>" << esc(method_name(x.method)) << (x.completed ? "" : " (aborted)") << "</td><td>"
+      h << "<tr><td>" << x.trial << "</td><td>" << xml_escape(method_name(x.method)) << (x.completed ? "" : " (aborted)") << "</td><td>"
         << x.cycles << "</td><td>" << num(x.period_p99_us, 0) << " &micro;s</td><td>" << num(x.period_max_us, 0)
         << " &micro;s</td><td>" << x.overruns << "</td><td>" << x.missed_feedback << "</td><td>" << x.refused << "</td><td>"
         << num(x.comp_median_us, 2) << " &micro;s</td><td>" << num(x.comp_p99_us, 2) << " &micro;s</td><td>"
@@ -195,18 +183,18 @@ std::string report_html(const ReportInput& in) {
          "of a geometric calibration from them, on the digital twin.</p>\n<table id='selection'><tr><th>points</th>"
          "<th>set</th><th>O1</th><th>Trial 1 mean</th></tr>\n";
     for (const auto& row : in.selection->rows) {
-      h << "<tr><td>" << row.k << "</td><td>" << esc(row.stage) << "</td><td>" << num(row.oi) << "</td><td>"
+      h << "<tr><td>" << row.k << "</td><td>" << xml_escape(row.stage) << "</td><td>" << num(row.oi) << "</td><td>"
         << (row.error_mean_m < 0 ? std::string("failed") : num(row.error_mean_m * 1e3) + " mm") << "</td></tr>\n";
     }
     h << "</table>\n";
   }
   for (const auto& f : in.figures) {
-    h << "<figure><img src='" << esc(f.file) << "' alt='" << esc(f.caption) << "'><figcaption>" << esc(f.caption)
+    h << "<figure><img src='" << xml_escape(f.file) << "' alt='" << xml_escape(f.caption) << "'><figcaption>" << xml_escape(f.caption)
       << "</figcaption></figure>\n";
   }
   if (!in.data_files.empty()) {
     h << "<h2>Data</h2><ul>";
-    for (const auto& d : in.data_files) h << "<li><a href='" << esc(d) << "'>" << esc(d) << "</a></li>";
+    for (const auto& d : in.data_files) h << "<li><a href='" << xml_escape(d) << "'>" << xml_escape(d) << "</a></li>";
     h << "</ul>\n";
   }
   // The page checks its own images once loaded (the test reads this from the rendered DOM).

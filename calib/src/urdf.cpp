@@ -1,5 +1,6 @@
 #include "pa10/calib/urdf.hpp"
 
+#include "pa10/calib/markup.hpp"
 #include "pa10/compensator/parameters.hpp"
 
 #include <cstdio>
@@ -14,19 +15,6 @@ std::string num(double v) {
 }
 std::string origin(double x, double y, double z, double r, double p, double w) {
   return "<origin xyz=\"" + num(x) + " " + num(y) + " " + num(z) + "\" rpy=\"" + num(r) + " " + num(p) + " " + num(w) + "\"/>";
-}
-std::string xml_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
 }
 }  // namespace
 
