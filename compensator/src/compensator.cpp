@@ -37,8 +37,7 @@ bool CompensatorParams::finalize(std::string* why) {
       (limits.lower_rad.array() >= limits.upper_rad.array()).any()) {
     return fail("joint limits not finite or reversed");
   }
-  if (!reference.allFinite() || (reference.array() < limits.lower_rad.array()).any() ||
-      (reference.array() > limits.upper_rad.array()).any()) {
+  if (!reference.allFinite() || !limits.contains(reference)) {
     return fail("reference posture not finite or outside the joint limits");
   }
   if (input == NetworkInput::kPosition && !net_position.all_finite()) return fail("network weights not finite");
@@ -118,7 +117,7 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
     return refuse(p, w, CorrectionStatus::kCorrectionTooLarge, q_out);
   }
   const Vector7d qc = ik.q_rad - dq;
-  if ((qc.array() < p.limits.lower_rad.array()).any() || (qc.array() > p.limits.upper_rad.array()).any()) {
+  if (!p.limits.contains(qc)) {
     return refuse(p, w, CorrectionStatus::kOutputClamped, q_out);
   }
   if (w.have_sent && std::isfinite(s.max_step_rad) && (qc - w.q_sent).cwiseAbs().maxCoeff() > s.max_step_rad) {
@@ -157,8 +156,7 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
   if (w.warm) {
     const Vector7d dq = ik_step(p.nominal, target, w.q_nom, p.reference, s.posture_ik);
     const Vector7d qn = w.q_nom + dq;
-    if (dq.cwiseAbs().maxCoeff() <= s.posture_step_rad && (qn.array() >= p.limits.lower_rad.array()).all() &&
-        (qn.array() <= p.limits.upper_rad.array()).all()) {
+    if (dq.cwiseAbs().maxCoeff() <= s.posture_step_rad && p.limits.contains(qn)) {
       posture.status = IkStatus::kConverged;
       posture.q_rad = qn;
       solved = true;
@@ -181,7 +179,7 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
 CorrectionStatus correct_joint_target(const CompensatorParams& p, CompensatorWorkspace& w,
                                       const Vector7d& q_nominal, Vector7d& q_out) noexcept {
   if (!q_nominal.allFinite()) return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
-  if ((q_nominal.array() < p.limits.lower_rad.array()).any() || (q_nominal.array() > p.limits.upper_rad.array()).any()) {
+  if (!p.limits.contains(q_nominal)) {
     return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
   }
   w.q_nom = q_nominal;

@@ -52,16 +52,10 @@ struct CompensatorSettings {
   double max_step_rad = 0.02;         ///< largest change of the command per cycle (inf-norm);
                                       ///< infinity disables the check (offline use)
   int joint_fixed_point_iterations = 3;
-  /// The posture IK on the nominal model chooses the posture the command keeps; it is solved as
-  /// tightly as the command (a looser posture would move the command in the null space by as
-  /// much, and make the loop's command depend on the history).
-  IkSettings posture_ik{.max_iterations = 20,
-                        .tolerance_m = 1e-7,
-                        .step_tolerance_rad = 1e-6,
-                        .damping = 1e-4,
-                        .singular_threshold = 1e-2,
-                        .max_step_rad = 0.4,
-                        .nullspace_gain = 1.0};
+  /// The posture IK on the nominal model chooses the posture the command keeps; by default it is
+  /// solved as tightly as the command (a looser posture would move the command in the null space
+  /// by as much, and make the loop's command depend on the history).
+  IkSettings posture_ik = ik;
   /// Warm cycles track the posture with one solver step when it moves less than this [rad].
   double posture_step_rad = 1e-2;
   /// Residual-model fixed point X_r - r(q): evaluations of r per call, from a cold start and

@@ -42,6 +42,10 @@ struct IkResult {
 struct JointLimits {
   Vector7d lower_rad;
   Vector7d upper_rad;
+  /// q within [lower, upper] in every joint (false for NaN).
+  bool contains(const Vector7d& q) const noexcept {
+    return (q.array() >= lower_rad.array()).all() && (q.array() <= upper_rad.array()).all();
+  }
 };
 
 /// One iteration of the solver below from q: dq = J+ e + (I - J+ J) gain (q_ref - q), e the
