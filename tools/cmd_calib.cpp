@@ -172,10 +172,9 @@ void add_calib_commands(CLI::App& app, Action& run) {
       w.comment("predicted by a '" + c.method + "' calibration; sigma_mm: 1-sigma per axis; covered: inside the data");
       int outside = 0;
       for (std::size_t i = 0; i < qs.size(); ++i) {
-        const Vector3d x = calib::predict(*p, qs[i]);
         double d = 0;
-        p->residual.evaluate(qs[i], p->model.position(qs[i]), &d);
-        const bool covered = p->residual.empty() || d <= p->residual.coverage_radius;
+        const Vector3d x = calib::predict(*p, qs[i], &d);
+        const bool covered = p->residual.covers(d);
         outside += !covered;
         w.row({x[0] * 1e3, x[1] * 1e3, x[2] * 1e3, sigma[i] * 1e3, covered ? 1.0 : 0.0});
       }

@@ -344,11 +344,12 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
   return cv;
 }
 
-Vector3d predict(const CompensatorParams& p, const Vector7d& q) {
+Vector3d predict(const CompensatorParams& p, const Vector7d& q, double* distance) {
   if (p.residual.has_mean) {
     const Vector3d x = p.model.position(q);
-    return x + p.residual.evaluate(q, x);
+    return x + p.residual.evaluate(q, x, distance);
   }
+  if (distance) p.residual.evaluate(q, Vector3d::Zero(), distance);  // the data region's distance only
   if (p.input == NetworkInput::kJoints) return p.model.position(q + p.net_joints.evaluate(q));
   if (p.input == NetworkInput::kPosition) {
     // x = model(q + dq(x)): fixed point, contraction for small corrections.

@@ -312,7 +312,7 @@ ResidualPredictor::Result ResidualPredictor::operator()(const Vector7d& q) const
   Result out;
   const Vector3d x = model_.position(q);
   out.residual_m = field_.evaluate(q, x, &out.distance);
-  out.covered = field_.empty() || out.distance <= field_.coverage_radius;
+  out.covered = field_.covers(out.distance);
   if (r_.has_mean()) {
     Eigen::VectorXd f(r_.inputs.count());
     r_.inputs.features(q, x, f);

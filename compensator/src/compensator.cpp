@@ -130,7 +130,7 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
   } else {
     if (!p.residual.has_mean) p.residual.evaluate(qc, Vector3d::Zero(), &distance);
     w.last_distance = distance;
-    w.coverage = distance <= p.residual.coverage_radius ? Coverage::kInside : Coverage::kOutside;
+    w.coverage = p.residual.covers(distance) ? Coverage::kInside : Coverage::kOutside;
   }
   q_out = qc;
   w.q_sent = qc;

@@ -50,11 +50,10 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
 /// geometric by more than their paired standard error; else geometric).
 void decide_shipped(CrossValidation& cv);
 
-/// Positions the calibrated model (with the residual model, when there is one) expects [m].
-Vector3d predict(const CompensatorParams& p, const Vector7d& q);
-
-/// Positions the calibration expects for commands q (model + network compensation) [m].
-Vector3d predict(const CompensatorParams& p, const Vector7d& q);
+/// Positions the calibration expects for commands q (model + residual model or network
+/// compensation) [m]; `distance` (optional) gets the distance of q to the calibration data
+/// [length scales, ResidualField], 0 when the calibration carries no data region.
+Vector3d predict(const CompensatorParams& p, const Vector7d& q, double* distance = nullptr);
 
 struct Correction {
   Vector7d q_rad;

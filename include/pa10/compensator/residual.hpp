@@ -11,7 +11,8 @@
 /// calib/residual.hpp) and z_i the support poses (the calibration measurements). The same
 /// squared distances give the distance to the data, d(q) = min_i |z(q) - z_i| (in length
 /// scales): the compensator flags targets farther from every calibration pose than
-/// `coverage_radius` (the largest nearest-neighbour distance among the support poses).
+/// `coverage_radius` (the largest distance of a calibration pose to its nearest other support
+/// pose, calib::coverage_radius).
 ///
 /// Storage is fixed at compile time (`kResidualMaxSupport` support poses, 2 * 7 + 3 inputs);
 /// `evaluate()` is noexcept and allocation-free (tests/test_allocations.cpp), its cost is linear
@@ -81,9 +82,11 @@ struct ResidualField {
 
   int support() const { return static_cast<int>(z.rows()); }
   bool empty() const { return z.rows() == 0; }
+  /// A distance from evaluate() within the data (always, when there are no data to compare with).
+  bool covers(double distance) const { return empty() || distance <= coverage_radius; }
 
-  /// Set from unscaled support inputs F (N x inputs) and the inverse length scales; computes
-  /// the scaled support, its norms and, unless given (> 0), the coverage radius.
+  /// Set from unscaled support inputs F (N x inputs), the inverse length scales, the weights and
+  /// the coverage radius (calib::coverage_radius computes it from the calibration poses).
   template <class MF, class VW, class MA>
   bool set(const ResidualInputs& in, const MF& F, const VW& inv_len, const MA& weights, double radius) {
     if (F.rows() > kResidualMaxSupport || F.cols() != in.count() || inv_len.size() != in.count() ||
@@ -98,21 +101,8 @@ struct ResidualField {
     }
     alpha = weights;
     has_mean = alpha.size() > 0 && alpha.cwiseAbs().maxCoeff() > 0;
-    coverage_radius = radius > 0 ? radius : largest_neighbour_distance();
-    return z.allFinite() && alpha.allFinite() && std::isfinite(coverage_radius);
-  }
-
-  /// The largest distance from a support pose to its nearest other support pose.
-  double largest_neighbour_distance() const {
-    double worst = 0;
-    for (Eigen::Index i = 0; i < z.rows(); ++i) {
-      double best = INFINITY;
-      for (Eigen::Index k = 0; k < z.rows(); ++k) {
-        if (k != i) best = std::min(best, static_cast<double>((z.row(i) - z.row(k)).squaredNorm()));
-      }
-      if (std::isfinite(best)) worst = std::max(worst, best);
-    }
-    return std::sqrt(worst);
+    coverage_radius = radius;
+    return z.allFinite() && alpha.allFinite() && std::isfinite(coverage_radius) && coverage_radius >= 0;
   }
 
   /// Residual r(q) [m] (zero without a mean) and the distance to the data [length scales].
