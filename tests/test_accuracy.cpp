@@ -74,17 +74,16 @@ TEST_CASE("real data: Motoman right, Method I's non-geometric terms stay physica
   const auto m = calib::measurements_from(calib::read_csv(shared_data("motoman-right-leica")));
   calib::CalibrateOptions o;
   o.method = "method1";
+  const auto largest_nongeometric = [](const calib::Calibration& cal) {
+    return cal.parameters.tail<kNumParams - kNumGeometricParams>().cwiseAbs().maxCoeff();
+  };
   const auto c = calib::calibrate(robot, m, o);
-  double worst = 0;
-  for (int i = kNumGeometricParams; i < kNumParams; ++i) worst = std::max(worst, std::abs(c.parameters[i]));
+  const double worst = largest_nongeometric(c);
   INFO("largest non-geometric parameter " << worst * 1e3 << " mrad");
   CHECK(worst < 0.02);  // without the prior: 731 mrad (the turntable's harmonic, which never moves)
   // And without it the same fit is unphysical: the prior is what holds it.
   o.lm.nongeometric_prior_rad = 0;
-  const auto raw = calib::calibrate(robot, m, o);
-  double raw_worst = 0;
-  for (int i = kNumGeometricParams; i < kNumParams; ++i) raw_worst = std::max(raw_worst, std::abs(raw.parameters[i]));
-  CHECK(raw_worst > 0.1);
+  CHECK(largest_nongeometric(calib::calibrate(robot, m, o)) > 0.1);
 }
 
 TEST_CASE("real data: Motoman left, geometric stays <= 0.09 mm held out and auto never loses to it", "[accuracy][real]") {

@@ -26,6 +26,19 @@ const calib::Calibration& calibration() {
   static const calib::Calibration c = calib::load_calibration(PA10_GENERATED_CALIBRATION);
   return c;
 }
+/// Allocations (operator new and Eigen's malloc check) over `cycles` warm cycles along targets;
+/// `ok` gets the number of accepted commands.
+std::size_t allocations_over(const CompensatorParams& p, const std::vector<Vector3d>& targets, int cycles, int& ok) {
+  CompensatorWorkspace w;
+  Vector7d q;
+  ok = 0;
+  Eigen::internal::set_is_malloc_allowed(false);
+  test::start_counting();
+  for (int i = 0; i < cycles; ++i) ok += correct(p, w, targets[i % targets.size()], q) == CorrectionStatus::kOk;
+  const std::size_t n = test::stop_counting();
+  Eigen::internal::set_is_malloc_allowed(true);
+  return n;
+}
 std::vector<Vector3d> circle_targets(int n) {
   const auto T = calib::tracker_from_base(calibration().robot.nominal_parameters());
   return calib::transform(T, calib::circle_base(Vector3d(0.5, 0.1, 0.6), 0.1, n));
@@ -52,15 +65,8 @@ TEST_CASE("zero allocations across 1e5 cycles over the verification circle", "[c
       p.net_joints.in_mean = calibration().robot.reference_posture_rad;
       REQUIRE(p.finalize());
     }
-    const auto targets = circle_targets(5000);
-    CompensatorWorkspace w;
-    Vector7d q;
     int ok = 0;
-    Eigen::internal::set_is_malloc_allowed(false);
-    test::start_counting();
-    for (int i = 0; i < 100000; ++i) ok += correct(p, w, targets[i % targets.size()], q) == CorrectionStatus::kOk;
-    const std::size_t n = test::stop_counting();
-    Eigen::internal::set_is_malloc_allowed(true);
+    const std::size_t n = allocations_over(p, circle_targets(5000), 100000, ok);
     INFO(input);
     if (!test::counting_supported()) WARN("sanitizer build: only Eigen's malloc check applies, operator new is not counted");
     CHECK(n == 0);
@@ -215,16 +221,10 @@ TEST_CASE("residual model: 1e5 cycles allocate nothing, and every command puts m
   REQUIRE(p.residual.has_mean);
   REQUIRE(p.residual.support() == 100);
   const auto targets = circle_targets(5000);
-  CompensatorWorkspace w;
-  Vector7d q;
   int ok = 0;
-  Eigen::internal::set_is_malloc_allowed(false);
-  test::start_counting();
-  for (int i = 0; i < 100000; ++i) ok += correct(p, w, targets[i % targets.size()], q) == CorrectionStatus::kOk;
-  const std::size_t n = test::stop_counting();
-  Eigen::internal::set_is_malloc_allowed(true);
-  CHECK(n == 0);
+  CHECK(allocations_over(p, targets, 100000, ok) == 0);
   CHECK(ok == 100000);
+  Vector7d q;
   // Warm, the residual is evaluated once per cycle at the previous posture: the loop's fixed point
   // error stays far below the IK tolerance's scale of interest (1 um).
   CompensatorWorkspace w2;

@@ -123,12 +123,10 @@ std::string format_table(const ExperimentResult& r) {
   if (rows.empty()) {
     for (const auto& c : r.calibrations) rows.push_back(c.method);
   }
-  for (const auto& m : rows) {
-    std::string label = m;
-    if (m == "auto") {
-      const auto& c = r.calibrations[static_cast<std::size_t>(&m - rows.data())];
-      label = "auto: " + c.method;
-    }
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::string& m = rows[i];
+    // rows[i] labels calibrations[i]; auto's row says what it shipped.
+    const std::string label = m == "auto" ? "auto: " + r.calibrations[i].method : m;
     std::snprintf(buf, sizeof buf, "%-15s", label.c_str());
     o << buf;
     for (int t = 1; t <= 3; ++t) {

@@ -122,9 +122,8 @@ void decide_shipped(CrossValidation& cv) {
   cv.reason = why;
 }
 
-Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& all,
+Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& m,
                       const CalibrateOptions& o) {
-  const std::vector<Measurement>& m = all;
   auto say = [&](const std::string& s) {
     if (o.progress) o.progress(s);
   };
@@ -157,7 +156,7 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   } else if (o.method == "nn") {
     const KinematicModel model(geo.parameters);
     int excluded = 0;
-    const std::vector<Measurement> mt = without_gross_errors(model, all, o.residual.outlier_factor, &excluded);
+    const std::vector<Measurement> mt = without_gross_errors(model, m, o.residual.outlier_factor, &excluded);
     const bool pos = o.network_input == "position";
     if (!pos && o.network_input != "joints") throw Error("unknown network input '" + o.network_input + "' (position, joints)");
     Eigen::MatrixXd X(mt.size(), pos ? 3 : kNumJoints), Y(mt.size(), kNumJoints);
