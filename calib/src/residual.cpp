@@ -43,11 +43,21 @@ Eigen::MatrixXd feature_matrix(const ResidualInputs& in, const KinematicModel& m
   return F;
 }
 
-Eigen::MatrixXd squared_distances(const Eigen::MatrixXd& Z) {
-  const Eigen::VectorXd n2 = Z.rowwise().squaredNorm();
-  Eigen::MatrixXd D = (-2.0 * Z * Z.transpose()).colwise() + n2;
-  D.rowwise() += n2.transpose();
+/// The inputs of poses Q (rows) scaled by the inverse length scales: z = W f(q).
+Eigen::MatrixXd scaled_inputs(const ResidualModel& r, const KinematicModel& model, const Eigen::MatrixXd& Q) {
+  return feature_matrix(r.inputs, model, Q) * r.inverse_length.asDiagonal();
+}
+
+/// |a_i - b_j|^2 for the rows of A and B.
+Eigen::MatrixXd squared_distances(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  Eigen::MatrixXd D = (-2.0 * A * B.transpose()).colwise() + A.rowwise().squaredNorm();
+  D.rowwise() += B.rowwise().squaredNorm().transpose();
   return D.cwiseMax(0.0);
+}
+
+/// The squared-exponential kernel sf2 exp(-|a_i - b_j|^2 / 2) on scaled inputs.
+Eigen::MatrixXd kernel(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double sf2) {
+  return sf2 * (-0.5 * squared_distances(A, B).array()).exp().matrix();
 }
 
 /// Log marginal likelihood of the three outputs Y under theta = [log w (d), log sf, log sn],
@@ -58,7 +68,7 @@ double log_ml(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Y, const Eigen::V
   const Eigen::VectorXd w = theta.head(d).array().exp();
   const double sf2 = std::exp(2 * theta[d]), sn2 = std::exp(2 * theta[d + 1]);
   const Eigen::MatrixXd Z = F * w.asDiagonal();
-  const Eigen::MatrixXd Kf = sf2 * (-0.5 * squared_distances(Z).array()).exp().matrix();
+  const Eigen::MatrixXd Kf = kernel(Z, Z, sf2);
   Eigen::MatrixXd K = Kf;
   K.diagonal().array() += sn2;
   const Eigen::LLT<Eigen::MatrixXd> llt(K);
@@ -89,9 +99,8 @@ double log_ml(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Y, const Eigen::V
 
 double coverage_radius(const ResidualModel& r, const KinematicModel& model) {
   // The largest distance of a calibration pose to the nearest support pose other than itself.
-  const Eigen::MatrixXd Zs = feature_matrix(r.inputs, model, r.support_q) * r.inverse_length.asDiagonal();
-  const Eigen::MatrixXd& Q = r.data_q.rows() ? r.data_q : r.support_q;
-  const Eigen::MatrixXd Zd = feature_matrix(r.inputs, model, Q) * r.inverse_length.asDiagonal();
+  const Eigen::MatrixXd Zs = scaled_inputs(r, model, r.support_q);
+  const Eigen::MatrixXd Zd = scaled_inputs(r, model, r.data_q.rows() ? r.data_q : r.support_q);
   double worst = 0;
   for (Eigen::Index i = 0; i < Zd.rows(); ++i) {
     double best = INFINITY;
@@ -201,7 +210,7 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
   const double sf2 = r.signal_std_m * r.signal_std_m, sn2 = r.noise_std_m * r.noise_std_m;
   if (n <= max_support) {
     // Exact GP: every fitted pose is a support pose.
-    Eigen::MatrixXd K = sf2 * (-0.5 * squared_distances(Z).array()).exp().matrix();
+    Eigen::MatrixXd K = kernel(Z, Z, sf2);
     K.diagonal().array() += sn2;
     const Eigen::LLT<Eigen::MatrixXd> llt(K);
     if (llt.info() != Eigen::Success) throw NumericalError("residual model: kernel matrix not positive definite");
@@ -221,13 +230,8 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
     }
     Eigen::MatrixXd Zm(max_support, d);
     for (int k = 0; k < max_support; ++k) Zm.row(k) = Z.row(chosen[static_cast<std::size_t>(k)]);
-    auto cross = [&](const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
-      Eigen::MatrixXd D = (-2.0 * A * B.transpose()).colwise() + A.rowwise().squaredNorm();
-      D.rowwise() += B.rowwise().squaredNorm().transpose();
-      return Eigen::MatrixXd(sf2 * (-0.5 * D.cwiseMax(0.0).array()).exp().matrix());
-    };
-    const Eigen::MatrixXd Kmn = cross(Zm, Z);
-    Eigen::MatrixXd A = Kmn * Kmn.transpose() + sn2 * cross(Zm, Zm);
+    const Eigen::MatrixXd Kmn = kernel(Zm, Z, sf2);
+    Eigen::MatrixXd A = Kmn * Kmn.transpose() + sn2 * kernel(Zm, Zm, sf2);
     A.diagonal().array() += 1e-10 * A.trace() / static_cast<double>(max_support);  // jitter
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
     if (ldlt.info() != Eigen::Success) throw NumericalError("residual model: inducing-point system not solvable");
@@ -286,8 +290,8 @@ ResidualPredictor::ResidualPredictor(const ResidualModel& r, const KinematicMode
     : r_(r), model_(model), field_(make_residual_field(r, model)) {
   if (!r.has_mean()) return;
   const double sf2 = r.signal_std_m * r.signal_std_m, sn2 = r.noise_std_m * r.noise_std_m;
-  Z_ = feature_matrix(r.inputs, model, r.support_q) * r.inverse_length.asDiagonal();
-  const Eigen::MatrixXd Kmm = sf2 * (-0.5 * squared_distances(Z_).array()).exp().matrix();
+  Z_ = scaled_inputs(r, model, r.support_q);
+  const Eigen::MatrixXd Kmm = kernel(Z_, Z_, sf2);
   if (r.data_q.rows() == 0) {  // exact GP: var = sf^2 - k^T (K + sn^2 I)^-1 k
     Eigen::MatrixXd K = Kmm;
     K.diagonal().array() += sn2;
@@ -295,10 +299,7 @@ ResidualPredictor::ResidualPredictor(const ResidualModel& r, const KinematicMode
     return;
   }
   // Subset of regressors (DTC variance): var = sf^2 - k^T Kmm^-1 k + sn^2 k^T (sn^2 Kmm + Kmn Knm)^-1 k.
-  const Eigen::MatrixXd Zd = feature_matrix(r.inputs, model, r.data_q) * r.inverse_length.asDiagonal();
-  Eigen::MatrixXd D = (-2.0 * Z_ * Zd.transpose()).colwise() + Z_.rowwise().squaredNorm();
-  D.rowwise() += Zd.rowwise().squaredNorm().transpose();
-  const Eigen::MatrixXd Kmn = sf2 * (-0.5 * D.cwiseMax(0.0).array()).exp().matrix();
+  const Eigen::MatrixXd Kmn = kernel(Z_, scaled_inputs(r, model, r.data_q), sf2);
   Eigen::MatrixXd Kj = Kmm;
   Kj.diagonal().array() += 1e-8 * sf2;
   llt_.compute(Kj);
@@ -316,9 +317,8 @@ ResidualPredictor::Result ResidualPredictor::operator()(const Vector7d& q) const
   if (r_.has_mean()) {
     Eigen::VectorXd f(r_.inputs.count());
     r_.inputs.features(q, x, f);
-    const Eigen::RowVectorXd z = f.cwiseProduct(r_.inverse_length).transpose();
-    const Eigen::VectorXd k =
-        r_.signal_std_m * r_.signal_std_m * (-0.5 * (Z_.rowwise() - z).rowwise().squaredNorm().array()).exp().matrix();
+    const Eigen::MatrixXd z = f.cwiseProduct(r_.inverse_length).transpose();
+    const Eigen::VectorXd k = kernel(Z_, z, r_.signal_std_m * r_.signal_std_m);
     double var = r_.signal_std_m * r_.signal_std_m - k.dot(llt_.solve(k));
     if (sor_ready_) var += r_.noise_std_m * r_.noise_std_m * k.dot(sor_.solve(k));
     out.sigma_m = std::sqrt(std::max(var, 0.0));
