@@ -218,18 +218,12 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       std::printf("demo: 3/3 trials on the emulated arm, commands from each method's compensator\n");
       ExperimentResult er;
       er.calibrations = cals;
-      struct RtRun {
-        int trial;
-        std::string method;
-        RtResult r;
-      };
-      std::vector<RtRun> rt_stats;
+      std::vector<ReportRtRun> rt_stats;
       const calib::FitSummary& g = *calib::find_method(cals, "geometric").fit.geometric;
       er.effective_rank_geometric = g.effective_rank;
       er.unidentifiable_geometric = g.unidentifiable;
       er.geometric_seconds = g.seconds;
       er.network_seconds = calib::find_method(cals, "nn").fit.network->seconds;
-      std::vector<ReportRtRow> report_rt;
       for (int trial = 1; trial <= 3; ++trial) {
         const auto targets = calib::transform(T, calib::trial_circle_base(trial));
         for (const auto& cal : cals) {
@@ -268,20 +262,6 @@ void add_campaign_commands(CLI::App& app, Action& run) {
           te.mean_m = st.mean_m;
           te.max_m = st.max_m;
           rt_stats.push_back({trial, cal.method, r});
-          ReportRtRow rr;
-          rr.trial = trial;
-          rr.method = cal.method;
-          rr.cycles = r.cycles;
-          rr.overruns = r.overruns;
-          rr.missed_feedback = r.missed_feedback;
-          rr.refused = r.refused;
-          rr.period_p99_us = r.period_us.p99;
-          rr.period_max_us = r.period_us.max;
-          rr.comp_median_us = r.compensator_us.median;
-          rr.comp_p99_us = r.compensator_us.p99;
-          rr.comp_max_us = r.compensator_us.max;
-          rr.completed = r.completed;
-          report_rt.push_back(rr);
           er.trials.push_back(te);
         }
         std::printf("demo: trial %d done\n", trial);
@@ -336,7 +316,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
                    "measured by the tracker at every 4th of the 100 circle points (25 poses per trial and method).";
         ri.experiment = &er;
         ri.shipped_label = cv.shipped;
-        ri.rt = report_rt;
+        ri.rt = rt_stats;
         ri.rt_note = simulated ? "Simulated time: the 2 ms periods are exact by construction; the compensator times are "
                                  "measured on the real clock."
                                : "This machine is not a real-time one: periods are what it delivered.";

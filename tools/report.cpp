@@ -169,11 +169,12 @@ std::string report_html(const ReportInput& in) {
       << "<table id='rt'><tr><th>trial</th><th>method</th><th>cycles</th><th>period p99</th><th>period max</th>"
          "<th>overruns</th><th>missed feedback</th><th>refused</th><th>compensator median</th><th>p99</th><th>max</th></tr>\n";
     for (const auto& x : in.rt) {
-      h << "<tr><td>" << x.trial << "</td><td>" << xml_escape(method_name(x.method)) << (x.completed ? "" : " (aborted)") << "</td><td>"
-        << x.cycles << "</td><td>" << num(x.period_p99_us, 0) << " &micro;s</td><td>" << num(x.period_max_us, 0)
-        << " &micro;s</td><td>" << x.overruns << "</td><td>" << x.missed_feedback << "</td><td>" << x.refused << "</td><td>"
-        << num(x.comp_median_us, 2) << " &micro;s</td><td>" << num(x.comp_p99_us, 2) << " &micro;s</td><td>"
-        << num(x.comp_max_us, 2) << " &micro;s</td></tr>\n";
+      const runtime::RtResult& rt = x.r;
+      h << "<tr><td>" << x.trial << "</td><td>" << xml_escape(method_name(x.method)) << (rt.completed ? "" : " (aborted)") << "</td><td>"
+        << rt.cycles << "</td><td>" << num(rt.period_us.p99, 0) << " &micro;s</td><td>" << num(rt.period_us.max, 0)
+        << " &micro;s</td><td>" << rt.overruns << "</td><td>" << rt.missed_feedback << "</td><td>" << rt.refused << "</td><td>"
+        << num(rt.compensator_us.median, 2) << " &micro;s</td><td>" << num(rt.compensator_us.p99, 2) << " &micro;s</td><td>"
+        << num(rt.compensator_us.max, 2) << " &micro;s</td></tr>\n";
     }
     h << "</table>\n";
   }

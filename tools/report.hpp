@@ -5,18 +5,18 @@
 // statistics, the point-selection table) and the figures with captions. Written by `pa10cal
 // demo` and `pa10cal experiment`.
 #include "experiment.hpp"
+#include "pa10/runtime/rt_loop.hpp"
 
 #include <string>
 #include <vector>
 
 namespace pa10::tools {
 
-struct ReportRtRow {
+/// One run of the real-time loop: which trial, which method's compensation, what it measured.
+struct ReportRtRun {
   int trial = 0;
   std::string method;
-  long cycles = 0, overruns = 0, missed_feedback = 0, refused = 0;
-  double period_p99_us = 0, period_max_us = 0, comp_median_us = 0, comp_p99_us = 0, comp_max_us = 0;
-  bool completed = true;
+  runtime::RtResult r;
 };
 
 struct ReportFigure {
@@ -29,7 +29,7 @@ struct ReportInput {
   std::string setup;             ///< one paragraph: what was measured, how
   const ExperimentResult* experiment = nullptr;  ///< methods x trials (labels, calibrations)
   std::string shipped_label;     ///< the row the headline reports ("auto", or a method)
-  std::vector<ReportRtRow> rt;   ///< optional
+  std::vector<ReportRtRun> rt;   ///< optional
   std::string rt_note;           ///< what the real-time numbers mean here
   const SelectionExperimentResult* selection = nullptr;  ///< optional
   std::vector<ReportFigure> figures;
