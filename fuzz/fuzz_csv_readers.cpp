@@ -1,6 +1,7 @@
 // libFuzzer harness: the CSV readers (measurements, joints, targets/positions, Cartesian
-// programs). Bad input must be a pa10::Error (which names file, line and column), nothing else.
+// programs, ISO 9283 plans and their measurements). Bad input must be a pa10::Error (which names file, line and column), nothing else.
 #include "pa10/calib/csv.hpp"
+#include "pa10/calib/iso9283.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/runtime/rt_loop.hpp"
 
@@ -16,6 +17,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try { (void)calib::measurements_from(t); } catch (const Error&) {}
     try { (void)calib::joints_from(t); } catch (const Error&) {}
     try { (void)calib::positions_from(t); } catch (const Error&) {}
+    try {
+      // The same table as a plan, and as the measurements of that plan.
+      const auto plan = calib::iso9283::plan_from(t);
+      (void)calib::iso9283::evaluate(calib::iso9283::measured_visits(plan, "fuzz.csv", t, Eigen::Isometry3d::Identity()));
+    } catch (const Error&) {
+    }
     try {
       const auto p = runtime::program_from_table(t);
       (void)p.at(0.5 * p.duration_s());

@@ -13,7 +13,7 @@ libs=()
 case "$name" in
   fuzz_tcp_packets|fuzz_serial_lines) sources=("$src/drivers/src/tracker_protocol.cpp") ;;
   fuzz_can_frames) sources=("$src/drivers/src/pa10_driver.cpp" "$src/drivers/src/can_bus.cpp" "$src/drivers/src/clock.cpp"); libs=(-lpthread) ;;
-  fuzz_csv_readers) sources=("$src/calib/src/csv.cpp" "$src/tools/runtime/program.cpp") ;;
+  fuzz_csv_readers) sources=("$src/calib/src/csv.cpp" "$src/calib/src/iso9283.cpp" "$src/tools/runtime/program.cpp") ;;
   fuzz_calibration_json) sources=("$src/calib/src/calibration_file.cpp" "$src/calib/src/robot_io.cpp" "$src/calib/src/network.cpp"
                                   "$src/calib/src/residual.cpp"
                                   "${compensator[@]}"); libs=(-lyaml-cpp) ;;

@@ -7,7 +7,7 @@ target_link_libraries(pa10_catch_main PUBLIC Catch2::Catch2)
 
 # Unit tests: one executable, every TEST_CASE registered with CTest.
 add_executable(pa10_unit_tests
-  test_robot_io.cpp test_csv.cpp test_kinematics.cpp test_ik.cpp test_observability.cpp)
+  test_robot_io.cpp test_csv.cpp test_kinematics.cpp test_ik.cpp test_observability.cpp test_iso9283.cpp)
 target_link_libraries(pa10_unit_tests PRIVATE pa10_catch_main pa10::calib pa10::compensator pa10::options)
 target_compile_definitions(pa10_unit_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
@@ -176,3 +176,7 @@ set_tests_properties("cli: calibrate auto prints and stores the CV table, predic
 add_test(NAME "cli: export-urdf writes a URDF check_urdf accepts, names bad input"
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/export_urdf.sh $<TARGET_FILE:pa10cal> ${PA10_GEN}/calibration_nn.json)
 set_tests_properties("cli: export-urdf writes a URDF check_urdf accepts, names bad input" PROPERTIES TIMEOUT 60)
+add_test(NAME "cli: iso9283 plan, campaign and report on the twin, AP down 10x with compensation, RP within 10 %, errors named"
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/iso9283_cli.sh $<TARGET_FILE:pa10cal> ${PA10_GEN}/calibration_residual.json)
+set_tests_properties("cli: iso9283 plan, campaign and report on the twin, AP down 10x with compensation, RP within 10 %, errors named"
+  PROPERTIES TIMEOUT 300)

@@ -50,6 +50,7 @@ TEST_CASE("geometric calibration recovers a noise-free geometric twin exactly", 
   // Only geometric deviations and no noise: the fit must reach the noise-free floor.
   auto cfg = vcan::load_twin_config(test::source_path("twins/default.yaml"));
   cfg.gear_scale = cfg.compliance_scale = cfg.unmodelled_scale = cfg.tracker_scale = 0.0;
+  cfg.visit_scatter_m = 0.0;  // the positioning scatter is noise too
   const vcan::DigitalTwin twin(calib::load_robot_yaml(cfg.robot_path), cfg);
   const auto m = grid_measurements(twin, 1);
   // Noise-free data identify even the weak directions: fix only the structural zeros.

@@ -13,7 +13,7 @@ target_include_directories(pa10_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pa10_experiment PUBLIC pa10::runtime pa10::calib pa10::vcan pa10::drivers CLI11::CLI11 PRIVATE pa10::options)
 
 add_executable(pa10cal pa10cal.cpp cmd_kinematics.cpp cmd_calib.cpp cmd_points.cpp cmd_drive.cpp cmd_campaign.cpp cmd_run.cpp
-               cmd_embedded.cpp paths.cpp)
+               cmd_embedded.cpp cmd_iso9283.cpp paths.cpp)
 target_link_libraries(pa10cal PRIVATE pa10_experiment pa10::runtime pa10::calib pa10::compensator pa10::vcan pa10::drivers CLI11::CLI11 pa10::options)
 
 # The real-time loop as its own program (= pa10cal run on SocketCAN): no emulator, no twin.

@@ -6,6 +6,7 @@
 #include "report.hpp"
 #include "pa10/runtime/rt_loop.hpp"
 #include "soak.hpp"
+#include "pa10/calib/iso9283.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 namespace pa10::tools {
 using namespace runtime;
@@ -61,6 +63,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
   struct Opts {
     std::string robot = shipped_robot("pa10-7c"), targets, joints, out, frame = "tracker", report = "report";
     bool resume = false;
+    int iso_cycles = 10;
     CampaignOptions c;
     EmbeddedOptions e;
   };
@@ -169,6 +172,11 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       "emulated arm with each method's compensation and measured by the emulated tracker -> the Table II equivalent and a "
       "report folder (index.html with plots).");
   demo->add_option("--report", o->report, "Report folder")->capture_default_str();
+  demo->add_option("--iso-cycles", o->iso_cycles,
+                   "ISO 9283 cycles measured before and after the shipped compensation (0: skip; the standard asks for 30, "
+                   "`pa10cal iso9283` runs those)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   add_run_options(*demo, o->c.run,
                   "loopback (the embedded emulators), or a SocketCAN interface with pa10-controller-emulator and "
                   "pa10-tracker-emulator running as processes on it (give --tracker then)");
@@ -283,6 +291,36 @@ void add_campaign_commands(CLI::App& app, Action& run) {
         rt_table += b;
       }
       std::printf("%s", rt_table.c_str());
+      // ISO 9283 with the shipped calibration: the uncompensated and the compensated plan.
+      std::optional<calib::iso9283::Result> iso_before, iso_after;
+      if (o->iso_cycles >= 2) {
+        namespace iso = calib::iso9283;
+        const auto& shipped = calib::find_method(cals, cv.shipped);
+        std::printf("demo: ISO 9283, %d cycles of P1-P5 before and after the %s compensation\n", o->iso_cycles, cv.shipped.c_str());
+        std::fflush(stdout);
+        iso::PlanSetup s;
+        s.robot = robot;
+        s.registration = shipped.nominal_registered;
+        s.cube = {Vector3d(0.5, 0.1, 0.6), 0.3};
+        s.cycles = o->iso_cycles;
+        const auto shipped_params = std::make_unique<CompensatorParams>(calib::make_compensator_params(shipped));
+        for (int k = 0; k < 2; ++k) {
+          s.compensator = k ? shipped_params.get() : nullptr;
+          const auto plan = iso::make_plan(s);
+          const std::string stem = o->report + (k ? "/iso9283_compensated" : "/iso9283_uncompensated");
+          iso::write_plan(stem + "_plan.csv", plan, k ? "joints: compensated (" + cv.shipped + ")" : "joints: nominal IK");
+          std::vector<CampaignPoint> pts;
+          for (const auto& r : plan) pts.push_back({r.visit, r.q_rad});
+          std::filesystem::remove(stem + ".csv");
+          const auto conn = connect(robot, c.run, o->e, true);
+          const auto cr = run_campaign(pts, stem + ".csv", false, conn.link, c, g_stop);
+          if (cr.interrupted) return 130;
+          auto res = iso::evaluate(iso::measured_visits(plan, stem + "_plan.csv", calib::read_csv(stem + ".csv"),
+                                                        calib::tracker_from_base(s.registration)));
+          (k ? iso_after : iso_before) = res;
+        }
+        std::printf("%s", format_iso9283(*iso_before, &*iso_after, "the calibration's registration").c_str());
+      }
       const std::string png = write_fig10(er, o->report);
       // OI vs error (paper Fig. 12/13) for k = 8: random sets, GA stages, the grid.
       std::printf("demo: OI vs verification error for 8-point sets (GA, 1000 generations)\n");
@@ -326,8 +364,22 @@ void add_campaign_commands(CLI::App& app, Action& run) {
                       {"fig12.png", "Fig. 12: observability O1 of 8-point sets against the Trial 1 error of a geometric "
                                     "calibration from them (random sets, the GA's stages, the grid)."},
                       {"fig13.png", "Fig. 13: the GA's 8 measuring points in the workspace."}};
+        if (iso_before && iso_after) {
+          ri.iso_before = &*iso_before;
+          ri.iso_after = &*iso_after;
+          ri.iso_note = "The five ISO 9283 test poses on the diagonal plane of a 300 mm cube centred at (500, 100, 600) mm "
+                        "(base frame), " + std::to_string(o->iso_cycles) + " cycles each measured by the campaign with the "
+                        "nominal IK's joints (uncompensated) and with the joints compensated by the shipped calibration (" + cv.shipped +
+                        "); the standard asks for 30 cycles (`pa10cal iso9283`).";
+        }
         ri.data_files = {"grid_measurements.csv", "calibration_geometric.json", "calibration_method1.json",
                          "calibration_nn.json", "calibration_residual.json", "fig10_trial1.csv"};
+        if (iso_before) {
+          for (const char* f : {"iso9283_uncompensated_plan.csv", "iso9283_uncompensated.csv", "iso9283_compensated_plan.csv",
+                                "iso9283_compensated.csv"}) {
+            ri.data_files.push_back(f);
+          }
+        }
         write_report(ri, o->report);
       }
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

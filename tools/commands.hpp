@@ -20,6 +20,7 @@ void add_points_commands(CLI::App& app, Action& run);
 void add_drive_commands(CLI::App& app, Action& run);
 void add_campaign_commands(CLI::App& app, Action& run);
 void add_run_commands(CLI::App& app, Action& run);
+void add_iso9283_commands(CLI::App& app, Action& run);
 
 /// Opens the link of a run (the returned pointer keeps the bus, or the embedded arm, alive).
 using Connector = std::function<std::shared_ptr<runtime::ArmLink>(const RobotDescription&, const runtime::RunOptions&, bool need_tracker)>;

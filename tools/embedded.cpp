@@ -41,7 +41,11 @@ EmbeddedArm::EmbeddedArm(const RobotDescription& robot, const runtime::RunOption
   link_.tracker = run.tracker;
   if (need_tracker && run.tracker.empty()) {
     vcan::TrackerEmulatorConfig tc;
-    tc.position_m = [this] { return twin_->true_position(controller().snapshot().q_rad); };
+    scatter_ = std::make_unique<vcan::VisitScatter>(*twin_, vcan::scatter_seed(e.seed));
+    tc.position_m = [this] {
+      const Vector7d q = controller().snapshot().q_rad;
+      return Vector3d(twin_->true_position(q) + scatter_->at(q));
+    };
     tc.reading = [this](const Vector3d& p, std::mt19937_64& rng) { return twin_->tracker_reading(p, rng); };
     tc.seed = e.seed;
     tracker_ = std::make_unique<vcan::TrackerEmulator>(tc);

@@ -66,6 +66,7 @@ class EmbeddedArm {
   std::thread thread_;
   // Both.
   std::unique_ptr<drivers::CanBus> drv_bus_;
+  std::unique_ptr<vcan::VisitScatter> scatter_;  ///< before the tracker, which uses it
   std::unique_ptr<vcan::TrackerEmulator> tracker_;
   runtime::ArmLink link_;
 };

@@ -15,5 +15,6 @@ int main(int argc, char** argv) {
   pa10::tools::add_drive_commands(app, run);
   pa10::tools::add_campaign_commands(app, run);
   pa10::tools::add_run_commands(app, run);
+  pa10::tools::add_iso9283_commands(app, run);
   return pa10::tools::parse_and_run(app, run, argc, argv, "pa10cal");
 }

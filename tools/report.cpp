@@ -72,7 +72,57 @@ std::vector<std::string> row_labels(const ExperimentResult& r) {
   return out;
 }
 
+std::string ratio_text(double before, double after) {
+  if (!(after > 0.0)) return "-";
+  return num(before / after, 1) + "x";
+}
+
 }  // namespace
+
+std::string format_iso9283(const calib::iso9283::Result& a, const calib::iso9283::Result* b, const std::string& frame) {
+  std::ostringstream o;
+  char line[256];
+  o << "ISO 9283:1998 pose characteristics, positions only (7.2.1 AP, 7.2.2 RP, 7.4 AD/RD), mm, robot base frame (" << frame << ")\n";
+  o << a.cycles << " cycles" << (b ? ", uncompensated | compensated (" + std::to_string(b->cycles) + " cycles)" : std::string()) << "\n";
+  std::snprintf(line, sizeof line, "%-4s %4s %8s %8s %8s %8s %8s", "pose", "n", "AP_P", "AP_x", "AP_y", "AP_z", "RP_l");
+  o << line;
+  if (b) {
+    std::snprintf(line, sizeof line, " | %8s %8s %8s %8s %8s", "AP_P", "AP_x", "AP_y", "AP_z", "RP_l");
+    o << line;
+  }
+  o << "\n";
+  const auto row = [&](const calib::iso9283::PoseResult& p) {
+    std::snprintf(line, sizeof line, " %8.4f %8.4f %8.4f %8.4f %8.4f", p.ap_m * 1e3, p.ap_xyz_m.x() * 1e3, p.ap_xyz_m.y() * 1e3,
+                  p.ap_xyz_m.z() * 1e3, p.rp_m * 1e3);
+    return std::string(line);
+  };
+  double ap_a = 0, ap_b = 0, rp_a = 0, rp_b = 0;
+  for (int k = 0; k < 5; ++k) {
+    std::snprintf(line, sizeof line, "P%-3d %4d", k + 1, a.poses[k].n);
+    o << line << row(a.poses[k]);
+    if (b) o << " |" << row(b->poses[k]);
+    o << "\n";
+    ap_a = std::max(ap_a, a.poses[k].ap_m);
+    rp_a = std::max(rp_a, a.poses[k].rp_m);
+    if (b) {
+      ap_b = std::max(ap_b, b->poses[k].ap_m);
+      rp_b = std::max(rp_b, b->poses[k].rp_m);
+    }
+  }
+  const auto dist = [&](const calib::iso9283::DistanceResult& d) {
+    std::snprintf(line, sizeof line, "D_c %.3f, AD_P %+.4f, RD +-%.4f (%d cycles)", d.commanded_m * 1e3, d.ad_m * 1e3, d.rd_m * 1e3, d.n);
+    return std::string(line);
+  };
+  o << "distance P" << a.distance.from << "-P" << a.distance.to << ": " << dist(a.distance);
+  if (b) o << " | " << dist(b->distance);
+  o << "\n";
+  if (b) {
+    std::snprintf(line, sizeof line, "worst pose: AP_P %.4f -> %.4f mm (%s lower); RP_l %.4f -> %.4f mm (%+.1f %%)\n", ap_a * 1e3, ap_b * 1e3,
+                  ratio_text(ap_a, ap_b).c_str(), rp_a * 1e3, rp_b * 1e3, rp_a > 0 ? 100.0 * (rp_b - rp_a) / rp_a : 0.0);
+    o << line;
+  }
+  return o.str();
+}
 
 std::string report_html(const ReportInput& in) {
   if (!in.experiment) throw Error("report: no trial results");
@@ -177,6 +227,27 @@ std::string report_html(const ReportInput& in) {
         << num(rt.compensator_us.max, 2) << " &micro;s</td></tr>\n";
     }
     h << "</table>\n";
+  }
+  // ISO 9283.
+  if (in.iso_before && in.iso_after) {
+    const auto& a = *in.iso_before;
+    const auto& b = *in.iso_after;
+    h << "<h2>ISO 9283 pose accuracy and repeatability</h2>\n<p>" << xml_escape(in.iso_note)
+      << " AP<sub>P</sub>: distance of the barycentre of the attained positions from the commanded one (ISO 9283:1998, "
+         "7.2.1); RP<sub>l</sub> = l&#772; + 3 S<sub>l</sub> (7.2.2); AD/RD between P2 and P4 (7.4). Positions only, "
+         "robot base frame, mm.</p>\n<table id='iso9283'><tr><th rowspan='2'>pose</th><th colspan='5'>uncompensated</th>"
+         "<th colspan='5'>compensated</th></tr>\n<tr>";
+    for (int i = 0; i < 2; ++i) h << "<th>AP<sub>P</sub></th><th>AP<sub>x</sub></th><th>AP<sub>y</sub></th><th>AP<sub>z</sub></th><th>RP<sub>l</sub></th>";
+    h << "</tr>\n";
+    const auto cells = [&](const calib::iso9283::PoseResult& p) {
+      return "<td>" + num(p.ap_m * 1e3, 4) + "</td><td>" + num(p.ap_xyz_m.x() * 1e3, 4) + "</td><td>" + num(p.ap_xyz_m.y() * 1e3, 4) +
+             "</td><td>" + num(p.ap_xyz_m.z() * 1e3, 4) + "</td><td>" + num(p.rp_m * 1e3, 4) + "</td>";
+    };
+    for (int k = 0; k < 5; ++k) h << "<tr><td>P" << k + 1 << "</td>" << cells(a.poses[k]) << cells(b.poses[k]) << "</tr>\n";
+    const auto dcells = [&](const calib::iso9283::DistanceResult& d) {
+      return "<td colspan='3'>AD<sub>P</sub> " + num(d.ad_m * 1e3, 4) + "</td><td colspan='2'>RD &plusmn;" + num(d.rd_m * 1e3, 4) + "</td>";
+    };
+    h << "<tr><td>P2&ndash;P4</td>" << dcells(a.distance) << dcells(b.distance) << "</tr>\n</table>\n";
   }
   // Point selection.
   if (in.selection) {

@@ -5,6 +5,7 @@
 // statistics, the point-selection table) and the figures with captions. Written by `pa10cal
 // demo` and `pa10cal experiment`.
 #include "experiment.hpp"
+#include "pa10/calib/iso9283.hpp"
 #include "pa10/runtime/rt_loop.hpp"
 
 #include <string>
@@ -32,9 +33,18 @@ struct ReportInput {
   std::vector<ReportRtRun> rt;   ///< optional
   std::string rt_note;           ///< what the real-time numbers mean here
   const SelectionExperimentResult* selection = nullptr;  ///< optional
+  /// ISO 9283 of the uncompensated and the compensated arm (optional; both or neither).
+  const calib::iso9283::Result* iso_before = nullptr;
+  const calib::iso9283::Result* iso_after = nullptr;
+  std::string iso_note;          ///< which calibration compensated, how many cycles
   std::vector<ReportFigure> figures;
   std::vector<std::string> data_files;  ///< listed at the end (relative)
 };
+
+/// The ISO 9283 table as text (the `iso9283 report` output): per pose AP_P, AP_x/y/z, RP_l,
+/// then AD/RD; with `after`, the compensated run beside it and the ratios. `frame` says which
+/// registration maps the tracker into the base frame.
+std::string format_iso9283(const calib::iso9283::Result& before, const calib::iso9283::Result* after, const std::string& frame);
 
 /// The page as HTML text.
 std::string report_html(const ReportInput& in);

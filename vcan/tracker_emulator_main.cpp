@@ -45,9 +45,10 @@ int main(int argc, char** argv) {
     std::mutex m;
     pa10::Vector7d q = twin.nominal().reference_posture_rad;
     pa10::vcan::TrackerEmulatorConfig tc;
+    pa10::vcan::VisitScatter scatter(twin, pa10::vcan::scatter_seed(seed));
     tc.position_m = [&] {
       std::lock_guard<std::mutex> l(m);
-      return twin.true_position(q);
+      return pa10::Vector3d(twin.true_position(q) + scatter.at(q));
     };
     tc.reading = [&](const pa10::Vector3d& p, std::mt19937_64& rng) { return twin.tracker_reading(p, rng); };
     tc.seed = seed;

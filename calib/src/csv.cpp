@@ -159,7 +159,16 @@ CsvWriter::~CsvWriter() {
   else if (f_) std::fflush(f_);
 }
 
-void CsvWriter::comment(const std::string& text) { std::fprintf(f_, "# %s\n", text.c_str()); }
+void CsvWriter::comment(const std::string& text) {
+  // One comment line per line of text (a newline inside would otherwise start a data row).
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t end = text.find('\n', start);
+    std::fprintf(f_, "# %s\n", text.substr(start, end == std::string::npos ? std::string::npos : end - start).c_str());
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+}
 
 void CsvWriter::row(const std::vector<double>& v) {
   if (v.size() != ncols_) throw Error("CsvWriter(" + path_ + "): row size does not match the header");

@@ -92,8 +92,28 @@ Vector3d DigitalTwin::tracker_reading(const Vector3d& p, std::mt19937_64& rng) c
   return p + u * radial + a * (sig * n01(rng)) + b * (sig * n01(rng));
 }
 
+Vector3d DigitalTwin::visit_offset(std::mt19937_64& rng) const {
+  if (cfg_.visit_scatter_m == 0.0) return Vector3d::Zero();
+  std::normal_distribution<double> n(0.0, cfg_.visit_scatter_m);
+  const double x = n(rng), y = n(rng), z = n(rng);
+  return {x, y, z};
+}
+
 Vector3d DigitalTwin::measure(const Vector7d& q, std::mt19937_64& rng) const {
-  return tracker_reading(true_position(q), rng);
+  const Vector3d scatter = visit_offset(rng);
+  return tracker_reading(true_position(q) + scatter, rng);
+}
+
+Vector3d VisitScatter::at(const Vector7d& q) {
+  std::lock_guard<std::mutex> l(m_);
+  // A stop is a new visit when any joint moved by more than 1 urad (far below a step of any
+  // campaign, far above the settled servo's numerical jitter).
+  if (!have_ || (q - q_).cwiseAbs().maxCoeff() > 1e-6) {
+    offset_ = twin_.visit_offset(rng_);
+    q_ = q;
+    have_ = true;
+  }
+  return offset_;
 }
 
 std::vector<calib::Measurement> measure_teaching_grid(const DigitalTwin& twin, std::uint64_t seed) {

@@ -33,6 +33,7 @@ TwinConfig parse_twin_config(const std::string& text, const std::string& path) {
       {"compliance_j4_rad", &c.compliance_j4_rad}, {"compliance_scale", &c.compliance_scale},
       {"unmodelled_amplitude_rad", &c.unmodelled_amplitude_rad},
       {"unmodelled_scale", &c.unmodelled_scale}, {"repeatability_ppm", &c.repeatability_ppm},
+      {"visit_scatter_m", &c.visit_scatter_m},
       {"accuracy_ppm", &c.accuracy_ppm}, {"tracker_scale", &c.tracker_scale}};
   if (!root.IsMap()) throw FileError(path, 1, "", "expected a YAML mapping");
   for (const auto& kv : root) {

@@ -56,7 +56,7 @@ class CsvWriter {
   ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
-  void comment(const std::string& text);
+  void comment(const std::string& text);  ///< one "# " line per line of text
   void row(const std::vector<double>& values);
   /// Flush to the OS and, for files, fsync (a measured point survives a crash).
   void sync();

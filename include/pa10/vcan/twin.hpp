@@ -11,6 +11,9 @@
 ///  - compliance of joints 2 and 4 (Eq. 3-4) under gravity;
 ///  - unmodelled smooth errors: per joint, a sum of low-frequency sinusoids of the whole
 ///    configuration, sin(w . q + phi) (no model in pa10cal names them).
+///  - positioning scatter: at every stop the arm settles a little off the place the same command
+///    reached before (the repeatability ISO 9283 measures), an isotropic normal offset of the
+///    reflector drawn per visit;
 ///  - tracker: noise of the SMART310 class: distance repeatability (ppm of range, random per
 ///    reading), a fixed distance scale error (accuracy, ppm, fixed per seed), and transverse
 ///    noise from the angle encoders of the same relative size.
@@ -19,6 +22,7 @@
 #include "pa10/compensator/robot.hpp"
 
 #include <array>
+#include <mutex>
 #include <random>
 #include <string>
 
@@ -47,6 +51,8 @@ struct TwinConfig {
   double unmodelled_amplitude_rad = 3e-5;
   int unmodelled_terms = 3;
   double unmodelled_scale = 1.0;
+  // Positioning scatter per visit (1 sigma per axis) [m]; 0 (the struct's default) = none.
+  double visit_scatter_m = 0.0;
   // Tracker.
   double repeatability_ppm = 5.0;
   double accuracy_ppm = 10.0;
@@ -69,8 +75,11 @@ class DigitalTwin {
   Vector7d unmodelled_deflection(const Vector7d& q) const;
   /// True reflector position in the tracker frame [m] for commanded joints q.
   Vector3d true_position(const Vector7d& q) const;
-  /// A tracker reading of it (noise drawn from `rng`).
+  /// One visit of q measured once: the true position plus this visit's positioning scatter,
+  /// then a tracker reading of it (both drawn from `rng`).
   Vector3d measure(const Vector7d& q, std::mt19937_64& rng) const;
+  /// A positioning-scatter draw (zero, and nothing drawn, when visit_scatter_m is 0).
+  Vector3d visit_offset(std::mt19937_64& rng) const;
   /// Noise for a given true position (the tracker sits at the tracker-frame origin).
   Vector3d tracker_reading(const Vector3d& p_true, std::mt19937_64& rng) const;
 
@@ -89,6 +98,27 @@ class DigitalTwin {
   int nterms_ = 0;
   double scale_error_ = 0.0;  ///< fixed distance scale error of this tracker
 };
+
+/// The positioning scatter of an arm that is measured several times per stop (the emulators):
+/// the offset is drawn again whenever the joints have moved since the last draw, so every
+/// reading of one stop shares it. Thread-safe.
+class VisitScatter {
+ public:
+  VisitScatter(const DigitalTwin& twin, std::uint64_t seed) : twin_(twin), rng_(seed) {}
+  /// This stop's offset [m] for the arm at q.
+  Vector3d at(const Vector7d& q);
+
+ private:
+  const DigitalTwin& twin_;
+  std::mt19937_64 rng_;
+  std::mutex m_;
+  bool have_ = false;
+  Vector7d q_ = Vector7d::Zero();
+  Vector3d offset_ = Vector3d::Zero();
+};
+
+/// The scatter's seed for an emulator whose reading noise has `seed` (a separate stream).
+constexpr std::uint64_t scatter_seed(std::uint64_t seed) { return seed * 0x9E3779B97F4A7C15ull + 0x5CA77E12ull; }
 
 /// The paper's 5x5x4 teaching grid measured on the twin: joints by the nominal IK from the
 /// reference posture (grid in the base frame, via the description's nominal base pose), one

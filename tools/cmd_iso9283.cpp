@@ -1,0 +1,184 @@
+// pa10cal iso9283 plan / report: ISO 9283 pose accuracy and repeatability (docs/iso9283.md).
+#include "commands.hpp"
+#include "report.hpp"
+#include "pa10/calib/calibration_file.hpp"
+#include "pa10/calib/csv.hpp"
+#include "pa10/calib/iso9283.hpp"
+#include "pa10/calib/robot_io.hpp"
+#include "pa10/calib/workspace.hpp"
+#include "pa10/compensator/errors.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <optional>
+
+namespace pa10::tools {
+namespace iso = calib::iso9283;
+
+namespace {
+/// Where the robot stands in the tracker frame: a calibration's registered nominal model, or
+/// the description's nominal one.
+struct Registration {
+  RobotDescription robot;
+  ParamVector nominal;
+  std::string source;
+};
+Registration registration(const std::string& robot_path, const std::optional<calib::Calibration>& c) {
+  if (c) return {c->robot, c->nominal_registered, "the registration of the calibration (its nominal_registered base pose)"};
+  auto r = calib::load_robot_yaml(robot_path);
+  const ParamVector p = r.nominal_parameters();
+  return {std::move(r), p, "the nominal base pose of " + robot_path};
+}
+
+nlohmann::json to_json(const iso::Result& r) {
+  nlohmann::json poses = nlohmann::json::array();
+  const auto mm = [](const Vector3d& v) { return std::vector<double>{v.x() * 1e3, v.y() * 1e3, v.z() * 1e3}; };
+  for (const auto& p : r.poses) {
+    poses.push_back({{"pose", p.pose}, {"n", p.n}, {"commanded_base_mm", mm(p.commanded_base_m)}, {"barycentre_base_mm", mm(p.mean_base_m)},
+                     {"ap_mm", p.ap_m * 1e3}, {"ap_xyz_mm", mm(p.ap_xyz_m)}, {"l_mean_mm", p.l_mean_m * 1e3}, {"s_l_mm", p.s_l_m * 1e3},
+                     {"rp_mm", p.rp_m * 1e3}});
+  }
+  const auto& d = r.distance;
+  return {{"cycles", r.cycles},
+          {"poses", poses},
+          {"distance", {{"from", d.from}, {"to", d.to}, {"n", d.n}, {"commanded_mm", d.commanded_m * 1e3}, {"mean_mm", d.mean_m * 1e3},
+                        {"ad_mm", d.ad_m * 1e3}, {"s_d_mm", d.s_d_m * 1e3}, {"rd_mm", d.rd_m * 1e3}}}};
+}
+}  // namespace
+
+void add_iso9283_commands(CLI::App& app, Action& run) {
+  auto* iso9283 = app.add_subcommand("iso9283",
+                                     "ISO 9283:1998 pose accuracy (AP) and repeatability (RP), distance accuracy (AD) and repeatability "
+                                     "(RD), positions only: `plan` writes the five test poses and the cycles for `campaign --joints`, "
+                                     "`report` evaluates the measured plan, before and after compensation (docs/iso9283.md).");
+  iso9283->require_subcommand(1);
+
+  struct PlanOpts {
+    std::string robot = shipped_robot("pa10-7c"), calibration, out;
+    bool compensate = false;
+    std::vector<double> center_mm{500.0, 100.0, 600.0};
+    double side_mm = 300.0;
+    int cycles = 30;
+  };
+  auto po = std::make_shared<PlanOpts>();
+  auto* plan = iso9283->add_subcommand(
+      "plan",
+      "Write an ISO 9283 plan: the test poses P1-P5 on the diagonal plane C1-C2-C7-C8 of the test cube (P1 the centre, "
+      "P2-P5 at 10 % of the diagonals from the corners), visited --cycles times in the order P1, P5, P4, P3, P2 (every "
+      "pose approached from the same pose). The joints are the nominal IK (the uncompensated arm) or, with --compensate, "
+      "the calibration's compensator commands for the same points. Measure it with `pa10cal campaign --joints PLAN --out M`.");
+  plan->add_option("--robot", po->robot, "Robot description (ignored with --calibration: the calibration's robot)")->capture_default_str();
+  plan->add_option("--calibration", po->calibration,
+                   "Calibration JSON: its registered base pose places the cube in the tracker frame (give the same file to report)")
+      ->check(CLI::ExistingFile);
+  plan->add_flag("--compensate", po->compensate, "Joints corrected by the calibration's compensator (needs --calibration)");
+  plan->add_option("--cube-center", po->center_mm, "Centre of the test cube, base frame, mm (x,y,z)")
+      ->delimiter(',')
+      ->expected(3)
+      ->capture_default_str();
+  plan->add_option("--cube-side", po->side_mm, "Edge length of the test cube, mm")->check(CLI::PositiveNumber)->capture_default_str();
+  plan->add_option("--cycles", po->cycles, "Cycles (the standard: 30)")->check(CLI::Range(2, 100000))->capture_default_str();
+  plan->add_option("--out", po->out, "Plan CSV, '-' = stdout")->required();
+  plan->callback([po, &run] {
+    run = [po] {
+      if (po->compensate && po->calibration.empty()) throw Error("iso9283 plan: --compensate needs --calibration");
+      std::optional<calib::Calibration> c;
+      if (!po->calibration.empty()) c = calib::load_calibration(po->calibration);
+      const auto reg = registration(po->robot, c);
+      iso::PlanSetup s;
+      s.robot = reg.robot;
+      s.registration = reg.nominal;
+      s.cube = {Vector3d(po->center_mm[0], po->center_mm[1], po->center_mm[2]) * 1e-3, po->side_mm * 1e-3};
+      s.cycles = po->cycles;
+      std::unique_ptr<CompensatorParams> cp;
+      if (po->compensate) {
+        cp = std::make_unique<CompensatorParams>(calib::make_compensator_params(*c));
+        s.compensator = cp.get();
+      }
+      const auto rows = iso::make_plan(s);
+      char head[320];
+      std::snprintf(head, sizeof head,
+                    "ISO 9283 plan: cube centre (%.1f, %.1f, %.1f) mm, side %.1f mm (base frame), %d cycles of P1 P5 P4 P3 P2; "
+                    "x_base_mm commanded in the base frame, x_mm the same registered in the tracker frame",
+                    po->center_mm[0], po->center_mm[1], po->center_mm[2], po->side_mm, po->cycles);
+      const std::string joints = po->compensate ? "joints: compensated by " + po->calibration + " (" + c->method + ")"
+                                                : "joints: nominal IK (uncompensated)";
+      iso::write_plan(po->out, rows, std::string(head) + "\n" + joints + "; registration: " + reg.source);
+      if (po->out != "-") {
+        std::printf("iso9283 plan: %zu visits (%d cycles x 5 poses), %s\n", rows.size(), po->cycles, joints.c_str());
+        for (int k = 0; k < 5; ++k) {
+          const auto& r = rows[static_cast<std::size_t>(std::find(iso::kCycleOrder.begin(), iso::kCycleOrder.end(), k + 1) - iso::kCycleOrder.begin())];
+          std::printf("  P%d  (%8.1f, %8.1f, %8.1f) mm base frame\n", k + 1, r.commanded_base_m.x() * 1e3, r.commanded_base_m.y() * 1e3,
+                      r.commanded_base_m.z() * 1e3);
+        }
+        std::printf("measure it with: pa10cal campaign --joints %s --out MEASUREMENTS.csv\n", po->out.c_str());
+      }
+      return 0;
+    };
+  });
+
+  struct ReportOpts {
+    std::string robot = shipped_robot("pa10-7c"), calibration, plan, measurements, plan_c, measurements_c, json;
+  };
+  auto ro = std::make_shared<ReportOpts>();
+  auto* rep = iso9283->add_subcommand(
+      "report",
+      "Evaluate a measured ISO 9283 plan: per pose AP_P with its x/y/z components (7.2.1) and RP_l = mean l + 3 S_l "
+      "(7.2.2), and the distance accuracy AD_P and repeatability RD between P2 and P4 (7.4), in the base frame; with "
+      "--compensated-plan/--compensated also the compensated run, side by side.");
+  rep->add_option("--plan", ro->plan, "The plan the measurements were taken of (iso9283 plan --out)")->required()->check(CLI::ExistingFile);
+  rep->add_option("--measurements", ro->measurements, "Its measurements (campaign --joints PLAN --out)")->required()->check(CLI::ExistingFile);
+  auto* pc = rep->add_option("--compensated-plan", ro->plan_c, "The compensated plan (iso9283 plan --compensate)")->check(CLI::ExistingFile);
+  auto* mc = rep->add_option("--compensated", ro->measurements_c, "Its measurements")->check(CLI::ExistingFile);
+  pc->needs(mc);
+  mc->needs(pc);
+  rep->add_option("--calibration", ro->calibration, "The calibration given to plan (its registration maps tracker into base frame)")
+      ->check(CLI::ExistingFile);
+  rep->add_option("--robot", ro->robot, "Without --calibration: the robot description given to plan")->capture_default_str();
+  rep->add_option("--json", ro->json, "Also write the results as JSON (for the report page)");
+  rep->callback([ro, &run] {
+    run = [ro] {
+      std::optional<calib::Calibration> c;
+      if (!ro->calibration.empty()) c = calib::load_calibration(ro->calibration);
+      const auto reg = registration(ro->robot, c);
+      const Eigen::Isometry3d T = calib::tracker_from_base(reg.nominal);
+      const auto evaluate = [&](const std::string& plan_path, const std::string& m_path, std::vector<iso::PlanRow>* rows_out) {
+        const auto rows = iso::plan_from(calib::read_csv(plan_path));
+        int missing = 0;
+        const auto visits = iso::measured_visits(rows, plan_path, calib::read_csv(m_path), T, &missing);
+        if (missing) {
+          std::fprintf(stderr, "iso9283 report: %s: %d of %zu planned visits are not measured; evaluated on the others\n", m_path.c_str(),
+                       missing, rows.size());
+        }
+        if (rows_out) *rows_out = rows;
+        return iso::evaluate(visits);
+      };
+      std::vector<iso::PlanRow> rows_a, rows_b;
+      const auto a = evaluate(ro->plan, ro->measurements, &rows_a);
+      std::optional<iso::Result> b;
+      if (!ro->plan_c.empty()) {
+        b = evaluate(ro->plan_c, ro->measurements_c, &rows_b);
+        for (int k = 0; k < 5; ++k) {
+          if ((a.poses[k].commanded_base_m - b->poses[k].commanded_base_m).norm() > 1e-9) {
+            throw Error("iso9283 report: P" + std::to_string(k + 1) + " of " + ro->plan_c + " is not P" + std::to_string(k + 1) + " of " +
+                        ro->plan + ": the two plans must share the cube");
+          }
+        }
+      }
+      std::printf("%s", format_iso9283(a, b ? &*b : nullptr, reg.source).c_str());
+      if (!ro->json.empty()) {
+        nlohmann::json j{{"standard", "ISO 9283:1998, positions only"}, {"frame", "robot base, " + reg.source}, {"uncompensated", to_json(a)}};
+        if (b) j["compensated"] = to_json(*b);
+        std::ofstream f(ro->json);
+        if (!f) throw Error("iso9283 report: cannot write " + ro->json);
+        f << j.dump(2) << "\n";
+      }
+      return 0;
+    };
+  });
+}
+
+}  // namespace pa10::tools
