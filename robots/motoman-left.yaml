@@ -19,3 +19,7 @@ joints:
 base_in_tracker: {x: 0, y: 0, z: 0, roll: 0, pitch: 0, yaw: 0}
 reflector_in_flange: {x: 0.05, y: 0.0, z: 0.25}
 reference_posture: [0.0, -0.1, 0.66, -0.44, 1.5, 0.27, 1.19]
+# Manufacturing tolerances (1 sigma), the prior of a geometric calibration (docs/robot-description.md):
+# as for the right arm. `unmodelled` per coordinate: the 5-fold cross-validated geometric error on
+# the shared poses (0.077 mm mean, i.e. about 0.05 mm per coordinate; a small grid, geometric errors dominate).
+tolerances: {dh_length: 0.0005, dh_angle: 0.0005, base_length: 0.002, base_angle: 0.005, reflector: 0.001, unmodelled: 0.00005}

@@ -20,3 +20,9 @@ joints:
 base_in_tracker: {x: 0, y: 0, z: 0, roll: 0, pitch: 0, yaw: 0}
 reflector_in_flange: {x: 0.04181, y: -0.01669, z: 0.245}
 reference_posture: [0.0, 0.0, 0.3, 0.0, 0.0, 0.8, 0.0]
+# Manufacturing tolerances (1 sigma), the prior of a geometric calibration (docs/robot-description.md):
+# typical of a serial arm of this size (joint lengths 0.5 mm, joint angles 0.5 mrad; the base pose
+# after the rigid registration 2 mm / 5 mrad; the reflector's adapter 1 mm). `unmodelled` is what a
+# geometric model cannot explain on this arm, per coordinate: the 5-fold cross-validated RMS of the
+# geometric fit on the shared poses (non-geometric errors dominate here).
+tolerances: {dh_length: 0.0005, dh_angle: 0.0005, base_length: 0.002, base_angle: 0.005, reflector: 0.001, unmodelled: 0.0015}

@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <fstream>
 
 using namespace pa10;
 
@@ -109,5 +110,65 @@ TEST_CASE("twin, four seeds: auto's Trials 1 and 3 are never worse than geometri
     const auto r = tools::run_experiment(o);
     INFO("twin seed " << seed << "\n" << tools::format_table(r));
     for (int t : {1, 3}) CHECK(r.at("auto", t).mean_m <= r.at("geometric", t).mean_m);
+  }
+}
+
+namespace {
+// The candidate experiment on a fixed split (seed 2022, a third held out) with the shipped
+// defaults: geometric calibrations regularised by the description's tolerances, sets chosen by
+// the accuracy criterion (the default of select-points with tolerances: the GA).
+tools::CandidateExperimentResult few_pose_experiment(const std::string& robot_path, const std::string& set, std::vector<int> ks) {
+  tools::CandidateExperimentOptions o;
+  o.robot_path = robot_path;
+  o.measurements_path = shared_data(set);
+  o.ks = std::move(ks);
+  o.random_sets = 60;
+  o.optimiser_runs = 3;
+  o.quiet = true;
+  return tools::run_candidate_experiment(o);
+}
+// The same robot without its tolerances: today's unregularised fit.
+std::string without_tolerances(const std::string& robot_path) {
+  auto r = calib::load_robot_yaml(robot_path);
+  r.tolerances = {};
+  const std::string p = "/tmp/pa10_test_" + std::filesystem::path(robot_path).stem().string() + "_no_tolerances.yaml";
+  std::ofstream(p) << calib::robot_to_yaml(r);
+  return p;
+}
+}  // namespace
+
+TEST_CASE("real data: Motoman right, few poses: the prior and the accuracy criterion reach the issue's bounds at k = 8 and 12",
+          "[accuracy][real][selection]") {
+  const std::string robot = test::source_path("robots/motoman-right.yaml");
+  const auto r = few_pose_experiment(robot, "motoman-right-leica", {8, 12});
+  const auto old = few_pose_experiment(without_tolerances(robot), "motoman-right-leica", {8});
+  const double all = r.find(static_cast<int>(r.candidates), "all").error_mean_m;
+  const double old_random8 = old.find(8, "random").error_median_m;
+  // Plentiful data: the prior changes nothing (all candidates, with and without it).
+  CHECK(std::abs(all - old.find(static_cast<int>(old.candidates), "all").error_mean_m) < 0.01 * all);
+  for (int k : {8, 12}) {
+    const auto& chosen = r.find(k, "acc-ga");
+    const auto& random = r.find(k, "random");
+    INFO("k = " << k << ": chosen " << chosen.error_mean_m * 1e3 << " mm, random median " << random.error_median_m * 1e3
+                << " mm, all " << all * 1e3 << " mm, unregularised random median (k = 8) " << old_random8 * 1e3
+                << " mm, predicted " << chosen.predicted_mean_m * 1e3 << " mm");
+    CHECK(chosen.failed == 0);
+    CHECK(chosen.error_mean_m <= (k == 8 ? 1.35 : 1.25) * all);
+    CHECK(chosen.error_mean_m <= random.error_median_m);
+    if (k == 8) CHECK(chosen.error_mean_m <= 0.45 * old_random8);
+    // The plan's prediction for the chosen sets.
+    CHECK(std::abs(chosen.predicted_mean_m - chosen.error_mean_m) <= 0.25 * chosen.error_mean_m);
+  }
+}
+
+TEST_CASE("real data: Motoman left, few poses: the chosen sets are no worse than random at every k, the plan within 25 %",
+          "[accuracy][real][selection]") {
+  const auto r = few_pose_experiment(test::source_path("robots/motoman-left.yaml"), "motoman-left-leica", {6, 8, 12});
+  for (int k : {6, 8, 12}) {
+    const auto& chosen = r.find(k, "acc-ga");
+    INFO("k = " << k << ": chosen " << chosen.error_mean_m * 1e3 << " mm, random median " << r.find(k, "random").error_median_m * 1e3
+                << " mm, predicted " << chosen.predicted_mean_m * 1e3 << " mm");
+    CHECK(chosen.error_mean_m <= r.find(k, "random").error_median_m);
+    CHECK(std::abs(chosen.predicted_mean_m - chosen.error_mean_m) <= 0.25 * chosen.error_mean_m);
   }
 }

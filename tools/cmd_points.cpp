@@ -40,23 +40,24 @@ calib::Box parse_box(const std::string& s) {
 struct Opts {
   std::string robot = shipped_robot("pa10-7c"), joints, targets, frame = "base", candidates, measurements,
               box = "300,700,-100,300,450,750", out = "-", history, twin = shipped_twin(), out_dir = "selection",
-              method = "ga";
-  int count = 8, generations = 1000, population = 6;
+              method = "ga", criterion = "auto", work, curve;
+  int count = 8, generations = 1000, population = 6, max_count = 60;
+  double target_accuracy_mm = 0;
   unsigned seed = 1;
 };
 
 /// A progress bar on a terminal, a line every 10 % otherwise.
-std::function<void(int, double)> ga_progress(int generations) {
+std::function<void(int, double)> ga_progress(int generations, const std::string& what) {
   const bool tty = ::isatty(2);
   const int every = std::max(1, generations / 50);
-  return [tty, every, generations](int gen, double best) {
+  return [tty, every, generations, what](int gen, double best) {
     if (gen % every && gen != generations) return;
     const int w = 40, done = static_cast<int>(40.0 * gen / std::max(1, generations));
     if (tty) {
-      std::fprintf(stderr, "\r[%s%s] %d/%d  O1 %.4f%s", std::string(done, '#').c_str(), std::string(w - done, '.').c_str(), gen,
-                   generations, best, gen == generations ? "\n" : "");
+      std::fprintf(stderr, "\r[%s%s] %d/%d  %s %.4g%s", std::string(done, '#').c_str(), std::string(w - done, '.').c_str(), gen,
+                   generations, what.c_str(), best, gen == generations ? "\n" : "");
     } else if (gen % (every * 5) == 0 || gen == generations) {
-      std::fprintf(stderr, "select-points: generation %d/%d, best O1 %.4f\n", gen, generations, best);
+      std::fprintf(stderr, "select-points: generation %d/%d, best %s %.4g\n", gen, generations, what.c_str(), best);
     }
   };
 }
@@ -68,46 +69,99 @@ void write_history(const std::string& path, const calib::SelectionResult& res) {
 }
 
 /// The optimiser --method names, on either problem (`per_axis`: the exchange's grid in a box).
-calib::SelectionResult run_optimiser(calib::SelectionProblem& prob, const Opts& o, int per_axis) {
+calib::SelectionResult run_optimiser(calib::SelectionProblem& prob, const Opts& o, int per_axis, const std::string& what = "O1") {
   calib::GaSettings gs;
   gs.points = o.count;
   gs.generations = o.generations;
   gs.population = o.population;
   gs.seed = o.seed;
   if (o.method == "exchange") return calib::select_points_exchange(prob, o.count, per_axis, gs.evaluations(), o.seed);
-  return calib::select_points_ga(prob, gs, {}, ga_progress(o.generations));
+  return calib::select_points_ga(prob, gs, {}, ga_progress(o.generations, what));
 }
 
 std::string optimiser_name(const Opts& o) {
   return o.method == "exchange" ? std::string("exchange") : std::to_string(o.generations) + " GA generations";
 }
 
-int select_from_candidates(const Opts& o, const RobotDescription& robot) {
+int select_from_candidates(const Opts& o_in, const RobotDescription& robot) {
+  Opts o = o_in;
   const auto table = calib::read_csv(o.candidates);
   const auto q = calib::joints_from(table);
+  const KinematicModel model(robot.nominal_parameters());
+  const std::string criterion = o.criterion == "auto" ? (robot.tolerances.present() ? "accuracy" : "o1") : o.criterion;
+  if (criterion == "accuracy" && !robot.tolerances.present()) {
+    throw Error("select-points: --criterion accuracy needs the tolerances of the robot description " + o.robot +
+                " (docs/robot-description.md)");
+  }
+  if (o.target_accuracy_mm > 0 && criterion != "accuracy") throw Error("select-points: --target-accuracy-mm needs --criterion accuracy");
+  std::unique_ptr<calib::CandidateSetProblem> prob;
+  calib::AccuracySelectionProblem* acc = nullptr;
+  std::string what;
+  if (criterion == "accuracy") {
+    const auto work = o.work.empty() ? std::vector<Vector7d>{} : calib::joints_from(calib::read_csv(o.work));
+    auto a = std::make_unique<calib::AccuracySelectionProblem>(calib::accuracy_problem(robot, model, q, work));
+    acc = a.get();
+    prob = std::move(a);
+    what = "accuracy criterion (predicted position variance at the " + (o.work.empty() ? std::string("candidate") : o.work) + " poses)";
+  } else {
+    auto c = std::make_unique<calib::CandidateSelectionProblem>(model, q, std::vector<int>{});
+    what = "O1 over " + std::to_string(c->scaling().params.size()) + " parameters";
+    prob = std::move(c);
+  }
+  if (o.target_accuracy_mm > 0) {
+    // The plan: predicted mean verification error against k, the smallest k that reaches the target.
+    const double u = robot.tolerances.unmodelled_m;
+    const auto plan = calib::plan_selection(*acc, u, o.max_count, o.target_accuracy_mm * 1e-3);
+    std::fprintf(stderr, "select-points: predicted mean verification error of a geometric calibration from k of %zu candidates\n"
+                         "(prior: the tolerances of %s; unmodelled %.3f mm per coordinate, floor %.3f mm)\n   k  predicted mean [mm]\n",
+                 q.size(), o.robot.c_str(), u * 1e3, plan.floor_mean_m * 1e3);
+    for (const auto& c : plan.curve) {
+      if (c.k <= 20 || c.k % 5 == 0 || c.k == plan.chosen_k) {
+        std::fprintf(stderr, "%4d  %.3f%s\n", c.k, c.predicted_mean_m * 1e3, c.k == plan.chosen_k ? "  <- the smallest k that reaches the target" : "");
+      }
+    }
+    if (!o.curve.empty()) {
+      calib::CsvWriter w(o.curve, {"k", "predicted_mean_mm", "model_rms_mm"});
+      for (const auto& c : plan.curve) w.row({double(c.k), c.predicted_mean_m * 1e3, c.model_rms_m * 1e3});
+    }
+    if (plan.chosen_k == 0) {
+      const double best = plan.curve.empty() ? 0.0 : plan.curve.back().predicted_mean_m;
+      std::fprintf(stderr,
+                   "select-points: no k up to %d reaches %.3f mm (best %.3f mm at k = %zu); the floor of a geometric calibration "
+                   "on this arm is %.3f mm, the error the geometric model cannot explain: %s\n",
+                   o.max_count, o.target_accuracy_mm, best * 1e3, plan.curve.size(), plan.floor_mean_m * 1e3,
+                   o.target_accuracy_mm * 1e-3 <= plan.floor_mean_m ? "no number of poses removes it (a richer model: calibrate --method auto)"
+                                                                  : "allow more poses (--max-count)");
+      return 1;
+    }
+    o.count = plan.chosen_k;
+  }
   if (static_cast<std::size_t>(o.count) > q.size()) {
     throw Error("select-points: " + o.candidates + " has " + std::to_string(q.size()) + " postures, fewer than --count " +
                 std::to_string(o.count));
   }
-  const KinematicModel model(robot.nominal_parameters());
-  calib::CandidateSelectionProblem prob(model, q, {});
-  const calib::SelectionResult res = run_optimiser(prob, o, 0);
+  const calib::SelectionResult res = run_optimiser(*prob, o, 0, acc ? "1/predicted RMS [1/m]" : "O1");
   std::vector<std::size_t> rows;
   for (auto c : res.codes) {
-    const std::size_t i = prob.index(c);
+    const std::size_t i = prob->index(c);
     if (std::find(rows.begin(), rows.end(), i) == rows.end()) rows.push_back(i);
   }
   std::sort(rows.begin(), rows.end());
+  char score[160];
+  if (acc) {
+    const double rms = acc->predicted_rms_m(res.codes);
+    std::snprintf(score, sizeof score, "predicted model error %.3f mm RMS, predicted mean verification error %.3f mm", rms * 1e3,
+                  calib::predicted_mean_error_m(rms, robot.tolerances.unmodelled_m) * 1e3);
+  } else {
+    std::snprintf(score, sizeof score, "O1 %.4f", res.oi);
+  }
   calib::write_rows(o.out, table, rows,
                     "select-points: " + std::to_string(rows.size()) + " of " + std::to_string(q.size()) + " postures of " +
-                        o.candidates + ", O1=" + std::to_string(res.oi) + " over " +
-                        std::to_string(prob.scaling().params.size()) + " parameters, " + o.method + " seed=" +
-                        std::to_string(o.seed));
+                        o.candidates + ", " + what + ", " + score + ", " + o.method + " seed=" + std::to_string(o.seed));
   write_history(o.history, res);
   std::fprintf(stderr, "select-points: %zu of %zu postures (lines", rows.size(), q.size());
   for (auto r : rows) std::fprintf(stderr, " %d", table.lines[r]);
-  std::fprintf(stderr, "), O1 %.4f (%s, %zu evaluations, %.3f s)\n", res.oi, optimiser_name(o).c_str(), prob.evaluations(),
-               res.seconds);
+  std::fprintf(stderr, "), %s (%s, %zu evaluations, %.3f s)\n", score, optimiser_name(o).c_str(), prob->evaluations(), res.seconds);
   if (rows.size() < static_cast<std::size_t>(o.count)) {
     std::fprintf(stderr, "select-points: warning: only %zu distinct postures could be chosen\n", rows.size());
   }
@@ -185,6 +239,19 @@ void add_points_commands(CLI::App& app, Action& run) {
   sp->add_option("--candidates", o->candidates,
                  "Choose among these postures instead of a box: a joints CSV (q1_rad..q7_rad, e.g. poses planned "
                  "collision-free, or a campaign already measured); --out gets the chosen rows verbatim");
+  sp->add_option("--criterion", o->criterion,
+                 "With --candidates: o1 (the paper's observability index), accuracy (the predicted position variance of the "
+                 "regularised calibration at the work poses; needs the description's tolerances), auto (accuracy when the "
+                 "description has tolerances, else o1)")
+      ->check(CLI::IsMember({"auto", "o1", "accuracy"}))
+      ->capture_default_str();
+  sp->add_option("--work", o->work, "accuracy: the poses where the robot will work (joints CSV; default: the candidates)");
+  sp->add_option("--target-accuracy-mm", o->target_accuracy_mm,
+                 "accuracy: plan the count: print the predicted mean verification error against k and choose the smallest k "
+                 "that reaches this (exit 1 with the reason when none does)")
+      ->check(CLI::PositiveNumber);
+  sp->add_option("--max-count", o->max_count, "--target-accuracy-mm: the largest k considered")->check(CLI::Range(1, 100000))->capture_default_str();
+  sp->add_option("--curve", o->curve, "--target-accuracy-mm: also write the curve (k, predicted_mean_mm, model_rms_mm)");
   sp->add_option("--method", o->method, "Optimiser: ga (the paper's) or exchange (DETMAX-style)")
       ->check(CLI::IsMember({"ga", "exchange"}))
       ->capture_default_str();

@@ -12,22 +12,25 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numeric>
 #include <random>
 #include <sstream>
+#include <tuple>
 
 namespace pa10::tools {
 
 namespace {
 /// Mean, spread and extremes of errors (m) over sets or runs.
 struct ErrorSpread {
-  double mean = -1, p10 = -1, p90 = -1, min = -1, max = -1;
+  double mean = -1, median = -1, p10 = -1, p90 = -1, min = -1, max = -1;
 };
 ErrorSpread spread_of(std::vector<double> e) {
   ErrorSpread s;
   if (e.empty()) return s;
   s.mean = std::accumulate(e.begin(), e.end(), 0.0) / static_cast<double>(e.size());
   std::sort(e.begin(), e.end());
+  s.median = percentile_sorted(e, 0.5);
   s.p10 = percentile_sorted(e, 0.1);
   s.p90 = percentile_sorted(e, 0.9);
   s.min = e.front();
@@ -36,6 +39,7 @@ ErrorSpread spread_of(std::vector<double> e) {
 }
 void set_spread(CandidateRow& row, const ErrorSpread& s) {
   row.error_mean_m = s.mean;
+  row.error_median_m = s.median;
   row.error_p10_m = s.p10;
   row.error_p90_m = s.p90;
   row.error_min_m = s.min;
@@ -454,6 +458,8 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
   std::vector<Vector7d> qs;
   for (const auto& m : cand) qs.push_back(m.q_rad);
   calib::CandidateSelectionProblem prob(model, qs, {});
+  std::unique_ptr<calib::AccuracySelectionProblem> acc;
+  if (robot.tolerances.present()) acc = std::make_unique<calib::AccuracySelectionProblem>(calib::accuracy_problem(robot, model, qs));
   CandidateExperimentResult r;
   r.candidates = cand.size();
   r.test = test.size();
@@ -540,6 +546,43 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
     }
     r.rows.push_back(g);
     r.rows.push_back(x);
+    if (acc) {
+      // The accuracy criterion (the prior and noise of the description's tolerances), with the
+      // plan's predicted mean verification error of the chosen sets beside the measured one.
+      CandidateRow ag, ax;
+      ag.k = ax.k = k;
+      ag.set = "acc-ga";
+      ax.set = "acc-exch";
+      ag.sets = ax.sets = 0;
+      std::vector<double> eag, eax;
+      double pag = 0, pax = 0;
+      for (int t = 0; t < o.optimiser_runs; ++t) {
+        calib::GaSettings gs;
+        gs.points = k;
+        gs.generations = o.generations;
+        gs.seed = o.seed + static_cast<unsigned>(1000 * t + k);
+        const auto ga = calib::select_points_ga(*acc, gs);
+        const auto xr = calib::select_points_exchange(*acc, k, 0, gs.evaluations(), gs.seed + 100u);
+        for (auto [row, res, errs, pred] : {std::tuple{&ag, &ga, &eag, &pag}, std::tuple{&ax, &xr, &eax, &pax}}) {
+          row->oi += prob.fitness(res->codes) / o.optimiser_runs;  // O1 of the set, for comparison
+          *pred += calib::predicted_mean_error_m(acc->predicted_rms_m(res->codes), robot.tolerances.unmodelled_m) / o.optimiser_runs;
+          ++row->sets;
+          const double err = verify(res->codes);
+          if (err < 0) {
+            ++row->failed;
+          } else {
+            errs->push_back(err);
+            r.sets.push_back({k, row->set, row->oi, err});
+          }
+        }
+      }
+      set_spread(ag, spread_of(eag));
+      set_spread(ax, spread_of(eax));
+      ag.predicted_mean_m = pag;
+      ax.predicted_mean_m = pax;
+      r.rows.push_back(ag);
+      r.rows.push_back(ax);
+    }
     if (!o.quiet) std::fprintf(stderr, "select-experiment: k = %d done\n", k);
   }
   return r;
@@ -559,7 +602,8 @@ std::string format_candidate_table(const CandidateExperimentResult& r) {
                 "(%.0f mm away) %.2f\n",
                 r.residuals.rms_per_axis_m * 1e3, r.residuals.neighbour_distance_m * 1e3, r.residuals.neighbour_correlation);
   o << buf;
-  std::snprintf(buf, sizeof buf, "%5s %-10s %8s %12s   %s\n", "k", "set", "O1 (mean)", "error mm", "spread of the error over the sets [mm]");
+  std::snprintf(buf, sizeof buf, "%5s %-10s %8s %9s %9s %10s   %s\n", "k", "set", "O1 (mean)", "error mm", "median", "predicted",
+                "spread of the error over the sets [mm]");
   o << buf;
   auto mm = [](double v) { return v < 0 ? std::string("failed") : std::to_string(v * 1e3).substr(0, 6); };
   for (const auto& row : r.rows) {
@@ -571,7 +615,8 @@ std::string format_candidate_table(const CandidateExperimentResult& r) {
                       : "min " + mm(row.error_min_m) + ", max " + mm(row.error_max_m) + " (" + std::to_string(row.sets) + " seeds";
       spread += row.failed ? ", " + std::to_string(row.failed) + " failed)" : ")";
     }
-    std::snprintf(buf, sizeof buf, "%5d %-10s %9.4f %12s   %s\n", row.k, row.set.c_str(), row.oi, mm(row.error_mean_m).c_str(),
+    std::snprintf(buf, sizeof buf, "%5d %-10s %9.4f %9s %9s %10s   %s\n", row.k, row.set.c_str(), row.oi, mm(row.error_mean_m).c_str(),
+                  row.set == "all" ? "" : mm(row.error_median_m).c_str(), row.predicted_mean_m < 0 ? "" : mm(row.predicted_mean_m).c_str(),
                   spread.c_str());
     o << buf;
   }
@@ -591,9 +636,9 @@ std::string write_candidate_fig12(const CandidateExperimentResult& r, const std:
   const std::string csv = dir + "/fig12_real.csv";
   {
     calib::CsvWriter f(csv, {"k", "set", "oi", "error_mm"});
-    f.comment("set: 0 random, 1 ga, 2 exchange; error on the held-out poses");
+    f.comment("set: 0 random, 1 ga, 2 exchange (O1), 3 the accuracy criterion; error on the held-out poses");
     for (const auto& p : r.sets) {
-      f.row({double(p.k), p.set == "random" ? 0.0 : p.set == "ga" ? 1.0 : 2.0, p.oi, p.error_m * 1e3});
+      f.row({double(p.k), p.set == "random" ? 0.0 : p.set == "ga" ? 1.0 : p.set == "exchange" ? 2.0 : 3.0, p.oi, p.error_m * 1e3});
     }
   }
   if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return "";

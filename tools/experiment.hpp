@@ -110,9 +110,11 @@ struct CandidateExperimentOptions {
 
 struct CandidateRow {
   int k = 0;
-  std::string set;           ///< "random", "ga", "exchange", "all"
+  std::string set;           ///< "random", "ga", "exchange", "all"; "acc-ga", "acc-exch" (accuracy criterion)
   double oi = 0;             ///< O1, mean over the sets (random) or seeds (GA, exchange)
   double error_mean_m = -1;  ///< mean error on the held-out poses, mean over the sets or seeds
+  double error_median_m = -1;  ///< their median
+  double predicted_mean_m = -1;  ///< accuracy criterion: the plan's predicted mean error (mean over seeds)
   double error_p10_m = -1, error_p90_m = -1;  ///< 10th and 90th percentile over the sets or seeds
   double error_min_m = -1, error_max_m = -1;  ///< smallest and largest
   int sets = 1, failed = 0;  ///< sets (or seeds) calibrated, calibrations that failed

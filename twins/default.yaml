@@ -24,8 +24,8 @@ compliance_scale: 1.0
 unmodelled_amplitude_rad: 0.0015
 unmodelled_terms: 3
 unmodelled_scale: 1.0
-# positioning scatter per stop (repeatability; ISO 9283 RP ~ 3.6 x this): 10 um per axis
-visit_scatter_m: 0.00001
+# positioning scatter per stop (repeatability; ISO 9283 RP ~ 3.6 x this with the tracker noise): 5 um per axis
+visit_scatter_m: 0.000005
 # tracker (SMART310 class)
 repeatability_ppm: 5
 accuracy_ppm: 10

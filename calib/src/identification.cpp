@@ -7,7 +7,9 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
+#include <algorithm>
 #include <chrono>
+#include <random>
 #include <cmath>
 #include <limits>
 
@@ -141,11 +143,13 @@ FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement
   q.reserve(m.size());
   for (const auto& x : m) q.push_back(x.q_rad);
   KinematicModel model(start);
-  r.identifiability = analyse_identifiability(model, q, mask, s.relative_threshold);
+  r.identifiability = analyse_identifiability(model, s.design_postures.empty() ? q : s.design_postures, mask, s.relative_threshold);
   const std::vector<int>& free = r.identifiability.identifiable;
   const Eigen::Index n = static_cast<Eigen::Index>(free.size());
   const Eigen::Index rows = static_cast<Eigen::Index>(3 * m.size());
-  if (rows < n) {
+  // With a prior on every free parameter the estimate is defined for any number of equations.
+  const bool all_priors = s.prior_noise_m > 0 && std::all_of(free.begin(), free.end(), [&](int i) { return s.prior_std[i] > 0; });
+  if (rows < n && !all_priors) {
     throw NumericalError("calibration: " + std::to_string(m.size()) + " measurements give " +
                          std::to_string(rows) + " equations for " + std::to_string(n) + " parameters");
   }
@@ -263,10 +267,50 @@ FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement
   return r;
 }
 
+ParamVector geometric_prior_std(const RobotDescription& robot) {
+  using namespace param;
+  ParamVector sd = ParamVector::Zero();
+  const auto& t = robot.tolerances;
+  if (!t.present()) return sd;
+  for (int i = kBaseX; i <= kBaseZ; ++i) sd[i] = t.base_length_m;
+  for (int i = kBaseRoll; i <= kBaseYaw; ++i) sd[i] = t.base_angle_rad;
+  for (int j = 0; j < kNumJoints; ++j) {
+    sd[dh(j, kTheta)] = sd[dh(j, kAlpha)] = t.dh_angle_rad;
+    sd[dh(j, kD)] = sd[dh(j, kA)] = t.dh_length_m;
+  }
+  for (int i = 0; i < 3; ++i) sd[kReflector + i] = t.reflector_m;
+  return sd;
+}
+
+std::vector<Vector7d> workspace_postures(const RobotDescription& robot, int n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  const Vector7d lo = robot.lower_limits(), hi = robot.upper_limits();
+  std::vector<Vector7d> q(static_cast<std::size_t>(n));
+  for (auto& x : q) {
+    for (int j = 0; j < kNumJoints; ++j) x[j] = std::uniform_real_distribution<double>(lo[j], hi[j])(rng);
+  }
+  return q;
+}
+
+LmSettings geometric_settings(const RobotDescription& robot, const LmSettings& s) {
+  LmSettings ls = s;
+  if (!s.use_tolerances || !robot.tolerances.present()) return ls;
+  // The description's tolerances are the prior of every geometric parameter (unless the caller
+  // gave one), its `unmodelled` the noise of the position equations, and the robot's workspace
+  // (unless the caller gave the candidates) decides which parameters are identifiable at all.
+  const ParamVector tol = geometric_prior_std(robot);
+  for (int i = 0; i < kNumGeometricParams; ++i) {
+    if (ls.prior_std[i] <= 0) ls.prior_std[i] = tol[i];
+  }
+  if (ls.prior_noise_m <= 0) ls.prior_noise_m = robot.tolerances.unmodelled_m;
+  if (ls.design_postures.empty()) ls.design_postures = workspace_postures(robot);
+  return ls;
+}
+
 FitResult calibrate_geometric(const RobotDescription& robot, const std::vector<Measurement>& m,
                               const LmSettings& s) {
   const ParamVector start = register_base(robot.nominal_parameters(), m);
-  return fit_parameters(start, m, geometric_mask(), s);
+  return fit_parameters(start, m, geometric_mask(), geometric_settings(robot, s));
 }
 
 FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measurement>& m,
@@ -313,6 +357,45 @@ ParamVector parameter_std(const KinematicModel& model, const std::vector<Measure
   }
   // Cov(scaled) = s^2 V S^-2 V^T; unscale: p = p_scaled / sc.
   const Eigen::MatrixXd Cs = s2 * svd.matrixV() * inv2.asDiagonal() * svd.matrixV().transpose();
+  for (Eigen::Index a = 0; a < p; ++a) {
+    out[cols[a]] = std::sqrt(std::max(Cs(a, a), 0.0)) / sc[a];
+    if (covariance) {
+      for (Eigen::Index b = 0; b < p; ++b) (*covariance)(cols[a], cols[b]) = Cs(a, b) / (sc[a] * sc[b]);
+    }
+  }
+  return out;
+}
+
+ParamVector posterior_parameter_std(const KinematicModel& model, const std::vector<Measurement>& m, const ParamMask& identified,
+                                    const ParamVector& prior_std, double noise_m, Eigen::MatrixXd* covariance) {
+  ParamVector out = ParamVector::Zero();
+  if (covariance) covariance->setZero(kNumParams, kNumParams);
+  std::vector<int> cols;
+  for (int i = 0; i < kNumParams; ++i) {
+    if (identified.test(i)) cols.push_back(i);
+  }
+  const Eigen::Index p = static_cast<Eigen::Index>(cols.size());
+  if (p == 0 || !(noise_m > 0)) return out;
+  std::vector<Vector7d> q;
+  for (const auto& x : m) q.push_back(x.q_rad);
+  const Eigen::MatrixXd Bfull = stacked_parameter_jacobian(model, q);
+  Eigen::MatrixXd B(Bfull.rows(), p);
+  for (Eigen::Index c = 0; c < p; ++c) B.col(c) = Bfull.col(cols[c]);
+  // Information in scaled coordinates (columns of unit norm), so metres and radians condition alike.
+  const Eigen::VectorXd sc = column_scales(B);
+  const Eigen::MatrixXd Bs = B * sc.cwiseInverse().asDiagonal();
+  Eigen::MatrixXd I = Bs.transpose() * Bs / (noise_m * noise_m);
+  for (Eigen::Index a = 0; a < p; ++a) {
+    const double sd = prior_std[cols[a]];
+    if (sd > 0) I(a, a) += 1.0 / (sd * sd * sc[a] * sc[a]);
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(I);
+  const Eigen::VectorXd lam = eig.eigenvalues();
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(p);
+  for (Eigen::Index k = 0; k < p; ++k) {
+    if (lam[k] > 1e-12 * lam.maxCoeff()) inv[k] = 1.0 / lam[k];
+  }
+  const Eigen::MatrixXd Cs = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
   for (Eigen::Index a = 0; a < p; ++a) {
     out[cols[a]] = std::sqrt(std::max(Cs(a, a), 0.0)) / sc[a];
     if (covariance) {

@@ -144,7 +144,13 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   c.fit.geometric = summary_of(geo);
   c.parameters = geo.parameters;
   c.identified = geo.identified;
-  c.parameter_std = parameter_std(KinematicModel(geo.parameters), m, geo.identified, &c.parameter_covariance);
+  if (const LmSettings gs = geometric_settings(robot, o.lm); gs.prior_noise_m > 0) {
+    // A regularised fit: the posterior covariance (prior and declared noise), defined for any number of poses.
+    c.parameter_std = posterior_parameter_std(KinematicModel(geo.parameters), m, geo.identified, gs.prior_std, gs.prior_noise_m,
+                                              &c.parameter_covariance);
+  } else {
+    c.parameter_std = parameter_std(KinematicModel(geo.parameters), m, geo.identified, &c.parameter_covariance);
+  }
   if (o.method == "method1") {
     const FitResult m1 = calibrate_method1(geo, m, o.lm);
     say("method1: " + std::to_string(m1.identifiability.identifiable.size()) + " of 68 parameters identifiable, mean error " +

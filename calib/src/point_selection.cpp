@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <numeric>
 
 namespace pa10::calib {
@@ -115,53 +117,149 @@ std::vector<std::uint32_t> PointSelectionProblem::exchange_candidates(int per_ax
   return cand;
 }
 
-CandidateSelectionProblem::CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<Vector7d>& candidates,
-                                                     const std::vector<int>& params)
-    : n_(candidates.size()) {
+CandidateSetProblem::CandidateSetProblem(std::size_t n) : n_(n) {
   if (n_ < 2) throw Error("point selection: need at least 2 candidate postures, got " + std::to_string(n_));
   if (n_ > (std::size_t{1} << 24)) throw Error("point selection: more than 2^24 candidate postures");
   bits_ = 1;
   while ((std::size_t{1} << bits_) < n_) ++bits_;
-  std::vector<int> use = params;
-  if (use.empty()) use = analyse_identifiability(nominal, candidates, geometric_mask(), 1e-3).identifiable;
-  scaling_ = column_scaling(nominal, candidates, use);
-  rows_ = scaled_jacobian(nominal, candidates, scaling_);
   seen_.assign(n_, 0);
 }
 
-std::size_t CandidateSelectionProblem::index(std::uint32_t code) const {
+std::size_t CandidateSetProblem::index(std::uint32_t code) const {
   const std::uint64_t c = code & ((std::uint64_t{1} << bits_) - 1);
   return static_cast<std::size_t>((c * n_) >> bits_);
 }
 
-std::uint32_t CandidateSelectionProblem::code_of(std::size_t i) const {
+std::uint32_t CandidateSetProblem::code_of(std::size_t i) const {
   // The smallest code that maps to i: ceil(i * 2^bits / N).
   return static_cast<std::uint32_t>(((static_cast<std::uint64_t>(i) << bits_) + n_ - 1) / n_);
 }
 
-std::vector<std::uint32_t> CandidateSelectionProblem::exchange_candidates(int) {
+std::vector<std::uint32_t> CandidateSetProblem::exchange_candidates(int) {
   std::vector<std::uint32_t> c(n_);
   for (std::size_t i = 0; i < n_; ++i) c[i] = code_of(i);
   return c;
 }
 
-double CandidateSelectionProblem::fitness(const std::vector<std::uint32_t>& codes) {
-  ++evaluations_;
-  const Eigen::Index n = rows_.cols();
-  B_.resize(3 * static_cast<Eigen::Index>(codes.size()), n);
-  Eigen::Index rows = 0;
+const std::vector<std::size_t>& CandidateSetProblem::distinct(const std::vector<std::uint32_t>& codes) {
+  distinct_.clear();
   for (auto c : codes) {
     const std::size_t i = index(c);
-    if (seen_[i]) continue;
+    if (!seen_[i]) distinct_.push_back(i);
     seen_[i] = 1;
-    B_.middleRows(rows, 3) = rows_.middleRows(3 * static_cast<Eigen::Index>(i), 3);
-    rows += 3;
   }
-  for (auto c : codes) seen_[index(c)] = 0;
-  const std::size_t distinct = static_cast<std::size_t>(rows / 3);
-  if (distinct == 0) return 0.0;
-  const double f = static_cast<double>(distinct) / static_cast<double>(codes.size());
-  return observability_index(B_.topRows(rows), distinct) * f * f;
+  for (auto i : distinct_) seen_[i] = 0;
+  return distinct_;
+}
+
+CandidateSelectionProblem::CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<Vector7d>& candidates,
+                                                     const std::vector<int>& params)
+    : CandidateSetProblem(candidates.size()) {
+  std::vector<int> use = params;
+  if (use.empty()) use = analyse_identifiability(nominal, candidates, geometric_mask(), 1e-3).identifiable;
+  scaling_ = column_scaling(nominal, candidates, use);
+  rows_ = scaled_jacobian(nominal, candidates, scaling_);
+}
+
+double CandidateSelectionProblem::fitness(const std::vector<std::uint32_t>& codes) {
+  ++evaluations_;
+  const auto& idx = distinct(codes);
+  if (idx.empty()) return 0.0;
+  B_.resize(3 * static_cast<Eigen::Index>(idx.size()), rows_.cols());
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    B_.middleRows(3 * static_cast<Eigen::Index>(k), 3) = rows_.middleRows(3 * static_cast<Eigen::Index>(idx[k]), 3);
+  }
+  const double f = static_cast<double>(idx.size()) / static_cast<double>(codes.size());
+  return observability_index(B_, idx.size()) * f * f;
+}
+
+AccuracySelectionProblem::AccuracySelectionProblem(const KinematicModel& model, const std::vector<Vector7d>& candidates,
+                                                   const std::vector<Vector7d>& work, const std::vector<int>& params,
+                                                   const ParamVector& prior_std, double noise_m)
+    : CandidateSetProblem(candidates.size()), noise_(noise_m) {
+  if (params.empty()) throw Error("point selection (accuracy): no parameters to estimate");
+  if (!(noise_m > 0)) throw Error("point selection (accuracy): the noise must be > 0 (the description's tolerances: unmodelled)");
+  for (int i : params) {
+    if (!(prior_std[i] > 0)) {
+      throw Error("point selection (accuracy): parameter " + std::string(parameter_table()[static_cast<std::size_t>(i)].name) +
+                  " has no prior (give the robot description tolerances)");
+    }
+  }
+  const ColumnScaling sc = column_scaling(model, candidates, params);
+  rows_ = scaled_jacobian(model, candidates, sc);
+  const Eigen::MatrixXd W = scaled_jacobian(model, work.empty() ? candidates : work, sc);
+  work_ = W.transpose() * W / static_cast<double>(W.rows() / 3);
+  prior_info_.resize(static_cast<Eigen::Index>(params.size()));
+  for (std::size_t k = 0; k < params.size(); ++k) {
+    const double sd = prior_std[params[k]] * sc.scale[static_cast<Eigen::Index>(k)];  // the prior of the scaled column
+    prior_info_[static_cast<Eigen::Index>(k)] = 1.0 / (sd * sd);
+  }
+}
+
+double AccuracySelectionProblem::variance(const std::vector<std::size_t>& idx) {
+  const double w = 1.0 / (noise_ * noise_);
+  info_ = prior_info_.asDiagonal();
+  for (auto i : idx) {
+    const auto r = rows_.middleRows(3 * static_cast<Eigen::Index>(i), 3);
+    info_.noalias() += w * r.transpose() * r;
+  }
+  // trace(C M) with C = info^-1: one Cholesky solve against M.
+  const Eigen::LLT<Eigen::MatrixXd> llt(info_);
+  return llt.solve(work_).trace();
+}
+
+double AccuracySelectionProblem::fitness(const std::vector<std::uint32_t>& codes) {
+  ++evaluations_;
+  const auto& idx = distinct(codes);
+  const double f = codes.empty() ? 1.0 : static_cast<double>(idx.size()) / static_cast<double>(codes.size());
+  return f * f / std::sqrt(variance(idx));
+}
+
+double AccuracySelectionProblem::predicted_rms_m(const std::vector<std::uint32_t>& codes) { return std::sqrt(variance(distinct(codes))); }
+
+AccuracySelectionProblem accuracy_problem(const RobotDescription& robot, const KinematicModel& model,
+                                          const std::vector<Vector7d>& candidates, const std::vector<Vector7d>& work) {
+  if (!robot.tolerances.present()) {
+    throw Error("point selection (accuracy): the robot description " + robot.name +
+                " has no tolerances (the prior and the noise the criterion needs; docs/robot-description.md)");
+  }
+  const LmSettings s = geometric_settings(robot, LmSettings{});
+  const auto params = analyse_identifiability(model, s.design_postures, geometric_mask(), s.relative_threshold).identifiable;
+  return AccuracySelectionProblem(model, candidates, work, params, s.prior_std, s.prior_noise_m);
+}
+
+double predicted_mean_error_m(double model_rms_m, double unmodelled_m) {
+  const double s = std::sqrt(unmodelled_m * unmodelled_m + model_rms_m * model_rms_m / 3.0);
+  return 2.0 * std::sqrt(2.0 / std::numbers::pi) * s;  // the mean of a Maxwell distribution
+}
+
+SelectionPlan plan_selection(AccuracySelectionProblem& p, double unmodelled_m, int k_max, double target_mean_m) {
+  SelectionPlan plan;
+  plan.floor_mean_m = predicted_mean_error_m(0.0, unmodelled_m);
+  const std::size_t n = p.size(), kmax = std::min<std::size_t>(n, static_cast<std::size_t>(std::max(1, k_max)));
+  std::vector<char> used(n, 0);
+  std::vector<std::uint32_t> codes;
+  for (std::size_t k = 1; k <= kmax; ++k) {
+    double best = std::numeric_limits<double>::infinity();
+    std::size_t arg = n;
+    codes.push_back(0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (used[i]) continue;
+      codes.back() = p.code_of(i);
+      const double v = p.predicted_rms_m(codes);
+      if (v < best) {
+        best = v;
+        arg = i;
+      }
+    }
+    codes.back() = p.code_of(arg);
+    used[arg] = 1;
+    plan.order.push_back(arg);
+    const double mean = predicted_mean_error_m(best, unmodelled_m);
+    plan.curve.push_back({static_cast<int>(k), best, mean});
+    if (plan.chosen_k == 0 && mean <= target_mean_m) plan.chosen_k = static_cast<int>(k);
+  }
+  return plan;
 }
 
 std::vector<std::size_t> sample_distinct(std::size_t n, std::size_t k, std::mt19937_64& rng) {

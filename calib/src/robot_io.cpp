@@ -95,7 +95,7 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
   if (!root || !root.IsMap()) throw FileError(origin, 1, "", "expected a YAML mapping at the top level");
   check_keys(c, root, "",
              {"name", "convention", "notes", "joints", "base_in_tracker", "reflector_in_flange",
-              "reference_posture", "reference_posture_deg"});
+              "reference_posture", "reference_posture_deg", "tolerances"});
   RobotDescription r;
   if (!root["name"]) c.fail(root, "name", "missing");
   r.name = root["name"].as<std::string>();
@@ -165,6 +165,23 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
       }
     }
   }
+  if (const YAML::Node t = root["tolerances"]) {
+    check_keys(c, t, "tolerances", {"dh_length", "dh_angle", "dh_angle_deg", "base_length", "base_angle", "base_angle_deg", "reflector",
+                                    "unmodelled"});
+    auto& g = r.tolerances;
+    const auto positive = [&](const std::string& key, bool is_angle) {
+      const YAML::Node n = t[key].IsDefined() ? t[key] : t[key + "_deg"];
+      const double v = is_angle ? angle(c, t, key, "tolerances", false) : length(c, t, key, "tolerances");
+      if (!(v > 0)) c.fail(n, "tolerances." + key, "must be > 0 (a 1-sigma tolerance)");
+      return v;
+    };
+    g.dh_length_m = positive("dh_length", false);
+    g.dh_angle_rad = positive("dh_angle", true);
+    g.base_length_m = positive("base_length", false);
+    g.base_angle_rad = positive("base_angle", true);
+    g.reflector_m = positive("reflector", false);
+    g.unmodelled_m = positive("unmodelled", false);
+  }
   return r;
 }
 
@@ -201,7 +218,15 @@ std::string robot_to_yaml(const RobotDescription& r) {
   e << YAML::EndMap;
   e << YAML::Key << "reference_posture" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (int j = 0; j < kNumJoints; ++j) e << r.reference_posture_rad[j];
-  e << YAML::EndSeq << YAML::EndMap;
+  e << YAML::EndSeq;
+  if (r.tolerances.present()) {
+    const auto& t = r.tolerances;
+    e << YAML::Key << "tolerances" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "dh_length" << YAML::Value
+      << t.dh_length_m << YAML::Key << "dh_angle" << YAML::Value << t.dh_angle_rad << YAML::Key << "base_length" << YAML::Value
+      << t.base_length_m << YAML::Key << "base_angle" << YAML::Value << t.base_angle_rad << YAML::Key << "reflector" << YAML::Value
+      << t.reflector_m << YAML::Key << "unmodelled" << YAML::Value << t.unmodelled_m << YAML::EndMap;
+  }
+  e << YAML::EndMap;
   return e.c_str();
 }
 

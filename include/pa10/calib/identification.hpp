@@ -78,7 +78,22 @@ struct LmSettings {
   /// gravity deflection of a joint of this class (about 1-4 mrad), far below what fitting noise
   /// through a weakly observed harmonic produces (hundreds of mrad on real data).
   double nongeometric_prior_rad = 5e-3;
+  /// Postures that decide which parameters are identifiable at all (the candidates a set was
+  /// chosen from, or the robot's workspace); empty: the measured postures. A few measured poses
+  /// must not decide it: with as many equations as parameters every column looks identifiable.
+  std::vector<Vector7d> design_postures;
+  /// calibrate_geometric: use the description's tolerances (when it has them) as the prior, its
+  /// `unmodelled` as the noise, and the workspace as the design (a regularised estimate from few
+  /// poses). false: the unregularised fit of the paper.
+  bool use_tolerances = true;
 };
+
+/// The prior of a geometric calibration: the description's tolerances per parameter (base
+/// lengths and angles, every DH length and angle, the reflector), 0 without tolerances.
+ParamVector geometric_prior_std(const RobotDescription& robot);
+/// `n` postures drawn uniformly within the joint limits (seeded): the robot's workspace, for
+/// deciding which parameters the arm can identify at all.
+std::vector<Vector7d> workspace_postures(const RobotDescription& robot, int n = 400, unsigned seed = 1);
 
 struct FitResult {
   ParamVector parameters;
@@ -96,7 +111,12 @@ struct FitResult {
 FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement>& m,
                          const ParamMask& mask, const LmSettings& s = {});
 
-/// The whole geometric calibration: registration of the nominal model, then 37-parameter LM.
+/// The settings calibrate_geometric uses: `s`, plus (when the description has tolerances and
+/// s.use_tolerances) the tolerances as the prior, `unmodelled` as the noise and the workspace as
+/// the design, where `s` gives none of its own.
+LmSettings geometric_settings(const RobotDescription& robot, const LmSettings& s);
+/// The whole geometric calibration: registration of the nominal model, then 37-parameter LM
+/// (regularised by the description's tolerances when it has them: geometric_settings).
 FitResult calibrate_geometric(const RobotDescription& robot, const std::vector<Measurement>& m,
                               const LmSettings& s = {});
 /// Method I: the 68-parameter model started from a geometric result.
@@ -109,6 +129,11 @@ FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measur
 /// `covariance` (optional) gets the full 68 x 68 matrix (zero rows/columns for the others).
 ParamVector parameter_std(const KinematicModel& model, const std::vector<Measurement>& m, const ParamMask& identified,
                           Eigen::MatrixXd* covariance = nullptr);
+/// The same for a MAP fit with prior `prior_std` (> 0 entries) and noise `noise_m` per coordinate:
+/// the posterior covariance (B^T B / noise^2 + diag(1 / prior_std^2))^-1 over the identified
+/// parameters (prior-free ones get no prior term); defined for any number of poses.
+ParamVector posterior_parameter_std(const KinematicModel& model, const std::vector<Measurement>& m, const ParamMask& identified,
+                                    const ParamVector& prior_std, double noise_m, Eigen::MatrixXd* covariance = nullptr);
 
 /// Joint-offset targets of Method II: the minimum-norm dq with model(q + dq) = measured,
 /// solved by Gauss-Newton on the 3 equations (7 unknowns) from dq = 0.

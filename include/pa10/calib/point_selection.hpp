@@ -6,6 +6,7 @@
 /// beforehand, or already measured).
 #include "pa10/calib/observability.hpp"
 #include "pa10/compensator/ik.hpp"
+#include "pa10/compensator/robot.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -82,18 +83,13 @@ class PointSelectionProblem final : public SelectionProblem {
   Eigen::MatrixXd B_;
 };
 
-/// Selection among N candidate postures (a joints CSV: poses planned collision-free, or a
-/// campaign already measured). A point is a candidate index, coded in ceil(log2 N) bits and
-/// mapped to index (code * N) >> bits, so every index has one or two codes. The column scaling
-/// is the RMS per point over all candidates; with `params` empty, the parameters are those the
-/// candidates identify (threshold 1e-3). A candidate chosen twice counts once: its repeat adds no
-/// rows and the fitness is multiplied by (distinct / k)^2.
-class CandidateSelectionProblem final : public SelectionProblem {
+/// What every selection among N candidate postures shares: a point is a candidate index, coded
+/// in ceil(log2 N) bits and mapped to index (code * N) >> bits, so every index has one or two
+/// codes; a candidate chosen twice counts once (the criteria then charge (distinct / k)^2).
+class CandidateSetProblem : public SelectionProblem {
  public:
-  CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<Vector7d>& candidates,
-                            const std::vector<int>& params);
+  explicit CandidateSetProblem(std::size_t n);
   int bits_per_point() const override { return bits_; }
-  double fitness(const std::vector<std::uint32_t>& codes) override;
   std::uint32_t repaired(std::uint32_t code) override { return code; }
   /// One code per candidate (`per_axis` is ignored).
   std::vector<std::uint32_t> exchange_candidates(int per_axis) override;
@@ -102,16 +98,89 @@ class CandidateSelectionProblem final : public SelectionProblem {
   /// A code of candidate `i`.
   std::uint32_t code_of(std::size_t i) const;
   std::size_t size() const { return n_; }
-  const ColumnScaling& scaling() const { return scaling_; }
+
+ protected:
+  /// The distinct candidate indices of a set, in order of first appearance.
+  const std::vector<std::size_t>& distinct(const std::vector<std::uint32_t>& codes);
 
  private:
   std::size_t n_;
   int bits_;
+  std::vector<char> seen_;
+  std::vector<std::size_t> distinct_;
+};
+
+/// Selection among N candidate postures (a joints CSV: poses planned collision-free, or a
+/// campaign already measured) by O1. The column scaling is the RMS per point over all
+/// candidates; with `params` empty, the parameters are those the candidates identify
+/// (threshold 1e-3).
+class CandidateSelectionProblem final : public CandidateSetProblem {
+ public:
+  CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<Vector7d>& candidates,
+                            const std::vector<int>& params);
+  double fitness(const std::vector<std::uint32_t>& codes) override;
+  const ColumnScaling& scaling() const { return scaling_; }
+
+ private:
   ColumnScaling scaling_;
   Eigen::MatrixXd rows_;  ///< 3N x n scaled Jacobian of all candidates
   Eigen::MatrixXd B_;
-  std::vector<char> seen_;
 };
+
+/// Selection among N candidate postures by the accuracy a set gives (an I-optimal, or test-pose,
+/// design in the sense of Klimchik et al.): the predicted position variance of the regularised
+/// geometric calibration from the set, averaged over the work poses,
+///   V(S) = mean_w trace(J_w C(S) J_w^T),  C(S) = (J_S^T J_S / noise^2 + diag(1 / prior^2))^-1,
+/// with the prior and noise calibrate_geometric uses (geometric_settings). Fitness 1 / sqrt(V)
+/// [1/m], so the optimisers maximise it like O1; the prior makes it defined for any k.
+class AccuracySelectionProblem final : public CandidateSetProblem {
+ public:
+  /// `params`: the parameters the calibration estimates; `work`: where the robot will work
+  /// (the candidates themselves when empty).
+  AccuracySelectionProblem(const KinematicModel& model, const std::vector<Vector7d>& candidates, const std::vector<Vector7d>& work,
+                           const std::vector<int>& params, const ParamVector& prior_std, double noise_m);
+  double fitness(const std::vector<std::uint32_t>& codes) override;
+  /// sqrt(V): the predicted RMS (3-D) error of the calibrated model at the work poses [m] from
+  /// the distinct candidates of a set (the prior alone for an empty set).
+  double predicted_rms_m(const std::vector<std::uint32_t>& codes);
+  double noise_m() const { return noise_; }
+
+ private:
+  double variance(const std::vector<std::size_t>& idx);
+  Eigen::MatrixXd rows_;     ///< 3N x n Jacobian of all candidates, columns scaled
+  Eigen::MatrixXd work_;     ///< n x n: mean over the work poses of J_w^T J_w (scaled)
+  Eigen::VectorXd prior_info_;  ///< 1 / prior^2 per scaled column
+  Eigen::MatrixXd info_;
+  double noise_;
+};
+
+/// The accuracy criterion that calibrate_geometric's defaults imply for `robot`: its tolerances
+/// as the prior, `unmodelled` as the noise, the parameters the workspace identifies (the set
+/// the fit estimates). Throws pa10::Error when the description has no tolerances.
+AccuracySelectionProblem accuracy_problem(const RobotDescription& robot, const KinematicModel& model,
+                                          const std::vector<Vector7d>& candidates, const std::vector<Vector7d>& work = {});
+
+/// The mean |e| of a 3-D error whose coordinates are independent N(0, s^2) with s^2 = unmodelled^2
+/// + model_rms^2 / 3 (the calibrated model's error plus what the model cannot explain): the
+/// predicted mean verification error of a calibration [m].
+double predicted_mean_error_m(double model_rms_m, double unmodelled_m);
+
+/// How many poses a calibration needs: the predicted mean verification error against k, for
+/// the nested sets a greedy forward selection by the accuracy criterion builds (each k adds the
+/// candidate that lowers the predicted variance most), and the smallest k whose prediction
+/// reaches the target (0 when none does: the floor is what the geometric model cannot explain).
+struct SelectionPlanPoint {
+  int k = 0;
+  double model_rms_m = 0;       ///< sqrt(V) of the set
+  double predicted_mean_m = 0;  ///< predicted_mean_error_m(model_rms_m, unmodelled)
+};
+struct SelectionPlan {
+  std::vector<SelectionPlanPoint> curve;
+  std::vector<std::size_t> order;  ///< candidate indices in the order the greedy added them
+  double floor_mean_m = 0;         ///< the prediction with a perfect model (k -> infinity)
+  int chosen_k = 0;
+};
+SelectionPlan plan_selection(AccuracySelectionProblem& p, double unmodelled_m, int k_max, double target_mean_m);
 
 struct GaSettings {
   int points = 8;

@@ -18,6 +18,18 @@ struct JointDescription {
   double gear_ratio = 1.0;  ///< reduction ratio motor:joint (> 0); used by the digital twin
 };
 
+/// Manufacturing tolerances of the geometric parameters (1 sigma) and the size of what the
+/// geometric model cannot explain (noise, repeatability, non-geometric errors; per coordinate,
+/// 1 sigma): the prior and the noise model of a geometric calibration (docs/robot-description.md,
+/// docs/calibration.md). All 0 (absent): an unregularised fit.
+struct GeometricTolerances {
+  double dh_length_m = 0, dh_angle_rad = 0;      ///< every d, a / theta, alpha
+  double base_length_m = 0, base_angle_rad = 0;  ///< the base pose after the rigid registration
+  double reflector_m = 0;                        ///< the reflector offset
+  double unmodelled_m = 0;
+  bool present() const { return unmodelled_m > 0; }
+};
+
 struct RobotDescription {
   std::string name;
   std::array<JointDescription, kNumJoints> joints{};
@@ -26,6 +38,7 @@ struct RobotDescription {
   Vector3d reflector_in_flange_m = Vector3d::Zero();
   /// Joint angles a user would call the natural working posture (IK reference), [rad].
   Vector7d reference_posture_rad = Vector7d::Zero();
+  GeometricTolerances tolerances;
 
   /// The 68-vector of this description: geometric entries from the description, non-geometric 0.
   ParamVector nominal_parameters() const;
