@@ -1,12 +1,16 @@
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/observability.hpp"
 #include "pa10/calib/point_selection.hpp"
+#include "pa10/calib/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "test_util.hpp"
 
 #include "pa10/compensator/errors.hpp"
 
 #include <catch2/catch.hpp>
+
+#include <numbers>
+#include <set>
 
 #include <Eigen/SVD>
 
@@ -186,4 +190,93 @@ TEST_CASE("residual structure: a constant offset correlates fully, alternating e
   CHECK(a.neighbour_distance_m == Approx(0.1).epsilon(1e-6));
   // On a checkerboard every nearest neighbour has the opposite error.
   CHECK(calib::residual_structure(s.m, alternating).neighbour_correlation == Approx(-1.0).epsilon(1e-12));
+}
+
+TEST_CASE("accuracy criterion: equals the posterior variance computed directly, falls with every pose, the plan is nested",
+          "[ga]") {
+  // Motoman right's tolerances on its nominal model; a handful of its workspace postures.
+  const auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  const KinematicModel model(robot.nominal_parameters());
+  const auto cand = calib::workspace_postures(robot, 40, 7);
+  auto p = calib::accuracy_problem(robot, model, cand);
+  // Direct: C = (B^T B / u^2 + diag(1/t^2))^-1 over the fit's parameters, V = mean_w trace(J_w C J_w^T).
+  const calib::LmSettings s = calib::geometric_settings(robot, {});
+  const auto params = calib::analyse_identifiability(model, s.design_postures, geometric_mask(), s.relative_threshold).identifiable;
+  const auto n = static_cast<Eigen::Index>(params.size());
+  const auto B = [&](const std::vector<Vector7d>& q) {
+    const Eigen::MatrixXd full = calib::stacked_parameter_jacobian(model, q);
+    Eigen::MatrixXd b(full.rows(), n);
+    for (Eigen::Index c = 0; c < n; ++c) b.col(c) = full.col(params[static_cast<std::size_t>(c)]);
+    return b;
+  };
+  const std::vector<std::size_t> set{3, 11, 17, 29, 35};
+  std::vector<Vector7d> qs;
+  std::vector<std::uint32_t> codes;
+  for (auto i : set) {
+    qs.push_back(cand[i]);
+    codes.push_back(p.code_of(i));
+  }
+  Eigen::MatrixXd info = B(qs).transpose() * B(qs) / (s.prior_noise_m * s.prior_noise_m);
+  for (Eigen::Index c = 0; c < n; ++c) info(c, c) += 1.0 / std::pow(s.prior_std[params[static_cast<std::size_t>(c)]], 2);
+  const Eigen::MatrixXd W = B(cand);
+  const double v = (W * info.inverse() * W.transpose()).trace() / static_cast<double>(cand.size());
+  CHECK(p.predicted_rms_m(codes) == Approx(std::sqrt(v)).epsilon(1e-6));
+  CHECK(p.fitness(codes) == Approx(1.0 / std::sqrt(v)).epsilon(1e-6));
+  // A repeat adds nothing and is charged; one more distinct pose lowers the variance.
+  auto rep = codes;
+  rep.push_back(codes.front());
+  CHECK(p.predicted_rms_m(rep) == Approx(p.predicted_rms_m(codes)));
+  CHECK(p.fitness(rep) < p.fitness(codes));
+  auto more = codes;
+  more.push_back(p.code_of(0));
+  CHECK(p.predicted_rms_m(more) < p.predicted_rms_m(codes));
+  // No pose: the prior alone, finite.
+  CHECK(std::isfinite(p.predicted_rms_m({})));
+  // The plan: every k adds one candidate, the curve falls, the chosen k is the first to reach the target.
+  const double u = robot.tolerances.unmodelled_m;
+  const auto plan = calib::plan_selection(p, u, 30, 2.9e-3);
+  REQUIRE(plan.curve.size() == 30);
+  for (std::size_t k = 1; k < plan.curve.size(); ++k) CHECK(plan.curve[k].model_rms_m <= plan.curve[k - 1].model_rms_m);
+  CHECK(std::set<std::size_t>(plan.order.begin(), plan.order.end()).size() == 30);
+  CHECK(plan.floor_mean_m == Approx(calib::predicted_mean_error_m(0.0, u)));
+  CHECK(plan.floor_mean_m == Approx(2.0 * std::sqrt(2.0 / std::numbers::pi) * u));
+  REQUIRE(plan.chosen_k > 0);
+  CHECK(plan.curve[static_cast<std::size_t>(plan.chosen_k - 1)].predicted_mean_m <= 2.9e-3);
+  if (plan.chosen_k > 1) CHECK(plan.curve[static_cast<std::size_t>(plan.chosen_k - 2)].predicted_mean_m > 2.9e-3);
+  // A target below the floor: no k.
+  CHECK(calib::plan_selection(p, u, 30, 0.5 * plan.floor_mean_m).chosen_k == 0);
+  // Without tolerances the criterion is refused by name.
+  CHECK_THROWS_WITH(calib::accuracy_problem(calib::load_robot_yaml(test::source_path("robots/pa10-7c.yaml")), model, cand),
+                    Catch::Contains("no tolerances"));
+}
+
+TEST_CASE("regularised geometric fit: defined for fewer equations than parameters, unchanged with many poses", "[calib]") {
+  const auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  const auto m = calib::measurements_from(calib::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-right-leica/measurements.csv"));
+  // 5 poses: 15 equations for the workspace's parameters. Unregularised this is refused; with
+  // the prior it is an estimate that is no worse than the registered nominal model elsewhere.
+  const std::vector<calib::Measurement> few(m.begin(), m.begin() + 5), rest(m.begin() + 5, m.end());
+  calib::LmSettings plain;
+  plain.use_tolerances = false;
+  // Unregularised, the few poses are interpolated (the noise fitted exactly); with the prior not.
+  const auto interp = calib::calibrate_geometric(robot, few, plain);
+  CHECK(interp.after.rms_m < 1e-3 * robot.tolerances.unmodelled_m);
+  const auto fit = calib::calibrate_geometric(robot, few);
+  CHECK(fit.after.rms_m > 0.1 * robot.tolerances.unmodelled_m);
+  CHECK(fit.identified.count() > 15);
+  CHECK(std::isfinite(calib::model_errors(KinematicModel(fit.parameters), rest).mean_m));
+  // The posterior sigma: positive, and never above the prior (data can only tighten it).
+  const ParamVector prior = calib::geometric_settings(robot, {}).prior_std;
+  const auto sd = calib::posterior_parameter_std(KinematicModel(fit.parameters), few, fit.identified, prior, robot.tolerances.unmodelled_m);
+  for (int i = 0; i < kNumGeometricParams; ++i) {
+    if (fit.identified.test(i)) {
+      CHECK(sd[i] > 0);
+      CHECK(sd[i] <= prior[i] * (1 + 1e-9));
+    }
+  }
+  // Many poses: the fit explains the data as well with the prior as without (the held-out
+  // comparison is in tests/test_accuracy.cpp).
+  const auto a = calib::calibrate_geometric(robot, m), b = calib::calibrate_geometric(robot, m, plain);
+  INFO("mean residual over the 391 poses: " << a.after.mean_m * 1e3 << " mm with the prior, " << b.after.mean_m * 1e3 << " without");
+  CHECK(std::abs(a.after.mean_m - b.after.mean_m) < 0.01 * b.after.mean_m);
 }

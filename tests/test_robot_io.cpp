@@ -70,6 +70,15 @@ TEST_CASE("a robot description round-trips through YAML", "[robot]") {
   CHECK(a.nominal_parameters() == b.nominal_parameters());
   CHECK(a.lower_limits() == b.lower_limits());
   CHECK(a.reference_posture_rad == b.reference_posture_rad);
+  // With tolerances (Motoman right ships them).
+  const auto c = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  REQUIRE(c.tolerances.present());
+  CHECK(c.tolerances.unmodelled_m == Approx(0.0015));
+  CHECK(c.tolerances.base_angle_rad == Approx(0.005));
+  const auto d = calib::parse_robot_yaml(calib::robot_to_yaml(c), "roundtrip");
+  CHECK(d.tolerances.dh_length_m == c.tolerances.dh_length_m);
+  CHECK(d.tolerances.unmodelled_m == c.tolerances.unmodelled_m);
+  CHECK(!a.tolerances.present());
 }
 
 TEST_CASE("bad robot descriptions are rejected naming file, line and field", "[robot]") {
@@ -101,6 +110,13 @@ TEST_CASE("bad robot descriptions are rejected naming file, line and field", "[r
   // Found by fuzz/fuzz_yaml_loaders: a key or a name that is not a plain scalar escaped as a
   // yaml-cpp exception (std::terminate in the programs); now a FileError naming the line.
   SECTION("a mapping as a key (fuzzer)") { expect_error("{{a: 1}: 2}\n", 1, "keys must be plain names"); }
+  SECTION("tolerances: a key missing, a value <= 0, an unknown key") {
+    const std::string tol = "tolerances: {dh_length: 0.0005, dh_angle: 0.0005, base_length: 0.002, base_angle: 0.005, reflector: 0.001";
+    expect_error(std::string(kGood) + tol + "}\n", 13, "tolerances.unmodelled: missing");
+    expect_error(std::string(kGood) + tol + ", unmodelled: 0}\n", 13, "tolerances.unmodelled: must be > 0");
+    expect_error(std::string(kGood) + tol + ", unmodelled: 0.001, mass: 1}\n", 13, "tolerances.mass: unknown key");
+    REQUIRE_NOTHROW(calib::parse_robot_yaml(std::string(kGood) + tol + ", unmodelled: 0.001}\n", "good.yaml"));
+  }
   SECTION("a list as the name") { expect_error(replace(kGood, "name: ", "name: [a, b] #"), 1, "bad value"); }
 }
 

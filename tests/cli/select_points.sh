@@ -11,7 +11,7 @@ trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 for method in ga exchange; do
-  "$pa10cal" select-points --robot "$robot" --candidates "$data" --count 8 --method $method --seed 3 \
+  "$pa10cal" select-points --robot "$robot" --candidates "$data" --count 8 --method $method --seed 3 --criterion o1 \
     --out "$tmp/$method.csv" --history "$tmp/$method-history.csv" 2>"$tmp/$method.log"
   head -1 "$tmp/$method.csv" | cmp -s - <(head -1 "$data") || fail "$method: header differs from the input's"
   rows=$(grep -vc '^#' "$tmp/$method.csv" || true)
@@ -23,12 +23,33 @@ for method in ga exchange; do
   grep -q 'O1 0\.1' "$tmp/$method.log" || fail "$method: no O1 on stderr: $(cat "$tmp/$method.log")"
   [ "$(wc -l < "$tmp/$method-history.csv")" -gt 1 ] || fail "$method: empty history"
   # Same seed, same choice.
-  "$pa10cal" select-points --robot "$robot" --candidates "$data" --count 8 --method $method --seed 3 \
+  "$pa10cal" select-points --robot "$robot" --candidates "$data" --count 8 --method $method --seed 3 --criterion o1 \
     --out "$tmp/$method-again.csv" 2>/dev/null
   cmp -s "$tmp/$method.csv" "$tmp/$method-again.csv" || fail "$method: the same seed chose differently"
   # The chosen rows are a valid joints file for `pa10cal oi`.
   "$pa10cal" oi --robot "$robot" --joints "$tmp/$method.csv" > "$tmp/$method-oi.txt" || fail "$method: oi refused the rows"
 done
+
+# The default with tolerances in the description: the accuracy criterion, with its prediction.
+"$pa10cal" select-points --robot "$robot" --candidates "$data" --count 8 --out "$tmp/acc.csv" 2>"$tmp/acc.log"
+grep -q "predicted mean verification error 0\.[0-9]* mm" "$tmp/acc.log" || fail "accuracy: no prediction: $(tail -2 "$tmp/acc.log")"
+[ "$(grep -vc '^#' "$tmp/acc.csv")" -eq 9 ] || fail "accuracy: expected 8 rows"
+# The plan: the smallest k whose predicted error reaches the target, the curve; an unreachable target says why.
+"$pa10cal" select-points --robot "$robot" --candidates "$data" --target-accuracy-mm 0.1 --curve "$tmp/curve.csv" \
+  --out "$tmp/plan.csv" 2>"$tmp/plan.log" || fail "plan: $(tail -3 "$tmp/plan.log")"
+grep -q "the smallest k that reaches the target" "$tmp/plan.log" || fail "plan: no chosen k: $(cat "$tmp/plan.log")"
+k=$(grep "the smallest k" "$tmp/plan.log" | awk '{print $1}')
+[ "$(grep -vc '^#' "$tmp/plan.csv")" -eq $((k + 1)) ] || fail "plan: $k poses chosen, the file has other rows"
+head -1 "$tmp/curve.csv" | grep -q "k,predicted_mean_mm,model_rms_mm" || fail "plan: curve header"
+if "$pa10cal" select-points --robot "$robot" --candidates "$data" --target-accuracy-mm 0.05 --out "$tmp/none.csv" 2>"$tmp/none.log"; then
+  fail "a target below the floor was accepted"
+fi
+grep -q "no number of poses removes it" "$tmp/none.log" || fail "unclear reason: $(tail -2 "$tmp/none.log")"
+# Without tolerances the accuracy criterion is refused by name.
+if "$pa10cal" select-points --robot "$src/robots/pa10-7c.yaml" --candidates "$data" --criterion accuracy --count 8 --out "$tmp/x.csv" 2>"$tmp/e0.log"; then
+  fail "accuracy without tolerances was accepted"
+fi
+grep -q "tolerances" "$tmp/e0.log" || fail "unclear error: $(cat "$tmp/e0.log")"
 
 # More points than candidates: refused, naming the file.
 if "$pa10cal" select-points --robot "$robot" --candidates "$tmp/ga.csv" --count 9 2>"$tmp/err.log" >/dev/null; then
