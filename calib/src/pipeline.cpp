@@ -139,6 +139,12 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   say("registration: mean error of the registered nominal model " +
       std::to_string(model_errors(KinematicModel(c.nominal_registered), m).mean_m * 1e3) + " mm");
   const FitResult geo = calibrate_geometric(robot, m, o.lm);
+  if (const LmSettings gs = geometric_settings(robot, o.lm); gs.prior_noise_m > 0 && o.lm.use_tolerances && robot.tolerances.present()) {
+    char b[200];
+    std::snprintf(b, sizeof b, "geometric: regularised by the tolerances of %s (prior; %.3f mm unmodelled per coordinate; the "
+                               "parameters decided on %zu workspace postures)", robot.name.c_str(), gs.prior_noise_m * 1e3, gs.design_postures.size());
+    say(b);
+  }
   say("geometric: " + std::to_string(geo.identifiability.identifiable.size()) + " of 37 parameters identifiable, mean error " +
       std::to_string(geo.after.mean_m * 1e3) + " mm (" + std::to_string(geo.iterations) + " iterations)");
   c.fit.geometric = summary_of(geo);
