@@ -301,7 +301,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
         iso::PlanSetup s;
         s.robot = robot;
         s.registration = shipped.nominal_registered;
-        s.cube = {Vector3d(0.5, 0.1, 0.6), 0.3};
+        s.cube = iso::kPaperCube;
         s.cycles = o->iso_cycles;
         const auto shipped_params = std::make_unique<CompensatorParams>(calib::make_compensator_params(shipped));
         for (int k = 0; k < 2; ++k) {

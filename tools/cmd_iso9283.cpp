@@ -59,8 +59,9 @@ void add_iso9283_commands(CLI::App& app, Action& run) {
   struct PlanOpts {
     std::string robot = shipped_robot("pa10-7c"), calibration, out;
     bool compensate = false;
-    std::vector<double> center_mm{500.0, 100.0, 600.0};
-    double side_mm = 300.0;
+    std::vector<double> center_mm{iso::kPaperCube.center_base_m.x() * 1e3, iso::kPaperCube.center_base_m.y() * 1e3,
+                                  iso::kPaperCube.center_base_m.z() * 1e3};
+    double side_mm = iso::kPaperCube.side_m * 1e3;
     int cycles = 30;
   };
   auto po = std::make_shared<PlanOpts>();
@@ -145,7 +146,7 @@ void add_iso9283_commands(CLI::App& app, Action& run) {
       if (!ro->calibration.empty()) c = calib::load_calibration(ro->calibration);
       const auto reg = registration(ro->robot, c);
       const Eigen::Isometry3d T = calib::tracker_from_base(reg.nominal);
-      const auto evaluate = [&](const std::string& plan_path, const std::string& m_path, std::vector<iso::PlanRow>* rows_out) {
+      const auto evaluate = [&](const std::string& plan_path, const std::string& m_path) {
         const auto rows = iso::plan_from(calib::read_csv(plan_path));
         int missing = 0;
         const auto visits = iso::measured_visits(rows, plan_path, calib::read_csv(m_path), T, &missing);
@@ -153,14 +154,12 @@ void add_iso9283_commands(CLI::App& app, Action& run) {
           std::fprintf(stderr, "iso9283 report: %s: %d of %zu planned visits are not measured; evaluated on the others\n", m_path.c_str(),
                        missing, rows.size());
         }
-        if (rows_out) *rows_out = rows;
         return iso::evaluate(visits);
       };
-      std::vector<iso::PlanRow> rows_a, rows_b;
-      const auto a = evaluate(ro->plan, ro->measurements, &rows_a);
+      const auto a = evaluate(ro->plan, ro->measurements);
       std::optional<iso::Result> b;
       if (!ro->plan_c.empty()) {
-        b = evaluate(ro->plan_c, ro->measurements_c, &rows_b);
+        b = evaluate(ro->plan_c, ro->measurements_c);
         for (int k = 0; k < 5; ++k) {
           if ((a.poses[k].commanded_base_m - b->poses[k].commanded_base_m).norm() > 1e-9) {
             throw Error("iso9283 report: P" + std::to_string(k + 1) + " of " + ro->plan_c + " is not P" + std::to_string(k + 1) + " of " +

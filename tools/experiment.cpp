@@ -515,74 +515,51 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
     rnd.oi = oi / std::max(1, rnd.sets);
     set_spread(rnd, spread_of(e));
     r.rows.push_back(rnd);
-    // The optimisers from several seeds: one run says little about a method.
-    CandidateRow g, x;
-    g.k = x.k = k;
-    g.set = "ga";
-    x.set = "exchange";
-    g.sets = x.sets = 0;
-    std::vector<double> eg, ex;
-    for (int t = 0; t < o.optimiser_runs; ++t) {
-      calib::GaSettings gs;
-      gs.points = k;
-      gs.generations = o.generations;
-      gs.seed = o.seed + static_cast<unsigned>(1000 * t + k);
-      const auto ga = calib::select_points_ga(prob, gs);
-      const auto xr = calib::select_points_exchange(prob, k, 0, gs.evaluations(), gs.seed + 100u);
-      for (auto [row, res, errs] : {std::tuple{&g, &ga, &eg}, std::tuple{&x, &xr, &ex}}) {
-        row->oi += res->oi / o.optimiser_runs;
-        ++row->sets;
-        const double err = verify(res->codes);
-        if (err < 0) {
-          ++row->failed;
-        } else {
-          errs->push_back(err);
-          r.sets.push_back({k, row->set, res->oi, err});
-        }
-      }
-    }
-    for (auto [row, errs] : {std::pair{&g, &eg}, std::pair{&x, &ex}}) {
-      set_spread(*row, spread_of(*errs));
-    }
-    r.rows.push_back(g);
-    r.rows.push_back(x);
-    if (acc) {
-      // The accuracy criterion (the prior and noise of the description's tolerances), with the
-      // plan's predicted mean verification error of the chosen sets beside the measured one.
-      CandidateRow ag, ax;
-      ag.k = ax.k = k;
-      ag.set = "acc-ga";
-      ax.set = "acc-exch";
-      ag.sets = ax.sets = 0;
-      std::vector<double> eag, eax;
-      double pag = 0, pax = 0;
+    // The optimisers from several seeds (one run says little about a method): the GA and the
+    // exchange on the problem `p`, a row each, with every set's O1 and held-out error and, for
+    // the accuracy criterion, the plan's predicted mean error of the chosen sets.
+    const auto optimise = [&](calib::SelectionProblem& p, const char* ga_set, const char* exchange_set,
+                              calib::AccuracySelectionProblem* predictor) {
+      CandidateRow g, x;
+      g.k = x.k = k;
+      g.set = ga_set;
+      x.set = exchange_set;
+      g.sets = x.sets = 0;
+      std::vector<double> eg, ex;
+      double pg = 0, px = 0;
       for (int t = 0; t < o.optimiser_runs; ++t) {
         calib::GaSettings gs;
         gs.points = k;
         gs.generations = o.generations;
         gs.seed = o.seed + static_cast<unsigned>(1000 * t + k);
-        const auto ga = calib::select_points_ga(*acc, gs);
-        const auto xr = calib::select_points_exchange(*acc, k, 0, gs.evaluations(), gs.seed + 100u);
-        for (auto [row, res, errs, pred] : {std::tuple{&ag, &ga, &eag, &pag}, std::tuple{&ax, &xr, &eax, &pax}}) {
-          row->oi += prob.fitness(res->codes) / o.optimiser_runs;  // O1 of the set, for comparison
-          *pred += calib::predicted_mean_error_m(acc->predicted_rms_m(res->codes), robot.tolerances.unmodelled_m) / o.optimiser_runs;
+        const auto ga = calib::select_points_ga(p, gs);
+        const auto xr = calib::select_points_exchange(p, k, 0, gs.evaluations(), gs.seed + 100u);
+        for (auto [row, res, errs, pred] : {std::tuple{&g, &ga, &eg, &pg}, std::tuple{&x, &xr, &ex, &px}}) {
+          const double set_oi = prob.fitness(res->codes);  // O1 of the set, whatever the criterion
+          row->oi += set_oi / o.optimiser_runs;
+          if (predictor) {
+            *pred += calib::predicted_mean_error_m(predictor->predicted_rms_m(res->codes), robot.tolerances.unmodelled_m) /
+                     o.optimiser_runs;
+          }
           ++row->sets;
           const double err = verify(res->codes);
           if (err < 0) {
             ++row->failed;
           } else {
             errs->push_back(err);
-            r.sets.push_back({k, row->set, row->oi, err});
+            r.sets.push_back({k, row->set, set_oi, err});
           }
         }
       }
-      set_spread(ag, spread_of(eag));
-      set_spread(ax, spread_of(eax));
-      ag.predicted_mean_m = pag;
-      ax.predicted_mean_m = pax;
-      r.rows.push_back(ag);
-      r.rows.push_back(ax);
-    }
+      for (auto [row, errs, pred] : {std::tuple{&g, &eg, pg}, std::tuple{&x, &ex, px}}) {
+        set_spread(*row, spread_of(*errs));
+        if (predictor) row->predicted_mean_m = pred;
+        r.rows.push_back(*row);
+      }
+    };
+    optimise(prob, "ga", "exchange", nullptr);
+    // The accuracy criterion (the prior and noise of the description's tolerances).
+    if (acc) optimise(*acc, "acc-ga", "acc-exch", acc.get());
     if (!o.quiet) std::fprintf(stderr, "select-experiment: k = %d done\n", k);
   }
   return r;

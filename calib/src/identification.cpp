@@ -327,63 +327,70 @@ FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measur
   return fit_parameters(geometric.parameters, m, method1_mask(), ls);
 }
 
-ParamVector parameter_std(const KinematicModel& model, const std::vector<Measurement>& m, const ParamMask& identified,
-                          Eigen::MatrixXd* covariance) {
-  ParamVector out = ParamVector::Zero();
-  if (covariance) covariance->setZero(kNumParams, kNumParams);
+namespace {
+// What both covariances need: the estimated parameters' indices, their stacked Jacobian at the
+// measured postures with unit-norm columns (`sc` gets the divisors: p_scaled = p * sc), and the
+// way back from a covariance of the scaled coordinates to sigmas and the 68 x 68 matrix.
+std::vector<int> columns_of(const ParamMask& identified) {
   std::vector<int> cols;
   for (int i = 0; i < kNumParams; ++i) {
     if (identified.test(i)) cols.push_back(i);
   }
-  const Eigen::Index p = static_cast<Eigen::Index>(cols.size()), rows = 3 * static_cast<Eigen::Index>(m.size());
-  if (p == 0 || rows <= p) return out;
+  return cols;
+}
+
+Eigen::MatrixXd scaled_columns(const KinematicModel& model, const std::vector<Measurement>& m, const std::vector<int>& cols,
+                               Eigen::VectorXd& sc) {
   std::vector<Vector7d> q;
-  double ssr = 0;
-  for (const auto& x : m) {
-    q.push_back(x.q_rad);
-    ssr += (model.position(x.q_rad) - x.p_tracker_m).squaredNorm();
-  }
+  for (const auto& x : m) q.push_back(x.q_rad);
   const Eigen::MatrixXd Bfull = stacked_parameter_jacobian(model, q);
-  Eigen::MatrixXd B(rows, p);
-  for (Eigen::Index c = 0; c < p; ++c) B.col(c) = Bfull.col(cols[c]);
-  const Eigen::VectorXd sc = column_scales(B);
-  const Eigen::MatrixXd Bs = B * sc.cwiseInverse().asDiagonal();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Bs, Eigen::ComputeThinV);
+  Eigen::MatrixXd B(Bfull.rows(), static_cast<Eigen::Index>(cols.size()));
+  for (Eigen::Index c = 0; c < B.cols(); ++c) B.col(c) = Bfull.col(cols[static_cast<std::size_t>(c)]);
+  sc = column_scales(B);
+  return B * sc.cwiseInverse().asDiagonal();
+}
+
+ParamVector unscaled_std(const Eigen::MatrixXd& Cs, const std::vector<int>& cols, const Eigen::VectorXd& sc, Eigen::MatrixXd* covariance) {
+  ParamVector out = ParamVector::Zero();
+  for (Eigen::Index a = 0; a < Cs.rows(); ++a) {
+    out[cols[a]] = std::sqrt(std::max(Cs(a, a), 0.0)) / sc[a];
+    if (covariance) {
+      for (Eigen::Index b = 0; b < Cs.rows(); ++b) (*covariance)(cols[a], cols[b]) = Cs(a, b) / (sc[a] * sc[b]);
+    }
+  }
+  return out;
+}
+}  // namespace
+
+ParamVector parameter_std(const KinematicModel& model, const std::vector<Measurement>& m, const ParamMask& identified,
+                          Eigen::MatrixXd* covariance) {
+  if (covariance) covariance->setZero(kNumParams, kNumParams);
+  const std::vector<int> cols = columns_of(identified);
+  const Eigen::Index p = static_cast<Eigen::Index>(cols.size()), rows = 3 * static_cast<Eigen::Index>(m.size());
+  if (p == 0 || rows <= p) return ParamVector::Zero();
+  double ssr = 0;
+  for (const auto& x : m) ssr += (model.position(x.q_rad) - x.p_tracker_m).squaredNorm();
+  Eigen::VectorXd sc;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled_columns(model, m, cols, sc), Eigen::ComputeThinV);
   const Eigen::VectorXd sv = svd.singularValues();
   const double s2 = ssr / static_cast<double>(rows - p);
   Eigen::VectorXd inv2 = Eigen::VectorXd::Zero(sv.size());
   for (Eigen::Index k = 0; k < sv.size(); ++k) {
     if (sv[k] > 1e-12 * sv[0]) inv2[k] = 1.0 / (sv[k] * sv[k]);
   }
-  // Cov(scaled) = s^2 V S^-2 V^T; unscale: p = p_scaled / sc.
-  const Eigen::MatrixXd Cs = s2 * svd.matrixV() * inv2.asDiagonal() * svd.matrixV().transpose();
-  for (Eigen::Index a = 0; a < p; ++a) {
-    out[cols[a]] = std::sqrt(std::max(Cs(a, a), 0.0)) / sc[a];
-    if (covariance) {
-      for (Eigen::Index b = 0; b < p; ++b) (*covariance)(cols[a], cols[b]) = Cs(a, b) / (sc[a] * sc[b]);
-    }
-  }
-  return out;
+  // Cov(scaled) = s^2 V S^-2 V^T.
+  return unscaled_std(s2 * svd.matrixV() * inv2.asDiagonal() * svd.matrixV().transpose(), cols, sc, covariance);
 }
 
 ParamVector posterior_parameter_std(const KinematicModel& model, const std::vector<Measurement>& m, const ParamMask& identified,
                                     const ParamVector& prior_std, double noise_m, Eigen::MatrixXd* covariance) {
-  ParamVector out = ParamVector::Zero();
   if (covariance) covariance->setZero(kNumParams, kNumParams);
-  std::vector<int> cols;
-  for (int i = 0; i < kNumParams; ++i) {
-    if (identified.test(i)) cols.push_back(i);
-  }
+  const std::vector<int> cols = columns_of(identified);
   const Eigen::Index p = static_cast<Eigen::Index>(cols.size());
-  if (p == 0 || !(noise_m > 0)) return out;
-  std::vector<Vector7d> q;
-  for (const auto& x : m) q.push_back(x.q_rad);
-  const Eigen::MatrixXd Bfull = stacked_parameter_jacobian(model, q);
-  Eigen::MatrixXd B(Bfull.rows(), p);
-  for (Eigen::Index c = 0; c < p; ++c) B.col(c) = Bfull.col(cols[c]);
+  if (p == 0 || !(noise_m > 0)) return ParamVector::Zero();
   // Information in scaled coordinates (columns of unit norm), so metres and radians condition alike.
-  const Eigen::VectorXd sc = column_scales(B);
-  const Eigen::MatrixXd Bs = B * sc.cwiseInverse().asDiagonal();
+  Eigen::VectorXd sc;
+  const Eigen::MatrixXd Bs = scaled_columns(model, m, cols, sc);
   Eigen::MatrixXd I = Bs.transpose() * Bs / (noise_m * noise_m);
   for (Eigen::Index a = 0; a < p; ++a) {
     const double sd = prior_std[cols[a]];
@@ -395,14 +402,7 @@ ParamVector posterior_parameter_std(const KinematicModel& model, const std::vect
   for (Eigen::Index k = 0; k < p; ++k) {
     if (lam[k] > 1e-12 * lam.maxCoeff()) inv[k] = 1.0 / lam[k];
   }
-  const Eigen::MatrixXd Cs = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
-  for (Eigen::Index a = 0; a < p; ++a) {
-    out[cols[a]] = std::sqrt(std::max(Cs(a, a), 0.0)) / sc[a];
-    if (covariance) {
-      for (Eigen::Index b = 0; b < p; ++b) (*covariance)(cols[a], cols[b]) = Cs(a, b) / (sc[a] * sc[b]);
-    }
-  }
-  return out;
+  return unscaled_std(eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose(), cols, sc, covariance);
 }
 
 Vector7d joint_correction_target(const KinematicModel& model, const Measurement& m, double* residual_m) {

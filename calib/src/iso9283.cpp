@@ -165,6 +165,7 @@ std::vector<Visit> measured_visits(const std::vector<PlanRow>& plan, const std::
                           "--calibration or --robot the plan was made with)");
     }
   }
+  const Eigen::Isometry3d base_from_tracker = T.inverse();
   const int id = m.column("point_id");
   const auto q = joints_from(m);
   const auto x = positions_from(m);
@@ -184,7 +185,7 @@ std::vector<Visit> measured_visits(const std::vector<PlanRow>& plan, const std::
     }
     if (seen[p.visit]) throw FileError(m.origin, m.lines[r], "point_id", "visit " + std::to_string(p.visit) + " measured twice");
     seen[p.visit] = true;
-    v.push_back({p.cycle, p.pose, p.commanded_base_m, T.inverse() * x[r]});
+    v.push_back({p.cycle, p.pose, p.commanded_base_m, base_from_tracker * x[r]});
   }
   if (missing) *missing = static_cast<int>(std::count(seen.begin(), seen.end(), false));
   return v;

@@ -138,8 +138,11 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   c.nominal_registered = register_base(robot.nominal_parameters(), m);
   say("registration: mean error of the registered nominal model " +
       std::to_string(model_errors(KinematicModel(c.nominal_registered), m).mean_m * 1e3) + " mm");
-  const FitResult geo = calibrate_geometric(robot, m, o.lm);
-  if (const LmSettings gs = geometric_settings(robot, o.lm); gs.prior_noise_m > 0 && o.lm.use_tolerances && robot.tolerances.present()) {
+  // The geometric stage's settings, once: with the description's tolerances, a regularised fit.
+  const LmSettings gs = geometric_settings(robot, o.lm);
+  const bool regularised = gs.prior_noise_m > 0;
+  const FitResult geo = calibrate_geometric(robot, m, gs);
+  if (regularised && o.lm.use_tolerances && robot.tolerances.present()) {
     char b[200];
     std::snprintf(b, sizeof b, "geometric: regularised by the tolerances of %s (prior; %.3f mm unmodelled per coordinate; the "
                                "parameters decided on %zu workspace postures)", robot.name.c_str(), gs.prior_noise_m * 1e3, gs.design_postures.size());
@@ -150,7 +153,7 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   c.fit.geometric = summary_of(geo);
   c.parameters = geo.parameters;
   c.identified = geo.identified;
-  if (const LmSettings gs = geometric_settings(robot, o.lm); gs.prior_noise_m > 0) {
+  if (regularised) {
     // A regularised fit: the posterior covariance (prior and declared noise), defined for any number of poses.
     c.parameter_std = posterior_parameter_std(KinematicModel(geo.parameters), m, geo.identified, gs.prior_std, gs.prior_noise_m,
                                               &c.parameter_covariance);
