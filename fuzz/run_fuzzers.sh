@@ -20,9 +20,24 @@ case "$name" in
   fuzz_yaml_loaders) sources=("$src/calib/src/robot_io.cpp" "$src/vcan/src/twin_config.cpp" "${compensator[@]}"); libs=(-lyaml-cpp) ;;
   *) echo "fuzz: unknown harness $name" >&2; exit 2 ;;
 esac
-if [ ! -x "$bin" ] || [ -n "$(find "$src/fuzz/$name.cpp" "${sources[@]}" "$src/include" -newer "$bin" -print -quit)" ]; then
-  clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -I"$src/include" -I/usr/include/eigen3 \
-    "$src/fuzz/$name.cpp" "${sources[@]}" "${libs[@]}" -o "$bin"
+# Each source is compiled once per work folder into obj/ (the harnesses share the compensator and
+# the robot loader; concurrent runs take a lock per object), then linked with libFuzzer.
+flags=(-std=c++20 -O1 -g -fno-sanitize-recover=all -I"$src/include" -I/usr/include/eigen3)
+mkdir -p "$work/obj"
+objs=()
+for f in "$src/fuzz/$name.cpp" "${sources[@]}"; do
+  rel=${f#"$src"/}
+  o="$work/obj/${rel//\//_}.o"
+  (
+    flock 9
+    if [ ! -f "$o" ] || [ -n "$(find "$f" "$src/include" -newer "$o" -print -quit)" ]; then
+      clang++ "${flags[@]}" -fsanitize=fuzzer-no-link,address,undefined -c "$f" -o "$o.tmp" && mv "$o.tmp" "$o"
+    fi
+  ) 9>"$o.lock"
+  objs+=("$o")
+done
+if [ ! -x "$bin" ] || [ -n "$(find "${objs[@]}" -newer "$bin" -print -quit)" ]; then
+  clang++ -fsanitize=fuzzer,address,undefined "${objs[@]}" "${libs[@]}" -o "$bin"
 fi
 cd "$work"
 # Seeds: a few valid packets/lines, written by the harness's own codec at first run.

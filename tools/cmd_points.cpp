@@ -1,6 +1,7 @@
 // pa10cal oi / select-points / select-experiment.
 #include "commands.hpp"
 #include "experiment.hpp"
+#include "pa10/calib/calibration_file.hpp"
 #include "pa10/calib/csv.hpp"
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/point_selection.hpp"
@@ -9,7 +10,9 @@
 #include "pa10/compensator/errors.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <sstream>
@@ -40,7 +43,7 @@ calib::Box parse_box(const std::string& s) {
 struct Opts {
   std::string robot = shipped_robot("pa10-7c"), joints, targets, frame = "base", candidates, measurements,
               box = "300,700,-100,300,450,750", out = "-", history, twin = shipped_twin(), out_dir = "selection",
-              method = "ga", criterion = "auto", work, curve;
+              method = "ga", criterion = "auto", work, curve, plot, floor_from;
   int count = 8, generations = 1000, population = 6, max_count = 60;
   double target_accuracy_mm = 0;
   unsigned seed = 1;
@@ -83,8 +86,34 @@ std::string optimiser_name(const Opts& o) {
   return o.method == "exchange" ? std::string("exchange") : std::to_string(o.generations) + " GA generations";
 }
 
-int select_from_candidates(const Opts& o_in, const RobotDescription& robot) {
+/// The unmodelled error per coordinate from a calibration file's cross-validation: the geometric
+/// row's CV mean error is the Maxwell mean sqrt(8/pi) u of an isotropic error of u per coordinate.
+double unmodelled_from_calibration(const std::string& path) {
+  const calib::Calibration c = calib::load_calibration(path);
+  if (!c.fit.cross_validation) {
+    throw Error("select-points: --floor-from " + path + ": the file has no cross-validation table (fit.cross_validation); "
+                "write it with calibrate --method auto");
+  }
+  for (const auto& r : c.fit.cross_validation->rows) {
+    if (r.method == "geometric" && r.error.empty() && r.mean_mm > 0) return r.mean_mm * 1e-3 / std::sqrt(8.0 / M_PI);
+  }
+  throw Error("select-points: --floor-from " + path + ": its cross-validation table has no geometric row");
+}
+
+int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
   Opts o = o_in;
+  RobotDescription robot = robot_in;
+  if (!o.floor_from.empty()) {
+    if (!robot.tolerances.present()) {
+      throw Error("select-points: --floor-from needs the tolerances of the robot description " + o.robot + " (the prior)");
+    }
+    const double u = unmodelled_from_calibration(o.floor_from);
+    std::fprintf(stderr,
+                 "select-points: unmodelled error %.3f mm per coordinate from the geometric cross-validation of %s "
+                 "(the description says %.3f mm)\n",
+                 u * 1e3, o.floor_from.c_str(), robot.tolerances.unmodelled_m * 1e3);
+    robot.tolerances.unmodelled_m = u;
+  }
   const auto table = calib::read_csv(o.candidates);
   const auto q = calib::joints_from(table);
   const KinematicModel model(robot.nominal_parameters());
@@ -123,6 +152,17 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot) {
     if (!o.curve.empty()) {
       calib::CsvWriter w(o.curve, {"k", "predicted_mean_mm", "model_rms_mm"});
       for (const auto& c : plan.curve) w.row({double(c.k), c.predicted_mean_m * 1e3, c.model_rms_m * 1e3});
+    }
+    if (!o.plot.empty()) {
+      PlanPlot pp;
+      pp.title = "Plan: predicted mean verification error against k (" + std::to_string(q.size()) + " candidates, " +
+                 std::filesystem::path(o.candidates).filename().string() + ")";
+      pp.curve = plan.curve;
+      pp.floor_m = plan.floor_mean_m;
+      pp.target_m = o.target_accuracy_mm * 1e-3;
+      pp.chosen_k = plan.chosen_k;
+      const std::string png = write_plan_plot(pp, o.plot + ".csv", o.plot);
+      std::fprintf(stderr, "select-points: plan plot %s\n", png.empty() ? (o.plot + ".csv (gnuplot missing: no PNG)").c_str() : png.c_str());
     }
     if (plan.chosen_k == 0) {
       const double best = plan.curve.empty() ? 0.0 : plan.curve.back().predicted_mean_m;
@@ -252,6 +292,11 @@ void add_points_commands(CLI::App& app, Action& run) {
       ->check(CLI::PositiveNumber);
   sp->add_option("--max-count", o->max_count, "--target-accuracy-mm: the largest k considered")->check(CLI::Range(1, 100000))->capture_default_str();
   sp->add_option("--curve", o->curve, "--target-accuracy-mm: also write the curve (k, predicted_mean_mm, model_rms_mm)");
+  sp->add_option("--plot", o->plot, "--target-accuracy-mm: also plot the curve, target, floor and chosen k (PNG, gnuplot)");
+  sp->add_option("--floor-from", o->floor_from,
+                 "accuracy: the unmodelled error from this calibration file's cross-validation (the geometric CV mean), "
+                 "instead of the description's tolerances.unmodelled")
+      ->check(CLI::ExistingFile);
   sp->add_option("--method", o->method, "Optimiser: ga (the paper's) or exchange (DETMAX-style)")
       ->check(CLI::IsMember({"ga", "exchange"}))
       ->capture_default_str();
@@ -301,6 +346,10 @@ void add_points_commands(CLI::App& app, Action& run) {
         std::printf("%s", format_candidate_table(cr).c_str());
         const std::string png = write_candidate_fig12(cr, o->out_dir);
         std::printf("plot: %s\n", png.empty() ? (o->out_dir + "/fig12_real.csv (gnuplot missing)").c_str() : png.c_str());
+        const std::string plan_png = write_candidate_plan(cr, o->out_dir);
+        if (!cr.plan_curve.empty()) {
+          std::printf("plot: %s\n", plan_png.empty() ? (o->out_dir + "/plan_real.csv (gnuplot missing)").c_str() : plan_png.c_str());
+        }
         return 0;
       }
       SelectionExperimentOptions so;

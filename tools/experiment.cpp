@@ -562,6 +562,12 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
     if (acc) optimise(*acc, "acc-ga", "acc-exch", acc.get());
     if (!o.quiet) std::fprintf(stderr, "select-experiment: k = %d done\n", k);
   }
+  if (acc) {
+    // The plan's curve (greedy nested sets) well past the largest k, for the plot.
+    const auto plan = calib::plan_selection(*acc, robot.tolerances.unmodelled_m, std::max(40, kmax), 0.0);
+    r.plan_curve = plan.curve;
+    r.plan_floor_m = plan.floor_mean_m;
+  }
   return r;
 }
 
@@ -635,6 +641,70 @@ std::string write_candidate_fig12(const CandidateExperimentResult& r, const std:
   }
   if (std::system(("gnuplot '" + dir + "/fig12_real.gp' 2>/dev/null").c_str()) != 0) return "";
   return png;
+}
+
+std::string write_plan_plot(const PlanPlot& p, const std::string& csv, const std::string& png) {
+  {
+    calib::CsvWriter w(csv, {"k", "predicted_mean_mm", "model_rms_mm"});
+    w.comment("predicted mean verification error of a geometric calibration from k poses; floor " +
+              std::to_string(p.floor_m * 1e3) + " mm");
+    for (const auto& c : p.curve) w.row({double(c.k), c.predicted_mean_m * 1e3, c.model_rms_m * 1e3});
+  }
+  std::vector<std::string> sets;
+  for (const auto& m : p.measured) {
+    if (std::find(sets.begin(), sets.end(), m.set) == sets.end()) sets.push_back(m.set);
+  }
+  const std::string measured_csv = csv + ".measured.csv";
+  if (!p.measured.empty()) {
+    calib::CsvWriter w(measured_csv, {"k", "set", "error_mm"});
+    std::string legend = "set:";
+    for (std::size_t i = 0; i < sets.size(); ++i) legend += " " + std::to_string(i) + " " + sets[i];
+    w.comment(legend);
+    for (const auto& m : p.measured) {
+      const auto i = static_cast<double>(std::find(sets.begin(), sets.end(), m.set) - sets.begin());
+      w.row({double(m.k), i, m.error_m * 1e3});
+    }
+  }
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return "";
+  const std::string gp = png + ".gp";
+  {
+    std::ofstream g(gp);
+    g << "set terminal pngcairo size 850,550 noenhanced\nset datafile separator ','\nset output '" << png << "'\n"
+      << "set title '" << p.title << "'\nset xlabel 'number of poses k'\nset ylabel 'mean verification error [mm]'\n"
+      << "set logscale y\nset key top right\nset grid\n";
+    if (p.chosen_k > 0) g << "set arrow from first " << p.chosen_k << ", graph 0 to first " << p.chosen_k << ", graph 1 nohead dt 3 lc rgb 'dark-green'\n"
+                          << "set label 'chosen k = " << p.chosen_k << "' at first " << p.chosen_k << ", graph 0.95 offset 0.5,0\n";
+    g << "plot '" << csv << "' using 1:2 with linespoints pt 7 ps 0.5 lc rgb 'navy' title 'predicted (plan)', "
+      << p.floor_m * 1e3 << " with lines dt 2 lc rgb 'gray40' title 'floor (unmodelled error)'";
+    if (p.target_m > 0) g << ", " << p.target_m * 1e3 << " with lines dt 4 lc rgb 'dark-green' title 'target'";
+    if (p.all_m > 0) g << ", " << p.all_m * 1e3 << " with lines dt 1 lc rgb 'black' title 'all candidates (measured)'";
+    const int pts[] = {6, 9, 5, 11, 13, 4};
+    for (std::size_t i = 0; i < sets.size(); ++i) {
+      g << ", '" << measured_csv << "' using ($2 == " << i << " ? $1 : 1/0):3 with points pt " << pts[i % 6] << " ps 1.3 title '"
+        << sets[i] << " (measured)'";
+    }
+    g << "\n";
+  }
+  if (std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str()) != 0) return "";
+  return png;
+}
+
+std::string write_candidate_plan(const CandidateExperimentResult& r, const std::string& dir) {
+  if (r.plan_curve.empty()) return "";
+  std::filesystem::create_directories(dir);
+  PlanPlot p;
+  p.title = "The plan on real measurements: predicted vs held-out error (" + std::to_string(r.candidates) + " candidates, " +
+            std::to_string(r.test) + " held out)";
+  p.curve = r.plan_curve;
+  p.floor_m = r.plan_floor_m;
+  for (const auto& row : r.rows) {
+    if (row.set == "all") p.all_m = row.error_mean_m;
+    if (row.error_mean_m < 0) continue;
+    if (row.set == "acc-ga") p.measured.push_back({row.k, "GA, accuracy criterion (mean of seeds)", row.error_mean_m});
+    if (row.set == "acc-exch") p.measured.push_back({row.k, "exchange, accuracy criterion (mean of seeds)", row.error_mean_m});
+    if (row.set == "random" && row.error_median_m > 0) p.measured.push_back({row.k, "random (median)", row.error_median_m});
+  }
+  return write_plan_plot(p, dir + "/plan_real.csv", dir + "/plan_real.png");
 }
 
 }  // namespace pa10::tools

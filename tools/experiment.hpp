@@ -2,6 +2,7 @@
 // The paper's experiment on the digital twin (Section IV, Table II, Fig. 10).
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/point_selection.hpp"
 #include "pa10/vcan/twin.hpp"
 
 #include <string>
@@ -131,6 +132,10 @@ struct CandidateExperimentResult {
     double oi, error_m;
   };
   std::vector<SetPoint> sets;  ///< every calibrated set, for the O1-vs-error plot
+  /// The plan (accuracy criterion only): predicted mean held-out error of greedy nested sets
+  /// against k, and its floor (a perfect geometric estimate); empty without tolerances.
+  std::vector<calib::SelectionPlanPoint> plan_curve;
+  double plan_floor_m = 0;
   const CandidateRow& find(int k, const std::string& set) const;
 };
 
@@ -139,5 +144,28 @@ std::string format_candidate_table(const CandidateExperimentResult& r);
 /// Fig. 12 on real data (O1 vs held-out error of every set) as CSV + gnuplot PNG in `dir`;
 /// returns the PNG path ("" if gnuplot is missing; the CSV is always written).
 std::string write_candidate_fig12(const CandidateExperimentResult& r, const std::string& dir);
+
+/// The plan as a plot: predicted mean verification error against the number of poses, its floor,
+/// the target and the chosen k, and (optional) measured errors per k to compare with.
+struct PlanPlot {
+  std::string title;
+  std::vector<calib::SelectionPlanPoint> curve;
+  double floor_m = 0;
+  double target_m = 0;  ///< <= 0: none
+  int chosen_k = 0;     ///< 0: none
+  struct Measured {
+    int k;
+    std::string set;  ///< legend entry
+    double error_m;
+  };
+  std::vector<Measured> measured;
+  double all_m = -1;  ///< < 0: no all-candidates reference
+};
+/// Writes `csv` (k, predicted_mean_mm, model_rms_mm; the measured points in `csv`.measured.csv)
+/// always and `png` with gnuplot; returns `png`, or "" if gnuplot is missing or failed.
+std::string write_plan_plot(const PlanPlot& p, const std::string& csv, const std::string& png);
+/// The plan of the candidate experiment against what the chosen sets measured: plan_real.csv and
+/// plan_real.png in `dir` ("" without a plan or without gnuplot).
+std::string write_candidate_plan(const CandidateExperimentResult& r, const std::string& dir);
 
 }  // namespace pa10::tools

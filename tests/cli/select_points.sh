@@ -41,6 +41,23 @@ grep -q "the smallest k that reaches the target" "$tmp/plan.log" || fail "plan: 
 k=$(grep "the smallest k" "$tmp/plan.log" | awk '{print $1}')
 [ "$(grep -vc '^#' "$tmp/plan.csv")" -eq $((k + 1)) ] || fail "plan: $k poses chosen, the file has other rows"
 head -1 "$tmp/curve.csv" | grep -q "k,predicted_mean_mm,model_rms_mm" || fail "plan: curve header"
+# The plan's plot (gnuplot is installed by scripts/setup.sh): a PNG and its data.
+"$pa10cal" select-points --robot "$robot" --candidates "$data" --target-accuracy-mm 0.1 --plot "$tmp/plan.png" \
+  --out "$tmp/plan2.csv" 2>"$tmp/plot.log" || fail "plot: $(tail -3 "$tmp/plot.log")"
+[ "$(head -c 4 "$tmp/plan.png" | tail -c 3)" = PNG ] || fail "plot: no PNG: $(tail -2 "$tmp/plot.log")"
+cmp -s <(grep -v '^#' "$tmp/curve.csv") <(grep -v '^#' "$tmp/plan.png.csv") || fail "plot: its data differ from --curve"
+# The floor from a calibration's cross-validation: u = geometric CV mean / sqrt(8/pi), used by the plan.
+"$pa10cal" calibrate --robot "$robot" --measurements "$data" --cv-methods geometric --out "$tmp/cv.json" >/dev/null 2>&1 ||
+  fail "calibrate for --floor-from"
+"$pa10cal" select-points --robot "$robot" --candidates "$data" --target-accuracy-mm 0.1 --floor-from "$tmp/cv.json" \
+  --out "$tmp/plan3.csv" 2>"$tmp/floor.log" || fail "floor-from: $(tail -3 "$tmp/floor.log")"
+want=$(python3 -c "import json,math,sys; c=json.load(open(sys.argv[1])); r=[r for r in c['fit']['cross_validation']['rows'] if r['method']=='geometric'][0]; print('%.3f' % (r['mean_mm']/math.sqrt(8/math.pi)))" "$tmp/cv.json")
+grep -q "unmodelled $want mm per coordinate" "$tmp/floor.log" || fail "floor-from: the plan does not use $want mm: $(head -3 "$tmp/floor.log")"
+if "$pa10cal" select-points --robot "$robot" --candidates "$data" --target-accuracy-mm 0.1 --floor-from "$data" \
+  --out "$tmp/x.csv" 2>"$tmp/e1.log"; then
+  fail "--floor-from a CSV was accepted"
+fi
+grep -q "measurements.csv" "$tmp/e1.log" || fail "floor-from: unclear error: $(cat "$tmp/e1.log")"
 if "$pa10cal" select-points --robot "$robot" --candidates "$data" --target-accuracy-mm 0.05 --out "$tmp/none.csv" 2>"$tmp/none.log"; then
   fail "a target below the floor was accepted"
 fi
