@@ -113,6 +113,25 @@ TEST_CASE("twin, four seeds: auto's Trials 1 and 3 are never worse than geometri
   }
 }
 
+TEST_CASE("twin, k = 8 over 10 seeds: the accuracy criterion with the twin's prior, <= 0.75x the random median, <= 2x the grid",
+          "[accuracy][twin][selection]") {
+  tools::SelectionExperimentOptions o;
+  o.twin_path = test::source_path("twins/default.yaml");
+  o.ks = {};  // Fig. 12/13 are not what this asserts
+  o.quiet = true;
+  const auto r = tools::run_selection_experiment(o);
+  INFO(tools::format_selection_table(r));
+  const auto& a = r.accuracy8;
+  REQUIRE(a.chosen.runs == 10);
+  REQUIRE(a.random_map.runs == 20);
+  CHECK(a.chosen.failed == 0);
+  const double grid = r.find(100, "grid").error_mean_m;
+  CHECK(a.chosen.error_mean_m <= 0.75 * a.random_map.error_median_m);
+  CHECK(a.chosen.error_mean_m <= 2.0 * grid);
+  // Under today's unregularised fit the random sets are no better than with the prior.
+  CHECK(a.random_map.error_median_m <= a.random_plain.error_median_m);
+}
+
 namespace {
 // The candidate experiment on a fixed split (seed 2022, a third held out) with the shipped
 // defaults: geometric calibrations regularised by the description's tolerances, sets chosen by

@@ -218,17 +218,18 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
   calib::PointSelectionProblem prob(nominal, lim, robot.reference_posture_rad, T, box, {});
   const auto targets = calib::transform(T, calib::trial_circle_base(1));
   std::mt19937_64 noise(o.seed * 7919u);
-  auto verify = [&](const std::vector<Vector7d>& qs, std::string& note) -> double {
+  auto verify_with = [&](const RobotDescription& description, const std::vector<Vector7d>& qs, std::string& note,
+                         std::mt19937_64& rng) -> double {
     std::vector<calib::Measurement> m;
-    for (const auto& q : qs) m.push_back({q, twin.measure(q, noise), 0});
+    for (const auto& q : qs) m.push_back({q, twin.measure(q, rng), 0});
     try {
       calib::CalibrateOptions co;
-      const auto cal = calib::calibrate(robot, m, co);
+      const auto cal = calib::calibrate(description, m, co);
       const auto params = calib::make_compensator_params(cal);
       const auto cmds = calib::correct_targets(params, targets);
       std::vector<double> e;
       for (std::size_t i = 0; i < targets.size(); ++i) {
-        if (cmds[i].status == CorrectionStatus::kOk) e.push_back((twin.measure(cmds[i].q_rad, noise) - targets[i]).norm());
+        if (cmds[i].status == CorrectionStatus::kOk) e.push_back((twin.measure(cmds[i].q_rad, rng) - targets[i]).norm());
       }
       if (e.size() < targets.size()) note = std::to_string(targets.size() - e.size()) + " targets refused";
       return calib::error_stats(e).mean_m;
@@ -237,6 +238,7 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
       return -1;
     }
   };
+  auto verify = [&](const std::vector<Vector7d>& qs, std::string& note) { return verify_with(robot, qs, note, noise); };
   auto joints_of = [&](const std::vector<std::uint32_t>& codes) {
     std::vector<Vector7d> qs;
     for (auto c : codes) {
@@ -254,8 +256,8 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
     row.error_mean_m = verify(joints_of(grid), row.note);
     r.rows.push_back(row);
   }
+  std::vector<calib::Measurement> dense;
   {
-    std::vector<calib::Measurement> dense;
     for (int i = 0; i < 7; ++i) {
       for (int j = 0; j < 7; ++j) {
         for (int l = 0; l < 6; ++l) {
@@ -284,6 +286,7 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
       }
       const ErrorSpread e = spread_of(ok);
       s.error_mean_m = e.mean;
+      s.error_median_m = e.median;
       s.error_min_m = e.min;
       s.error_max_m = e.max;
       return s;
@@ -305,6 +308,62 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
     }
     r.ga8_seeds = summarise(ga);
     r.random8_sets = summarise(rnd);
+    if (o.accuracy) {
+      // Few poses that pay off (issue 15): the prior is the twin's own error distribution, the
+      // noise what a geometric model leaves on the dense grid; choose among that grid's postures
+      // for the Trial 1 circle (the work), calibrate every set with the prior.
+      TwinAccuracySummary& a = r.accuracy8;
+      std::mt19937_64 acc_noise(o.seed * 7919u + 1u);  // its own stream: the rows above and below are unchanged
+      const double g = cfg.geometric_scale;
+      a.tolerances = {cfg.dh_length_sigma_m * g, cfg.dh_angle_sigma_rad * g, cfg.base_length_sigma_m * g,
+                      cfg.base_angle_sigma_rad * g, cfg.reflector_sigma_m * g, r.residuals.rms_per_axis_m};
+      RobotDescription prior_robot = robot;
+      prior_robot.tolerances = a.tolerances;
+      std::vector<Vector7d> cand, work;
+      for (const auto& d : dense) cand.push_back(d.q_rad);
+      for (const auto& p : calib::trial_circle_base(1)) {
+        Vector7d q;
+        if (prob.joints(prob.encode(p), q)) work.push_back(q);
+      }
+      a.candidates = cand.size();
+      auto acc = calib::accuracy_problem(prior_robot, nominal, cand, work);
+      auto cand_joints = [&](const std::vector<std::uint32_t>& codes) {
+        std::vector<Vector7d> qs;
+        std::vector<char> used(cand.size(), 0);
+        for (auto c : codes) {
+          const std::size_t i = acc.index(c);
+          if (!used[i]) qs.push_back(cand[i]);
+          used[i] = 1;
+        }
+        return qs;
+      };
+      std::vector<std::pair<double, double>> chosen, rmap, rplain;
+      double pred = 0;
+      for (int t = 0; t < o.seed_runs; ++t) {
+        calib::GaSettings gs;
+        gs.points = 8;
+        gs.generations = o.generations;
+        gs.seed = o.seed * 1000u + 900u + static_cast<unsigned>(t);
+        const auto res = calib::select_points_ga(acc, gs);
+        pred += calib::predicted_mean_error_m(acc.predicted_rms_m(res.codes), a.tolerances.unmodelled_m) / o.seed_runs;
+        chosen.emplace_back(0.0, verify_with(prior_robot, cand_joints(res.codes), note, acc_noise));
+      }
+      std::mt19937_64 pick(o.seed * 1000u + 999u);
+      for (int t = 0; t < 2 * o.seed_runs; ++t) {
+        std::vector<std::uint32_t> codes;
+        for (auto i : calib::sample_distinct(cand.size(), 8, pick)) codes.push_back(acc.code_of(i));
+        const auto qs = cand_joints(codes);
+        rmap.emplace_back(0.0, verify_with(prior_robot, qs, note, acc_noise));
+        rplain.emplace_back(0.0, verify_with(robot, qs, note, acc_noise));
+      }
+      a.chosen = summarise(chosen);
+      a.random_map = summarise(rmap);
+      a.random_plain = summarise(rplain);
+      a.predicted_m = pred;
+      std::vector<std::uint32_t> grid;
+      for (const auto& p : calib::paper_grid_base()) grid.push_back(prob.encode(p));
+      a.grid_map_m = verify_with(prior_robot, joints_of(grid), note, acc_noise);
+    }
   }
   const std::vector<int> snaps{0, 10, 30, 100, 300, o.generations};
   for (int k : o.ks) {
@@ -398,6 +457,30 @@ std::string format_selection_table(const SelectionExperimentResult& r) {
                 "the nearest point (%.0f mm away) %.2f\n",
                 r.residuals.rms_per_axis_m * 1e3, r.residuals.neighbour_distance_m * 1e3, r.residuals.neighbour_correlation);
   o << buf;
+  const TwinAccuracySummary& a = r.accuracy8;
+  if (a.chosen.runs > 0) {
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "\nk = 8 by the accuracy criterion (issue 15): prior = the twin's error sigmas (lengths %.1f mm, angles %.1f mrad,\n"
+                  "base %.0f mm / %.0f mrad, reflector %.0f mm), noise %.3f mm per axis (the grid residual above); %zu candidates\n"
+                  "(the 7x7x6 grid), work poses = the Trial 1 circle; every set calibrated with the prior unless said:\n",
+                  a.tolerances.dh_length_m * 1e3, a.tolerances.dh_angle_rad * 1e3, a.tolerances.base_length_m * 1e3,
+                  a.tolerances.base_angle_rad * 1e3, a.tolerances.reflector_m * 1e3, a.tolerances.unmodelled_m * 1e3, a.candidates);
+    o << line;
+    for (const auto& [name, s] : {std::pair{"GA, accuracy", &a.chosen}, std::pair{"random", &a.random_map},
+                                  std::pair{"random, no prior", &a.random_plain}}) {
+      std::snprintf(line, sizeof line, "  %-18s %3d runs: error mean %.3f mm, median %.3f (min %.3f, max %.3f)%s\n", name, s->runs,
+                    s->error_mean_m * 1e3, s->error_median_m * 1e3, s->error_min_m * 1e3, s->error_max_m * 1e3,
+                    s->failed ? (", " + std::to_string(s->failed) + " failed").c_str() : "");
+      o << line;
+    }
+    std::snprintf(line, sizeof line,
+                  "  grid, 100 points: %.3f mm with the prior (%.3f without)\n"
+                  "  chosen = %.2fx the random median (acceptance: <= 0.75x), %.2fx the grid's (<= 2.0x); predicted %.3f mm\n",
+                  a.grid_map_m * 1e3, grid.error_mean_m * 1e3, a.chosen.error_mean_m / a.random_map.error_median_m,
+                  a.chosen.error_mean_m / grid.error_mean_m, a.predicted_m * 1e3);
+    o << line;
+  }
   return o.str();
 }
 

@@ -58,13 +58,28 @@ struct SelectionExperimentOptions {
   int random_sets = 10;
   std::vector<int> ks{8, 12, 15};
   int seed_runs = 10;  ///< k = 8: GA runs from this many seeds, and as many more random sets, for the summary
+  bool accuracy = true;  ///< k = 8 also by the accuracy criterion with the twin's prior (issue 15)
   bool quiet = false;
 };
 
 /// Mean, min and max over runs (errors in m; failed calibrations are counted, not averaged).
 struct RunSummary {
   int runs = 0, failed = 0;
-  double oi_mean = 0, error_mean_m = 0, error_min_m = 0, error_max_m = 0;
+  double oi_mean = 0, error_mean_m = 0, error_median_m = 0, error_min_m = 0, error_max_m = 0;
+};
+
+/// k = 8 on the twin by the accuracy criterion (issue 15). The prior is the twin's own error
+/// distribution (its geometric sigmas as tolerances), the noise the geometric residual per axis of
+/// the 7 x 7 x 6 grid calibration; candidates are that grid's postures, the work poses the Trial 1
+/// circle's. Every set (chosen, random, the grid) is calibrated with that prior (MAP).
+struct TwinAccuracySummary {
+  GeometricTolerances tolerances;
+  std::size_t candidates = 0;
+  RunSummary chosen;        ///< GA on the accuracy criterion, seed_runs seeds
+  RunSummary random_map;    ///< 2 x seed_runs random 8-subsets of the candidates, MAP fit
+  RunSummary random_plain;  ///< the same sets with the plain fit (no prior: today's)
+  double grid_map_m = -1;   ///< the 100-point grid with the prior
+  double predicted_m = -1;  ///< the plan's predicted mean error of the chosen sets (mean over seeds)
 };
 
 struct SelectionRow {
@@ -80,6 +95,7 @@ struct SelectionExperimentResult {
   std::vector<Vector3d> ga8_points_base;  ///< the GA's final 8 points (Fig. 13)
   double ga_seconds_k8 = 0;
   RunSummary ga8_seeds, random8_sets;  ///< k = 8 over seed_runs GA seeds and 2 x seed_runs random sets
+  TwinAccuracySummary accuracy8;  ///< empty (runs 0) unless options.accuracy
   /// Residuals of a geometric calibration on a 7 x 7 x 6 grid of the box (about 60 mm apart, as
   /// the real Motoman poses): how smooth the twin's errors are that the geometric model misses.
   calib::ResidualStructure residuals;
