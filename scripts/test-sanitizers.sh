@@ -10,9 +10,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+# -O1 -g1 (what the sanitizers' authors recommend: line tables are enough for their reports)
+# compiles these builds in less than half the time of -O2 -g; the arithmetic is the same (no
+# fast-math, no FMA contraction on x86-64 without -march), so are the tests' outcomes.
 configure() {  # dir sanitizers
-  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPA10_SANITIZE="$2" -DPA10_VCAN_TESTS=OFF \
-    -DPA10_BUILD_BENCHMARKS=OFF >/dev/null
+  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+    -DPA10_SANITIZE="$2" -DPA10_VCAN_TESTS=OFF -DPA10_BUILD_BENCHMARKS=OFF >/dev/null
 }
 
 ASAN_DIR=${PA10_ASAN_BUILD_DIR:-build-asan}

@@ -143,6 +143,7 @@ tools::CandidateExperimentResult few_pose_experiment(const std::string& robot_pa
   o.ks = std::move(ks);
   o.random_sets = 60;
   o.optimiser_runs = 3;
+  o.o4 = false;  // not what these tests assert
   o.quiet = true;
   return tools::run_candidate_experiment(o);
 }

@@ -131,6 +131,7 @@ TEST_CASE("real data: points chosen by O1 among the Motoman poses calibrate bett
   o.robot_path = test::source_path("robots/motoman-left.yaml");
   o.measurements_path = std::string(PA10_SHARED_DIR) + "/data/motoman-left-leica/measurements.csv";
   o.ks = {8};
+  o.o4 = false;
   o.quiet = true;
   const auto r = tools::run_candidate_experiment(o);
   INFO(tools::format_candidate_table(r));

@@ -158,6 +158,14 @@ TEST_CASE("candidate selection: codes cover every candidate, repeats count once,
   CHECK(prob.fitness(codes) == Approx(o9 * 0.81).epsilon(1e-9));
   // Too few distinct candidates for the parameters: O1 = 0.
   CHECK(prob.fitness(std::vector<std::uint32_t>(8, codes[0])) == 0.0);
+  // O4 = sigma_n^2 / sigma_1 of the same rows (the SVD's), 0 with fewer equations than parameters.
+  calib::CandidateSelectionProblem prob4(s.m, qs, prob.scaling().params, calib::CandidateSelectionProblem::Index::kO4);
+  codes.pop_back();
+  const double o4 = calib::observability(s.m, q9, prob.scaling(), 1e-3).O4;
+  REQUIRE(o4 > 0);
+  CHECK(prob4.fitness(codes) == Approx(o4).epsilon(1e-6));
+  CHECK(prob4.fitness(std::vector<std::uint32_t>(codes.begin(), codes.begin() + 7)) == 0.0);  // 21 equations, 23 parameters
+  codes.push_back(codes[4]);
   // GA and exchange over the candidates: deterministic, far above random subsets.
   calib::GaSettings g;
   g.seed = 5;

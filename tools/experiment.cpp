@@ -541,6 +541,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
   std::vector<Vector7d> qs;
   for (const auto& m : cand) qs.push_back(m.q_rad);
   calib::CandidateSelectionProblem prob(model, qs, {});
+  calib::CandidateSelectionProblem prob4(model, qs, prob.scaling().params, calib::CandidateSelectionProblem::Index::kO4);
   std::unique_ptr<calib::AccuracySelectionProblem> acc;
   if (robot.tolerances.present()) acc = std::make_unique<calib::AccuracySelectionProblem>(calib::accuracy_problem(robot, model, qs));
   CandidateExperimentResult r;
@@ -641,6 +642,8 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
       }
     };
     optimise(prob, "ga", "exchange", nullptr);
+    // O4 (noise amplification), the other classic index: 0 until a set has as many equations as parameters.
+    if (o.o4) optimise(prob4, "o4-ga", "o4-exch", nullptr);
     // The accuracy criterion (the prior and noise of the description's tolerances).
     if (acc) optimise(*acc, "acc-ga", "acc-exch", acc.get());
     if (!o.quiet) std::fprintf(stderr, "select-experiment: k = %d done\n", k);
@@ -690,8 +693,10 @@ std::string format_candidate_table(const CandidateExperimentResult& r) {
     if (row.set != "ga") continue;
     const auto& rnd = r.find(row.k, "random");
     const auto& every = r.find(static_cast<int>(r.candidates), "all");
-    std::snprintf(buf, sizeof buf, "k = %2d: GA O1 = %.1fx the random mean; GA error = %.2fx the random mean, %.2fx all candidates'\n",
-                  row.k, row.oi / rnd.oi, row.error_mean_m / rnd.error_mean_m, row.error_mean_m / every.error_mean_m);
+    const std::string oi_ratio = rnd.oi > 0 ? std::to_string(row.oi / rnd.oi).substr(0, 4) + "x the random mean"
+                                            : std::string("0 for every set (fewer equations than parameters)");
+    std::snprintf(buf, sizeof buf, "k = %2d: GA O1 = %s; GA error = %.2fx the random mean, %.2fx all candidates'\n", row.k,
+                  oi_ratio.c_str(), row.error_mean_m / rnd.error_mean_m, row.error_mean_m / every.error_mean_m);
     o << buf;
   }
   return o.str();
@@ -702,9 +707,10 @@ std::string write_candidate_fig12(const CandidateExperimentResult& r, const std:
   const std::string csv = dir + "/fig12_real.csv";
   {
     calib::CsvWriter f(csv, {"k", "set", "oi", "error_mm"});
-    f.comment("set: 0 random, 1 ga, 2 exchange (O1), 3 the accuracy criterion; error on the held-out poses");
+    f.comment("set: 0 random, 1 ga, 2 exchange (O1), 3 the accuracy criterion, 4 O4; error on the held-out poses");
     for (const auto& p : r.sets) {
-      f.row({double(p.k), p.set == "random" ? 0.0 : p.set == "ga" ? 1.0 : p.set == "exchange" ? 2.0 : 3.0, p.oi, p.error_m * 1e3});
+      const double code = p.set == "random" ? 0.0 : p.set == "ga" ? 1.0 : p.set == "exchange" ? 2.0 : p.set.rfind("o4", 0) == 0 ? 4.0 : 3.0;
+      f.row({double(p.k), code, p.oi, p.error_m * 1e3});
     }
   }
   if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return "";
@@ -720,6 +726,8 @@ std::string write_candidate_fig12(const CandidateExperimentResult& r, const std:
       << "plot '" << csv << "' using ($2 == 0 ? $3 : 1/0):4 with points pt 6 ps 0.6 title 'random',"
       << " '' using ($2 == 1 ? $3 : 1/0):4 with points pt 7 title 'GA',"
       << " '' using ($2 == 2 ? $3 : 1/0):4 with points pt 5 title 'exchange',"
+      << " '' using ($2 == 3 ? $3 : 1/0):4 with points pt 9 title 'accuracy criterion (GA, exchange)',"
+      << " '' using ($2 == 4 ? $3 : 1/0):4 with points pt 11 title 'O4 (GA, exchange)',"
       << " 1/0 with lines dt 2 lc black title 'all candidates'\n";
   }
   if (std::system(("gnuplot '" + dir + "/fig12_real.gp' 2>/dev/null").c_str()) != 0) return "";

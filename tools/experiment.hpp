@@ -118,16 +118,17 @@ struct CandidateExperimentOptions {
   std::string robot_path, measurements_path;
   unsigned seed = 2022;
   double test_fraction = 1.0 / 3.0;
-  std::vector<int> ks{6, 8, 12};
+  std::vector<int> ks{6, 8, 12, 20};
   int random_sets = 200;
   int optimiser_runs = 10;  ///< GA and exchange runs (seeds) per k
   int generations = 1000;
+  bool o4 = true;  ///< also choose by O4 (GA and exchange rows "o4-ga", "o4-exch")
   bool quiet = false;
 };
 
 struct CandidateRow {
   int k = 0;
-  std::string set;           ///< "random", "ga", "exchange", "all"; "acc-ga", "acc-exch" (accuracy criterion)
+  std::string set;           ///< "random", "ga", "exchange", "all"; "acc-ga", "acc-exch" (accuracy criterion); "o4-ga", "o4-exch"
   double oi = 0;             ///< O1, mean over the sets (random) or seeds (GA, exchange)
   double error_mean_m = -1;  ///< mean error on the held-out poses, mean over the sets or seeds
   double error_median_m = -1;  ///< their median

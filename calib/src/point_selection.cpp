@@ -3,6 +3,8 @@
 #include "pa10/calib/identification.hpp"
 #include "pa10/compensator/errors.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -153,8 +155,8 @@ const std::vector<std::size_t>& CandidateSetProblem::distinct(const std::vector<
 }
 
 CandidateSelectionProblem::CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<Vector7d>& candidates,
-                                                     const std::vector<int>& params)
-    : CandidateSetProblem(candidates.size()) {
+                                                     const std::vector<int>& params, Index index)
+    : CandidateSetProblem(candidates.size()), index_(index) {
   std::vector<int> use = params;
   if (use.empty()) use = analyse_identifiability(nominal, candidates, geometric_mask(), 1e-3).identifiable;
   scaling_ = column_scaling(nominal, candidates, use);
@@ -170,6 +172,14 @@ double CandidateSelectionProblem::fitness(const std::vector<std::uint32_t>& code
     B_.middleRows(3 * static_cast<Eigen::Index>(k), 3) = rows_.middleRows(3 * static_cast<Eigen::Index>(idx[k]), 3);
   }
   const double f = static_cast<double>(idx.size()) / static_cast<double>(codes.size());
+  if (index_ == Index::kO4) {
+    if (B_.rows() < B_.cols()) return 0.0;  // sigma_n = 0
+    // sigma^2 are the eigenvalues of B^T B (n x n, cheaper than the SVD of B): O4 = lambda_min / sqrt(lambda_max).
+    const Eigen::MatrixXd G = B_.transpose() * B_;
+    const Eigen::VectorXd lambda = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(G, Eigen::EigenvaluesOnly).eigenvalues();
+    const double lmax = lambda[lambda.size() - 1], lmin = std::max(lambda[0], 0.0);
+    return lmax > 0 ? lmin / std::sqrt(lmax) * f * f : 0.0;
+  }
   return observability_index(B_, idx.size()) * f * f;
 }
 

@@ -116,12 +116,16 @@ class CandidateSetProblem : public SelectionProblem {
 /// (threshold 1e-3).
 class CandidateSelectionProblem final : public CandidateSetProblem {
  public:
+  /// Which observability index is the fitness: O1 (the paper's) or O4 (noise amplification,
+  /// sigma_n^2 / sigma_1; 0 while the set has fewer equations than parameters).
+  enum class Index { kO1, kO4 };
   CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<Vector7d>& candidates,
-                            const std::vector<int>& params);
+                            const std::vector<int>& params, Index index = Index::kO1);
   double fitness(const std::vector<std::uint32_t>& codes) override;
   const ColumnScaling& scaling() const { return scaling_; }
 
  private:
+  Index index_;
   ColumnScaling scaling_;
   Eigen::MatrixXd rows_;  ///< 3N x n scaled Jacobian of all candidates
   Eigen::MatrixXd B_;
