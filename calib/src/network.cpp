@@ -237,7 +237,10 @@ TrainResult train(const Eigen::MatrixXd& Xin, const Eigen::MatrixXd& Yin, const 
   const Data va = subset(all, std::vector<int>(idx.begin() + ntr, idx.end()));
   r.n_train = static_cast<std::size_t>(ntr);
   r.n_validation = static_cast<std::size_t>(nval);
-  // Xavier-uniform initialisation (one, shared by every candidate and the refit).
+  // Xavier-uniform hidden layer, output layer zero: the network starts as "no correction" (the
+  // model alone) and grows only what the data support. One initialisation, shared by every
+  // weight-decay candidate and the refit. (On Motoman right, joint input, seeds 1-5: 1.11-1.17 mm
+  // CV mean, where a Xavier output layer gave 1.10-1.25.)
   Net init;
   const int H = s.hidden;
   auto fill = [&](Eigen::MatrixXd& M, Eigen::Index rows, Eigen::Index cols) {
@@ -247,7 +250,7 @@ TrainResult train(const Eigen::MatrixXd& Xin, const Eigen::MatrixXd& Yin, const 
     for (Eigen::Index i = 0; i < M.size(); ++i) M(i) = u(rng);
   };
   fill(init.W1, H, In);
-  fill(init.W2, Out, H);
+  init.W2 = Eigen::MatrixXd::Zero(Out, H);
   for (Eigen::Index c = 0; c < In; ++c) {
     if (dropped[static_cast<std::size_t>(c)]) init.W1.col(c).setZero();
   }

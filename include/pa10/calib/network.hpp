@@ -10,7 +10,8 @@
 /// deviation like one that moves it 0.008 mm.) Inputs that do not vary (a fixed axis) are no
 /// inputs: their weights are zero, never a unit-variance noise. The weight decay is chosen on
 /// the validation split from `weight_decays`; the shipped network is then trained on all samples
-/// (the validation split included) for the epochs early stopping found.
+/// (the validation split included) for the epochs early stopping found. The hidden layer starts
+/// Xavier-uniform, the output layer at zero (the network starts as no correction).
 #include "pa10/compensator/kinematics.hpp"
 
 #include <Eigen/Dense>
