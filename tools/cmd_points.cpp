@@ -10,7 +10,6 @@
 #include "pa10/compensator/errors.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -87,7 +86,8 @@ std::string optimiser_name(const Opts& o) {
 }
 
 /// The unmodelled error per coordinate from a calibration file's cross-validation: the geometric
-/// row's CV mean error is the Maxwell mean sqrt(8/pi) u of an isotropic error of u per coordinate.
+/// row's CV mean error is the mean of an isotropic error of u per coordinate (predicted_mean_error_m
+/// with a perfect model, proportional to u).
 double unmodelled_from_calibration(const std::string& path) {
   const calib::Calibration c = calib::load_calibration(path);
   if (!c.fit.cross_validation) {
@@ -95,7 +95,7 @@ double unmodelled_from_calibration(const std::string& path) {
                 "write it with calibrate --method auto");
   }
   for (const auto& r : c.fit.cross_validation->rows) {
-    if (r.method == "geometric" && r.error.empty() && r.mean_mm > 0) return r.mean_mm * 1e-3 / std::sqrt(8.0 / M_PI);
+    if (r.method == "geometric" && r.error.empty() && r.mean_mm > 0) return r.mean_mm * 1e-3 / calib::predicted_mean_error_m(0.0, 1.0);
   }
   throw Error("select-points: --floor-from " + path + ": its cross-validation table has no geometric row");
 }
@@ -149,10 +149,7 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
         std::fprintf(stderr, "%4d  %.3f%s\n", c.k, c.predicted_mean_m * 1e3, c.k == plan.chosen_k ? "  <- the smallest k that reaches the target" : "");
       }
     }
-    if (!o.curve.empty()) {
-      calib::CsvWriter w(o.curve, {"k", "predicted_mean_mm", "model_rms_mm"});
-      for (const auto& c : plan.curve) w.row({double(c.k), c.predicted_mean_m * 1e3, c.model_rms_m * 1e3});
-    }
+    if (!o.curve.empty()) write_plan_curve(o.curve, plan.curve, plan.floor_mean_m);
     if (!o.plot.empty()) {
       PlanPlot pp;
       pp.title = "Plan: predicted mean verification error against k (" + std::to_string(q.size()) + " candidates, " +
@@ -181,11 +178,7 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
                 std::to_string(o.count));
   }
   const calib::SelectionResult res = run_optimiser(*prob, o, 0, acc ? "1/predicted RMS [1/m]" : "O1");
-  std::vector<std::size_t> rows;
-  for (auto c : res.codes) {
-    const std::size_t i = prob->index(c);
-    if (std::find(rows.begin(), rows.end(), i) == rows.end()) rows.push_back(i);
-  }
+  std::vector<std::size_t> rows = prob->distinct(res.codes);
   std::sort(rows.begin(), rows.end());
   char score[160];
   if (acc) {

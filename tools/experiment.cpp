@@ -249,9 +249,9 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
   };
   SelectionExperimentResult r;
   // Reference: the 100-point grid.
+  std::vector<std::uint32_t> grid;
+  for (const auto& p : calib::paper_grid_base()) grid.push_back(prob.encode(p));
   {
-    std::vector<std::uint32_t> grid;
-    for (const auto& p : calib::paper_grid_base()) grid.push_back(prob.encode(p));
     SelectionRow row{100, "grid", prob.fitness(grid), 0, ""};
     row.error_mean_m = verify(joints_of(grid), row.note);
     r.rows.push_back(row);
@@ -293,12 +293,16 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
     };
     std::vector<std::pair<double, double>> ga, rnd;
     std::string note;
-    for (int t = 0; t < o.seed_runs; ++t) {
+    // The GA settings of run t, 8 points; `offset` keeps the criteria's seed streams apart.
+    auto ga8 = [&](unsigned offset, int t) {
       calib::GaSettings gs;
       gs.points = 8;
       gs.generations = o.generations;
-      gs.seed = o.seed * 1000u + 500u + static_cast<unsigned>(t);
-      const auto res = calib::select_points_ga(prob, gs);
+      gs.seed = o.seed * 1000u + offset + static_cast<unsigned>(t);
+      return gs;
+    };
+    for (int t = 0; t < o.seed_runs; ++t) {
+      const auto res = calib::select_points_ga(prob, ga8(500u, t));
       ga.emplace_back(res.oi, verify(joints_of(res.codes), note));
     }
     std::mt19937_64 rng(o.seed * 1000u + 777u);
@@ -329,22 +333,13 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
       auto acc = calib::accuracy_problem(prior_robot, nominal, cand, work);
       auto cand_joints = [&](const std::vector<std::uint32_t>& codes) {
         std::vector<Vector7d> qs;
-        std::vector<char> used(cand.size(), 0);
-        for (auto c : codes) {
-          const std::size_t i = acc.index(c);
-          if (!used[i]) qs.push_back(cand[i]);
-          used[i] = 1;
-        }
+        for (auto i : acc.distinct(codes)) qs.push_back(cand[i]);
         return qs;
       };
       std::vector<std::pair<double, double>> chosen, rmap, rplain;
       double pred = 0;
       for (int t = 0; t < o.seed_runs; ++t) {
-        calib::GaSettings gs;
-        gs.points = 8;
-        gs.generations = o.generations;
-        gs.seed = o.seed * 1000u + 900u + static_cast<unsigned>(t);
-        const auto res = calib::select_points_ga(acc, gs);
+        const auto res = calib::select_points_ga(acc, ga8(900u, t));
         pred += calib::predicted_mean_error_m(acc.predicted_rms_m(res.codes), a.tolerances.unmodelled_m) / o.seed_runs;
         chosen.emplace_back(0.0, verify_with(prior_robot, cand_joints(res.codes), note, acc_noise));
       }
@@ -360,8 +355,6 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
       a.random_map = summarise(rmap);
       a.random_plain = summarise(rplain);
       a.predicted_m = pred;
-      std::vector<std::uint32_t> grid;
-      for (const auto& p : calib::paper_grid_base()) grid.push_back(prob.encode(p));
       a.grid_map_m = verify_with(prior_robot, joints_of(grid), note, acc_noise);
     }
   }
@@ -550,12 +543,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
   r.identifiable = prob.scaling().params.size();
   auto verify = [&](const std::vector<std::uint32_t>& codes) -> double {
     std::vector<calib::Measurement> m;
-    std::vector<char> used(cand.size(), 0);
-    for (auto c : codes) {
-      const std::size_t i = prob.index(c);
-      if (!used[i]) m.push_back(cand[i]);
-      used[i] = 1;
-    }
+    for (auto i : prob.distinct(codes)) m.push_back(cand[i]);
     try {
       const auto fit = calib::calibrate_geometric(robot, m);
       return calib::model_errors(KinematicModel(fit.parameters), test).mean_m;
@@ -734,13 +722,15 @@ std::string write_candidate_fig12(const CandidateExperimentResult& r, const std:
   return png;
 }
 
+void write_plan_curve(const std::string& csv, const std::vector<calib::SelectionPlanPoint>& curve, double floor_m) {
+  calib::CsvWriter w(csv, {"k", "predicted_mean_mm", "model_rms_mm"});
+  w.comment("predicted mean verification error of a geometric calibration from k poses; floor " + std::to_string(floor_m * 1e3) +
+            " mm");
+  for (const auto& c : curve) w.row({double(c.k), c.predicted_mean_m * 1e3, c.model_rms_m * 1e3});
+}
+
 std::string write_plan_plot(const PlanPlot& p, const std::string& csv, const std::string& png) {
-  {
-    calib::CsvWriter w(csv, {"k", "predicted_mean_mm", "model_rms_mm"});
-    w.comment("predicted mean verification error of a geometric calibration from k poses; floor " +
-              std::to_string(p.floor_m * 1e3) + " mm");
-    for (const auto& c : p.curve) w.row({double(c.k), c.predicted_mean_m * 1e3, c.model_rms_m * 1e3});
-  }
+  write_plan_curve(csv, p.curve, p.floor_m);
   std::vector<std::string> sets;
   for (const auto& m : p.measured) {
     if (std::find(sets.begin(), sets.end(), m.set) == sets.end()) sets.push_back(m.set);

@@ -178,7 +178,9 @@ struct PlanPlot {
   std::vector<Measured> measured;
   double all_m = -1;  ///< < 0: no all-candidates reference
 };
-/// Writes `csv` (k, predicted_mean_mm, model_rms_mm; the measured points in `csv`.measured.csv)
+/// The plan's curve as CSV (k, predicted_mean_mm, model_rms_mm), the floor in a comment.
+void write_plan_curve(const std::string& csv, const std::vector<calib::SelectionPlanPoint>& curve, double floor_m);
+/// Writes `csv` (write_plan_curve; the measured points in `csv`.measured.csv)
 /// always and `png` with gnuplot; returns `png`, or "" if gnuplot is missing or failed.
 std::string write_plan_plot(const PlanPlot& p, const std::string& csv, const std::string& png);
 /// The plan of the candidate experiment against what the chosen sets measured: plan_real.csv and

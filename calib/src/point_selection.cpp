@@ -174,11 +174,11 @@ double CandidateSelectionProblem::fitness(const std::vector<std::uint32_t>& code
   const double f = static_cast<double>(idx.size()) / static_cast<double>(codes.size());
   if (index_ == Index::kO4) {
     if (B_.rows() < B_.cols()) return 0.0;  // sigma_n = 0
-    // sigma^2 are the eigenvalues of B^T B (n x n, cheaper than the SVD of B): O4 = lambda_min / sqrt(lambda_max).
+    // The singular values from the eigenvalues of B^T B (n x n, cheaper than the SVD of B), descending.
     const Eigen::MatrixXd G = B_.transpose() * B_;
     const Eigen::VectorXd lambda = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(G, Eigen::EigenvaluesOnly).eigenvalues();
-    const double lmax = lambda[lambda.size() - 1], lmin = std::max(lambda[0], 0.0);
-    return lmax > 0 ? lmin / std::sqrt(lmax) * f * f : 0.0;
+    const Eigen::VectorXd sv = lambda.reverse().cwiseMax(0.0).cwiseSqrt();
+    return indices_from_singular_values(sv, idx.size(), 1e-3).O4 * f * f;
   }
   return observability_index(B_, idx.size()) * f * f;
 }

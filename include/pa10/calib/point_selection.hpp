@@ -98,9 +98,8 @@ class CandidateSetProblem : public SelectionProblem {
   /// A code of candidate `i`.
   std::uint32_t code_of(std::size_t i) const;
   std::size_t size() const { return n_; }
-
- protected:
-  /// The distinct candidate indices of a set, in order of first appearance.
+  /// The distinct candidate indices of a set, in order of first appearance (valid until the
+  /// next call; the fitness evaluations use it too).
   const std::vector<std::size_t>& distinct(const std::vector<std::uint32_t>& codes);
 
  private:
