@@ -24,5 +24,9 @@ reference_posture: [0.0, 0.0, 0.3, 0.0, 0.0, 0.8, 0.0]
 # typical of a serial arm of this size (joint lengths 0.5 mm, joint angles 0.5 mrad; the base pose
 # after the rigid registration 2 mm / 5 mrad; the reflector's adapter 1 mm). `unmodelled` is what a
 # geometric model cannot explain on this arm, per coordinate: the 5-fold cross-validated RMS of the
-# geometric fit on the shared poses (non-geometric errors dominate here).
-tolerances: {dh_length: 0.0005, dh_angle: 0.0005, base_length: 0.002, base_angle: 0.005, reflector: 0.001, unmodelled: 0.0015}
+# geometric fit on the shared poses (non-geometric errors dominate here). It is a smooth field, not
+# independent per pose: the correlogram of the geometric fit's residuals on the shared poses
+# (`pa10cal calibrate` prints it, fit.unmodelled_field) gives a correlation length of 377 mm with
+# 31 % of the variance independent per pose (unmodelled_nugget); point selection uses it.
+tolerances: {dh_length: 0.0005, dh_angle: 0.0005, base_length: 0.002, base_angle: 0.005, reflector: 0.001, unmodelled: 0.0015,
+             unmodelled_length: 0.38, unmodelled_nugget: 0.3}

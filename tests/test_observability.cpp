@@ -10,6 +10,8 @@
 #include <catch2/catch.hpp>
 
 #include <numbers>
+#include <numeric>
+#include <random>
 #include <set>
 
 #include <Eigen/SVD>
@@ -202,8 +204,9 @@ TEST_CASE("residual structure: a constant offset correlates fully, alternating e
 
 TEST_CASE("accuracy criterion: equals the posterior variance computed directly, falls with every pose, the plan is nested",
           "[ga]") {
-  // Motoman right's tolerances on its nominal model; a handful of its workspace postures.
-  const auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  // Motoman right's tolerances on its nominal model (independent unmodelled errors); a handful of its workspace postures.
+  auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  robot.tolerances.unmodelled_length_m = 0;
   const KinematicModel model(robot.nominal_parameters());
   const auto cand = calib::workspace_postures(robot, 40, 7);
   auto p = calib::accuracy_problem(robot, model, cand);
@@ -287,4 +290,134 @@ TEST_CASE("regularised geometric fit: defined for fewer equations than parameter
   const auto a = calib::calibrate_geometric(robot, m), b = calib::calibrate_geometric(robot, m, plain);
   INFO("mean residual over the 391 poses: " << a.after.mean_m * 1e3 << " mm with the prior, " << b.after.mean_m * 1e3 << " without");
   CHECK(std::abs(a.after.mean_m - b.after.mean_m) < 0.01 * b.after.mean_m);
+}
+
+TEST_CASE("unmodelled field: the correlogram fit recovers the length and nugget of a known field, none in white noise", "[oi]") {
+  // A smooth field of known covariance (random Fourier features of a Gaussian kernel, length 0.3 m,
+  // per coordinate) plus independent noise carrying 30 % of the variance, at 500 random points of a
+  // 1.6 m cube.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n01(0, 1);
+  std::uniform_real_distribution<double> box(0, 1.6), phase(0, 2 * std::numbers::pi);
+  const double length = 0.3, nugget = 0.3;
+  const int features = 600;
+  std::vector<Vector3d> w(features * 3);
+  std::vector<double> b(features * 3), a(features * 3);
+  for (std::size_t f = 0; f < w.size(); ++f) {
+    w[f] = Vector3d(n01(rng), n01(rng), n01(rng)) / length;
+    b[f] = phase(rng);
+    a[f] = n01(rng);
+  }
+  std::vector<Vector3d> p, r, white;
+  for (int i = 0; i < 500; ++i) {
+    const Vector3d x(box(rng), box(rng), box(rng));
+    Vector3d v = Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) {
+      for (int f = 0; f < features; ++f) {
+        const auto k = static_cast<std::size_t>(c * features + f);
+        v[c] += std::sqrt(2.0 / features) * a[k] * std::cos(w[k].dot(x) + b[k]);
+      }
+    }
+    const Vector3d e(n01(rng), n01(rng), n01(rng));
+    p.push_back(x);
+    r.push_back(1e-3 * (std::sqrt(1 - nugget) * v + std::sqrt(nugget) * e));
+    white.push_back(1e-3 * e);
+  }
+  const auto f = calib::fit_unmodelled_field(p, r);
+  INFO("length " << f.length_m << " m, nugget " << f.nugget << ", rms " << f.rms_per_axis_m);
+  CHECK(f.length_m == Approx(length).epsilon(0.25));
+  CHECK(f.nugget == Approx(nugget).margin(0.12));
+  CHECK(f.rms_per_axis_m == Approx(1e-3).epsilon(0.3));
+  CHECK(f.pairs == 500u * 499u / 2u);
+  // Independent errors: no correlation length (or all of the variance in the nugget).
+  const auto g = calib::fit_unmodelled_field(p, white);
+  INFO("white: length " << g.length_m << " m, nugget " << g.nugget);
+  CHECK((g.length_m == 0 || g.nugget > 0.9));
+  CHECK_THROWS_WITH(calib::fit_unmodelled_field(p, {}), Catch::Contains("500 positions, 0 residuals"));
+}
+
+TEST_CASE("accuracy criterion with a correlated field: equals a Monte Carlo of the linearised fit, rewards spread", "[ga]") {
+  // The linear model the criterion assumes: theta ~ N(0, diag(t^2)), a field b with covariance
+  // u^2 rho(d) per coordinate, y = J_S theta + b_S; the white-weighted MAP estimate; the error
+  // J_w (theta - theta_hat) + b_w at the work poses (the candidates). The criterion's expected mean
+  // square error must match the Monte Carlo average.
+  auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  robot.tolerances.unmodelled_length_m = 0.4;
+  robot.tolerances.unmodelled_nugget = 0.25;
+  const KinematicModel model(robot.nominal_parameters());
+  const auto cand = calib::workspace_postures(robot, 30, 5);
+  auto p = calib::accuracy_problem(robot, model, cand);
+  REQUIRE(p.correlated());
+  const calib::LmSettings s = calib::geometric_settings(robot, {});
+  const auto params = calib::analyse_identifiability(model, s.design_postures, geometric_mask(), s.relative_threshold).identifiable;
+  const auto n = static_cast<Eigen::Index>(params.size());
+  const Eigen::MatrixXd full = calib::stacked_parameter_jacobian(model, cand);
+  Eigen::MatrixXd J(full.rows(), n);
+  Eigen::VectorXd t(n);
+  for (Eigen::Index c = 0; c < n; ++c) {
+    J.col(c) = full.col(params[static_cast<std::size_t>(c)]);
+    t[c] = s.prior_std[params[static_cast<std::size_t>(c)]];
+  }
+  const double u = s.prior_noise_m;
+  const auto N = static_cast<Eigen::Index>(cand.size());
+  Eigen::MatrixXd R(N, N);
+  for (Eigen::Index i = 0; i < N; ++i) {
+    for (Eigen::Index j = 0; j < N; ++j) {
+      const double d2 = (model.position(cand[static_cast<std::size_t>(i)]) - model.position(cand[static_cast<std::size_t>(j)])).squaredNorm();
+      R(i, j) = i == j ? 1.0 : 0.75 * std::exp(-d2 / (2 * 0.4 * 0.4));
+    }
+  }
+  const Eigen::MatrixXd L = (R + 1e-12 * Eigen::MatrixXd::Identity(N, N)).llt().matrixL();
+  const std::vector<std::size_t> set{2, 7, 13, 21, 26, 29};
+  std::vector<std::uint32_t> codes;
+  Eigen::MatrixXd JS(3 * static_cast<Eigen::Index>(set.size()), n);
+  for (std::size_t a = 0; a < set.size(); ++a) {
+    codes.push_back(p.code_of(set[a]));
+    JS.middleRows(3 * static_cast<Eigen::Index>(a), 3) = J.middleRows(3 * static_cast<Eigen::Index>(set[a]), 3);
+  }
+  Eigen::MatrixXd info = JS.transpose() * JS / (u * u);
+  info.diagonal() += t.cwiseInverse().cwiseAbs2();
+  const Eigen::LLT<Eigen::MatrixXd> llt(info);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n01(0, 1);
+  double sum = 0;
+  const int draws = 20000;
+  for (int d = 0; d < draws; ++d) {
+    Eigen::VectorXd theta(n);
+    for (Eigen::Index c = 0; c < n; ++c) theta[c] = t[c] * n01(rng);
+    Eigen::MatrixXd z(N, 3);
+    for (Eigen::Index i = 0; i < N; ++i) {
+      for (int c = 0; c < 3; ++c) z(i, c) = n01(rng);
+    }
+    const Eigen::MatrixXd field = u * L * z;  // N x 3
+    Eigen::VectorXd b(3 * N);
+    for (Eigen::Index i = 0; i < N; ++i) b.segment<3>(3 * i) = field.row(i).transpose();
+    Eigen::VectorXd y(JS.rows());
+    for (std::size_t a = 0; a < set.size(); ++a) {
+      const auto i = static_cast<Eigen::Index>(set[a]);
+      y.segment<3>(3 * static_cast<Eigen::Index>(a)) = J.middleRows(3 * i, 3) * theta + b.segment<3>(3 * i);
+    }
+    const Eigen::VectorXd est = llt.solve(JS.transpose() * y / (u * u));
+    sum += (J * (theta - est) + b).squaredNorm() / static_cast<double>(N);
+  }
+  const double mc = sum / draws;
+  INFO("Monte Carlo " << mc * 1e6 << " mm^2, criterion " << p.expected_square_error_m2(codes) * 1e6 << " mm^2");
+  CHECK(p.expected_square_error_m2(codes) == Approx(mc).epsilon(0.03));
+  CHECK(p.fitness(codes) == Approx(1.0 / std::sqrt(p.expected_square_error_m2(codes))));
+  CHECK(p.predicted_mean_m(codes) == Approx(2.0 * std::sqrt(2.0 / std::numbers::pi) * std::sqrt(p.expected_square_error_m2(codes) / 3.0)));
+  // Six poses clustered around one: less information than six spread ones under a smooth field.
+  std::vector<std::size_t> near(cand.size());
+  std::iota(near.begin(), near.end(), 0);
+  const Vector3d c0 = model.position(cand[0]);
+  std::sort(near.begin(), near.end(), [&](std::size_t a, std::size_t b) {
+    return (model.position(cand[a]) - c0).norm() < (model.position(cand[b]) - c0).norm();
+  });
+  std::vector<std::uint32_t> clustered;
+  for (std::size_t a = 0; a < set.size(); ++a) clustered.push_back(p.code_of(near[a]));
+  CHECK(p.expected_square_error_m2(clustered) > p.expected_square_error_m2(codes));
+  // The plan is nested and its floor is the prediction for all candidates.
+  const auto plan = calib::plan_selection(p, u, 10, 0.0);
+  REQUIRE(plan.curve.size() == 10);
+  CHECK(plan.floor_mean_m == Approx(p.predicted_mean_m(p.exchange_candidates(0))));
+  CHECK(std::set<std::size_t>(plan.order.begin(), plan.order.end()).size() == 10);
 }

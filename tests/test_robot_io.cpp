@@ -78,6 +78,9 @@ TEST_CASE("a robot description round-trips through YAML", "[robot]") {
   const auto d = calib::parse_robot_yaml(calib::robot_to_yaml(c), "roundtrip");
   CHECK(d.tolerances.dh_length_m == c.tolerances.dh_length_m);
   CHECK(d.tolerances.unmodelled_m == c.tolerances.unmodelled_m);
+  CHECK(c.tolerances.unmodelled_length_m > 0);  // and the unmodelled error as a smooth field
+  CHECK(d.tolerances.unmodelled_length_m == c.tolerances.unmodelled_length_m);
+  CHECK(d.tolerances.unmodelled_nugget == c.tolerances.unmodelled_nugget);
   CHECK(!a.tolerances.present());
 }
 
@@ -115,6 +118,12 @@ TEST_CASE("bad robot descriptions are rejected naming file, line and field", "[r
     expect_error(std::string(kGood) + tol + "}\n", 13, "tolerances.unmodelled: missing");
     expect_error(std::string(kGood) + tol + ", unmodelled: 0}\n", 13, "tolerances.unmodelled: must be > 0");
     expect_error(std::string(kGood) + tol + ", unmodelled: 0.001, mass: 1}\n", 13, "tolerances.mass: unknown key");
+    expect_error(std::string(kGood) + tol + ", unmodelled: 0.001, unmodelled_nugget: 0.2}\n", 13,
+                 "tolerances.unmodelled_nugget: needs tolerances.unmodelled_length");
+    expect_error(std::string(kGood) + tol + ", unmodelled: 0.001, unmodelled_length: 0.4, unmodelled_nugget: 1.5}\n", 13,
+                 "tolerances.unmodelled_nugget: must be in [0, 1]");
+    expect_error(std::string(kGood) + tol + ", unmodelled: 0.001, unmodelled_length: -0.4}\n", 13,
+                 "tolerances.unmodelled_length: must be > 0");
     REQUIRE_NOTHROW(calib::parse_robot_yaml(std::string(kGood) + tol + ", unmodelled: 0.001}\n", "good.yaml"));
   }
   SECTION("a list as the name") { expect_error(replace(kGood, "name: ", "name: [a, b] #"), 1, "bad value"); }

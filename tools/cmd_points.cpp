@@ -42,8 +42,8 @@ calib::Box parse_box(const std::string& s) {
 struct Opts {
   std::string robot = shipped_robot("pa10-7c"), joints, targets, frame = "base", candidates, measurements,
               box = "300,700,-100,300,450,750", out = "-", history, twin = shipped_twin(), out_dir = "selection",
-              method = "ga", criterion = "auto", work, curve, plot, floor_from;
-  int count = 8, generations = 1000, population = 6, max_count = 60;
+              method = "auto", criterion = "auto", work, curve, plot, floor_from;
+  int count = 8, generations = 1000, population = 6, max_count = 60, splits = 1;
   double target_accuracy_mm = 0;
   unsigned seed = 1;
 };
@@ -70,26 +70,39 @@ void write_history(const std::string& path, const calib::SelectionResult& res) {
   for (const auto& x : res.history) h.row({double(x.generation), double(x.evaluations), x.best, x.mean});
 }
 
+/// The optimiser --method names; auto: the paper's GA in a box, the GA polished by the exchange
+/// among candidates (never worse on the criterion than the GA alone).
+std::string optimiser_of(const Opts& o) {
+  if (o.method != "auto") return o.method;
+  return o.candidates.empty() ? "ga" : "ga-exchange";
+}
+
 /// The optimiser --method names, on either problem (`per_axis`: the exchange's grid in a box).
-calib::SelectionResult run_optimiser(calib::SelectionProblem& prob, const Opts& o, int per_axis, const std::string& what = "O1") {
+calib::SelectionResult run_optimiser(calib::SelectionProblem& prob, const Opts& o, int per_axis, std::size_t candidates,
+                                     const std::string& what = "O1") {
   calib::GaSettings gs;
   gs.points = o.count;
   gs.generations = o.generations;
   gs.population = o.population;
   gs.seed = o.seed;
-  if (o.method == "exchange") return calib::select_points_exchange(prob, o.count, per_axis, gs.evaluations(), o.seed);
+  const std::string m = optimiser_of(o);
+  if (m == "exchange") return calib::select_points_exchange(prob, o.count, per_axis, gs.evaluations(), o.seed);
+  if (m == "ga-exchange") {
+    return calib::select_points_ga_exchange(prob, gs, calib::polish_budget(o.count, candidates), ga_progress(o.generations, what));
+  }
   return calib::select_points_ga(prob, gs, {}, ga_progress(o.generations, what));
 }
 
 std::string optimiser_name(const Opts& o) {
-  return o.method == "exchange" ? std::string("exchange") : std::to_string(o.generations) + " GA generations";
+  const std::string m = optimiser_of(o);
+  if (m == "exchange") return "exchange";
+  return std::to_string(o.generations) + " GA generations" + (m == "ga-exchange" ? " and the exchange" : "");
 }
 
 /// The unmodelled error per coordinate from a calibration file's cross-validation: the geometric
 /// row's CV mean error is the mean of an isotropic error of u per coordinate (predicted_mean_error_m
 /// with a perfect model, proportional to u).
-double unmodelled_from_calibration(const std::string& path) {
-  const calib::Calibration c = calib::load_calibration(path);
+double unmodelled_from_calibration(const calib::Calibration& c, const std::string& path) {
   if (!c.fit.cross_validation) {
     throw Error("select-points: --floor-from " + path + ": the file has no cross-validation table (fit.cross_validation); "
                 "write it with calibrate --method auto");
@@ -107,12 +120,24 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
     if (!robot.tolerances.present()) {
       throw Error("select-points: --floor-from needs the tolerances of the robot description " + o.robot + " (the prior)");
     }
-    const double u = unmodelled_from_calibration(o.floor_from);
+    const calib::Calibration c = calib::load_calibration(o.floor_from);
+    const double u = unmodelled_from_calibration(c, o.floor_from);
     std::fprintf(stderr,
                  "select-points: unmodelled error %.3f mm per coordinate from the geometric cross-validation of %s "
                  "(the description says %.3f mm)\n",
                  u * 1e3, o.floor_from.c_str(), robot.tolerances.unmodelled_m * 1e3);
     robot.tolerances.unmodelled_m = u;
+    if (c.fit.unmodelled_field) {
+      // Its spatial correlation from the same file (the geometric fit's residual correlogram).
+      robot.tolerances.unmodelled_length_m = c.fit.unmodelled_field->length_mm * 1e-3;
+      robot.tolerances.unmodelled_nugget = c.fit.unmodelled_field->nugget;
+      std::fprintf(stderr, "select-points: the unmodelled error as a smooth field from %s: %s\n", o.floor_from.c_str(),
+                   robot.tolerances.unmodelled_length_m > 0
+                       ? ("correlation length " + std::to_string(std::lround(c.fit.unmodelled_field->length_mm)) + " mm, nugget " +
+                          std::to_string(c.fit.unmodelled_field->nugget).substr(0, 4))
+                             .c_str()
+                       : "no spatial correlation (independent per pose)");
+    }
   }
   const auto table = calib::read_csv(o.candidates);
   const auto q = calib::joints_from(table);
@@ -141,9 +166,14 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
     // The plan: predicted mean verification error against k, the smallest k that reaches the target.
     const double u = robot.tolerances.unmodelled_m;
     const auto plan = calib::plan_selection(*acc, u, o.max_count, o.target_accuracy_mm * 1e-3);
+    std::string field = "independent per pose";
+    if (acc->correlated()) {
+      field = "a smooth field, correlation length " + std::to_string(std::lround(robot.tolerances.unmodelled_length_m * 1e3)) +
+              " mm, nugget " + std::to_string(robot.tolerances.unmodelled_nugget).substr(0, 4);
+    }
     std::fprintf(stderr, "select-points: predicted mean verification error of a geometric calibration from k of %zu candidates\n"
-                         "(prior: the tolerances of %s; unmodelled %.3f mm per coordinate, floor %.3f mm)\n   k  predicted mean [mm]\n",
-                 q.size(), o.robot.c_str(), u * 1e3, plan.floor_mean_m * 1e3);
+                         "(prior: the tolerances of %s; unmodelled %.3f mm per coordinate, %s; floor %.3f mm)\n   k  predicted mean [mm]\n",
+                 q.size(), o.robot.c_str(), u * 1e3, field.c_str(), plan.floor_mean_m * 1e3);
     for (const auto& c : plan.curve) {
       if (c.k <= 20 || c.k % 5 == 0 || c.k == plan.chosen_k) {
         std::fprintf(stderr, "%4d  %.3f%s\n", c.k, c.predicted_mean_m * 1e3, c.k == plan.chosen_k ? "  <- the smallest k that reaches the target" : "");
@@ -177,20 +207,18 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
     throw Error("select-points: " + o.candidates + " has " + std::to_string(q.size()) + " postures, fewer than --count " +
                 std::to_string(o.count));
   }
-  const calib::SelectionResult res = run_optimiser(*prob, o, 0, acc ? "1/predicted RMS [1/m]" : "O1");
+  const calib::SelectionResult res = run_optimiser(*prob, o, 0, q.size(), acc ? "1/predicted RMS error [1/m]" : "O1");
   std::vector<std::size_t> rows = prob->distinct(res.codes);
   std::sort(rows.begin(), rows.end());
   char score[160];
   if (acc) {
-    const double rms = acc->predicted_rms_m(res.codes);
-    std::snprintf(score, sizeof score, "predicted model error %.3f mm RMS, predicted mean verification error %.3f mm", rms * 1e3,
-                  calib::predicted_mean_error_m(rms, robot.tolerances.unmodelled_m) * 1e3);
+    std::snprintf(score, sizeof score, "predicted mean verification error %.3f mm", acc->predicted_mean_m(res.codes) * 1e3);
   } else {
     std::snprintf(score, sizeof score, "O1 %.4f", res.oi);
   }
   calib::write_rows(o.out, table, rows,
                     "select-points: " + std::to_string(rows.size()) + " of " + std::to_string(q.size()) + " postures of " +
-                        o.candidates + ", " + what + ", " + score + ", " + o.method + " seed=" + std::to_string(o.seed));
+                        o.candidates + ", " + what + ", " + score + ", " + optimiser_of(o) + " seed=" + std::to_string(o.seed));
   write_history(o.history, res);
   std::fprintf(stderr, "select-points: %zu of %zu postures (lines", rows.size(), q.size());
   for (auto r : rows) std::fprintf(stderr, " %d", table.lines[r]);
@@ -290,8 +318,10 @@ void add_points_commands(CLI::App& app, Action& run) {
                  "accuracy: the unmodelled error from this calibration file's cross-validation (the geometric CV mean), "
                  "instead of the description's tolerances.unmodelled")
       ->check(CLI::ExistingFile);
-  sp->add_option("--method", o->method, "Optimiser: ga (the paper's) or exchange (DETMAX-style)")
-      ->check(CLI::IsMember({"ga", "exchange"}))
+  sp->add_option("--method", o->method,
+                 "Optimiser: ga (the paper's), exchange (DETMAX-style), ga-exchange (the GA, then the exchange from its best set), "
+                 "auto (ga in a box, ga-exchange with --candidates)")
+      ->check(CLI::IsMember({"auto", "ga", "exchange", "ga-exchange"}))
       ->capture_default_str();
   sp->callback([o, &run] {
     run = [o] {
@@ -301,7 +331,7 @@ void add_points_commands(CLI::App& app, Action& run) {
       const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
       const Eigen::Isometry3d T = o->frame == "base" ? calib::tracker_from_base(model.parameters()) : Eigen::Isometry3d::Identity();
       calib::PointSelectionProblem prob(model, lim, robot.reference_posture_rad, T, parse_box(o->box), {});
-      const calib::SelectionResult res = run_optimiser(prob, *o, 9);
+      const calib::SelectionResult res = run_optimiser(prob, *o, 9, 0);
       std::vector<Vector3d> pts;
       for (auto c : res.codes) pts.push_back(prob.decode(c));
       calib::write_positions(o->out, pts, "select-points: k=" + std::to_string(o->count) + " O1=" + std::to_string(res.oi) +
@@ -325,6 +355,12 @@ void add_points_commands(CLI::App& app, Action& run) {
                             "Real measurements CSV (q1_rad..q7_rad, x_mm,y_mm,z_mm): choose among them instead of the twin");
   se->add_option("--robot", o->robot, "Robot description (with --measurements)")->needs(mo)->capture_default_str();
   se->add_option("--seed", o->seed, "Seed")->capture_default_str();
+  se->add_option("--splits", o->splits,
+                 "With --measurements: repeat over this many splits (seeds --seed, --seed + 1, ...; default seed 2022) and "
+                 "print the summary over them after each split's table")
+      ->needs(mo)
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   se->add_option("--generations", o->generations, "GA generations")->capture_default_str();
   se->add_option("--out-dir", o->out_dir, "Folder for the plots")->capture_default_str();
   se->callback([o, &run] {
@@ -335,8 +371,20 @@ void add_points_commands(CLI::App& app, Action& run) {
         co.measurements_path = o->measurements;
         if (o->seed != 1) co.seed = o->seed;
         co.generations = o->generations;
-        const auto cr = run_candidate_experiment(co);
-        std::printf("%s", format_candidate_table(cr).c_str());
+        std::vector<CandidateExperimentResult> splits;
+        std::vector<unsigned> seeds;
+        for (int s = 0; s < o->splits; ++s) {
+          CandidateExperimentOptions cs = co;
+          cs.seed = co.seed + static_cast<unsigned>(s);
+          if (o->splits > 1) std::fprintf(stderr, "select-experiment: split %d of %d (seed %u)\n", s + 1, o->splits, cs.seed);
+          splits.push_back(run_candidate_experiment(cs));
+          seeds.push_back(cs.seed);
+          if (o->splits > 1) std::printf("Split seed %u\n", cs.seed);
+          std::printf("%s", format_candidate_table(splits.back()).c_str());
+          std::fflush(stdout);
+        }
+        if (o->splits > 1) std::printf("\n%s", format_split_summary(splits, seeds).c_str());
+        const auto& cr = splits.front();
         const std::string png = write_candidate_fig12(cr, o->out_dir);
         std::printf("plot: %s\n", png.empty() ? (o->out_dir + "/fig12_real.csv (gnuplot missing)").c_str() : png.c_str());
         const std::string plan_png = write_candidate_plan(cr, o->out_dir);

@@ -535,9 +535,25 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
   for (const auto& m : cand) qs.push_back(m.q_rad);
   calib::CandidateSelectionProblem prob(model, qs, {});
   calib::CandidateSelectionProblem prob4(model, qs, prob.scaling().params, calib::CandidateSelectionProblem::Index::kO4);
-  std::unique_ptr<calib::AccuracySelectionProblem> acc;
-  if (robot.tolerances.present()) acc = std::make_unique<calib::AccuracySelectionProblem>(calib::accuracy_problem(robot, model, qs));
   CandidateExperimentResult r;
+  // The accuracy criterion with the description's prior; its unmodelled error as the smooth field
+  // the candidates' own all-candidates calibration shows (what an earlier campaign tells a user).
+  const KinematicModel all_fit(calib::calibrate_geometric(robot, cand).parameters);
+  RobotDescription crit = robot;
+  if (robot.tolerances.present() && o.field_from_candidates) {
+    r.field = calib::estimate_unmodelled_field(all_fit, cand);
+    crit.tolerances.unmodelled_length_m = r.field.length_m;
+    crit.tolerances.unmodelled_nugget = r.field.nugget;
+  }
+  std::unique_ptr<calib::AccuracySelectionProblem> acc, accw;
+  if (robot.tolerances.present()) {
+    acc = std::make_unique<calib::AccuracySelectionProblem>(calib::accuracy_problem(crit, model, qs));
+    if (acc->correlated() && o.independent_rows) {
+      RobotDescription white = crit;
+      white.tolerances.unmodelled_length_m = 0;
+      accw = std::make_unique<calib::AccuracySelectionProblem>(calib::accuracy_problem(white, model, qs));
+    }
+  }
   r.candidates = cand.size();
   r.test = test.size();
   r.identifiable = prob.scaling().params.size();
@@ -553,7 +569,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
   };
   {
     // The reference: all candidates, one calibration for its error and its residuals.
-    const KinematicModel fit(calib::calibrate_geometric(robot, cand).parameters);
+    const KinematicModel& fit = all_fit;
     CandidateRow row;
     row.k = static_cast<int>(cand.size());
     row.set = "all";
@@ -590,15 +606,18 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
     // The optimisers from several seeds (one run says little about a method): the GA and the
     // exchange on the problem `p`, a row each, with every set's O1 and held-out error and, for
     // the accuracy criterion, the plan's predicted mean error of the chosen sets.
+    // With `polished_set`, also the GA's set polished by the exchange (select_points_ga_exchange,
+    // the same GA run).
     const auto optimise = [&](calib::SelectionProblem& p, const char* ga_set, const char* exchange_set,
-                              calib::AccuracySelectionProblem* predictor) {
-      CandidateRow g, x;
-      g.k = x.k = k;
+                              calib::AccuracySelectionProblem* predictor, const char* polished_set = nullptr) {
+      CandidateRow g, x, gx;
+      g.k = x.k = gx.k = k;
       g.set = ga_set;
       x.set = exchange_set;
-      g.sets = x.sets = 0;
-      std::vector<double> eg, ex;
-      double pg = 0, px = 0;
+      if (polished_set) gx.set = polished_set;
+      g.sets = x.sets = gx.sets = 0;
+      std::vector<double> eg, ex, egx;
+      double pg = 0, px = 0, pgx = 0;
       for (int t = 0; t < o.optimiser_runs; ++t) {
         calib::GaSettings gs;
         gs.points = k;
@@ -606,13 +625,17 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
         gs.seed = o.seed + static_cast<unsigned>(1000 * t + k);
         const auto ga = calib::select_points_ga(p, gs);
         const auto xr = calib::select_points_exchange(p, k, 0, gs.evaluations(), gs.seed + 100u);
-        for (auto [row, res, errs, pred] : {std::tuple{&g, &ga, &eg, &pg}, std::tuple{&x, &xr, &ex, &px}}) {
+        std::vector<std::tuple<CandidateRow*, const calib::SelectionResult*, std::vector<double>*, double*>> runs{
+            {&g, &ga, &eg, &pg}, {&x, &xr, &ex, &px}};
+        calib::SelectionResult gxr;
+        if (polished_set) {
+          gxr = calib::improve_by_exchange(p, ga.codes, 0, calib::polish_budget(k, cand.size()));
+          runs.emplace_back(&gx, &gxr, &egx, &pgx);
+        }
+        for (auto [row, res, errs, pred] : runs) {
           const double set_oi = prob.fitness(res->codes);  // O1 of the set, whatever the criterion
           row->oi += set_oi / o.optimiser_runs;
-          if (predictor) {
-            *pred += calib::predicted_mean_error_m(predictor->predicted_rms_m(res->codes), robot.tolerances.unmodelled_m) /
-                     o.optimiser_runs;
-          }
+          if (predictor) *pred += predictor->predicted_mean_m(res->codes) / o.optimiser_runs;
           ++row->sets;
           const double err = verify(res->codes);
           if (err < 0) {
@@ -623,7 +646,9 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
           }
         }
       }
-      for (auto [row, errs, pred] : {std::tuple{&g, &eg, pg}, std::tuple{&x, &ex, px}}) {
+      std::vector<std::tuple<CandidateRow*, std::vector<double>*, double>> rows{{&g, &eg, pg}, {&x, &ex, px}};
+      if (polished_set) rows.emplace_back(&gx, &egx, pgx);
+      for (auto [row, errs, pred] : rows) {
         set_spread(*row, spread_of(*errs));
         if (predictor) row->predicted_mean_m = pred;
         r.rows.push_back(*row);
@@ -633,7 +658,8 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
     // O4 (noise amplification), the other classic index: 0 until a set has as many equations as parameters.
     if (o.o4) optimise(prob4, "o4-ga", "o4-exch", nullptr);
     // The accuracy criterion (the prior and noise of the description's tolerances).
-    if (acc) optimise(*acc, "acc-ga", "acc-exch", acc.get());
+    if (acc) optimise(*acc, "acc-ga", "acc-exch", acc.get(), "acc-ga+x");
+    if (accw) optimise(*accw, "accw-ga", "accw-exch", accw.get(), "accw-ga+x");
     if (!o.quiet) std::fprintf(stderr, "select-experiment: k = %d done\n", k);
   }
   if (acc) {
@@ -659,6 +685,13 @@ std::string format_candidate_table(const CandidateExperimentResult& r) {
                 "(%.0f mm away) %.2f\n",
                 r.residuals.rms_per_axis_m * 1e3, r.residuals.neighbour_distance_m * 1e3, r.residuals.neighbour_correlation);
   o << buf;
+  if (r.field.length_m > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "the accuracy criterion's unmodelled field, fitted to the candidates' residual correlogram: length %.0f mm, "
+                  "nugget %.2f (\"accw\": independent per pose)\n",
+                  r.field.length_m * 1e3, r.field.nugget);
+    o << buf;
+  }
   std::snprintf(buf, sizeof buf, "%5s %-10s %8s %9s %9s %10s   %s\n", "k", "set", "O1 (mean)", "error mm", "median", "predicted",
                 "spread of the error over the sets [mm]");
   o << buf;
@@ -687,6 +720,52 @@ std::string format_candidate_table(const CandidateExperimentResult& r) {
                   oi_ratio.c_str(), row.error_mean_m / rnd.error_mean_m, row.error_mean_m / every.error_mean_m);
     o << buf;
   }
+  return o.str();
+}
+
+std::string format_split_summary(const std::vector<CandidateExperimentResult>& splits, const std::vector<unsigned>& seeds) {
+  if (splits.empty()) return "";
+  std::ostringstream o;
+  char buf[256];
+  o << "Over " << splits.size() << " splits (seeds";
+  for (auto s : seeds) o << ' ' << s;
+  o << "): held-out mean error of each chosen set over its seeds, against the same split's random median\n"
+       "and its all-candidates calibration; mean and worst over the splits\n";
+  std::snprintf(buf, sizeof buf, "%5s %-10s %10s %12s %12s %12s %12s\n", "k", "set", "error mm", "/random med", "worst", "/all", "worst");
+  o << buf;
+  const CandidateExperimentResult& first = splits.front();
+  std::vector<int> ks;
+  for (const auto& row : first.rows) {
+    if (row.set != "all" && std::find(ks.begin(), ks.end(), row.k) == ks.end()) ks.push_back(row.k);
+  }
+  for (int k : ks) {
+    for (const auto& row : first.rows) {
+      if (row.k != k || row.set == "all") continue;
+      double err = 0, to_random = 0, worst_random = 0, to_all = 0, worst_all = 0;
+      int n = 0;
+      for (const auto& r : splits) {
+        const auto& x = r.find(k, row.set);
+        if (x.error_mean_m < 0) continue;
+        const double all = r.find(static_cast<int>(r.candidates), "all").error_mean_m;
+        const double med = r.find(k, "random").error_median_m;
+        const double e = row.set == "random" ? x.error_median_m : x.error_mean_m;
+        err += e;
+        to_random += e / med;
+        to_all += e / all;
+        worst_random = std::max(worst_random, e / med);
+        worst_all = std::max(worst_all, e / all);
+        ++n;
+      }
+      if (n == 0) continue;
+      std::snprintf(buf, sizeof buf, "%5d %-10s %10.4f %12.3f %12.3f %12.3f %12.3f\n", k, (row.set == "random" ? "random med" : row.set.c_str()),
+                    err / n * 1e3, to_random / n, worst_random, to_all / n, worst_all);
+      o << buf;
+    }
+  }
+  double all = 0;
+  for (const auto& r : splits) all += r.find(static_cast<int>(r.candidates), "all").error_mean_m;
+  std::snprintf(buf, sizeof buf, "all candidates: %.4f mm (mean over the splits)\n", all / static_cast<double>(splits.size()) * 1e3);
+  o << buf;
   return o.str();
 }
 
@@ -782,6 +861,7 @@ std::string write_candidate_plan(const CandidateExperimentResult& r, const std::
     if (row.set == "all") p.all_m = row.error_mean_m;
     if (row.error_mean_m < 0) continue;
     if (row.set == "acc-ga") p.measured.push_back({row.k, "GA, accuracy criterion (mean of seeds)", row.error_mean_m});
+    if (row.set == "acc-ga+x") p.measured.push_back({row.k, "GA + exchange, accuracy criterion (mean of seeds)", row.error_mean_m});
     if (row.set == "acc-exch") p.measured.push_back({row.k, "exchange, accuracy criterion (mean of seeds)", row.error_mean_m});
     if (row.set == "random" && row.error_median_m > 0) p.measured.push_back({row.k, "random (median)", row.error_median_m});
   }

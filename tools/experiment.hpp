@@ -123,12 +123,18 @@ struct CandidateExperimentOptions {
   int optimiser_runs = 10;  ///< GA and exchange runs (seeds) per k
   int generations = 1000;
   bool o4 = true;  ///< also choose by O4 (GA and exchange rows "o4-ga", "o4-exch")
+  /// The accuracy criterion models the unmodelled error as the smooth field estimated from the
+  /// residuals of the all-candidates calibration (fit_unmodelled_field); rows "accw-ga",
+  /// "accw-exch", "accw-ga+x" also choose with the independent model, for comparison. Off: the
+  /// description's tolerances as they are.
+  bool field_from_candidates = true;
+  bool independent_rows = true;
   bool quiet = false;
 };
 
 struct CandidateRow {
   int k = 0;
-  std::string set;           ///< "random", "ga", "exchange", "all"; "acc-ga", "acc-exch" (accuracy criterion); "o4-ga", "o4-exch"
+  std::string set;           ///< "random", "ga", "exchange", "all"; "acc-ga", "acc-exch", "acc-ga+x" (accuracy criterion; "accw-": independent unmodelled errors); "o4-ga", "o4-exch"
   double oi = 0;             ///< O1, mean over the sets (random) or seeds (GA, exchange)
   double error_mean_m = -1;  ///< mean error on the held-out poses, mean over the sets or seeds
   double error_median_m = -1;  ///< their median
@@ -142,6 +148,7 @@ struct CandidateExperimentResult {
   std::size_t candidates = 0, test = 0;
   std::size_t identifiable = 0;  ///< parameters O1 is computed over
   calib::ResidualStructure residuals;  ///< of the all-candidates calibration, over all poses
+  calib::UnmodelledField field;        ///< estimated from the candidates (field_from_candidates)
   std::vector<CandidateRow> rows;
   struct SetPoint {
     int k;
@@ -158,6 +165,10 @@ struct CandidateExperimentResult {
 
 CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOptions& o);
 std::string format_candidate_table(const CandidateExperimentResult& r);
+/// Several splits (one result per split seed): per k and chosen set, the held-out error against
+/// the same split's random median and all-candidates error, as the mean and the worst over the
+/// splits (the acceptance of few-pose selection is judged over splits, not on one).
+std::string format_split_summary(const std::vector<CandidateExperimentResult>& splits, const std::vector<unsigned>& seeds);
 /// Fig. 12 on real data (O1 vs held-out error of every set) as CSV + gnuplot PNG in `dir`;
 /// returns the PNG path ("" if gnuplot is missing; the CSV is always written).
 std::string write_candidate_fig12(const CandidateExperimentResult& r, const std::string& dir);

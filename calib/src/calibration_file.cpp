@@ -24,6 +24,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ResidualSummary, base, support, 
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CvRow, method, mean_mm, median_mm, p95_mm, max_mm, se_mm, paired_diff_mm,
                                                 paired_se_mm, seconds, error)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CrossValidation, folds, poses, seed, rows, shipped, reason)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(UnmodelledFieldSummary, rms_per_axis_mm, length_mm, nugget, pairs)
 
 namespace {
 
@@ -187,6 +188,7 @@ json to_json(const Calibration& c) {
   if (c.fit.mean_after_mm) fit["mean_after_mm"] = *c.fit.mean_after_mm;
   if (c.fit.residual) fit["residual"] = *c.fit.residual;
   if (c.fit.cross_validation) fit["cross_validation"] = *c.fit.cross_validation;
+  if (c.fit.unmodelled_field) fit["unmodelled_field"] = *c.fit.unmodelled_field;
   j["fit"] = fit;
   return j;
 }
@@ -327,6 +329,7 @@ Calibration from_json(const json& j, const std::string& origin) {
     read("mean_after_mm", c.fit.mean_after_mm);
     read("residual", c.fit.residual);
     read("cross_validation", c.fit.cross_validation);
+    read("unmodelled_field", c.fit.unmodelled_field);
   }
   return c;
 }

@@ -85,6 +85,65 @@ ResidualStructure residual_structure(const KinematicModel& model, const std::vec
   return s;
 }
 
+UnmodelledField fit_unmodelled_field(const std::vector<Vector3d>& p, const std::vector<Vector3d>& r) {
+  if (p.size() != r.size()) throw Error("fit_unmodelled_field: " + std::to_string(p.size()) + " positions, " + std::to_string(r.size()) + " residuals");
+  UnmodelledField f;
+  const std::size_t n = p.size();
+  if (n < 2) return f;
+  double var = 0;
+  for (const auto& x : r) var += x.squaredNorm();
+  var /= static_cast<double>(n);
+  f.rms_per_axis_m = std::sqrt(var / 3.0);
+  if (!(var > 0)) return f;
+  constexpr double kBin = 0.05;  // m
+  std::vector<double> num, cnt;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const auto b = static_cast<std::size_t>((p[i] - p[j]).norm() / kBin);
+      if (b >= num.size()) {
+        num.resize(b + 1, 0.0);
+        cnt.resize(b + 1, 0.0);
+      }
+      num[b] += r[i].dot(r[j]);
+      cnt[b] += 1;
+      ++f.pairs;
+    }
+  }
+  // Weighted least squares over the bins with enough pairs: for each length on a log grid the
+  // best amplitude a = 1 - nugget in closed form (clamped to [0, 1]), the length of least misfit.
+  double best = std::numeric_limits<double>::infinity();
+  for (double len = 2 * kBin; len <= 5.0; len *= 1.02) {  // shorter than two bins: not told from the nugget
+    double sgg = 0, sgr = 0, srr = 0;
+    for (std::size_t b = 0; b < num.size(); ++b) {
+      if (cnt[b] < 10) continue;
+      const double d = (static_cast<double>(b) + 0.5) * kBin, rho = num[b] / cnt[b] / var;
+      const double g = std::exp(-d * d / (2 * len * len));
+      sgg += cnt[b] * g * g;
+      sgr += cnt[b] * g * rho;
+      srr += cnt[b] * rho * rho;
+    }
+    if (!(sgg > 0)) continue;
+    const double a = std::clamp(sgr / sgg, 0.0, 1.0);
+    const double misfit = srr - 2 * a * sgr + a * a * sgg;
+    if (misfit < best) {
+      best = misfit;
+      f.length_m = len;
+      f.nugget = 1 - a;
+    }
+  }
+  if (f.nugget >= 1) f.length_m = 0;
+  return f;
+}
+
+UnmodelledField estimate_unmodelled_field(const KinematicModel& model, const std::vector<Measurement>& m) {
+  std::vector<Vector3d> p, r;
+  for (const auto& x : m) {
+    p.push_back(x.p_tracker_m);
+    r.push_back(model.position(x.q_rad) - x.p_tracker_m);
+  }
+  return fit_unmodelled_field(p, r);
+}
+
 Eigen::MatrixXd stacked_parameter_jacobian(const KinematicModel& model, const std::vector<Vector7d>& q) {
   Eigen::MatrixXd B(3 * q.size(), kNumParams);
   Vector3d p;

@@ -151,6 +151,19 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   say("geometric: " + std::to_string(geo.identifiability.identifiable.size()) + " of 37 parameters identifiable, mean error " +
       std::to_string(geo.after.mean_m * 1e3) + " mm (" + std::to_string(geo.iterations) + " iterations)");
   c.fit.geometric = summary_of(geo);
+  {
+    // What the geometric model leaves, as a smooth field: for planning the next campaign (select-points --floor-from).
+    const UnmodelledField f = estimate_unmodelled_field(KinematicModel(geo.parameters), m);
+    c.fit.unmodelled_field = UnmodelledFieldSummary{f.rms_per_axis_m * 1e3, f.length_m * 1e3, f.nugget, f.pairs};
+    char b[200];
+    if (f.length_m > 0) {
+      std::snprintf(b, sizeof b, "geometric: residuals %.3f mm RMS per coordinate, a smooth field: correlation length %.0f mm, nugget %.2f",
+                    f.rms_per_axis_m * 1e3, f.length_m * 1e3, f.nugget);
+    } else {
+      std::snprintf(b, sizeof b, "geometric: residuals %.3f mm RMS per coordinate, no spatial correlation found", f.rms_per_axis_m * 1e3);
+    }
+    say(b);
+  }
   c.parameters = geo.parameters;
   c.identified = geo.identified;
   if (regularised) {

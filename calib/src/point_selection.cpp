@@ -199,6 +199,7 @@ AccuracySelectionProblem::AccuracySelectionProblem(const KinematicModel& model, 
   rows_ = scaled_jacobian(model, candidates, sc);
   const Eigen::MatrixXd W = scaled_jacobian(model, work.empty() ? candidates : work, sc);
   work_ = W.transpose() * W / static_cast<double>(W.rows() / 3);
+  if (!work.empty()) work_rows_ = W;
   prior_info_.resize(static_cast<Eigen::Index>(params.size()));
   for (std::size_t k = 0; k < params.size(); ++k) {
     const double sd = prior_std[params[k]] * sc.scale[static_cast<Eigen::Index>(k)];  // the prior of the scaled column
@@ -218,10 +219,74 @@ double AccuracySelectionProblem::variance(const std::vector<std::size_t>& idx) {
   return llt.solve(work_).trace();
 }
 
+void AccuracySelectionProblem::set_correlation(const KinematicModel& model, const std::vector<Vector7d>& candidates,
+                                               const std::vector<Vector7d>& work_in, double nugget, double length_m) {
+  length_ = length_m;
+  if (length_m <= 0) return;
+  if (!(nugget >= 0 && nugget <= 1)) throw Error("point selection (accuracy): the nugget must be in [0, 1]");
+  const std::vector<Vector7d>& work = work_in.empty() ? candidates : work_in;
+  std::vector<Vector3d> pc, pw;
+  for (const auto& q : candidates) pc.push_back(model.position(q));
+  for (const auto& q : work) pw.push_back(model.position(q));
+  auto rho = [&](const Vector3d& a, const Vector3d& b) {
+    const double d2 = (a - b).squaredNorm();
+    return d2 == 0 ? 1.0 : (1 - nugget) * std::exp(-d2 / (2 * length_m * length_m));
+  };
+  const auto N = static_cast<Eigen::Index>(pc.size());
+  rho_.resize(N, N);
+  for (Eigen::Index i = 0; i < N; ++i) {
+    for (Eigen::Index j = 0; j < N; ++j) rho_(i, j) = rho(pc[static_cast<std::size_t>(i)], pc[static_cast<std::size_t>(j)]);
+  }
+  const Eigen::MatrixXd W = work_in.empty() ? rows_ : Eigen::MatrixXd(work_rows_);
+  g_ = Eigen::MatrixXd::Zero(3 * N, rows_.cols());
+  const double nw = static_cast<double>(pw.size());
+  for (Eigen::Index i = 0; i < N; ++i) {
+    for (std::size_t w = 0; w < pw.size(); ++w) {
+      const double r = rho(pc[static_cast<std::size_t>(i)], pw[w]);
+      if (r < 1e-6) continue;
+      g_.middleRows(3 * i, 3) += (r / nw) * W.middleRows(3 * static_cast<Eigen::Index>(w), 3);
+    }
+  }
+}
+
+double AccuracySelectionProblem::correlated_error(const std::vector<std::size_t>& idx) {
+  const double w = 1.0 / (noise_ * noise_);
+  const auto k = static_cast<Eigen::Index>(idx.size());
+  const Eigen::Index n = rows_.cols();
+  js_.resize(3 * k, n);
+  for (Eigen::Index a = 0; a < k; ++a) js_.middleRows(3 * a, 3) = rows_.middleRows(3 * static_cast<Eigen::Index>(idx[static_cast<std::size_t>(a)]), 3);
+  rjs_.resize(3 * k, n);  // (R_SS kron I3) J_S
+  for (Eigen::Index a = 0; a < k; ++a) {
+    rjs_.middleRows(3 * a, 3).setZero();
+    for (Eigen::Index b = 0; b < k; ++b) {
+      rjs_.middleRows(3 * a, 3) += rho_(static_cast<Eigen::Index>(idx[static_cast<std::size_t>(a)]), static_cast<Eigen::Index>(idx[static_cast<std::size_t>(b)])) *
+                                   js_.middleRows(3 * b, 3);
+    }
+  }
+  info_ = prior_info_.asDiagonal();
+  info_.noalias() += w * js_.transpose() * js_;
+  Eigen::MatrixXd A = prior_info_.asDiagonal();
+  A.noalias() += w * js_.transpose() * rjs_;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    H.noalias() += js_.middleRows(3 * a, 3).transpose() * g_.middleRows(3 * static_cast<Eigen::Index>(idx[static_cast<std::size_t>(a)]), 3);
+  }
+  const Eigen::LLT<Eigen::MatrixXd> llt(info_);
+  const Eigen::MatrixXd CM = llt.solve(work_);  // C M
+  const Eigen::MatrixXd CA = llt.solve(A);      // C A
+  return 3 * noise_ * noise_ + (CA * CM).trace() - 2 * llt.solve(H).trace();
+}
+
+double AccuracySelectionProblem::expected_square_error_m2(const std::vector<std::uint32_t>& codes) {
+  const auto& idx = distinct(codes);
+  return correlated() ? correlated_error(idx) : 3 * noise_ * noise_ + variance(idx);
+}
+
 double AccuracySelectionProblem::fitness(const std::vector<std::uint32_t>& codes) {
   ++evaluations_;
   const auto& idx = distinct(codes);
   const double f = codes.empty() ? 1.0 : static_cast<double>(idx.size()) / static_cast<double>(codes.size());
+  if (correlated()) return f * f / std::sqrt(std::max(correlated_error(idx), 1e-30));
   return f * f / std::sqrt(variance(idx));
 }
 
@@ -235,7 +300,16 @@ AccuracySelectionProblem accuracy_problem(const RobotDescription& robot, const K
   }
   const LmSettings s = geometric_settings(robot, LmSettings{});
   const auto params = analyse_identifiability(model, s.design_postures, geometric_mask(), s.relative_threshold).identifiable;
-  return AccuracySelectionProblem(model, candidates, work, params, s.prior_std, s.prior_noise_m);
+  AccuracySelectionProblem p(model, candidates, work, params, s.prior_std, s.prior_noise_m);
+  if (robot.tolerances.unmodelled_length_m > 0) {
+    p.set_correlation(model, candidates, work, robot.tolerances.unmodelled_nugget, robot.tolerances.unmodelled_length_m);
+  }
+  return p;
+}
+
+double AccuracySelectionProblem::predicted_mean_m(const std::vector<std::uint32_t>& codes) {
+  if (!correlated()) return predicted_mean_error_m(predicted_rms_m(codes), noise_);
+  return 2.0 * std::sqrt(2.0 / std::numbers::pi) * std::sqrt(std::max(expected_square_error_m2(codes), 0.0) / 3.0);
 }
 
 double predicted_mean_error_m(double model_rms_m, double unmodelled_m) {
@@ -245,8 +319,8 @@ double predicted_mean_error_m(double model_rms_m, double unmodelled_m) {
 
 SelectionPlan plan_selection(AccuracySelectionProblem& p, double unmodelled_m, int k_max, double target_mean_m) {
   SelectionPlan plan;
-  plan.floor_mean_m = predicted_mean_error_m(0.0, unmodelled_m);
   const std::size_t n = p.size(), kmax = std::min<std::size_t>(n, static_cast<std::size_t>(std::max(1, k_max)));
+  plan.floor_mean_m = p.correlated() ? p.predicted_mean_m(p.exchange_candidates(0)) : predicted_mean_error_m(0.0, unmodelled_m);
   std::vector<char> used(n, 0);
   std::vector<std::uint32_t> codes;
   for (std::size_t k = 1; k <= kmax; ++k) {
@@ -256,7 +330,7 @@ SelectionPlan plan_selection(AccuracySelectionProblem& p, double unmodelled_m, i
     for (std::size_t i = 0; i < n; ++i) {
       if (used[i]) continue;
       codes.back() = p.code_of(i);
-      const double v = p.predicted_rms_m(codes);
+      const double v = p.correlated() ? p.expected_square_error_m2(codes) : p.predicted_rms_m(codes);
       if (v < best) {
         best = v;
         arg = i;
@@ -265,8 +339,9 @@ SelectionPlan plan_selection(AccuracySelectionProblem& p, double unmodelled_m, i
     codes.back() = p.code_of(arg);
     used[arg] = 1;
     plan.order.push_back(arg);
-    const double mean = predicted_mean_error_m(best, unmodelled_m);
-    plan.curve.push_back({static_cast<int>(k), best, mean});
+    const double mean = p.correlated() ? p.predicted_mean_m(codes) : predicted_mean_error_m(best, unmodelled_m);
+    const double model = p.correlated() ? std::sqrt(std::max(best - 3 * unmodelled_m * unmodelled_m, 0.0)) : best;
+    plan.curve.push_back({static_cast<int>(k), model, mean});
     if (plan.chosen_k == 0 && mean <= target_mean_m) plan.chosen_k = static_cast<int>(k);
   }
   return plan;
@@ -357,20 +432,14 @@ SelectionResult select_points_ga(SelectionProblem& prob, const GaSettings& s,
   return r;
 }
 
-SelectionResult select_points_exchange(SelectionProblem& prob, int k, int per_axis, std::size_t budget,
-                                       unsigned seed) {
+SelectionResult improve_by_exchange(SelectionProblem& prob, std::vector<std::uint32_t> set, int per_axis, std::size_t budget) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::mt19937_64 rng(seed);
   const std::vector<std::uint32_t> cand = prob.exchange_candidates(per_axis);
   if (cand.empty()) throw Error("point selection: no candidate point for the exchange");
+  if (set.empty()) throw Error("point selection: the exchange needs a start set of at least one point");
+  const int k = static_cast<int>(set.size());
   SelectionResult r;
   const std::size_t start = prob.evaluations();
-  // Start from k distinct candidates (with replacement only if there are fewer than k).
-  std::vector<std::uint32_t> set;
-  for (auto i : sample_distinct(cand.size(), std::min(cand.size(), static_cast<std::size_t>(k)), rng)) set.push_back(cand[i]);
-  while (set.size() < static_cast<std::size_t>(k)) {
-    set.push_back(cand[std::uniform_int_distribution<std::size_t>(0, cand.size() - 1)(rng)]);
-  }
   double best = prob.fitness(set);
   r.history.push_back({0, prob.evaluations() - start, best, best});
   int round = 0;
@@ -381,9 +450,9 @@ SelectionResult select_points_exchange(SelectionProblem& prob, int k, int per_ax
     // One pass: for each position, the best replacement among all candidates.
     for (int pos = 0; pos < k && prob.evaluations() - start < budget; ++pos) {
       std::uint32_t best_c = set[pos];
+      std::vector<std::uint32_t> trial = set;
       for (auto c : cand) {
         if (prob.evaluations() - start >= budget) break;
-        std::vector<std::uint32_t> trial = set;
         trial[pos] = c;
         const double f = prob.fitness(trial);
         if (f > best * (1 + 1e-12)) {
@@ -400,6 +469,42 @@ SelectionResult select_points_exchange(SelectionProblem& prob, int k, int per_ax
   r.oi = best;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+SelectionResult select_points_exchange(SelectionProblem& prob, int k, int per_axis, std::size_t budget,
+                                       unsigned seed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::mt19937_64 rng(seed);
+  const std::vector<std::uint32_t> cand = prob.exchange_candidates(per_axis);
+  if (cand.empty()) throw Error("point selection: no candidate point for the exchange");
+  // Start from k distinct candidates (with replacement only if there are fewer than k).
+  std::vector<std::uint32_t> set;
+  for (auto i : sample_distinct(cand.size(), std::min(cand.size(), static_cast<std::size_t>(k)), rng)) set.push_back(cand[i]);
+  while (set.size() < static_cast<std::size_t>(k)) {
+    set.push_back(cand[std::uniform_int_distribution<std::size_t>(0, cand.size() - 1)(rng)]);
+  }
+  SelectionResult r = improve_by_exchange(prob, std::move(set), per_axis, budget);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+std::size_t polish_budget(int k, std::size_t candidates) { return 20 * static_cast<std::size_t>(std::max(k, 1)) * candidates; }
+
+SelectionResult select_points_ga_exchange(SelectionProblem& prob, const GaSettings& s, std::size_t exchange_budget,
+                                          const std::function<void(int, double)>& progress) {
+  SelectionResult ga = select_points_ga(prob, s, {}, progress);
+  SelectionResult x = improve_by_exchange(prob, ga.codes, 0, exchange_budget);
+  const std::size_t offset = ga.history.empty() ? 0 : ga.history.back().evaluations;
+  const int last_generation = ga.history.empty() ? 0 : ga.history.back().generation;
+  for (auto h : x.history) {
+    h.generation += last_generation;
+    h.evaluations += offset;
+    ga.history.push_back(h);
+  }
+  ga.codes = std::move(x.codes);
+  ga.oi = x.oi;
+  ga.seconds += x.seconds;
+  return ga;
 }
 
 SelectionResult select_points_es(PointSelectionProblem& prob, int k, std::size_t budget, unsigned seed) {

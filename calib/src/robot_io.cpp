@@ -167,7 +167,7 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
   }
   if (const YAML::Node t = root["tolerances"]) {
     check_keys(c, t, "tolerances", {"dh_length", "dh_angle", "dh_angle_deg", "base_length", "base_angle", "base_angle_deg", "reflector",
-                                    "unmodelled"});
+                                    "unmodelled", "unmodelled_length", "unmodelled_nugget"});
     auto& g = r.tolerances;
     const auto positive = [&](const std::string& key, bool is_angle) {
       const YAML::Node n = t[key].IsDefined() ? t[key] : t[key + "_deg"];
@@ -181,6 +181,15 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
     g.base_angle_rad = positive("base_angle", true);
     g.reflector_m = positive("reflector", false);
     g.unmodelled_m = positive("unmodelled", false);
+    if (t["unmodelled_length"]) {
+      g.unmodelled_length_m = positive("unmodelled_length", false);
+      g.unmodelled_nugget = t["unmodelled_nugget"] ? number(c, t["unmodelled_nugget"], "tolerances.unmodelled_nugget") : 0.0;
+      if (!(g.unmodelled_nugget >= 0 && g.unmodelled_nugget <= 1)) {
+        c.fail(t["unmodelled_nugget"], "tolerances.unmodelled_nugget", "must be in [0, 1] (the share of the unmodelled variance that is independent per pose)");
+      }
+    } else if (t["unmodelled_nugget"]) {
+      c.fail(t["unmodelled_nugget"], "tolerances.unmodelled_nugget", "needs tolerances.unmodelled_length (the correlation length)");
+    }
   }
   return r;
 }
@@ -224,7 +233,12 @@ std::string robot_to_yaml(const RobotDescription& r) {
     e << YAML::Key << "tolerances" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "dh_length" << YAML::Value
       << t.dh_length_m << YAML::Key << "dh_angle" << YAML::Value << t.dh_angle_rad << YAML::Key << "base_length" << YAML::Value
       << t.base_length_m << YAML::Key << "base_angle" << YAML::Value << t.base_angle_rad << YAML::Key << "reflector" << YAML::Value
-      << t.reflector_m << YAML::Key << "unmodelled" << YAML::Value << t.unmodelled_m << YAML::EndMap;
+      << t.reflector_m << YAML::Key << "unmodelled" << YAML::Value << t.unmodelled_m;
+    if (t.unmodelled_length_m > 0) {
+      e << YAML::Key << "unmodelled_length" << YAML::Value << t.unmodelled_length_m << YAML::Key << "unmodelled_nugget" << YAML::Value
+        << t.unmodelled_nugget;
+    }
+    e << YAML::EndMap;
   }
   e << YAML::EndMap;
   return e.c_str();

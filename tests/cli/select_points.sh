@@ -53,6 +53,13 @@ cmp -s <(grep -v '^#' "$tmp/curve.csv") <(grep -v '^#' "$tmp/plan.png.csv") || f
   --out "$tmp/plan3.csv" 2>"$tmp/floor.log" || fail "floor-from: $(tail -3 "$tmp/floor.log")"
 want=$(python3 -c "import json,math,sys; c=json.load(open(sys.argv[1])); r=[r for r in c['fit']['cross_validation']['rows'] if r['method']=='geometric'][0]; print('%.3f' % (r['mean_mm']/math.sqrt(8/math.pi)))" "$tmp/cv.json")
 grep -q "unmodelled $want mm per coordinate" "$tmp/floor.log" || fail "floor-from: the plan does not use $want mm: $(head -3 "$tmp/floor.log")"
+grep -q "the unmodelled error as a smooth field from $tmp/cv.json" "$tmp/floor.log" ||
+  fail "floor-from: the field of the file is not used: $(head -4 "$tmp/floor.log")"
+# Motoman right's description carries a smooth unmodelled field: the plan names it; k = 12 of its 391 poses.
+"$pa10cal" select-points --robot "$src/robots/motoman-right.yaml" --candidates "$shared/data/motoman-right-leica/measurements.csv" \
+  --target-accuracy-mm 2.6 --max-count 30 --out "$tmp/right.csv" 2>"$tmp/right.log" || fail "right: $(tail -3 "$tmp/right.log")"
+grep -q "a smooth field, correlation length 380 mm, nugget 0.30" "$tmp/right.log" || fail "right: no field: $(head -3 "$tmp/right.log")"
+grep -q "and the exchange" "$tmp/right.log" || fail "right: the default among candidates is not the GA + exchange: $(tail -2 "$tmp/right.log")"
 if "$pa10cal" select-points --robot "$robot" --candidates "$data" --target-accuracy-mm 0.1 --floor-from "$data" \
   --out "$tmp/x.csv" 2>"$tmp/e1.log"; then
   fail "--floor-from a CSV was accepted"

@@ -50,6 +50,14 @@ struct ResidualSummary {
   double signal_std_mm = 0, noise_std_mm = 0, log_marginal_likelihood = 0, seconds = 0;
   double train_mean_mm = 0;  ///< on the fitted measurements (optimistic; the CV table is not)
 };
+/// The geometric fit's residuals as a smooth field (calib::fit_unmodelled_field on all the
+/// measurements): what select-points --floor-from takes for the accuracy criterion.
+struct UnmodelledFieldSummary {
+  double rms_per_axis_mm = 0;
+  double length_mm = 0;  ///< 0: no correlation found
+  double nugget = 1;
+  std::size_t pairs = 0;
+};
 /// One method's row of the cross-validation table (errors of the left-out poses, mm).
 struct CvRow {
   std::string method;
@@ -73,6 +81,7 @@ struct FitReport {
   std::optional<NetworkSummary> network;
   std::optional<ResidualSummary> residual;
   std::optional<CrossValidation> cross_validation;
+  std::optional<UnmodelledFieldSummary> unmodelled_field;  ///< of the geometric fit's residuals
   std::optional<double> mean_after_mm;  ///< the registered nominal model (method "nominal")
   /// The last identification: Method I's when there is one, else the geometric one.
   const FitSummary* last() const { return method1 ? &*method1 : geometric ? &*geometric : nullptr; }

@@ -37,6 +37,21 @@ struct ResidualStructure {
 };
 ResidualStructure residual_structure(const KinematicModel& model, const std::vector<Measurement>& m);
 
+/// The unmodelled error as a smooth field: its correlogram (the correlation r_i . r_j / mean |r|^2
+/// of residual pairs, in 50 mm bins of their distance) fitted, weighted by the pairs per bin, by
+/// rho(d) = (1 - nugget) exp(-d^2 / (2 length^2)) (nugget: the share that is independent per pose).
+/// Lengths from 100 mm (two bins; a shorter one is not told from the nugget) to 5 m; bins with
+/// fewer than 10 pairs are left out; length_m = 0 when the best fit has nugget 1.
+struct UnmodelledField {
+  double rms_per_axis_m = 0;
+  double length_m = 0;
+  double nugget = 1;
+  std::size_t pairs = 0;
+};
+UnmodelledField fit_unmodelled_field(const std::vector<Vector3d>& positions, const std::vector<Vector3d>& residuals);
+/// fit_unmodelled_field of `model`'s residuals at the measured positions (tracker frame).
+UnmodelledField estimate_unmodelled_field(const KinematicModel& model, const std::vector<Measurement>& m);
+
 /// The stacked (3m x n) parameter Jacobian of `model` at the measurement postures.
 Eigen::MatrixXd stacked_parameter_jacobian(const KinematicModel& model,
                                            const std::vector<Vector7d>& q);

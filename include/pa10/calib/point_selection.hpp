@@ -146,10 +146,31 @@ class AccuracySelectionProblem final : public CandidateSetProblem {
   /// sqrt(V): the predicted RMS (3-D) error of the calibrated model at the work poses [m] from
   /// the distinct candidates of a set (the prior alone for an empty set).
   double predicted_rms_m(const std::vector<std::uint32_t>& codes);
+  /// The predicted mean verification error at the work poses [m]: the mean |e| of a 3-D normal
+  /// error with per-coordinate variance E / 3 (expected_square_error_m2); with the independent
+  /// model, predicted_mean_error_m(predicted_rms_m, noise).
+  double predicted_mean_m(const std::vector<std::uint32_t>& codes);
   double noise_m() const { return noise_; }
+  /// The unmodelled error as a smooth field instead of independent per pose: correlation
+  /// rho(d) = (1 - nugget) exp(-d^2 / (2 length^2)) between two tip positions d apart (rho(0) = 1),
+  /// the same u per coordinate. The criterion becomes the expected mean square error at the work
+  /// poses of the white-weighted MAP fit (what calibrate does) under that field:
+  ///   E = 3u^2 + tr(C A C M) - 2 tr(C H),  A = J_S^T R_SS J_S / u^2 + P^-1,  H = sum_i J_i^T G_i,
+  /// G_i = mean_w rho(c_i, w) J_w. `length_m` <= 0 switches back to the independent model.
+  void set_correlation(const KinematicModel& model, const std::vector<Vector7d>& candidates, const std::vector<Vector7d>& work,
+                       double nugget, double length_m);
+  bool correlated() const { return length_ > 0; }
+  /// The expected mean square 3-D error at the work poses [m^2] (correlated model: E above; else 3u^2 + V).
+  double expected_square_error_m2(const std::vector<std::uint32_t>& codes);
 
  private:
   double variance(const std::vector<std::size_t>& idx);
+  double correlated_error(const std::vector<std::size_t>& idx);
+  double length_ = 0;
+  Eigen::MatrixXd rho_;   ///< N x N correlation of the candidates' unmodelled errors
+  Eigen::MatrixXd g_;     ///< 3N x n: G_i = mean_w rho(c_i, w) J_w (scaled)
+  Eigen::MatrixXd js_, rjs_;
+  Eigen::MatrixXd work_rows_;  ///< 3W x n scaled Jacobian of the work poses (when not the candidates)
   Eigen::MatrixXd rows_;     ///< 3N x n Jacobian of all candidates, columns scaled
   Eigen::MatrixXd work_;     ///< n x n: mean over the work poses of J_w^T J_w (scaled)
   Eigen::VectorXd prior_info_;  ///< 1 / prior^2 per scaled column
@@ -174,13 +195,16 @@ double predicted_mean_error_m(double model_rms_m, double unmodelled_m);
 /// reaches the target (0 when none does: the floor is what the geometric model cannot explain).
 struct SelectionPlanPoint {
   int k = 0;
-  double model_rms_m = 0;       ///< sqrt(V) of the set
-  double predicted_mean_m = 0;  ///< predicted_mean_error_m(model_rms_m, unmodelled)
+  double model_rms_m = 0;       ///< sqrt(V) of the set (correlated field: sqrt(max(E - 3u^2, 0)), the share above the field)
+  double predicted_mean_m = 0;  ///< AccuracySelectionProblem::predicted_mean_m of the set
 };
 struct SelectionPlan {
   std::vector<SelectionPlanPoint> curve;
   std::vector<std::size_t> order;  ///< candidate indices in the order the greedy added them
-  double floor_mean_m = 0;         ///< the prediction with a perfect model (k -> infinity)
+  /// The prediction with a perfect model (k -> infinity): predicted_mean_error_m(0, u); with a
+  /// correlated field, the prediction for all candidates (the fit also absorbs part of the field,
+  /// so more poses can go below the independent model's floor).
+  double floor_mean_m = 0;
   int chosen_k = 0;
 };
 SelectionPlan plan_selection(AccuracySelectionProblem& p, double unmodelled_m, int k_max, double target_mean_m);
@@ -225,6 +249,21 @@ SelectionResult select_points_ga(SelectionProblem& prob, const GaSettings& s,
 /// raises O1 most, until no exchange helps or `max_evaluations` O1 evaluations are spent.
 SelectionResult select_points_exchange(SelectionProblem& prob, int points, int per_axis,
                                        std::size_t max_evaluations, unsigned seed);
+
+/// The exchange's local search from a given set: passes of best single replacements until no
+/// replacement raises the fitness or `budget` evaluations are spent; the result is never worse
+/// than the start.
+SelectionResult improve_by_exchange(SelectionProblem& prob, std::vector<std::uint32_t> set, int per_axis, std::size_t budget);
+
+/// The exchange budget of select_points_ga_exchange among `candidates` for k points: 20 passes
+/// (a pass tries every candidate at every position; the search usually stops after 2-4).
+std::size_t polish_budget(int k, std::size_t candidates);
+
+/// The GA, then the exchange's local search from the GA's best set (among candidates: per_axis
+/// 0) with at most `exchange_budget` more evaluations. Never worse than the GA alone on the
+/// fitness; the history continues the GA's (generation = last generation + exchange round).
+SelectionResult select_points_ga_exchange(SelectionProblem& prob, const GaSettings& s, std::size_t exchange_budget,
+                                          const std::function<void(int, double)>& progress = {});
 
 /// A (1+1) evolution strategy over the point coordinates: move one random point by a Gaussian
 /// step (sigma relative to the box, adapted by the 1/5th success rule), keep the move if O1 does

@@ -27,6 +27,10 @@ struct GeometricTolerances {
   double base_length_m = 0, base_angle_rad = 0;  ///< the base pose after the rigid registration
   double reflector_m = 0;                        ///< the reflector offset
   double unmodelled_m = 0;
+  /// The unmodelled error as a smooth field (optional; 0: independent per pose): the correlation
+  /// of two poses' unmodelled errors is (1 - nugget) exp(-d^2 / (2 length^2)) for tip positions
+  /// d apart (calib::fit_unmodelled_field estimates both from a calibration's residuals).
+  double unmodelled_length_m = 0, unmodelled_nugget = 0;
   bool present() const { return unmodelled_m > 0; }
 };
 
