@@ -295,45 +295,57 @@ TEST_CASE("regularised geometric fit: defined for fewer equations than parameter
 TEST_CASE("unmodelled field: the correlogram fit recovers the length and nugget of a known field, none in white noise", "[oi]") {
   // A smooth field of known covariance (random Fourier features of a Gaussian kernel, length 0.3 m,
   // per coordinate) plus independent noise carrying 30 % of the variance, at 500 random points of a
-  // 1.6 m cube.
-  std::mt19937_64 rng(11);
-  std::normal_distribution<double> n01(0, 1);
-  std::uniform_real_distribution<double> box(0, 1.6), phase(0, 2 * std::numbers::pi);
+  // 1.6 m cube; ten realisations, since one realisation of a field in a finite box can look longer
+  // or shorter than its kernel.
   const double length = 0.3, nugget = 0.3;
   const int features = 600;
-  std::vector<Vector3d> w(features * 3);
-  std::vector<double> b(features * 3), a(features * 3);
-  for (std::size_t f = 0; f < w.size(); ++f) {
-    w[f] = Vector3d(n01(rng), n01(rng), n01(rng)) / length;
-    b[f] = phase(rng);
-    a[f] = n01(rng);
-  }
-  std::vector<Vector3d> p, r, white;
-  for (int i = 0; i < 500; ++i) {
-    const Vector3d x(box(rng), box(rng), box(rng));
-    Vector3d v = Vector3d::Zero();
-    for (int c = 0; c < 3; ++c) {
-      for (int f = 0; f < features; ++f) {
-        const auto k = static_cast<std::size_t>(c * features + f);
-        v[c] += std::sqrt(2.0 / features) * a[k] * std::cos(w[k].dot(x) + b[k]);
-      }
+  std::vector<double> lengths, nuggets;
+  for (unsigned seed = 11; seed < 21; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> n01(0, 1);
+    std::uniform_real_distribution<double> box(0, 1.6), phase(0, 2 * std::numbers::pi);
+    std::vector<Vector3d> w(features * 3);
+    std::vector<double> b(features * 3), a(features * 3);
+    for (std::size_t f = 0; f < w.size(); ++f) {
+      w[f] = Vector3d(n01(rng), n01(rng), n01(rng)) / length;
+      b[f] = phase(rng);
+      a[f] = n01(rng);
     }
-    const Vector3d e(n01(rng), n01(rng), n01(rng));
-    p.push_back(x);
-    r.push_back(1e-3 * (std::sqrt(1 - nugget) * v + std::sqrt(nugget) * e));
-    white.push_back(1e-3 * e);
+    std::vector<Vector3d> p, r, white;
+    for (int i = 0; i < 500; ++i) {
+      const Vector3d x(box(rng), box(rng), box(rng));
+      Vector3d v = Vector3d::Zero();
+      for (int c = 0; c < 3; ++c) {
+        for (int f = 0; f < features; ++f) {
+          const auto k = static_cast<std::size_t>(c * features + f);
+          v[c] += std::sqrt(2.0 / features) * a[k] * std::cos(w[k].dot(x) + b[k]);
+        }
+      }
+      const Vector3d e(n01(rng), n01(rng), n01(rng));
+      p.push_back(x);
+      r.push_back(1e-3 * (std::sqrt(1 - nugget) * v + std::sqrt(nugget) * e));
+      white.push_back(1e-3 * e);
+    }
+    const auto f = calib::fit_unmodelled_field(p, r);
+    INFO("seed " << seed << ": length " << f.length_m << " m, nugget " << f.nugget << ", rms " << f.rms_per_axis_m);
+    CHECK(f.length_m > length / 2.5);
+    CHECK(f.length_m < length * 2.5);
+    CHECK(f.rms_per_axis_m == Approx(1e-3).epsilon(0.3));
+    CHECK(f.pairs == 500u * 499u / 2u);
+    lengths.push_back(f.length_m);
+    nuggets.push_back(f.nugget);
+    // Independent errors: no correlation length, or (nearly) all of the variance in the nugget.
+    const auto g = calib::fit_unmodelled_field(p, white);
+    INFO("white: length " << g.length_m << " m, nugget " << g.nugget);
+    CHECK((g.length_m == 0 || g.nugget > 0.95));
+    if (seed == 11) CHECK_THROWS_WITH(calib::fit_unmodelled_field(p, {}), Catch::Contains("500 positions, 0 residuals"));
   }
-  const auto f = calib::fit_unmodelled_field(p, r);
-  INFO("length " << f.length_m << " m, nugget " << f.nugget << ", rms " << f.rms_per_axis_m);
-  CHECK(f.length_m == Approx(length).epsilon(0.25));
-  CHECK(f.nugget == Approx(nugget).margin(0.12));
-  CHECK(f.rms_per_axis_m == Approx(1e-3).epsilon(0.3));
-  CHECK(f.pairs == 500u * 499u / 2u);
-  // Independent errors: no correlation length (or all of the variance in the nugget).
-  const auto g = calib::fit_unmodelled_field(p, white);
-  INFO("white: length " << g.length_m << " m, nugget " << g.nugget);
-  CHECK((g.length_m == 0 || g.nugget > 0.9));
-  CHECK_THROWS_WITH(calib::fit_unmodelled_field(p, {}), Catch::Contains("500 positions, 0 residuals"));
+  std::sort(lengths.begin(), lengths.end());
+  std::sort(nuggets.begin(), nuggets.end());
+  const double median_length = 0.5 * (lengths[4] + lengths[5]), median_nugget = 0.5 * (nuggets[4] + nuggets[5]);
+  INFO("median length " << median_length << " m, median nugget " << median_nugget);
+  CHECK(median_length == Approx(length).epsilon(0.2));
+  CHECK(median_nugget == Approx(nugget).margin(0.1));
 }
 
 TEST_CASE("accuracy criterion with a correlated field: equals a Monte Carlo of the linearised fit, rewards spread", "[ga]") {

@@ -199,7 +199,9 @@ AccuracySelectionProblem::AccuracySelectionProblem(const KinematicModel& model, 
   rows_ = scaled_jacobian(model, candidates, sc);
   const Eigen::MatrixXd W = scaled_jacobian(model, work.empty() ? candidates : work, sc);
   work_ = W.transpose() * W / static_cast<double>(W.rows() / 3);
-  if (!work.empty()) work_rows_ = W;
+  work_rows_ = W;
+  for (const auto& q : candidates) candidate_tips_.push_back(model.position(q));
+  for (const auto& q : work.empty() ? candidates : work) work_tips_.push_back(model.position(q));
   prior_info_.resize(static_cast<Eigen::Index>(params.size()));
   for (std::size_t k = 0; k < params.size(); ++k) {
     const double sd = prior_std[params[k]] * sc.scale[static_cast<Eigen::Index>(k)];  // the prior of the scaled column
@@ -219,15 +221,12 @@ double AccuracySelectionProblem::variance(const std::vector<std::size_t>& idx) {
   return llt.solve(work_).trace();
 }
 
-void AccuracySelectionProblem::set_correlation(const KinematicModel& model, const std::vector<Vector7d>& candidates,
-                                               const std::vector<Vector7d>& work_in, double nugget, double length_m) {
+void AccuracySelectionProblem::set_correlation(double nugget, double length_m) {
   length_ = length_m;
   if (length_m <= 0) return;
   if (!(nugget >= 0 && nugget <= 1)) throw Error("point selection (accuracy): the nugget must be in [0, 1]");
-  const std::vector<Vector7d>& work = work_in.empty() ? candidates : work_in;
-  std::vector<Vector3d> pc, pw;
-  for (const auto& q : candidates) pc.push_back(model.position(q));
-  for (const auto& q : work) pw.push_back(model.position(q));
+  const std::vector<Vector3d>& pc = candidate_tips_;
+  const std::vector<Vector3d>& pw = work_tips_;
   auto rho = [&](const Vector3d& a, const Vector3d& b) {
     const double d2 = (a - b).squaredNorm();
     return d2 == 0 ? 1.0 : (1 - nugget) * std::exp(-d2 / (2 * length_m * length_m));
@@ -237,7 +236,7 @@ void AccuracySelectionProblem::set_correlation(const KinematicModel& model, cons
   for (Eigen::Index i = 0; i < N; ++i) {
     for (Eigen::Index j = 0; j < N; ++j) rho_(i, j) = rho(pc[static_cast<std::size_t>(i)], pc[static_cast<std::size_t>(j)]);
   }
-  const Eigen::MatrixXd W = work_in.empty() ? rows_ : Eigen::MatrixXd(work_rows_);
+  const Eigen::MatrixXd& W = work_rows_;
   g_ = Eigen::MatrixXd::Zero(3 * N, rows_.cols());
   const double nw = static_cast<double>(pw.size());
   for (Eigen::Index i = 0; i < N; ++i) {
@@ -302,14 +301,14 @@ AccuracySelectionProblem accuracy_problem(const RobotDescription& robot, const K
   const auto params = analyse_identifiability(model, s.design_postures, geometric_mask(), s.relative_threshold).identifiable;
   AccuracySelectionProblem p(model, candidates, work, params, s.prior_std, s.prior_noise_m);
   if (robot.tolerances.unmodelled_length_m > 0) {
-    p.set_correlation(model, candidates, work, robot.tolerances.unmodelled_nugget, robot.tolerances.unmodelled_length_m);
+    p.set_correlation(robot.tolerances.unmodelled_nugget, robot.tolerances.unmodelled_length_m);
   }
   return p;
 }
 
 double AccuracySelectionProblem::predicted_mean_m(const std::vector<std::uint32_t>& codes) {
   if (!correlated()) return predicted_mean_error_m(predicted_rms_m(codes), noise_);
-  return 2.0 * std::sqrt(2.0 / std::numbers::pi) * std::sqrt(std::max(expected_square_error_m2(codes), 0.0) / 3.0);
+  return predicted_mean_error_m(std::sqrt(std::max(expected_square_error_m2(codes), 0.0)), 0.0);  // s^2 = E / 3
 }
 
 double predicted_mean_error_m(double model_rms_m, double unmodelled_m) {

@@ -156,9 +156,9 @@ class AccuracySelectionProblem final : public CandidateSetProblem {
   /// the same u per coordinate. The criterion becomes the expected mean square error at the work
   /// poses of the white-weighted MAP fit (what calibrate does) under that field:
   ///   E = 3u^2 + tr(C A C M) - 2 tr(C H),  A = J_S^T R_SS J_S / u^2 + P^-1,  H = sum_i J_i^T G_i,
-  /// G_i = mean_w rho(c_i, w) J_w. `length_m` <= 0 switches back to the independent model.
-  void set_correlation(const KinematicModel& model, const std::vector<Vector7d>& candidates, const std::vector<Vector7d>& work,
-                       double nugget, double length_m);
+  /// G_i = mean_w rho(c_i, w) J_w, the tip positions those of the constructor's model. `length_m`
+  /// <= 0 switches back to the independent model.
+  void set_correlation(double nugget, double length_m);
   bool correlated() const { return length_ > 0; }
   /// The expected mean square 3-D error at the work poses [m^2] (correlated model: E above; else 3u^2 + V).
   double expected_square_error_m2(const std::vector<std::uint32_t>& codes);
@@ -170,7 +170,8 @@ class AccuracySelectionProblem final : public CandidateSetProblem {
   Eigen::MatrixXd rho_;   ///< N x N correlation of the candidates' unmodelled errors
   Eigen::MatrixXd g_;     ///< 3N x n: G_i = mean_w rho(c_i, w) J_w (scaled)
   Eigen::MatrixXd js_, rjs_;
-  Eigen::MatrixXd work_rows_;  ///< 3W x n scaled Jacobian of the work poses (when not the candidates)
+  Eigen::MatrixXd work_rows_;  ///< 3W x n scaled Jacobian of the work poses
+  std::vector<Vector3d> candidate_tips_, work_tips_;  ///< tip positions of the model
   Eigen::MatrixXd rows_;     ///< 3N x n Jacobian of all candidates, columns scaled
   Eigen::MatrixXd work_;     ///< n x n: mean over the work poses of J_w^T J_w (scaled)
   Eigen::VectorXd prior_info_;  ///< 1 / prior^2 per scaled column
