@@ -135,7 +135,8 @@ class CandidateSelectionProblem final : public CandidateSetProblem {
 /// geometric calibration from the set, averaged over the work poses,
 ///   V(S) = mean_w trace(J_w C(S) J_w^T),  C(S) = (J_S^T J_S / noise^2 + diag(1 / prior^2))^-1,
 /// with the prior and noise calibrate_geometric uses (geometric_settings). Fitness 1 / sqrt(V)
-/// [1/m], so the optimisers maximise it like O1; the prior makes it defined for any k.
+/// [1/m] (with a correlated unmodelled field, set_correlation: 1 / sqrt(E)), so the optimisers
+/// maximise it like O1; the prior makes it defined for any k.
 class AccuracySelectionProblem final : public CandidateSetProblem {
  public:
   /// `params`: the parameters the calibration estimates; `work`: where the robot will work
@@ -144,7 +145,8 @@ class AccuracySelectionProblem final : public CandidateSetProblem {
                            const std::vector<int>& params, const ParamVector& prior_std, double noise_m);
   double fitness(const std::vector<std::uint32_t>& codes) override;
   /// sqrt(V): the predicted RMS (3-D) error of the calibrated model at the work poses [m] from
-  /// the distinct candidates of a set (the prior alone for an empty set).
+  /// the distinct candidates of a set (the prior alone for an empty set), under the independent
+  /// model whether or not a field is set.
   double predicted_rms_m(const std::vector<std::uint32_t>& codes);
   /// The predicted mean verification error at the work poses [m]: the mean |e| of a 3-D normal
   /// error with per-coordinate variance E / 3 (expected_square_error_m2); with the independent
