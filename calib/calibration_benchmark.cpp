@@ -1,8 +1,10 @@
 // Benchmark of the offline chain on the default twin's 100-point grid (a program, not a test):
-// geometric calibration (registration + LM), Method I, network training. Prints median and max
-// of repeated runs.
+// geometric calibration (registration + LM), Method I, network training; and point selection,
+// 12 of 400 Motoman right workspace postures by each criterion. Prints median and max of
+// repeated runs.
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/point_selection.hpp"
 #include "pa10/calib/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/bench_stats.hpp"
@@ -42,5 +44,24 @@ int main(int argc, char** argv) {
   time("method II (geometric + targets + RPROP)", std::max(1, reps / 4), [&] { (void)calib::calibrate(robot, m, o); });
   o.network_input = "joints";
   time("method II, joint-space input", std::max(1, reps / 4), [&] { (void)calib::calibrate(robot, m, o); });
+
+  // select-points --candidates --count 12 (the default optimiser among candidates: GA + exchange).
+  std::printf("point selection: 12 of 400 Motoman right workspace postures, GA (1000 generations) + exchange\n");
+  auto right = calib::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/motoman-right.yaml");
+  const KinematicModel rm(right.nominal_parameters());
+  const auto cand = calib::workspace_postures(right, 400, 3);
+  calib::GaSettings gs;
+  gs.points = 12;
+  const int sel_reps = std::max(1, reps / 4);
+  auto select = [&](const char* name, calib::SelectionProblem& p) {
+    time(name, sel_reps, [&] { (void)calib::select_points_ga_exchange(p, gs, calib::polish_budget(12, cand.size())); });
+  };
+  calib::CandidateSelectionProblem o1(rm, cand, {});
+  select("O1", o1);
+  auto field = calib::accuracy_problem(right, rm, cand);
+  select("accuracy, smooth unmodelled field", field);
+  right.tolerances.unmodelled_length_m = 0;
+  auto independent = calib::accuracy_problem(right, rm, cand);
+  select("accuracy, independent unmodelled", independent);
   return 0;
 }
