@@ -10,6 +10,7 @@
 #include "pa10/compensator/errors.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -93,6 +94,14 @@ calib::SelectionResult run_optimiser(calib::SelectionProblem& prob, const Opts& 
   return calib::select_points_ga(prob, gs, {}, ga_progress(o.generations, what));
 }
 
+/// How the tolerances model the unmodelled error: "correlation length L mm, nugget N", or
+/// "independent per pose".
+std::string field_text(const GeometricTolerances& t) {
+  if (!(t.unmodelled_length_m > 0)) return "independent per pose";
+  return "correlation length " + std::to_string(std::lround(t.unmodelled_length_m * 1e3)) + " mm, nugget " +
+         std::to_string(t.unmodelled_nugget).substr(0, 4);
+}
+
 std::string optimiser_name(const Opts& o) {
   const std::string m = optimiser_of(o);
   if (m == "exchange") return "exchange";
@@ -132,11 +141,7 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
       robot.tolerances.unmodelled_length_m = c.fit.unmodelled_field->length_mm * 1e-3;
       robot.tolerances.unmodelled_nugget = c.fit.unmodelled_field->nugget;
       std::fprintf(stderr, "select-points: the unmodelled error as a smooth field from %s: %s\n", o.floor_from.c_str(),
-                   robot.tolerances.unmodelled_length_m > 0
-                       ? ("correlation length " + std::to_string(std::lround(c.fit.unmodelled_field->length_mm)) + " mm, nugget " +
-                          std::to_string(c.fit.unmodelled_field->nugget).substr(0, 4))
-                             .c_str()
-                       : "no spatial correlation (independent per pose)");
+                   field_text(robot.tolerances).c_str());
     }
   }
   const auto table = calib::read_csv(o.candidates);
@@ -166,11 +171,7 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
     // The plan: predicted mean verification error against k, the smallest k that reaches the target.
     const double u = robot.tolerances.unmodelled_m;
     const auto plan = calib::plan_selection(*acc, u, o.max_count, o.target_accuracy_mm * 1e-3);
-    std::string field = "independent per pose";
-    if (acc->correlated()) {
-      field = "a smooth field, correlation length " + std::to_string(std::lround(robot.tolerances.unmodelled_length_m * 1e3)) +
-              " mm, nugget " + std::to_string(robot.tolerances.unmodelled_nugget).substr(0, 4);
-    }
+    const std::string field = acc->correlated() ? "a smooth field, " + field_text(robot.tolerances) : field_text(robot.tolerances);
     std::fprintf(stderr, "select-points: predicted mean verification error of a geometric calibration from k of %zu candidates\n"
                          "(prior: the tolerances of %s; unmodelled %.3f mm per coordinate, %s; floor %.3f mm)\n   k  predicted mean [mm]\n",
                  q.size(), o.robot.c_str(), u * 1e3, field.c_str(), plan.floor_mean_m * 1e3);

@@ -338,7 +338,8 @@ SelectionPlan plan_selection(AccuracySelectionProblem& p, double unmodelled_m, i
     codes.back() = p.code_of(arg);
     used[arg] = 1;
     plan.order.push_back(arg);
-    const double mean = p.correlated() ? p.predicted_mean_m(codes) : predicted_mean_error_m(best, unmodelled_m);
+    // best is E (correlated field: mean of a normal error of E / 3 per coordinate) or sqrt(V).
+    const double mean = p.correlated() ? predicted_mean_error_m(std::sqrt(std::max(best, 0.0)), 0.0) : predicted_mean_error_m(best, unmodelled_m);
     const double model = p.correlated() ? std::sqrt(std::max(best - 3 * unmodelled_m * unmodelled_m, 0.0)) : best;
     plan.curve.push_back({static_cast<int>(k), model, mean});
     if (plan.chosen_k == 0 && mean <= target_mean_m) plan.chosen_k = static_cast<int>(k);
