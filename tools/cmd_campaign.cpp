@@ -340,9 +340,10 @@ void add_campaign_commands(CLI::App& app, Action& run) {
         h << "set terminal pngcairo size 800,450 noenhanced\nset output '" << o->report << "/histogram_trial1.png'\n"
           << "set datafile separator ','\nset title 'Trial 1 error histogram (emulated arm)'\nset xlabel 'error [mm]'\n"
           << "set ylabel 'points'\nset style fill transparent solid 0.4\nbinwidth=0.02\nbin(x)=binwidth*floor(x/binwidth)\n"
-          << "set xrange [0:0.8]\nplot '" << o->report << "/fig10_trial1.csv' every ::1 using (bin($3)):(1.0) smooth freq with boxes title 'geometric',"
-          << " '' every ::1 using (bin($4)):(1.0) smooth freq with boxes title 'method I',"
-          << " '' every ::1 using (bin($5)):(1.0) smooth freq with boxes title 'network'\n";
+          << "set xrange [0:0.8]\nplot '" << o->report << "/fig10_trial1.csv' every ::1 using (bin(column('geometric_mm'))):(1.0) smooth freq with boxes title 'geometric',"
+          << " '' every ::1 using (bin(column('method1_mm'))):(1.0) smooth freq with boxes title 'method I',"
+          << " '' every ::1 using (bin(column('nn_mm'))):(1.0) smooth freq with boxes title 'network',"
+          << " '' every ::1 using (bin(column('residual_mm'))):(1.0) smooth freq with boxes title 'residual model'\n";
       }
       if (std::system(("gnuplot '" + o->report + "/hist.gp' 2>/dev/null").c_str()) != 0) std::fprintf(stderr, "demo: gnuplot failed\n");
       {

@@ -151,17 +151,21 @@ std::string format_table(const ExperimentResult& r) {
 
 std::string write_fig10(const ExperimentResult& r, const std::string& dir) {
   std::filesystem::create_directories(dir);
+  // Every method measured on Trial 1, in the order of the table (the shipped one included).
+  std::vector<const TrialErrors*> rows;
+  for (const auto& t : r.trials) {
+    if (t.trial == 1) rows.push_back(&t);
+  }
+  if (rows.empty()) throw Error("Fig. 10: no Trial 1 errors to plot");
   const std::string csv = dir + "/fig10_trial1.csv";
   {
     std::ofstream f(csv);
-    f << "point,nominal_mm,geometric_mm,method1_mm,nn_mm\n";
-    const auto& n = r.at("nominal", 1).errors_m;
-    for (std::size_t i = 0; i < n.size(); ++i) {
+    f << "point";
+    for (const auto* t : rows) f << "," << t->method << "_mm";
+    f << "\n";
+    for (std::size_t i = 0; i < rows.front()->errors_m.size(); ++i) {
       f << i;
-      for (const char* m : {"nominal", "geometric", "method1", "nn"}) {
-        const auto& e = r.at(m, 1).errors_m;
-        f << "," << (i < e.size() ? e[i] * 1e3 : 0.0);
-      }
+      for (const auto* t : rows) f << "," << (i < t->errors_m.size() ? t->errors_m[i] * 1e3 : 0.0);
       f << "\n";
     }
   }
@@ -172,11 +176,12 @@ std::string write_fig10(const ExperimentResult& r, const std::string& dir) {
     std::ofstream g(gp);
     g << "set terminal pngcairo size 900,500 noenhanced\nset output '" << png << "'\n"
       << "set datafile separator ','\nset title 'Fig. 10: position error along the Trial 1 circle (digital twin)'\n"
-      << "set xlabel 'point on the circle'\nset ylabel 'error [mm]'\nset logscale y\nset key outside\n"
-      << "plot '" << csv << "' every ::1 using 1:2 with lines title 'nominal', "
-      << "'' every ::1 using 1:3 with lines title 'geometric', "
-      << "'' every ::1 using 1:4 with lines title 'method I', "
-      << "'' every ::1 using 1:5 with lines title 'network'\n";
+      << "set xlabel 'point on the circle'\nset ylabel 'error [mm]'\nset logscale y\nset key outside\nplot ";
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      g << (k ? ", " : "") << (k ? "''" : "'" + csv + "'") << " every ::1 using 1:" << k + 2 << " with lines title '"
+        << method_name(rows[k]->method) << "'";
+    }
+    g << "\n";
   }
   if (std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str()) != 0) return "";
   return png;
@@ -442,7 +447,7 @@ std::string format_selection_table(const SelectionExperimentResult& r) {
                   s->error_mean_m / grid.error_mean_m, s->failed ? (", " + std::to_string(s->failed) + " failed").c_str() : "");
     o << buf;
   }
-  std::snprintf(buf, sizeof buf, "  GA O1 = %.1fx the random mean (acceptance: >= 5x); GA error = %.2fx the grid's (acceptance: <= 1.5x)\n",
+  std::snprintf(buf, sizeof buf, "  GA O1 = %.1fx the random mean; GA error = %.2fx the grid's\n",
                 r.ga8_seeds.oi_mean / r.random8_sets.oi_mean, r.ga8_seeds.error_mean_m / grid.error_mean_m);
   o << buf;
   std::snprintf(buf, sizeof buf,
@@ -454,7 +459,7 @@ std::string format_selection_table(const SelectionExperimentResult& r) {
   if (a.chosen.runs > 0) {
     char line[512];
     std::snprintf(line, sizeof line,
-                  "\nk = 8 by the accuracy criterion (issue 15): prior = the twin's error sigmas (lengths %.1f mm, angles %.1f mrad,\n"
+                  "\nk = 8 by the accuracy criterion: prior = the twin's error sigmas (lengths %.1f mm, angles %.1f mrad,\n"
                   "base %.0f mm / %.0f mrad, reflector %.0f mm), noise %.3f mm per axis (the grid residual above); %zu candidates\n"
                   "(the 7x7x6 grid), work poses = the Trial 1 circle; every set calibrated with the prior unless said:\n",
                   a.tolerances.dh_length_m * 1e3, a.tolerances.dh_angle_rad * 1e3, a.tolerances.base_length_m * 1e3,
@@ -469,7 +474,7 @@ std::string format_selection_table(const SelectionExperimentResult& r) {
     }
     std::snprintf(line, sizeof line,
                   "  grid, 100 points: %.3f mm with the prior (%.3f without)\n"
-                  "  chosen = %.2fx the random median (acceptance: <= 0.75x), %.2fx the grid's (<= 2.0x); predicted %.3f mm\n",
+                  "  chosen = %.2fx the random median, %.2fx the grid's; predicted %.3f mm\n",
                   a.grid_map_m * 1e3, grid.error_mean_m * 1e3, a.chosen.error_mean_m / a.random_map.error_median_m,
                   a.chosen.error_mean_m / grid.error_mean_m, a.predicted_m * 1e3);
     o << line;

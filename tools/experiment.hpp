@@ -43,7 +43,9 @@ struct ExperimentResult {
 ExperimentResult run_experiment(const ExperimentOptions& o);
 /// The Table II equivalent as text.
 std::string format_table(const ExperimentResult& r);
-/// Fig. 10 (error along the circle, Trial 1) as CSV + gnuplot PNG in `dir`; returns the PNG path
+/// A method's name for tables and plots ("geometric" -> "geometric (37 parameters)").
+std::string method_name(const std::string& method);
+/// Fig. 10 (error along the circle, Trial 1, every method measured) as CSV + gnuplot PNG in `dir`; returns the PNG path
 /// ("" if gnuplot is missing; the CSV is always written).
 std::string write_fig10(const ExperimentResult& r, const std::string& dir);
 

@@ -21,6 +21,8 @@ std::string num(double v, int decimals = 3) {
   return b;
 }
 
+}  // namespace
+
 std::string method_name(const std::string& m) {
   if (m == "nominal") return "nominal (registered)";
   if (m == "geometric") return "geometric (37 parameters)";
@@ -29,6 +31,8 @@ std::string method_name(const std::string& m) {
   if (m == "residual") return "residual model (GP)";
   return m;
 }
+
+namespace {
 
 struct Stats {
   double mean = 0, p95 = 0, max = 0;

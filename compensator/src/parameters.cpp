@@ -3,6 +3,17 @@
 #include <string>
 
 namespace pa10 {
+namespace {
+/// "j<joint>_<field>", appended piece by piece: GCC 12's -Wrestrict misfires on the
+/// operator+ chain of std::string at -O2/-O3 (GCC bug 105329).
+std::string joint_field_name(int joint, const char* field) {
+  std::string s = "j";
+  s += std::to_string(joint + 1);
+  s += '_';
+  s += field;
+  return s;
+}
+}  // namespace
 
 const std::array<ParamInfo, kNumParams>& parameter_table() {
   static const std::array<ParamInfo, kNumParams> table = [] {
@@ -13,7 +24,7 @@ const std::array<ParamInfo, kNumParams>& parameter_table() {
     for (int j = 0; j < kNumJoints; ++j) {
       for (int k = 0; k < 4; ++k) {
         t[param::dh(j, static_cast<param::DhField>(k))] = {
-            "j" + std::to_string(j + 1) + "_" + dhn[k],
+            joint_field_name(j, dhn[k]),
             (k == 1 || k == 2) ? ParamUnit::kMetre : ParamUnit::kRadian, true};
       }
     }
@@ -23,7 +34,7 @@ const std::array<ParamInfo, kNumParams>& parameter_table() {
     for (int j = 0; j < kNumJoints; ++j) {
       for (int k = 0; k < 4; ++k) {
         t[param::gear(j, static_cast<param::GearField>(k))] = {
-            "j" + std::to_string(j + 1) + "_" + gn[k], ParamUnit::kRadian, false};
+            joint_field_name(j, gn[k]), ParamUnit::kRadian, false};
       }
     }
     const char* cn[3] = {"c1", "c2", "c3"};
