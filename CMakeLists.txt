@@ -38,16 +38,24 @@ add_custom_target(pa10_data ALL
   COMMENT "pa10cal: robots/ and twins/ into share/pa10cal")
 
 # One target per top-level folder of the design; public headers under include/pa10/<component>/.
+# The rooms and what each may link (docs/architecture.md):
+#   firmware_iface <- compensator <- io <- calib          (offline)
+#   firmware_iface, compensator <- drivers <- runtime (+ io)   (online: never calib, never vcan)
+#   vcan (stand-ins for hardware) and experiments (the embedded default, experiments, report)
+#   link both sides; tools/ is the command-line programs only.
 add_subdirectory(firmware_iface)
 add_subdirectory(compensator)
+add_subdirectory(io)
 add_subdirectory(calib)
 add_subdirectory(drivers)
+add_subdirectory(runtime)
 add_subdirectory(vcan)
+add_subdirectory(experiments)
 add_subdirectory(tools)
 
 # The installable package: libraries, headers, programs, data, pa10calConfig.cmake with pa10::
 # targets (find_package(pa10cal); tests/install builds a consumer against it).
-set(PA10_EXPORTED pa10_options pa10_hot pa10_firmware_iface pa10_compensator pa10_calib pa10_drivers pa10_runtime)
+set(PA10_EXPORTED pa10_options pa10_hot pa10_firmware_iface pa10_compensator pa10_io pa10_calib pa10_drivers pa10_runtime)
 foreach(t IN LISTS PA10_EXPORTED)
   string(REGEX REPLACE "^pa10_" "" _n ${t})
   set_target_properties(${t} PROPERTIES EXPORT_NAME ${_n})
@@ -55,7 +63,11 @@ endforeach()
 install(TARGETS ${PA10_EXPORTED} EXPORT pa10calTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS pa10cal pa10rt pa10-controller-emulator pa10-tracker-emulator RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/pa10 DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The public API: the libraries above. The stand-ins for hardware (vcan/) and the experiments
+# are not installed; neither are their headers.
+foreach(_room firmware_iface compensator io calib drivers runtime)
+  install(DIRECTORY include/pa10/${_room} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pa10)
+endforeach()
 install(DIRECTORY robots twins DESTINATION ${CMAKE_INSTALL_DATADIR}/pa10cal)
 install(FILES firmware_iface/pa10.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/pa10cal)
 install(EXPORT pa10calTargets NAMESPACE pa10:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pa10cal)

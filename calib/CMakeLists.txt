@@ -1,11 +1,11 @@
-# Offline: file I/O, identification, Method I, network training, observability, GA, exports.
+# Offline: identification, Method I, network training, observability, GA, exports.
 add_library(pa10_calib STATIC
-  src/robot_io.cpp src/csv.cpp src/workspace.cpp src/identification.cpp src/network.cpp
-  src/calibration_file.cpp src/residual.cpp src/urdf.cpp src/pipeline.cpp src/observability.cpp src/point_selection.cpp
+  src/workspace.cpp src/identification.cpp src/network.cpp
+  src/residual.cpp src/urdf.cpp src/pipeline.cpp src/observability.cpp src/point_selection.cpp
   src/iso9283.cpp src/iso9283_plan.cpp)
 add_library(pa10::calib ALIAS pa10_calib)
 target_include_directories(pa10_calib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(pa10_calib PUBLIC pa10::compensator PUBLIC nlohmann_json::nlohmann_json PRIVATE yaml-cpp pa10::options)
+target_link_libraries(pa10_calib PUBLIC pa10::io pa10::compensator PRIVATE pa10::options)
 
 if(PA10_BUILD_BENCHMARKS)
   add_executable(pa10_bench_calibration calibration_benchmark.cpp)

@@ -5,7 +5,7 @@
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/point_selection.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/calib/io_types.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/bench_stats.hpp"
 #include "pa10/compensator/ik.hpp"

@@ -4,7 +4,7 @@
 // Usage: pa10_bench_compensator [--json]
 #include "alloc_hook.hpp"
 #include "pa10/calib/pipeline.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/bench_stats.hpp"
 #include "pa10/compensator/compensator.hpp"
@@ -69,14 +69,14 @@ int main(int argc, char** argv) {
   const bool json = argc > 1 && std::strcmp(argv[1], "--json") == 0;
   // A Method II calibration of the default twin (prepared before anything is timed).
   const auto cfg = vcan::load_twin_config(std::string(PA10_SOURCE_DIR) + "/twins/default.yaml");
-  const auto robot = calib::load_robot_yaml(cfg.robot_path);
+  const auto robot = io::load_robot_yaml(cfg.robot_path);
   const vcan::DigitalTwin twin(robot, cfg);
   const auto T = calib::tracker_from_base(robot.nominal_parameters());
   const auto m = vcan::measure_teaching_grid(twin, 1);
   calib::CalibrateOptions o;
   o.method = "nn";
   const auto cal = calib::calibrate(robot, m, o);
-  const CompensatorParams params = calib::make_compensator_params(cal);
+  const CompensatorParams params = io::make_compensator_params(cal);
   // The control loop's targets: the Trial 1 circle, 2 ms apart along a 10 s program
   // (5000 cycles), i.e. ~0.13 mm per cycle.
   const auto circle = calib::transform(T, calib::circle_base(Vector3d(0.5, 0.1, 0.6), 0.1, 5000));
@@ -168,8 +168,8 @@ int main(int argc, char** argv) {
   calib::CalibrateOptions ro;
   ro.method = "residual";
   const auto rcal = calib::calibrate(robot, m, ro);
-  const auto rparams = std::make_unique<CompensatorParams>(calib::make_compensator_params(rcal));
-  std::vector<calib::Measurement> many;
+  const auto rparams = std::make_unique<CompensatorParams>(io::make_compensator_params(rcal));
+  std::vector<io::Measurement> many;
   {
     std::mt19937_64 rng(5);
     std::normal_distribution<double> n(0.0, 0.05);
@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
     }
   }
   const auto rcal_max = calib::calibrate(robot, many, ro);
-  const auto rparams_max = std::make_unique<CompensatorParams>(calib::make_compensator_params(rcal_max));
+  const auto rparams_max = std::make_unique<CompensatorParams>(io::make_compensator_params(rcal_max));
   auto loop_row = [&](const CompensatorParams& pr) {
     CompensatorWorkspace wr;
     Vector7d qr;
@@ -207,7 +207,7 @@ int main(int argc, char** argv) {
   // The float kernel against a double evaluation of the same mean, over the circle's postures.
   double res_float_vs_double = 0;
   {
-    const calib::ResidualModel& rm = *rcal_max.residual;
+    const io::ResidualModel& rm = *rcal_max.residual;
     const KinematicModel& km = rparams_max->model;
     const Eigen::Index n = rm.support_q.rows(), d = rm.inverse_length.size();
     Eigen::MatrixXd Zs(n, d);

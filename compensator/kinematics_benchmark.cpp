@@ -2,7 +2,7 @@
 // test). Data are prepared before the timed region; every call is timed on its own with
 // steady_clock; allocations are counted by the global hook across all timed calls.
 #include "alloc_hook.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/bench_stats.hpp"
 #include "pa10/compensator/ik.hpp"
@@ -34,7 +34,7 @@ void run(const char* name, int reps, F&& f) {
 }  // namespace
 
 int main() {
-  const auto r = calib::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
+  const auto r = io::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
   const KinematicModel m(r.nominal_parameters());
   const JointLimits lim{r.lower_limits(), r.upper_limits()};
   std::mt19937 rng(1);

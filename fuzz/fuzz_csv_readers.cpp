@@ -1,6 +1,6 @@
 // libFuzzer harness: the CSV readers (measurements, joints, targets/positions, Cartesian
 // programs, ISO 9283 plans and their measurements). Bad input must be a pa10::Error (which names file, line and column), nothing else.
-#include "pa10/calib/csv.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/calib/iso9283.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/runtime/rt_loop.hpp"
@@ -13,10 +13,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace pa10;
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
   try {
-    const auto t = calib::parse_csv(in, "fuzz.csv");
-    try { (void)calib::measurements_from(t); } catch (const Error&) {}
-    try { (void)calib::joints_from(t); } catch (const Error&) {}
-    try { (void)calib::positions_from(t); } catch (const Error&) {}
+    const auto t = io::parse_csv(in, "fuzz.csv");
+    try { (void)io::measurements_from(t); } catch (const Error&) {}
+    try { (void)io::joints_from(t); } catch (const Error&) {}
+    try { (void)io::positions_from(t); } catch (const Error&) {}
     try {
       // The same table as a plan, and as the measurements of that plan.
       const auto plan = calib::iso9283::plan_from(t);

@@ -1,6 +1,6 @@
 // libFuzzer harness: the robot description and digital-twin loaders (YAML). Bad input must be a
 // pa10::Error naming the file, line and field, nothing else.
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/vcan/twin.hpp"
 
@@ -11,8 +11,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace pa10;
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    const auto r = calib::parse_robot_yaml(text, "fuzz.yaml");
-    (void)calib::robot_to_yaml(r);
+    const auto r = io::parse_robot_yaml(text, "fuzz.yaml");
+    (void)io::robot_to_yaml(r);
     (void)r.nominal_parameters();
   } catch (const Error&) {
   }

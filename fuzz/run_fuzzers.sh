@@ -13,11 +13,10 @@ libs=()
 case "$name" in
   fuzz_tcp_packets|fuzz_serial_lines) sources=("$src/drivers/src/tracker_protocol.cpp") ;;
   fuzz_can_frames) sources=("$src/drivers/src/pa10_driver.cpp" "$src/drivers/src/can_bus.cpp" "$src/drivers/src/clock.cpp"); libs=(-lpthread) ;;
-  fuzz_csv_readers) sources=("$src/calib/src/csv.cpp" "$src/calib/src/iso9283.cpp" "$src/tools/runtime/program.cpp") ;;
-  fuzz_calibration_json) sources=("$src/calib/src/calibration_file.cpp" "$src/calib/src/robot_io.cpp" "$src/calib/src/network.cpp"
-                                  "$src/calib/src/residual.cpp"
+  fuzz_csv_readers) sources=("$src/io/src/csv.cpp" "$src/calib/src/iso9283.cpp" "$src/runtime/src/program.cpp") ;;
+  fuzz_calibration_json) sources=("$src/io/src/calibration_file.cpp" "$src/io/src/robot_io.cpp" "$src/io/src/model_data.cpp"
                                   "${compensator[@]}"); libs=(-lyaml-cpp) ;;
-  fuzz_yaml_loaders) sources=("$src/calib/src/robot_io.cpp" "$src/vcan/src/twin_config.cpp" "${compensator[@]}"); libs=(-lyaml-cpp) ;;
+  fuzz_yaml_loaders) sources=("$src/io/src/robot_io.cpp" "$src/vcan/src/twin_config.cpp" "${compensator[@]}"); libs=(-lyaml-cpp) ;;
   *) echo "fuzz: unknown harness $name" >&2; exit 2 ;;
 esac
 # Each source is compiled once per work folder into obj/ (the harnesses share the compensator and

@@ -17,7 +17,7 @@ catch_discover_tests(pa10_unit_tests TEST_PREFIX "unit: " EXTRA_ARGS -w NoTests)
 
 # Calibration chain (twin, identification, file, experiment, real data).
 add_executable(pa10_calib_tests test_calibration.cpp)
-target_link_libraries(pa10_calib_tests PRIVATE pa10_catch_main pa10_experiment pa10::calib pa10::vcan)
+target_link_libraries(pa10_calib_tests PRIVATE pa10_catch_main pa10::experiments pa10::calib pa10::vcan)
 target_compile_definitions(pa10_calib_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: " EXTRA_ARGS -w NoTests)
@@ -26,7 +26,7 @@ catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: " EXTRA_ARGS -w NoTest
 # the 2 ms cycle (deterministic: no wall clock, no repeats).
 # Accuracy on real data and across twin seeds (issue 12): seconds of fitting, not sanitized.
 add_executable(pa10_accuracy_tests test_accuracy.cpp)
-target_link_libraries(pa10_accuracy_tests PRIVATE pa10_catch_main pa10_experiment pa10::calib pa10::vcan)
+target_link_libraries(pa10_accuracy_tests PRIVATE pa10_catch_main pa10::experiments pa10::calib pa10::vcan)
 target_compile_definitions(pa10_accuracy_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 catch_discover_tests(pa10_accuracy_tests TEST_PREFIX "accuracy: " EXTRA_ARGS -w NoTests)
@@ -42,7 +42,7 @@ catch_discover_tests(pa10_tracker_tests TEST_PREFIX "tracker: " EXTRA_ARGS -w No
 
 # Campaign on the embedded arm in simulated time (127.0.0.1 TCP tracker): deterministic.
 add_executable(pa10_campaign_tests test_campaign.cpp)
-target_link_libraries(pa10_campaign_tests PRIVATE pa10_catch_main pa10_experiment pa10::runtime pa10::vcan)
+target_link_libraries(pa10_campaign_tests PRIVATE pa10_catch_main pa10::experiments pa10::runtime pa10::vcan)
 target_compile_definitions(pa10_campaign_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(pa10_campaign_tests TEST_PREFIX "campaign: " EXTRA_ARGS -w NoTests)
 
@@ -96,7 +96,7 @@ catch_discover_tests(pa10_compensator_tests TEST_PREFIX "compensator: " EXTRA_AR
 # The real-time loop over the embedded emulators (uses the generated calibration).
 add_executable(pa10_rt_tests test_rt_loop.cpp)
 add_dependencies(pa10_rt_tests pa10_generated_calibration)
-target_link_libraries(pa10_rt_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10_experiment pa10::runtime pa10::vcan)
+target_link_libraries(pa10_rt_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10::experiments pa10::runtime pa10::vcan)
 target_compile_definitions(pa10_rt_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_GENERATED_CALIBRATION="${PA10_GEN}/calibration_nn.json"
   PA10_GENERATED_RESIDUAL="${PA10_GEN}/calibration_residual.json")
@@ -180,3 +180,9 @@ add_test(NAME "cli: iso9283 plan, campaign and report on the twin, AP down 10x w
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/iso9283_cli.sh $<TARGET_FILE:pa10cal> ${PA10_GEN}/calibration_residual.json)
 set_tests_properties("cli: iso9283 plan, campaign and report on the twin, AP down 10x with compensation, RP within 10 %, errors named"
   PROPERTIES TIMEOUT 300)
+
+# The rooms: the runtime, the drivers and pa10rt link the io layer, never calib, vcan or the
+# experiments (read from the CMake targets by cmake --graphviz; docs/architecture.md).
+add_test(NAME "architecture: the online rooms link the io layer, not the offline calibration or a stand-in"
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/architecture.sh check)
+set_tests_properties("architecture: the online rooms link the io layer, not the offline calibration or a stand-in" PROPERTIES TIMEOUT 120)

@@ -2,9 +2,9 @@
 // cross-validation, and never worse than the plain fit on the twin. Fixed folds (seed 1), the
 // shipped defaults. Not run under the sanitizers (seconds of linear algebra, no new code paths
 // beyond tests/test_residual.cpp's).
-#include "experiment.hpp"
+#include "pa10/experiments/experiment.hpp"
 #include "pa10/calib/pipeline.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "test_util.hpp"
 
 #include <catch2/catch.hpp>
@@ -21,7 +21,7 @@ std::string shared_data(const std::string& set) {
   REQUIRE(std::filesystem::exists(p));
   return p;
 }
-const calib::CvRow& row(const calib::CrossValidation& cv, const std::string& m) {
+const io::CvRow& row(const io::CrossValidation& cv, const std::string& m) {
   for (const auto& r : cv.rows) {
     if (r.method == m) return r;
   }
@@ -32,8 +32,8 @@ const calib::CvRow& row(const calib::CrossValidation& cv, const std::string& m) 
 
 TEST_CASE("real data: Motoman right, 5-fold CV: auto ships the residual model, <= 1.0 mm mean", "[accuracy][real]") {
   const std::string csv = shared_data("motoman-right-leica");
-  const auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
-  const auto m = calib::measurements_from(calib::read_csv(csv));
+  const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  const auto m = io::measurements_from(io::read_csv(csv));
   REQUIRE(m.size() == 391);
   calib::CalibrateOptions o;
   o.method = "auto";
@@ -60,8 +60,8 @@ TEST_CASE("real data: Motoman right, 5-fold CV: auto ships the residual model, <
 
 TEST_CASE("real data: Motoman right, 5-fold CV: the fixed Method II (joint input) <= 1.3 mm", "[accuracy][real]") {
   const std::string csv = shared_data("motoman-right-leica");
-  const auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
-  const auto m = calib::measurements_from(calib::read_csv(csv));
+  const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  const auto m = io::measurements_from(io::read_csv(csv));
   calib::CalibrateOptions o;
   o.network_input = "joints";
   const auto cv = calib::cross_validate(robot, m, o, {"geometric", "nn"});
@@ -71,11 +71,11 @@ TEST_CASE("real data: Motoman right, 5-fold CV: the fixed Method II (joint input
 }
 
 TEST_CASE("real data: Motoman right, Method I's non-geometric terms stay physical under the prior", "[accuracy][real]") {
-  const auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
-  const auto m = calib::measurements_from(calib::read_csv(shared_data("motoman-right-leica")));
+  const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  const auto m = io::measurements_from(io::read_csv(shared_data("motoman-right-leica")));
   calib::CalibrateOptions o;
   o.method = "method1";
-  const auto largest_nongeometric = [](const calib::Calibration& cal) {
+  const auto largest_nongeometric = [](const io::Calibration& cal) {
     return cal.parameters.tail<kNumParams - kNumGeometricParams>().cwiseAbs().maxCoeff();
   };
   const auto c = calib::calibrate(robot, m, o);
@@ -89,8 +89,8 @@ TEST_CASE("real data: Motoman right, Method I's non-geometric terms stay physica
 
 TEST_CASE("real data: Motoman left, geometric stays <= 0.09 mm held out and auto never loses to it", "[accuracy][real]") {
   const std::string csv = shared_data("motoman-left-leica");
-  const auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-left.yaml"));
-  const auto m = calib::measurements_from(calib::read_csv(csv));
+  const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-left.yaml"));
+  const auto m = io::measurements_from(io::read_csv(csv));
   calib::CalibrateOptions o;
   o.method = "auto";
   const auto c = calib::calibrate(robot, m, o);
@@ -102,25 +102,25 @@ TEST_CASE("real data: Motoman left, geometric stays <= 0.09 mm held out and auto
 
 TEST_CASE("twin, four seeds: auto's Trials 1 and 3 are never worse than geometric's", "[accuracy][twin]") {
   for (unsigned seed : {1u, 2u, 3u, 4u}) {
-    tools::ExperimentOptions o;
+    experiments::ExperimentOptions o;
     o.twin_path = test::source_path("twins/default.yaml");
     o.twin_seed = seed;
     o.quiet = true;
     o.methods = {"geometric", "auto"};
-    const auto r = tools::run_experiment(o);
-    INFO("twin seed " << seed << "\n" << tools::format_table(r));
+    const auto r = experiments::run_experiment(o);
+    INFO("twin seed " << seed << "\n" << experiments::format_table(r));
     for (int t : {1, 3}) CHECK(r.at("auto", t).mean_m <= r.at("geometric", t).mean_m);
   }
 }
 
 TEST_CASE("twin, k = 8 over 10 seeds: the accuracy criterion with the twin's prior, <= 0.75x the random median, <= 2x the grid",
           "[accuracy][twin][selection]") {
-  tools::SelectionExperimentOptions o;
+  experiments::SelectionExperimentOptions o;
   o.twin_path = test::source_path("twins/default.yaml");
   o.ks = {};  // Fig. 12/13 are not what this asserts
   o.quiet = true;
-  const auto r = tools::run_selection_experiment(o);
-  INFO(tools::format_selection_table(r));
+  const auto r = experiments::run_selection_experiment(o);
+  INFO(experiments::format_selection_table(r));
   const auto& a = r.accuracy8;
   REQUIRE(a.chosen.runs == 10);
   REQUIRE(a.random_map.runs == 20);
@@ -137,8 +137,8 @@ namespace {
 // defaults: geometric calibrations regularised by the description's tolerances, sets chosen by
 // the accuracy criterion with the unmodelled field the candidates show (the default of
 // select-points with tolerances: the GA polished by the exchange, row "acc-ga+x").
-tools::CandidateExperimentResult few_pose_experiment(const std::string& robot_path, const std::string& set, std::vector<int> ks) {
-  tools::CandidateExperimentOptions o;
+experiments::CandidateExperimentResult few_pose_experiment(const std::string& robot_path, const std::string& set, std::vector<int> ks) {
+  experiments::CandidateExperimentOptions o;
   o.robot_path = robot_path;
   o.measurements_path = shared_data(set);
   o.ks = std::move(ks);
@@ -147,14 +147,14 @@ tools::CandidateExperimentResult few_pose_experiment(const std::string& robot_pa
   o.o4 = false;  // not what these tests assert
   o.independent_rows = false;
   o.quiet = true;
-  return tools::run_candidate_experiment(o);
+  return experiments::run_candidate_experiment(o);
 }
 // The same robot without its tolerances: today's unregularised fit.
 std::string without_tolerances(const std::string& robot_path) {
-  auto r = calib::load_robot_yaml(robot_path);
+  auto r = io::load_robot_yaml(robot_path);
   r.tolerances = {};
   const std::string p = "/tmp/pa10_test_" + std::filesystem::path(robot_path).stem().string() + "_no_tolerances.yaml";
-  std::ofstream(p) << calib::robot_to_yaml(r);
+  std::ofstream(p) << io::robot_to_yaml(r);
   return p;
 }
 }  // namespace

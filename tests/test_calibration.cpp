@@ -1,6 +1,6 @@
-#include "experiment.hpp"
-#include "pa10/calib/calibration_file.hpp"
-#include "pa10/calib/csv.hpp"
+#include "pa10/experiments/experiment.hpp"
+#include "pa10/io/calibration_file.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/workspace.hpp"
@@ -20,10 +20,10 @@ using namespace pa10;
 namespace {
 vcan::DigitalTwin default_twin() {
   const auto cfg = vcan::load_twin_config(test::source_path("twins/default.yaml"));
-  return vcan::DigitalTwin(calib::load_robot_yaml(cfg.robot_path), cfg);
+  return vcan::DigitalTwin(io::load_robot_yaml(cfg.robot_path), cfg);
 }
 
-std::vector<calib::Measurement> grid_measurements(const vcan::DigitalTwin& twin, unsigned seed) {
+std::vector<io::Measurement> grid_measurements(const vcan::DigitalTwin& twin, unsigned seed) {
   return vcan::measure_teaching_grid(twin, seed);
 }
 }  // namespace
@@ -51,7 +51,7 @@ TEST_CASE("geometric calibration recovers a noise-free geometric twin exactly", 
   auto cfg = vcan::load_twin_config(test::source_path("twins/default.yaml"));
   cfg.gear_scale = cfg.compliance_scale = cfg.unmodelled_scale = cfg.tracker_scale = 0.0;
   cfg.visit_scatter_m = 0.0;  // the positioning scatter is noise too
-  const vcan::DigitalTwin twin(calib::load_robot_yaml(cfg.robot_path), cfg);
+  const vcan::DigitalTwin twin(io::load_robot_yaml(cfg.robot_path), cfg);
   const auto m = grid_measurements(twin, 1);
   // Noise-free data identify even the weak directions: fix only the structural zeros.
   calib::LmSettings lm;
@@ -98,14 +98,14 @@ TEST_CASE("too few measurements: the calibration says so and returns nothing", "
 
 TEST_CASE("real data: Motoman left arm geometric calibration on a 2/3 - 1/3 split", "[calib][real]") {
   const auto robot = test::motoman_robot();
-  const auto all = calib::measurements_from(
-      calib::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-left-leica/measurements.csv"));
+  const auto all = io::measurements_from(
+      io::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-left-leica/measurements.csv"));
   REQUIRE(all.size() == 208);
   std::vector<std::size_t> idx(all.size());
   std::iota(idx.begin(), idx.end(), 0);
   std::mt19937_64 rng(2022);
   std::shuffle(idx.begin(), idx.end(), rng);
-  std::vector<calib::Measurement> train, test;
+  std::vector<io::Measurement> train, test;
   for (std::size_t k = 0; k < idx.size(); ++k) (k < idx.size() * 2 / 3 ? train : test).push_back(all[idx[k]]);
   const ParamVector registered = calib::register_base(robot.nominal_parameters(), train);
   const auto before = calib::model_errors(KinematicModel(registered), test);
@@ -127,14 +127,14 @@ TEST_CASE("real data: points chosen by O1 among the Motoman poses calibrate bett
   // of 8 are chosen among the other 139; each is calibrated from its own measurements and
   // verified on the held-out poses. Measured: GA O1 1.8x the random mean; GA error 0.102 mm
   // (10 seeds) against 0.132 mm for random sets and 0.072 mm for all 139 (1.41x).
-  tools::CandidateExperimentOptions o;
+  experiments::CandidateExperimentOptions o;
   o.robot_path = test::source_path("robots/motoman-left.yaml");
   o.measurements_path = std::string(PA10_SHARED_DIR) + "/data/motoman-left-leica/measurements.csv";
   o.ks = {8};
   o.o4 = false;
   o.quiet = true;
-  const auto r = tools::run_candidate_experiment(o);
-  INFO(tools::format_candidate_table(r));
+  const auto r = experiments::run_candidate_experiment(o);
+  INFO(experiments::format_candidate_table(r));
   REQUIRE(r.candidates == 139);
   REQUIRE(r.test == 69);
   const auto& every = r.find(139, "all");
@@ -160,8 +160,8 @@ TEST_CASE("calibration file round-trips and rejects broken content by field", "[
   o.method = "nn";
   const auto c = calib::calibrate(twin.nominal(), m, o);
   const std::string path = "/tmp/pa10_cal_" + std::to_string(::getpid()) + ".json";
-  calib::save_calibration(path, c);
-  const auto back = calib::load_calibration(path);
+  io::save_calibration(path, c);
+  const auto back = io::load_calibration(path);
   CHECK(back.method == "nn");
   CHECK((back.parameters - c.parameters).norm() == 0.0);
   CHECK(back.identified == c.identified);
@@ -178,8 +178,8 @@ TEST_CASE("calibration file round-trips and rejects broken content by field", "[
   CHECK(back.fit.network->epochs == c.fit.network->epochs);
   CHECK(back.fit.network->input == c.fit.network->input);
   CHECK_FALSE(back.fit.method1);
-  const auto p1 = calib::make_compensator_params(c);
-  const auto p2 = calib::make_compensator_params(back);
+  const auto p1 = io::make_compensator_params(c);
+  const auto p2 = io::make_compensator_params(back);
   const Vector3d target = m[10].p_tracker_m;
   CompensatorWorkspace w1, w2;
   Vector7d q1, q2;
@@ -188,11 +188,11 @@ TEST_CASE("calibration file round-trips and rejects broken content by field", "[
   CHECK(q1 == q2);
   std::remove(path.c_str());
 
-  auto j = calib::to_json(c);
-  CHECK(calib::from_json(j, "c.json").fit.geometric->effective_rank == c.fit.geometric->effective_rank);
+  auto j = io::to_json(c);
+  CHECK(io::from_json(j, "c.json").fit.geometric->effective_rank == c.fit.geometric->effective_rank);
   auto expect = [&](nlohmann::json bad, const std::string& part) {
     try {
-      calib::from_json(bad, "c.json");
+      io::from_json(bad, "c.json");
       FAIL("accepted: " << part);
     } catch (const FileError& e) {
       INFO(e.what());
@@ -226,11 +226,11 @@ TEST_CASE("calibration file round-trips and rejects broken content by field", "[
 }
 
 TEST_CASE("the paper's experiment on the default twin: ordering and bounds", "[experiment]") {
-  tools::ExperimentOptions o;
+  experiments::ExperimentOptions o;
   o.twin_path = test::source_path("twins/default.yaml");
   o.quiet = true;
-  const auto r = tools::run_experiment(o);
-  INFO(tools::format_table(r));
+  const auto r = experiments::run_experiment(o);
+  INFO(experiments::format_table(r));
   const double nominal = r.at("nominal", 1).mean_m, geo = r.at("geometric", 1).mean_m,
                m1 = r.at("method1", 1).mean_m, nn = r.at("nn", 1).mean_m;
   CHECK(nominal > 3e-3);

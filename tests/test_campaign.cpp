@@ -1,9 +1,9 @@
 // Campaign over the in-process bus with the embedded emulators: interrupted and resumed, the file
 // holds every point exactly once and agrees with an uninterrupted run within tracker noise.
-#include "embedded.hpp"
+#include "pa10/experiments/embedded.hpp"
 #include "pa10/runtime/campaign.hpp"
 #include "pa10/vcan/sim.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/ik.hpp"
 
@@ -16,8 +16,8 @@
 using namespace pa10;
 
 namespace {
-tools::EmbeddedOptions embedded() {
-  tools::EmbeddedOptions e;
+experiments::EmbeddedOptions embedded() {
+  experiments::EmbeddedOptions e;
   e.twin_path = std::string(PA10_SOURCE_DIR) + "/twins/default.yaml";
   e.sim_pace = 0;  // simulated time as fast as it computes
   return e;
@@ -35,8 +35,8 @@ std::vector<runtime::CampaignPoint> points(const RobotDescription& r, int n) {
   return p;
 }
 std::map<int, Vector3d> read_rows(const std::string& path) {
-  const auto t = calib::read_csv(path);
-  const auto pos = calib::positions_from(t);
+  const auto t = io::read_csv(path);
+  const auto pos = io::positions_from(t);
   std::map<int, Vector3d> out;
   for (std::size_t i = 0; i < t.size(); ++i) {
     const int id = static_cast<int>(t.number(i, t.column("point_id")));
@@ -48,7 +48,7 @@ std::map<int, Vector3d> read_rows(const std::string& path) {
 }  // namespace
 
 TEST_CASE("campaign interrupted and resumed: every point exactly once, equal within noise", "[campaign]") {
-  const auto robot = calib::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
+  const auto robot = io::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
   const auto pts = points(robot, 8);
   const std::string dir = "/tmp/pa10_campaign_" + std::to_string(::getpid());
   std::filesystem::create_directories(dir);
@@ -57,7 +57,7 @@ TEST_CASE("campaign interrupted and resumed: every point exactly once, equal wit
   o.run.max_velocity_rad_s = 2.0;
   o.run.max_acceleration_rad_s2 = 10.0;
   auto run = [&](const std::string& file, bool resume, const std::atomic<bool>& stop) {
-    tools::EmbeddedArm arm(robot, o.run, embedded(), true);
+    experiments::EmbeddedArm arm(robot, o.run, embedded(), true);
     auto r = runtime::run_campaign(pts, file, resume, arm.link(), o, stop);
     const auto e = arm.controller().snapshot();
     CHECK(e.state == fw::State::kSwitchOnDisabled);  // every run ends servo-off
@@ -74,7 +74,7 @@ TEST_CASE("campaign interrupted and resumed: every point exactly once, equal wit
     // (No Catch2 assertions on this thread: count rows with the plain reader.)
     auto rows = [&] {
       try {
-        return calib::read_csv(dir + "/part.csv").size();
+        return io::read_csv(dir + "/part.csv").size();
       } catch (...) {
         return std::size_t{0};
       }
@@ -100,7 +100,7 @@ TEST_CASE("campaign interrupted and resumed: every point exactly once, equal wit
 }
 
 TEST_CASE("campaign: a bus failure holds the arm, switches it off, keeps every row, and resume completes", "[campaign][exit-paths]") {
-  const auto robot = calib::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
+  const auto robot = io::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
   const auto pts = points(robot, 6);
   const std::string dir = "/tmp/pa10_campaign_fail_" + std::to_string(::getpid());
   std::filesystem::create_directories(dir);
@@ -115,7 +115,7 @@ TEST_CASE("campaign: a bus failure holds the arm, switches it off, keeps every r
     int runs = 0;
     for (bool resume = false;; resume = true) {
       REQUIRE(++runs <= 10);
-      tools::EmbeddedArm arm(robot, o.run, embedded(), true);
+      experiments::EmbeddedArm arm(robot, o.run, embedded(), true);
       vcan::FaultyBus bus(*arm.link().bus);
       auto link = arm.link();
       link.bus = &bus;
@@ -124,7 +124,7 @@ TEST_CASE("campaign: a bus failure holds the arm, switches it off, keeps every r
           if (n0 < 0) n0 = bus.sends();
           return bus.sends() >= n0 + 150 + 40 * runs;
         }, kind, kind == vcan::FaultyBus::Kind::kSend ? ENOBUFS : EIO);
-      const auto rows_before = std::filesystem::exists(file) ? calib::read_csv(file).size() : 0;
+      const auto rows_before = std::filesystem::exists(file) ? io::read_csv(file).size() : 0;
       bool faulted = false;
       try {
         const auto r = runtime::run_campaign(pts, file, resume, link, o, never);
@@ -139,7 +139,7 @@ TEST_CASE("campaign: a bus failure holds the arm, switches it off, keeps every r
       CHECK(e.state == fw::State::kSwitchOnDisabled);
       CHECK(e.brake_engaged);
       CHECK(e.v_rad_s.norm() == 0.0);
-      CHECK(calib::read_csv(file).size() >= rows_before);  // nothing measured is lost
+      CHECK(io::read_csv(file).size() >= rows_before);  // nothing measured is lost
       CHECK(faulted == bus.triggered());
       if (!faulted) break;
     }

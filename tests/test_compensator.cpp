@@ -1,8 +1,8 @@
 // The real-time compensator: allocation-free over 1e5 cycles, randomized robustness over 1e6
 // inputs, guards, and equality with `pa10cal correct` and with the compiled-in weights.
 #include "alloc_hook.hpp"
-#include "pa10/calib/calibration_file.hpp"
-#include "pa10/calib/csv.hpp"
+#include "pa10/io/calibration_file.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/compensator.hpp"
@@ -22,8 +22,8 @@
 using namespace pa10;
 
 namespace {
-const calib::Calibration& calibration() {
-  static const calib::Calibration c = calib::load_calibration(PA10_GENERATED_CALIBRATION);
+const io::Calibration& calibration() {
+  static const io::Calibration c = io::load_calibration(PA10_GENERATED_CALIBRATION);
   return c;
 }
 /// Allocations (operator new and Eigen's malloc check) over `cycles` warm cycles along targets;
@@ -47,13 +47,13 @@ std::vector<Vector3d> circle_targets(int n) {
 
 TEST_CASE("the generated calibration is a Method II network", "[compensator]") {
   REQUIRE(calibration().method == "nn");
-  const auto p = calib::make_compensator_params(calibration());
+  const auto p = io::make_compensator_params(calibration());
   CHECK(p.input == NetworkInput::kPosition);
 }
 
 TEST_CASE("zero allocations across 1e5 cycles over the verification circle", "[compensator][alloc]") {
   for (const char* input : {"position", "joints"}) {
-    CompensatorParams p = calib::make_compensator_params(calibration());
+    CompensatorParams p = io::make_compensator_params(calibration());
     if (std::string(input) == "joints") {
       // The joint-space variant with weights of the same size (seeded random, small outputs).
       std::srand(3);
@@ -75,7 +75,7 @@ TEST_CASE("zero allocations across 1e5 cycles over the verification circle", "[c
 }
 
 TEST_CASE("corrected commands put the calibrated model + network on the target", "[compensator]") {
-  const auto p = calib::make_compensator_params(calibration());
+  const auto p = io::make_compensator_params(calibration());
   CompensatorWorkspace w;
   for (const auto& t : circle_targets(200)) {
     Vector7d q;
@@ -86,7 +86,7 @@ TEST_CASE("corrected commands put the calibrated model + network on the target",
 }
 
 TEST_CASE("randomized: 1e6 inputs, no NaN leaves, never outside limits, statuses right", "[compensator][random]") {
-  const auto p = calib::make_compensator_params(calibration());
+  const auto p = io::make_compensator_params(calibration());
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::uniform_int_distribution<int> kind(0, 9);
@@ -130,7 +130,7 @@ TEST_CASE("randomized: 1e6 inputs, no NaN leaves, never outside limits, statuses
 }
 
 TEST_CASE("guards: bad parameters are rejected once, at set-up", "[compensator]") {
-  auto p = calib::make_compensator_params(calibration());
+  auto p = io::make_compensator_params(calibration());
   std::string why;
   auto bad = p;
   std::swap(bad.limits.lower_rad[1], bad.limits.upper_rad[1]);  // wrong-sign limits
@@ -148,7 +148,7 @@ TEST_CASE("guards: bad parameters are rejected once, at set-up", "[compensator]"
 }
 
 TEST_CASE("guards: large corrections and large steps are refused and the arm holds", "[compensator]") {
-  auto p = calib::make_compensator_params(calibration());
+  auto p = io::make_compensator_params(calibration());
   const auto circle = circle_targets(5000);
   SECTION("correction above the bound") {
     p.settings.max_correction_rad = 1e-9;
@@ -172,13 +172,13 @@ TEST_CASE("the compensator equals `pa10cal correct` (same code path)", "[compens
   const std::string dir = "/tmp/pa10_correct_" + std::to_string(::getpid());
   std::system(("mkdir -p " + dir).c_str());
   const auto targets = circle_targets(100);
-  calib::write_positions(dir + "/t.csv", targets);
+  io::write_positions(dir + "/t.csv", targets);
   const std::string cmd = std::string(PA10CAL_EXE) + " correct --calibration " + PA10_GENERATED_CALIBRATION +
                           " --targets " + dir + "/t.csv --out " + dir + "/q.csv";
   REQUIRE(std::system(cmd.c_str()) == 0);
-  const auto q_cli = calib::joints_from(calib::read_csv(dir + "/q.csv"));
-  const auto targets_read = calib::positions_from(calib::read_csv(dir + "/t.csv"));  // what the CLI saw
-  const auto p = calib::make_compensator_params(calibration());
+  const auto q_cli = io::joints_from(io::read_csv(dir + "/q.csv"));
+  const auto targets_read = io::positions_from(io::read_csv(dir + "/t.csv"));  // what the CLI saw
+  const auto p = io::make_compensator_params(calibration());
   REQUIRE(q_cli.size() == targets.size());
   for (std::size_t i = 0; i < targets.size(); ++i) {
     CompensatorWorkspace w;  // `correct` treats each target on its own (cold)
@@ -195,7 +195,7 @@ TEST_CASE("compiled-in weights give the same commands as the calibration file", 
   CompensatorParams compiled;
   std::string why;
   REQUIRE(make_compiled_params(compiled, {}, &why));
-  const auto loaded = calib::make_compensator_params(calibration());
+  const auto loaded = io::make_compensator_params(calibration());
   CompensatorWorkspace w1, w2;
   for (const auto& t : circle_targets(500)) {
     Vector7d a, b;
@@ -207,8 +207,8 @@ TEST_CASE("compiled-in weights give the same commands as the calibration file", 
 
 // ---- The residual model in the loop (issue 12) ----
 namespace {
-const calib::Calibration& residual_calibration() {
-  static const calib::Calibration c = calib::load_calibration(PA10_GENERATED_RESIDUAL);
+const io::Calibration& residual_calibration() {
+  static const io::Calibration c = io::load_calibration(PA10_GENERATED_RESIDUAL);
   return c;
 }
 }  // namespace
@@ -216,7 +216,7 @@ const calib::Calibration& residual_calibration() {
 TEST_CASE("residual model: 1e5 cycles allocate nothing, and every command puts model + residual on the target",
           "[compensator][alloc][residual]") {
   REQUIRE(residual_calibration().method == "residual");
-  const auto pp = std::make_unique<CompensatorParams>(calib::make_compensator_params(residual_calibration()));
+  const auto pp = std::make_unique<CompensatorParams>(io::make_compensator_params(residual_calibration()));
   const CompensatorParams& p = *pp;
   REQUIRE(p.residual.has_mean);
   REQUIRE(p.residual.support() == 100);
@@ -240,7 +240,7 @@ TEST_CASE("residual model: 1e5 cycles allocate nothing, and every command puts m
 
 TEST_CASE("posture-keeping: a taught joint target is corrected by the smallest step from the taught joints",
           "[compensator][residual]") {
-  const auto pp = std::make_unique<CompensatorParams>(calib::make_compensator_params(residual_calibration()));
+  const auto pp = std::make_unique<CompensatorParams>(io::make_compensator_params(residual_calibration()));
   const CompensatorParams& p = *pp;
   // Taught postures: the calibration's own measurement postures (the region the model covers).
   const auto& support = residual_calibration().residual->support_q;
@@ -280,7 +280,7 @@ TEST_CASE("posture-keeping: a taught joint target is corrected by the smallest s
 
 TEST_CASE("coverage: the calibration poses are inside, a posture far from them is flagged outside",
           "[compensator][residual]") {
-  const auto pp = std::make_unique<CompensatorParams>(calib::make_compensator_params(residual_calibration()));
+  const auto pp = std::make_unique<CompensatorParams>(io::make_compensator_params(residual_calibration()));
   const CompensatorParams& p = *pp;
   const auto& support = residual_calibration().residual->support_q;
   CompensatorWorkspace w;
@@ -301,19 +301,19 @@ TEST_CASE("coverage: the calibration poses are inside, a posture far from them i
 
 TEST_CASE("residual calibration: the file round-trips and predicts the same", "[compensator][residual]") {
   const auto& c = residual_calibration();
-  const auto back = calib::from_json(calib::to_json(c), "round-trip");
+  const auto back = io::from_json(io::to_json(c), "round-trip");
   REQUIRE(back.residual);
-  const auto a = std::make_unique<CompensatorParams>(calib::make_compensator_params(c));
-  const auto b = std::make_unique<CompensatorParams>(calib::make_compensator_params(back));
+  const auto a = std::make_unique<CompensatorParams>(io::make_compensator_params(c));
+  const auto b = std::make_unique<CompensatorParams>(io::make_compensator_params(back));
   for (Eigen::Index i = 0; i < c.residual->support_q.rows(); ++i) {
     const Vector7d q = c.residual->support_q.row(i).transpose();
     CHECK(calib::predict(*a, q) == calib::predict(*b, q));
   }
   // A broken weight matrix is named by its JSON path.
-  auto j = calib::to_json(c);
+  auto j = io::to_json(c);
   j["residual_model"]["alpha_m"][3] = {1.0, 2.0};
   try {
-    calib::from_json(j, "broken.json");
+    io::from_json(j, "broken.json");
     FAIL("accepted a 2-column weight row");
   } catch (const Error& e) {
     CHECK(std::string(e.what()).find("residual_model.alpha_m[3]") != std::string::npos);

@@ -1,4 +1,4 @@
-#include "pa10/calib/csv.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/compensator/errors.hpp"
 
 #include <catch2/catch.hpp>
@@ -10,15 +10,15 @@
 using namespace pa10;
 
 namespace {
-calib::CsvTable parse(const std::string& s) {
+io::CsvTable parse(const std::string& s) {
   std::istringstream in(s);
-  return calib::parse_csv(in, "m.csv");
+  return io::parse_csv(in, "m.csv");
 }
 const std::string kHeader = "q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad,x_mm,y_mm,z_mm\n";
 
 void expect_line_error(const std::string& text, int line, const std::string& part) {
   try {
-    calib::measurements_from(parse(text));
+    io::measurements_from(parse(text));
     FAIL("accepted a broken file");
   } catch (const FileError& e) {
     INFO(e.what());
@@ -31,7 +31,7 @@ void expect_line_error(const std::string& text, int line, const std::string& par
 TEST_CASE("measurement CSV: comments, extra columns, units", "[csv]") {
   const auto t = parse("# a comment\npose_id,label," + kHeader +
                        "7,left,0,0.1,0.2,0.3,0.4,0.5,0.6,1000,-2000.5,3.25\n\n# end\n");
-  const auto m = calib::measurements_from(t);
+  const auto m = io::measurements_from(t);
   REQUIRE(m.size() == 1);
   CHECK(m[0].line == 3);
   CHECK(m[0].q_rad[6] == 0.6);
@@ -55,13 +55,13 @@ TEST_CASE("broken measurement files are rejected with their line number", "[csv]
 
 TEST_CASE("measurement CSV written and read back is identical to 1e-9", "[csv]") {
   const std::string path = "/tmp/pa10_test_csv_" + std::to_string(::getpid()) + ".csv";
-  std::vector<calib::Measurement> m(3);
+  std::vector<io::Measurement> m(3);
   for (int i = 0; i < 3; ++i) {
     m[i].q_rad = Vector7d::Constant(0.123456789 * (i + 1));
     m[i].p_tracker_m = Vector3d(1.23456789, -2.5 * i, 0.001);
   }
-  calib::write_measurements(path, m, "test");
-  const auto back = calib::measurements_from(calib::read_csv(path));
+  io::write_measurements(path, m, "test");
+  const auto back = io::measurements_from(io::read_csv(path));
   REQUIRE(back.size() == 3);
   for (int i = 0; i < 3; ++i) {
     CHECK((back[i].q_rad - m[i].q_rad).norm() < 1e-9);

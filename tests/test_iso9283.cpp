@@ -1,7 +1,7 @@
 // ISO 9283 characteristics (calib/iso9283): the test poses' geometry, AP/RP/AD/RD on visits
 // whose answers are known in closed form, the plan's CSV round trip and its errors.
 #include "pa10/calib/iso9283.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 
@@ -102,7 +102,7 @@ TEST_CASE("iso9283: evaluate refuses too few visits, a pose visited twice in a c
 }
 
 TEST_CASE("iso9283: the plan visits P1 P5 P4 P3 P2 every cycle, survives its CSV, and measured_visits names bad input") {
-  const auto robot = calib::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
+  const auto robot = io::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
   iso::PlanSetup s;
   s.robot = robot;
   s.registration = robot.nominal_parameters();
@@ -120,7 +120,7 @@ TEST_CASE("iso9283: the plan visits P1 P5 P4 P3 P2 every cycle, survives its CSV
   for (const auto& r : plan) CHECK((nominal.position(r.q_rad) - r.commanded_tracker_m).norm() < 1e-6);
   const std::string path = "/tmp/pa10_iso_plan_test.csv";
   iso::write_plan(path, plan, "a test plan\nsecond line");
-  const auto back = iso::plan_from(calib::read_csv(path));
+  const auto back = iso::plan_from(io::read_csv(path));
   REQUIRE(back.size() == plan.size());
   for (std::size_t i = 0; i < plan.size(); ++i) {
     CHECK((back[i].commanded_base_m - plan[i].commanded_base_m).norm() < 1e-15);
@@ -130,7 +130,7 @@ TEST_CASE("iso9283: the plan visits P1 P5 P4 P3 P2 every cycle, survives its CSV
   const auto T = calib::tracker_from_base(s.registration);
   const auto table = [&](const std::string& text) {
     std::istringstream in(text);
-    return calib::parse_csv(in, "m.csv");
+    return io::parse_csv(in, "m.csv");
   };
   std::ostringstream ok;
   ok.precision(17);
@@ -166,14 +166,14 @@ TEST_CASE("iso9283: the plan visits P1 P5 P4 P3 P2 every cycle, survives its CSV
     f << "visit,cycle,pose,x_base_mm,y_base_mm,z_base_mm,x_mm,y_mm,z_mm,q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad\n"
          "0,1,1,1,2,3,1,2,3,0,0,0,0,0,0,0\n1,2,1,1,2,4,1,2,3,0,0,0,0,0,0,0\n";
   }
-  CHECK_THROWS_WITH(iso::plan_from(calib::read_csv("/tmp/pa10_iso_bad_plan.csv")),
+  CHECK_THROWS_WITH(iso::plan_from(io::read_csv("/tmp/pa10_iso_bad_plan.csv")),
                     Catch::Contains("pa10_iso_bad_plan.csv:3: pose") && Catch::Contains("differs from its first visit"));
   {
     std::ofstream f("/tmp/pa10_iso_bad_plan.csv");
     f << "visit,cycle,pose,x_base_mm,y_base_mm,z_base_mm,x_mm,y_mm,z_mm,q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad\n"
          "0,1,6,1,2,3,1,2,3,0,0,0,0,0,0,0\n";
   }
-  CHECK_THROWS_WITH(iso::plan_from(calib::read_csv("/tmp/pa10_iso_bad_plan.csv")),
+  CHECK_THROWS_WITH(iso::plan_from(io::read_csv("/tmp/pa10_iso_bad_plan.csv")),
                     Catch::Contains("pa10_iso_bad_plan.csv:2: pose") && Catch::Contains("1..5"));
   // An unreachable cube names the pose.
   s.cube.side_m = 3.0;

@@ -1,7 +1,7 @@
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/observability.hpp"
 #include "pa10/calib/point_selection.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "test_util.hpp"
 
@@ -186,7 +186,7 @@ TEST_CASE("candidate selection: codes cover every candidate, repeats count once,
 TEST_CASE("residual structure: a constant offset correlates fully, alternating errors anti-correlate", "[oi]") {
   Setup s;
   const auto q = s.grid_q();
-  std::vector<calib::Measurement> same, alternating;
+  std::vector<io::Measurement> same, alternating;
   const Vector3d d(30e-6, -40e-6, 0);  // 50 um
   for (std::size_t i = 0; i < 25; ++i) {  // the bottom layer: a 5 x 5 grid, 100 mm apart
     const Vector3d p = s.m.position(q[i]);
@@ -205,7 +205,7 @@ TEST_CASE("residual structure: a constant offset correlates fully, alternating e
 TEST_CASE("accuracy criterion: equals the posterior variance computed directly, falls with every pose, the plan is nested",
           "[ga]") {
   // Motoman right's tolerances on its nominal model (independent unmodelled errors); a handful of its workspace postures.
-  auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
   robot.tolerances.unmodelled_length_m = 0;
   const KinematicModel model(robot.nominal_parameters());
   const auto cand = calib::workspace_postures(robot, 40, 7);
@@ -257,16 +257,16 @@ TEST_CASE("accuracy criterion: equals the posterior variance computed directly, 
   // A target below the floor: no k.
   CHECK(calib::plan_selection(p, u, 30, 0.5 * plan.floor_mean_m).chosen_k == 0);
   // Without tolerances the criterion is refused by name.
-  CHECK_THROWS_WITH(calib::accuracy_problem(calib::load_robot_yaml(test::source_path("robots/pa10-7c.yaml")), model, cand),
+  CHECK_THROWS_WITH(calib::accuracy_problem(io::load_robot_yaml(test::source_path("robots/pa10-7c.yaml")), model, cand),
                     Catch::Contains("no tolerances"));
 }
 
 TEST_CASE("regularised geometric fit: defined for fewer equations than parameters, unchanged with many poses", "[calib]") {
-  const auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
-  const auto m = calib::measurements_from(calib::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-right-leica/measurements.csv"));
+  const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  const auto m = io::measurements_from(io::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-right-leica/measurements.csv"));
   // 5 poses: 15 equations for the workspace's parameters. Unregularised this is refused; with
   // the prior it is an estimate that is no worse than the registered nominal model elsewhere.
-  const std::vector<calib::Measurement> few(m.begin(), m.begin() + 5), rest(m.begin() + 5, m.end());
+  const std::vector<io::Measurement> few(m.begin(), m.begin() + 5), rest(m.begin() + 5, m.end());
   calib::LmSettings plain;
   plain.use_tolerances = false;
   // Unregularised, the few poses are interpolated (the noise fitted exactly); with the prior not.
@@ -353,7 +353,7 @@ TEST_CASE("accuracy criterion with a correlated field: equals a Monte Carlo of t
   // u^2 rho(d) per coordinate, y = J_S theta + b_S; the white-weighted MAP estimate; the error
   // J_w (theta - theta_hat) + b_w at the work poses (the candidates). The criterion's expected mean
   // square error must match the Monte Carlo average.
-  auto robot = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
   robot.tolerances.unmodelled_length_m = 0.4;
   robot.tolerances.unmodelled_nugget = 0.25;
   const KinematicModel model(robot.nominal_parameters());

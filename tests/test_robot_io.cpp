@@ -1,4 +1,4 @@
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "test_util.hpp"
 
@@ -34,7 +34,7 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 /// Parse and expect a FileError whose message names the line and the field.
 void expect_error(const std::string& text, int line, const std::string& field_part) {
   try {
-    calib::parse_robot_yaml(text, "bad.yaml");
+    io::parse_robot_yaml(text, "bad.yaml");
     FAIL("no error raised");
   } catch (const FileError& e) {
     INFO(e.what());
@@ -66,16 +66,16 @@ TEST_CASE("shipped robot descriptions load with the documented values", "[robot]
 
 TEST_CASE("a robot description round-trips through YAML", "[robot]") {
   const auto a = test::pa10_robot();
-  const auto b = calib::parse_robot_yaml(calib::robot_to_yaml(a), "roundtrip");
+  const auto b = io::parse_robot_yaml(io::robot_to_yaml(a), "roundtrip");
   CHECK(a.nominal_parameters() == b.nominal_parameters());
   CHECK(a.lower_limits() == b.lower_limits());
   CHECK(a.reference_posture_rad == b.reference_posture_rad);
   // With tolerances (Motoman right ships them).
-  const auto c = calib::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  const auto c = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
   REQUIRE(c.tolerances.present());
   CHECK(c.tolerances.unmodelled_m == Approx(0.0015));
   CHECK(c.tolerances.base_angle_rad == Approx(0.005));
-  const auto d = calib::parse_robot_yaml(calib::robot_to_yaml(c), "roundtrip");
+  const auto d = io::parse_robot_yaml(io::robot_to_yaml(c), "roundtrip");
   CHECK(d.tolerances.dh_length_m == c.tolerances.dh_length_m);
   CHECK(d.tolerances.unmodelled_m == c.tolerances.unmodelled_m);
   CHECK(c.tolerances.unmodelled_length_m > 0);  // and the unmodelled error as a smooth field
@@ -85,7 +85,7 @@ TEST_CASE("a robot description round-trips through YAML", "[robot]") {
 }
 
 TEST_CASE("bad robot descriptions are rejected naming file, line and field", "[robot]") {
-  REQUIRE_NOTHROW(calib::parse_robot_yaml(kGood, "good.yaml"));
+  REQUIRE_NOTHROW(io::parse_robot_yaml(kGood, "good.yaml"));
   SECTION("missing joint (wrong count)") {
     std::string t = kGood;
     const auto pos = t.find("  - {theta_deg: 0, d: 0.070");
@@ -124,12 +124,12 @@ TEST_CASE("bad robot descriptions are rejected naming file, line and field", "[r
                  "tolerances.unmodelled_nugget: must be in [0, 1]");
     expect_error(std::string(kGood) + tol + ", unmodelled: 0.001, unmodelled_length: -0.4}\n", 13,
                  "tolerances.unmodelled_length: must be > 0");
-    REQUIRE_NOTHROW(calib::parse_robot_yaml(std::string(kGood) + tol + ", unmodelled: 0.001}\n", "good.yaml"));
+    REQUIRE_NOTHROW(io::parse_robot_yaml(std::string(kGood) + tol + ", unmodelled: 0.001}\n", "good.yaml"));
   }
   SECTION("a list as the name") { expect_error(replace(kGood, "name: ", "name: [a, b] #"), 1, "bad value"); }
 }
 
 TEST_CASE("a missing robot file is reported by name", "[robot]") {
-  CHECK_THROWS_WITH(calib::load_robot_yaml("/nonexistent/robot.yaml"),
+  CHECK_THROWS_WITH(io::load_robot_yaml("/nonexistent/robot.yaml"),
                     Catch::Contains("/nonexistent/robot.yaml"));
 }

@@ -1,13 +1,13 @@
 // The real-time correction loop: programs, a full run over the embedded emulators (loopback CAN,
 // tracker on 127.0.0.1 TCP), no allocation on the loop thread, Ctrl-C, the enforce policy.
 #include "alloc_hook.hpp"
-#include "embedded.hpp"
+#include "pa10/experiments/embedded.hpp"
 #include "pa10/runtime/realtime.hpp"
 #include "pa10/runtime/rt_loop.hpp"
-#include "pa10/calib/calibration_file.hpp"
-#include "pa10/calib/csv.hpp"
+#include "pa10/io/calibration_file.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/calib/pipeline.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 
@@ -30,8 +30,8 @@ using namespace pa10;
 namespace {
 const std::string kSrc = PA10_SOURCE_DIR;
 std::string tmp(const std::string& name) { return "/tmp/pa10_rt_" + std::to_string(::getpid()) + "_" + name; }
-tools::EmbeddedOptions embedded() {
-  tools::EmbeddedOptions e;
+experiments::EmbeddedOptions embedded() {
+  experiments::EmbeddedOptions e;
   e.twin_path = kSrc + "/twins/default.yaml";
   e.sim_pace = 0;  // simulated time as fast as it computes
   return e;
@@ -96,9 +96,9 @@ TEST_CASE("Cartesian programs: interpolation, generated programs, errors name th
 
 TEST_CASE("real-time loop on the embedded arm: program completes, stops measured, commands as offline, no allocation",
           "[rt][loopback]") {
-  const auto robot = calib::load_robot_yaml(kSrc + "/robots/pa10-7c.yaml");
-  const auto cal = calib::load_calibration(PA10_GENERATED_CALIBRATION);
-  const auto params = calib::make_compensator_params(cal);
+  const auto robot = io::load_robot_yaml(kSrc + "/robots/pa10-7c.yaml");
+  const auto cal = io::load_calibration(PA10_GENERATED_CALIBRATION);
+  const auto params = io::make_compensator_params(cal);
   const auto targets = circle_tracker(robot, 21);
   const auto program = runtime::program_through(targets, 0.4, 4);
   runtime::RtOptions o;
@@ -116,7 +116,7 @@ TEST_CASE("real-time loop on the embedded arm: program completes, stops measured
     }
   };
   std::atomic<bool> never{false};
-  tools::EmbeddedArm arm(robot, o.run, embedded(), true);
+  experiments::EmbeddedArm arm(robot, o.run, embedded(), true);
   const auto r = runtime::run_program(params, program, arm.link(), o, never);
   INFO(runtime::format_rt_stats(r));
   REQUIRE(r.completed);
@@ -143,9 +143,9 @@ TEST_CASE("real-time loop on the embedded arm: program completes, stops measured
   INFO("worst error at a stop " << worst * 1e3 << " mm");
   CHECK(worst < 0.4e-3);
   // The files: one measurement row per stop, one log row per cycle.
-  const auto m = calib::read_csv(o.measurements_csv);
+  const auto m = io::read_csv(o.measurements_csv);
   CHECK(m.size() == 6);
-  const auto log = calib::read_csv(o.log_csv);
+  const auto log = io::read_csv(o.log_csv);
   CHECK(static_cast<long>(log.size()) == r.cycles);
   CHECK(log.has_column("compensator_us"));
   CHECK(r.cycles > static_cast<long>(program.duration_s() / 0.002));
@@ -163,8 +163,8 @@ TEST_CASE("real-time loop on the embedded arm: program completes, stops measured
 }
 
 TEST_CASE("real-time loop interrupted (Ctrl-C): the arm is held, the log and the measurements stay valid", "[rt][loopback]") {
-  const auto robot = calib::load_robot_yaml(kSrc + "/robots/pa10-7c.yaml");
-  const auto params = calib::make_compensator_params(calib::load_calibration(PA10_GENERATED_CALIBRATION));
+  const auto robot = io::load_robot_yaml(kSrc + "/robots/pa10-7c.yaml");
+  const auto params = io::make_compensator_params(io::load_calibration(PA10_GENERATED_CALIBRATION));
   const auto program = runtime::program_through(circle_tracker(robot, 60), 0.1, 3);
   runtime::RtOptions o;
   o.policy = runtime::RtPolicy::kIgnore;
@@ -174,12 +174,12 @@ TEST_CASE("real-time loop interrupted (Ctrl-C): the arm is held, the log and the
   o.measurements_csv = tmp("m2.csv");
   std::filesystem::remove(o.measurements_csv);
   std::atomic<bool> stop{false};
-  tools::EmbeddedArm arm(robot, o.run, embedded(), true);
+  experiments::EmbeddedArm arm(robot, o.run, embedded(), true);
   // Ctrl-C once 3 rows are in the file (the signal handler only sets this flag).
   std::thread t([&] {
     auto rows = [&] {
       try {
-        return calib::read_csv(o.measurements_csv).size();
+        return io::read_csv(o.measurements_csv).size();
       } catch (...) {
         return std::size_t{0};
       }
@@ -194,13 +194,13 @@ TEST_CASE("real-time loop interrupted (Ctrl-C): the arm is held, the log and the
   CHECK(r.abort_reason.rfind("interrupted", 0) == 0);
   CHECK(r.logged == 256);
   CHECK(r.log_overwritten == static_cast<std::size_t>(r.cycles) - 256);
-  CHECK(calib::read_csv(o.log_csv).size() == 256);
+  CHECK(io::read_csv(o.log_csv).size() == 256);
   // Every stop measured before the interruption is in the file, each once.
   long measured = 0;
   for (const auto& s : r.stops) measured += s.ok;
   CHECK(measured >= 3);
   CHECK(measured < static_cast<long>(r.stops.size()));
-  CHECK(static_cast<long>(calib::read_csv(o.measurements_csv).size()) == measured);
+  CHECK(static_cast<long>(io::read_csv(o.measurements_csv).size()) == measured);
   const auto e = arm.controller().snapshot();
   CHECK(e.state == fw::State::kSwitchOnDisabled);
   CHECK(e.brake_engaged);
@@ -210,8 +210,8 @@ TEST_CASE("real-time loop interrupted (Ctrl-C): the arm is held, the log and the
 
 TEST_CASE("real-time loop: a failing bus in the approach, the program or a measurement stop ends held and servo-off, files intact",
           "[rt][loopback][exit-paths]") {
-  const auto robot = calib::load_robot_yaml(kSrc + "/robots/pa10-7c.yaml");
-  const auto params = calib::make_compensator_params(calib::load_calibration(PA10_GENERATED_CALIBRATION));
+  const auto robot = io::load_robot_yaml(kSrc + "/robots/pa10-7c.yaml");
+  const auto params = io::make_compensator_params(io::load_calibration(PA10_GENERATED_CALIBRATION));
   const auto program = runtime::program_through(circle_tracker(robot, 13), 0.4, 4);  // stops at 0, 4, 8, 12
   // Where: in the approach (the n-th cycle of it), during the first measurement stop (after the
   // tracker's first reading, while the measurement's duration passes with the arm held), and in
@@ -226,7 +226,7 @@ TEST_CASE("real-time loop: a failing bus in the approach, the program or a measu
         o.measurements_csv = tmp("m_fail.csv");
         o.log_csv = tmp("log_fail.csv");
         std::filesystem::remove(o.measurements_csv);
-        tools::EmbeddedArm arm(robot, o.run, embedded(), true);
+        experiments::EmbeddedArm arm(robot, o.run, embedded(), true);
         vcan::FaultyBus bus(*arm.link().bus);
         auto link = arm.link();
         link.bus = &bus;
@@ -265,13 +265,13 @@ TEST_CASE("real-time loop: a failing bus in the approach, the program or a measu
         CHECK(e.brake_engaged);
         CHECK(e.v_rad_s.norm() == 0.0);
         // The log has every cycle run; the measurement file holds exactly the stops measured.
-        CHECK(static_cast<long>(calib::read_csv(o.log_csv).size()) == r.cycles);
+        CHECK(static_cast<long>(io::read_csv(o.log_csv).size()) == r.cycles);
         long measured = 0;
         for (const auto& s : r.stops) measured += s.ok;
         // The stop being measured when the bus failed is finished (the arm held still) and kept.
         if (where != "approach") CHECK(measured >= 1);
         if (std::filesystem::exists(o.measurements_csv)) {
-          CHECK(static_cast<long>(calib::read_csv(o.measurements_csv).size()) == measured);
+          CHECK(static_cast<long>(io::read_csv(o.measurements_csv).size()) == measured);
         } else {
           CHECK(measured == 0);
         }
@@ -283,8 +283,8 @@ TEST_CASE("real-time loop: a failing bus in the approach, the program or a measu
 }
 
 TEST_CASE("real-time policy: enforce refuses to start without SCHED_FIFO, ignore runs", "[rt]") {
-  const auto robot = calib::load_robot_yaml(kSrc + "/robots/pa10-7c.yaml");
-  const auto params = calib::make_compensator_params(calib::load_calibration(PA10_GENERATED_CALIBRATION));
+  const auto robot = io::load_robot_yaml(kSrc + "/robots/pa10-7c.yaml");
+  const auto params = io::make_compensator_params(io::load_calibration(PA10_GENERATED_CALIBRATION));
   const auto program = runtime::program_through(circle_tracker(robot, 2), 0.2, 0);
   runtime::RtOptions o;
   o.run.quiet = true;
@@ -303,7 +303,7 @@ TEST_CASE("real-time policy: enforce refuses to start without SCHED_FIFO, ignore
     try {
       // The arm (and the twin file it reads) before the privileges go: the source tree may sit in
       // a directory only root can enter (a clean clone in a mktemp -d folder).
-      tools::EmbeddedArm arm(robot, o.run, wall, false);
+      experiments::EmbeddedArm arm(robot, o.run, wall, false);
       if (::geteuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) ::_exit(3);
       const auto r = runtime::run_program(params, program, arm.link(), o, never);
       ::_exit(r.realtime ? 4 : 1);  // ran: fine only if real time was really granted
@@ -323,7 +323,7 @@ TEST_CASE("real-time policy: enforce refuses to start without SCHED_FIFO, ignore
   // Ignore mode runs the same program (warning only).
   o.policy = runtime::RtPolicy::kIgnore;
   std::atomic<bool> never{false};
-  tools::EmbeddedArm arm(robot, o.run, embedded(), false);
+  experiments::EmbeddedArm arm(robot, o.run, embedded(), false);
   CHECK(runtime::run_program(params, program, arm.link(), o, never).completed);
 }
 

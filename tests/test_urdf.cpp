@@ -1,7 +1,7 @@
 // export-urdf: the URDF passes urdfdom's parser (check_urdf) and, parsed independently by ROS's
 // kdl_parser into a KDL tree, gives the calibrated geometric FK to 1e-9 m over 1000 postures.
 #include "pa10/calib/pipeline.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/urdf.hpp"
 #include "pa10/compensator/kinematics.hpp"
 #include "pa10/vcan/twin.hpp"
@@ -22,7 +22,7 @@ using namespace pa10;
 
 TEST_CASE("export-urdf: check_urdf accepts it, KDL from the URDF equals the calibrated geometric FK", "[urdf]") {
   const auto cfg = vcan::load_twin_config(test::source_path("twins/default.yaml"));
-  const vcan::DigitalTwin twin(calib::load_robot_yaml(cfg.robot_path), cfg);
+  const vcan::DigitalTwin twin(io::load_robot_yaml(cfg.robot_path), cfg);
   const auto m = vcan::measure_teaching_grid(twin, 1);
   for (const char* method : {"geometric", "method1"}) {
     DYNAMIC_SECTION(method) {

@@ -1,5 +1,5 @@
 #pragma once
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/ik.hpp"
 #include "pa10/compensator/robot.hpp"
@@ -10,9 +10,9 @@
 namespace pa10::test {
 
 inline std::string source_path(const std::string& rel) { return std::string(PA10_SOURCE_DIR) + "/" + rel; }
-inline RobotDescription pa10_robot() { return calib::load_robot_yaml(source_path("robots/pa10-7c.yaml")); }
+inline RobotDescription pa10_robot() { return io::load_robot_yaml(source_path("robots/pa10-7c.yaml")); }
 inline RobotDescription motoman_robot() {
-  return calib::load_robot_yaml(source_path("robots/motoman-left.yaml"));
+  return io::load_robot_yaml(source_path("robots/motoman-left.yaml"));
 }
 
 inline Vector7d random_joints(const RobotDescription& r, std::mt19937& rng) {

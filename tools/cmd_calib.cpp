@@ -1,10 +1,10 @@
 // pa10cal simulate / calibrate / predict / correct / export-header / experiment.
 #include "commands.hpp"
-#include "experiment.hpp"
-#include "report.hpp"
-#include "pa10/calib/csv.hpp"
+#include "pa10/experiments/experiment.hpp"
+#include "pa10/experiments/report.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/calib/pipeline.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/urdf.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/vcan/twin.hpp"
@@ -14,6 +14,7 @@
 #include <memory>
 
 namespace pa10::tools {
+using namespace experiments;
 namespace {
 /// `text` to `path` ('-': stdout); a failed write names the file.
 void write_text(const std::string& path, const std::string& text) {
@@ -51,11 +52,11 @@ void add_calib_commands(CLI::App& app, Action& run) {
   sim->callback([o, &run] {
     run = [o] {
       const auto cfg = vcan::load_twin_config(o->twin);
-      const vcan::DigitalTwin twin(calib::load_robot_yaml(cfg.robot_path), cfg);
+      const vcan::DigitalTwin twin(io::load_robot_yaml(cfg.robot_path), cfg);
       std::mt19937_64 rng(o->seed);
-      std::vector<calib::Measurement> m;
-      for (const auto& q : calib::joints_from(calib::read_csv(o->joints))) m.push_back({q, twin.measure(q, rng), 0});
-      calib::write_measurements(o->out, m, "simulated on twin " + o->twin + ", noise seed " + std::to_string(o->seed));
+      std::vector<io::Measurement> m;
+      for (const auto& q : io::joints_from(io::read_csv(o->joints))) m.push_back({q, twin.measure(q, rng), 0});
+      io::write_measurements(o->out, m, "simulated on twin " + o->twin + ", noise seed " + std::to_string(o->seed));
       return 0;
     };
   });
@@ -99,8 +100,8 @@ void add_calib_commands(CLI::App& app, Action& run) {
   cal->add_option("--out", o->out, "Calibration JSON")->required();
   cal->callback([o, &run] {
     run = [o] {
-      const auto robot = calib::load_robot_yaml(o->robot);
-      const auto m = calib::measurements_from(calib::read_csv(o->measurements));
+      const auto robot = io::load_robot_yaml(o->robot);
+      const auto m = io::measurements_from(io::read_csv(o->measurements));
       calib::CalibrateOptions co;
       co.method = o->method;
       co.network_input = o->input;
@@ -128,7 +129,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
         std::printf("shipped: %s (%s)\n", cv.shipped.c_str(), cv.reason.c_str());
       }
       // Report: identifiability and singular values.
-      const calib::FitSummary& g = *c.fit.geometric;
+      const io::FitSummary& g = *c.fit.geometric;
       std::printf("identifiability (geometric, scaled Jacobian, threshold %.0e x sigma_max): rank %d of 37\n", g.relative_threshold,
                   g.effective_rank);
       std::printf("fixed at nominal (unidentifiable):");
@@ -141,14 +142,14 @@ void add_calib_commands(CLI::App& app, Action& run) {
         for (const auto& n : c.fit.method1->unidentifiable) std::printf(" %s", n.c_str());
         std::printf("\n");
       }
-      const calib::FitSummary& last = *c.fit.last();
+      const io::FitSummary& last = *c.fit.last();
       std::printf("mean error on the measurements: %.4f mm before, %.4f mm after (%s)\n", last.mean_before_mm, last.mean_after_mm,
                   c.method.c_str());
       if (c.fit.residual) {
         std::printf("with the residual model: %.4f mm on the measurements (optimistic: see the cross-validation)\n",
                     c.fit.residual->train_mean_mm);
       }
-      calib::save_calibration(o->out, c);
+      io::save_calibration(o->out, c);
       std::printf("wrote %s\n", o->out.c_str());
       return 0;
     };
@@ -164,11 +165,11 @@ void add_calib_commands(CLI::App& app, Action& run) {
   pred->add_option("--out", o->out, "Positions CSV, '-' = stdout")->capture_default_str();
   pred->callback([o, &run] {
     run = [o] {
-      const auto c = calib::load_calibration(o->calibration);
-      const auto p = std::make_unique<CompensatorParams>(calib::make_compensator_params(c));
-      const auto qs = calib::joints_from(calib::read_csv(o->joints));
+      const auto c = io::load_calibration(o->calibration);
+      const auto p = std::make_unique<CompensatorParams>(io::make_compensator_params(c));
+      const auto qs = io::joints_from(io::read_csv(o->joints));
       const auto sigma = calib::predicted_sigma_m(c, qs);
-      calib::CsvWriter w(o->out, {"x_mm", "y_mm", "z_mm", "sigma_mm", "covered"});
+      io::CsvWriter w(o->out, {"x_mm", "y_mm", "z_mm", "sigma_mm", "covered"});
       w.comment("predicted by a '" + c.method + "' calibration; sigma_mm: 1-sigma per axis; covered: inside the data");
       int outside = 0;
       for (std::size_t i = 0; i < qs.size(); ++i) {
@@ -195,13 +196,13 @@ void add_calib_commands(CLI::App& app, Action& run) {
   cor->add_option("--out", o->out, "Joints CSV, '-' = stdout")->capture_default_str();
   cor->callback([o, &run] {
     run = [o] {
-      const auto c = calib::load_calibration(o->calibration);
-      const auto p = std::make_unique<CompensatorParams>(calib::make_compensator_params(c));
-      const auto res = calib::correct_targets(*p, calib::positions_from(calib::read_csv(o->targets)));
-      auto cols = calib::joint_columns();
+      const auto c = io::load_calibration(o->calibration);
+      const auto p = std::make_unique<CompensatorParams>(io::make_compensator_params(c));
+      const auto res = calib::correct_targets(*p, io::positions_from(io::read_csv(o->targets)));
+      auto cols = io::joint_columns();
       cols.push_back("status");
       cols.push_back("coverage");
-      calib::CsvWriter w(o->out, cols);
+      io::CsvWriter w(o->out, cols);
       int refused = 0, outside = 0;
       for (const auto& r : res) {
         std::vector<double> row(r.q_rad.data(), r.q_rad.data() + kNumJoints);
@@ -224,7 +225,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
   exp->add_option("--out", o->out, "Header file, '-' = stdout")->capture_default_str();
   exp->callback([o, &run] {
     run = [o] {
-      write_text(o->out, calib::export_header(calib::load_calibration(o->calibration)));
+      write_text(o->out, io::export_header(io::load_calibration(o->calibration)));
       return 0;
     };
   });
@@ -250,7 +251,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
       ->capture_default_str();
   ur->callback([uo, &run] {
     run = [uo] {
-      const auto c = calib::load_calibration(uo->calibration);
+      const auto c = io::load_calibration(uo->calibration);
       calib::UrdfOptions opt;
       opt.robot_name = uo->name;
       opt.velocity_rad_s = uo->velocity;

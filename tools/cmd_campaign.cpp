@@ -1,14 +1,14 @@
 // pa10cal campaign / demo.
 #include "pa10/runtime/campaign.hpp"
 #include "commands.hpp"
-#include "embedded.hpp"
-#include "experiment.hpp"
-#include "report.hpp"
+#include "pa10/experiments/embedded.hpp"
+#include "pa10/experiments/experiment.hpp"
+#include "pa10/experiments/report.hpp"
 #include "pa10/runtime/rt_loop.hpp"
-#include "soak.hpp"
+#include "pa10/experiments/soak.hpp"
 #include "pa10/calib/iso9283.hpp"
 #include "pa10/calib/pipeline.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 
@@ -20,6 +20,7 @@
 #include <optional>
 
 namespace pa10::tools {
+using namespace experiments;
 using namespace runtime;
 
 
@@ -42,8 +43,8 @@ std::vector<CampaignPoint> points_from_targets(const RobotDescription& robot, co
 
 /// Postures straight from a joints CSV (e.g. `select-points --candidates` output); each must lie
 /// within the joint limits. Ids are the row numbers, so --resume works on the same file.
-std::vector<CampaignPoint> points_from_joints(const RobotDescription& robot, const calib::CsvTable& t) {
-  const auto q = calib::joints_from(t);
+std::vector<CampaignPoint> points_from_joints(const RobotDescription& robot, const io::CsvTable& t) {
+  const auto q = io::joints_from(t);
   const Vector7d lo = robot.lower_limits(), hi = robot.upper_limits();
   std::vector<CampaignPoint> pts;
   for (std::size_t i = 0; i < q.size(); ++i) {
@@ -89,12 +90,12 @@ void add_campaign_commands(CLI::App& app, Action& run) {
     run = [o] {
       std::signal(SIGINT, on_sigint);
       std::signal(SIGTERM, on_sigint);
-      const auto robot = calib::load_robot_yaml(o->robot);
+      const auto robot = io::load_robot_yaml(o->robot);
       std::vector<CampaignPoint> points;
       if (!o->joints.empty()) {
-        points = points_from_joints(robot, calib::read_csv(o->joints));
+        points = points_from_joints(robot, io::read_csv(o->joints));
       } else if (!o->targets.empty()) {
-        auto t = calib::positions_from(calib::read_csv(o->targets));
+        auto t = io::positions_from(io::read_csv(o->targets));
         if (o->frame == "base") t = calib::transform(calib::tracker_from_base(robot.nominal_parameters()), t);
         points = points_from_targets(robot, t);
       } else {
@@ -146,8 +147,8 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       std::signal(SIGINT, on_sigint);
       std::signal(SIGTERM, on_sigint);
       if (sko->s.min_gap_cycles > sko->s.max_gap_cycles) throw Error("soak: --gap-min is larger than --gap-max");
-      const auto robot = calib::load_robot_yaml(sko->robot);
-      const auto t = calib::positions_from(calib::read_csv(sko->targets));
+      const auto robot = io::load_robot_yaml(sko->robot);
+      const auto t = io::positions_from(io::read_csv(sko->targets));
       const auto r = run_soak(robot, points_from_targets(robot, t), sko->out, sko->s, g_stop);
       std::printf("%s", format_soak(r).c_str());
       const double spont = r.runs ? static_cast<double>(r.spontaneous) / r.runs : 0.0;
@@ -187,7 +188,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       std::signal(SIGTERM, on_sigint);
       const auto t0 = std::chrono::steady_clock::now();
       // The demo's arm is the twin's robot.
-      const auto robot = calib::load_robot_yaml(vcan::load_twin_config(o->e.twin_path).robot_path);
+      const auto robot = io::load_robot_yaml(vcan::load_twin_config(o->e.twin_path).robot_path);
       std::filesystem::create_directories(o->report);
       CampaignOptions c = o->c;
       c.run.readings = 3;
@@ -209,29 +210,29 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       if (grid.interrupted) return 130;
       std::printf("demo: %d points measured in %.1f s -> %s\n", grid.measured, grid.seconds, grid_csv.c_str());
       std::printf("demo: 2/3 calibration: geometric, Method I, Method II network, residual model; 5-fold cross-validation\n");
-      std::vector<calib::Calibration> cals{calib::nominal_calibration(robot, grid.rows)};
+      std::vector<io::Calibration> cals{calib::nominal_calibration(robot, grid.rows)};
       for (const char* m : {"geometric", "method1", "nn", "residual"}) {
         calib::CalibrateOptions co;
         co.method = m;
         cals.push_back(calib::calibrate(robot, grid.rows, co));
       }
       // What --method auto would ship: the cross-validation of every method on the grid.
-      calib::CrossValidation cv = calib::cross_validate(robot, grid.rows, calib::CalibrateOptions{}, calib::calibration_methods());
+      io::CrossValidation cv = calib::cross_validate(robot, grid.rows, calib::CalibrateOptions{}, calib::calibration_methods());
       calib::decide_shipped(cv);
       std::printf("demo: cross-validation ships %s (%s)\n", cv.shipped.c_str(), cv.reason.c_str());
       for (auto& cal : cals) {
         if (cal.method == cv.shipped) cal.fit.cross_validation = cv;
-        if (cal.method != "nominal") calib::save_calibration(o->report + "/calibration_" + cal.method + ".json", cal);
+        if (cal.method != "nominal") io::save_calibration(o->report + "/calibration_" + cal.method + ".json", cal);
       }
       std::printf("demo: 3/3 trials on the emulated arm, commands from each method's compensator\n");
       ExperimentResult er;
       er.calibrations = cals;
       std::vector<ReportRtRun> rt_stats;
-      const calib::FitSummary& g = *calib::find_method(cals, "geometric").fit.geometric;
+      const io::FitSummary& g = *io::find_method(cals, "geometric").fit.geometric;
       er.effective_rank_geometric = g.effective_rank;
       er.unidentifiable_geometric = g.unidentifiable;
       er.geometric_seconds = g.seconds;
-      er.network_seconds = calib::find_method(cals, "nn").fit.network->seconds;
+      er.network_seconds = io::find_method(cals, "nn").fit.network->seconds;
       for (int trial = 1; trial <= 3; ++trial) {
         const auto targets = calib::transform(T, calib::trial_circle_base(trial));
         for (const auto& cal : cals) {
@@ -239,7 +240,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
           // with this method's compensator correcting every 2 ms cycle; it stops to measure at
           // every 4th of the 100 circle points (25 per trial and method: the demo stays under 2
           // minutes; `pa10cal experiment` evaluates all 100 directly on the twin).
-          const auto params = calib::make_compensator_params(cal);
+          const auto params = io::make_compensator_params(cal);
           const auto program = program_through(targets, 0.4, 4);
           RtOptions ro;
           ro.run = c.run;
@@ -295,7 +296,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       std::optional<calib::iso9283::Result> iso_before, iso_after;
       if (o->iso_cycles >= 2) {
         namespace iso = calib::iso9283;
-        const auto& shipped = calib::find_method(cals, cv.shipped);
+        const auto& shipped = io::find_method(cals, cv.shipped);
         std::printf("demo: ISO 9283, %d cycles of P1-P5 before and after the %s compensation\n", o->iso_cycles, cv.shipped.c_str());
         std::fflush(stdout);
         iso::PlanSetup s;
@@ -303,7 +304,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
         s.registration = shipped.nominal_registered;
         s.cube = iso::kPaperCube;
         s.cycles = o->iso_cycles;
-        const auto shipped_params = std::make_unique<CompensatorParams>(calib::make_compensator_params(shipped));
+        const auto shipped_params = std::make_unique<CompensatorParams>(io::make_compensator_params(shipped));
         for (int k = 0; k < 2; ++k) {
           s.compensator = k ? shipped_params.get() : nullptr;
           const auto plan = iso::make_plan(s);
@@ -315,7 +316,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
           const auto conn = connect(robot, c.run, o->e, true);
           const auto cr = run_campaign(pts, stem + ".csv", false, conn.link, c, g_stop);
           if (cr.interrupted) return 130;
-          auto res = iso::evaluate(iso::measured_visits(plan, stem + "_plan.csv", calib::read_csv(stem + ".csv"),
+          auto res = iso::evaluate(iso::measured_visits(plan, stem + "_plan.csv", io::read_csv(stem + ".csv"),
                                                         calib::tracker_from_base(s.registration)));
           (k ? iso_after : iso_before) = res;
         }

@@ -2,14 +2,15 @@
 // the --twin/--seed/--clock options and the connector that picks the embedded arm or SocketCAN;
 // `pa10cal run` and `pa10cal program`.
 #include "commands.hpp"
-#include "embedded.hpp"
-#include "pa10/calib/csv.hpp"
+#include "pa10/experiments/embedded.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/runtime/rt_loop.hpp"
 
 #include <cstdio>
 #include <memory>
 
 namespace pa10::tools {
+using namespace experiments;
 using namespace runtime;
 
 void add_embedded_options(CLI::App& cmd, EmbeddedOptions& e) {
@@ -63,7 +64,7 @@ void add_run_commands(CLI::App& app, Action& run) {
   p->add_option("--out", po->out, "Program CSV")->required();
   p->callback([po, &run] {
     run = [po] {
-      const auto prog = program_through(calib::positions_from(calib::read_csv(po->targets)), po->speed, po->measure_every);
+      const auto prog = program_through(io::positions_from(io::read_csv(po->targets)), po->speed, po->measure_every);
       save_program(po->out, prog);
       std::printf("program: %zu waypoints, %.2f s -> %s\n", prog.waypoints.size(), prog.duration_s(), po->out.c_str());
       return 0;

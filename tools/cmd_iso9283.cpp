@@ -1,10 +1,10 @@
 // pa10cal iso9283 plan / report: ISO 9283 pose accuracy and repeatability (docs/iso9283.md).
 #include "commands.hpp"
-#include "report.hpp"
-#include "pa10/calib/calibration_file.hpp"
-#include "pa10/calib/csv.hpp"
+#include "pa10/experiments/report.hpp"
+#include "pa10/io/calibration_file.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/calib/iso9283.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 
@@ -16,6 +16,7 @@
 #include <optional>
 
 namespace pa10::tools {
+using namespace experiments;
 namespace iso = calib::iso9283;
 
 namespace {
@@ -26,9 +27,9 @@ struct Registration {
   ParamVector nominal;
   std::string source;
 };
-Registration registration(const std::string& robot_path, const std::optional<calib::Calibration>& c) {
+Registration registration(const std::string& robot_path, const std::optional<io::Calibration>& c) {
   if (c) return {c->robot, c->nominal_registered, "the registration of the calibration (its nominal_registered base pose)"};
-  auto r = calib::load_robot_yaml(robot_path);
+  auto r = io::load_robot_yaml(robot_path);
   const ParamVector p = r.nominal_parameters();
   return {std::move(r), p, "the nominal base pose of " + robot_path};
 }
@@ -86,8 +87,8 @@ void add_iso9283_commands(CLI::App& app, Action& run) {
   plan->callback([po, &run] {
     run = [po] {
       if (po->compensate && po->calibration.empty()) throw Error("iso9283 plan: --compensate needs --calibration");
-      std::optional<calib::Calibration> c;
-      if (!po->calibration.empty()) c = calib::load_calibration(po->calibration);
+      std::optional<io::Calibration> c;
+      if (!po->calibration.empty()) c = io::load_calibration(po->calibration);
       const auto reg = registration(po->robot, c);
       iso::PlanSetup s;
       s.robot = reg.robot;
@@ -96,7 +97,7 @@ void add_iso9283_commands(CLI::App& app, Action& run) {
       s.cycles = po->cycles;
       std::unique_ptr<CompensatorParams> cp;
       if (po->compensate) {
-        cp = std::make_unique<CompensatorParams>(calib::make_compensator_params(*c));
+        cp = std::make_unique<CompensatorParams>(io::make_compensator_params(*c));
         s.compensator = cp.get();
       }
       const auto rows = iso::make_plan(s);
@@ -142,14 +143,14 @@ void add_iso9283_commands(CLI::App& app, Action& run) {
   rep->add_option("--json", ro->json, "Also write the results as JSON (for the report page)");
   rep->callback([ro, &run] {
     run = [ro] {
-      std::optional<calib::Calibration> c;
-      if (!ro->calibration.empty()) c = calib::load_calibration(ro->calibration);
+      std::optional<io::Calibration> c;
+      if (!ro->calibration.empty()) c = io::load_calibration(ro->calibration);
       const auto reg = registration(ro->robot, c);
       const Eigen::Isometry3d T = calib::tracker_from_base(reg.nominal);
       const auto evaluate = [&](const std::string& plan_path, const std::string& m_path) {
-        const auto rows = iso::plan_from(calib::read_csv(plan_path));
+        const auto rows = iso::plan_from(io::read_csv(plan_path));
         int missing = 0;
-        const auto visits = iso::measured_visits(rows, plan_path, calib::read_csv(m_path), T, &missing);
+        const auto visits = iso::measured_visits(rows, plan_path, io::read_csv(m_path), T, &missing);
         if (missing) {
           std::fprintf(stderr, "iso9283 report: %s: %d of %zu planned visits are not measured; evaluated on the others\n", m_path.c_str(),
                        missing, rows.size());

@@ -1,7 +1,7 @@
 // pa10cal fk / ik / demo (the FK/IK part).
 #include "commands.hpp"
-#include "pa10/calib/csv.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/csv.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/compensator/ik.hpp"
@@ -48,12 +48,12 @@ void add_kinematics_commands(CLI::App& app, Action& run) {
   fk->add_option("--out", o->out, "Output positions CSV, '-' = stdout")->capture_default_str();
   fk->callback([o, &run] {
     run = [o] {
-      const auto robot = calib::load_robot_yaml(o->robot);
+      const auto robot = io::load_robot_yaml(o->robot);
       const KinematicModel model(robot.nominal_parameters());
-      const auto q = calib::joints_from(calib::read_csv(o->joints));
+      const auto q = io::joints_from(io::read_csv(o->joints));
       std::vector<Vector3d> p;
       for (const auto& x : q) p.push_back(model.position(x));
-      calib::write_positions(o->out, p, "reflector in the tracker frame, nominal model of " + robot.name);
+      io::write_positions(o->out, p, "reflector in the tracker frame, nominal model of " + robot.name);
       return 0;
     };
   });
@@ -73,16 +73,16 @@ void add_kinematics_commands(CLI::App& app, Action& run) {
   ik->add_option("--out", o->out, "Output joints CSV, '-' = stdout")->capture_default_str();
   ik->callback([o, &run] {
     run = [o] {
-      const auto robot = calib::load_robot_yaml(o->robot);
+      const auto robot = io::load_robot_yaml(o->robot);
       const KinematicModel model(robot.nominal_parameters());
-      auto targets = calib::positions_from(calib::read_csv(o->targets));
+      auto targets = io::positions_from(io::read_csv(o->targets));
       if (o->frame == "base") targets = calib::transform(calib::tracker_from_base(model.parameters()), targets);
       const Vector7d ref = parse_posture(o->posture, robot);
       const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
-      auto cols = calib::joint_columns();
+      auto cols = io::joint_columns();
       cols.push_back("status");
       cols.push_back("error_mm");
-      calib::CsvWriter w(o->out, cols);
+      io::CsvWriter w(o->out, cols);
       int failed = 0;
       for (const auto& t : targets) {
         const IkResult r = solve_position_ik(model, lim, t, ref, ref);
@@ -103,7 +103,7 @@ void add_kinematics_commands(CLI::App& app, Action& run) {
   demo->add_option("--robot", o->robot, "Robot description YAML")->capture_default_str();
   demo->callback([o, &run] {
     run = [o] {
-      const auto robot = calib::load_robot_yaml(o->robot);
+      const auto robot = io::load_robot_yaml(o->robot);
       const KinematicModel model(robot.nominal_parameters());
       const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
       const auto T = calib::tracker_from_base(model.parameters());
@@ -156,9 +156,9 @@ void add_kinematics_commands(CLI::App& app, Action& run) {
     run = [po] {
       auto p = po->set == "grid" ? calib::paper_grid_base() : calib::trial_circle_base(po->set == "circle3" ? 3 : 1);
       if (po->frame == "tracker") {
-        p = calib::transform(calib::tracker_from_base(calib::load_robot_yaml(po->robot).nominal_parameters()), p);
+        p = calib::transform(calib::tracker_from_base(io::load_robot_yaml(po->robot).nominal_parameters()), p);
       }
-      calib::write_positions(po->out, p, po->set + " in the " + po->frame + " frame");
+      io::write_positions(po->out, p, po->set + " in the " + po->frame + " frame");
       return 0;
     };
   });

@@ -1,11 +1,11 @@
 // pa10cal oi / select-points / select-experiment.
 #include "commands.hpp"
-#include "experiment.hpp"
-#include "pa10/calib/calibration_file.hpp"
-#include "pa10/calib/csv.hpp"
+#include "pa10/experiments/experiment.hpp"
+#include "pa10/io/calibration_file.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/point_selection.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 
@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 namespace pa10::tools {
+using namespace experiments;
 namespace {
 
 calib::Box parse_box(const std::string& s) {
@@ -67,7 +68,7 @@ std::function<void(int, double)> ga_progress(int generations, const std::string&
 
 void write_history(const std::string& path, const calib::SelectionResult& res) {
   if (path.empty()) return;
-  calib::CsvWriter h(path, {"generation", "evaluations", "best_oi", "mean_oi"});
+  io::CsvWriter h(path, {"generation", "evaluations", "best_oi", "mean_oi"});
   for (const auto& x : res.history) h.row({double(x.generation), double(x.evaluations), x.best, x.mean});
 }
 
@@ -111,7 +112,7 @@ std::string optimiser_name(const Opts& o) {
 /// The unmodelled error per coordinate from a calibration file's cross-validation: the geometric
 /// row's CV mean error is the mean of an isotropic error of u per coordinate (predicted_mean_error_m
 /// with a perfect model, proportional to u).
-double unmodelled_from_calibration(const calib::Calibration& c, const std::string& path) {
+double unmodelled_from_calibration(const io::Calibration& c, const std::string& path) {
   if (!c.fit.cross_validation) {
     throw Error("select-points: --floor-from " + path + ": the file has no cross-validation table (fit.cross_validation); "
                 "write it with calibrate --method auto");
@@ -129,7 +130,7 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
     if (!robot.tolerances.present()) {
       throw Error("select-points: --floor-from needs the tolerances of the robot description " + o.robot + " (the prior)");
     }
-    const calib::Calibration c = calib::load_calibration(o.floor_from);
+    const io::Calibration c = io::load_calibration(o.floor_from);
     const double u = unmodelled_from_calibration(c, o.floor_from);
     std::fprintf(stderr,
                  "select-points: unmodelled error %.3f mm per coordinate from the geometric cross-validation of %s "
@@ -144,8 +145,8 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
                    field_text(robot.tolerances).c_str());
     }
   }
-  const auto table = calib::read_csv(o.candidates);
-  const auto q = calib::joints_from(table);
+  const auto table = io::read_csv(o.candidates);
+  const auto q = io::joints_from(table);
   const KinematicModel model(robot.nominal_parameters());
   const std::string criterion = o.criterion == "auto" ? (robot.tolerances.present() ? "accuracy" : "o1") : o.criterion;
   if (criterion == "accuracy" && !robot.tolerances.present()) {
@@ -157,7 +158,7 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
   calib::AccuracySelectionProblem* acc = nullptr;
   std::string what;
   if (criterion == "accuracy") {
-    const auto work = o.work.empty() ? std::vector<Vector7d>{} : calib::joints_from(calib::read_csv(o.work));
+    const auto work = o.work.empty() ? std::vector<Vector7d>{} : io::joints_from(io::read_csv(o.work));
     auto a = std::make_unique<calib::AccuracySelectionProblem>(calib::accuracy_problem(robot, model, q, work));
     acc = a.get();
     prob = std::move(a);
@@ -217,7 +218,7 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
   } else {
     std::snprintf(score, sizeof score, "O1 %.4f", res.oi);
   }
-  calib::write_rows(o.out, table, rows,
+  io::write_rows(o.out, table, rows,
                     "select-points: " + std::to_string(rows.size()) + " of " + std::to_string(q.size()) + " postures of " +
                         o.candidates + ", " + what + ", " + score + ", " + optimiser_of(o) + " seed=" + std::to_string(o.seed));
   write_history(o.history, res);
@@ -247,13 +248,13 @@ void add_points_commands(CLI::App& app, Action& run) {
       ->capture_default_str();
   oi->callback([o, &run] {
     run = [o] {
-      const auto robot = calib::load_robot_yaml(o->robot);
+      const auto robot = io::load_robot_yaml(o->robot);
       const KinematicModel model(robot.nominal_parameters());
       std::vector<Vector7d> q;
       if (!o->joints.empty()) {
-        q = calib::joints_from(calib::read_csv(o->joints));
+        q = io::joints_from(io::read_csv(o->joints));
       } else if (!o->targets.empty()) {
-        auto t = calib::positions_from(calib::read_csv(o->targets));
+        auto t = io::positions_from(io::read_csv(o->targets));
         if (o->frame == "base") t = calib::transform(calib::tracker_from_base(model.parameters()), t);
         const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
         for (const auto& x : t) {
@@ -326,7 +327,7 @@ void add_points_commands(CLI::App& app, Action& run) {
       ->capture_default_str();
   sp->callback([o, &run] {
     run = [o] {
-      const auto robot = calib::load_robot_yaml(o->robot);
+      const auto robot = io::load_robot_yaml(o->robot);
       if (!o->candidates.empty()) return select_from_candidates(*o, robot);
       const KinematicModel model(robot.nominal_parameters());
       const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
@@ -335,7 +336,7 @@ void add_points_commands(CLI::App& app, Action& run) {
       const calib::SelectionResult res = run_optimiser(prob, *o, 9, 0);
       std::vector<Vector3d> pts;
       for (auto c : res.codes) pts.push_back(prob.decode(c));
-      calib::write_positions(o->out, pts, "select-points: k=" + std::to_string(o->count) + " O1=" + std::to_string(res.oi) +
+      io::write_positions(o->out, pts, "select-points: k=" + std::to_string(o->count) + " O1=" + std::to_string(res.oi) +
                                               " seed=" + std::to_string(o->seed) + ", " + o->frame + " frame");
       write_history(o->history, res);
       std::fprintf(stderr, "select-points: O1 %.4f (%s, %zu evaluations, %.3f s)\n", res.oi, optimiser_name(*o).c_str(),

@@ -3,9 +3,9 @@
 #include "pa10/runtime/rt_loop.hpp"
 
 #include <algorithm>
-#include "pa10/calib/calibration_file.hpp"
-#include "pa10/calib/csv.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/calibration_file.hpp"
+#include "pa10/io/csv.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/compensator/errors.hpp"
 
 #include <csignal>
@@ -52,9 +52,9 @@ void setup_run_command(CLI::App& cmd, Action& run, const RunCommandContext& ctx)
       std::signal(SIGINT, on_sigint);
       std::signal(SIGTERM, on_sigint);
       o->r.policy = o->policy == "enforce" ? RtPolicy::kEnforce : RtPolicy::kIgnore;
-      const auto robot = calib::load_robot_yaml(o->robot);
-      const auto cal = calib::load_calibration(o->calibration);
-      const auto params = calib::make_compensator_params(cal);
+      const auto robot = io::load_robot_yaml(o->robot);
+      const auto cal = io::load_calibration(o->calibration);
+      const auto params = io::make_compensator_params(cal);
       const auto program = load_program(o->program);
       const bool stops = std::any_of(program.waypoints.begin(), program.waypoints.end(), [](const Waypoint& w) { return w.measure; });
       std::printf("rt: %zu waypoints, %.2f s, %s compensation, %s\n", program.waypoints.size(), program.duration_s(),

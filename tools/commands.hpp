@@ -9,6 +9,10 @@
 #include <memory>
 #include <string>
 
+namespace pa10::experiments {
+struct EmbeddedOptions;
+}
+
 namespace pa10::tools {
 
 /// Every subcommand registers itself and sets `run` to its action when it is selected.
@@ -36,6 +40,8 @@ struct RunCommandContext {
 };
 /// The real-time loop's options and action on `cmd` (pa10cal run, and the pa10rt program).
 void setup_run_command(CLI::App& cmd, Action& run, const RunCommandContext& ctx);
+/// --twin, --seed, --clock sim|wall on `cmd` (pa10cal's commands that move the arm).
+void add_embedded_options(CLI::App& cmd, experiments::EmbeddedOptions& e);
 /// pa10cal's context for `run` (the embedded default; pa10cal only).
 RunCommandContext embedded_run_context();
 /// The options every command that moves the arm shares (--can, --tracker, --cycle-us, speeds).

@@ -1,6 +1,6 @@
 // What the pa10cal and pa10rt programs share: the shipped files' paths, the error handling.
 #include "commands.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/drivers/can_bus.hpp"
 #include "pa10/drivers/tracker_client.hpp"
@@ -11,14 +11,14 @@
 namespace pa10::tools {
 std::string shipped_robot(const std::string& name) {
   try {
-    return calib::shipped_data_dir() + "/robots/" + name + ".yaml";
+    return io::shipped_data_dir() + "/robots/" + name + ".yaml";
   } catch (const Error&) {
     return "robots/" + name + ".yaml";  // the default shown by --help; using it names the missing file
   }
 }
 std::string shipped_twin() {
   try {
-    return calib::shipped_data_dir() + "/twins/default.yaml";
+    return io::shipped_data_dir() + "/twins/default.yaml";
   } catch (const Error&) {
     return "twins/default.yaml";
   }

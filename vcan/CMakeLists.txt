@@ -2,7 +2,7 @@
 add_library(pa10_vcan STATIC src/sim.cpp src/twin.cpp src/twin_config.cpp src/controller_emulator.cpp src/tracker_emulator.cpp)
 add_library(pa10::vcan ALIAS pa10_vcan)
 target_include_directories(pa10_vcan PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(pa10_vcan PUBLIC pa10::compensator pa10::calib pa10::drivers PRIVATE yaml-cpp pa10::options)
+target_link_libraries(pa10_vcan PUBLIC pa10::compensator pa10::io pa10::calib pa10::drivers PRIVATE yaml-cpp pa10::options)
 
 add_executable(pa10-controller-emulator controller_emulator_main.cpp)
 target_link_libraries(pa10-controller-emulator PRIVATE pa10::vcan pa10::drivers CLI11::CLI11 pa10::options)

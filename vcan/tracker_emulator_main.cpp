@@ -2,7 +2,7 @@
 // the chosen port is printed) and/or the serial protocol on a pty (its path is printed). The
 // reflector follows the digital twin at the joints read from the controller emulator's feedback
 // on a CAN bus (--can, listening only), or stays at the twin's reference posture.
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/drivers/can_bus.hpp"
 #include "pa10/vcan/tracker_emulator.hpp"
 #include "pa10/vcan/twin.hpp"
@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   CLI::App app{"SMART310 laser tracker emulator (emScon TCP subset and ASCII serial; docs/tracker-protocol.md)."};
   std::string twin_path = [] {
     try {
-      return pa10::calib::shipped_data_dir() + "/twins/default.yaml";
+      return pa10::io::shipped_data_dir() + "/twins/default.yaml";
     } catch (const std::exception&) {
       return std::string("twins/default.yaml");
     }
@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   try {
     const auto cfg = pa10::vcan::load_twin_config(twin_path);
-    const pa10::vcan::DigitalTwin twin(pa10::calib::load_robot_yaml(cfg.robot_path), cfg);
+    const pa10::vcan::DigitalTwin twin(pa10::io::load_robot_yaml(cfg.robot_path), cfg);
     std::mutex m;
     pa10::Vector7d q = twin.nominal().reference_posture_rad;
     pa10::vcan::TrackerEmulatorConfig tc;

@@ -10,12 +10,6 @@
 
 namespace pa10::calib {
 
-Eigen::VectorXd NetworkWeights::evaluate(const Eigen::VectorXd& x) const {
-  const Eigen::VectorXd xn = (x - in_mean).cwiseQuotient(in_scale);
-  const Eigen::VectorXd h = (W1 * xn + b1).array().tanh().matrix();
-  return out_mean + out_scale.cwiseProduct(W2 * h + b2);
-}
-
 namespace {
 
 struct Net {

@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <string>
 
 namespace pa10::calib {
 namespace {
+
+using io::feature_matrix;
 
 constexpr double kLog2Pi = 1.8378770664093453;
 
@@ -30,17 +33,6 @@ ResidualInputs choose_inputs(const std::vector<Measurement>& m, bool position, d
     in.position_center_m = c / static_cast<double>(m.size());
   }
   return in;
-}
-
-Eigen::MatrixXd feature_matrix(const ResidualInputs& in, const KinematicModel& model, const Eigen::MatrixXd& Q) {
-  Eigen::MatrixXd F(Q.rows(), in.count());
-  Eigen::VectorXd f(in.count());
-  for (Eigen::Index i = 0; i < Q.rows(); ++i) {
-    const Vector7d q = Q.row(i).transpose();
-    in.features(q, in.position_used ? model.position(q) : Vector3d::Zero(), f);
-    F.row(i) = f.transpose();
-  }
-  return F;
 }
 
 /// The inputs of poses Q (rows) scaled by the inverse length scales: z = W f(q).
@@ -271,21 +263,6 @@ ResidualModel data_region(const std::vector<Measurement>& all, double length, do
   return r;
 }
 
-ResidualField make_residual_field(const ResidualModel& r, const KinematicModel& model) {
-  ResidualField f;
-  if (r.support_q.rows() == 0) return f;
-  if (r.support_q.rows() > kResidualMaxSupport) {
-    throw Error("residual model has " + std::to_string(r.support_q.rows()) + " support poses; this build holds " +
-                std::to_string(kResidualMaxSupport) + " (PA10_RESIDUAL_MAX_SUPPORT)");
-  }
-  const Eigen::MatrixXd F = feature_matrix(r.inputs, model, r.support_q);
-  const Eigen::MatrixXd A = r.has_mean() ? r.alpha : Eigen::MatrixXd::Zero(F.rows(), 3);
-  if (!f.set(r.inputs, F, r.inverse_length, A, r.coverage_radius)) {
-    throw Error("residual model: shapes do not match or values not finite");
-  }
-  return f;
-}
-
 ResidualPredictor::ResidualPredictor(const ResidualModel& r, const KinematicModel& model)
     : r_(r), model_(model), field_(make_residual_field(r, model)) {
   if (!r.has_mean()) return;
@@ -322,6 +299,28 @@ ResidualPredictor::Result ResidualPredictor::operator()(const Vector7d& q) const
     double var = r_.signal_std_m * r_.signal_std_m - k.dot(llt_.solve(k));
     if (sor_ready_) var += r_.noise_std_m * r_.noise_std_m * k.dot(sor_.solve(k));
     out.sigma_m = std::sqrt(std::max(var, 0.0));
+  }
+  return out;
+}
+
+std::vector<double> predicted_sigma_m(const Calibration& c, const std::vector<Vector7d>& qs) {
+  const KinematicModel model(c.parameters);
+  std::vector<double> out;
+  if (c.residual) {
+    const auto pred = std::make_unique<ResidualPredictor>(*c.residual, model);
+    for (const auto& q : qs) out.push_back((*pred)(q).sigma_m);
+    return out;
+  }
+  for (const auto& q : qs) {
+    if (c.parameter_covariance.rows() != kNumParams) {
+      out.push_back(0.0);
+      continue;
+    }
+    Vector3d p;
+    ParamJacobian J;
+    model.parameter_jacobian(q, p, J);
+    const double tr = (J * c.parameter_covariance * J.transpose()).trace();
+    out.push_back(std::sqrt(std::max(tr, 0.0) / 3.0));
   }
   return out;
 }

@@ -116,13 +116,13 @@ Vector3d VisitScatter::at(const Vector7d& q) {
   return offset_;
 }
 
-std::vector<calib::Measurement> measure_teaching_grid(const DigitalTwin& twin, std::uint64_t seed) {
+std::vector<io::Measurement> measure_teaching_grid(const DigitalTwin& twin, std::uint64_t seed) {
   const RobotDescription& r = twin.nominal();
   const KinematicModel nominal(r.nominal_parameters());
   const JointLimits lim{r.lower_limits(), r.upper_limits()};
   const auto T = calib::tracker_from_base(r.nominal_parameters());
   std::mt19937_64 rng(seed);
-  std::vector<calib::Measurement> m;
+  std::vector<io::Measurement> m;
   for (const auto& pb : calib::paper_grid_base()) {
     const IkResult ik = solve_position_ik(nominal, lim, T * pb, r.reference_posture_rad, r.reference_posture_rad);
     if (ik.status != IkStatus::kConverged) throw Error("teaching grid: nominal IK failed on a grid point");

@@ -1,5 +1,5 @@
 // The digital twin's configuration file (YAML): parse_twin_config / load_twin_config.
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/vcan/twin.hpp"
 
@@ -64,6 +64,6 @@ TwinConfig parse_twin_config(const std::string& text, const std::string& path) {
   return c;
 }
 
-TwinConfig load_twin_config(const std::string& path) { return parse_twin_config(calib::read_text_file(path, "twin file"), path); }
+TwinConfig load_twin_config(const std::string& path) { return parse_twin_config(io::read_text_file(path, "twin file"), path); }
 
 }  // namespace pa10::vcan

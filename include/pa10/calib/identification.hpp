@@ -2,7 +2,7 @@
 /// @file identification.hpp
 /// Geometric (37) and Method I (68) identification by Levenberg-Marquardt with column scaling,
 /// preceded by a rigid registration, with automatic identifiability analysis.
-#include "pa10/calib/csv.hpp"
+#include "pa10/calib/io_types.hpp"
 #include "pa10/compensator/kinematics.hpp"
 #include "pa10/compensator/robot.hpp"
 

@@ -8,7 +8,7 @@
 ///
 /// Frames: everything here is in the robot base frame [m]; the caller maps tracker readings
 /// into it with the registration it used for the commanded poses.
-#include "pa10/calib/csv.hpp"
+#include "pa10/calib/io_types.hpp"
 #include "pa10/compensator/compensator.hpp"
 #include "pa10/compensator/robot.hpp"
 

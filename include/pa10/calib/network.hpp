@@ -13,6 +13,7 @@
 /// (the validation split included) for the epochs early stopping found. The hidden layer starts
 /// Xavier-uniform, the output layer at zero (the network starts as no correction).
 #include "pa10/compensator/kinematics.hpp"
+#include "pa10/io/model_data.hpp"
 
 #include <Eigen/Dense>
 
@@ -21,18 +22,7 @@
 
 namespace pa10::calib {
 
-struct NetworkWeights {
-  std::string input = "position";  ///< "position" (x, y, z in m, tracker frame) or "joints" (rad)
-  std::string activation = "tanh";
-  Eigen::MatrixXd W1;  ///< H x In
-  Eigen::VectorXd b1;  ///< H
-  Eigen::MatrixXd W2;  ///< 7 x H
-  Eigen::VectorXd b2;  ///< 7
-  Eigen::VectorXd in_mean, in_scale, out_mean, out_scale;
-  int inputs() const { return static_cast<int>(W1.cols()); }
-  int hidden() const { return static_cast<int>(W1.rows()); }
-  Eigen::VectorXd evaluate(const Eigen::VectorXd& x) const;
-};
+using io::NetworkWeights;
 
 struct TrainSettings {
   int hidden = 100;

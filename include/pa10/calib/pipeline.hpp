@@ -1,8 +1,10 @@
 #pragma once
 /// @file pipeline.hpp
 /// The calibration chain as used by the CLI: calibrate by method, predict, correct.
-#include "pa10/calib/calibration_file.hpp"
+#include "pa10/calib/io_types.hpp"
 #include "pa10/calib/identification.hpp"
+#include "pa10/calib/network.hpp"
+#include "pa10/calib/residual.hpp"
 
 #include <functional>
 #include <string>

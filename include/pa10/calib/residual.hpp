@@ -11,7 +11,8 @@
 ///
 /// Evaluated in the loop by pa10::ResidualField (compensator/residual.hpp); here: the fit, the
 /// offline prediction with its uncertainty, and the data region for calibrations without one.
-#include "pa10/calib/csv.hpp"
+#include "pa10/calib/io_types.hpp"
+#include "pa10/io/model_data.hpp"
 #include "pa10/compensator/kinematics.hpp"
 #include "pa10/compensator/residual.hpp"
 
@@ -34,20 +35,7 @@ struct ResidualSettings {
   int max_support = kResidualMaxSupport;
 };
 
-struct ResidualModel {
-  ResidualInputs inputs;
-  Eigen::VectorXd inverse_length;  ///< per input (1 / length scale)
-  double signal_std_m = 0;         ///< sf: prior standard deviation of the residual per axis
-  double noise_std_m = 0;          ///< sn: what the model attributes to noise per axis
-  Eigen::MatrixXd support_q;       ///< N x 7 support poses [rad] (the loop's)
-  Eigen::MatrixXd data_q;          ///< all fitted poses when they are more than the support (else empty)
-  Eigen::MatrixXd alpha;           ///< N x 3 weights times sf^2 [m]; empty: data region only
-  double coverage_radius = 0;      ///< in length scales (ResidualField)
-  int excluded = 0;                ///< poses left out as outliers
-  int iterations = 0;
-  double log_marginal_likelihood = 0;
-  bool has_mean() const { return alpha.size() > 0; }
-};
+using io::ResidualModel;
 
 /// The measurements without gross errors: those whose error under `model` exceeds `factor`
 /// times the median error are left out (a learned model would bend everywhere near them).
@@ -67,8 +55,7 @@ ResidualModel data_region(const std::vector<Measurement>& m, double length = 0.5
 /// than itself: the coverage radius.
 double coverage_radius(const ResidualModel& r, const KinematicModel& model);
 
-/// The real-time form (throws pa10::Error if the model does not fit kResidualMaxSupport).
-ResidualField make_residual_field(const ResidualModel& r, const KinematicModel& model);
+using io::make_residual_field;
 
 /// Offline prediction with the posterior standard deviation (per axis, without noise).
 class ResidualPredictor {
@@ -91,5 +78,11 @@ class ResidualPredictor {
   Eigen::LDLT<Eigen::MatrixXd> sor_;
   bool sor_ready_ = false;
 };
+
+/// Predicted 1-sigma position uncertainty per axis of a calibration at each q [m]: the residual
+/// model's posterior standard deviation when there is one, else the parameter covariance
+/// propagated through the parameter Jacobian (sqrt(trace(J C J^T) / 3)); 0 if neither is known.
+std::vector<double> predicted_sigma_m(const Calibration& c, const std::vector<Vector7d>& q);
+
 
 }  // namespace pa10::calib

@@ -4,7 +4,7 @@
 /// calibrated tracker->base pose, one revolute joint per DH row and the reflector as a fixed
 /// link (docs/calibration-file.md, "URDF"). What a URDF cannot hold — Method I's gear and
 /// compliance terms, the learned network — is left out and said so in the file's comment.
-#include "pa10/calib/calibration_file.hpp"
+#include "pa10/calib/io_types.hpp"
 
 #include <string>
 

@@ -2,7 +2,7 @@
 // Measurement campaigns: drive the arm over CAN through joint configurations, settle, measure
 // with the tracker, append + fsync each row; resumable. Embedded mode ("loopback") runs the
 // controller emulator and the tracker emulator (127.0.0.1 TCP) inside the process.
-#include "pa10/calib/csv.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/compensator/robot.hpp"
 #include "pa10/drivers/pa10_driver.hpp"
@@ -42,7 +42,7 @@ struct CampaignPoint {
 struct CampaignResult {
   int measured = 0, skipped = 0, failed = 0;
   bool interrupted = false;
-  std::vector<calib::Measurement> rows;  ///< this run's rows (joints from feedback)
+  std::vector<io::Measurement> rows;  ///< this run's rows (joints from feedback)
   double seconds = 0;
 };
 

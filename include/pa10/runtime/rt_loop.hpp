@@ -7,7 +7,7 @@
 // Real-time policy as libfranka's: `enforce` refuses to start without SCHED_FIFO and locked
 // memory, `ignore` warns and runs. Every cycle is logged into a ring buffer allocated before the
 // loop starts and written to CSV after it ends (normally or on a fault), never inside it.
-#include "pa10/calib/csv.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/compensator/bench_stats.hpp"
 #include "pa10/compensator/compensator.hpp"
 #include "pa10/compensator/robot.hpp"
@@ -41,7 +41,7 @@ struct CartesianProgram {
 /// and point_id. Errors name the file, the line and the column.
 CartesianProgram load_program(const std::string& path);
 /// The same from a table already read (errors name its origin, line and column).
-CartesianProgram program_from_table(const calib::CsvTable& t);
+CartesianProgram program_from_table(const io::CsvTable& t);
 /// Writes one (same columns).
 void save_program(const std::string& path, const CartesianProgram& p);
 /// A program that visits `targets` in order at `speed_m_s` (straight lines), stopping to measure

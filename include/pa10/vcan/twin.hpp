@@ -17,7 +17,7 @@
 ///  - tracker: noise of the SMART310 class: distance repeatability (ppm of range, random per
 ///    reading), a fixed distance scale error (accuracy, ppm, fixed per seed), and transverse
 ///    noise from the angle encoders of the same relative size.
-#include "pa10/calib/csv.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/compensator/kinematics.hpp"
 #include "pa10/compensator/robot.hpp"
 
@@ -123,6 +123,6 @@ constexpr std::uint64_t scatter_seed(std::uint64_t seed) { return seed * 0x9E377
 /// The paper's 5x5x4 teaching grid measured on the twin: joints by the nominal IK from the
 /// reference posture (grid in the base frame, via the description's nominal base pose), one
 /// tracker reading each, noise from `seed`. Throws pa10::Error if a grid point is unreachable.
-std::vector<calib::Measurement> measure_teaching_grid(const DigitalTwin& twin, std::uint64_t seed);
+std::vector<io::Measurement> measure_teaching_grid(const DigitalTwin& twin, std::uint64_t seed);
 
 }  // namespace pa10::vcan

@@ -1,5 +1,5 @@
 // Nominal FK of a robot description and the driver settings a run on it would use.
-#include <pa10/calib/robot_io.hpp>
+#include <pa10/io/robot_io.hpp>
 #include <pa10/compensator/kinematics.hpp>
 #include <pa10/runtime/session.hpp>
 
@@ -7,7 +7,7 @@
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;
-  const auto robot = pa10::calib::load_robot_yaml(argv[1]);
+  const auto robot = pa10::io::load_robot_yaml(argv[1]);
   const auto driver = pa10::runtime::driver_config(robot, 2000);
   const auto p = pa10::KinematicModel(robot.nominal_parameters()).position(robot.reference_posture_rad);
   std::printf("%s: reflector at (%.1f, %.1f, %.1f) mm; joint 1 limits [%.3f, %.3f] rad; cycle %ld us\n", robot.name.c_str(), p.x() * 1e3,

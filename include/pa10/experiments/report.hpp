@@ -4,14 +4,14 @@
 // value, unit, sigma and identified flag, the cross-validation table, the real-time loop's
 // statistics, the point-selection table) and the figures with captions. Written by `pa10cal
 // demo` and `pa10cal experiment`.
-#include "experiment.hpp"
+#include "pa10/experiments/experiment.hpp"
 #include "pa10/calib/iso9283.hpp"
 #include "pa10/runtime/rt_loop.hpp"
 
 #include <string>
 #include <vector>
 
-namespace pa10::tools {
+namespace pa10::experiments {
 
 /// One run of the real-time loop: which trial, which method's compensation, what it measured.
 struct ReportRtRun {
@@ -51,4 +51,4 @@ std::string report_html(const ReportInput& in);
 /// Write `dir/index.html`; returns its path.
 std::string write_report(const ReportInput& in, const std::string& dir);
 
-}  // namespace pa10::tools
+}  // namespace pa10::experiments

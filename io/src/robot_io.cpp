@@ -1,4 +1,4 @@
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 
 #include "pa10/compensator/errors.hpp"
 
@@ -12,7 +12,7 @@
 #include <set>
 #include <sstream>
 
-namespace pa10::calib {
+namespace pa10::io {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -244,9 +244,9 @@ std::string robot_to_yaml(const RobotDescription& r) {
   return e.c_str();
 }
 
-}  // namespace pa10::calib
+}  // namespace pa10::io
 
-namespace pa10::calib {
+namespace pa10::io {
 std::string shipped_data_dir() {
   namespace fs = std::filesystem;
   if (const char* env = std::getenv("PA10CAL_DATA_DIR"); env && *env) {
@@ -262,4 +262,4 @@ std::string shipped_data_dir() {
   if (!ec && fs::is_directory(up / "robots")) return up.lexically_normal().string();
   throw Error("no shipped robot descriptions found (looked in " + dir.string() + "); give --robot/--twin or set PA10CAL_DATA_DIR");
 }
-}  // namespace pa10::calib
+}  // namespace pa10::io

@@ -5,7 +5,7 @@
 
 #include <string>
 
-namespace pa10::calib {
+namespace pa10::io {
 
 /// Load and validate a description; throws pa10::FileError naming file, line and field.
 RobotDescription load_robot_yaml(const std::string& path);
@@ -22,4 +22,4 @@ std::string robot_to_yaml(const RobotDescription& r);
 /// <build>/share/pa10cal). Throws Error naming the places it looked when neither exists.
 std::string shipped_data_dir();
 
-}  // namespace pa10::calib
+}  // namespace pa10::io

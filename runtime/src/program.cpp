@@ -1,5 +1,5 @@
 // Cartesian programs of the real-time loop: interpolation, the CSV file, generated programs.
-#include "pa10/calib/csv.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/runtime/rt_loop.hpp"
 #include "pa10/runtime/trajectory.hpp"
@@ -30,12 +30,12 @@ Vector3d CartesianProgram::at(double t_s) const noexcept {
   return a.p_m + s * (b.p_m - a.p_m);
 }
 
-CartesianProgram load_program(const std::string& path) { return program_from_table(calib::read_csv(path)); }
+CartesianProgram load_program(const std::string& path) { return program_from_table(io::read_csv(path)); }
 
-CartesianProgram program_from_table(const calib::CsvTable& t) {
+CartesianProgram program_from_table(const io::CsvTable& t) {
   const std::string& path = t.origin;
   const int ct = t.column("t_s");
-  const auto pos = calib::positions_from(t);
+  const auto pos = io::positions_from(t);
   const int cm = t.has_column("measure") ? t.column("measure") : -1;
   const int ci = t.has_column("point_id") ? t.column("point_id") : -1;
   CartesianProgram p;
@@ -60,7 +60,7 @@ CartesianProgram program_from_table(const calib::CsvTable& t) {
 }
 
 void save_program(const std::string& path, const CartesianProgram& p) {
-  calib::CsvWriter w(path, {"t_s", "x_mm", "y_mm", "z_mm", "measure", "point_id"});
+  io::CsvWriter w(path, {"t_s", "x_mm", "y_mm", "z_mm", "measure", "point_id"});
   w.comment("pa10cal Cartesian program: timed waypoints (tracker frame), linear interpolation at 2 ms");
   for (const auto& q : p.waypoints) {
     w.row({q.t_s, q.p_m.x() * 1e3, q.p_m.y() * 1e3, q.p_m.z() * 1e3, q.measure ? 1.0 : 0.0, static_cast<double>(q.point_id)});

@@ -1,9 +1,9 @@
-#include "experiment.hpp"
+#include "pa10/experiments/experiment.hpp"
 #include "pa10/compensator/bench_stats.hpp"
 
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/point_selection.hpp"
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 
@@ -18,7 +18,7 @@
 #include <sstream>
 #include <tuple>
 
-namespace pa10::tools {
+namespace pa10::experiments {
 
 namespace {
 /// Mean, spread and extremes of errors (m) over sets or runs.
@@ -57,14 +57,14 @@ const TrialErrors& ExperimentResult::at(const std::string& method, int trial) co
 ExperimentResult run_experiment(const ExperimentOptions& o) {
   vcan::TwinConfig cfg = vcan::load_twin_config(o.twin_path);
   if (o.twin_seed > 0) cfg.seed = o.twin_seed;
-  const RobotDescription robot = calib::load_robot_yaml(cfg.robot_path);
+  const RobotDescription robot = io::load_robot_yaml(cfg.robot_path);
   const vcan::DigitalTwin twin(robot, cfg);
   const auto T = calib::tracker_from_base(robot.nominal_parameters());
   auto say = [&](const std::string& s) {
     if (!o.quiet) std::fprintf(stderr, "experiment: %s\n", s.c_str());
   };
   // Teaching set: the grid, joint angles by nominal IK, measured on the twin.
-  const std::vector<calib::Measurement> teach = vcan::measure_teaching_grid(twin, o.seed);
+  const std::vector<io::Measurement> teach = vcan::measure_teaching_grid(twin, o.seed);
   say("measured " + std::to_string(teach.size()) + " teaching points on the twin");
   ExperimentResult r;
   r.calibrations.push_back(calib::nominal_calibration(robot, teach));
@@ -79,7 +79,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     r.labels.push_back(method);
   }
   {
-    const calib::FitSummary& g = *calib::find_method(r.calibrations, "geometric").fit.geometric;
+    const io::FitSummary& g = *io::find_method(r.calibrations, "geometric").fit.geometric;
     r.effective_rank_geometric = g.effective_rank;
     r.unidentifiable_geometric = g.unidentifiable;
     r.geometric_seconds = g.seconds;
@@ -90,8 +90,8 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   // Verification: targets in the tracker (world) frame; each method computes the commands through
   // the compensator, the twin executes them and the tracker measures where the tip went.
   for (std::size_t ci = 0; ci < r.calibrations.size(); ++ci) {
-    const calib::Calibration& cal = r.calibrations[ci];
-    const auto params_ptr = std::make_unique<CompensatorParams>(calib::make_compensator_params(cal));
+    const io::Calibration& cal = r.calibrations[ci];
+    const auto params_ptr = std::make_unique<CompensatorParams>(io::make_compensator_params(cal));
     const CompensatorParams& params = *params_ptr;
     for (int trial = 1; trial <= 3; ++trial) {
       std::mt19937_64 trng(o.seed * 1000u + static_cast<unsigned>(trial));
@@ -187,11 +187,11 @@ std::string write_fig10(const ExperimentResult& r, const std::string& dir) {
   return png;
 }
 
-}  // namespace pa10::tools
+}  // namespace pa10::experiments
 
 #include "pa10/calib/point_selection.hpp"
 
-namespace pa10::tools {
+namespace pa10::experiments {
 
 const SelectionRow& SelectionExperimentResult::find(int k, const std::string& stage) const {
   for (const auto& r : rows) {
@@ -214,7 +214,7 @@ double SelectionExperimentResult::mean_random_oi(int k) const {
 
 SelectionExperimentResult run_selection_experiment(const SelectionExperimentOptions& o) {
   const vcan::TwinConfig cfg = vcan::load_twin_config(o.twin_path);
-  const RobotDescription robot = calib::load_robot_yaml(cfg.robot_path);
+  const RobotDescription robot = io::load_robot_yaml(cfg.robot_path);
   const vcan::DigitalTwin twin(robot, cfg);
   const KinematicModel nominal(robot.nominal_parameters());
   const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
@@ -225,12 +225,12 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
   std::mt19937_64 noise(o.seed * 7919u);
   auto verify_with = [&](const RobotDescription& description, const std::vector<Vector7d>& qs, std::string& note,
                          std::mt19937_64& rng) -> double {
-    std::vector<calib::Measurement> m;
+    std::vector<io::Measurement> m;
     for (const auto& q : qs) m.push_back({q, twin.measure(q, rng), 0});
     try {
       calib::CalibrateOptions co;
       const auto cal = calib::calibrate(description, m, co);
-      const auto params = calib::make_compensator_params(cal);
+      const auto params = io::make_compensator_params(cal);
       const auto cmds = calib::correct_targets(params, targets);
       std::vector<double> e;
       for (std::size_t i = 0; i < targets.size(); ++i) {
@@ -261,7 +261,7 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
     row.error_mean_m = verify(joints_of(grid), row.note);
     r.rows.push_back(row);
   }
-  std::vector<calib::Measurement> dense;
+  std::vector<io::Measurement> dense;
   {
     for (int i = 0; i < 7; ++i) {
       for (int j = 0; j < 7; ++j) {
@@ -519,15 +519,15 @@ const CandidateRow& CandidateExperimentResult::find(int k, const std::string& se
 }
 
 CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOptions& o) {
-  const RobotDescription robot = calib::load_robot_yaml(o.robot_path);
-  const auto all = calib::measurements_from(calib::read_csv(o.measurements_path));
+  const RobotDescription robot = io::load_robot_yaml(o.robot_path);
+  const auto all = io::measurements_from(io::read_csv(o.measurements_path));
   if (!(o.test_fraction > 0 && o.test_fraction < 1)) throw Error("candidate experiment: the test fraction must be in (0, 1)");
   std::vector<std::size_t> idx(all.size());
   std::iota(idx.begin(), idx.end(), 0);
   std::mt19937_64 rng(o.seed);
   std::shuffle(idx.begin(), idx.end(), rng);
   const auto ntest = static_cast<std::size_t>(std::lround(o.test_fraction * static_cast<double>(all.size())));
-  std::vector<calib::Measurement> cand, test;
+  std::vector<io::Measurement> cand, test;
   for (std::size_t i = 0; i < idx.size(); ++i) (i < all.size() - ntest ? cand : test).push_back(all[idx[i]]);
   const int kmax = o.ks.empty() ? 0 : *std::max_element(o.ks.begin(), o.ks.end());
   if (test.empty() || cand.size() < static_cast<std::size_t>(kmax) + 1) {
@@ -563,7 +563,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
   r.test = test.size();
   r.identifiable = prob.scaling().params.size();
   auto verify = [&](const std::vector<std::uint32_t>& codes) -> double {
-    std::vector<calib::Measurement> m;
+    std::vector<io::Measurement> m;
     for (auto i : prob.distinct(codes)) m.push_back(cand[i]);
     try {
       const auto fit = calib::calibrate_geometric(robot, m);
@@ -778,7 +778,7 @@ std::string write_candidate_fig12(const CandidateExperimentResult& r, const std:
   std::filesystem::create_directories(dir);
   const std::string csv = dir + "/fig12_real.csv";
   {
-    calib::CsvWriter f(csv, {"k", "set", "oi", "error_mm"});
+    io::CsvWriter f(csv, {"k", "set", "oi", "error_mm"});
     f.comment("set: 0 random, 1 ga, 2 exchange (O1), 3 the accuracy criterion, 4 O4; error on the held-out poses");
     for (const auto& p : r.sets) {
       const double code = p.set == "random" ? 0.0 : p.set == "ga" ? 1.0 : p.set == "exchange" ? 2.0 : p.set.rfind("o4", 0) == 0 ? 4.0 : 3.0;
@@ -807,7 +807,7 @@ std::string write_candidate_fig12(const CandidateExperimentResult& r, const std:
 }
 
 void write_plan_curve(const std::string& csv, const std::vector<calib::SelectionPlanPoint>& curve, double floor_m) {
-  calib::CsvWriter w(csv, {"k", "predicted_mean_mm", "model_rms_mm"});
+  io::CsvWriter w(csv, {"k", "predicted_mean_mm", "model_rms_mm"});
   w.comment("predicted mean verification error of a geometric calibration from k poses; floor " + std::to_string(floor_m * 1e3) +
             " mm");
   for (const auto& c : curve) w.row({double(c.k), c.predicted_mean_m * 1e3, c.model_rms_m * 1e3});
@@ -821,7 +821,7 @@ std::string write_plan_plot(const PlanPlot& p, const std::string& csv, const std
   }
   const std::string measured_csv = csv + ".measured.csv";
   if (!p.measured.empty()) {
-    calib::CsvWriter w(measured_csv, {"k", "set", "error_mm"});
+    io::CsvWriter w(measured_csv, {"k", "set", "error_mm"});
     std::string legend = "set:";
     for (std::size_t i = 0; i < sets.size(); ++i) legend += " " + std::to_string(i) + " " + sets[i];
     w.comment(legend);
@@ -873,4 +873,4 @@ std::string write_candidate_plan(const CandidateExperimentResult& r, const std::
   return write_plan_plot(p, dir + "/plan_real.csv", dir + "/plan_real.png");
 }
 
-}  // namespace pa10::tools
+}  // namespace pa10::experiments

@@ -1,4 +1,4 @@
-#include "pa10/calib/csv.hpp"
+#include "pa10/io/csv.hpp"
 
 #include "pa10/compensator/errors.hpp"
 
@@ -13,7 +13,7 @@
 #include <iostream>
 #include <set>
 
-namespace pa10::calib {
+namespace pa10::io {
 namespace {
 
 std::string trim(std::string_view s) {
@@ -235,4 +235,4 @@ void write_rows(const std::string& path, const CsvTable& t, const std::vector<st
   if (bad) throw FileError(path, 0, "", "write failed");
 }
 
-}  // namespace pa10::calib
+}  // namespace pa10::io

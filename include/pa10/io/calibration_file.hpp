@@ -3,8 +3,7 @@
 /// The calibration file (JSON, schema "pa10cal.calibration" version 1; docs/calibration-file.md)
 /// and its conversions: to the compensator's parameters, and to a C++ header for builds that
 /// compile the weights in.
-#include "pa10/calib/network.hpp"
-#include "pa10/calib/residual.hpp"
+#include "pa10/io/model_data.hpp"
 #include "pa10/compensator/compensator.hpp"
 #include "pa10/compensator/robot.hpp"
 
@@ -14,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace pa10::calib {
+namespace pa10::io {
 
 inline constexpr int kCalibrationSchemaVersion = 1;
 
@@ -103,11 +102,6 @@ struct Calibration {
   FitReport fit;                  ///< fit statistics ("fit" in the file)
 };
 
-/// Predicted 1-sigma position uncertainty per axis of a calibration at each q [m]: the residual
-/// model's posterior standard deviation when there is one, else the parameter covariance
-/// propagated through the parameter Jacobian (sqrt(trace(J C J^T) / 3)); 0 if neither is known.
-std::vector<double> predicted_sigma_m(const Calibration& c, const std::vector<Vector7d>& q);
-
 /// The calibration of `method` among `cals`; throws pa10::Error naming it when there is none.
 const Calibration& find_method(const std::vector<Calibration>& cals, const std::string& method);
 
@@ -124,4 +118,4 @@ CompensatorParams make_compensator_params(const Calibration& c, const Compensato
 /// A C++ header with the parameters and network as constexpr arrays (namespace pa10::compiled).
 std::string export_header(const Calibration& c);
 
-}  // namespace pa10::calib
+}  // namespace pa10::io

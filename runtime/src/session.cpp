@@ -1,6 +1,6 @@
 #include "pa10/runtime/session.hpp"
 
-#include "pa10/calib/csv.hpp"
+#include "pa10/io/csv.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -34,7 +34,7 @@ MeasurementLog::MeasurementLog(const std::string& path, bool resume) : path_(pat
   const bool exists = std::filesystem::exists(path);
   if (exists && !resume) throw Error(path + ": exists; use --resume to continue it or choose another --out");
   if (exists) {
-    const auto t = calib::read_csv(path);
+    const auto t = io::read_csv(path);
     const int c = t.column("point_id");
     for (std::size_t r = 0; r < t.size(); ++r) ids_.insert(static_cast<int>(t.number(r, c)));
   }
@@ -42,8 +42,8 @@ MeasurementLog::MeasurementLog(const std::string& path, bool resume) : path_(pat
   if (!f_) throw FileError(path, 0, "", "cannot open for writing");
   if (!exists) {
     std::fprintf(f_, "point_id");
-    for (const auto& c : calib::joint_columns()) std::fprintf(f_, ",%s", c.c_str());
-    for (const auto& c : calib::position_columns()) std::fprintf(f_, ",%s", c.c_str());
+    for (const auto& c : io::joint_columns()) std::fprintf(f_, ",%s", c.c_str());
+    for (const auto& c : io::position_columns()) std::fprintf(f_, ",%s", c.c_str());
     std::fprintf(f_, "\n");
     std::fflush(f_);
     ::fsync(::fileno(f_));

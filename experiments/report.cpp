@@ -1,4 +1,4 @@
-#include "report.hpp"
+#include "pa10/experiments/report.hpp"
 
 #include "pa10/calib/markup.hpp"
 #include "pa10/compensator/bench_stats.hpp"
@@ -10,7 +10,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace pa10::tools {
+namespace pa10::experiments {
 namespace {
 
 using calib::xml_escape;
@@ -60,7 +60,7 @@ std::vector<double> all_errors(const ExperimentResult& r, const std::string& lab
   return e;
 }
 
-const calib::Calibration* calibration_of(const ExperimentResult& r, const std::string& label) {
+const io::Calibration* calibration_of(const ExperimentResult& r, const std::string& label) {
   for (std::size_t i = 0; i < r.calibrations.size(); ++i) {
     const std::string l = i < r.labels.size() ? r.labels[i] : r.calibrations[i].method;
     if (l == label) return &r.calibrations[i];
@@ -143,7 +143,7 @@ std::string report_html(const ReportInput& in) {
   const Stats nom = stats(all_errors(r, "nominal"));
   const std::string shipped = in.shipped_label.empty() ? row_labels(r).back() : in.shipped_label;
   const Stats shp = stats(all_errors(r, shipped));
-  const calib::Calibration* sc = calibration_of(r, shipped);
+  const io::Calibration* sc = calibration_of(r, shipped);
   const std::string shipped_method = sc ? sc->method : shipped;
   h << "<div class='headline' id='headline'><table id='headline-table'>\n"
     << "<tr><th>positioning error at the " << shp.n << " verification poses</th><th>mean</th><th>p95</th><th>max</th></tr>\n"
@@ -161,7 +161,7 @@ std::string report_html(const ReportInput& in) {
   for (int t = 1; t <= trials; ++t) h << "<th>Trial " << t << " mean</th><th>Trial " << t << " max</th>";
   h << "<th>refused</th></tr>\n";
   for (const auto& label : row_labels(r)) {
-    const calib::Calibration* c = calibration_of(r, label);
+    const io::Calibration* c = calibration_of(r, label);
     std::string name = method_name(label);
     if (label == "auto" && c) name = "auto (ships " + method_name(c->method) + ")";
     h << "<tr><td>" << xml_escape(name) << "</td>";
@@ -289,4 +289,4 @@ std::string write_report(const ReportInput& in, const std::string& dir) {
   return path;
 }
 
-}  // namespace pa10::tools
+}  // namespace pa10::experiments

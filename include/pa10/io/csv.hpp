@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-namespace pa10::calib {
+namespace pa10::io {
 
 struct CsvTable {
   std::string origin;                          ///< file name for messages
@@ -79,4 +79,4 @@ void write_positions(const std::string& path, const std::vector<Vector3d>& p_m,
 void write_rows(const std::string& path, const CsvTable& t, const std::vector<std::size_t>& rows,
                 const std::string& comment = {});
 
-}  // namespace pa10::calib
+}  // namespace pa10::io

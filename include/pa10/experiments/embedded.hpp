@@ -23,7 +23,7 @@
 #include <string>
 #include <thread>
 
-namespace pa10::tools {
+namespace pa10::experiments {
 
 struct EmbeddedOptions {
   std::string twin_path;   ///< the emulators' digital twin
@@ -80,12 +80,4 @@ struct Connection {
 };
 Connection connect(const RobotDescription& robot, const runtime::RunOptions& run, const EmbeddedOptions& e, bool need_tracker);
 
-}  // namespace pa10::tools
-
-namespace CLI {
-class App;
-}
-namespace pa10::tools {
-/// --twin, --seed, --clock sim|wall on `cmd` (pa10cal's commands that move the arm).
-void add_embedded_options(CLI::App& cmd, EmbeddedOptions& e);
-}  // namespace pa10::tools
+}  // namespace pa10::experiments

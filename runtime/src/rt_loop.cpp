@@ -2,7 +2,7 @@
 
 #include "pa10/runtime/realtime.hpp"
 #include "pa10/runtime/trajectory.hpp"
-#include "pa10/calib/csv.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/drivers/pa10_driver.hpp"
 #include "pa10/drivers/tracker_client.hpp"
@@ -34,7 +34,7 @@ void prefault_stack() {
 
 
 void write_log(const std::string& path, const std::vector<CycleRecord>& ring, std::size_t n) {
-  calib::CsvWriter w(path, [] {
+  io::CsvWriter w(path, [] {
     std::vector<std::string> c{"t_s", "period_us", "compensator_us", "compensator_status", "driver_status", "program_t_s", "x_mm", "y_mm", "z_mm"};
     for (int j = 1; j <= 7; ++j) c.push_back("q" + std::to_string(j) + "_cmd_rad");
     for (int j = 1; j <= 7; ++j) c.push_back("q" + std::to_string(j) + "_fb_rad");

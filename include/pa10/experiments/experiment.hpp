@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace pa10::tools {
+namespace pa10::experiments {
 
 struct ExperimentOptions {
   std::string twin_path;
@@ -30,7 +30,7 @@ struct TrialErrors {
 
 struct ExperimentResult {
   std::vector<TrialErrors> trials;  ///< method-major: nominal, geometric, method1, nn; trials 1-3
-  std::vector<calib::Calibration> calibrations;
+  std::vector<io::Calibration> calibrations;
   /// The row label of each calibration (its method, or "auto" for the one --method auto chose);
   /// empty: the methods.
   std::vector<std::string> labels;
@@ -49,9 +49,9 @@ std::string method_name(const std::string& method);
 /// ("" if gnuplot is missing; the CSV is always written).
 std::string write_fig10(const ExperimentResult& r, const std::string& dir);
 
-}  // namespace pa10::tools
+}  // namespace pa10::experiments
 
-namespace pa10::tools {
+namespace pa10::experiments {
 
 struct SelectionExperimentOptions {
   std::string twin_path;
@@ -200,4 +200,4 @@ std::string write_plan_plot(const PlanPlot& p, const std::string& csv, const std
 /// plan_real.png in `dir` ("" without a plan or without gnuplot).
 std::string write_candidate_plan(const CandidateExperimentResult& r, const std::string& dir);
 
-}  // namespace pa10::tools
+}  // namespace pa10::experiments

@@ -1,13 +1,13 @@
-#include "embedded.hpp"
+#include "pa10/experiments/embedded.hpp"
 
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/runtime/realtime.hpp"
 
-namespace pa10::tools {
+namespace pa10::experiments {
 
 EmbeddedArm::EmbeddedArm(const RobotDescription& robot, const runtime::RunOptions& run, const EmbeddedOptions& e, bool need_tracker) {
   const auto cfg = vcan::load_twin_config(e.twin_path);
-  twin_ = std::make_unique<vcan::DigitalTwin>(calib::load_robot_yaml(cfg.robot_path), cfg);
+  twin_ = std::make_unique<vcan::DigitalTwin>(io::load_robot_yaml(cfg.robot_path), cfg);
   vcan::EmulatorConfig ec;
   ec.lower_rad = robot.lower_limits();
   ec.upper_rad = robot.upper_limits();
@@ -71,4 +71,4 @@ Connection connect(const RobotDescription& robot, const runtime::RunOptions& run
   return c;
 }
 
-}  // namespace pa10::tools
+}  // namespace pa10::experiments

@@ -1,6 +1,6 @@
-#include "pa10/calib/calibration_file.hpp"
+#include "pa10/io/calibration_file.hpp"
 
-#include "pa10/calib/robot_io.hpp"
+#include "pa10/io/robot_io.hpp"
 #include "pa10/compensator/errors.hpp"
 
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <iomanip>
 #include <sstream>
 
-namespace pa10::calib {
+namespace pa10::io {
 
 // The fit statistics in the file: every field by name, a missing one keeps its default.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FitSummary, iterations, termination, seconds, rms_before_mm, mean_before_mm,
@@ -193,27 +193,6 @@ json to_json(const Calibration& c) {
   return j;
 }
 
-std::vector<double> predicted_sigma_m(const Calibration& c, const std::vector<Vector7d>& qs) {
-  const KinematicModel model(c.parameters);
-  std::vector<double> out;
-  if (c.residual) {
-    const auto pred = std::make_unique<ResidualPredictor>(*c.residual, model);
-    for (const auto& q : qs) out.push_back((*pred)(q).sigma_m);
-    return out;
-  }
-  for (const auto& q : qs) {
-    if (c.parameter_covariance.rows() != kNumParams) {
-      out.push_back(0.0);
-      continue;
-    }
-    Vector3d p;
-    ParamJacobian J;
-    model.parameter_jacobian(q, p, J);
-    const double tr = (J * c.parameter_covariance * J.transpose()).trace();
-    out.push_back(std::sqrt(std::max(tr, 0.0) / 3.0));
-  }
-  return out;
-}
 
 const Calibration& find_method(const std::vector<Calibration>& cals, const std::string& method) {
   for (const auto& c : cals) {
@@ -433,4 +412,4 @@ std::string export_header(const Calibration& c) {
   return o.str();
 }
 
-}  // namespace pa10::calib
+}  // namespace pa10::io

@@ -1,6 +1,6 @@
-#include "soak.hpp"
+#include "pa10/experiments/soak.hpp"
 
-#include "pa10/calib/csv.hpp"
+#include "pa10/io/csv.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/drivers/can_bus.hpp"
 #include "pa10/drivers/tracker_client.hpp"
@@ -19,7 +19,7 @@
 #include <sstream>
 #include <thread>
 
-namespace pa10::tools {
+namespace pa10::experiments {
 
 namespace {
 struct Kind {
@@ -266,7 +266,7 @@ SoakResult run_soak(const RobotDescription& robot, const std::vector<runtime::Ca
   res.points_expected = res.passes * P;
   std::map<int, int> seen;
   if (std::filesystem::exists(out_csv)) {
-    const auto t = calib::read_csv(out_csv);
+    const auto t = io::read_csv(out_csv);
     const int c = t.column("point_id");
     for (std::size_t r = 0; r < t.size(); ++r) ++seen[static_cast<int>(t.number(r, c))];
     res.points_in_file = static_cast<int>(t.size());
@@ -300,4 +300,4 @@ std::string format_soak(const SoakResult& r) {
   return s.str();
 }
 
-}  // namespace pa10::tools
+}  // namespace pa10::experiments

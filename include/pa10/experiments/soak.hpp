@@ -12,12 +12,12 @@
 // event of the simulation (deterministic for a seed) and the whole bus can be written as a
 // candump log for the capture check.
 #include "pa10/runtime/campaign.hpp"
-#include "embedded.hpp"
+#include "pa10/experiments/embedded.hpp"
 
 #include <map>
 #include <string>
 
-namespace pa10::tools {
+namespace pa10::experiments {
 
 struct SoakOptions {
   runtime::CampaignOptions campaign;  ///< run: can, tracker, cycle_us, velocities
@@ -47,4 +47,4 @@ SoakResult run_soak(const RobotDescription& robot, const std::vector<runtime::Ca
                     const SoakOptions& o, const std::atomic<bool>& stop);
 std::string format_soak(const SoakResult& r);
 
-}  // namespace pa10::tools
+}  // namespace pa10::experiments
