@@ -1,4 +1,5 @@
 #include "pa10/experiments/experiment.hpp"
+#include "pa10/compensator/log.hpp"
 #include "pa10/compensator/bench_stats.hpp"
 
 #include "pa10/calib/identification.hpp"
@@ -61,7 +62,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   const vcan::DigitalTwin twin(robot, cfg);
   const auto T = calib::tracker_from_base(robot.nominal_parameters());
   auto say = [&](const std::string& s) {
-    if (!o.quiet) std::fprintf(stderr, "experiment: %s\n", s.c_str());
+    if (!o.quiet) log::info("experiment", s);
   };
   // Teaching set: the grid, joint angles by nominal IK, measured on the twin.
   const std::vector<io::Measurement> teach = vcan::measure_teaching_grid(twin, o.seed);
@@ -74,7 +75,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     co.method = method;
     co.network_input = o.network_input;
     co.seed = o.seed;
-    if (!o.quiet) co.progress = [&](const std::string& s) { say(s); };
+    co.verbose = !o.quiet;
     r.calibrations.push_back(calib::calibrate(robot, teach, co));
     r.labels.push_back(method);
   }
@@ -403,7 +404,7 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
     SelectionRow row2{k, "es", es.oi, 0, ""};
     row2.error_mean_m = verify(joints_of(es.codes), row2.note);
     r.rows.push_back(row2);
-    if (!o.quiet) std::fprintf(stderr, "select-experiment: k = %d done\n", k);
+    if (!o.quiet) log::info("select-experiment", "k = " + std::to_string(k) + " done");
   }
   return r;
 }
@@ -665,7 +666,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
     // The accuracy criterion (the prior and noise of the description's tolerances).
     if (acc) optimise(*acc, "acc-ga", "acc-exch", acc.get(), "acc-ga+x");
     if (accw) optimise(*accw, "accw-ga", "accw-exch", accw.get(), "accw-ga+x");
-    if (!o.quiet) std::fprintf(stderr, "select-experiment: k = %d done\n", k);
+    if (!o.quiet) log::info("select-experiment", "k = " + std::to_string(k) + " done");
   }
   if (acc) {
     // The plan's curve (greedy nested sets) well past the largest k, for the plot.

@@ -1,4 +1,5 @@
 #include "pa10/experiments/soak.hpp"
+#include "pa10/compensator/log.hpp"
 
 #include "pa10/io/csv.hpp"
 #include "pa10/compensator/errors.hpp"
@@ -244,7 +245,8 @@ SoakResult run_soak(const RobotDescription& robot, const std::vector<runtime::Ca
         if (consecutive_same >= 20) throw Error("soak: 20 runs in a row ended with: " + cause);
         if (!sim) std::this_thread::sleep_for(std::chrono::milliseconds(50));
         if (!o.quiet) {
-          std::fprintf(stderr, "\rsoak: pass %d, %d/%d faults injected, %d runs   ", pass + 1, inj.total(), o.faults, res.runs);
+          const std::string detail = "pass " + std::to_string(pass + 1) + ", " + std::to_string(res.runs) + " runs";
+          log::progress({"soak", static_cast<double>(inj.total()), static_cast<double>(o.faults), "faults injected", detail});
         }
       }
       res.passes = pass + 1;
@@ -257,7 +259,7 @@ SoakResult run_soak(const RobotDescription& robot, const std::vector<runtime::Ca
   if (injector.joinable()) injector.join();
   sim_injector.reset();
   capture.reset();
-  if (!o.quiet) std::fprintf(stderr, "\n");
+  if (!o.quiet) log::progress({"soak", static_cast<double>(inj.total()), static_cast<double>(o.faults), "faults injected", "", -1, true});
   if (!error.empty()) throw Error(error);
   res.injected_can = inj.can();
   res.injected_tracker = inj.tracker();

@@ -6,6 +6,7 @@
 #include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/ik.hpp"
+#include "pa10/compensator/log.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -147,5 +148,68 @@ TEST_CASE("campaign: a bus failure holds the arm, switches it off, keeps every r
     const auto rows = read_rows(file);  // never measured twice (REQUIREd inside)
     CHECK(rows.size() == pts.size());
   }
+  std::filesystem::remove_all(dir);
+}
+
+namespace {
+/// A program's own log handler: keeps what the libraries report.
+struct Captured final : log::Handler {
+  std::vector<std::pair<log::Level, std::string>> messages;
+  std::vector<log::Progress> progress_reports;
+  std::vector<std::string> progress_sources;
+  void message(log::Level l, std::string_view source, std::string_view text) override {
+    messages.emplace_back(l, std::string(source) + ": " + std::string(text));
+  }
+  void progress(const log::Progress& p) override {
+    progress_reports.push_back(p);
+    progress_sources.emplace_back(p.source);
+  }
+};
+}  // namespace
+
+TEST_CASE("log: a program routes the libraries' messages and the campaign's progress through its own handler", "[campaign][log]") {
+  auto owned = std::make_unique<Captured>();
+  Captured* cap = owned.get();
+  log::set_handler(std::move(owned));
+  struct Restore {
+    ~Restore() {
+      log::set_handler(nullptr);
+      log::set_level(log::Level::kInfo);
+    }
+  } restore;
+  // Levels: below the threshold nothing reaches the handler.
+  log::set_level(log::Level::kWarning);
+  log::info("test", "dropped");
+  log::warn("test", "kept");
+  REQUIRE(cap->messages.size() == 1);
+  CHECK(cap->messages[0].first == log::Level::kWarning);
+  CHECK(cap->messages[0].second == "test: kept");
+  log::progress({"test", 1, 2});
+  CHECK(cap->progress_reports.empty());  // progress is info-level
+  log::set_level(log::Level::kInfo);
+
+  // The campaign reports one progress per measured point, the last one finished.
+  const auto robot = io::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
+  const auto pts = points(robot, 3);
+  const std::string dir = "/tmp/pa10_campaign_log_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  runtime::CampaignOptions o;
+  o.run.max_velocity_rad_s = 2.0;
+  o.run.max_acceleration_rad_s2 = 10.0;
+  std::atomic<bool> never{false};
+  {
+    experiments::EmbeddedArm arm(robot, o.run, embedded(), true);
+    const auto r = runtime::run_campaign(pts, dir + "/m.csv", false, arm.link(), o, never);
+    REQUIRE(r.measured == 3);
+  }
+  std::vector<log::Progress> campaign;
+  for (std::size_t i = 0; i < cap->progress_reports.size(); ++i) {
+    if (cap->progress_sources[i] == "campaign") campaign.push_back(cap->progress_reports[i]);
+  }
+  REQUIRE(campaign.size() == 3);
+  CHECK(campaign.back().done == 3);
+  CHECK(campaign.back().total == 3);
+  CHECK(campaign.back().finished);
+  CHECK_FALSE(campaign.front().finished);
   std::filesystem::remove_all(dir);
 }

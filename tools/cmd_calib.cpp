@@ -111,7 +111,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
       co.network_loss = o->loss;
       co.residual.max_support = o->residual_support;
       co.cv_seed = o->cv_seed;
-      co.progress = [](const std::string& s) { std::fprintf(stderr, "calibrate: %s\n", s.c_str()); };
+      co.verbose = true;
       const auto c = calib::calibrate(robot, m, co);
       if (c.fit.cross_validation) {
         const auto& cv = *c.fit.cross_validation;

@@ -50,21 +50,6 @@ struct Opts {
   unsigned seed = 1;
 };
 
-/// A progress bar on a terminal, a line every 10 % otherwise.
-std::function<void(int, double)> ga_progress(int generations, const std::string& what) {
-  const bool tty = ::isatty(2);
-  const int every = std::max(1, generations / 50);
-  return [tty, every, generations, what](int gen, double best) {
-    if (gen % every && gen != generations) return;
-    const int w = 40, done = static_cast<int>(40.0 * gen / std::max(1, generations));
-    if (tty) {
-      std::fprintf(stderr, "\r[%s%s] %d/%d  %s %.4g%s", std::string(done, '#').c_str(), std::string(w - done, '.').c_str(), gen,
-                   generations, what.c_str(), best, gen == generations ? "\n" : "");
-    } else if (gen % (every * 5) == 0 || gen == generations) {
-      std::fprintf(stderr, "select-points: generation %d/%d, best %s %.4g\n", gen, generations, what.c_str(), best);
-    }
-  };
-}
 
 void write_history(const std::string& path, const calib::SelectionResult& res) {
   if (path.empty()) return;
@@ -87,12 +72,13 @@ calib::SelectionResult run_optimiser(calib::SelectionProblem& prob, const Opts& 
   gs.generations = o.generations;
   gs.population = o.population;
   gs.seed = o.seed;
+  gs.progress_label = what;
   const std::string m = optimiser_of(o);
   if (m == "exchange") return calib::select_points_exchange(prob, o.count, per_axis, gs.evaluations(), o.seed);
   if (m == "ga-exchange") {
-    return calib::select_points_ga_exchange(prob, gs, calib::polish_budget(o.count, candidates), ga_progress(o.generations, what));
+    return calib::select_points_ga_exchange(prob, gs, calib::polish_budget(o.count, candidates));
   }
-  return calib::select_points_ga(prob, gs, {}, ga_progress(o.generations, what));
+  return calib::select_points_ga(prob, gs, {});
 }
 
 /// How the tolerances model the unmodelled error: "correlation length L mm, nugget N", or

@@ -2,6 +2,7 @@
 
 #include "pa10/compensator/bench_stats.hpp"
 #include "pa10/compensator/errors.hpp"
+#include "pa10/compensator/log.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -66,8 +67,8 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
   }
   if (m.size() < 4 * static_cast<std::size_t>(o.cv_folds)) {
     // Too few poses to compare models honestly: the plain model, said so.
-    if (o.progress) {
-      o.progress("auto: " + std::to_string(m.size()) + " measurements are too few for " + std::to_string(o.cv_folds) +
+    if (o.verbose) {
+      log::info("calibrate", "auto: " + std::to_string(m.size()) + " measurements are too few for " + std::to_string(o.cv_folds) +
                  "-fold cross-validation of the richer methods; ships geometric");
     }
     CalibrateOptions g = o;
@@ -88,7 +89,7 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
     if (r.method == "geometric" && !r.error.empty()) throw Error("cross-validation: geometric: " + r.error);
   }
   decide_shipped(cv);
-  if (o.progress) o.progress("auto: ships " + cv.shipped + ": " + cv.reason);
+  if (o.verbose) log::info("calibrate", "auto: ships " + cv.shipped + ": " + cv.reason);
   CalibrateOptions final_o = o;
   final_o.method = cv.shipped;
   Calibration c = calibrate(robot, m, final_o);
@@ -125,7 +126,7 @@ void decide_shipped(CrossValidation& cv) {
 Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& m,
                       const CalibrateOptions& o) {
   auto say = [&](const std::string& s) {
-    if (o.progress) o.progress(s);
+    if (o.verbose) log::info("calibrate", s);
   };
   if (o.method == "auto") return calibrate_auto(robot, m, o);
   const auto& known = calibration_methods();
@@ -318,7 +319,7 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
       const auto t0 = std::chrono::steady_clock::now();
       CalibrateOptions fo = o;
       fo.method = methods[mi];
-      fo.progress = nullptr;
+      fo.verbose = false;
       try {
         const Calibration c = calibrate(robot, train, fo);
         const auto params = std::make_unique<CompensatorParams>(make_compensator_params(c));
@@ -327,12 +328,12 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
         }
       } catch (const Error& e) {  // a method that cannot be fitted on a fold is out of the comparison
         failed[mi] = "fold " + std::to_string(f + 1) + ": " + e.what();
-        if (o.progress) o.progress("cross-validation: " + methods[mi] + " left out: " + failed[mi]);
+        if (o.verbose) log::info("calibrate", "cross-validation: " + methods[mi] + " left out: " + failed[mi]);
       }
       secs[mi] += seconds_since(t0);
     }
-    if (o.progress) {
-      o.progress("cross-validation: fold " + std::to_string(f + 1) + " of " + std::to_string(k) + " done (" +
+    if (o.verbose) {
+      log::info("calibrate", "cross-validation: fold " + std::to_string(f + 1) + " of " + std::to_string(k) + " done (" +
                  std::to_string(static_cast<int>(std::accumulate(secs.begin(), secs.end(), 0.0))) + " s)");
     }
   }

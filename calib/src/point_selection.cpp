@@ -2,11 +2,13 @@
 
 #include "pa10/calib/identification.hpp"
 #include "pa10/compensator/errors.hpp"
+#include "pa10/compensator/log.hpp"
 
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -366,11 +368,12 @@ std::vector<std::uint32_t> random_codes(int k, int bits, std::mt19937_64& rng) {
 std::vector<std::uint32_t> random_codes(int k, std::mt19937_64& rng) { return random_codes(k, 24, rng); }
 
 SelectionResult select_points_ga(SelectionProblem& prob, const GaSettings& s,
-                                 const std::vector<int>& snaps, const std::function<void(int, double)>& progress) {
+                                 const std::vector<int>& snaps) {
   const auto t0 = std::chrono::steady_clock::now();
   std::mt19937_64 rng(s.seed);
   const int bits = prob.bits_per_point();
   const int k = s.points, L = bits * k;
+  const int progress_every = std::max(1, s.generations / 50);
   const double pm = s.mutation_probability < 0 ? 1.0 / L : s.mutation_probability;
   std::vector<std::vector<std::uint32_t>> pop(s.population);
   for (auto& c : pop) c = random_codes(k, bits, rng);
@@ -422,7 +425,12 @@ SelectionResult select_points_ga(SelectionProblem& prob, const GaSettings& s,
     pop.swap(next);
     for (int i = 0; i < s.population; ++i) fit[i] = prob.fitness(pop[i]);
     record(gen);
-    if (progress) progress(gen, r.history.back().best);
+    if (!s.progress_label.empty() && (gen % progress_every == 0 || gen == s.generations)) {
+      char detail[64];
+      std::snprintf(detail, sizeof detail, "best %s %.4g", s.progress_label.c_str(), r.history.back().best);
+      log::progress({"select-points", static_cast<double>(gen), static_cast<double>(s.generations), "generations", detail, -1,
+                     gen == s.generations});
+    }
   }
   const int b = best_index();
   r.codes = pop[b];
@@ -490,9 +498,8 @@ SelectionResult select_points_exchange(SelectionProblem& prob, int k, int per_ax
 
 std::size_t polish_budget(int k, std::size_t candidates) { return 20 * static_cast<std::size_t>(std::max(k, 1)) * candidates; }
 
-SelectionResult select_points_ga_exchange(SelectionProblem& prob, const GaSettings& s, std::size_t exchange_budget,
-                                          const std::function<void(int, double)>& progress) {
-  SelectionResult ga = select_points_ga(prob, s, {}, progress);
+SelectionResult select_points_ga_exchange(SelectionProblem& prob, const GaSettings& s, std::size_t exchange_budget) {
+  SelectionResult ga = select_points_ga(prob, s, {});
   SelectionResult x = improve_by_exchange(prob, ga.codes, 0, exchange_budget);
   const std::size_t offset = ga.history.empty() ? 0 : ga.history.back().evaluations;
   const int last_generation = ga.history.empty() ? 0 : ga.history.back().generation;

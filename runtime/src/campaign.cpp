@@ -1,4 +1,5 @@
 #include "pa10/runtime/campaign.hpp"
+#include "pa10/compensator/log.hpp"
 
 #include "pa10/compensator/errors.hpp"
 #include "pa10/runtime/realtime.hpp"
@@ -25,7 +26,7 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
   // Real-time policy (ignore mode): SCHED_FIFO and locked memory when the system allows them.
   const RealtimeScope realtime(o.priority);
   if (!realtime.realtime() && !o.run.quiet && !link.simulated) {
-    std::fprintf(stderr, "campaign: warning: %s; running anyway (real-time policy: ignore)\n", realtime.why_not().c_str());
+    log::warn("campaign", realtime.why_not() + "; running anyway (real-time policy: ignore)");
   }
   ArmSession session(link);
   session.bring_up();
@@ -53,7 +54,6 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
   auto tick = [&](const Vector7d& q) {
     if (session.step(q) == drivers::CycleStatus::kFaulted) faulted();
   };
-  const bool tty = ::isatty(2) && !o.run.quiet;
   int index = 0;
   for (const auto& pt : points) {
     ++index;
@@ -91,7 +91,7 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
     if (!session.hold_while_measuring(pt.q_rad, tracker, o.run.sim_measure_cycles)) faulted();
     const StopResult& r = tracker.result();
     if (!r.ok) {
-      if (!o.run.quiet) std::fprintf(stderr, "\ncampaign: point %d not measured: %s\n", pt.id, r.error.c_str());
+      if (!o.run.quiet) log::warn("campaign", "point " + std::to_string(pt.id) + " not measured: " + r.error);
       ++res.failed;
       continue;
     }
@@ -100,16 +100,10 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
     if (!o.run.quiet) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double eta = el / index * static_cast<double>(points.size() - static_cast<std::size_t>(index));
-      if (tty) {
-        const int w = 30, d = static_cast<int>(30.0 * index / static_cast<double>(points.size()));
-        std::fprintf(stderr, "\r[%s%s] %d/%zu  ETA %4.0f s", std::string(d, '#').c_str(), std::string(w - d, '.').c_str(), index,
-                     points.size(), eta);
-      } else if (index % 10 == 0 || index == static_cast<int>(points.size())) {
-        std::fprintf(stderr, "campaign: %d/%zu points, ETA %.0f s\n", index, points.size(), eta);
-      }
+      log::progress({"campaign", static_cast<double>(index), static_cast<double>(points.size()), "points", "", eta,
+                     index == static_cast<int>(points.size())});
     }
   }
-  if (tty) std::fprintf(stderr, "\n");
   if (o.streaming) *o.streaming = false;
   session.shutdown();
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,4 +1,5 @@
 #include "pa10/runtime/rt_loop.hpp"
+#include "pa10/compensator/log.hpp"
 
 #include "pa10/runtime/realtime.hpp"
 #include "pa10/runtime/trajectory.hpp"
@@ -93,7 +94,7 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
       throw Error("rt: real-time policy enforce: " + realtime.why_not() +
                   ". Run as root or grant rtprio and memlock (/etc/security/limits.conf), or use --rt-policy ignore.");
     }
-    if (!o.run.quiet) std::fprintf(stderr, "rt: warning: %s; running anyway (--rt-policy ignore)\n", realtime.why_not().c_str());
+    if (!o.run.quiet) log::warn("rt", realtime.why_not() + "; running anyway (--rt-policy ignore)");
   }
   // --- Everything the loop touches, allocated now.
   std::vector<CycleRecord> ring(std::max<std::size_t>(o.log_capacity, 16));

@@ -29,7 +29,7 @@ struct CalibrateOptions {
   int cv_folds = 5;                        ///< auto: k of the k-fold cross-validation
   unsigned cv_seed = 1;                    ///< auto: the fold assignment
   std::vector<std::string> cv_methods;     ///< auto: the candidates (empty: all)
-  std::function<void(const std::string&)> progress;  ///< optional progress lines
+  bool verbose = false;                    ///< progress lines through pa10::log (source "calibrate")
 };
 
 /// Registration + geometric LM (+ Method I, + Method II network, or + the residual model).

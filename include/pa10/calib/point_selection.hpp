@@ -219,6 +219,9 @@ struct GaSettings {
   double crossover_probability = 0.9;
   double mutation_probability = -1;  ///< per bit; < 0 means 1 / chromosome length
   unsigned seed = 1;
+  /// Non-empty: the GA reports its progress through pa10::log (source "select-points"), with
+  /// the best fitness under this name ("O1", "1/RMS").
+  std::string progress_label;
   /// O1 evaluations of a run (the initial population and one per child and generation): the
   /// budget the other optimisers get when they are compared with the GA.
   std::size_t evaluations() const {
@@ -244,8 +247,7 @@ struct SelectionResult {
 /// The paper's GA: population of chromosomes of k x bits_per_point() bits (24 in a box), tournament
 /// selection (2), single-point crossover, bit-flip mutation, elitism (the best survives), fitness = O1.
 SelectionResult select_points_ga(SelectionProblem& prob, const GaSettings& s,
-                                 const std::vector<int>& snapshot_generations = {},
-                                 const std::function<void(int, double)>& progress = {});
+                                 const std::vector<int>& snapshot_generations = {});
 
 /// DETMAX-style exchange: start from k random candidates (in a box: a regular grid of `per_axis`
 /// levels; otherwise the candidate list), then repeatedly replace one point by the candidate that
@@ -265,8 +267,7 @@ std::size_t polish_budget(int k, std::size_t candidates);
 /// The GA, then the exchange's local search from the GA's best set (among candidates: per_axis
 /// 0) with at most `exchange_budget` more evaluations. Never worse than the GA alone on the
 /// fitness; the history continues the GA's (generation = last generation + exchange round).
-SelectionResult select_points_ga_exchange(SelectionProblem& prob, const GaSettings& s, std::size_t exchange_budget,
-                                          const std::function<void(int, double)>& progress = {});
+SelectionResult select_points_ga_exchange(SelectionProblem& prob, const GaSettings& s, std::size_t exchange_budget);
 
 /// A (1+1) evolution strategy over the point coordinates: move one random point by a Gaussian
 /// step (sigma relative to the box, adapted by the 1/5th success rule), keep the move if O1 does
