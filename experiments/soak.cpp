@@ -170,15 +170,23 @@ SoakResult run_soak(const RobotDescription& robot, const std::vector<runtime::Ca
     if (!o.capture_path.empty()) capture = std::make_unique<SimCapture>(*arm->sim_hub(), o.capture_path);
     sim_injector = std::make_unique<SimInjector>(*arm, inj, streaming, arm->link().driver.cycle_period);
   } else {
-    // Its own socket on the bus; counts streamed cycles by the clock while the arm is enabled.
+    // Its own socket on the bus; counts the streamed cycles by the driver's SYNC frames while the
+    // arm is enabled (not by the clock: a guest kernel that is slow or stalls then streams fewer
+    // cycles than the wall clock says, and the gaps would shrink in the driver's own cycles).
     injector = std::thread([&] {
       auto bus = drivers::open_socketcan(o.campaign.run.can);
+      bus->set_filters({fw::kIdSync});
       const auto cycle = std::chrono::microseconds(o.campaign.run.cycle_us);
       while (!done && !inj.done()) {
         const int g = inj.next_gap();
         for (int k = 0; k < g && !done;) {
-          std::this_thread::sleep_for(cycle);
-          if (streaming) ++k;
+          std::optional<drivers::Received> r;
+          try {
+            r = bus->receive(4 * cycle);
+          } catch (const drivers::CanError&) {  // (a bus-off injected by the soak itself): wait a cycle
+            std::this_thread::sleep_for(cycle);
+          }
+          if (r && !r->error_frame && r->frame.id == fw::kIdSync && streaming) ++k;
         }
         if (done || !streaming) continue;
         const Kind* kd = nullptr;

@@ -104,19 +104,20 @@ target_compile_definitions(pa10_rt_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOUR
 # but only refuses to start.
 catch_discover_tests(pa10_rt_tests TEST_PREFIX "rt: " EXTRA_ARGS -w NoTests)
 
-# Integration over a real vcan0: natively if the kernel has CAN, else inside user-mode Linux.
+# Integration over a real vcan0: natively if the kernel has CAN, else inside user-mode Linux, else
+# (where UML cannot boot) inside QEMU with Debian's own kernel (vcan/scripts/run-with-vcan.sh).
 add_executable(pa10_capture_check capture_check.cpp)
 target_link_libraries(pa10_capture_check PRIVATE pa10::firmware_iface pa10::compensator pa10::vcan)
-# On by default (CI runs it): natively when the kernel has CAN, else inside user-mode Linux, where
-# the bus cycle is 20 ms (the soak 5 ms) and a scenario the machine measurably stalled is
-# repeated (docs/can-protocol.md, "Cycle time under user-mode Linux"). About 7 minutes.
-option(PA10_VCAN_TESTS "Register the vcan integration tests (boots user-mode Linux without kernel CAN)" ON)
+# On by default (CI runs it). In a guest kernel the bus cycle is 20 ms (the soak 5 ms) and a
+# scenario the machine measurably stalled is repeated (docs/can-protocol.md, "Cycle time in a
+# guest kernel").
+option(PA10_VCAN_TESTS "Register the vcan integration tests (boots a guest kernel without kernel CAN)" ON)
 if(PA10_VCAN_TESTS)
-add_test(NAME "vcan: driver, emulators, campaign and 1000-fault soak as processes over vcan0 (UML if needed)"
-  COMMAND ${PROJECT_SOURCE_DIR}/vcan/scripts/run-in-uml.sh
+set(PA10_VCAN_TEST "vcan: driver, emulators, campaign and fault soak as processes over vcan0 (in a guest kernel if needed)")
+add_test(NAME "${PA10_VCAN_TEST}"
+  COMMAND ${PROJECT_SOURCE_DIR}/vcan/scripts/run-with-vcan.sh
           "${PROJECT_SOURCE_DIR}/tests/vcan/run_vcan_tests.sh ${CMAKE_BINARY_DIR}")
-set_tests_properties("vcan: driver, emulators, campaign and 1000-fault soak as processes over vcan0 (UML if needed)" PROPERTIES
-  TIMEOUT 2400 RUN_SERIAL TRUE LABELS vcan SKIP_RETURN_CODE 77)
+set_tests_properties("${PA10_VCAN_TEST}" PROPERTIES TIMEOUT 2400 RUN_SERIAL TRUE LABELS vcan SKIP_RETURN_CODE 77)
 endif()
 
 # libFuzzer runs of every input the programs read (clang, address + undefined), bounded in time:

@@ -15,10 +15,10 @@ set -u
 B=$(cd "$1" && pwd)
 if [ -n "${PA10_VCAN_CYCLE_US:-}" ]; then
   CYCLE=$PA10_VCAN_CYCLE_US
-elif [ "${PA10_IN_UML:-0}" = 1 ]; then
+elif [ "${PA10_GUEST:-}" = uml ]; then
   CYCLE=20000
 else
-  CYCLE=2000
+  CYCLE=2000  # natively, and in the QEMU guest (its clock counts instructions: host load cannot stall it)
 fi
 T=$(mktemp -d "${PA10_GUEST_TMP:-/tmp}/pa10-vcan.XXXXXX")
 mkdir -p "$T/soak"
@@ -167,7 +167,7 @@ CASES
 echo "== 4. campaign over vcan0, controller and tracker emulators as processes, killed and resumed"
 . "$(dirname "$0")/campaign_resume.sh"
 scenario "campaign kill/resume" campaign_resume
-echo "== 5. soak: ${PA10_SOAK_FAULTS:-1000} injected faults during campaign passes"
+echo "== 5. soak: injected faults during campaign passes"
 . "$(dirname "$0")/soak.sh"
 soak "$T/soak" || true
 

@@ -1,30 +1,18 @@
 #!/usr/bin/env bash
-# Runs a shell command against a real vcan0: natively if this kernel has CAN (and we may create
-# vcan0), otherwise inside user-mode Linux (Debian's linux.uml with its CAN modules), with the
-# host filesystem as the guest's root. Exit status = the command's.
+# Runs a shell command against a real vcan0 inside user-mode Linux (Debian's linux.uml with its
+# CAN modules), with the host filesystem as the guest's root. Exit status = the command's; 77
+# when this host's UML cannot start a guest (run-with-vcan.sh then boots QEMU instead).
 #   vcan/scripts/run-in-uml.sh 'cd build && ctest -L vcan'
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 cmd="$*"
 if [ -z "$cmd" ]; then echo "usage: $0 COMMAND..." >&2; exit 2; fi
-native_can() {
-  ip link show vcan0 >/dev/null 2>&1 && return 0
-  modprobe vcan 2>/dev/null && ip link add dev vcan0 type vcan 2>/dev/null && ip link set up vcan0 2>/dev/null
-}
-if [ "${PA10_FORCE_UML:-0}" != 1 ] && native_can; then
-  echo "run-in-uml: kernel has CAN, running natively on vcan0"
-  bash -c "$cmd"
-  exit $?
-fi
 UML=${PA10_UML:-/usr/bin/linux.uml}
-if [ ! -x "$UML" ]; then echo "run-in-uml: $UML missing (apt-get install user-mode-linux)" >&2; exit 3; fi
+if [ ! -x "$UML" ]; then echo "run-in-uml: SKIPPED: $UML missing (apt-get install user-mode-linux)" >&2; exit 77; fi
 work=$(mktemp -d /tmp/pa10-uml.XXXXXX)
 cmdfile="$work/cmd.sh"
-{
-  echo "export HOME=/root PA10_IN_UML=1"
-  echo "cd '$PWD'"
-  echo "$cmd"
-} > "$cmdfile"
+. "$here/guest-cmd.sh"
+write_guest_cmd "$cmdfile" uml "$cmd"
 echo "run-in-uml: booting $UML (mem=${PA10_UML_MEM:-768M}) for: $cmd"
 # The guest's console goes to our stdout; stdin is closed so CI without a terminal works.
 # The host's RT throttling (95 % per second by default) would freeze the SCHED_FIFO guest for up to
@@ -39,9 +27,9 @@ prio=${PA10_UML_HOST_PRIO:-20}
 host_chrt=""
 if [ "$prio" != none ] && chrt -f "$prio" true 2>/dev/null; then host_chrt="chrt -f $prio"; fi
 timeout "${PA10_UML_TIMEOUT:-2400}" $host_chrt "$UML" mem=${PA10_UML_MEM:-768M} rootfstype=hostfs rw \
-  ${PA10_UML_EXTRA:-} init="$here/uml-init.sh" pa10cmd="$cmdfile" quiet loglevel=1 con=null con0=fd:0,fd:1 </dev/null 2>&1 | \
+  ${PA10_UML_EXTRA:-} init="$here/guest-init.sh" pa10cmd="$cmdfile" quiet loglevel=1 con=null con0=fd:0,fd:1 </dev/null 2>&1 | \
   sed -u 's/\r$//' | tee "$work/console.log" | \
-  grep -v -E '^(Core dump|\s+(soft|hard) -|Adding .* bytes to physical memory|Checking|Powering off|reboot: System halted|$)' || true
+  grep --line-buffered -v -E '^(Core dump|\s+(soft|hard) -|Adding .* bytes to physical memory|Checking|Powering off|reboot: System halted|$)' || true
 if [ ! -f "$cmdfile.rc" ]; then
   # Debian 12's UML (6.1) cannot restore a guest process's registers on a host whose XSAVE area
   # is larger than the one it was built for (AMX: Sapphire Rapids and later); the host answers

@@ -1,9 +1,13 @@
 #!/bin/sh
-# init of the user-mode Linux guest (run as PID 1 by linux.uml init=...): mounts, loads the CAN
-# modules, creates vcan0, runs the command in $PA10_UML_CMD_FILE, writes its exit status to
-# $PA10_UML_RC_FILE, powers off. The host's filesystem is the guest's root (hostfs).
+# init of the guest kernel that runs the vcan tests, as PID 1: under user-mode Linux (linux.uml
+# init=..., the host's filesystem as root through hostfs) or under QEMU (started by the
+# initramfs's /init after switch_root onto the host's filesystem over 9p, the modules already
+# loaded). Mounts, loads the CAN modules, creates vcan0, runs the command file named by pa10cmd=
+# on the kernel command line, writes its exit status beside it (.rc), powers off.
 PATH=/usr/sbin:/usr/bin:/sbin:/bin
 export PATH
+# (Under QEMU the initramfs mounted the guest's own /proc, /sys and /dev already: mounting /proc
+# and /sys once more is harmless. Under UML the hostfs root shows the host's /proc until then.)
 mount -t proc proc /proc
 mount -t sysfs sys /sys
 mount -t tmpfs tmp /dev/shm 2>/dev/null
@@ -16,9 +20,11 @@ RCFILE="$CMDFILE.rc"
 KV=$(uname -r)
 M=/usr/lib/uml/modules/$KV/kernel
 rc=0
-for mod in drivers/net/can/dev/can-dev.ko net/can/can.ko net/can/can-raw.ko drivers/net/can/vcan.ko; do
-  insmod "$M/$mod" || { echo "uml-init: insmod $mod failed"; rc=90; }
-done
+if [ ! -d /sys/module/vcan ]; then  # (QEMU: the initramfs loaded them)
+  for mod in drivers/net/can/dev/can-dev.ko net/can/can.ko net/can/can-raw.ko drivers/net/can/vcan.ko; do
+    insmod "$M/$mod" || { echo "guest-init: insmod $mod failed"; rc=90; }
+  done
+fi
 [ $rc -eq 0 ] || dmesg | tail -5
 ip link set lo up
 # No RT throttling: the emulated controller and the driver run SCHED_FIFO (a real controller has
@@ -35,3 +41,5 @@ fi
 echo "$rc" > "$RCFILE"
 sync
 poweroff -f
+# (QEMU without ACPI power-off: -no-reboot makes the reboot an exit.)
+reboot -f
