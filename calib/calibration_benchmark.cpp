@@ -7,7 +7,7 @@
 #include "pa10/calib/point_selection.hpp"
 #include "pa10/calib/io_types.hpp"
 #include "pa10/calib/workspace.hpp"
-#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/compensator/stats.hpp"
 #include "pa10/compensator/ik.hpp"
 #include "pa10/vcan/twin.hpp"
 
@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
       f();
       t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
     }
-    const auto s = timing_stats(t);
+    const auto s = summarize(t);
     std::printf("%-40s %10.2f %10.2f %6d\n", name, s.median, s.max, n);
   };
   std::printf("pa10cal calibration benchmark (default twin, 100 grid points, milliseconds)\n");
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   calib::FitResult geo;
   time("geometric (registration + LM, 37)", reps, [&] { geo = calib::calibrate_geometric(robot, m); });
   std::printf("  -> %d iterations, rank %d, mean residual %.4f mm\n", geo.iterations, geo.identifiability.effective_rank,
-              geo.after.mean_m * 1e3);
+              geo.after.mean * 1e3);
   time("method I (LM, 68, from geometric)", reps, [&] { (void)calib::calibrate_method1(geo, m); });
   calib::CalibrateOptions o;
   o.method = "nn";
@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   auto right = calib::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/motoman-right.yaml");
   const KinematicModel rm(right.nominal_parameters());
   const auto cand = calib::workspace_postures(right, 400, 3);
-  calib::GaSettings gs;
+  calib::GaOptions gs;
   gs.points = 12;
   const int sel_reps = std::max(1, reps / 4);
   auto select = [&](const char* name, calib::SelectionProblem& p) {

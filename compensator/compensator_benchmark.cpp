@@ -6,7 +6,7 @@
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
-#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/compensator/stats.hpp"
 #include "pa10/compensator/compensator.hpp"
 #include "pa10/vcan/twin.hpp"
 
@@ -25,7 +25,7 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 struct Row {
-  TimingStats t;
+  Summary t;
   double allocs_per_call = 0;
   double iterations = 0;
 };
@@ -45,7 +45,7 @@ Row measure(int reps, F&& f) {
   }
   Row r;
   r.allocs_per_call = static_cast<double>(test::stop_counting()) / reps;
-  r.t = timing_stats(t);
+  r.t = summarize(t);
   r.iterations = iters / reps;
   return r;
 }

@@ -4,7 +4,7 @@
 #include "alloc_hook.hpp"
 #include "pa10/io/robot_io.hpp"
 #include "pa10/calib/workspace.hpp"
-#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/compensator/stats.hpp"
 #include "pa10/compensator/ik.hpp"
 
 #include <chrono>
@@ -28,7 +28,7 @@ void run(const char* name, int reps, F&& f) {
     t.push_back(std::chrono::duration<double, std::micro>(b - a).count());
   }
   const std::size_t allocs = test::stop_counting();
-  const auto s = timing_stats(t);
+  const auto s = summarize(t);
   std::printf("%-34s %9.3f %9.3f %9.3f %12zu\n", name, s.median, s.p99, s.max, allocs);
 }
 }  // namespace

@@ -8,7 +8,7 @@ namespace pa10::experiments {
 EmbeddedArm::EmbeddedArm(const RobotDescription& robot, const runtime::RunOptions& run, const EmbeddedOptions& e, bool need_tracker) {
   const auto cfg = vcan::load_twin_config(e.twin_path);
   twin_ = std::make_unique<vcan::DigitalTwin>(io::load_robot_yaml(cfg.robot_path), cfg);
-  vcan::EmulatorConfig ec;
+  vcan::EmulatorOptions ec;
   ec.lower_rad = robot.lower_limits();
   ec.upper_rad = robot.upper_limits();
   ec.initial_rad = robot.reference_posture_rad;
@@ -40,7 +40,7 @@ EmbeddedArm::EmbeddedArm(const RobotDescription& robot, const runtime::RunOption
   link_.bus = drv_bus_.get();
   link_.tracker = run.tracker;
   if (need_tracker && run.tracker.empty()) {
-    vcan::TrackerEmulatorConfig tc;
+    vcan::TrackerEmulatorOptions tc;
     scatter_ = std::make_unique<vcan::VisitScatter>(*twin_, vcan::scatter_seed(e.seed));
     tc.position_m = [this] {
       const Vector7d q = controller().snapshot().q_rad;

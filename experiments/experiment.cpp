@@ -1,6 +1,6 @@
 #include "pa10/experiments/experiment.hpp"
 #include "pa10/compensator/log.hpp"
-#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/compensator/stats.hpp"
 
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/point_selection.hpp"
@@ -109,8 +109,8 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
         te.errors_m.push_back((twin.measure(cmds[i].q_rad, trng) - targets[i]).norm());
       }
       const auto st = calib::error_stats(te.errors_m);
-      te.mean_m = st.mean_m;
-      te.max_m = st.max_m;
+      te.mean_m = st.mean;
+      te.max_m = st.max;
       r.trials.push_back(te);
     }
   }
@@ -238,7 +238,7 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
         if (cmds[i].status == CorrectionStatus::kOk) e.push_back((twin.measure(cmds[i].q_rad, rng) - targets[i]).norm());
       }
       if (e.size() < targets.size()) note = std::to_string(targets.size() - e.size()) + " targets refused";
-      return calib::error_stats(e).mean_m;
+      return calib::error_stats(e).mean;
     } catch (const Error& ex) {
       note = ex.what();
       return -1;
@@ -301,7 +301,7 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
     std::string note;
     // The GA settings of run t, 8 points; `offset` keeps the criteria's seed streams apart.
     auto ga8 = [&](unsigned offset, int t) {
-      calib::GaSettings gs;
+      calib::GaOptions gs;
       gs.points = 8;
       gs.generations = o.generations;
       gs.seed = o.seed * 1000u + offset + static_cast<unsigned>(t);
@@ -373,7 +373,7 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
       row.error_mean_m = verify(joints_of(codes), row.note);
       r.rows.push_back(row);
     }
-    calib::GaSettings gs;
+    calib::GaOptions gs;
     gs.points = k;
     gs.generations = o.generations;
     gs.seed = o.seed + static_cast<unsigned>(k);
@@ -568,7 +568,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
     for (auto i : prob.distinct(codes)) m.push_back(cand[i]);
     try {
       const auto fit = calib::calibrate_geometric(robot, m);
-      return calib::model_errors(KinematicModel(fit.parameters), test).mean_m;
+      return calib::model_errors(KinematicModel(fit.parameters), test).mean;
     } catch (const NumericalError&) {
       return -1;
     }
@@ -580,7 +580,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
     row.k = static_cast<int>(cand.size());
     row.set = "all";
     row.oi = prob.fitness(prob.exchange_candidates(0));
-    row.error_mean_m = calib::model_errors(fit, test).mean_m;
+    row.error_mean_m = calib::model_errors(fit, test).mean;
     r.rows.push_back(row);
     r.residuals = calib::residual_structure(fit, all);
   }
@@ -625,7 +625,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
       std::vector<double> eg, ex, egx;
       double pg = 0, px = 0, pgx = 0;
       for (int t = 0; t < o.optimiser_runs; ++t) {
-        calib::GaSettings gs;
+        calib::GaOptions gs;
         gs.points = k;
         gs.generations = o.generations;
         gs.seed = o.seed + static_cast<unsigned>(1000 * t + k);

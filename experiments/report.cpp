@@ -1,7 +1,7 @@
 #include "pa10/experiments/report.hpp"
 
 #include "pa10/calib/markup.hpp"
-#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/compensator/stats.hpp"
 #include "pa10/compensator/errors.hpp"
 
 #include <algorithm>
@@ -33,23 +33,6 @@ std::string method_name(const std::string& m) {
 }
 
 namespace {
-
-struct Stats {
-  double mean = 0, p95 = 0, max = 0;
-  std::size_t n = 0;
-};
-Stats stats(std::vector<double> e) {
-  Stats s;
-  if (e.empty()) return s;
-  std::sort(e.begin(), e.end());
-  double sum = 0;
-  for (double x : e) sum += x;
-  s.n = e.size();
-  s.mean = sum / static_cast<double>(e.size());
-  s.p95 = percentile_sorted(e, 0.95);
-  s.max = e.back();
-  return s;
-}
 
 /// Every verification error of a row label over the trials.
 std::vector<double> all_errors(const ExperimentResult& r, const std::string& label) {
@@ -140,9 +123,9 @@ std::string report_html(const ReportInput& in) {
        "img{max-width:100%}.small{font-size:0.85em;color:#555}</style></head>\n<body>\n";
   h << "<h1>" << xml_escape(in.title) << "</h1>\n<p>" << xml_escape(in.setup) << "</p>\n";
   // Headline: nominal -> shipped, over every verification pose of the trials.
-  const Stats nom = stats(all_errors(r, "nominal"));
+  const Summary nom = summarize(all_errors(r, "nominal"));
   const std::string shipped = in.shipped_label.empty() ? row_labels(r).back() : in.shipped_label;
-  const Stats shp = stats(all_errors(r, shipped));
+  const Summary shp = summarize(all_errors(r, shipped));
   const io::Calibration* sc = calibration_of(r, shipped);
   const std::string shipped_method = sc ? sc->method : shipped;
   h << "<div class='headline' id='headline'><table id='headline-table'>\n"

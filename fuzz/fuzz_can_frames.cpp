@@ -61,7 +61,7 @@ class FuzzBus final : public drivers::CanBus {
       return;
     }
     for (auto c : fw::decode_positions(f).counts) {
-      if (std::abs(fw::to_rad(c)) > 3.0 + 1e-3) std::abort();  // outside DriverConfig's limits
+      if (std::abs(fw::to_rad(c)) > 3.0 + 1e-3) std::abort();  // outside DriverOptions's limits
     }
   }
   const std::uint8_t* d_;
@@ -74,7 +74,7 @@ class FuzzBus final : public drivers::CanBus {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   FakeClock clock;
   FuzzBus bus(data, size, clock);
-  drivers::DriverConfig cfg;  // limits +-3 rad
+  drivers::DriverOptions cfg;  // limits +-3 rad
   drivers::Pa10Driver drv(bus, cfg, clock);
   drv.command(fw::cw::kEnableOperation);
   Vector7d q = Vector7d::Zero();

@@ -4,7 +4,7 @@
 //   pa10_capture_check soak FILE                        injected fault -> quick stop, in cycles
 // CYCLE_US is the bus cycle the run used (2000 unless the run was slowed down for UML).
 // Prints the measured numbers; exits 1 when a check fails.
-#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/compensator/stats.hpp"
 #include "pa10/firmware_iface/protocol.hpp"
 #include "pa10/vcan/controller_emulator.hpp"
 #include "candump.hpp"
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
         if (fw::expected_dlc(id) == 0) check(false, "unknown frame id " + std::to_string(id));
       }
     }
-    const auto st = timing_stats(periods);
+    const auto st = summarize(periods);
     std::printf("  SYNC period: median %.1f us, p99 %.1f us, max %.1f us\n", st.median, st.p99, st.max);
     check(st.median > 0.95e6 * cycle_s && st.median < 1.05e6 * cycle_s, "median cycle " + std::to_string(cycle_s * 1e3) + " ms");
     check(max_gap <= 3 * cycle_s, "no gap > 3 cycles (max " + std::to_string(max_gap * 1e3) + " ms = " +

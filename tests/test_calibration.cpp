@@ -54,13 +54,13 @@ TEST_CASE("geometric calibration recovers a noise-free geometric twin exactly", 
   const vcan::DigitalTwin twin(io::load_robot_yaml(cfg.robot_path), cfg);
   const auto m = grid_measurements(twin, 1);
   // Noise-free data identify even the weak directions: fix only the structural zeros.
-  calib::LmSettings lm;
+  calib::LmOptions lm;
   lm.relative_threshold = 1e-9;
   lm.max_iterations = 3000;
   const auto fit = calib::calibrate_geometric(twin.nominal(), m, lm);
-  INFO("after " << fit.after.max_m * 1e3 << " mm, " << fit.termination);
-  CHECK(fit.before.mean_m > 1e-3);
-  CHECK(fit.after.max_m < 1e-6);
+  INFO("after " << fit.after.max * 1e3 << " mm, " << fit.termination);
+  CHECK(fit.before.mean > 1e-3);
+  CHECK(fit.after.max < 1e-6);
   CHECK(fit.converged);
 }
 
@@ -111,11 +111,11 @@ TEST_CASE("real data: Motoman left arm geometric calibration on a 2/3 - 1/3 spli
   const auto before = calib::model_errors(KinematicModel(registered), test);
   const auto fit = calib::calibrate_geometric(robot, train);
   const auto after = calib::model_errors(KinematicModel(fit.parameters), test);
-  INFO("test mean error: registered nominal " << before.mean_m * 1e3 << " mm, calibrated " << after.mean_m * 1e3
+  INFO("test mean error: registered nominal " << before.mean * 1e3 << " mm, calibrated " << after.mean * 1e3
                                               << " mm; rank " << fit.identifiability.effective_rank);
-  CHECK(before.mean_m > 0.25e-3);
-  CHECK(before.mean_m < 0.6e-3);
-  CHECK(after.mean_m <= 0.09e-3);
+  CHECK(before.mean > 0.25e-3);
+  CHECK(before.mean < 0.6e-3);
+  CHECK(after.mean <= 0.09e-3);
   // The turntable never moves in this set: its offset cannot be identified.
   CHECK(std::count(fit.identifiability.unidentifiable.begin(), fit.identifiability.unidentifiable.end(),
                    parameter_index("j1_theta")) + std::count(fit.identifiability.unidentifiable.begin(),

@@ -111,11 +111,11 @@ constexpr double kCycleS = 0.002;
 struct SimRig {
   vcan::SimClock clock;
   vcan::SimCanHub hub{clock};
-  vcan::SimulatedController ctrl{hub, vcan::EmulatorConfig{}};
+  vcan::SimulatedController ctrl{hub, vcan::EmulatorOptions{}};
   vcan::ControllerEmulator& emu = ctrl.emulator();
   std::unique_ptr<drivers::CanBus> raw = hub.endpoint("driver");
   vcan::FaultyBus bus{*raw};
-  drivers::Pa10Driver drv{bus, drivers::DriverConfig{}, clock};
+  drivers::Pa10Driver drv{bus, drivers::DriverOptions{}, clock};
   drivers::Pacer pacer{clock, kCycle};
   /// A frame on the bus from a third node (a scripted misbehaving controller, a tester).
   std::unique_ptr<drivers::CanBus> other = hub.endpoint("other");
@@ -143,8 +143,8 @@ struct SimRig {
 
 TEST_CASE("a longer cycle scales the per-cycle step bounds of driver and emulator alike", "[can][protocol]") {
   using std::chrono::microseconds;
-  drivers::DriverConfig d;
-  vcan::EmulatorConfig e;
+  drivers::DriverOptions d;
+  vcan::EmulatorOptions e;
   const double d2 = d.max_step_rad, e2 = e.max_step_rad;
   d.set_cycle(microseconds(20000));
   e.set_cycle(microseconds(20000));
@@ -191,8 +191,8 @@ TEST_CASE("the cycle waits for the answer at most feedback_timeout after its SYN
   const nanoseconds sent = r.clock.now();
   r.drv.cycle(r.drv.last_target());  // no answer: waits until the window closes, no longer
   const nanoseconds waited = r.clock.now() - sent;
-  CHECK(waited <= std::chrono::duration_cast<nanoseconds>(drivers::DriverConfig{}.feedback_timeout));
-  CHECK(waited >= std::chrono::duration_cast<nanoseconds>(drivers::DriverConfig{}.feedback_timeout) - kCycle);
+  CHECK(waited <= std::chrono::duration_cast<nanoseconds>(drivers::DriverOptions{}.feedback_timeout));
+  CHECK(waited >= std::chrono::duration_cast<nanoseconds>(drivers::DriverOptions{}.feedback_timeout) - kCycle);
   CHECK(r.clock.now() - t0 < 2 * kCycle);
 }
 
@@ -388,11 +388,11 @@ TEST_CASE("bring-up refuses an arm outside its joint limits (no frame carries a 
   // position_margin_rad beyond the limits.
   vcan::SimClock clock;
   vcan::SimCanHub hub{clock};
-  vcan::EmulatorConfig ec;
+  vcan::EmulatorOptions ec;
   ec.initial_rad[1] = 3.03;  // the driver's limits are +-3 rad
   vcan::SimulatedController ctrl{hub, ec};
   auto raw = hub.endpoint("driver");
-  drivers::Pa10Driver drv(*raw, drivers::DriverConfig{}, clock);
+  drivers::Pa10Driver drv(*raw, drivers::DriverOptions{}, clock);
   CHECK_THROWS_WITH(drv.bring_up(), Catch::Contains("outside its joint limits") && Catch::Contains("joint 2"));
   CHECK(drv.fault() == drivers::DriverFault::kOutOfRange);
   drv.hold_and_shutdown();

@@ -103,7 +103,7 @@ TEST_CASE("iso9283: evaluate refuses too few visits, a pose visited twice in a c
 
 TEST_CASE("iso9283: the plan visits P1 P5 P4 P3 P2 every cycle, survives its CSV, and measured_visits names bad input") {
   const auto robot = io::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
-  iso::PlanSetup s;
+  iso::PlanOptions s;
   s.robot = robot;
   s.registration = robot.nominal_parameters();
   s.cube = {Vector3d(0.5, 0.1, 0.6), 0.3};

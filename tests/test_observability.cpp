@@ -77,7 +77,7 @@ TEST_CASE("GA: deterministic per seed, far above random sets, exchange as good o
   Setup s;
   const calib::Box box{Vector3d(0.3, -0.1, 0.45), Vector3d(0.7, 0.3, 0.75)};
   calib::PointSelectionProblem prob(s.m, s.lim, s.r.reference_posture_rad, s.T, box, {});
-  calib::GaSettings g;
+  calib::GaOptions g;
   g.seed = 4;
   const auto a = calib::select_points_ga(prob, g);
   const auto b = calib::select_points_ga(prob, g);
@@ -117,7 +117,7 @@ TEST_CASE("GA: a box out of reach is refused, partly unreachable points are pena
   CHECK(prob.repaired(out) != out);
   CHECK((s.m.position(q) - s.T * prob.decode(prob.repaired(out))).norm() < 1e-9);
   CHECK((s.T * prob.decode(out) - s.m.position(q)).norm() > 0.05);
-  calib::GaSettings g;
+  calib::GaOptions g;
   g.generations = 300;
   const auto r = calib::select_points_ga(prob, g);
   for (auto c : r.codes) CHECK(prob.joints(c, q));
@@ -169,7 +169,7 @@ TEST_CASE("candidate selection: codes cover every candidate, repeats count once,
   CHECK(prob4.fitness(std::vector<std::uint32_t>(codes.begin(), codes.begin() + 7)) == 0.0);  // 21 equations, 23 parameters
   codes.push_back(codes[4]);
   // GA and exchange over the candidates: deterministic, far above random subsets.
-  calib::GaSettings g;
+  calib::GaOptions g;
   g.seed = 5;
   const auto a = calib::select_points_ga(prob, g);
   CHECK(calib::select_points_ga(prob, g).codes == a.codes);
@@ -211,7 +211,7 @@ TEST_CASE("accuracy criterion: equals the posterior variance computed directly, 
   const auto cand = calib::workspace_postures(robot, 40, 7);
   auto p = calib::accuracy_problem(robot, model, cand);
   // Direct: C = (B^T B / u^2 + diag(1/t^2))^-1 over the fit's parameters, V = mean_w trace(J_w C J_w^T).
-  const calib::LmSettings s = calib::geometric_settings(robot, {});
+  const calib::LmOptions s = calib::geometric_settings(robot, {});
   const auto params = calib::analyse_identifiability(model, s.design_postures, geometric_mask(), s.relative_threshold).identifiable;
   const auto n = static_cast<Eigen::Index>(params.size());
   const auto B = [&](const std::vector<Vector7d>& q) {
@@ -267,15 +267,15 @@ TEST_CASE("regularised geometric fit: defined for fewer equations than parameter
   // 5 poses: 15 equations for the workspace's parameters. Unregularised this is refused; with
   // the prior it is an estimate that is no worse than the registered nominal model elsewhere.
   const std::vector<io::Measurement> few(m.begin(), m.begin() + 5), rest(m.begin() + 5, m.end());
-  calib::LmSettings plain;
+  calib::LmOptions plain;
   plain.use_tolerances = false;
   // Unregularised, the few poses are interpolated (the noise fitted exactly); with the prior not.
   const auto interp = calib::calibrate_geometric(robot, few, plain);
-  CHECK(interp.after.rms_m < 1e-3 * robot.tolerances.unmodelled_m);
+  CHECK(interp.after.rms < 1e-3 * robot.tolerances.unmodelled_m);
   const auto fit = calib::calibrate_geometric(robot, few);
-  CHECK(fit.after.rms_m > 0.1 * robot.tolerances.unmodelled_m);
+  CHECK(fit.after.rms > 0.1 * robot.tolerances.unmodelled_m);
   CHECK(fit.identified.count() > 15);
-  CHECK(std::isfinite(calib::model_errors(KinematicModel(fit.parameters), rest).mean_m));
+  CHECK(std::isfinite(calib::model_errors(KinematicModel(fit.parameters), rest).mean));
   // The posterior sigma: positive, and never above the prior (data can only tighten it).
   const ParamVector prior = calib::geometric_settings(robot, {}).prior_std;
   const auto sd = calib::posterior_parameter_std(KinematicModel(fit.parameters), few, fit.identified, prior, robot.tolerances.unmodelled_m);
@@ -288,8 +288,8 @@ TEST_CASE("regularised geometric fit: defined for fewer equations than parameter
   // Many poses: the fit explains the data as well with the prior as without (the held-out
   // comparison is in tests/test_accuracy.cpp).
   const auto a = calib::calibrate_geometric(robot, m), b = calib::calibrate_geometric(robot, m, plain);
-  INFO("mean residual over the 391 poses: " << a.after.mean_m * 1e3 << " mm with the prior, " << b.after.mean_m * 1e3 << " without");
-  CHECK(std::abs(a.after.mean_m - b.after.mean_m) < 0.01 * b.after.mean_m);
+  INFO("mean residual over the 391 poses: " << a.after.mean * 1e3 << " mm with the prior, " << b.after.mean * 1e3 << " without");
+  CHECK(std::abs(a.after.mean - b.after.mean) < 0.01 * b.after.mean);
 }
 
 TEST_CASE("unmodelled field: the correlogram fit recovers the length and nugget of a known field, none in white noise", "[oi]") {
@@ -360,7 +360,7 @@ TEST_CASE("accuracy criterion with a correlated field: equals a Monte Carlo of t
   const auto cand = calib::workspace_postures(robot, 30, 5);
   auto p = calib::accuracy_problem(robot, model, cand);
   REQUIRE(p.correlated());
-  const calib::LmSettings s = calib::geometric_settings(robot, {});
+  const calib::LmOptions s = calib::geometric_settings(robot, {});
   const auto params = calib::analyse_identifiability(model, s.design_postures, geometric_mask(), s.relative_threshold).identifiable;
   const auto n = static_cast<Eigen::Index>(params.size());
   const Eigen::MatrixXd full = calib::stacked_parameter_jacobian(model, cand);

@@ -100,7 +100,7 @@ namespace {
 struct Bench {
   std::atomic<int> idx{0};
   static Vector3d truth(int i) { return Vector3d(1.5 + 1e-4 * (i % 1000), 0.2, -0.3); }
-  vcan::TrackerEmulator emu{vcan::TrackerEmulatorConfig{[this] { return truth(idx.load()); },
+  vcan::TrackerEmulator emu{vcan::TrackerEmulatorOptions{[this] { return truth(idx.load()); },
                                                         [](const Vector3d& p, std::mt19937_64& rng) {
                                                           std::normal_distribution<double> n(0, 5e-6 * p.norm());
                                                           return Vector3d(p.x() + n(rng), p.y() + n(rng), p.z() + n(rng));
@@ -139,7 +139,7 @@ TEST_CASE("client and emulator over loopback TCP: each injected fault", "[tracke
   Bench b;
   const int port = b.emu.start_tcp(0);
   REQUIRE(port > 0);
-  drivers::TrackerClientConfig cfg;
+  drivers::TrackerClientOptions cfg;
   cfg.address = "tcp://127.0.0.1:" + std::to_string(port);
   cfg.request_timeout = std::chrono::milliseconds(150);
   drivers::TrackerClient c(cfg);
@@ -153,7 +153,7 @@ TEST_CASE("client and emulator over loopback TCP: each injected fault", "[tracke
 TEST_CASE("client and emulator over a real pty (serial protocol): each injected fault", "[tracker][serial]") {
   Bench b;
   const std::string pty = b.emu.start_serial();
-  drivers::TrackerClientConfig cfg;
+  drivers::TrackerClientOptions cfg;
   cfg.address = "serial:" + pty;
   cfg.request_timeout = std::chrono::milliseconds(150);
   drivers::TrackerClient c(cfg);
@@ -163,7 +163,7 @@ TEST_CASE("client and emulator over a real pty (serial protocol): each injected 
 TEST_CASE("10 000 measurements with random faults: each correct or reported failed, none wrong", "[tracker][soak]") {
   Bench b;
   const int port = b.emu.start_tcp(0);
-  drivers::TrackerClientConfig cfg;
+  drivers::TrackerClientOptions cfg;
   cfg.address = "tcp://127.0.0.1:" + std::to_string(port);
   cfg.request_timeout = std::chrono::milliseconds(40);
   cfg.backoff_initial = std::chrono::milliseconds(1);

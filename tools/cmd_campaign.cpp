@@ -248,6 +248,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
           ro.policy = RtPolicy::kIgnore;
           EmbeddedOptions eo = o->e;
           eo.seed = o->e.seed * 100u + static_cast<unsigned>(trial);
+          eo.sim_pace = 0;  // nobody watches a trial, only its numbers: simulated time as fast as it computes
           const std::string stem = o->report + "/trial" + std::to_string(trial) + "_" + cal.method;
           ro.measurements_csv = stem + ".csv";
           ro.log_csv = stem + "_cycles.csv";
@@ -268,8 +269,8 @@ void add_campaign_commands(CLI::App& app, Action& run) {
           }
           te.refused += static_cast<int>(r.refused);
           const auto st = calib::error_stats(te.errors_m);
-          te.mean_m = st.mean_m;
-          te.max_m = st.max_m;
+          te.mean_m = st.mean;
+          te.max_m = st.max;
           rt_stats.push_back({trial, cal.method, r});
           er.trials.push_back(te);
         }
@@ -299,7 +300,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
         const auto& shipped = io::find_method(cals, cv.shipped);
         std::printf("demo: ISO 9283, %d cycles of P1-P5 before and after the %s compensation\n", o->iso_cycles, cv.shipped.c_str());
         std::fflush(stdout);
-        iso::PlanSetup s;
+        iso::PlanOptions s;
         s.robot = robot;
         s.registration = shipped.nominal_registered;
         s.cube = iso::kPaperCube;
@@ -313,7 +314,9 @@ void add_campaign_commands(CLI::App& app, Action& run) {
           std::vector<CampaignPoint> pts;
           for (const auto& r : plan) pts.push_back({r.visit, r.q_rad});
           std::filesystem::remove(stem + ".csv");
-          const auto conn = connect(robot, c.run, o->e, true);
+          EmbeddedOptions ie = o->e;
+          ie.sim_pace = 0;  // (as the trials: the same simulated run, not held back to the wall clock)
+          const auto conn = connect(robot, c.run, ie, true);
           const auto cr = run_campaign(pts, stem + ".csv", false, conn.link, c, g_stop);
           if (cr.interrupted) return 130;
           auto res = iso::evaluate(iso::measured_visits(plan, stem + "_plan.csv", io::read_csv(stem + ".csv"),

@@ -2,7 +2,7 @@
 // prints cycle statistics. The CAN integration tests drive the emulator with it.
 #include "commands.hpp"
 #include "pa10/runtime/session.hpp"
-#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/compensator/stats.hpp"
 #include "pa10/drivers/pa10_driver.hpp"
 
 #include <csignal>
@@ -38,7 +38,7 @@ void add_drive_commands(CLI::App& app, Action& run) {
   d->callback([o, &run] {
     run = [o] {
       auto bus = drivers::open_socketcan(o->can);
-      drivers::DriverConfig cfg;
+      drivers::DriverOptions cfg;
       cfg.lower_rad = Vector7d::Constant(-2.5);
       cfg.upper_rad = Vector7d::Constant(2.5);
       cfg.set_cycle(std::chrono::microseconds(o->cycle_us));
@@ -83,7 +83,7 @@ void add_drive_commands(CLI::App& app, Action& run) {
         for (int j = 0; j < 7; ++j) s += (j ? " " : "") + std::to_string(q0[j]).substr(0, 7);
         return s;
       }().c_str());
-      const auto st = timing_stats(periods);
+      const auto st = summarize(periods);
       std::printf("drive: %ld cycles, missed %ld, late %ld, refused %ld; period median %.1f us, p99 %.1f us, max %.1f us\n",
                   drv.stats().cycles, drv.stats().missed, drv.stats().late, drv.stats().refused, st.median, st.p99, st.max);
       if (faulted_at >= 0) {

@@ -90,7 +90,7 @@ void add_iso9283_commands(CLI::App& app, Action& run) {
       std::optional<io::Calibration> c;
       if (!po->calibration.empty()) c = io::load_calibration(po->calibration);
       const auto reg = registration(po->robot, c);
-      iso::PlanSetup s;
+      iso::PlanOptions s;
       s.robot = reg.robot;
       s.registration = reg.nominal;
       s.cube = {Vector3d(po->center_mm[0], po->center_mm[1], po->center_mm[2]) * 1e-3, po->side_mm * 1e-3};

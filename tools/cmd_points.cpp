@@ -67,7 +67,7 @@ std::string optimiser_of(const Opts& o) {
 /// The optimiser --method names, on either problem (`per_axis`: the exchange's grid in a box).
 calib::SelectionResult run_optimiser(calib::SelectionProblem& prob, const Opts& o, int per_axis, std::size_t candidates,
                                      const std::string& what = "O1") {
-  calib::GaSettings gs;
+  calib::GaOptions gs;
   gs.points = o.count;
   gs.generations = o.generations;
   gs.population = o.population;

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   try {
     auto bus = pa10::drivers::open_socketcan(can);
-    pa10::vcan::EmulatorConfig cfg;
+    pa10::vcan::EmulatorOptions cfg;
     cfg.lower_rad = pa10::Vector7d::Constant(-2.5);
     cfg.upper_rad = pa10::Vector7d::Constant(2.5);
     cfg.set_cycle(std::chrono::microseconds(cycle_us));

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
     const pa10::vcan::DigitalTwin twin(pa10::io::load_robot_yaml(cfg.robot_path), cfg);
     std::mutex m;
     pa10::Vector7d q = twin.nominal().reference_posture_rad;
-    pa10::vcan::TrackerEmulatorConfig tc;
+    pa10::vcan::TrackerEmulatorOptions tc;
     pa10::vcan::VisitScatter scatter(twin, pa10::vcan::scatter_seed(seed));
     tc.position_m = [&] {
       std::lock_guard<std::mutex> l(m);

@@ -36,22 +36,9 @@ ParamVector register_base(const ParamVector& p, const std::vector<Measurement>& 
   return out;
 }
 
-ErrorStats error_stats(const std::vector<double>& e) {
-  ErrorStats s;
-  s.n = e.size();
-  if (e.empty()) return s;
-  double sum = 0, sq = 0;
-  for (double x : e) {
-    sum += x;
-    sq += x * x;
-    s.max_m = std::max(s.max_m, x);
-  }
-  s.mean_m = sum / static_cast<double>(e.size());
-  s.rms_m = std::sqrt(sq / static_cast<double>(e.size()));
-  return s;
-}
+Summary error_stats(const std::vector<double>& e) { return summarize(e); }
 
-ErrorStats model_errors(const KinematicModel& model, const std::vector<Measurement>& m) {
+Summary model_errors(const KinematicModel& model, const std::vector<Measurement>& m) {
   std::vector<double> e;
   e.reserve(m.size());
   for (const auto& x : m) e.push_back((model.position(x.q_rad) - x.p_tracker_m).norm());
@@ -195,7 +182,7 @@ Identifiability analyse_identifiability(const KinematicModel& model, const std::
 }
 
 FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement>& m,
-                         const ParamMask& mask, const LmSettings& s) {
+                         const ParamMask& mask, const LmOptions& s) {
   const auto t0 = std::chrono::steady_clock::now();
   FitResult r;
   std::vector<Vector7d> q;
@@ -351,8 +338,8 @@ std::vector<Vector7d> workspace_postures(const RobotDescription& robot, int n, u
   return q;
 }
 
-LmSettings geometric_settings(const RobotDescription& robot, const LmSettings& s) {
-  LmSettings ls = s;
+LmOptions geometric_settings(const RobotDescription& robot, const LmOptions& s) {
+  LmOptions ls = s;
   if (!s.use_tolerances || !robot.tolerances.present()) return ls;
   // The description's tolerances are the prior of every geometric parameter (unless the caller
   // gave one), its `unmodelled` the noise of the position equations, and the robot's workspace
@@ -367,21 +354,21 @@ LmSettings geometric_settings(const RobotDescription& robot, const LmSettings& s
 }
 
 FitResult calibrate_geometric(const RobotDescription& robot, const std::vector<Measurement>& m,
-                              const LmSettings& s) {
+                              const LmOptions& s) {
   const ParamVector start = register_base(robot.nominal_parameters(), m);
   return fit_parameters(start, m, geometric_mask(), geometric_settings(robot, s));
 }
 
 FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measurement>& m,
-                            const LmSettings& s) {
-  LmSettings ls = s;
+                            const LmOptions& s) {
+  LmOptions ls = s;
   if (s.nongeometric_prior_rad > 0) {
     // The non-geometric terms are small physical effects (transmission error of a gear, the
     // deflection of a joint under gravity): a prior of that size around zero keeps a weakly
     // observed harmonic from taking hundreds of mrad to fit noise. Its weight is the geometric
     // fit's residual per axis (what the data cannot explain geometrically).
     for (int i = kNumGeometricParams; i < kNumParams; ++i) ls.prior_std[i] = s.nongeometric_prior_rad;
-    ls.prior_noise_m = std::max(geometric.after.rms_m / std::sqrt(3.0), 1e-9);
+    ls.prior_noise_m = std::max(geometric.after.rms / std::sqrt(3.0), 1e-9);
   }
   return fit_parameters(geometric.parameters, m, method1_mask(), ls);
 }

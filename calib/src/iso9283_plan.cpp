@@ -18,7 +18,7 @@ std::string mm3(const Vector3d& p) {
 }
 }  // namespace
 
-std::vector<PlanRow> make_plan(const PlanSetup& s) {
+std::vector<PlanRow> make_plan(const PlanOptions& s) {
   if (s.cycles < 2) throw Error("iso9283 plan: at least 2 cycles are needed (the standard asks for 30)");
   if (!(s.cube.side_m > 0.0)) throw Error("iso9283 plan: the cube's side must be positive");
   const auto poses = test_poses(s.cube);

@@ -62,7 +62,7 @@ double loss_and_grad(const Net& n, const Data& d, double lambda, Net* g) {
 
 /// iRPROP+ update of one parameter block.
 template <class M>
-void rprop(M& wm, M& gm, M& gprevm, M& deltam, M& dwm, bool error_increased, const TrainSettings& s) {
+void rprop(M& wm, M& gm, M& gprevm, M& deltam, M& dwm, bool error_increased, const TrainOptions& s) {
   double* w = wm.data();
   const double* g = gm.data();
   double* gprev = gprevm.data();
@@ -96,7 +96,7 @@ struct RunResult {
 
 /// Train from `init`: with a validation set, early stopping (best network kept); without, exactly
 /// `epochs` epochs (the refit on all samples).
-RunResult run(const Net& init, const Data& train, const Data* val, double lambda, int epochs, const TrainSettings& s) {
+RunResult run(const Net& init, const Data& train, const Data* val, double lambda, int epochs, const TrainOptions& s) {
   RunResult r;
   Net n = init, g, gprev, delta, dw;
   auto like = [&](Net& x, double v) {
@@ -166,7 +166,7 @@ Data subset(const Data& d, const std::vector<int>& idx) {
 /// The whole training: normalisation, split, weight decay chosen on the validation split,
 /// refit on all samples.
 TrainResult train(const Eigen::MatrixXd& Xin, const Eigen::MatrixXd& Yin, const TipTargets* tip, const std::string& kind,
-                  const TrainSettings& s) {
+                  const TrainOptions& s) {
   const auto t0 = std::chrono::steady_clock::now();
   if (Xin.rows() != Yin.rows() || Xin.rows() < 5) {
     throw NumericalError("network training needs >= 5 samples with one target row each");
@@ -286,12 +286,12 @@ TrainResult train(const Eigen::MatrixXd& Xin, const Eigen::MatrixXd& Yin, const 
 }  // namespace
 
 TrainResult train_network(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, const std::string& kind,
-                          const TrainSettings& s) {
+                          const TrainOptions& s) {
   return train(X, Y, nullptr, kind, s);
 }
 
 TrainResult train_network_tip(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, const TipTargets& tip,
-                              const std::string& kind, const TrainSettings& s) {
+                              const std::string& kind, const TrainOptions& s) {
   return train(X, Y, &tip, kind, s);
 }
 

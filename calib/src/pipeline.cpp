@@ -1,6 +1,6 @@
 #include "pa10/calib/pipeline.hpp"
 
-#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/compensator/stats.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/compensator/log.hpp"
 
@@ -23,11 +23,11 @@ FitSummary summary_of(const FitResult& f) {
   s.iterations = f.iterations;
   s.termination = f.termination;
   s.seconds = f.seconds;
-  s.rms_before_mm = f.before.rms_m * 1e3;
-  s.mean_before_mm = f.before.mean_m * 1e3;
-  s.rms_after_mm = f.after.rms_m * 1e3;
-  s.mean_after_mm = f.after.mean_m * 1e3;
-  s.max_after_mm = f.after.max_m * 1e3;
+  s.rms_before_mm = f.before.rms * 1e3;
+  s.mean_before_mm = f.before.mean * 1e3;
+  s.rms_after_mm = f.after.rms * 1e3;
+  s.mean_after_mm = f.after.mean * 1e3;
+  s.max_after_mm = f.after.max * 1e3;
   s.candidates = static_cast<int>(f.identifiability.candidates.size());
   s.effective_rank = f.identifiability.effective_rank;
   s.relative_threshold = f.identifiability.relative_threshold;
@@ -44,7 +44,7 @@ Calibration nominal_calibration(const RobotDescription& robot, const std::vector
   c.method = "nominal";
   c.nominal_registered = register_base(robot.nominal_parameters(), m);
   c.parameters = c.nominal_registered;
-  c.fit.mean_after_mm = model_errors(KinematicModel(c.parameters), m).mean_m * 1e3;
+  c.fit.mean_after_mm = model_errors(KinematicModel(c.parameters), m).mean * 1e3;
   return c;
 }
 
@@ -138,9 +138,9 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   c.method = o.method;
   c.nominal_registered = register_base(robot.nominal_parameters(), m);
   say("registration: mean error of the registered nominal model " +
-      std::to_string(model_errors(KinematicModel(c.nominal_registered), m).mean_m * 1e3) + " mm");
+      std::to_string(model_errors(KinematicModel(c.nominal_registered), m).mean * 1e3) + " mm");
   // The geometric stage's settings, once: with the description's tolerances, a regularised fit.
-  const LmSettings gs = geometric_settings(robot, o.lm);
+  const LmOptions gs = geometric_settings(robot, o.lm);
   const bool regularised = gs.prior_noise_m > 0;
   const FitResult geo = calibrate_geometric(robot, m, gs);
   if (regularised && o.lm.use_tolerances && robot.tolerances.present()) {
@@ -150,7 +150,7 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
     say(b);
   }
   say("geometric: " + std::to_string(geo.identifiability.identifiable.size()) + " of 37 parameters identifiable, mean error " +
-      std::to_string(geo.after.mean_m * 1e3) + " mm (" + std::to_string(geo.iterations) + " iterations)");
+      std::to_string(geo.after.mean * 1e3) + " mm (" + std::to_string(geo.iterations) + " iterations)");
   c.fit.geometric = summary_of(geo);
   {
     // What the geometric model leaves, as a smooth field: for planning the next campaign (select-points --floor-from).
@@ -177,7 +177,7 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   if (o.method == "method1") {
     const FitResult m1 = calibrate_method1(geo, m, o.lm);
     say("method1: " + std::to_string(m1.identifiability.identifiable.size()) + " of 68 parameters identifiable, mean error " +
-        std::to_string(m1.after.mean_m * 1e3) + " mm");
+        std::to_string(m1.after.mean * 1e3) + " mm");
     c.fit.method1 = summary_of(m1);
     c.parameters = m1.parameters;
     c.identified = m1.identified;
@@ -201,7 +201,7 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
         X.row(i) = mt[i].q_rad.transpose();
       }
     }
-    TrainSettings ts = o.train;
+    TrainOptions ts = o.train;
     ts.seed = o.seed;
     ts.hidden = kHidden;
     const bool tip_loss = o.network_loss == "tip";
@@ -349,14 +349,13 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
   for (std::size_t mi = 0; mi < methods.size(); ++mi) {
     CvRow r;
     r.method = methods[mi];
-    std::vector<double> s = err[mi];
-    std::sort(s.begin(), s.end());
+    const Summary sum = summarize(err[mi]);
     mean_se(err[mi], r.mean_mm, r.se_mm);
     r.mean_mm *= 1e3;
     r.se_mm *= 1e3;
-    r.median_mm = percentile_sorted(s, 0.5) * 1e3;
-    r.p95_mm = percentile_sorted(s, 0.95) * 1e3;
-    r.max_mm = s.back() * 1e3;
+    r.median_mm = sum.median * 1e3;
+    r.p95_mm = sum.p95 * 1e3;
+    r.max_mm = sum.max * 1e3;
     if (geo) {
       std::vector<double> d(m.size());
       for (std::size_t i = 0; i < m.size(); ++i) d[i] = err[mi][i] - (*geo)[i];

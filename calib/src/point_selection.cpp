@@ -299,7 +299,7 @@ AccuracySelectionProblem accuracy_problem(const RobotDescription& robot, const K
     throw Error("point selection (accuracy): the robot description " + robot.name +
                 " has no tolerances (the prior and the noise the criterion needs; docs/robot-description.md)");
   }
-  const LmSettings s = geometric_settings(robot, LmSettings{});
+  const LmOptions s = geometric_settings(robot, LmOptions{});
   const auto params = analyse_identifiability(model, s.design_postures, geometric_mask(), s.relative_threshold).identifiable;
   AccuracySelectionProblem p(model, candidates, work, params, s.prior_std, s.prior_noise_m);
   if (robot.tolerances.unmodelled_length_m > 0) {
@@ -367,7 +367,7 @@ std::vector<std::uint32_t> random_codes(int k, int bits, std::mt19937_64& rng) {
 
 std::vector<std::uint32_t> random_codes(int k, std::mt19937_64& rng) { return random_codes(k, 24, rng); }
 
-SelectionResult select_points_ga(SelectionProblem& prob, const GaSettings& s,
+SelectionResult select_points_ga(SelectionProblem& prob, const GaOptions& s,
                                  const std::vector<int>& snaps) {
   const auto t0 = std::chrono::steady_clock::now();
   std::mt19937_64 rng(s.seed);
@@ -498,7 +498,7 @@ SelectionResult select_points_exchange(SelectionProblem& prob, int k, int per_ax
 
 std::size_t polish_budget(int k, std::size_t candidates) { return 20 * static_cast<std::size_t>(std::max(k, 1)) * candidates; }
 
-SelectionResult select_points_ga_exchange(SelectionProblem& prob, const GaSettings& s, std::size_t exchange_budget) {
+SelectionResult select_points_ga_exchange(SelectionProblem& prob, const GaOptions& s, std::size_t exchange_budget) {
   SelectionResult ga = select_points_ga(prob, s, {});
   SelectionResult x = improve_by_exchange(prob, ga.codes, 0, exchange_budget);
   const std::size_t offset = ga.history.empty() ? 0 : ga.history.back().evaluations;

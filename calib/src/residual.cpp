@@ -123,7 +123,7 @@ std::vector<Measurement> without_gross_errors(const KinematicModel& model, const
 }
 
 ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& all,
-                           const ResidualSettings& s) {
+                           const ResidualOptions& s) {
   if (all.size() < 10) throw Error("residual model: needs at least 10 measurements, got " + std::to_string(all.size()));
   ResidualModel r;
   std::vector<Measurement> m = without_gross_errors(model, all, s.outlier_factor, &r.excluded);

@@ -77,7 +77,7 @@ namespace {
 /// model with its residual, minus the network correction.
 CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& w, const Vector3d& target,
                               const Vector7d& q_posture, Vector7d& q_out) noexcept {
-  const CompensatorSettings& s = p.settings;
+  const CompensatorOptions& s = p.settings;
   const bool warm = w.warm;
   Vector7d q = warm ? w.q_cal : q_posture;
   Vector3d r = Vector3d::Zero();
@@ -142,7 +142,7 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
 
 CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, const Vector3d& target,
                          Vector7d& q_out) noexcept {
-  const CompensatorSettings& s = p.settings;
+  const CompensatorOptions& s = p.settings;
   if (!target.allFinite()) return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
   if ((target - p.shoulder_m).norm() > s.workspace_margin * p.reach_m) {
     return refuse(p, w, CorrectionStatus::kUnreachable, q_out);

@@ -37,7 +37,7 @@ double reach_bound_m(const KinematicModel& model, Vector3d& shoulder_m) {
 }
 
 Vector7d ik_step(const KinematicModel& model, const Vector3d& target, const Vector7d& q, const Vector7d& qref,
-                 const IkSettings& s, double* error_m) noexcept {
+                 const IkOptions& s, double* error_m) noexcept {
   Vector3d p;
   Jacobian3x7 J;
   model.position_and_jacobian(q, p, J);
@@ -65,7 +65,7 @@ Vector7d ik_step(const KinematicModel& model, const Vector3d& target, const Vect
 
 IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
                            const Vector3d& target, const Vector7d& seed,
-                           const Vector7d& reference, const IkSettings& s) {
+                           const Vector7d& reference, const IkOptions& s) {
   IkResult r;
   if (!target.allFinite() || !seed.allFinite() || !reference.allFinite() ||
       !limits.lower_rad.allFinite() || !limits.upper_rad.allFinite() ||

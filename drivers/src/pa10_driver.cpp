@@ -79,7 +79,7 @@ std::string describe(const FaultDetail& d, const std::string& bus_name) {
   return std::string(to_string(d.fault)) + ": " + b + c;
 }
 
-Pa10Driver::Pa10Driver(CanBus& bus, const DriverConfig& cfg, Clock& clock)
+Pa10Driver::Pa10Driver(CanBus& bus, const DriverOptions& cfg, Clock& clock)
     : bus_(bus), cfg_(cfg), clock_(clock), bus_name_(bus.name()) {}
 
 FaultDetail& Pa10Driver::set_fault(DriverFault f) noexcept {

@@ -110,7 +110,7 @@ struct TrackerClient::Impl {
   }
 };
 
-TrackerClient::TrackerClient(const TrackerClientConfig& cfg) : cfg_(cfg), impl_(std::make_unique<Impl>()) {}
+TrackerClient::TrackerClient(const TrackerClientOptions& cfg) : cfg_(cfg), impl_(std::make_unique<Impl>()) {}
 TrackerClient::~TrackerClient() = default;
 
 void TrackerClient::disconnect() {

@@ -336,7 +336,7 @@ Calibration load_calibration(const std::string& path) {
   return from_json(j, path);
 }
 
-CompensatorParams make_compensator_params(const Calibration& c, const CompensatorSettings& s) {
+CompensatorParams make_compensator_params(const Calibration& c, const CompensatorOptions& s) {
   CompensatorParams p;
   p.model = KinematicModel(c.parameters);
   p.nominal = KinematicModel(c.nominal_registered);

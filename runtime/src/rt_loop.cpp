@@ -280,9 +280,9 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
       per.push_back(r.period_ns * 1e-3);
       jit.push_back(static_cast<double>(std::abs(r.period_ns - kPeriodNs)) * 1e-3);
     }
-    res.period_us = timing_stats(per);
-    res.jitter_us = timing_stats(jit);
-    res.compensator_us = timing_stats(comp);
+    res.period_us = summarize(per);
+    res.jitter_us = summarize(jit);
+    res.compensator_us = summarize(comp);
   }
   if (!o.log_csv.empty()) write_log(o.log_csv, ring, n);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

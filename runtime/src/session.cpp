@@ -10,8 +10,8 @@
 
 namespace pa10::runtime {
 
-drivers::DriverConfig driver_config(const RobotDescription& robot, int cycle_us) {
-  drivers::DriverConfig c;
+drivers::DriverOptions driver_config(const RobotDescription& robot, int cycle_us) {
+  drivers::DriverOptions c;
   c.lower_rad = robot.lower_limits();
   c.upper_rad = robot.upper_limits();
   c.set_cycle(std::chrono::microseconds(cycle_us));
@@ -66,9 +66,9 @@ void MeasurementLog::append(int point_id, const Vector7d& q, const Vector3d& p_m
 // ---------------------------------------------------------------------------------------------
 
 namespace {
-drivers::TrackerClientConfig tracker_config(const std::string& address) {
+drivers::TrackerClientOptions tracker_config(const std::string& address) {
   if (address.empty()) throw Error("the run measures: give --tracker (tcp://HOST:PORT or serial:/dev/…)");
-  drivers::TrackerClientConfig c;
+  drivers::TrackerClientOptions c;
   c.address = address;
   return c;
 }

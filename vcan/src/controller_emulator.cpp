@@ -6,7 +6,7 @@
 
 namespace pa10::vcan {
 
-ControllerEmulator::ControllerEmulator(drivers::CanBus& bus, const EmulatorConfig& cfg, drivers::Clock& clock)
+ControllerEmulator::ControllerEmulator(drivers::CanBus& bus, const EmulatorOptions& cfg, drivers::Clock& clock)
     : bus_(bus), cfg_(cfg), clock_(clock) {
   s_.q_rad = cfg.initial_rad;
   target_ = cfg.initial_rad;

@@ -162,7 +162,7 @@ void SimCanHub::run_due(nanoseconds now) {
 
 // ---------------------------------------------------------------------------------------------
 
-SimulatedController::SimulatedController(SimCanHub& hub, const EmulatorConfig& cfg) : hub_(hub) {
+SimulatedController::SimulatedController(SimCanHub& hub, const EmulatorOptions& cfg) : hub_(hub) {
   bus_ = hub_.endpoint("controller", [this](const drivers::Received& r) { emu_->deliver(r); });
   emu_ = std::make_unique<ControllerEmulator>(*bus_, cfg, hub_.clock());
   hub_.clock().add(*this);

@@ -16,7 +16,7 @@ namespace pa10::vcan {
 
 namespace tk = pa10::tracker;
 
-TrackerEmulator::TrackerEmulator(TrackerEmulatorConfig cfg) : cfg_(std::move(cfg)), rng_(cfg_.seed) {}
+TrackerEmulator::TrackerEmulator(TrackerEmulatorOptions cfg) : cfg_(std::move(cfg)), rng_(cfg_.seed) {}
 TrackerEmulator::~TrackerEmulator() { stop(); }
 
 void TrackerEmulator::inject(TrackerFault f, int count, int param) {

@@ -3,6 +3,7 @@
 /// Geometric (37) and Method I (68) identification by Levenberg-Marquardt with column scaling,
 /// preceded by a rigid registration, with automatic identifiability analysis.
 #include "pa10/calib/io_types.hpp"
+#include "pa10/compensator/stats.hpp"
 #include "pa10/compensator/kinematics.hpp"
 #include "pa10/compensator/robot.hpp"
 
@@ -17,13 +18,9 @@ namespace pa10::calib {
 /// `p` with the base pose replaced so that T_tracker_base best maps the model onto the data.
 ParamVector register_base(const ParamVector& p, const std::vector<Measurement>& m);
 
-/// Mean/max/RMS of |model(q) - measured| over a set [m].
-struct ErrorStats {
-  double mean_m = 0, max_m = 0, rms_m = 0;
-  std::size_t n = 0;
-};
-ErrorStats model_errors(const KinematicModel& model, const std::vector<Measurement>& m);
-ErrorStats error_stats(const std::vector<double>& errors_m);
+/// The summary (pa10::Summary) of |model(q) - measured| over a set [m].
+Summary model_errors(const KinematicModel& model, const std::vector<Measurement>& m);
+Summary error_stats(const std::vector<double>& errors_m);
 
 /// How smooth the residuals of a model are across the workspace: for every measurement, the
 /// residual (model - measured) is paired with that of its nearest neighbour (by measured
@@ -76,7 +73,7 @@ struct Identifiability {
 Identifiability analyse_identifiability(const KinematicModel& model, const std::vector<Vector7d>& q,
                                         const ParamMask& mask, double relative_threshold = 1e-4);
 
-struct LmSettings {
+struct LmOptions {
   int max_iterations = 100;
   double function_tolerance = 1e-12;  ///< relative cost decrease to stop at
   double step_tolerance = 1e-12;      ///< relative (scaled) step size to stop at
@@ -114,7 +111,7 @@ struct FitResult {
   ParamVector parameters;
   ParamMask identified;          ///< parameters that were estimated
   Identifiability identifiability;
-  ErrorStats before, after;      ///< on the fitted measurements
+  Summary before, after;      ///< on the fitted measurements
   int iterations = 0;
   bool converged = false;
   std::string termination;       ///< human message
@@ -124,19 +121,19 @@ struct FitResult {
 /// Levenberg-Marquardt on the parameters of `mask` (minus the unidentifiable ones), from `start`.
 /// Throws pa10::NumericalError (and returns nothing) if it does not converge.
 FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement>& m,
-                         const ParamMask& mask, const LmSettings& s = {});
+                         const ParamMask& mask, const LmOptions& s = {});
 
 /// The settings calibrate_geometric uses: `s`, plus (when the description has tolerances and
 /// s.use_tolerances) the tolerances as the prior, `unmodelled` as the noise and the workspace as
 /// the design, where `s` gives none of its own.
-LmSettings geometric_settings(const RobotDescription& robot, const LmSettings& s);
+LmOptions geometric_settings(const RobotDescription& robot, const LmOptions& s);
 /// The whole geometric calibration: registration of the nominal model, then 37-parameter LM
 /// (regularised by the description's tolerances when it has them: geometric_settings).
 FitResult calibrate_geometric(const RobotDescription& robot, const std::vector<Measurement>& m,
-                              const LmSettings& s = {});
+                              const LmOptions& s = {});
 /// Method I: the 68-parameter model started from a geometric result.
 FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measurement>& m,
-                            const LmSettings& s = {});
+                            const LmOptions& s = {});
 
 /// Standard deviations of the estimated parameters (`identified`) at `model`: the residual
 /// variance s^2 = |r|^2 / (3m - p) times the diagonal of (B^T B)^-1, B the stacked Jacobian of

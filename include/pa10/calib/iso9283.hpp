@@ -96,7 +96,7 @@ struct PlanRow {
 /// the tracker frame (a calibration's `nominal_registered`, or the description's nominal);
 /// without a compensator, the joints are its IK from the reference posture (the uncompensated
 /// arm); with one, they are the compensator's commands for the registered targets.
-struct PlanSetup {
+struct PlanOptions {
   RobotDescription robot;
   ParamVector registration = ParamVector::Zero();
   Cube cube;
@@ -106,7 +106,7 @@ struct PlanSetup {
 
 /// The plan: every cycle visits P1, P5, P4, P3, P2 with the same joints per pose. Throws
 /// pa10::Error naming the pose (and why) when one is unreachable or its correction refused.
-std::vector<PlanRow> make_plan(const PlanSetup& s);
+std::vector<PlanRow> make_plan(const PlanOptions& s);
 
 /// Plan CSV: visit, cycle, pose, x_base_mm..z_base_mm (commanded, base frame), x_mm..z_mm (the
 /// same, tracker frame), q1_rad..q7_rad. `campaign --joints` drives it as it is.

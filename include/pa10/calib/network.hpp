@@ -24,7 +24,7 @@ namespace pa10::calib {
 
 using io::NetworkWeights;
 
-struct TrainSettings {
+struct TrainOptions {
   int hidden = 100;
   int max_epochs = 4000;
   int patience = 400;             ///< epochs without validation improvement before stopping
@@ -59,10 +59,10 @@ struct TipTargets {
 /// X: N x In inputs, Y: N x 7 joint-correction targets; loss on the standardised Y (the
 /// original formulation, kept for comparison). Deterministic for a given seed.
 TrainResult train_network(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, const std::string& input_kind,
-                          const TrainSettings& s);
+                          const TrainOptions& s);
 /// X: N x In inputs; loss in tip space (above). Y (N x 7, the minimum-norm joint corrections)
 /// only sets the output scale. Deterministic for a given seed.
 TrainResult train_network_tip(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, const TipTargets& tip,
-                              const std::string& input_kind, const TrainSettings& s);
+                              const std::string& input_kind, const TrainOptions& s);
 
 }  // namespace pa10::calib

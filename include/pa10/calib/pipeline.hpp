@@ -23,9 +23,9 @@ struct CalibrateOptions {
   std::string network_input = "position"; ///< nn only: position (the paper's) | joints
   std::string network_loss = "tip";       ///< nn only: tip (position space) | joint (standardised dq)
   unsigned seed = 1;
-  TrainSettings train;
-  LmSettings lm;
-  ResidualSettings residual;
+  TrainOptions train;
+  LmOptions lm;
+  ResidualOptions residual;
   int cv_folds = 5;                        ///< auto: k of the k-fold cross-validation
   unsigned cv_seed = 1;                    ///< auto: the fold assignment
   std::vector<std::string> cv_methods;     ///< auto: the candidates (empty: all)

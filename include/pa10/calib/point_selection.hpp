@@ -212,7 +212,7 @@ struct SelectionPlan {
 };
 SelectionPlan plan_selection(AccuracySelectionProblem& p, double unmodelled_m, int k_max, double target_mean_m);
 
-struct GaSettings {
+struct GaOptions {
   int points = 8;
   int population = 6;
   int generations = 1000;
@@ -246,7 +246,7 @@ struct SelectionResult {
 
 /// The paper's GA: population of chromosomes of k x bits_per_point() bits (24 in a box), tournament
 /// selection (2), single-point crossover, bit-flip mutation, elitism (the best survives), fitness = O1.
-SelectionResult select_points_ga(SelectionProblem& prob, const GaSettings& s,
+SelectionResult select_points_ga(SelectionProblem& prob, const GaOptions& s,
                                  const std::vector<int>& snapshot_generations = {});
 
 /// DETMAX-style exchange: start from k random candidates (in a box: a regular grid of `per_axis`
@@ -267,7 +267,7 @@ std::size_t polish_budget(int k, std::size_t candidates);
 /// The GA, then the exchange's local search from the GA's best set (among candidates: per_axis
 /// 0) with at most `exchange_budget` more evaluations. Never worse than the GA alone on the
 /// fitness; the history continues the GA's (generation = last generation + exchange round).
-SelectionResult select_points_ga_exchange(SelectionProblem& prob, const GaSettings& s, std::size_t exchange_budget);
+SelectionResult select_points_ga_exchange(SelectionProblem& prob, const GaOptions& s, std::size_t exchange_budget);
 
 /// A (1+1) evolution strategy over the point coordinates: move one random point by a Gaussian
 /// step (sigma relative to the box, adapted by the 1/5th success rule), keep the move if O1 does

@@ -23,7 +23,7 @@
 
 namespace pa10::calib {
 
-struct ResidualSettings {
+struct ResidualOptions {
   bool position_input = true;          ///< the model's position is an input beside sin/cos(q)
   double varying_threshold_rad = 1e-3; ///< joints whose standard deviation is below: no input
   int max_iterations = 150;            ///< marginal-likelihood iterations
@@ -44,7 +44,7 @@ std::vector<Measurement> without_gross_errors(const KinematicModel& model, const
 
 /// Fit the residual model of `model` on the measurements. Deterministic.
 ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& m,
-                           const ResidualSettings& s = {});
+                           const ResidualOptions& s = {});
 
 /// The data region only (no mean): sin/cos of the joints that vary, a length scale of
 /// `length` on them; used for the coverage status of calibrations without a residual model.

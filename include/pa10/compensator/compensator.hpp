@@ -39,9 +39,9 @@ std::string_view to_string(CorrectionStatus s);
 enum class Coverage : int { kUnknown = 0, kInside = 1, kOutside = 2 };
 std::string_view to_string(Coverage c);
 
-struct CompensatorSettings {
+struct CompensatorOptions {
   /// IK to 0.1 um (the loop's requirement is < 1 um), null space settled to 1e-6 rad.
-  IkSettings ik{.max_iterations = 20,
+  IkOptions ik{.max_iterations = 20,
                 .tolerance_m = 1e-7,
                 .step_tolerance_rad = 1e-6,
                 .damping = 1e-4,
@@ -55,7 +55,7 @@ struct CompensatorSettings {
   /// The posture IK on the nominal model chooses the posture the command keeps; by default it is
   /// solved as tightly as the command (a looser posture would move the command in the null space
   /// by as much, and make the loop's command depend on the history).
-  IkSettings posture_ik = ik;
+  IkOptions posture_ik = ik;
   /// Warm cycles track the posture with one solver step when it moves less than this [rad].
   double posture_step_rad = 1e-2;
   /// Residual-model fixed point X_r - r(q): evaluations of r per call, from a cold start and
@@ -77,7 +77,7 @@ struct CompensatorParams {
   /// The residual model (has_mean) or only the calibration data's region (coverage status);
   /// empty: no coverage information.
   ResidualField residual;
-  CompensatorSettings settings;
+  CompensatorOptions settings;
   Vector3d shoulder_m = Vector3d::Zero();  ///< set by finalize()
   double reach_m = 0.0;
 

@@ -10,7 +10,7 @@
 namespace pa10 {
 
 template <int Unused = 0>
-bool make_compiled_params(CompensatorParams& p, const CompensatorSettings& s = {}, std::string* why = nullptr) {
+bool make_compiled_params(CompensatorParams& p, const CompensatorOptions& s = {}, std::string* why = nullptr) {
   namespace c = ::pa10::compiled;
   p = CompensatorParams{};
   p.model = KinematicModel(Eigen::Map<const ParamVector>(c::kParameters.data()));

@@ -22,7 +22,7 @@ enum class IkStatus : int {
 };
 std::string_view to_string(IkStatus s);
 
-struct IkSettings {
+struct IkOptions {
   int max_iterations = 60;
   double tolerance_m = 1e-10;       ///< position error to stop at (0.1 nm)
   double step_tolerance_rad = 1e-9; ///< and the step must be this small (null space settled)
@@ -51,13 +51,13 @@ struct JointLimits {
 /// One iteration of the solver below from q: dq = J+ e + (I - J+ J) gain (q_ref - q), e the
 /// position error (returned in *error_m, before the step). No limits applied.
 Vector7d ik_step(const KinematicModel& model, const Vector3d& target_m, const Vector7d& q, const Vector7d& reference,
-                 const IkSettings& settings, double* error_m = nullptr) noexcept;
+                 const IkOptions& settings, double* error_m = nullptr) noexcept;
 
 /// Solve model.position(q) = target (tracker frame, m) starting from `seed`.
 /// Joints are kept within `limits`. The seed is clamped into the limits first.
 IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
                            const Vector3d& target_m, const Vector7d& seed,
-                           const Vector7d& reference, const IkSettings& settings = {});
+                           const Vector7d& reference, const IkOptions& settings = {});
 
 /// A bound on the distance from joint 2's axis point to any reachable tip position [m],
 /// used to declare far targets unreachable at once.

@@ -39,7 +39,7 @@ enum class CycleStatus : int {
   kFaulted,        ///< the driver is in fault: nothing but hold/stop is sent
 };
 
-struct DriverConfig {
+struct DriverOptions {
   Vector7d lower_rad = Vector7d::Constant(-3.0);
   Vector7d upper_rad = Vector7d::Constant(3.0);
   double max_step_rad = 0.01;  ///< per 2 ms cycle and joint (5 rad/s)
@@ -106,7 +106,7 @@ struct DriverStats {
 class Pa10Driver {
  public:
   /// `clock` times the feedback window and paces bring-up and shutdown (the caller paces cycle()).
-  Pa10Driver(CanBus& bus, const DriverConfig& cfg, Clock& clock = monotonic_clock());
+  Pa10Driver(CanBus& bus, const DriverOptions& cfg, Clock& clock = monotonic_clock());
   /// NMT start, then shutdown -> switch on -> enable operation, one command per cycle, holding
   /// the actual position. Throws CanError naming the state it got stuck in.
   void bring_up(std::chrono::milliseconds timeout = std::chrono::milliseconds(2000));
@@ -126,7 +126,7 @@ class Pa10Driver {
   const FaultDetail& fault_detail() const { return detail_; }
   /// The first fault as text (allocates: call it outside the loop).
   std::string fault_message() const { return describe(detail_, bus_name_); }
-  const DriverConfig& config() const { return cfg_; }
+  const DriverOptions& config() const { return cfg_; }
   Clock& clock() const { return clock_; }
   const Feedback& feedback() const { return fb_; }
   const Vector7d& last_target() const { return last_target_; }
@@ -141,7 +141,7 @@ class Pa10Driver {
   FaultDetail& set_fault(DriverFault f) noexcept;
   void handle(const Received& r, bool& fresh, bool& late_seen) noexcept;
   CanBus& bus_;
-  DriverConfig cfg_;
+  DriverOptions cfg_;
   Clock& clock_;
   std::string bus_name_;
   std::uint8_t sync_ = 0;

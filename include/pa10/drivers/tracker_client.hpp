@@ -46,7 +46,7 @@ class TrackerNoisy : public TrackerError {
   using TrackerError::TrackerError;
 };
 
-struct TrackerClientConfig {
+struct TrackerClientOptions {
   std::string address;  ///< "tcp://127.0.0.1:PORT" or "serial:/dev/pts/N"
   std::chrono::milliseconds connect_timeout{2000};
   std::chrono::milliseconds request_timeout{2000};
@@ -67,7 +67,7 @@ struct TrackerStats {
 
 class TrackerClient {
  public:
-  explicit TrackerClient(const TrackerClientConfig& cfg);
+  explicit TrackerClient(const TrackerClientOptions& cfg);
   ~TrackerClient();
   TrackerClient(const TrackerClient&) = delete;
   TrackerClient& operator=(const TrackerClient&) = delete;
@@ -93,7 +93,7 @@ class TrackerClient {
 
  private:
   tracker::Reply wait_reply(std::chrono::steady_clock::time_point deadline);
-  TrackerClientConfig cfg_;
+  TrackerClientOptions cfg_;
   std::unique_ptr<Impl> impl_;
   TrackerStats stats_;
 };

@@ -113,7 +113,7 @@ void save_calibration(const std::string& path, const Calibration& c);
 Calibration load_calibration(const std::string& path);
 
 /// Compensator parameters for a calibration; throws pa10::Error if they do not validate.
-CompensatorParams make_compensator_params(const Calibration& c, const CompensatorSettings& s = {});
+CompensatorParams make_compensator_params(const Calibration& c, const CompensatorOptions& s = {});
 
 /// A C++ header with the parameters and network as constexpr arrays (namespace pa10::compiled).
 std::string export_header(const Calibration& c);

@@ -8,7 +8,7 @@
 // memory, `ignore` warns and runs. Every cycle is logged into a ring buffer allocated before the
 // loop starts and written to CSV after it ends (normally or on a fault), never inside it.
 #include "pa10/io/csv.hpp"
-#include "pa10/compensator/bench_stats.hpp"
+#include "pa10/compensator/stats.hpp"
 #include "pa10/compensator/compensator.hpp"
 #include "pa10/compensator/robot.hpp"
 #include "pa10/runtime/session.hpp"
@@ -91,7 +91,7 @@ struct RtResult {
   bool realtime = false;    ///< SCHED_FIFO and mlockall were in effect
   long cycles = 0, overruns = 0, skipped_cycles = 0, missed_feedback = 0, late_feedback = 0;
   long refused = 0;         ///< compensator statuses other than ok (the arm held)
-  TimingStats period_us, jitter_us, compensator_us;  ///< jitter = |period - cycle| (2 ms)
+  Summary period_us, jitter_us, compensator_us;  ///< jitter = |period - cycle| (2 ms)
   std::size_t logged = 0, log_overwritten = 0;
   std::vector<MeasuredStop> stops;
   double seconds = 0;

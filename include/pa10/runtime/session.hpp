@@ -57,13 +57,13 @@ struct RunOptions {
 struct ArmLink {
   drivers::CanBus* bus = nullptr;
   drivers::Clock* clock = &drivers::monotonic_clock();
-  drivers::DriverConfig driver;
+  drivers::DriverOptions driver;
   std::string tracker;  ///< address; empty: no tracker
   bool simulated = false;  ///< simulated time (the embedded default): no real-time policy applies
 };
 
 /// The driver settings of a run on `robot`: its joint limits, the bus cycle `cycle_us`.
-drivers::DriverConfig driver_config(const RobotDescription& robot, int cycle_us);
+drivers::DriverOptions driver_config(const RobotDescription& robot, int cycle_us);
 
 /// A SocketCAN link for the arm (the production path): bus on `o.can`, monotonic clock.
 struct SocketCanLink {

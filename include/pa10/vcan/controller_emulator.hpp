@@ -25,7 +25,7 @@ enum class InjectedFault : std::uint8_t {
   kWrongSequence = 7,  ///< `count` feedback sets answering the wrong SYNC
 };
 
-struct EmulatorConfig {
+struct EmulatorOptions {
   Vector7d lower_rad = Vector7d::Constant(-3.0);
   Vector7d upper_rad = Vector7d::Constant(3.0);
   Vector7d initial_rad = Vector7d::Zero();
@@ -38,7 +38,7 @@ struct EmulatorConfig {
   std::chrono::microseconds cycle_period{fw::kCycleUs};
   std::chrono::milliseconds heartbeat_period{100};
   /// Another cycle, with the per-cycle step bound scaled to it (joint speeds are per second), as
-  /// drivers::DriverConfig::set_cycle does for the driver.
+  /// drivers::DriverOptions::set_cycle does for the driver.
   void set_cycle(std::chrono::microseconds period) {
     max_step_rad = max_step_rad * static_cast<double>(period.count()) / static_cast<double>(cycle_period.count());
     cycle_period = period;
@@ -65,7 +65,7 @@ struct EmulatorSnapshot {
 class ControllerEmulator {
  public:
   /// `clock` times the controller's cycle, its watchdog and its timestamps.
-  ControllerEmulator(drivers::CanBus& bus, const EmulatorConfig& cfg, drivers::Clock& clock = drivers::monotonic_clock());
+  ControllerEmulator(drivers::CanBus& bus, const EmulatorOptions& cfg, drivers::Clock& clock = drivers::monotonic_clock());
   /// Serve on this thread until `stop` becomes true (real time: receive frames, tick every cycle).
   void run(const std::atomic<bool>& stop);
   EmulatorSnapshot snapshot() const;
@@ -90,7 +90,7 @@ class ControllerEmulator {
   void send_feedback(std::uint8_t counter);
 
   drivers::CanBus& bus_;
-  EmulatorConfig cfg_;
+  EmulatorOptions cfg_;
   drivers::Clock& clock_;
   bool threaded_ = false;  ///< run() serves: a delayed answer sleeps the thread
   std::chrono::nanoseconds next_tick_{0}, next_hb_{0}, last_tick_{0};

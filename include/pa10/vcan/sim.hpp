@@ -104,7 +104,7 @@ class SimCanHub final : public SimSource {
 /// delivered to it by call), its ticks, heartbeats and delayed answers as events of the clock.
 class SimulatedController final : public SimSource {
  public:
-  SimulatedController(SimCanHub& hub, const EmulatorConfig& cfg);
+  SimulatedController(SimCanHub& hub, const EmulatorOptions& cfg);
   ~SimulatedController() override;
   SimulatedController(const SimulatedController&) = delete;
   SimulatedController& operator=(const SimulatedController&) = delete;

@@ -25,7 +25,7 @@ enum class TrackerFault : int {
   kUnknownPacket, ///< the next reply is preceded by a packet of an unknown type
 };
 
-struct TrackerEmulatorConfig {
+struct TrackerEmulatorOptions {
   /// True reflector position in the tracker frame [m] (called per measurement).
   std::function<Vector3d()> position_m;
   /// Noise: returns a reading of a true position (e.g. DigitalTwin::tracker_reading).
@@ -36,7 +36,7 @@ struct TrackerEmulatorConfig {
 
 class TrackerEmulator {
  public:
-  explicit TrackerEmulator(TrackerEmulatorConfig cfg);
+  explicit TrackerEmulator(TrackerEmulatorOptions cfg);
   ~TrackerEmulator();
   /// Listen on 127.0.0.1:`port` (0: ephemeral); returns the port.
   int start_tcp(int port = 0);
@@ -52,7 +52,7 @@ class TrackerEmulator {
   /// The replies to one request (the emulator's logic, shared by both transports).
   std::vector<tracker::Reply> handle(const tracker::Request& r, bool& disconnect, int& delay_ms,
                                               int& garbage, bool& unknown);
-  TrackerEmulatorConfig cfg_;
+  TrackerEmulatorOptions cfg_;
   std::mt19937_64 rng_;
   std::mutex m_;
   std::atomic<bool> stop_{false};

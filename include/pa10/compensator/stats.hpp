@@ -1,15 +1,17 @@
 #pragma once
-/// @file bench_stats.hpp
-/// Order statistics of samples: timing (benchmarks, the real-time loop) and errors (experiments).
+/// @file stats.hpp
+/// The one summary of samples the project prints: timings (benchmarks, the real-time loop) and
+/// errors (calibration, experiments, cross-validation). The unit is the samples'.
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
 namespace pa10 {
 
-struct TimingStats {
-  double median = 0, p99 = 0, max = 0, mean = 0;
+struct Summary {
   std::size_t n = 0;
+  double mean = 0, rms = 0, min = 0, median = 0, p95 = 0, p99 = 0, max = 0;
 };
 
 /// The p-quantile (0 <= p <= 1) of sorted samples, nearest rank from below: the sample at
@@ -19,17 +21,24 @@ inline double percentile_sorted(const std::vector<double>& sorted, double p) {
   return sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(p * static_cast<double>(sorted.size())))];
 }
 
-inline TimingStats timing_stats(std::vector<double> v) {
-  TimingStats s;
+/// Summary of `v` (all zero for no samples).
+inline Summary summarize(std::vector<double> v) {
+  Summary s;
   if (v.empty()) return s;
   std::sort(v.begin(), v.end());
   s.n = v.size();
+  double sum = 0, sq = 0;
+  for (double x : v) {
+    sum += x;
+    sq += x * x;
+  }
+  s.mean = sum / static_cast<double>(v.size());
+  s.rms = std::sqrt(sq / static_cast<double>(v.size()));
+  s.min = v.front();
   s.median = percentile_sorted(v, 0.5);
+  s.p95 = percentile_sorted(v, 0.95);
   s.p99 = percentile_sorted(v, 0.99);
   s.max = v.back();
-  double sum = 0;
-  for (double x : v) sum += x;
-  s.mean = sum / static_cast<double>(v.size());
   return s;
 }
 
