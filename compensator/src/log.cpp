@@ -34,7 +34,11 @@ class StderrHandler final : public Handler {
       if (p.total > 0) {
         const int w = 30;
         const int d = static_cast<int>(std::lround(w * std::min(1.0, p.done / p.total)));
-        bar = "[" + std::string(static_cast<std::size_t>(d), '#') + std::string(static_cast<std::size_t>(w - d), '.') + "] ";
+        bar.reserve(w + 3);
+        bar += '[';
+        bar.append(static_cast<std::size_t>(d), '#');
+        bar.append(static_cast<std::size_t>(w - d), '.');
+        bar += "] ";
       }
       std::fprintf(stderr, "\r%.*s: %s%s   ", static_cast<int>(p.source.size()), p.source.data(), bar.c_str(), what.c_str());
       bar_open_ = true;
@@ -59,8 +63,15 @@ class StderrHandler final : public Handler {
       std::snprintf(buf, sizeof buf, "%.0f", p.done);
     }
     s = buf;
-    if (!p.unit.empty()) s += " " + std::string(p.unit);
-    if (!p.detail.empty()) s += ", " + std::string(p.detail);
+    // (appended piece by piece: GCC 12's -Wrestrict misfires on operator+ chains at -O2/-O3)
+    if (!p.unit.empty()) {
+      s += ' ';
+      s += p.unit;
+    }
+    if (!p.detail.empty()) {
+      s += ", ";
+      s += p.detail;
+    }
     if (p.eta_s >= 0 && !p.finished) {
       std::snprintf(buf, sizeof buf, ", ETA %.0f s", p.eta_s);
       s += buf;
