@@ -6,6 +6,12 @@ target_compile_options(pa10_options INTERFACE
   -Woverloaded-virtual -Wdouble-promotion -Wformat=2)
 if(PA10_WERROR)
   target_compile_options(pa10_options INTERFACE -Werror)
+  # GCC 12 misfires -Wrestrict inside libstdc++'s std::string operator+ at -O2/-O3 (GCC bug
+  # 105329, fixed in GCC 13): Release failed on parameters.cpp, tracker_protocol.cpp, csv.cpp
+  # and errors.hpp. The warning stays visible; it only does not stop the build.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(pa10_options INTERFACE -Wno-error=restrict)
+  endif()
 endif()
 
 if(PA10_SANITIZE)
