@@ -23,22 +23,14 @@ namespace pa10::experiments {
 
 namespace {
 /// Mean, spread and extremes of errors (m) over sets or runs.
-struct ErrorSpread {
-  double mean = -1, median = -1, p10 = -1, p90 = -1, min = -1, max = -1;
-};
-ErrorSpread spread_of(std::vector<double> e) {
-  ErrorSpread s;
-  if (e.empty()) return s;
-  s.mean = std::accumulate(e.begin(), e.end(), 0.0) / static_cast<double>(e.size());
-  std::sort(e.begin(), e.end());
-  s.median = percentile_sorted(e, 0.5);
-  s.p10 = percentile_sorted(e, 0.1);
-  s.p90 = percentile_sorted(e, 0.9);
-  s.min = e.front();
-  s.max = e.back();
+/// The summary of a set's verification errors; every field -1 when there are none (all failed).
+Summary spread_of(const std::vector<double>& e) {
+  if (!e.empty()) return summarize(e);
+  Summary s;
+  s.mean = s.median = s.p10 = s.p90 = s.min = s.max = -1;
   return s;
 }
-void set_spread(CandidateRow& row, const ErrorSpread& s) {
+void set_spread(CandidateRow& row, const Summary& s) {
   row.error_mean_m = s.mean;
   row.error_median_m = s.median;
   row.error_p10_m = s.p10;
@@ -290,7 +282,7 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
           ok.push_back(e);
         }
       }
-      const ErrorSpread e = spread_of(ok);
+      const Summary e = spread_of(ok);
       s.error_mean_m = e.mean;
       s.error_median_m = e.median;
       s.error_min_m = e.min;

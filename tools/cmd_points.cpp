@@ -16,7 +16,6 @@
 #include <functional>
 #include <memory>
 #include <sstream>
-#include <unistd.h>
 
 namespace pa10::tools {
 using namespace experiments;

@@ -5,7 +5,6 @@
 #include "pa10/runtime/realtime.hpp"
 #include "pa10/runtime/trajectory.hpp"
 
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>

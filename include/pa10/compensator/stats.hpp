@@ -1,6 +1,6 @@
 #pragma once
 /// @file stats.hpp
-/// The one summary of samples the project prints: timings (benchmarks, the real-time loop) and
+/// The one summary of samples (n, mean, RMS, min, p10, median, p90, p95, p99, max) the project prints: timings (benchmarks, the real-time loop) and
 /// errors (calibration, experiments, cross-validation). The unit is the samples'.
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@ namespace pa10 {
 
 struct Summary {
   std::size_t n = 0;
-  double mean = 0, rms = 0, min = 0, median = 0, p95 = 0, p99 = 0, max = 0;
+  double mean = 0, rms = 0, min = 0, p10 = 0, median = 0, p90 = 0, p95 = 0, p99 = 0, max = 0;
 };
 
 /// The p-quantile (0 <= p <= 1) of sorted samples, nearest rank from below: the sample at
@@ -35,7 +35,9 @@ inline Summary summarize(std::vector<double> v) {
   s.mean = sum / static_cast<double>(v.size());
   s.rms = std::sqrt(sq / static_cast<double>(v.size()));
   s.min = v.front();
+  s.p10 = percentile_sorted(v, 0.1);
   s.median = percentile_sorted(v, 0.5);
+  s.p90 = percentile_sorted(v, 0.9);
   s.p95 = percentile_sorted(v, 0.95);
   s.p99 = percentile_sorted(v, 0.99);
   s.max = v.back();
