@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   // select-points --candidates --count 12 (the default optimiser among candidates: GA + exchange).
   std::printf("point selection: 12 of 400 Motoman right workspace postures, GA (1000 generations) + exchange\n");
   auto right = calib::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/motoman-right.yaml");
-  const KinematicModel rm(right.nominal_parameters());
+  const KinematicModel rm = right.nominal_model();
   const auto cand = calib::workspace_postures(right, 400, 3);
   calib::GaOptions gs;
   gs.points = 12;

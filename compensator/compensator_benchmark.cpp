@@ -50,16 +50,20 @@ Row measure(int reps, F&& f) {
   return r;
 }
 
-KDL::Chain kdl_chain(const ParamVector& p) {
+/// The calibrated chain in KDL (standard-DH joints only: the PA10's chain).
+KDL::Chain kdl_chain(const KinematicModel& model) {
+  const ParamVector& p = model.parameters();
+  const ChainStructure& s = model.structure();
   KDL::Chain c;
   c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
                             KDL::Frame(KDL::Rotation::RPY(p[3], p[4], p[5]), KDL::Vector(p[0], p[1], p[2]))));
-  for (int j = 0; j < kNumJoints; ++j) {
+  for (int j = 0; j < s.joints(); ++j) {
     c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ),
-                              KDL::Frame::DH(p[param::dh(j, param::kA)], p[param::dh(j, param::kAlpha)],
-                                             p[param::dh(j, param::kD)], p[param::dh(j, param::kTheta)])));
+                              KDL::Frame::DH(p[s.joint_param(j, "a")], p[s.joint_param(j, "alpha")], p[s.joint_param(j, "d")],
+                                             p[s.joint_param(j, "theta")])));
   }
-  c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), KDL::Frame(KDL::Vector(p[34], p[35], p[36]))));
+  const int r = s.reflector();
+  c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), KDL::Frame(KDL::Vector(p[r], p[r + 1], p[r + 2]))));
   return c;
 }
 
@@ -81,7 +85,7 @@ int main(int argc, char** argv) {
   // (5000 cycles), i.e. ~0.13 mm per cycle.
   const auto circle = calib::transform(T, calib::circle_base(Vector3d(0.5, 0.1, 0.6), 0.1, 5000));
   CompensatorWorkspace w;
-  Vector7d q;
+  JointVector q(kNumJoints);
   const int reps = 100000;
   volatile double sink = 0;
   const Row warm = measure(reps, [&](int i) {
@@ -117,7 +121,7 @@ int main(int argc, char** argv) {
     mlp_float_vs_double = std::max(mlp_float_vs_double,
                                    (params.net_position.evaluate(c) - mlp_double.evaluate_scalar(c)).cwiseAbs().maxCoeff());
   }
-  std::vector<Vector7d> qs(circle.size());
+  std::vector<JointVector> qs(circle.size(), JointVector::Zero(kNumJoints));
   {
     CompensatorWorkspace w2;
     for (std::size_t i = 0; i < circle.size(); ++i) correct(params, w2, circle[i], qs[i]);
@@ -127,7 +131,7 @@ int main(int argc, char** argv) {
     return 0.0;
   });
   // KDL LMA on the same calibrated chain, position-only weights, same tolerance (1e-9 m).
-  const KDL::Chain chain = kdl_chain(params.model.parameters());
+  const KDL::Chain chain = kdl_chain(params.model);
   Eigen::Matrix<double, 6, 1> L;
   L << 1, 1, 1, 0, 0, 0;
   // Same tolerance as the compensator IK (params.settings.ik.tolerance_m).
@@ -141,7 +145,7 @@ int main(int argc, char** argv) {
     CompensatorParams nonet = params;
     nonet.input = NetworkInput::kNone;
     CompensatorWorkspace w3;
-    Vector7d qq;
+    JointVector qq(kNumJoints);
     for (std::size_t i = 0; i < circle.size(); ++i) {
       correct(nonet, w3, circle[(i + circle.size() - 1) % circle.size()], qq);
       for (int j = 0; j < kNumJoints; ++j) prev_cal[i](j) = qq[j];
@@ -176,7 +180,7 @@ int main(int argc, char** argv) {
     for (int k = 0; static_cast<int>(many.size()) < kResidualMaxSupport; ++k) {
       for (const auto& x : m) {
         if (static_cast<int>(many.size()) == kResidualMaxSupport) break;
-        Vector7d q = x.q_rad;
+        JointVector q = x.q_rad;
         if (k > 0) {
           for (int j = 0; j < kNumJoints; ++j) q[j] += n(rng);
         }
@@ -188,7 +192,7 @@ int main(int argc, char** argv) {
   const auto rparams_max = std::make_unique<CompensatorParams>(io::make_compensator_params(rcal_max));
   auto loop_row = [&](const CompensatorParams& pr) {
     CompensatorWorkspace wr;
-    Vector7d qr;
+    JointVector qr(kNumJoints);
     return measure(reps, [&](int i) {
       const auto s = correct(pr, wr, circle[i % circle.size()], qr);
       sink = sink + qr[0] + static_cast<double>(s);
@@ -199,7 +203,7 @@ int main(int argc, char** argv) {
   const Row res_warm_max = loop_row(*rparams_max);
   auto eval_row = [&](const CompensatorParams& pr) {
     return measure(reps, [&](int i) {
-      const Vector7d& qq = qs[i % qs.size()];
+      const JointVector& qq = qs[i % qs.size()];
       sink = sink + pr.residual.evaluate(qq, pr.model.position(qq))[0];
       return 0.0;
     });
@@ -213,7 +217,7 @@ int main(int argc, char** argv) {
     Eigen::MatrixXd Zs(n, d);
     Eigen::VectorXd f(d);
     for (Eigen::Index i = 0; i < n; ++i) {
-      const Vector7d qi = rm.support_q.row(i).transpose();
+      const JointVector qi = rm.support_q.row(i).transpose();
       rm.inputs.features(qi, km.position(qi), f);
       Zs.row(i) = f.cwiseProduct(rm.inverse_length).transpose();
     }

@@ -35,7 +35,7 @@ void run(const char* name, int reps, F&& f) {
 
 int main() {
   const auto r = io::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
-  const KinematicModel m(r.nominal_parameters());
+  const KinematicModel m = r.nominal_model();
   const JointLimits lim{r.lower_limits(), r.upper_limits()};
   std::mt19937 rng(1);
   std::vector<Vector7d> qs(4096);
@@ -54,7 +54,7 @@ int main() {
   }
   volatile double sink = 0;
   Vector3d p;
-  Jacobian3x7 J;
+  JointJacobian J;
   ParamJacobian JP;
   int iters_cold = 0, iters_warm = 0, n_cold = 0, n_warm = 0;
   std::printf("pa10cal kinematics benchmark (PA10-7C, microseconds per call)\n");

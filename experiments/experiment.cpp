@@ -209,14 +209,14 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
   const vcan::TwinConfig cfg = vcan::load_twin_config(o.twin_path);
   const RobotDescription robot = io::load_robot_yaml(cfg.robot_path);
   const vcan::DigitalTwin twin(robot, cfg);
-  const KinematicModel nominal(robot.nominal_parameters());
+  const KinematicModel nominal = robot.nominal_model();
   const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
   const auto T = calib::tracker_from_base(robot.nominal_parameters());
   const calib::Box box{Vector3d(0.3, -0.1, 0.45), Vector3d(0.7, 0.3, 0.75)};  // the paper's 400x400x300 mm
   calib::PointSelectionProblem prob(nominal, lim, robot.reference_posture_rad, T, box, {});
   const auto targets = calib::transform(T, calib::trial_circle_base(1));
   std::mt19937_64 noise(o.seed * 7919u);
-  auto verify_with = [&](const RobotDescription& description, const std::vector<Vector7d>& qs, std::string& note,
+  auto verify_with = [&](const RobotDescription& description, const std::vector<JointVector>& qs, std::string& note,
                          std::mt19937_64& rng) -> double {
     std::vector<io::Measurement> m;
     for (const auto& q : qs) m.push_back({q, twin.measure(q, rng), 0});
@@ -236,11 +236,11 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
       return -1;
     }
   };
-  auto verify = [&](const std::vector<Vector7d>& qs, std::string& note) { return verify_with(robot, qs, note, noise); };
+  auto verify = [&](const std::vector<JointVector>& qs, std::string& note) { return verify_with(robot, qs, note, noise); };
   auto joints_of = [&](const std::vector<std::uint32_t>& codes) {
-    std::vector<Vector7d> qs;
+    std::vector<JointVector> qs;
     for (auto c : codes) {
-      Vector7d q;
+      JointVector q(kNumJoints);
       if (prob.joints(c, q)) qs.push_back(q);
     }
     return qs;
@@ -261,12 +261,12 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
         for (int l = 0; l < 6; ++l) {
           const Vector3d p = box.lo_m + (box.hi_m - box.lo_m).cwiseProduct(Vector3d(i / 6.0, j / 6.0, l / 5.0));
           const std::uint32_t c = prob.encode(p);
-          Vector7d q;
+          JointVector q(kNumJoints);
           if (prob.joints(c, q)) dense.push_back({q, twin.measure(q, noise), 0});
         }
       }
     }
-    r.residuals = calib::residual_structure(KinematicModel(calib::calibrate_geometric(robot, dense).parameters), dense);
+    r.residuals = calib::residual_structure(calib::calibrate_geometric(robot, dense).model(), dense);
   }
   // k = 8 over many seeds: one GA run and ten random sets say little about either.
   {
@@ -321,16 +321,16 @@ SelectionExperimentResult run_selection_experiment(const SelectionExperimentOpti
                       cfg.base_angle_sigma_rad * g, cfg.reflector_sigma_m * g, r.residuals.rms_per_axis_m};
       RobotDescription prior_robot = robot;
       prior_robot.tolerances = a.tolerances;
-      std::vector<Vector7d> cand, work;
+      std::vector<JointVector> cand, work;
       for (const auto& d : dense) cand.push_back(d.q_rad);
       for (const auto& p : calib::trial_circle_base(1)) {
-        Vector7d q;
+        JointVector q(kNumJoints);
         if (prob.joints(prob.encode(p), q)) work.push_back(q);
       }
       a.candidates = cand.size();
       auto acc = calib::accuracy_problem(prior_robot, nominal, cand, work);
       auto cand_joints = [&](const std::vector<std::uint32_t>& codes) {
-        std::vector<Vector7d> qs;
+        std::vector<JointVector> qs;
         for (auto i : acc.distinct(codes)) qs.push_back(cand[i]);
         return qs;
       };
@@ -513,7 +513,7 @@ const CandidateRow& CandidateExperimentResult::find(int k, const std::string& se
 
 CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOptions& o) {
   const RobotDescription robot = io::load_robot_yaml(o.robot_path);
-  const auto all = io::measurements_from(io::read_csv(o.measurements_path));
+  const auto all = io::measurements_from(io::read_csv(o.measurements_path), robot);
   if (!(o.test_fraction > 0 && o.test_fraction < 1)) throw Error("candidate experiment: the test fraction must be in (0, 1)");
   std::vector<std::size_t> idx(all.size());
   std::iota(idx.begin(), idx.end(), 0);
@@ -528,15 +528,15 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
                 " poses are too few for k = " + std::to_string(kmax) + " and a test set");
   }
   // O1 over the parameters all candidates identify, on the registered nominal model.
-  const KinematicModel model(calib::register_base(robot.nominal_parameters(), cand));
-  std::vector<Vector7d> qs;
+  const KinematicModel model = calib::register_base(robot.nominal_model(), cand);
+  std::vector<JointVector> qs;
   for (const auto& m : cand) qs.push_back(m.q_rad);
   calib::CandidateSelectionProblem prob(model, qs, {});
   calib::CandidateSelectionProblem prob4(model, qs, prob.scaling().params, calib::CandidateSelectionProblem::Index::kO4);
   CandidateExperimentResult r;
   // The accuracy criterion with the description's prior; its unmodelled error as the smooth field
   // the candidates' own all-candidates calibration shows (what an earlier campaign tells a user).
-  const KinematicModel all_fit(calib::calibrate_geometric(robot, cand).parameters);
+  const KinematicModel all_fit = calib::calibrate_geometric(robot, cand).model();
   RobotDescription crit = robot;
   if (robot.tolerances.present() && o.field_from_candidates) {
     r.field = calib::estimate_unmodelled_field(all_fit, cand);
@@ -560,7 +560,7 @@ CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOpti
     for (auto i : prob.distinct(codes)) m.push_back(cand[i]);
     try {
       const auto fit = calib::calibrate_geometric(robot, m);
-      return calib::model_errors(KinematicModel(fit.parameters), test).mean;
+      return calib::model_errors(fit.model(), test).mean;
     } catch (const NumericalError&) {
       return -1;
     }

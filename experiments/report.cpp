@@ -182,8 +182,9 @@ std::string report_html(const ReportInput& in) {
          "(residual variance times the scaled covariance); parameters not identified are fixed at their nominal value. "
          "Frames and the parameter layout: docs/frames.md, docs/calibration.md.</p>\n"
       << "<table id='parameters'><tr><th>parameter</th><th>value</th><th>&sigma;</th><th>unit</th><th>identified</th></tr>\n";
-    const auto& t = parameter_table();
-    const int n = sc->method == "method1" ? kNumParams : kNumGeometricParams;
+    const ChainStructure cs = sc->robot.structure();
+    const auto t = cs.parameter_table();
+    const int n = sc->method == "method1" ? cs.size() : cs.geometric_size();
     for (int i = 0; i < n; ++i) {
       const bool m = t[i].unit == ParamUnit::kMetre;
       const double scale = 1e3;  // mm and mrad

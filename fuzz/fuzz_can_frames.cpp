@@ -77,7 +77,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   drivers::DriverOptions cfg;  // limits +-3 rad
   drivers::Pa10Driver drv(bus, cfg, clock);
   drv.command(fw::cw::kEnableOperation);
-  Vector7d q = Vector7d::Zero();
+  Vector7d q = JointVector::Zero(kNumJoints);
   for (int k = 0; k < 64 && !bus.exhausted(); ++k) {
     q[k % 7] += 0.004 * ((k % 3) - 1);
     (void)drv.cycle(q);

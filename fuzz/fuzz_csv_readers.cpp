@@ -11,11 +11,22 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace pa10;
+  static const RobotDescription robot = [] {
+    RobotDescription r;
+    r.name = "fuzz";
+    r.joints.resize(kNumJoints);
+    for (auto& j : r.joints) {
+      j.lower_rad = -3;
+      j.upper_rad = 3;
+    }
+    r.joints[0].locked = true;  // a locked joint's column is optional and checked
+    return r;
+  }();
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
   try {
     const auto t = io::parse_csv(in, "fuzz.csv");
-    try { (void)io::measurements_from(t); } catch (const Error&) {}
-    try { (void)io::joints_from(t); } catch (const Error&) {}
+    try { (void)io::measurements_from(t, robot); } catch (const Error&) {}
+    try { (void)io::joints_from(t, robot); } catch (const Error&) {}
     try { (void)io::positions_from(t); } catch (const Error&) {}
     try {
       // The same table as a plan, and as the measurements of that plan.

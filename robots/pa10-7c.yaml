@@ -18,6 +18,9 @@ joints:
   - {name: E2, theta_deg: 0, d: 0.480, a: 0, alpha_deg: -90, lower_deg: -255, upper_deg: 255, gear_ratio: 100}
   - {name: W1, theta_deg: 0, d: 0.0,   a: 0, alpha_deg:  90, lower_deg: -165, upper_deg: 165, gear_ratio: 100}
   - {name: W2, theta_deg: 0, d: 0.070, a: 0, alpha_deg:   0, lower_deg: -255, upper_deg: 255, gear_ratio: 100}
+# Gravity compliance of the shoulder (S2) and the elbow (E1), the paper's Eq. 3-4:
+# dq2 = c1 sin q2 + c2 sin(q2 + q4), dq4 = c3 sin(q2 + q4).
+compliance: [2, 4]
 # The tracker stands 2 m in front of the robot, facing it: base pose in the tracker frame.
 base_in_tracker: {x: 2.0, y: 0.3, z: -0.2, roll_deg: 0, pitch_deg: 0, yaw_deg: 180}
 reflector_in_flange: {x: 0.05, y: 0.0, z: 0.08}

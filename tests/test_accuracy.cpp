@@ -33,7 +33,7 @@ const io::CvRow& row(const io::CrossValidation& cv, const std::string& m) {
 TEST_CASE("real data: Motoman right, 5-fold CV: auto ships the residual model, <= 1.0 mm mean", "[accuracy][real]") {
   const std::string csv = shared_data("motoman-right-leica");
   const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
-  const auto m = io::measurements_from(io::read_csv(csv));
+  const auto m = io::measurements_from(io::read_csv(csv), robot);
   REQUIRE(m.size() == 391);
   calib::CalibrateOptions o;
   o.method = "auto";
@@ -53,7 +53,7 @@ TEST_CASE("real data: Motoman right, 5-fold CV: auto ships the residual model, <
   CHECK(best.median_mm <= 0.55);
   CHECK(row(cv, "geometric").mean_mm > 2.0);  // the data set is what its README says
   // The shipped file's uncertainty is usable: every estimated parameter has a finite sigma.
-  for (int i = 0; i < kNumParams; ++i) {
+  for (int i = 0; i < ChainStructure::pa10().size(); ++i) {
     if (c.identified.test(i)) CHECK((c.parameter_std[i] > 0 && std::isfinite(c.parameter_std[i])));
   }
 }
@@ -61,7 +61,7 @@ TEST_CASE("real data: Motoman right, 5-fold CV: auto ships the residual model, <
 TEST_CASE("real data: Motoman right, 5-fold CV: the fixed Method II (joint input) <= 1.3 mm", "[accuracy][real]") {
   const std::string csv = shared_data("motoman-right-leica");
   const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
-  const auto m = io::measurements_from(io::read_csv(csv));
+  const auto m = io::measurements_from(io::read_csv(csv), robot);
   calib::CalibrateOptions o;
   o.network_input = "joints";
   const auto cv = calib::cross_validate(robot, m, o, {"geometric", "nn"});
@@ -72,11 +72,12 @@ TEST_CASE("real data: Motoman right, 5-fold CV: the fixed Method II (joint input
 
 TEST_CASE("real data: Motoman right, Method I's non-geometric terms stay physical under the prior", "[accuracy][real]") {
   const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
-  const auto m = io::measurements_from(io::read_csv(shared_data("motoman-right-leica")));
+  const auto m = io::measurements_from(io::read_csv(shared_data("motoman-right-leica")), robot);
   calib::CalibrateOptions o;
   o.method = "method1";
   const auto largest_nongeometric = [](const io::Calibration& cal) {
-    return cal.parameters.tail<kNumParams - kNumGeometricParams>().cwiseAbs().maxCoeff();
+    const ChainStructure s = cal.robot.structure();
+    return cal.parameters.tail(s.size() - s.geometric_size()).cwiseAbs().maxCoeff();
   };
   const auto c = calib::calibrate(robot, m, o);
   const double worst = largest_nongeometric(c);
@@ -90,7 +91,7 @@ TEST_CASE("real data: Motoman right, Method I's non-geometric terms stay physica
 TEST_CASE("real data: Motoman left, geometric stays <= 0.09 mm held out and auto never loses to it", "[accuracy][real]") {
   const std::string csv = shared_data("motoman-left-leica");
   const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-left.yaml"));
-  const auto m = io::measurements_from(io::read_csv(csv));
+  const auto m = io::measurements_from(io::read_csv(csv), robot);
   calib::CalibrateOptions o;
   o.method = "auto";
   const auto c = calib::calibrate(robot, m, o);

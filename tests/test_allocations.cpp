@@ -33,14 +33,14 @@ TEST_CASE("the hook counts allocations (it can fail)", "[alloc]") {
 TEST_CASE("FK, Jacobians and IK allocate nothing", "[alloc]") {
   const auto r = test::pa10_robot();
   std::mt19937 rng(3);
-  const KinematicModel m(test::perturbed(r.nominal_parameters(), rng, true));
+  const KinematicModel m(r.structure(), test::perturbed(r.nominal_parameters(), rng, true));
   const JointLimits lim{r.lower_limits(), r.upper_limits()};
   const auto T = calib::tracker_from_base(r.nominal_parameters());
   std::vector<Vector3d> targets = calib::transform(T, calib::paper_grid_base());
-  std::vector<Vector7d> qs;
+  std::vector<JointVector> qs;
   for (int i = 0; i < 100; ++i) qs.push_back(test::random_joints(r, rng));
   Vector3d p;
-  Jacobian3x7 J;
+  JointJacobian J;
   ParamJacobian JP;
   double sink = 0.0;
   Eigen::internal::set_is_malloc_allowed(false);

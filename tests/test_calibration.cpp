@@ -33,8 +33,9 @@ TEST_CASE("the twin is deterministic per seed and differs from the nominal model
   const auto b = default_twin();
   CHECK(a.true_parameters() == b.true_parameters());
   const ParamVector nominal = a.nominal().nominal_parameters();
-  CHECK((a.true_parameters().head<kNumGeometricParams>() - nominal.head<kNumGeometricParams>()).norm() > 1e-3);
-  CHECK(a.true_parameters().tail<kNumParams - kNumGeometricParams>().norm() > 1e-4);
+  const ChainStructure s = a.nominal().structure();
+  CHECK((a.true_parameters().head(s.geometric_size()) - nominal.head(s.geometric_size())).norm() > 1e-3);
+  CHECK(a.true_parameters().tail(s.size() - s.geometric_size()).norm() > 1e-4);
   std::mt19937_64 r1(5), r2(5);
   const Vector7d q = a.nominal().reference_posture_rad;
   CHECK(a.measure(q, r1) == b.measure(q, r2));
@@ -75,7 +76,7 @@ TEST_CASE("identifiability on the 100-point grid names the unidentifiable parame
   CHECK(id.singular_values.size() == 37);
   // Structural redundancies that hold for any data: base yaw vs joint 1 offset, base z vs d1.
   auto fixed = [&](const char* n) {
-    return std::count(id.unidentifiable.begin(), id.unidentifiable.end(), parameter_index(n)) == 1;
+    return std::count(id.unidentifiable.begin(), id.unidentifiable.end(), ChainStructure::pa10().parameter_index(n)) == 1;
   };
   CHECK((fixed("base_yaw") || fixed("j1_theta")));
   CHECK((fixed("base_z") || fixed("j1_d")));
@@ -99,7 +100,7 @@ TEST_CASE("too few measurements: the calibration says so and returns nothing", "
 TEST_CASE("real data: Motoman left arm geometric calibration on a 2/3 - 1/3 split", "[calib][real]") {
   const auto robot = test::motoman_robot();
   const auto all = io::measurements_from(
-      io::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-left-leica/measurements.csv"));
+      io::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-left-leica/measurements.csv"), robot);
   REQUIRE(all.size() == 208);
   std::vector<std::size_t> idx(all.size());
   std::iota(idx.begin(), idx.end(), 0);
@@ -107,10 +108,10 @@ TEST_CASE("real data: Motoman left arm geometric calibration on a 2/3 - 1/3 spli
   std::shuffle(idx.begin(), idx.end(), rng);
   std::vector<io::Measurement> train, test;
   for (std::size_t k = 0; k < idx.size(); ++k) (k < idx.size() * 2 / 3 ? train : test).push_back(all[idx[k]]);
-  const ParamVector registered = calib::register_base(robot.nominal_parameters(), train);
-  const auto before = calib::model_errors(KinematicModel(registered), test);
+  const ParamVector registered = calib::register_base(robot.nominal_model(), train).parameters();
+  const auto before = calib::model_errors(KinematicModel(robot.structure(), registered), test);
   const auto fit = calib::calibrate_geometric(robot, train);
-  const auto after = calib::model_errors(KinematicModel(fit.parameters), test);
+  const auto after = calib::model_errors(fit.model(), test);
   INFO("test mean error: registered nominal " << before.mean * 1e3 << " mm, calibrated " << after.mean * 1e3
                                               << " mm; rank " << fit.identifiability.effective_rank);
   CHECK(before.mean > 0.25e-3);
@@ -118,8 +119,8 @@ TEST_CASE("real data: Motoman left arm geometric calibration on a 2/3 - 1/3 spli
   CHECK(after.mean <= 0.09e-3);
   // The turntable never moves in this set: its offset cannot be identified.
   CHECK(std::count(fit.identifiability.unidentifiable.begin(), fit.identifiability.unidentifiable.end(),
-                   parameter_index("j1_theta")) + std::count(fit.identifiability.unidentifiable.begin(),
-                   fit.identifiability.unidentifiable.end(), parameter_index("base_yaw")) >= 1);
+                   ChainStructure::pa10().parameter_index("j1_theta")) + std::count(fit.identifiability.unidentifiable.begin(),
+                   fit.identifiability.unidentifiable.end(), ChainStructure::pa10().parameter_index("base_yaw")) >= 1);
 }
 
 TEST_CASE("real data: points chosen by O1 among the Motoman poses calibrate better than random ones", "[calib][real][ga]") {
@@ -182,7 +183,7 @@ TEST_CASE("calibration file round-trips and rejects broken content by field", "[
   const auto p2 = io::make_compensator_params(back);
   const Vector3d target = m[10].p_tracker_m;
   CompensatorWorkspace w1, w2;
-  Vector7d q1, q2;
+  JointVector q1(kNumJoints), q2(kNumJoints);
   CHECK(correct(p1, w1, target, q1) == CorrectionStatus::kOk);
   CHECK(correct(p2, w2, target, q2) == CorrectionStatus::kOk);
   CHECK(q1 == q2);

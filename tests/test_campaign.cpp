@@ -24,7 +24,7 @@ experiments::EmbeddedOptions embedded() {
   return e;
 }
 std::vector<runtime::CampaignPoint> points(const RobotDescription& r, int n) {
-  const KinematicModel m(r.nominal_parameters());
+  const KinematicModel m = r.nominal_model();
   const JointLimits lim{r.lower_limits(), r.upper_limits()};
   const auto T = calib::tracker_from_base(r.nominal_parameters());
   const auto grid = calib::paper_grid_base();

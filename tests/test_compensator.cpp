@@ -30,7 +30,7 @@ const io::Calibration& calibration() {
 /// `ok` gets the number of accepted commands.
 std::size_t allocations_over(const CompensatorParams& p, const std::vector<Vector3d>& targets, int cycles, int& ok) {
   CompensatorWorkspace w;
-  Vector7d q;
+  JointVector q(kNumJoints);
   ok = 0;
   Eigen::internal::set_is_malloc_allowed(false);
   test::start_counting();
@@ -78,7 +78,7 @@ TEST_CASE("corrected commands put the calibrated model + network on the target",
   const auto p = io::make_compensator_params(calibration());
   CompensatorWorkspace w;
   for (const auto& t : circle_targets(200)) {
-    Vector7d q;
+    JointVector q(kNumJoints);
     REQUIRE(correct(p, w, t, q) == CorrectionStatus::kOk);
     // The real arm at q reaches model(q + dq(t)) by the network's definition.
     CHECK((p.model.position(q + p.net_position.evaluate(t)) - t).norm() < 1e-6);
@@ -108,7 +108,7 @@ TEST_CASE("randomized: 1e6 inputs, no NaN leaves, never outside limits, statuses
       default: break;                                                       // on the program
     }
     if (k == 2 && !std::isfinite(t[i % 3])) invalid = true;
-    Vector7d q;
+    JointVector q(kNumJoints);
     const CorrectionStatus s = correct(p, w, t, q);
     ++counts[static_cast<int>(s)];
     REQUIRE(q.allFinite());
@@ -153,13 +153,13 @@ TEST_CASE("guards: large corrections and large steps are refused and the arm hol
   SECTION("correction above the bound") {
     p.settings.max_correction_rad = 1e-9;
     CompensatorWorkspace w;
-    Vector7d q;
+    JointVector q(kNumJoints);
     CHECK(correct(p, w, circle[0], q) == CorrectionStatus::kCorrectionTooLarge);
     CHECK(q == p.reference);
   }
   SECTION("a jump of the target beyond the per-cycle step") {
     CompensatorWorkspace w;
-    Vector7d q0, q1;
+    JointVector q0(kNumJoints), q1(kNumJoints);
     REQUIRE(correct(p, w, circle[0], q0) == CorrectionStatus::kOk);
     CHECK(correct(p, w, circle[2500], q1) == CorrectionStatus::kOutputClamped);  // opposite side
     CHECK(q1 == q0);
@@ -176,7 +176,7 @@ TEST_CASE("the compensator equals `pa10cal correct` (same code path)", "[compens
   const std::string cmd = std::string(PA10CAL_EXE) + " correct --calibration " + PA10_GENERATED_CALIBRATION +
                           " --targets " + dir + "/t.csv --out " + dir + "/q.csv";
   REQUIRE(std::system(cmd.c_str()) == 0);
-  const auto q_cli = io::joints_from(io::read_csv(dir + "/q.csv"));
+  const auto q_cli = io::joints_from(io::read_csv(dir + "/q.csv"), kNumJoints);
   const auto targets_read = io::positions_from(io::read_csv(dir + "/t.csv"));  // what the CLI saw
   const auto p = io::make_compensator_params(calibration());
   REQUIRE(q_cli.size() == targets.size());
@@ -184,7 +184,7 @@ TEST_CASE("the compensator equals `pa10cal correct` (same code path)", "[compens
     CompensatorWorkspace w;  // `correct` treats each target on its own (cold)
     CompensatorParams offline = p;
     offline.settings.max_step_rad = std::numeric_limits<double>::infinity();
-    Vector7d q;
+    JointVector q(kNumJoints);
     REQUIRE(correct(offline, w, targets_read[i], q) == CorrectionStatus::kOk);
     CHECK(q == q_cli[i]);  // CSV numbers are written with 17 significant digits: lossless
   }
@@ -198,7 +198,7 @@ TEST_CASE("compiled-in weights give the same commands as the calibration file", 
   const auto loaded = io::make_compensator_params(calibration());
   CompensatorWorkspace w1, w2;
   for (const auto& t : circle_targets(500)) {
-    Vector7d a, b;
+    JointVector a(kNumJoints), b(kNumJoints);
     REQUIRE(correct(compiled, w1, t, a) == CorrectionStatus::kOk);
     REQUIRE(correct(loaded, w2, t, b) == CorrectionStatus::kOk);
     CHECK(a == b);
@@ -224,7 +224,7 @@ TEST_CASE("residual model: 1e5 cycles allocate nothing, and every command puts m
   int ok = 0;
   CHECK(allocations_over(p, targets, 100000, ok) == 0);
   CHECK(ok == 100000);
-  Vector7d q;
+  JointVector q(kNumJoints);
   // Warm, the residual is evaluated once per cycle at the previous posture: the loop's fixed point
   // error stays far below the IK tolerance's scale of interest (1 um).
   CompensatorWorkspace w2;
@@ -249,14 +249,14 @@ TEST_CASE("posture-keeping: a taught joint target is corrected by the smallest s
   for (Eigen::Index i = 0; i < support.rows(); i += 3) {
     const Vector7d qt = support.row(i).transpose();
     CompensatorWorkspace w;  // cold: every target on its own
-    Vector7d q;
+    JointVector q(kNumJoints);
     REQUIRE(correct_joint_target(p, w, qt, q) == CorrectionStatus::kOk);
     const Vector3d target = p.nominal.position(qt);
     const Vector3d x = p.model.position(q);
     CHECK((x + p.residual.evaluate(q, x) - target).norm() < 1e-6);
     // The smallest step: a combination of the rows of J (no null-space motion).
     Vector3d pos;
-    Jacobian3x7 J;
+    JointJacobian J;
     p.model.position_and_jacobian(q, pos, J);
     const Vector7d dq = q - qt;
     const Vector7d in_row_space = J.transpose() * (J * J.transpose()).ldlt().solve(J * dq);
@@ -284,7 +284,7 @@ TEST_CASE("coverage: the calibration poses are inside, a posture far from them i
   const CompensatorParams& p = *pp;
   const auto& support = residual_calibration().residual->support_q;
   CompensatorWorkspace w;
-  Vector7d q;
+  JointVector q(kNumJoints);
   REQUIRE(correct_joint_target(p, w, support.row(0).transpose(), q) == CorrectionStatus::kOk);
   CHECK(w.coverage == Coverage::kInside);
   // The wrist turned far from every teaching posture: the same tip region, other joints.

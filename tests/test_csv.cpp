@@ -1,6 +1,8 @@
 #include "pa10/io/csv.hpp"
 #include "pa10/compensator/errors.hpp"
 
+#include "test_util.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <cstdio>
@@ -18,7 +20,7 @@ const std::string kHeader = "q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad,x_
 
 void expect_line_error(const std::string& text, int line, const std::string& part) {
   try {
-    io::measurements_from(parse(text));
+    io::measurements_from(parse(text), test::pa10_robot());
     FAIL("accepted a broken file");
   } catch (const FileError& e) {
     INFO(e.what());
@@ -31,7 +33,7 @@ void expect_line_error(const std::string& text, int line, const std::string& par
 TEST_CASE("measurement CSV: comments, extra columns, units", "[csv]") {
   const auto t = parse("# a comment\npose_id,label," + kHeader +
                        "7,left,0,0.1,0.2,0.3,0.4,0.5,0.6,1000,-2000.5,3.25\n\n# end\n");
-  const auto m = io::measurements_from(t);
+  const auto m = io::measurements_from(t, test::pa10_robot());
   REQUIRE(m.size() == 1);
   CHECK(m[0].line == 3);
   CHECK(m[0].q_rad[6] == 0.6);
@@ -61,7 +63,7 @@ TEST_CASE("measurement CSV written and read back is identical to 1e-9", "[csv]")
     m[i].p_tracker_m = Vector3d(1.23456789, -2.5 * i, 0.001);
   }
   io::write_measurements(path, m, "test");
-  const auto back = io::measurements_from(io::read_csv(path));
+  const auto back = io::measurements_from(io::read_csv(path), test::pa10_robot());
   REQUIRE(back.size() == 3);
   for (int i = 0; i < 3; ++i) {
     CHECK((back[i].q_rad - m[i].q_rad).norm() < 1e-9);

@@ -42,7 +42,7 @@ TEST_CASE("IK converges on the verification circles", "[ik]") {
 TEST_CASE("IK is a smooth, deterministic function of the target", "[ik]") {
   Setup s;
   const auto circle = calib::trial_circle_base(1);
-  Vector7d prev = Vector7d::Zero();
+  Vector7d prev = JointVector::Zero(kNumJoints);
   for (std::size_t i = 0; i < circle.size(); ++i) {
     const Vector3d t = s.T * circle[i];
     const auto a = solve_position_ik(s.m, s.lim, t, s.r.reference_posture_rad, s.r.reference_posture_rad);

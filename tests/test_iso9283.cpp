@@ -116,7 +116,7 @@ TEST_CASE("iso9283: the plan visits P1 P5 P4 P3 P2 every cycle, survives its CSV
     CHECK(plan[i].pose == iso::kCycleOrder[i % 5]);
   }
   // The joints reach the commanded point on the registration's model.
-  const KinematicModel nominal(s.registration);
+  const KinematicModel nominal(s.robot.structure(), s.registration);
   for (const auto& r : plan) CHECK((nominal.position(r.q_rad) - r.commanded_tracker_m).norm() < 1e-6);
   const std::string path = "/tmp/pa10_iso_plan_test.csv";
   iso::write_plan(path, plan, "a test plan\nsecond line");

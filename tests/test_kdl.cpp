@@ -12,14 +12,14 @@ using namespace pa10;
 namespace {
 KDL::Chain to_kdl(const ParamVector& p) {
   KDL::Chain c;
-  const double r = p[param::kBaseRoll], pi = p[param::kBasePitch], y = p[param::kBaseYaw];
+  const double r = p[3], pi = p[4], y = p[5];  // base roll, pitch, yaw
   c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
                             KDL::Frame(KDL::Rotation::RPY(r, pi, y),
                                        KDL::Vector(p[0], p[1], p[2]))));
   for (int j = 0; j < kNumJoints; ++j) {
     c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ),
-                              KDL::Frame::DH(p[param::dh(j, param::kA)], p[param::dh(j, param::kAlpha)],
-                                             p[param::dh(j, param::kD)], p[param::dh(j, param::kTheta)])));
+                              KDL::Frame::DH(p[ChainStructure::pa10().joint_param(j, "a")], p[ChainStructure::pa10().joint_param(j, "alpha")],
+                                             p[ChainStructure::pa10().joint_param(j, "d")], p[ChainStructure::pa10().joint_param(j, "theta")])));
   }
   c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
                             KDL::Frame(KDL::Vector(p[34], p[35], p[36]))));
@@ -32,8 +32,8 @@ TEST_CASE("FK agrees with KDL on 1000 random configurations of each shipped robo
   for (const auto& r : {test::pa10_robot(), test::motoman_robot()}) {
     for (int variant = 0; variant < 2; ++variant) {
       const ParamVector p = variant == 0 ? r.nominal_parameters()
-                                         : test::perturbed(r.nominal_parameters(), rng, false);
-      const KinematicModel m(p);
+                                         : test::perturbed(r.nominal_parameters(), rng, false, r.structure());
+      const KinematicModel m(r.structure(), p);
       const KDL::Chain chain = to_kdl(p);
       KDL::ChainFkSolverPos_recursive fk(chain);
       double worst = 0.0;

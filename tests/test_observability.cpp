@@ -45,7 +45,7 @@ TEST_CASE("indices from hand-computed singular values", "[oi]") {
 TEST_CASE("indices agree with a brute-force SVD of a finite-difference Jacobian", "[oi]") {
   Setup s;
   const auto q = s.grid_q();
-  const auto id = calib::analyse_identifiability(s.m, q, geometric_mask(), 1e-3);
+  const auto id = calib::analyse_identifiability(s.m, q, ChainStructure::pa10().geometric_mask(), 1e-3);
   const auto sc = calib::column_scaling(s.m, q, id.identifiable);
   const auto o = calib::observability(s.m, q, sc);
   // Independent: finite differences of FK, own scaling, Eigen's BDC SVD.
@@ -56,7 +56,7 @@ TEST_CASE("indices agree with a brute-force SVD of a finite-difference Jacobian"
     ParamVector pp = s.m.parameters(), pm = pp;
     pp[id.identifiable[k]] += h;
     pm[id.identifiable[k]] -= h;
-    const KinematicModel mp(pp), mm(pm);
+    const KinematicModel mp(s.m.structure(), pp), mm(s.m.structure(), pm);
     for (std::size_t i = 0; i < q.size(); ++i) B.block<3, 1>(3 * i, k) = (mp.position(q[i]) - mm.position(q[i])) / (2 * h);
     B.col(k) /= std::sqrt(B.col(k).squaredNorm() / static_cast<double>(q.size()));
   }
@@ -97,7 +97,7 @@ TEST_CASE("GA: deterministic per seed, far above random sets, exchange as good o
   CHECK(es.oi > 0.97 * a.oi);
   // Every chosen point is reachable.
   for (auto c : a.codes) {
-    Vector7d q;
+    JointVector q(kNumJoints);
     CHECK(prob.joints(c, q));
   }
 }
@@ -112,7 +112,7 @@ TEST_CASE("GA: a box out of reach is refused, partly unreachable points are pena
   calib::PointSelectionProblem prob(s.m, s.lim, s.r.reference_posture_rad, s.T, big, {});
   // A point out of reach is repaired toward the centre, into reach.
   const std::uint32_t out = prob.encode(Vector3d(1.3, 0.3, 0.75));
-  Vector7d q;
+  JointVector q(kNumJoints);
   REQUIRE(prob.joints(out, q));
   CHECK(prob.repaired(out) != out);
   CHECK((s.m.position(q) - s.T * prob.decode(prob.repaired(out))).norm() < 1e-9);
@@ -125,7 +125,7 @@ TEST_CASE("GA: a box out of reach is refused, partly unreachable points are pena
 
 TEST_CASE("candidate selection: codes cover every candidate, repeats count once, O1 equals the SVD", "[ga]") {
   Setup s;
-  std::vector<Vector7d> qs;
+  std::vector<JointVector> qs;
   for (const auto& p : calib::paper_grid_base()) {
     const auto ik = solve_position_ik(s.m, s.lim, s.T * p, s.r.reference_posture_rad, s.r.reference_posture_rad);
     REQUIRE(ik.status == IkStatus::kConverged);
@@ -148,7 +148,7 @@ TEST_CASE("candidate selection: codes cover every candidate, repeats count once,
   // O1 of the chosen rows against an SVD of their scaled Jacobian.
   const std::vector<std::size_t> pick{3, 17, 24, 40, 55, 61, 78, 90, 99};
   std::vector<std::uint32_t> codes;
-  std::vector<Vector7d> q9;
+  std::vector<JointVector> q9;
   for (auto i : pick) {
     codes.push_back(prob.code_of(i));
     q9.push_back(qs[i]);
@@ -207,21 +207,21 @@ TEST_CASE("accuracy criterion: equals the posterior variance computed directly, 
   // Motoman right's tolerances on its nominal model (independent unmodelled errors); a handful of its workspace postures.
   auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
   robot.tolerances.unmodelled_length_m = 0;
-  const KinematicModel model(robot.nominal_parameters());
+  const KinematicModel model = robot.nominal_model();
   const auto cand = calib::workspace_postures(robot, 40, 7);
   auto p = calib::accuracy_problem(robot, model, cand);
   // Direct: C = (B^T B / u^2 + diag(1/t^2))^-1 over the fit's parameters, V = mean_w trace(J_w C J_w^T).
   const calib::LmOptions s = calib::geometric_settings(robot, {});
-  const auto params = calib::analyse_identifiability(model, s.design_postures, geometric_mask(), s.relative_threshold).identifiable;
+  const auto params = calib::analyse_identifiability(model, s.design_postures, ChainStructure::pa10().geometric_mask(), s.relative_threshold).identifiable;
   const auto n = static_cast<Eigen::Index>(params.size());
-  const auto B = [&](const std::vector<Vector7d>& q) {
+  const auto B = [&](const std::vector<JointVector>& q) {
     const Eigen::MatrixXd full = calib::stacked_parameter_jacobian(model, q);
     Eigen::MatrixXd b(full.rows(), n);
     for (Eigen::Index c = 0; c < n; ++c) b.col(c) = full.col(params[static_cast<std::size_t>(c)]);
     return b;
   };
   const std::vector<std::size_t> set{3, 11, 17, 29, 35};
-  std::vector<Vector7d> qs;
+  std::vector<JointVector> qs;
   std::vector<std::uint32_t> codes;
   for (auto i : set) {
     qs.push_back(cand[i]);
@@ -263,7 +263,7 @@ TEST_CASE("accuracy criterion: equals the posterior variance computed directly, 
 
 TEST_CASE("regularised geometric fit: defined for fewer equations than parameters, unchanged with many poses", "[calib]") {
   const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
-  const auto m = io::measurements_from(io::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-right-leica/measurements.csv"));
+  const auto m = io::measurements_from(io::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-right-leica/measurements.csv"), robot);
   // 5 poses: 15 equations for the workspace's parameters. Unregularised this is refused; with
   // the prior it is an estimate that is no worse than the registered nominal model elsewhere.
   const std::vector<io::Measurement> few(m.begin(), m.begin() + 5), rest(m.begin() + 5, m.end());
@@ -275,11 +275,11 @@ TEST_CASE("regularised geometric fit: defined for fewer equations than parameter
   const auto fit = calib::calibrate_geometric(robot, few);
   CHECK(fit.after.rms > 0.1 * robot.tolerances.unmodelled_m);
   CHECK(fit.identified.count() > 15);
-  CHECK(std::isfinite(calib::model_errors(KinematicModel(fit.parameters), rest).mean));
+  CHECK(std::isfinite(calib::model_errors(fit.model(), rest).mean));
   // The posterior sigma: positive, and never above the prior (data can only tighten it).
   const ParamVector prior = calib::geometric_settings(robot, {}).prior_std;
-  const auto sd = calib::posterior_parameter_std(KinematicModel(fit.parameters), few, fit.identified, prior, robot.tolerances.unmodelled_m);
-  for (int i = 0; i < kNumGeometricParams; ++i) {
+  const auto sd = calib::posterior_parameter_std(fit.model(), few, fit.identified, prior, robot.tolerances.unmodelled_m);
+  for (int i = 0; i < ChainStructure::pa10().geometric_size(); ++i) {
     if (fit.identified.test(i)) {
       CHECK(sd[i] > 0);
       CHECK(sd[i] <= prior[i] * (1 + 1e-9));
@@ -356,12 +356,12 @@ TEST_CASE("accuracy criterion with a correlated field: equals a Monte Carlo of t
   auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
   robot.tolerances.unmodelled_length_m = 0.4;
   robot.tolerances.unmodelled_nugget = 0.25;
-  const KinematicModel model(robot.nominal_parameters());
+  const KinematicModel model = robot.nominal_model();
   const auto cand = calib::workspace_postures(robot, 30, 5);
   auto p = calib::accuracy_problem(robot, model, cand);
   REQUIRE(p.correlated());
   const calib::LmOptions s = calib::geometric_settings(robot, {});
-  const auto params = calib::analyse_identifiability(model, s.design_postures, geometric_mask(), s.relative_threshold).identifiable;
+  const auto params = calib::analyse_identifiability(model, s.design_postures, ChainStructure::pa10().geometric_mask(), s.relative_threshold).identifiable;
   const auto n = static_cast<Eigen::Index>(params.size());
   const Eigen::MatrixXd full = calib::stacked_parameter_jacobian(model, cand);
   Eigen::MatrixXd J(full.rows(), n);

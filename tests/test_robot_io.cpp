@@ -86,16 +86,26 @@ TEST_CASE("a robot description round-trips through YAML", "[robot]") {
 
 TEST_CASE("bad robot descriptions are rejected naming file, line and field", "[robot]") {
   REQUIRE_NOTHROW(io::parse_robot_yaml(kGood, "good.yaml"));
-  SECTION("missing joint (wrong count)") {
+  SECTION("a joint fewer is a 6-joint arm; its reference posture must list 6") {
     std::string t = kGood;
     const auto pos = t.find("  - {theta_deg: 0, d: 0.070");
     t.erase(pos, t.find('\n', pos) - pos + 1);
-    expect_error(t, 4, "expected 7 joints, got 6");
+    CHECK(io::parse_robot_yaml(t, "six.yaml").joint_count() == 6);
+    expect_error(t + "reference_posture: [0, 0, 0, 0, 0, 0, 0]\n", 12, "expected a list of 6 joint values");
   }
-  SECTION("too many joints") {
-    expect_error(replace(kGood, "base_in_tracker",
-                         "  - {d: 0, a: 0, alpha: 0, lower: -1, upper: 1, gear_ratio: 1}\nbase_in_tracker"),
-                 4, "got 8");
+  SECTION("unknown joint type") { expect_error(replace(kGood, "{theta_deg: 0, d: 0.450", "{type: screw, theta_deg: 0, d: 0.450"), 6, "joints[3].type: unknown joint type 'screw'"); }
+  SECTION("beta on a standard-DH joint") { expect_error(replace(kGood, "d: 0.450, a: 0,", "d: 0.450, a: 0, beta: 0.1,"), 6, "joints[3].beta: only the hayati convention"); }
+  SECTION("placement keys on a DH joint") { expect_error(replace(kGood, "d: 0.450, a: 0,", "d: 0.450, a: 0, xyz: [0, 0, 0],"), 6, "belong to the placement convention"); }
+  SECTION("locked value outside the limits") { expect_error(replace(kGood, "lower_deg: -94, upper_deg: 94,", "lower_deg: -94, upper_deg: 94, locked: true, value_deg: 100,"), 5, "joints[2].value: outside the joint limits"); }
+  SECTION("compliance on a locked joint") {
+    expect_error(replace(kGood, "lower_deg: -94, upper_deg: 94,", "lower_deg: -94, upper_deg: 94, locked: true,") + "compliance: [2, 4]\n", 13,
+                 "compliance[1]: joint 2 is locked");
+  }
+  SECTION("compliance joints not increasing") { expect_error(std::string(kGood) + "compliance: [4, 2]\n", 13, "compliance[2]: joint numbers must increase"); }
+  SECTION("compliance beyond the chain") { expect_error(std::string(kGood) + "compliance: [8]\n", 13, "compliance[1]: not a joint number 1..7"); }
+  SECTION("too many joints (9; at most 8)") {
+    const std::string j = "  - {d: 0, a: 0, alpha: 0, lower: -1, upper: 1, gear_ratio: 1}\n";
+    expect_error(replace(kGood, "base_in_tracker", j + j + "base_in_tracker"), 4, "expected 1 to 8 joints, got 9");
   }
   SECTION("NaN") { expect_error(replace(kGood, "d: 0.450", "d: .nan"), 6, "joints[3].d"); }
   SECTION("text in a number") { expect_error(replace(kGood, "a: 0, alpha_deg: 90, lower_deg: -137", "a: abc, alpha_deg: 90, lower_deg: -137"), 7, "joints[4].a"); }
@@ -108,7 +118,7 @@ TEST_CASE("bad robot descriptions are rejected naming file, line and field", "[r
   SECTION("missing field") { expect_error(replace(kGood, "d: 0.480, ", ""), 8, "joints[5].d: missing"); }
   SECTION("angle given twice") { expect_error(replace(kGood, "alpha: 0,", "alpha: 0, alpha_deg: 0,"), 10, "given both"); }
   SECTION("non-positive gear ratio") { expect_error(replace(kGood, "gear_ratio: 120}", "gear_ratio: 0}"), 6, "gear_ratio: must be > 0"); }
-  SECTION("wrong convention") { expect_error(replace(kGood, "standard_dh", "modified_dh"), 2, "convention"); }
+  SECTION("unknown convention") { expect_error(replace(kGood, "standard_dh", "craig_dh"), 2, "convention: unsupported 'craig_dh'"); }
   SECTION("YAML syntax error") { expect_error(replace(kGood, "reflector_in_flange: {", "reflector_in_flange: {{"), 12, "YAML syntax"); }
   // Found by fuzz/fuzz_yaml_loaders: a key or a name that is not a plain scalar escaped as a
   // yaml-cpp exception (std::terminate in the programs); now a FileError naming the line.

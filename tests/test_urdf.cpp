@@ -44,13 +44,11 @@ TEST_CASE("export-urdf: check_urdf accepts it, KDL from the URDF equals the cali
       REQUIRE(chain.getNrOfJoints() == kNumJoints);
       KDL::ChainFkSolverPos_recursive fk(chain);
       // The geometric part of the calibration (a URDF cannot hold Method I's terms).
-      ParamVector geo = cal.parameters;
-      geo.tail<kNumParams - kNumGeometricParams>().setZero();
-      const KinematicModel model(geo);
+      const KinematicModel model = cal.model().geometric();
       std::mt19937_64 rng(7);
       double worst = 0;
       for (int k = 0; k < 1000; ++k) {
-        Vector7d q;
+        JointVector q(kNumJoints);
         KDL::JntArray qk(kNumJoints);
         for (int j = 0; j < kNumJoints; ++j) {
           const auto& jd = cal.robot.joints[static_cast<std::size_t>(j)];

@@ -15,9 +15,9 @@ inline RobotDescription motoman_robot() {
   return io::load_robot_yaml(source_path("robots/motoman-left.yaml"));
 }
 
-inline Vector7d random_joints(const RobotDescription& r, std::mt19937& rng) {
-  Vector7d q;
-  for (int j = 0; j < kNumJoints; ++j) {
+inline JointVector random_joints(const RobotDescription& r, std::mt19937& rng) {
+  JointVector q(r.joint_count());
+  for (int j = 0; j < r.joint_count(); ++j) {
     std::uniform_real_distribution<double> u(r.joints[j].lower_rad, r.joints[j].upper_rad);
     q[j] = u(rng);
   }
@@ -26,12 +26,13 @@ inline Vector7d random_joints(const RobotDescription& r, std::mt19937& rng) {
 
 /// Parameters perturbed by random deviations (lengths ~ mm, angles ~ mrad, non-geometric ~ mrad),
 /// so that tests never run only on the special case of the nominal values.
-inline ParamVector perturbed(const ParamVector& p, std::mt19937& rng, bool nongeometric) {
+inline ParamVector perturbed(const ParamVector& p, std::mt19937& rng, bool nongeometric,
+                             const ChainStructure& s = ChainStructure::pa10()) {
   std::normal_distribution<double> n(0.0, 1.0);
   ParamVector out = p;
-  for (int i = 0; i < kNumParams; ++i) {
-    if (i >= kNumGeometricParams && !nongeometric) continue;
-    out[i] += (i < kNumGeometricParams ? 2e-3 : 1e-3) * n(rng);
+  for (int i = 0; i < s.size(); ++i) {
+    if (i >= s.geometric_size() && !nongeometric) continue;
+    out[i] += (i < s.geometric_size() ? 2e-3 : 1e-3) * n(rng);
   }
   return out;
 }
@@ -39,11 +40,11 @@ inline ParamVector perturbed(const ParamVector& p, std::mt19937& rng, bool nonge
 /// The nominal PA10-7C with its limits and base pose, and the joints of the teaching grid.
 struct NominalPa10 {
   RobotDescription r = pa10_robot();
-  KinematicModel m{r.nominal_parameters()};
+  KinematicModel m = r.nominal_model();
   JointLimits lim{r.lower_limits(), r.upper_limits()};
   Eigen::Isometry3d T = calib::tracker_from_base(r.nominal_parameters());
-  std::vector<Vector7d> grid_q() const {
-    std::vector<Vector7d> q;
+  std::vector<JointVector> grid_q() const {
+    std::vector<JointVector> q;
     for (const auto& p : calib::paper_grid_base()) {
       q.push_back(solve_position_ik(m, lim, T * p, r.reference_posture_rad, r.reference_posture_rad).q_rad);
     }

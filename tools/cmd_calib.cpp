@@ -52,10 +52,11 @@ void add_calib_commands(CLI::App& app, Action& run) {
   sim->callback([o, &run] {
     run = [o] {
       const auto cfg = vcan::load_twin_config(o->twin);
-      const vcan::DigitalTwin twin(io::load_robot_yaml(cfg.robot_path), cfg);
+      const auto robot = io::load_robot_yaml(cfg.robot_path);
+      const vcan::DigitalTwin twin(robot, cfg);
       std::mt19937_64 rng(o->seed);
       std::vector<io::Measurement> m;
-      for (const auto& q : io::joints_from(io::read_csv(o->joints))) m.push_back({q, twin.measure(q, rng), 0});
+      for (const auto& q : io::joints_from(io::read_csv(o->joints), robot)) m.push_back({q, twin.measure(q, rng), 0});
       io::write_measurements(o->out, m, "simulated on twin " + o->twin + ", noise seed " + std::to_string(o->seed));
       return 0;
     };
@@ -101,7 +102,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
   cal->callback([o, &run] {
     run = [o] {
       const auto robot = io::load_robot_yaml(o->robot);
-      const auto m = io::measurements_from(io::read_csv(o->measurements));
+      const auto m = io::measurements_from(io::read_csv(o->measurements), robot);
       calib::CalibrateOptions co;
       co.method = o->method;
       co.network_input = o->input;
@@ -167,7 +168,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
     run = [o] {
       const auto c = io::load_calibration(o->calibration);
       const auto p = std::make_unique<CompensatorParams>(io::make_compensator_params(c));
-      const auto qs = io::joints_from(io::read_csv(o->joints));
+      const auto qs = io::joints_from(io::read_csv(o->joints), c.robot);
       const auto sigma = calib::predicted_sigma_m(c, qs);
       io::CsvWriter w(o->out, {"x_mm", "y_mm", "z_mm", "sigma_mm", "covered"});
       w.comment("predicted by a '" + c.method + "' calibration; sigma_mm: 1-sigma per axis; covered: inside the data");
@@ -199,13 +200,13 @@ void add_calib_commands(CLI::App& app, Action& run) {
       const auto c = io::load_calibration(o->calibration);
       const auto p = std::make_unique<CompensatorParams>(io::make_compensator_params(c));
       const auto res = calib::correct_targets(*p, io::positions_from(io::read_csv(o->targets)));
-      auto cols = io::joint_columns();
+      auto cols = io::joint_columns(c.robot.joint_count());
       cols.push_back("status");
       cols.push_back("coverage");
       io::CsvWriter w(o->out, cols);
       int refused = 0, outside = 0;
       for (const auto& r : res) {
-        std::vector<double> row(r.q_rad.data(), r.q_rad.data() + kNumJoints);
+        std::vector<double> row(r.q_rad.data(), r.q_rad.data() + r.q_rad.size());
         row.push_back(static_cast<double>(r.status));
         row.push_back(static_cast<double>(r.coverage));
         w.row(row);
@@ -257,7 +258,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
       opt.velocity_rad_s = uo->velocity;
       opt.effort_nm = uo->effort;
       const std::string x = calib::export_urdf(c, opt);
-      if (!c.parameters.tail<kNumParams - kNumGeometricParams>().isZero(0.0) || c.network) {
+      if (c.model().has_nongeometric() || c.network) {
         std::fprintf(stderr, "export-urdf: %s: the URDF holds the geometric chain only; this calibration's %s not in it "
                      "(the compensator applies them: pa10cal correct, pa10rt)\n",
                      uo->calibration.c_str(), c.network ? "network is" : "Method I terms are");

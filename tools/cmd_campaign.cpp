@@ -29,14 +29,14 @@ std::atomic<bool> g_stop{false};
 void on_sigint(int) { g_stop = true; }
 
 std::vector<CampaignPoint> points_from_targets(const RobotDescription& robot, const std::vector<Vector3d>& targets) {
-  const KinematicModel nominal(robot.nominal_parameters());
+  const KinematicModel nominal = robot.nominal_model();
   const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
   std::vector<CampaignPoint> pts;
   int id = 0;
   for (const auto& t : targets) {
     const auto ik = solve_position_ik(nominal, lim, t, robot.reference_posture_rad, robot.reference_posture_rad);
     if (ik.status != IkStatus::kConverged) throw Error("campaign: target " + std::to_string(id) + " unreachable by the nominal IK");
-    pts.push_back({id++, ik.q_rad});
+    pts.push_back({id++, Vector7d(ik.q_rad)});
   }
   return pts;
 }
@@ -44,8 +44,8 @@ std::vector<CampaignPoint> points_from_targets(const RobotDescription& robot, co
 /// Postures straight from a joints CSV (e.g. `select-points --candidates` output); each must lie
 /// within the joint limits. Ids are the row numbers, so --resume works on the same file.
 std::vector<CampaignPoint> points_from_joints(const RobotDescription& robot, const io::CsvTable& t) {
-  const auto q = io::joints_from(t);
-  const Vector7d lo = robot.lower_limits(), hi = robot.upper_limits();
+  const auto q = io::joints_from(t, robot);
+  const JointVector lo = robot.lower_limits(), hi = robot.upper_limits();
   std::vector<CampaignPoint> pts;
   for (std::size_t i = 0; i < q.size(); ++i) {
     for (int j = 0; j < kNumJoints; ++j) {
@@ -54,7 +54,7 @@ std::vector<CampaignPoint> points_from_joints(const RobotDescription& robot, con
                         "outside the joint limits [" + std::to_string(lo[j]) + ", " + std::to_string(hi[j]) + "] of " + robot.name);
       }
     }
-    pts.push_back({static_cast<int>(i), q[i]});
+    pts.push_back({static_cast<int>(i), Vector7d(q[i])});
   }
   return pts;
 }

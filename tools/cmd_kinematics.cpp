@@ -14,21 +14,22 @@
 namespace pa10::tools {
 namespace {
 
-Vector7d parse_posture(const std::string& s, const RobotDescription& r) {
-  if (s.empty()) return r.reference_posture_rad;
+JointVector parse_posture(const std::string& s, const RobotDescription& r) {
+  if (s.empty()) return r.reference();
   std::stringstream ss(s);
   std::string item;
-  Vector7d q;
+  const int nj = r.joint_count();
+  JointVector q(nj);
   int n = 0;
   while (std::getline(ss, item, ',')) {
-    if (n >= kNumJoints) throw Error("--seed-posture: more than 7 values");
+    if (n >= nj) throw Error("--seed-posture: more than " + std::to_string(nj) + " values (" + r.name + ")");
     try {
       q[n++] = std::stod(item);
     } catch (const std::exception&) {
       throw Error("--seed-posture: not a number: '" + item + "'");
     }
   }
-  if (n != kNumJoints) throw Error("--seed-posture: expected 7 comma-separated angles in rad");
+  if (n != nj) throw Error("--seed-posture: expected " + std::to_string(nj) + " comma-separated joint values (rad, m)");
   return q;
 }
 
@@ -49,8 +50,8 @@ void add_kinematics_commands(CLI::App& app, Action& run) {
   fk->callback([o, &run] {
     run = [o] {
       const auto robot = io::load_robot_yaml(o->robot);
-      const KinematicModel model(robot.nominal_parameters());
-      const auto q = io::joints_from(io::read_csv(o->joints));
+      const KinematicModel model = robot.nominal_model();
+      const auto q = io::joints_from(io::read_csv(o->joints), robot);
       std::vector<Vector3d> p;
       for (const auto& x : q) p.push_back(model.position(x));
       io::write_positions(o->out, p, "reflector in the tracker frame, nominal model of " + robot.name);
@@ -74,19 +75,19 @@ void add_kinematics_commands(CLI::App& app, Action& run) {
   ik->callback([o, &run] {
     run = [o] {
       const auto robot = io::load_robot_yaml(o->robot);
-      const KinematicModel model(robot.nominal_parameters());
+      const KinematicModel model = robot.nominal_model();
       auto targets = io::positions_from(io::read_csv(o->targets));
       if (o->frame == "base") targets = calib::transform(calib::tracker_from_base(model.parameters()), targets);
-      const Vector7d ref = parse_posture(o->posture, robot);
+      const JointVector ref = parse_posture(o->posture, robot);
       const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
-      auto cols = io::joint_columns();
+      auto cols = io::joint_columns(robot.joint_count());
       cols.push_back("status");
       cols.push_back("error_mm");
       io::CsvWriter w(o->out, cols);
       int failed = 0;
       for (const auto& t : targets) {
         const IkResult r = solve_position_ik(model, lim, t, ref, ref);
-        std::vector<double> row(r.q_rad.data(), r.q_rad.data() + kNumJoints);
+        std::vector<double> row(r.q_rad.data(), r.q_rad.data() + r.q_rad.size());
         row.push_back(static_cast<double>(r.status));
         row.push_back(r.error_m * 1e3);
         w.row(row);
@@ -104,7 +105,7 @@ void add_kinematics_commands(CLI::App& app, Action& run) {
   demo->callback([o, &run] {
     run = [o] {
       const auto robot = io::load_robot_yaml(o->robot);
-      const KinematicModel model(robot.nominal_parameters());
+      const KinematicModel model = robot.nominal_model();
       const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
       const auto T = calib::tracker_from_base(model.parameters());
       std::printf("pa10cal demo: %s, nominal model, tracker frame = world (docs/frames.md)\n",

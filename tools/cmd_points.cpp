@@ -131,8 +131,8 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
     }
   }
   const auto table = io::read_csv(o.candidates);
-  const auto q = io::joints_from(table);
-  const KinematicModel model(robot.nominal_parameters());
+  const auto q = io::joints_from(table, robot);
+  const KinematicModel model = robot.nominal_model();
   const std::string criterion = o.criterion == "auto" ? (robot.tolerances.present() ? "accuracy" : "o1") : o.criterion;
   if (criterion == "accuracy" && !robot.tolerances.present()) {
     throw Error("select-points: --criterion accuracy needs the tolerances of the robot description " + o.robot +
@@ -143,7 +143,7 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
   calib::AccuracySelectionProblem* acc = nullptr;
   std::string what;
   if (criterion == "accuracy") {
-    const auto work = o.work.empty() ? std::vector<Vector7d>{} : io::joints_from(io::read_csv(o.work));
+    const auto work = o.work.empty() ? std::vector<JointVector>{} : io::joints_from(io::read_csv(o.work), robot);
     auto a = std::make_unique<calib::AccuracySelectionProblem>(calib::accuracy_problem(robot, model, q, work));
     acc = a.get();
     prob = std::move(a);
@@ -234,10 +234,10 @@ void add_points_commands(CLI::App& app, Action& run) {
   oi->callback([o, &run] {
     run = [o] {
       const auto robot = io::load_robot_yaml(o->robot);
-      const KinematicModel model(robot.nominal_parameters());
-      std::vector<Vector7d> q;
+      const KinematicModel model = robot.nominal_model();
+      std::vector<JointVector> q;
       if (!o->joints.empty()) {
-        q = io::joints_from(io::read_csv(o->joints));
+        q = io::joints_from(io::read_csv(o->joints), robot);
       } else if (!o->targets.empty()) {
         auto t = io::positions_from(io::read_csv(o->targets));
         if (o->frame == "base") t = calib::transform(calib::tracker_from_base(model.parameters()), t);
@@ -250,18 +250,20 @@ void add_points_commands(CLI::App& app, Action& run) {
       } else {
         throw Error("oi: give --joints or --targets");
       }
-      const auto id = calib::analyse_identifiability(model, q, geometric_mask(), 1e-3);
+      const auto id = calib::analyse_identifiability(model, q, model.structure().geometric_mask(), 1e-3);
+      const int ngeo = model.structure().geometric_size();
       const auto sc = calib::column_scaling(model, q, id.identifiable);
       const auto ind = calib::observability(model, q, sc, 1e-3);
-      std::printf("points %zu, identifiable geometric parameters %zu of 37 (threshold 1e-3)\n", q.size(), id.identifiable.size());
+      std::printf("points %zu, identifiable geometric parameters %zu of %d (threshold 1e-3)\n", q.size(), id.identifiable.size(), ngeo);
       std::printf("O1 (OI) %.6g\nO2 %.6g\nO3 %.6g\nO4 %.6g\neffective rank %d of %zu\n", ind.O1, ind.O2, ind.O3, ind.O4,
                   ind.effective_rank, id.identifiable.size());
       std::printf("singular values (scaled, over the identifiable parameters):");
       for (Eigen::Index i = 0; i < ind.singular_values.size(); ++i) std::printf(" %.4g", ind.singular_values[i]);
-      std::printf("\nfull-set singular values (all 37, scaled by column norms):");
+      std::printf("\nfull-set singular values (all %d, scaled by column norms):", ngeo);
       for (Eigen::Index i = 0; i < id.singular_values.size(); ++i) std::printf(" %.3g", id.singular_values[i]);
       std::printf("\nnot identifiable:");
-      for (int i : id.unidentifiable) std::printf(" %s", parameter_table()[i].name.c_str());
+      const auto names = model.structure().parameter_table();
+      for (int i : id.unidentifiable) std::printf(" %s", names[static_cast<std::size_t>(i)].name.c_str());
       std::printf("\n");
       return 0;
     };
@@ -314,7 +316,7 @@ void add_points_commands(CLI::App& app, Action& run) {
     run = [o] {
       const auto robot = io::load_robot_yaml(o->robot);
       if (!o->candidates.empty()) return select_from_candidates(*o, robot);
-      const KinematicModel model(robot.nominal_parameters());
+      const KinematicModel model = robot.nominal_model();
       const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
       const Eigen::Isometry3d T = o->frame == "base" ? calib::tracker_from_base(model.parameters()) : Eigen::Isometry3d::Identity();
       calib::PointSelectionProblem prob(model, lim, robot.reference_posture_rad, T, parse_box(o->box), {});

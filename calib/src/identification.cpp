@@ -15,11 +15,12 @@
 
 namespace pa10::calib {
 
-ParamVector register_base(const ParamVector& p, const std::vector<Measurement>& m) {
+KinematicModel register_base(const KinematicModel& start, const std::vector<Measurement>& m) {
   if (m.size() < 3) throw NumericalError("registration needs at least 3 measurements, got " + std::to_string(m.size()));
+  const ParamVector& p = start.parameters();
   ParamVector base_free = p;
   base_free.head<6>().setZero();  // model points in the base frame
-  const KinematicModel model(base_free);
+  const KinematicModel model(start.structure(), base_free);
   Eigen::Matrix3Xd src(3, m.size()), dst(3, m.size());
   for (std::size_t i = 0; i < m.size(); ++i) {
     src.col(i) = model.position(m[i].q_rad);
@@ -30,10 +31,10 @@ ParamVector register_base(const ParamVector& p, const std::vector<Measurement>& 
   ParamVector out = p;
   out.head<3>() = T.block<3, 1>(0, 3);
   // R = Rz(yaw) Ry(pitch) Rx(roll)
-  out[param::kBasePitch] = -std::asin(std::clamp(R(2, 0), -1.0, 1.0));
-  out[param::kBaseRoll] = std::atan2(R(2, 1), R(2, 2));
-  out[param::kBaseYaw] = std::atan2(R(1, 0), R(0, 0));
-  return out;
+  out[4] = -std::asin(std::clamp(R(2, 0), -1.0, 1.0));  // pitch
+  out[3] = std::atan2(R(2, 1), R(2, 2));                 // roll
+  out[5] = std::atan2(R(1, 0), R(0, 0));                 // yaw
+  return KinematicModel(start.structure(), out);
 }
 
 Summary error_stats(const std::vector<double>& e) { return summarize(e); }
@@ -131,13 +132,14 @@ UnmodelledField estimate_unmodelled_field(const KinematicModel& model, const std
   return fit_unmodelled_field(p, r);
 }
 
-Eigen::MatrixXd stacked_parameter_jacobian(const KinematicModel& model, const std::vector<Vector7d>& q) {
-  Eigen::MatrixXd B(3 * q.size(), kNumParams);
+Eigen::MatrixXd stacked_parameter_jacobian(const KinematicModel& model, const std::vector<JointVector>& q) {
+  const int np = model.structure().size();
+  Eigen::MatrixXd B(3 * q.size(), np);
   Vector3d p;
   ParamJacobian J;
   for (std::size_t i = 0; i < q.size(); ++i) {
     model.parameter_jacobian(q[i], p, J);
-    B.block<3, kNumParams>(3 * i, 0) = J;
+    B.block(3 * static_cast<Eigen::Index>(i), 0, 3, np) = J;
   }
   return B;
 }
@@ -151,11 +153,11 @@ Eigen::VectorXd column_scales(const Eigen::MatrixXd& B) {
   return s;
 }
 
-Identifiability analyse_identifiability(const KinematicModel& model, const std::vector<Vector7d>& q,
+Identifiability analyse_identifiability(const KinematicModel& model, const std::vector<JointVector>& q,
                                         const ParamMask& mask, double rel) {
   Identifiability id;
   id.relative_threshold = rel;
-  for (int i = 0; i < kNumParams; ++i) {
+  for (int i = 0; i < model.structure().size(); ++i) {
     if (mask.test(i)) id.candidates.push_back(i);
   }
   const Eigen::MatrixXd Bfull = stacked_parameter_jacobian(model, q);
@@ -181,20 +183,30 @@ Identifiability analyse_identifiability(const KinematicModel& model, const std::
   return id;
 }
 
-FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement>& m,
+FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Measurement>& m,
                          const ParamMask& mask, const LmOptions& s) {
   const auto t0 = std::chrono::steady_clock::now();
   FitResult r;
-  std::vector<Vector7d> q;
+  const ChainStructure& cs = start_model.structure();
+  r.structure = cs;
+  const ParamVector& start = start_model.parameters();
+  const auto prior_std = [&](int i) { return i < s.prior_std.size() ? s.prior_std[i] : 0.0; };
+  std::vector<JointVector> q;
   q.reserve(m.size());
-  for (const auto& x : m) q.push_back(x.q_rad);
-  KinematicModel model(start);
+  for (const auto& x : m) {
+    if (x.q_rad.size() != cs.joints()) {
+      throw Error("calibration: a measurement (line " + std::to_string(x.line) + ") has " + std::to_string(x.q_rad.size()) +
+                  " joint values for a chain of " + std::to_string(cs.joints()));
+    }
+    q.push_back(x.q_rad);
+  }
+  KinematicModel model = start_model;
   r.identifiability = analyse_identifiability(model, s.design_postures.empty() ? q : s.design_postures, mask, s.relative_threshold);
   const std::vector<int>& free = r.identifiability.identifiable;
   const Eigen::Index n = static_cast<Eigen::Index>(free.size());
   const Eigen::Index rows = static_cast<Eigen::Index>(3 * m.size());
   // With a prior on every free parameter the estimate is defined for any number of equations.
-  const bool all_priors = s.prior_noise_m > 0 && std::all_of(free.begin(), free.end(), [&](int i) { return s.prior_std[i] > 0; });
+  const bool all_priors = s.prior_noise_m > 0 && std::all_of(free.begin(), free.end(), [&](int i) { return prior_std(i) > 0; });
   if (rows < n && !all_priors) {
     throw NumericalError("calibration: " + std::to_string(m.size()) + " measurements give " +
                          std::to_string(rows) + " equations for " + std::to_string(n) + " parameters");
@@ -206,7 +218,7 @@ FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement
   // prior_noise_m * (p - start) / prior_std, i.e. |r|^2 + sigma^2 sum ((p - p0) / s_p)^2.
   std::vector<Eigen::Index> prior_cols;
   for (Eigen::Index k = 0; k < n; ++k) {
-    if (s.prior_std[free[k]] > 0) prior_cols.push_back(k);
+    if (prior_std(free[k]) > 0) prior_cols.push_back(k);
   }
   const Eigen::Index total = rows + static_cast<Eigen::Index>(prior_cols.size());
   auto residuals = [&](const KinematicModel& km, Eigen::VectorXd& res) {
@@ -214,7 +226,7 @@ FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement
     for (std::size_t i = 0; i < m.size(); ++i) res.segment<3>(3 * i) = km.position(m[i].q_rad) - m[i].p_tracker_m;
     for (std::size_t k = 0; k < prior_cols.size(); ++k) {
       const int pi = free[prior_cols[k]];
-      res[rows + static_cast<Eigen::Index>(k)] = s.prior_noise_m * (km.parameters()[pi] - start[pi]) / s.prior_std[pi];
+      res[rows + static_cast<Eigen::Index>(k)] = s.prior_noise_m * (km.parameters()[pi] - start[pi]) / prior_std(pi);
     }
   };
   auto jacobian = [&](const KinematicModel& km, Eigen::MatrixXd& Jr) {
@@ -226,7 +238,7 @@ FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement
       for (Eigen::Index k = 0; k < n; ++k) Jr.block<3, 1>(3 * i, k) = J.col(free[k]);
     }
     for (std::size_t k = 0; k < prior_cols.size(); ++k) {
-      Jr(rows + static_cast<Eigen::Index>(k), prior_cols[k]) = s.prior_noise_m / s.prior_std[free[prior_cols[k]]];
+      Jr(rows + static_cast<Eigen::Index>(k), prior_cols[k]) = s.prior_noise_m / prior_std(free[prior_cols[k]]);
     }
   };
 
@@ -268,7 +280,7 @@ FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement
       const Eigen::VectorXd dx = D.cwiseInverse().cwiseProduct(dz);
       ParamVector pn = p;
       for (Eigen::Index k = 0; k < n; ++k) pn[free[k]] += dx[k];
-      const KinematicModel mn(pn);
+      const KinematicModel mn(cs, pn);
       residuals(mn, res_new);
       const double cost_new = 0.5 * res_new.squaredNorm();
       if (std::isfinite(cost_new) && cost_new < cost) {
@@ -314,26 +326,32 @@ FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement
 }
 
 ParamVector geometric_prior_std(const RobotDescription& robot) {
-  using namespace param;
-  ParamVector sd = ParamVector::Zero();
+  const ChainStructure cs = robot.structure();
+  ParamVector sd = ParamVector::Zero(cs.size());
   const auto& t = robot.tolerances;
   if (!t.present()) return sd;
-  for (int i = kBaseX; i <= kBaseZ; ++i) sd[i] = t.base_length_m;
-  for (int i = kBaseRoll; i <= kBaseYaw; ++i) sd[i] = t.base_angle_rad;
-  for (int j = 0; j < kNumJoints; ++j) {
-    sd[dh(j, kTheta)] = sd[dh(j, kAlpha)] = t.dh_angle_rad;
-    sd[dh(j, kD)] = sd[dh(j, kA)] = t.dh_length_m;
+  const auto table = cs.parameter_table();
+  for (int i = 0; i < 3; ++i) sd[i] = t.base_length_m;
+  for (int i = 3; i < 6; ++i) sd[i] = t.base_angle_rad;
+  // Every joint parameter by its unit: lengths (d, a, x, y, z) and angles (theta, alpha, beta, rpy).
+  for (int i = 6; i < cs.reflector(); ++i) {
+    sd[i] = table[static_cast<std::size_t>(i)].unit == ParamUnit::kMetre ? t.dh_length_m : t.dh_angle_rad;
   }
-  for (int i = 0; i < 3; ++i) sd[kReflector + i] = t.reflector_m;
+  for (int i = 0; i < 3; ++i) sd[cs.reflector() + i] = t.reflector_m;
   return sd;
 }
 
-std::vector<Vector7d> workspace_postures(const RobotDescription& robot, int n, unsigned seed) {
+std::vector<JointVector> workspace_postures(const RobotDescription& robot, int n, unsigned seed) {
   std::mt19937_64 rng(seed);
-  const Vector7d lo = robot.lower_limits(), hi = robot.upper_limits();
-  std::vector<Vector7d> q(static_cast<std::size_t>(n));
+  const JointVector lo = robot.lower_limits(), hi = robot.upper_limits();
+  const int nj = robot.joint_count();
+  std::vector<JointVector> q(static_cast<std::size_t>(n), JointVector::Zero(nj));
   for (auto& x : q) {
-    for (int j = 0; j < kNumJoints; ++j) x[j] = std::uniform_real_distribution<double>(lo[j], hi[j])(rng);
+    for (int j = 0; j < nj; ++j) {
+      const JointDescription& jd = robot.joints[static_cast<std::size_t>(j)];
+      // A locked joint draws nothing: the same stream of numbers for the driven ones.
+      x[j] = jd.locked ? jd.locked_value : std::uniform_real_distribution<double>(lo[j], hi[j])(rng);
+    }
   }
   return q;
 }
@@ -345,7 +363,8 @@ LmOptions geometric_settings(const RobotDescription& robot, const LmOptions& s) 
   // gave one), its `unmodelled` the noise of the position equations, and the robot's workspace
   // (unless the caller gave the candidates) decides which parameters are identifiable at all.
   const ParamVector tol = geometric_prior_std(robot);
-  for (int i = 0; i < kNumGeometricParams; ++i) {
+  if (ls.prior_std.size() != tol.size()) ls.prior_std = ParamVector::Zero(tol.size());
+  for (int i = 0; i < robot.structure().geometric_size(); ++i) {
     if (ls.prior_std[i] <= 0) ls.prior_std[i] = tol[i];
   }
   if (ls.prior_noise_m <= 0) ls.prior_noise_m = robot.tolerances.unmodelled_m;
@@ -355,8 +374,9 @@ LmOptions geometric_settings(const RobotDescription& robot, const LmOptions& s) 
 
 FitResult calibrate_geometric(const RobotDescription& robot, const std::vector<Measurement>& m,
                               const LmOptions& s) {
-  const ParamVector start = register_base(robot.nominal_parameters(), m);
-  return fit_parameters(start, m, geometric_mask(), geometric_settings(robot, s));
+  const ChainStructure cs = robot.structure();
+  const KinematicModel start = register_base(KinematicModel(cs, robot.nominal_parameters()), m);
+  return fit_parameters(start, m, cs.geometric_mask(), geometric_settings(robot, s));
 }
 
 FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measurement>& m,
@@ -367,19 +387,25 @@ FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measur
     // deflection of a joint under gravity): a prior of that size around zero keeps a weakly
     // observed harmonic from taking hundreds of mrad to fit noise. Its weight is the geometric
     // fit's residual per axis (what the data cannot explain geometrically).
-    for (int i = kNumGeometricParams; i < kNumParams; ++i) ls.prior_std[i] = s.nongeometric_prior_rad;
+    const ChainStructure& cs = geometric.structure;
+    if (ls.prior_std.size() != cs.size()) {
+      ParamVector ps = ParamVector::Zero(cs.size());
+      ps.head(std::min<Eigen::Index>(ls.prior_std.size(), cs.size())) = ls.prior_std.head(std::min<Eigen::Index>(ls.prior_std.size(), cs.size()));
+      ls.prior_std = ps;
+    }
+    for (int i = cs.geometric_size(); i < cs.size(); ++i) ls.prior_std[i] = s.nongeometric_prior_rad;
     ls.prior_noise_m = std::max(geometric.after.rms / std::sqrt(3.0), 1e-9);
   }
-  return fit_parameters(geometric.parameters, m, method1_mask(), ls);
+  return fit_parameters(geometric.model(), m, geometric.structure.full_mask(), ls);
 }
 
 namespace {
 // What both covariances need: the estimated parameters' indices, their stacked Jacobian at the
 // measured postures with unit-norm columns (`sc` gets the divisors: p_scaled = p * sc), and the
 // way back from a covariance of the scaled coordinates to sigmas and the 68 x 68 matrix.
-std::vector<int> columns_of(const ParamMask& identified) {
+std::vector<int> columns_of(const ParamMask& identified, int size) {
   std::vector<int> cols;
-  for (int i = 0; i < kNumParams; ++i) {
+  for (int i = 0; i < size; ++i) {
     if (identified.test(i)) cols.push_back(i);
   }
   return cols;
@@ -387,7 +413,7 @@ std::vector<int> columns_of(const ParamMask& identified) {
 
 Eigen::MatrixXd scaled_columns(const KinematicModel& model, const std::vector<Measurement>& m, const std::vector<int>& cols,
                                Eigen::VectorXd& sc) {
-  std::vector<Vector7d> q;
+  std::vector<JointVector> q;
   for (const auto& x : m) q.push_back(x.q_rad);
   const Eigen::MatrixXd Bfull = stacked_parameter_jacobian(model, q);
   Eigen::MatrixXd B(Bfull.rows(), static_cast<Eigen::Index>(cols.size()));
@@ -396,8 +422,9 @@ Eigen::MatrixXd scaled_columns(const KinematicModel& model, const std::vector<Me
   return B * sc.cwiseInverse().asDiagonal();
 }
 
-ParamVector unscaled_std(const Eigen::MatrixXd& Cs, const std::vector<int>& cols, const Eigen::VectorXd& sc, Eigen::MatrixXd* covariance) {
-  ParamVector out = ParamVector::Zero();
+ParamVector unscaled_std(const Eigen::MatrixXd& Cs, const std::vector<int>& cols, const Eigen::VectorXd& sc, Eigen::MatrixXd* covariance,
+                         int size) {
+  ParamVector out = ParamVector::Zero(size);
   for (Eigen::Index a = 0; a < Cs.rows(); ++a) {
     out[cols[a]] = std::sqrt(std::max(Cs(a, a), 0.0)) / sc[a];
     if (covariance) {
@@ -410,10 +437,11 @@ ParamVector unscaled_std(const Eigen::MatrixXd& Cs, const std::vector<int>& cols
 
 ParamVector parameter_std(const KinematicModel& model, const std::vector<Measurement>& m, const ParamMask& identified,
                           Eigen::MatrixXd* covariance) {
-  if (covariance) covariance->setZero(kNumParams, kNumParams);
-  const std::vector<int> cols = columns_of(identified);
+  const int np = model.structure().size();
+  if (covariance) covariance->setZero(np, np);
+  const std::vector<int> cols = columns_of(identified, np);
   const Eigen::Index p = static_cast<Eigen::Index>(cols.size()), rows = 3 * static_cast<Eigen::Index>(m.size());
-  if (p == 0 || rows <= p) return ParamVector::Zero();
+  if (p == 0 || rows <= p) return ParamVector::Zero(np);
   double ssr = 0;
   for (const auto& x : m) ssr += (model.position(x.q_rad) - x.p_tracker_m).squaredNorm();
   Eigen::VectorXd sc;
@@ -425,21 +453,22 @@ ParamVector parameter_std(const KinematicModel& model, const std::vector<Measure
     if (sv[k] > 1e-12 * sv[0]) inv2[k] = 1.0 / (sv[k] * sv[k]);
   }
   // Cov(scaled) = s^2 V S^-2 V^T.
-  return unscaled_std(s2 * svd.matrixV() * inv2.asDiagonal() * svd.matrixV().transpose(), cols, sc, covariance);
+  return unscaled_std(s2 * svd.matrixV() * inv2.asDiagonal() * svd.matrixV().transpose(), cols, sc, covariance, np);
 }
 
 ParamVector posterior_parameter_std(const KinematicModel& model, const std::vector<Measurement>& m, const ParamMask& identified,
                                     const ParamVector& prior_std, double noise_m, Eigen::MatrixXd* covariance) {
-  if (covariance) covariance->setZero(kNumParams, kNumParams);
-  const std::vector<int> cols = columns_of(identified);
+  const int np = model.structure().size();
+  if (covariance) covariance->setZero(np, np);
+  const std::vector<int> cols = columns_of(identified, np);
   const Eigen::Index p = static_cast<Eigen::Index>(cols.size());
-  if (p == 0 || !(noise_m > 0)) return ParamVector::Zero();
+  if (p == 0 || !(noise_m > 0)) return ParamVector::Zero(np);
   // Information in scaled coordinates (columns of unit norm), so metres and radians condition alike.
   Eigen::VectorXd sc;
   const Eigen::MatrixXd Bs = scaled_columns(model, m, cols, sc);
   Eigen::MatrixXd I = Bs.transpose() * Bs / (noise_m * noise_m);
   for (Eigen::Index a = 0; a < p; ++a) {
-    const double sd = prior_std[cols[a]];
+    const double sd = cols[a] < prior_std.size() ? prior_std[cols[a]] : 0.0;
     if (sd > 0) I(a, a) += 1.0 / (sd * sd * sc[a] * sc[a]);
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(I);
@@ -448,16 +477,17 @@ ParamVector posterior_parameter_std(const KinematicModel& model, const std::vect
   for (Eigen::Index k = 0; k < p; ++k) {
     if (lam[k] > 1e-12 * lam.maxCoeff()) inv[k] = 1.0 / lam[k];
   }
-  return unscaled_std(eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose(), cols, sc, covariance);
+  return unscaled_std(eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose(), cols, sc, covariance, np);
 }
 
-Vector7d joint_correction_target(const KinematicModel& model, const Measurement& m, double* residual_m) {
-  Vector7d dq = Vector7d::Zero();
+JointVector joint_correction_target(const KinematicModel& model, const Measurement& m, double* residual_m) {
+  JointVector dq = JointVector::Zero(model.joints());
   Vector3d p;
-  Jacobian3x7 J;
+  JointJacobian J;
   double err = 0;
   for (int it = 0; it < 20; ++it) {
     model.position_and_jacobian(m.q_rad + dq, p, J);
+    model.zero_locked(J);
     const Vector3d e = m.p_tracker_m - p;
     err = e.norm();
     if (err < 1e-12) break;

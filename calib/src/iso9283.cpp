@@ -93,28 +93,36 @@ Result evaluate(const std::vector<Visit>& visits) {
 }
 
 namespace {
-std::vector<std::string> plan_columns() {
+std::vector<std::string> plan_columns(int joints) {
   std::vector<std::string> c{"visit", "cycle", "pose", "x_base_mm", "y_base_mm", "z_base_mm", "x_mm", "y_mm", "z_mm"};
-  for (const auto& q : joint_columns()) c.push_back(q);
+  for (const auto& q : joint_columns(joints)) c.push_back(q);
   return c;
+}
+/// The joint count of a table: q1_rad, q2_rad, ... as long as they are there.
+int joint_count_of(const CsvTable& t) {
+  int n = 0;
+  while (std::find(t.columns.begin(), t.columns.end(), "q" + std::to_string(n + 1) + "_rad") != t.columns.end()) ++n;
+  return n;
 }
 }  // namespace
 
 void write_plan(const std::string& path, const std::vector<PlanRow>& plan, const std::string& comment) {
-  CsvWriter w(path, plan_columns());
+  CsvWriter w(path, plan_columns(plan.empty() ? kNumJoints : static_cast<int>(plan.front().q_rad.size())));
   if (!comment.empty()) w.comment(comment);
   for (const auto& r : plan) {
     std::vector<double> v{static_cast<double>(r.visit), static_cast<double>(r.cycle), static_cast<double>(r.pose)};
     for (int i = 0; i < 3; ++i) v.push_back(r.commanded_base_m[i] * 1e3);
     for (int i = 0; i < 3; ++i) v.push_back(r.commanded_tracker_m[i] * 1e3);
-    for (int j = 0; j < kNumJoints; ++j) v.push_back(r.q_rad[j]);
+    for (Eigen::Index j = 0; j < r.q_rad.size(); ++j) v.push_back(r.q_rad[j]);
     w.row(v);
   }
   w.sync();
 }
 
 std::vector<PlanRow> plan_from(const CsvTable& t) {
-  const auto cols = plan_columns();
+  const int nj = joint_count_of(t);
+  if (nj < 1) throw FileError(t.origin, 1, "q1_rad", "missing (a plan lists the joints of every pose)");
+  const auto cols = plan_columns(nj);
   std::vector<int> ci;
   for (const auto& c : cols) ci.push_back(t.column(c));
   const auto integer = [&](std::size_t r, int k, int lo, int hi) {
@@ -136,7 +144,8 @@ std::vector<PlanRow> plan_from(const CsvTable& t) {
     p.pose = integer(r, 2, 1, 5);
     for (int i = 0; i < 3; ++i) p.commanded_base_m[i] = t.number(r, ci[3 + i]) * 1e-3;
     for (int i = 0; i < 3; ++i) p.commanded_tracker_m[i] = t.number(r, ci[6 + i]) * 1e-3;
-    for (int j = 0; j < kNumJoints; ++j) p.q_rad[j] = t.number(r, ci[9 + j]);
+    p.q_rad = JointVector::Zero(nj);
+    for (int j = 0; j < nj; ++j) p.q_rad[j] = t.number(r, ci[static_cast<std::size_t>(9 + j)]);
     plan.push_back(p);
   }
   for (std::size_t r = 0; r < plan.size(); ++r) {
@@ -167,7 +176,8 @@ std::vector<Visit> measured_visits(const std::vector<PlanRow>& plan, const std::
   }
   const Eigen::Isometry3d base_from_tracker = T.inverse();
   const int id = m.column("point_id");
-  const auto q = joints_from(m);
+  const int nj = plan.empty() ? kNumJoints : static_cast<int>(plan.front().q_rad.size());
+  const auto q = joints_from(m, nj);
   const auto x = positions_from(m);
   std::vector<bool> seen(plan.size(), false);
   std::vector<Visit> v;
@@ -179,7 +189,7 @@ std::vector<Visit> measured_visits(const std::vector<PlanRow>& plan, const std::
     const auto& p = plan[static_cast<std::size_t>(pid)];
     const double dq = (q[r] - p.q_rad).cwiseAbs().maxCoeff();
     if (dq > 1e-3) {
-      throw FileError(m.origin, m.lines[r], "q1_rad..q7_rad",
+      throw FileError(m.origin, m.lines[r], "q1_rad..q" + std::to_string(nj) + "_rad",
                       "the joints differ from visit " + std::to_string(p.visit) + " of " + plan_origin + " by " + std::to_string(dq) +
                           " rad: these are not measurements of this plan");
     }

@@ -25,7 +25,7 @@ std::vector<PlanRow> make_plan(const PlanOptions& s) {
   const Eigen::Isometry3d T = tracker_from_base(s.registration);
   std::array<Vector3d, 5> target;
   for (int k = 0; k < 5; ++k) target[k] = T * poses[k];
-  std::array<Vector7d, 5> q;
+  std::array<JointVector, 5> q;
   if (s.compensator) {
     const auto c = correct_targets(*s.compensator, {target.begin(), target.end()});
     for (int k = 0; k < 5; ++k) {
@@ -36,10 +36,10 @@ std::vector<PlanRow> make_plan(const PlanOptions& s) {
       q[k] = c[k].q_rad;
     }
   } else {
-    const KinematicModel nominal(s.registration);
+    const KinematicModel nominal(s.robot.structure(), s.registration);
     const JointLimits lim{s.robot.lower_limits(), s.robot.upper_limits()};
     for (int k = 0; k < 5; ++k) {
-      const auto ik = solve_position_ik(nominal, lim, target[k], s.robot.reference_posture_rad, s.robot.reference_posture_rad);
+      const auto ik = solve_position_ik(nominal, lim, target[k], s.robot.reference(), s.robot.reference());
       if (ik.status != IkStatus::kConverged) {
         throw Error("iso9283 plan: P" + std::to_string(k + 1) + " " + mm3(poses[k]) +
                     " (base frame) is unreachable by the nominal IK; choose a smaller --cube-side or another --cube-center");

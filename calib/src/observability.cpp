@@ -6,7 +6,7 @@
 
 namespace pa10::calib {
 
-ColumnScaling column_scaling(const KinematicModel& model, const std::vector<Vector7d>& reference,
+ColumnScaling column_scaling(const KinematicModel& model, const std::vector<JointVector>& reference,
                              const std::vector<int>& params) {
   ColumnScaling s;
   s.params = params;
@@ -24,7 +24,7 @@ ColumnScaling column_scaling(const KinematicModel& model, const std::vector<Vect
   return s;
 }
 
-Eigen::MatrixXd scaled_jacobian(const KinematicModel& model, const std::vector<Vector7d>& q, const ColumnScaling& s) {
+Eigen::MatrixXd scaled_jacobian(const KinematicModel& model, const std::vector<JointVector>& q, const ColumnScaling& s) {
   Eigen::MatrixXd B(3 * q.size(), s.params.size());
   Vector3d p;
   ParamJacobian J;
@@ -53,7 +53,7 @@ ObservabilityIndices indices_from_singular_values(const Eigen::VectorXd& sv, std
   return o;
 }
 
-ObservabilityIndices observability(const KinematicModel& model, const std::vector<Vector7d>& q,
+ObservabilityIndices observability(const KinematicModel& model, const std::vector<JointVector>& q,
                                    const ColumnScaling& s, double rel) {
   const Eigen::MatrixXd B = scaled_jacobian(model, q, s);
   Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(B).singularValues();

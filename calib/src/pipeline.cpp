@@ -18,7 +18,7 @@ namespace {
 
 FitSummary summary_of(const FitResult& f) {
   FitSummary s;
-  const auto& t = parameter_table();
+  const auto t = f.structure.parameter_table();
   for (int i : f.identifiability.unidentifiable) s.unidentifiable.push_back(t[i].name);
   s.iterations = f.iterations;
   s.termination = f.termination;
@@ -42,9 +42,9 @@ Calibration nominal_calibration(const RobotDescription& robot, const std::vector
   Calibration c;
   c.robot = robot;
   c.method = "nominal";
-  c.nominal_registered = register_base(robot.nominal_parameters(), m);
+  c.nominal_registered = register_base(robot.nominal_model(), m).parameters();
   c.parameters = c.nominal_registered;
-  c.fit.mean_after_mm = model_errors(KinematicModel(c.parameters), m).mean * 1e3;
+  c.fit.mean_after_mm = model_errors(c.model(), m).mean * 1e3;
   return c;
 }
 
@@ -136,9 +136,9 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   Calibration c;
   c.robot = robot;
   c.method = o.method;
-  c.nominal_registered = register_base(robot.nominal_parameters(), m);
+  c.nominal_registered = register_base(robot.nominal_model(), m).parameters();
   say("registration: mean error of the registered nominal model " +
-      std::to_string(model_errors(KinematicModel(c.nominal_registered), m).mean * 1e3) + " mm");
+      std::to_string(model_errors(c.nominal_model(), m).mean * 1e3) + " mm");
   // The geometric stage's settings, once: with the description's tolerances, a regularised fit.
   const LmOptions gs = geometric_settings(robot, o.lm);
   const bool regularised = gs.prior_noise_m > 0;
@@ -154,7 +154,7 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   c.fit.geometric = summary_of(geo);
   {
     // What the geometric model leaves, as a smooth field: for planning the next campaign (select-points --floor-from).
-    const UnmodelledField f = estimate_unmodelled_field(KinematicModel(geo.parameters), m);
+    const UnmodelledField f = estimate_unmodelled_field(geo.model(), m);
     c.fit.unmodelled_field = UnmodelledFieldSummary{f.rms_per_axis_m * 1e3, f.length_m * 1e3, f.nugget, f.pairs};
     char b[200];
     if (f.length_m > 0) {
@@ -169,10 +169,10 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   c.identified = geo.identified;
   if (regularised) {
     // A regularised fit: the posterior covariance (prior and declared noise), defined for any number of poses.
-    c.parameter_std = posterior_parameter_std(KinematicModel(geo.parameters), m, geo.identified, gs.prior_std, gs.prior_noise_m,
+    c.parameter_std = posterior_parameter_std(geo.model(), m, geo.identified, gs.prior_std, gs.prior_noise_m,
                                               &c.parameter_covariance);
   } else {
-    c.parameter_std = parameter_std(KinematicModel(geo.parameters), m, geo.identified, &c.parameter_covariance);
+    c.parameter_std = parameter_std(geo.model(), m, geo.identified, &c.parameter_covariance);
   }
   if (o.method == "method1") {
     const FitResult m1 = calibrate_method1(geo, m, o.lm);
@@ -181,18 +181,19 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
     c.fit.method1 = summary_of(m1);
     c.parameters = m1.parameters;
     c.identified = m1.identified;
-    c.parameter_std = parameter_std(KinematicModel(m1.parameters), m, m1.identified, &c.parameter_covariance);
+    c.parameter_std = parameter_std(m1.model(), m, m1.identified, &c.parameter_covariance);
   } else if (o.method == "nn") {
-    const KinematicModel model(geo.parameters);
+    const KinematicModel model = geo.model();
     int excluded = 0;
     const std::vector<Measurement> mt = without_gross_errors(model, m, o.residual.outlier_factor, &excluded);
     const bool pos = o.network_input == "position";
     if (!pos && o.network_input != "joints") throw Error("unknown network input '" + o.network_input + "' (position, joints)");
-    Eigen::MatrixXd X(mt.size(), pos ? 3 : kNumJoints), Y(mt.size(), kNumJoints);
+    const Eigen::Index nj = model.joints();
+    Eigen::MatrixXd X(mt.size(), pos ? 3 : nj), Y(mt.size(), nj);
     double worst = 0;
     for (std::size_t i = 0; i < mt.size(); ++i) {
       double res = 0;
-      const Vector7d dq = joint_correction_target(model, mt[i], &res);
+      const JointVector dq = joint_correction_target(model, mt[i], &res);
       worst = std::max(worst, res);
       Y.row(i) = dq.transpose();
       if (pos) {
@@ -212,7 +213,7 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
       tt.E.resize(static_cast<Eigen::Index>(mt.size()), 3);
       for (std::size_t i = 0; i < mt.size(); ++i) {
         Vector3d p;
-        Jacobian3x7 J;
+        JointJacobian J;
         model.position_and_jacobian(mt[i].q_rad, p, J);
         tt.J.push_back(J);
         tt.E.row(static_cast<Eigen::Index>(i)) = (mt[i].p_tracker_m - p).transpose();
@@ -253,7 +254,7 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
     c.fit.network = ns;
   } else if (o.method == "residual") {
     const auto t0 = std::chrono::steady_clock::now();
-    const KinematicModel model(geo.parameters);
+    const KinematicModel model = geo.model();
     ResidualModel r = fit_residual(model, m, o.residual);
     ResidualSummary rs;
     rs.base = "geometric";
@@ -371,7 +372,7 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
   return cv;
 }
 
-Vector3d predict(const CompensatorParams& p, const Vector7d& q, double* distance) {
+Vector3d predict(const CompensatorParams& p, const JointVector& q, double* distance) {
   if (p.residual.has_mean) {
     const Vector3d x = p.model.position(q);
     return x + p.residual.evaluate(q, x, distance);

@@ -17,11 +17,11 @@
 namespace pa10::calib {
 
 PointSelectionProblem::PointSelectionProblem(const KinematicModel& nominal, const JointLimits& limits,
-                                             const Vector7d& reference, const Eigen::Isometry3d& T,
+                                             const JointVector& reference, const Eigen::Isometry3d& T,
                                              const Box& box, const std::vector<int>& params)
     : model_(nominal), limits_(limits), reference_(reference), T_(T), box_(box) {
   // Column scaling from a 5 x 5 x 5 reference grid of the box (fixed for the whole search).
-  std::vector<Vector7d> ref;
+  std::vector<JointVector> ref;
   for (int i = 0; i < 5; ++i) {
     for (int j = 0; j < 5; ++j) {
       for (int k = 0; k < 5; ++k) {
@@ -39,7 +39,7 @@ PointSelectionProblem::PointSelectionProblem(const KinematicModel& nominal, cons
   std::vector<int> use = params;
   if (use.empty()) {
     // The parameters this box can identify at all (identifiability of the reference grid).
-    use = analyse_identifiability(model_, ref, geometric_mask(), 1e-3).identifiable;
+    use = analyse_identifiability(model_, ref, model_.structure().geometric_mask(), 1e-3).identifiable;
   }
   scaling_ = column_scaling(model_, ref, use);
 }
@@ -81,7 +81,7 @@ const PointSelectionProblem::Entry& PointSelectionProblem::entry(std::uint32_t c
 
 std::uint32_t PointSelectionProblem::repaired(std::uint32_t code) { return entry(code).repaired; }
 
-bool PointSelectionProblem::joints(std::uint32_t code, Vector7d& q) {
+bool PointSelectionProblem::joints(std::uint32_t code, JointVector& q) {
   const Entry& e = entry(code);
   q = e.q;
   return e.reachable;
@@ -113,7 +113,7 @@ std::vector<std::uint32_t> PointSelectionProblem::exchange_candidates(int per_ax
       for (int l = 0; l < n; ++l) {
         const auto v = [&](int t) { return static_cast<std::uint32_t>(std::lround(255.0 * t / (n - 1))); };
         const std::uint32_t c = v(i) | (v(j) << 8) | (v(l) << 16);
-        Vector7d q;
+        JointVector q;
         if (joints(c, q)) cand.push_back(c);
       }
     }
@@ -156,11 +156,11 @@ const std::vector<std::size_t>& CandidateSetProblem::distinct(const std::vector<
   return distinct_;
 }
 
-CandidateSelectionProblem::CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<Vector7d>& candidates,
+CandidateSelectionProblem::CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<JointVector>& candidates,
                                                      const std::vector<int>& params, Index index)
     : CandidateSetProblem(candidates.size()), index_(index) {
   std::vector<int> use = params;
-  if (use.empty()) use = analyse_identifiability(nominal, candidates, geometric_mask(), 1e-3).identifiable;
+  if (use.empty()) use = analyse_identifiability(nominal, candidates, nominal.structure().geometric_mask(), 1e-3).identifiable;
   scaling_ = column_scaling(nominal, candidates, use);
   rows_ = scaled_jacobian(nominal, candidates, scaling_);
 }
@@ -185,15 +185,15 @@ double CandidateSelectionProblem::fitness(const std::vector<std::uint32_t>& code
   return observability_index(B_, idx.size()) * f * f;
 }
 
-AccuracySelectionProblem::AccuracySelectionProblem(const KinematicModel& model, const std::vector<Vector7d>& candidates,
-                                                   const std::vector<Vector7d>& work, const std::vector<int>& params,
+AccuracySelectionProblem::AccuracySelectionProblem(const KinematicModel& model, const std::vector<JointVector>& candidates,
+                                                   const std::vector<JointVector>& work, const std::vector<int>& params,
                                                    const ParamVector& prior_std, double noise_m)
     : CandidateSetProblem(candidates.size()), noise_(noise_m) {
   if (params.empty()) throw Error("point selection (accuracy): no parameters to estimate");
   if (!(noise_m > 0)) throw Error("point selection (accuracy): the noise must be > 0 (the description's tolerances: unmodelled)");
   for (int i : params) {
     if (!(prior_std[i] > 0)) {
-      throw Error("point selection (accuracy): parameter " + std::string(parameter_table()[static_cast<std::size_t>(i)].name) +
+      throw Error("point selection (accuracy): parameter " + model.structure().parameter_table()[static_cast<std::size_t>(i)].name +
                   " has no prior (give the robot description tolerances)");
     }
   }
@@ -294,13 +294,13 @@ double AccuracySelectionProblem::fitness(const std::vector<std::uint32_t>& codes
 double AccuracySelectionProblem::predicted_rms_m(const std::vector<std::uint32_t>& codes) { return std::sqrt(variance(distinct(codes))); }
 
 AccuracySelectionProblem accuracy_problem(const RobotDescription& robot, const KinematicModel& model,
-                                          const std::vector<Vector7d>& candidates, const std::vector<Vector7d>& work) {
+                                          const std::vector<JointVector>& candidates, const std::vector<JointVector>& work) {
   if (!robot.tolerances.present()) {
     throw Error("point selection (accuracy): the robot description " + robot.name +
                 " has no tolerances (the prior and the noise the criterion needs; docs/robot-description.md)");
   }
   const LmOptions s = geometric_settings(robot, LmOptions{});
-  const auto params = analyse_identifiability(model, s.design_postures, geometric_mask(), s.relative_threshold).identifiable;
+  const auto params = analyse_identifiability(model, s.design_postures, model.structure().geometric_mask(), s.relative_threshold).identifiable;
   AccuracySelectionProblem p(model, candidates, work, params, s.prior_std, s.prior_noise_m);
   if (robot.tolerances.unmodelled_length_m > 0) {
     p.set_correlation(robot.tolerances.unmodelled_nugget, robot.tolerances.unmodelled_length_m);

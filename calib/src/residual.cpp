@@ -18,7 +18,8 @@ constexpr double kLog2Pi = 1.8378770664093453;
 ResidualInputs choose_inputs(const std::vector<Measurement>& m, bool position, double threshold,
                              const KinematicModel* model) {
   ResidualInputs in;
-  for (int j = 0; j < kNumJoints; ++j) {
+  in.joints = m.empty() ? kNumJoints : static_cast<int>(m.front().q_rad.size());
+  for (int j = 0; j < in.joints; ++j) {
     double mean = 0;
     for (const auto& x : m) mean += x.q_rad[j];
     mean /= static_cast<double>(m.size());
@@ -142,7 +143,7 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
   r.inputs = choose_inputs(m, s.position_input, s.varying_threshold_rad, &model);
   const Eigen::Index n = static_cast<Eigen::Index>(m.size()), d = r.inputs.count();
   if (d == 0) throw Error("residual model: no joint varies in the measurements");
-  r.support_q.resize(n, kNumJoints);
+  r.support_q.resize(n, r.inputs.joints);
   Eigen::MatrixXd Y(n, 3);
   for (Eigen::Index i = 0; i < n; ++i) {
     r.support_q.row(i) = m[i].q_rad.transpose();
@@ -229,7 +230,7 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
     if (ldlt.info() != Eigen::Success) throw NumericalError("residual model: inducing-point system not solvable");
     r.alpha = sf2 * ldlt.solve(Kmn * Y);
     r.data_q = r.support_q;  // all fitted poses (offline variance, coverage)
-    Eigen::MatrixXd sq(max_support, kNumJoints);
+    Eigen::MatrixXd sq(max_support, r.inputs.joints);
     for (int k = 0; k < max_support; ++k) sq.row(k) = r.data_q.row(chosen[static_cast<std::size_t>(k)]);
     r.support_q = sq;
   }
@@ -241,7 +242,7 @@ ResidualModel data_region(const std::vector<Measurement>& all, double length, do
   ResidualModel r;
   std::vector<Measurement> m = all;
   if (m.size() > static_cast<std::size_t>(kResidualMaxSupport)) {
-    r.data_q.resize(static_cast<Eigen::Index>(m.size()), kNumJoints);
+    r.data_q.resize(static_cast<Eigen::Index>(m.size()), static_cast<Eigen::Index>(m.front().q_rad.size()));
     for (std::size_t i = 0; i < m.size(); ++i) r.data_q.row(static_cast<Eigen::Index>(i)) = m[i].q_rad.transpose();
   }
   if (m.size() > static_cast<std::size_t>(kResidualMaxSupport)) {
@@ -253,13 +254,13 @@ ResidualModel data_region(const std::vector<Measurement>& all, double length, do
   if (m.empty()) return r;
   r.inputs = choose_inputs(m, false, threshold, nullptr);
   r.inverse_length = Eigen::VectorXd::Constant(r.inputs.count(), 1.0 / length);
-  r.support_q.resize(static_cast<Eigen::Index>(m.size()), kNumJoints);
+  r.support_q.resize(static_cast<Eigen::Index>(m.size()), r.inputs.joints);
   for (std::size_t i = 0; i < m.size(); ++i) r.support_q.row(static_cast<Eigen::Index>(i)) = m[i].q_rad.transpose();
   if (r.inputs.count() == 0) {
-    r.support_q.resize(0, kNumJoints);
+    r.support_q.resize(0, r.inputs.joints);
     return r;
   }
-  r.coverage_radius = coverage_radius(r, KinematicModel(ParamVector::Zero()));
+  r.coverage_radius = coverage_radius(r, KinematicModel());  // joint inputs only: the model is not read
   return r;
 }
 
@@ -286,7 +287,7 @@ ResidualPredictor::ResidualPredictor(const ResidualModel& r, const KinematicMode
   sor_ready_ = true;
 }
 
-ResidualPredictor::Result ResidualPredictor::operator()(const Vector7d& q) const {
+ResidualPredictor::Result ResidualPredictor::operator()(const JointVector& q) const {
   Result out;
   const Vector3d x = model_.position(q);
   out.residual_m = field_.evaluate(q, x, &out.distance);
@@ -303,8 +304,8 @@ ResidualPredictor::Result ResidualPredictor::operator()(const Vector7d& q) const
   return out;
 }
 
-std::vector<double> predicted_sigma_m(const Calibration& c, const std::vector<Vector7d>& qs) {
-  const KinematicModel model(c.parameters);
+std::vector<double> predicted_sigma_m(const Calibration& c, const std::vector<JointVector>& qs) {
+  const KinematicModel model = c.model();
   std::vector<double> out;
   if (c.residual) {
     const auto pred = std::make_unique<ResidualPredictor>(*c.residual, model);
@@ -312,7 +313,7 @@ std::vector<double> predicted_sigma_m(const Calibration& c, const std::vector<Ve
     return out;
   }
   for (const auto& q : qs) {
-    if (c.parameter_covariance.rows() != kNumParams) {
+    if (c.parameter_covariance.rows() != model.structure().size()) {
       out.push_back(0.0);
       continue;
     }

@@ -33,8 +33,8 @@ std::vector<Vector3d> trial_circle_base(int trial) {
 
 Eigen::Isometry3d tracker_from_base(const ParamVector& p) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = rpy_to_matrix<double>(p[param::kBaseRoll], p[param::kBasePitch], p[param::kBaseYaw]);
-  T.translation() = Vector3d(p[param::kBaseX], p[param::kBaseY], p[param::kBaseZ]);
+  T.linear() = rpy_to_matrix<double>(p[3], p[4], p[5]);  // the base pose: parameters 0..5 of every chain
+  T.translation() = Vector3d(p[0], p[1], p[2]);
   return T;
 }
 

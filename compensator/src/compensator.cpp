@@ -33,6 +33,16 @@ bool CompensatorParams::finalize(std::string* why) {
     return false;
   };
   if (!model.parameters().allFinite()) return fail("calibrated parameters not finite");
+  const int n = model.joints();
+  if (nominal.structure() != model.structure()) return fail("the nominal and calibrated models are different chains");
+  if (limits.lower_rad.size() != n || limits.upper_rad.size() != n || reference.size() != n) {
+    return fail("joint limits or reference posture of another joint count than the model");
+  }
+  if (input == NetworkInput::kJoints && (net_joints.in_mean.size() != n || net_joints.outputs() != n)) {
+    return fail("joint network of another joint count than the model");
+  }
+  if (input == NetworkInput::kPosition && net_position.outputs() != n) return fail("network of another joint count than the model");
+  if (!residual.empty() && residual.inputs.joints != n) return fail("residual model of another joint count than the model");
   if (!limits.lower_rad.allFinite() || !limits.upper_rad.allFinite() ||
       (limits.lower_rad.array() >= limits.upper_rad.array()).any()) {
     return fail("joint limits not finite or reversed");
@@ -55,16 +65,16 @@ bool CompensatorParams::finalize(std::string* why) {
                             !residual.inverse_length.allFinite() || !std::isfinite(residual.coverage_radius))) {
     return fail("residual model not finite");
   }
-  reach_m = reach_bound_m(model, shoulder_m);
+  reach_m = reach_bound_m(model, limits, shoulder_m);
   return true;
 }
 
 namespace {
-Vector7d fallback(const CompensatorParams& p, const CompensatorWorkspace& w) {
+JointVector fallback(const CompensatorParams& p, const CompensatorWorkspace& w) {
   return w.have_sent ? w.q_sent : p.reference;
 }
 CorrectionStatus refuse(const CompensatorParams& p, const CompensatorWorkspace& w, CorrectionStatus s,
-                        Vector7d& q_out) {
+                        JointVector& q_out) {
   q_out = fallback(p, w);
   return s;
 }
@@ -76,10 +86,10 @@ namespace {
 /// joints); the command is the smallest step from it that reaches the target on the calibrated
 /// model with its residual, minus the network correction.
 CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& w, const Vector3d& target,
-                              const Vector7d& q_posture, Vector7d& q_out) noexcept {
+                              const JointVector& q_posture, JointVector& q_out) noexcept {
   const CompensatorOptions& s = p.settings;
   const bool warm = w.warm;
-  Vector7d q = warm ? w.q_cal : q_posture;
+  JointVector q = warm ? w.q_cal : q_posture;
   Vector3d r = Vector3d::Zero();
   double distance = 0.0;
   IkResult ik;
@@ -105,7 +115,7 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
     w.warm = false;
     return refuse(p, w, CorrectionStatus::kCorrectionTooLarge, q_out);
   }
-  Vector7d dq = Vector7d::Zero();
+  JointVector dq = JointVector::Zero(p.model.joints());
   if (p.input == NetworkInput::kPosition) {
     dq = p.net_position.evaluate(target);
   } else if (p.input == NetworkInput::kJoints) {
@@ -116,7 +126,7 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
   if (!dq.allFinite() || dq.cwiseAbs().maxCoeff() > s.max_correction_rad) {
     return refuse(p, w, CorrectionStatus::kCorrectionTooLarge, q_out);
   }
-  const Vector7d qc = ik.q_rad - dq;
+  const JointVector qc = ik.q_rad - dq;
   if (!p.limits.contains(qc)) {
     return refuse(p, w, CorrectionStatus::kOutputClamped, q_out);
   }
@@ -141,7 +151,7 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
 }  // namespace
 
 CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, const Vector3d& target,
-                         Vector7d& q_out) noexcept {
+                         JointVector& q_out) noexcept {
   const CompensatorOptions& s = p.settings;
   if (!target.allFinite()) return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
   if ((target - p.shoulder_m).norm() > s.workspace_margin * p.reach_m) {
@@ -154,8 +164,8 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
   IkResult posture;
   bool solved = false;
   if (w.warm) {
-    const Vector7d dq = ik_step(p.nominal, target, w.q_nom, p.reference, s.posture_ik);
-    const Vector7d qn = w.q_nom + dq;
+    const JointVector dq = ik_step(p.nominal, target, w.q_nom, p.reference, s.posture_ik);
+    const JointVector qn = w.q_nom + dq;
     if (dq.cwiseAbs().maxCoeff() <= s.posture_step_rad && p.limits.contains(qn)) {
       posture.status = IkStatus::kConverged;
       posture.q_rad = qn;
@@ -177,8 +187,8 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
 }
 
 CorrectionStatus correct_joint_target(const CompensatorParams& p, CompensatorWorkspace& w,
-                                      const Vector7d& q_nominal, Vector7d& q_out) noexcept {
-  if (!q_nominal.allFinite()) return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
+                                      const JointVector& q_nominal, JointVector& q_out) noexcept {
+  if (q_nominal.size() != p.model.joints() || !q_nominal.allFinite()) return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
   if (!p.limits.contains(q_nominal)) {
     return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
   }

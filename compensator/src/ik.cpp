@@ -20,27 +20,91 @@ std::string_view to_string(IkStatus s) {
   return "unknown";
 }
 
-double reach_bound_m(const KinematicModel& model, Vector3d& shoulder_m) {
-  const ParamVector& p = model.parameters();
-  // Frame 1's origin is base + R_base (0, 0, d1) + a1 x1; joint 1 only spins the a1 term, so
-  // measure from the point on the base z axis and add |a1| to the bound.
-  const Matrix3d R = rpy_to_matrix<double>(p[param::kBaseRoll], p[param::kBasePitch],
-                                           p[param::kBaseYaw]);
-  shoulder_m = Vector3d(p[param::kBaseX], p[param::kBaseY], p[param::kBaseZ]) +
-               R * Vector3d(0, 0, p[param::dh(0, param::kD)]);
-  double bound = std::abs(p[param::dh(0, param::kA)]);
-  for (int j = 1; j < kNumJoints; ++j) {
-    bound += std::hypot(p[param::dh(j, param::kA)], p[param::dh(j, param::kD)]);
+double reach_bound_m(const KinematicModel& model, const JointLimits& limits, Vector3d& shoulder_m) {
+  // Walk the chain at q = 0: the shoulder is joint 1's axis point moved along that axis by the
+  // translations right after it; from there every run of translations between two rotations
+  // adds its length (it keeps that length whatever the joints do), prismatic travel adds its
+  // largest extent, and the reflector its offset.
+  using Op = KinematicModel::Op;
+  Matrix3d R = Matrix3d::Identity();
+  Vector3d o = Vector3d::Zero(), run = Vector3d::Zero();
+  bool started = false, along_axis = false;
+  Op::Kind axis_kind = Op::kRz;
+  double bound = 0.0;
+  for (int i = 0; i < model.op_count(); ++i) {
+    const Op& op = model.op(i);
+    const bool rotation = op.kind == Op::kRx || op.kind == Op::kRy || op.kind == Op::kRz || op.kind == Op::kRu;
+    if (!started) {
+      if (op.motion && !model.structure().joint(op.joint).locked) {
+        started = true;
+        along_axis = rotation && op.kind != Op::kRu;
+        axis_kind = op.kind;
+        if (!rotation) {
+          const double travel = std::max(std::abs(limits.lower_rad[op.joint]), std::abs(limits.upper_rad[op.joint]));
+          bound += std::abs(op.value) + travel;
+          along_axis = false;
+        }
+        continue;
+      }
+      switch (op.kind) {
+        case Op::kRx:
+        case Op::kRy:
+        case Op::kRz: {
+          const int a = op.kind - Op::kRx, b = (a + 1) % 3, c = (a + 2) % 3;
+          const Vector3d u = R.col(b), v = R.col(c);
+          R.col(b) = u * op.c + v * op.s;
+          R.col(c) = v * op.c - u * op.s;
+          break;
+        }
+        case Op::kTx:
+        case Op::kTy:
+        case Op::kTz:
+          o += R.col(op.kind - Op::kTx) * (op.value + (op.motion ? model.structure().joint(op.joint).locked_value : 0.0));
+          break;
+        case Op::kRu: R = R * Eigen::AngleAxisd(op.value + model.structure().joint(op.joint).locked_value,
+                                                model.structure().joint(op.joint).axis).toRotationMatrix(); break;
+        case Op::kTu: o += R * model.structure().joint(op.joint).axis * (op.value + model.structure().joint(op.joint).locked_value); break;
+      }
+      if (op.motion && (op.kind == Op::kRx || op.kind == Op::kRy || op.kind == Op::kRz)) {
+        // A locked joint before the first driven one: its variable is part of the fixed base.
+        const int a = op.kind - Op::kRx, b = (a + 1) % 3, c = (a + 2) % 3;
+        const double v = model.structure().joint(op.joint).locked_value;
+        const Vector3d u = R.col(b), w = R.col(c);
+        R.col(b) = u * std::cos(v) + w * std::sin(v);
+        R.col(c) = w * std::cos(v) - u * std::sin(v);
+      }
+      continue;
+    }
+    if (along_axis) {
+      if (op.kind == Op::kTx + (axis_kind - Op::kRx) && !op.motion) {
+        o += R.col(axis_kind - Op::kRx) * op.value;
+        continue;
+      }
+      along_axis = false;
+    }
+    if (rotation) {
+      bound += run.norm();
+      run.setZero();
+    } else if (op.motion) {
+      const double travel = std::max(std::abs(limits.lower_rad[op.joint]), std::abs(limits.upper_rad[op.joint]));
+      bound += run.norm() + std::abs(op.value) + travel;
+      run.setZero();
+    } else {
+      run[op.kind == Op::kTu ? 2 : op.kind - Op::kTx] += op.kind == Op::kTu ? std::abs(op.value) : op.value;
+    }
   }
-  bound += p.segment<3>(param::kReflector).norm();
+  bound += run.norm();
+  shoulder_m = o;
+  bound += model.parameters().segment<3>(model.structure().reflector()).norm();
   return bound;
 }
 
-Vector7d ik_step(const KinematicModel& model, const Vector3d& target, const Vector7d& q, const Vector7d& qref,
-                 const IkOptions& s, double* error_m) noexcept {
+JointVector ik_step(const KinematicModel& model, const Vector3d& target, const JointVector& q, const JointVector& qref,
+                    const IkOptions& s, double* error_m) noexcept {
   Vector3d p;
-  Jacobian3x7 J;
+  JointJacobian J;
   model.position_and_jacobian(q, p, J);
+  model.zero_locked(J);  // a locked axis is not driven
   const Vector3d e = target - p;
   if (error_m) *error_m = e.norm();
   const Matrix3d JJt = J * J.transpose();
@@ -57,40 +121,45 @@ Vector7d ik_step(const KinematicModel& model, const Vector3d& target, const Vect
     if (smin2 < thr2) lambda2 = s.damping * s.damping * (1.0 - smin2 / thr2);
   }
   const Eigen::LDLT<Matrix3d> ldlt(JJt + lambda2 * Matrix3d::Identity());
-  const Vector7d dq_task = J.transpose() * ldlt.solve(e);
-  const Vector7d v = s.nullspace_gain * (qref - q);
-  const Vector7d dq_null = v - J.transpose() * ldlt.solve(J * v);
+  const JointVector dq_task = J.transpose() * ldlt.solve(e);
+  JointVector v = s.nullspace_gain * (qref - q);
+  const ChainStructure& cs = model.structure();
+  for (int j = 0; j < cs.joints(); ++j) {
+    if (cs.joint(j).locked) v[j] = 0.0;  // J's column is zero there: dq_task is 0 too
+  }
+  const JointVector dq_null = v - J.transpose() * ldlt.solve(J * v);
   return dq_task + dq_null;
 }
 
 IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
-                           const Vector3d& target, const Vector7d& seed,
-                           const Vector7d& reference, const IkOptions& s) {
+                           const Vector3d& target, const JointVector& seed,
+                           const JointVector& reference, const IkOptions& s) {
   IkResult r;
   if (!target.allFinite() || !seed.allFinite() || !reference.allFinite() ||
       !limits.lower_rad.allFinite() || !limits.upper_rad.allFinite() ||
-      (limits.lower_rad.array() > limits.upper_rad.array()).any()) {
+      seed.size() != model.joints() || reference.size() != model.joints() || limits.lower_rad.size() != model.joints() ||
+      limits.upper_rad.size() != model.joints() || (limits.lower_rad.array() > limits.upper_rad.array()).any()) {
     r.status = IkStatus::kInvalidInput;
-    r.q_rad = seed.allFinite() ? seed : Vector7d::Zero();
+    r.q_rad = seed.allFinite() ? seed : JointVector(JointVector::Zero(model.joints()));
     r.error_m = std::numeric_limits<double>::infinity();
     return r;
   }
   Vector3d shoulder;
-  const double reach = reach_bound_m(model, shoulder);
-  Vector7d q = seed.cwiseMax(limits.lower_rad).cwiseMin(limits.upper_rad);
+  const double reach = reach_bound_m(model, limits, shoulder);
+  JointVector q = seed.cwiseMax(limits.lower_rad).cwiseMin(limits.upper_rad);
   if ((target - shoulder).norm() > reach * 1.05) {
     r.status = IkStatus::kUnreachable;
     r.q_rad = q;
     r.error_m = (model.position(q) - target).norm();
     return r;
   }
-  const Vector7d qref = reference.cwiseMax(limits.lower_rad).cwiseMin(limits.upper_rad);
+  const JointVector qref = reference.cwiseMax(limits.lower_rad).cwiseMin(limits.upper_rad);
   double err = 0.0;
   double prev_err = std::numeric_limits<double>::infinity();
   int stall = 0;
   int it = 0;
   for (; it <= s.max_iterations; ++it) {
-    Vector7d dq = ik_step(model, target, q, qref, s, &err);
+    JointVector dq = ik_step(model, target, q, qref, s, &err);
     const double step = dq.cwiseAbs().maxCoeff();
     if (err <= s.tolerance_m && step <= s.step_tolerance_rad) {
       r.status = IkStatus::kConverged;
@@ -117,8 +186,11 @@ IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limit
     r.status = IkStatus::kConverged;  // task met; only the null space was still moving
     return r;
   }
-  const bool at_limit = ((q - limits.lower_rad).array().abs() < 1e-12).any() ||
-                        ((limits.upper_rad - q).array().abs() < 1e-12).any();
+  bool at_limit = false;
+  for (int j = 0; j < model.joints(); ++j) {
+    if (model.structure().joint(j).locked) continue;
+    at_limit = at_limit || std::abs(q[j] - limits.lower_rad[j]) < 1e-12 || std::abs(limits.upper_rad[j] - q[j]) < 1e-12;
+  }
   if (at_limit) {
     r.status = IkStatus::kLimitBound;
   } else if (stall >= 8) {

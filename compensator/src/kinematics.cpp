@@ -1,137 +1,299 @@
 #include "pa10/compensator/kinematics.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace pa10 {
 
-struct KinematicModel::Frames {
-  // axis[j], origin[j]: joint j's rotation axis and a point on it (frame j-1), tracker frame.
-  std::array<Vector3d, kNumJoints> axis;
-  std::array<Vector3d, kNumJoints> origin;
-  // xaxis[j], xorigin[j]: x axis and origin of link frame j+1 (after joint j), tracker frame.
-  std::array<Vector3d, kNumJoints> xaxis;
-  std::array<Vector3d, kNumJoints> xorigin;
-  Matrix3d R_tracker_flange;
-  Vector3d tip;
-};
-
-KinematicModel::KinematicModel(const ParamVector& p) : p_(p) {
-  R_tracker_base_ = rpy_to_matrix<double>(p[param::kBaseRoll], p[param::kBasePitch],
-                                          p[param::kBaseYaw]);
-  t_tracker_base_ = Vector3d(p[param::kBaseX], p[param::kBaseY], p[param::kBaseZ]);
-  for (int j = 0; j < kNumJoints; ++j) {
-    ca_[j] = std::cos(p[param::dh(j, param::kAlpha)]);
-    sa_[j] = std::sin(p[param::dh(j, param::kAlpha)]);
-    d_[j] = p[param::dh(j, param::kD)];
-    a_[j] = p[param::dh(j, param::kA)];
-    theta_[j] = p[param::dh(j, param::kTheta)];
-  }
-  reflector_ = p.segment<3>(param::kReflector);
-  nongeometric_ = !p.tail<kNumParams - kNumGeometricParams>().isZero(0.0);
-}
-
-void KinematicModel::chain(const Vector7d& qe, Frames& f) const {
-  Matrix3d R = R_tracker_base_;
-  Vector3d o = t_tracker_base_;
-  for (int j = 0; j < kNumJoints; ++j) {
-    f.axis[j] = R.col(2);
-    f.origin[j] = o;
-    const double th = qe[j] + theta_[j];
-    const double ct = std::cos(th), st = std::sin(th);
-    // R * Rz(th): new x and y columns; z unchanged.
-    const Vector3d x = R.col(0) * ct + R.col(1) * st;
-    const Vector3d y = R.col(1) * ct - R.col(0) * st;
-    const Vector3d z = R.col(2);
-    o += z * d_[j] + x * a_[j];
-    // then Rx(alpha): y' = y ca + z sa, z' = -y sa + z ca
-    R.col(0) = x;
-    R.col(1) = y * ca_[j] + z * sa_[j];
-    R.col(2) = z * ca_[j] - y * sa_[j];
-    f.xaxis[j] = x;
-    f.xorigin[j] = o;
-  }
-  f.R_tracker_flange = R;
-  f.tip = o + R * reflector_;
-}
-
-Vector3d KinematicModel::position(const Vector7d& q) const {
-  Frames f;
-  if (nongeometric_) {
-    chain(q + joint_deflection<double, double>(q, p_), f);
-  } else {
-    chain(q, f);
-  }
-  return f.tip;
-}
-
 namespace {
-/// d(dq)/dq of the non-geometric model (7x7, diagonal plus the compliance cross terms).
-Matrix7d deflection_jacobian(const Vector7d& q, const ParamVector& p) {
-  Matrix7d D = Matrix7d::Zero();
-  for (int j = 0; j < kNumJoints; ++j) {
-    const double s1 = std::sin(q[j]), c1 = std::cos(q[j]);
-    const double s2 = 2.0 * s1 * c1, c2 = c1 * c1 - s1 * s1;
-    D(j, j) = p[param::gear(j, param::kG1s)] * c1 - p[param::gear(j, param::kG1c)] * s1 +
-              2.0 * p[param::gear(j, param::kG2s)] * c2 - 2.0 * p[param::gear(j, param::kG2c)] * s2;
-  }
-  const double c2 = std::cos(q[1]), c24 = std::cos(q[1] + q[3]);
-  D(1, 1) += p[param::kCompliance] * c2 + p[param::kCompliance + 1] * c24;
-  D(1, 3) += p[param::kCompliance + 1] * c24;
-  D(3, 1) += p[param::kCompliance + 2] * c24;
-  D(3, 3) += p[param::kCompliance + 2] * c24;
-  return D;
+using Op = KinematicModel::Op;
+
+Op constant(Op::Kind k, double v, int param) {
+  Op o;
+  o.kind = k;
+  o.value = v;
+  o.param = static_cast<std::int16_t>(param);
+  o.c = std::cos(v);
+  o.s = std::sin(v);
+  return o;
+}
+Op motion(Op::Kind k, int joint, double offset, int param) {
+  Op o = constant(k, offset, param);
+  o.motion = true;
+  o.joint = static_cast<std::int8_t>(joint);
+  return o;
+}
+
+/// R <- R * R_axis(c, s) for the local x, y or z axis.
+inline void rotate(Matrix3d& R, int axis, double c, double s) {
+  const int i = (axis + 1) % 3, k = (axis + 2) % 3;
+  const Vector3d a = R.col(i), b = R.col(k);
+  R.col(i) = a * c + b * s;
+  R.col(k) = b * c - a * s;
 }
 }  // namespace
 
-void KinematicModel::position_and_jacobian(const Vector7d& q, Vector3d& p, Jacobian3x7& J) const {
-  Frames f;
-  if (nongeometric_) {
-    chain(q + joint_deflection<double, double>(q, p_), f);
-  } else {
-    chain(q, f);
+KinematicModel::KinematicModel() : KinematicModel(ChainStructure::pa10(), ParamVector::Zero(ChainStructure::pa10().size())) {}
+
+KinematicModel::KinematicModel(const ChainStructure& s, const ParamVector& p) : s_(s), p_(p) {
+  if (p.size() != s.size()) {
+    throw std::invalid_argument("parameter vector of size " + std::to_string(p.size()) + " for a chain of " +
+                                std::to_string(s.size()) + " parameters");
   }
-  p = f.tip;
-  for (int j = 0; j < kNumJoints; ++j) J.col(j) = f.axis[j].cross(p - f.origin[j]);
-  if (nongeometric_) J = J + J * deflection_jacobian(q, p_);
+  auto add = [this](const Op& o) { ops_[static_cast<std::size_t>(nops_++)] = o; };
+  // Base pose: Txyz then Rz(yaw) Ry(pitch) Rx(roll).
+  add(constant(Op::kTx, p[0], 0));
+  add(constant(Op::kTy, p[1], 1));
+  add(constant(Op::kTz, p[2], 2));
+  add(constant(Op::kRz, p[5], 5));
+  add(constant(Op::kRy, p[4], 4));
+  add(constant(Op::kRx, p[3], 3));
+  for (int j = 0; j < s.joints(); ++j) {
+    const JointStructure& js = s.joint(j);
+    const int k = s.joint_offset(j);
+    const bool prismatic = js.type == JointType::kPrismatic;
+    switch (js.convention) {
+      case Convention::kStandardDh:
+      case Convention::kHayati:
+        add(prismatic ? constant(Op::kRz, p[k], k) : motion(Op::kRz, j, p[k], k));
+        add(prismatic ? motion(Op::kTz, j, p[k + 1], k + 1) : constant(Op::kTz, p[k + 1], k + 1));
+        add(constant(Op::kTx, p[k + 2], k + 2));
+        add(constant(Op::kRx, p[k + 3], k + 3));
+        if (js.convention == Convention::kHayati) add(constant(Op::kRy, p[k + 4], k + 4));
+        break;
+      case Convention::kModifiedDh:
+        add(constant(Op::kRx, p[k + 3], k + 3));
+        add(constant(Op::kTx, p[k + 2], k + 2));
+        add(prismatic ? constant(Op::kRz, p[k], k) : motion(Op::kRz, j, p[k], k));
+        add(prismatic ? motion(Op::kTz, j, p[k + 1], k + 1) : constant(Op::kTz, p[k + 1], k + 1));
+        break;
+      case Convention::kPlacement: {
+        add(constant(Op::kTx, p[k], k));
+        add(constant(Op::kTy, p[k + 1], k + 1));
+        add(constant(Op::kTz, p[k + 2], k + 2));
+        add(constant(Op::kRz, p[k + 5], k + 5));
+        add(constant(Op::kRy, p[k + 4], k + 4));
+        add(constant(Op::kRx, p[k + 3], k + 3));
+        const bool z = js.axis == Vector3d::UnitZ();
+        add(motion(prismatic ? (z ? Op::kTz : Op::kTu) : (z ? Op::kRz : Op::kRu), j, 0.0, -1));
+        break;
+      }
+    }
+  }
+  reflector_ = p.segment<3>(s.reflector());
+  nongeometric_ = s.size() > s.geometric_size() && !p.tail(s.size() - s.geometric_size()).isZero(0.0);
 }
 
-void KinematicModel::parameter_jacobian(const Vector7d& q, Vector3d& p, ParamJacobian& J) const {
-  Frames f;
-  chain(q + joint_deflection<double, double>(q, p_), f);
-  p = f.tip;
-  const Vector3d rel = p - t_tracker_base_;
-  // Base pose.
-  J.block<3, 3>(0, 0).setIdentity();
-  const double yaw = p_[param::kBaseYaw], pitch = p_[param::kBasePitch];
-  const Vector3d ez(0, 0, 1);
-  const Vector3d ey_yaw(-std::sin(yaw), std::cos(yaw), 0);  // Rz(yaw) * e_y
-  const Vector3d ex_yp = rpy_to_matrix<double>(0.0, pitch, yaw).col(0);  // Rz Ry e_x
-  J.col(param::kBaseRoll) = ex_yp.cross(rel);
-  J.col(param::kBasePitch) = ey_yaw.cross(rel);
-  J.col(param::kBaseYaw) = ez.cross(rel);
-  // DH.
-  std::array<Vector3d, kNumJoints> jt{};
-  for (int j = 0; j < kNumJoints; ++j) {
-    jt[j] = f.axis[j].cross(p - f.origin[j]);
-    J.col(param::dh(j, param::kTheta)) = jt[j];
-    J.col(param::dh(j, param::kD)) = f.axis[j];
-    J.col(param::dh(j, param::kA)) = f.xaxis[j];
-    J.col(param::dh(j, param::kAlpha)) = f.xaxis[j].cross(p - f.xorigin[j]);
+KinematicModel KinematicModel::geometric() const {
+  ParamVector p = p_;
+  p.tail(s_.size() - s_.geometric_size()).setZero();
+  return KinematicModel(s_, p);
+}
+
+/// Walk the elementary transforms from the tracker frame to the flange; visit(op, R, o) is
+/// called before each op with the frame it acts in.
+template <class Visit>
+void KinematicModel::walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o) const noexcept {
+  R.setIdentity();
+  o.setZero();
+  for (int i = 0; i < nops_; ++i) {
+    const Op& op = ops_[static_cast<std::size_t>(i)];
+    visit(i, R, o);
+    const double v = op.motion ? op.value + qe[op.joint] : op.value;
+    switch (op.kind) {
+      case Op::kRx:
+      case Op::kRy:
+      case Op::kRz:
+        if (op.motion) {
+          rotate(R, op.kind - Op::kRx, std::cos(v), std::sin(v));
+        } else {
+          rotate(R, op.kind - Op::kRx, op.c, op.s);
+        }
+        break;
+      case Op::kTx:
+      case Op::kTy:
+      case Op::kTz: o += R.col(op.kind - Op::kTx) * v; break;
+      case Op::kRu: R = R * Eigen::AngleAxisd(v, s_.joint(op.joint).axis).toRotationMatrix(); break;
+      case Op::kTu: o += R * (s_.joint(op.joint).axis * v); break;
+    }
   }
-  // Reflector offset: columns of R_tracker_flange.
-  J.block<3, 3>(0, param::kReflector) = f.R_tracker_flange;
-  // Gear harmonics and compliance act through the joint angle.
-  for (int j = 0; j < kNumJoints; ++j) {
-    const double s1 = std::sin(q[j]), c1 = std::cos(q[j]);
-    J.col(param::gear(j, param::kG1s)) = jt[j] * s1;
-    J.col(param::gear(j, param::kG1c)) = jt[j] * c1;
-    J.col(param::gear(j, param::kG2s)) = jt[j] * (2.0 * s1 * c1);
-    J.col(param::gear(j, param::kG2c)) = jt[j] * (c1 * c1 - s1 * s1);
+}
+
+namespace {
+/// Direction (tracker frame) of the local axis an op acts along, given the frame before it.
+inline Vector3d op_axis(const Op& op, const Matrix3d& R, const ChainStructure& s) {
+  switch (op.kind) {
+    case Op::kRx:
+    case Op::kTx: return R.col(0);
+    case Op::kRy:
+    case Op::kTy: return R.col(1);
+    case Op::kRz:
+    case Op::kTz: return R.col(2);
+    default: return R * s.joint(op.joint).axis;
   }
-  const double s24 = std::sin(q[1] + q[3]);
-  J.col(param::kCompliance) = jt[1] * std::sin(q[1]);
-  J.col(param::kCompliance + 1) = jt[1] * s24;
-  J.col(param::kCompliance + 2) = jt[3] * s24;
+}
+inline bool is_rotation(const Op& op) { return op.kind == Op::kRx || op.kind == Op::kRy || op.kind == Op::kRz || op.kind == Op::kRu; }
+}  // namespace
+
+JointVector KinematicModel::joint_deflection(const JointVector& q) const noexcept {
+  JointVector dq = JointVector::Zero(s_.joints());
+  if (!nongeometric_) return dq;
+  for (int j = 0; j < s_.joints(); ++j) {
+    const int g = s_.gear(j);
+    if (g < 0) continue;
+    const JointStructure& js = s_.joint(j);
+    for (int k = 0; k < js.periods; ++k) {
+      const double a = js.period[static_cast<std::size_t>(k)] * q[j];
+      dq[j] += p_[g + 2 * k] * std::sin(a) + p_[g + 2 * k + 1] * std::cos(a);
+    }
+  }
+  for (int t = 0; t < s_.compliance_terms(); ++t) {
+    const ComplianceTerm& ct = s_.compliance_term(t);
+    double a = 0;
+    for (int l = 0; l < s_.joints(); ++l) {
+      if (ct.set & (1u << l)) a += q[l] + s_.joint(l).gravity_offset_rad;
+    }
+    dq[ct.joint] += p_[s_.compliance() + t] * std::sin(a);
+  }
+  return dq;
+}
+
+JointMatrix KinematicModel::deflection_jacobian(const JointVector& q) const noexcept {
+  const int n = s_.joints();
+  JointMatrix D = JointMatrix::Zero(n, n);
+  if (!nongeometric_) return D;
+  for (int j = 0; j < n; ++j) {
+    const int g = s_.gear(j);
+    if (g < 0) continue;
+    const JointStructure& js = s_.joint(j);
+    for (int k = 0; k < js.periods; ++k) {
+      const double w = js.period[static_cast<std::size_t>(k)], a = w * q[j];
+      D(j, j) += w * (p_[g + 2 * k] * std::cos(a) - p_[g + 2 * k + 1] * std::sin(a));
+    }
+  }
+  for (int t = 0; t < s_.compliance_terms(); ++t) {
+    const ComplianceTerm& ct = s_.compliance_term(t);
+    double a = 0;
+    for (int l = 0; l < n; ++l) {
+      if (ct.set & (1u << l)) a += q[l] + s_.joint(l).gravity_offset_rad;
+    }
+    const double c = p_[s_.compliance() + t] * std::cos(a);
+    for (int l = 0; l < n; ++l) {
+      if (ct.set & (1u << l)) D(ct.joint, l) += c;
+    }
+  }
+  return D;
+}
+
+Vector3d KinematicModel::position_of_effective(const JointVector& qe) const noexcept {
+  Matrix3d R;
+  Vector3d o;
+  walk(qe, [](int, const Matrix3d&, const Vector3d&) {}, R, o);
+  return o + R * reflector_;
+}
+
+void KinematicModel::flange_pose(const JointVector& qe, Matrix3d& R, Vector3d& t) const noexcept {
+  walk(qe, [](int, const Matrix3d&, const Vector3d&) {}, R, t);
+}
+
+void KinematicModel::joint_axes(const JointVector& qe, std::array<Vector3d, kMaxJoints>& origin,
+                                std::array<Vector3d, kMaxJoints>& axis) const noexcept {
+  Matrix3d R;
+  Vector3d o;
+  walk(
+      qe,
+      [&](int i, const Matrix3d& Rb, const Vector3d& ob) {
+        const Op& op = ops_[static_cast<std::size_t>(i)];
+        if (!op.motion) return;
+        axis[static_cast<std::size_t>(op.joint)] = op_axis(op, Rb, s_);
+        origin[static_cast<std::size_t>(op.joint)] = ob;
+      },
+      R, o);
+}
+
+Vector3d KinematicModel::position(const JointVector& q) const noexcept {
+  if (nongeometric_) return position_of_effective(q + joint_deflection(q));
+  return position_of_effective(q);
+}
+
+void KinematicModel::position_and_jacobian(const JointVector& q, Vector3d& p, JointJacobian& J) const noexcept {
+  const int n = s_.joints();
+  std::array<Vector3d, kMaxJoints> origin, axis;
+  Matrix3d R;
+  Vector3d o;
+  const JointVector qe = nongeometric_ ? JointVector(q + joint_deflection(q)) : q;
+  walk(
+      qe,
+      [&](int i, const Matrix3d& Rb, const Vector3d& ob) {
+        const Op& op = ops_[static_cast<std::size_t>(i)];
+        if (!op.motion) return;
+        axis[static_cast<std::size_t>(op.joint)] = op_axis(op, Rb, s_);
+        origin[static_cast<std::size_t>(op.joint)] = ob;
+      },
+      R, o);
+  p = o + R * reflector_;
+  J.resize(3, n);
+  for (int j = 0; j < n; ++j) {
+    const std::size_t u = static_cast<std::size_t>(j);
+    if (s_.joint(j).type == JointType::kPrismatic) {
+      J.col(j) = axis[u];
+    } else {
+      J.col(j) = axis[u].cross(p - origin[u]);
+    }
+  }
+  if (nongeometric_) J = J + J * deflection_jacobian(q);
+}
+
+void KinematicModel::zero_locked(JointJacobian& J) const noexcept {
+  for (int j = 0; j < s_.joints(); ++j) {
+    if (s_.joint(j).locked) J.col(j).setZero();
+  }
+}
+
+void KinematicModel::parameter_jacobian(const JointVector& q, Vector3d& p, ParamJacobian& J) const noexcept {
+  // Every parameter is one elementary op: a rotation about (or translation along) a known axis
+  // through a known point; record them on the way out, form the columns at the tip.
+  std::array<Vector3d, 6 + 7 * kMaxJoints> axis, origin;
+  Matrix3d R;
+  Vector3d o;
+  walk(
+      q + joint_deflection(q),
+      [&](int i, const Matrix3d& Rb, const Vector3d& ob) {
+        axis[static_cast<std::size_t>(i)] = op_axis(ops_[static_cast<std::size_t>(i)], Rb, s_);
+        origin[static_cast<std::size_t>(i)] = ob;
+      },
+      R, o);
+  p = o + R * reflector_;
+  J.setZero(3, s_.size());
+  std::array<Vector3d, kMaxJoints> jt{};
+  for (int i = 0; i < nops_; ++i) {
+    const Op& op = ops_[static_cast<std::size_t>(i)];
+    const std::size_t u = static_cast<std::size_t>(i);
+    const Vector3d col = is_rotation(op) ? Vector3d(axis[u].cross(p - origin[u])) : axis[u];
+    if (op.param >= 0) J.col(op.param) = col;
+    if (op.motion) jt[static_cast<std::size_t>(op.joint)] = col;
+  }
+  J.block<3, 3>(0, s_.reflector()) = R;
+  // Transmission sinusoids and compliance act through the joint variable.
+  for (int j = 0; j < s_.joints(); ++j) {
+    const int g = s_.gear(j);
+    if (g < 0) continue;
+    const JointStructure& js = s_.joint(j);
+    for (int k = 0; k < js.periods; ++k) {
+      const double a = js.period[static_cast<std::size_t>(k)] * q[j];
+      J.col(g + 2 * k) = jt[static_cast<std::size_t>(j)] * std::sin(a);
+      J.col(g + 2 * k + 1) = jt[static_cast<std::size_t>(j)] * std::cos(a);
+    }
+  }
+  for (int t = 0; t < s_.compliance_terms(); ++t) {
+    const ComplianceTerm& ct = s_.compliance_term(t);
+    double a = 0;
+    for (int l = 0; l < s_.joints(); ++l) {
+      if (ct.set & (1u << l)) a += q[l] + s_.joint(l).gravity_offset_rad;
+    }
+    J.col(s_.compliance() + t) = jt[static_cast<std::size_t>(ct.joint)] * std::sin(a);
+  }
 }
 
 }  // namespace pa10

@@ -2,7 +2,7 @@
 
 namespace pa10 {
 
-Vector3d ResidualField::evaluate(const Vector7d& q, const Vector3d& x_model, double* distance) const noexcept {
+Vector3d ResidualField::evaluate(const JointVector& q, const Vector3d& x_model, double* distance) const noexcept {
   if (z.rows() == 0) {
     if (distance) *distance = 0.0;
     return Vector3d::Zero();

@@ -75,7 +75,7 @@ struct Reader {
 };
 
 json residual_json(const ResidualModel& r) {
-  json in = {{"joints_used", std::vector<bool>(r.inputs.joint_used.begin(), r.inputs.joint_used.end())},
+  json in = {{"joints_used", std::vector<bool>(r.inputs.joint_used.begin(), r.inputs.joint_used.begin() + r.inputs.joints)},
              {"position_used", r.inputs.position_used},
              {"position_center_m", vector_json(r.inputs.position_center_m)}};
   json j = {{"inputs", in},
@@ -94,12 +94,15 @@ json residual_json(const ResidualModel& r) {
   return j;
 }
 
-ResidualModel read_residual(const Reader& rd, const json& j, const std::string& path, bool with_mean) {
+ResidualModel read_residual(const Reader& rd, const json& j, const std::string& path, bool with_mean, int joints) {
   ResidualModel r;
   const json& in = rd.at(j, "inputs", path);
   const json& ju = rd.at(in, "joints_used", path + ".inputs");
-  if (!ju.is_array() || ju.size() != kNumJoints) rd.fail(path + ".inputs.joints_used", "expected 7 true/false");
-  for (int k = 0; k < kNumJoints; ++k) {
+  if (!ju.is_array() || static_cast<int>(ju.size()) != joints) {
+    rd.fail(path + ".inputs.joints_used", "expected " + std::to_string(joints) + " true/false (one per joint)");
+  }
+  r.inputs.joints = joints;
+  for (int k = 0; k < joints; ++k) {
     if (!ju[k].is_boolean()) rd.fail(path + ".inputs.joints_used[" + std::to_string(k) + "]", "expected true/false");
     r.inputs.joint_used[k] = ju[k].get<bool>();
   }
@@ -117,11 +120,11 @@ ResidualModel read_residual(const Reader& rd, const json& j, const std::string& 
     rd.fail(path + ".support_q_rad", "expected up to " + std::to_string(kResidualMaxSupport) + " rows (PA10_RESIDUAL_MAX_SUPPORT)");
   }
   const Eigen::Index n = static_cast<Eigen::Index>(sq.size());
-  r.support_q = rd.mat(sq, n, kNumJoints, path + ".support_q_rad");
+  r.support_q = rd.mat(sq, n, joints, path + ".support_q_rad");
   if (j.contains("data_q_rad")) {
     const json& dq = j["data_q_rad"];
-    if (!dq.is_array()) rd.fail(path + ".data_q_rad", "expected rows of 7 joint angles");
-    r.data_q = rd.mat(dq, static_cast<Eigen::Index>(dq.size()), kNumJoints, path + ".data_q_rad");
+    if (!dq.is_array()) rd.fail(path + ".data_q_rad", "expected rows of joint values");
+    r.data_q = rd.mat(dq, static_cast<Eigen::Index>(dq.size()), joints, path + ".data_q_rad");
   }
   if (with_mean) {
     r.signal_std_m = rd.number(rd.at(j, "signal_std_m", path), path + ".signal_std_m");
@@ -143,9 +146,10 @@ json to_json(const Calibration& c) {
   j["method"] = c.method;
   j["robot_yaml"] = robot_to_yaml(c.robot);
   json params = json::array();
-  const auto& t = parameter_table();
-  for (int i = 0; i < kNumParams; ++i) {
-    params.push_back({{"name", t[i].name},
+  const ChainStructure cs = c.robot.structure();
+  const auto t = cs.parameter_table();
+  for (int i = 0; i < cs.size(); ++i) {
+    params.push_back(json{{"name", t[i].name},
                       {"value", c.parameters[i]},
                       {"unit", std::string(unit_name(t[i].unit))},
                       {"identified", c.identified.test(i)},
@@ -157,7 +161,7 @@ json to_json(const Calibration& c) {
     const auto& n = *c.network;
     j["network"] = {{"input", n.input},       {"activation", n.activation},
                     {"inputs", n.inputs()},   {"hidden", n.hidden()},
-                    {"outputs", kNumJoints},  {"W1", matrix_json(n.W1)},
+                    {"outputs", n.b2.size()},  {"W1", matrix_json(n.W1)},
                     {"b1", vector_json(n.b1)}, {"W2", matrix_json(n.W2)},
                     {"b2", vector_json(n.b2)}, {"input_mean", vector_json(n.in_mean)},
                     {"input_scale", vector_json(n.in_scale)}, {"output_mean", vector_json(n.out_mean)},
@@ -166,9 +170,9 @@ json to_json(const Calibration& c) {
   } else {
     j["network"] = nullptr;
   }
-  if (c.parameter_covariance.rows() == kNumParams) {
+  if (c.parameter_covariance.rows() == cs.size()) {
     std::vector<int> idx;
-    for (int i = 0; i < kNumParams; ++i) {
+    for (int i = 0; i < cs.size(); ++i) {
       if (c.identified.test(i)) idx.push_back(i);
     }
     json names = json::array();
@@ -221,10 +225,22 @@ Calibration from_json(const json& j, const std::string& origin) {
   const json& ry = rd.at(j, "robot_yaml", "");
   if (!ry.is_string()) rd.fail("robot_yaml", "expected a string");
   c.robot = parse_robot_yaml(ry.get<std::string>(), origin + ":robot_yaml");
+  ChainStructure cs;
+  try {
+    cs = c.robot.structure();
+  } catch (const std::invalid_argument& e) {
+    rd.fail("robot_yaml", e.what());
+  }
+  const int nj = cs.joints();
   const json& ps = rd.at(j, "parameters", "");
-  if (!ps.is_array() || ps.size() != kNumParams) rd.fail("parameters", "expected 68 parameters");
-  const auto& t = parameter_table();
-  for (int i = 0; i < kNumParams; ++i) {
+  if (!ps.is_array() || static_cast<int>(ps.size()) != cs.size()) {
+    rd.fail("parameters", "expected " + std::to_string(cs.size()) + " parameters (the robot's chain)");
+  }
+  const auto t = cs.parameter_table();
+  c.parameters = ParamVector::Zero(cs.size());
+  c.nominal_registered = ParamVector::Zero(cs.size());
+  c.parameter_std = ParamVector::Zero(cs.size());
+  for (int i = 0; i < cs.size(); ++i) {
     const std::string path = "parameters[" + std::to_string(i) + "]";
     const json& name = rd.at(ps[i], "name", path);
     if (!name.is_string() || name.get<std::string>() != t[i].name) {
@@ -247,18 +263,18 @@ Calibration from_json(const json& j, const std::string& origin) {
     if (!inp.is_string() || (inp != "position" && inp != "joints")) rd.fail("network.input", "must be 'position' or 'joints'");
     n.input = inp.get<std::string>();
     if (rd.at(net, "activation", "network") != "tanh") rd.fail("network.activation", "only 'tanh' is supported");
-    const Eigen::Index in = n.input == "position" ? 3 : kNumJoints;
+    const Eigen::Index in = n.input == "position" ? 3 : nj;
     const json& hj = rd.at(net, "hidden", "network");
     if (!hj.is_number_integer() || hj.get<int>() < 1 || hj.get<int>() > 10000) rd.fail("network.hidden", "expected 1..10000");
     const Eigen::Index h = hj.get<int>();
     n.W1 = rd.mat(rd.at(net, "W1", "network"), h, in, "network.W1");
     n.b1 = rd.vec(rd.at(net, "b1", "network"), h, "network.b1");
-    n.W2 = rd.mat(rd.at(net, "W2", "network"), kNumJoints, h, "network.W2");
-    n.b2 = rd.vec(rd.at(net, "b2", "network"), kNumJoints, "network.b2");
+    n.W2 = rd.mat(rd.at(net, "W2", "network"), nj, h, "network.W2");
+    n.b2 = rd.vec(rd.at(net, "b2", "network"), nj, "network.b2");
     n.in_mean = rd.vec(rd.at(net, "input_mean", "network"), in, "network.input_mean");
     n.in_scale = rd.vec(rd.at(net, "input_scale", "network"), in, "network.input_scale");
-    n.out_mean = rd.vec(rd.at(net, "output_mean", "network"), kNumJoints, "network.output_mean");
-    n.out_scale = rd.vec(rd.at(net, "output_scale", "network"), kNumJoints, "network.output_scale");
+    n.out_mean = rd.vec(rd.at(net, "output_mean", "network"), nj, "network.output_mean");
+    n.out_scale = rd.vec(rd.at(net, "output_scale", "network"), nj, "network.output_scale");
     if ((n.in_scale.array() <= 0).any()) rd.fail("network.input_scale", "must be > 0");
     if ((n.out_scale.array() <= 0).any()) rd.fail("network.output_scale", "must be > 0");
     c.network = n;
@@ -271,24 +287,24 @@ Calibration from_json(const json& j, const std::string& origin) {
     if (!names.is_array()) rd.fail("parameter_covariance.names", "expected an array of parameter names");
     std::vector<int> idx;
     for (std::size_t a = 0; a < names.size(); ++a) {
-      const int i = names[a].is_string() ? parameter_index(names[a].get<std::string>()) : -1;
+      const int i = names[a].is_string() ? cs.parameter_index(names[a].get<std::string>()) : -1;
       if (i < 0) rd.fail("parameter_covariance.names[" + std::to_string(a) + "]", "not a parameter name");
       idx.push_back(i);
     }
     const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
     const Eigen::MatrixXd C = rd.mat(rd.at(pc, "matrix", "parameter_covariance"), n, n, "parameter_covariance.matrix");
-    c.parameter_covariance.setZero(kNumParams, kNumParams);
+    c.parameter_covariance.setZero(cs.size(), cs.size());
     for (Eigen::Index a = 0; a < n; ++a) {
       for (Eigen::Index b = 0; b < n; ++b) c.parameter_covariance(idx[a], idx[b]) = C(a, b);
     }
   }
   if (j.contains("residual_model") && !j["residual_model"].is_null()) {
-    c.residual = read_residual(rd, j["residual_model"], "residual_model", true);
+    c.residual = read_residual(rd, j["residual_model"], "residual_model", true, nj);
   } else if (c.method == "residual") {
     rd.fail("residual_model", "method 'residual' needs a residual model");
   }
   if (j.contains("data_region") && !j["data_region"].is_null()) {
-    c.data_region = read_residual(rd, j["data_region"], "data_region", false);
+    c.data_region = read_residual(rd, j["data_region"], "data_region", false, nj);
   }
   // "fit" is informative (statistics of how the file was made): read what is there, typed (a
   // missing key keeps its default); a value of the wrong type is an error naming its path.
@@ -338,10 +354,11 @@ Calibration load_calibration(const std::string& path) {
 
 CompensatorParams make_compensator_params(const Calibration& c, const CompensatorOptions& s) {
   CompensatorParams p;
-  p.model = KinematicModel(c.parameters);
-  p.nominal = KinematicModel(c.nominal_registered);
+  const ChainStructure cs = c.robot.structure();
+  p.model = KinematicModel(cs, c.parameters);
+  p.nominal = KinematicModel(cs, c.nominal_registered);
   p.limits = {c.robot.lower_limits(), c.robot.upper_limits()};
-  p.reference = c.robot.reference_posture_rad;
+  p.reference = c.robot.reference();
   p.settings = s;
   if (c.network) {
     const auto& n = *c.network;
@@ -382,12 +399,43 @@ std::string export_header(const Calibration& c) {
     o << "};\n";
   };
   o << "inline constexpr const char* kMethod = \"" << c.method << "\";\n";
-  arr("kParameters", c.parameters.data(), kNumParams);
-  arr("kNominalRegistered", c.nominal_registered.data(), kNumParams);
-  const Vector7d lo = c.robot.lower_limits(), up = c.robot.upper_limits();
-  arr("kLowerLimits", lo.data(), kNumJoints);
-  arr("kUpperLimits", up.data(), kNumJoints);
-  arr("kReferencePosture", c.robot.reference_posture_rad.data(), kNumJoints);
+  // The chain structure (parameters.hpp), one entry per joint.
+  const ChainStructure cs = c.robot.structure();
+  const int nj = cs.joints();
+  o << "inline constexpr int kJoints = " << nj << ";  // " << c.robot.name << "\n";
+  std::vector<double> type, conv, locked, locked_value, axis, periods, period, gravity;
+  for (int j = 0; j < nj; ++j) {
+    const JointStructure& js = cs.joint(j);
+    type.push_back(static_cast<double>(js.type));
+    conv.push_back(static_cast<double>(js.convention));
+    locked.push_back(js.locked ? 1 : 0);
+    locked_value.push_back(js.locked_value);
+    for (int k = 0; k < 3; ++k) axis.push_back(js.axis[k]);
+    periods.push_back(js.periods);
+    for (int k = 0; k < kMaxPeriods; ++k) period.push_back(js.period[static_cast<std::size_t>(k)]);
+    gravity.push_back(js.gravity_offset_rad);
+  }
+  std::vector<double> cj, cset;
+  for (int t = 0; t < cs.compliance_terms(); ++t) {
+    cj.push_back(cs.compliance_term(t).joint);
+    cset.push_back(cs.compliance_term(t).set);
+  }
+  arr("kJointType", type.data(), nj);
+  arr("kJointConvention", conv.data(), nj);
+  arr("kJointLocked", locked.data(), nj);
+  arr("kJointLockedValue", locked_value.data(), nj);
+  arr("kJointAxis", axis.data(), 3 * nj);
+  arr("kJointPeriods", periods.data(), nj);
+  arr("kJointPeriod", period.data(), kMaxPeriods * nj);
+  arr("kJointGravityOffset", gravity.data(), nj);
+  arr("kComplianceJoint", cj.data(), static_cast<Eigen::Index>(cj.size()));
+  arr("kComplianceSet", cset.data(), static_cast<Eigen::Index>(cset.size()));
+  arr("kParameters", c.parameters.data(), cs.size());
+  arr("kNominalRegistered", c.nominal_registered.data(), cs.size());
+  const JointVector lo = c.robot.lower_limits(), up = c.robot.upper_limits(), ref = c.robot.reference();
+  arr("kLowerLimits", lo.data(), nj);
+  arr("kUpperLimits", up.data(), nj);
+  arr("kReferencePosture", ref.data(), nj);
   if (c.network) {
     const auto& n = *c.network;
     o << "inline constexpr int kNetworkInput = " << (n.input == "position" ? 1 : 2) << ";  // 1 position, 2 joints\n";

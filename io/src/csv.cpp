@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "pa10/io/csv.hpp"
 
 #include "pa10/compensator/errors.hpp"
@@ -104,20 +105,60 @@ CsvTable read_csv(const std::string& path) {
   return parse_csv(in, path);
 }
 
-std::vector<std::string> joint_columns() {
+std::vector<std::string> joint_columns(int joints) {
   std::vector<std::string> c;
-  for (int j = 1; j <= kNumJoints; ++j) c.push_back("q" + std::to_string(j) + "_rad");
+  for (int j = 1; j <= joints; ++j) c.push_back("q" + std::to_string(j) + "_rad");
   return c;
 }
 
 std::vector<std::string> position_columns() { return {"x_mm", "y_mm", "z_mm"}; }
 
-std::vector<Vector7d> joints_from(const CsvTable& t) {
+std::vector<JointVector> joints_from(const CsvTable& t, int joints) {
   std::vector<int> idx;
-  for (const auto& c : joint_columns()) idx.push_back(t.column(c));
-  std::vector<Vector7d> out(t.size());
+  for (const auto& c : joint_columns(joints)) idx.push_back(t.column(c));
+  std::vector<JointVector> out(t.size(), JointVector::Zero(joints));
   for (std::size_t r = 0; r < t.size(); ++r) {
-    for (int j = 0; j < kNumJoints; ++j) out[r][j] = t.number(r, idx[j]);
+    for (int j = 0; j < joints; ++j) out[r][j] = t.number(r, idx[static_cast<std::size_t>(j)]);
+  }
+  return out;
+}
+
+std::vector<JointVector> joints_from(const CsvTable& t, const RobotDescription& robot) {
+  const int n = robot.joint_count();
+  // A joint column beyond the robot's joints: the file is for another arm.
+  for (const std::string& c : t.columns) {
+    if (c.size() > 5 && c[0] == 'q' && c.compare(c.size() - 4, 4, "_rad") == 0) {
+      const std::string num = c.substr(1, c.size() - 5);
+      if (num.find_first_not_of("0123456789") == std::string::npos && std::stoi(num) > n) {
+        throw FileError(t.origin, 1, c,
+                        "joint column beyond the robot's " + std::to_string(n) + " joints (" + robot.name +
+                            "): is this file for another arm?");
+      }
+    }
+  }
+  std::vector<int> idx;
+  const auto names = joint_columns(n);
+  for (int j = 0; j < n; ++j) {
+    const JointDescription& jd = robot.joints[static_cast<std::size_t>(j)];
+    const bool have = std::find(t.columns.begin(), t.columns.end(), names[static_cast<std::size_t>(j)]) != t.columns.end();
+    idx.push_back(jd.locked && !have ? -1 : t.column(names[static_cast<std::size_t>(j)]));
+  }
+  std::vector<JointVector> out(t.size(), JointVector::Zero(n));
+  for (std::size_t r = 0; r < t.size(); ++r) {
+    for (int j = 0; j < n; ++j) {
+      const JointDescription& jd = robot.joints[static_cast<std::size_t>(j)];
+      if (idx[static_cast<std::size_t>(j)] < 0) {
+        out[r][j] = jd.locked_value;
+        continue;
+      }
+      out[r][j] = t.number(r, idx[static_cast<std::size_t>(j)]);
+      if (jd.locked && std::abs(out[r][j] - jd.locked_value) > kLockedTolerance) {
+        throw FileError(t.origin, t.lines[r], names[static_cast<std::size_t>(j)],
+                        "joint " + std::to_string(j + 1) + " is locked at " + std::to_string(jd.locked_value) +
+                            " but reads " + std::to_string(out[r][j]) + " (more than " + std::to_string(kLockedTolerance) +
+                            " away): the axis moved during the campaign");
+      }
+    }
   }
   return out;
 }
@@ -132,8 +173,8 @@ std::vector<Vector3d> positions_from(const CsvTable& t) {
   return out;
 }
 
-std::vector<Measurement> measurements_from(const CsvTable& t) {
-  const auto q = joints_from(t);
+std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescription& robot) {
+  const auto q = joints_from(t, robot);
   const auto p = positions_from(t);
   std::vector<Measurement> m(t.size());
   for (std::size_t r = 0; r < t.size(); ++r) m[r] = {q[r], p[r], t.lines[r]};
@@ -184,22 +225,22 @@ void CsvWriter::sync() {
 
 void write_measurements(const std::string& path, const std::vector<Measurement>& m,
                         const std::string& comment) {
-  auto cols = joint_columns();
+  auto cols = joint_columns(m.empty() ? kNumJoints : static_cast<int>(m.front().q_rad.size()));
   for (const auto& c : position_columns()) cols.push_back(c);
   CsvWriter w(path, cols);
   if (!comment.empty()) w.comment(comment);
   for (const auto& x : m) {
-    std::vector<double> r(x.q_rad.data(), x.q_rad.data() + kNumJoints);
+    std::vector<double> r(x.q_rad.data(), x.q_rad.data() + x.q_rad.size());
     for (int k = 0; k < 3; ++k) r.push_back(x.p_tracker_m[k] * 1e3);
     w.row(r);
   }
 }
 
-void write_joints(const std::string& path, const std::vector<Vector7d>& q,
+void write_joints(const std::string& path, const std::vector<JointVector>& q,
                   const std::string& comment) {
-  CsvWriter w(path, joint_columns());
+  CsvWriter w(path, joint_columns(q.empty() ? kNumJoints : static_cast<int>(q.front().size())));
   if (!comment.empty()) w.comment(comment);
-  for (const auto& x : q) w.row(std::vector<double>(x.data(), x.data() + kNumJoints));
+  for (const auto& x : q) w.row(std::vector<double>(x.data(), x.data() + x.size()));
 }
 
 void write_positions(const std::string& path, const std::vector<Vector3d>& p_m,

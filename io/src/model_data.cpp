@@ -16,7 +16,7 @@ Eigen::MatrixXd feature_matrix(const ResidualInputs& in, const KinematicModel& m
   Eigen::MatrixXd F(Q.rows(), in.count());
   Eigen::VectorXd f(in.count());
   for (Eigen::Index i = 0; i < Q.rows(); ++i) {
-    const Vector7d q = Q.row(i).transpose();
+    const JointVector q = Q.row(i).transpose();
     in.features(q, in.position_used ? model.position(q) : Vector3d::Zero(), f);
     F.row(i) = f.transpose();
   }

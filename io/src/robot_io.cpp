@@ -70,6 +70,30 @@ double length(const Ctx& c, const YAML::Node& map, const std::string& key, const
   return number(c, n, where + "." + key);
 }
 
+constexpr const char* kConventions = "standard_dh, modified_dh, hayati or placement";
+
+Convention convention(const Ctx& c, const YAML::Node& n, const std::string& field) {
+  if (!n.IsScalar()) c.fail(n, field, "expected a name (" + std::string(kConventions) + ")");
+  const std::string v = n.Scalar();
+  for (Convention k : {Convention::kStandardDh, Convention::kModifiedDh, Convention::kHayati, Convention::kPlacement}) {
+    if (v == to_string(k)) return k;
+  }
+  c.fail(n, field, "unsupported '" + v + "' (" + kConventions + ")");
+}
+
+std::array<double, 3> triple(const Ctx& c, const YAML::Node& map, const std::string& key, const std::string& where,
+                             double scale, bool optional) {
+  const YAML::Node n = map[key];
+  std::array<double, 3> v{};
+  if (!n) {
+    if (!optional) c.fail(map, where + "." + key, "missing (a list of 3 numbers)");
+    return v;
+  }
+  if (!n.IsSequence() || n.size() != 3) c.fail(n, where + "." + key, "expected a list of 3 numbers");
+  for (std::size_t i = 0; i < 3; ++i) v[i] = number(c, n[i], where + "." + key + "[" + std::to_string(i + 1) + "]") * scale;
+  return v;
+}
+
 }  // namespace
 
 RobotDescription parse_robot_yaml_checked(const std::string& text, const std::string& origin);
@@ -94,42 +118,133 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
   }
   if (!root || !root.IsMap()) throw FileError(origin, 1, "", "expected a YAML mapping at the top level");
   check_keys(c, root, "",
-             {"name", "convention", "notes", "joints", "base_in_tracker", "reflector_in_flange",
+             {"name", "convention", "notes", "joints", "compliance", "base_in_tracker", "reflector_in_flange",
               "reference_posture", "reference_posture_deg", "tolerances"});
   RobotDescription r;
   if (!root["name"]) c.fail(root, "name", "missing");
   r.name = root["name"].as<std::string>();
   const YAML::Node conv = root["convention"];
-  if (!conv) c.fail(root, "convention", "missing (must be 'standard_dh')");
-  if (conv.as<std::string>() != "standard_dh") {
-    c.fail(conv, "convention", "unsupported '" + conv.as<std::string>() + "' (must be 'standard_dh')");
-  }
+  if (!conv) c.fail(root, "convention", "missing (" + std::string(kConventions) + ")");
+  const Convention robot_convention = convention(c, conv, "convention");
   const YAML::Node joints = root["joints"];
   if (!joints) c.fail(root, "joints", "missing");
-  if (!joints.IsSequence()) c.fail(joints, "joints", "expected a list of 7 joints");
-  if (joints.size() != kNumJoints) {
-    c.fail(joints, "joints", "expected 7 joints, got " + std::to_string(joints.size()));
+  if (!joints.IsSequence()) c.fail(joints, "joints", "expected a list of joints, base to flange");
+  if (joints.size() < 1 || joints.size() > static_cast<std::size_t>(kMaxJoints)) {
+    c.fail(joints, "joints", "expected 1 to " + std::to_string(kMaxJoints) + " joints, got " + std::to_string(joints.size()));
   }
-  for (int j = 0; j < kNumJoints; ++j) {
-    const YAML::Node n = joints[j];
+  const int nj = static_cast<int>(joints.size());
+  r.joints.resize(static_cast<std::size_t>(nj));
+  for (int j = 0; j < nj; ++j) {
+    const YAML::Node jn = joints[j];
     const std::string where = "joints[" + std::to_string(j + 1) + "]";
-    check_keys(c, n, where,
-               {"name", "theta", "theta_deg", "d", "a", "alpha", "alpha_deg", "lower", "lower_deg",
-                "upper", "upper_deg", "gear_ratio"});
-    JointDescription& jd = r.joints[j];
-    jd.theta_offset_rad = angle(c, n, "theta", where, true);
-    jd.d_m = length(c, n, "d", where);
-    jd.a_m = length(c, n, "a", where);
-    jd.alpha_rad = angle(c, n, "alpha", where, false);
-    jd.lower_rad = angle(c, n, "lower", where, false);
-    jd.upper_rad = angle(c, n, "upper", where, false);
-    if (!(jd.lower_rad < jd.upper_rad)) {
-      c.fail(n, where + ".lower", "limits reversed or empty: lower must be < upper");
+    check_keys(c, jn, where,
+               {"name", "type", "convention", "theta", "theta_deg", "d", "a", "alpha", "alpha_deg", "beta", "beta_deg",
+                "xyz", "rpy", "rpy_deg", "axis", "lower", "lower_deg", "upper", "upper_deg", "gear_ratio", "locked",
+                "value", "value_deg", "periods", "gravity_offset", "gravity_offset_deg"});
+    JointDescription& jd = r.joints[static_cast<std::size_t>(j)];
+    if (jn["name"]) jd.name = jn["name"].as<std::string>();
+    if (const YAML::Node t = jn["type"]) {
+      const std::string ts = t.as<std::string>();
+      if (ts == "revolute") {
+        jd.type = JointType::kRevolute;
+      } else if (ts == "prismatic") {
+        jd.type = JointType::kPrismatic;
+      } else {
+        c.fail(t, where + ".type", "unknown joint type '" + ts + "' (revolute, prismatic)");
+      }
     }
-    const YAML::Node g = n["gear_ratio"];
-    if (!g) c.fail(n, where + ".gear_ratio", "missing (reduction ratio motor:joint)");
+    const bool prismatic = jd.type == JointType::kPrismatic;
+    jd.convention = jn["convention"] ? convention(c, jn["convention"], where + ".convention") : robot_convention;
+    if (jd.convention == Convention::kPlacement) {
+      for (const char* k : {"theta", "theta_deg", "d", "a", "alpha", "alpha_deg", "beta", "beta_deg"}) {
+        if (jn[k]) c.fail(jn[k], where + "." + k, "not a key of the placement convention (xyz, rpy, axis)");
+      }
+      const auto xyz = triple(c, jn, "xyz", where, 1.0, false);
+      const bool deg = jn["rpy_deg"].IsDefined();
+      if (deg && jn["rpy"]) c.fail(jn["rpy_deg"], where + ".rpy", "given both as 'rpy' and 'rpy_deg'");
+      const auto rpy = triple(c, jn, deg ? "rpy_deg" : "rpy", where, deg ? kDeg : 1.0, false);
+      for (int k = 0; k < 3; ++k) {
+        jd.placement[static_cast<std::size_t>(k)] = xyz[static_cast<std::size_t>(k)];
+        jd.placement[static_cast<std::size_t>(k + 3)] = rpy[static_cast<std::size_t>(k)];
+      }
+      if (jn["axis"]) {
+        const auto ax = triple(c, jn, "axis", where, 1.0, false);
+        const Vector3d a(ax[0], ax[1], ax[2]);
+        if (!(a.norm() > 1e-9)) c.fail(jn["axis"], where + ".axis", "must not be zero");
+        jd.axis = a.normalized();
+      }
+    } else {
+      if (jn["xyz"] || jn["rpy"] || jn["rpy_deg"] || jn["axis"]) {
+        c.fail(jn, where, "xyz / rpy / axis belong to the placement convention, not " + std::string(to_string(jd.convention)));
+      }
+      jd.theta_offset_rad = angle(c, jn, "theta", where, true);
+      jd.d_m = length(c, jn, "d", where);
+      jd.a_m = length(c, jn, "a", where);
+      jd.alpha_rad = angle(c, jn, "alpha", where, false);
+      if (jd.convention == Convention::kHayati) {
+        jd.beta_rad = angle(c, jn, "beta", where, true);
+      } else if (jn["beta"] || jn["beta_deg"]) {
+        c.fail(jn["beta"] ? jn["beta"] : jn["beta_deg"], where + ".beta", "only the hayati convention has beta");
+      }
+    }
+    if (prismatic) {
+      for (const char* k : {"lower_deg", "upper_deg", "value_deg"}) {
+        if (jn[k]) c.fail(jn[k], where + "." + k, "a prismatic joint's limits and value are lengths (m)");
+      }
+      jd.lower_rad = length(c, jn, "lower", where);
+      jd.upper_rad = length(c, jn, "upper", where);
+    } else {
+      jd.lower_rad = angle(c, jn, "lower", where, false);
+      jd.upper_rad = angle(c, jn, "upper", where, false);
+    }
+    if (!(jd.lower_rad < jd.upper_rad)) {
+      c.fail(jn, where + ".lower", "limits reversed or empty: lower must be < upper");
+    }
+    const YAML::Node g = jn["gear_ratio"];
+    if (!g) c.fail(jn, where + ".gear_ratio", "missing (reduction ratio motor:joint)");
     jd.gear_ratio = number(c, g, where + ".gear_ratio");
     if (!(jd.gear_ratio > 0)) c.fail(g, where + ".gear_ratio", "must be > 0");
+    if (const YAML::Node l = jn["locked"]) {
+      if (!l.IsScalar() || (l.Scalar() != "true" && l.Scalar() != "false")) c.fail(l, where + ".locked", "expected true or false");
+      jd.locked = l.Scalar() == "true";
+    }
+    if (jn["value"] || jn["value_deg"]) {
+      if (!jd.locked) c.fail(jn["value"] ? jn["value"] : jn["value_deg"], where + ".value", "only a locked joint has a value");
+      jd.locked_value = prismatic ? number(c, jn["value"], where + ".value") : angle(c, jn, "value", where, true);
+    }
+    if (jd.locked && (jd.locked_value < jd.lower_rad || jd.locked_value > jd.upper_rad)) {
+      c.fail(jn, where + ".value", "outside the joint limits");
+    }
+    if (const YAML::Node ps = jn["periods"]) {
+      if (!ps.IsSequence() || ps.size() > static_cast<std::size_t>(kMaxPeriods)) {
+        c.fail(ps, where + ".periods", "expected a list of at most " + std::to_string(kMaxPeriods) + " periods per turn");
+      }
+      jd.periods.clear();
+      for (std::size_t k = 0; k < ps.size(); ++k) {
+        const double v = number(c, ps[k], where + ".periods[" + std::to_string(k + 1) + "]");
+        if (!(v > 0)) c.fail(ps[k], where + ".periods[" + std::to_string(k + 1) + "]", "must be > 0 (cycles per joint turn)");
+        jd.periods.push_back(v);
+      }
+    }
+    jd.gravity_offset_rad = angle(c, jn, "gravity_offset", where, true);
+  }
+  if (const YAML::Node cm = root["compliance"]) {
+    if (!cm.IsSequence()) c.fail(cm, "compliance", "expected a list of joint numbers (1-based, increasing)");
+    for (std::size_t k = 0; k < cm.size(); ++k) {
+      const std::string f = "compliance[" + std::to_string(k + 1) + "]";
+      const double v = number(c, cm[k], f);
+      const int j = static_cast<int>(v) - 1;
+      if (v != std::floor(v) || j < 0 || j >= nj) c.fail(cm[k], f, "not a joint number 1.." + std::to_string(nj));
+      if (!r.compliance.empty() && j <= r.compliance.back()) c.fail(cm[k], f, "joint numbers must increase");
+      if (r.joints[static_cast<std::size_t>(j)].locked) c.fail(cm[k], f, "joint " + std::to_string(j + 1) + " is locked");
+      if (r.joints[static_cast<std::size_t>(j)].type != JointType::kRevolute) c.fail(cm[k], f, "joint " + std::to_string(j + 1) + " is not revolute");
+      r.compliance.push_back(j);
+    }
+  }
+  try {
+    (void)r.structure();
+  } catch (const std::invalid_argument& e) {
+    c.fail(joints, "joints", e.what());
   }
   const YAML::Node b = root["base_in_tracker"];
   if (b) {
@@ -155,15 +270,23 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
   if (pr || pd) {
     const YAML::Node n = pr ? pr : pd;
     const std::string f = pr ? "reference_posture" : "reference_posture_deg";
-    if (!n.IsSequence() || n.size() != kNumJoints) c.fail(n, f, "expected a list of 7 angles");
-    for (int j = 0; j < kNumJoints; ++j) {
+    if (!n.IsSequence() || n.size() != r.joints.size()) {
+      c.fail(n, f, "expected a list of " + std::to_string(r.joints.size()) + " joint values (one per joint)");
+    }
+    r.reference_posture_rad = JointVector::Zero(r.joint_count());
+    for (int j = 0; j < r.joint_count(); ++j) {
+      if (pd && r.joints[static_cast<std::size_t>(j)].type == JointType::kPrismatic) {
+        c.fail(n[j], f + "[" + std::to_string(j + 1) + "]", "joint " + std::to_string(j + 1) + " is prismatic: give the posture in rad / m");
+      }
       r.reference_posture_rad[j] =
           number(c, n[j], f + "[" + std::to_string(j + 1) + "]") * (pd ? kDeg : 1.0);
-      if (r.reference_posture_rad[j] < r.joints[j].lower_rad ||
-          r.reference_posture_rad[j] > r.joints[j].upper_rad) {
+      if (r.reference_posture_rad[j] < r.joints[static_cast<std::size_t>(j)].lower_rad ||
+          r.reference_posture_rad[j] > r.joints[static_cast<std::size_t>(j)].upper_rad) {
         c.fail(n[j], f + "[" + std::to_string(j + 1) + "]", "outside the joint limits");
       }
     }
+  } else {
+    r.reference_posture_rad = r.reference();
   }
   if (const YAML::Node t = root["tolerances"]) {
     check_keys(c, t, "tolerances", {"dh_length", "dh_angle", "dh_angle_deg", "base_length", "base_angle", "base_angle_deg", "reflector",
@@ -211,13 +334,37 @@ std::string robot_to_yaml(const RobotDescription& r) {
   e << YAML::Key << "convention" << YAML::Value << "standard_dh";
   e << YAML::Key << "joints" << YAML::Value << YAML::BeginSeq;
   for (const auto& j : r.joints) {
-    e << YAML::Flow << YAML::BeginMap << YAML::Key << "theta" << YAML::Value << j.theta_offset_rad
-      << YAML::Key << "d" << YAML::Value << j.d_m << YAML::Key << "a" << YAML::Value << j.a_m
-      << YAML::Key << "alpha" << YAML::Value << j.alpha_rad << YAML::Key << "lower"
-      << YAML::Value << j.lower_rad << YAML::Key << "upper" << YAML::Value << j.upper_rad
-      << YAML::Key << "gear_ratio" << YAML::Value << j.gear_ratio << YAML::EndMap;
+    e << YAML::Flow << YAML::BeginMap;
+    if (!j.name.empty()) e << YAML::Key << "name" << YAML::Value << j.name;
+    if (j.type == JointType::kPrismatic) e << YAML::Key << "type" << YAML::Value << "prismatic";
+    if (j.convention != Convention::kStandardDh) e << YAML::Key << "convention" << YAML::Value << std::string(to_string(j.convention));
+    if (j.convention == Convention::kPlacement) {
+      e << YAML::Key << "xyz" << YAML::Value << YAML::Flow << YAML::BeginSeq << j.placement[0] << j.placement[1] << j.placement[2]
+        << YAML::EndSeq << YAML::Key << "rpy" << YAML::Value << YAML::Flow << YAML::BeginSeq << j.placement[3] << j.placement[4]
+        << j.placement[5] << YAML::EndSeq << YAML::Key << "axis" << YAML::Value << YAML::Flow << YAML::BeginSeq << j.axis[0]
+        << j.axis[1] << j.axis[2] << YAML::EndSeq;
+    } else {
+      e << YAML::Key << "theta" << YAML::Value << j.theta_offset_rad << YAML::Key << "d" << YAML::Value << j.d_m << YAML::Key << "a"
+        << YAML::Value << j.a_m << YAML::Key << "alpha" << YAML::Value << j.alpha_rad;
+      if (j.convention == Convention::kHayati) e << YAML::Key << "beta" << YAML::Value << j.beta_rad;
+    }
+    e << YAML::Key << "lower" << YAML::Value << j.lower_rad << YAML::Key << "upper" << YAML::Value << j.upper_rad << YAML::Key
+      << "gear_ratio" << YAML::Value << j.gear_ratio;
+    if (j.locked) e << YAML::Key << "locked" << YAML::Value << true << YAML::Key << "value" << YAML::Value << j.locked_value;
+    if (j.periods != std::vector<double>{1.0, 2.0}) {
+      e << YAML::Key << "periods" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (double v : j.periods) e << v;
+      e << YAML::EndSeq;
+    }
+    if (j.gravity_offset_rad != 0) e << YAML::Key << "gravity_offset" << YAML::Value << j.gravity_offset_rad;
+    e << YAML::EndMap;
   }
   e << YAML::EndSeq;
+  if (!r.compliance.empty()) {
+    e << YAML::Key << "compliance" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int j : r.compliance) e << j + 1;
+    e << YAML::EndSeq;
+  }
   const char* bn[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
   e << YAML::Key << "base_in_tracker" << YAML::Value << YAML::Flow << YAML::BeginMap;
   for (int i = 0; i < 6; ++i) e << YAML::Key << bn[i] << YAML::Value << r.base_in_tracker[i];
@@ -226,7 +373,8 @@ std::string robot_to_yaml(const RobotDescription& r) {
   for (int i = 0; i < 3; ++i) e << YAML::Key << bn[i] << YAML::Value << r.reflector_in_flange_m[i];
   e << YAML::EndMap;
   e << YAML::Key << "reference_posture" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (int j = 0; j < kNumJoints; ++j) e << r.reference_posture_rad[j];
+  const JointVector ref = r.reference();
+  for (int j = 0; j < ref.size(); ++j) e << ref[j];
   e << YAML::EndSeq;
   if (r.tolerances.present()) {
     const auto& t = r.tolerances;

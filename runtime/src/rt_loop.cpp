@@ -125,8 +125,13 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
   // --- Approach: the compensated command of the first waypoint, reached by a joint-space
   // quintic from where the arm is (cold IK from the reference posture).
   CompensatorWorkspace ws;
-  Vector7d q_first;
-  const auto s_first = correct(params, ws, program.waypoints.front().p_m, q_first);
+  // The PA10 driver is 7-axis (its CAN protocol); the compensator speaks the model's joint count.
+  if (params.model.joints() != kNumJoints) {
+    throw Error("the real-time loop drives the PA10's 7 joints; this calibration's arm has " + std::to_string(params.model.joints()));
+  }
+  JointVector q_corr(kNumJoints);
+  const auto s_first = correct(params, ws, program.waypoints.front().p_m, q_corr);
+  const Vector7d q_first = q_corr;
   const double dt = session.cycle_s();
   const char* abort_what = nullptr;  // set inside the loops without allocating
   bool fault_in_approach = false;
@@ -170,7 +175,8 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
     }
     const Vector3d target = program.at(t_prog);
     const std::int64_t k0 = wall.now().count();  // the compensator's own time is always measured on the real clock
-    const CorrectionStatus cs = correct(params, ws, target, q_cmd);
+    const CorrectionStatus cs = correct(params, ws, target, q_corr);
+    q_cmd = q_corr;  // fixed storage: no allocation
     const std::int64_t k1 = wall.now().count();
     if (cs != CorrectionStatus::kOk) {
       ++res.refused;  // q_cmd is the compensator's hold (the last accepted command)

@@ -42,7 +42,7 @@ MeasurementLog::MeasurementLog(const std::string& path, bool resume) : path_(pat
   if (!f_) throw FileError(path, 0, "", "cannot open for writing");
   if (!exists) {
     std::fprintf(f_, "point_id");
-    for (const auto& c : io::joint_columns()) std::fprintf(f_, ",%s", c.c_str());
+    for (const auto& c : io::joint_columns(kNumJoints)) std::fprintf(f_, ",%s", c.c_str());
     for (const auto& c : io::position_columns()) std::fprintf(f_, ",%s", c.c_str());
     std::fprintf(f_, "\n");
     std::fflush(f_);

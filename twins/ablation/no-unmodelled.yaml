@@ -15,9 +15,7 @@ gear_amplitude_rad: 0.001
 motor_ripple_rad: 0.00001
 gear_scale: 1.0
 # compliance of joints 2 and 4 (Eq. 3-4)
-compliance_j2_rad: 0.004
-compliance_j2_forearm_rad: 0.002
-compliance_j4_rad: 0.003
+compliance_rad: [0.004, 0.002, 0.003]   # c1 sin q2 + c2 sin(q2 + q4) on joint 2, c3 sin(q2 + q4) on joint 4
 compliance_scale: 1.0
 # smooth configuration-dependent errors that no model of pa10cal names
 unmodelled_amplitude_rad: 0.0015

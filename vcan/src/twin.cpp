@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -15,43 +16,57 @@ namespace pa10::vcan {
 
 DigitalTwin::DigitalTwin(const RobotDescription& nominal, const TwinConfig& cfg)
     : nominal_(nominal), cfg_(cfg) {
+  const ChainStructure cs = nominal.structure();
+  const int n = cs.joints();
   std::mt19937_64 rng(cfg.seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   std::uniform_real_distribution<double> uphase(-std::numbers::pi, std::numbers::pi);
   ParamVector p = nominal.nominal_parameters();
+  const auto table = cs.parameter_table();
   const double g = cfg.geometric_scale;
   for (int i = 0; i < 3; ++i) p[i] += g * cfg.base_length_sigma_m * n01(rng);
   for (int i = 3; i < 6; ++i) p[i] += g * cfg.base_angle_sigma_rad * n01(rng);
-  for (int j = 0; j < kNumJoints; ++j) {
-    p[param::dh(j, param::kTheta)] += g * cfg.dh_angle_sigma_rad * n01(rng);
-    p[param::dh(j, param::kD)] += g * cfg.dh_length_sigma_m * n01(rng);
-    p[param::dh(j, param::kA)] += g * cfg.dh_length_sigma_m * n01(rng);
-    p[param::dh(j, param::kAlpha)] += g * cfg.dh_angle_sigma_rad * n01(rng);
+  // Every joint parameter in layout order, by its unit (the PA10: theta, d, a, alpha per joint).
+  for (int i = 6; i < cs.reflector(); ++i) {
+    p[i] += g * (table[static_cast<std::size_t>(i)].unit == ParamUnit::kMetre ? cfg.dh_length_sigma_m : cfg.dh_angle_sigma_rad) * n01(rng);
   }
-  for (int i = 0; i < 3; ++i) p[param::kReflector + i] += g * cfg.reflector_sigma_m * n01(rng);
-  for (int j = 0; j < kNumJoints; ++j) {
-    const double a1 = cfg.gear_scale * cfg.gear_amplitude_rad * std::abs(n01(rng));
-    const double a2 = 0.5 * cfg.gear_scale * cfg.gear_amplitude_rad * std::abs(n01(rng));
-    const double f1 = uphase(rng), f2 = uphase(rng);
-    // P sin(q + phi) = P cos(phi) sin q + P sin(phi) cos q
-    p[param::gear(j, param::kG1s)] = a1 * std::cos(f1);
-    p[param::gear(j, param::kG1c)] = a1 * std::sin(f1);
-    p[param::gear(j, param::kG2s)] = a2 * std::cos(f2);
-    p[param::gear(j, param::kG2c)] = a2 * std::sin(f2);
-    ripple_amp_[j] = cfg.gear_scale * cfg.motor_ripple_rad * std::abs(n01(rng));
-    ripple_phase_[j] = uphase(rng);
+  for (int i = 0; i < 3; ++i) p[cs.reflector() + i] += g * cfg.reflector_sigma_m * n01(rng);
+  for (int j = 0; j < n; ++j) {
+    const int gi = cs.gear(j);
+    if (gi < 0) continue;  // locked: no transmission error, no ripple
+    // Harmonic k has amplitude gear_amplitude / k (the first 1, the second half of it).
+    const int np = cs.joint(j).periods;
+    std::array<double, kMaxPeriods> amp{}, phase{};
+    for (int k = 0; k < np; ++k) amp[static_cast<std::size_t>(k)] = cfg.gear_scale * cfg.gear_amplitude_rad / (k + 1) * std::abs(n01(rng));
+    for (int k = 0; k < np; ++k) phase[static_cast<std::size_t>(k)] = uphase(rng);
+    for (int k = 0; k < np; ++k) {
+      // P sin(k q + phi) = P cos(phi) sin(k q) + P sin(phi) cos(k q)
+      p[gi + 2 * k] = amp[static_cast<std::size_t>(k)] * std::cos(phase[static_cast<std::size_t>(k)]);
+      p[gi + 2 * k + 1] = amp[static_cast<std::size_t>(k)] * std::sin(phase[static_cast<std::size_t>(k)]);
+    }
+    ripple_amp_[static_cast<std::size_t>(j)] = cfg.gear_scale * cfg.motor_ripple_rad * std::abs(n01(rng));
+    ripple_phase_[static_cast<std::size_t>(j)] = uphase(rng);
   }
   // Gravity pulls the arm down: with q2 > 0 leaning forward, the joint sags further forward.
-  p[param::kCompliance] = cfg.compliance_scale * cfg.compliance_j2_rad;
-  p[param::kCompliance + 1] = cfg.compliance_scale * cfg.compliance_j2_forearm_rad;
-  p[param::kCompliance + 2] = cfg.compliance_scale * cfg.compliance_j4_rad;
+  if (cfg.compliance_rad.size() > static_cast<std::size_t>(cs.compliance_terms()) && cs.compliance_terms() > 0) {
+    throw Error("twin: compliance_rad has " + std::to_string(cfg.compliance_rad.size()) + " values for the " +
+                std::to_string(cs.compliance_terms()) + " compliance terms of " + nominal.name);
+  }
+  for (int t = 0; t < cs.compliance_terms(); ++t) {
+    const double v = cfg.compliance_rad.empty() ? 0.0
+                                                : cfg.compliance_rad[std::min(static_cast<std::size_t>(t), cfg.compliance_rad.size() - 1)];
+    p[cs.compliance() + t] = cfg.compliance_scale * v;
+  }
   p_true_ = p;
-  model_ = KinematicModel(p_true_);
+  model_ = KinematicModel(cs, p_true_);
+  geometric_ = model_.geometric();
   nterms_ = cfg.unmodelled_terms;
-  for (int j = 0; j < kNumJoints; ++j) {
+  for (int j = 0; j < n; ++j) {
+    if (cs.joint(j).locked) continue;
     for (int k = 0; k < nterms_; ++k) {
-      Term& t = terms_[j][k];
-      for (int i = 0; i < kNumJoints; ++i) t.w[i] = 0.8 * n01(rng);  // low frequency, ~1 rad^-1
+      Term& t = terms_[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)];
+      t.w = JointVector::Zero(n);
+      for (int i = 0; i < n; ++i) t.w[i] = 0.8 * n01(rng);  // low frequency, ~1 rad^-1
       t.amp = cfg.unmodelled_scale * cfg.unmodelled_amplitude_rad * n01(rng);
       t.phase = uphase(rng);
     }
@@ -59,22 +74,24 @@ DigitalTwin::DigitalTwin(const RobotDescription& nominal, const TwinConfig& cfg)
   scale_error_ = cfg.tracker_scale * cfg.accuracy_ppm * 1e-6 * n01(rng);
 }
 
-Vector7d DigitalTwin::unmodelled_deflection(const Vector7d& q) const {
-  Vector7d d = Vector7d::Zero();
-  for (int j = 0; j < kNumJoints; ++j) {
-    d[j] = ripple_amp_[j] * std::sin(2.0 * nominal_.joints[j].gear_ratio * q[j] + ripple_phase_[j]);
-    for (int k = 0; k < nterms_; ++k) d[j] += terms_[j][k].amp * std::sin(terms_[j][k].w.dot(q) + terms_[j][k].phase);
+JointVector DigitalTwin::unmodelled_deflection(const JointVector& q) const {
+  const int n = nominal_.joint_count();
+  JointVector d = JointVector::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    if (nominal_.joints[static_cast<std::size_t>(j)].locked) continue;
+    const std::size_t u = static_cast<std::size_t>(j);
+    d[j] = ripple_amp_[u] * std::sin(2.0 * nominal_.joints[u].gear_ratio * q[j] + ripple_phase_[u]);
+    for (int k = 0; k < nterms_; ++k) {
+      const Term& t = terms_[u][static_cast<std::size_t>(k)];
+      d[j] += t.amp * std::sin(t.w.dot(q) + t.phase);
+    }
   }
   return d;
 }
 
-Vector3d DigitalTwin::true_position(const Vector7d& q) const {
+Vector3d DigitalTwin::true_position(const JointVector& q) const {
   // Model deflections (Eq. 2-4) act on the commanded angle; the unmodelled ones add on top.
-  const Vector7d extra = unmodelled_deflection(q);
-  const Vector7d qe = q + joint_deflection<double, double>(q, p_true_) + extra;
-  ParamVector geo = p_true_;
-  geo.tail<kNumParams - kNumGeometricParams>().setZero();
-  return reflector_in_tracker<double, double>(qe, geo);
+  return geometric_.position_of_effective(q + model_.joint_deflection(q) + unmodelled_deflection(q));
 }
 
 Vector3d DigitalTwin::tracker_reading(const Vector3d& p, std::mt19937_64& rng) const {
@@ -99,16 +116,16 @@ Vector3d DigitalTwin::visit_offset(std::mt19937_64& rng) const {
   return {x, y, z};
 }
 
-Vector3d DigitalTwin::measure(const Vector7d& q, std::mt19937_64& rng) const {
+Vector3d DigitalTwin::measure(const JointVector& q, std::mt19937_64& rng) const {
   const Vector3d scatter = visit_offset(rng);
   return tracker_reading(true_position(q) + scatter, rng);
 }
 
-Vector3d VisitScatter::at(const Vector7d& q) {
+Vector3d VisitScatter::at(const JointVector& q) {
   std::lock_guard<std::mutex> l(m_);
   // A stop is a new visit when any joint moved by more than 1 urad (far below a step of any
   // campaign, far above the settled servo's numerical jitter).
-  if (!have_ || (q - q_).cwiseAbs().maxCoeff() > 1e-6) {
+  if (!have_ || q.size() != q_.size() || (q - q_).cwiseAbs().maxCoeff() > 1e-6) {
     offset_ = twin_.visit_offset(rng_);
     q_ = q;
     have_ = true;
@@ -118,13 +135,13 @@ Vector3d VisitScatter::at(const Vector7d& q) {
 
 std::vector<io::Measurement> measure_teaching_grid(const DigitalTwin& twin, std::uint64_t seed) {
   const RobotDescription& r = twin.nominal();
-  const KinematicModel nominal(r.nominal_parameters());
+  const KinematicModel nominal = r.nominal_model();
   const JointLimits lim{r.lower_limits(), r.upper_limits()};
   const auto T = calib::tracker_from_base(r.nominal_parameters());
   std::mt19937_64 rng(seed);
   std::vector<io::Measurement> m;
   for (const auto& pb : calib::paper_grid_base()) {
-    const IkResult ik = solve_position_ik(nominal, lim, T * pb, r.reference_posture_rad, r.reference_posture_rad);
+    const IkResult ik = solve_position_ik(nominal, lim, T * pb, r.reference(), r.reference());
     if (ik.status != IkStatus::kConverged) throw Error("teaching grid: nominal IK failed on a grid point");
     m.push_back({ik.q_rad, twin.measure(ik.q_rad, rng), 0});
   }

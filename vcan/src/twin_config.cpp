@@ -28,9 +28,7 @@ TwinConfig parse_twin_config(const std::string& text, const std::string& path) {
       {"base_length_sigma_m", &c.base_length_sigma_m}, {"base_angle_sigma_rad", &c.base_angle_sigma_rad},
       {"reflector_sigma_m", &c.reflector_sigma_m}, {"geometric_scale", &c.geometric_scale},
       {"gear_amplitude_rad", &c.gear_amplitude_rad}, {"motor_ripple_rad", &c.motor_ripple_rad},
-      {"gear_scale", &c.gear_scale}, {"compliance_j2_rad", &c.compliance_j2_rad},
-      {"compliance_j2_forearm_rad", &c.compliance_j2_forearm_rad},
-      {"compliance_j4_rad", &c.compliance_j4_rad}, {"compliance_scale", &c.compliance_scale},
+      {"gear_scale", &c.gear_scale}, {"compliance_scale", &c.compliance_scale},
       {"unmodelled_amplitude_rad", &c.unmodelled_amplitude_rad},
       {"unmodelled_scale", &c.unmodelled_scale}, {"repeatability_ppm", &c.repeatability_ppm},
       {"visit_scatter_m", &c.visit_scatter_m},
@@ -47,6 +45,16 @@ TwinConfig parse_twin_config(const std::string& text, const std::string& path) {
                                         : (std::filesystem::path(path).parent_path() / rp).string();
       } else if (key == "seed") {
         c.seed = kv.second.as<unsigned>();
+      } else if (key == "compliance_rad") {
+        if (!kv.second.IsSequence()) throw FileError(path, line, key, "expected a list (one value per compliance term of the robot)");
+        c.compliance_rad.clear();
+        for (const auto& v : kv.second) {
+          const double x = v.as<double>();
+          if (!std::isfinite(x) || x < 0) throw FileError(path, line, key, "must be finite numbers >= 0");
+          c.compliance_rad.push_back(x);
+        }
+      } else if (key == "compliance_j2_rad" || key == "compliance_j2_forearm_rad" || key == "compliance_j4_rad") {
+        throw FileError(path, line, key, "replaced by compliance_rad: [c1, c2, c3] (one value per compliance term, docs/digital-twin.md)");
       } else if (key == "unmodelled_terms") {
         c.unmodelled_terms = kv.second.as<int>();
         if (c.unmodelled_terms < 0 || c.unmodelled_terms > 8) throw FileError(path, line, key, "must be 0..8");

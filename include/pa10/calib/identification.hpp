@@ -1,6 +1,6 @@
 #pragma once
 /// @file identification.hpp
-/// Geometric (37) and Method I (68) identification by Levenberg-Marquardt with column scaling,
+/// Geometric and Method I identification of any chain (the PA10: 37 and 68 parameters) by Levenberg-Marquardt with column scaling,
 /// preceded by a rigid registration, with automatic identifiability analysis.
 #include "pa10/calib/io_types.hpp"
 #include "pa10/compensator/stats.hpp"
@@ -15,8 +15,8 @@
 namespace pa10::calib {
 
 /// Rigid registration (Umeyama, no scale) of the model's points onto the measured ones: returns
-/// `p` with the base pose replaced so that T_tracker_base best maps the model onto the data.
-ParamVector register_base(const ParamVector& p, const std::vector<Measurement>& m);
+/// the model with the base pose replaced so that T_tracker_base best maps it onto the data.
+KinematicModel register_base(const KinematicModel& start, const std::vector<Measurement>& m);
 
 /// The summary (pa10::Summary) of |model(q) - measured| over a set [m].
 Summary model_errors(const KinematicModel& model, const std::vector<Measurement>& m);
@@ -51,7 +51,7 @@ UnmodelledField estimate_unmodelled_field(const KinematicModel& model, const std
 
 /// The stacked (3m x n) parameter Jacobian of `model` at the measurement postures.
 Eigen::MatrixXd stacked_parameter_jacobian(const KinematicModel& model,
-                                           const std::vector<Vector7d>& q);
+                                           const std::vector<JointVector>& q);
 
 /// Column scaling used throughout (identification, observability): each column of the
 /// stacked Jacobian divided by its Euclidean norm (Jacobi scaling), so that metre and radian
@@ -70,7 +70,7 @@ struct Identifiability {
 /// Which of the parameters in `mask` the postures can identify: SVD of the column-scaled
 /// stacked Jacobian gives the rank r (singular values above `relative_threshold` * sigma_max);
 /// a column-pivoted QR picks the r best-conditioned columns; the rest are unidentifiable.
-Identifiability analyse_identifiability(const KinematicModel& model, const std::vector<Vector7d>& q,
+Identifiability analyse_identifiability(const KinematicModel& model, const std::vector<JointVector>& q,
                                         const ParamMask& mask, double relative_threshold = 1e-4);
 
 struct LmOptions {
@@ -83,7 +83,7 @@ struct LmOptions {
   double relative_threshold = 1e-3;
   /// Gaussian prior (MAP) on the parameters with prior_std > 0, centred on the start values:
   /// adds prior_noise_m * (p - p_start) / prior_std as residual rows.
-  ParamVector prior_std = ParamVector::Zero();
+  ParamVector prior_std;  ///< empty or 0 entries: no prior
   double prior_noise_m = 0.0;
   /// Method I: 1-sigma prior of every non-geometric parameter around 0 [rad]; 0 = none.
   /// 5 mrad: several times the transmission error of a harmonic drive (arc-minutes) and the
@@ -93,7 +93,7 @@ struct LmOptions {
   /// Postures that decide which parameters are identifiable at all (the candidates a set was
   /// chosen from, or the robot's workspace); empty: the measured postures. A few measured poses
   /// must not decide it: with as many equations as parameters every column looks identifiable.
-  std::vector<Vector7d> design_postures;
+  std::vector<JointVector> design_postures;
   /// calibrate_geometric: use the description's tolerances (when it has them) as the prior, its
   /// `unmodelled` as the noise, and the workspace as the design (a regularised estimate from few
   /// poses). false: the unregularised fit of the paper.
@@ -105,10 +105,12 @@ struct LmOptions {
 ParamVector geometric_prior_std(const RobotDescription& robot);
 /// `n` postures drawn uniformly within the joint limits (seeded): the robot's workspace, for
 /// deciding which parameters the arm can identify at all.
-std::vector<Vector7d> workspace_postures(const RobotDescription& robot, int n = 400, unsigned seed = 1);
+std::vector<JointVector> workspace_postures(const RobotDescription& robot, int n = 400, unsigned seed = 1);
 
 struct FitResult {
+  ChainStructure structure;      ///< of the fitted model
   ParamVector parameters;
+  KinematicModel model() const { return KinematicModel(structure, parameters); }
   ParamMask identified;          ///< parameters that were estimated
   Identifiability identifiability;
   Summary before, after;      ///< on the fitted measurements
@@ -120,25 +122,25 @@ struct FitResult {
 
 /// Levenberg-Marquardt on the parameters of `mask` (minus the unidentifiable ones), from `start`.
 /// Throws pa10::NumericalError (and returns nothing) if it does not converge.
-FitResult fit_parameters(const ParamVector& start, const std::vector<Measurement>& m,
+FitResult fit_parameters(const KinematicModel& start, const std::vector<Measurement>& m,
                          const ParamMask& mask, const LmOptions& s = {});
 
 /// The settings calibrate_geometric uses: `s`, plus (when the description has tolerances and
 /// s.use_tolerances) the tolerances as the prior, `unmodelled` as the noise and the workspace as
 /// the design, where `s` gives none of its own.
 LmOptions geometric_settings(const RobotDescription& robot, const LmOptions& s);
-/// The whole geometric calibration: registration of the nominal model, then 37-parameter LM
+/// The whole geometric calibration: registration of the nominal model, then LM on the geometric parameters
 /// (regularised by the description's tolerances when it has them: geometric_settings).
 FitResult calibrate_geometric(const RobotDescription& robot, const std::vector<Measurement>& m,
                               const LmOptions& s = {});
-/// Method I: the 68-parameter model started from a geometric result.
+/// Method I: the geometric and non-geometric parameters, started from a geometric result.
 FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measurement>& m,
                             const LmOptions& s = {});
 
 /// Standard deviations of the estimated parameters (`identified`) at `model`: the residual
 /// variance s^2 = |r|^2 / (3m - p) times the diagonal of (B^T B)^-1, B the stacked Jacobian of
 /// those parameters (computed column-scaled). Parameters not estimated get 0.
-/// `covariance` (optional) gets the full 68 x 68 matrix (zero rows/columns for the others).
+/// `covariance` (optional) gets the full n x n matrix (zero rows/columns for the others).
 ParamVector parameter_std(const KinematicModel& model, const std::vector<Measurement>& m, const ParamMask& identified,
                           Eigen::MatrixXd* covariance = nullptr);
 /// The same for a MAP fit with prior `prior_std` (> 0 entries) and noise `noise_m` per coordinate:
@@ -148,7 +150,7 @@ ParamVector posterior_parameter_std(const KinematicModel& model, const std::vect
                                     const ParamVector& prior_std, double noise_m, Eigen::MatrixXd* covariance = nullptr);
 
 /// Joint-offset targets of Method II: the minimum-norm dq with model(q + dq) = measured,
-/// solved by Gauss-Newton on the 3 equations (7 unknowns) from dq = 0.
-Vector7d joint_correction_target(const KinematicModel& model, const Measurement& m, double* residual_m = nullptr);
+/// solved by Gauss-Newton on the 3 equations (N unknowns) from dq = 0.
+JointVector joint_correction_target(const KinematicModel& model, const Measurement& m, double* residual_m = nullptr);
 
 }  // namespace pa10::calib

@@ -89,7 +89,7 @@ struct PlanRow {
   int pose = 0;                              ///< 1..5
   Vector3d commanded_base_m = Vector3d::Zero();
   Vector3d commanded_tracker_m = Vector3d::Zero();  ///< the same point, registered
-  Vector7d q_rad = Vector7d::Zero();         ///< the joints the campaign drives
+  JointVector q_rad;                         ///< the joints the campaign drives
 };
 
 /// How a plan is made. `registration` is the nominal model whose base pose places the robot in
@@ -98,7 +98,7 @@ struct PlanRow {
 /// arm); with one, they are the compensator's commands for the registered targets.
 struct PlanOptions {
   RobotDescription robot;
-  ParamVector registration = ParamVector::Zero();
+  ParamVector registration;  ///< the parameters of robot's chain
   Cube cube;
   int cycles = 30;
   const CompensatorParams* compensator = nullptr;

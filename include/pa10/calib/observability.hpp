@@ -24,11 +24,11 @@ struct ColumnScaling {
 };
 
 /// RMS-per-point column norms of B over `reference` postures for `params`.
-ColumnScaling column_scaling(const KinematicModel& model, const std::vector<Vector7d>& reference,
+ColumnScaling column_scaling(const KinematicModel& model, const std::vector<JointVector>& reference,
                              const std::vector<int>& params);
 
 /// The scaled stacked Jacobian (3m x n).
-Eigen::MatrixXd scaled_jacobian(const KinematicModel& model, const std::vector<Vector7d>& q,
+Eigen::MatrixXd scaled_jacobian(const KinematicModel& model, const std::vector<JointVector>& q,
                                 const ColumnScaling& s);
 
 struct ObservabilityIndices {
@@ -42,7 +42,7 @@ struct ObservabilityIndices {
 /// Indices from the singular values of a (scaled) B with `rows` = 3m rows.
 ObservabilityIndices indices_from_singular_values(const Eigen::VectorXd& sv, std::size_t points,
                                                   double relative_threshold = 1e-3);
-ObservabilityIndices observability(const KinematicModel& model, const std::vector<Vector7d>& q,
+ObservabilityIndices observability(const KinematicModel& model, const std::vector<JointVector>& q,
                                    const ColumnScaling& s, double relative_threshold = 1e-3);
 
 /// O1 only, fast path for optimisers (small fixed workspaces reused by the caller).

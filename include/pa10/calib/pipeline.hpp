@@ -55,10 +55,10 @@ void decide_shipped(CrossValidation& cv);
 /// Positions the calibration expects for commands q (model + residual model or network
 /// compensation) [m]; `distance` (optional) gets the distance of q to the calibration data
 /// [length scales, ResidualField], 0 when the calibration carries no data region.
-Vector3d predict(const CompensatorParams& p, const Vector7d& q, double* distance = nullptr);
+Vector3d predict(const CompensatorParams& p, const JointVector& q, double* distance = nullptr);
 
 struct Correction {
-  Vector7d q_rad;
+  JointVector q_rad;
   CorrectionStatus status;
   Coverage coverage = Coverage::kUnknown;  ///< of the corrected posture (calibration data region)
   double distance = 0;                     ///< to the nearest calibration pose [length scales]

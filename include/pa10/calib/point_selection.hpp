@@ -43,7 +43,7 @@ class SelectionProblem {
 /// parameters are those identifiable on that grid, threshold 1e-3). Points are coded as 3 x 8 bits (256 levels per axis across the box).
 class PointSelectionProblem final : public SelectionProblem {
  public:
-  PointSelectionProblem(const KinematicModel& nominal, const JointLimits& limits, const Vector7d& reference,
+  PointSelectionProblem(const KinematicModel& nominal, const JointLimits& limits, const JointVector& reference,
                         const Eigen::Isometry3d& T_tracker_box, const Box& box, const std::vector<int>& params);
 
   /// Position (box frame, m) of a 24-bit point code.
@@ -61,7 +61,7 @@ class PointSelectionProblem final : public SelectionProblem {
   /// The reachable points of a regular `per_axis`^3 grid of the box.
   std::vector<std::uint32_t> exchange_candidates(int per_axis) override;
   /// Joint angles (nominal IK from the reference posture) of a (repaired) point, false if unreachable.
-  bool joints(std::uint32_t code, Vector7d& q);
+  bool joints(std::uint32_t code, JointVector& q);
   const ColumnScaling& scaling() const { return scaling_; }
   const Eigen::Isometry3d& T_tracker_box() const { return T_; }
 
@@ -69,13 +69,13 @@ class PointSelectionProblem final : public SelectionProblem {
   struct Entry {
     bool reachable;
     std::uint32_t repaired;
-    Vector7d q;
+    JointVector q;
     Eigen::Matrix<double, 3, Eigen::Dynamic> rows;
   };
   const Entry& entry(std::uint32_t code);
   KinematicModel model_;
   JointLimits limits_;
-  Vector7d reference_;
+  JointVector reference_;
   Eigen::Isometry3d T_;
   Box box_;
   ColumnScaling scaling_;
@@ -118,7 +118,7 @@ class CandidateSelectionProblem final : public CandidateSetProblem {
   /// Which observability index is the fitness: O1 (the paper's) or O4 (noise amplification,
   /// sigma_n^2 / sigma_1; 0 while the set has fewer equations than parameters).
   enum class Index { kO1, kO4 };
-  CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<Vector7d>& candidates,
+  CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<JointVector>& candidates,
                             const std::vector<int>& params, Index index = Index::kO1);
   double fitness(const std::vector<std::uint32_t>& codes) override;
   const ColumnScaling& scaling() const { return scaling_; }
@@ -141,7 +141,7 @@ class AccuracySelectionProblem final : public CandidateSetProblem {
  public:
   /// `params`: the parameters the calibration estimates; `work`: where the robot will work
   /// (the candidates themselves when empty).
-  AccuracySelectionProblem(const KinematicModel& model, const std::vector<Vector7d>& candidates, const std::vector<Vector7d>& work,
+  AccuracySelectionProblem(const KinematicModel& model, const std::vector<JointVector>& candidates, const std::vector<JointVector>& work,
                            const std::vector<int>& params, const ParamVector& prior_std, double noise_m);
   double fitness(const std::vector<std::uint32_t>& codes) override;
   /// sqrt(V): the predicted RMS (3-D) error of the calibrated model at the work poses [m] from
@@ -185,7 +185,7 @@ class AccuracySelectionProblem final : public CandidateSetProblem {
 /// as the prior, `unmodelled` as the noise, the parameters the workspace identifies (the set
 /// the fit estimates). Throws pa10::Error when the description has no tolerances.
 AccuracySelectionProblem accuracy_problem(const RobotDescription& robot, const KinematicModel& model,
-                                          const std::vector<Vector7d>& candidates, const std::vector<Vector7d>& work = {});
+                                          const std::vector<JointVector>& candidates, const std::vector<JointVector>& work = {});
 
 /// The mean |e| of a 3-D error whose coordinates are independent N(0, s^2) with s^2 = unmodelled^2
 /// + model_rms^2 / 3 (the calibrated model's error plus what the model cannot explain): the

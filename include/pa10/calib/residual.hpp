@@ -67,7 +67,7 @@ class ResidualPredictor {
     double distance = 0;    ///< to the nearest support pose [length scales]
     bool covered = true;    ///< distance <= coverage radius
   };
-  Result operator()(const Vector7d& q) const;
+  Result operator()(const JointVector& q) const;
 
  private:
   ResidualModel r_;
@@ -82,7 +82,7 @@ class ResidualPredictor {
 /// Predicted 1-sigma position uncertainty per axis of a calibration at each q [m]: the residual
 /// model's posterior standard deviation when there is one, else the parameter covariance
 /// propagated through the parameter Jacobian (sqrt(trace(J C J^T) / 3)); 0 if neither is known.
-std::vector<double> predicted_sigma_m(const Calibration& c, const std::vector<Vector7d>& q);
+std::vector<double> predicted_sigma_m(const Calibration& c, const std::vector<JointVector>& q);
 
 
 }  // namespace pa10::calib

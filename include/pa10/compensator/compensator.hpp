@@ -69,11 +69,11 @@ struct CompensatorOptions {
 struct CompensatorParams {
   KinematicModel model;          ///< calibrated (geometric or Method I)
   KinematicModel nominal;        ///< nominal model (registered), for joint-space targets
-  JointLimits limits{Vector7d::Constant(-3.0), Vector7d::Constant(3.0)};
-  Vector7d reference = Vector7d::Zero();  ///< IK reference posture (posture family)
+  JointLimits limits{JointVector::Constant(kNumJoints, -3.0), JointVector::Constant(kNumJoints, 3.0)};
+  JointVector reference = JointVector::Zero(kNumJoints);  ///< IK reference posture (posture family)
   NetworkInput input = NetworkInput::kNone;
   Mlp<3> net_position;
-  Mlp<7> net_joints;
+  Mlp<kJointInput> net_joints;
   /// The residual model (has_mean) or only the calibration data's region (coverage status);
   /// empty: no coverage information.
   ResidualField residual;
@@ -86,13 +86,13 @@ struct CompensatorParams {
 };
 
 struct CompensatorWorkspace {
-  Vector7d q_nom = Vector7d::Zero();   ///< previous posture (nominal IK or taught joints)
-  Vector7d q_cal = Vector7d::Zero();   ///< previous IK solution on the calibrated model (warm start)
-  Vector7d q_sent = Vector7d::Zero();  ///< previous accepted command
+  JointVector q_nom;   ///< previous posture (nominal IK or taught joints)
+  JointVector q_cal;   ///< previous IK solution on the calibrated model (warm start)
+  JointVector q_sent;  ///< previous accepted command
   bool warm = false;
   bool have_sent = false;
   int last_iterations = 0;
-  Vector7d last_correction = Vector7d::Zero();
+  JointVector last_correction;
   Vector3d last_residual_m = Vector3d::Zero();  ///< residual-model correction of the last call
   double last_distance = 0.0;                   ///< to the calibration data [length scales]
   Coverage coverage = Coverage::kUnknown;       ///< of the last accepted command
@@ -104,12 +104,12 @@ struct CompensatorWorkspace {
 /// q_out is the safe fallback (the last accepted command, or the reference posture when there is
 /// none), always finite and within limits; the caller must treat it as "hold", not as new.
 CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, const Vector3d& target_m,
-                         Vector7d& q_out) noexcept;
+                         JointVector& q_out) noexcept;
 
 /// Correct the nominal joint target of an offline-taught program: its target position is the
 /// nominal model's FK of q_nominal, and the command is the smallest step from q_nominal (the
 /// taught posture, chosen by the user for collisions, is kept); then as above.
 CorrectionStatus correct_joint_target(const CompensatorParams& p, CompensatorWorkspace& w,
-                                      const Vector7d& q_nominal, Vector7d& q_out) noexcept;
+                                      const JointVector& q_nominal, JointVector& q_out) noexcept;
 
 }  // namespace pa10

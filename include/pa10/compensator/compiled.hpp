@@ -6,6 +6,7 @@
 #include "pa10/compensator/compensator.hpp"
 
 #include <string>
+#include <vector>
 
 namespace pa10 {
 
@@ -13,10 +14,29 @@ template <int Unused = 0>
 bool make_compiled_params(CompensatorParams& p, const CompensatorOptions& s = {}, std::string* why = nullptr) {
   namespace c = ::pa10::compiled;
   p = CompensatorParams{};
-  p.model = KinematicModel(Eigen::Map<const ParamVector>(c::kParameters.data()));
-  p.nominal = KinematicModel(Eigen::Map<const ParamVector>(c::kNominalRegistered.data()));
-  p.limits = {Eigen::Map<const Vector7d>(c::kLowerLimits.data()), Eigen::Map<const Vector7d>(c::kUpperLimits.data())};
-  p.reference = Eigen::Map<const Vector7d>(c::kReferencePosture.data());
+  constexpr int n = c::kJoints;
+  std::array<JointStructure, kMaxJoints> js{};
+  for (int j = 0; j < n; ++j) {
+    JointStructure& s_j = js[static_cast<std::size_t>(j)];
+    s_j.type = static_cast<JointType>(static_cast<int>(c::kJointType[j]));
+    s_j.convention = static_cast<Convention>(static_cast<int>(c::kJointConvention[j]));
+    s_j.locked = c::kJointLocked[j] != 0;
+    s_j.locked_value = c::kJointLockedValue[j];
+    s_j.axis = Vector3d(c::kJointAxis[3 * j], c::kJointAxis[3 * j + 1], c::kJointAxis[3 * j + 2]);
+    s_j.periods = static_cast<int>(c::kJointPeriods[j]);
+    for (int k = 0; k < kMaxPeriods; ++k) s_j.period[static_cast<std::size_t>(k)] = c::kJointPeriod[kMaxPeriods * j + k];
+    s_j.gravity_offset_rad = c::kJointGravityOffset[j];
+  }
+  std::vector<ComplianceTerm> terms;
+  for (std::size_t t = 0; t < c::kComplianceJoint.size(); ++t) {
+    terms.push_back({static_cast<int>(c::kComplianceJoint[t]), static_cast<std::uint16_t>(c::kComplianceSet[t])});
+  }
+  const ChainStructure cs(n, js, terms);
+  const Eigen::Index np = static_cast<Eigen::Index>(c::kParameters.size());
+  p.model = KinematicModel(cs, Eigen::Map<const Eigen::VectorXd>(c::kParameters.data(), np));
+  p.nominal = KinematicModel(cs, Eigen::Map<const Eigen::VectorXd>(c::kNominalRegistered.data(), np));
+  p.limits = {Eigen::Map<const Eigen::VectorXd>(c::kLowerLimits.data(), n), Eigen::Map<const Eigen::VectorXd>(c::kUpperLimits.data(), n)};
+  p.reference = Eigen::Map<const Eigen::VectorXd>(c::kReferencePosture.data(), n);
   p.settings = s;
   if constexpr (c::kNetworkInput != 0) {
     static_assert(c::kHidden == ::pa10::kHidden, "compiled network's hidden size differs from PA10_MLP_HIDDEN");
@@ -24,8 +44,8 @@ bool make_compiled_params(CompensatorParams& p, const CompensatorOptions& s = {}
     constexpr int RM = Eigen::RowMajor;
     const Eigen::Map<const Eigen::Matrix<double, ::pa10::kHidden, in, in == 1 ? Eigen::ColMajor : RM>> W1(c::kW1.data());
     const Eigen::Map<const Eigen::Matrix<double, ::pa10::kHidden, 1>> b1(c::kB1.data());
-    const Eigen::Map<const Eigen::Matrix<double, kNumJoints, ::pa10::kHidden, RM>> W2(c::kW2.data());
-    const Eigen::Map<const Vector7d> b2(c::kB2.data()), om(c::kOutputMean.data()), os(c::kOutputScale.data());
+    const Eigen::Map<const Eigen::Matrix<double, n, ::pa10::kHidden, RM>> W2(c::kW2.data());
+    const Eigen::Map<const Eigen::Matrix<double, n, 1>> b2(c::kB2.data()), om(c::kOutputMean.data()), os(c::kOutputScale.data());
     const Eigen::Map<const Eigen::Matrix<double, in, 1>> im(c::kInputMean.data()), is(c::kInputScale.data());
     if constexpr (c::kNetworkInput == 1) {
       p.input = NetworkInput::kPosition;

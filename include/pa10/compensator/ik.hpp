@@ -1,6 +1,6 @@
 #pragma once
 /// @file ik.hpp
-/// Position-only numerical IK for a redundant 7-R arm: damped least squares on the 3 position
+/// Position-only numerical IK for any chain (redundant with respect to the 3 position equations): damped least squares on the 3 position
 /// equations with a full null-space step toward a reference posture. Each iteration solves
 ///     dq = J+ e + (I - J+ J) (q_ref - q),   J+ = J^T (J J^T + lambda^2 I)^-1,
 /// i.e. the smallest change that removes the linearised error while moving toward q_ref.
@@ -34,33 +34,34 @@ struct IkOptions {
 
 struct IkResult {
   IkStatus status = IkStatus::kInvalidInput;
-  Vector7d q_rad = Vector7d::Zero();
+  JointVector q_rad;
   double error_m = 0.0;
   int iterations = 0;
 };
 
 struct JointLimits {
-  Vector7d lower_rad;
-  Vector7d upper_rad;
-  /// q within [lower, upper] in every joint (false for NaN).
-  bool contains(const Vector7d& q) const noexcept {
-    return (q.array() >= lower_rad.array()).all() && (q.array() <= upper_rad.array()).all();
+  JointVector lower_rad;
+  JointVector upper_rad;
+  /// q within [lower, upper] in every joint (false for NaN or a size mismatch).
+  bool contains(const JointVector& q) const noexcept {
+    return q.size() == lower_rad.size() && (q.array() >= lower_rad.array()).all() && (q.array() <= upper_rad.array()).all();
   }
 };
 
 /// One iteration of the solver below from q: dq = J+ e + (I - J+ J) gain (q_ref - q), e the
-/// position error (returned in *error_m, before the step). No limits applied.
-Vector7d ik_step(const KinematicModel& model, const Vector3d& target_m, const Vector7d& q, const Vector7d& reference,
+/// position error (returned in *error_m, before the step). No limits applied; locked joints
+/// do not move.
+JointVector ik_step(const KinematicModel& model, const Vector3d& target_m, const JointVector& q, const JointVector& reference,
                  const IkOptions& settings, double* error_m = nullptr) noexcept;
 
 /// Solve model.position(q) = target (tracker frame, m) starting from `seed`.
 /// Joints are kept within `limits`. The seed is clamped into the limits first.
 IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
-                           const Vector3d& target_m, const Vector7d& seed,
-                           const Vector7d& reference, const IkOptions& settings = {});
+                           const Vector3d& target_m, const JointVector& seed,
+                           const JointVector& reference, const IkOptions& settings = {});
 
-/// A bound on the distance from joint 2's axis point to any reachable tip position [m],
-/// used to declare far targets unreachable at once.
-double reach_bound_m(const KinematicModel& model, Vector3d& shoulder_m);
+/// A bound on the distance from a point on joint 1's axis (the shoulder) to any reachable tip
+/// position [m] (prismatic travel from `limits`), used to declare far targets unreachable at once.
+double reach_bound_m(const KinematicModel& model, const JointLimits& limits, Vector3d& shoulder_m);
 
 }  // namespace pa10

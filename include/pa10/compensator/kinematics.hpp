@@ -1,6 +1,7 @@
 #pragma once
 /// @file kinematics.hpp
-/// Forward kinematics of the reflector in the tracker frame, joint and parameter Jacobians.
+/// Forward kinematics of the reflector in the tracker frame, joint and parameter Jacobians, for
+/// any chain of parameters.hpp (N joints, each in its own convention).
 /// Everything here is fixed-size and allocation-free (tests/test_allocations.cpp proves it).
 /// Frames and units: frames.hpp. Parameter layout: parameters.hpp.
 #include "pa10/compensator/parameters.hpp"
@@ -8,16 +9,22 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <array>
 #include <cmath>
 
 namespace pa10 {
 
 using Matrix3d = Eigen::Matrix<double, 3, 3>;
+/// d position / d joints: 3 x N.
+using JointJacobian = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints>;
+/// d position / d parameters: 3 x (structure size).
+using ParamJacobian = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxParams>;
+using JointMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints>;
+/// The PA10's names, kept for its 7-joint code (driver, firmware interface).
 using Jacobian3x7 = Eigen::Matrix<double, 3, kNumJoints>;
-using ParamJacobian = Eigen::Matrix<double, 3, kNumParams>;
 using Matrix7d = Eigen::Matrix<double, kNumJoints, kNumJoints>;
 
-/// Rotation of the base pose: R = Rz(yaw) * Ry(pitch) * Rx(roll).
+/// Rotation of a pose: R = Rz(yaw) * Ry(pitch) * Rx(roll).
 template <class T>
 Eigen::Matrix<T, 3, 3> rpy_to_matrix(const T& roll, const T& pitch, const T& yaw) {
   using std::cos;
@@ -31,82 +38,66 @@ Eigen::Matrix<T, 3, 3> rpy_to_matrix(const T& roll, const T& pitch, const T& yaw
   return R;
 }
 
-/// Non-geometric joint deflection dq(q) of Eq. 2-4 (gear harmonics + compliance of joints 2, 4).
-template <class T, class PT>
-Eigen::Matrix<T, kNumJoints, 1> joint_deflection(const Eigen::Matrix<T, kNumJoints, 1>& q,
-                                                 const Eigen::Matrix<PT, kNumParams, 1>& p) {
-  using std::cos;
-  using std::sin;
-  Eigen::Matrix<T, kNumJoints, 1> dq;
-  for (int j = 0; j < kNumJoints; ++j) {
-    const T s1 = sin(q[j]), c1 = cos(q[j]);
-    const T s2 = T(2) * s1 * c1, c2 = c1 * c1 - s1 * s1;
-    dq[j] = static_cast<T>(p[param::gear(j, param::kG1s)]) * s1 + static_cast<T>(p[param::gear(j, param::kG1c)]) * c1 +
-            static_cast<T>(p[param::gear(j, param::kG2s)]) * s2 + static_cast<T>(p[param::gear(j, param::kG2c)]) * c2;
-  }
-  const T s2 = sin(q[1]), s24 = sin(q[1] + q[3]);
-  dq[1] += static_cast<T>(p[param::kCompliance]) * s2 + static_cast<T>(p[param::kCompliance + 1]) * s24;
-  dq[3] += static_cast<T>(p[param::kCompliance + 2]) * s24;
-  return dq;
-}
-
-/// Reflector position in the tracker frame [m] for joint angles q [rad] and the 68 parameters.
-/// Templated on the scalar so that calibration, tests and autodiff can reuse the same code.
-template <class T, class PT>
-Eigen::Matrix<T, 3, 1> reflector_in_tracker(const Eigen::Matrix<T, kNumJoints, 1>& q,
-                                            const Eigen::Matrix<PT, kNumParams, 1>& p) {
-  using std::cos;
-  using std::sin;
-  const Eigen::Matrix<T, kNumJoints, 1> qe = q + joint_deflection<T, PT>(q, p);
-  Eigen::Matrix<T, 3, 3> R =
-      rpy_to_matrix<T>(static_cast<T>(p[param::kBaseRoll]), static_cast<T>(p[param::kBasePitch]), static_cast<T>(p[param::kBaseYaw]));
-  Eigen::Matrix<T, 3, 1> o(static_cast<T>(p[param::kBaseX]), static_cast<T>(p[param::kBaseY]), static_cast<T>(p[param::kBaseZ]));
-  for (int j = 0; j < kNumJoints; ++j) {
-    const T th = qe[j] + static_cast<T>(p[param::dh(j, param::kTheta)]);
-    const T al = static_cast<T>(p[param::dh(j, param::kAlpha)]);
-    const T ct = cos(th), st = sin(th), ca = cos(al), sa = sin(al);
-    Eigen::Matrix<T, 3, 3> A;
-    A << ct, -st * ca, st * sa,  //
-        st, ct * ca, -ct * sa,   //
-        T(0), sa, ca;
-    const Eigen::Matrix<T, 3, 1> t(static_cast<T>(p[param::dh(j, param::kA)]) * ct,
-                                   static_cast<T>(p[param::dh(j, param::kA)]) * st,
-                                   static_cast<T>(p[param::dh(j, param::kD)]));
-    o += R * t;
-    R = R * A;
-  }
-  const Eigen::Matrix<T, 3, 1> r(static_cast<T>(p[param::kReflector]), static_cast<T>(p[param::kReflector + 1]),
-                                 static_cast<T>(p[param::kReflector + 2]));
-  return o + R * r;
-}
-
-/// The kinematic model: a parameter vector with the quantities the hot path needs precomputed.
+/// The kinematic model: a chain structure and its parameter vector, with the quantities the hot
+/// path needs precomputed (the chain as a list of elementary transforms, see kinematics.cpp).
 /// Read-only after construction (build it once, share it).
 class KinematicModel {
  public:
-  KinematicModel() : KinematicModel(ParamVector::Zero()) {}
-  explicit KinematicModel(const ParamVector& p);
+  /// The PA10's structure with all parameters 0.
+  KinematicModel();
+  /// Throws std::invalid_argument if p's size is not the structure's.
+  KinematicModel(const ChainStructure& s, const ParamVector& p);
 
+  const ChainStructure& structure() const { return s_; }
   const ParamVector& parameters() const { return p_; }
+  int joints() const { return s_.joints(); }
   /// True if any non-geometric (Method I) parameter is non-zero.
   bool has_nongeometric() const { return nongeometric_; }
+  /// This model with its non-geometric parameters set to 0.
+  KinematicModel geometric() const;
 
   /// Reflector position in the tracker frame [m].
-  Vector3d position(const Vector7d& q) const;
-  /// Position and the 3x7 Jacobian d p / d q (including d(dq)/dq of the non-geometric terms).
-  void position_and_jacobian(const Vector7d& q, Vector3d& p, Jacobian3x7& J) const;
-  /// Position and the 3x68 Jacobian d p / d parameters.
-  void parameter_jacobian(const Vector7d& q, Vector3d& p, ParamJacobian& J) const;
+  Vector3d position(const JointVector& q) const noexcept;
+  /// Position and the 3xN Jacobian d p / d q (including d(dq)/dq of the non-geometric terms).
+  void position_and_jacobian(const JointVector& q, Vector3d& p, JointJacobian& J) const noexcept;
+  /// Zero the columns of the locked joints (solvers that must not move them).
+  void zero_locked(JointJacobian& J) const noexcept;
+  /// Position and the 3 x size() Jacobian d p / d parameters.
+  void parameter_jacobian(const JointVector& q, Vector3d& p, ParamJacobian& J) const noexcept;
+  /// The non-geometric joint deflection dq(q) (transmission sinusoids and compliance).
+  JointVector joint_deflection(const JointVector& q) const noexcept;
+  /// d(dq)/dq (N x N).
+  JointMatrix deflection_jacobian(const JointVector& q) const noexcept;
+  /// Position for joint values that already include every deflection (the geometric chain).
+  Vector3d position_of_effective(const JointVector& q_effective) const noexcept;
+  /// The flange pose in the tracker frame for effective joint values (geometric chain).
+  void flange_pose(const JointVector& q_effective, Matrix3d& R, Vector3d& t) const noexcept;
+  /// Joint j's axis point and direction in the tracker frame at effective joint values.
+  void joint_axes(const JointVector& q_effective, std::array<Vector3d, kMaxJoints>& origin,
+                  std::array<Vector3d, kMaxJoints>& axis) const noexcept;
+
+  /// One elementary transform of the chain (public for the tests and exports).
+  struct Op {
+    enum Kind : std::uint8_t { kRx, kRy, kRz, kTx, kTy, kTz, kRu, kTu } kind = kRx;
+    bool motion = false;  ///< carries joint `joint`'s variable (added to value)
+    std::int8_t joint = -1;
+    std::int16_t param = -1;  ///< parameter whose value it is, or -1 (a constant or the motion alone)
+    double value = 0;         ///< the angle or length (for motion: the offset added to q)
+    double c = 1, s = 0;      ///< cos, sin of a constant rotation
+  };
+  int op_count() const { return nops_; }
+  const Op& op(int i) const { return ops_[static_cast<std::size_t>(i)]; }
 
  private:
-  struct Frames;  // origins and axes along the chain, see kinematics.cpp
-  void chain(const Vector7d& q_effective, Frames& f) const;
+  struct Walk;
+  template <class Visit>
+  void walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o) const noexcept;
 
+  ChainStructure s_;
   ParamVector p_;
-  Matrix3d R_tracker_base_;
-  Vector3d t_tracker_base_;
-  std::array<double, kNumJoints> ca_{}, sa_{}, d_{}, a_{}, theta_{};
-  Vector3d reflector_;
+  std::array<Op, 6 + 7 * kMaxJoints> ops_{};
+  int nops_ = 0;
+  Vector3d reflector_ = Vector3d::Zero();
   bool nongeometric_ = false;
 };
 

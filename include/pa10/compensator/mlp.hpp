@@ -1,9 +1,11 @@
 #pragma once
 /// @file mlp.hpp
-/// Fixed-size evaluation of the Method II network: In -> kHidden (tanh) -> 7 (linear), with
-/// input and output normalisation:
+/// Fixed-size evaluation of the Method II network: In -> kHidden (tanh) -> N (linear, one
+/// output per joint), with input and output normalisation:
 ///   y = out_mean + out_scale .* (W2 tanh(W1 ((x - in_mean) ./ in_scale) + b1) + b2).
-/// In = 3 (tip position in the tracker frame, m; the paper's network) or 7 (joint angles, rad).
+/// In = 3 (tip position in the tracker frame, m; the paper's network) or kJointInput (the N
+/// joint angles, rad). N and a joint input's size are set at run time, storage is fixed
+/// (at most kMaxJoints), so evaluation never allocates.
 ///
 /// The hidden layer runs in `Scalar` (float by default: Eigen's vectorised float tanh, 4 lanes
 /// per SSE register; the weights are trained in double and rounded once). Float keeps a relative
@@ -23,41 +25,47 @@
 namespace pa10 {
 
 inline constexpr int kHidden = PA10_MLP_HIDDEN;
+/// The input size of a network on the joint angles (set at run time, at most kMaxJoints).
+inline constexpr int kJointInput = Eigen::Dynamic;
 
 template <int In, class Scalar = float>
 struct Mlp {
   static constexpr int kIn = In;
-  using Input = Eigen::Matrix<double, In, 1>;
+  static constexpr int kMaxIn = In == Eigen::Dynamic ? kMaxJoints : In;
+  using Input = Eigen::Matrix<double, In, 1, 0, kMaxIn, 1>;
   using Hidden = Eigen::Matrix<Scalar, kHidden, 1>;
-  Eigen::Matrix<Scalar, kHidden, In> W1 = Eigen::Matrix<Scalar, kHidden, In>::Zero();
+  using Output = JointVector;
+  Eigen::Matrix<Scalar, kHidden, In, 0, kHidden, kMaxIn> W1 = zero_w1();
   Hidden b1 = Hidden::Zero();
-  /// Row-major so that W2 * h is 7 dot products of length kHidden (vectorises; measured).
-  Eigen::Matrix<Scalar, kNumJoints, kHidden, Eigen::RowMajor> W2 =
-      Eigen::Matrix<Scalar, kNumJoints, kHidden, Eigen::RowMajor>::Zero();
-  Vector7d b2 = Vector7d::Zero();
-  Input in_mean = Input::Zero();
-  Input in_scale = Input::Ones();
-  Vector7d out_mean = Vector7d::Zero();
-  Vector7d out_scale = Vector7d::Ones();
+  /// Row-major so that W2 * h is N dot products of length kHidden (vectorises; measured).
+  Eigen::Matrix<Scalar, Eigen::Dynamic, kHidden, Eigen::RowMajor, kMaxJoints, kHidden> W2 =
+      Eigen::Matrix<Scalar, Eigen::Dynamic, kHidden, Eigen::RowMajor, kMaxJoints, kHidden>::Zero(kNumJoints, kHidden);
+  Output b2 = Output::Zero(kNumJoints);
+  Input in_mean = zero_in();
+  Input in_scale = Input::Ones(in_mean.size());
+  Output out_mean = Output::Zero(kNumJoints);
+  Output out_scale = Output::Ones(kNumJoints);
+
+  int outputs() const { return static_cast<int>(b2.size()); }
 
   /// Evaluate; no allocation (all fixed-size), vectorised tanh.
-  Vector7d evaluate(const Input& x) const {
-    const Eigen::Matrix<Scalar, In, 1> xn = (x - in_mean).cwiseQuotient(in_scale).template cast<Scalar>();
+  Output evaluate(const Input& x) const {
+    const Eigen::Matrix<Scalar, In, 1, 0, kMaxIn, 1> xn = (x - in_mean).cwiseQuotient(in_scale).template cast<Scalar>();
     Hidden h = W1 * xn + b1;
     if constexpr (std::is_same_v<Scalar, float>) {
       h = h.array().tanh().matrix();  // Eigen's vectorised float tanh
     } else {
       h = (Scalar(1) - Scalar(2) / ((Scalar(2) * h.array()).exp() + Scalar(1))).matrix();
     }
-    const Vector7d y = (W2 * h).template cast<double>() + b2;
+    const Output y = output_layer(h);
     return out_mean + out_scale.cwiseProduct(y);
   }
   /// Reference evaluation with std::tanh per hidden unit (for the benchmark and tests).
-  Vector7d evaluate_scalar(const Input& x) const {
-    const Eigen::Matrix<Scalar, In, 1> xn = (x - in_mean).cwiseQuotient(in_scale).template cast<Scalar>();
+  Output evaluate_scalar(const Input& x) const {
+    const Eigen::Matrix<Scalar, In, 1, 0, kMaxIn, 1> xn = (x - in_mean).cwiseQuotient(in_scale).template cast<Scalar>();
     Hidden h = W1 * xn + b1;
     for (int i = 0; i < kHidden; ++i) h[i] = std::tanh(h[i]);
-    const Vector7d y = (W2 * h).template cast<double>() + b2;
+    const Output y = output_layer(h);
     return out_mean + out_scale.cwiseProduct(y);
   }
   bool all_finite() const {
@@ -77,6 +85,18 @@ struct Mlp {
     in_scale = iscale;
     out_mean = omean;
     out_scale = oscale;
+  }
+
+ private:
+  /// W2 h + b2 as one contiguous dot product per output (row-major W2).
+  Output output_layer(const Hidden& h) const {
+    Output y(b2.size());
+    for (Eigen::Index i = 0; i < y.size(); ++i) y[i] = static_cast<double>(W2.row(i).dot(h.transpose())) + b2[i];
+    return y;
+  }
+  static Input zero_in() { return Input::Zero(In == Eigen::Dynamic ? kNumJoints : In); }
+  static Eigen::Matrix<Scalar, kHidden, In, 0, kHidden, kMaxIn> zero_w1() {
+    return Eigen::Matrix<Scalar, kHidden, In, 0, kHidden, kMaxIn>::Zero(kHidden, In == Eigen::Dynamic ? kNumJoints : In);
   }
 };
 

@@ -1,68 +1,145 @@
 #pragma once
 /// @file parameters.hpp
-/// The paper's parameter vector as a named, ordered set (frames and units: frames.hpp).
+/// The kinematic model's structure (what joints, which parameters, in which order) as data,
+/// separate from its values (Pinocchio's Model/Data split; frames and units: frames.hpp).
 ///
-/// Layout (68 entries):
-///  -  0.. 5  base pose `T_tracker_base`: x, y, z [m], roll, pitch, yaw [rad]
-///  -  6..33  DH of joint i (i = 1..7), four each: theta offset [rad], d [m], a [m], alpha [rad]
-///  - 34..36  reflector offset in the flange frame: x, y, z [m]
-///  - 37..64  gear transmission error of joint i (Eq. 2), four each, in linear form:
-///            dq_i = g1s sin(q_i) + g1c cos(q_i) + g2s sin(2 q_i) + g2c cos(2 q_i)   [rad]
-///            which is the paper's P1 sin(q + phi1) + P2 sin(2q + phi2) with
-///            P1 = hypot(g1s, g1c), phi1 = atan2(g1c, g1s) (same for the second harmonic).
-///            The linear form is used because the amplitude/phase form is singular at P = 0
-///            (phi has no effect), which would break both LM and the identifiability analysis.
-///  - 65..67  compliance of joints 2 and 4 (Eq. 3-4) under gravity, [rad]:
-///            dq_2 = c1 sin(q_2) + c2 sin(q_2 + q_4),   dq_4 = c3 sin(q_2 + q_4)
-///  The first 37 are the geometric model; all 68 form the Method I model.
+/// A chain has N joints, 1 <= N <= kMaxJoints, each revolute or prismatic, or locked (an
+/// external axis held still: kept in the chain, its variable not driven). Each joint's link
+/// transform is written in one convention (docs/robot-description.md has the formulas):
+///  - standard DH:  T = Rz(q + theta) Tz(d) Tx(a) Rx(alpha)                 (theta, d, a, alpha)
+///  - modified DH:  T = Rx(alpha) Tx(a) Rz(q + theta) Tz(d)       (Craig)   (theta, d, a, alpha)
+///  - Hayati:       T = Rz(q + theta) Tz(d) Tx(a) Rx(alpha) Ry(beta)        (theta, d, a, alpha, beta)
+///                  for (nearly) parallel consecutive axes, where a tilt of one axis against the
+///                  next has no DH parameter (beta is that tilt; d is then unidentifiable and the
+///                  identifiability analysis fixes it at its nominal value);
+///  - placement:    T = Txyz(x, y, z) Rz(yaw) Ry(pitch) Rx(roll) M_axis(q)  (x, y, z, roll, pitch, yaw)
+///                  the URDF joint origin, motion about / along a fixed unit axis.
+/// For a prismatic joint q adds to d (DH forms) or moves along the axis (placement).
+///
+/// Parameter vector layout (what `ChainStructure` indexes):
+///  - base pose `T_tracker_base`: x, y, z [m], roll, pitch, yaw [rad] (6)
+///  - per joint, base to tip, its convention's geometric parameters (4, 5 or 6)
+///  - reflector offset in the flange frame: x, y, z [m] (3)              -- the geometric model ends here
+///  - per driven joint, the transmission sinusoids of its periods k (default k = 1, 2 per turn):
+///            dq_j += g{k}s sin(k q_j) + g{k}c cos(k q_j)     [rad, or m for a prismatic joint]
+///            (linear form: the amplitude/phase form is singular at amplitude 0)
+///  - gravity compliance terms c1.. (Eq. 3-4 of the paper, generalised): term t acts on joint
+///    j_t with the sine of the summed inclination of a set of pitch joints,
+///            dq_{j_t} += c_t sin(sum_{l in S_t} (q_l + phi_l))
+///    For a compliance list (j_1 < ... < j_k) joint j_i gets one term per segment beyond it,
+///    S = {j_1 .. j_m} for m = i..k. The PA10 (joints 2, 4): c1 sin q2 + c2 sin(q2 + q4) on
+///    joint 2, c3 sin(q2 + q4) on joint 4: the paper's 68 parameters (`ChainStructure::pa10()`).
 #include <Eigen/Core>
 
 #include <array>
 #include <bitset>
+#include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace pa10 {
 
+inline constexpr int kMaxJoints = 8;
+inline constexpr int kMaxPeriods = 3;     ///< transmission sinusoid periods per joint
+inline constexpr int kMaxCompliance = 16; ///< compliance terms
+inline constexpr int kMaxParams = 6 + 6 * kMaxJoints + 3 + 2 * kMaxPeriods * kMaxJoints + kMaxCompliance;
+
+/// The PA10-7C's joint count (its CAN protocol and driver are 7-axis).
 inline constexpr int kNumJoints = 7;
-inline constexpr int kNumGeometricParams = 37;
-inline constexpr int kNumParams = 68;
 
 using Vector3d = Eigen::Matrix<double, 3, 1>;
 using Vector7d = Eigen::Matrix<double, kNumJoints, 1>;
-using ParamVector = Eigen::Matrix<double, kNumParams, 1>;
-using ParamMask = std::bitset<kNumParams>;
+/// Joint vector of any supported arm: runtime size N, storage fixed (no allocation).
+using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
+/// Parameter vector of any supported chain: runtime size, storage fixed.
+using ParamVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxParams, 1>;
+using ParamMask = std::bitset<kMaxParams>;
 
-namespace param {
-inline constexpr int kBaseX = 0, kBaseY = 1, kBaseZ = 2, kBaseRoll = 3, kBasePitch = 4,
-                     kBaseYaw = 5;
-enum DhField : int { kTheta = 0, kD = 1, kA = 2, kAlpha = 3 };
-/// Index of a DH parameter of joint `joint` (0-based).
-constexpr int dh(int joint, DhField field) { return 6 + 4 * joint + field; }
-inline constexpr int kReflector = 34;  ///< x at 34, y at 35, z at 36
-enum GearField : int { kG1s = 0, kG1c = 1, kG2s = 2, kG2c = 3 };
-constexpr int gear(int joint, GearField field) { return 37 + 4 * joint + field; }
-inline constexpr int kCompliance = 65;  ///< c1 at 65, c2 at 66, c3 at 67
-}  // namespace param
+enum class JointType : std::uint8_t { kRevolute = 0, kPrismatic = 1 };
+enum class Convention : std::uint8_t { kStandardDh = 0, kModifiedDh = 1, kHayati = 2, kPlacement = 3 };
+std::string_view to_string(JointType t);
+std::string_view to_string(Convention c);
+/// Number of geometric parameters a joint of this convention has (4, 5 or 6).
+int geometric_count(Convention c);
+/// Names of a convention's geometric parameters in layout order ("theta", "d", ...).
+const std::vector<std::string_view>& geometric_fields(Convention c);
 
 enum class ParamUnit { kMetre, kRadian };
 
 struct ParamInfo {
   std::string name;  ///< e.g. "base_x", "j3_d", "j5_g1s", "c2"
   ParamUnit unit;
-  bool geometric;  ///< among the first 37
+  bool geometric;    ///< part of the geometric model (base, joints, reflector)
 };
 
-/// Name, unit and group of every parameter, in vector order.
-const std::array<ParamInfo, kNumParams>& parameter_table();
+struct JointStructure {
+  JointType type = JointType::kRevolute;
+  Convention convention = Convention::kStandardDh;
+  bool locked = false;               ///< held still: not driven, no non-geometric terms
+  double locked_value = 0.0;         ///< its variable [rad or m] when locked
+  Vector3d axis = Vector3d::UnitZ(); ///< placement convention: motion axis in the joint frame (unit)
+  int periods = 2;                   ///< transmission sinusoids (0..kMaxPeriods)
+  std::array<double, kMaxPeriods> period{1.0, 2.0, 0.0};  ///< cycles per joint turn
+  double gravity_offset_rad = 0.0;   ///< phi: the joint's share of a segment's inclination at q = 0
+};
 
-/// Index of a parameter by name, or -1.
-int parameter_index(std::string_view name);
+struct ComplianceTerm {
+  int joint = 0;            ///< 0-based joint the deflection acts on
+  std::uint16_t set = 0;    ///< bit l: q_l (+ phi_l) in the summed inclination
+};
 
-/// Mask of the first 37 (geometric) parameters.
-ParamMask geometric_mask();
-/// Mask of all 68 parameters (Method I).
-ParamMask method1_mask();
+/// The structure of a chain: joints, conventions, non-geometric terms, and the parameter layout
+/// they imply. Fixed-size, copyable, no allocation (it lives inside the hot path's model).
+class ChainStructure {
+ public:
+  ChainStructure() = default;
+  /// Validate and compute the layout. Throws std::invalid_argument naming the joint.
+  ChainStructure(int joints, const std::array<JointStructure, kMaxJoints>& j,
+                 const std::vector<ComplianceTerm>& compliance);
+  /// The PA10-7C's chain: 7 revolute standard-DH joints, periods 1 and 2, compliance of
+  /// joints 2 and 4: the paper's 37 / 68 parameters in the paper's order.
+  static ChainStructure pa10();
+  /// The compliance terms of a list of (0-based, increasing) compliant joints (rule above).
+  static std::vector<ComplianceTerm> compliance_terms(const std::vector<int>& joints);
+
+  int joints() const { return n_; }
+  int driven_joints() const;
+  const JointStructure& joint(int j) const { return j_[static_cast<std::size_t>(j)]; }
+  int size() const { return size_; }                ///< all parameters
+  int geometric_size() const { return reflector_ + 3; }
+  int base(int k) const { return k; }               ///< x y z roll pitch yaw: 0..5
+  int joint_offset(int j) const { return joint_[static_cast<std::size_t>(j)]; }
+  /// Index of field `f` (0-based in geometric_fields(convention)) of joint j.
+  int joint_param(int j, int f) const { return joint_[static_cast<std::size_t>(j)] + f; }
+  /// Index of a named field of joint j ("theta", "d", "a", "alpha", "beta", "x", ..), or -1.
+  int joint_param(int j, std::string_view field) const;
+  int reflector() const { return reflector_; }      ///< x at reflector(), y, z after
+  /// First transmission parameter of joint j (s, c for each period in order), -1 for none.
+  int gear(int j) const { return gear_[static_cast<std::size_t>(j)]; }
+  int compliance() const { return compliance_; }    ///< first compliance parameter
+  int compliance_terms() const { return nc_; }
+  const ComplianceTerm& compliance_term(int t) const { return c_[static_cast<std::size_t>(t)]; }
+
+  /// Name, unit and group of every parameter, in vector order.
+  std::vector<ParamInfo> parameter_table() const;
+  /// Index of a parameter by name, or -1.
+  int parameter_index(std::string_view name) const;
+  ParamMask geometric_mask() const;  ///< the geometric model
+  ParamMask full_mask() const;       ///< geometric + non-geometric (Method I)
+
+  bool operator==(const ChainStructure& o) const;
+  bool operator!=(const ChainStructure& o) const { return !(*this == o); }
+
+ private:
+  void layout();
+  int n_ = 0;
+  std::array<JointStructure, kMaxJoints> j_{};
+  std::array<ComplianceTerm, kMaxCompliance> c_{};
+  int nc_ = 0;
+  std::array<int, kMaxJoints> joint_{}, gear_{};
+  int reflector_ = 6, compliance_ = 9, size_ = 9;
+};
 
 /// Unit string as used in files: "m" or "rad".
 std::string_view unit_name(ParamUnit u);

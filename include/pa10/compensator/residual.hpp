@@ -14,7 +14,7 @@
 /// `coverage_radius` (the largest distance of a calibration pose to its nearest other support
 /// pose, calib::coverage_radius).
 ///
-/// Storage is fixed at compile time (`kResidualMaxSupport` support poses, 2 * 7 + 3 inputs);
+/// Storage is fixed at compile time (`kResidualMaxSupport` support poses, 2 * kMaxJoints + 3 inputs);
 /// `evaluate()` is noexcept and allocation-free (tests/test_allocations.cpp), its cost is linear
 /// in the number of support poses (pa10_bench_compensator measures it).
 #include "pa10/compensator/parameters.hpp"
@@ -31,12 +31,13 @@
 namespace pa10 {
 
 inline constexpr int kResidualMaxSupport = PA10_RESIDUAL_MAX_SUPPORT;
-inline constexpr int kResidualMaxInputs = 2 * kNumJoints + 3;
+inline constexpr int kResidualMaxInputs = 2 * kMaxJoints + 3;
 
 /// Which inputs the residual model reads, and how it scales them (shared by the fit and the
 /// evaluation so that both compute the same z).
 struct ResidualInputs {
-  std::array<bool, kNumJoints> joint_used{};  ///< sin/cos of q_j are inputs
+  int joints = kNumJoints;                    ///< the arm's joint count
+  std::array<bool, kMaxJoints> joint_used{};  ///< sin/cos of q_j are inputs
   bool position_used = false;                 ///< the model's position is an input
   Vector3d position_center_m = Vector3d::Zero();
   int count() const {
@@ -46,9 +47,9 @@ struct ResidualInputs {
   }
   /// Unscaled inputs (sin q_j, cos q_j for the used joints in order; then x - center [m]).
   template <class Out>
-  void features(const Vector7d& q, const Vector3d& x_model, Out& f) const {
+  void features(const JointVector& q, const Vector3d& x_model, Out& f) const {
     int k = 0;
-    for (int j = 0; j < kNumJoints; ++j) {
+    for (int j = 0; j < joints; ++j) {
       if (!joint_used[j]) continue;
       f[k++] = std::sin(q[j]);
       f[k++] = std::cos(q[j]);
@@ -108,7 +109,7 @@ struct ResidualField {
   /// Residual r(q) [m] (zero without a mean) and the distance to the data [length scales].
   /// x_model: the calibrated model's position at q (an input when position_used).
   /// (compensator/src/residual.cpp, compiled with full vectorisation.)
-  Vector3d evaluate(const Vector7d& q, const Vector3d& x_model, double* distance = nullptr) const noexcept;
+  Vector3d evaluate(const JointVector& q, const Vector3d& x_model, double* distance = nullptr) const noexcept;
 };
 
 }  // namespace pa10

@@ -1,21 +1,37 @@
 #pragma once
 /// @file robot.hpp
-/// A 7-revolute standard-DH robot description (frames and units: frames.hpp).
+/// A serial-arm description: N joints (1..kMaxJoints), each revolute or prismatic or locked, in
+/// its own convention (parameters.hpp), with its limits and non-geometric terms (frames and
+/// units: frames.hpp; the YAML: docs/robot-description.md).
+#include "pa10/compensator/kinematics.hpp"
 #include "pa10/compensator/parameters.hpp"
 
 #include <array>
 #include <string>
+#include <vector>
 
 namespace pa10 {
 
 struct JointDescription {
-  double theta_offset_rad = 0.0;  ///< added to q_i inside Rz
+  std::string name;
+  JointType type = JointType::kRevolute;
+  Convention convention = Convention::kStandardDh;
+  double theta_offset_rad = 0.0;  ///< DH forms: added to q_i inside Rz
   double d_m = 0.0;
   double a_m = 0.0;
   double alpha_rad = 0.0;
-  double lower_rad = 0.0;  ///< joint limit, lower < upper
+  double beta_rad = 0.0;          ///< Hayati: rotation about y after Rx(alpha)
+  /// Placement convention: the joint origin in the previous frame, x y z [m] roll pitch yaw [rad].
+  std::array<double, 6> placement{};
+  Vector3d axis = Vector3d::UnitZ();  ///< placement convention: motion axis (unit)
+  double lower_rad = 0.0;  ///< joint limit, lower < upper [rad, or m for a prismatic joint]
   double upper_rad = 0.0;
   double gear_ratio = 1.0;  ///< reduction ratio motor:joint (> 0); used by the digital twin
+  bool locked = false;      ///< an external axis held still through a campaign
+  double locked_value = 0.0;
+  /// Transmission sinusoids (cycles per joint turn), default one and two per turn.
+  std::vector<double> periods{1.0, 2.0};
+  double gravity_offset_rad = 0.0;  ///< phi of the compliance terms (parameters.hpp)
 };
 
 /// Manufacturing tolerances of the geometric parameters (1 sigma) and the size of what the
@@ -36,18 +52,27 @@ struct GeometricTolerances {
 
 struct RobotDescription {
   std::string name;
-  std::array<JointDescription, kNumJoints> joints{};
+  std::vector<JointDescription> joints;
+  /// Joints (0-based, increasing) with gravity compliance (parameters.hpp gives the terms).
+  std::vector<int> compliance;
   /// Nominal pose of the base in the tracker frame: x, y, z [m], roll, pitch, yaw [rad].
   std::array<double, 6> base_in_tracker{};
   Vector3d reflector_in_flange_m = Vector3d::Zero();
   /// Joint angles a user would call the natural working posture (IK reference), [rad].
-  Vector7d reference_posture_rad = Vector7d::Zero();
+  JointVector reference_posture_rad;
   GeometricTolerances tolerances;
 
-  /// The 68-vector of this description: geometric entries from the description, non-geometric 0.
+  int joint_count() const { return static_cast<int>(joints.size()); }
+  /// The chain structure (throws std::invalid_argument naming the joint if it is not one).
+  ChainStructure structure() const;
+  /// The parameter vector of this description: geometric entries from it, non-geometric 0.
   ParamVector nominal_parameters() const;
-  Vector7d lower_limits() const;
-  Vector7d upper_limits() const;
+  /// The nominal model: structure() with nominal_parameters().
+  KinematicModel nominal_model() const { return KinematicModel(structure(), nominal_parameters()); }
+  JointVector lower_limits() const;
+  JointVector upper_limits() const;
+  /// The reference posture, or zeros (locked joints at their value) when none is given.
+  JointVector reference() const;
 };
 
 }  // namespace pa10

@@ -90,13 +90,16 @@ struct Calibration {
   RobotDescription robot;
   std::string method;             ///< "nominal" (registered), "geometric", "method1", "nn" or
                                   ///< "residual" (geometric + residual model)
-  ParamVector parameters;         ///< the calibrated 68-vector
+  ParamVector parameters;         ///< the calibrated vector (the robot's chain, parameters.hpp)
   ParamMask identified;           ///< which were estimated
-  ParamVector parameter_std = ParamVector::Zero();  ///< 1-sigma of the estimated ones (0: fixed)
-  /// Their covariance (68 x 68, zero for the fixed ones; empty in older files).
+  ParamVector parameter_std;      ///< 1-sigma of the estimated ones (0: fixed)
+  /// Their covariance (n x n, zero for the fixed ones; empty in older files).
   Eigen::MatrixXd parameter_covariance;
   ParamVector nominal_registered; ///< nominal model with the registered base (joint-target mode)
   std::optional<NetworkWeights> network;
+  /// The calibrated and the registered nominal model (the robot's chain with those parameters).
+  KinematicModel model() const { return KinematicModel(robot.structure(), parameters); }
+  KinematicModel nominal_model() const { return KinematicModel(robot.structure(), nominal_registered); }
   std::optional<ResidualModel> residual;     ///< method "residual"
   std::optional<ResidualModel> data_region;  ///< the calibration poses (coverage), other methods
   FitReport fit;                  ///< fit statistics ("fit" in the file)

@@ -4,7 +4,7 @@
 /// comment line; blank lines are skipped; extra columns are kept as text and ignored by readers
 /// that do not need them. Units are in the column names: joints `q1_rad..q7_rad`, positions
 /// `x_mm,y_mm,z_mm` (tracker frame unless a file says otherwise). Every error names the line.
-#include "pa10/compensator/parameters.hpp"
+#include "pa10/compensator/robot.hpp"
 
 #include <iosfwd>
 #include <string>
@@ -32,21 +32,28 @@ CsvTable parse_csv(std::istream& in, const std::string& origin);
 /// Read a file ("-" reads stdin).
 CsvTable read_csv(const std::string& path);
 
-/// Column names q1_rad..q7_rad.
-std::vector<std::string> joint_columns();
+/// Column names q1_rad..q<joints>_rad.
+std::vector<std::string> joint_columns(int joints);
 /// Column names x_mm, y_mm, z_mm.
 std::vector<std::string> position_columns();
 
-std::vector<Vector7d> joints_from(const CsvTable& t);
+/// A locked joint's column may be absent (its value is then the description's); when present it
+/// must stay within this of the locked value [rad or m].
+inline constexpr double kLockedTolerance = 1e-3;
+/// The robot's joints q1_rad..qN_rad from a table. A column beyond the robot's joints, a missing
+/// one, or a locked joint that moved is an error naming the column (and line).
+std::vector<JointVector> joints_from(const CsvTable& t, const RobotDescription& robot);
+/// Columns q1_rad..q<joints>_rad as they are (no description to check them against).
+std::vector<JointVector> joints_from(const CsvTable& t, int joints);
 /// Positions in m (the file holds mm).
 std::vector<Vector3d> positions_from(const CsvTable& t);
 
 struct Measurement {
-  Vector7d q_rad;
+  JointVector q_rad;
   Vector3d p_tracker_m;
   int line = 0;  ///< where it came from
 };
-std::vector<Measurement> measurements_from(const CsvTable& t);
+std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescription& robot);
 
 /// A writer that goes to a file or, for "-", to stdout. Numbers are written with 17 significant
 /// digits, so a double survives a write and a read exactly.
@@ -71,7 +78,7 @@ class CsvWriter {
 /// Convenience: rows of joints + positions (m → mm) as a measurement file.
 void write_measurements(const std::string& path, const std::vector<Measurement>& m,
                         const std::string& comment = {});
-void write_joints(const std::string& path, const std::vector<Vector7d>& q,
+void write_joints(const std::string& path, const std::vector<JointVector>& q,
                   const std::string& comment = {});
 void write_positions(const std::string& path, const std::vector<Vector3d>& p_m,
                      const std::string& comment = {});

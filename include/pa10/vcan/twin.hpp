@@ -1,6 +1,6 @@
 #pragma once
 /// @file twin.hpp
-/// The digital twin: a simulated PA10-7C that is *not* the nominal model, and a simulated
+/// The digital twin: a simulated arm (any description) that is *not* the nominal model, and a simulated
 /// SMART310 reading of it. Shared by `pa10cal simulate`, the experiment and the emulators.
 ///
 /// What the twin adds to the nominal description (each scaled from the twin file):
@@ -8,7 +8,7 @@
 ///    reflector offset;
 ///  - gear transmission error (Eq. 2): first and second output harmonics per joint, plus a
 ///    motor-side ripple at 2 x gear_ratio x q (not in any model of this project);
-///  - compliance of joints 2 and 4 (Eq. 3-4) under gravity;
+///  - gravity compliance of the joints the description lists (Eq. 3-4; the PA10: joints 2 and 4);
 ///  - unmodelled smooth errors: per joint, a sum of low-frequency sinusoids of the whole
 ///    configuration, sin(w . q + phi) (no model in pa10cal names them).
 ///  - positioning scatter: at every stop the arm settles a little off the place the same command
@@ -25,6 +25,7 @@
 #include <mutex>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace pa10::vcan {
 
@@ -42,10 +43,10 @@ struct TwinConfig {
   double gear_amplitude_rad = 1.0e-4;
   double motor_ripple_rad = 1.0e-5;
   double gear_scale = 1.0;
-  // Compliance [rad at full gravity torque].
-  double compliance_j2_rad = 2.0e-4;
-  double compliance_j2_forearm_rad = 1.0e-4;
-  double compliance_j4_rad = 1.5e-4;
+  // Compliance [rad at full gravity torque], one per compliance term of the robot's chain
+  // (parameters.hpp; the PA10: c1 sin q2, c2 sin(q2 + q4) on joint 2, c3 sin(q2 + q4) on joint 4).
+  // Fewer values than terms: the last one repeats; none: no compliance.
+  std::vector<double> compliance_rad{2.0e-4, 1.0e-4, 1.5e-4};
   double compliance_scale = 1.0;
   // Unmodelled smooth errors (amplitude per term, 1 sigma).
   double unmodelled_amplitude_rad = 3e-5;
@@ -69,15 +70,16 @@ class DigitalTwin {
   DigitalTwin(const RobotDescription& nominal, const TwinConfig& cfg);
 
   const RobotDescription& nominal() const { return nominal_; }
-  /// The twin's true 68 parameters (geometric deviations + Eq. 2-4 terms).
+  /// The twin's true parameters (geometric deviations + Eq. 2-4 terms; the robot's chain).
   const ParamVector& true_parameters() const { return p_true_; }
+  const KinematicModel& true_model() const { return model_; }
   /// Joint deflection that no model names (motor ripple + unmodelled terms) [rad].
-  Vector7d unmodelled_deflection(const Vector7d& q) const;
+  JointVector unmodelled_deflection(const JointVector& q) const;
   /// True reflector position in the tracker frame [m] for commanded joints q.
-  Vector3d true_position(const Vector7d& q) const;
+  Vector3d true_position(const JointVector& q) const;
   /// One visit of q measured once: the true position plus this visit's positioning scatter,
   /// then a tracker reading of it (both drawn from `rng`).
-  Vector3d measure(const Vector7d& q, std::mt19937_64& rng) const;
+  Vector3d measure(const JointVector& q, std::mt19937_64& rng) const;
   /// A positioning-scatter draw (zero, and nothing drawn, when visit_scatter_m is 0).
   Vector3d visit_offset(std::mt19937_64& rng) const;
   /// Noise for a given true position (the tracker sits at the tracker-frame origin).
@@ -87,14 +89,14 @@ class DigitalTwin {
   RobotDescription nominal_;
   TwinConfig cfg_;
   ParamVector p_true_;
-  KinematicModel model_;
-  std::array<double, kNumJoints> ripple_amp_{}, ripple_phase_{};
+  KinematicModel model_, geometric_;
+  std::array<double, kMaxJoints> ripple_amp_{}, ripple_phase_{};
   struct Term {
-    Vector7d w;
-    double amp;
-    double phase;
+    JointVector w;
+    double amp = 0;
+    double phase = 0;
   };
-  std::array<std::array<Term, 8>, kNumJoints> terms_{};
+  std::array<std::array<Term, 8>, kMaxJoints> terms_{};
   int nterms_ = 0;
   double scale_error_ = 0.0;  ///< fixed distance scale error of this tracker
 };
@@ -106,14 +108,14 @@ class VisitScatter {
  public:
   VisitScatter(const DigitalTwin& twin, std::uint64_t seed) : twin_(twin), rng_(seed) {}
   /// This stop's offset [m] for the arm at q.
-  Vector3d at(const Vector7d& q);
+  Vector3d at(const JointVector& q);
 
  private:
   const DigitalTwin& twin_;
   std::mt19937_64 rng_;
   std::mutex m_;
   bool have_ = false;
-  Vector7d q_ = Vector7d::Zero();
+  JointVector q_;
   Vector3d offset_ = Vector3d::Zero();
 };
 
