@@ -74,6 +74,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   {
     const io::FitSummary& g = *io::find_method(r.calibrations, "geometric").fit.geometric;
     r.effective_rank_geometric = g.effective_rank;
+    r.geometric_candidates = g.candidates;
     r.unidentifiable_geometric = g.unidentifiable;
     r.geometric_seconds = g.seconds;
     for (const auto& c : r.calibrations) {
@@ -134,7 +135,8 @@ std::string format_table(const ExperimentResult& r) {
     }
     o << "\n";
   }
-  o << "geometric identification: effective rank " << r.effective_rank_geometric << " of 37; fixed at nominal: ";
+  o << "geometric identification: effective rank " << r.effective_rank_geometric << " of " << r.geometric_candidates
+    << "; fixed at nominal: ";
   for (std::size_t i = 0; i < r.unidentifiable_geometric.size(); ++i) o << (i ? ", " : "") << r.unidentifiable_geometric[i];
   std::snprintf(buf, sizeof buf, "\ngeometric LM %.1f ms, network training %.2f s\n", r.geometric_seconds * 1e3,
                 r.network_seconds);

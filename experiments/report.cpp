@@ -25,8 +25,8 @@ std::string num(double v, int decimals = 3) {
 
 std::string method_name(const std::string& m) {
   if (m == "nominal") return "nominal (registered)";
-  if (m == "geometric") return "geometric (37 parameters)";
-  if (m == "method1") return "Method I (68 parameters)";
+  if (m == "geometric") return "geometric";
+  if (m == "method1") return "Method I (+ transmission, compliance)";
   if (m == "nn") return "Method II (network)";
   if (m == "residual") return "residual model (GP)";
   return m;

@@ -82,10 +82,15 @@ TEST_CASE("real data: Motoman right, Method I's non-geometric terms stay physica
   const auto c = calib::calibrate(robot, m, o);
   const double worst = largest_nongeometric(c);
   INFO("largest non-geometric parameter " << worst * 1e3 << " mrad");
-  CHECK(worst < 0.02);  // without the prior: 731 mrad (the turntable's harmonic, which never moves)
-  // And without it the same fit is unphysical: the prior is what holds it.
+  CHECK(worst < 0.02);
+  // Without the prior, a seventh revolute turntable took 731 mrad (its harmonics, for an axis that
+  // never moves, fitted the noise: the prior held it). Locked, it has no harmonics to fit: the same
+  // fit stays physical without the prior (7.5 mrad measured), and the prior moves it by little.
   o.lm.nongeometric_prior_rad = 0;
-  CHECK(largest_nongeometric(calib::calibrate(robot, m, o)) > 0.1);
+  const auto free = calib::calibrate(robot, m, o);
+  INFO("without the prior: " << largest_nongeometric(free) * 1e3 << " mrad");
+  CHECK(largest_nongeometric(free) < 0.02);
+  CHECK(free.robot.structure().gear(0) == -1);
 }
 
 TEST_CASE("real data: Motoman left, geometric stays <= 0.09 mm held out and auto never loses to it", "[accuracy][real]") {

@@ -27,7 +27,7 @@ Vector3d reference_fk(const ChainStructure& s, const ParamVector& p, const Joint
   for (int t = 0; t < s.compliance_terms(); ++t) {
     double a = 0;
     for (int l = 0; l < s.joints(); ++l) {
-      if (s.compliance_term(t).set & (1u << l)) a += q[l] + s.joint(l).gravity_offset_rad;
+      if (s.compliance_term(t).set & (1u << l)) a += s.joint(l).gravity_sign * q[l] + s.joint(l).gravity_offset_rad;
     }
     qe[s.compliance_term(t).joint] += p[s.compliance() + t] * std::sin(a);
   }
@@ -74,6 +74,7 @@ ChainStructure mixed_chain() {
   j[5].periods = 3;
   j[5].period = {1.0, 2.0, 50.0};
   j[1].gravity_offset_rad = 0.3;
+  j[5].gravity_sign = -1.0;
   return ChainStructure(6, j, ChainStructure::compliance_terms({1, 5}));
 }
 }  // namespace

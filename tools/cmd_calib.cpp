@@ -64,8 +64,9 @@ void add_calib_commands(CLI::App& app, Action& run) {
 
   auto* cal = app.add_subcommand(
       "calibrate",
-      "Identify the model from measurements: registration (Umeyama), then Levenberg-Marquardt on the 37 "
-      "geometric parameters (geometric), plus the 31 non-geometric ones (method1), plus the Method II "
+      "Identify the model from measurements: registration (Umeyama), then Levenberg-Marquardt on the "
+      "geometric parameters of the robot's chain (geometric; the PA10: 37), plus its non-geometric ones (method1: transmission "
+      "sinusoids and compliance; the PA10: 31 more), plus the Method II "
       "network (nn), or plus a residual model (Gaussian process in joint space, residual). The default, auto, "
       "cross-validates every method inside the measurements, prints the table and ships the best only where it "
       "beats geometric by more than the paired standard error (docs/calibration.md). Unidentifiable parameters "
@@ -131,8 +132,8 @@ void add_calib_commands(CLI::App& app, Action& run) {
       }
       // Report: identifiability and singular values.
       const io::FitSummary& g = *c.fit.geometric;
-      std::printf("identifiability (geometric, scaled Jacobian, threshold %.0e x sigma_max): rank %d of 37\n", g.relative_threshold,
-                  g.effective_rank);
+      std::printf("identifiability (geometric, scaled Jacobian, threshold %.0e x sigma_max): rank %d of %d\n", g.relative_threshold,
+                  g.effective_rank, g.candidates);
       std::printf("fixed at nominal (unidentifiable):");
       for (const auto& n : g.unidentifiable) std::printf(" %s", n.c_str());
       std::printf("\nsingular values:");

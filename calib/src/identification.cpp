@@ -161,8 +161,21 @@ Identifiability analyse_identifiability(const KinematicModel& model, const std::
     if (mask.test(i)) id.candidates.push_back(i);
   }
   const Eigen::MatrixXd Bfull = stacked_parameter_jacobian(model, q);
-  Eigen::MatrixXd B(Bfull.rows(), static_cast<Eigen::Index>(id.candidates.size()));
-  for (std::size_t k = 0; k < id.candidates.size(); ++k) B.col(k) = Bfull.col(id.candidates[k]);
+  // A column that is zero to rounding (a parameter that moves nothing at these postures, e.g. a
+  // rotation about an axis the rest of the chain lies on) is unidentifiable as it is: scaled to
+  // unit norm, its rounding noise would look independent of every other column.
+  double largest = 0;
+  for (int i : id.candidates) largest = std::max(largest, Bfull.col(i).norm());
+  std::vector<int> kept;
+  for (int i : id.candidates) {
+    if (Bfull.col(i).norm() > 1e-9 * largest) {
+      kept.push_back(i);
+    } else {
+      id.unidentifiable.push_back(i);
+    }
+  }
+  Eigen::MatrixXd B(Bfull.rows(), static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t k = 0; k < kept.size(); ++k) B.col(static_cast<Eigen::Index>(k)) = Bfull.col(kept[k]);
   const Eigen::VectorXd sc = column_scales(B);
   for (Eigen::Index c = 0; c < B.cols(); ++c) B.col(c) /= sc[c];
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(B);
@@ -175,11 +188,12 @@ Identifiability analyse_identifiability(const KinematicModel& model, const std::
   // Column-pivoted QR: the first r pivots are a well-conditioned independent subset.
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(B);
   const auto& perm = qr.colsPermutation().indices();
-  std::vector<bool> keep(id.candidates.size(), false);
-  for (int k = 0; k < id.effective_rank; ++k) keep[perm[k]] = true;
-  for (std::size_t k = 0; k < id.candidates.size(); ++k) {
-    (keep[k] ? id.identifiable : id.unidentifiable).push_back(id.candidates[k]);
+  std::vector<bool> keep(kept.size(), false);
+  for (int k = 0; k < id.effective_rank; ++k) keep[static_cast<std::size_t>(perm[k])] = true;
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    (keep[k] ? id.identifiable : id.unidentifiable).push_back(kept[k]);
   }
+  std::sort(id.unidentifiable.begin(), id.unidentifiable.end());
   return id;
 }
 

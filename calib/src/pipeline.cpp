@@ -149,7 +149,8 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
                                "parameters decided on %zu workspace postures)", robot.name.c_str(), gs.prior_noise_m * 1e3, gs.design_postures.size());
     say(b);
   }
-  say("geometric: " + std::to_string(geo.identifiability.identifiable.size()) + " of 37 parameters identifiable, mean error " +
+  say("geometric: " + std::to_string(geo.identifiability.identifiable.size()) + " of " +
+      std::to_string(geo.identifiability.candidates.size()) + " parameters identifiable, mean error " +
       std::to_string(geo.after.mean * 1e3) + " mm (" + std::to_string(geo.iterations) + " iterations)");
   c.fit.geometric = summary_of(geo);
   {

@@ -152,7 +152,7 @@ JointVector KinematicModel::joint_deflection(const JointVector& q) const noexcep
     const ComplianceTerm& ct = s_.compliance_term(t);
     double a = 0;
     for (int l = 0; l < s_.joints(); ++l) {
-      if (ct.set & (1u << l)) a += q[l] + s_.joint(l).gravity_offset_rad;
+      if (ct.set & (1u << l)) a += s_.joint(l).gravity_sign * q[l] + s_.joint(l).gravity_offset_rad;
     }
     dq[ct.joint] += p_[s_.compliance() + t] * std::sin(a);
   }
@@ -176,11 +176,11 @@ JointMatrix KinematicModel::deflection_jacobian(const JointVector& q) const noex
     const ComplianceTerm& ct = s_.compliance_term(t);
     double a = 0;
     for (int l = 0; l < n; ++l) {
-      if (ct.set & (1u << l)) a += q[l] + s_.joint(l).gravity_offset_rad;
+      if (ct.set & (1u << l)) a += s_.joint(l).gravity_sign * q[l] + s_.joint(l).gravity_offset_rad;
     }
     const double c = p_[s_.compliance() + t] * std::cos(a);
     for (int l = 0; l < n; ++l) {
-      if (ct.set & (1u << l)) D(ct.joint, l) += c;
+      if (ct.set & (1u << l)) D(ct.joint, l) += c * s_.joint(l).gravity_sign;
     }
   }
   return D;
@@ -290,7 +290,7 @@ void KinematicModel::parameter_jacobian(const JointVector& q, Vector3d& p, Param
     const ComplianceTerm& ct = s_.compliance_term(t);
     double a = 0;
     for (int l = 0; l < s_.joints(); ++l) {
-      if (ct.set & (1u << l)) a += q[l] + s_.joint(l).gravity_offset_rad;
+      if (ct.set & (1u << l)) a += s_.joint(l).gravity_sign * q[l] + s_.joint(l).gravity_offset_rad;
     }
     J.col(s_.compliance() + t) = jt[static_cast<std::size_t>(ct.joint)] * std::sin(a);
   }

@@ -73,6 +73,7 @@ ChainStructure::ChainStructure(int joints, const std::array<JointStructure, kMax
     if (!s.axis.allFinite() || std::abs(s.axis.norm() - 1.0) > 1e-9) {
       throw std::invalid_argument(where + "axis must be a unit vector");
     }
+    if (s.gravity_sign != 1.0 && s.gravity_sign != -1.0) throw std::invalid_argument(where + "gravity sign must be +1 or -1");
     if (!std::isfinite(s.locked_value) || !std::isfinite(s.gravity_offset_rad)) {
       throw std::invalid_argument(where + "non-finite locked value or gravity offset");
     }
@@ -202,7 +203,8 @@ bool ChainStructure::operator==(const ChainStructure& o) const {
   for (int i = 0; i < n_; ++i) {
     const JointStructure &a = j_[static_cast<std::size_t>(i)], &b = o.j_[static_cast<std::size_t>(i)];
     if (a.type != b.type || a.convention != b.convention || a.locked != b.locked || a.locked_value != b.locked_value ||
-        a.axis != b.axis || a.periods != b.periods || a.gravity_offset_rad != b.gravity_offset_rad) {
+        a.axis != b.axis || a.periods != b.periods || a.gravity_offset_rad != b.gravity_offset_rad ||
+        a.gravity_sign != b.gravity_sign) {
       return false;
     }
     for (int k = 0; k < a.periods; ++k) {

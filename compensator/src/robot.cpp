@@ -1,5 +1,8 @@
 #include "pa10/compensator/robot.hpp"
 
+#include <Eigen/Geometry>
+
+#include <cmath>
 #include <stdexcept>
 
 namespace pa10 {
@@ -26,11 +29,27 @@ ChainStructure RobotDescription::structure() const {
     s.periods = static_cast<int>(d.periods.size());
     for (std::size_t k = 0; k < d.periods.size(); ++k) s.period[k] = d.periods[k];
   }
-  return ChainStructure(joint_count(), js, ChainStructure::compliance_terms(compliance));
+  const auto terms = ChainStructure::compliance_terms(compliance);
+  if (compliance.size() < 2) return ChainStructure(joint_count(), js, terms);
+  // The signs of the summed inclination: a compliant joint whose axis is anti-parallel to the
+  // first compliant joint's (as the Motoman's U against its L) tilts its segment the other way.
+  // Parallel axes stay parallel whatever the joints between them do; read them at q = 0.
+  const ChainStructure prelim(joint_count(), js, terms);
+  const KinematicModel m(prelim, nominal_parameters_of(prelim));
+  std::array<Vector3d, kMaxJoints> origin, axis;
+  JointVector q = JointVector::Zero(joint_count());
+  for (int j = 0; j < joint_count(); ++j) {
+    if (joints[static_cast<std::size_t>(j)].locked) q[j] = joints[static_cast<std::size_t>(j)].locked_value;
+  }
+  m.joint_axes(q, origin, axis);
+  const Vector3d& first = axis[static_cast<std::size_t>(compliance.front())];
+  for (int j : compliance) js[static_cast<std::size_t>(j)].gravity_sign = axis[static_cast<std::size_t>(j)].dot(first) < 0 ? -1.0 : 1.0;
+  return ChainStructure(joint_count(), js, terms);
 }
 
-ParamVector RobotDescription::nominal_parameters() const {
-  const ChainStructure s = structure();
+ParamVector RobotDescription::nominal_parameters() const { return nominal_parameters_of(structure()); }
+
+ParamVector RobotDescription::nominal_parameters_of(const ChainStructure& s) const {
   ParamVector p = ParamVector::Zero(s.size());
   for (int i = 0; i < 6; ++i) p[i] = base_in_tracker[static_cast<std::size_t>(i)];
   for (int j = 0; j < s.joints(); ++j) {
@@ -68,6 +87,74 @@ JointVector RobotDescription::reference() const {
     if (joints[static_cast<std::size_t>(j)].locked) v[j] = joints[static_cast<std::size_t>(j)].locked_value;
   }
   return v;
+}
+
+namespace {
+/// A joint as Pre * M(q) * Post with M the motion about / along `axis` (parameters.hpp).
+struct Split {
+  Eigen::Isometry3d pre = Eigen::Isometry3d::Identity(), post = Eigen::Isometry3d::Identity();
+  Vector3d axis = Vector3d::UnitZ();
+};
+Split split(const JointDescription& j) {
+  using Eigen::AngleAxisd;
+  using Eigen::Translation3d;
+  const Vector3d X = Vector3d::UnitX(), Y = Vector3d::UnitY(), Z = Vector3d::UnitZ();
+  const bool pr = j.type == JointType::kPrismatic;
+  Split s;
+  switch (j.convention) {
+    case Convention::kStandardDh:
+    case Convention::kHayati:
+      // Rz(q + theta) Tz(d) ... = Rz(q) [Rz(theta) Tz(d) ...]; prismatic: Rz(theta) Tz(d) Tz(q) [...].
+      s.pre = pr ? Eigen::Isometry3d(AngleAxisd(j.theta_offset_rad, Z) * Translation3d(0, 0, j.d_m)) : Eigen::Isometry3d::Identity();
+      s.post = (pr ? Eigen::Isometry3d::Identity() : Eigen::Isometry3d(AngleAxisd(j.theta_offset_rad, Z) * Translation3d(0, 0, j.d_m))) *
+               Translation3d(j.a_m, 0, 0) * AngleAxisd(j.alpha_rad, X);
+      if (j.convention == Convention::kHayati) s.post = s.post * AngleAxisd(j.beta_rad, Y);
+      break;
+    case Convention::kModifiedDh:
+      s.pre = Eigen::Isometry3d(AngleAxisd(j.alpha_rad, X) * Translation3d(j.a_m, 0, 0) * AngleAxisd(j.theta_offset_rad, Z));
+      if (pr) s.pre = s.pre * Translation3d(0, 0, j.d_m);
+      if (!pr) s.post = Eigen::Isometry3d(Translation3d(0, 0, j.d_m));
+      break;
+    case Convention::kPlacement: {
+      const auto& p = j.placement;
+      s.pre = Translation3d(p[0], p[1], p[2]) * AngleAxisd(p[5], Z) * AngleAxisd(p[4], Y) * AngleAxisd(p[3], X);
+      s.axis = j.axis;
+      break;
+    }
+  }
+  return s;
+}
+/// x y z roll pitch yaw of a rigid transform, R = Rz(yaw) Ry(pitch) Rx(roll).
+std::array<double, 6> xyzrpy(const Eigen::Isometry3d& T) {
+  const Eigen::Matrix3d R = T.linear();
+  std::array<double, 6> v{T.translation()[0], T.translation()[1], T.translation()[2], 0, 0, 0};
+  const double c = std::hypot(R(0, 0), R(1, 0));
+  v[4] = std::atan2(-R(2, 0), c);
+  if (c > 1e-12) {
+    v[3] = std::atan2(R(2, 1), R(2, 2));
+    v[5] = std::atan2(R(1, 0), R(0, 0));
+  } else {  // pitch +-90 deg: roll and yaw turn about the same axis; put it all in yaw
+    v[3] = 0;
+    v[5] = std::atan2(-R(0, 1), R(1, 1));
+  }
+  return v;
+}
+}  // namespace
+
+RobotDescription placement_form(const RobotDescription& robot) {
+  RobotDescription out = robot;
+  Eigen::Isometry3d carry = Eigen::Isometry3d::Identity();  // the previous joint's Post
+  for (std::size_t j = 0; j < robot.joints.size(); ++j) {
+    const Split s = split(robot.joints[j]);
+    JointDescription& d = out.joints[j];
+    d.convention = Convention::kPlacement;
+    d.placement = xyzrpy(carry * s.pre);
+    d.axis = s.axis;
+    d.theta_offset_rad = d.d_m = d.a_m = d.alpha_rad = d.beta_rad = 0;
+    carry = s.post;
+  }
+  out.reflector_in_flange_m = carry * robot.reflector_in_flange_m;
+  return out;
 }
 
 }  // namespace pa10

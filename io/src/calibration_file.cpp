@@ -403,7 +403,7 @@ std::string export_header(const Calibration& c) {
   const ChainStructure cs = c.robot.structure();
   const int nj = cs.joints();
   o << "inline constexpr int kJoints = " << nj << ";  // " << c.robot.name << "\n";
-  std::vector<double> type, conv, locked, locked_value, axis, periods, period, gravity;
+  std::vector<double> type, conv, locked, locked_value, axis, periods, period, gravity, gravity_sign;
   for (int j = 0; j < nj; ++j) {
     const JointStructure& js = cs.joint(j);
     type.push_back(static_cast<double>(js.type));
@@ -414,6 +414,7 @@ std::string export_header(const Calibration& c) {
     periods.push_back(js.periods);
     for (int k = 0; k < kMaxPeriods; ++k) period.push_back(js.period[static_cast<std::size_t>(k)]);
     gravity.push_back(js.gravity_offset_rad);
+    gravity_sign.push_back(js.gravity_sign);
   }
   std::vector<double> cj, cset;
   for (int t = 0; t < cs.compliance_terms(); ++t) {
@@ -428,6 +429,7 @@ std::string export_header(const Calibration& c) {
   arr("kJointPeriods", periods.data(), nj);
   arr("kJointPeriod", period.data(), kMaxPeriods * nj);
   arr("kJointGravityOffset", gravity.data(), nj);
+  arr("kJointGravitySign", gravity_sign.data(), nj);
   arr("kComplianceJoint", cj.data(), static_cast<Eigen::Index>(cj.size()));
   arr("kComplianceSet", cset.data(), static_cast<Eigen::Index>(cset.size()));
   arr("kParameters", c.parameters.data(), cs.size());

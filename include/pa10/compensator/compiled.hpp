@@ -26,6 +26,7 @@ bool make_compiled_params(CompensatorParams& p, const CompensatorOptions& s = {}
     s_j.periods = static_cast<int>(c::kJointPeriods[j]);
     for (int k = 0; k < kMaxPeriods; ++k) s_j.period[static_cast<std::size_t>(k)] = c::kJointPeriod[kMaxPeriods * j + k];
     s_j.gravity_offset_rad = c::kJointGravityOffset[j];
+    s_j.gravity_sign = c::kJointGravitySign[j];
   }
   std::vector<ComplianceTerm> terms;
   for (std::size_t t = 0; t < c::kComplianceJoint.size(); ++t) {

@@ -25,7 +25,8 @@
 ///            (linear form: the amplitude/phase form is singular at amplitude 0)
 ///  - gravity compliance terms c1.. (Eq. 3-4 of the paper, generalised): term t acts on joint
 ///    j_t with the sine of the summed inclination of a set of pitch joints,
-///            dq_{j_t} += c_t sin(sum_{l in S_t} (q_l + phi_l))
+///            dq_{j_t} += c_t sin(sum_{l in S_t} (s_l q_l + phi_l))
+///    (s_l = -1 for an axis anti-parallel to the first compliant one, else +1)
 ///    For a compliance list (j_1 < ... < j_k) joint j_i gets one term per segment beyond it,
 ///    S = {j_1 .. j_m} for m = i..k. The PA10 (joints 2, 4): c1 sin q2 + c2 sin(q2 + q4) on
 ///    joint 2, c3 sin(q2 + q4) on joint 4: the paper's 68 parameters (`ChainStructure::pa10()`).
@@ -82,6 +83,9 @@ struct JointStructure {
   int periods = 2;                   ///< transmission sinusoids (0..kMaxPeriods)
   std::array<double, kMaxPeriods> period{1.0, 2.0, 0.0};  ///< cycles per joint turn
   double gravity_offset_rad = 0.0;   ///< phi: the joint's share of a segment's inclination at q = 0
+  /// +1, or -1 when this joint's axis is anti-parallel to the first compliant joint's (its q then
+  /// tilts the segment the other way); RobotDescription::structure() sets it from the chain.
+  double gravity_sign = 1.0;
 };
 
 struct ComplianceTerm {

@@ -73,6 +73,15 @@ struct RobotDescription {
   JointVector upper_limits() const;
   /// The reference posture, or zeros (locked joints at their value) when none is given.
   JointVector reference() const;
+
+ private:
+  ParamVector nominal_parameters_of(const ChainStructure& s) const;
 };
+
+/// The same arm with every joint in the placement convention (the URDF joint origin: 6 numbers
+/// per joint, motion about the joint's own axis): the same FK for every posture (to rounding),
+/// the most general geometric model of a serial chain; the identifiability analysis reduces it
+/// to its identifiable base parameters. Limits, locks, periods and compliance are kept.
+RobotDescription placement_form(const RobotDescription& robot);
 
 }  // namespace pa10

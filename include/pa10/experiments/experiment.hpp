@@ -36,6 +36,7 @@ struct ExperimentResult {
   std::vector<std::string> labels;
   std::vector<std::string> unidentifiable_geometric;
   int effective_rank_geometric = 0;
+  int geometric_candidates = 0;  ///< the chain's geometric parameters (the PA10: 37)
   double geometric_seconds = 0, network_seconds = 0;
   const TrialErrors& at(const std::string& method, int trial) const;
 };

@@ -1,0 +1,33 @@
+# Universal Robots UR5e, standard DH: T_i = Rz(q_i + theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i).
+# Lengths in m; angles in rad, or in degrees where the key ends in _deg. Format: docs/robot-description.md.
+name: UR5e
+convention: standard_dh
+notes: >
+  Kinematics: Universal Robots, "DH parameters for calculations of kinematics and dynamics"
+  (the vendor's published table for the e-Series UR5e): d1 = 0.1625, a2 = -0.425, a3 = -0.3922,
+  d4 = 0.1333, d5 = 0.0997, d6 = 0.0996 m; alpha = pi/2, 0, 0, pi/2, -pi/2, 0. Joints 2, 3 and 4
+  are parallel, where standard DH has no parameter for a tilt of one axis against the next:
+  links 2 and 3 use the Hayati form (a rotation beta about y after alpha; d is then kept at its
+  nominal value by the identifiability analysis). Joint limits: the UR5e datasheet's working
+  range of +-360 deg on every joint, the elbow at +-180 deg as in Universal Robots'
+  ur_description (joint_limits.yaml; the forearm collides with the upper arm beyond). Gear
+  ratios: harmonic drives, 101:1 is the common size for this class (not published per joint;
+  used only by the digital twin's motor ripple). Compliance: the shoulder and elbow (joints 2,
+  3) carry the arm against gravity; at q = 0 the arm is horizontal, so the shoulder's segment
+  inclination is q2 + 90 deg. The reflector sits on a 50 mm adapter on the tool flange
+  (nominal; calibrated). Tolerances: typical of a serial arm of this size (0.5 mm, 0.5 mrad),
+  not a vendor figure; unmodelled: 30 um per coordinate, the datasheet's +-0.03 mm repeatability.
+joints:
+  - {name: base,     d: 0.1625, a: 0,       alpha_deg: 90,  lower_deg: -360, upper_deg: 360, gear_ratio: 101}
+  - {name: shoulder, d: 0,      a: -0.425,  alpha_deg: 0,   lower_deg: -360, upper_deg: 360, gear_ratio: 101, convention: hayati, gravity_offset_deg: 90}
+  - {name: elbow,    d: 0,      a: -0.3922, alpha_deg: 0,   lower_deg: -180, upper_deg: 180, gear_ratio: 101, convention: hayati}
+  - {name: wrist1,   d: 0.1333, a: 0,       alpha_deg: 90,  lower_deg: -360, upper_deg: 360, gear_ratio: 101}
+  - {name: wrist2,   d: 0.0997, a: 0,       alpha_deg: -90, lower_deg: -360, upper_deg: 360, gear_ratio: 101}
+  - {name: wrist3,   d: 0.0996, a: 0,       alpha_deg: 0,   lower_deg: -360, upper_deg: 360, gear_ratio: 101}
+compliance: [2, 3]
+# The tracker stands 2 m in front of the robot, facing it: base pose in the tracker frame.
+base_in_tracker: {x: 2.0, y: 0.3, z: -0.2, roll_deg: 0, pitch_deg: 0, yaw_deg: 180}
+reflector_in_flange: {x: 0.0, y: 0.0, z: 0.05}
+# IK reference posture: elbow up, tool pointing down.
+reference_posture_deg: [0, -90, 90, -90, -90, 0]
+tolerances: {dh_length: 0.0005, dh_angle: 0.0005, base_length: 0.002, base_angle: 0.005, reflector: 0.001, unmodelled: 0.00003}

@@ -1,0 +1,261 @@
+// Any serial arm: the shipped 6-axis descriptions (UR5e, IRB 140), their placement form, the
+// parallel-axes acceptance (a twin whose every joint carries a full 6-DoF placement error), a
+// prismatic joint, the Motoman's locked turntable, and files that speak the robot's joint count.
+#include "pa10/calib/identification.hpp"
+#include "pa10/calib/pipeline.hpp"
+#include "pa10/compensator/compensator.hpp"
+#include "pa10/compensator/errors.hpp"
+#include "pa10/io/calibration_file.hpp"
+#include "pa10/io/csv.hpp"
+#include "pa10/io/robot_io.hpp"
+#include "pa10/vcan/twin.hpp"
+#include "test_util.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <numbers>
+#include <random>
+#include <sstream>
+
+using namespace pa10;
+
+namespace {
+
+RobotDescription shipped(const std::string& name) { return io::load_robot_yaml(test::source_path("robots/" + name + ".yaml")); }
+
+/// The description with every joint in standard DH (the Hayati joints' beta dropped).
+RobotDescription standard_dh_only(RobotDescription r) {
+  for (auto& j : r.joints) {
+    if (j.convention == Convention::kHayati) j.convention = Convention::kStandardDh;
+  }
+  return r;
+}
+
+/// A purely geometric twin: every parameter of `truth_form` deviates (seeded), no transmission
+/// error, compliance, unmodelled terms or positioning scatter; SMART310-class tracker noise.
+vcan::TwinConfig geometric_twin_config(unsigned seed) {
+  vcan::TwinConfig c;
+  c.seed = seed;
+  c.dh_length_sigma_m = 1e-3;
+  c.dh_angle_sigma_rad = 1e-3;
+  c.base_length_sigma_m = 2e-3;
+  c.base_angle_sigma_rad = 2e-3;
+  c.reflector_sigma_m = 1e-3;
+  c.gear_scale = 0;
+  c.compliance_scale = 0;
+  c.unmodelled_scale = 0;
+  c.visit_scatter_m = 0;
+  return c;
+}
+
+std::vector<io::Measurement> measure(const vcan::DigitalTwin& twin, const RobotDescription& r, int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::mt19937_64 noise(seed + 1000);
+  std::vector<io::Measurement> m;
+  for (int k = 0; k < n; ++k) {
+    const JointVector q = test::random_joints(r, rng);
+    m.push_back({q, twin.measure(q, noise), k + 2});
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("the shipped 6-axis descriptions load with the vendors' numbers, and their placement form has the same FK", "[arm]") {
+  const auto ur = shipped("ur5e"), irb = shipped("irb140");
+  REQUIRE(ur.joint_count() == 6);
+  REQUIRE(irb.joint_count() == 6);
+  CHECK(ur.joints[0].d_m == 0.1625);
+  CHECK(ur.joints[1].a_m == -0.425);
+  CHECK(ur.joints[2].a_m == -0.3922);
+  CHECK(ur.joints[3].d_m == 0.1333);
+  CHECK(ur.joints[4].d_m == 0.0997);
+  CHECK(ur.joints[5].d_m == 0.0996);
+  CHECK(ur.joints[1].convention == Convention::kHayati);
+  CHECK(irb.joints[0].d_m == 0.352);
+  CHECK(irb.joints[0].a_m == 0.070);
+  CHECK(irb.joints[1].a_m == 0.360);
+  CHECK(irb.joints[1].theta_offset_rad == Approx(-std::numbers::pi / 2));
+  CHECK(irb.joints[3].d_m == 0.380);
+  CHECK(irb.joints[5].d_m == 0.065);
+  CHECK(irb.joints[5].theta_offset_rad == Approx(std::numbers::pi));
+  std::mt19937 rng(11);
+  for (const auto& r : {ur, irb, shipped("pa10-7c"), shipped("motoman-right")}) {
+    const RobotDescription pf = placement_form(r);
+    const KinematicModel a = r.nominal_model(), b = pf.nominal_model();
+    CHECK(b.structure().geometric_size() == 6 + 6 * r.joint_count() + 3);
+    double worst = 0;
+    for (int k = 0; k < 1000; ++k) {
+      const JointVector q = test::random_joints(r, rng);
+      worst = std::max(worst, (a.position(q) - b.position(q)).norm());
+    }
+    INFO(r.name << ": worst |FK(description) - FK(placement form)| = " << worst << " m");
+    CHECK(worst < 1e-12);
+  }
+}
+
+TEST_CASE("parallel axes: on a twin with full 6-DoF placement errors the shipped geometric model is within 10 % of the full placement fit",
+          "[arm][calib]") {
+  for (const char* name : {"ur5e", "irb140"}) {
+    DYNAMIC_SECTION(name) {
+      const RobotDescription robot = shipped(name);
+      // The truth: every joint's placement (x y z roll pitch yaw) deviates, so the parallel axes are
+      // tilted against each other the way no standard-DH table can hold.
+      const RobotDescription truth_form = placement_form(robot);
+      const vcan::DigitalTwin twin(truth_form, geometric_twin_config(5));
+      const auto train = measure(twin, robot, 150, 1);
+      const auto test = measure(twin, robot, 300, 2);
+      const double nominal = calib::model_errors(calib::register_base(robot.nominal_model(), test), test).mean;
+      // What `calibrate --method geometric` ships (the description's conventions and tolerances).
+      const auto fit = calib::calibrate_geometric(robot, train);
+      calib::LmOptions plain;
+      plain.use_tolerances = false;
+      // The full placement model, least squares, reduced to its identifiable base parameters by QR.
+      const auto full = calib::calibrate_geometric(placement_form(robot), train, plain);
+      const auto dh = calib::calibrate_geometric(standard_dh_only(robot), train);
+      const double e_fit = calib::model_errors(fit.model(), test).mean, e_full = calib::model_errors(full.model(), test).mean,
+                   e_dh = calib::model_errors(dh.model(), test).mean;
+      std::printf("parallel axes, %s (150 poses, 300 held out; mean error mm): nominal registered %.3f, standard DH %.4f, "
+                  "shipped (Hayati on the parallel joints) %.4f, full placement LSQ %.4f (%d of %zu identifiable)\n",
+                  name, nominal * 1e3, e_dh * 1e3, e_fit * 1e3, e_full * 1e3, full.identifiability.effective_rank,
+                  full.identifiability.candidates.size());
+      INFO(name << ": standard DH " << e_dh * 1e3 << " mm, shipped " << e_fit * 1e3 << " mm, full placement " << e_full * 1e3 << " mm");
+      CHECK(e_fit <= 1.1 * e_full);
+      CHECK(e_full < 0.05 * nominal);
+    }
+  }
+}
+
+TEST_CASE("a chain with a prismatic joint calibrates on a twin", "[arm][calib]") {
+  // A 4-axis SCARA-like arm: two revolute joints, a vertical prismatic axis, a wrist.
+  const std::string yaml = R"(name: scara
+convention: standard_dh
+joints:
+  - {d: 0.4, a: 0.35, alpha: 0, lower_deg: -150, upper_deg: 150, gear_ratio: 80}
+  - {d: 0, a: 0.30, alpha_deg: 180, lower_deg: -140, upper_deg: 140, gear_ratio: 80}
+  - {type: prismatic, d: 0, a: 0, alpha: 0, lower: 0.0, upper: 0.2, gear_ratio: 1}
+  - {d: 0.05, a: 0, alpha: 0, lower_deg: -360, upper_deg: 360, gear_ratio: 50}
+base_in_tracker: {x: 1.5, y: 0.2, z: -0.3, roll: 0, pitch: 0, yaw_deg: 180}
+reflector_in_flange: {x: 0.04, y: 0.01, z: 0.03}
+reference_posture: [0, 1.0, 0.1, 0]
+)";
+  const RobotDescription robot = io::parse_robot_yaml(yaml, "scara.yaml");
+  REQUIRE(robot.structure().joint(2).type == JointType::kPrismatic);
+  const vcan::DigitalTwin twin(robot, geometric_twin_config(9));
+  const auto train = measure(twin, robot, 120, 3), test = measure(twin, robot, 200, 4);
+  const double nominal = calib::model_errors(calib::register_base(robot.nominal_model(), test), test).mean;
+  const auto fit = calib::calibrate_geometric(robot, train);
+  const double after = calib::model_errors(fit.model(), test).mean;
+  INFO("prismatic chain: nominal " << nominal * 1e3 << " mm, calibrated " << after * 1e3 << " mm (rank "
+                                   << fit.identifiability.effective_rank << ")");
+  CHECK(after < 0.05 * nominal);
+  CHECK(after < 5e-5);
+  // And through the compensator: the corrected commands reach the targets on the twin.
+  calib::CalibrateOptions o;
+  o.method = "geometric";
+  const auto cal = calib::calibrate(robot, train, o);
+  const auto p = std::make_unique<CompensatorParams>(io::make_compensator_params(cal));
+  // Targets of the reference posture's family (elbow q2 > 0) away from the joints' stops (the
+  // posture IK keeps the family; the nominal model, 4 mm off, may need an axis beyond its stop for
+  // a target the real arm reaches there: a refusal, rightly).
+  std::vector<Vector3d> targets;
+  for (std::size_t i = 0; i < test.size() && targets.size() < 20; ++i) {
+    const JointVector& q = test[i].q_rad;
+    if (q[1] > 0.3 && std::abs(q[0]) < 2.0 && q[1] < 2.0 && q[2] > 0.02 && q[2] < 0.18) targets.push_back(twin.true_position(q));
+  }
+  REQUIRE(targets.size() == 20);
+  const auto c = calib::correct_targets(*p, targets);
+  double worst = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    INFO("target " << i << ": " << to_string(c[i].status));
+    REQUIRE(c[i].status == CorrectionStatus::kOk);
+    REQUIRE(c[i].q_rad.size() == 4);
+    worst = std::max(worst, (twin.true_position(c[i].q_rad) - targets[i]).norm());
+  }
+  INFO("worst compensated error " << worst * 1e3 << " mm");
+  CHECK(worst < 1e-4);
+}
+
+TEST_CASE("Motoman: the turntable is a locked joint, read and checked from its column, never moved by IK", "[arm]") {
+  const auto robot = shipped("motoman-right");
+  const ChainStructure s = robot.structure();
+  REQUIRE(s.joint(0).locked);
+  CHECK(s.driven_joints() == 6);
+  CHECK(s.gear(0) == -1);                          // no transmission terms for a still axis
+  CHECK(s.joint(3).gravity_sign == -1.0);          // U is anti-parallel to L
+  const std::string head = "q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad,x_mm,y_mm,z_mm\n";
+  auto parse = [](const std::string& text) {
+    std::istringstream in(text);
+    return io::parse_csv(in, "m.csv");
+  };
+  // Within 1 mrad of the lock: read as measured.
+  const auto ok = io::measurements_from(parse(head + "0.0002,0.1,0.2,0.3,0.4,0.5,0.6,1,2,3\n"), robot);
+  CHECK(ok[0].q_rad[0] == 0.0002);
+  // Moved: an error naming the column and the line.
+  CHECK_THROWS_WITH(io::measurements_from(parse(head + "0.0002,0.1,0.2,0.3,0.4,0.5,0.6,1,2,3\n0.01,0.1,0.2,0.3,0.4,0.5,0.6,1,2,3\n"), robot),
+                    Catch::Contains("m.csv:3") && Catch::Contains("q1_rad") && Catch::Contains("locked"));
+  // Absent: the locked value.
+  const auto six = io::measurements_from(parse("q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad,x_mm,y_mm,z_mm\n0.1,0.2,0.3,0.4,0.5,0.6,1,2,3\n"), robot);
+  CHECK(six[0].q_rad.size() == 7);
+  CHECK(six[0].q_rad[0] == 0.0);
+  // IK moves the six driven joints only.
+  const KinematicModel m = robot.nominal_model();
+  const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
+  std::mt19937 rng(4);
+  for (int k = 0; k < 20; ++k) {
+    JointVector q = test::random_joints(robot, rng);
+    q[0] = 0;
+    const IkResult r = solve_position_ik(m, lim, m.position(q), robot.reference(), robot.reference());
+    CHECK(r.q_rad[0] == robot.reference()[0]);
+    if (r.status == IkStatus::kConverged) CHECK((m.position(r.q_rad) - m.position(q)).norm() < 1e-9);
+  }
+}
+
+TEST_CASE("files speak the robot's joint count: a 7-joint file for a 6-axis arm is an error naming the column", "[arm]") {
+  const auto ur = shipped("ur5e");
+  std::istringstream seven("q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad,x_mm,y_mm,z_mm\n0,0,0,0,0,0,0,1,2,3\n");
+  CHECK_THROWS_WITH(io::measurements_from(io::parse_csv(seven, "seven.csv"), ur), Catch::Contains("q7_rad") && Catch::Contains("6 joints"));
+  std::istringstream five("q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,x_mm,y_mm,z_mm\n0,0,0,0,0,1,2,3\n");
+  CHECK_THROWS_WITH(io::measurements_from(io::parse_csv(five, "five.csv"), ur), Catch::Contains("q6_rad"));
+  std::istringstream six("q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,x_mm,y_mm,z_mm\n0,0,0,0,0,0,1,2,3\n");
+  CHECK(io::measurements_from(io::parse_csv(six, "six.csv"), ur)[0].q_rad.size() == 6);
+}
+
+TEST_CASE("a 6-axis calibration survives its file and the exported header's structure, and compensates", "[arm][calib]") {
+  const auto robot = shipped("ur5e");
+  vcan::TwinConfig cfg = geometric_twin_config(3);
+  cfg.gear_scale = 1;
+  cfg.gear_amplitude_rad = 2e-4;
+  cfg.compliance_scale = 1;
+  cfg.compliance_rad = {1e-3, 5e-4, 8e-4};
+  const vcan::DigitalTwin twin(robot, cfg);
+  const auto m = measure(twin, robot, 200, 7);
+  for (const char* method : {"geometric", "method1", "nn", "residual"}) {
+    DYNAMIC_SECTION(method) {
+      calib::CalibrateOptions o;
+      o.method = method;
+      o.network_input = "joints";
+      const auto c = calib::calibrate(robot, m, o);
+      const std::string path = "/tmp/pa10_any_arm_" + std::string(method) + ".json";
+      io::save_calibration(path, c);
+      const auto back = io::load_calibration(path);
+      CHECK(back.parameters == c.parameters);
+      CHECK(back.robot.joint_count() == 6);
+      const auto p1 = io::make_compensator_params(c), p2 = io::make_compensator_params(back);
+      CompensatorWorkspace w1, w2;
+      JointVector q1(6), q2(6);
+      const Vector3d target = m[5].p_tracker_m;
+      REQUIRE(correct(p1, w1, target, q1) == CorrectionStatus::kOk);
+      REQUIRE(correct(p2, w2, target, q2) == CorrectionStatus::kOk);
+      CHECK(q1 == q2);
+      CHECK(q1.size() == 6);
+      std::remove(path.c_str());
+      if (std::string(method) == "geometric") {
+        const std::string h = io::export_header(c);
+        CHECK(h.find("kJoints = 6") != std::string::npos);
+        CHECK(h.find("kJointConvention") != std::string::npos);
+      }
+    }
+  }
+}
