@@ -8,6 +8,7 @@
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/stats.hpp"
 #include "pa10/compensator/compensator.hpp"
+#include "pa10/compensator/ik.hpp"
 #include "pa10/vcan/twin.hpp"
 
 #include <kdl/chain.hpp>
@@ -232,6 +233,58 @@ int main(int argc, char** argv) {
   }
   const Row res_eval = eval_row(*rparams);
   const Row res_eval_max = eval_row(*rparams_max);
+  // (g) Any arm: the same loop for a 6-axis (UR5e) and the 7-axis PA10, side by side. Each arm's
+  // twin (default deviations) measured at 200 postures around its reference posture, a residual
+  // calibration, and a 10 s circle (r = 0.1 m) around the reference posture's tip.
+  struct ArmRow {
+    std::string name;
+    int joints = 0;
+    Row geometric, residual;
+  };
+  auto arm_rows = [&](const std::string& file) {
+    vcan::TwinConfig tc;
+    tc.robot_path = std::string(PA10_SOURCE_DIR) + "/robots/" + file;
+    const auto ar = io::load_robot_yaml(tc.robot_path);
+    const vcan::DigitalTwin at(ar, tc);
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(-0.4, 0.4);
+    std::vector<io::Measurement> am;
+    const JointVector ref = ar.reference();
+    while (am.size() < 200) {
+      JointVector q = ref;
+      for (int j = 0; j < q.size(); ++j) q[j] += u(rng);
+      if (!JointLimits{ar.lower_limits(), ar.upper_limits()}.contains(q)) continue;
+      am.push_back({q, at.measure(q, rng), 0});
+    }
+    ArmRow row;
+    row.name = ar.name;
+    row.joints = ar.joint_count();
+    const Vector3d c0 = ar.nominal_model().position(ref);
+    std::vector<Vector3d> loop;
+    for (int k = 0; k < 5000; ++k) {
+      const double t = 2 * 3.141592653589793 * k / 5000;
+      loop.push_back(c0 + 0.1 * Vector3d(std::cos(t), std::sin(t), 0));
+    }
+    for (const char* method : {"geometric", "residual"}) {
+      calib::CalibrateOptions co;
+      co.method = method;
+      const auto acal = calib::calibrate(ar, am, co);
+      const auto ap = std::make_unique<CompensatorParams>(io::make_compensator_params(acal));
+      CompensatorWorkspace aw;
+      JointVector aq(ar.joint_count());
+      int refused = 0;
+      const Row r = measure(reps, [&](int i) {
+        const auto st = correct(*ap, aw, loop[i % loop.size()], aq);
+        refused += st != CorrectionStatus::kOk;
+        sink = sink + aq[0];
+        return static_cast<double>(aw.last_iterations);
+      });
+      if (refused) std::fprintf(stderr, "%s %s: %d of %d cycles refused\n", ar.name.c_str(), method, refused, reps);
+      (std::string(method) == "geometric" ? row.geometric : row.residual) = r;
+    }
+    return row;
+  };
+  const ArmRow six = arm_rows("ur5e.yaml"), seven = arm_rows("pa10-7c.yaml");
   const double speedup = kdl_warm.t.median / warm.t.median;
   if (json) {
     std::printf(
@@ -243,12 +296,18 @@ int main(int argc, char** argv) {
         "\"residual_support\":%d,\"residual_median_us\":%.4f,\"residual_p99_us\":%.4f,\"residual_max_us\":%.4f,"
         "\"residual_allocations_per_cycle\":%.4f,\"residual_max_support\":%d,\"residual_max_support_median_us\":%.4f,"
         "\"residual_max_support_p99_us\":%.4f,\"residual_eval_median_us\":%.4f,\"residual_eval_max_support_median_us\":%.4f,"
-        "\"residual_float_vs_double_m\":%.3e}\n",
+        "\"residual_float_vs_double_m\":%.3e,\"n6_geometric_median_us\":%.4f,\"n6_geometric_p99_us\":%.4f,"
+        "\"n6_residual_median_us\":%.4f,\"n6_residual_p99_us\":%.4f,\"n6_allocations_per_cycle\":%.4f,"
+        "\"n7_geometric_median_us\":%.4f,\"n7_geometric_p99_us\":%.4f,\"n7_residual_median_us\":%.4f,"
+        "\"n7_residual_p99_us\":%.4f,\"n7_allocations_per_cycle\":%.4f}\n",
         warm.t.median, warm.t.p99, warm.t.max, warm.allocs_per_call, warm.iterations, cold.t.median,
         kdl_warm.t.median, kdl_warm.t.p99, kdl_warm.allocs_per_call, kdl_cold.t.median, speedup, mlp.t.median,
         mlp_d.t.median, mlp_scalar.t.median, fk.t.median, rparams->residual.support(), res_warm.t.median,
         res_warm.t.p99, res_warm.t.max, res_warm.allocs_per_call, rparams_max->residual.support(),
-        res_warm_max.t.median, res_warm_max.t.p99, res_eval.t.median, res_eval_max.t.median, res_float_vs_double);
+        res_warm_max.t.median, res_warm_max.t.p99, res_eval.t.median, res_eval_max.t.median, res_float_vs_double,
+        six.geometric.t.median, six.geometric.t.p99, six.residual.t.median, six.residual.t.p99,
+        std::max(six.geometric.allocs_per_call, six.residual.allocs_per_call), seven.geometric.t.median, seven.geometric.t.p99,
+        seven.residual.t.median, seven.residual.t.p99, std::max(seven.geometric.allocs_per_call, seven.residual.allocs_per_call));
     return 0;
   }
   std::printf("pa10cal compensator benchmark: Method II calibration of the default twin, Trial 1 circle\n");
@@ -279,5 +338,12 @@ int main(int argc, char** argv) {
   row(label, res_eval_max);
   std::printf("float vs double residual model: max difference %.2e m over the circle (%d poses)\n", res_float_vs_double,
               rparams_max->residual.support());
+  std::printf("(g) any arm, side by side: the loop (warm) on each arm's twin, a circle around its reference posture\n");
+  for (const ArmRow* a : {&six, &seven}) {
+    std::snprintf(label, sizeof label, "(g) N = %d (%s): geometric + IK", a->joints, a->name.c_str());
+    row(label, a->geometric);
+    std::snprintf(label, sizeof label, "(g) N = %d (%s): residual (200 poses) + IK", a->joints, a->name.c_str());
+    row(label, a->residual);
+  }
   return 0;
 }

@@ -230,6 +230,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       std::vector<ReportRtRun> rt_stats;
       const io::FitSummary& g = *io::find_method(cals, "geometric").fit.geometric;
       er.effective_rank_geometric = g.effective_rank;
+      er.geometric_candidates = g.candidates;
       er.unidentifiable_geometric = g.unidentifiable;
       er.geometric_seconds = g.seconds;
       er.network_seconds = io::find_method(cals, "nn").fit.network->seconds;

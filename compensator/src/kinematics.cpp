@@ -197,10 +197,8 @@ void KinematicModel::flange_pose(const JointVector& qe, Matrix3d& R, Vector3d& t
   walk(qe, [](int, const Matrix3d&, const Vector3d&) {}, R, t);
 }
 
-void KinematicModel::joint_axes(const JointVector& qe, std::array<Vector3d, kMaxJoints>& origin,
-                                std::array<Vector3d, kMaxJoints>& axis) const noexcept {
-  Matrix3d R;
-  Vector3d o;
+void KinematicModel::axes_and_flange(const JointVector& qe, std::array<Vector3d, kMaxJoints>& origin,
+                                     std::array<Vector3d, kMaxJoints>& axis, Matrix3d& R, Vector3d& o) const noexcept {
   walk(
       qe,
       [&](int i, const Matrix3d& Rb, const Vector3d& ob) {
@@ -210,6 +208,13 @@ void KinematicModel::joint_axes(const JointVector& qe, std::array<Vector3d, kMax
         origin[static_cast<std::size_t>(op.joint)] = ob;
       },
       R, o);
+}
+
+void KinematicModel::joint_axes(const JointVector& qe, std::array<Vector3d, kMaxJoints>& origin,
+                                std::array<Vector3d, kMaxJoints>& axis) const noexcept {
+  Matrix3d R;
+  Vector3d o;
+  axes_and_flange(qe, origin, axis, R, o);
 }
 
 Vector3d KinematicModel::position(const JointVector& q) const noexcept {
@@ -222,16 +227,7 @@ void KinematicModel::position_and_jacobian(const JointVector& q, Vector3d& p, Jo
   std::array<Vector3d, kMaxJoints> origin, axis;
   Matrix3d R;
   Vector3d o;
-  const JointVector qe = nongeometric_ ? JointVector(q + joint_deflection(q)) : q;
-  walk(
-      qe,
-      [&](int i, const Matrix3d& Rb, const Vector3d& ob) {
-        const Op& op = ops_[static_cast<std::size_t>(i)];
-        if (!op.motion) return;
-        axis[static_cast<std::size_t>(op.joint)] = op_axis(op, Rb, s_);
-        origin[static_cast<std::size_t>(op.joint)] = ob;
-      },
-      R, o);
+  axes_and_flange(nongeometric_ ? JointVector(q + joint_deflection(q)) : q, origin, axis, R, o);
   p = o + R * reflector_;
   J.resize(3, n);
   for (int j = 0; j < n; ++j) {

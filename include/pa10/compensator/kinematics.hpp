@@ -89,9 +89,10 @@ class KinematicModel {
   const Op& op(int i) const { return ops_[static_cast<std::size_t>(i)]; }
 
  private:
-  struct Walk;
   template <class Visit>
   void walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o) const noexcept;
+  void axes_and_flange(const JointVector& qe, std::array<Vector3d, kMaxJoints>& origin, std::array<Vector3d, kMaxJoints>& axis,
+                       Matrix3d& R, Vector3d& o) const noexcept;
 
   ChainStructure s_;
   ParamVector p_;
