@@ -8,6 +8,7 @@
 #include "pa10/io/calibration_file.hpp"
 #include "pa10/io/csv.hpp"
 #include "pa10/io/robot_io.hpp"
+#include "pa10/io/urdf_io.hpp"
 #include "pa10/vcan/twin.hpp"
 #include "test_util.hpp"
 
@@ -258,4 +259,132 @@ TEST_CASE("a 6-axis calibration survives its file and the exported header's stru
       }
     }
   }
+}
+
+namespace {
+/// A UR5e URDF written from the vendor's published kinematics, in the link frames of Universal
+/// Robots' ur_description (not the DH frames): a world link above the base, the base rotated by
+/// pi about z, joint origins as translations and quarter turns, a tool link after the flange.
+const char* kUr5eUrdf = R"(<?xml version="1.0"?>
+<robot name="ur5e_test">
+  <link name="world"/><link name="base_link"/><link name="base_link_inertia"/><link name="shoulder_link"/>
+  <link name="upper_arm_link"/><link name="forearm_link"/><link name="wrist_1_link"/><link name="wrist_2_link"/>
+  <link name="wrist_3_link"/><link name="flange"/><link name="tool0"/>
+  <joint name="world_joint" type="fixed"><parent link="world"/><child link="base_link"/><origin xyz="0.3 -0.2 0.8" rpy="0 0 0.5"/></joint>
+  <joint name="base_link-base_link_inertia" type="fixed"><parent link="base_link"/><child link="base_link_inertia"/><origin xyz="0 0 0" rpy="0 0 3.141592653589793"/></joint>
+  <joint name="shoulder_pan_joint" type="revolute"><parent link="base_link_inertia"/><child link="shoulder_link"/>
+    <origin xyz="0 0 0.1625" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-6.2832" upper="6.2832" effort="150" velocity="3.14"/></joint>
+  <joint name="shoulder_lift_joint" type="revolute"><parent link="shoulder_link"/><child link="upper_arm_link"/>
+    <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/><limit lower="-6.2832" upper="6.2832" effort="150" velocity="3.14"/></joint>
+  <joint name="elbow_joint" type="revolute"><parent link="upper_arm_link"/><child link="forearm_link"/>
+    <origin xyz="-0.425 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3.1416" upper="3.1416" effort="150" velocity="3.14"/></joint>
+  <joint name="wrist_1_joint" type="revolute"><parent link="forearm_link"/><child link="wrist_1_link"/>
+    <origin xyz="-0.3922 0 0.1333" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-6.2832" upper="6.2832" effort="28" velocity="6.28"/></joint>
+  <joint name="wrist_2_joint" type="revolute"><parent link="wrist_1_link"/><child link="wrist_2_link"/>
+    <origin xyz="0 -0.0997 0" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/><limit lower="-6.2832" upper="6.2832" effort="28" velocity="6.28"/></joint>
+  <joint name="wrist_3_joint" type="revolute"><parent link="wrist_2_link"/><child link="wrist_3_link"/>
+    <origin xyz="0 0.0996 0" rpy="1.5707963267948966 3.141592653589793 3.141592653589793"/><axis xyz="0 0 1"/><limit lower="-6.2832" upper="6.2832" effort="28" velocity="6.28"/></joint>
+  <joint name="wrist_3-flange" type="fixed"><parent link="wrist_3_link"/><child link="flange"/><origin xyz="0 0 0" rpy="0 -1.5707963267948966 -1.5707963267948966"/></joint>
+  <joint name="flange-tool0" type="fixed"><parent link="flange"/><child link="tool0"/><origin xyz="0 0 0" rpy="1.5707963267948966 0 1.5707963267948966"/></joint>
+</robot>
+)";
+
+Eigen::Isometry3d flange(const KinematicModel& m, const JointVector& q) {
+  Matrix3d R;
+  Vector3d t;
+  m.flange_pose(q, R, t);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  T.translation() = t;
+  return T;
+}
+}  // namespace
+
+TEST_CASE("URDF import: a UR5e URDF with frames of its own has the DH description's FK up to one fixed base and one fixed tool transform",
+          "[arm][urdf]") {
+  const auto dh = shipped("ur5e");
+  io::UrdfImportOptions o;
+  o.base_link = "base_link";
+  o.tip_link = "tool0";
+  const RobotDescription u = io::parse_robot_urdf(kUr5eUrdf, "ur5e_test.urdf", o);
+  REQUIRE(u.joint_count() == 6);
+  CHECK(u.name == "ur5e_test");
+  CHECK(u.joints[0].convention == Convention::kPlacement);
+  CHECK(u.joints[2].lower_rad == -3.1416);
+  // Both models with their base at the tracker origin (the URDF's base pose in the tracker is
+  // unknown until a registration).
+  RobotDescription dh0 = dh;
+  dh0.base_in_tracker = {};
+  const KinematicModel a = dh0.nominal_model(), b = u.nominal_model();
+  const JointVector zero = JointVector::Zero(6);
+  // ur_description's base_link is the DH base turned by pi about z (its base_link_inertia is the
+  // DH base): B = Rz(pi). The tool transform then follows from q = 0: T = F_urdf(0)^-1 B^-1 F_dh(0).
+  const Eigen::Isometry3d B(Eigen::AngleAxisd(std::numbers::pi, Vector3d::UnitZ()));
+  const Eigen::Isometry3d T = flange(b, zero).inverse() * B.inverse() * flange(a, zero);
+  std::mt19937 rng(21);
+  double worst_t = 0, worst_r = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const JointVector q = test::random_joints(dh, rng);
+    const Eigen::Isometry3d d = flange(a, q).inverse() * (B * flange(b, q) * T);
+    worst_t = std::max(worst_t, d.translation().norm());
+    worst_r = std::max(worst_r, Eigen::AngleAxisd(d.linear()).angle());
+  }
+  INFO("worst translation " << worst_t << " m, rotation " << worst_r << " rad");
+  CHECK(worst_t < 1e-9);
+  CHECK(worst_r < 1e-9);
+}
+
+TEST_CASE("URDF import: a chain with a prismatic joint calibrates on a twin, and each kind of bad URDF is a clear error", "[arm][urdf]") {
+  const std::string head = R"(<?xml version="1.0"?><robot name="rpr">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="tool"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.3" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="prismatic"><parent link="l1"/><child link="l2"/><origin xyz="0.1 0 0" rpy="0 1.5707963267948966 0"/><axis xyz="0 0 1"/><limit lower="0.1" upper="0.6" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="0 0.02 0.05" rpy="0.3 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="l3"/><child link="tool"/><origin xyz="0.15 0 0.02" rpy="0 0 0"/></joint>
+)";
+  io::UrdfImportOptions o;
+  o.base_link = "base";
+  o.tip_link = "tool";
+  o.reflector_in_tip_m = Vector3d(0.01, 0.02, 0.03);
+  RobotDescription robot = io::parse_robot_urdf(head + "</robot>\n", "rpr.urdf", o);
+  REQUIRE(robot.joint_count() == 3);
+  CHECK(robot.joints[1].type == JointType::kPrismatic);
+  CHECK(robot.joints[2].axis == Vector3d::UnitY());
+  robot.base_in_tracker = {1.5, 0.2, -0.3, 0, 0, 3.0};
+  const vcan::DigitalTwin twin(robot, geometric_twin_config(12));
+  const auto train = measure(twin, robot, 100, 5), test = measure(twin, robot, 200, 6);
+  const double nominal = calib::model_errors(calib::register_base(robot.nominal_model(), test), test).mean;
+  const auto fit = calib::calibrate_geometric(robot, train);
+  const double after = calib::model_errors(fit.model(), test).mean;
+  INFO("URDF prismatic chain: nominal " << nominal * 1e3 << " mm, calibrated " << after * 1e3 << " mm, rank "
+                                        << fit.identifiability.effective_rank << " of " << fit.identifiability.candidates.size());
+  CHECK(after < 0.05 * nominal);
+  CHECK(after < 5e-5);
+
+  auto error_of = [&](const std::string& xml, const io::UrdfImportOptions& opt) {
+    try {
+      (void)io::parse_robot_urdf(xml, "bad.urdf", opt);
+    } catch (const FileError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  using Catch::Contains;
+  CHECK_THAT(error_of(head + R"(<joint name="j4" type="fixed"><parent link="tool"/><child link="nowhere"/></joint></robot>)", o),
+             Contains("bad.urdf") && Contains("not a URDF urdfdom accepts") && Contains("nowhere"));
+  CHECK_THAT(error_of(head + R"(<joint name="loop" type="fixed"><parent link="tool"/><child link="l1"/></joint></robot>)", o),
+             Contains("bad.urdf") && Contains("loop"));
+  std::string mimic = head;
+  mimic.replace(mimic.find("<limit lower=\"-2\""), 0, "<mimic joint=\"j1\"/>");
+  CHECK_THAT(error_of(mimic + "</robot>", o), Contains("joint j3") && Contains("mimic"));
+  std::string floating = head;
+  floating.replace(floating.find("type=\"prismatic\""), 16, "type=\"floating\"");
+  CHECK_THAT(error_of(floating + "</robot>", o), Contains("joint j2") && Contains("floating"));
+  io::UrdfImportOptions up = o;
+  up.base_link = "l2";
+  up.tip_link = "l1";
+  CHECK_THAT(error_of(head + "</robot>", up), Contains("no path from base link 'l2' to tip link 'l1'"));
+  io::UrdfImportOptions missing = o;
+  missing.tip_link = "gripper";
+  CHECK_THAT(error_of(head + "</robot>", missing), Contains("--tip-link") && Contains("no link 'gripper'"));
 }

@@ -72,7 +72,9 @@ void add_calib_commands(CLI::App& app, Action& run) {
       "beats geometric by more than the paired standard error (docs/calibration.md). Unidentifiable parameters "
       "are found by SVD/QR, fixed at nominal and reported. Writes the calibration JSON (docs/calibration-file.md); "
       "writes nothing if the fit fails.");
-  cal->add_option("--robot", o->robot, "Robot description YAML")->capture_default_str();
+  auto robot_src = std::make_shared<RobotSource>();
+  robot_src->path = o->robot;
+  add_robot_options(*cal, *robot_src, "Robot description");
   cal->add_option("--measurements", o->measurements, "Measurements CSV")->required();
   cal->add_option("--method", o->method, "auto | geometric | method1 | nn | residual")
       ->check(CLI::IsMember({"auto", "geometric", "method1", "nn", "residual"}))
@@ -100,9 +102,9 @@ void add_calib_commands(CLI::App& app, Action& run) {
       ->capture_default_str();
   cal->add_option("--seed", o->seed, "Seed of the network's split and initialisation")->capture_default_str();
   cal->add_option("--out", o->out, "Calibration JSON")->required();
-  cal->callback([o, &run] {
-    run = [o] {
-      const auto robot = io::load_robot_yaml(o->robot);
+  cal->callback([o, robot_src, &run] {
+    run = [o, robot_src] {
+      const auto robot = robot_src->load();
       const auto m = io::measurements_from(io::read_csv(o->measurements), robot);
       calib::CalibrateOptions co;
       co.method = o->method;

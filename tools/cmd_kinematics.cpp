@@ -44,12 +44,14 @@ void add_kinematics_commands(CLI::App& app, Action& run) {
   auto* fk = app.add_subcommand(
       "fk", "Forward kinematics of the nominal model: joints CSV (q1_rad..q7_rad) -> reflector "
             "positions CSV (x_mm,y_mm,z_mm) in the tracker frame.");
-  fk->add_option("--robot", o->robot, "Robot description YAML")->capture_default_str();
+  auto fk_robot = std::make_shared<RobotSource>();
+  fk_robot->path = o->robot;
+  add_robot_options(*fk, *fk_robot, "Robot description");
   fk->add_option("--joints", o->joints, "Joints CSV (q1_rad..q7_rad)")->required();
   fk->add_option("--out", o->out, "Output positions CSV, '-' = stdout")->capture_default_str();
-  fk->callback([o, &run] {
-    run = [o] {
-      const auto robot = io::load_robot_yaml(o->robot);
+  fk->callback([o, fk_robot, &run] {
+    run = [o, fk_robot] {
+      const auto robot = fk_robot->load();
       const KinematicModel model = robot.nominal_model();
       const auto q = io::joints_from(io::read_csv(o->joints), robot);
       std::vector<Vector3d> p;

@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace pa10::experiments {
 struct EmbeddedOptions;
@@ -50,6 +51,17 @@ void add_run_options(CLI::App& cmd, runtime::RunOptions& o, const std::string& c
 /// Parse, run the selected action, and turn errors into one line on stderr and an exit code
 /// (2: any pa10::Error: CAN, tracker, file or set-up; 3: anything unexpected).
 int parse_and_run(CLI::App& app, Action& run, int argc, char** argv, const char* program);
+
+/// A robot description given on the command line: a YAML file, or a URDF chain (`--robot
+/// arm.urdf --base-link B --tip-link T [--reflector-in-tip x,y,z]`).
+struct RobotSource {
+  std::string path;
+  std::string base_link, tip_link;
+  std::vector<double> reflector_in_tip_m;
+  RobotDescription load() const;
+};
+/// --robot (with `help`), --base-link, --tip-link, --reflector-in-tip on `cmd`.
+void add_robot_options(CLI::App& cmd, RobotSource& r, const std::string& help);
 
 /// Default path of a shipped robot description (robots/<name>.yaml in the source tree).
 std::string shipped_robot(const std::string& name);

@@ -1,6 +1,7 @@
 // What the pa10cal and pa10rt programs share: the shipped files' paths, the error handling.
 #include "commands.hpp"
 #include "pa10/io/robot_io.hpp"
+#include "pa10/io/urdf_io.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/drivers/can_bus.hpp"
 #include "pa10/drivers/tracker_client.hpp"
@@ -9,6 +10,33 @@
 #include <exception>
 
 namespace pa10::tools {
+RobotDescription RobotSource::load() const {
+  const bool urdf = path.size() > 5 && path.compare(path.size() - 5, 5, ".urdf") == 0;
+  if (!urdf) {
+    if (!base_link.empty() || !tip_link.empty() || !reflector_in_tip_m.empty()) {
+      throw Error("--base-link, --tip-link and --reflector-in-tip are for a URDF --robot (" + path + " is a YAML description)");
+    }
+    return io::load_robot_yaml(path);
+  }
+  io::UrdfImportOptions o;
+  o.base_link = base_link;
+  o.tip_link = tip_link;
+  if (!reflector_in_tip_m.empty()) {
+    if (reflector_in_tip_m.size() != 3) throw Error("--reflector-in-tip: give x,y,z in m");
+    o.reflector_in_tip_m = Vector3d(reflector_in_tip_m[0], reflector_in_tip_m[1], reflector_in_tip_m[2]);
+  }
+  return io::load_robot_urdf(path, o);
+}
+
+void add_robot_options(CLI::App& cmd, RobotSource& r, const std::string& help) {
+  cmd.add_option("--robot", r.path, help + " (YAML, or a URDF with --base-link and --tip-link)")->capture_default_str();
+  cmd.add_option("--base-link", r.base_link, "URDF --robot: the link that is the robot's base frame");
+  cmd.add_option("--tip-link", r.tip_link, "URDF --robot: the link the reflector is fixed to");
+  cmd.add_option("--reflector-in-tip", r.reflector_in_tip_m, "URDF --robot: the reflector centre in the tip link's frame, x,y,z in m (default 0,0,0)")
+      ->delimiter(',')
+      ->expected(3);
+}
+
 std::string shipped_robot(const std::string& name) {
   try {
     return io::shipped_data_dir() + "/robots/" + name + ".yaml";

@@ -124,8 +124,9 @@ Split split(const JointDescription& j) {
   }
   return s;
 }
-/// x y z roll pitch yaw of a rigid transform, R = Rz(yaw) Ry(pitch) Rx(roll).
-std::array<double, 6> xyzrpy(const Eigen::Isometry3d& T) {
+}  // namespace
+
+std::array<double, 6> xyz_rpy(const Eigen::Isometry3d& T) {
   const Eigen::Matrix3d R = T.linear();
   std::array<double, 6> v{T.translation()[0], T.translation()[1], T.translation()[2], 0, 0, 0};
   const double c = std::hypot(R(0, 0), R(1, 0));
@@ -139,7 +140,6 @@ std::array<double, 6> xyzrpy(const Eigen::Isometry3d& T) {
   }
   return v;
 }
-}  // namespace
 
 RobotDescription placement_form(const RobotDescription& robot) {
   RobotDescription out = robot;
@@ -148,7 +148,7 @@ RobotDescription placement_form(const RobotDescription& robot) {
     const Split s = split(robot.joints[j]);
     JointDescription& d = out.joints[j];
     d.convention = Convention::kPlacement;
-    d.placement = xyzrpy(carry * s.pre);
+    d.placement = xyz_rpy(carry * s.pre);
     d.axis = s.axis;
     d.theta_offset_rad = d.d_m = d.a_m = d.alpha_rad = d.beta_rad = 0;
     carry = s.post;

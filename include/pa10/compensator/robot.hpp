@@ -6,6 +6,8 @@
 #include "pa10/compensator/kinematics.hpp"
 #include "pa10/compensator/parameters.hpp"
 
+#include <Eigen/Geometry>
+
 #include <array>
 #include <string>
 #include <vector>
@@ -77,6 +79,9 @@ struct RobotDescription {
  private:
   ParamVector nominal_parameters_of(const ChainStructure& s) const;
 };
+
+/// x y z [m] roll pitch yaw [rad] of a rigid transform (R = Rz(yaw) Ry(pitch) Rx(roll)).
+std::array<double, 6> xyz_rpy(const Eigen::Isometry3d& T);
 
 /// The same arm with every joint in the placement convention (the URDF joint origin: 6 numbers
 /// per joint, motion about the joint's own axis): the same FK for every posture (to rounding),

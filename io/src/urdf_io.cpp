@@ -1,0 +1,149 @@
+#include "pa10/io/urdf_io.hpp"
+
+#include "pa10/compensator/errors.hpp"
+#include "pa10/io/robot_io.hpp"
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <set>
+#include <vector>
+
+namespace pa10::io {
+namespace {
+
+/// Collects urdfdom's messages (console_bridge) while it parses, so that its reason goes into the
+/// error instead of stderr.
+class Capture : public console_bridge::OutputHandler {
+ public:
+  Capture() { console_bridge::useOutputHandler(this); }
+  ~Capture() override { console_bridge::restorePreviousOutputHandler(); }
+  Capture(const Capture&) = delete;
+  Capture& operator=(const Capture&) = delete;
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) text_ += (text_.empty() ? "" : "; ") + text;
+  }
+  const std::string& text() const { return text_; }
+
+ private:
+  std::string text_;
+};
+
+Eigen::Isometry3d to_eigen(const urdf::Pose& p) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Vector3d(p.position.x, p.position.y, p.position.z);
+  T.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).normalized().toRotationMatrix();
+  return T;
+}
+
+std::string type_name(int t) {
+  switch (t) {
+    case urdf::Joint::REVOLUTE: return "revolute";
+    case urdf::Joint::CONTINUOUS: return "continuous";
+    case urdf::Joint::PRISMATIC: return "prismatic";
+    case urdf::Joint::FLOATING: return "floating";
+    case urdf::Joint::PLANAR: return "planar";
+    case urdf::Joint::FIXED: return "fixed";
+    default: return "unknown";
+  }
+}
+
+}  // namespace
+
+RobotDescription parse_robot_urdf(const std::string& xml, const std::string& origin, const UrdfImportOptions& o) {
+  if (o.base_link.empty()) throw FileError(origin, 0, "--base-link", "missing: the link the robot's base frame is");
+  if (o.tip_link.empty()) throw FileError(origin, 0, "--tip-link", "missing: the link the reflector is fixed to");
+  urdf::ModelInterfaceSharedPtr model;
+  std::string why;
+  {
+    Capture c;
+    model = urdf::parseURDF(xml);
+    why = c.text();
+  }
+  if (!model) {
+    throw FileError(origin, 0, "", "not a URDF urdfdom accepts (a loop, a link with two parents, a joint naming a missing link, bad XML): " +
+                                       (why.empty() ? std::string("no reason given") : why));
+  }
+  const auto base = model->getLink(o.base_link), tip = model->getLink(o.tip_link);
+  auto names = [&] {
+    std::vector<urdf::LinkSharedPtr> links;
+    model->getLinks(links);
+    std::string s;
+    for (const auto& l : links) s += (s.empty() ? "" : ", ") + l->name;
+    return s;
+  };
+  if (!base) throw FileError(origin, 0, "--base-link", "no link '" + o.base_link + "' in the URDF (links: " + names() + ")");
+  if (!tip) throw FileError(origin, 0, "--tip-link", "no link '" + o.tip_link + "' in the URDF (links: " + names() + ")");
+  // From the tip up to the base.
+  std::vector<urdf::JointSharedPtr> path;
+  std::set<std::string> seen;
+  for (urdf::LinkConstSharedPtr l = tip; l != base;) {
+    if (!seen.insert(l->name).second) {
+      throw FileError(origin, 0, "link " + l->name, "a loop: the chain up from tip link '" + o.tip_link + "' comes back to '" + l->name + "'");
+    }
+    if (!l->parent_joint) {
+      throw FileError(origin, 0, "--tip-link",
+                      "no path from base link '" + o.base_link + "' to tip link '" + o.tip_link + "': '" + o.tip_link +
+                          "' is not below '" + o.base_link + "' (the chain up from it ends at the root '" + l->name + "')");
+    }
+    path.push_back(l->parent_joint);
+    l = model->getLink(l->parent_joint->parent_link_name);
+  }
+  std::reverse(path.begin(), path.end());
+  RobotDescription r;
+  r.name = model->getName();
+  Eigen::Isometry3d pending = Eigen::Isometry3d::Identity();
+  for (const auto& j : path) {
+    if (j->mimic) {
+      throw FileError(origin, 0, "joint " + j->name,
+                      "a mimic joint (of '" + j->mimic->joint_name + "'): not supported (a joint driven by another); give it as its own joint");
+    }
+    const Eigen::Isometry3d T = pending * to_eigen(j->parent_to_joint_origin_transform);
+    if (j->type == urdf::Joint::FIXED) {
+      pending = T;
+      continue;
+    }
+    if (j->type != urdf::Joint::REVOLUTE && j->type != urdf::Joint::CONTINUOUS && j->type != urdf::Joint::PRISMATIC) {
+      throw FileError(origin, 0, "joint " + j->name, "a " + type_name(j->type) + " joint: not a joint of a serial arm (revolute, continuous, prismatic, fixed)");
+    }
+    JointDescription d;
+    d.name = j->name;
+    d.type = j->type == urdf::Joint::PRISMATIC ? JointType::kPrismatic : JointType::kRevolute;
+    d.convention = Convention::kPlacement;
+    d.placement = xyz_rpy(T);
+    const Vector3d axis(j->axis.x, j->axis.y, j->axis.z);
+    if (!(axis.norm() > 1e-9)) throw FileError(origin, 0, "joint " + j->name, "zero axis");
+    d.axis = axis.normalized();
+    if (j->type == urdf::Joint::CONTINUOUS) {
+      d.lower_rad = -o.continuous_limit_rad;
+      d.upper_rad = o.continuous_limit_rad;
+    } else {
+      if (!j->limits) throw FileError(origin, 0, "joint " + j->name, "no <limit> (a " + type_name(j->type) + " joint needs its range)");
+      d.lower_rad = j->limits->lower;
+      d.upper_rad = j->limits->upper;
+      if (!(d.lower_rad < d.upper_rad)) throw FileError(origin, 0, "joint " + j->name, "limits reversed or empty: lower must be < upper");
+    }
+    d.gear_ratio = o.gear_ratio;
+    r.joints.push_back(d);
+    pending = Eigen::Isometry3d::Identity();
+  }
+  if (r.joints.empty()) throw FileError(origin, 0, "--tip-link", "no moving joint between '" + o.base_link + "' and '" + o.tip_link + "'");
+  if (r.joints.size() > static_cast<std::size_t>(kMaxJoints)) {
+    throw FileError(origin, 0, "", std::to_string(r.joints.size()) + " moving joints from base to tip: at most " + std::to_string(kMaxJoints));
+  }
+  r.reflector_in_flange_m = pending * o.reflector_in_tip_m;
+  r.reference_posture_rad = r.reference();
+  try {
+    (void)r.structure();
+  } catch (const std::invalid_argument& e) {
+    throw FileError(origin, 0, "", e.what());
+  }
+  return r;
+}
+
+RobotDescription load_robot_urdf(const std::string& path, const UrdfImportOptions& o) {
+  return parse_robot_urdf(read_text_file(path, "URDF"), path, o);
+}
+
+}  // namespace pa10::io
