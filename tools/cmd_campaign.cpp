@@ -28,7 +28,16 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_sigint(int) { g_stop = true; }
 
+/// The campaign moves the PA10 over its 7-axis CAN protocol (no driver for another arm yet).
+void require_pa10_axes(const RobotDescription& robot) {
+  if (robot.joint_count() != kNumJoints) {
+    throw Error("campaign: " + robot.name + " has " + std::to_string(robot.joint_count()) +
+                " joints; the campaign drives the PA10's 7 axes (a driver for another arm is not written yet)");
+  }
+}
+
 std::vector<CampaignPoint> points_from_targets(const RobotDescription& robot, const std::vector<Vector3d>& targets) {
+  require_pa10_axes(robot);
   const KinematicModel nominal = robot.nominal_model();
   const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
   std::vector<CampaignPoint> pts;
@@ -44,6 +53,7 @@ std::vector<CampaignPoint> points_from_targets(const RobotDescription& robot, co
 /// Postures straight from a joints CSV (e.g. `select-points --candidates` output); each must lie
 /// within the joint limits. Ids are the row numbers, so --resume works on the same file.
 std::vector<CampaignPoint> points_from_joints(const RobotDescription& robot, const io::CsvTable& t) {
+  require_pa10_axes(robot);
   const auto q = io::joints_from(t, robot);
   const JointVector lo = robot.lower_limits(), hi = robot.upper_limits();
   std::vector<CampaignPoint> pts;

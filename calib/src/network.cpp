@@ -21,7 +21,7 @@ struct Net {
 struct Data {
   Eigen::MatrixXd X;               ///< In x N
   Eigen::MatrixXd Y;               ///< 7 x N, joint loss
-  std::vector<Jacobian3x7> J;      ///< tip loss: J_i diag(out_scale)
+  std::vector<JointJacobian> J;      ///< tip loss: J_i diag(out_scale)
   Eigen::MatrixXd E;               ///< 3 x N, tip loss: e_i - J_i out_mean [m]
   double tip_norm = 1.0;           ///< tip loss divided by this (mean |e|^2 per axis)
   bool tip = false;
@@ -211,7 +211,7 @@ TrainResult train(const Eigen::MatrixXd& Xin, const Eigen::MatrixXd& Yin, const 
     all.E = tip->E.transpose();
     all.J.reserve(static_cast<std::size_t>(N));
     for (Eigen::Index i = 0; i < N; ++i) {
-      const Jacobian3x7& J = tip->J[static_cast<std::size_t>(i)];
+      const JointJacobian& J = tip->J[static_cast<std::size_t>(i)];
       all.J.push_back(J * nw.out_scale.asDiagonal());
       all.E.col(i) -= J * nw.out_mean;
     }

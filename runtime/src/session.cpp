@@ -1,4 +1,5 @@
 #include "pa10/runtime/session.hpp"
+#include "pa10/compensator/errors.hpp"
 
 #include "pa10/io/csv.hpp"
 
@@ -11,6 +12,11 @@
 namespace pa10::runtime {
 
 drivers::DriverOptions driver_config(const RobotDescription& robot, int cycle_us) {
+  // The PA10 driver speaks the PA10's 7-axis CAN protocol; another arm has no driver yet.
+  if (robot.joint_count() != kNumJoints) {
+    throw Error(robot.name + " has " + std::to_string(robot.joint_count()) +
+                " joints: the arm session drives the PA10's 7 axes over CAN (a driver for another arm is not written yet)");
+  }
   drivers::DriverOptions c;
   c.lower_rad = robot.lower_limits();
   c.upper_rad = robot.upper_limits();

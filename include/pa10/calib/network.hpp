@@ -52,7 +52,7 @@ struct TrainResult {
 /// Tip-space targets of train_network_tip: per sample the model's joint Jacobian (3 x 7) at the
 /// measured posture and the tip error measured - model [m].
 struct TipTargets {
-  std::vector<Jacobian3x7> J;
+  std::vector<JointJacobian> J;
   Eigen::MatrixXd E;  ///< N x 3
 };
 
