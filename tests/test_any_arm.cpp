@@ -219,6 +219,9 @@ TEST_CASE("files speak the robot's joint count: a 7-joint file for a 6-axis arm 
   CHECK_THROWS_WITH(io::measurements_from(io::parse_csv(seven, "seven.csv"), ur), Catch::Contains("q7_rad") && Catch::Contains("6 joints"));
   std::istringstream five("q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,x_mm,y_mm,z_mm\n0,0,0,0,0,1,2,3\n");
   CHECK_THROWS_WITH(io::measurements_from(io::parse_csv(five, "five.csv"), ur), Catch::Contains("q6_rad"));
+  // Found by fuzz/fuzz_csv_readers: a joint number too long for an int was std::stoi's exception.
+  std::istringstream huge("q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q111111111138_rad,x_mm,y_mm,z_mm\n0,0,0,0,0,0,0,1,2,3\n");
+  CHECK_THROWS_WITH(io::measurements_from(io::parse_csv(huge, "huge.csv"), ur), Catch::Contains("q111111111138_rad"));
   std::istringstream six("q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,x_mm,y_mm,z_mm\n0,0,0,0,0,0,1,2,3\n");
   CHECK(io::measurements_from(io::parse_csv(six, "six.csv"), ur)[0].q_rad.size() == 6);
 }

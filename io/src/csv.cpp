@@ -129,7 +129,8 @@ std::vector<JointVector> joints_from(const CsvTable& t, const RobotDescription& 
   for (const std::string& c : t.columns) {
     if (c.size() > 5 && c[0] == 'q' && c.compare(c.size() - 4, 4, "_rad") == 0) {
       const std::string num = c.substr(1, c.size() - 5);
-      if (num.find_first_not_of("0123456789") == std::string::npos && std::stoi(num) > n) {
+      // (A long digit string is beyond any arm: no std::stoi on it, it would overflow.)
+      if (num.find_first_not_of("0123456789") == std::string::npos && (num.size() > 2 || std::stoi(num) > n)) {
         throw FileError(t.origin, 1, c,
                         "joint column beyond the robot's " + std::to_string(n) + " joints (" + robot.name +
                             "): is this file for another arm?");

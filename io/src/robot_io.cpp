@@ -233,8 +233,8 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
     for (std::size_t k = 0; k < cm.size(); ++k) {
       const std::string f = "compliance[" + std::to_string(k + 1) + "]";
       const double v = number(c, cm[k], f);
+      if (v != std::floor(v) || v < 1 || v > nj) c.fail(cm[k], f, "not a joint number 1.." + std::to_string(nj));
       const int j = static_cast<int>(v) - 1;
-      if (v != std::floor(v) || j < 0 || j >= nj) c.fail(cm[k], f, "not a joint number 1.." + std::to_string(nj));
       if (!r.compliance.empty() && j <= r.compliance.back()) c.fail(cm[k], f, "joint numbers must increase");
       if (r.joints[static_cast<std::size_t>(j)].locked) c.fail(cm[k], f, "joint " + std::to_string(j + 1) + " is locked");
       if (r.joints[static_cast<std::size_t>(j)].type != JointType::kRevolute) c.fail(cm[k], f, "joint " + std::to_string(j + 1) + " is not revolute");
