@@ -65,6 +65,18 @@ RobotDescription parse_robot_urdf(const std::string& xml, const std::string& ori
     throw FileError(origin, 0, "", "not a URDF urdfdom accepts (a loop, a link with two parents, a joint naming a missing link, bad XML): " +
                                        (why.empty() ? std::string("no reason given") : why));
   }
+  // A URDF with a loop makes urdfdom's links own each other (shared pointers in a cycle): break
+  // the tree's links whatever happens below, or the model leaks.
+  struct Untangle {
+    urdf::ModelInterfaceSharedPtr m;
+    ~Untangle() {
+      for (auto& kv : m->links_) {
+        kv.second->child_links.clear();
+        kv.second->child_joints.clear();
+        kv.second->parent_joint.reset();
+      }
+    }
+  } untangle{model};
   const auto base = model->getLink(o.base_link), tip = model->getLink(o.tip_link);
   auto names = [&] {
     std::vector<urdf::LinkSharedPtr> links;
