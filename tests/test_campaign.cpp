@@ -69,24 +69,27 @@ TEST_CASE("campaign interrupted and resumed: every point exactly once, equal wit
   std::atomic<bool> never{false};
   const auto full = run(dir + "/full.csv", false, never);
   REQUIRE(full.measured == 8);
-  // Interrupted after about 3 points, then resumed.
+  // Interrupted after 3 points, then resumed. The stop comes from the campaign's own progress
+  // report of its third written row (same thread, no wall clock: a poller thread racing the
+  // campaign lost under load and the campaign finished first).
   std::atomic<bool> stop{false};
-  std::thread stopper([&] {
-    // (No Catch2 assertions on this thread: count rows with the plain reader.)
-    auto rows = [&] {
-      try {
-        return io::read_csv(dir + "/part.csv").size();
-      } catch (...) {
-        return std::size_t{0};
-      }
-    };
-    while (rows() < 3) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  struct StopAfter : log::Handler {
+    std::atomic<bool>* stop;
+    double after;
+    void message(log::Level, std::string_view, std::string_view) override {}
+    void progress(const log::Progress& p) override {
+      if (p.source == "campaign" && p.done >= after) *stop = true;
     }
-    stop = true;
-  });
+  };
+  auto handler = std::make_unique<StopAfter>();
+  handler->stop = &stop;
+  handler->after = 3;
+  log::set_handler(std::move(handler));
+  o.run.quiet = false;  // the progress reports are what stops it
   const auto first = run(dir + "/part.csv", false, stop);
-  stopper.join();
+  o.run.quiet = true;
+  log::set_handler(nullptr);
+  CHECK(io::read_csv(dir + "/part.csv").size() == 3);
   CHECK(first.interrupted);
   CHECK(first.measured >= 3);
   CHECK(first.measured < 8);
