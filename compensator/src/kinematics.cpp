@@ -136,25 +136,34 @@ inline Vector3d op_axis(const Op& op, const Matrix3d& R, const ChainStructure& s
 inline bool is_rotation(const Op& op) { return op.kind == Op::kRx || op.kind == Op::kRy || op.kind == Op::kRz || op.kind == Op::kRu; }
 }  // namespace
 
-JointVector KinematicModel::joint_deflection(const JointVector& q) const noexcept {
-  JointVector dq = JointVector::Zero(s_.joints());
-  if (!nongeometric_) return dq;
+template <class F>
+void KinematicModel::for_each_harmonic(const JointVector& q, F&& f) const noexcept {
   for (int j = 0; j < s_.joints(); ++j) {
     const int g = s_.gear(j);
     if (g < 0) continue;
     const JointStructure& js = s_.joint(j);
     for (int k = 0; k < js.periods; ++k) {
-      const double a = js.period[static_cast<std::size_t>(k)] * q[j];
-      dq[j] += p_[g + 2 * k] * std::sin(a) + p_[g + 2 * k + 1] * std::cos(a);
+      const double w = js.period[static_cast<std::size_t>(k)], a = w * q[j];
+      f(g + 2 * k, j, w, std::sin(a), std::cos(a));
     }
   }
+}
+
+double KinematicModel::compliance_angle(int t, const JointVector& q) const noexcept {
+  const ComplianceTerm& ct = s_.compliance_term(t);
+  double a = 0;
+  for (int l = 0; l < s_.joints(); ++l) {
+    if (ct.set & (1u << l)) a += s_.joint(l).gravity_sign * q[l] + s_.joint(l).gravity_offset_rad;
+  }
+  return a;
+}
+
+JointVector KinematicModel::joint_deflection(const JointVector& q) const noexcept {
+  JointVector dq = JointVector::Zero(s_.joints());
+  if (!nongeometric_) return dq;
+  for_each_harmonic(q, [&](int g, int j, double, double sa, double ca) { dq[j] += p_[g] * sa + p_[g + 1] * ca; });
   for (int t = 0; t < s_.compliance_terms(); ++t) {
-    const ComplianceTerm& ct = s_.compliance_term(t);
-    double a = 0;
-    for (int l = 0; l < s_.joints(); ++l) {
-      if (ct.set & (1u << l)) a += s_.joint(l).gravity_sign * q[l] + s_.joint(l).gravity_offset_rad;
-    }
-    dq[ct.joint] += p_[s_.compliance() + t] * std::sin(a);
+    dq[s_.compliance_term(t).joint] += p_[s_.compliance() + t] * std::sin(compliance_angle(t, q));
   }
   return dq;
 }
@@ -163,22 +172,10 @@ JointMatrix KinematicModel::deflection_jacobian(const JointVector& q) const noex
   const int n = s_.joints();
   JointMatrix D = JointMatrix::Zero(n, n);
   if (!nongeometric_) return D;
-  for (int j = 0; j < n; ++j) {
-    const int g = s_.gear(j);
-    if (g < 0) continue;
-    const JointStructure& js = s_.joint(j);
-    for (int k = 0; k < js.periods; ++k) {
-      const double w = js.period[static_cast<std::size_t>(k)], a = w * q[j];
-      D(j, j) += w * (p_[g + 2 * k] * std::cos(a) - p_[g + 2 * k + 1] * std::sin(a));
-    }
-  }
+  for_each_harmonic(q, [&](int g, int j, double w, double sa, double ca) { D(j, j) += w * (p_[g] * ca - p_[g + 1] * sa); });
   for (int t = 0; t < s_.compliance_terms(); ++t) {
     const ComplianceTerm& ct = s_.compliance_term(t);
-    double a = 0;
-    for (int l = 0; l < n; ++l) {
-      if (ct.set & (1u << l)) a += s_.joint(l).gravity_sign * q[l] + s_.joint(l).gravity_offset_rad;
-    }
-    const double c = p_[s_.compliance() + t] * std::cos(a);
+    const double c = p_[s_.compliance() + t] * std::cos(compliance_angle(t, q));
     for (int l = 0; l < n; ++l) {
       if (ct.set & (1u << l)) D(ct.joint, l) += c * s_.joint(l).gravity_sign;
     }
@@ -272,23 +269,12 @@ void KinematicModel::parameter_jacobian(const JointVector& q, Vector3d& p, Param
   }
   J.block<3, 3>(0, s_.reflector()) = R;
   // Transmission sinusoids and compliance act through the joint variable.
-  for (int j = 0; j < s_.joints(); ++j) {
-    const int g = s_.gear(j);
-    if (g < 0) continue;
-    const JointStructure& js = s_.joint(j);
-    for (int k = 0; k < js.periods; ++k) {
-      const double a = js.period[static_cast<std::size_t>(k)] * q[j];
-      J.col(g + 2 * k) = jt[static_cast<std::size_t>(j)] * std::sin(a);
-      J.col(g + 2 * k + 1) = jt[static_cast<std::size_t>(j)] * std::cos(a);
-    }
-  }
+  for_each_harmonic(q, [&](int g, int j, double, double sa, double ca) {
+    J.col(g) = jt[static_cast<std::size_t>(j)] * sa;
+    J.col(g + 1) = jt[static_cast<std::size_t>(j)] * ca;
+  });
   for (int t = 0; t < s_.compliance_terms(); ++t) {
-    const ComplianceTerm& ct = s_.compliance_term(t);
-    double a = 0;
-    for (int l = 0; l < s_.joints(); ++l) {
-      if (ct.set & (1u << l)) a += s_.joint(l).gravity_sign * q[l] + s_.joint(l).gravity_offset_rad;
-    }
-    J.col(s_.compliance() + t) = jt[static_cast<std::size_t>(ct.joint)] * std::sin(a);
+    J.col(s_.compliance() + t) = jt[static_cast<std::size_t>(s_.compliance_term(t).joint)] * std::sin(compliance_angle(t, q));
   }
 }
 

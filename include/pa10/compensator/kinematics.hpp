@@ -91,6 +91,12 @@ class KinematicModel {
  private:
   template <class Visit>
   void walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o) const noexcept;
+  /// f(first parameter (its s; its c follows), joint, cycles per turn, sin, cos) for every
+  /// transmission harmonic of every driven joint at q.
+  template <class F>
+  void for_each_harmonic(const JointVector& q, F&& f) const noexcept;
+  /// The summed inclination of compliance term t at q (parameters.hpp).
+  double compliance_angle(int t, const JointVector& q) const noexcept;
   void axes_and_flange(const JointVector& qe, std::array<Vector3d, kMaxJoints>& origin, std::array<Vector3d, kMaxJoints>& axis,
                        Matrix3d& R, Vector3d& o) const noexcept;
 
