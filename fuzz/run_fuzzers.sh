@@ -6,6 +6,8 @@ set -euo pipefail
 name=$1; secs=${2:-60}; work=${3:-/tmp/pa10-fuzz}
 src=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$work/corpus-$name"
+# Seed inputs that reach what a blind start would take long to find (the optional columns).
+if [ -d "$src/fuzz/seeds/$name" ]; then cp -n "$src/fuzz/seeds/$name"/* "$work/corpus-$name"/; fi
 bin="$work/$name"
 # The sources each harness needs (compiled here with clang: libFuzzer + ASan + UBSan).
 compensator=("$src"/compensator/src/*.cpp)

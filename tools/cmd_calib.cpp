@@ -1,7 +1,9 @@
 // pa10cal simulate / calibrate / predict / correct / export-header / experiment.
 #include "commands.hpp"
+#include "pa10/calib/outliers.hpp"
 #include "pa10/experiments/experiment.hpp"
 #include "pa10/experiments/report.hpp"
+#include "pa10/experiments/robustness.hpp"
 #include "pa10/io/csv.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/io/robot_io.hpp"
@@ -37,6 +39,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
     unsigned seed = 1, cv_seed = 1, twin_seed = 0;
     int cv_folds = 5;
     std::string loss = "tip";
+    std::string fit_loss = "huber", prior = "description", outliers;
     int residual_support = kResidualMaxSupport;
     std::vector<std::string> cv_methods;
   };
@@ -104,6 +107,19 @@ void add_calib_commands(CLI::App& app, Action& run) {
       ->check(CLI::IsMember({"position", "joints"}))
       ->capture_default_str();
   cal->add_option("--seed", o->seed, "Seed of the network's split and initialisation")->capture_default_str();
+  cal->add_option("--loss", o->fit_loss,
+                  "The loss of every fit, per measurement, its scale from the data (MAD): squared (plain least squares) | huber | "
+                  "cauchy (docs/calibration.md, \"Weights and robust loss\")")
+      ->check(CLI::IsMember({"squared", "huber", "cauchy"}))
+      ->capture_default_str();
+  cal->add_option("--prior", o->prior,
+                  "The noise level against the description's tolerances: description (its `unmodelled`, fixed) | auto (from the "
+                  "data: the unregularised fit's residual, then the evidence maximum over the noise and the tolerances' scale; the "
+                  "description's value the first guess) | off (no prior)")
+      ->check(CLI::IsMember({"auto", "description", "off"}))
+      ->capture_default_str();
+  cal->add_option("--outliers", o->outliers,
+                  "Write every measurement the loss down-weighted as CSV (line, residual, weight, likely cause); '-' = stdout");
   cal->add_option("--out", o->out, "Calibration JSON")->required();
   cal->callback([o, robot_src, &run] {
     run = [o, robot_src] {
@@ -116,10 +132,14 @@ void add_calib_commands(CLI::App& app, Action& run) {
       co.cv_folds = o->cv_folds;
       co.cv_methods = o->cv_methods;
       co.network_loss = o->loss;
+      co.loss = o->fit_loss;
+      co.prior = o->prior;
       co.residual.max_support = o->residual_support;
       co.cv_seed = o->cv_seed;
       co.verbose = true;
-      const auto c = calib::calibrate(robot, m, co);
+      std::vector<calib::RowFit> rows;
+      std::string rows_model;
+      const auto c = calib::calibrate(robot, m, co, &rows, &rows_model);
       if (c.fit.cross_validation) {
         const auto& cv = *c.fit.cross_validation;
         std::printf("%d-fold cross-validation over %d poses (seed %u), errors of the left-out poses in mm:\n", cv.folds,
@@ -155,6 +175,19 @@ void add_calib_commands(CLI::App& app, Action& run) {
       if (c.fit.residual) {
         std::printf("with the residual model: %.4f mm on the measurements (optimistic: see the cross-validation)\n",
                     c.fit.residual->train_mean_mm);
+      }
+      // What the shipped model's loss did: nothing is dropped silently.
+      const calib::OutlierReport rep = calib::outlier_report(rows, m, rows_model);
+      std::printf("robust loss (%s, on the %s residuals): %d of %d measurements down-weighted, %d flagged as gross errors\n",
+                  co.loss.c_str(), rep.model.c_str(), rep.downweighted, rep.measurements, rep.gross);
+      for (std::size_t k = 0; k < std::min<std::size_t>(5, rep.rows.size()); ++k) {
+        const auto& r = rep.rows[k];
+        std::printf("  line %d: %.3f mm, weight %.3f, %s%s\n", r.line, r.residual_m.norm() * 1e3, r.weight, calib::to_string(r.cause).c_str(),
+                    r.cause == calib::OutlierCause::kRunOffset ? (" of " + std::to_string(r.run_length) + " poses").c_str() : "");
+      }
+      if (!o->outliers.empty()) {
+        calib::write_outliers(o->outliers, rep);
+        if (o->outliers != "-") std::printf("wrote %s (%zu rows)\n", o->outliers.c_str(), rep.rows.size());
       }
       io::save_calibration(o->out, c);
       std::printf("wrote %s\n", o->out.c_str());
@@ -309,6 +342,53 @@ void add_calib_commands(CLI::App& app, Action& run) {
       if (!png.empty()) ri.figures = {{"fig10_trial1.png", "Fig. 10: position error along the Trial 1 circle (log scale)."}};
       ri.data_files = {"fig10_trial1.csv"};
       std::printf("report: %s\n", write_report(ri, o->out_dir).c_str());
+      return 0;
+    };
+  });
+
+  auto* rob = app.add_subcommand(
+      "robustness",
+      "The gross-error study: move a seeded fraction of the measurements by a few millimetres in random directions, then "
+      "cross-validate every method with the robust loss and with plain least squares, on the clean and on the corrupted "
+      "data, each left-out pose compared with its clean reading; and check the corrupted calibration's outlier report "
+      "against the poses that were moved (docs/calibration.md, \"Weights and robust loss\").");
+  struct RobOpts {
+    std::string measurements, loss = "huber", prior = "description";
+    double fraction = 0.05, min_mm = 2, max_mm = 20;
+    unsigned seed = 1;
+    int cv_folds = 5;
+    std::vector<std::string> cv_methods;
+  };
+  auto ro = std::make_shared<RobOpts>();
+  auto rob_robot = std::make_shared<RobotSource>();
+  rob_robot->path = o->robot;
+  add_robot_options(*rob, *rob_robot, "Robot description");
+  rob->add_option("--measurements", ro->measurements, "Measurements CSV (the clean readings)")->required();
+  rob->add_option("--fraction", ro->fraction, "Share of the measurements moved")->check(CLI::Range(0.001, 0.49))->capture_default_str();
+  rob->add_option("--min-mm", ro->min_mm, "Smallest displacement [mm]")->check(CLI::PositiveNumber)->capture_default_str();
+  rob->add_option("--max-mm", ro->max_mm, "Largest displacement [mm]")->check(CLI::PositiveNumber)->capture_default_str();
+  rob->add_option("--seed", ro->seed, "Seed of which poses move, how far and where")->capture_default_str();
+  rob->add_option("--loss", ro->loss, "The robust loss compared with squared")->check(CLI::IsMember({"huber", "cauchy"}))->capture_default_str();
+  rob->add_option("--prior", ro->prior, "As calibrate --prior")->check(CLI::IsMember({"auto", "description", "off"}))->capture_default_str();
+  rob->add_option("--cv-folds", ro->cv_folds, "Folds of the cross-validation")->check(CLI::Range(2, 100))->capture_default_str();
+  rob->add_option("--cv-methods", ro->cv_methods, "The candidates (default: all; geometric must be among them)")
+      ->delimiter(',')
+      ->check(CLI::IsMember(methods));
+  rob->callback([ro, rob_robot, &run] {
+    run = [ro, rob_robot] {
+      const auto robot = rob_robot->load();
+      const auto m = io::measurements_from(io::read_csv(ro->measurements), robot);
+      experiments::RobustnessOptions eo;
+      eo.fraction = ro->fraction;
+      eo.min_mm = ro->min_mm;
+      eo.max_mm = ro->max_mm;
+      eo.seed = ro->seed;
+      eo.methods = ro->cv_methods;
+      eo.calibrate.loss = ro->loss;
+      eo.calibrate.prior = ro->prior;
+      eo.calibrate.cv_folds = ro->cv_folds;
+      const auto r = experiments::run_robustness(robot, m, eo, [](const std::string& s) { std::fprintf(stderr, "robustness: %s\n", s.c_str()); });
+      std::fputs(experiments::format_robustness(r, eo).c_str(), stdout);
       return 0;
     };
   });

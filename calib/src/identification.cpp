@@ -155,188 +155,11 @@ Eigen::VectorXd column_scales(const Eigen::MatrixXd& B) {
 
 Identifiability analyse_identifiability(const KinematicModel& model, const std::vector<JointVector>& q,
                                         const ParamMask& mask, double rel) {
-  Identifiability id;
-  id.relative_threshold = rel;
+  std::vector<int> candidates;
   for (int i = 0; i < model.structure().size(); ++i) {
-    if (mask.test(i)) id.candidates.push_back(i);
+    if (mask.test(i)) candidates.push_back(i);
   }
-  const Eigen::MatrixXd Bfull = stacked_parameter_jacobian(model, q);
-  // A column that is zero to rounding (a parameter that moves nothing at these postures, e.g. a
-  // rotation about an axis the rest of the chain lies on) is unidentifiable as it is: scaled to
-  // unit norm, its rounding noise would look independent of every other column.
-  double largest = 0;
-  for (int i : id.candidates) largest = std::max(largest, Bfull.col(i).norm());
-  std::vector<int> kept;
-  for (int i : id.candidates) {
-    if (Bfull.col(i).norm() > 1e-9 * largest) {
-      kept.push_back(i);
-    } else {
-      id.unidentifiable.push_back(i);
-    }
-  }
-  Eigen::MatrixXd B(Bfull.rows(), static_cast<Eigen::Index>(kept.size()));
-  for (std::size_t k = 0; k < kept.size(); ++k) B.col(static_cast<Eigen::Index>(k)) = Bfull.col(kept[k]);
-  const Eigen::VectorXd sc = column_scales(B);
-  for (Eigen::Index c = 0; c < B.cols(); ++c) B.col(c) /= sc[c];
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(B);
-  id.singular_values = svd.singularValues();
-  const double smax = id.singular_values.size() ? id.singular_values[0] : 0.0;
-  id.effective_rank = 0;
-  for (Eigen::Index i = 0; i < id.singular_values.size(); ++i) {
-    if (id.singular_values[i] > rel * smax) ++id.effective_rank;
-  }
-  // Column-pivoted QR: the first r pivots are a well-conditioned independent subset.
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(B);
-  const auto& perm = qr.colsPermutation().indices();
-  std::vector<bool> keep(kept.size(), false);
-  for (int k = 0; k < id.effective_rank; ++k) keep[static_cast<std::size_t>(perm[k])] = true;
-  for (std::size_t k = 0; k < kept.size(); ++k) {
-    (keep[k] ? id.identifiable : id.unidentifiable).push_back(kept[k]);
-  }
-  std::sort(id.unidentifiable.begin(), id.unidentifiable.end());
-  return id;
-}
-
-FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Measurement>& m,
-                         const ParamMask& mask, const LmOptions& s) {
-  const auto t0 = std::chrono::steady_clock::now();
-  FitResult r;
-  const ChainStructure& cs = start_model.structure();
-  r.structure = cs;
-  const ParamVector& start = start_model.parameters();
-  const auto prior_std = [&](int i) { return i < s.prior_std.size() ? s.prior_std[i] : 0.0; };
-  std::vector<JointVector> q;
-  q.reserve(m.size());
-  for (const auto& x : m) {
-    if (x.q_rad.size() != cs.joints()) {
-      throw Error("calibration: a measurement (line " + std::to_string(x.line) + ") has " + std::to_string(x.q_rad.size()) +
-                  " joint values for a chain of " + std::to_string(cs.joints()));
-    }
-    q.push_back(x.q_rad);
-  }
-  KinematicModel model = start_model;
-  r.identifiability = analyse_identifiability(model, s.design_postures.empty() ? q : s.design_postures, mask, s.relative_threshold);
-  const std::vector<int>& free = r.identifiability.identifiable;
-  const Eigen::Index n = static_cast<Eigen::Index>(free.size());
-  const Eigen::Index rows = static_cast<Eigen::Index>(3 * m.size());
-  // With a prior on every free parameter the estimate is defined for any number of equations.
-  const bool all_priors = s.prior_noise_m > 0 && std::all_of(free.begin(), free.end(), [&](int i) { return prior_std(i) > 0; });
-  if (rows < n && !all_priors) {
-    throw NumericalError("calibration: " + std::to_string(m.size()) + " measurements give " +
-                         std::to_string(rows) + " equations for " + std::to_string(n) + " parameters");
-  }
-  for (int i : free) r.identified.set(i);
-  r.before = model_errors(model, m);
-
-  // A Gaussian prior on some parameters (MAP): one extra residual row each,
-  // prior_noise_m * (p - start) / prior_std, i.e. |r|^2 + sigma^2 sum ((p - p0) / s_p)^2.
-  std::vector<Eigen::Index> prior_cols;
-  for (Eigen::Index k = 0; k < n; ++k) {
-    if (prior_std(free[k]) > 0) prior_cols.push_back(k);
-  }
-  const Eigen::Index total = rows + static_cast<Eigen::Index>(prior_cols.size());
-  auto residuals = [&](const KinematicModel& km, Eigen::VectorXd& res) {
-    res.resize(total);
-    for (std::size_t i = 0; i < m.size(); ++i) res.segment<3>(3 * i) = km.position(m[i].q_rad) - m[i].p_tracker_m;
-    for (std::size_t k = 0; k < prior_cols.size(); ++k) {
-      const int pi = free[prior_cols[k]];
-      res[rows + static_cast<Eigen::Index>(k)] = s.prior_noise_m * (km.parameters()[pi] - start[pi]) / prior_std(pi);
-    }
-  };
-  auto jacobian = [&](const KinematicModel& km, Eigen::MatrixXd& Jr) {
-    Jr.setZero(total, n);
-    Vector3d p;
-    ParamJacobian J;
-    for (std::size_t i = 0; i < m.size(); ++i) {
-      km.parameter_jacobian(m[i].q_rad, p, J);
-      for (Eigen::Index k = 0; k < n; ++k) Jr.block<3, 1>(3 * i, k) = J.col(free[k]);
-    }
-    for (std::size_t k = 0; k < prior_cols.size(); ++k) {
-      Jr(rows + static_cast<Eigen::Index>(k), prior_cols[k]) = s.prior_noise_m / prior_std(free[prior_cols[k]]);
-    }
-  };
-
-  ParamVector p = start;
-  Eigen::VectorXd res, res_new;
-  Eigen::MatrixXd Jr;
-  residuals(model, res);
-  double cost = 0.5 * res.squaredNorm();
-  jacobian(model, Jr);
-  // Column scaling from the start Jacobian (fixed for the whole run, like MINPACK's diag).
-  const Eigen::VectorXd D = column_scales(Jr);
-  double mu = s.initial_mu;
-  r.converged = false;
-  r.termination = "iteration limit reached";
-  for (r.iterations = 0; r.iterations < s.max_iterations; ++r.iterations) {
-    const Eigen::MatrixXd Js = Jr * D.cwiseInverse().asDiagonal();
-    const Eigen::MatrixXd H = Js.transpose() * Js;
-    const Eigen::VectorXd g = Js.transpose() * res;
-    if (g.lpNorm<Eigen::Infinity>() < 1e-15 * std::max(1.0, res.norm())) {
-      r.converged = true;
-      r.termination = "gradient vanished";
-      break;
-    }
-    // Step in the eigenbasis of the (scaled) normal matrix, truncated: directions whose singular
-    // value is below the identifiability threshold get no step at all (they would only crawl
-    // along a flat valley, driven by noise), the rest a Levenberg-damped Gauss-Newton step.
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
-    const Eigen::VectorXd lam = eig.eigenvalues().cwiseMax(0.0);
-    const double lmax = lam.maxCoeff();
-    const double cut = r.identifiability.relative_threshold * r.identifiability.relative_threshold * lmax;
-    const Eigen::VectorXd vg = eig.eigenvectors().transpose() * g;
-    bool accepted = false;
-    for (int tries = 0; tries < 30 && !accepted; ++tries) {
-      Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
-      for (Eigen::Index k = 0; k < n; ++k) {
-        if (lam[k] > cut) c[k] = -vg[k] / (lam[k] + mu * lmax);
-      }
-      const Eigen::VectorXd dz = eig.eigenvectors() * c;
-      const Eigen::VectorXd dx = D.cwiseInverse().cwiseProduct(dz);
-      ParamVector pn = p;
-      for (Eigen::Index k = 0; k < n; ++k) pn[free[k]] += dx[k];
-      const KinematicModel mn(cs, pn);
-      residuals(mn, res_new);
-      const double cost_new = 0.5 * res_new.squaredNorm();
-      if (std::isfinite(cost_new) && cost_new < cost) {
-        const double rel_decrease = (cost - cost_new) / std::max(cost, 1e-300);
-        Eigen::VectorXd z(n);
-        for (Eigen::Index k = 0; k < n; ++k) z[k] = D[k] * p[free[k]];
-        const double rel_step = dz.norm() / (z.norm() + s.step_tolerance);
-        p = pn;
-        model = mn;
-        res = res_new;
-        cost = cost_new;
-        mu = std::max(mu / 10.0, 1e-18);
-        accepted = true;
-        if (rel_decrease < s.function_tolerance || rel_step < s.step_tolerance) {
-          r.converged = true;
-          r.termination = "converged (relative cost decrease " + std::to_string(rel_decrease) + ")";
-        }
-      } else {
-        mu *= 10.0;
-      }
-    }
-    if (!accepted) {
-      // No step reduces the cost: we are at a minimum to machine precision.
-      r.converged = true;
-      r.termination = "converged (no further decrease possible)";
-      break;
-    }
-    if (r.converged) {
-      ++r.iterations;
-      break;
-    }
-    jacobian(model, Jr);
-  }
-  if (!r.converged) {
-    throw NumericalError("calibration did not converge after " + std::to_string(r.iterations) +
-                         " iterations (RMS residual " + std::to_string(std::sqrt(2 * cost / static_cast<double>(rows)) * 1e3) +
-                         " mm); nothing written");
-  }
-  r.parameters = p;
-  r.after = model_errors(model, m);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return r;
+  return identifiability_of_columns(stacked_parameter_jacobian(model, q), candidates, rel);
 }
 
 ParamVector geometric_prior_std(const RobotDescription& robot) {
@@ -410,6 +233,8 @@ FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measur
     for (int i = cs.geometric_size(); i < cs.size(); ++i) ls.prior_std[i] = s.nongeometric_prior_rad;
     ls.prior_noise_m = std::max(geometric.after.rms / std::sqrt(3.0), 1e-9);
   }
+  ls.tool = geometric.tool;  // the tool as the geometric stage found it
+  ls.estimate_noise = false; // the noise is what the geometric stage leaves (above), the prior's counterweight
   return fit_parameters(geometric.model(), m, geometric.structure.full_mask(), ls);
 }
 

@@ -24,13 +24,35 @@ Calibration nominal_calibration(const RobotDescription& robot, const std::vector
   c.method = "nominal";
   c.nominal_registered = register_base(robot.nominal_model(), m).parameters();
   c.parameters = c.nominal_registered;
-  c.fit.mean_after_mm = model_errors(c.model(), m).mean * 1e3;
+  c.fit.mean_after_mm = model_errors(c.model(), as_primary(c.model(), tool_for(c.model(), m), m)).mean * 1e3;
   return c;
 }
 
 namespace {
 
-Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Measurement>& m, const CalibrateOptions& o) {
+/// What the loss did, in one line, and the five worst measurements.
+void say_weights(const std::string& stage, const FitResult& f, const std::vector<Measurement>& m,
+                 const std::function<void(const std::string&)>& say) {
+  char b[300];
+  std::snprintf(b, sizeof b, "%s: %s loss, %d of %zu measurements down-weighted, %d of them gross errors (robust scale %.2f x noise%s)",
+                stage.c_str(), f.loss.c_str(), f.downweighted(), m.size(), f.gross(), f.noise.scale,
+                f.noise.tracker_share > 0 ? (", the tracker's uncertainty " + std::to_string(static_cast<int>(std::lround(f.noise.tracker_share * 100))) + " % of the variance").c_str() : "");
+  say(b);
+  std::vector<std::size_t> order(m.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t c) { return f.rows[a].weight < f.rows[c].weight; });
+  std::string worst;
+  for (std::size_t k = 0; k < std::min<std::size_t>(5, order.size()); ++k) {
+    const RowFit& r = f.rows[order[k]];
+    if (r.weight >= 1) break;
+    std::snprintf(b, sizeof b, "%sline %d: %.3f mm, weight %.3f", worst.empty() ? "" : "; ", m[order[k]].line, r.residual_m.norm() * 1e3, r.weight);
+    worst += b;
+  }
+  if (!worst.empty()) say(stage + ": the least trusted: " + worst);
+}
+
+Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Measurement>& m, const CalibrateOptions& o,
+                           std::vector<RowFit>* rows, std::string* rows_model) {
   const std::vector<std::string> methods = o.cv_methods.empty() ? calibration_methods() : o.cv_methods;
   if (std::find(methods.begin(), methods.end(), "geometric") == methods.end()) {
     throw Error("--method auto compares against geometric: it must be among the candidates");
@@ -43,7 +65,7 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
     }
     CalibrateOptions g = o;
     g.method = "geometric";
-    Calibration c = calibrate(robot, m, g);
+    Calibration c = calibrate(robot, m, g, rows, rows_model);
     CrossValidation cv;
     cv.folds = o.cv_folds;
     cv.poses = static_cast<int>(m.size());
@@ -62,7 +84,7 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
   if (o.verbose) log::info("calibrate", "auto: ships " + cv.shipped + ": " + cv.reason);
   CalibrateOptions final_o = o;
   final_o.method = cv.shipped;
-  Calibration c = calibrate(robot, m, final_o);
+  Calibration c = calibrate(robot, m, final_o, rows, rows_model);
   c.fit.cross_validation = cv;
   return c;
 }
@@ -93,12 +115,23 @@ void decide_shipped(CrossValidation& cv) {
   cv.reason = why;
 }
 
+LmOptions fit_settings(const CalibrateOptions& o) {
+  LmOptions l = o.lm;
+  l.loss = parse_loss(o.loss);
+  const NoisePrior p = parse_noise_prior(o.prior);
+  if (p == NoisePrior::kOff) l.use_tolerances = false;
+  l.estimate_noise = p == NoisePrior::kAuto;
+  return l;
+}
+
 Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& m,
-                      const CalibrateOptions& o) {
+                      const CalibrateOptions& options, std::vector<RowFit>* rows_out, std::string* rows_model_out) {
   const std::function<void(const std::string&)> say = [&](const std::string& s) {
-    if (o.verbose) log::info("calibrate", s);
+    if (options.verbose) log::info("calibrate", s);
   };
-  if (o.method == "auto") return calibrate_auto(robot, m, o);
+  if (options.method == "auto") return calibrate_auto(robot, m, options, rows_out, rows_model_out);
+  CalibrateOptions o = options;
+  o.lm = fit_settings(options);
   const CalibrationMethod* method = &calibration_method(o.method);  // (throws naming the known ones)
   Calibration c;
   c.robot = robot;
@@ -111,11 +144,20 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   const bool regularised = gs.prior_noise_m > 0;
   const FitResult geo = calibrate_geometric(robot, m, gs);
   if (regularised && o.lm.use_tolerances && robot.tolerances.present()) {
-    char b[200];
-    std::snprintf(b, sizeof b, "geometric: regularised by the tolerances of %s (prior; %.3f mm unmodelled per coordinate; the "
-                               "parameters decided on %zu workspace postures)", robot.name.c_str(), gs.prior_noise_m * 1e3, gs.design_postures.size());
+    char b[300];
+    if (gs.estimate_noise) {
+      std::snprintf(b, sizeof b, "geometric: regularised by the tolerances of %s (prior; noise %.4f mm per coordinate from the %s, "
+                                 "the description's %.3f mm the first guess; the parameters decided on %zu workspace postures)",
+                    robot.name.c_str(), geo.noise.position_m * 1e3, geo.noise.source.c_str(), gs.prior_noise_m * 1e3, gs.design_postures.size());
+    } else {
+      std::snprintf(b, sizeof b, "geometric: regularised by the tolerances of %s (prior; %.3f mm unmodelled per coordinate, the "
+                                 "description's; the parameters decided on %zu workspace postures)", robot.name.c_str(), gs.prior_noise_m * 1e3, gs.design_postures.size());
+    }
     say(b);
+  } else {
+    say("geometric: no prior (the plain fit); noise " + mm(geo.noise.position_m) + " per coordinate from the residuals");
   }
+  say_weights("geometric", geo, m, say);
   say("geometric: " + std::to_string(geo.identifiability.identifiable.size()) + " of " +
       std::to_string(geo.identifiability.candidates.size()) + " parameters identifiable, mean error " +
       std::to_string(geo.after.mean * 1e3) + " mm (" + std::to_string(geo.iterations) + " iterations)");
@@ -135,24 +177,28 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   }
   c.parameters = geo.parameters;
   c.identified = geo.identified;
-  if (regularised) {
-    // A regularised fit: the posterior covariance (prior and declared noise), defined for any number of poses.
-    c.parameter_std = posterior_parameter_std(geo.model(), m, geo.identified, gs.prior_std, gs.prior_noise_m,
-                                              &c.parameter_covariance);
-  } else {
-    c.parameter_std = parameter_std(geo.model(), m, geo.identified, &c.parameter_covariance);
-  }
+  // The covariance of the whitened, weighted equations: with the prior where there is one (the
+  // posterior, defined for any number of poses), else the classical s^2 (B^T B)^-1.
+  c.parameter_std = geo.parameter_std;
+  c.parameter_covariance = geo.covariance;
+  c.tool = geo.tool;
   // What the method adds to the geometric stage (calib/src/methods/).
-  const MethodContext ctx{robot, m, o, geo, say};
+  const std::vector<Measurement> primary = as_primary(geo.model(), geo.tool, m);
+  std::vector<RowFit> rows = geo.rows;
+  std::string rows_model = "geometric";
+  const MethodContext ctx{robot, m, primary, o, geo, rows, rows_model, say};
   method->fit(ctx, c);
+  if (rows_out) *rows_out = std::move(rows);
+  if (rows_model_out) *rows_model_out = rows_model;
   if (!c.residual) c.data_region = data_region(m);
   return c;
 }
 
 CrossValidation cross_validate(const RobotDescription& robot, const std::vector<Measurement>& m,
                                const CalibrateOptions& o, const std::vector<std::string>& methods,
-                               std::vector<std::vector<double>>* errors_out) {
+                               std::vector<std::vector<double>>* errors_out, const std::vector<Measurement>* truth) {
   const int k = o.cv_folds;
+  if (truth && truth->size() != m.size()) throw Error("cross-validation: " + std::to_string(truth->size()) + " true readings for " + std::to_string(m.size()) + " measurements");
   if (k < 2 || static_cast<std::size_t>(k) > m.size()) {
     throw Error("cross-validation: " + std::to_string(k) + " folds for " + std::to_string(m.size()) + " measurements");
   }
@@ -174,7 +220,7 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
     std::vector<int> test_idx;
     for (std::size_t i = 0; i < m.size(); ++i) {
       if (fold[i] == f) {
-        test.push_back(m[i]);
+        test.push_back(truth ? (*truth)[i] : m[i]);
         test_idx.push_back(static_cast<int>(i));
       } else {
         train.push_back(m[i]);
@@ -189,8 +235,10 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
       try {
         const Calibration c = calibrate(robot, train, fo);
         const auto params = std::make_unique<CompensatorParams>(make_compensator_params(c));
+        // Every kind of row as the chain's reflector would have read it (the fold's own tool).
+        const std::vector<Measurement> tp = as_primary(c.model(), c.tool, test);
         for (std::size_t t = 0; t < test.size(); ++t) {
-          err[mi][test_idx[t]] = (predict(*params, test[t].q_rad) - test[t].p_tracker_m).norm();
+          err[mi][test_idx[t]] = (predict(*params, tp[t].q_rad) - tp[t].p_tracker_m).norm();
         }
       } catch (const Error& e) {  // a method that cannot be fitted on a fold is out of the comparison
         failed[mi] = "fold " + std::to_string(f + 1) + ": " + e.what();

@@ -14,6 +14,9 @@ namespace {
 using io::feature_matrix;
 
 constexpr double kLog2Pi = 1.8378770664093453;
+/// The weight of a gross error in the residual model: its noise variance 10^6 times the others'
+/// (left out in effect, the kernel matrix stays the same size and well conditioned).
+constexpr double kLeftOutWeight = 1e-6;
 
 ResidualInputs choose_inputs(const std::vector<Measurement>& m, bool position, double threshold,
                              const KinematicModel* model) {
@@ -56,14 +59,14 @@ Eigen::MatrixXd kernel(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, doubl
 /// Log marginal likelihood of the three outputs Y under theta = [log w (d), log sf, log sn],
 /// and its gradient.
 double log_ml(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Y, const Eigen::VectorXd& theta,
-              Eigen::VectorXd* grad) {
+              Eigen::VectorXd* grad, const Eigen::VectorXd& inv_w) {
   const Eigen::Index n = F.rows(), d = F.cols();
   const Eigen::VectorXd w = theta.head(d).array().exp();
   const double sf2 = std::exp(2 * theta[d]), sn2 = std::exp(2 * theta[d + 1]);
   const Eigen::MatrixXd Z = F * w.asDiagonal();
   const Eigen::MatrixXd Kf = kernel(Z, Z, sf2);
   Eigen::MatrixXd K = Kf;
-  K.diagonal().array() += sn2;
+  K.diagonal().array() += sn2 * inv_w.array();  // a down-weighted pose: its noise variance / weight
   const Eigen::LLT<Eigen::MatrixXd> llt(K);
   if (llt.info() != Eigen::Success) return -INFINITY;
   const Eigen::MatrixXd A = llt.solve(Y);
@@ -83,7 +86,7 @@ double log_ml(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Y, const Eigen::V
       (*grad)[c] = -0.25 * s;
     }
     (*grad)[d] = M.sum();                 // 0.5 tr(W dK/dlog sf), dK/dlog sf = 2 Kf
-    (*grad)[d + 1] = sn2 * W.trace();     // 0.5 tr(W 2 sn^2 I)
+    (*grad)[d + 1] = sn2 * W.diagonal().dot(inv_w);  // 0.5 tr(W 2 sn^2 diag(1 / w))
   }
   return L;
 }
@@ -123,21 +126,110 @@ std::vector<Measurement> without_gross_errors(const KinematicModel& model, const
   return m;
 }
 
+namespace {
+
+/// iRPROP- ascent of the log marginal likelihood on the log hyperparameters from theta:
+/// sign-based steps, robust to the scale of the gradient, deterministic. Returns the best.
+Eigen::VectorXd maximise_log_ml(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Y, Eigen::VectorXd theta, const Eigen::VectorXd& inv_w,
+                                int max_iterations, double first_step, int& iterations, double& best_L) {
+  const Eigen::Index d = F.cols();
+  Eigen::VectorXd g, gprev = Eigen::VectorXd::Zero(d + 2), step = Eigen::VectorXd::Constant(d + 2, first_step);
+  Eigen::VectorXd best = theta;
+  best_L = log_ml(F, Y, theta, &g, inv_w);
+  const double min_log_sn = std::log(1e-6);
+  for (iterations = 1; iterations <= max_iterations; ++iterations) {
+    for (Eigen::Index c = 0; c < d + 2; ++c) {
+      const double prod = g[c] * gprev[c];
+      if (prod > 0) {
+        step[c] = std::min(step[c] * 1.2, 1.0);
+      } else if (prod < 0) {
+        step[c] = std::max(step[c] * 0.5, 1e-6);
+        g[c] = 0;
+      }
+      theta[c] += (g[c] > 0 ? 1.0 : g[c] < 0 ? -1.0 : 0.0) * step[c];
+      gprev[c] = g[c];
+    }
+    theta[d + 1] = std::max(theta[d + 1], min_log_sn);
+    theta.head(d) = theta.head(d).cwiseMin(std::log(1e3)).cwiseMax(std::log(1e-3));
+    Eigen::VectorXd gn;
+    const double L = log_ml(F, Y, theta, &gn, inv_w);
+    if (!std::isfinite(L)) {  // a step into a singular kernel: back to the best, smaller steps
+      theta = best;
+      step *= 0.25;
+      gprev.setZero();
+      log_ml(F, Y, theta, &g, inv_w);
+      continue;
+    }
+    if (L > best_L + 1e-9 * std::abs(best_L)) {
+      best_L = L;
+      best = theta;
+    }
+    g = gn;
+    if (step.maxCoeff() < 1e-4) break;
+  }
+  iterations = std::min(iterations, max_iterations);
+  return best;
+}
+
+/// Leave-one-out residuals of the exact GP (Rasmussen & Williams 5.12): r_i = [K^-1 Y]_i /
+/// [K^-1]_ii with predictive variance 1 / [K^-1]_ii per axis; `e` gets |r_i| / sqrt(var_i), the
+/// variance with a trusted pose's noise sn^2 in place of its weighted one.
+void leave_one_out(const Eigen::MatrixXd& Kf, const Eigen::MatrixXd& Y, double sn2, const Eigen::VectorXd& inv_w, Eigen::MatrixXd& r,
+                   Eigen::VectorXd& e) {
+  Eigen::MatrixXd K = Kf;
+  K.diagonal().array() += sn2 * inv_w.array();
+  const Eigen::LLT<Eigen::MatrixXd> llt(K);
+  if (llt.info() != Eigen::Success) throw NumericalError("residual model: kernel matrix not positive definite");
+  const Eigen::MatrixXd Kinv = llt.solve(Eigen::MatrixXd::Identity(K.rows(), K.cols()));
+  const Eigen::MatrixXd A = Kinv * Y;
+  r.resize(Y.rows(), 3);
+  e.resize(Y.rows());
+  for (Eigen::Index i = 0; i < Y.rows(); ++i) {
+    r.row(i) = A.row(i) / Kinv(i, i);
+    // 1 / [K^-1]_ii is the predictive variance of y_i from the others plus its own noise, which
+    // the weight has inflated: standardise with the noise of a trusted pose, else a
+    // down-weighted pose would look clean by its own weight.
+    const double var = std::max(1.0 / Kinv(i, i) - sn2 * (inv_w[i] - 1.0), sn2);
+    e[i] = r.row(i).norm() / std::sqrt(var);
+  }
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+}  // namespace
+
 ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& all,
-                           const ResidualOptions& s) {
+                           const ResidualOptions& s, std::vector<RowFit>* rows_out) {
   if (all.size() < 10) throw Error("residual model: needs at least 10 measurements, got " + std::to_string(all.size()));
   ResidualModel r;
-  std::vector<Measurement> m = without_gross_errors(model, all, s.outlier_factor, &r.excluded);
-  // The hyperparameter fit is O(n^3) per iteration: beyond kMaxFitted poses, an evenly spaced
-  // subset (deterministic).
-  constexpr std::size_t kMaxFitted = 1500;
-  if (m.size() > kMaxFitted) {
-    std::vector<Measurement> sub;
-    const double step = static_cast<double>(m.size()) / static_cast<double>(kMaxFitted);
-    for (std::size_t i = 0; i < kMaxFitted; ++i) sub.push_back(m[static_cast<std::size_t>(static_cast<double>(i) * step)]);
-    r.excluded += static_cast<int>(m.size() - sub.size());
-    m = std::move(sub);
+  // The poses fitted: all but the gross errors of the kinematic model (`outlier_factor` x the
+  // median error), and beyond kMaxFitted an evenly spaced subset (the hyperparameter fit is
+  // O(n^3) per iteration); `index` maps them back to `all`.
+  std::vector<std::size_t> index;
+  {
+    std::vector<double> norms;
+    for (const auto& x : all) norms.push_back((x.p_tracker_m - model.position(x.q_rad)).norm());
+    const double limit = s.outlier_factor * median_of(norms);
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      if (norms[i] <= limit) index.push_back(i);
+    }
   }
+  r.excluded = static_cast<int>(all.size() - index.size());
+  constexpr std::size_t kMaxFitted = 1500;
+  if (index.size() > kMaxFitted) {
+    std::vector<std::size_t> sub;
+    const double step = static_cast<double>(index.size()) / static_cast<double>(kMaxFitted);
+    for (std::size_t i = 0; i < kMaxFitted; ++i) sub.push_back(index[static_cast<std::size_t>(static_cast<double>(i) * step)]);
+    r.excluded += static_cast<int>(index.size() - sub.size());
+    index = std::move(sub);
+  }
+  std::vector<Measurement> m;
+  for (std::size_t i : index) m.push_back(all[i]);
   const int max_support = std::min(s.max_support, kResidualMaxSupport);
   if (max_support < 1) throw Error("residual model: max_support must be >= 1");
   r.inputs = choose_inputs(m, s.position_input, s.varying_threshold_rad, &model);
@@ -158,60 +250,90 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
   }
   theta[d] = std::log(std::max(rms, 1e-9));
   theta[d + 1] = std::log(std::max(0.3 * rms, 1e-9));
-  // iRPROP- ascent on the log hyperparameters: sign-based steps, robust to the scale of the
-  // gradient, deterministic.
-  Eigen::VectorXd g, gprev = Eigen::VectorXd::Zero(d + 2), step = Eigen::VectorXd::Constant(d + 2, 0.1);
-  Eigen::VectorXd best = theta;
-  double best_L = log_ml(F, Y, theta, &g);
-  const double min_log_sn = std::log(1e-6);
-  for (r.iterations = 1; r.iterations <= s.max_iterations; ++r.iterations) {
-    for (Eigen::Index c = 0; c < d + 2; ++c) {
-      const double prod = g[c] * gprev[c];
-      if (prod > 0) {
-        step[c] = std::min(step[c] * 1.2, 1.0);
-      } else if (prod < 0) {
-        step[c] = std::max(step[c] * 0.5, 1e-6);
-        g[c] = 0;
+  Eigen::VectorXd inv_w = Eigen::VectorXd::Ones(n);
+  double best_L = 0;
+  Eigen::VectorXd best = maximise_log_ml(F, Y, theta, inv_w, s.max_iterations, 0.1, r.iterations, best_L);
+
+  // The robust loss on the model's own leave-one-out residuals: a pose its neighbours do not
+  // predict gets its noise variance divided by the loss's weight (iteratively reweighted at the
+  // fitted hyperparameters, which are then refitted once with the weights).
+  Eigen::MatrixXd loo;
+  Eigen::VectorXd e;
+  double scale = 1;
+  auto reweight = [&](const Eigen::VectorXd& th) {
+    const Eigen::MatrixXd Z = F * th.head(d).array().exp().matrix().asDiagonal();
+    const Eigen::MatrixXd Kf = kernel(Z, Z, std::exp(2 * th[d]));
+    const double sn2 = std::exp(2 * th[d + 1]);
+    for (int round = 0; round < 30; ++round) {
+      leave_one_out(Kf, Y, sn2, inv_w, loo, e);
+      scale = std::max(median_of(std::vector<double>(e.data(), e.data() + e.size())) / 1.5381722, 1e-12);  // chi_3's median
+      if (s.loss == Loss::kSquared) return;
+      double change = 0;
+      const double k = loss_threshold(3);
+      // The gross errors (flag_gross_errors on the leave-one-out residuals) are left out: a
+      // Gaussian process interpolates, and even a down-weighted 10 mm reading bends it around
+      // itself. The others get the loss's weight.
+      std::vector<RowFit> fr(static_cast<std::size_t>(n));
+      for (Eigen::Index i = 0; i < n; ++i) {
+        fr[static_cast<std::size_t>(i)].residual_m = loo.row(i).transpose();
+        fr[static_cast<std::size_t>(i)].standardized = e[i] / scale;
       }
-      theta[c] += (g[c] > 0 ? 1.0 : g[c] < 0 ? -1.0 : 0.0) * step[c];
-      gprev[c] = g[c];
+      flag_gross_errors(fr, m);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const double u = e[i] / scale;
+        double w = s.loss == Loss::kHuber ? (u <= k ? 1.0 : k / u) : 1.0 / (1.0 + (u / k) * (u / k));
+        if (fr[static_cast<std::size_t>(i)].gross) w = kLeftOutWeight;
+        change = std::max(change, std::abs(1.0 / inv_w[i] - w));
+        inv_w[i] = 1.0 / w;
+      }
+      if (change < 1e-4) return;
     }
-    theta[d + 1] = std::max(theta[d + 1], min_log_sn);
-    theta.head(d) = theta.head(d).cwiseMin(std::log(1e3)).cwiseMax(std::log(1e-3));
-    Eigen::VectorXd gn;
-    const double L = log_ml(F, Y, theta, &gn);
-    if (!std::isfinite(L)) {  // a step into a singular kernel: back to the best, smaller steps
-      theta = best;
-      step *= 0.25;
-      gprev.setZero();
-      log_ml(F, Y, theta, &g);
-      continue;
-    }
-    if (L > best_L + 1e-9 * std::abs(best_L)) {
-      best_L = L;
-      best = theta;
-    }
-    g = gn;
-    if (step.maxCoeff() < 1e-4) break;
+  };
+  reweight(best);
+  if (s.loss != Loss::kSquared && (inv_w.array() > 1.0).any()) {
+    int more = 0;
+    best = maximise_log_ml(F, Y, best, inv_w, s.max_iterations / 3, 0.02, more, best_L);
+    r.iterations += more;
+    reweight(best);
   }
-  r.iterations = std::min(r.iterations, s.max_iterations);
+  if (rows_out) {
+    // Every measurement's fate: the fitted ones with their leave-one-out residual and weight, the
+    // kinematic model's gross errors (and a subset's left-out poses) with weight 0.
+    rows_out->assign(all.size(), RowFit{});
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      RowFit& rf = (*rows_out)[i];
+      rf.residual_m = all[i].p_tracker_m - model.position(all[i].q_rad);
+      rf.weight = 0;
+      rf.gross = true;
+      rf.standardized = INFINITY;
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+      RowFit& rf = (*rows_out)[index[static_cast<std::size_t>(i)]];
+      rf.residual_m = loo.row(i).transpose();
+      rf.standardized = e[i] / scale;
+      rf.weight = 1.0 / inv_w[i];
+    }
+    flag_gross_errors(*rows_out, all);
+  }
   r.inverse_length = best.head(d).array().exp();
   r.signal_std_m = std::exp(best[d]);
   r.noise_std_m = std::exp(best[d + 1]);
   r.log_marginal_likelihood = best_L;
   const Eigen::MatrixXd Z = F * r.inverse_length.asDiagonal();
   const double sf2 = r.signal_std_m * r.signal_std_m, sn2 = r.noise_std_m * r.noise_std_m;
+  const Eigen::VectorXd w = inv_w.cwiseInverse();
   if (n <= max_support) {
     // Exact GP: every fitted pose is a support pose.
     Eigen::MatrixXd K = kernel(Z, Z, sf2);
-    K.diagonal().array() += sn2;
+    K.diagonal().array() += sn2 * inv_w.array();
     const Eigen::LLT<Eigen::MatrixXd> llt(K);
     if (llt.info() != Eigen::Success) throw NumericalError("residual model: kernel matrix not positive definite");
     r.alpha = sf2 * llt.solve(Y);
   } else {
     // Subset of regressors on `max_support` inducing poses chosen by farthest-point sampling in
-    // the scaled inputs (they cover the data evenly); every pose still informs the weights:
-    //   alpha = sf^2 (Kmn Knm + sn^2 Kmm)^-1 Kmn Y.
+    // the scaled inputs (they cover the data evenly); every pose still informs the weights (by
+    // its loss weight w):
+    //   alpha = sf^2 (Kmn W Knm + sn^2 Kmm)^-1 Kmn W Y.
     std::vector<Eigen::Index> chosen;
     Eigen::VectorXd nearest = Eigen::VectorXd::Constant(n, INFINITY);
     Eigen::Index next = 0;
@@ -224,11 +346,12 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
     Eigen::MatrixXd Zm(max_support, d);
     for (int k = 0; k < max_support; ++k) Zm.row(k) = Z.row(chosen[static_cast<std::size_t>(k)]);
     const Eigen::MatrixXd Kmn = kernel(Zm, Z, sf2);
-    Eigen::MatrixXd A = Kmn * Kmn.transpose() + sn2 * kernel(Zm, Zm, sf2);
+    const Eigen::MatrixXd KmnW = Kmn * w.asDiagonal();
+    Eigen::MatrixXd A = KmnW * Kmn.transpose() + sn2 * kernel(Zm, Zm, sf2);
     A.diagonal().array() += 1e-10 * A.trace() / static_cast<double>(max_support);  // jitter
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
     if (ldlt.info() != Eigen::Success) throw NumericalError("residual model: inducing-point system not solvable");
-    r.alpha = sf2 * ldlt.solve(Kmn * Y);
+    r.alpha = sf2 * ldlt.solve(KmnW * Y);
     r.data_q = r.support_q;  // all fitted poses (offline variance, coverage)
     Eigen::MatrixXd sq(max_support, r.inputs.joints);
     for (int k = 0; k < max_support; ++k) sq.row(k) = r.data_q.row(chosen[static_cast<std::size_t>(k)]);

@@ -1,5 +1,7 @@
 #include "pa10/io/calibration_file.hpp"
 
+#include <Eigen/Geometry>
+
 #include "pa10/io/robot_io.hpp"
 #include "pa10/compensator/errors.hpp"
 
@@ -15,7 +17,8 @@ namespace pa10::io {
 // The fit statistics in the file: every field by name, a missing one keeps its default.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FitSummary, iterations, termination, seconds, rms_before_mm, mean_before_mm,
                                                 rms_after_mm, mean_after_mm, max_after_mm, candidates, effective_rank,
-                                                relative_threshold, unidentifiable, singular_values_scaled)
+                                                relative_threshold, unidentifiable, singular_values_scaled, loss, noise_source,
+                                                noise_mm, noise_mrad, tracker_share, robust_scale, downweighted, gross)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NetworkSummary, input, loss, epochs, best_epoch, n_train, n_validation,
                                                 train_rmse_rad, validation_rmse_rad, train_rmse_tip_mm,
                                                 validation_rmse_tip_mm, weight_decay, dropped_inputs, refit_on_all, excluded, seconds,
@@ -140,6 +143,40 @@ ResidualModel read_residual(const Reader& rd, const json& j, const std::string& 
 
 }  // namespace
 
+int Tool::index_of(int id) const {
+  for (std::size_t i = 0; i < smr.size(); ++i) {
+    if (smr[i] == id) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+std::vector<std::string> Tool::parameter_names() const {
+  std::vector<std::string> n;
+  for (int id : smr) {
+    for (const char* a : {"x", "y", "z"}) n.push_back("smr" + std::to_string(id) + "_" + a);
+  }
+  if (probe) n.insert(n.end(), {"probe_rx", "probe_ry", "probe_rz"});
+  return n;
+}
+
+namespace {
+json tool_json(const Tool& t) {
+  json r = json::array();
+  for (std::size_t k = 0; k < t.smr.size(); ++k) {
+    r.push_back({{"smr", t.smr[k]},
+                 {"offset_in_flange_m", {t.offset_m[k][0], t.offset_m[k][1], t.offset_m[k][2]}},
+                 {"std_m", {t.offset_std_m[k][0], t.offset_std_m[k][1], t.offset_std_m[k][2]}}});
+  }
+  json j = {{"reflectors", r}};
+  if (t.probe) {
+    const Eigen::Quaterniond q(t.R_flange_probe);
+    j["probe"] = {{"orientation_in_flange_wxyz", {q.w(), q.x(), q.y(), q.z()}},
+                  {"std_rad", {t.probe_std_rad[0], t.probe_std_rad[1], t.probe_std_rad[2]}}};
+  }
+  return j;
+}
+}  // namespace
+
 json to_json(const Calibration& c) {
   json j;
   j["schema"] = "pa10cal.calibration";
@@ -195,6 +232,7 @@ json to_json(const Calibration& c) {
   if (c.fit.cross_validation) fit["cross_validation"] = *c.fit.cross_validation;
   if (c.fit.unmodelled_field) fit["unmodelled_field"] = *c.fit.unmodelled_field;
   j["fit"] = fit;
+  if (!c.tool.empty()) j["tool"] = tool_json(c.tool);
   return j;
 }
 
@@ -304,6 +342,28 @@ Calibration from_json(const json& j, const std::string& origin) {
   }
   if (j.contains("data_region") && !j["data_region"].is_null()) {
     c.data_region = read_residual(rd, j["data_region"], "data_region", false, nj);
+  }
+  if (j.contains("tool") && !j["tool"].is_null()) {
+    const json& tj = j["tool"];
+    const json& refl = rd.at(tj, "reflectors", "tool");
+    if (!refl.is_array()) rd.fail("tool.reflectors", "expected an array");
+    for (std::size_t k = 0; k < refl.size(); ++k) {
+      const std::string path = "tool.reflectors[" + std::to_string(k) + "]";
+      const json& id = rd.at(refl[k], "smr", path);
+      if (!id.is_number_integer() || id.get<int>() < 1 || id.get<int>() >= kMaxReflectors || c.tool.index_of(id.get<int>()) >= 0) {
+        rd.fail(path + ".smr", "expected a reflector id from 1 to " + std::to_string(kMaxReflectors - 1) + ", each once");
+      }
+      c.tool.smr.push_back(id.get<int>());
+      c.tool.offset_m.push_back(rd.vec(rd.at(refl[k], "offset_in_flange_m", path), 3, path + ".offset_in_flange_m"));
+      c.tool.offset_std_m.push_back(refl[k].contains("std_m") ? Vector3d(rd.vec(refl[k]["std_m"], 3, path + ".std_m")) : Vector3d::Zero());
+    }
+    if (tj.contains("probe") && !tj["probe"].is_null()) {
+      const Eigen::VectorXd q = rd.vec(rd.at(tj["probe"], "orientation_in_flange_wxyz", "tool.probe"), 4, "tool.probe.orientation_in_flange_wxyz");
+      if (std::abs(q.norm() - 1) > 1e-6) rd.fail("tool.probe.orientation_in_flange_wxyz", "not a unit quaternion");
+      c.tool.probe = true;
+      c.tool.R_flange_probe = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+      if (tj["probe"].contains("std_rad")) c.tool.probe_std_rad = rd.vec(tj["probe"]["std_rad"], 3, "tool.probe.std_rad");
+    }
   }
   // "fit" is informative (statistics of how the file was made): read what is there, typed (a
   // missing key keeps its default); a value of the wrong type is an error naming its path.

@@ -179,11 +179,75 @@ std::vector<Vector3d> positions_from(const CsvTable& t) {
   return out;
 }
 
+std::vector<std::string> optional_measurement_columns() {
+  return {"smr", "qw", "qx", "qy", "qz", "u_mm", "ux_mm", "uy_mm", "uz_mm", "urot_mrad"};
+}
+
+namespace {
+/// The index of a column if the table has it, else -1.
+int optional_column(const CsvTable& t, std::string_view name) { return t.has_column(name) ? t.column(name) : -1; }
+
+/// A group of columns that come together (qw..qz, ux..uz): all of them or none.
+std::vector<int> column_group(const CsvTable& t, const std::vector<std::string>& names) {
+  std::vector<int> idx;
+  std::string have, missing;
+  for (const auto& n : names) {
+    idx.push_back(optional_column(t, n));
+    std::string& list = idx.back() >= 0 ? have : missing;
+    list += (list.empty() ? "" : ",") + n;
+  }
+  if (!have.empty() && !missing.empty()) {
+    throw FileError(t.origin, 1, missing, "the header has " + have + " but not " + missing + ": these columns come together");
+  }
+  if (missing.empty()) return idx;
+  return {};
+}
+
+double non_negative(const CsvTable& t, std::size_t r, int col) {
+  const double v = t.number(r, col);
+  if (v < 0) throw FileError(t.origin, t.lines[r], t.columns[static_cast<std::size_t>(col)], "an uncertainty is not negative: " + t.cells[r][static_cast<std::size_t>(col)]);
+  return v;
+}
+}  // namespace
+
 std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescription& robot) {
   const auto q = joints_from(t, robot);
   const auto p = positions_from(t);
+  const int smr = optional_column(t, "smr");
+  const std::vector<int> quat = column_group(t, {"qw", "qx", "qy", "qz"});
+  const std::vector<int> u3 = column_group(t, {"ux_mm", "uy_mm", "uz_mm"});
+  const int u = optional_column(t, "u_mm");
+  const int urot = optional_column(t, "urot_mrad");
+  if (urot >= 0 && quat.empty()) throw FileError(t.origin, 1, "urot_mrad", "an orientation uncertainty without an orientation (qw,qx,qy,qz)");
   std::vector<Measurement> m(t.size());
-  for (std::size_t r = 0; r < t.size(); ++r) m[r] = {q[r], p[r], t.lines[r]};
+  for (std::size_t r = 0; r < t.size(); ++r) {
+    Measurement& x = m[r];
+    x.q_rad = q[r];
+    x.p_tracker_m = p[r];
+    x.line = t.lines[r];
+    if (smr >= 0) {
+      const double v = t.number(r, smr);
+      if (v < 0 || v > kMaxReflectors - 1 || v != std::floor(v)) {
+        throw FileError(t.origin, t.lines[r], "smr", "a reflector id is an integer from 0 to " + std::to_string(kMaxReflectors - 1) + ", not " + t.cells[r][static_cast<std::size_t>(smr)]);
+      }
+      x.smr = static_cast<int>(v);
+    }
+    if (!quat.empty()) {
+      const Eigen::Vector4d wxyz(t.number(r, quat[0]), t.number(r, quat[1]), t.number(r, quat[2]), t.number(r, quat[3]));
+      // A tracker writes its quaternion to a few digits; anything further from unit norm is not one.
+      if (std::abs(wxyz.norm() - 1.0) > 1e-3) {
+        throw FileError(t.origin, t.lines[r], "qw", "not a unit quaternion: norm " + std::to_string(wxyz.norm()));
+      }
+      x.has_orientation = true;
+      x.orientation = Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]).normalized();
+    }
+    if (!u3.empty()) {
+      for (int k = 0; k < 3; ++k) x.sigma_m[k] = non_negative(t, r, u3[static_cast<std::size_t>(k)]) * 1e-3;
+    } else if (u >= 0) {
+      x.sigma_m.setConstant(non_negative(t, r, u) * 1e-3 / std::sqrt(3.0));
+    }
+    if (urot >= 0) x.sigma_rot_rad = non_negative(t, r, urot) * 1e-3;
+  }
   return m;
 }
 
@@ -233,11 +297,25 @@ void write_measurements(const std::string& path, const std::vector<Measurement>&
                         const std::string& comment) {
   auto cols = joint_columns(m.empty() ? kNumJoints : static_cast<int>(m.front().q_rad.size()));
   for (const auto& c : position_columns()) cols.push_back(c);
+  // The optional columns only where some row has them (a plain campaign's file stays as it was).
+  const bool smr = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.smr != 0; });
+  const bool rot = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.has_orientation; });
+  const bool unc = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.has_uncertainty(); });
+  const bool urot = rot && std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.sigma_rot_rad > 0; });
+  if (smr) cols.push_back("smr");
+  if (rot) cols.insert(cols.end(), {"qw", "qx", "qy", "qz"});
+  if (unc) cols.insert(cols.end(), {"ux_mm", "uy_mm", "uz_mm"});
+  if (urot) cols.push_back("urot_mrad");
   CsvWriter w(path, cols);
   if (!comment.empty()) w.comment(comment);
   for (const auto& x : m) {
+    if (rot && !x.has_orientation) throw Error("write_measurements(" + path + "): a file with orientations needs one in every row (line " + std::to_string(x.line) + " has none)");
     std::vector<double> r(x.q_rad.data(), x.q_rad.data() + x.q_rad.size());
     for (int k = 0; k < 3; ++k) r.push_back(x.p_tracker_m[k] * 1e3);
+    if (smr) r.push_back(x.smr);
+    if (rot) r.insert(r.end(), {x.orientation.w(), x.orientation.x(), x.orientation.y(), x.orientation.z()});
+    if (unc) r.insert(r.end(), {x.sigma_m[0] * 1e3, x.sigma_m[1] * 1e3, x.sigma_m[2] * 1e3});
+    if (urot) r.push_back(x.sigma_rot_rad * 1e3);
     w.row(r);
   }
 }

@@ -26,7 +26,11 @@ void Method1::fit(const MethodContext& ctx, Calibration& c) const {
   c.fit.method1 = summary_of(m1);
   c.parameters = m1.parameters;
   c.identified = m1.identified;
-  c.parameter_std = parameter_std(m1.model(), m, m1.identified, &c.parameter_covariance);
+  c.tool = m1.tool;
+  ctx.rows = m1.rows;
+  ctx.rows_model = "method1";
+  c.parameter_std = m1.parameter_std;
+  c.parameter_covariance = m1.covariance;
 }
 
 }  // namespace

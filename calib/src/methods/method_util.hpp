@@ -13,7 +13,20 @@ namespace pa10::calib {
 inline FitSummary summary_of(const FitResult& f) {
   FitSummary s;
   const auto t = f.structure.parameter_table();
-  for (int i : f.identifiability.unidentifiable) s.unidentifiable.push_back(t[i].name);
+  const auto tool_names = f.tool.parameter_names();
+  for (int i : f.identifiability.unidentifiable) {
+    // The chain's parameters, then the tool's (identification.hpp, Tool).
+    s.unidentifiable.push_back(i < static_cast<int>(t.size()) ? t[static_cast<std::size_t>(i)].name
+                                                               : tool_names[static_cast<std::size_t>(i) - t.size()]);
+  }
+  s.loss = f.loss;
+  s.noise_source = f.noise.source;
+  s.noise_mm = f.noise.position_m * 1e3;
+  s.noise_mrad = f.noise.rotation_rad * 1e3;
+  s.tracker_share = f.noise.tracker_share;
+  s.robust_scale = f.noise.scale;
+  s.downweighted = f.downweighted();
+  s.gross = f.gross();
   s.iterations = f.iterations;
   s.termination = f.termination;
   s.seconds = f.seconds;

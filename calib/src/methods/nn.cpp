@@ -20,11 +20,15 @@ class NetworkMethod final : public CalibrationMethod {
 
 void NetworkMethod::fit(const MethodContext& ctx, Calibration& c) const {
   const FitResult& geo = ctx.geometric;
-  const std::vector<Measurement>& m = ctx.measurements;
+  const std::vector<Measurement>& m = ctx.primary;
   const CalibrateOptions& o = ctx.options;
   const auto& say = ctx.say;
   const KinematicModel model = geo.model();
   int excluded = 0;
+  // Not trained on: the kinematic model's gross errors (factor x the median error). The geometric
+  // stage's flags are not used: where non-geometric errors dominate (what the network is for) and
+  // the poses are sparse in joint space, its local test cannot tell them from the measurement's
+  // (a UR5e twin's compliance error lost the network its training poses).
   const std::vector<Measurement> mt = without_gross_errors(model, m, o.residual.outlier_factor, &excluded);
   const bool pos = o.network_input == "position";
   if (!pos && o.network_input != "joints") throw Error("unknown network input '" + o.network_input + "' (position, joints)");

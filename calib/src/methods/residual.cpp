@@ -4,6 +4,7 @@
 #include "pa10/calib/pipeline.hpp"
 #include "method_util.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 namespace pa10::calib {
@@ -18,12 +19,21 @@ class ResidualMethod final : public CalibrationMethod {
 
 void ResidualMethod::fit(const MethodContext& ctx, Calibration& c) const {
   const FitResult& geo = ctx.geometric;
-  const std::vector<Measurement>& m = ctx.measurements;
+  const std::vector<Measurement>& m = ctx.primary;
   const CalibrateOptions& o = ctx.options;
   const auto& say = ctx.say;
   const auto t0 = std::chrono::steady_clock::now();
   const KinematicModel model = geo.model();
-  ResidualModel r = fit_residual(model, m, o.residual);
+  ResidualOptions ro = o.residual;
+  ro.loss = o.lm.loss;
+  std::vector<RowFit> loo;
+  ResidualModel r = fit_residual(model, m, ro, &loo);
+  const int down = static_cast<int>(std::count_if(loo.begin(), loo.end(), [](const RowFit& x) { return x.weight < 1; }));
+  const int gross = static_cast<int>(std::count_if(loo.begin(), loo.end(), [](const RowFit& x) { return x.gross; }));
+  say("residual model: " + to_string(ro.loss) + " loss on its leave-one-out residuals: " + std::to_string(down) + " of " +
+      std::to_string(m.size()) + " measurements down-weighted, " + std::to_string(gross) + " flagged as gross errors");
+  ctx.rows = std::move(loo);
+  ctx.rows_model = "residual (leave-one-out)";
   ResidualSummary rs;
   rs.base = "geometric";
   rs.support = static_cast<int>(r.support_q.rows());

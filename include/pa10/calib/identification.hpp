@@ -72,6 +72,94 @@ struct Identifiability {
 /// a column-pivoted QR picks the r best-conditioned columns; the rest are unidentifiable.
 Identifiability analyse_identifiability(const KinematicModel& model, const std::vector<JointVector>& q,
                                         const ParamMask& mask, double relative_threshold = 1e-4);
+/// The same analysis over any stacked Jacobian B (its rows the design's equations, whitened) for
+/// the candidate columns (indices into B's columns).
+Identifiability identifiability_of_columns(const Eigen::MatrixXd& B, const std::vector<int>& candidates, double relative_threshold);
+
+/// The loss of the measurement equations (docs/calibration.md, "Weights and robust loss"). Every
+/// measurement's rows (3 for a position, 6 with an orientation) are whitened by their covariance;
+/// e_i = |whitened residual| is compared with the scale s = median_i(e_i / m_d) (the MAD-type
+/// scale: m_d the median of a chi distribution with d degrees of freedom, so s = 1 for Gaussian
+/// rows of the assumed covariance); u_i = e_i / s. The loss is applied per measurement (a gross
+/// error moves all its coordinates) by iteratively reweighted least squares:
+///  - squared: w = 1;
+///  - huber:   w = 1 for u <= k_d, k_d / u beyond (k_d = sqrt(chi2_d(0.95)): 2.80 for d = 3);
+///  - cauchy:  w = 1 / (1 + (u / k_d)^2).
+enum class Loss { kSquared, kHuber, kCauchy };
+/// "squared" | "huber" | "cauchy"; throws pa10::Error naming the choices.
+Loss parse_loss(const std::string& name);
+std::string to_string(Loss loss);
+/// sqrt(chi2_d(0.95)), the loss's threshold in units of the scale; d = 3 or 6.
+double loss_threshold(int dof);
+/// sqrt(chi2_d(0.999)): a measurement beyond this many scales is flagged a gross error.
+double gross_error_threshold(int dof);
+
+/// Where the noise level of the measurement equations comes from (`--prior`):
+///  - description: the description's `unmodelled` (fixed), as the prior's counterweight;
+///  - auto: from the data, the description's value only the first guess: the residual variance
+///    of the unregularised fit of the parameters the measured postures identify (maximum
+///    likelihood with N - p degrees of freedom), where N - p >= p; else the description's;
+///  - off: no prior at all (the unregularised fit of the paper).
+enum class NoisePrior { kAuto, kDescription, kOff };
+NoisePrior parse_noise_prior(const std::string& name);
+std::string to_string(NoisePrior p);
+
+using io::Tool;
+
+/// The tool a set of measurements needs (every reflector id beyond 0, an orientation if any row
+/// has one), started at the chain's reflector offset (the other nests are estimated from there)
+/// and, for the probe, at the chordal mean of R_flange(q)^T R_measured under `model`.
+Tool tool_for(const KinematicModel& model, const std::vector<Measurement>& m);
+/// Where the tool puts reflector `smr` in the tracker frame at q [m] (0: the chain's own).
+Vector3d predicted_position(const KinematicModel& model, const Tool& tool, int smr, const JointVector& q);
+/// The probe's orientation R_tracker_probe at q.
+Matrix3d predicted_orientation(const KinematicModel& model, const Tool& tool, const JointVector& q);
+/// A measurement of reflector k > 0 moved to where the chain's reflector would have read it
+/// (the rigid tool's difference predicted_position(0) - predicted_position(k) added): the rows the
+/// position-only models (network, residual model, CV errors) take. Orientation is dropped.
+Measurement as_primary(const KinematicModel& model, const Tool& tool, const Measurement& m);
+std::vector<Measurement> as_primary(const KinematicModel& model, const Tool& tool, const std::vector<Measurement>& m);
+
+/// What the estimation did with every measurement (FitResult::rows), in the input order.
+struct RowFit {
+  Vector3d residual_m = Vector3d::Zero();   ///< measured - predicted position (tracker frame)
+  Vector3d rotation_residual_rad = Vector3d::Zero();  ///< Log(R_meas R_pred^T), tracker frame
+  double standardized = 0;  ///< u = e / scale (see Loss)
+  double weight = 1;        ///< the loss's weight (1: trusted as it is)
+  bool gross = false;       ///< flagged a gross error (flag_gross_errors)
+  int dof = 3;
+};
+
+/// A measurement is flagged a gross error when both hold:
+///  - globally: its standardised residual is beyond gross_error_threshold (a clean row of the
+///    assumed noise is there once in a thousand);
+///  - locally: its residual is more than kGrossLocalRatio times the median residual of the
+///    kGrossNeighbours nearest postures (joint space), itself excluded (for clean rows of one
+///    noise level: beyond 4.6 sigma, once in 20 000). Real unmodelled errors
+///    are smooth: where a whole region is off, its neighbours are too, and that is the model's
+///    error, not the measurement's.
+/// Rows with a non-finite standardised residual (left out of the fit) stay flagged. Sets
+/// rows[i].gross.
+inline constexpr int kGrossNeighbours = 8;
+inline constexpr double kGrossLocalRatio = 3.0;
+void flag_gross_errors(std::vector<RowFit>& rows, const std::vector<Measurement>& m);
+
+/// The noise the estimation used, per kind of row.
+struct NoiseEstimate {
+  double position_m = 0;        ///< sigma per coordinate of a position row without a reported uncertainty
+  double rotation_rad = 0;      ///< per axis of an orientation row (0: no orientation rows)
+  double tracker_share = 0;     ///< share of the position variance the reported uncertainties carry (0..0.99)
+  double rotation_share = 0;    ///< the same for urot
+  double scale = 1;             ///< the robust scale s of the last round
+  double effective_parameters = 0;  ///< gamma
+  double prior_gamma = 0;       ///< the parameters the prior constrains that the data determine
+  double prior_scale = 1;       ///< tau: the tolerances' scale the evidence chose (auto)
+  double weighted_ssr_m2 = 0;   ///< sum of w_i e_i^2 sigma^2 (position-equivalent)
+  double weighted_rows = 0;     ///< sum of w_i d_i
+  int rounds = 0;               ///< reweighting rounds
+  std::string source;           ///< where position_m came from (description, the data)
+  double first_guess_m = 0;     ///< the description's value where it was the first guess
+};
 
 struct LmOptions {
   int max_iterations = 100;
@@ -98,6 +186,19 @@ struct LmOptions {
   /// `unmodelled` as the noise, and the workspace as the design (a regularised estimate from few
   /// poses). false: the unregularised fit of the paper.
   bool use_tolerances = true;
+  /// The loss (see Loss). The library's default is squared; `calibrate` defaults to huber.
+  Loss loss = Loss::kSquared;
+  /// Estimate the noise from the data (NoisePrior::kAuto; prior_noise_m the first guess); false
+  /// keeps prior_noise_m fixed.
+  bool estimate_noise = false;
+  /// Weight rows by the tracker's reported uncertainty where the measurements carry it (its
+  /// share of the variance estimated from the data, never trusted in absolute terms).
+  bool use_uncertainty = true;
+  /// The centre of the prior (empty: the start parameters).
+  ParamVector prior_centre;
+  /// The tool to start from (empty: tool_for the measurements).
+  Tool tool;
+  int max_rounds = 30;  ///< reweighting rounds at most
 };
 
 /// The prior of a geometric calibration: the description's tolerances per parameter (base
@@ -118,6 +219,17 @@ struct FitResult {
   bool converged = false;
   std::string termination;       ///< human message
   double seconds = 0;
+  Tool tool;                     ///< the tool's estimated parameters (empty for one reflector)
+  std::string loss = "squared";  ///< to_string(LmOptions::loss)
+  std::vector<RowFit> rows;      ///< per measurement: residual, weight, flag
+  NoiseEstimate noise;
+  /// Covariance of the chain's parameters from the whitened, weighted equations (and the prior
+  /// where there is one): n x n, zero for the parameters not estimated.
+  Eigen::MatrixXd covariance;
+  ParamVector parameter_std;     ///< sqrt of its diagonal
+  /// Measurements the loss down-weighted (weight < 1) and those flagged gross errors.
+  int downweighted() const;
+  int gross() const;
 };
 
 /// Levenberg-Marquardt on the parameters of `mask` (minus the unidentifiable ones), from `start`.

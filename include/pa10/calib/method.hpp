@@ -27,9 +27,16 @@ struct CalibrateOptions;
 /// What a method gets from the geometric stage.
 struct MethodContext {
   const RobotDescription& robot;
-  const std::vector<Measurement>& measurements;
+  const std::vector<Measurement>& measurements;  ///< as they came (every kind of row)
+  /// The same as reflector positions of the chain's own reflector (as_primary under the geometric
+  /// stage's tool): what the position-only models (network, residual model) learn from.
+  const std::vector<Measurement>& primary;
   const CalibrateOptions& options;
   const FitResult& geometric;                     ///< the geometric stage's fit
+  /// What the shipped model's loss did with every measurement (starts as the geometric stage's;
+  /// a method that weights the measurements itself replaces it) and whose residuals they are.
+  std::vector<RowFit>& rows;
+  std::string& rows_model;
   const std::function<void(const std::string&)>& say;  ///< progress lines (verbose runs)
 };
 

@@ -26,23 +26,37 @@ struct CalibrateOptions {
   unsigned cv_seed = 1;                    ///< auto: the fold assignment
   std::vector<std::string> cv_methods;     ///< auto: the candidates (empty: all)
   bool verbose = false;                    ///< progress lines through pa10::log (source "calibrate")
+  /// The loss of every method's fit (identification.hpp, Loss): squared | huber | cauchy.
+  std::string loss = "huber";
+  /// Where the noise level comes from (NoisePrior): description (fixed; the default, see
+  /// docs/calibration.md for why auto is not yet) | auto (from the data, the description's
+  /// `unmodelled` the first guess) | off (no prior: the plain fit).
+  std::string prior = "description";
 };
+
+/// `o.lm` with the loss and the noise prior of `o` applied (what every method's fit uses).
+LmOptions fit_settings(const CalibrateOptions& o);
 
 /// Registration + geometric LM (+ Method I, + Method II network, or + the residual model).
 /// Method "auto": cross_validate() the candidates, ship the best only if it beats geometric by
 /// more than the paired standard error (else geometric), refit it on all poses; the table and
 /// the reason are in fit.cross_validation.
+/// `rows` (optional) gets what the shipped model's loss did with every measurement (outliers.hpp),
+/// `rows_model` whose residuals they are.
 Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& m,
-                      const CalibrateOptions& o);
+                      const CalibrateOptions& o, std::vector<RowFit>* rows = nullptr, std::string* rows_model = nullptr);
 /// The registered nominal model as a calibration (method "nominal"), for comparisons.
 Calibration nominal_calibration(const RobotDescription& robot, const std::vector<Measurement>& m);
 
 /// k-fold cross-validation of the whole pipeline for each method: folds from a seeded shuffle;
 /// each fold calibrates on the others (registration included) and predicts its own poses.
 /// `errors` (optional) gets every method's left-out errors [m], in pose order.
+/// `truth` (optional, one per measurement): what the left-out poses are compared with instead of
+/// the measurements themselves (a study that corrupted `m` compares with the clean readings).
 CrossValidation cross_validate(const RobotDescription& robot, const std::vector<Measurement>& m,
                                const CalibrateOptions& o, const std::vector<std::string>& methods,
-                               std::vector<std::vector<double>>* errors = nullptr);
+                               std::vector<std::vector<double>>* errors = nullptr,
+                               const std::vector<Measurement>* truth = nullptr);
 
 /// The rule of `auto`: sets cv.shipped and cv.reason (the lowest mean among the methods that beat
 /// geometric by more than their paired standard error; else geometric).

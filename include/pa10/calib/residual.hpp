@@ -11,6 +11,7 @@
 ///
 /// Evaluated in the loop by pa10::ResidualField (compensator/residual.hpp); here: the fit, the
 /// offline prediction with its uncertainty, and the data region for calibrations without one.
+#include "pa10/calib/identification.hpp"
 #include "pa10/calib/io_types.hpp"
 #include "pa10/io/model_data.hpp"
 #include "pa10/compensator/kinematics.hpp"
@@ -33,6 +34,9 @@ struct ResidualOptions {
   /// Support poses the loop evaluates (at most kResidualMaxSupport): with more fitted poses, a
   /// subset of regressors on this many inducing poses (farthest-point sampling).
   int max_support = kResidualMaxSupport;
+  /// The loss on the model's leave-one-out residuals (identification.hpp, Loss): a pose the others
+  /// do not predict gets its noise variance divided by the loss's weight.
+  Loss loss = Loss::kSquared;
 };
 
 using io::ResidualModel;
@@ -42,9 +46,11 @@ using io::ResidualModel;
 std::vector<Measurement> without_gross_errors(const KinematicModel& model, const std::vector<Measurement>& m, double factor,
                                               int* excluded = nullptr);
 
-/// Fit the residual model of `model` on the measurements. Deterministic.
+/// Fit the residual model of `model` on the measurements. Deterministic. `rows` (optional) gets
+/// every measurement's leave-one-out residual, standardised residual, loss weight and gross-error
+/// flag (the kinematic model's gross errors, not fitted: weight 0).
 ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& m,
-                           const ResidualOptions& s = {});
+                           const ResidualOptions& s = {}, std::vector<RowFit>* rows = nullptr);
 
 /// The data region only (no mean): sin/cos of the joints that vary, a length scale of
 /// `length` on them; used for the coverage status of calibrations without a residual model.

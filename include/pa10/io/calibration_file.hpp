@@ -3,12 +3,14 @@
 /// The calibration file (JSON, schema "pa10cal.calibration" version 1; docs/calibration-file.md)
 /// and its conversions: to the compensator's parameters, and to a C++ header for builds that
 /// compile the weights in.
+#include "pa10/io/csv.hpp"
 #include "pa10/io/model_data.hpp"
 #include "pa10/compensator/compensator.hpp"
 #include "pa10/compensator/robot.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,6 +29,14 @@ struct FitSummary {
   double relative_threshold = 0;
   std::vector<std::string> unidentifiable;  ///< parameter names fixed at nominal
   std::vector<double> singular_values_scaled;
+  /// How the rows were weighted (docs/calibration.md, "Weights and robust loss").
+  std::string loss = "squared";
+  std::string noise_source;      ///< "description", "data (type-II ML)", "data (residual RMS)"
+  double noise_mm = 0;           ///< sigma per coordinate of a position row
+  double noise_mrad = 0;         ///< per axis of an orientation row (0: none)
+  double tracker_share = 0;      ///< share of the variance the reported uncertainties carry
+  double robust_scale = 1;       ///< the loss's scale (MAD type) in units of the noise
+  int downweighted = 0, gross = 0;  ///< measurements the loss down-weighted / flagged gross errors
 };
 /// The network training of Method II.
 struct NetworkSummary {
@@ -86,6 +96,24 @@ struct FitReport {
   const FitSummary* last() const { return method1 ? &*method1 : geometric ? &*geometric : nullptr; }
 };
 
+/// The tool beyond the chain's own reflector (reflector_in_flange, `smr` 0): further reflectors'
+/// offsets on the flange (flange frame, m) and a 6-DoF probe's orientation on the flange. A fit
+/// estimates them beside the chain's parameters when the measurements carry them.
+struct Tool {
+  std::vector<int> smr;               ///< reflector ids >= 1, ascending
+  std::vector<Vector3d> offset_m;     ///< one per id, in the flange frame
+  std::vector<Vector3d> offset_std_m; ///< their 1 sigma (0: not estimated)
+  bool probe = false;                 ///< the measurements carry the probe's orientation
+  Eigen::Matrix3d R_flange_probe = Eigen::Matrix3d::Identity();
+  Vector3d probe_std_rad = Vector3d::Zero();  ///< 1 sigma of its rotation (flange axes)
+  int size() const { return 3 * static_cast<int>(smr.size()) + (probe ? 3 : 0); }
+  bool empty() const { return size() == 0; }
+  /// Index into smr/offset_m of reflector `id` (>= 1); -1 if the tool has none of that id.
+  int index_of(int id) const;
+  /// Names of the tool's parameters in the fit's order: smr1_x, smr1_y, smr1_z, ..., probe_rx/ry/rz.
+  std::vector<std::string> parameter_names() const;
+};
+
 struct Calibration {
   RobotDescription robot;
   std::string method;             ///< "nominal" (registered), "geometric", "method1", "nn" or
@@ -103,6 +131,7 @@ struct Calibration {
   std::optional<ResidualModel> residual;     ///< method "residual"
   std::optional<ResidualModel> data_region;  ///< the calibration poses (coverage), other methods
   FitReport fit;                  ///< fit statistics ("fit" in the file)
+  Tool tool;                      ///< further reflectors and the probe ("tool"; absent: none)
 };
 
 /// The calibration of `method` among `cals`; throws pa10::Error naming it when there is none.

@@ -6,6 +6,8 @@
 /// `x_mm,y_mm,z_mm` (tracker frame unless a file says otherwise). Every error names the line.
 #include "pa10/compensator/robot.hpp"
 
+#include <Eigen/Geometry>
+
 #include <iosfwd>
 #include <string>
 #include <string_view>
@@ -48,11 +50,36 @@ std::vector<JointVector> joints_from(const CsvTable& t, int joints);
 /// Positions in m (the file holds mm).
 std::vector<Vector3d> positions_from(const CsvTable& t);
 
+/// Reflector ids a measurements file may use (`smr` 0 .. kMaxReflectors - 1).
+inline constexpr int kMaxReflectors = 8;
+
+/// One tracker reading at one posture (docs/file-formats.md, "Measurements"). Frames:
+/// docs/frames.md. Every field beyond q_rad and p_tracker_m is optional in the file.
 struct Measurement {
   JointVector q_rad;
-  Vector3d p_tracker_m;
-  int line = 0;  ///< where it came from
+  Vector3d p_tracker_m;  ///< the reflector's (or the probe's) centre in the tracker frame [m]
+  int line = 0;          ///< where it came from
+  /// Which reflector on the tool (`smr`): 0 is the chain's own (reflector_in_flange), 1.. are
+  /// further nests whose offsets on the flange the calibration estimates.
+  int smr = 0;
+  /// A 6-DoF probe's orientation R_tracker_probe (`qw,qx,qy,qz`, unit quaternion), as a T-Mac
+  /// reports it; the probe frame's orientation on the flange is calibrated.
+  bool has_orientation = false;
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  /// The tracker's reported 1-sigma uncertainty per tracker axis [m] (`ux_mm,uy_mm,uz_mm`, or
+  /// `u_mm` = their norm, spread evenly: u / sqrt(3) each); 0: not reported.
+  Vector3d sigma_m = Vector3d::Zero();
+  /// The reported orientation uncertainty [rad] (`urot_mrad`); 0: not reported.
+  double sigma_rot_rad = 0;
+  bool has_uncertainty() const { return sigma_m.squaredNorm() > 0; }
 };
+/// The optional columns a measurements file may carry beside the joints and x_mm,y_mm,z_mm.
+std::vector<std::string> optional_measurement_columns();
+/// Measurements from a table: the robot's joints, the position, and the optional columns
+/// (`smr`, `qw,qx,qy,qz`, `u_mm` or `ux_mm,uy_mm,uz_mm`, `urot_mrad`). A malformed optional
+/// column (a negative uncertainty, a quaternion that is not of unit norm, an incomplete group,
+/// a reflector id that is not a small non-negative integer) is an error naming the column and
+/// the line.
 std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescription& robot);
 
 /// A writer that goes to a file or, for "-", to stdout. Numbers are written with 17 significant

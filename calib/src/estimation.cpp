@@ -1,0 +1,879 @@
+// The estimation engine of every kinematic fit (geometric, Method I): measurements of every kind
+// (a reflector position, further reflectors on the tool, a 6-DoF probe's orientation), each row
+// whitened by its covariance, a robust loss by iteratively reweighted least squares, the noise
+// level from the data, and Levenberg-Marquardt underneath. docs/calibration.md, "Weights and
+// robust loss", has the formulas.
+#include "pa10/calib/identification.hpp"
+
+#include "pa10/compensator/errors.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+
+namespace pa10::calib {
+
+Loss parse_loss(const std::string& name) {
+  if (name == "squared") return Loss::kSquared;
+  if (name == "huber") return Loss::kHuber;
+  if (name == "cauchy") return Loss::kCauchy;
+  throw Error("unknown loss '" + name + "' (squared | huber | cauchy)");
+}
+
+std::string to_string(Loss loss) {
+  switch (loss) {
+    case Loss::kSquared: return "squared";
+    case Loss::kHuber: return "huber";
+    case Loss::kCauchy: return "cauchy";
+  }
+  return "?";
+}
+
+NoisePrior parse_noise_prior(const std::string& name) {
+  if (name == "auto") return NoisePrior::kAuto;
+  if (name == "description") return NoisePrior::kDescription;
+  if (name == "off") return NoisePrior::kOff;
+  throw Error("unknown prior '" + name + "' (auto | description | off)");
+}
+
+std::string to_string(NoisePrior p) {
+  switch (p) {
+    case NoisePrior::kAuto: return "auto";
+    case NoisePrior::kDescription: return "description";
+    case NoisePrior::kOff: return "off";
+  }
+  return "?";
+}
+
+// Quantiles of the chi distribution with 3 and 6 degrees of freedom (a position row, a position
+// and an orientation): sqrt of chi-square's median, 95 % and 99.9 % points.
+namespace {
+double chi_median(int d) { return d == 6 ? 2.3126012 : 1.5381722; }  // sqrt(5.348121), sqrt(2.365974)
+}  // namespace
+double loss_threshold(int d) { return d == 6 ? 3.5485018 : 2.7954834; }          // sqrt(12.59159), sqrt(7.814728)
+double gross_error_threshold(int d) { return d == 6 ? 4.7390190 : 4.0331192; }   // sqrt(22.45774), sqrt(16.26624)
+
+int FitResult::downweighted() const {
+  return static_cast<int>(std::count_if(rows.begin(), rows.end(), [](const RowFit& r) { return r.weight < 1; }));
+}
+int FitResult::gross() const {
+  return static_cast<int>(std::count_if(rows.begin(), rows.end(), [](const RowFit& r) { return r.gross; }));
+}
+
+namespace {
+
+/// The chain with reflector `smr`'s offset in place of its own (0: the chain as it is).
+KinematicModel with_reflector(const KinematicModel& model, const Tool& tool, int smr) {
+  if (smr == 0) return model;
+  const int k = tool.index_of(smr);
+  if (k < 0) throw Error("the tool has no reflector " + std::to_string(smr));
+  ParamVector p = model.parameters();
+  p.segment<3>(model.structure().reflector()) = tool.offset_m[static_cast<std::size_t>(k)];
+  return KinematicModel(model.structure(), p);
+}
+
+Matrix3d flange_rotation(const KinematicModel& model, const JointVector& q) {
+  const JointVector qe = model.has_nongeometric() ? JointVector(q + model.joint_deflection(q)) : q;
+  Matrix3d R;
+  Vector3d t;
+  model.flange_pose(qe, R, t);
+  return R;
+}
+
+/// Log of a rotation matrix (axis * angle).
+Vector3d rotation_log(const Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.axis() * aa.angle();
+}
+
+Matrix3d rotation_exp(const Vector3d& w) {
+  const double a = w.norm();
+  if (a < 1e-300) return Matrix3d::Identity();
+  return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+}
+
+}  // namespace
+
+Vector3d predicted_position(const KinematicModel& model, const Tool& tool, int smr, const JointVector& q) {
+  return with_reflector(model, tool, smr).position(q);
+}
+
+Matrix3d predicted_orientation(const KinematicModel& model, const Tool& tool, const JointVector& q) {
+  return flange_rotation(model, q) * tool.R_flange_probe;
+}
+
+Tool tool_for(const KinematicModel& model, const std::vector<Measurement>& m) {
+  Tool t;
+  std::set<int> ids;
+  for (const auto& x : m) {
+    if (x.smr > 0) ids.insert(x.smr);
+    t.probe = t.probe || x.has_orientation;
+  }
+  const Vector3d own = model.parameters().segment<3>(model.structure().reflector());
+  for (int id : ids) {
+    t.smr.push_back(id);
+    t.offset_m.push_back(own);
+    t.offset_std_m.push_back(Vector3d::Zero());
+  }
+  if (t.probe) {
+    // The chordal mean of R_flange^T R_measured: the rotation nearest (Frobenius) to their sum.
+    Matrix3d S = Matrix3d::Zero();
+    for (const auto& x : m) {
+      if (x.has_orientation) S += flange_rotation(model, x.q_rad).transpose() * x.orientation.toRotationMatrix();
+    }
+    const Eigen::JacobiSVD<Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Matrix3d D = Matrix3d::Identity();
+    D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+    t.R_flange_probe = svd.matrixU() * D * svd.matrixV().transpose();
+  }
+  return t;
+}
+
+Measurement as_primary(const KinematicModel& model, const Tool& tool, const Measurement& m) {
+  Measurement out = m;
+  out.has_orientation = false;
+  out.sigma_rot_rad = 0;
+  if (m.smr != 0) {
+    out.p_tracker_m = m.p_tracker_m + predicted_position(model, tool, 0, m.q_rad) - predicted_position(model, tool, m.smr, m.q_rad);
+    out.smr = 0;
+  }
+  return out;
+}
+
+std::vector<Measurement> as_primary(const KinematicModel& model, const Tool& tool, const std::vector<Measurement>& m) {
+  std::vector<Measurement> out;
+  out.reserve(m.size());
+  for (const auto& x : m) out.push_back(as_primary(model, tool, x));
+  return out;
+}
+
+namespace {
+
+/// The unknowns of a fit: the chain's parameters, then the tool's (3 per further reflector, the
+/// probe's rotation as a small rotation vector applied on the flange side of its start).
+struct Layout {
+  ChainStructure cs;
+  Tool tool0;  ///< the start (the probe's rotation is relative to it)
+  int chain = 0, total = 0;
+  KinematicModel chain_model(const Eigen::VectorXd& x) const { return KinematicModel(cs, x.head(chain)); }
+  Tool tool(const Eigen::VectorXd& x) const {
+    Tool t = tool0;
+    int k = chain;
+    for (auto& o : t.offset_m) {
+      o = x.segment<3>(k);
+      k += 3;
+    }
+    if (t.probe) t.R_flange_probe = tool0.R_flange_probe * rotation_exp(x.segment<3>(k));
+    return t;
+  }
+};
+
+/// Per-row whitening, relative to the position noise sigma_ref (so that rows of the plain kind
+/// stay in metres, exactly as the unweighted fit): sigma_i / sigma_ref per position axis and per
+/// rotation axis [1/m... rad/m], and the loss's weight.
+struct RowNoise {
+  Vector3d pos = Vector3d::Ones();
+  double rot = 1;
+  double weight = 1;
+};
+
+/// The models of one parameter vector: the chain and one per further reflector.
+struct Models {
+  Tool tool;
+  std::vector<KinematicModel> by_smr;  ///< index 0: the chain; k: tool.smr[k - 1]
+  Models(const Layout& L, const Eigen::VectorXd& x) : tool(L.tool(x)) {
+    const KinematicModel chain = L.chain_model(x);
+    by_smr.push_back(chain);
+    for (int id : tool.smr) by_smr.push_back(with_reflector(chain, tool, id));
+  }
+  const KinematicModel& of(int smr) const { return by_smr[static_cast<std::size_t>(smr == 0 ? 0 : tool.index_of(smr) + 1)]; }
+};
+
+int dof(const Measurement& x) { return x.has_orientation ? 6 : 3; }
+
+/// Unwhitened residual of one measurement (measured - predicted; rotation: Log(R_meas R_pred^T)).
+void raw_residual(const Models& M, const Measurement& x, Vector3d& rp, Vector3d& rr) {
+  rp = x.p_tracker_m - M.of(x.smr).position(x.q_rad);
+  rr.setZero();
+  if (x.has_orientation) {
+    const Matrix3d Rp = flange_rotation(M.by_smr[0], x.q_rad) * M.tool.R_flange_probe;
+    rr = rotation_log(x.orientation.toRotationMatrix() * Rp.transpose());
+  }
+}
+
+/// The whitened equations of measurements `m` at x: residuals (model - measured, as LM wants
+/// them, each row times sqrt(weight) / sigma) and, if J, their Jacobian over the columns `cols`
+/// of x. Position rows analytically (a further reflector's rows move its offset instead of the
+/// chain's reflector); orientation rows by forward differences.
+void equations(const Layout& L, const Eigen::VectorXd& x, const std::vector<Measurement>& m, const std::vector<RowNoise>& noise,
+               const std::vector<Eigen::Index>& cols, Eigen::VectorXd& res, Eigen::MatrixXd* J) {
+  Eigen::Index rows = 0;
+  for (const auto& y : m) rows += dof(y);
+  res.resize(rows);
+  if (J) J->setZero(rows, static_cast<Eigen::Index>(cols.size()));
+  const Models M(L, x);
+  const int refl = L.cs.reflector();
+  // Where each column of x sits among `cols` (-1: not estimated).
+  std::vector<Eigen::Index> where(static_cast<std::size_t>(L.total), -1);
+  for (std::size_t c = 0; c < cols.size(); ++c) where[static_cast<std::size_t>(cols[c])] = static_cast<Eigen::Index>(c);
+  Eigen::Index r = 0;
+  Vector3d p;
+  ParamJacobian Jp;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const Measurement& y = m[i];
+    const RowNoise& n = noise[i];
+    const double sw = std::sqrt(n.weight);
+    Vector3d rp, rr;
+    raw_residual(M, y, rp, rr);
+    res.segment<3>(r) = -sw * rp.cwiseQuotient(n.pos);
+    if (J) {
+      M.of(y.smr).parameter_jacobian(y.q_rad, p, Jp);
+      const int k = y.smr == 0 ? -1 : M.tool.index_of(y.smr);
+      for (int c = 0; c < L.chain; ++c) {
+        const Eigen::Index w = where[static_cast<std::size_t>(c)];
+        const bool own_reflector = c >= refl && c < refl + 3;
+        if (own_reflector && k >= 0) {
+          // This nest's offset is the tool's, not the chain's reflector.
+          const Eigen::Index wt = where[static_cast<std::size_t>(L.chain + 3 * k + (c - refl))];
+          if (wt >= 0) J->block<3, 1>(r, wt) = sw * Jp.col(c).cwiseQuotient(n.pos);
+          continue;
+        }
+        if (w >= 0) J->block<3, 1>(r, w) = sw * Jp.col(c).cwiseQuotient(n.pos);
+      }
+    }
+    r += 3;
+    if (y.has_orientation) {
+      // Model - measured as a rotation vector: -Log(R_meas R_pred^T).
+      res.segment<3>(r) = -sw * rr / n.rot;
+      if (J) {
+        constexpr double h = 1e-7;
+        for (std::size_t c = 0; c < cols.size(); ++c) {
+          Eigen::VectorXd xh = x;
+          xh[cols[c]] += h;
+          const Layout& Lc = L;
+          const KinematicModel chain = Lc.chain_model(xh);
+          const Tool th = Lc.tool(xh);
+          const Matrix3d Rp = flange_rotation(chain, y.q_rad) * th.R_flange_probe;
+          const Vector3d rrh = rotation_log(y.orientation.toRotationMatrix() * Rp.transpose());
+          J->block<3, 1>(r, static_cast<Eigen::Index>(c)) = -sw * (rrh - rr) / (h * n.rot);
+        }
+      }
+      r += 3;
+    }
+  }
+}
+
+/// The shapes of the row variances from the reported uncertainties: each axis' u^2 relative to
+/// their mean over the rows that report one, mixed with a uniform part: (1 - f) + f u^2 / mean(u^2).
+struct UncertaintyShape {
+  std::vector<Vector3d> pos;  ///< u^2 / mean(u^2) per axis (1 where a row reports none)
+  std::vector<double> rot;
+  bool has_pos = false, has_rot = false;
+};
+
+UncertaintyShape uncertainty_shape(const std::vector<Measurement>& m, bool use) {
+  UncertaintyShape s;
+  s.pos.assign(m.size(), Vector3d::Ones());
+  s.rot.assign(m.size(), 1.0);
+  if (!use) return s;
+  double sp = 0, sr = 0;
+  int np = 0, nr = 0;
+  for (const auto& x : m) {
+    if (x.has_uncertainty()) {
+      sp += x.sigma_m.squaredNorm();
+      np += 3;
+    }
+    if (x.has_orientation && x.sigma_rot_rad > 0) {
+      sr += x.sigma_rot_rad * x.sigma_rot_rad;
+      ++nr;
+    }
+  }
+  s.has_pos = np > 0 && sp > 0;
+  s.has_rot = nr > 0 && sr > 0;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    if (s.has_pos && m[i].has_uncertainty()) s.pos[i] = m[i].sigma_m.cwiseAbs2() / (sp / np);
+    if (s.has_rot && m[i].has_orientation && m[i].sigma_rot_rad > 0) s.rot[i] = m[i].sigma_rot_rad * m[i].sigma_rot_rad / (sr / nr);
+  }
+  return s;
+}
+
+/// The maximum-likelihood share f in [0, 0.99] of the reported uncertainty in the variance
+/// v = lambda ((1 - f) + f shape), lambda profiled out, given (weighted) squared residuals.
+double ml_share(const std::vector<double>& r2, const std::vector<double>& shape, const std::vector<double>& w) {
+  double best = -std::numeric_limits<double>::infinity(), best_f = 0;
+  for (int k = 0; k <= 99; ++k) {
+    const double f = 0.01 * k;
+    double sw = 0, s = 0, logv = 0;
+    for (std::size_t i = 0; i < r2.size(); ++i) {
+      const double v = (1 - f) + f * shape[i];
+      if (!(v > 0)) continue;
+      s += w[i] * r2[i] / v;
+      logv += w[i] * std::log(v);
+      sw += w[i];
+    }
+    if (!(sw > 0) || !(s > 0)) continue;
+    const double lambda = s / sw;
+    const double L = -0.5 * (sw * std::log(lambda) + logv);
+    if (L > best + 1e-12) {
+      best = L;
+      best_f = f;
+    }
+  }
+  return best_f;
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+}  // namespace
+
+Identifiability identifiability_of_columns(const Eigen::MatrixXd& Bfull, const std::vector<int>& candidates, double rel) {
+  Identifiability id;
+  id.relative_threshold = rel;
+  id.candidates = candidates;
+  // A column that is zero to rounding (a parameter that moves nothing at these postures, e.g. a
+  // rotation about an axis the rest of the chain lies on) is unidentifiable as it is: scaled to
+  // unit norm, its rounding noise would look independent of every other column.
+  double largest = 0;
+  for (int i : candidates) largest = std::max(largest, Bfull.col(i).norm());
+  std::vector<int> kept;
+  for (int i : candidates) (Bfull.col(i).norm() > 1e-9 * largest ? kept : id.unidentifiable).push_back(i);
+  Eigen::MatrixXd B(Bfull.rows(), static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t k = 0; k < kept.size(); ++k) B.col(static_cast<Eigen::Index>(k)) = Bfull.col(kept[k]);
+  const Eigen::VectorXd sc = column_scales(B);
+  for (Eigen::Index c = 0; c < B.cols(); ++c) B.col(c) /= sc[c];
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(B);
+  id.singular_values = svd.singularValues();
+  const double smax = id.singular_values.size() ? id.singular_values[0] : 0.0;
+  for (Eigen::Index i = 0; i < id.singular_values.size(); ++i) {
+    if (id.singular_values[i] > rel * smax) ++id.effective_rank;
+  }
+  // Column-pivoted QR: the first r pivots are a well-conditioned independent subset.
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(B);
+  const auto& perm = qr.colsPermutation().indices();
+  std::vector<bool> keep(kept.size(), false);
+  for (int k = 0; k < id.effective_rank; ++k) keep[static_cast<std::size_t>(perm[k])] = true;
+  for (std::size_t k = 0; k < kept.size(); ++k) (keep[k] ? id.identifiable : id.unidentifiable).push_back(kept[k]);
+  std::sort(id.unidentifiable.begin(), id.unidentifiable.end());
+  return id;
+}
+
+void flag_gross_errors(std::vector<RowFit>& rows, const std::vector<Measurement>& m) {
+  if (rows.size() != m.size()) throw Error("flag_gross_errors: " + std::to_string(rows.size()) + " rows for " + std::to_string(m.size()) + " measurements");
+  const std::size_t n = m.size();
+  const std::size_t k = std::min<std::size_t>(kGrossNeighbours, n > 0 ? n - 1 : 0);
+  std::vector<std::pair<double, std::size_t>> d(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    RowFit& r = rows[i];
+    if (!std::isfinite(r.standardized)) {  // left out of the fit as a gross error already
+      r.gross = true;
+      continue;
+    }
+    r.gross = false;
+    if (r.standardized <= gross_error_threshold(r.dof) || k == 0) continue;
+    // The local level: the median residual of the k nearest postures (joint space), itself
+    // excluded (a median: another gross error among them does not raise it).
+    for (std::size_t j = 0; j < n; ++j) d[j] = {j == i ? std::numeric_limits<double>::infinity() : (m[j].q_rad - m[i].q_rad).squaredNorm(), j};
+    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+    std::vector<double> near;
+    for (std::size_t a = 0; a < k; ++a) {
+      const RowFit& o = rows[d[a].second];
+      if (std::isfinite(o.standardized)) near.push_back(o.residual_m.norm());
+    }
+    const double local = median_of(near);
+    r.gross = !(local > 0) || r.residual_m.norm() > kGrossLocalRatio * local;
+  }
+}
+
+FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Measurement>& m, const ParamMask& mask,
+                         const LmOptions& s) {
+  if (s.estimate_noise && s.prior_noise_m > 0) {
+    // The noise from the data: the residual variance of the unregularised fit of the parameters
+    // the measured postures identify, sigma^2 = weighted SSR / (N - p), where its N - p degrees
+    // of freedom are at least p (else the data cannot tell, and the declared value stays). The
+    // regularised fit then balances the prior against that level. (Maximising the evidence over
+    // the noise instead runs away to "the prior explains everything" when the tolerances are
+    // tighter than the arm's real errors: a UR5e twin's 40 poses went from 0.08 to 3.2 mm.)
+    LmOptions plain = s;
+    plain.estimate_noise = false;
+    plain.prior_noise_m = 0;
+    plain.prior_std = ParamVector();
+    plain.design_postures.clear();
+    double sigma = s.prior_noise_m;
+    std::string source = "description (too few measurements to tell: " + std::to_string(m.size()) + ")";
+    try {
+      const FitResult pf = fit_parameters(start_model, m, mask, plain);
+      Eigen::Index rows = 0;
+      for (const auto& y : m) rows += y.has_orientation ? 6 : 3;
+      const double p = static_cast<double>(pf.identifiability.identifiable.size());
+      if (static_cast<double>(rows) - p >= p) {
+        sigma = pf.noise.position_m;
+        source = "data (the unregularised fit's residual, " + std::to_string(static_cast<int>(static_cast<double>(rows) - p)) + " degrees of freedom)";
+      }
+    } catch (const NumericalError&) {
+      // The plain fit cannot be made from these measurements: the declared level stays.
+    }
+    LmOptions main = s;
+    main.estimate_noise = false;
+    main.prior_noise_m = sigma;
+    main.prior_centre = s.prior_centre.size() == start_model.parameters().size() ? s.prior_centre : start_model.parameters();
+    FitResult r = fit_parameters(start_model, m, mask, main);
+    double tau = 1;
+    if (source.rfind("data", 0) == 0) {
+      // The evidence maximum over the noise sigma and the prior's scale tau (the tolerances times
+      // tau): MacKay's fixed point, sigma^2 = weighted SSR / (N - gamma), tau^2 = |(p - p0) /
+      // tolerance|^2 / gamma_prior (gamma: the parameters the data determine; gamma_prior: those
+      // of them the prior constrains). Tolerances tighter than the arm's real deviations give
+      // tau > 1 instead of a noise that swallows the model.
+      const ParamVector& c0 = main.prior_centre;
+      for (int round = 0; round < 30; ++round) {
+        const NoiseEstimate& e = r.noise;
+        double w2 = 0;
+        for (int i = 0; i < s.prior_std.size() && i < r.parameters.size(); ++i) {
+          if (s.prior_std[i] > 0 && r.identified.test(static_cast<std::size_t>(i))) {
+            w2 += std::pow((r.parameters[i] - c0[i]) / s.prior_std[i], 2);
+          }
+        }
+        const double sigma_new = std::sqrt(e.weighted_ssr_m2 / std::max(e.weighted_rows - e.effective_parameters, 1.0));
+        const double tau_new = std::clamp(std::sqrt(w2 / std::max(e.prior_gamma, 1e-3)), 1e-2, 1e3);
+        const bool settled = std::abs(std::log(sigma_new / sigma)) < 1e-3 && std::abs(std::log(tau_new / tau)) < 1e-3;
+        sigma = sigma_new;
+        tau = tau_new;
+        main.prior_noise_m = sigma;
+        main.prior_std = s.prior_std * tau;
+        r = fit_parameters(r.model(), m, mask, main);
+        if (settled) break;
+      }
+      source = "data (the evidence maximum over the noise and the tolerances' scale, x" + std::to_string(tau).substr(0, 5) + ")";
+    }
+    r.noise.source = source;
+    r.noise.first_guess_m = s.prior_noise_m;
+    r.noise.prior_scale = tau;
+    return r;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  FitResult r;
+  const ChainStructure& cs = start_model.structure();
+  r.structure = cs;
+  r.loss = to_string(s.loss);
+  for (const auto& x : m) {
+    if (x.q_rad.size() != cs.joints()) {
+      throw Error("calibration: a measurement (line " + std::to_string(x.line) + ") has " + std::to_string(x.q_rad.size()) +
+                  " joint values for a chain of " + std::to_string(cs.joints()));
+    }
+  }
+  Layout L;
+  L.cs = cs;
+  L.chain = cs.size();
+  const Tool wanted = tool_for(start_model, m);
+  L.tool0 = s.tool.empty() ? wanted : s.tool;
+  for (int id : wanted.smr) {
+    if (L.tool0.index_of(id) < 0) throw Error("calibration: the measurements use reflector " + std::to_string(id) + ", the start tool has none");
+  }
+  if (wanted.probe && !L.tool0.probe) throw Error("calibration: the measurements carry orientations, the start tool has no probe");
+  L.total = L.chain + L.tool0.size();
+  Eigen::VectorXd x0(L.total);
+  x0.head(L.chain) = start_model.parameters();
+  {
+    int k = L.chain;
+    for (const auto& o : L.tool0.offset_m) {
+      x0.segment<3>(k) = o;
+      k += 3;
+    }
+    if (L.tool0.probe) x0.segment<3>(k).setZero();
+  }
+  const ParamVector centre = s.prior_centre.size() == cs.size() ? s.prior_centre : start_model.parameters();
+  const auto prior_std = [&](int i) { return i < s.prior_std.size() ? s.prior_std[i] : 0.0; };
+  const bool has_rot = L.tool0.probe;
+  const UncertaintyShape shape = uncertainty_shape(m, s.use_uncertainty);
+
+  // The noise per kind: the declared value where there is one, else the start's residuals (a
+  // robust RMS: the median's chi quantile). It is re-estimated below unless it is declared and
+  // fixed (NoisePrior::kDescription).
+  const bool fixed_pos = s.prior_noise_m > 0;
+  NoiseEstimate& ne = r.noise;
+  std::vector<RowNoise> noise(m.size());
+  {
+    const Models M(L, x0);
+    std::vector<double> ep, er;
+    for (const auto& y : m) {
+      Vector3d rp, rr;
+      raw_residual(M, y, rp, rr);
+      ep.push_back(rp.norm());
+      if (y.has_orientation) er.push_back(rr.norm());
+    }
+    ne.position_m = s.prior_noise_m > 0 ? s.prior_noise_m : std::max(median_of(ep) / chi_median(3), 1e-9);
+    ne.rotation_rad = has_rot ? std::max(median_of(er) / chi_median(3), 1e-9) : 0.0;
+    ne.first_guess_m = s.prior_noise_m;
+  }
+  auto set_sigmas = [&]() {
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      noise[i].pos = ne.tracker_share > 0 ? Vector3d(((1 - ne.tracker_share) * Vector3d::Ones() + ne.tracker_share * shape.pos[i]).cwiseSqrt())
+                                          : Vector3d::Ones();
+      noise[i].rot = has_rot ? ne.rotation_rad / ne.position_m * std::sqrt((1 - ne.rotation_share) + ne.rotation_share * shape.rot[i]) : 1.0;
+    }
+  };
+  set_sigmas();
+
+  // The candidates: the chain's masked parameters and every tool parameter. Which of them the
+  // postures determine, from the whitened equations of the design postures (every kind of row the
+  // measurements have, at each posture).
+  std::vector<int> candidates;
+  for (int i = 0; i < cs.size(); ++i) {
+    if (mask.test(i)) candidates.push_back(i);
+  }
+  for (int i = L.chain; i < L.total; ++i) candidates.push_back(i);
+  {
+    std::vector<Measurement> design;
+    std::vector<RowNoise> dn;
+    if (s.design_postures.empty()) {
+      design = m;
+      dn = noise;
+    } else {
+      std::set<std::pair<int, bool>> kinds;
+      for (const auto& y : m) kinds.insert({y.smr, y.has_orientation});
+      for (const auto& q : s.design_postures) {
+        for (const auto& [smr, rot] : kinds) {
+          Measurement y;
+          y.q_rad = q;
+          y.p_tracker_m.setZero();
+          y.smr = smr;
+          y.has_orientation = rot;
+          // Where the model puts it (the Jacobian does not depend on the reading, but the
+          // orientation's logarithm must stay away from pi).
+          if (rot) y.orientation = Eigen::Quaterniond(predicted_orientation(start_model, L.tool0, q));
+          design.push_back(y);
+          RowNoise n;
+          n.rot = has_rot ? ne.rotation_rad / ne.position_m : 1.0;
+          dn.push_back(n);
+        }
+      }
+    }
+    std::vector<Eigen::Index> all(static_cast<std::size_t>(L.total));
+    for (int i = 0; i < L.total; ++i) all[static_cast<std::size_t>(i)] = i;
+    Eigen::VectorXd dummy;
+    Eigen::MatrixXd B;
+    equations(L, x0, design, dn, all, dummy, &B);
+    r.identifiability = identifiability_of_columns(B, candidates, s.relative_threshold);
+  }
+  std::vector<Eigen::Index> free;
+  for (int i : r.identifiability.identifiable) free.push_back(i);
+  std::sort(free.begin(), free.end());
+  const Eigen::Index n = static_cast<Eigen::Index>(free.size());
+  Eigen::Index rows = 0;
+  for (const auto& y : m) rows += dof(y);
+  const bool all_priors = s.prior_noise_m > 0 && std::all_of(free.begin(), free.end(), [&](Eigen::Index i) { return i < L.chain && prior_std(static_cast<int>(i)) > 0; });
+  if (rows < n && !all_priors) {
+    throw NumericalError("calibration: " + std::to_string(m.size()) + " measurements give " + std::to_string(rows) + " equations for " +
+                         std::to_string(n) + " parameters");
+  }
+  for (Eigen::Index i : free) {
+    if (i < L.chain) r.identified.set(static_cast<std::size_t>(i));
+  }
+  // A Gaussian prior on some chain parameters (MAP): one whitened row each, (p - centre) / prior_std.
+  // Without a declared noise level there is no prior (the plain fit).
+  std::vector<Eigen::Index> prior_cols;
+  if (s.prior_noise_m > 0) {
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (free[k] < L.chain && prior_std(static_cast<int>(free[k])) > 0) prior_cols.push_back(k);
+    }
+  }
+  const Eigen::Index total = rows + static_cast<Eigen::Index>(prior_cols.size());
+  auto residuals = [&](const Eigen::VectorXd& x, Eigen::VectorXd& res) {
+    Eigen::VectorXd eq;
+    equations(L, x, m, noise, free, eq, nullptr);
+    res.resize(total);
+    res.head(rows) = eq;
+    for (std::size_t k = 0; k < prior_cols.size(); ++k) {
+      const int pi = static_cast<int>(free[prior_cols[k]]);
+      res[rows + static_cast<Eigen::Index>(k)] = ne.position_m * (x[pi] - centre[pi]) / prior_std(pi);
+    }
+  };
+  auto jacobian = [&](const Eigen::VectorXd& x, Eigen::MatrixXd& Jr) {
+    Eigen::VectorXd eq;
+    Eigen::MatrixXd Je;
+    equations(L, x, m, noise, free, eq, &Je);
+    Jr.setZero(total, n);
+    Jr.topRows(rows) = Je;
+    for (std::size_t k = 0; k < prior_cols.size(); ++k) {
+      Jr(rows + static_cast<Eigen::Index>(k), prior_cols[k]) = ne.position_m / prior_std(static_cast<int>(free[prior_cols[k]]));
+    }
+  };
+  auto unwhitened_rms_mm = [&](const Eigen::VectorXd& x) {
+    const Models M(L, x);
+    double ss = 0;
+    for (const auto& y : m) ss += (y.p_tracker_m - M.of(y.smr).position(y.q_rad)).squaredNorm();
+    return std::sqrt(ss / std::max<double>(1.0, 3.0 * static_cast<double>(m.size()))) * 1e3;
+  };
+
+  // One Levenberg-Marquardt run at fixed row weights, from x.
+  int total_iterations = 0;
+  auto lm = [&](Eigen::VectorXd& x) {
+    Eigen::VectorXd res, res_new;
+    Eigen::MatrixXd Jr;
+    residuals(x, res);
+    double cost = 0.5 * res.squaredNorm();
+    jacobian(x, Jr);
+    // Column scaling from the start Jacobian (fixed for the whole run, like MINPACK's diag).
+    const Eigen::VectorXd D = column_scales(Jr);
+    double mu = s.initial_mu;
+    bool converged = false;
+    r.termination = "iteration limit reached";
+    int it = 0;
+    for (; it < s.max_iterations; ++it) {
+      const Eigen::MatrixXd Js = Jr * D.cwiseInverse().asDiagonal();
+      const Eigen::MatrixXd H = Js.transpose() * Js;
+      const Eigen::VectorXd g = Js.transpose() * res;
+      if (g.lpNorm<Eigen::Infinity>() < 1e-15 * std::max(1.0, res.norm())) {
+        converged = true;
+        r.termination = "gradient vanished";
+        break;
+      }
+      // Step in the eigenbasis of the (scaled) normal matrix, truncated: directions whose singular
+      // value is below the identifiability threshold get no step at all (they would only crawl
+      // along a flat valley, driven by noise), the rest a Levenberg-damped Gauss-Newton step.
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
+      const Eigen::VectorXd lam = eig.eigenvalues().cwiseMax(0.0);
+      const double lmax = lam.maxCoeff();
+      const double cut = r.identifiability.relative_threshold * r.identifiability.relative_threshold * lmax;
+      const Eigen::VectorXd vg = eig.eigenvectors().transpose() * g;
+      bool accepted = false;
+      for (int tries = 0; tries < 30 && !accepted; ++tries) {
+        Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
+        for (Eigen::Index k = 0; k < n; ++k) {
+          if (lam[k] > cut) c[k] = -vg[k] / (lam[k] + mu * lmax);
+        }
+        const Eigen::VectorXd dz = eig.eigenvectors() * c;
+        const Eigen::VectorXd dx = D.cwiseInverse().cwiseProduct(dz);
+        Eigen::VectorXd xn = x;
+        for (Eigen::Index k = 0; k < n; ++k) xn[free[k]] += dx[k];
+        residuals(xn, res_new);
+        const double cost_new = 0.5 * res_new.squaredNorm();
+        if (std::isfinite(cost_new) && cost_new < cost) {
+          const double rel_decrease = (cost - cost_new) / std::max(cost, 1e-300);
+          Eigen::VectorXd z(n);
+          for (Eigen::Index k = 0; k < n; ++k) z[k] = D[k] * x[free[k]];
+          const double rel_step = dz.norm() / (z.norm() + s.step_tolerance);
+          x = xn;
+          res = res_new;
+          cost = cost_new;
+          mu = std::max(mu / 10.0, 1e-18);
+          accepted = true;
+          if (rel_decrease < s.function_tolerance || rel_step < s.step_tolerance) {
+            converged = true;
+            r.termination = "converged (relative cost decrease " + std::to_string(rel_decrease) + ")";
+          }
+        } else {
+          mu *= 10.0;
+        }
+      }
+      if (!accepted) {
+        // No step reduces the cost: we are at a minimum to machine precision.
+        converged = true;
+        r.termination = "converged (no further decrease possible)";
+        break;
+      }
+      if (converged) {
+        ++it;
+        break;
+      }
+      jacobian(x, Jr);
+    }
+    total_iterations += std::min(it, s.max_iterations);
+    if (!converged) {
+      throw NumericalError("calibration did not converge after " + std::to_string(it) + " iterations (RMS residual " +
+                           std::to_string(unwhitened_rms_mm(x)) + " mm); nothing written");
+    }
+  };
+
+  // The effective number of parameters the data determine, gamma = tr(A^-1 B^T B) with A the
+  // whole (data + prior) normal matrix, in scaled coordinates; without a prior, the rank.
+  auto effective_parameters = [&](const Eigen::VectorXd& x, Eigen::MatrixXd* covariance_scaled, Eigen::VectorXd* scales,
+                                  double* prior_gamma = nullptr) {
+    Eigen::MatrixXd Jr;
+    jacobian(x, Jr);
+    const Eigen::VectorXd D = column_scales(Jr);
+    const Eigen::MatrixXd Js = Jr * D.cwiseInverse().asDiagonal();
+    const Eigen::MatrixXd A = Js.transpose() * Js;
+    const Eigen::MatrixXd Bd = Js.topRows(rows);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
+    const Eigen::VectorXd lam = eig.eigenvalues();
+    const double lmax = lam.size() ? lam.maxCoeff() : 0.0;
+    Eigen::VectorXd inv = Eigen::VectorXd::Zero(n);
+    const double rel = r.identifiability.relative_threshold;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (lam[k] > rel * rel * lmax) inv[k] = 1.0 / lam[k];
+    }
+    const Eigen::MatrixXd Ainv = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+    if (covariance_scaled) *covariance_scaled = Ainv;
+    if (scales) *scales = D;
+    if (prior_gamma) {
+      // The prior's share: n_prior - tr(A^-1 Lambda), Lambda the prior rows' normal matrix.
+      const Eigen::MatrixXd Jp = Js.bottomRows(total - rows);
+      *prior_gamma = static_cast<double>(prior_cols.size()) - (Ainv * (Jp.transpose() * Jp)).trace();
+    }
+    return (Ainv * (Bd.transpose() * Bd)).trace();
+  };
+
+  // Reweighting rounds: fit at fixed weights, then the noise per kind (unless declared and fixed),
+  // the uncertainty's share, the robust scale and the loss's weights, until they settle.
+  Eigen::VectorXd x = x0;
+  const bool reweight = s.loss != Loss::kSquared || has_rot || shape.has_pos || shape.has_rot;
+  const int max_rounds = reweight ? std::max(1, s.max_rounds) : 1;
+  std::vector<double> e(m.size());
+  double scale = 1;
+  auto standardise = [&](const Eigen::VectorXd& xs) {
+    const Models M(L, xs);
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      Vector3d rp, rr;
+      raw_residual(M, m[i], rp, rr);
+      double e2 = rp.cwiseQuotient(noise[i].pos).squaredNorm();
+      if (m[i].has_orientation) e2 += (rr / noise[i].rot).squaredNorm();
+      e[i] = std::sqrt(e2) / ne.position_m;
+    }
+    std::vector<double> u;
+    for (std::size_t i = 0; i < m.size(); ++i) u.push_back(e[i] / chi_median(dof(m[i])));
+    scale = std::max(median_of(u), 1e-12);
+  };
+  r.before = model_errors(start_model, as_primary(start_model, L.tool0, m));
+  for (ne.rounds = 1;; ++ne.rounds) {
+    lm(x);
+    if (ne.rounds >= max_rounds) break;
+    // The noise level of each kind (the position's unless declared): sigma^2 = weighted SSR /
+    // (N_w - gamma), gamma the effective number of parameters, shared between the kinds by rows.
+    const Models M(L, x);
+    const double gamma = effective_parameters(x, nullptr, nullptr);
+    ne.effective_parameters = gamma;
+    std::vector<double> rp2, rr2, wp, wr, shp, shr;
+    double ssp = 0, ssr = 0, np = 0, nr = 0;
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      Vector3d rp, rr;
+      raw_residual(M, m[i], rp, rr);
+      const double w = noise[i].weight;
+      for (int a = 0; a < 3; ++a) {
+        rp2.push_back(rp[a] * rp[a]);
+        wp.push_back(w);
+        shp.push_back(shape.pos[i][a]);
+      }
+      const Vector3d pos_shape = ((1 - ne.tracker_share) * Vector3d::Ones() + ne.tracker_share * shape.pos[i]);
+      ssp += w * rp.cwiseAbs2().cwiseQuotient(pos_shape).sum();
+      np += 3 * w;
+      if (m[i].has_orientation) {
+        const double rs = (1 - ne.rotation_share) + ne.rotation_share * shape.rot[i];
+        for (int a = 0; a < 3; ++a) {
+          rr2.push_back(rr[a] * rr[a]);
+          wr.push_back(w);
+          shr.push_back(shape.rot[i]);
+        }
+        ssr += w * rr.squaredNorm() / rs;
+        nr += 3 * w;
+      }
+    }
+    const double old_pos = ne.position_m, old_rot = ne.rotation_rad, old_f = ne.tracker_share, old_fr = ne.rotation_share;
+    const double gp = gamma * np / std::max(np + nr, 1e-300), gr = gamma - gp;
+    if (!fixed_pos) ne.position_m = std::max(std::sqrt(ssp / std::max(np - gp, 1.0)), 1e-9);
+    if (has_rot) ne.rotation_rad = std::max(std::sqrt(ssr / std::max(nr - gr, 1.0)), 1e-12);
+    if (shape.has_pos) ne.tracker_share = ml_share(rp2, shp, wp);
+    if (shape.has_rot) ne.rotation_share = ml_share(rr2, shr, wr);
+    set_sigmas();
+    // The loss's weights from the standardised residuals at the new noise.
+    standardise(x);
+    double change = std::abs(std::log(ne.position_m / old_pos)) + (has_rot ? std::abs(std::log(ne.rotation_rad / old_rot)) : 0.0) +
+                    std::abs(ne.tracker_share - old_f) + std::abs(ne.rotation_share - old_fr);
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const double u = e[i] / scale, k = loss_threshold(dof(m[i]));
+      double w = 1;
+      if (s.loss == Loss::kHuber) w = u <= k ? 1.0 : k / u;
+      if (s.loss == Loss::kCauchy) w = 1.0 / (1.0 + (u / k) * (u / k));
+      change = std::max(change, std::abs(w - noise[i].weight));
+      noise[i].weight = w;
+    }
+    if (change < 1e-4) {
+      lm(x);
+      break;
+    }
+  }
+  r.iterations = total_iterations;
+  r.converged = true;
+  if (ne.rounds > 1) r.termination += ", " + std::to_string(ne.rounds) + " reweighting rounds";
+
+  // The final noise of the covariance: where the level is not declared, the weighted residual
+  // variance with gamma's degrees of freedom (for one kind and plain least squares: s^2 =
+  // SSR / (3m - p), the classical estimate).
+  standardise(x);
+  {
+    const Models M(L, x);
+    Eigen::MatrixXd Cs;
+    Eigen::VectorXd D;
+    const double gamma = effective_parameters(x, &Cs, &D, &ne.prior_gamma);
+    ne.effective_parameters = gamma;
+    double ss = 0, nw = 0;
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      Vector3d rp, rr;
+      raw_residual(M, m[i], rp, rr);
+      double e2 = rp.cwiseQuotient(noise[i].pos).squaredNorm();
+      if (m[i].has_orientation) e2 += (rr / noise[i].rot).squaredNorm();
+      ss += noise[i].weight * e2 / (ne.position_m * ne.position_m);
+      nw += noise[i].weight * dof(m[i]);
+    }
+    // Whitened residuals of unit variance have ss / (nw - gamma) = 1; the factor corrects the
+    // covariance where the level was assumed rather than declared.
+    ne.weighted_ssr_m2 = ss * ne.position_m * ne.position_m;
+    ne.weighted_rows = nw;
+    const double f2 = fixed_pos ? 1.0 : (nw > gamma ? ss / (nw - gamma) : 1.0);
+    // The equations are whitened relative to sigma_ref = the position noise: Cov = sigma_ref^2 A^-1.
+    const double sref2 = ne.position_m * ne.position_m;
+    if (!fixed_pos) {
+      ne.position_m *= std::sqrt(f2);
+      ne.rotation_rad *= std::sqrt(f2);
+    }
+    ne.source = fixed_pos ? "description" : "data (residual RMS)";
+    ne.scale = scale;
+    r.covariance = Eigen::MatrixXd::Zero(cs.size(), cs.size());
+    r.parameter_std = ParamVector::Zero(cs.size());
+    r.tool = L.tool(x);
+    for (Eigen::Index a = 0; a < n; ++a) {
+      const double sa = std::sqrt(std::max(sref2 * f2 * Cs(a, a), 0.0)) / D[a];
+      if (free[a] < L.chain) {
+        r.parameter_std[free[a]] = sa;
+        for (Eigen::Index b = 0; b < n; ++b) {
+          if (free[b] < L.chain) r.covariance(free[a], free[b]) = sref2 * f2 * Cs(a, b) / (D[a] * D[b]);
+        }
+      } else {
+        const int t = static_cast<int>(free[a] - L.chain);
+        if (t < 3 * static_cast<int>(r.tool.smr.size())) {
+          r.tool.offset_std_m[static_cast<std::size_t>(t / 3)][t % 3] = sa;
+        } else {
+          r.tool.probe_std_rad[t - 3 * static_cast<int>(r.tool.smr.size())] = sa;
+        }
+      }
+    }
+    r.rows.resize(m.size());
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      RowFit& rf = r.rows[i];
+      raw_residual(M, m[i], rf.residual_m, rf.rotation_residual_rad);
+      rf.dof = dof(m[i]);
+      rf.standardized = e[i] / scale;
+      rf.weight = noise[i].weight;
+    }
+    flag_gross_errors(r.rows, m);
+  }
+  r.parameters = x.head(L.chain);
+  r.after = model_errors(r.model(), as_primary(r.model(), r.tool, m));
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace pa10::calib

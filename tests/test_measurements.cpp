@@ -1,0 +1,315 @@
+// Measurements as they come: the optional columns, several reflectors and a 6-DoF probe, the
+// tracker's own uncertainty, gross errors, and the noise level from the data.
+#include "pa10/calib/identification.hpp"
+#include "pa10/calib/outliers.hpp"
+#include "pa10/calib/pipeline.hpp"
+#include "pa10/compensator/errors.hpp"
+#include "pa10/io/csv.hpp"
+#include "pa10/io/robot_io.hpp"
+#include "pa10/vcan/twin.hpp"
+#include "test_util.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cstdio>
+#include <random>
+#include <set>
+#include <sstream>
+
+using namespace pa10;
+
+namespace {
+
+RobotDescription shipped(const std::string& name) { return io::load_robot_yaml(test::source_path("robots/" + name + ".yaml")); }
+
+/// A purely geometric twin (every parameter deviates, seeded; no non-geometric terms).
+vcan::TwinConfig geometric_twin(unsigned seed) {
+  vcan::TwinConfig c;
+  c.seed = seed;
+  c.dh_length_sigma_m = 1e-3;
+  c.dh_angle_sigma_rad = 1e-3;
+  c.reflector_sigma_m = 1e-3;
+  c.gear_scale = 0;
+  c.compliance_scale = 0;
+  c.compliance_rad.clear();
+  c.unmodelled_scale = 0;
+  return c;
+}
+
+io::CsvTable table(const std::string& text) {
+  std::istringstream in(text);
+  return io::parse_csv(in, "m.csv");
+}
+
+std::string error_of(const std::string& text, const RobotDescription& r) {
+  try {
+    (void)io::measurements_from(table(text), r);
+  } catch (const FileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+double mean_error(const KinematicModel& model, const std::vector<io::Measurement>& m) { return calib::model_errors(model, m).mean; }
+
+}  // namespace
+
+TEST_CASE("measurement files: the optional columns are read, written back and refused by name and line", "[measurements]") {
+  const RobotDescription r = test::pa10_robot();
+  const std::string head = "q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad,x_mm,y_mm,z_mm";
+  const auto m = io::measurements_from(
+      table(head + ",smr,qw,qx,qy,qz,ux_mm,uy_mm,uz_mm,urot_mrad\n0,0.1,0,0.2,0,0.3,0,1000,2,3,2,0.7071068,0,0.7071068,0,0.01,0.02,0.03,0.2\n"),
+      r);
+  REQUIRE(m.size() == 1);
+  CHECK(m[0].smr == 2);
+  CHECK(m[0].has_orientation);
+  CHECK(m[0].orientation.w() == Approx(std::sqrt(0.5)));
+  CHECK(m[0].orientation.y() == Approx(std::sqrt(0.5)));
+  CHECK(m[0].sigma_m.isApprox(Vector3d(1e-5, 2e-5, 3e-5)));
+  CHECK(m[0].sigma_rot_rad == Approx(2e-4));
+  // u_mm alone: spread evenly over the axes.
+  const auto u = io::measurements_from(table(head + ",u_mm\n0,0,0,0,0,0,0,1,2,3,0.0173205\n"), r);
+  CHECK(u[0].sigma_m.isApprox(Vector3d::Constant(1e-5), 1e-5));
+  // Written back and read again: the same rows.
+  const std::string path = "/tmp/pa10_measurements_roundtrip.csv";
+  io::write_measurements(path, m, "round trip");
+  const auto back = io::measurements_from(io::read_csv(path), r);
+  REQUIRE(back.size() == 1);
+  CHECK(back[0].smr == 2);
+  CHECK(back[0].orientation.isApprox(m[0].orientation));
+  CHECK(back[0].sigma_m.isApprox(m[0].sigma_m));
+  CHECK(back[0].sigma_rot_rad == Approx(m[0].sigma_rot_rad));
+  std::remove(path.c_str());
+  // Malformed columns: named, with the line.
+  const std::string row = "0,0,0,0,0,0,0,1,2,3";
+  CHECK_THAT(error_of(head + ",u_mm\n" + row + ",-0.1\n", r), Catch::Contains("m.csv:2") && Catch::Contains("u_mm") && Catch::Contains("negative"));
+  CHECK_THAT(error_of(head + ",qw,qx,qy,qz\n" + row + ",1,0.1,0,0\n", r), Catch::Contains("qw") && Catch::Contains("unit quaternion"));
+  CHECK_THAT(error_of(head + ",qw,qx,qy\n" + row + ",1,0,0\n", r), Catch::Contains("qz") && Catch::Contains("come together"));
+  CHECK_THAT(error_of(head + ",ux_mm,uy_mm\n" + row + ",1,1\n", r), Catch::Contains("uz_mm"));
+  CHECK_THAT(error_of(head + ",smr\n" + row + ",1.5\n", r), Catch::Contains("smr") && Catch::Contains("integer"));
+  CHECK_THAT(error_of(head + ",smr\n" + row + ",8\n", r), Catch::Contains("smr"));
+  CHECK_THAT(error_of(head + ",urot_mrad\n" + row + ",0.1\n", r), Catch::Contains("urot_mrad") && Catch::Contains("without an orientation"));
+  CHECK_THAT(error_of(head + ",u_mm\n" + row + ",abc\n", r), Catch::Contains("u_mm") && Catch::Contains("not a number"));
+}
+
+TEST_CASE("three reflectors or a 6-DoF probe against one reflector, the same poses: no worse, the tool's orientation identified",
+          "[measurements][calib]") {
+  // A UR5e twin with a positioning campaign: the wrist turns little (+-0.3 rad), as with a
+  // position-only plan. Truth: nests 1 and 2 about 60 mm from the chain's reflector, a probe
+  // frame turned on the flange. Tracker: 15 um + 6 um/m per axis and 0.17 mrad (a T-Mac).
+  const RobotDescription robot = shipped("ur5e");
+  const vcan::DigitalTwin twin(robot, geometric_twin(3));
+  const KinematicModel& truth = twin.true_model();
+  calib::Tool tool;
+  tool.smr = {1, 2};
+  const Vector3d own = truth.parameters().segment<3>(truth.structure().reflector());
+  tool.offset_m = {own + Vector3d(0.06, 0.0, 0.01), own + Vector3d(-0.02, 0.055, -0.01)};
+  tool.offset_std_m = {Vector3d::Zero(), Vector3d::Zero()};
+  tool.probe = true;
+  tool.R_flange_probe = Eigen::AngleAxisd(0.3, Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  std::mt19937 rng(5);
+  std::mt19937_64 noise(6);
+  std::normal_distribution<double> g;
+  const JointVector lo = robot.lower_limits(), hi = robot.upper_limits();
+  std::vector<io::Measurement> one, three, probe;
+  constexpr int kPoses = 40;
+  for (int k = 0; k < kPoses; ++k) {
+    JointVector q(6);
+    for (int j = 0; j < 6; ++j) {
+      q[j] = j < 3 ? std::uniform_real_distribution<double>(std::max(lo[j], -2.5), std::min(hi[j], 2.5))(rng)
+                   : std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
+    }
+    for (int s = 0; s < 3; ++s) {
+      const Vector3d p = calib::predicted_position(truth, tool, s, q);
+      const double sd = 15e-6 + 6e-6 * p.norm();
+      io::Measurement x;
+      x.q_rad = q;
+      x.p_tracker_m = p + sd * Vector3d(g(noise), g(noise), g(noise));
+      x.line = 2 + 3 * k + s;
+      x.smr = s;
+      x.sigma_m.setConstant(sd);
+      three.push_back(x);
+      if (s == 0) {
+        one.push_back(x);
+        const Vector3d w = 1.7e-4 * Vector3d(g(noise), g(noise), g(noise));
+        x.has_orientation = true;
+        x.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() *
+                                           calib::predicted_orientation(truth, tool, q));
+        x.sigma_rot_rad = 1.7e-4;
+        probe.push_back(x);
+      }
+    }
+  }
+  calib::CalibrateOptions co;
+  co.method = "geometric";
+  const auto c1 = calib::calibrate(robot, one, co), c3 = calib::calibrate(robot, three, co), cp = calib::calibrate(robot, probe, co);
+  // Verification: the chain's reflector at 300 postures over the whole workspace.
+  std::vector<io::Measurement> test;
+  std::mt19937 vr(99);
+  for (int k = 0; k < 300; ++k) {
+    const JointVector q = test::random_joints(robot, vr);
+    test.push_back({q, truth.position(q), k});
+  }
+  const double e1 = mean_error(c1.model(), test), e3 = mean_error(c3.model(), test), ep = mean_error(cp.model(), test);
+  auto names = [](const io::FitSummary& f) {
+    std::string s;
+    for (const auto& n : f.unidentifiable) s += " " + n;
+    return s;
+  };
+  std::printf("UR5e twin, %d poses, wrist +-0.3 rad; verification mean error: one reflector %.4f mm, three %.4f mm, 6-DoF probe %.4f mm\n",
+              kPoses, e1 * 1e3, e3 * 1e3, ep * 1e3);
+  std::printf("  unidentifiable: one reflector:%s\n  three reflectors:%s\n  6-DoF probe:%s\n", names(*c1.fit.geometric).c_str(),
+              names(*c3.fit.geometric).c_str(), names(*cp.fit.geometric).c_str());
+  CHECK(e3 <= 1.05 * e1);
+  CHECK(ep <= 1.05 * e1);
+  CHECK(c3.fit.geometric->unidentifiable.size() <= c1.fit.geometric->unidentifiable.size());
+  CHECK(cp.fit.geometric->unidentifiable.size() <= c1.fit.geometric->unidentifiable.size());
+  // The further nests, relative to the chain's reflector (the flange frame's own placement is a
+  // gauge: what the campaign cannot see of the last link's parameters moves every nest alike).
+  REQUIRE(c3.tool.smr == std::vector<int>{1, 2});
+  const Vector3d own_fit = c3.parameters.segment<3>(robot.structure().reflector());
+  for (int k = 0; k < 2; ++k) {
+    const Vector3d fit = c3.tool.offset_m[static_cast<std::size_t>(k)] - own_fit, want = tool.offset_m[static_cast<std::size_t>(k)] - own;
+    INFO("nest " << k + 1 << " relative to the reflector: " << fit.transpose() << " vs " << want.transpose());
+    CHECK((fit - want).norm() < 0.15e-3);
+    CHECK(c3.tool.offset_std_m[static_cast<std::size_t>(k)].maxCoeff() < 1e-4);
+  }
+  // The probe's orientation on the flange: before (the chordal mean under the registered nominal
+  // model) and after calibration.
+  REQUIRE(cp.tool.probe);
+  const calib::Tool start = calib::tool_for(KinematicModel(robot.structure(), cp.nominal_registered), probe);
+  const double before = Eigen::AngleAxisd(start.R_flange_probe.transpose() * tool.R_flange_probe).angle();
+  const double after = Eigen::AngleAxisd(cp.tool.R_flange_probe.transpose() * tool.R_flange_probe).angle();
+  // The orientation error of the probe over the verification postures, nominal vs calibrated.
+  double rot_before = 0, rot_after = 0;
+  for (const auto& x : test) {
+    const Matrix3d Rt = calib::predicted_orientation(truth, tool, x.q_rad);
+    rot_before += Eigen::AngleAxisd(calib::predicted_orientation(KinematicModel(robot.structure(), cp.nominal_registered), start, x.q_rad).transpose() * Rt).angle();
+    rot_after += Eigen::AngleAxisd(calib::predicted_orientation(cp.model(), cp.tool, x.q_rad).transpose() * Rt).angle();
+  }
+  rot_before /= static_cast<double>(test.size());
+  rot_after /= static_cast<double>(test.size());
+  std::printf("  probe on the flange: %.3f mrad off before, %.4f mrad after (1 sigma %.4f %.4f %.4f mrad); tool orientation over the "
+              "verification postures: %.3f mrad before, %.4f mrad after\n",
+              before * 1e3, after * 1e3, cp.tool.probe_std_rad[0] * 1e3, cp.tool.probe_std_rad[1] * 1e3, cp.tool.probe_std_rad[2] * 1e3,
+              rot_before * 1e3, rot_after * 1e3);
+  CHECK(after < before);
+  CHECK(rot_after < rot_before / 5);
+  CHECK(cp.fit.geometric->noise_mrad > 0);
+}
+
+TEST_CASE("the noise from the data: a description whose unmodelled is 30x the real residual does not hold the fit back",
+          "[measurements][calib]") {
+  // A PA10 twin (its usual errors), 216 poses (a 6 x 6 x 6 campaign's count), held-out 300.
+  RobotDescription robot = test::pa10_robot();
+  const vcan::DigitalTwin twin(robot, vcan::TwinConfig{});
+  auto draw = [&](int n, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::mt19937_64 noise(seed + 7);
+    std::vector<io::Measurement> m;
+    for (int k = 0; k < n; ++k) {
+      const JointVector q = test::random_joints(robot, rng);
+      m.push_back({q, twin.measure(q, noise), k + 2});
+    }
+    return m;
+  };
+  const auto train = draw(216, 1), test = draw(300, 2);
+  calib::CalibrateOptions co;
+  co.method = "geometric";
+  co.prior = "off";
+  const auto plain = calib::calibrate(robot, train, co);
+  const double residual = plain.fit.geometric->rms_after_mm * 1e-3 / std::sqrt(3.0);
+  // The description's tolerances (typical of this class), `unmodelled` 30x what is left.
+  robot.tolerances.dh_length_m = 5e-4;
+  robot.tolerances.dh_angle_rad = 5e-4;
+  robot.tolerances.base_length_m = 2e-3;
+  robot.tolerances.base_angle_rad = 5e-3;
+  robot.tolerances.reflector_m = 1e-3;
+  robot.tolerances.unmodelled_m = 30 * residual;
+  REQUIRE(robot.tolerances.present());
+  co.prior = "description";
+  const auto fixed = calib::calibrate(robot, train, co);
+  co.prior = "auto";
+  const auto automatic = calib::calibrate(robot, train, co);
+  const double e_plain = mean_error(plain.model(), test), e_fixed = mean_error(fixed.model(), test),
+               e_auto = mean_error(automatic.model(), test);
+  std::printf("PA10 twin, 216 poses, unmodelled declared %.3f mm (30x %.4f): held-out mean error plain %.4f mm, the description's noise "
+              "%.4f mm, the noise from the data %.4f mm (%.4f mm per coordinate, %s)\n",
+              robot.tolerances.unmodelled_m * 1e3, residual * 1e3, e_plain * 1e3, e_fixed * 1e3, e_auto * 1e3,
+              automatic.fit.geometric->noise_mm, automatic.fit.geometric->noise_source.c_str());
+  CHECK(e_auto <= 1.05 * e_plain);
+  CHECK(automatic.fit.geometric->noise_mm < 3 * residual * 1e3);
+  CHECK_THAT(automatic.fit.geometric->noise_source, Catch::Contains("data"));
+  // Too few poses to tell: the description's value stays, said so.
+  const auto few = calib::calibrate(robot, draw(12, 3), co);
+  CHECK_THAT(few.fit.geometric->noise_source, Catch::Contains("description"));
+  CHECK(few.fit.geometric->noise_mm == Approx(robot.tolerances.unmodelled_m * 1e3));
+}
+
+TEST_CASE("gross errors on a twin: 5 % of the poses moved 2-20 mm, the robust fit stays, the report names them", "[measurements][calib]") {
+  const RobotDescription robot = test::pa10_robot();
+  const vcan::DigitalTwin twin(robot, vcan::TwinConfig{});
+  std::mt19937 rng(21);
+  std::mt19937_64 noise(22);
+  std::vector<io::Measurement> clean, test;
+  for (int k = 0; k < 200; ++k) {
+    const JointVector q = test::random_joints(robot, rng);
+    clean.push_back({q, twin.measure(q, noise), k + 2});
+  }
+  for (int k = 0; k < 300; ++k) {
+    const JointVector q = test::random_joints(robot, rng);
+    test.push_back({q, twin.true_position(q), k});
+  }
+  std::vector<io::Measurement> bad = clean;
+  std::mt19937_64 gr(23);
+  std::normal_distribution<double> g;
+  std::set<int> moved;
+  while (moved.size() < 10) moved.insert(std::uniform_int_distribution<int>(0, 199)(gr));
+  for (int i : moved) {
+    const Vector3d dir = Vector3d(g(gr), g(gr), g(gr)).normalized();
+    bad[static_cast<std::size_t>(i)].p_tracker_m += dir * std::uniform_real_distribution<double>(2e-3, 20e-3)(gr);
+  }
+  calib::CalibrateOptions co;
+  co.method = "method1";
+  std::vector<calib::RowFit> rows;
+  std::string model;
+  const double e_clean = mean_error(calib::calibrate(robot, clean, co).model(), test);
+  const double e_robust = mean_error(calib::calibrate(robot, bad, co, &rows, &model).model(), test);
+  co.loss = "squared";
+  const double e_squared = mean_error(calib::calibrate(robot, bad, co).model(), test);
+  const calib::OutlierReport rep = calib::outlier_report(rows, bad, model);
+  int named = 0, false_flags = 0;
+  for (const auto& r : rep.rows) {
+    if (!r.gross) continue;
+    (moved.count(r.index) ? named : false_flags) += 1;
+    CHECK(r.line == bad[static_cast<std::size_t>(r.index)].line);
+  }
+
+  std::printf("PA10 twin, Method I, 200 poses, 10 moved 2-20 mm: held-out mean error clean %.4f mm, huber %.4f mm, squared %.4f mm; "
+              "report (%s): %d of 10 named, %d of 190 others flagged, %d down-weighted\n",
+              e_clean * 1e3, e_robust * 1e3, e_squared * 1e3, model.c_str(), named, false_flags, rep.downweighted);
+  CHECK(e_robust <= 1.05 * e_clean);
+  CHECK(e_squared > 2 * e_robust);  // least squares is pulled: the loss earns its place
+  CHECK(named >= 9);
+  CHECK(false_flags <= 3);  // <= 2 % of 190 (3.8)
+  // An isolated gross error is said to be one; a reseated reflector (a run sharing an offset) too.
+  for (const auto& r : rep.rows) {
+    if (r.gross && moved.count(r.index)) CHECK(r.cause != calib::OutlierCause::kTail);
+  }
+  std::vector<io::Measurement> run = clean;
+  for (int i = 100; i < 108; ++i) run[static_cast<std::size_t>(i)].p_tracker_m += Vector3d(3e-3, -2e-3, 1e-3);
+  std::vector<calib::RowFit> rrows;
+  std::string rmodel;
+  co.loss = "huber";
+  (void)calib::calibrate(robot, run, co, &rrows, &rmodel);
+  const calib::OutlierReport rr = calib::outlier_report(rrows, run, rmodel);
+  int in_run = 0;
+  for (const auto& r : rr.rows) {
+    if (r.gross && r.index >= 100 && r.index < 108 && r.cause == calib::OutlierCause::kRunOffset) ++in_run;
+  }
+  std::printf("  a reseated reflector (8 consecutive poses offset by 3.7 mm): %d of 8 reported as a run offset\n", in_run);
+  CHECK(in_run >= 6);
+}
