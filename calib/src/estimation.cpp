@@ -55,9 +55,15 @@ std::string to_string(NoisePrior p) {
 
 // Quantiles of the chi distribution with 3 and 6 degrees of freedom (a position row, a position
 // and an orientation): sqrt of chi-square's median, 95 % and 99.9 % points.
-namespace {
 double chi_median(int d) { return d == 6 ? 2.3126012 : 1.5381722; }  // sqrt(5.348121), sqrt(2.365974)
-}  // namespace
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
 double loss_threshold(int d) { return d == 6 ? 3.5485018 : 2.7954834; }          // sqrt(12.59159), sqrt(7.814728)
 double gross_error_threshold(int d) { return d == 6 ? 4.7390190 : 4.0331192; }   // sqrt(22.45774), sqrt(16.26624)
 
@@ -258,9 +264,8 @@ void equations(const Layout& L, const Eigen::VectorXd& x, const std::vector<Meas
         for (std::size_t c = 0; c < cols.size(); ++c) {
           Eigen::VectorXd xh = x;
           xh[cols[c]] += h;
-          const Layout& Lc = L;
-          const KinematicModel chain = Lc.chain_model(xh);
-          const Tool th = Lc.tool(xh);
+          const KinematicModel chain = L.chain_model(xh);
+          const Tool th = L.tool(xh);
           const Matrix3d Rp = flange_rotation(chain, y.q_rad) * th.R_flange_probe;
           const Vector3d rrh = rotation_log(y.orientation.toRotationMatrix() * Rp.transpose());
           J->block<3, 1>(r, static_cast<Eigen::Index>(c)) = -sw * (rrh - rr) / (h * n.rot);
@@ -328,13 +333,6 @@ double ml_share(const std::vector<double>& r2, const std::vector<double>& shape,
     }
   }
   return best_f;
-}
-
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
 }
 
 }  // namespace
@@ -416,7 +414,7 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     try {
       const FitResult pf = fit_parameters(start_model, m, mask, plain);
       Eigen::Index rows = 0;
-      for (const auto& y : m) rows += y.has_orientation ? 6 : 3;
+      for (const auto& y : m) rows += dof(y);
       const double p = static_cast<double>(pf.identifiability.identifiable.size());
       if (static_cast<double>(rows) - p >= p) {
         sigma = pf.noise.position_m;

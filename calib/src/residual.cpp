@@ -109,19 +109,22 @@ double coverage_radius(const ResidualModel& r, const KinematicModel& model) {
   return std::sqrt(worst);
 }
 
-std::vector<Measurement> without_gross_errors(const KinematicModel& model, const std::vector<Measurement>& all, double factor,
-                                              int* excluded) {
+std::vector<std::size_t> within_gross_error_limit(const KinematicModel& model, const std::vector<Measurement>& all, double factor) {
   std::vector<double> norms;
   for (const auto& x : all) norms.push_back((x.p_tracker_m - model.position(x.q_rad)).norm());
-  std::vector<double> sorted = norms;
-  std::vector<Measurement> m;
-  if (!sorted.empty()) {
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
-    const double limit = factor * sorted[sorted.size() / 2];
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      if (norms[i] <= limit) m.push_back(all[i]);
-    }
+  std::vector<std::size_t> kept;
+  if (norms.empty()) return kept;
+  const double limit = factor * median_of(norms);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (norms[i] <= limit) kept.push_back(i);
   }
+  return kept;
+}
+
+std::vector<Measurement> without_gross_errors(const KinematicModel& model, const std::vector<Measurement>& all, double factor,
+                                              int* excluded) {
+  std::vector<Measurement> m;
+  for (std::size_t i : within_gross_error_limit(model, all, factor)) m.push_back(all[i]);
   if (excluded) *excluded = static_cast<int>(all.size() - m.size());
   return m;
 }
@@ -194,13 +197,6 @@ void leave_one_out(const Eigen::MatrixXd& Kf, const Eigen::MatrixXd& Y, double s
   }
 }
 
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
 }  // namespace
 
 ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& all,
@@ -210,15 +206,7 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
   // The poses fitted: all but the gross errors of the kinematic model (`outlier_factor` x the
   // median error), and beyond kMaxFitted an evenly spaced subset (the hyperparameter fit is
   // O(n^3) per iteration); `index` maps them back to `all`.
-  std::vector<std::size_t> index;
-  {
-    std::vector<double> norms;
-    for (const auto& x : all) norms.push_back((x.p_tracker_m - model.position(x.q_rad)).norm());
-    const double limit = s.outlier_factor * median_of(norms);
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      if (norms[i] <= limit) index.push_back(i);
-    }
-  }
+  std::vector<std::size_t> index = within_gross_error_limit(model, all, s.outlier_factor);
   r.excluded = static_cast<int>(all.size() - index.size());
   constexpr std::size_t kMaxFitted = 1500;
   if (index.size() > kMaxFitted) {
@@ -266,7 +254,7 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
     const double sn2 = std::exp(2 * th[d + 1]);
     for (int round = 0; round < 30; ++round) {
       leave_one_out(Kf, Y, sn2, inv_w, loo, e);
-      scale = std::max(median_of(std::vector<double>(e.data(), e.data() + e.size())) / 1.5381722, 1e-12);  // chi_3's median
+      scale = std::max(median_of(std::vector<double>(e.data(), e.data() + e.size())) / chi_median(3), 1e-12);
       if (s.loss == Loss::kSquared) return;
       double change = 0;
       const double k = loss_threshold(3);

@@ -43,6 +43,8 @@ using io::ResidualModel;
 
 /// The measurements without gross errors: those whose error under `model` exceeds `factor`
 /// times the median error are left out (a learned model would bend everywhere near them).
+/// The indices of those measurements (ascending).
+std::vector<std::size_t> within_gross_error_limit(const KinematicModel& model, const std::vector<Measurement>& m, double factor);
 std::vector<Measurement> without_gross_errors(const KinematicModel& model, const std::vector<Measurement>& m, double factor,
                                               int* excluded = nullptr);
 
