@@ -7,7 +7,8 @@
 namespace pa10::experiments {
 
 EmbeddedArm::EmbeddedArm(const RobotDescription& robot, const runtime::RunOptions& run, const EmbeddedOptions& e, bool need_tracker) {
-  const auto cfg = vcan::load_twin_config(e.twin_path);
+  auto cfg = vcan::load_twin_config(e.twin_path);
+  if (e.tool) cfg.tool = *e.tool;  // the campaign's tool, with the twin's own deviations
   if (e.twin_of_robot) {
     twin_ = std::make_unique<vcan::DigitalTwin>(robot, vcan::for_robot(cfg, robot));  // the file's magnitudes on this chain
   } else {
@@ -70,14 +71,8 @@ EmbeddedArm::EmbeddedArm(const RobotDescription& robot, const runtime::RunOption
   }
   link_.tracker = run.tracker;
   if (need_tracker && run.tracker.empty()) {
-    vcan::TrackerEmulatorOptions tc;
     scatter_ = std::make_unique<vcan::VisitScatter>(*twin_, vcan::scatter_seed(e.seed));
-    tc.position_m = [this] {
-      const JointVector q = true_joints();
-      return Vector3d(twin_->true_position(q) + scatter_->at(q));
-    };
-    tc.reading = [this](const Vector3d& p, std::mt19937_64& rng) { return twin_->tracker_reading(p, rng); };
-    tc.seed = e.seed;
+    const vcan::TrackerEmulatorOptions tc = vcan::twin_tracker_options(*twin_, *scatter_, [this] { return true_joints(); }, e.seed);
     tracker_ = std::make_unique<vcan::TrackerEmulator>(tc);
     link_.tracker = "tcp://127.0.0.1:" + std::to_string(tracker_->start_tcp(0));
   }

@@ -1,6 +1,7 @@
-// libFuzzer harness: the robot description and digital-twin loaders (YAML). Bad input must be a
+// libFuzzer harness: the robot description, tool and digital-twin loaders (YAML). Bad input must be a
 // pa10::Error naming the file, line and field, nothing else.
 #include "pa10/io/robot_io.hpp"
+#include "pa10/io/tool_io.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/vcan/twin.hpp"
 
@@ -14,6 +15,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto r = io::parse_robot_yaml(text, "fuzz.yaml");
     (void)io::robot_to_yaml(r);
     (void)r.nominal_parameters();
+  } catch (const Error&) {
+  }
+  try {
+    (void)io::parse_tool_yaml(text, "fuzz-tool.yaml");
   } catch (const Error&) {
   }
   try {

@@ -18,7 +18,8 @@ case "$name" in
   fuzz_csv_readers) sources=("$src/io/src/csv.cpp" "$src/calib/src/iso9283.cpp" "$src/runtime/src/program.cpp") ;;
   fuzz_calibration_json) sources=("$src/io/src/calibration_file.cpp" "$src/io/src/robot_io.cpp" "$src/io/src/model_data.cpp"
                                   "${compensator[@]}"); libs=(-lyaml-cpp) ;;
-  fuzz_yaml_loaders) sources=("$src/io/src/robot_io.cpp" "$src/vcan/src/twin_config.cpp" "${compensator[@]}"); libs=(-lyaml-cpp) ;;
+  fuzz_yaml_loaders) sources=("$src/io/src/robot_io.cpp" "$src/io/src/tool_io.cpp" "$src/io/src/calibration_file.cpp"
+                              "$src/io/src/model_data.cpp" "$src/vcan/src/twin_config.cpp" "${compensator[@]}"); libs=(-lyaml-cpp) ;;
   *) echo "fuzz: unknown harness $name" >&2; exit 2 ;;
 esac
 # Each source is compiled once per work folder into obj/ (the harnesses share the compensator and

@@ -4,6 +4,8 @@
 #include "pa10/runtime/campaign.hpp"
 #include "pa10/vcan/sim.hpp"
 #include "pa10/io/robot_io.hpp"
+#include "pa10/io/tool_io.hpp"
+#include "pa10/calib/identification.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/ik.hpp"
 #include "pa10/compensator/log.hpp"
@@ -11,6 +13,8 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <fstream>
+#include <set>
 #include <map>
 #include <thread>
 
@@ -214,5 +218,102 @@ TEST_CASE("log: a program routes the libraries' messages and the campaign's prog
   CHECK(campaign.back().total == 3);
   CHECK(campaign.back().finished);
   CHECK_FALSE(campaign.front().finished);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("campaign with a tool: every reflector of every point once or the 6-DoF probe, cut anywhere and resumed",
+          "[campaign][tool]") {
+  const auto robot = io::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
+  const auto pts = points(robot, 5);
+  const std::string dir = "/tmp/pa10_campaign_tool_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  for (const std::string name : {"pa10-three-smr", "pa10-tmac"}) {
+    INFO(name);
+    const io::Tool tool = io::load_tool_yaml(std::string(PA10_SOURCE_DIR) + "/robots/tools/" + name + ".yaml");
+    runtime::CampaignOptions o;
+    o.run.quiet = true;
+    o.run.max_velocity_rad_s = 2.0;
+    o.run.max_acceleration_rad_s2 = 10.0;
+    o.targets = runtime::campaign_targets(tool);
+    o.aim = [nominal = robot.nominal_model(), tool](int smr, const JointVector& q) { return calib::predicted_position(nominal, tool, smr, q); };
+    const int per_point = static_cast<int>(o.targets.size());
+    auto e = embedded();
+    e.tool = tool;
+    auto run = [&](const std::string& file, bool resume, const std::atomic<bool>& stop) {
+      experiments::EmbeddedArm arm(robot, o.run, e, true);
+      return runtime::run_campaign(pts, file, resume, arm.link(), o, stop);
+    };
+    std::atomic<bool> never{false};
+    const std::string full = dir + "/" + name + "-full.csv";
+    const auto r = run(full, false, never);
+    CHECK(r.failed == 0);
+    REQUIRE(r.measured == 5 * per_point);
+    // The file: one row per (point, reflector), the reflectors where the twin has them.
+    const auto m = io::measurements_from(io::read_csv(full), robot);
+    REQUIRE(m.size() == r.rows.size());
+    std::map<std::pair<int, int>, io::Measurement> want;
+    const auto t = io::read_csv(full);
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const int id = static_cast<int>(t.number(i, t.column("point_id")));
+      CHECK(want.count({id, m[i].smr}) == 0);
+      want[{id, m[i].smr}] = m[i];
+      CHECK(m[i].has_uncertainty());
+      CHECK(m[i].has_orientation == tool.probe);
+      if (tool.probe) CHECK(m[i].sigma_rot_rad > 0);
+    }
+    CHECK(want.size() == static_cast<std::size_t>(5 * per_point));
+    if (!tool.probe) {
+      // Nests 87 mm apart: the rows of one point are different reflectors, not one read thrice.
+      CHECK((want.at({0, 1}).p_tracker_m - want.at({0, 0}).p_tracker_m).norm() > 0.08);
+      CHECK((want.at({0, 2}).p_tracker_m - want.at({0, 1}).p_tracker_m).norm() > 0.08);
+    }
+    // Cut between two readings of one point (as a kill leaves it): the first point whole and the
+    // second's first reading, then resumed.
+    const std::string cut = dir + "/" + name + "-cut.csv";
+    {
+      std::ifstream in(full);
+      std::ofstream out(cut);
+      std::string line;
+      for (int k = 0; k < 1 + per_point + 1 && std::getline(in, line); ++k) out << line << "\n";
+    }
+    CHECK_THROWS_WITH(run(cut, false, never), Catch::Contains("--resume"));
+    const auto second = run(cut, true, never);
+    CHECK(second.skipped == per_point + 1);
+    CHECK(second.measured == 5 * per_point - per_point - 1);
+    // Interrupted by the stop flag after the second point, then resumed.
+    const std::string part = dir + "/" + name + "-part.csv";
+    std::atomic<bool> stop{false};
+    struct StopAfter : log::Handler {
+      std::atomic<bool>* stop;
+      void message(log::Level, std::string_view, std::string_view) override {}
+      void progress(const log::Progress& p) override {
+        if (p.source == "campaign" && p.done >= 2) *stop = true;
+      }
+    };
+    auto handler = std::make_unique<StopAfter>();
+    handler->stop = &stop;
+    log::set_handler(std::move(handler));
+    o.run.quiet = false;
+    const auto first = run(part, false, stop);
+    o.run.quiet = true;
+    log::set_handler(nullptr);
+    CHECK(first.interrupted);
+    CHECK(first.measured == 2 * per_point);
+    const auto rest = run(part, true, never);
+    CHECK(rest.measured == 3 * per_point);
+    for (const std::string& f : {cut, part}) {
+      const auto tf = io::read_csv(f);
+      const auto mf = io::measurements_from(tf, robot);
+      REQUIRE(mf.size() == want.size());
+      std::set<std::pair<int, int>> seen;
+      for (std::size_t i = 0; i < mf.size(); ++i) {
+        const std::pair<int, int> key{static_cast<int>(tf.number(i, tf.column("point_id"))), mf[i].smr};
+        CHECK(seen.insert(key).second);  // none taken twice
+        const auto& w = want.at(key);
+        CHECK((mf[i].p_tracker_m - w.p_tracker_m).norm() < 1e-4);  // tracker noise is ~10 um
+        if (tool.probe) CHECK(mf[i].orientation.angularDistance(w.orientation) < 1e-3);
+      }
+    }
+  }
   std::filesystem::remove_all(dir);
 }

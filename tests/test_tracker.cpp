@@ -4,7 +4,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <Eigen/Geometry>
+
 #include <atomic>
+#include <cstring>
 
 using namespace pa10;
 namespace tk = pa10::tracker;
@@ -195,4 +198,175 @@ TEST_CASE("10 000 measurements with random faults: each correct or reported fail
   CHECK(ok + failed == 10000);
   CHECK(ok > 9500);
   CHECK(faults > 300);
+}
+
+// ---- 6-DoF probe and several reflectors -----------------------------------------------------
+
+TEST_CASE("emScon 6-DoF: ProbeStationaryResultT of 376 bytes, PointLaser, the 6-DoF mode, over both protocols", "[tracker][protocol][6dof]") {
+  tk::ProbeResult p;
+  p.x = 1500.25, p.y = -200.5, p.z = 300.125;
+  p.std_x = 0.011, p.std_y = 0.012, p.std_z = 0.013, p.std_total = 0.021;
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(0.7, Vector3d(1, -2, 0.5).normalized()));
+  p.q0 = q.w(), p.q1 = q.x(), p.q2 = q.y(), p.q3 = q.z();
+  p.std_rx = p.std_ry = p.std_rz = 1.7e-4;
+  p.std_rtotal = 3e-4;
+  p.temperature = 20.5;
+  const auto b = tk::encode_reply(p);
+  CHECK(b.size() == 376);
+  CHECK(b[4] == tk::kDtStationaryProbeMeasResult);
+  // The quaternion sits after the 48 bytes of ints and the 17 doubles of the position block.
+  double q0 = 0;
+  std::memcpy(&q0, b.data() + 48 + 17 * 8, 8);
+  CHECK(q0 == p.q0);
+  auto check = [&](const std::variant<tk::Reply, tk::ProtocolError>& d) {
+    REQUIRE(std::holds_alternative<tk::Reply>(d));
+    const auto* r = std::get_if<tk::ProbeResult>(&std::get<tk::Reply>(d));
+    REQUIRE(r);
+    CHECK(r->x == Approx(p.x));
+    CHECK(r->z == Approx(p.z));
+    CHECK(r->std_y == Approx(p.std_y));
+    CHECK(Eigen::Quaterniond(r->q0, r->q1, r->q2, r->q3).angularDistance(q) < 1e-12);
+    CHECK(r->std_rx == Approx(1.7e-4));
+    CHECK(r->temperature == Approx(20.5));
+  };
+  check(tk::decode_reply(b.data(), b.size()));
+  const auto line = tk::encode_reply_line(p);
+  CHECK(line.rfind("$MEAS6,", 0) == 0);
+  check(tk::decode_reply_line(line.substr(0, line.size() - 2)));
+  // Refused: the wrong size, a quaternion that is not a rotation, a non-finite value.
+  auto bad = b;
+  bad.resize(300);
+  bad[0] = 44, bad[1] = 1;  // 300
+  CHECK(std::get<tk::ProtocolError>(tk::decode_reply(bad.data(), bad.size())).message.find("expected 376") != std::string::npos);
+  tk::ProbeResult skew = p;
+  skew.q0 *= 1.01;
+  const auto s = tk::encode_reply(skew);
+  CHECK(std::get<tk::ProtocolError>(tk::decode_reply(s.data(), s.size())).message.find("quaternion has norm") != std::string::npos);
+  const auto sl = tk::encode_reply_line(skew);
+  CHECK(std::holds_alternative<tk::ProtocolError>(tk::decode_reply_line(sl.substr(0, sl.size() - 2))));
+  tk::ProbeResult nan = p;
+  nan.y = std::nan("");
+  const auto n = tk::encode_reply(nan);
+  CHECK(std::get<tk::ProtocolError>(tk::decode_reply(n.data(), n.size())).message.find("non-finite") != std::string::npos);
+  // Requests: the measurement mode and PointLaser (36 bytes: 12 + three doubles).
+  tk::Request r;
+  r.command = tk::kCmdSetMeasurementMode;
+  r.meas_mode = tk::kMm6DStationary;
+  auto e = tk::encode_request(r);
+  CHECK(e.size() == 16);
+  CHECK(std::get<tk::Request>(tk::decode_request(e.data(), e.size())).meas_mode == tk::kMm6DStationary);
+  const auto ml = tk::encode_request_line(r);
+  CHECK(std::get<tk::Request>(tk::decode_request_line(ml.substr(0, ml.size() - 2))).meas_mode == tk::kMm6DStationary);
+  r.command = tk::kCmdPointLaser;
+  r.point[0] = 1234.5, r.point[1] = -0.25, r.point[2] = 99;
+  e = tk::encode_request(r);
+  CHECK(e.size() == 36);
+  const auto pr = std::get<tk::Request>(tk::decode_request(e.data(), e.size()));
+  CHECK((pr.point[0] == 1234.5 && pr.point[1] == -0.25 && pr.point[2] == 99));
+  const auto pl = tk::encode_request_line(r);
+  CHECK(std::get<tk::Request>(tk::decode_request_line(pl.substr(0, pl.size() - 2))).point[0] == 1234.5);
+  CHECK(std::holds_alternative<tk::ProtocolError>(tk::decode_request_line("$POINT,1,2*" + std::string("00"))));
+}
+
+namespace {
+/// A tool of three reflectors 87 mm apart and a probe, moving with `idx` (tracker frame, m).
+struct ToolBench {
+  std::atomic<int> idx{0};
+  static Vector3d centre(int i) { return Vector3d(1.8 + 1e-3 * i, -0.3, 0.4); }
+  static Vector3d nest(int id, int i) {
+    const double a = 2.0944 * id;  // 120 degrees apart on a 50 mm circle
+    return centre(i) + 0.05 * Vector3d(std::cos(a), std::sin(a), 0);
+  }
+  static Matrix3d rot(int i) { return Eigen::AngleAxisd(0.3 + 0.01 * i, Vector3d(0.2, 1, -0.4).normalized()).toRotationMatrix(); }
+  vcan::TrackerEmulatorOptions opts() {
+    vcan::TrackerEmulatorOptions o;
+    o.position_m = [this] { return nest(0, idx.load()); };
+    o.reading = [](const Vector3d& p, std::mt19937_64& rng) {
+      std::normal_distribution<double> n(0, 5e-6);
+      return Vector3d(p.x() + n(rng), p.y() + n(rng), p.z() + n(rng));
+    };
+    o.sigma = [](const Vector3d&) { return Vector3d(5e-6, 6e-6, 7e-6); };
+    o.nest_ids = {1, 2};
+    o.nest_position_m = [this](int id) { return nest(id, idx.load()); };
+    o.orientation = [this] { return rot(idx.load()); };
+    o.orientation_reading = [](const Matrix3d& R, std::mt19937_64& rng) {
+      std::normal_distribution<double> n(0, 1e-4);
+      return Matrix3d(Eigen::AngleAxisd(1e-4, Vector3d(n(rng), n(rng), n(rng)).normalized()).toRotationMatrix() * R);
+    };
+    o.orientation_sigma_rad = [] { return 1e-4; };
+    o.seed = 4;
+    return o;
+  }
+  vcan::TrackerEmulator emu{opts()};
+};
+
+void exercise_tool(ToolBench& b, drivers::TrackerClient& c) {
+  c.connect();
+  for (int i = 0; i < 3; ++i) {
+    b.idx = i;
+    // Each reflector in turn, the beam pointed within a few mm of it (a nominal model's error).
+    for (int id : {1, 0, 2}) {
+      drivers::MeasureRequest r;
+      r.aim_m = ToolBench::nest(id, i) + Vector3d(0.004, -0.003, 0.002);
+      const auto m = c.measure(r);
+      CHECK((m.p_tracker_m - ToolBench::nest(id, i)).norm() < 3e-5);
+      CHECK(!m.has_orientation);
+      // Three readings' reported sigmas, as the uncertainty of their mean.
+      CHECK(m.std_m.x() == Approx(5e-6 / std::sqrt(3.0)));
+      CHECK(m.std_m.z() == Approx(7e-6 / std::sqrt(3.0)));
+    }
+    CHECK(b.emu.locked() == 2);
+    // The probe in 6-DoF mode, after the beam is back on it.
+    drivers::MeasureRequest r;
+    r.six_dof = true;
+    r.aim_m = ToolBench::nest(0, i);
+    const auto m = c.measure(r);
+    REQUIRE(m.has_orientation);
+    CHECK((m.p_tracker_m - ToolBench::nest(0, i)).norm() < 3e-5);
+    CHECK(m.q_tracker_probe.angularDistance(Eigen::Quaterniond(ToolBench::rot(i))) < 5e-4);
+    CHECK(m.rot_std_rad == Approx(1e-4 / std::sqrt(3.0)));
+    CHECK(m.rot_spread_rad > 0);
+  }
+  // Pointed where no reflector is: no reflector, and not retried.
+  drivers::MeasureRequest off;
+  off.aim_m = ToolBench::centre(2);  // 50 mm from each nest, the capture radius is 25 mm
+  CHECK_THROWS_AS(c.measure(off), drivers::TrackerNoReflector);
+  CHECK(b.emu.locked() == -1);
+  // 6-DoF with the beam on a plain reflector: refused as no reflector.
+  drivers::MeasureRequest wrong;
+  wrong.six_dof = true;
+  wrong.aim_m = ToolBench::nest(1, 2);
+  CHECK_THROWS_AS(c.measure(wrong), drivers::TrackerNoReflector);
+  // After a reconnect the client asks for its mode again (the emulator's stays 6-DoF, but the
+  // client's connect sets stationary), and the aim.
+  b.emu.inject(vcan::TrackerFault::kDisconnect, 1);
+  drivers::MeasureRequest again;
+  again.six_dof = true;
+  again.aim_m = ToolBench::nest(0, 2);
+  const auto m = c.measure(again);
+  CHECK(m.has_orientation);
+  CHECK(m.retries >= 1);
+}
+}  // namespace
+
+TEST_CASE("a tool of three reflectors and a 6-DoF probe, client and emulator over loopback TCP and a pty", "[tracker][6dof]") {
+  for (bool serial : {false, true}) {
+    INFO((serial ? "serial" : "tcp"));
+    ToolBench b;
+    drivers::TrackerClientOptions o;
+    o.address = serial ? "serial:" + b.emu.start_serial() : "tcp://127.0.0.1:" + std::to_string(b.emu.start_tcp(0));
+    o.request_timeout = std::chrono::milliseconds(1000);
+    drivers::TrackerClient c(o);
+    exercise_tool(b, c);
+  }
+  // A tracker without a probe refuses the 6-DoF mode by name.
+  vcan::TrackerEmulator plain{vcan::TrackerEmulatorOptions{[] { return Vector3d(2, 0, 0); }, {}, 1, 5.0}};
+  drivers::TrackerClientOptions o;
+  o.address = "tcp://127.0.0.1:" + std::to_string(plain.start_tcp(0));
+  drivers::TrackerClient c(o);
+  c.connect();
+  drivers::MeasureRequest r;
+  r.six_dof = true;
+  r.max_retries = 0;
+  CHECK_THROWS_WITH(c.measure(r), Catch::Contains("status 75"));
 }

@@ -9,6 +9,8 @@
 #include "pa10/calib/iso9283.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/io/robot_io.hpp"
+#include "pa10/io/tool_io.hpp"
+#include "pa10/calib/identification.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 
@@ -63,7 +65,7 @@ std::vector<CampaignPoint> points_from_joints(const RobotDescription& robot, con
 void add_campaign_commands(CLI::App& app, Action& run) {
   struct Opts {
     RobotSource robot, demo_robot;
-    std::string targets, joints, out, frame = "tracker", report = "report";
+    std::string targets, joints, out, frame = "tracker", report = "report", tool;
     bool resume = false;
     int iso_cycles = 10;
     CampaignOptions c;
@@ -88,6 +90,10 @@ void add_campaign_commands(CLI::App& app, Action& run) {
   add_embedded_options(*cp, o->e);
   cp->add_option("--out", o->out, "Measurements CSV (point_id, q1_rad..qN_rad, x_mm..z_mm)")->required();
   cp->add_flag("--resume", o->resume, "Continue an interrupted campaign in --out");
+  cp->add_option("--tool", o->tool,
+                 "Tool file (docs/file-formats.md): measure each of its reflectors at every point (the beam pointed at the "
+                 "nominal prediction), or its 6-DoF probe; one row per reading. On --can loopback the twin carries it")
+      ->check(CLI::ExistingFile);
   cp->callback([o, cp, &run] {
     // An explicit --robot is the arm; the twin (--can loopback) carries its errors on that arm.
     o->e.twin_of_robot = cp->count("--robot") > 0;
@@ -105,8 +111,19 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       } else {
         throw Error("campaign: give --targets or --joints");
       }
-      const auto conn = connect(robot, o->c.run, o->e, true);
-      const auto r = run_campaign(points, o->out, o->resume, conn.link, o->c, g_stop);
+      CampaignOptions c = o->c;
+      if (!o->tool.empty()) {
+        const io::Tool tool = io::load_tool_yaml(o->tool);
+        c.targets = campaign_targets(tool);
+        // The beam goes where the nominal model puts each reflector (the tracker's capture radius
+        // covers the nominal model's error).
+        c.aim = [nominal = robot.nominal_model(), tool](int smr, const JointVector& q) {
+          return calib::predicted_position(nominal, tool, smr, q);
+        };
+        o->e.tool = tool;
+      }
+      const auto conn = connect(robot, c.run, o->e, true);
+      const auto r = run_campaign(points, o->out, o->resume, conn.link, c, g_stop);
       std::printf("campaign: %d measured, %d already in the file, %d failed, %.1f s%s\n", r.measured, r.skipped, r.failed, r.seconds,
                   r.interrupted ? " (interrupted: resume with --resume)" : "");
       return r.interrupted ? 130 : (r.failed ? 1 : 0);

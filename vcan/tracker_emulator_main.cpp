@@ -3,6 +3,7 @@
 // reflector follows the digital twin at the joints read from the controller emulator's feedback
 // on a CAN bus (--can, listening only), or stays at the twin's reference posture.
 #include "pa10/io/robot_io.hpp"
+#include "pa10/io/tool_io.hpp"
 #include "pa10/drivers/can_bus.hpp"
 #include "pa10/vcan/tracker_emulator.hpp"
 #include "pa10/vcan/twin.hpp"
@@ -36,22 +37,22 @@ int main(int argc, char** argv) {
   app.add_flag("--serial", serial, "Also serve the serial protocol on a pty");
   app.add_option("--can", can, "Learn the joint angles from the controller's feedback on this SocketCAN interface");
   app.add_option("--seed", seed, "Noise seed")->capture_default_str();
+  std::string tool_path;
+  app.add_option("--tool", tool_path, "Tool file (further reflectors, a 6-DoF probe) the twin carries, with its own deviations");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
-    const auto cfg = pa10::vcan::load_twin_config(twin_path);
+    auto cfg = pa10::vcan::load_twin_config(twin_path);
+    if (!tool_path.empty()) cfg.tool = pa10::io::load_tool_yaml(tool_path);
     const pa10::vcan::DigitalTwin twin(pa10::io::load_robot_yaml(cfg.robot_path), cfg);
     std::mutex m;
     pa10::Vector7d q = twin.nominal().reference_posture_rad;
-    pa10::vcan::TrackerEmulatorOptions tc;
     pa10::vcan::VisitScatter scatter(twin, pa10::vcan::scatter_seed(seed));
-    tc.position_m = [&] {
+    const auto tc = pa10::vcan::twin_tracker_options(twin, scatter, [&] {
       std::lock_guard<std::mutex> l(m);
-      return pa10::Vector3d(twin.true_position(q) + scatter.at(q));
-    };
-    tc.reading = [&](const pa10::Vector3d& p, std::mt19937_64& rng) { return twin.tracker_reading(p, rng); };
-    tc.seed = seed;
+      return pa10::JointVector(q);
+    }, seed);
     pa10::vcan::TrackerEmulator emu(tc);
     std::printf("pa10-tracker-emulator: tcp 127.0.0.1:%d\n", emu.start_tcp(port));
     if (serial) std::printf("pa10-tracker-emulator: serial %s\n", emu.start_serial().c_str());

@@ -156,8 +156,26 @@ void TrackerClient::connect() {
   r.units = {};  // mm, rad, Celsius, mbar, %RH
   request(r);
   r.command = tracker::kCmdSetMeasurementMode;
+  r.meas_mode = tracker::kMmStationary;
   request(r);
+  mode_ = tracker::kMmStationary;
   r.command = tracker::kCmdSetStationaryModeParams;
+  request(r);
+}
+
+void TrackerClient::set_mode(tracker::MeasMode mode) {
+  if (mode == mode_) return;
+  tracker::Request r;
+  r.command = tracker::kCmdSetMeasurementMode;
+  r.meas_mode = mode;
+  request(r);
+  mode_ = mode;
+}
+
+void TrackerClient::point_at(const Vector3d& p) {
+  tracker::Request r;
+  r.command = tracker::kCmdPointLaser;
+  for (int i = 0; i < 3; ++i) r.point[i] = p[i] * 1e3;  // mm, set at connect
   request(r);
 }
 
@@ -236,13 +254,36 @@ tracker::CommandReply TrackerClient::request(const tracker::Request& r) {
   }
 }
 
-tracker::MeasResult TrackerClient::measure_once() {
+tracker::Reply TrackerClient::start_measurement() {
   tracker::Request r;
   r.command = tracker::kCmdStartMeasurement;
   request(r);
   const auto deadline = Clock::now() + cfg_.request_timeout;
   for (;;) {
     const tracker::Reply rep = wait_reply(deadline);
+    if (std::holds_alternative<tracker::MeasResult>(rep) || std::holds_alternative<tracker::ProbeResult>(rep)) return rep;
+    if (const auto* e = std::get_if<tracker::ErrorReply>(&rep)) {
+      if (e->command == tracker::kCmdStartMeasurement) throw_status(e->command, e->status);
+    }
+  }
+}
+
+tracker::ProbeResult TrackerClient::measure_once_6d() {
+  const tracker::Reply rep = start_measurement();
+  const auto* m = std::get_if<tracker::ProbeResult>(&rep);
+  if (!m) throw TrackerProtocolError("tracker: a 3D result where a 6-DoF one was asked for (measurement mode lost?)");
+  if (m->status != tracker::kRsAllOk) throw_status(tracker::kCmdStartMeasurement, m->status);
+  tracker::ProbeResult out = *m;
+  for (double* v : {&out.x, &out.y, &out.z, &out.std_x, &out.std_y, &out.std_z, &out.std_total}) *v *= 1e-3;  // mm, set at connect
+  return out;
+}
+
+tracker::MeasResult TrackerClient::measure_once() {
+  for (;;) {
+    const tracker::Reply rep = start_measurement();
+    if (std::holds_alternative<tracker::ProbeResult>(rep)) {
+      throw TrackerProtocolError("tracker: a 6-DoF result where a 3D one was asked for");
+    }
     if (const auto* m = std::get_if<tracker::MeasResult>(&rep)) {
       if (m->status != tracker::kRsAllOk) throw_status(tracker::kCmdStartMeasurement, m->status);
       tracker::MeasResult out = *m;
@@ -255,23 +296,45 @@ tracker::MeasResult TrackerClient::measure_once() {
       out.std_total *= 1e-3;
       return out;
     }
-    if (const auto* e = std::get_if<tracker::ErrorReply>(&rep)) {
-      if (e->command == tracker::kCmdStartMeasurement) throw_status(e->command, e->status);
-    }
   }
 }
 
 TrackerMeasurement TrackerClient::measure(int n, double max_spread_m, int max_retries) {
+  MeasureRequest r;
+  r.readings = n;
+  r.max_spread_m = max_spread_m;
+  r.max_retries = max_retries;
+  return measure(r);
+}
+
+TrackerMeasurement TrackerClient::measure(const MeasureRequest& req) {
   TrackerMeasurement out;
+  const int n = std::max(1, req.readings);
   for (int attempt = 0;; ++attempt) {
     try {
       if (!impl_->tcp && !impl_->serial) reconnect();
-      Vector3d sum = Vector3d::Zero(), sq = Vector3d::Zero();
+      set_mode(req.six_dof ? tracker::kMm6DStationary : tracker::kMmStationary);
+      if (req.aim_m) point_at(*req.aim_m);
+      Vector3d sum = Vector3d::Zero(), sq = Vector3d::Zero(), var_reported = Vector3d::Zero();
+      std::vector<Eigen::Quaterniond> rot;
+      double rot_var_reported = 0;
       for (int i = 0; i < n; ++i) {
-        const auto m = measure_once();
-        const Vector3d p(m.x, m.y, m.z);
+        Vector3d p, s;
+        if (req.six_dof) {
+          const auto m = measure_once_6d();
+          p = {m.x, m.y, m.z};
+          s = {m.std_x, m.std_y, m.std_z};
+          rot.emplace_back(m.q0, m.q1, m.q2, m.q3);
+          // The reported per-axis angle sigmas; their mean square is one axis' variance.
+          rot_var_reported += (m.std_rx * m.std_rx + m.std_ry * m.std_ry + m.std_rz * m.std_rz) / 3.0;
+        } else {
+          const auto m = measure_once();
+          p = {m.x, m.y, m.z};
+          s = {m.std_x, m.std_y, m.std_z};
+        }
         sum += p;
         sq += p.cwiseProduct(p);
+        var_reported += s.cwiseProduct(s);
       }
       out.p_tracker_m = sum / n;
       out.spread_m.setZero();
@@ -279,23 +342,42 @@ TrackerMeasurement TrackerClient::measure(int n, double max_spread_m, int max_re
         const Vector3d var = (sq / n - out.p_tracker_m.cwiseProduct(out.p_tracker_m)).cwiseMax(0.0) * (double(n) / (n - 1));
         out.spread_m = var.cwiseSqrt();
       }
+      // The mean of n readings: each reading's reported variance over n.
+      out.std_m = (var_reported / n / n).cwiseSqrt();
+      out.has_orientation = req.six_dof;
+      out.rot_spread_rad = out.rot_std_rad = 0;
+      if (req.six_dof) {
+        // The mean rotation: the sign-aligned quaternion sum, normalised (the readings lie
+        // within milliradians of each other), and the readings' RMS angle from it.
+        Eigen::Vector4d acc = Eigen::Vector4d::Zero();
+        for (const auto& q : rot) acc += (q.coeffs().dot(rot.front().coeffs()) < 0 ? -1.0 : 1.0) * q.coeffs();
+        out.q_tracker_probe = Eigen::Quaterniond(acc / acc.norm());
+        double ss = 0;
+        for (const auto& q : rot) ss += std::pow(q.angularDistance(out.q_tracker_probe), 2);
+        if (n > 1) out.rot_spread_rad = std::sqrt(ss / (n - 1));
+        out.rot_std_rad = std::sqrt(rot_var_reported / n / n);
+      }
       out.readings = n;
       out.retries = attempt;
-      if (out.spread_m.maxCoeff() > max_spread_m) {
+      if (out.spread_m.maxCoeff() > req.max_spread_m) {
         throw TrackerNoisy("tracker: spread " + std::to_string(out.spread_m.maxCoeff() * 1e6) + " um above the bound " +
-                           std::to_string(max_spread_m * 1e6) + " um");
+                           std::to_string(req.max_spread_m * 1e6) + " um");
+      }
+      if (out.rot_spread_rad > req.max_rot_spread_rad) {
+        throw TrackerNoisy("tracker: orientation spread " + std::to_string(out.rot_spread_rad * 1e3) + " mrad above the bound " +
+                           std::to_string(req.max_rot_spread_rad * 1e3) + " mrad");
       }
       return out;
     } catch (const TrackerNoReflector&) {
       throw;  // retrying does not bring a reflector back
     } catch (const TrackerBeamBroken&) {
-      if (attempt >= max_retries) throw;  // beam break: measure again
+      if (attempt >= req.max_retries) throw;  // beam break: measure again
     } catch (const TrackerNoisy&) {
-      if (attempt >= max_retries) throw;  // too much spread: measure again
+      if (attempt >= req.max_retries) throw;  // too much spread: measure again
     } catch (const TrackerError&) {
       // Lost connection, protocol error or timeout: the stream may be desynchronised, so
       // reconnect (with back-off, in the next attempt) before measuring again.
-      if (attempt >= max_retries) throw;
+      if (attempt >= req.max_retries) throw;
       disconnect();
     }
     ++stats_.retries;

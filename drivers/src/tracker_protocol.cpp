@@ -1,5 +1,6 @@
 #include "pa10/drivers/tracker_protocol.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -58,6 +59,7 @@ std::int32_t request_size(std::int32_t c) {
     case kCmdSetReflector: return kBasicCommandSize + 4;
     case kCmdSetStationaryModeParams:
     case kCmdFindReflector: return kBasicCommandSize + 8;
+    case kCmdPointLaser: return kBasicCommandSize + 24;
     default: return 0;
   }
 }
@@ -73,6 +75,35 @@ std::int32_t reply_size(std::int32_t c) {
 }
 std::string num(std::int64_t v) { return std::to_string(v); }
 
+/// The rotation angles of ProbeStationaryResultT, as the emulator fills them: R = Rz(z) Ry(y) Rx(x)
+/// of the unit quaternion (q0 scalar). The client reads the quaternion only.
+struct Euler {
+  double x, y, z;
+};
+Euler euler_xyz(double w, double x, double y, double z) {
+  const double sy = std::clamp(2 * (w * y - z * x), -1.0, 1.0);
+  return {std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)), std::asin(sy), std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))};
+}
+/// A transmitted quaternion is a rotation when its norm is 1 within this (doubles, normalised by the sender).
+constexpr double kQuaternionNormTolerance = 1e-6;
+std::optional<ProtocolError> check_probe(ProbeResult& q, const std::string& where) {
+  for (double v : {q.x, q.y, q.z, q.std_x, q.std_y, q.std_z, q.std_total, q.q0, q.q1, q.q2, q.q3, q.std_rx, q.std_ry, q.std_rz, q.std_rtotal}) {
+    if (!std::isfinite(v)) return ProtocolError{"6-DoF result with a non-finite value" + where};
+  }
+  if (q.status != kRsAllOk) return std::nullopt;  // a failed measurement carries no orientation
+  const double n = std::sqrt(q.q0 * q.q0 + q.q1 * q.q1 + q.q2 * q.q2 + q.q3 * q.q3);
+  if (!(std::abs(n - 1.0) <= kQuaternionNormTolerance)) {
+    char b[96];
+    std::snprintf(b, sizeof b, "6-DoF result whose quaternion has norm %.9g, not 1", n);
+    return ProtocolError{b + where};
+  }
+  q.q0 /= n;
+  q.q1 /= n;
+  q.q2 /= n;
+  q.q3 /= n;
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> encode_request(const Request& r) {
@@ -87,7 +118,10 @@ std::vector<std::uint8_t> encode_request(const Request& r) {
       put_f64(b, r.env.pressure_mbar);
       put_f64(b, r.env.humidity_rh);
       break;
-    case kCmdSetMeasurementMode: put_i32(b, 0); break;  // ES_MM_Stationary
+    case kCmdSetMeasurementMode: put_i32(b, r.meas_mode); break;
+    case kCmdPointLaser:
+      for (double v : r.point) put_f64(b, v);
+      break;
     case kCmdSetStationaryModeParams:
       put_i32(b, r.stationary.meas_time_ms);
       put_i32(b, r.stationary.use_adm ? 1 : 0);
@@ -115,6 +149,21 @@ std::vector<std::uint8_t> encode_reply(const Reply& r) {
     put_i32(b, 0);  // bIsTryMode
     for (double v : {m->x, m->y, m->z, m->std_x, m->std_y, m->std_z, m->std_total, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
                      m->temperature, m->pressure, m->humidity}) {
+      put_f64(b, v);
+    }
+  } else if (const auto* q = std::get_if<ProbeResult>(&r)) {
+    b = header(kDtStationaryProbeMeasResult);
+    put_i32(b, q->status);
+    // measMode, bIsTryMode, triggerStatus, lRotationStatus, iInternalProbeId, iFieldNumber,
+    // tipStatus, iInternalTipAdapterId, iTipAdapterInterface
+    for (std::int32_t v : {static_cast<std::int32_t>(kMm6DStationary), 0, 0, 0, q->probe_id, 0, 0, 0, 0}) put_i32(b, v);
+    const Euler e = euler_xyz(q->q0, q->q1, q->q2, q->q3);
+    for (double v : {q->x, q->y, q->z, q->std_x, q->std_y, q->std_z, q->std_total, 0.0, 0.0, 0.0,  // position, its covariance
+                     0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,                                           // a-priori position
+                     q->q0, q->q1, q->q2, q->q3, e.x, e.y, e.z,                                   // orientation
+                     q->std_rx, q->std_ry, q->std_rz, q->std_rtotal, 0.0, 0.0, 0.0,               // its covariance
+                     0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,                                           // a-priori orientation
+                     q->temperature, q->pressure, q->humidity}) {
       put_f64(b, v);
     }
   } else if (const auto* e = std::get_if<ErrorReply>(&r)) {
@@ -172,6 +221,21 @@ std::variant<Reply, ProtocolError> decode_reply(const std::uint8_t* p, std::size
       }
       return Reply{m};
     }
+    case kDtStationaryProbeMeasResult: {
+      if (auto e = expect(kProbeStationarySize, "6-DoF stationary result")) return *e;
+      ProbeResult q;
+      q.status = static_cast<Status>(get_i32(p + 8));
+      q.probe_id = get_i32(p + 28);
+      const std::uint8_t* d = p + 48;
+      auto at = [&](int i) { return get_f64(d + 8 * i); };
+      q.x = at(0), q.y = at(1), q.z = at(2);
+      q.std_x = at(3), q.std_y = at(4), q.std_z = at(5), q.std_total = at(6);
+      q.q0 = at(17), q.q1 = at(18), q.q2 = at(19), q.q3 = at(20);
+      q.std_rx = at(24), q.std_ry = at(25), q.std_rz = at(26), q.std_rtotal = at(27);
+      q.temperature = at(38), q.pressure = at(39), q.humidity = at(40);
+      if (auto e = check_probe(q, "")) return *e;
+      return Reply{q};
+    }
     case kDtError: {
       if (auto e = expect(kErrorSize, "error")) return *e;
       return Reply{ErrorReply{static_cast<Command>(get_i32(p + 8)), static_cast<Status>(get_i32(p + 12))}};
@@ -201,6 +265,13 @@ std::variant<Request, ProtocolError> decode_request(const std::uint8_t* p, std::
     case kCmdSetStationaryModeParams: r.stationary = {get_i32(d), get_i32(d + 4) != 0}; break;
     case kCmdSetReflector: r.reflector_id = get_i32(d); break;
     case kCmdFindReflector: r.approx_distance_m = get_f64(d); break;
+    case kCmdSetMeasurementMode: r.meas_mode = static_cast<MeasMode>(get_i32(d)); break;
+    case kCmdPointLaser:
+      for (int i = 0; i < 3; ++i) r.point[i] = get_f64(d + 8 * i);
+      for (double v : r.point) {
+        if (!std::isfinite(v)) return ProtocolError{"PointLaser with a non-finite coordinate"};
+      }
+      break;
     default: break;
   }
   return r;
@@ -237,7 +308,7 @@ const std::map<std::string, Command> kWords = {
     {"INIT", kCmdInitialize},        {"ENV", kCmdSetEnvironmentParams}, {"MODE", kCmdSetMeasurementMode},
     {"STAT", kCmdSetStationaryModeParams}, {"REFL", kCmdSetReflector}, {"GETREFL", kCmdGetReflector},
     {"GETREFLS", kCmdGetReflectors}, {"MEAS", kCmdStartMeasurement}, {"STOP", kCmdStopMeasurement},
-    {"BIRD", kCmdGoBirdBath},        {"FIND", kCmdFindReflector}};
+    {"BIRD", kCmdGoBirdBath},        {"FIND", kCmdFindReflector}, {"POINT", kCmdPointLaser}};
 std::string word_of(Command c) {
   for (const auto& [w, cmd] : kWords) {
     if (cmd == c) return w;
@@ -308,7 +379,8 @@ std::string encode_request_line(const Request& r) {
       for (auto v : {r.units.length, r.units.angle, r.units.temperature, r.units.pressure, r.units.humidity}) b += "," + num(v);
       break;
     case kCmdSetEnvironmentParams: b += "," + fmt(r.env.temperature_c) + "," + fmt(r.env.pressure_mbar) + "," + fmt(r.env.humidity_rh); break;
-    case kCmdSetMeasurementMode: b += ",0"; break;
+    case kCmdSetMeasurementMode: b += "," + num(r.meas_mode); break;
+    case kCmdPointLaser: b += "," + fmt(r.point[0]) + "," + fmt(r.point[1]) + "," + fmt(r.point[2]); break;
     case kCmdSetStationaryModeParams: b += "," + num(r.stationary.meas_time_ms) + "," + (r.stationary.use_adm ? "1" : "0"); break;
     case kCmdSetReflector: b += "," + num(r.reflector_id); break;
     case kCmdFindReflector: b += "," + fmt(r.approx_distance_m); break;
@@ -325,6 +397,12 @@ std::string encode_reply_line(const Reply& r) {
   } else if (const auto* m = std::get_if<MeasResult>(&r)) {
     b = "MEAS," + num(m->status);
     for (double v : {m->x, m->y, m->z, m->std_x, m->std_y, m->std_z, m->std_total, m->temperature, m->pressure, m->humidity}) b += "," + fmt(v);
+  } else if (const auto* q = std::get_if<ProbeResult>(&r)) {
+    b = "MEAS6," + num(q->status);
+    for (double v : {q->x, q->y, q->z, q->std_x, q->std_y, q->std_z, q->std_total, q->q0, q->q1, q->q2, q->q3, q->std_rx, q->std_ry,
+                     q->std_rz, q->std_rtotal, q->temperature, q->pressure, q->humidity}) {
+      b += "," + fmt(v);
+    }
   } else if (const auto* e = std::get_if<ErrorReply>(&r)) {
     b = "ERR," + num(e->command) + "," + num(e->status);
   } else if (const auto* s = std::get_if<StatusChangeEvent>(&r)) {
@@ -364,6 +442,20 @@ std::variant<Reply, ProtocolError> decode_reply_line(const std::string& line) {
     }
     return Reply{m};
   }
+  if (f[0] == "MEAS6") {
+    if (f.size() != 20) return bad("MEAS6 needs 19 fields, got " + num(f.size() - 1));
+    ProbeResult q;
+    std::int32_t s = 0;
+    if (!parse_num(f[1], s)) return bad("bad status");
+    q.status = static_cast<Status>(s);
+    double* dst[] = {&q.x,  &q.y,  &q.z,  &q.std_x,  &q.std_y,  &q.std_z,  &q.std_total,  &q.q0,          &q.q1,      &q.q2,
+                     &q.q3, &q.std_rx, &q.std_ry, &q.std_rz, &q.std_rtotal, &q.temperature, &q.pressure, &q.humidity};
+    for (int i = 0; i < 18; ++i) {
+      if (!parse_num(f[2 + i], *dst[i])) return bad("bad number in field " + num(2 + i));
+    }
+    if (auto e = check_probe(q, " in '" + line.substr(0, 60) + "'")) return *e;
+    return Reply{q};
+  }
   if (f[0] == "ERR") {
     std::int32_t c = 0, s = 0;
     if (f.size() != 3 || !parse_num(f[1], c) || !parse_num(f[2], s)) return bad("ERR needs command and status");
@@ -399,8 +491,16 @@ std::variant<Request, ProtocolError> decode_request_line(const std::string& line
         return bad("ENV needs 3 numbers");
       }
       break;
-    case kCmdSetMeasurementMode:
-      if (!need(1) || f[1] != "0") return bad("MODE supports 0 (stationary) only");
+    case kCmdSetMeasurementMode: {
+      std::int32_t m = 0;
+      if (!need(1) || !parse_num(f[1], m)) return bad("MODE needs a measurement mode");
+      r.meas_mode = static_cast<MeasMode>(m);
+      break;
+    }
+    case kCmdPointLaser:
+      if (!need(3) || !parse_num(f[1], r.point[0]) || !parse_num(f[2], r.point[1]) || !parse_num(f[3], r.point[2])) {
+        return bad("POINT needs x, y and z");
+      }
       break;
     case kCmdSetStationaryModeParams: {
       int adm = 0;

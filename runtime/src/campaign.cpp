@@ -6,12 +6,78 @@
 #include "pa10/runtime/trajectory.hpp"
 
 
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <optional>
+#include <set>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 namespace pa10::runtime {
+
+std::vector<CampaignTarget> campaign_targets(const io::Tool& tool) {
+  if (tool.probe && !tool.smr.empty()) {
+    throw Error("campaign: a tool with a 6-DoF probe and further reflectors is not supported (measure them in two campaigns)");
+  }
+  std::vector<CampaignTarget> t{{0, tool.probe}};
+  for (int id : tool.smr) t.push_back({id, false});
+  return t;
+}
+
+namespace {
+/// Where to point the beam for each reflector of a tool. The nominal model's prediction alone
+/// can be centimetres off (the tracker's place is known only roughly before a calibration), so:
+///  - the reflector the beam followed from the last point (at the start: smr 0, by convention)
+///    is measured first, without pointing;
+///  - the others of the same point are aimed from it: its reading plus the predicted vector
+///    between the two nests (a rotation error of the prediction moves that 87 mm vector by
+///    millimetres only);
+///  - once readings of three points are in (this run's or the resumed file's), a rigid
+///    correction of the prediction (Kabsch over every reading) aims any reflector directly.
+class Aimer {
+ public:
+  explicit Aimer(std::function<Vector3d(int, const JointVector&)> predict) : predict_(std::move(predict)) {}
+  void add(int point_id, int smr, const JointVector& q, const Vector3d& p) {
+    pred_.push_back(predict_(smr, q));
+    meas_.push_back(p);
+    points_.insert(point_id);
+    if (points_.size() >= 3) fit();
+  }
+  bool registered() const { return registered_; }
+  /// The reflector smr at q: from this point's anchor reading when there is one, else by the
+  /// registration (or the bare prediction before there is one).
+  Vector3d aim(int smr, const JointVector& q, const std::optional<std::pair<int, Vector3d>>& anchor) const {
+    if (anchor) return anchor->second + R_ * (predict_(smr, q) - predict_(anchor->first, q));
+    return R_ * predict_(smr, q) + t_;
+  }
+
+ private:
+  void fit() {
+    const auto n = static_cast<double>(pred_.size());
+    Vector3d a = Vector3d::Zero(), b = Vector3d::Zero();
+    for (std::size_t i = 0; i < pred_.size(); ++i) a += pred_[i], b += meas_[i];
+    a /= n;
+    b /= n;
+    Matrix3d H = Matrix3d::Zero();
+    for (std::size_t i = 0; i < pred_.size(); ++i) H += (pred_[i] - a) * (meas_[i] - b).transpose();
+    const Eigen::JacobiSVD<Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Matrix3d D = Matrix3d::Identity();
+    D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+    R_ = svd.matrixV() * D * svd.matrixU().transpose();
+    t_ = b - R_ * a;
+    registered_ = true;
+  }
+  std::function<Vector3d(int, const JointVector&)> predict_;
+  std::vector<Vector3d> pred_, meas_;
+  std::set<int> points_;
+  bool registered_ = false;
+  Matrix3d R_ = Matrix3d::Identity();
+  Vector3d t_ = Vector3d::Zero();
+};
+}  // namespace
 
 CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std::string& out_csv, bool resume, const ArmLink& link,
                             const CampaignOptions& o, const std::atomic<bool>& stop) {
@@ -27,7 +93,21 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
   // Declared in this order: on every way out the session's guard holds and switches off the arm
   // first (still at the real-time policy), then the tracker worker is joined, then the file is
   // closed, then the caller's scheduling comes back.
-  MeasurementLog log(out_csv, resume, link.joints);
+  const std::vector<CampaignTarget> targets = o.targets.empty() ? std::vector<CampaignTarget>{{0, false}} : o.targets;
+  const bool aiming = targets.size() > 1;
+  if (aiming && !o.aim) throw Error("campaign: several reflectors per point need CampaignOptions::aim");
+  LogColumns cols;
+  for (const auto& t : targets) {
+    cols.smr = cols.smr || t.smr != 0;
+    cols.orientation = cols.orientation || t.six_dof;
+  }
+  MeasurementLog log(out_csv, resume, link.joints, cols);
+  std::optional<Aimer> aimer;
+  if (aiming) {
+    aimer.emplace(o.aim);
+    for (const auto& row : log.rows()) aimer->add(row.point_id, row.smr, row.q_rad, row.p_m);
+  }
+  int following = 0;  // the reflector the beam is on (-1: not known)
   TrackerWorker tracker(link.tracker, o.run, &log);  // its thread sets itself SCHED_OTHER
   // Real-time policy (ignore mode): SCHED_FIFO and locked memory when the system allows them.
   const RealtimeScope realtime(o.priority);
@@ -63,10 +143,15 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
   int index = 0;
   for (const auto& pt : points) {
     ++index;
-    if (log.contains(pt.id)) {
-      ++res.skipped;
-      continue;
+    int todo = 0;
+    for (const auto& t : targets) {
+      if (log.contains(pt.id, t.smr)) {
+        ++res.skipped;
+      } else {
+        ++todo;
+      }
     }
+    if (todo == 0) continue;
     if (stop) {
       res.interrupted = true;
       break;
@@ -87,22 +172,69 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
       still = (arm.position() - pt.q_rad).cwiseAbs().maxCoeff() < o.run.settle_rad ? still + 1 : 0;
     }
     if (still < o.run.settle_cycles) {
-      ++res.failed;
+      res.failed += todo;
       continue;
     }
-    // Measure (and write the row, fsync'ed) while the arm keeps being commanded: the controller
-    // allows 3 cycles without a command, and a measurement with retries takes far longer.
+    // Measure each target not in the file yet (and write its row, fsync'ed) while the arm keeps
+    // being commanded: the controller allows 3 cycles without a command, and a measurement with
+    // retries takes far longer.
     const JointVector qf = arm.position();
-    tracker.start(pt.id, qf);
-    if (!session.hold_while_measuring(pt.q_rad, tracker, o.run.sim_measure_cycles)) faulted();
-    const StopResult& r = tracker.result();
-    if (!r.ok) {
-      if (!o.run.quiet) log::warn("campaign", "point " + std::to_string(pt.id) + " not measured: " + r.error);
-      ++res.failed;
-      continue;
+    auto measure = [&](const CampaignTarget& t, const std::optional<Vector3d>& aim, bool record) -> const StopResult& {
+      drivers::MeasureRequest req;
+      req.readings = o.run.readings;
+      req.max_spread_m = o.run.max_spread_m;
+      req.max_retries = o.run.retries;
+      req.six_dof = t.six_dof;
+      req.aim_m = aim;
+      tracker.start(pt.id, t.smr, qf, req, record);
+      if (!session.hold_while_measuring(pt.q_rad, tracker, o.run.sim_measure_cycles)) faulted();
+      const StopResult& r = tracker.result();
+      if (aimer) following = r.ok ? t.smr : -1;  // a failed reading may have lost the beam
+      return r;
+    };
+    // The order: the reflector the beam follows first (it needs no pointing), then the rest.
+    std::vector<CampaignTarget> order;
+    for (const auto& t : targets) {
+      if (!log.contains(pt.id, t.smr)) order.insert(aimer && t.smr == following ? order.begin() : order.end(), t);
     }
-    res.rows.push_back({qf, r.m.p_tracker_m, 0});
-    ++res.measured;
+    std::optional<std::pair<int, Vector3d>> anchor;
+    if (aimer && !aimer->registered() && following >= 0 && order.front().smr != following) {
+      // The followed reflector is in the file already (a resumed point): read it again as this
+      // point's anchor, not written.
+      const CampaignTarget f{following, false};
+      const StopResult& r = measure(f, std::nullopt, false);
+      if (r.ok) anchor = std::make_pair(f.smr, r.m.p_tracker_m);
+    }
+    for (const auto& t : order) {
+      if (stop) break;
+      std::optional<Vector3d> aim;
+      if (aimer && !(t.smr == following && !anchor)) aim = aimer->aim(t.smr, qf, anchor);
+      const StopResult& r = measure(t, aim, true);
+      if (!r.ok) {
+        if (!o.run.quiet) {
+          log::warn("campaign", "point " + std::to_string(pt.id) + (aiming ? " reflector " + std::to_string(t.smr) : "") +
+                                    " not measured: " + r.error);
+        }
+        ++res.failed;
+        continue;
+      }
+      if (aimer) {
+        if (!anchor) anchor = std::make_pair(t.smr, r.m.p_tracker_m);
+        aimer->add(pt.id, t.smr, qf, r.m.p_tracker_m);
+      }
+      io::Measurement row{qf, r.m.p_tracker_m, 0};
+      row.smr = t.smr;
+      row.has_orientation = r.m.has_orientation;
+      row.orientation = r.m.q_tracker_probe;
+      row.sigma_m = log.columns().uncertainty ? r.m.std_m : Vector3d::Zero();
+      row.sigma_rot_rad = r.m.has_orientation ? r.m.rot_std_rad : 0.0;
+      res.rows.push_back(row);
+      ++res.measured;
+    }
+    if (stop && std::any_of(targets.begin(), targets.end(), [&](const CampaignTarget& t) { return !log.contains(pt.id, t.smr); })) {
+      res.interrupted = true;
+      break;
+    }
     if (!o.run.quiet) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double eta = el / index * static_cast<double>(points.size() - static_cast<std::size_t>(index));

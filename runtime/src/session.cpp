@@ -36,14 +36,28 @@ SocketCanLink open_socketcan_link(const RobotDescription& robot, const RunOption
 
 // ---------------------------------------------------------------------------------------------
 
-MeasurementLog::MeasurementLog(const std::string& path, bool resume, int joints) : path_(path), joints_(joints) {
+MeasurementLog::MeasurementLog(const std::string& path, bool resume, int joints, LogColumns cols)
+    : path_(path), joints_(joints), cols_(cols) {
   const bool exists = std::filesystem::exists(path);
   if (exists && !resume) throw Error(path + ": exists; use --resume to continue it or choose another --out");
   if (exists) {
     const auto t = io::read_csv(path);
     const int c = t.column("point_id");
     (void)io::joints_from(t, joints);  // its joint columns are this arm's (a column beyond them is named)
-    for (std::size_t r = 0; r < t.size(); ++r) ids_.insert(static_cast<int>(t.number(r, c)));
+    // It is continued with the columns it has; those this run needs must be there.
+    if (cols.smr && !t.has_column("smr")) throw FileError(path, 1, "smr", "missing: this run measures several reflectors per point");
+    if (cols.orientation && !t.has_column("qw")) throw FileError(path, 1, "qw", "missing: this run measures a 6-DoF probe");
+    cols_.smr = t.has_column("smr");
+    cols_.orientation = t.has_column("qw");
+    cols_.uncertainty = t.has_column("ux_mm");
+    const int sc = cols_.smr ? t.column("smr") : -1;
+    const auto q = io::joints_from(t, joints);
+    const auto p = io::positions_from(t);
+    for (std::size_t r = 0; r < t.size(); ++r) {
+      const Row row{static_cast<int>(t.number(r, c)), sc >= 0 ? static_cast<int>(t.number(r, sc)) : 0, q[r], p[r]};
+      rows_.insert({row.point_id, row.smr});
+      list_.push_back(row);
+    }
   }
   f_ = std::fopen(path.c_str(), exists ? "a" : "w");
   if (!f_) throw FileError(path, 0, "", "cannot open for writing");
@@ -51,6 +65,10 @@ MeasurementLog::MeasurementLog(const std::string& path, bool resume, int joints)
     std::fprintf(f_, "point_id");
     for (const auto& c : io::joint_columns(joints_)) std::fprintf(f_, ",%s", c.c_str());
     for (const auto& c : io::position_columns()) std::fprintf(f_, ",%s", c.c_str());
+    if (cols_.smr) std::fprintf(f_, ",smr");
+    if (cols_.orientation) std::fprintf(f_, ",qw,qx,qy,qz");
+    if (cols_.uncertainty) std::fprintf(f_, ",ux_mm,uy_mm,uz_mm");
+    if (cols_.orientation) std::fprintf(f_, ",urot_mrad");
     std::fprintf(f_, "\n");
     std::fflush(f_);
     ::fsync(::fileno(f_));
@@ -62,13 +80,31 @@ MeasurementLog::~MeasurementLog() {
 }
 
 void MeasurementLog::append(int point_id, const JointVector& q, const Vector3d& p_m) {
+  drivers::TrackerMeasurement m;
+  m.p_tracker_m = p_m;
+  append(point_id, 0, q, m);
+}
+
+void MeasurementLog::append(int point_id, int smr, const JointVector& q, const drivers::TrackerMeasurement& m) {
   if (q.size() != joints_) throw Error(path_ + ": a row of " + std::to_string(q.size()) + " joints for a file of " + std::to_string(joints_));
+  if (smr != 0 && !cols_.smr) throw Error(path_ + ": a row of reflector " + std::to_string(smr) + " for a file without an smr column");
+  if (m.has_orientation && !cols_.orientation) throw Error(path_ + ": a 6-DoF row for a file without orientation columns");
   std::fprintf(f_, "%d", point_id);
   for (int j = 0; j < joints_; ++j) std::fprintf(f_, ",%.17g", q[j]);
-  for (int k = 0; k < 3; ++k) std::fprintf(f_, ",%.17g", p_m[k] * 1e3);
+  for (int k = 0; k < 3; ++k) std::fprintf(f_, ",%.17g", m.p_tracker_m[k] * 1e3);
+  if (cols_.smr) std::fprintf(f_, ",%d", smr);
+  if (cols_.orientation) {
+    if (!m.has_orientation) throw Error(path_ + ": a file of 6-DoF rows needs an orientation in every row");
+    const auto& o = m.q_tracker_probe;
+    std::fprintf(f_, ",%.17g,%.17g,%.17g,%.17g", o.w(), o.x(), o.y(), o.z());
+  }
+  // 0: the tracker reported none.
+  if (cols_.uncertainty) std::fprintf(f_, ",%.17g,%.17g,%.17g", m.std_m[0] * 1e3, m.std_m[1] * 1e3, m.std_m[2] * 1e3);
+  if (cols_.orientation) std::fprintf(f_, ",%.17g", m.rot_std_rad * 1e3);
   std::fprintf(f_, "\n");
   if (std::fflush(f_) != 0 || ::fsync(::fileno(f_)) != 0) throw FileError(path_, 0, "", "write failed (disk full?)");
-  ids_.insert(point_id);
+  rows_.insert({point_id, smr});
+  list_.push_back({point_id, smr, q, m.p_tracker_m});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -98,6 +134,17 @@ TrackerWorker::~TrackerWorker() {
 }
 
 void TrackerWorker::start(int point_id, const JointVector& q) noexcept {
+  drivers::MeasureRequest req;
+  req.readings = o_.readings;
+  req.max_spread_m = o_.max_spread_m;
+  req.max_retries = o_.retries;
+  start(point_id, 0, q, req);
+}
+
+void TrackerWorker::start(int point_id, int smr, const JointVector& q, const drivers::MeasureRequest& req, bool record) noexcept {
+  req_ = req;
+  record_ = record;
+  result_.smr = smr;
   result_.point_id = point_id;
   result_.q_rad = q;
   ++started_;
@@ -118,8 +165,8 @@ void TrackerWorker::serve() {
     r.ok = false;
     r.error.clear();
     try {
-      r.m = client_.measure(o_.readings, o_.max_spread_m, o_.retries);
-      if (log_) log_->append(r.point_id, r.q_rad, r.m.p_tracker_m);
+      r.m = client_.measure(req_);
+      if (log_ && record_) log_->append(r.point_id, r.smr, r.q_rad, r.m);
       r.ok = true;
     } catch (const std::exception& e) {
       r.error = e.what();

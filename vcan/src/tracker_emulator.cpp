@@ -9,12 +9,42 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
+
 #include <cstring>
 #include <stdexcept>
 
 namespace pa10::vcan {
 
 namespace tk = pa10::tracker;
+
+TrackerEmulatorOptions twin_tracker_options(const DigitalTwin& twin, VisitScatter& scatter, std::function<JointVector()> joints,
+                                            unsigned seed) {
+  TrackerEmulatorOptions tc;
+  const DigitalTwin* t = &twin;
+  VisitScatter* sc = &scatter;
+  // The stop's scatter moves the whole tool alike (a small displacement of the flange).
+  tc.position_m = [t, sc, joints] {
+    const JointVector q = joints();
+    return Vector3d(t->true_position(q) + sc->at(q));
+  };
+  tc.reading = [t, sc, joints](const Vector3d& p, std::mt19937_64& rng) { return t->tracker_reading(p, rng, sc->factor(joints())); };
+  tc.sigma = [t, sc, joints](const Vector3d& p) { return t->tracker_sigma(p, sc->factor(joints())); };
+  tc.nest_ids = twin.true_tool().smr;
+  tc.nest_position_m = [t, sc, joints](int id) {
+    const JointVector q = joints();
+    return Vector3d(t->true_position(q, id) + sc->at(q));
+  };
+  if (twin.true_tool().probe) {
+    tc.orientation = [t, joints] { return t->true_orientation(joints()); };
+    tc.orientation_reading = [t, sc, joints](const Matrix3d& R, std::mt19937_64& rng) {
+      return t->orientation_reading(R, rng, sc->factor(joints()));
+    };
+    tc.orientation_sigma_rad = [t, sc, joints] { return t->orientation_sigma(sc->factor(joints())); };
+  }
+  tc.seed = seed;
+  return tc;
+}
 
 TrackerEmulator::TrackerEmulator(TrackerEmulatorOptions cfg) : cfg_(std::move(cfg)), rng_(cfg_.seed) {}
 TrackerEmulator::~TrackerEmulator() { stop(); }
@@ -50,6 +80,27 @@ std::vector<tk::Reply> TrackerEmulator::handle(const tk::Request& r, bool& disco
       if (r.units.length != tk::kLuMillimeter) return {tk::ErrorReply{r.command, tk::kRsWrongParameter}};
       break;
     case tk::kCmdGetReflector: ok.ints = {1}; break;
+    case tk::kCmdSetMeasurementMode:
+      if (r.meas_mode == tk::kMm6DStationary && !cfg_.orientation) return {tk::ErrorReply{r.command, tk::kRsNoMeasurementProbe}};
+      if (r.meas_mode != tk::kMmStationary && r.meas_mode != tk::kMm6DStationary) return {tk::ErrorReply{r.command, tk::kRsWrongParameter}};
+      mode_ = r.meas_mode;
+      break;
+    case tk::kCmdPointLaser: {
+      // The beam goes to the pointed place (mm, the only unit the emulator accepts) and locks on
+      // the nearest reflector within the capture radius.
+      const Vector3d at = Vector3d(r.point[0], r.point[1], r.point[2]) * 1e-3;
+      double best = cfg_.capture_radius_m;
+      locked_ = -1;
+      if (cfg_.position_m) {
+        const double d = (cfg_.position_m() - at).norm();
+        if (d <= best) best = d, locked_ = 0;
+      }
+      for (int id : cfg_.nest_ids) {
+        const double d = (cfg_.nest_position_m(id) - at).norm();
+        if (d <= best) best = d, locked_ = id;
+      }
+      break;
+    }
     case tk::kCmdGetReflectors: ok.ints = {1, 1, 1}; break;
     case tk::kCmdStartMeasurement: {
       if (!initialized_) return {tk::ErrorReply{r.command, tk::kRsTrackerNotInitialized}};
@@ -58,20 +109,47 @@ std::vector<tk::Reply> TrackerEmulator::handle(const tk::Request& r, bool& disco
         --fault_count_;
         return {tk::StatusChangeEvent{tk::kSscMeasStatusNotReady}, tk::ErrorReply{r.command, st}};
       }
+      if (locked_ < 0 || (mode_ == tk::kMm6DStationary && locked_ != 0)) {
+        // No reflector in the beam (pointed where there is none), or a plain reflector in 6-DoF mode.
+        return {tk::StatusChangeEvent{tk::kSscMeasStatusNotReady}, tk::ErrorReply{r.command, tk::kRsWrongCurrentReflector}};
+      }
       out.push_back(ok);
-      const Vector3d truth = cfg_.position_m();
+      const Vector3d truth = locked_ == 0 ? cfg_.position_m() : cfg_.nest_position_m(locked_);
       const Vector3d p = cfg_.reading ? cfg_.reading(truth, rng_) : truth;
-      const double sig = cfg_.repeatability_ppm * 1e-6 * truth.norm();
-      tk::MeasResult m;
-      m.x = p.x() * 1e3;
-      m.y = p.y() * 1e3;
-      m.z = p.z() * 1e3;
-      m.std_x = m.std_y = m.std_z = sig * 1e3;
-      m.std_total = std::sqrt(3.0) * sig * 1e3;
-      m.temperature = 20.0;
-      m.pressure = 1013.25;
-      m.humidity = 45.0;
-      out.push_back(m);
+      const Vector3d sig = cfg_.sigma ? cfg_.sigma(truth) : Vector3d::Constant(cfg_.repeatability_ppm * 1e-6 * truth.norm());
+      if (mode_ == tk::kMm6DStationary) {
+        const Matrix3d R = cfg_.orientation_reading ? cfg_.orientation_reading(cfg_.orientation(), rng_) : cfg_.orientation();
+        const Eigen::Quaterniond q(R);
+        const double srot = cfg_.orientation_sigma_rad ? cfg_.orientation_sigma_rad() : 0.0;
+        tk::ProbeResult m;
+        m.x = p.x() * 1e3;
+        m.y = p.y() * 1e3;
+        m.z = p.z() * 1e3;
+        m.std_x = sig.x() * 1e3;
+        m.std_y = sig.y() * 1e3;
+        m.std_z = sig.z() * 1e3;
+        m.std_total = sig.norm() * 1e3;
+        m.q0 = q.w(), m.q1 = q.x(), m.q2 = q.y(), m.q3 = q.z();
+        m.std_rx = m.std_ry = m.std_rz = srot;
+        m.std_rtotal = std::sqrt(3.0) * srot;
+        m.temperature = 20.0;
+        m.pressure = 1013.25;
+        m.humidity = 45.0;
+        out.push_back(m);
+      } else {
+        tk::MeasResult m;
+        m.x = p.x() * 1e3;
+        m.y = p.y() * 1e3;
+        m.z = p.z() * 1e3;
+        m.std_x = sig.x() * 1e3;
+        m.std_y = sig.y() * 1e3;
+        m.std_z = sig.z() * 1e3;
+        m.std_total = sig.norm() * 1e3;
+        m.temperature = 20.0;
+        m.pressure = 1013.25;
+        m.humidity = 45.0;
+        out.push_back(m);
+      }
       ++measurements_;
       return out;
     }
@@ -79,6 +157,11 @@ std::vector<tk::Reply> TrackerEmulator::handle(const tk::Request& r, bool& disco
   }
   out.push_back(ok);
   return out;
+}
+
+int TrackerEmulator::locked() const {
+  std::lock_guard<std::mutex> l(m_);
+  return locked_;
 }
 
 int TrackerEmulator::start_tcp(int port) {

@@ -1,5 +1,6 @@
 #include "pa10/vcan/twin.hpp"
 
+#include "pa10/calib/identification.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/compensator/ik.hpp"
@@ -72,6 +73,53 @@ DigitalTwin::DigitalTwin(const RobotDescription& nominal, const TwinConfig& cfg)
     }
   }
   scale_error_ = cfg.tracker_scale * cfg.accuracy_ppm * 1e-6 * n01(rng);
+  // The tool's deviations from a stream of their own (a twin without a tool draws the same as before).
+  tool_ = cfg.tool;
+  std::mt19937_64 trng(cfg.seed * 0x2545F4914F6CDD1Dull + 0x7001);
+  for (auto& o : tool_.offset_m) {
+    for (int i = 0; i < 3; ++i) o[i] += g * cfg.tool_sigma_m * n01(trng);
+  }
+  if (tool_.probe) {
+    Vector3d w;
+    for (int i = 0; i < 3; ++i) w[i] = g * cfg.probe_sigma_rad * n01(trng);
+    const double a = w.norm();
+    if (a > 0) tool_.R_flange_probe = tool_.R_flange_probe * Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+  }
+}
+
+namespace {
+JointVector effective(const KinematicModel& model, const DigitalTwin& twin, const JointVector& q) {
+  return q + model.joint_deflection(q) + twin.unmodelled_deflection(q);
+}
+}  // namespace
+
+Vector3d DigitalTwin::true_position(const JointVector& q, int smr) const {
+  if (smr == 0) return true_position(q);
+  if (tool_.index_of(smr) < 0) throw Error("twin: the tool has no reflector " + std::to_string(smr));
+  return calib::predicted_position(geometric_, tool_, smr, effective(model_, *this, q));
+}
+
+Matrix3d DigitalTwin::true_orientation(const JointVector& q) const {
+  return calib::predicted_orientation(geometric_, tool_, effective(model_, *this, q));
+}
+
+double DigitalTwin::noise_factor(std::mt19937_64& rng) const {
+  if (cfg_.uncertainty_spread == 0.0) return 1.0;
+  std::normal_distribution<double> n01(0.0, 1.0);
+  return std::exp(cfg_.uncertainty_spread * n01(rng));
+}
+
+Vector3d DigitalTwin::tracker_sigma(const Vector3d& p, double factor) const {
+  // Radial and transverse noise of the same size: isotropic, the same on every tracker axis.
+  return Vector3d::Constant(cfg_.tracker_scale * cfg_.repeatability_ppm * 1e-6 * p.norm() * factor);
+}
+
+Matrix3d DigitalTwin::orientation_reading(const Matrix3d& R, std::mt19937_64& rng, double factor) const {
+  std::normal_distribution<double> n01(0.0, 1.0);
+  Vector3d w;
+  for (int i = 0; i < 3; ++i) w[i] = orientation_sigma(factor) * n01(rng);
+  const double a = w.norm();
+  return a > 0 ? Matrix3d(Eigen::AngleAxisd(a, w / a).toRotationMatrix() * R) : R;
 }
 
 JointVector DigitalTwin::unmodelled_deflection(const JointVector& q) const {
@@ -94,7 +142,9 @@ Vector3d DigitalTwin::true_position(const JointVector& q) const {
   return geometric_.position_of_effective(q + model_.joint_deflection(q) + unmodelled_deflection(q));
 }
 
-Vector3d DigitalTwin::tracker_reading(const Vector3d& p, std::mt19937_64& rng) const {
+Vector3d DigitalTwin::tracker_reading(const Vector3d& p, std::mt19937_64& rng) const { return tracker_reading(p, rng, 1.0); }
+
+Vector3d DigitalTwin::tracker_reading(const Vector3d& p, std::mt19937_64& rng, double factor) const {
   std::normal_distribution<double> n01(0.0, 1.0);
   const double r = p.norm();
   if (r == 0.0) return p;
@@ -104,7 +154,7 @@ Vector3d DigitalTwin::tracker_reading(const Vector3d& p, std::mt19937_64& rng) c
   if (a.norm() < 1e-6) a = u.cross(Vector3d::UnitX());
   a.normalize();
   const Vector3d b = u.cross(a);
-  const double sig = cfg_.tracker_scale * cfg_.repeatability_ppm * 1e-6 * r;
+  const double sig = cfg_.tracker_scale * cfg_.repeatability_ppm * 1e-6 * r * factor;
   const double radial = r * scale_error_ + sig * n01(rng);
   return p + u * radial + a * (sig * n01(rng)) + b * (sig * n01(rng));
 }
@@ -121,16 +171,27 @@ Vector3d DigitalTwin::measure(const JointVector& q, std::mt19937_64& rng) const 
   return tracker_reading(true_position(q) + scatter, rng);
 }
 
-Vector3d VisitScatter::at(const JointVector& q) {
-  std::lock_guard<std::mutex> l(m_);
+void VisitScatter::visit(const JointVector& q) {
   // A stop is a new visit when any joint moved by more than 1 urad (far below a step of any
   // campaign, far above the settled servo's numerical jitter).
   if (!have_ || q.size() != q_.size() || (q - q_).cwiseAbs().maxCoeff() > 1e-6) {
     offset_ = twin_.visit_offset(rng_);
+    factor_ = twin_.noise_factor(rng_);
     q_ = q;
     have_ = true;
   }
+}
+
+Vector3d VisitScatter::at(const JointVector& q) {
+  std::lock_guard<std::mutex> l(m_);
+  visit(q);
   return offset_;
+}
+
+double VisitScatter::factor(const JointVector& q) {
+  std::lock_guard<std::mutex> l(m_);
+  visit(q);
+  return factor_;
 }
 
 std::vector<io::Measurement> measure_teaching_grid(const DigitalTwin& twin, std::uint64_t seed) {

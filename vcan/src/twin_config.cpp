@@ -1,5 +1,6 @@
 // The digital twin's configuration file (YAML): parse_twin_config / load_twin_config.
 #include "pa10/io/robot_io.hpp"
+#include "pa10/io/tool_io.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/vcan/twin.hpp"
 
@@ -32,7 +33,9 @@ TwinConfig parse_twin_config(const std::string& text, const std::string& path) {
       {"unmodelled_amplitude_rad", &c.unmodelled_amplitude_rad},
       {"unmodelled_scale", &c.unmodelled_scale}, {"repeatability_ppm", &c.repeatability_ppm},
       {"visit_scatter_m", &c.visit_scatter_m},
-      {"accuracy_ppm", &c.accuracy_ppm}, {"tracker_scale", &c.tracker_scale}};
+      {"accuracy_ppm", &c.accuracy_ppm}, {"tracker_scale", &c.tracker_scale},
+      {"uncertainty_spread", &c.uncertainty_spread}, {"tool_sigma_m", &c.tool_sigma_m},
+      {"probe_sigma_rad", &c.probe_sigma_rad}, {"orientation_noise_rad", &c.orientation_noise_rad}};
   if (!root.IsMap()) throw FileError(path, 1, "", "expected a YAML mapping");
   for (const auto& kv : root) {
     const int line = kv.first.Mark().line + 1;
@@ -43,6 +46,9 @@ TwinConfig parse_twin_config(const std::string& text, const std::string& path) {
         const std::filesystem::path rp = kv.second.as<std::string>();
         c.robot_path = rp.is_absolute() ? rp.string()
                                         : (std::filesystem::path(path).parent_path() / rp).string();
+      } else if (key == "tool") {
+        const std::filesystem::path tp = kv.second.as<std::string>();
+        c.tool = io::load_tool_yaml(tp.is_absolute() ? tp.string() : (std::filesystem::path(path).parent_path() / tp).string());
       } else if (key == "seed") {
         c.seed = kv.second.as<unsigned>();
       } else if (key == "compliance_rad") {

@@ -8,8 +8,11 @@
 #include "pa10/compensator/errors.hpp"
 #include "pa10/drivers/tracker_protocol.hpp"
 
+#include <Eigen/Geometry>
+
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -57,8 +60,28 @@ struct TrackerClientOptions {
 struct TrackerMeasurement {
   Vector3d p_tracker_m = Vector3d::Zero();  ///< mean of the readings, tracker frame
   Vector3d spread_m = Vector3d::Zero();     ///< standard deviation of the readings per axis
+  /// The tracker's own uncertainty of the mean (1 sigma per tracker axis): the RMS of the
+  /// reported per-reading standard deviations over sqrt(readings). Zero when it reports none.
+  Vector3d std_m = Vector3d::Zero();
+  /// A 6-DoF measurement (MeasureRequest::six_dof): the probe's orientation, R_tracker_probe
+  /// (the readings' mean), the readings' spread and the tracker's uncertainty of the mean [rad].
+  bool has_orientation = false;
+  Eigen::Quaterniond q_tracker_probe = Eigen::Quaterniond::Identity();
+  double rot_spread_rad = 0, rot_std_rad = 0;
   int readings = 0;
   int retries = 0;
+};
+
+/// What one campaign measurement asks of the tracker.
+struct MeasureRequest {
+  int readings = 3;            ///< stationary readings averaged
+  double max_spread_m = 50e-6; ///< per axis; above it the set is measured again (TrackerNoisy)
+  double max_rot_spread_rad = 1e-3;  ///< the same for a 6-DoF probe's orientation
+  int max_retries = 3;
+  bool six_dof = false;        ///< the probe's 6-DoF stationary mode (ES_MM_6DStationary)
+  /// Point the beam here first (tracker frame, m): the tracker locks on the reflector there
+  /// (several reflectors on one tool). Empty: measure the reflector the tracker follows.
+  std::optional<Vector3d> aim_m;
 };
 
 struct TrackerStats {
@@ -81,18 +104,30 @@ class TrackerClient {
   /// One request; returns the matching CommandReply. Throws the typed error of an ErrorReply,
   /// TrackerTimeout after the deadline, TrackerProtocolError / TrackerDisconnected.
   tracker::CommandReply request(const tracker::Request& r);
-  /// One stationary reading [m].
+  /// One stationary reading [m] (3D mode).
   tracker::MeasResult measure_once();
+  /// One 6-DoF stationary reading [m, the quaternion] (after set_mode(kMm6DStationary)).
+  tracker::ProbeResult measure_once_6d();
+  /// SetMeasurementMode (kept until the next connect; asked again only when it changes).
+  void set_mode(tracker::MeasMode mode);
+  /// PointLaser at p (tracker frame, m).
+  void point_at(const Vector3d& p_m);
   /// Campaign measurement: `n` readings averaged; rejected (TrackerNoisy) when the per-axis
   /// spread exceeds `max_spread_m`; beam breaks retried, lost connections re-established with
   /// back-off, up to `max_retries` times in all; then the last error is thrown.
   TrackerMeasurement measure(int n, double max_spread_m, int max_retries);
+  /// The same, in full: the mode and the aim are (re)applied on every attempt, after a
+  /// reconnect too. A 6-DoF set is also measured again when its orientation spread is above
+  /// max_rot_spread_rad.
+  TrackerMeasurement measure(const MeasureRequest& r);
   const TrackerStats& stats() const { return stats_; }
 
   struct Impl;
 
  private:
   tracker::Reply wait_reply(std::chrono::steady_clock::time_point deadline);
+  tracker::Reply start_measurement();
+  tracker::MeasMode mode_ = tracker::kMmStationary;
   TrackerClientOptions cfg_;
   std::unique_ptr<Impl> impl_;
   TrackerStats stats_;

@@ -18,7 +18,13 @@
 namespace pa10::tracker {
 
 // ---- emScon enums (values from the public ES_C_API_Def.h) -------------------------------------
-enum DataType : std::int32_t { kDtCommand = 0, kDtError = 1, kDtSingleMeasResult = 2, kDtSystemStatusChange = 8 };
+enum DataType : std::int32_t {
+  kDtCommand = 0,
+  kDtError = 1,
+  kDtSingleMeasResult = 2,
+  kDtStationaryProbeMeasResult = 4,  ///< ProbeStationaryResultT: a 6-DoF probe's stationary result
+  kDtSystemStatusChange = 8,
+};
 enum Command : std::int32_t {
   kCmdGetSystemStatus = 1,
   kCmdSetUnits = 5,
@@ -33,6 +39,7 @@ enum Command : std::int32_t {
   kCmdStartMeasurement = 49,
   kCmdStopMeasurement = 52,
   kCmdGoBirdBath = 54,
+  kCmdPointLaser = 58,  ///< point the beam at (x, y, z); the tracker locks on a reflector there
   kCmdFindReflector = 63,
 };
 enum Status : std::int32_t {
@@ -41,6 +48,7 @@ enum Status : std::int32_t {
   kRsNotImplemented = 2,
   kRsWrongParameter = 3,
   kRsWrongCurrentReflector = 23,     ///< used for "no reflector"
+  kRsNoMeasurementProbe = 75,        ///< 6-DoF mode asked of a tracker without a probe
   kRsTrackerNotInitialized = 39,
   kRsMeasurementStatusNotReady = 10004,  ///< used for "beam broken"
 };
@@ -50,6 +58,8 @@ enum SystemStatusChange : std::int32_t {
   kSscServerClosing = 998,
 };
 enum LengthUnit : std::int32_t { kLuMeter = 0, kLuMillimeter = 1, kLuMicron = 2 };
+/// ES_MeasMode: the two of the subset.
+enum MeasMode : std::int32_t { kMmStationary = 0, kMm6DStationary = 6 };
 
 // ---- packet sizes (4-byte packing) ------------------------------------------------------------
 inline constexpr std::int32_t kHeaderSize = 8;
@@ -58,6 +68,9 @@ inline constexpr std::int32_t kBasicReplySize = 16;     ///< header + command + 
 inline constexpr std::int32_t kErrorSize = 16;          ///< header + command + status
 inline constexpr std::int32_t kStatusChangeSize = 12;   ///< header + code
 inline constexpr std::int32_t kSingleMeasSize = 156;    ///< ReturnDataT 12 + mode 4 + bool 4 + 17 doubles
+/// ProbeStationaryResultT: ReturnDataT 12 + 9 ints (mode, try mode, trigger, rotation status,
+/// probe id, field, tip status, tip adapter id and interface) + 41 doubles.
+inline constexpr std::int32_t kProbeStationarySize = 376;
 inline constexpr std::int32_t kMaxPacketSize = 1024;    ///< anything larger is rejected
 
 struct Units {
@@ -79,6 +92,8 @@ struct Request {
   StationaryParams stationary{};
   std::int32_t reflector_id = 0;
   double approx_distance_m = 0;
+  MeasMode meas_mode = kMmStationary;  ///< SetMeasurementMode
+  double point[3] = {0, 0, 0};         ///< PointLaser: x, y, z in the current length unit
 };
 
 /// Replies and events (tracker -> client).
@@ -93,6 +108,18 @@ struct MeasResult {
   double std_x = 0, std_y = 0, std_z = 0, std_total = 0;
   double temperature = 0, pressure = 0, humidity = 0;
 };
+/// A 6-DoF probe's stationary result (ProbeStationaryResultT): the probe's position, its
+/// orientation as a unit quaternion (q0 the scalar part) rotating probe axes into tracker axes,
+/// and their standard deviations (length unit; angle unit, radians in the subset).
+struct ProbeResult {
+  Status status = kRsAllOk;
+  std::int32_t probe_id = 1;
+  double x = 0, y = 0, z = 0;
+  double std_x = 0, std_y = 0, std_z = 0, std_total = 0;
+  double q0 = 1, q1 = 0, q2 = 0, q3 = 0;
+  double std_rx = 0, std_ry = 0, std_rz = 0, std_rtotal = 0;
+  double temperature = 0, pressure = 0, humidity = 0;
+};
 struct ErrorReply {
   Command command;
   Status status;
@@ -104,7 +131,7 @@ struct UnknownPacket {
   std::int32_t type;
   std::int32_t size;
 };
-using Reply = std::variant<CommandReply, MeasResult, ErrorReply, StatusChangeEvent, UnknownPacket>;
+using Reply = std::variant<CommandReply, MeasResult, ProbeResult, ErrorReply, StatusChangeEvent, UnknownPacket>;
 
 /// A malformed packet or line: the message names the packet type, size or line.
 struct ProtocolError {
@@ -139,6 +166,6 @@ std::uint8_t line_checksum(const std::string& body);
 /// Decode one line without its "\r\n" (e.g. "$MEAS,...*5A").
 std::variant<Reply, ProtocolError> decode_reply_line(const std::string& line);
 std::variant<Request, ProtocolError> decode_request_line(const std::string& line);
-inline constexpr std::size_t kMaxLineLength = 256;
+inline constexpr std::size_t kMaxLineLength = 512;  ///< a 6-DoF result of 19 numbers in %.17g takes ~300
 
 }  // namespace pa10::tracker

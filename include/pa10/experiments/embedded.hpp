@@ -21,6 +21,7 @@
 
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -43,6 +44,9 @@ struct EmbeddedOptions {
   /// description, simulated time only), or "auto": pa10-can for a 7-joint description, else
   /// simulated.
   std::string arm = "auto";
+  /// The tool on the flange (the campaign's --tool): the twin carries it, its nests and probe
+  /// deviating by the twin's tool_sigma_m / probe_sigma_rad. Empty: the twin file's tool.
+  std::optional<io::Tool> tool;
 };
 
 class EmbeddedArm {

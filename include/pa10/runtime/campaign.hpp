@@ -2,6 +2,7 @@
 // Measurement campaigns: drive the arm over CAN through joint configurations, settle, measure
 // with the tracker, append + fsync each row; resumable. Embedded mode ("loopback") runs the
 // controller emulator and the tracker emulator (127.0.0.1 TCP) inside the process.
+#include "pa10/io/calibration_file.hpp"
 #include "pa10/io/csv.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/compensator/robot.hpp"
@@ -15,6 +16,18 @@
 
 namespace pa10::runtime {
 
+/// One reading of a point: reflector `smr` (0: the chain's own), in 3D or, for the 6-DoF probe
+/// (smr 0 only), in the tracker's 6-DoF stationary mode.
+struct CampaignTarget {
+  int smr = 0;
+  bool six_dof = false;
+};
+
+/// The targets of a tool: its probe (6-DoF, smr 0) or its reflectors smr 0 and the tool's
+/// ids, in that order. A probe and further reflectors in one campaign are refused (the file
+/// would mix rows with and without an orientation).
+std::vector<CampaignTarget> campaign_targets(const io::Tool& tool);
+
 struct CampaignOptions {
   RunOptions run;  ///< bus, tracker, speeds, settling, tracker readings
   /// When set: true while the arm is enabled and streamed (after bring-up, before the hold and
@@ -22,6 +35,12 @@ struct CampaignOptions {
   std::atomic<bool>* streaming = nullptr;
   /// SCHED_FIFO priority of the campaign's thread where granted (ignore policy).
   int priority = 20;
+  /// What is measured at every point, in this order, one row each (empty: the chain's
+  /// reflector, smr 0, in 3D). See campaign_targets().
+  std::vector<CampaignTarget> targets;
+  /// Where reflector `smr` is expected at joints q (tracker frame, m): the beam is pointed there
+  /// before each reflector is measured when there are several. Required then.
+  std::function<Vector3d(int smr, const JointVector& q)> aim;
 };
 
 /// The arm faulted during a campaign (it has been held and switched off): which driver fault.
@@ -40,16 +59,18 @@ struct CampaignPoint {
 };
 
 struct CampaignResult {
-  int measured = 0, skipped = 0, failed = 0;
+  int measured = 0, skipped = 0, failed = 0;  ///< readings (one per target and point)
   bool interrupted = false;
   std::vector<io::Measurement> rows;  ///< this run's rows (joints from feedback)
   double seconds = 0;
 };
 
 /// Drive through `points` on the arm behind `link`, appending to `out_csv` (columns point_id,
-/// q1_rad..qN_rad, x_mm..z_mm; joints as the arm reports them when the measurement
-/// begins). With `resume`, ids already in the file are skipped; without it an existing file is
-/// an error. `stop` interrupts safely. On every way out (return, fault, exception) the arm is
+/// q1_rad..qN_rad, x_mm..z_mm, ux_mm..uz_mm, and smr / qw..qz, urot_mrad for a tool with
+/// several reflectors / a probe; joints as the arm reports them when the measurement begins):
+/// at every point each target in turn. With `resume`, the (point, reflector) readings already
+/// in the file are skipped (a point whose readings are all there is not visited); without it an
+/// existing file is an error. `stop` interrupts safely. On every way out (return, fault, exception) the arm is
 /// held and switched off; a driver fault throws ArmFaulted after that.
 CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std::string& out_csv, bool resume, const ArmLink& link,
                             const CampaignOptions& o, const std::atomic<bool>& stop);

@@ -81,33 +81,57 @@ struct SocketCanLink {
 };
 SocketCanLink open_socketcan_link(const RobotDescription& robot, const RunOptions& o);
 
-/// The measurement file of a run (columns point_id, q1_rad..qN_rad, x_mm, y_mm, z_mm): appended
-/// one fsync'ed row at a time, so that a run stopped at any point loses nothing it measured.
+/// The optional columns of a measurement file (docs/file-formats.md).
+struct LogColumns {
+  bool smr = false;          ///< `smr`: the reflector of the row (a tool with several)
+  bool orientation = false;  ///< `qw,qx,qy,qz` and `urot_mrad`: a 6-DoF probe
+  bool uncertainty = true;   ///< `ux_mm,uy_mm,uz_mm`: the tracker's reported uncertainty
+};
+
+/// The measurement file of a run (columns point_id, q1_rad..qN_rad, x_mm, y_mm, z_mm and the
+/// optional ones): appended one fsync'ed row at a time, so that a run stopped at any point
+/// loses nothing it measured. A row is one reading of one reflector at one point: (point_id,
+/// smr) is unique in the file.
 class MeasurementLog {
  public:
-  /// Create `path` for an arm of `joints` joints, or with `resume` continue it (the ids already
-  /// in it are read first; its joint columns must be the arm's); an existing file without
-  /// `resume` is an error, as is an unreadable one.
-  MeasurementLog(const std::string& path, bool resume, int joints = kNumJoints);
+  /// Create `path` for an arm of `joints` joints, or with `resume` continue it (the rows already
+  /// in it are read first; its joint columns must be the arm's, and it must have the columns
+  /// `cols.smr` / `cols.orientation` ask for; without `ux_mm..` none are written to it); an
+  /// existing file without `resume` is an error, as is an unreadable one.
+  MeasurementLog(const std::string& path, bool resume, int joints = kNumJoints, LogColumns cols = {});
   ~MeasurementLog();
   MeasurementLog(const MeasurementLog&) = delete;
   MeasurementLog& operator=(const MeasurementLog&) = delete;
-  bool contains(int point_id) const { return ids_.count(point_id) > 0; }
+  bool contains(int point_id, int smr = 0) const { return rows_.count({point_id, smr}) > 0; }
   /// Append and fsync one row (joints in rad, position in the tracker frame in m, written in mm).
   void append(int point_id, const JointVector& q_rad, const Vector3d& p_m);
+  /// The same for reflector `smr`, with what the tracker reported (its uncertainty and, for a
+  /// 6-DoF measurement, the orientation).
+  void append(int point_id, int smr, const JointVector& q_rad, const drivers::TrackerMeasurement& m);
   const std::string& path() const { return path_; }
+  const LogColumns& columns() const { return cols_; }
+  /// Every row in the file (read at resume, then appended), in file order.
+  struct Row {
+    int point_id = 0, smr = 0;
+    JointVector q_rad;
+    Vector3d p_m = Vector3d::Zero();
+  };
+  const std::vector<Row>& rows() const { return list_; }
 
  private:
   std::string path_;
   std::FILE* f_ = nullptr;
-  std::set<int> ids_;
+  std::set<std::pair<int, int>> rows_;  ///< (point_id, smr)
+  std::vector<Row> list_;
   int joints_ = kNumJoints;
+  LogColumns cols_;
 };
 
 /// One stop's measurement, as the tracker worker left it.
 struct StopResult {
   bool ok = false;
   int point_id = -1;
+  int smr = 0;          ///< the reflector measured
   JointVector q_rad;  ///< the arm's report when the measurement began
   drivers::TrackerMeasurement m;
   std::string error;  ///< why not ok
@@ -126,6 +150,10 @@ class TrackerWorker {
   TrackerWorker& operator=(const TrackerWorker&) = delete;
   /// Start measuring (loop thread; the previous measurement must be done).
   void start(int point_id, const JointVector& q_rad) noexcept;
+  /// The same for reflector `smr`, as `req` asks (its readings, spread and retries are the run's
+  /// when it leaves them at their defaults; see RunOptions).
+  /// With `record` false the reading is not written to the log (an anchor for aiming).
+  void start(int point_id, int smr, const JointVector& q_rad, const drivers::MeasureRequest& req, bool record = true) noexcept;
   /// The measurement started last is finished (result() is valid).
   bool done() const noexcept { return done_.load(std::memory_order_acquire) == started_; }
   /// Block until done() (off the cycle: simulated time standing still, or after the hold).
@@ -142,6 +170,8 @@ class TrackerWorker {
   RunOptions o_;
   MeasurementLog* log_;
   StopResult result_;
+  drivers::MeasureRequest req_;
+  bool record_ = true;
   mutable std::mutex history_m_;
   std::vector<StopResult> history_;
   int started_ = 0;

@@ -16,7 +16,13 @@
 ///    reflector drawn per visit;
 ///  - tracker: noise of the SMART310 class: distance repeatability (ppm of range, random per
 ///    reading), a fixed distance scale error (accuracy, ppm, fixed per seed), and transverse
-///    noise from the angle encoders of the same relative size.
+///    noise from the angle encoders of the same relative size. With `uncertainty_spread` the
+///    noise's scale differs per stop (air turbulence along the beam, incidence on the
+///    reflector): a log-normal factor, which the tracker reports with the reading;
+///  - the tool (`tool`, a tool file): further reflectors on the flange and a 6-DoF probe, whose
+///    true offsets and orientation deviate from the file's by `tool_sigma_m` / `probe_sigma_rad`,
+///    and the probe's orientation noise `orientation_noise_rad` per reading.
+#include "pa10/io/calibration_file.hpp"
 #include "pa10/io/csv.hpp"
 #include "pa10/compensator/kinematics.hpp"
 #include "pa10/compensator/robot.hpp"
@@ -58,6 +64,13 @@ struct TwinConfig {
   double repeatability_ppm = 5.0;
   double accuracy_ppm = 10.0;
   double tracker_scale = 1.0;
+  /// Log-normal spread (sigma of the log) of the tracker noise's scale per stop; 0: none.
+  double uncertainty_spread = 0.0;
+  // The tool (nominal, as in a tool file; empty: the chain's reflector only) and its deviations.
+  io::Tool tool;
+  double tool_sigma_m = 0.3e-3;
+  double probe_sigma_rad = 3e-3;
+  double orientation_noise_rad = 0.17e-3;  ///< per reading, per axis (T-Mac class, 0.01 deg)
 };
 
 /// The twin's magnitudes for another chain (`demo --robot`, any-arm benchmarks): the same file,
@@ -81,6 +94,24 @@ class DigitalTwin {
   JointVector unmodelled_deflection(const JointVector& q) const;
   /// True reflector position in the tracker frame [m] for commanded joints q.
   Vector3d true_position(const JointVector& q) const;
+  /// The same for reflector `smr` of the tool (0: the chain's reflector). Throws pa10::Error
+  /// for an id the tool does not have.
+  Vector3d true_position(const JointVector& q, int smr) const;
+  /// The probe frame's true orientation in the tracker frame, R_tracker_probe (any tool).
+  Matrix3d true_orientation(const JointVector& q) const;
+  /// The true tool: the nests' offsets and the probe's orientation on the flange (the chain's
+  /// reflector, smr 0, is in true_parameters()).
+  const io::Tool& true_tool() const { return tool_; }
+  /// The tool the twin was made with (nominal: what a campaign is told).
+  const io::Tool& nominal_tool() const { return cfg_.tool; }
+  /// One stop's noise scale (log-normal, median 1; 1 and nothing drawn without a spread).
+  double noise_factor(std::mt19937_64& rng) const;
+  /// The tracker's 1 sigma per tracker axis of one reading at p, at noise scale `factor`.
+  Vector3d tracker_sigma(const Vector3d& p_true, double factor = 1.0) const;
+  /// A 6-DoF reading of the probe's orientation (R_tracker_probe with its noise).
+  Matrix3d orientation_reading(const Matrix3d& R_true, std::mt19937_64& rng, double factor = 1.0) const;
+  /// Its 1 sigma per axis [rad] at noise scale `factor`.
+  double orientation_sigma(double factor = 1.0) const { return cfg_.orientation_noise_rad * factor; }
   /// One visit of q measured once: the true position plus this visit's positioning scatter,
   /// then a tracker reading of it (both drawn from `rng`).
   Vector3d measure(const JointVector& q, std::mt19937_64& rng) const;
@@ -88,6 +119,8 @@ class DigitalTwin {
   Vector3d visit_offset(std::mt19937_64& rng) const;
   /// Noise for a given true position (the tracker sits at the tracker-frame origin).
   Vector3d tracker_reading(const Vector3d& p_true, std::mt19937_64& rng) const;
+  /// The same at noise scale `factor` (one stop's, noise_factor).
+  Vector3d tracker_reading(const Vector3d& p_true, std::mt19937_64& rng, double factor) const;
 
  private:
   RobotDescription nominal_;
@@ -103,6 +136,7 @@ class DigitalTwin {
   std::array<std::array<Term, 8>, kMaxJoints> terms_{};
   int nterms_ = 0;
   double scale_error_ = 0.0;  ///< fixed distance scale error of this tracker
+  io::Tool tool_;             ///< the true tool
 };
 
 /// The positioning scatter of an arm that is measured several times per stop (the emulators):
@@ -113,6 +147,8 @@ class VisitScatter {
   VisitScatter(const DigitalTwin& twin, std::uint64_t seed) : twin_(twin), rng_(seed) {}
   /// This stop's offset [m] for the arm at q.
   Vector3d at(const JointVector& q);
+  /// This stop's tracker noise scale (DigitalTwin::noise_factor), drawn with the offset.
+  double factor(const JointVector& q);
 
  private:
   const DigitalTwin& twin_;
@@ -121,6 +157,8 @@ class VisitScatter {
   bool have_ = false;
   JointVector q_;
   Vector3d offset_ = Vector3d::Zero();
+  double factor_ = 1.0;
+  void visit(const JointVector& q);
 };
 
 /// The scatter's seed for an emulator whose reading noise has `seed` (a separate stream).
