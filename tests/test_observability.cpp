@@ -433,3 +433,66 @@ TEST_CASE("accuracy criterion with a correlated field: equals a Monte Carlo of t
   CHECK(plan.floor_mean_m == Approx(p.predicted_mean_m(p.exchange_candidates(0))));
   CHECK(std::set<std::size_t>(plan.order.begin(), plan.order.end()).size() == 10);
 }
+
+TEST_CASE("a tool's design: the stacked Jacobian of every reading, its weights, and the selection over it", "[oi][tool]") {
+  Setup s;
+  const auto qs = s.grid_q();
+  // No tool: the plain stacked parameter Jacobian, row for row, and the same selection problem.
+  const calib::Tool none;
+  const Eigen::MatrixXd B = calib::design_jacobian(s.m, none, calib::design_measurements(s.m, none, qs), 1e-5, 1e-4);
+  REQUIRE(B.rows() == 300);
+  REQUIRE(B.cols() == s.m.structure().size());
+  Vector3d p;
+  ParamJacobian J;
+  double worst = 0;
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    s.m.parameter_jacobian(qs[i], p, J);
+    worst = std::max(worst, (B.middleRows(3 * static_cast<Eigen::Index>(i), 3) - J.leftCols(B.cols())).cwiseAbs().maxCoeff());
+  }
+  CHECK(worst < 1e-12);
+  calib::CandidateSelectionProblem legacy(s.m, qs, {});
+  calib::CandidateSelectionProblem general(B, qs.size(), legacy.scaling().params);
+  const std::vector<std::uint32_t> codes{legacy.code_of(3), legacy.code_of(17), legacy.code_of(40), legacy.code_of(55),
+                                         legacy.code_of(61), legacy.code_of(78), legacy.code_of(90), legacy.code_of(99)};
+  CHECK(general.fitness(codes) == Approx(legacy.fitness(codes)).epsilon(1e-9));
+  CHECK_THROWS_WITH(calib::CandidateSelectionProblem(B.topRows(299), qs.size(), legacy.scaling().params), Catch::Contains("rows for"));
+
+  // Three reflectors: 9 rows per posture; a further nest's rows move its own offset, not the chain's.
+  calib::Tool three;
+  three.smr = {1, 2};
+  three.offset_m = {Vector3d(-0.025, 0.0433, 0.08), Vector3d(-0.025, -0.0433, 0.08)};
+  three.offset_std_m = {Vector3d::Zero(), Vector3d::Zero()};
+  const int np = s.m.structure().size(), refl = s.m.structure().reflector();
+  const Eigen::MatrixXd B3 = calib::design_jacobian(s.m, three, calib::design_measurements(s.m, three, qs), 1e-5, 1e-4);
+  REQUIRE(B3.rows() == 900);
+  REQUIRE(B3.cols() == np + 6);
+  ParamVector nest = s.m.parameters();
+  nest.segment<3>(refl) = three.offset_m[0];
+  KinematicModel(s.m.structure(), nest).parameter_jacobian(qs[7], p, J);
+  CHECK((B3.block(9 * 7 + 3, np, 3, 3) - J.block(0, refl, 3, 3)).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK(B3.block(9 * 7 + 3, refl, 3, 3).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(B3.block(9 * 7, np, 3, 6).cwiseAbs().maxCoeff() == 0.0);  // the chain's reflector moves no nest
+  std::vector<int> cand;
+  for (int i = 0; i < np; ++i) {
+    if (s.m.structure().geometric_mask().test(static_cast<std::size_t>(i))) cand.push_back(i);
+  }
+  const auto id1 = calib::identifiability_of_columns(B, cand, 1e-3);
+  for (int i = np; i < np + 6; ++i) cand.push_back(i);
+  const auto id3 = calib::identifiability_of_columns(B3, cand, 1e-3);
+  INFO("identifiable: one reflector " << id1.identifiable.size() << ", three " << id3.identifiable.size());
+  CHECK(id1.identifiable.size() == 23);
+  CHECK(id3.identifiable.size() > 23 + 3);  // more than the nests' own offsets
+
+  // A probe: its orientation rows over the probe's rotation are R_tracker_probe, weighted by
+  // sigma_pos / sigma_rot (a small rotation d on the flange side turns the probe by R d).
+  calib::Tool probe;
+  probe.probe = true;
+  probe.R_flange_probe = Eigen::AngleAxisd(0.4, Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  const double sp = 25e-6, sr = 1.7e-4;
+  const Eigen::MatrixXd Bp = calib::design_jacobian(s.m, probe, calib::design_measurements(s.m, probe, qs), sp, sr);
+  REQUIRE(Bp.rows() == 600);
+  const Matrix3d R = calib::predicted_orientation(s.m, probe, qs[11]);
+  CHECK((Bp.block(6 * 11 + 3, np, 3, 3) - R * (sp / sr)).cwiseAbs().maxCoeff() < 1e-4 * sp / sr);
+  CHECK(Bp.block(6 * 11, np, 3, 3).cwiseAbs().maxCoeff() == 0.0);  // the position does not see the probe's rotation
+  CHECK_THROWS_WITH(calib::design_jacobian(s.m, probe, calib::design_measurements(s.m, probe, qs), 0, sr), Catch::Contains("> 0"));
+}

@@ -6,6 +6,7 @@
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/point_selection.hpp"
 #include "pa10/io/robot_io.hpp"
+#include "pa10/io/tool_io.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 
@@ -43,7 +44,8 @@ calib::Box parse_box(const std::string& s) {
 struct Opts {
   std::string robot = shipped_robot("pa10-7c"), joints, targets, frame = "base", candidates, measurements,
               box = "300,700,-100,300,450,750", out = "-", history, twin = shipped_twin(), out_dir = "selection",
-              method = "auto", criterion = "auto", work, curve, plot, floor_from;
+              method = "auto", criterion = "auto", work, curve, plot, floor_from, tool;
+  double sigma_pos_mm = 0.025, sigma_rot_mrad = 0.17;  ///< --tool: the rows' noise (a T-Mac class tracker)
   int count = 8, generations = 1000, population = 6, max_count = 60, splits = 1;
   double target_accuracy_mm = 0;
   unsigned seed = 1;
@@ -108,6 +110,31 @@ double unmodelled_from_calibration(const io::Calibration& c, const std::string& 
   throw Error("select-points: --floor-from " + path + ": its cross-validation table has no geometric row");
 }
 
+/// The design of a tool at postures q: its stacked whitened Jacobian (every reflector, the probe's
+/// orientation), which of the chain's geometric parameters and the tool's it identifies, and
+/// every column's name.
+struct ToolDesign {
+  Eigen::MatrixXd B;
+  calib::Identifiability id;
+  std::vector<std::string> names;
+};
+ToolDesign tool_design(const KinematicModel& model, const io::Tool& tool, const std::vector<JointVector>& q, const Opts& o) {
+  if (!(o.sigma_pos_mm > 0) || !(o.sigma_rot_mrad > 0)) throw Error("--sigma-pos-mm and --sigma-rot-mrad must be > 0");
+  ToolDesign d;
+  d.B = calib::design_jacobian(model, tool, calib::design_measurements(model, tool, q), o.sigma_pos_mm * 1e-3, o.sigma_rot_mrad * 1e-3);
+  const ChainStructure& cs = model.structure();
+  std::vector<int> candidates;
+  const ParamMask geo = cs.geometric_mask();
+  for (int i = 0; i < cs.size(); ++i) {
+    if (geo.test(static_cast<std::size_t>(i))) candidates.push_back(i);
+  }
+  for (int i = cs.size(); i < cs.size() + tool.size(); ++i) candidates.push_back(i);
+  d.id = calib::identifiability_of_columns(d.B, candidates, 1e-3);
+  for (const auto& e : cs.parameter_table()) d.names.push_back(e.name);
+  for (const auto& n : tool.parameter_names()) d.names.push_back(n);
+  return d;
+}
+
 int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
   Opts o = o_in;
   RobotDescription robot = robot_in;
@@ -133,7 +160,8 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
   const auto table = io::read_csv(o.candidates);
   const auto q = io::joints_from(table, robot);
   const KinematicModel model = robot.nominal_model();
-  const std::string criterion = o.criterion == "auto" ? (robot.tolerances.present() ? "accuracy" : "o1") : o.criterion;
+  const std::string criterion =
+      o.criterion == "auto" ? (robot.tolerances.present() && o.tool.empty() ? "accuracy" : "o1") : o.criterion;
   if (criterion == "accuracy" && !robot.tolerances.present()) {
     throw Error("select-points: --criterion accuracy needs the tolerances of the robot description " + o.robot +
                 " (docs/robot-description.md)");
@@ -142,7 +170,15 @@ int select_from_candidates(const Opts& o_in, const RobotDescription& robot_in) {
   std::unique_ptr<calib::CandidateSetProblem> prob;
   calib::AccuracySelectionProblem* acc = nullptr;
   std::string what;
-  if (criterion == "accuracy") {
+  if (!o.tool.empty()) {
+    // Every reading the tool gives at a posture counts (its reflectors, the probe's orientation).
+    if (criterion != "o1") throw Error("select-points: --tool chooses by O1 (--criterion o1); the accuracy criterion is position-only");
+    const io::Tool tool = io::load_tool_yaml(o.tool);
+    const ToolDesign d = tool_design(model, tool, q, o);
+    auto c = std::make_unique<calib::CandidateSelectionProblem>(d.B, q.size(), d.id.identifiable);
+    what = "O1 over " + std::to_string(d.id.identifiable.size()) + " parameters, every reading of the tool " + o.tool;
+    prob = std::move(c);
+  } else if (criterion == "accuracy") {
     const auto work = o.work.empty() ? std::vector<JointVector>{} : io::joints_from(io::read_csv(o.work), robot);
     auto a = std::make_unique<calib::AccuracySelectionProblem>(calib::accuracy_problem(robot, model, q, work));
     acc = a.get();
@@ -231,6 +267,12 @@ void add_points_commands(CLI::App& app, Action& run) {
   oi->add_option("--frame", o->frame, "Frame of --targets: base or tracker")
       ->check(CLI::IsMember({"tracker", "base"}))
       ->capture_default_str();
+  oi->add_option("--tool", o->tool,
+                 "Tool file: count every reading it gives per point (its reflectors, its 6-DoF probe's orientation) and its parameters")
+      ->check(CLI::ExistingFile);
+  oi->add_option("--sigma-pos-mm", o->sigma_pos_mm, "--tool: position noise per coordinate")->capture_default_str();
+  oi->add_option("--sigma-rot-mrad", o->sigma_rot_mrad, "--tool: orientation noise per axis (the rows' weight sigma_pos / sigma_rot)")
+      ->capture_default_str();
   oi->callback([o, oi_robot, &run] {
     run = [o, oi_robot] {
       const auto robot = oi_robot->load();
@@ -249,6 +291,24 @@ void add_points_commands(CLI::App& app, Action& run) {
         }
       } else {
         throw Error("oi: give --joints or --targets");
+      }
+      if (!o->tool.empty()) {
+        // Every reading of the tool: its reflectors' rows and the probe's orientation rows.
+        const io::Tool tool = io::load_tool_yaml(o->tool);
+        const ToolDesign d = tool_design(model, tool, q, *o);
+        const auto sc = calib::column_scaling(d.B, q.size(), d.id.identifiable);
+        const auto ind = calib::observability(calib::scaled_columns(d.B, sc), q.size(), 1e-3);
+        const std::size_t ncand = d.id.identifiable.size() + d.id.unidentifiable.size();
+        std::printf("points %zu, %lld equations (tool %s: %zu reflector(s)%s, position noise %.3f mm, orientation %.3f mrad)\n", q.size(),
+                    static_cast<long long>(d.B.rows()), o->tool.c_str(), tool.smr.size() + 1, tool.probe ? " and a 6-DoF probe" : "",
+                    o->sigma_pos_mm, o->sigma_rot_mrad);
+        std::printf("identifiable parameters %zu of %zu (geometric and the tool's; threshold 1e-3)\n", d.id.identifiable.size(), ncand);
+        std::printf("O1 (OI) %.6g\nO2 %.6g\nO3 %.6g\nO4 %.6g\neffective rank %d of %zu\n", ind.O1, ind.O2, ind.O3, ind.O4,
+                    ind.effective_rank, d.id.identifiable.size());
+        std::printf("not identifiable:");
+        for (int i : d.id.unidentifiable) std::printf(" %s", d.names[static_cast<std::size_t>(i)].c_str());
+        std::printf("\n");
+        return 0;
       }
       const auto id = calib::analyse_identifiability(model, q, model.structure().geometric_mask(), 1e-3);
       const int ngeo = model.structure().geometric_size();
@@ -295,6 +355,12 @@ void add_points_commands(CLI::App& app, Action& run) {
                  "description has tolerances, else o1)")
       ->check(CLI::IsMember({"auto", "o1", "accuracy"}))
       ->capture_default_str();
+  sp->add_option("--tool", o->tool,
+                 "With --candidates: every reading the tool gives per posture counts (its reflectors, its 6-DoF probe's "
+                 "orientation), and its parameters are estimated (O1 only)")
+      ->check(CLI::ExistingFile);
+  sp->add_option("--sigma-pos-mm", o->sigma_pos_mm, "--tool: position noise per coordinate")->capture_default_str();
+  sp->add_option("--sigma-rot-mrad", o->sigma_rot_mrad, "--tool: orientation noise per axis")->capture_default_str();
   sp->add_option("--work", o->work, "accuracy: the poses where the robot will work (joints CSV; default: the candidates)");
   sp->add_option("--target-accuracy-mm", o->target_accuracy_mm,
                  "accuracy: plan the count: print the predicted mean verification error against k and choose the smallest k "
@@ -316,6 +382,9 @@ void add_points_commands(CLI::App& app, Action& run) {
     run = [o, sp_robot] {
       const auto robot = sp_robot->load();
       if (!o->candidates.empty()) return select_from_candidates(*o, robot);
+      if (!o->tool.empty()) {
+        throw Error("select-points: --tool chooses among --candidates (postures planned or measured); the box search is for one reflector");
+      }
       const KinematicModel model = robot.nominal_model();
       const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
       const Eigen::Isometry3d T = o->frame == "base" ? calib::tracker_from_base(model.parameters()) : Eigen::Isometry3d::Identity();

@@ -874,4 +874,55 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
   return r;
 }
 
+std::vector<Measurement> design_measurements(const KinematicModel& model, const Tool& tool, const std::vector<JointVector>& q) {
+  std::vector<Measurement> m;
+  for (const auto& x : q) {
+    Measurement y;
+    y.q_rad = x;
+    y.p_tracker_m = model.position(x);
+    y.has_orientation = tool.probe;
+    // Where the model puts it (the Jacobian does not depend on the reading, but the orientation's
+    // logarithm must stay away from pi).
+    if (tool.probe) y.orientation = Eigen::Quaterniond(predicted_orientation(model, tool, x));
+    m.push_back(y);
+    for (int id : tool.smr) {
+      Measurement z = y;
+      z.smr = id;
+      z.has_orientation = false;
+      m.push_back(z);
+    }
+  }
+  return m;
+}
+
+Eigen::MatrixXd design_jacobian(const KinematicModel& model, const Tool& tool, const std::vector<Measurement>& m, double sigma_pos_m,
+                                double sigma_rot_rad) {
+  if (!(sigma_pos_m > 0) || (tool.probe && !(sigma_rot_rad > 0))) throw Error("design_jacobian: the noise levels must be > 0");
+  Layout L;
+  L.cs = model.structure();
+  L.chain = L.cs.size();
+  L.tool0 = tool;
+  L.total = L.chain + tool.size();
+  Eigen::VectorXd x(L.total);
+  x.head(L.chain) = model.parameters();
+  int k = L.chain;
+  for (const auto& o : tool.offset_m) {
+    x.segment<3>(k) = o;
+    k += 3;
+  }
+  if (tool.probe) x.segment<3>(k).setZero();
+  std::vector<RowNoise> noise(m.size());
+  for (auto& n : noise) n.rot = tool.probe ? sigma_rot_rad / sigma_pos_m : 1.0;
+  for (const auto& y : m) {
+    if (y.smr != 0 && tool.index_of(y.smr) < 0) throw Error("design_jacobian: the tool has no reflector " + std::to_string(y.smr));
+    if (y.has_orientation && !tool.probe) throw Error("design_jacobian: an orientation row for a tool without a probe");
+  }
+  std::vector<Eigen::Index> all(static_cast<std::size_t>(L.total));
+  for (int i = 0; i < L.total; ++i) all[static_cast<std::size_t>(i)] = i;
+  Eigen::VectorXd res;
+  Eigen::MatrixXd B;
+  equations(L, x, m, noise, all, res, &B);
+  return B;
+}
+
 }  // namespace pa10::calib

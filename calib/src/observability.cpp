@@ -83,4 +83,31 @@ double observability_index(const Eigen::MatrixXd& B, std::size_t points) {
   return std::exp(0.5 * logdet / n) / std::sqrt(static_cast<double>(points));
 }
 
+ColumnScaling column_scaling(const Eigen::MatrixXd& B, std::size_t points, const std::vector<int>& params) {
+  ColumnScaling s;
+  s.params = params;
+  s.scale = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(params.size()));
+  for (std::size_t k = 0; k < params.size(); ++k) {
+    s.scale[static_cast<Eigen::Index>(k)] = std::sqrt(B.col(params[k]).squaredNorm() / static_cast<double>(std::max<std::size_t>(1, points)));
+    if (!(s.scale[static_cast<Eigen::Index>(k)] > 0)) s.scale[static_cast<Eigen::Index>(k)] = 1.0;
+  }
+  return s;
+}
+
+Eigen::MatrixXd scaled_columns(const Eigen::MatrixXd& B, const ColumnScaling& s) {
+  Eigen::MatrixXd out(B.rows(), static_cast<Eigen::Index>(s.params.size()));
+  for (std::size_t k = 0; k < s.params.size(); ++k) out.col(static_cast<Eigen::Index>(k)) = B.col(s.params[k]) / s.scale[static_cast<Eigen::Index>(k)];
+  return out;
+}
+
+ObservabilityIndices observability(const Eigen::MatrixXd& B, std::size_t points, double rel) {
+  Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(B).singularValues();
+  if (sv.size() < B.cols()) {
+    Eigen::VectorXd full = Eigen::VectorXd::Zero(B.cols());
+    full.head(sv.size()) = sv;
+    sv = full;
+  }
+  return indices_from_singular_values(sv, points, rel);
+}
+
 }  // namespace pa10::calib

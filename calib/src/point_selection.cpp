@@ -165,13 +165,24 @@ CandidateSelectionProblem::CandidateSelectionProblem(const KinematicModel& nomin
   rows_ = scaled_jacobian(nominal, candidates, scaling_);
 }
 
+CandidateSelectionProblem::CandidateSelectionProblem(const Eigen::MatrixXd& B, std::size_t candidates, const std::vector<int>& params,
+                                                     Index index)
+    : CandidateSetProblem(candidates), index_(index) {
+  if (candidates == 0 || B.rows() % static_cast<Eigen::Index>(candidates) != 0) {
+    throw Error("point selection: " + std::to_string(B.rows()) + " rows for " + std::to_string(candidates) + " candidates");
+  }
+  per_ = B.rows() / static_cast<Eigen::Index>(candidates);
+  scaling_ = column_scaling(B, candidates, params);
+  rows_ = scaled_columns(B, scaling_);
+}
+
 double CandidateSelectionProblem::fitness(const std::vector<std::uint32_t>& codes) {
   ++evaluations_;
   const auto& idx = distinct(codes);
   if (idx.empty()) return 0.0;
-  B_.resize(3 * static_cast<Eigen::Index>(idx.size()), rows_.cols());
+  B_.resize(per_ * static_cast<Eigen::Index>(idx.size()), rows_.cols());
   for (std::size_t k = 0; k < idx.size(); ++k) {
-    B_.middleRows(3 * static_cast<Eigen::Index>(k), 3) = rows_.middleRows(3 * static_cast<Eigen::Index>(idx[k]), 3);
+    B_.middleRows(per_ * static_cast<Eigen::Index>(k), per_) = rows_.middleRows(per_ * static_cast<Eigen::Index>(idx[k]), per_);
   }
   const double f = static_cast<double>(idx.size()) / static_cast<double>(codes.size());
   if (index_ == Index::kO4) {

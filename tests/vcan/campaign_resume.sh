@@ -2,14 +2,18 @@
 # controller emulator and the tracker emulator as separate processes (the tracker learns the
 # joint angles from the controller's feedback frames), both killed at a random point and
 # restarted, then `--resume`: the file holds every point exactly once, equal to an uninterrupted
-# run's within tracker noise.
+# run's within tracker noise. With CAMPAIGN_TOOL (a tool file) the tracker emulator carries it and
+# the campaign measures each of its reflectors (or its 6-DoF probe) at every point: every
+# (point, reflector) once.
 TRK=$B/vcan/pa10-tracker-emulator
 CAMPAIGN_POINTS=10
+CAMPAIGN_TOOL=
+CAMPAIGN_SMRS=0
 
 start_rig() {  # $1 dir, $2 tag
   chrt -f 30 "$EMU" --cycle-us "$CYCLE" --can vcan0 --state-file "$1/emu-$2.state" > "$1/emu-$2.log" 2>&1 &
   RIG_EMU=$!
-  "$TRK" --can vcan0 --port 0 --seed 5 > "$1/trk-$2.log" 2>&1 &
+  "$TRK" --can vcan0 --port 0 --seed 5 ${CAMPAIGN_TOOL:+--tool "$CAMPAIGN_TOOL"} > "$1/trk-$2.log" 2>&1 &
   RIG_TRK=$!
   local i
   for i in $(seq 50); do
@@ -24,7 +28,7 @@ campaign() {  # $1 dir, $2 out csv, extra args
   local d=$1 out=$2
   shift 2
   chrt -f 20 "$PA10CAL" campaign --can vcan0 --cycle-us "$CYCLE" --tracker "tcp://127.0.0.1:$PORT" --targets "$d/points.csv" \
-    --frame tracker --max-velocity 0.5 --out "$out" "$@"
+    --frame tracker --max-velocity 0.5 ${CAMPAIGN_TOOL:+--tool "$CAMPAIGN_TOOL"} --out "$out" "$@"
 }
 # The campaign's fault message carries the worst gap between its cycles; > 3 cycles = a stall.
 campaign_stalled() {  # $1 log
@@ -82,30 +86,46 @@ campaign_resume() {
   done
   [ $rc -eq 0 ] || { ko "resumed campaign exited $rc"; return 1; }
   # Every point exactly once, and equal to the reference within tracker noise.
-  if /usr/bin/python3 - "$d/full.csv" "$d/cut.csv" "$CAMPAIGN_POINTS" <<'PY'; then
-import csv, sys
+  if /usr/bin/python3 - "$d/full.csv" "$d/cut.csv" "$CAMPAIGN_POINTS" "$CAMPAIGN_SMRS" <<'PY'; then
+import csv, math, sys
 def rows(p):
     with open(p) as f:
         r = [x for x in csv.DictReader(l for l in f if not l.startswith('#'))]
     return r
+def key(x):
+    return (int(float(x['point_id'])), int(float(x.get('smr') or 0)))
 full, cut, n = rows(sys.argv[1]), rows(sys.argv[2]), int(sys.argv[3])
-ids = [int(float(x['point_id'])) for x in cut]
+smrs = [int(s) for s in sys.argv[4].split(',')]
+keys = [key(x) for x in cut]
+want = sorted((i, s) for i in range(n) for s in smrs)
 ok = True
-if sorted(ids) != list(range(n)):
-    print(f"  ids in the resumed file: {sorted(ids)} (want each of 0..{n - 1} once)"); ok = False
-ref = {int(float(x['point_id'])): x for x in full}
-worst = 0.0
+if sorted(keys) != want:
+    print(f"  (point, reflector) in the resumed file: {sorted(keys)} (want each of {len(want)} once)"); ok = False
+ref = {key(x): x for x in full}
+worst = worst_rot = 0.0
 for x in cut:
-    r = ref[int(float(x['point_id']))]
+    r = ref[key(x)]
     d = sum((float(x[c]) - float(r[c])) ** 2 for c in ('x_mm', 'y_mm', 'z_mm')) ** 0.5
     worst = max(worst, d)
-print(f"  {len(cut)} rows, ids unique: {len(set(ids)) == len(ids)}; largest difference to the uninterrupted run {worst * 1000:.1f} um")
-sys.exit(0 if ok and worst < 0.05 else 1)
+    if 'qw' in x:
+        dot = abs(sum(float(x[c]) * float(r[c]) for c in ('qw', 'qx', 'qy', 'qz')))
+        worst_rot = max(worst_rot, 2 * math.acos(min(1.0, dot)))
+print(f"  {len(cut)} rows, (point, reflector) unique: {len(set(keys)) == len(keys)}; largest difference to the uninterrupted run "
+      f"{worst * 1000:.1f} um" + (f", {worst_rot * 1000:.3f} mrad" if 'qw' in cut[0] else ""))
+sys.exit(0 if ok and worst < 0.05 and worst_rot < 1e-3 else 1)
 PY
-    ok "campaign killed after $before points and resumed: every point once, equal within noise"
+    ok "campaign${CAMPAIGN_TOOL:+ with $(basename "$CAMPAIGN_TOOL")} killed after $before rows and resumed: every reading once, equal within noise"
   else
     ko "campaign kill/resume comparison"
     return 1
   fi
   return 0
+}
+
+# The same with a tool: three reflectors per point, then a 6-DoF probe.
+campaign_resume_smr3() {
+  CAMPAIGN_TOOL=$SRC/robots/tools/pa10-three-smr.yaml CAMPAIGN_SMRS=0,1,2 CAMPAIGN_POINTS=8 campaign_resume "$@"
+}
+campaign_resume_tmac() {
+  CAMPAIGN_TOOL=$SRC/robots/tools/pa10-tmac.yaml CAMPAIGN_SMRS=0 CAMPAIGN_POINTS=8 campaign_resume "$@"
 }

@@ -23,6 +23,7 @@ fi
 T=$(mktemp -d "${PA10_GUEST_TMP:-/tmp}/pa10-vcan.XXXXXX")
 mkdir -p "$T/soak"
 PA10CAL=$B/tools/pa10cal
+SRC=$(cd "$(dirname "$0")/../.." && pwd)
 EMU=$B/vcan/pa10-controller-emulator
 CHECK=$B/tests/pa10_capture_check
 pass=0
@@ -54,8 +55,10 @@ stalled() {  # $1 driver log (or ""), $2 emulator state file
 }
 
 # Each scenario: run_X ATTEMPT_DIR; returns 0 pass, 1 fail, 2 invalidated by a measured stall.
+# PA10_VCAN_ONLY=PATTERN runs only the scenarios whose function name matches (a developer's run).
 scenario() {  # NAME FUNCTION
   local name=$1 fn=$2 a rc
+  if [ -n "${PA10_VCAN_ONLY:-}" ] && ! [[ $fn =~ $PA10_VCAN_ONLY ]]; then return 0; fi
   for a in 1 2 3 4 5; do
     mkdir -p "$T/$fn.$a"
     "$fn" "$T/$fn.$a"
@@ -167,9 +170,11 @@ CASES
 echo "== 4. campaign over vcan0, controller and tracker emulators as processes, killed and resumed"
 . "$(dirname "$0")/campaign_resume.sh"
 scenario "campaign kill/resume" campaign_resume
+scenario "campaign kill/resume, three reflectors per point" campaign_resume_smr3
+scenario "campaign kill/resume, a 6-DoF probe" campaign_resume_tmac
 echo "== 5. soak: injected faults during campaign passes"
 . "$(dirname "$0")/soak.sh"
-soak "$T/soak" || true
+[ -z "${PA10_VCAN_ONLY:-}" ] && { soak "$T/soak" || true; }
 
 rm -rf "$T"
 echo "vcan integration: $pass passed, $fail failed, $repeats attempts repeated after a measured stall (cycle ${CYCLE} us)"

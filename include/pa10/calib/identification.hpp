@@ -116,6 +116,15 @@ using io::Tool;
 Tool tool_for(const KinematicModel& model, const std::vector<Measurement>& m);
 /// Where the tool puts reflector `smr` in the tracker frame at q [m] (0: the chain's own).
 Vector3d predicted_position(const KinematicModel& model, const Tool& tool, int smr, const JointVector& q);
+/// The measurements a tool gives at each posture, for a design (observability, point selection):
+/// per posture the chain's reflector (smr 0; with the probe's orientation when the tool has one),
+/// then each further reflector. Their readings are the model's own (the Jacobian does not use them).
+std::vector<Measurement> design_measurements(const KinematicModel& model, const Tool& tool, const std::vector<JointVector>& q);
+/// The stacked Jacobian of measurements `m` (position rows 3, a probe's orientation 3 more) over
+/// the chain's parameters then the tool's (Tool::parameter_names order), whitened relative to the
+/// position noise: position rows in metres per unit, orientation rows times sigma_pos / sigma_rot.
+Eigen::MatrixXd design_jacobian(const KinematicModel& model, const Tool& tool, const std::vector<Measurement>& m, double sigma_pos_m,
+                                double sigma_rot_rad);
 /// The probe's orientation R_tracker_probe at q.
 Matrix3d predicted_orientation(const KinematicModel& model, const Tool& tool, const JointVector& q);
 /// A measurement of reflector k > 0 moved to where the chain's reflector would have read it

@@ -45,6 +45,12 @@ ObservabilityIndices indices_from_singular_values(const Eigen::VectorXd& sv, std
 ObservabilityIndices observability(const KinematicModel& model, const std::vector<JointVector>& q,
                                    const ColumnScaling& s, double relative_threshold = 1e-3);
 
+/// The same over any stacked Jacobian of `points` postures (design_jacobian: several reflectors,
+/// a probe's orientation; rows per posture need not be 3): the RMS-per-point column norms, the
+/// scaled columns, the indices.
+ColumnScaling column_scaling(const Eigen::MatrixXd& B, std::size_t points, const std::vector<int>& params);
+Eigen::MatrixXd scaled_columns(const Eigen::MatrixXd& B, const ColumnScaling& s);
+ObservabilityIndices observability(const Eigen::MatrixXd& B_scaled, std::size_t points, double relative_threshold = 1e-3);
 /// O1 only, fast path for optimisers (small fixed workspaces reused by the caller).
 double observability_index(const Eigen::MatrixXd& B_scaled, std::size_t points);
 

@@ -120,14 +120,19 @@ class CandidateSelectionProblem final : public CandidateSetProblem {
   enum class Index { kO1, kO4 };
   CandidateSelectionProblem(const KinematicModel& nominal, const std::vector<JointVector>& candidates,
                             const std::vector<int>& params, Index index = Index::kO1);
+  /// The same over a stacked Jacobian of `candidates` postures with the same number of rows each
+  /// (design_jacobian: a tool's reflectors and probe), its columns `params` (scaled by their RMS
+  /// per candidate).
+  CandidateSelectionProblem(const Eigen::MatrixXd& B, std::size_t candidates, const std::vector<int>& params, Index index = Index::kO1);
   double fitness(const std::vector<std::uint32_t>& codes) override;
   const ColumnScaling& scaling() const { return scaling_; }
 
  private:
   Index index_;
   ColumnScaling scaling_;
-  Eigen::MatrixXd rows_;  ///< 3N x n scaled Jacobian of all candidates
+  Eigen::MatrixXd rows_;  ///< (per x N) x n scaled Jacobian of all candidates
   Eigen::MatrixXd B_;
+  Eigen::Index per_ = 3;  ///< rows per candidate
 };
 
 /// Selection among N candidate postures by the accuracy a set gives (an I-optimal, or test-pose,
