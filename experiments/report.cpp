@@ -63,7 +63,9 @@ std::string ratio_text(double before, double after) {
 std::string format_iso9283(const calib::iso9283::Result& a, const calib::iso9283::Result* b, const std::string& frame) {
   std::ostringstream o;
   char line[256];
-  o << "ISO 9283:1998 pose characteristics, positions only (7.2.1 AP, 7.2.2 RP, 7.4 AD/RD), mm, robot base frame (" << frame << ")\n";
+  const bool any_rot = std::any_of(a.poses.begin(), a.poses.end(), [](const auto& p) { return p.orientation; });
+  o << "ISO 9283:1998 pose characteristics, " << (any_rot ? "positions and orientations" : "positions only")
+    << " (7.2.1 AP, 7.2.2 RP, 7.4 AD/RD), mm, robot base frame (" << frame << ")\n";
   o << a.cycles << " cycles" << (b ? ", uncompensated | compensated (" + std::to_string(b->cycles) + " cycles)" : std::string()) << "\n";
   std::snprintf(line, sizeof line, "%-4s %4s %8s %8s %8s %8s %8s", "pose", "n", "AP_P", "AP_x", "AP_y", "AP_z", "RP_l");
   o << line;
@@ -101,6 +103,28 @@ std::string format_iso9283(const calib::iso9283::Result& a, const calib::iso9283
     std::snprintf(line, sizeof line, "worst pose: AP_P %.4f -> %.4f mm (%s lower); RP_l %.4f -> %.4f mm (%+.1f %%)\n", ap_a * 1e3, ap_b * 1e3,
                   ratio_text(ap_a, ap_b).c_str(), rp_a * 1e3, rp_b * 1e3, rp_a > 0 ? 100.0 * (rp_b - rp_a) / rp_a : 0.0);
     o << line;
+  }
+  // Orientation (a 6-DoF probe): AP_a..c where the commanded orientation is known, RP_a..c = +-3 S.
+  const bool rot = std::any_of(a.poses.begin(), a.poses.end(), [](const auto& p) { return p.orientation; });
+  if (rot) {
+    o << "orientation (6-DoF probe), mrad about the base axes x, y, z" << (b ? ", uncompensated | compensated" : "") << "\n";
+    std::snprintf(line, sizeof line, "%-4s %8s %8s %8s %8s %8s %8s", "pose", "AP_a", "AP_b", "AP_c", "RP_a", "RP_b", "RP_c");
+    o << line << (b ? " | AP_a AP_b AP_c RP_a RP_b RP_c" : "") << "\n";
+    const auto orow = [&](const calib::iso9283::PoseResult& p) {
+      if (!p.orientation) return std::string("   (no orientation)");
+      char ap[80] = "       -        -        -";
+      if (p.orientation_accuracy) {
+        std::snprintf(ap, sizeof ap, "%8.4f %8.4f %8.4f", p.ap_abc_rad.x() * 1e3, p.ap_abc_rad.y() * 1e3, p.ap_abc_rad.z() * 1e3);
+      }
+      std::snprintf(line, sizeof line, " %s %8.4f %8.4f %8.4f", ap, p.rp_abc_rad.x() * 1e3, p.rp_abc_rad.y() * 1e3, p.rp_abc_rad.z() * 1e3);
+      return std::string(line);
+    };
+    for (int k = 0; k < 5; ++k) {
+      o << "P" << k + 1 << "  " << orow(a.poses[k]);
+      if (b) o << " |" << orow(b->poses[k]);
+      o << "\n";
+    }
+    if (!a.poses[0].orientation_accuracy) o << "(AP_a..c need the commanded orientation: a --calibration whose tool has the probe)\n";
   }
   return o.str();
 }

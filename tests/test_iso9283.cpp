@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 using namespace pa10;
@@ -178,4 +179,78 @@ TEST_CASE("iso9283: the plan visits P1 P5 P4 P3 P2 every cycle, survives its CSV
   // An unreachable cube names the pose.
   s.cube.side_m = 3.0;
   CHECK_THROWS_WITH(iso::make_plan(s), Catch::Contains("unreachable") && Catch::Contains("--cube-side"));
+}
+
+TEST_CASE("iso9283: a 6-DoF probe's orientation: AP_a..c and RP_a..c equal their closed forms, further reflectors' rows skipped") {
+  // Every pose: the attained orientation alternates exp(+-e x) exp(w) R_c about the base x axis,
+  // so the mean is exp(w) R_c (to second order in e), the deviations +-e about x: S_a = e sqrt(n / (n - 1)).
+  const iso::Cube cube{Vector3d(0.5, 0.1, 0.6), 0.3};
+  const auto p = iso::test_poses(cube);
+  const Matrix3d Rc = Eigen::AngleAxisd(0.7, Vector3d(0, 1, 1).normalized()).toRotationMatrix();
+  const Vector3d w(1e-3, -0.5e-3, 2e-3);
+  const double e = 2e-4;
+  const int n = 20;
+  std::vector<iso::Visit> v;
+  for (int c = 1; c <= n; ++c) {
+    for (int k : iso::kCycleOrder) {
+      iso::Visit x{c, k, p[k - 1], p[k - 1]};
+      x.has_orientation = x.has_commanded_orientation = true;
+      x.commanded_R_base = Rc;
+      x.attained_R_base = Eigen::AngleAxisd((c % 2) ? e : -e, Vector3d::UnitX()).toRotationMatrix() *
+                          Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * Rc;
+      v.push_back(x);
+    }
+  }
+  const auto r = iso::evaluate(v);
+  for (const auto& pr : r.poses) {
+    REQUIRE(pr.orientation);
+    REQUIRE(pr.orientation_accuracy);
+    CHECK((pr.ap_abc_rad - w).norm() < 1e-8);
+    CHECK(pr.s_abc_rad.x() == Approx(e * std::sqrt(double(n) / (n - 1))).epsilon(1e-3));
+    CHECK(pr.s_abc_rad.tail<2>().norm() < 1e-8);
+    CHECK(pr.rp_abc_rad.x() == Approx(3 * pr.s_abc_rad.x()));
+  }
+  // Without the commanded orientation: repeatability only.
+  for (auto& x : v) x.has_commanded_orientation = false;
+  const auto r2 = iso::evaluate(v);
+  CHECK(r2.poses[0].orientation);
+  CHECK_FALSE(r2.poses[0].orientation_accuracy);
+  CHECK(r2.poses[0].rp_abc_rad.x() == Approx(r.poses[0].rp_abc_rad.x()));
+
+  // From a campaign's file: smr 1 rows skipped and counted, qw..qz read into the base frame.
+  const auto robot = io::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
+  iso::PlanOptions po;
+  po.robot = robot;
+  po.registration = robot.nominal_parameters();
+  po.cube = iso::kPaperCube;
+  po.cycles = 2;
+  const auto plan = iso::make_plan(po);
+  const Eigen::Isometry3d T = calib::tracker_from_base(po.registration);
+  std::ostringstream csv;
+  csv << std::setprecision(17) << "point_id";
+  for (int j = 1; j <= 7; ++j) csv << ",q" << j << "_rad";
+  csv << ",x_mm,y_mm,z_mm,smr,qw,qx,qy,qz\n";
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(0.3, Vector3d::UnitZ()));
+  for (const auto& row : plan) {
+    for (int smr : {0, 1}) {
+      csv << row.visit;
+      for (int j = 0; j < 7; ++j) csv << "," << row.q_rad[j];
+      const Vector3d x = row.commanded_tracker_m * 1e3 + Vector3d(smr * 80.0, 0, 0);
+      csv << "," << x.x() << "," << x.y() << "," << x.z() << "," << smr << "," << q.w() << "," << q.x() << "," << q.y() << "," << q.z() << "\n";
+    }
+  }
+  std::istringstream in(csv.str());
+  const auto t = io::parse_csv(in, "m.csv");
+  int missing = -1, others = -1;
+  const auto visits = iso::measured_visits(plan, "plan.csv", t, T, &missing, &others,
+                                           [&](const JointVector&) { return Matrix3d(q.toRotationMatrix()); });
+  CHECK(missing == 0);
+  CHECK(others == static_cast<int>(plan.size()));
+  REQUIRE(visits.size() == plan.size());
+  CHECK((visits[3].attained_base_m - plan[3].commanded_base_m).norm() < 1e-9);
+  CHECK(visits[3].has_orientation);
+  CHECK((visits[3].attained_R_base - T.linear().transpose() * q.toRotationMatrix()).norm() < 1e-9);
+  const auto res = iso::evaluate(visits);
+  CHECK(res.poses[2].ap_abc_rad.norm() < 1e-9);
+  CHECK(res.poses[2].ap_m < 1e-9);
 }

@@ -1,4 +1,5 @@
 #include "pa10/io/robot_io.hpp"
+#include "pa10/io/tool_io.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "test_util.hpp"
 
@@ -158,4 +159,33 @@ TEST_CASE("link masses: mass >= 0 in kg and com only with a mass and gravity a n
   expect_error(replace(kGood, "gear_ratio: 160}", "gear_ratio: 160, mass: -1}"), 4, "joints[1].mass: must be >= 0");
   expect_error(replace(kGood, "gear_ratio: 160}", "gear_ratio: 160, com: [0, 0, 0]}"), 4, "a centre of mass without its link's mass");
   expect_error(std::string(kGood) + "gravity: [0, 0]\n", 13, "gravity: expected [gx, gy, gz]");
+}
+
+TEST_CASE("tool file: reflectors and a probe read, every error named by file, line and key", "[robot_io][tool]") {
+  const auto t = io::parse_tool_yaml("reflectors:\n  - {smr: 2, offset_mm: [0, 60, 80]}\n  - {smr: 1, offset_mm: [60, 0, 80]}\n"
+                                     "probe:\n  rpy_rad: [0, 0, 1.5707963267948966]\n",
+                                     "t.yaml");
+  REQUIRE(t.smr == std::vector<int>{1, 2});  // ascending, as the calibration keeps them
+  CHECK((t.offset_m[0] - Vector3d(0.06, 0, 0.08)).norm() < 1e-15);
+  CHECK((t.offset_m[1] - Vector3d(0, 0.06, 0.08)).norm() < 1e-15);
+  CHECK(t.probe);
+  CHECK((t.R_flange_probe * Vector3d::UnitX() - Vector3d::UnitY()).norm() < 1e-12);
+  const auto shipped = io::load_tool_yaml(std::string(PA10_SOURCE_DIR) + "/robots/tools/pa10-three-smr.yaml");
+  CHECK(shipped.smr.size() == 2);
+  CHECK(io::load_tool_yaml(std::string(PA10_SOURCE_DIR) + "/robots/tools/pa10-tmac.yaml").probe);
+  auto error_of = [](const std::string& text) {
+    try {
+      (void)io::parse_tool_yaml(text, "t.yaml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK_THAT(error_of("reflectors:\n  - {smr: 0, offset_mm: [1, 2, 3]}\n"), Catch::Contains("t.yaml:2") && Catch::Contains("smr"));
+  CHECK_THAT(error_of("reflectors:\n  - {smr: 1, offset_mm: [1, 2, 3]}\n  - {smr: 1, offset_mm: [1, 2, 3]}\n"), Catch::Contains("twice"));
+  CHECK_THAT(error_of("reflectors:\n  - {smr: 1, offset_mm: [1, 2]}\n"), Catch::Contains("offset_mm") && Catch::Contains("3 numbers"));
+  CHECK_THAT(error_of("reflectors:\n  - {smr: 1, offset: [1, 2, 3]}\n"), Catch::Contains("offset_mm"));
+  CHECK_THAT(error_of("probe:\n  rpy: [0, 0, 0]\n"), Catch::Contains("probe.rpy") && Catch::Contains("unknown"));
+  CHECK_THAT(error_of("nests: []\n"), Catch::Contains("t.yaml:1") && Catch::Contains("unknown key"));
+  CHECK_THAT(error_of("reflectors:\n  - {smr: x, offset_mm: [1, 2, 3]}\n"), Catch::Contains("integer"));
 }

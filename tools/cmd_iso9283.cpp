@@ -5,6 +5,7 @@
 #include "pa10/io/csv.hpp"
 #include "pa10/calib/iso9283.hpp"
 #include "pa10/io/robot_io.hpp"
+#include "pa10/calib/identification.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 
@@ -41,6 +42,12 @@ nlohmann::json to_json(const iso::Result& r) {
     poses.push_back({{"pose", p.pose}, {"n", p.n}, {"commanded_base_mm", mm(p.commanded_base_m)}, {"barycentre_base_mm", mm(p.mean_base_m)},
                      {"ap_mm", p.ap_m * 1e3}, {"ap_xyz_mm", mm(p.ap_xyz_m)}, {"l_mean_mm", p.l_mean_m * 1e3}, {"s_l_mm", p.s_l_m * 1e3},
                      {"rp_mm", p.rp_m * 1e3}});
+    if (p.orientation) {
+      const auto mrad = [](const Vector3d& v) { return std::vector<double>{v.x() * 1e3, v.y() * 1e3, v.z() * 1e3}; };
+      poses.back()["rp_abc_mrad"] = mrad(p.rp_abc_rad);
+      poses.back()["s_abc_mrad"] = mrad(p.s_abc_rad);
+      if (p.orientation_accuracy) poses.back()["ap_abc_mrad"] = mrad(p.ap_abc_rad);
+    }
   }
   const auto& d = r.distance;
   return {{"cycles", r.cycles},
@@ -155,8 +162,20 @@ void add_iso9283_commands(CLI::App& app, Action& run) {
       const Eigen::Isometry3d T = calib::tracker_from_base(reg.nominal);
       const auto evaluate = [&](const std::string& plan_path, const std::string& m_path) {
         const auto rows = iso::plan_from(io::read_csv(plan_path));
-        int missing = 0;
-        const auto visits = iso::measured_visits(rows, plan_path, io::read_csv(m_path), T, &missing);
+        int missing = 0, others = 0;
+        // The commanded orientation of a 6-DoF probe: where the registered nominal model (what the
+        // controller believes it commands) puts the calibration's probe at the planned joints.
+        std::function<Matrix3d(const JointVector&)> commanded;
+        if (c && c->tool.probe) {
+          commanded = [model = KinematicModel(c->robot.structure(), c->nominal_registered), tool = c->tool](const JointVector& q) {
+            return calib::predicted_orientation(model, tool, q);
+          };
+        }
+        const auto visits = iso::measured_visits(rows, plan_path, io::read_csv(m_path), T, &missing, &others, commanded);
+        if (others) {
+          std::fprintf(stderr, "iso9283 report: %s: %d rows of further reflectors (smr > 0) skipped; the pose is the chain's reflector's\n",
+                       m_path.c_str(), others);
+        }
         if (missing) {
           std::fprintf(stderr, "iso9283 report: %s: %d of %zu planned visits are not measured; evaluated on the others\n", m_path.c_str(),
                        missing, rows.size());
@@ -176,7 +195,8 @@ void add_iso9283_commands(CLI::App& app, Action& run) {
       }
       std::printf("%s", format_iso9283(a, b ? &*b : nullptr, reg.source).c_str());
       if (!ro->json.empty()) {
-        nlohmann::json j{{"standard", "ISO 9283:1998, positions only"}, {"frame", "robot base, " + reg.source}, {"uncompensated", to_json(a)}};
+        const bool rot = std::any_of(a.poses.begin(), a.poses.end(), [](const auto& p) { return p.orientation; });
+        nlohmann::json j{{"standard", rot ? "ISO 9283:1998, positions and orientations" : "ISO 9283:1998, positions only"}, {"frame", "robot base, " + reg.source}, {"uncompensated", to_json(a)}};
         if (b) j["compensated"] = to_json(*b);
         std::ofstream f(ro->json);
         if (!f) throw Error("iso9283 report: cannot write " + ro->json);

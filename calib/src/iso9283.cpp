@@ -3,6 +3,9 @@
 // is in iso9283_plan.cpp).
 #include "pa10/calib/iso9283.hpp"
 
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+
 #include "pa10/compensator/errors.hpp"
 
 #include <cmath>
@@ -77,6 +80,31 @@ Result evaluate(const std::vector<Visit>& visits) {
     for (const auto* v : vs) l.push_back((v->attained_base_m - pr.mean_base_m).norm());
     std::tie(pr.l_mean_m, pr.s_l_m) = mean_std(l);
     pr.rp_m = pr.l_mean_m + 3.0 * pr.s_l_m;
+    // Orientation, when every visit has one.
+    pr.orientation = std::all_of(vs.begin(), vs.end(), [](const Visit* v) { return v->has_orientation; });
+    if (pr.orientation) {
+      Matrix3d S = Matrix3d::Zero();
+      for (const auto* v : vs) S += v->attained_R_base;
+      const Eigen::JacobiSVD<Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Matrix3d D = Matrix3d::Identity();
+      D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+      const Matrix3d mean = svd.matrixU() * D * svd.matrixV().transpose();
+      Vector3d sum = Vector3d::Zero(), sq = Vector3d::Zero();
+      for (const auto* v : vs) {
+        const Eigen::AngleAxisd aa(Matrix3d(v->attained_R_base * mean.transpose()));
+        const Vector3d w = aa.axis() * aa.angle();
+        sum += w;
+        sq += w.cwiseAbs2();
+      }
+      const Vector3d m = sum / pr.n;
+      pr.s_abc_rad = ((sq - pr.n * m.cwiseAbs2()) / (pr.n - 1)).cwiseMax(0.0).cwiseSqrt();
+      pr.rp_abc_rad = 3.0 * pr.s_abc_rad;
+      pr.orientation_accuracy = std::all_of(vs.begin(), vs.end(), [](const Visit* v) { return v->has_commanded_orientation; });
+      if (pr.orientation_accuracy) {
+        const Eigen::AngleAxisd aa(Matrix3d(mean * vs.front()->commanded_R_base.transpose()));
+        pr.ap_abc_rad = aa.axis() * aa.angle();
+      }
+    }
   }
   // 7.4: the attained distance P2-P4 of every cycle that measured both.
   auto& d = r.distance;
@@ -167,7 +195,8 @@ std::vector<PlanRow> plan_from(const CsvTable& t) {
 }
 
 std::vector<Visit> measured_visits(const std::vector<PlanRow>& plan, const std::string& plan_origin, const CsvTable& m,
-                                   const Eigen::Isometry3d& T, int* missing) {
+                                   const Eigen::Isometry3d& T, int* missing, int* others,
+                                   const std::function<Matrix3d(const JointVector&)>& commanded_R_tracker) {
   for (const auto& p : plan) {
     const double d = (T * p.commanded_base_m - p.commanded_tracker_m).norm();
     if (d > 1e-6) {
@@ -184,9 +213,18 @@ std::vector<Visit> measured_visits(const std::vector<PlanRow>& plan, const std::
   const int nj = plan.empty() ? kNumJoints : static_cast<int>(plan.front().q_rad.size());
   const auto q = joints_from(m, nj);
   const auto x = positions_from(m);
+  const int smr = m.has_column("smr") ? m.column("smr") : -1;
+  std::array<int, 4> quat{-1, -1, -1, -1};
+  if (m.has_column("qw")) quat = {m.column("qw"), m.column("qx"), m.column("qy"), m.column("qz")};
+  const Matrix3d R_base_tracker = T.linear().transpose();
   std::vector<bool> seen(plan.size(), false);
   std::vector<Visit> v;
+  if (others) *others = 0;
   for (std::size_t r = 0; r < m.size(); ++r) {
+    if (smr >= 0 && m.number(r, smr) != 0) {
+      if (others) ++*others;
+      continue;
+    }
     const double pid = m.number(r, id);
     if (pid != std::floor(pid) || pid < 0 || pid >= static_cast<double>(plan.size())) {
       throw FileError(m.origin, m.lines[r], "point_id", "is not a visit of " + plan_origin + " (0.." + std::to_string(plan.size() - 1) + ")");
@@ -200,7 +238,18 @@ std::vector<Visit> measured_visits(const std::vector<PlanRow>& plan, const std::
     }
     if (seen[p.visit]) throw FileError(m.origin, m.lines[r], "point_id", "visit " + std::to_string(p.visit) + " measured twice");
     seen[p.visit] = true;
-    v.push_back({p.cycle, p.pose, p.commanded_base_m, base_from_tracker * x[r]});
+    Visit vi{p.cycle, p.pose, p.commanded_base_m, base_from_tracker * x[r]};
+    if (quat[0] >= 0) {
+      const Eigen::Quaterniond qr(m.number(r, quat[0]), m.number(r, quat[1]), m.number(r, quat[2]), m.number(r, quat[3]));
+      if (std::abs(qr.norm() - 1.0) > 1e-3) throw FileError(m.origin, m.lines[r], "qw", "not a unit quaternion");
+      vi.has_orientation = true;
+      vi.attained_R_base = R_base_tracker * qr.normalized().toRotationMatrix();
+      if (commanded_R_tracker) {
+        vi.has_commanded_orientation = true;
+        vi.commanded_R_base = R_base_tracker * commanded_R_tracker(p.q_rad);
+      }
+    }
+    v.push_back(vi);
   }
   if (missing) *missing = static_cast<int>(std::count(seen.begin(), seen.end(), false));
   return v;

@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,11 @@ struct Visit {
   int pose = 0;                           ///< 1..5
   Vector3d commanded_base_m = Vector3d::Zero();
   Vector3d attained_base_m = Vector3d::Zero();
+  /// A 6-DoF probe's reading: the attained orientation R_base_probe, and the commanded one where
+  /// it is known (has_commanded_orientation).
+  bool has_orientation = false, has_commanded_orientation = false;
+  Matrix3d attained_R_base = Matrix3d::Identity();
+  Matrix3d commanded_R_base = Matrix3d::Identity();
 };
 
 struct PoseResult {
@@ -63,6 +69,14 @@ struct PoseResult {
   double l_mean_m = 0.0;                  ///< mean distance of the attained from the barycentre
   double s_l_m = 0.0;                     ///< their standard deviation (n - 1)
   double rp_m = 0.0;                      ///< RP_l = l_mean + 3 S_l
+  /// Orientation (every visit of the pose a 6-DoF reading): the deviations as small rotations
+  /// about the base axes (a, b, c about x, y, z), of the visits from their mean orientation (the
+  /// chordal mean) and of the mean from the commanded one.
+  bool orientation = false;
+  bool orientation_accuracy = false;      ///< the commanded orientation was known
+  Vector3d ap_abc_rad = Vector3d::Zero(); ///< AP_a, AP_b, AP_c (7.2.1): mean - commanded
+  Vector3d s_abc_rad = Vector3d::Zero();  ///< S_a, S_b, S_c: the visits' standard deviations (n - 1)
+  Vector3d rp_abc_rad = Vector3d::Zero(); ///< RP_a, RP_b, RP_c = +-3 S (7.2.2)
 };
 
 struct DistanceResult {
@@ -119,12 +133,17 @@ void write_plan(const std::string& path, const std::vector<PlanRow>& plan, const
 std::vector<PlanRow> plan_from(const CsvTable& t);
 
 /// The visits of `plan` measured in `measurements` (a campaign's file: point_id, q1_rad..q7_rad,
-/// x_mm..z_mm, tracker frame), mapped into the base frame by `tracker_from_base`. Checks that
+/// x_mm..z_mm, tracker frame), mapped into the base frame by `tracker_from_base`. Of a tool with
+/// several reflectors only the chain's own (smr 0) is the pose's; the others' rows are skipped
+/// and counted in `others`. A 6-DoF row (qw..qz) gives the visit its orientation, and with
+/// `commanded_R_tracker` (the commanded orientation at the planned joints, tracker frame) the
+/// commanded one. Checks that
 /// the plan's two commanded columns agree under that registration (else the plan was made with
 /// another one), that every point_id is a visit of the plan and that its joints are the plan's;
 /// errors name file, line and column. Planned visits that were not measured are counted in
 /// `missing` (the evaluation then runs on the others).
 std::vector<Visit> measured_visits(const std::vector<PlanRow>& plan, const std::string& plan_origin, const CsvTable& measurements,
-                                   const Eigen::Isometry3d& tracker_from_base, int* missing = nullptr);
+                                   const Eigen::Isometry3d& tracker_from_base, int* missing = nullptr, int* others = nullptr,
+                                   const std::function<Matrix3d(const JointVector&)>& commanded_R_tracker = {});
 
 }  // namespace pa10::calib::iso9283
