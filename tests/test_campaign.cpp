@@ -6,6 +6,7 @@
 #include "pa10/io/robot_io.hpp"
 #include "pa10/io/tool_io.hpp"
 #include "pa10/calib/identification.hpp"
+#include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/ik.hpp"
 #include "pa10/compensator/log.hpp"
@@ -314,6 +315,74 @@ TEST_CASE("campaign with a tool: every reflector of every point once or the 6-Do
         if (tool.probe) CHECK(mf[i].orientation.angularDistance(w.orientation) < 1e-3);
       }
     }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a tool campaign on the twin calibrates the tool: the nests relative to the chain's reflector, the probe's orientation",
+          "[campaign][tool][calib]") {
+  // Before: the tool file on the registered nominal model; after: the calibration. Compared
+  // where the gauge does not reach: the vector from the chain's reflector to each nest,
+  // and the probe's orientation, both in the tracker frame over held-out postures (the nests'
+  // flange coordinates trade with the last link's orientation, which this grid does not identify).
+  const auto robot = io::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
+  const auto all = points(robot, 60);
+  const std::vector<runtime::CampaignPoint> pts(all.begin(), all.begin() + 40);
+  const std::string dir = "/tmp/pa10_campaign_toolcal_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  for (const std::string name : {"pa10-three-smr", "pa10-tmac"}) {
+    INFO(name);
+    const io::Tool tool = io::load_tool_yaml(std::string(PA10_SOURCE_DIR) + "/robots/tools/" + name + ".yaml");
+    runtime::CampaignOptions o;
+    o.run.quiet = true;
+    o.run.max_velocity_rad_s = 2.0;
+    o.run.max_acceleration_rad_s2 = 10.0;
+    o.targets = runtime::campaign_targets(tool);
+    o.aim = [nominal = robot.nominal_model(), tool](int smr, const JointVector& q) { return calib::predicted_position(nominal, tool, smr, q); };
+    auto e = embedded();
+    e.tool = tool;
+    experiments::EmbeddedArm arm(robot, o.run, e, true);
+    std::atomic<bool> never{false};
+    const auto r = runtime::run_campaign(pts, dir + "/" + name + ".csv", false, arm.link(), o, never);
+    REQUIRE(r.failed == 0);
+    // The file, as calibrate reads it (its uncertainty columns too).
+    const auto m = io::measurements_from(io::read_csv(dir + "/" + name + ".csv"), robot);
+    const vcan::DigitalTwin& twin = arm.twin();
+    const KinematicModel registered(robot.structure(), calib::nominal_calibration(robot, m).nominal_registered);
+    // Before: the tool file's nominal tool on the registered nominal model.
+    const calib::Tool& start = tool;
+    std::map<std::string, double> error;
+    for (const std::string method : {"geometric", "method1"}) {
+      calib::CalibrateOptions co;
+      co.method = method;
+      const auto c = calib::calibrate(robot, m, co);
+      double before = 0, after = 0;
+      const std::size_t held = all.size() - pts.size();
+      for (std::size_t i = pts.size(); i < all.size(); ++i) {
+        const JointVector& q = all[i].q_rad;
+        if (!tool.probe) {
+          for (int id : tool.smr) {
+            const Vector3d truth = twin.true_position(q, id) - twin.true_position(q, 0);
+            before += (calib::predicted_position(registered, start, id, q) - calib::predicted_position(registered, start, 0, q) - truth).norm();
+            after += (calib::predicted_position(c.model(), c.tool, id, q) - calib::predicted_position(c.model(), c.tool, 0, q) - truth).norm();
+          }
+        } else {
+          const Matrix3d Rt = twin.true_orientation(q);
+          before += Eigen::AngleAxisd(Matrix3d(calib::predicted_orientation(registered, start, q).transpose() * Rt)).angle();
+          after += Eigen::AngleAxisd(Matrix3d(calib::predicted_orientation(c.model(), c.tool, q).transpose() * Rt)).angle();
+        }
+      }
+      const double n = static_cast<double>(held * (tool.probe ? 1 : tool.smr.size()));
+      before /= n;
+      after /= n;
+      std::printf("campaign %s, %s, %zu held-out postures: %s %.4f %s before, %.4f after\n", name.c_str(), method.c_str(), held,
+                  tool.probe ? "the probe's orientation" : "the nests from the chain's reflector", before * 1e3, tool.probe ? "mrad" : "mm",
+                  after * 1e3);
+      CHECK(after < 0.1 * before);
+      error[method] = after;
+    }
+    // The twin's gear transmission error turns the tool; Method I models it, the geometric model cannot.
+    if (tool.probe) CHECK(error["method1"] < error["geometric"]);
   }
   std::filesystem::remove_all(dir);
 }
