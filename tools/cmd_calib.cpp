@@ -39,7 +39,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
     unsigned seed = 1, cv_seed = 1, twin_seed = 0;
     int cv_folds = 5;
     std::string loss = "tip";
-    std::string fit_loss = "huber", prior = "description", outliers;
+    std::string fit_loss = "huber", prior = "auto", outliers;
     int residual_support = kResidualMaxSupport;
     std::vector<std::string> cv_methods;
   };
@@ -353,7 +353,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
       "data, each left-out pose compared with its clean reading; and check the corrupted calibration's outlier report "
       "against the poses that were moved (docs/calibration.md, \"Weights and robust loss\").");
   struct RobOpts {
-    std::string measurements, loss = "huber", prior = "description";
+    std::string measurements, loss = "huber", prior = "auto";
     double fraction = 0.05, min_mm = 2, max_mm = 20;
     unsigned seed = 1;
     int cv_folds = 5;

@@ -2,6 +2,8 @@
 
 #include "pa10/compensator/errors.hpp"
 
+#include <Eigen/SVD>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,6 +19,9 @@ struct Net {
   Eigen::VectorXd b1, b2;
 };
 
+/// The weight of the null-space pin relative to a tip error of the same joint-space size (see Data::P).
+constexpr double kNullWeight = 0.01;
+
 /// Normalised training data: samples as columns.
 struct Data {
   Eigen::MatrixXd X;               ///< In x N
@@ -24,6 +29,11 @@ struct Data {
   std::vector<JointJacobian> J;      ///< tip loss: J_i diag(out_scale)
   Eigen::MatrixXd E;               ///< 3 x N, tip loss: e_i - J_i out_mean [m]
   double tip_norm = 1.0;           ///< tip loss divided by this (mean |e|^2 per axis)
+  /// Tip loss: per sample the projector on the null space of J_i (the corrections that do not
+  /// move the tip) and its weight |J_i|_F^2 / 3 (a null-space correction costs what a tip error
+  /// of the same size in joint space would). Training only.
+  std::vector<Eigen::MatrixXd> P;
+  std::vector<double> null_weight;
   bool tip = false;
   Eigen::Index n() const { return X.cols(); }
 };
@@ -40,9 +50,20 @@ double loss_and_grad(const Net& n, const Data& d, double lambda, Net* g) {
     const double k = 1.0 / (static_cast<double>(N * 3) * d.tip_norm);
     dOut.resize(out.rows(), N);
     for (Eigen::Index i = 0; i < N; ++i) {
-      const Vector3d r = d.J[static_cast<std::size_t>(i)] * out.col(i) - d.E.col(i);
+      const auto u = static_cast<std::size_t>(i);
+      const Vector3d r = d.J[u] * out.col(i) - d.E.col(i);
       loss += r.squaredNorm();
-      if (g) dOut.col(i) = 2.0 * k * (d.J[static_cast<std::size_t>(i)].transpose() * r);
+      if (g) {
+        dOut.col(i) = 2.0 * k * (d.J[u].transpose() * r);
+        // The tip loss leaves the null space free (a 6- or 7-joint arm, a 3-D tip): the part of
+        // the correction there moves no tip, only spends the compensator's bound. Pinned to the
+        // minimum-norm correction (0 there) while training.
+        if (!d.P.empty()) {
+          const Eigen::VectorXd z = d.P[u] * out.col(i);
+          loss += d.null_weight[u] * z.squaredNorm();
+          dOut.col(i) += 2.0 * k * d.null_weight[u] * (d.P[u] * z);
+        }
+      }
     }
     loss *= k;
   } else {
@@ -156,6 +177,10 @@ Data subset(const Data& d, const std::vector<int>& idx) {
     if (d.tip) {
       o.E.col(i) = d.E.col(idx[i]);
       o.J.push_back(d.J[static_cast<std::size_t>(idx[i])]);
+      if (!d.P.empty()) {
+        o.P.push_back(d.P[static_cast<std::size_t>(idx[i])]);
+        o.null_weight.push_back(d.null_weight[static_cast<std::size_t>(idx[i])]);
+      }
     } else {
       o.Y.col(i) = d.Y.col(idx[i]);
     }
@@ -214,6 +239,16 @@ TrainResult train(const Eigen::MatrixXd& Xin, const Eigen::MatrixXd& Yin, const 
       const JointJacobian& J = tip->J[static_cast<std::size_t>(i)];
       all.J.push_back(J * nw.out_scale.asDiagonal());
       all.E.col(i) -= J * nw.out_mean;
+      // The null-space projector of the scaled Jacobian: I - J+ J (J+ from its SVD, rank <= 3).
+      const Eigen::MatrixXd Js = all.J.back();
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeFullV);
+      const Eigen::VectorXd& sv = svd.singularValues();
+      Eigen::MatrixXd P = Eigen::MatrixXd::Identity(Js.cols(), Js.cols());
+      for (Eigen::Index c = 0; c < sv.size(); ++c) {
+        if (sv[c] > 1e-9 * sv[0]) P -= svd.matrixV().col(c) * svd.matrixV().col(c).transpose();
+      }
+      all.P.push_back(P);
+      all.null_weight.push_back(kNullWeight * Js.squaredNorm() / 3.0);
     }
     all.tip_norm = std::max(all.E.squaredNorm() / static_cast<double>(all.E.size()), 1e-30);
   } else {

@@ -28,10 +28,10 @@ struct CalibrateOptions {
   bool verbose = false;                    ///< progress lines through pa10::log (source "calibrate")
   /// The loss of every method's fit (identification.hpp, Loss): squared | huber | cauchy.
   std::string loss = "huber";
-  /// Where the noise level comes from (NoisePrior): description (fixed; the default, see
-  /// docs/calibration.md for why auto is not yet) | auto (from the data, the description's
-  /// `unmodelled` the first guess) | off (no prior: the plain fit).
-  std::string prior = "description";
+  /// Where the noise level comes from (NoisePrior): auto (the default: from the data, the
+  /// description's `unmodelled` the first guess) | description (fixed) | off (no prior: the
+  /// plain fit).
+  std::string prior = "auto";
 };
 
 /// `o.lm` with the loss and the noise prior of `o` applied (what every method's fit uses).
