@@ -313,3 +313,68 @@ TEST_CASE("gross errors on a twin: 5 % of the poses moved 2-20 mm, the robust fi
   std::printf("  a reseated reflector (8 consecutive poses offset by 3.7 mm): %d of 8 reported as a run offset\n", in_run);
   CHECK(in_run >= 6);
 }
+
+TEST_CASE("the twin's per-reading uncertainty: honest, and its weights pay where the noise differs between stops",
+          "[measurements][twin]") {
+  // A geometric UR5e twin whose tracker noise changes per stop by a log-normal factor (spread 1:
+  // a factor of ~7 between the 5th and 95th percentiles), the campaign's rows carrying what the
+  // tracker reports.
+  const RobotDescription robot = shipped("ur5e");
+  vcan::TwinConfig cfg = geometric_twin(4);
+  cfg.repeatability_ppm = 40;
+  cfg.accuracy_ppm = 0;
+  cfg.uncertainty_spread = 1.0;
+  const vcan::DigitalTwin twin(robot, cfg);
+  // Honest: the readings' spread at one place and factor is the reported sigma.
+  {
+    std::mt19937_64 rng(3);
+    const Vector3d p(0.9, 0.3, 0.4);
+    const double f = 2.5;
+    Vector3d sq = Vector3d::Zero();
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) sq += (twin.tracker_reading(p, rng, f) - p).cwiseAbs2();
+    const Vector3d sd = (sq / n).cwiseSqrt(), rep = twin.tracker_sigma(p, f);
+    INFO("spread " << sd.transpose() * 1e6 << " um, reported " << rep.transpose() * 1e6 << " um");
+    CHECK((sd - rep).cwiseAbs().maxCoeff() < 0.03 * rep.maxCoeff());
+  }
+  std::mt19937 prng(8);
+  std::mt19937_64 noise(9);
+  const JointVector lo = robot.lower_limits(), hi = robot.upper_limits();
+  auto pose = [&] {
+    JointVector q(6);
+    for (int j = 0; j < 6; ++j) q[j] = std::uniform_real_distribution<double>(std::max(lo[j], -2.5), std::min(hi[j], 2.5))(prng);
+    return q;
+  };
+  std::vector<io::Measurement> weighted, plain;
+  std::vector<double> factors;
+  for (int k = 0; k < 60; ++k) {
+    const JointVector q = pose();
+    const double f = twin.noise_factor(noise);
+    factors.push_back(f);
+    const Vector3d truth = twin.true_position(q);
+    io::Measurement x;
+    x.q_rad = q;
+    x.p_tracker_m = twin.tracker_reading(truth, noise, f);
+    x.line = k + 2;
+    plain.push_back(x);
+    x.sigma_m = twin.tracker_sigma(truth, f);
+    weighted.push_back(x);
+  }
+  std::sort(factors.begin(), factors.end());
+  CHECK(factors.back() / factors.front() > 10);  // the stops differ
+  std::vector<JointVector> verify;
+  for (int k = 0; k < 300; ++k) verify.push_back(pose());
+  auto held_out = [&](const io::Calibration& c) {
+    double e = 0;
+    for (const auto& q : verify) e += (c.model().position(q) - twin.true_position(q)).norm();
+    return e / static_cast<double>(verify.size());
+  };
+  calib::CalibrateOptions co;
+  co.loss = "squared";  // the weights alone
+  const auto cw = calib::calibrate(robot, weighted, co), cp = calib::calibrate(robot, plain, co);
+  const double ew = held_out(cw), ep = held_out(cp);
+  std::printf("twin with per-stop tracker noise (spread 1, 60 poses): held-out mean error %.4f mm unweighted, %.4f mm weighted by the "
+              "reported sigma (tracker share %.2f)\n",
+              ep * 1e3, ew * 1e3, cw.fit.geometric ? cw.fit.geometric->tracker_share : -1.0);
+  CHECK(ew < 0.8 * ep);
+}
