@@ -40,6 +40,16 @@ std::vector<runtime::CampaignPoint> points(const RobotDescription& r, int n) {
   }
   return p;
 }
+/// A quick campaign of every reading of `tool`, the beam aimed by the nominal model (as pa10cal campaign --tool).
+runtime::CampaignOptions tool_campaign(const RobotDescription& robot, const io::Tool& tool) {
+  runtime::CampaignOptions o;
+  o.run.quiet = true;
+  o.run.max_velocity_rad_s = 2.0;
+  o.run.max_acceleration_rad_s2 = 10.0;
+  o.targets = runtime::campaign_targets(tool);
+  o.aim = [nominal = robot.nominal_model(), tool](int smr, const JointVector& q) { return calib::predicted_position(nominal, tool, smr, q); };
+  return o;
+}
 std::map<int, Vector3d> read_rows(const std::string& path) {
   const auto t = io::read_csv(path);
   const auto pos = io::positions_from(t);
@@ -231,12 +241,7 @@ TEST_CASE("campaign with a tool: every reflector of every point once or the 6-Do
   for (const std::string name : {"pa10-three-smr", "pa10-tmac"}) {
     INFO(name);
     const io::Tool tool = io::load_tool_yaml(std::string(PA10_SOURCE_DIR) + "/robots/tools/" + name + ".yaml");
-    runtime::CampaignOptions o;
-    o.run.quiet = true;
-    o.run.max_velocity_rad_s = 2.0;
-    o.run.max_acceleration_rad_s2 = 10.0;
-    o.targets = runtime::campaign_targets(tool);
-    o.aim = [nominal = robot.nominal_model(), tool](int smr, const JointVector& q) { return calib::predicted_position(nominal, tool, smr, q); };
+    runtime::CampaignOptions o = tool_campaign(robot, tool);
     const int per_point = static_cast<int>(o.targets.size());
     auto e = embedded();
     e.tool = tool;
@@ -333,12 +338,7 @@ TEST_CASE("a tool campaign on the twin calibrates the tool: the nests relative t
   for (const std::string name : {"pa10-three-smr", "pa10-tmac"}) {
     INFO(name);
     const io::Tool tool = io::load_tool_yaml(std::string(PA10_SOURCE_DIR) + "/robots/tools/" + name + ".yaml");
-    runtime::CampaignOptions o;
-    o.run.quiet = true;
-    o.run.max_velocity_rad_s = 2.0;
-    o.run.max_acceleration_rad_s2 = 10.0;
-    o.targets = runtime::campaign_targets(tool);
-    o.aim = [nominal = robot.nominal_model(), tool](int smr, const JointVector& q) { return calib::predicted_position(nominal, tool, smr, q); };
+    runtime::CampaignOptions o = tool_campaign(robot, tool);
     auto e = embedded();
     e.tool = tool;
     experiments::EmbeddedArm arm(robot, o.run, e, true);

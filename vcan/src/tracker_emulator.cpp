@@ -117,37 +117,32 @@ std::vector<tk::Reply> TrackerEmulator::handle(const tk::Request& r, bool& disco
       const Vector3d truth = locked_ == 0 ? cfg_.position_m() : cfg_.nest_position_m(locked_);
       const Vector3d p = cfg_.reading ? cfg_.reading(truth, rng_) : truth;
       const Vector3d sig = cfg_.sigma ? cfg_.sigma(truth) : Vector3d::Constant(cfg_.repeatability_ppm * 1e-6 * truth.norm());
+      // The fields a 3D and a 6-DoF result share: the position, its sigmas, the weather (mm, set at SetUnits).
+      auto fill = [&](auto& m) {
+        m.x = p.x() * 1e3;
+        m.y = p.y() * 1e3;
+        m.z = p.z() * 1e3;
+        m.std_x = sig.x() * 1e3;
+        m.std_y = sig.y() * 1e3;
+        m.std_z = sig.z() * 1e3;
+        m.std_total = sig.norm() * 1e3;
+        m.temperature = 20.0;
+        m.pressure = 1013.25;
+        m.humidity = 45.0;
+      };
       if (mode_ == tk::kMm6DStationary) {
         const Matrix3d R = cfg_.orientation_reading ? cfg_.orientation_reading(cfg_.orientation(), rng_) : cfg_.orientation();
         const Eigen::Quaterniond q(R);
         const double srot = cfg_.orientation_sigma_rad ? cfg_.orientation_sigma_rad() : 0.0;
         tk::ProbeResult m;
-        m.x = p.x() * 1e3;
-        m.y = p.y() * 1e3;
-        m.z = p.z() * 1e3;
-        m.std_x = sig.x() * 1e3;
-        m.std_y = sig.y() * 1e3;
-        m.std_z = sig.z() * 1e3;
-        m.std_total = sig.norm() * 1e3;
+        fill(m);
         m.q0 = q.w(), m.q1 = q.x(), m.q2 = q.y(), m.q3 = q.z();
         m.std_rx = m.std_ry = m.std_rz = srot;
         m.std_rtotal = std::sqrt(3.0) * srot;
-        m.temperature = 20.0;
-        m.pressure = 1013.25;
-        m.humidity = 45.0;
         out.push_back(m);
       } else {
         tk::MeasResult m;
-        m.x = p.x() * 1e3;
-        m.y = p.y() * 1e3;
-        m.z = p.z() * 1e3;
-        m.std_x = sig.x() * 1e3;
-        m.std_y = sig.y() * 1e3;
-        m.std_z = sig.z() * 1e3;
-        m.std_total = sig.norm() * 1e3;
-        m.temperature = 20.0;
-        m.pressure = 1013.25;
-        m.humidity = 45.0;
+        fill(m);
         out.push_back(m);
       }
       ++measurements_;
