@@ -265,6 +265,9 @@ TEST_CASE("campaign with a tool: every reflector of every point once or the 6-Do
       want[{id, m[i].smr}] = m[i];
       CHECK(m[i].has_uncertainty());
       CHECK(m[i].has_orientation == tool.probe);
+      // When: one pose id per stop (here the point's), the time only moving forward.
+      CHECK(m[i].pose_id == id);
+      if (i > 0) CHECK(m[i].t_s > m[i - 1].t_s);
       if (tool.probe) CHECK(m[i].sigma_rot_rad > 0);
     }
     CHECK(want.size() == static_cast<std::size_t>(5 * per_point));
@@ -315,6 +318,10 @@ TEST_CASE("campaign with a tool: every reflector of every point once or the 6-Do
       for (std::size_t i = 0; i < mf.size(); ++i) {
         const std::pair<int, int> key{static_cast<int>(tf.number(i, tf.column("point_id"))), mf[i].smr};
         CHECK(seen.insert(key).second);  // none taken twice
+        if (i > 0) {
+          CHECK(mf[i].t_s > mf[i - 1].t_s);  // a resumed run's time continues the file's
+          CHECK(mf[i].pose_id >= mf[i - 1].pose_id);
+        }
         const auto& w = want.at(key);
         CHECK((mf[i].p_tracker_m - w.p_tracker_m).norm() < 1e-4);  // tracker noise is ~10 um
         if (tool.probe) CHECK(mf[i].orientation.angularDistance(w.orientation) < 1e-3);

@@ -93,6 +93,23 @@ TEST_CASE("measurement files: the optional columns are read, written back and re
   CHECK_THAT(error_of(head + ",smr\n" + row + ",8\n", r), Catch::Contains("smr"));
   CHECK_THAT(error_of(head + ",urot_mrad\n" + row + ",0.1\n", r), Catch::Contains("urot_mrad") && Catch::Contains("without an orientation"));
   CHECK_THAT(error_of(head + ",u_mm\n" + row + ",abc\n", r), Catch::Contains("u_mm") && Catch::Contains("not a number"));
+  // When it was measured: pose_id a non-negative integer, t_s any finite time; both written back.
+  CHECK_THAT(error_of(head + ",pose_id\n" + row + ",1.5\n", r), Catch::Contains("m.csv:2") && Catch::Contains("pose_id"));
+  CHECK_THAT(error_of(head + ",pose_id\n" + row + ",-1\n", r), Catch::Contains("pose_id"));
+  CHECK_THAT(error_of(head + ",t_s\n" + row + ",nan\n", r), Catch::Contains("t_s"));
+  const auto timed = io::measurements_from(table(head + ",pose_id,t_s\n" + row + ",7,12.5\n"), r);
+  CHECK(timed[0].pose_id == 7);
+  CHECK(timed[0].t_s == 12.5);
+  const std::string tf = "/tmp/pa10_timed_" + std::to_string(::getpid()) + ".csv";
+  io::write_measurements(tf, timed);
+  const auto timed_back = io::measurements_from(io::read_csv(tf), r);
+  CHECK(timed_back[0].pose_id == 7);
+  CHECK(timed_back[0].t_s == 12.5);
+  std::remove(tf.c_str());
+  // The shared right-arm file's acquisition order.
+  const auto right = io::measurements_from(io::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-right-leica/measurements-uncertainty.csv"), shipped("motoman-right"));
+  CHECK(right.front().pose_id == 1);
+  CHECK(std::all_of(right.begin(), right.end(), [](const io::Measurement& x) { return x.pose_id >= 1; }));
 }
 
 TEST_CASE("three reflectors or a 6-DoF probe against one reflector, the same poses: no worse, the tool's orientation identified",

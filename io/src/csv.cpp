@@ -180,7 +180,7 @@ std::vector<Vector3d> positions_from(const CsvTable& t) {
 }
 
 std::vector<std::string> optional_measurement_columns() {
-  return {"smr", "qw", "qx", "qy", "qz", "u_mm", "ux_mm", "uy_mm", "uz_mm", "urot_mrad"};
+  return {"smr", "qw", "qx", "qy", "qz", "u_mm", "ux_mm", "uy_mm", "uz_mm", "urot_mrad", "pose_id", "t_s"};
 }
 
 namespace {
@@ -218,6 +218,8 @@ std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescrip
   const std::vector<int> u3 = column_group(t, {"ux_mm", "uy_mm", "uz_mm"});
   const int u = optional_column(t, "u_mm");
   const int urot = optional_column(t, "urot_mrad");
+  const int pid = optional_column(t, "pose_id");
+  const int ts = optional_column(t, "t_s");
   if (urot >= 0 && quat.empty()) throw FileError(t.origin, 1, "urot_mrad", "an orientation uncertainty without an orientation (qw,qx,qy,qz)");
   std::vector<Measurement> m(t.size());
   for (std::size_t r = 0; r < t.size(); ++r) {
@@ -247,6 +249,14 @@ std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescrip
       x.sigma_m.setConstant(non_negative(t, r, u) * 1e-3 / std::sqrt(3.0));
     }
     if (urot >= 0) x.sigma_rot_rad = non_negative(t, r, urot) * 1e-3;
+    if (pid >= 0) {
+      const double v = t.number(r, pid);
+      if (v < 0 || v != std::floor(v) || v > 2e9) {
+        throw FileError(t.origin, t.lines[r], "pose_id", "the acquisition order is a non-negative integer, not " + t.cells[r][static_cast<std::size_t>(pid)]);
+      }
+      x.pose_id = static_cast<int>(v);
+    }
+    if (ts >= 0) x.t_s = t.number(r, ts);
   }
   return m;
 }
@@ -302,10 +312,14 @@ void write_measurements(const std::string& path, const std::vector<Measurement>&
   const bool rot = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.has_orientation; });
   const bool unc = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.has_uncertainty(); });
   const bool urot = rot && std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.sigma_rot_rad > 0; });
+  const bool pid = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.pose_id >= 0; });
+  const bool ts = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.has_time(); });
   if (smr) cols.push_back("smr");
   if (rot) cols.insert(cols.end(), {"qw", "qx", "qy", "qz"});
   if (unc) cols.insert(cols.end(), {"ux_mm", "uy_mm", "uz_mm"});
   if (urot) cols.push_back("urot_mrad");
+  if (pid) cols.push_back("pose_id");
+  if (ts) cols.push_back("t_s");
   CsvWriter w(path, cols);
   if (!comment.empty()) w.comment(comment);
   for (const auto& x : m) {
@@ -316,6 +330,11 @@ void write_measurements(const std::string& path, const std::vector<Measurement>&
     if (rot) r.insert(r.end(), {x.orientation.w(), x.orientation.x(), x.orientation.y(), x.orientation.z()});
     if (unc) r.insert(r.end(), {x.sigma_m[0] * 1e3, x.sigma_m[1] * 1e3, x.sigma_m[2] * 1e3});
     if (urot) r.push_back(x.sigma_rot_rad * 1e3);
+    if ((pid && x.pose_id < 0) || (ts && !x.has_time())) {
+      throw Error("write_measurements(" + path + "): a file with acquisition times needs them in every row (line " + std::to_string(x.line) + " has none)");
+    }
+    if (pid) r.push_back(x.pose_id);
+    if (ts) r.push_back(x.t_s);
     w.row(r);
   }
 }

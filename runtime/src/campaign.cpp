@@ -97,6 +97,7 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
   const bool aiming = targets.size() > 1;
   if (aiming && !o.aim) throw Error("campaign: several reflectors per point need CampaignOptions::aim");
   LogColumns cols;
+  cols.time = true;
   for (const auto& t : targets) {
     cols.smr = cols.smr || t.smr != 0;
     cols.orientation = cols.orientation || t.six_dof;
@@ -108,6 +109,20 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
     for (const auto& row : log.rows()) aimer->add(row.point_id, row.smr, row.q_rad, row.p_m);
   }
   int following = 0;  // the reflector the beam is on (-1: not known)
+  // When: the acquisition order continues the file's, and the time only moves forward. On the
+  // real clock it is Unix time (a break between a run and its resume is real time passing); on
+  // simulated time, the file's last time plus this run's simulated time.
+  int next_pose = 0;
+  double t_last = 0;
+  for (const auto& row : log.rows()) {
+    next_pose = std::max(next_pose, row.pose_id + 1);
+    if (std::isfinite(row.t_s)) t_last = std::max(t_last, row.t_s);
+  }
+  const auto run_start = link.clock->now();
+  auto now_s = [&] {
+    if (link.simulated) return t_last + std::chrono::duration<double>(link.clock->now() - run_start).count();
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  };
   TrackerWorker tracker(link.tracker, o.run, &log);  // its thread sets itself SCHED_OTHER
   // Real-time policy (ignore mode): SCHED_FIFO and locked memory when the system allows them.
   const RealtimeScope realtime(o.priority);
@@ -179,6 +194,7 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
     // being commanded: the controller allows 3 cycles without a command, and a measurement with
     // retries takes far longer.
     const JointVector qf = arm.position();
+    const int pose_id = next_pose++;  // this stop, shared by its reflectors' rows
     auto measure = [&](const CampaignTarget& t, const std::optional<Vector3d>& aim, bool record) -> const StopResult& {
       drivers::MeasureRequest req;
       req.readings = o.run.readings;
@@ -186,7 +202,7 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
       req.max_retries = o.run.retries;
       req.six_dof = t.six_dof;
       req.aim_m = aim;
-      tracker.start(pt.id, t.smr, qf, req, record);
+      tracker.start(pt.id, t.smr, qf, req, record, pose_id, now_s());
       if (!session.hold_while_measuring(pt.q_rad, tracker, o.run.sim_measure_cycles)) faulted();
       const StopResult& r = tracker.result();
       if (aimer) following = r.ok ? t.smr : -1;  // a failed reading may have lost the beam
@@ -228,6 +244,8 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
       row.orientation = r.m.q_tracker_probe;
       row.sigma_m = log.columns().uncertainty ? r.m.std_m : Vector3d::Zero();
       row.sigma_rot_rad = r.m.has_orientation ? r.m.rot_std_rad : 0.0;
+      row.pose_id = r.pose_id;
+      row.t_s = r.t_s;
       res.rows.push_back(row);
       ++res.measured;
     }

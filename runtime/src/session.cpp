@@ -7,6 +7,7 @@
 #include <sched.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 
 namespace pa10::runtime {
@@ -50,11 +51,17 @@ MeasurementLog::MeasurementLog(const std::string& path, bool resume, int joints,
     cols_.smr = t.has_column("smr");
     cols_.orientation = t.has_column("qw");
     cols_.uncertainty = t.has_column("ux_mm");
+    cols_.time = t.has_column("pose_id") && t.has_column("t_s");
     const int sc = cols_.smr ? t.column("smr") : -1;
     const auto q = io::joints_from(t, joints);
     const auto p = io::positions_from(t);
+    const int pc = cols_.time ? t.column("pose_id") : -1, tc = cols_.time ? t.column("t_s") : -1;
     for (std::size_t r = 0; r < t.size(); ++r) {
-      const Row row{static_cast<int>(t.number(r, c)), sc >= 0 ? static_cast<int>(t.number(r, sc)) : 0, q[r], p[r]};
+      Row row{static_cast<int>(t.number(r, c)), sc >= 0 ? static_cast<int>(t.number(r, sc)) : 0, q[r], p[r]};
+      if (cols_.time) {
+        row.pose_id = static_cast<int>(t.number(r, pc));
+        row.t_s = t.number(r, tc);
+      }
       rows_.insert({row.point_id, row.smr});
       list_.push_back(row);
     }
@@ -69,6 +76,7 @@ MeasurementLog::MeasurementLog(const std::string& path, bool resume, int joints,
     if (cols_.orientation) std::fprintf(f_, ",qw,qx,qy,qz");
     if (cols_.uncertainty) std::fprintf(f_, ",ux_mm,uy_mm,uz_mm");
     if (cols_.orientation) std::fprintf(f_, ",urot_mrad");
+    if (cols_.time) std::fprintf(f_, ",pose_id,t_s");
     std::fprintf(f_, "\n");
     std::fflush(f_);
     ::fsync(::fileno(f_));
@@ -85,7 +93,7 @@ void MeasurementLog::append(int point_id, const JointVector& q, const Vector3d& 
   append(point_id, 0, q, m);
 }
 
-void MeasurementLog::append(int point_id, int smr, const JointVector& q, const drivers::TrackerMeasurement& m) {
+void MeasurementLog::append(int point_id, int smr, const JointVector& q, const drivers::TrackerMeasurement& m, int pose_id, double t_s) {
   if (q.size() != joints_) throw Error(path_ + ": a row of " + std::to_string(q.size()) + " joints for a file of " + std::to_string(joints_));
   if (smr != 0 && !cols_.smr) throw Error(path_ + ": a row of reflector " + std::to_string(smr) + " for a file without an smr column");
   if (m.has_orientation && !cols_.orientation) throw Error(path_ + ": a 6-DoF row for a file without orientation columns");
@@ -101,10 +109,14 @@ void MeasurementLog::append(int point_id, int smr, const JointVector& q, const d
   // 0: the tracker reported none.
   if (cols_.uncertainty) std::fprintf(f_, ",%.17g,%.17g,%.17g", m.std_m[0] * 1e3, m.std_m[1] * 1e3, m.std_m[2] * 1e3);
   if (cols_.orientation) std::fprintf(f_, ",%.17g", m.rot_std_rad * 1e3);
+  if (cols_.time) {
+    if (pose_id < 0 || !std::isfinite(t_s)) throw Error(path_ + ": a row without its acquisition time for a file with pose_id,t_s");
+    std::fprintf(f_, ",%d,%.17g", pose_id, t_s);
+  }
   std::fprintf(f_, "\n");
   if (std::fflush(f_) != 0 || ::fsync(::fileno(f_)) != 0) throw FileError(path_, 0, "", "write failed (disk full?)");
   rows_.insert({point_id, smr});
-  list_.push_back({point_id, smr, q, m.p_tracker_m});
+  list_.push_back({point_id, smr, q, m.p_tracker_m, pose_id, t_s});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -141,9 +153,12 @@ void TrackerWorker::start(int point_id, const JointVector& q) noexcept {
   start(point_id, 0, q, req);
 }
 
-void TrackerWorker::start(int point_id, int smr, const JointVector& q, const drivers::MeasureRequest& req, bool record) noexcept {
+void TrackerWorker::start(int point_id, int smr, const JointVector& q, const drivers::MeasureRequest& req, bool record, int pose_id,
+                          double t_s) noexcept {
   req_ = req;
   record_ = record;
+  result_.pose_id = pose_id;
+  result_.t_s = t_s;
   result_.smr = smr;
   result_.point_id = point_id;
   result_.q_rad = q;
@@ -166,7 +181,7 @@ void TrackerWorker::serve() {
     r.error.clear();
     try {
       r.m = client_.measure(req_);
-      if (log_ && record_) log_->append(r.point_id, r.smr, r.q_rad, r.m);
+      if (log_ && record_) log_->append(r.point_id, r.smr, r.q_rad, r.m, r.pose_id, r.t_s);
       r.ok = true;
     } catch (const std::exception& e) {
       r.error = e.what();

@@ -14,7 +14,7 @@ log="$tmp/demo.log"
 grep -q '^demo: UR5e (6 joints), working box' "$log" || fail "the demo does not name the arm and its joint count"
 grep -q '<h1>pa10cal demo: UR5e (6 joints), digital twin</h1>' "$tmp/r/index.html" || fail "the report does not name the arm"
 grep -q 'embedded simulated arm' "$tmp/r/index.html" || fail "the report does not say which arm stood in"
-head -1 "$tmp/r/grid_measurements.csv" | grep -q '^point_id,q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,x_mm,y_mm,z_mm,ux_mm,uy_mm,uz_mm$' \
+head -1 "$tmp/r/grid_measurements.csv" | grep -q '^point_id,q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,x_mm,y_mm,z_mm,ux_mm,uy_mm,uz_mm,pose_id,t_s$' \
   || fail "grid file columns: $(head -1 "$tmp/r/grid_measurements.csv")"
 rows=$(($(wc -l < "$tmp/r/grid_measurements.csv") - 1))
 [ "$rows" -eq 100 ] || fail "$rows grid points measured, not 100"

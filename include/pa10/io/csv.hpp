@@ -9,6 +9,8 @@
 #include <Eigen/Geometry>
 
 #include <iosfwd>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -71,12 +73,18 @@ struct Measurement {
   Vector3d sigma_m = Vector3d::Zero();
   /// The reported orientation uncertainty [rad] (`urot_mrad`); 0: not reported.
   double sigma_rot_rad = 0;
+  /// When it was measured: `pose_id`, the acquisition order of the poses (one id per stop,
+  /// shared by the rows of its reflectors; -1: not in the file), and `t_s`, seconds on a clock
+  /// that only moves forward over the campaign (NaN: not in the file).
+  int pose_id = -1;
+  double t_s = std::numeric_limits<double>::quiet_NaN();
   bool has_uncertainty() const { return sigma_m.squaredNorm() > 0; }
+  bool has_time() const { return std::isfinite(t_s); }
 };
 /// The optional columns a measurements file may carry beside the joints and x_mm,y_mm,z_mm.
 std::vector<std::string> optional_measurement_columns();
 /// Measurements from a table: the robot's joints, the position, and the optional columns
-/// (`smr`, `qw,qx,qy,qz`, `u_mm` or `ux_mm,uy_mm,uz_mm`, `urot_mrad`). A malformed optional
+/// (`smr`, `qw,qx,qy,qz`, `u_mm` or `ux_mm,uy_mm,uz_mm`, `urot_mrad`, `pose_id`, `t_s`). A malformed optional
 /// column (a negative uncertainty, a quaternion that is not of unit norm, an incomplete group,
 /// a reflector id that is not a small non-negative integer) is an error naming the column and
 /// the line.

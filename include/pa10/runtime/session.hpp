@@ -23,6 +23,7 @@
 #include <atomic>
 #include <functional>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -86,6 +87,7 @@ struct LogColumns {
   bool smr = false;          ///< `smr`: the reflector of the row (a tool with several)
   bool orientation = false;  ///< `qw,qx,qy,qz` and `urot_mrad`: a 6-DoF probe
   bool uncertainty = true;   ///< `ux_mm,uy_mm,uz_mm`: the tracker's reported uncertainty
+  bool time = false;         ///< `pose_id,t_s`: when each row was measured (the campaign's)
 };
 
 /// The measurement file of a run (columns point_id, q1_rad..qN_rad, x_mm, y_mm, z_mm and the
@@ -107,7 +109,8 @@ class MeasurementLog {
   void append(int point_id, const JointVector& q_rad, const Vector3d& p_m);
   /// The same for reflector `smr`, with what the tracker reported (its uncertainty and, for a
   /// 6-DoF measurement, the orientation).
-  void append(int point_id, int smr, const JointVector& q_rad, const drivers::TrackerMeasurement& m);
+  void append(int point_id, int smr, const JointVector& q_rad, const drivers::TrackerMeasurement& m, int pose_id = -1,
+              double t_s = std::numeric_limits<double>::quiet_NaN());
   const std::string& path() const { return path_; }
   const LogColumns& columns() const { return cols_; }
   /// Every row in the file (read at resume, then appended), in file order.
@@ -115,6 +118,8 @@ class MeasurementLog {
     int point_id = 0, smr = 0;
     JointVector q_rad;
     Vector3d p_m = Vector3d::Zero();
+    int pose_id = -1;
+    double t_s = std::numeric_limits<double>::quiet_NaN();
   };
   const std::vector<Row>& rows() const { return list_; }
 
@@ -132,6 +137,8 @@ struct StopResult {
   bool ok = false;
   int point_id = -1;
   int smr = 0;          ///< the reflector measured
+  int pose_id = -1;     ///< when (the campaign's acquisition order and clock; -1 / NaN: none)
+  double t_s = std::numeric_limits<double>::quiet_NaN();
   JointVector q_rad;  ///< the arm's report when the measurement began
   drivers::TrackerMeasurement m;
   std::string error;  ///< why not ok
@@ -153,7 +160,9 @@ class TrackerWorker {
   /// The same for reflector `smr`, as `req` asks (its readings, spread and retries are the run's
   /// when it leaves them at their defaults; see RunOptions).
   /// With `record` false the reading is not written to the log (an anchor for aiming).
-  void start(int point_id, int smr, const JointVector& q_rad, const drivers::MeasureRequest& req, bool record = true) noexcept;
+  /// `pose_id` and `t_s` go into the row (LogColumns::time).
+  void start(int point_id, int smr, const JointVector& q_rad, const drivers::MeasureRequest& req, bool record = true, int pose_id = -1,
+             double t_s = std::numeric_limits<double>::quiet_NaN()) noexcept;
   /// The measurement started last is finished (result() is valid).
   bool done() const noexcept { return done_.load(std::memory_order_acquire) == started_; }
   /// Block until done() (off the cycle: simulated time standing still, or after the hold).
