@@ -393,3 +393,64 @@ TEST_CASE("a tool campaign on the twin calibrates the tool: the nests relative t
   }
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("campaign with drift checks: the reference posture every N points, marked, resumed without a loss, a bound that stops it",
+          "[campaign][drift]") {
+  const auto robot = io::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
+  const auto pts = points(robot, 5);
+  const std::string dir = "/tmp/pa10_campaign_drift_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  runtime::CampaignOptions o;
+  o.run.quiet = true;
+  o.run.max_velocity_rad_s = 2.0;
+  o.run.max_acceleration_rad_s2 = 10.0;
+  o.drift_check_every = 2;
+  o.drift_reference = robot.reference_posture_rad;
+  auto run = [&](const std::string& file, bool resume, const std::atomic<bool>& stop) {
+    experiments::EmbeddedArm arm(robot, o.run, embedded(), true);
+    auto r = runtime::run_campaign(pts, file, resume, arm.link(), o, stop);
+    const auto e = arm.controller().snapshot();
+    CHECK(e.state == fw::State::kSwitchOnDisabled);  // every run ends servo-off, the bound's too
+    return r;
+  };
+  std::atomic<bool> never{false};
+  const std::string full = dir + "/full.csv";
+  const auto r = run(full, false, never);
+  CHECK(r.measured == 5);
+  CHECK(r.drift_checks == 4);  // at the start, after points 2 and 4, and at the end
+  CHECK(r.max_drift_m > 0);
+  CHECK(r.max_drift_m < 1e-4);  // the twin does not drift: tracker noise and the stop's scatter
+  const auto t = io::read_csv(full);
+  const auto m = io::measurements_from(t, robot);
+  REQUIRE(m.size() == 9);
+  std::vector<int> ids;
+  for (std::size_t i = 0; i < m.size(); ++i) ids.push_back(static_cast<int>(t.number(i, t.column("point_id"))));
+  CHECK(ids == std::vector<int>{-1, 0, 1, -2, 2, 3, -3, 4, -4});
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    CHECK(m[i].drift_check == (ids[i] < 0));
+    if (m[i].drift_check) CHECK((m[i].q_rad - robot.reference_posture_rad).cwiseAbs().maxCoeff() < 1e-3);
+    if (i > 0) CHECK(m[i].t_s > m[i - 1].t_s);
+  }
+  // Cut after the second check and resumed: the checks continue (-3, ...), no row lost or doubled.
+  const std::string cut = dir + "/cut.csv";
+  {
+    std::ifstream in(full);
+    std::ofstream out(cut);
+    std::string line;
+    for (int k = 0; k < 1 + 4 && std::getline(in, line); ++k) out << line << "\n";
+  }
+  const auto second = run(cut, true, never);
+  CHECK(second.measured == 3);
+  const auto tc = io::read_csv(cut);
+  std::set<int> seen;
+  for (std::size_t i = 0; i < tc.size(); ++i) CHECK(seen.insert(static_cast<int>(tc.number(i, tc.column("point_id")))).second);
+  for (int id = 0; id < 5; ++id) CHECK(seen.count(id) == 1);
+  CHECK(*seen.begin() <= -4);  // the resumed run's checks got new ids
+  // A bound below the noise: the second check ends the campaign, the arm held and switched off.
+  o.max_drift_m = 1e-9;
+  const auto bounded = run(dir + "/bounded.csv", false, never);
+  CHECK(bounded.drift_exceeded);
+  CHECK(bounded.interrupted);
+  CHECK(bounded.measured == 2);
+  std::filesystem::remove_all(dir);
+}

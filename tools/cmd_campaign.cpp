@@ -66,6 +66,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
   struct Opts {
     RobotSource robot, demo_robot;
     std::string targets, joints, out, frame = "tracker", report = "report", tool;
+    double max_drift_mm = 0;
     bool resume = false;
     int iso_cycles = 10;
     CampaignOptions c;
@@ -94,6 +95,15 @@ void add_campaign_commands(CLI::App& app, Action& run) {
                  "Tool file (docs/file-formats.md): measure each of its reflectors at every point (the beam pointed at the "
                  "nominal prediction), or its 6-DoF probe; one row per reading. On --can loopback the twin carries it")
       ->check(CLI::ExistingFile);
+  cp->add_option("--drift-check-every", o->c.drift_check_every,
+                 "Every N points (and at the start and the end) return to the robot's reference posture and measure it; rows "
+                 "marked drift_check, point ids -1, -2, ... (0: none)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  cp->add_option("--max-drift-mm", o->max_drift_mm,
+                 "With --drift-check-every: end the campaign (arm held and switched off, exit 3) when a check is farther than this "
+                 "from the first (0: no bound)")
+      ->check(CLI::NonNegativeNumber);
   cp->callback([o, cp, &run] {
     // An explicit --robot is the arm; the twin (--can loopback) carries its errors on that arm.
     o->e.twin_of_robot = cp->count("--robot") > 0;
@@ -112,6 +122,8 @@ void add_campaign_commands(CLI::App& app, Action& run) {
         throw Error("campaign: give --targets or --joints");
       }
       CampaignOptions c = o->c;
+      c.drift_reference = robot.reference_posture_rad;
+      if (o->max_drift_mm > 0) c.max_drift_m = o->max_drift_mm * 1e-3;
       if (!o->tool.empty()) {
         const io::Tool tool = io::load_tool_yaml(o->tool);
         c.targets = campaign_targets(tool);
@@ -126,6 +138,11 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       const auto r = run_campaign(points, o->out, o->resume, conn.link, c, g_stop);
       std::printf("campaign: %d measured, %d already in the file, %d failed, %.1f s%s\n", r.measured, r.skipped, r.failed, r.seconds,
                   r.interrupted ? " (interrupted: resume with --resume)" : "");
+      if (c.drift_check_every > 0) {
+        std::printf("campaign: %d drift checks, the largest %.4f mm from the campaign's first%s\n", r.drift_checks, r.max_drift_m * 1e3,
+                    r.drift_exceeded ? " (above --max-drift-mm: the campaign stopped)" : "");
+      }
+      if (r.drift_exceeded) return 3;
       return r.interrupted ? 130 : (r.failed ? 1 : 0);
     };
   });

@@ -180,7 +180,7 @@ std::vector<Vector3d> positions_from(const CsvTable& t) {
 }
 
 std::vector<std::string> optional_measurement_columns() {
-  return {"smr", "qw", "qx", "qy", "qz", "u_mm", "ux_mm", "uy_mm", "uz_mm", "urot_mrad", "pose_id", "t_s"};
+  return {"smr", "qw", "qx", "qy", "qz", "u_mm", "ux_mm", "uy_mm", "uz_mm", "urot_mrad", "pose_id", "t_s", "drift_check"};
 }
 
 namespace {
@@ -220,6 +220,7 @@ std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescrip
   const int urot = optional_column(t, "urot_mrad");
   const int pid = optional_column(t, "pose_id");
   const int ts = optional_column(t, "t_s");
+  const int dc = optional_column(t, "drift_check");
   if (urot >= 0 && quat.empty()) throw FileError(t.origin, 1, "urot_mrad", "an orientation uncertainty without an orientation (qw,qx,qy,qz)");
   std::vector<Measurement> m(t.size());
   for (std::size_t r = 0; r < t.size(); ++r) {
@@ -257,6 +258,11 @@ std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescrip
       x.pose_id = static_cast<int>(v);
     }
     if (ts >= 0) x.t_s = t.number(r, ts);
+    if (dc >= 0) {
+      const double v = t.number(r, dc);
+      if (v != 0 && v != 1) throw FileError(t.origin, t.lines[r], "drift_check", "is 0 or 1, not " + t.cells[r][static_cast<std::size_t>(dc)]);
+      x.drift_check = v == 1;
+    }
   }
   return m;
 }
@@ -314,12 +320,14 @@ void write_measurements(const std::string& path, const std::vector<Measurement>&
   const bool urot = rot && std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.sigma_rot_rad > 0; });
   const bool pid = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.pose_id >= 0; });
   const bool ts = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.has_time(); });
+  const bool dc = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.drift_check; });
   if (smr) cols.push_back("smr");
   if (rot) cols.insert(cols.end(), {"qw", "qx", "qy", "qz"});
   if (unc) cols.insert(cols.end(), {"ux_mm", "uy_mm", "uz_mm"});
   if (urot) cols.push_back("urot_mrad");
   if (pid) cols.push_back("pose_id");
   if (ts) cols.push_back("t_s");
+  if (dc) cols.push_back("drift_check");
   CsvWriter w(path, cols);
   if (!comment.empty()) w.comment(comment);
   for (const auto& x : m) {
@@ -335,6 +343,7 @@ void write_measurements(const std::string& path, const std::vector<Measurement>&
     }
     if (pid) r.push_back(x.pose_id);
     if (ts) r.push_back(x.t_s);
+    if (dc) r.push_back(x.drift_check ? 1.0 : 0.0);
     w.row(r);
   }
 }

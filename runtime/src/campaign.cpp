@@ -9,6 +9,7 @@
 #include <Eigen/SVD>
 
 #include <algorithm>
+#include <map>
 #include <optional>
 #include <set>
 #include <chrono>
@@ -98,6 +99,7 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
   if (aiming && !o.aim) throw Error("campaign: several reflectors per point need CampaignOptions::aim");
   LogColumns cols;
   cols.time = true;
+  cols.drift_check = o.drift_check_every > 0;
   for (const auto& t : targets) {
     cols.smr = cols.smr || t.smr != 0;
     cols.orientation = cols.orientation || t.six_dof;
@@ -155,44 +157,36 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
   auto tick = [&](const JointVector& q) {
     if (session.step(q) == drivers::CycleStatus::kFaulted) faulted();
   };
-  int index = 0;
-  for (const auto& pt : points) {
-    ++index;
-    int todo = 0;
-    for (const auto& t : targets) {
-      if (log.contains(pt.id, t.smr)) {
-        ++res.skipped;
-      } else {
-        ++todo;
-      }
-    }
-    if (todo == 0) continue;
-    if (stop) {
-      res.interrupted = true;
-      break;
-    }
-    // Trajectory from the last target to this point, streamed every cycle.
+  // Drift checks: the reference posture, measured at the start of a run, after every
+  // drift_check_every points and at the end; their point ids are -1, -2, ... (continued from the file).
+  int next_check = 0;
+  std::map<int, Vector3d> first_check;  // per reflector: the first check's reading
+  for (const auto& row : log.rows()) {
+    if (!row.drift_check) continue;
+    next_check = std::max(next_check, -row.point_id);
+    if (!first_check.count(row.smr)) first_check[row.smr] = row.p_m;
+  }
+  // Move to q and settle there; false: stopped or not settled (`settled` says which).
+  auto move_to = [&](const JointVector& q, bool& settled) {
+    settled = false;
     const JointVector q0 = arm.last_target();
-    const double T = quintic_duration(q0, pt.q_rad, o.run.max_velocity_rad_s, o.run.max_acceleration_rad_s2);
+    const double T = quintic_duration(q0, q, o.run.max_velocity_rad_s, o.run.max_acceleration_rad_s2);
     const int n = static_cast<int>(std::ceil(T / dt));
-    for (int k = 1; k <= n && !stop; ++k) tick(q0 + quintic(static_cast<double>(k) / n) * (pt.q_rad - q0));
-    if (stop) {
-      res.interrupted = true;
-      break;
-    }
+    for (int k = 1; k <= n && !stop; ++k) tick(q0 + quintic(static_cast<double>(k) / n) * (q - q0));
+    if (stop) return false;
     // Settle: feedback within settle_rad of the target for settle_cycles cycles.
     int still = 0;
     for (int k = 0; k < static_cast<int>(o.run.settle_timeout_s / dt) && still < o.run.settle_cycles; ++k) {
-      tick(pt.q_rad);
-      still = (arm.position() - pt.q_rad).cwiseAbs().maxCoeff() < o.run.settle_rad ? still + 1 : 0;
+      tick(q);
+      still = (arm.position() - q).cwiseAbs().maxCoeff() < o.run.settle_rad ? still + 1 : 0;
     }
-    if (still < o.run.settle_cycles) {
-      res.failed += todo;
-      continue;
-    }
-    // Measure each target not in the file yet (and write its row, fsync'ed) while the arm keeps
-    // being commanded: the controller allows 3 cycles without a command, and a measurement with
-    // retries takes far longer.
+    settled = still >= o.run.settle_cycles;
+    return settled;
+  };
+  // Measure each target of point `id` not in the file yet (and write its row, fsync'ed) while the
+  // arm keeps being commanded at q: the controller allows 3 cycles without a command, and a
+  // measurement with retries takes far longer.
+  auto measure_stop = [&](int id, const JointVector& q_cmd, bool drift) {
     const JointVector qf = arm.position();
     const int pose_id = next_pose++;  // this stop, shared by its reflectors' rows
     auto measure = [&](const CampaignTarget& t, const std::optional<Vector3d>& aim, bool record) -> const StopResult& {
@@ -202,8 +196,8 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
       req.max_retries = o.run.retries;
       req.six_dof = t.six_dof;
       req.aim_m = aim;
-      tracker.start(pt.id, t.smr, qf, req, record, pose_id, now_s());
-      if (!session.hold_while_measuring(pt.q_rad, tracker, o.run.sim_measure_cycles)) faulted();
+      tracker.start(id, t.smr, qf, req, record, pose_id, now_s(), drift);
+      if (!session.hold_while_measuring(q_cmd, tracker, o.run.sim_measure_cycles)) faulted();
       const StopResult& r = tracker.result();
       if (aimer) following = r.ok ? t.smr : -1;  // a failed reading may have lost the beam
       return r;
@@ -211,7 +205,7 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
     // The order: the reflector the beam follows first (it needs no pointing), then the rest.
     std::vector<CampaignTarget> order;
     for (const auto& t : targets) {
-      if (!log.contains(pt.id, t.smr)) order.insert(aimer && t.smr == following ? order.begin() : order.end(), t);
+      if (!log.contains(id, t.smr)) order.insert(aimer && t.smr == following ? order.begin() : order.end(), t);
     }
     std::optional<std::pair<int, Vector3d>> anchor;
     if (aimer && !aimer->registered() && following >= 0 && order.front().smr != following) {
@@ -228,15 +222,15 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
       const StopResult& r = measure(t, aim, true);
       if (!r.ok) {
         if (!o.run.quiet) {
-          log::warn("campaign", "point " + std::to_string(pt.id) + (aiming ? " reflector " + std::to_string(t.smr) : "") +
-                                    " not measured: " + r.error);
+          log::warn("campaign", (drift ? "drift check " + std::to_string(-id) : "point " + std::to_string(id)) +
+                                    (aiming ? " reflector " + std::to_string(t.smr) : "") + " not measured: " + r.error);
         }
         ++res.failed;
         continue;
       }
       if (aimer) {
         if (!anchor) anchor = std::make_pair(t.smr, r.m.p_tracker_m);
-        aimer->add(pt.id, t.smr, qf, r.m.p_tracker_m);
+        aimer->add(id, t.smr, qf, r.m.p_tracker_m);
       }
       io::Measurement row{qf, r.m.p_tracker_m, 0};
       row.smr = t.smr;
@@ -246,9 +240,76 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
       row.sigma_rot_rad = r.m.has_orientation ? r.m.rot_std_rad : 0.0;
       row.pose_id = r.pose_id;
       row.t_s = r.t_s;
+      row.drift_check = drift;
       res.rows.push_back(row);
-      ++res.measured;
+      if (drift) {
+        // The drift since the first check of the campaign (this reflector's).
+        const auto [it, first] = first_check.emplace(t.smr, r.m.p_tracker_m);
+        const double d = first ? 0.0 : (r.m.p_tracker_m - it->second).norm();
+        res.max_drift_m = std::max(res.max_drift_m, d);
+        if (!o.run.quiet && !first) {
+          char b[120];
+          std::snprintf(b, sizeof b, "drift check %d: %.4f mm from the first", -id, d * 1e3);
+          log::info("campaign", b);
+        }
+        if (d > o.max_drift_m) res.drift_exceeded = true;
+      } else {
+        ++res.measured;
+      }
     }
+  };
+  auto drift_check = [&] {
+    bool settled = false;
+    const int id = -(++next_check);
+    if (!move_to(o.drift_reference, settled)) {
+      if (!settled && !stop) ++res.failed;
+      return;
+    }
+    measure_stop(id, o.drift_reference, true);
+    ++res.drift_checks;
+  };
+  if (o.drift_check_every > 0 && o.drift_reference.size() != link.joints) {
+    throw Error("campaign: the drift checks' reference posture has " + std::to_string(o.drift_reference.size()) + " joints, the arm " +
+                std::to_string(link.joints));
+  }
+  int index = 0, since_check = 0;
+  bool checked_start = false;
+  for (const auto& pt : points) {
+    ++index;
+    int todo = 0;
+    for (const auto& t : targets) {
+      if (log.contains(pt.id, t.smr)) {
+        ++res.skipped;
+      } else {
+        ++todo;
+      }
+    }
+    if (todo == 0) continue;
+    if (stop || res.drift_exceeded) {
+      res.interrupted = true;
+      break;
+    }
+    if (o.drift_check_every > 0 && (!checked_start || since_check >= o.drift_check_every)) {
+      drift_check();
+      checked_start = true;
+      since_check = 0;
+      if (stop || res.drift_exceeded) {
+        res.interrupted = true;
+        break;
+      }
+    }
+    // Trajectory from the last target to this point, streamed every cycle, then settle.
+    bool settled = false;
+    if (!move_to(pt.q_rad, settled)) {
+      if (stop) {
+        res.interrupted = true;
+        break;
+      }
+      res.failed += todo;
+      continue;
+    }
+    measure_stop(pt.id, pt.q_rad, false);
+    ++since_check;
     if (stop && std::any_of(targets.begin(), targets.end(), [&](const CampaignTarget& t) { return !log.contains(pt.id, t.smr); })) {
       res.interrupted = true;
       break;
@@ -260,6 +321,8 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
                      index == static_cast<int>(points.size())});
     }
   }
+  // The closing check: the drift over the last points.
+  if (o.drift_check_every > 0 && since_check > 0 && !stop && !res.drift_exceeded) drift_check();
   if (o.streaming) *o.streaming = false;
   session.shutdown();
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -52,6 +52,10 @@ MeasurementLog::MeasurementLog(const std::string& path, bool resume, int joints,
     cols_.orientation = t.has_column("qw");
     cols_.uncertainty = t.has_column("ux_mm");
     cols_.time = t.has_column("pose_id") && t.has_column("t_s");
+    if (cols.drift_check && !t.has_column("drift_check")) {
+      throw FileError(path, 1, "drift_check", "missing: this run takes drift checks (a campaign without them wrote the file)");
+    }
+    cols_.drift_check = t.has_column("drift_check");
     const int sc = cols_.smr ? t.column("smr") : -1;
     const auto q = io::joints_from(t, joints);
     const auto p = io::positions_from(t);
@@ -62,6 +66,7 @@ MeasurementLog::MeasurementLog(const std::string& path, bool resume, int joints,
         row.pose_id = static_cast<int>(t.number(r, pc));
         row.t_s = t.number(r, tc);
       }
+      if (cols_.drift_check) row.drift_check = t.number(r, t.column("drift_check")) == 1;
       rows_.insert({row.point_id, row.smr});
       list_.push_back(row);
     }
@@ -77,6 +82,7 @@ MeasurementLog::MeasurementLog(const std::string& path, bool resume, int joints,
     if (cols_.uncertainty) std::fprintf(f_, ",ux_mm,uy_mm,uz_mm");
     if (cols_.orientation) std::fprintf(f_, ",urot_mrad");
     if (cols_.time) std::fprintf(f_, ",pose_id,t_s");
+    if (cols_.drift_check) std::fprintf(f_, ",drift_check");
     std::fprintf(f_, "\n");
     std::fflush(f_);
     ::fsync(::fileno(f_));
@@ -93,7 +99,9 @@ void MeasurementLog::append(int point_id, const JointVector& q, const Vector3d& 
   append(point_id, 0, q, m);
 }
 
-void MeasurementLog::append(int point_id, int smr, const JointVector& q, const drivers::TrackerMeasurement& m, int pose_id, double t_s) {
+void MeasurementLog::append(int point_id, int smr, const JointVector& q, const drivers::TrackerMeasurement& m, int pose_id, double t_s,
+                            bool drift_check) {
+  if (drift_check && !cols_.drift_check) throw Error(path_ + ": a drift check for a file without a drift_check column");
   if (q.size() != joints_) throw Error(path_ + ": a row of " + std::to_string(q.size()) + " joints for a file of " + std::to_string(joints_));
   if (smr != 0 && !cols_.smr) throw Error(path_ + ": a row of reflector " + std::to_string(smr) + " for a file without an smr column");
   if (m.has_orientation && !cols_.orientation) throw Error(path_ + ": a 6-DoF row for a file without orientation columns");
@@ -113,10 +121,11 @@ void MeasurementLog::append(int point_id, int smr, const JointVector& q, const d
     if (pose_id < 0 || !std::isfinite(t_s)) throw Error(path_ + ": a row without its acquisition time for a file with pose_id,t_s");
     std::fprintf(f_, ",%d,%.17g", pose_id, t_s);
   }
+  if (cols_.drift_check) std::fprintf(f_, ",%d", drift_check ? 1 : 0);
   std::fprintf(f_, "\n");
   if (std::fflush(f_) != 0 || ::fsync(::fileno(f_)) != 0) throw FileError(path_, 0, "", "write failed (disk full?)");
   rows_.insert({point_id, smr});
-  list_.push_back({point_id, smr, q, m.p_tracker_m, pose_id, t_s});
+  list_.push_back({point_id, smr, q, m.p_tracker_m, pose_id, t_s, drift_check});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -154,11 +163,12 @@ void TrackerWorker::start(int point_id, const JointVector& q) noexcept {
 }
 
 void TrackerWorker::start(int point_id, int smr, const JointVector& q, const drivers::MeasureRequest& req, bool record, int pose_id,
-                          double t_s) noexcept {
+                          double t_s, bool drift_check) noexcept {
   req_ = req;
   record_ = record;
   result_.pose_id = pose_id;
   result_.t_s = t_s;
+  result_.drift_check = drift_check;
   result_.smr = smr;
   result_.point_id = point_id;
   result_.q_rad = q;
@@ -181,7 +191,7 @@ void TrackerWorker::serve() {
     r.error.clear();
     try {
       r.m = client_.measure(req_);
-      if (log_ && record_) log_->append(r.point_id, r.smr, r.q_rad, r.m, r.pose_id, r.t_s);
+      if (log_ && record_) log_->append(r.point_id, r.smr, r.q_rad, r.m, r.pose_id, r.t_s, r.drift_check);
       r.ok = true;
     } catch (const std::exception& e) {
       r.error = e.what();

@@ -9,6 +9,7 @@ TRK=$B/vcan/pa10-tracker-emulator
 CAMPAIGN_POINTS=10
 CAMPAIGN_TOOL=
 CAMPAIGN_SMRS=0
+CAMPAIGN_DRIFT=0
 
 start_rig() {  # $1 dir, $2 tag
   chrt -f 30 "$EMU" --cycle-us "$CYCLE" --can vcan0 --state-file "$1/emu-$2.state" > "$1/emu-$2.log" 2>&1 &
@@ -28,7 +29,7 @@ campaign() {  # $1 dir, $2 out csv, extra args
   local d=$1 out=$2
   shift 2
   chrt -f 20 "$PA10CAL" campaign --can vcan0 --cycle-us "$CYCLE" --tracker "tcp://127.0.0.1:$PORT" --targets "$d/points.csv" \
-    --frame tracker --max-velocity 0.5 ${CAMPAIGN_TOOL:+--tool "$CAMPAIGN_TOOL"} --out "$out" "$@"
+    --frame tracker --max-velocity 0.5 ${CAMPAIGN_TOOL:+--tool "$CAMPAIGN_TOOL"} --drift-check-every "$CAMPAIGN_DRIFT" --out "$out" "$@"
 }
 # The campaign's fault message carries the worst gap between its cycles; > 3 cycles = a stall.
 campaign_stalled() {  # $1 log
@@ -95,6 +96,16 @@ def rows(p):
 def key(x):
     return (int(float(x['point_id'])), int(float(x.get('smr') or 0)))
 full, cut, n = rows(sys.argv[1]), rows(sys.argv[2]), int(sys.argv[3])
+# Drift checks (point ids < 0): each (check, reflector) once; the resumed file has its own checks.
+checks = [key(x) for x in cut if x.get('drift_check') == '1']
+if len(set(checks)) != len(checks):
+    print(f"  drift checks measured twice: {sorted(checks)}"); sys.exit(1)
+if any(k[0] >= 0 for k in checks) or any(key(x)[0] < 0 for x in cut if x.get('drift_check') != '1'):
+    print("  drift-check rows and point ids disagree"); sys.exit(1)
+if checks:
+    print(f"  {len(checks)} drift-check rows, ids {sorted(set(k[0] for k in checks))}")
+full = [x for x in full if x.get('drift_check') != '1']
+cut = [x for x in cut if x.get('drift_check') != '1']
 smrs = [int(s) for s in sys.argv[4].split(',')]
 keys = [key(x) for x in cut]
 want = sorted((i, s) for i in range(n) for s in smrs)
@@ -114,7 +125,10 @@ print(f"  {len(cut)} rows, (point, reflector) unique: {len(set(keys)) == len(key
       f"{worst * 1000:.1f} um" + (f", {worst_rot * 1000:.3f} mrad" if 'qw' in cut[0] else ""))
 sys.exit(0 if ok and worst < 0.05 and worst_rot < 1e-3 else 1)
 PY
-    ok "campaign${CAMPAIGN_TOOL:+ with $(basename "$CAMPAIGN_TOOL")} killed after $before rows and resumed: every reading once, equal within noise"
+    local label=""
+    [ -n "$CAMPAIGN_TOOL" ] && label=" with $(basename "$CAMPAIGN_TOOL")"
+    [ "$CAMPAIGN_DRIFT" != 0 ] && label="$label and drift checks every $CAMPAIGN_DRIFT points"
+    ok "campaign$label killed after $before rows and resumed: every reading once, equal within noise"
   else
     ko "campaign kill/resume comparison"
     return 1
@@ -124,7 +138,7 @@ PY
 
 # The same with a tool: three reflectors per point, then a 6-DoF probe.
 campaign_resume_smr3() {
-  CAMPAIGN_TOOL=$SRC/robots/tools/pa10-three-smr.yaml CAMPAIGN_SMRS=0,1,2 CAMPAIGN_POINTS=8 campaign_resume "$@"
+  CAMPAIGN_TOOL=$SRC/robots/tools/pa10-three-smr.yaml CAMPAIGN_SMRS=0,1,2 CAMPAIGN_POINTS=8 CAMPAIGN_DRIFT=3 campaign_resume "$@"
 }
 campaign_resume_tmac() {
   CAMPAIGN_TOOL=$SRC/robots/tools/pa10-tmac.yaml CAMPAIGN_SMRS=0 CAMPAIGN_POINTS=8 campaign_resume "$@"

@@ -78,6 +78,9 @@ struct Measurement {
   /// that only moves forward over the campaign (NaN: not in the file).
   int pose_id = -1;
   double t_s = std::numeric_limits<double>::quiet_NaN();
+  /// A reading of the campaign's reference posture (`drift_check` 1), taken every N points to
+  /// see the campaign's drift, not a calibration pose of its own.
+  bool drift_check = false;
   bool has_uncertainty() const { return sigma_m.squaredNorm() > 0; }
   bool has_time() const { return std::isfinite(t_s); }
 };

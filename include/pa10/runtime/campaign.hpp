@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,13 @@ struct CampaignOptions {
   /// Where reflector `smr` is expected at joints q (tracker frame, m): the beam is pointed there
   /// before each reflector is measured when there are several. Required then.
   std::function<Vector3d(int smr, const JointVector& q)> aim;
+  /// Drift checks: every this many points (0: none) the arm returns to `drift_reference` and
+  /// every target is measured there, rows marked `drift_check` (point ids -1, -2, ...), also at
+  /// the start of a run and at its end. A check farther than `max_drift_m` from the campaign's
+  /// first ends the campaign (the arm held and switched off; CampaignResult::drift_exceeded).
+  int drift_check_every = 0;
+  JointVector drift_reference;
+  double max_drift_m = std::numeric_limits<double>::infinity();
 };
 
 /// The arm faulted during a campaign (it has been held and switched off): which driver fault.
@@ -61,6 +69,9 @@ struct CampaignPoint {
 struct CampaignResult {
   int measured = 0, skipped = 0, failed = 0;  ///< readings (one per target and point)
   bool interrupted = false;
+  int drift_checks = 0;       ///< drift checks measured in this run
+  double max_drift_m = 0;     ///< the largest distance of a check from the campaign's first
+  bool drift_exceeded = false;
   std::vector<io::Measurement> rows;  ///< this run's rows (joints from feedback)
   double seconds = 0;
 };

@@ -88,6 +88,7 @@ struct LogColumns {
   bool orientation = false;  ///< `qw,qx,qy,qz` and `urot_mrad`: a 6-DoF probe
   bool uncertainty = true;   ///< `ux_mm,uy_mm,uz_mm`: the tracker's reported uncertainty
   bool time = false;         ///< `pose_id,t_s`: when each row was measured (the campaign's)
+  bool drift_check = false;  ///< `drift_check`: the rows of the campaign's reference posture
 };
 
 /// The measurement file of a run (columns point_id, q1_rad..qN_rad, x_mm, y_mm, z_mm and the
@@ -110,7 +111,7 @@ class MeasurementLog {
   /// The same for reflector `smr`, with what the tracker reported (its uncertainty and, for a
   /// 6-DoF measurement, the orientation).
   void append(int point_id, int smr, const JointVector& q_rad, const drivers::TrackerMeasurement& m, int pose_id = -1,
-              double t_s = std::numeric_limits<double>::quiet_NaN());
+              double t_s = std::numeric_limits<double>::quiet_NaN(), bool drift_check = false);
   const std::string& path() const { return path_; }
   const LogColumns& columns() const { return cols_; }
   /// Every row in the file (read at resume, then appended), in file order.
@@ -120,6 +121,7 @@ class MeasurementLog {
     Vector3d p_m = Vector3d::Zero();
     int pose_id = -1;
     double t_s = std::numeric_limits<double>::quiet_NaN();
+    bool drift_check = false;
   };
   const std::vector<Row>& rows() const { return list_; }
 
@@ -139,6 +141,7 @@ struct StopResult {
   int smr = 0;          ///< the reflector measured
   int pose_id = -1;     ///< when (the campaign's acquisition order and clock; -1 / NaN: none)
   double t_s = std::numeric_limits<double>::quiet_NaN();
+  bool drift_check = false;  ///< a reading of the reference posture
   JointVector q_rad;  ///< the arm's report when the measurement began
   drivers::TrackerMeasurement m;
   std::string error;  ///< why not ok
@@ -162,7 +165,7 @@ class TrackerWorker {
   /// With `record` false the reading is not written to the log (an anchor for aiming).
   /// `pose_id` and `t_s` go into the row (LogColumns::time).
   void start(int point_id, int smr, const JointVector& q_rad, const drivers::MeasureRequest& req, bool record = true, int pose_id = -1,
-             double t_s = std::numeric_limits<double>::quiet_NaN()) noexcept;
+             double t_s = std::numeric_limits<double>::quiet_NaN(), bool drift_check = false) noexcept;
   /// The measurement started last is finished (result() is valid).
   bool done() const noexcept { return done_.load(std::memory_order_acquire) == started_; }
   /// Block until done() (off the cycle: simulated time standing still, or after the hold).
