@@ -6,6 +6,7 @@
 #include "pa10/calib/identification.hpp"
 
 #include "pa10/compensator/errors.hpp"
+#include "pa10/compensator/rotation.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -94,18 +95,6 @@ Matrix3d flange_rotation(const KinematicModel& model, const JointVector& q) {
   return R;
 }
 
-/// Log of a rotation matrix (axis * angle).
-Vector3d rotation_log(const Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.axis() * aa.angle();
-}
-
-Matrix3d rotation_exp(const Vector3d& w) {
-  const double a = w.norm();
-  if (a < 1e-300) return Matrix3d::Identity();
-  return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
-}
-
 }  // namespace
 
 Vector3d predicted_position(const KinematicModel& model, const Tool& tool, int smr, const JointVector& q) {
@@ -135,10 +124,7 @@ Tool tool_for(const KinematicModel& model, const std::vector<Measurement>& m) {
     for (const auto& x : m) {
       if (x.has_orientation) S += flange_rotation(model, x.q_rad).transpose() * x.orientation.toRotationMatrix();
     }
-    const Eigen::JacobiSVD<Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Matrix3d D = Matrix3d::Identity();
-    D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
-    t.R_flange_probe = svd.matrixU() * D * svd.matrixV().transpose();
+    t.R_flange_probe = nearest_rotation(S);
   }
   return t;
 }
@@ -169,6 +155,19 @@ struct Layout {
   ChainStructure cs;
   Tool tool0;  ///< the start (the probe's rotation is relative to it)
   int chain = 0, total = 0;
+  Layout(const ChainStructure& s, const Tool& t) : cs(s), tool0(t), chain(s.size()), total(s.size() + t.size()) {}
+  /// The unknowns at the start: the chain's parameters `p`, the tool's offsets, no rotation.
+  Eigen::VectorXd start(const ParamVector& p) const {
+    Eigen::VectorXd x(total);
+    x.head(chain) = p;
+    int k = chain;
+    for (const auto& o : tool0.offset_m) {
+      x.segment<3>(k) = o;
+      k += 3;
+    }
+    if (tool0.probe) x.segment<3>(k).setZero();
+    return x;
+  }
   KinematicModel chain_model(const Eigen::VectorXd& x) const { return KinematicModel(cs, x.head(chain)); }
   Tool tool(const Eigen::VectorXd& x) const {
     Tool t = tool0;
@@ -472,26 +471,13 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
                   " joint values for a chain of " + std::to_string(cs.joints()));
     }
   }
-  Layout L;
-  L.cs = cs;
-  L.chain = cs.size();
   const Tool wanted = tool_for(start_model, m);
-  L.tool0 = s.tool.empty() ? wanted : s.tool;
+  const Layout L(cs, s.tool.empty() ? wanted : s.tool);
   for (int id : wanted.smr) {
     if (L.tool0.index_of(id) < 0) throw Error("calibration: the measurements use reflector " + std::to_string(id) + ", the start tool has none");
   }
   if (wanted.probe && !L.tool0.probe) throw Error("calibration: the measurements carry orientations, the start tool has no probe");
-  L.total = L.chain + L.tool0.size();
-  Eigen::VectorXd x0(L.total);
-  x0.head(L.chain) = start_model.parameters();
-  {
-    int k = L.chain;
-    for (const auto& o : L.tool0.offset_m) {
-      x0.segment<3>(k) = o;
-      k += 3;
-    }
-    if (L.tool0.probe) x0.segment<3>(k).setZero();
-  }
+  const Eigen::VectorXd x0 = L.start(start_model.parameters());
   const ParamVector centre = s.prior_centre.size() == cs.size() ? s.prior_centre : start_model.parameters();
   const auto prior_std = [&](int i) { return i < s.prior_std.size() ? s.prior_std[i] : 0.0; };
   const bool has_rot = L.tool0.probe;
@@ -898,19 +884,8 @@ std::vector<Measurement> design_measurements(const KinematicModel& model, const 
 Eigen::MatrixXd design_jacobian(const KinematicModel& model, const Tool& tool, const std::vector<Measurement>& m, double sigma_pos_m,
                                 double sigma_rot_rad) {
   if (!(sigma_pos_m > 0) || (tool.probe && !(sigma_rot_rad > 0))) throw Error("design_jacobian: the noise levels must be > 0");
-  Layout L;
-  L.cs = model.structure();
-  L.chain = L.cs.size();
-  L.tool0 = tool;
-  L.total = L.chain + tool.size();
-  Eigen::VectorXd x(L.total);
-  x.head(L.chain) = model.parameters();
-  int k = L.chain;
-  for (const auto& o : tool.offset_m) {
-    x.segment<3>(k) = o;
-    k += 3;
-  }
-  if (tool.probe) x.segment<3>(k).setZero();
+  const Layout L(model.structure(), tool);
+  const Eigen::VectorXd x = L.start(model.parameters());
   std::vector<RowNoise> noise(m.size());
   for (auto& n : noise) n.rot = tool.probe ? sigma_rot_rad / sigma_pos_m : 1.0;
   for (const auto& y : m) {

@@ -3,8 +3,7 @@
 // is in iso9283_plan.cpp).
 #include "pa10/calib/iso9283.hpp"
 
-#include <Eigen/Geometry>
-#include <Eigen/SVD>
+#include "pa10/compensator/rotation.hpp"
 
 #include "pa10/compensator/errors.hpp"
 
@@ -85,14 +84,10 @@ Result evaluate(const std::vector<Visit>& visits) {
     if (pr.orientation) {
       Matrix3d S = Matrix3d::Zero();
       for (const auto* v : vs) S += v->attained_R_base;
-      const Eigen::JacobiSVD<Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      Matrix3d D = Matrix3d::Identity();
-      D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
-      const Matrix3d mean = svd.matrixU() * D * svd.matrixV().transpose();
+      const Matrix3d mean = nearest_rotation(S);  // the chordal mean
       Vector3d sum = Vector3d::Zero(), sq = Vector3d::Zero();
       for (const auto* v : vs) {
-        const Eigen::AngleAxisd aa(Matrix3d(v->attained_R_base * mean.transpose()));
-        const Vector3d w = aa.axis() * aa.angle();
+        const Vector3d w = rotation_log(v->attained_R_base * mean.transpose());
         sum += w;
         sq += w.cwiseAbs2();
       }
@@ -101,8 +96,7 @@ Result evaluate(const std::vector<Visit>& visits) {
       pr.rp_abc_rad = 3.0 * pr.s_abc_rad;
       pr.orientation_accuracy = std::all_of(vs.begin(), vs.end(), [](const Visit* v) { return v->has_commanded_orientation; });
       if (pr.orientation_accuracy) {
-        const Eigen::AngleAxisd aa(Matrix3d(mean * vs.front()->commanded_R_base.transpose()));
-        pr.ap_abc_rad = aa.axis() * aa.angle();
+        pr.ap_abc_rad = rotation_log(mean * vs.front()->commanded_R_base.transpose());
       }
     }
   }

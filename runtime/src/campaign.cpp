@@ -6,7 +6,7 @@
 #include "pa10/runtime/trajectory.hpp"
 
 
-#include <Eigen/SVD>
+#include "pa10/compensator/rotation.hpp"
 
 #include <algorithm>
 #include <map>
@@ -62,12 +62,9 @@ class Aimer {
     for (std::size_t i = 0; i < pred_.size(); ++i) a += pred_[i], b += meas_[i];
     a /= n;
     b /= n;
-    Matrix3d H = Matrix3d::Zero();
-    for (std::size_t i = 0; i < pred_.size(); ++i) H += (pred_[i] - a) * (meas_[i] - b).transpose();
-    const Eigen::JacobiSVD<Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Matrix3d D = Matrix3d::Identity();
-    D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-    R_ = svd.matrixV() * D * svd.matrixU().transpose();
+    Matrix3d M = Matrix3d::Zero();  // sum of (measured - b)(predicted - a)^T: Kabsch
+    for (std::size_t i = 0; i < pred_.size(); ++i) M += (meas_[i] - b) * (pred_[i] - a).transpose();
+    R_ = nearest_rotation(M);
     t_ = b - R_ * a;
     registered_ = true;
   }

@@ -4,6 +4,7 @@
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/compensator/ik.hpp"
+#include "pa10/compensator/rotation.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -82,8 +83,7 @@ DigitalTwin::DigitalTwin(const RobotDescription& nominal, const TwinConfig& cfg)
   if (tool_.probe) {
     Vector3d w;
     for (int i = 0; i < 3; ++i) w[i] = g * cfg.probe_sigma_rad * n01(trng);
-    const double a = w.norm();
-    if (a > 0) tool_.R_flange_probe = tool_.R_flange_probe * Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+    tool_.R_flange_probe = tool_.R_flange_probe * rotation_exp(w);
   }
 }
 
@@ -118,8 +118,7 @@ Matrix3d DigitalTwin::orientation_reading(const Matrix3d& R, std::mt19937_64& rn
   std::normal_distribution<double> n01(0.0, 1.0);
   Vector3d w;
   for (int i = 0; i < 3; ++i) w[i] = orientation_sigma(factor) * n01(rng);
-  const double a = w.norm();
-  return a > 0 ? Matrix3d(Eigen::AngleAxisd(a, w / a).toRotationMatrix() * R) : R;
+  return rotation_exp(w) * R;
 }
 
 JointVector DigitalTwin::unmodelled_deflection(const JointVector& q) const {
