@@ -1,6 +1,6 @@
 # Offline: identification, Method I, network training, observability, GA, exports.
 add_library(pa10_calib STATIC
-  src/workspace.cpp src/identification.cpp src/estimation.cpp src/outliers.cpp src/network.cpp
+  src/workspace.cpp src/identification.cpp src/estimation.cpp src/drift.cpp src/outliers.cpp src/network.cpp
   src/residual.cpp src/urdf.cpp src/pipeline.cpp src/observability.cpp src/point_selection.cpp
   src/iso9283.cpp src/iso9283_plan.cpp
   src/methods/registry.cpp src/methods/geometric.cpp src/methods/method1.cpp src/methods/nn.cpp src/methods/residual.cpp)

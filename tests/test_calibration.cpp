@@ -249,7 +249,7 @@ TEST_CASE("the paper's experiment on the default twin: ordering and bounds", "[e
 
 TEST_CASE("calibration methods are objects in one registry: names, order, labels, unknown names refused by name", "[calibration]") {
   const auto& names = calib::calibration_methods();
-  REQUIRE(names == std::vector<std::string>{"geometric", "method1", "nn", "residual"});
+  REQUIRE(names == std::vector<std::string>{"geometric", "method1", "nn", "residual", "residual_time"});
   for (const auto* m : calib::calibration_method_registry()) {
     CHECK(&calib::calibration_method(m->name()) == m);
     CHECK(calib::method_label(m->name()) == m->label());
@@ -261,6 +261,6 @@ TEST_CASE("calibration methods are objects in one registry: names, order, labels
     calib::calibration_method("gp");
     FAIL("an unknown method was found");
   } catch (const Error& e) {
-    CHECK_THAT(std::string(e.what()), Catch::Contains("unknown method 'gp' (geometric, method1, nn, residual, auto)"));
+    CHECK_THAT(std::string(e.what()), Catch::Contains("unknown method 'gp' (geometric, method1, nn, residual, residual_time, auto)"));
   }
 }

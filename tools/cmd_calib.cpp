@@ -28,9 +28,34 @@ void write_text(const std::string& path, const std::string& text) {
   f << text;
   if (!f) throw FileError(path, 0, "", "cannot write");
 }
+/// The drift the calibration found, against time: one line per session or knot (mm, mrad, ppm).
+void print_drift(const io::Drift& d, const std::vector<io::Measurement>& m) {
+  if (!d.active()) {
+    std::printf("drift: none (one rigid registration)\n");
+    return;
+  }
+  const calib::DriftExtent e = calib::drift_extent(d, m);
+  std::printf("drift: %s, %s; against the reference time (%s %.6g): up to %.3f mm (RMS %.3f mm) at the centre, %.3f mrad, %.1f ppm\n",
+              io::to_string(d.kind).c_str(), d.source.c_str(), d.time_column.c_str(), d.reference_time, e.max_translation_m * 1e3,
+              e.rms_translation_m * 1e3, e.max_rotation_rad * 1e3, e.max_scale * 1e6);
+  std::printf("  %-22s %9s %9s %9s %9s %9s %9s %9s %9s\n", d.kind == io::Drift::Kind::kSessions ? "session from" : "knot at", "dx_mm", "dy_mm", "dz_mm", "+-mm",
+              "w_mrad", "+-mrad", "s_ppm", "+-ppm");
+  for (std::size_t k = 0; k < d.values.size(); ++k) {
+    const io::DriftVector& v = d.values[k];
+    const io::DriftVector sd = k < d.stds.size() ? d.stds[k] : io::DriftVector::Zero();
+    char when[40];
+    if (d.kind == io::Drift::Kind::kSessions) {
+      if (k == 0) std::snprintf(when, sizeof when, "start");
+      else std::snprintf(when, sizeof when, "%s %.6g", d.time_column.c_str(), d.times[k - 1]);
+    } else {
+      std::snprintf(when, sizeof when, "%s %.6g", d.time_column.c_str(), d.times[k]);
+    }
+    std::printf("  %-22s %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f %9.2f %9.2f%s\n", when, v[0] * 1e3, v[1] * 1e3, v[2] * 1e3, sd.head<3>().norm() * 1e3,
+                v.segment<3>(3).norm() * 1e3, sd.segment<3>(3).norm() * 1e3, v[6] * 1e6, sd[6] * 1e6, k + 1 == d.values.size() ? "  (reference)" : "");
+  }
+}
+
 }  // namespace
-
-
 
 void add_calib_commands(CLI::App& app, Action& run) {
   struct Opts {
@@ -39,8 +64,9 @@ void add_calib_commands(CLI::App& app, Action& run) {
     unsigned seed = 1, cv_seed = 1, twin_seed = 0;
     int cv_folds = 5;
     std::string loss = "tip";
-    std::string fit_loss = "huber", prior = "auto", outliers;
+    std::string fit_loss = "huber", prior = "auto", outliers, drift = "none";
     int residual_support = kResidualMaxSupport;
+    bool no_drift_scale = false;
     std::vector<std::string> cv_methods;
   };
   auto o = std::make_shared<Opts>();
@@ -118,6 +144,13 @@ void add_calib_commands(CLI::App& app, Action& run) {
                   "description's value the first guess) | off (no prior)")
       ->check(CLI::IsMember({"auto", "description", "off"}))
       ->capture_default_str();
+  cal->add_option("--drift", o->drift,
+                  "The campaign's drift (the registration over time, docs/calibration.md \"Drift\"): none (a rigid registration; the "
+                  "file's pose_id or t_s still an input of residual_time) | off (no time used: the model for new poses) | sessions (the "
+                  "file's session column, else change points) | spline | spline:K (K intervals) | auto (none, sessions or a spline, "
+                  "whichever the geometric model's cross-validation prefers)")
+      ->capture_default_str();
+  cal->add_flag("--no-drift-scale", o->no_drift_scale, "The drift without the tracker's scale (rigid only)");
   cal->add_option("--outliers", o->outliers,
                   "Write every measurement the loss down-weighted as CSV (line, residual, weight, likely cause); '-' = stdout");
   cal->add_option("--out", o->out, "Calibration JSON")->required();
@@ -134,6 +167,9 @@ void add_calib_commands(CLI::App& app, Action& run) {
       co.network_loss = o->loss;
       co.loss = o->fit_loss;
       co.prior = o->prior;
+      co.drift = o->drift;
+      co.drift_scale = !o->no_drift_scale;
+      calib::parse_drift_choice(co.drift);  // a bad value named before any work
       co.residual.max_support = o->residual_support;
       co.cv_seed = o->cv_seed;
       co.verbose = true;
@@ -155,6 +191,16 @@ void add_calib_commands(CLI::App& app, Action& run) {
         }
         std::printf("shipped: %s (%s)\n", cv.shipped.c_str(), cv.reason.c_str());
       }
+      if (c.fit.drift_selection) {
+        const auto& dv = *c.fit.drift_selection;
+        std::printf("drift: the geometric model's %d-fold cross-validation with each drift model, mm:\n", dv.folds);
+        std::printf("%-10s %8s %8s %8s %18s\n", "drift", "mean", "+-se", "median", "vs none");
+        for (const auto& r : dv.rows) {
+          std::printf("%-10s %8.3f %8.3f %8.3f %9.3f +- %5.3f\n", r.method.c_str(), r.mean_mm, r.se_mm, r.median_mm, r.paired_diff_mm, r.paired_se_mm);
+        }
+        std::printf("drift: %s (%s)\n", dv.shipped.c_str(), dv.reason.c_str());
+      }
+      print_drift(c.drift, m);
       // Report: identifiability and singular values.
       const io::FitSummary& g = *c.fit.geometric;
       std::printf("identifiability (geometric, scaled Jacobian, threshold %.0e x sigma_max): rank %d of %d\n", g.relative_threshold,

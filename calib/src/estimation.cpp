@@ -150,15 +150,18 @@ std::vector<Measurement> as_primary(const KinematicModel& model, const Tool& too
 namespace {
 
 /// The unknowns of a fit: the chain's parameters, then the tool's (3 per further reflector, the
-/// probe's rotation as a small rotation vector applied on the flange side of its start).
+/// probe's rotation as a small rotation vector applied on the flange side of its start), then the
+/// drift's (7 per session or knot that is not the reference: io/drift.hpp's [d, w, s]).
 struct Layout {
   ChainStructure cs;
   Tool tool0;  ///< the start (the probe's rotation is relative to it)
-  int chain = 0, total = 0;
-  Layout(const ChainStructure& s, const Tool& t) : cs(s), tool0(t), chain(s.size()), total(s.size() + t.size()) {}
-  /// The unknowns at the start: the chain's parameters `p`, the tool's offsets, no rotation.
-  Eigen::VectorXd start(const ParamVector& p) const {
-    Eigen::VectorXd x(total);
+  int chain = 0, drift0 = 0, drift_blocks = 0, total = 0;
+  Layout(const ChainStructure& s, const Tool& t, int blocks = 0)
+      : cs(s), tool0(t), chain(s.size()), drift0(s.size() + t.size()), drift_blocks(blocks), total(s.size() + t.size() + 7 * blocks) {}
+  /// The unknowns at the start: the chain's parameters `p`, the tool's offsets, no rotation, the
+  /// drift's `d` (one per block; empty: none).
+  Eigen::VectorXd start(const ParamVector& p, const std::vector<DriftVector>& d = {}) const {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(total);
     x.head(chain) = p;
     int k = chain;
     for (const auto& o : tool0.offset_m) {
@@ -166,6 +169,9 @@ struct Layout {
       k += 3;
     }
     if (tool0.probe) x.segment<3>(k).setZero();
+    if (static_cast<int>(d.size()) >= drift_blocks) {
+      for (int b = 0; b < drift_blocks; ++b) x.segment<7>(drift0 + 7 * b) = d[static_cast<std::size_t>(b)];
+    }
     return x;
   }
   KinematicModel chain_model(const Eigen::VectorXd& x) const { return KinematicModel(cs, x.head(chain)); }
@@ -181,6 +187,66 @@ struct Layout {
   }
 };
 
+/// Where a measurement's time falls among the drift's blocks: the drift at its time is
+/// w0 x[block b0] + w1 x[block b1] (b = -1: the reference, 0).
+struct DriftRow {
+  int b0 = -1, b1 = -1;
+  double w0 = 0, w1 = 0;
+};
+struct DriftRows {
+  Vector3d centre = Vector3d::Zero();
+  std::vector<DriftRow> rows;  ///< one per measurement
+};
+
+DriftVector drift_value(const Layout& L, const Eigen::VectorXd& x, const DriftRow& d) {
+  DriftVector v = DriftVector::Zero();
+  if (d.b0 >= 0) v += d.w0 * x.segment<7>(L.drift0 + 7 * d.b0);
+  if (d.b1 >= 0) v += d.w1 * x.segment<7>(L.drift0 + 7 * d.b1);
+  return v;
+}
+
+Matrix3d skew(const Vector3d& w) {
+  Matrix3d S;
+  S << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  return S;
+}
+
+/// The drift's blocks for measurements `m` (0: no drift) and where each one's time falls among them.
+int drift_layout(const Drift& d, const std::vector<Measurement>& m, DriftRows& out) {
+  out.rows.assign(m.size(), DriftRow{});
+  if (d.kind == Drift::Kind::kNone || m.empty()) return 0;
+  if (d.time_column != "pose_id" && d.time_column != "t_s") throw Error("drift: the time column is pose_id or t_s, not '" + d.time_column + "'");
+  out.centre = d.centre_m;
+  if (out.centre.isZero()) {
+    for (const auto& y : m) out.centre += y.p_tracker_m;
+    out.centre /= static_cast<double>(m.size());
+  }
+  std::vector<double> t(m.size());
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    t[i] = io::time_of(m[i], d.time_column);
+    if (!std::isfinite(t[i])) throw Error("drift: the measurement of line " + std::to_string(m[i].line) + " has no " + d.time_column);
+  }
+  if (!std::is_sorted(d.times.begin(), d.times.end())) throw Error("drift: the session starts or knots are not in order");
+  if (d.kind == Drift::Kind::kSessions) {
+    const int blocks = static_cast<int>(d.times.size());  // sessions 0..K-1, the last the reference
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const int k = d.session_of(t[i]);
+      if (k < blocks) out.rows[i] = DriftRow{k, -1, 1.0, 0.0};
+    }
+    return blocks;
+  }
+  if (d.times.size() < 2) throw Error("drift: a spline needs two knots at least");
+  const int blocks = static_cast<int>(d.times.size()) - 1;  // knots 0..K, the last the reference
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const double ti = std::clamp(t[i], d.times.front(), d.times.back());
+    int k = static_cast<int>(std::upper_bound(d.times.begin(), d.times.end(), ti) - d.times.begin()) - 1;
+    k = std::clamp(k, 0, blocks - 1);
+    const double a = (ti - d.times[static_cast<std::size_t>(k)]) / (d.times[static_cast<std::size_t>(k) + 1] - d.times[static_cast<std::size_t>(k)]);
+    out.rows[i] = DriftRow{k, k + 1 < blocks ? k + 1 : -1, 1 - a, a};
+  }
+  return blocks;
+}
+
 /// Per-row whitening, relative to the position noise sigma_ref (so that rows of the plain kind
 /// stay in metres, exactly as the unweighted fit): sigma_i / sigma_ref per position axis and per
 /// rotation axis [1/m... rad/m], and the loss's weight.
@@ -190,41 +256,61 @@ struct RowNoise {
   double weight = 1;
 };
 
-/// The models of one parameter vector: the chain and one per further reflector.
+/// The models of one parameter vector: the chain and one per further reflector, and the drift.
 struct Models {
+  const Layout& L;
+  Eigen::VectorXd x;
+  const DriftRows* drift;
   Tool tool;
   std::vector<KinematicModel> by_smr;  ///< index 0: the chain; k: tool.smr[k - 1]
-  Models(const Layout& L, const Eigen::VectorXd& x) : tool(L.tool(x)) {
+  Models(const Layout& layout, const Eigen::VectorXd& xv, const DriftRows* d = nullptr) : L(layout), x(xv), drift(d), tool(layout.tool(xv)) {
     const KinematicModel chain = L.chain_model(x);
     by_smr.push_back(chain);
     for (int id : tool.smr) by_smr.push_back(with_reflector(chain, tool, id));
   }
   const KinematicModel& of(int smr) const { return by_smr[static_cast<std::size_t>(smr == 0 ? 0 : tool.index_of(smr) + 1)]; }
+  /// The drift at measurement i's time (0 without a drift).
+  DriftVector drift_at(std::size_t i) const {
+    return drift && L.drift_blocks > 0 ? drift_value(L, x, drift->rows[i]) : DriftVector::Zero();
+  }
+  /// Where measurement i (reflector smr, posture q) reads in the tracker frame at its time.
+  Vector3d position(const Measurement& y, std::size_t i) const {
+    const Vector3d p = of(y.smr).position(y.q_rad);
+    if (!drift || L.drift_blocks == 0) return p;
+    const DriftVector v = drift_at(i);
+    const Vector3d r = p - drift->centre;
+    return p + v.head<3>() + v.segment<3>(3).cross(r) + v[6] * r;
+  }
+  /// The probe's orientation as read at measurement i's time.
+  Matrix3d orientation(const Measurement& y, std::size_t i) const {
+    const Matrix3d R = flange_rotation(by_smr[0], y.q_rad) * tool.R_flange_probe;
+    if (!drift || L.drift_blocks == 0) return R;
+    return rotation_exp(drift_at(i).segment<3>(3)) * R;
+  }
 };
 
 int dof(const Measurement& x) { return x.has_orientation ? 6 : 3; }
 
-/// Unwhitened residual of one measurement (measured - predicted; rotation: Log(R_meas R_pred^T)).
-void raw_residual(const Models& M, const Measurement& x, Vector3d& rp, Vector3d& rr) {
-  rp = x.p_tracker_m - M.of(x.smr).position(x.q_rad);
+/// Unwhitened residual of measurement i (measured - predicted; rotation: Log(R_meas R_pred^T)).
+void raw_residual(const Models& M, const Measurement& x, std::size_t i, Vector3d& rp, Vector3d& rr) {
+  rp = x.p_tracker_m - M.position(x, i);
   rr.setZero();
-  if (x.has_orientation) {
-    const Matrix3d Rp = flange_rotation(M.by_smr[0], x.q_rad) * M.tool.R_flange_probe;
-    rr = rotation_log(x.orientation.toRotationMatrix() * Rp.transpose());
-  }
+  if (x.has_orientation) rr = rotation_log(x.orientation.toRotationMatrix() * M.orientation(x, i).transpose());
 }
 
 /// The whitened equations of measurements `m` at x: residuals (model - measured, as LM wants
 /// them, each row times sqrt(weight) / sigma) and, if J, their Jacobian over the columns `cols`
 /// of x. Position rows analytically (a further reflector's rows move its offset instead of the
-/// chain's reflector); orientation rows by forward differences.
-void equations(const Layout& L, const Eigen::VectorXd& x, const std::vector<Measurement>& m, const std::vector<RowNoise>& noise,
-               const std::vector<Eigen::Index>& cols, Eigen::VectorXd& res, Eigen::MatrixXd* J) {
+/// chain's reflector; the drift's columns where `drift` is given); orientation rows by forward
+/// differences.
+void equations(const Layout& L, const Eigen::VectorXd& x, const std::vector<Measurement>& m, const DriftRows* drift,
+               const std::vector<RowNoise>& noise, const std::vector<Eigen::Index>& cols, Eigen::VectorXd& res, Eigen::MatrixXd* J) {
   Eigen::Index rows = 0;
   for (const auto& y : m) rows += dof(y);
   res.resize(rows);
   if (J) J->setZero(rows, static_cast<Eigen::Index>(cols.size()));
-  const Models M(L, x);
+  const bool drifts = drift && L.drift_blocks > 0;
+  const Models M(L, x, drifts ? drift : nullptr);
   const int refl = L.cs.reflector();
   // Where each column of x sits among `cols` (-1: not estimated).
   std::vector<Eigen::Index> where(static_cast<std::size_t>(L.total), -1);
@@ -237,10 +323,30 @@ void equations(const Layout& L, const Eigen::VectorXd& x, const std::vector<Meas
     const RowNoise& n = noise[i];
     const double sw = std::sqrt(n.weight);
     Vector3d rp, rr;
-    raw_residual(M, y, rp, rr);
+    raw_residual(M, y, i, rp, rr);
     res.segment<3>(r) = -sw * rp.cwiseQuotient(n.pos);
     if (J) {
       M.of(y.smr).parameter_jacobian(y.q_rad, p, Jp);
+      if (drifts) {
+        // The drift moves the whole prediction: d p_t / d theta = A d p / d theta, A = (1 + s) I + [w]x;
+        // and its own columns: d, -[p - c]x for w, p - c for s, times the row's block weights.
+        const DriftVector v = M.drift_at(i);
+        const Matrix3d A = (1 + v[6]) * Matrix3d::Identity() + skew(v.segment<3>(3));
+        Jp = (A * Jp).eval();
+        const Vector3d rc = p - drift->centre;
+        const DriftRow& d = drift->rows[i];
+        Eigen::Matrix<double, 3, 7> D;
+        D.leftCols<3>().setIdentity();
+        D.block<3, 3>(0, 3) = -skew(rc);
+        D.col(6) = rc;
+        for (const auto& [b, wb] : {std::pair<int, double>{d.b0, d.w0}, std::pair<int, double>{d.b1, d.w1}}) {
+          if (b < 0) continue;
+          for (int k = 0; k < 7; ++k) {
+            const Eigen::Index w = where[static_cast<std::size_t>(L.drift0 + 7 * b + k)];
+            if (w >= 0) J->block<3, 1>(r, w) = sw * wb * D.col(k).cwiseQuotient(n.pos);
+          }
+        }
+      }
       const int k = y.smr == 0 ? -1 : M.tool.index_of(y.smr);
       for (int c = 0; c < L.chain; ++c) {
         const Eigen::Index w = where[static_cast<std::size_t>(c)];
@@ -263,10 +369,8 @@ void equations(const Layout& L, const Eigen::VectorXd& x, const std::vector<Meas
         for (std::size_t c = 0; c < cols.size(); ++c) {
           Eigen::VectorXd xh = x;
           xh[cols[c]] += h;
-          const KinematicModel chain = L.chain_model(xh);
-          const Tool th = L.tool(xh);
-          const Matrix3d Rp = flange_rotation(chain, y.q_rad) * th.R_flange_probe;
-          const Vector3d rrh = rotation_log(y.orientation.toRotationMatrix() * Rp.transpose());
+          const Models Mh(L, xh, M.drift);
+          const Vector3d rrh = rotation_log(y.orientation.toRotationMatrix() * Mh.orientation(y, i).transpose());
           J->block<3, 1>(r, static_cast<Eigen::Index>(c)) = -sw * (rrh - rr) / (h * n.rot);
         }
       }
@@ -335,6 +439,20 @@ double ml_share(const std::vector<double>& r2, const std::vector<double>& shape,
 }
 
 }  // namespace
+
+std::vector<Measurement> remove_drift(const Drift& d, const std::vector<Measurement>& m) {
+  if (!d.active()) return m;
+  std::vector<Measurement> out = m;
+  for (auto& y : out) {
+    const double t = io::time_of(y, d.time_column);
+    if (!std::isfinite(t)) throw Error("drift: the measurement of line " + std::to_string(y.line) + " has no " + d.time_column);
+    y.p_tracker_m = d.remove(y.p_tracker_m, t);
+    if (y.has_orientation) {
+      y.orientation = Eigen::Quaterniond(rotation_exp(-d.at(t).segment<3>(3)) * y.orientation.toRotationMatrix());
+    }
+  }
+  return out;
+}
 
 Identifiability identifiability_of_columns(const Eigen::MatrixXd& Bfull, const std::vector<int>& candidates, double rel) {
   Identifiability id;
@@ -427,6 +545,7 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     main.prior_noise_m = sigma;
     main.prior_centre = s.prior_centre.size() == start_model.parameters().size() ? s.prior_centre : start_model.parameters();
     FitResult r = fit_parameters(start_model, m, mask, main);
+    main.drift.values = r.drift.values;
     double tau = 1;
     if (source.rfind("data", 0) == 0) {
       // The evidence maximum over the noise sigma and the prior's scale tau (the tolerances times
@@ -435,7 +554,11 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
       // of them the prior constrains). Tolerances tighter than the arm's real deviations give
       // tau > 1 instead of a noise that swallows the model.
       const ParamVector& c0 = main.prior_centre;
-      for (int round = 0; round < 30; ++round) {
+      // With a drift the fixed point settles to the fit's own noise only (the loss's weights and
+      // the drift trade a little from round to round): a looser tolerance and fewer rounds.
+      const bool drifting = s.drift.kind != Drift::Kind::kNone;
+      const double tol = drifting ? 2e-2 : 1e-3;
+      for (int round = 0; round < (drifting ? 12 : 30); ++round) {
         const NoiseEstimate& e = r.noise;
         double w2 = 0;
         for (int i = 0; i < s.prior_std.size() && i < r.parameters.size(); ++i) {
@@ -445,11 +568,12 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
         }
         const double sigma_new = std::sqrt(e.weighted_ssr_m2 / std::max(e.weighted_rows - e.effective_parameters, 1.0));
         const double tau_new = std::clamp(std::sqrt(w2 / std::max(e.prior_gamma, 1e-3)), 1e-2, 1e3);
-        const bool settled = std::abs(std::log(sigma_new / sigma)) < 1e-3 && std::abs(std::log(tau_new / tau)) < 1e-3;
+        const bool settled = std::abs(std::log(sigma_new / sigma)) < tol && std::abs(std::log(tau_new / tau)) < tol;
         sigma = sigma_new;
         tau = tau_new;
         main.prior_noise_m = sigma;
         main.prior_std = s.prior_std * tau;
+        main.drift.values = r.drift.values;
         r = fit_parameters(r.model(), m, mask, main);
         if (settled) break;
       }
@@ -472,12 +596,16 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     }
   }
   const Tool wanted = tool_for(start_model, m);
-  const Layout L(cs, s.tool.empty() ? wanted : s.tool);
+  // The drift's blocks and where each measurement's time falls among them (io/drift.hpp).
+  DriftRows drift_rows;
+  const int blocks = drift_layout(s.drift, m, drift_rows);
+  const DriftRows* drows = blocks > 0 ? &drift_rows : nullptr;
+  const Layout L(cs, s.tool.empty() ? wanted : s.tool, blocks);
   for (int id : wanted.smr) {
     if (L.tool0.index_of(id) < 0) throw Error("calibration: the measurements use reflector " + std::to_string(id) + ", the start tool has none");
   }
   if (wanted.probe && !L.tool0.probe) throw Error("calibration: the measurements carry orientations, the start tool has no probe");
-  const Eigen::VectorXd x0 = L.start(start_model.parameters());
+  const Eigen::VectorXd x0 = L.start(start_model.parameters(), s.drift.values);
   const ParamVector centre = s.prior_centre.size() == cs.size() ? s.prior_centre : start_model.parameters();
   const auto prior_std = [&](int i) { return i < s.prior_std.size() ? s.prior_std[i] : 0.0; };
   const bool has_rot = L.tool0.probe;
@@ -490,11 +618,12 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
   NoiseEstimate& ne = r.noise;
   std::vector<RowNoise> noise(m.size());
   {
-    const Models M(L, x0);
+    const Models M(L, x0, drows);
     std::vector<double> ep, er;
-    for (const auto& y : m) {
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const Measurement& y = m[i];
       Vector3d rp, rr;
-      raw_residual(M, y, rp, rr);
+      raw_residual(M, y, i, rp, rr);
       ep.push_back(rp.norm());
       if (y.has_orientation) er.push_back(rr.norm());
     }
@@ -518,7 +647,7 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
   for (int i = 0; i < cs.size(); ++i) {
     if (mask.test(i)) candidates.push_back(i);
   }
-  for (int i = L.chain; i < L.total; ++i) candidates.push_back(i);
+  for (int i = L.chain; i < L.drift0; ++i) candidates.push_back(i);
   {
     std::vector<Measurement> design;
     std::vector<RowNoise> dn;
@@ -549,16 +678,22 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     for (int i = 0; i < L.total; ++i) all[static_cast<std::size_t>(i)] = i;
     Eigen::VectorXd dummy;
     Eigen::MatrixXd B;
-    equations(L, x0, design, dn, all, dummy, &B);
+    equations(L, x0, design, nullptr, dn, all, dummy, &B);
     r.identifiability = identifiability_of_columns(B, candidates, s.relative_threshold);
   }
   std::vector<Eigen::Index> free;
   for (int i : r.identifiability.identifiable) free.push_back(i);
+  // The drift's columns are always estimated (their prior keeps every one defined); the scale where asked.
+  for (int b = 0; b < blocks; ++b) {
+    for (int k = 0; k < (s.drift.scale ? 7 : 6); ++k) free.push_back(L.drift0 + 7 * b + k);
+  }
   std::sort(free.begin(), free.end());
   const Eigen::Index n = static_cast<Eigen::Index>(free.size());
   Eigen::Index rows = 0;
   for (const auto& y : m) rows += dof(y);
-  const bool all_priors = s.prior_noise_m > 0 && std::all_of(free.begin(), free.end(), [&](Eigen::Index i) { return i < L.chain && prior_std(static_cast<int>(i)) > 0; });
+  const bool all_priors = s.prior_noise_m > 0 && std::all_of(free.begin(), free.end(), [&](Eigen::Index i) {
+    return i >= L.drift0 || (i < L.chain && prior_std(static_cast<int>(i)) > 0);
+  });
   if (rows < n && !all_priors) {
     throw NumericalError("calibration: " + std::to_string(m.size()) + " measurements give " + std::to_string(rows) + " equations for " +
                          std::to_string(n) + " parameters");
@@ -574,31 +709,75 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
       if (free[k] < L.chain && prior_std(static_cast<int>(free[k])) > 0) prior_cols.push_back(k);
     }
   }
-  const Eigen::Index total = rows + static_cast<Eigen::Index>(prior_cols.size());
+  // The drift's prior (io/drift.hpp): sessions, each block's [d, w, s] about 0 (the reference
+  // session's); spline, each step between neighbouring knots (the last knot 0), with a variance
+  // in proportion to the time between them (a random walk: the whole campaign's change has
+  // drift_prior_std). Rows sigma (x_a - x_b) / std, in the columns' places among `free`.
+  struct DriftPriorRow {
+    Eigen::Index a = -1, b = -1;
+    double inv_std = 0;
+  };
+  std::vector<DriftPriorRow> drift_prior;
+  // The prior's scale (x drift_prior_std), from the evidence in the reweighting rounds below
+  // (MacKay's fixed point): where the data do not ask for a drift, it tightens and the
+  // registration stays rigid.
+  double tau_d = 1;
+  if (blocks > 0) {
+    std::vector<Eigen::Index> at(static_cast<std::size_t>(L.total), -1);
+    for (Eigen::Index k = 0; k < n; ++k) at[static_cast<std::size_t>(free[k])] = k;
+    const double span = s.drift.kind == io::Drift::Kind::kSpline ? s.drift.times.back() - s.drift.times.front() : 1.0;
+    for (int bl = 0; bl < blocks; ++bl) {
+      const double share = s.drift.kind == io::Drift::Kind::kSpline
+                               ? std::sqrt((s.drift.times[static_cast<std::size_t>(bl) + 1] - s.drift.times[static_cast<std::size_t>(bl)]) / span)
+                               : 1.0;
+      for (int k = 0; k < 7; ++k) {
+        const Eigen::Index a = at[static_cast<std::size_t>(L.drift0 + 7 * bl + k)];
+        if (a < 0) continue;
+        DriftPriorRow pr;
+        pr.a = a;
+        if (s.drift.kind == io::Drift::Kind::kSpline && bl + 1 < blocks) pr.b = at[static_cast<std::size_t>(L.drift0 + 7 * (bl + 1) + k)];
+        pr.inv_std = 1.0 / (s.drift_prior_std[k] * share);
+        drift_prior.push_back(pr);
+      }
+    }
+  }
+  const Eigen::Index chain_priors = static_cast<Eigen::Index>(prior_cols.size());
+  const Eigen::Index total = rows + chain_priors + static_cast<Eigen::Index>(drift_prior.size());
   auto residuals = [&](const Eigen::VectorXd& x, Eigen::VectorXd& res) {
     Eigen::VectorXd eq;
-    equations(L, x, m, noise, free, eq, nullptr);
+    equations(L, x, m, drows, noise, free, eq, nullptr);
     res.resize(total);
     res.head(rows) = eq;
     for (std::size_t k = 0; k < prior_cols.size(); ++k) {
       const int pi = static_cast<int>(free[prior_cols[k]]);
       res[rows + static_cast<Eigen::Index>(k)] = ne.position_m * (x[pi] - centre[pi]) / prior_std(pi);
     }
+    for (std::size_t k = 0; k < drift_prior.size(); ++k) {
+      const DriftPriorRow& d = drift_prior[k];
+      const double xb = d.b >= 0 ? x[free[d.b]] : 0.0;
+      res[rows + chain_priors + static_cast<Eigen::Index>(k)] = ne.position_m * (x[free[d.a]] - xb) * d.inv_std / tau_d;
+    }
   };
   auto jacobian = [&](const Eigen::VectorXd& x, Eigen::MatrixXd& Jr) {
     Eigen::VectorXd eq;
     Eigen::MatrixXd Je;
-    equations(L, x, m, noise, free, eq, &Je);
+    equations(L, x, m, drows, noise, free, eq, &Je);
     Jr.setZero(total, n);
     Jr.topRows(rows) = Je;
     for (std::size_t k = 0; k < prior_cols.size(); ++k) {
       Jr(rows + static_cast<Eigen::Index>(k), prior_cols[k]) = ne.position_m / prior_std(static_cast<int>(free[prior_cols[k]]));
     }
+    for (std::size_t k = 0; k < drift_prior.size(); ++k) {
+      const DriftPriorRow& d = drift_prior[k];
+      const Eigen::Index row = rows + chain_priors + static_cast<Eigen::Index>(k);
+      Jr(row, d.a) = ne.position_m * d.inv_std / tau_d;
+      if (d.b >= 0) Jr(row, d.b) = -ne.position_m * d.inv_std / tau_d;
+    }
   };
   auto unwhitened_rms_mm = [&](const Eigen::VectorXd& x) {
-    const Models M(L, x);
+    const Models M(L, x, drows);
     double ss = 0;
-    for (const auto& y : m) ss += (y.p_tracker_m - M.of(y.smr).position(y.q_rad)).squaredNorm();
+    for (std::size_t i = 0; i < m.size(); ++i) ss += (m[i].p_tracker_m - M.position(m[i], i)).squaredNorm();
     return std::sqrt(ss / std::max<double>(1.0, 3.0 * static_cast<double>(m.size()))) * 1e3;
   };
 
@@ -685,7 +864,7 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
   // The effective number of parameters the data determine, gamma = tr(A^-1 B^T B) with A the
   // whole (data + prior) normal matrix, in scaled coordinates; without a prior, the rank.
   auto effective_parameters = [&](const Eigen::VectorXd& x, Eigen::MatrixXd* covariance_scaled, Eigen::VectorXd* scales,
-                                  double* prior_gamma = nullptr) {
+                                  double* prior_gamma = nullptr, double* drift_gamma = nullptr) {
     Eigen::MatrixXd Jr;
     jacobian(x, Jr);
     const Eigen::VectorXd D = column_scales(Jr);
@@ -705,8 +884,12 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     if (scales) *scales = D;
     if (prior_gamma) {
       // The prior's share: n_prior - tr(A^-1 Lambda), Lambda the prior rows' normal matrix.
-      const Eigen::MatrixXd Jp = Js.bottomRows(total - rows);
+      const Eigen::MatrixXd Jp = Js.middleRows(rows, chain_priors);
       *prior_gamma = static_cast<double>(prior_cols.size()) - (Ainv * (Jp.transpose() * Jp)).trace();
+    }
+    if (drift_gamma) {
+      const Eigen::MatrixXd Jd = Js.bottomRows(static_cast<Eigen::Index>(drift_prior.size()));
+      *drift_gamma = static_cast<double>(drift_prior.size()) - (Ainv * (Jd.transpose() * Jd)).trace();
     }
     return (Ainv * (Bd.transpose() * Bd)).trace();
   };
@@ -714,15 +897,15 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
   // Reweighting rounds: fit at fixed weights, then the noise per kind (unless declared and fixed),
   // the uncertainty's share, the robust scale and the loss's weights, until they settle.
   Eigen::VectorXd x = x0;
-  const bool reweight = s.loss != Loss::kSquared || has_rot || shape.has_pos || shape.has_rot;
+  const bool reweight = s.loss != Loss::kSquared || has_rot || shape.has_pos || shape.has_rot || blocks > 0;
   const int max_rounds = reweight ? std::max(1, s.max_rounds) : 1;
   std::vector<double> e(m.size());
   double scale = 1;
   auto standardise = [&](const Eigen::VectorXd& xs) {
-    const Models M(L, xs);
+    const Models M(L, xs, drows);
     for (std::size_t i = 0; i < m.size(); ++i) {
       Vector3d rp, rr;
-      raw_residual(M, m[i], rp, rr);
+      raw_residual(M, m[i], i, rp, rr);
       double e2 = rp.cwiseQuotient(noise[i].pos).squaredNorm();
       if (m[i].has_orientation) e2 += (rr / noise[i].rot).squaredNorm();
       e[i] = std::sqrt(e2) / ne.position_m;
@@ -737,14 +920,24 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     if (ne.rounds >= max_rounds) break;
     // The noise level of each kind (the position's unless declared): sigma^2 = weighted SSR /
     // (N_w - gamma), gamma the effective number of parameters, shared between the kinds by rows.
-    const Models M(L, x);
-    const double gamma = effective_parameters(x, nullptr, nullptr);
+    const Models M(L, x, drows);
+    double drift_gamma = 0;
+    const double gamma = effective_parameters(x, nullptr, nullptr, nullptr, &drift_gamma);
     ne.effective_parameters = gamma;
+    const double old_tau_d = tau_d;
+    if (!drift_prior.empty()) {
+      double w2 = 0;  // at the current scale
+      for (const auto& d : drift_prior) w2 += std::pow((x[free[d.a]] - (d.b >= 0 ? x[free[d.b]] : 0.0)) * d.inv_std / tau_d, 2);
+      // Never wider than drift_prior_std: the prior is the physical bound of a tracker's drift
+      // (where the robot's own error sweeps with time, the data would ask for more, and get the
+      // robot's error as a drift).
+      tau_d = std::clamp(tau_d * std::sqrt(w2 / std::max(drift_gamma, 1e-3)), 1e-4, 1.0);
+    }
     std::vector<double> rp2, rr2, wp, wr, shp, shr;
     double ssp = 0, ssr = 0, np = 0, nr = 0;
     for (std::size_t i = 0; i < m.size(); ++i) {
       Vector3d rp, rr;
-      raw_residual(M, m[i], rp, rr);
+      raw_residual(M, m[i], i, rp, rr);
       const double w = noise[i].weight;
       for (int a = 0; a < 3; ++a) {
         rp2.push_back(rp[a] * rp[a]);
@@ -775,7 +968,7 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     // The loss's weights from the standardised residuals at the new noise.
     standardise(x);
     double change = std::abs(std::log(ne.position_m / old_pos)) + (has_rot ? std::abs(std::log(ne.rotation_rad / old_rot)) : 0.0) +
-                    std::abs(ne.tracker_share - old_f) + std::abs(ne.rotation_share - old_fr);
+                    std::abs(ne.tracker_share - old_f) + std::abs(ne.rotation_share - old_fr) + std::abs(std::log(tau_d / old_tau_d)) / 10;
     for (std::size_t i = 0; i < m.size(); ++i) {
       const double u = e[i] / scale, k = loss_threshold(dof(m[i]));
       double w = 1;
@@ -798,15 +991,19 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
   // SSR / (3m - p), the classical estimate).
   standardise(x);
   {
-    const Models M(L, x);
+    const Models M(L, x, drows);
     Eigen::MatrixXd Cs;
     Eigen::VectorXd D;
-    const double gamma = effective_parameters(x, &Cs, &D, &ne.prior_gamma);
+    const double gamma = effective_parameters(x, &Cs, &D, &ne.prior_gamma, &ne.drift_gamma);
+    ne.drift_rows = static_cast<int>(drift_prior.size());
+    ne.drift_w2 = 0;
+    for (const auto& d : drift_prior) ne.drift_w2 += std::pow((x[free[d.a]] - (d.b >= 0 ? x[free[d.b]] : 0.0)) * d.inv_std / tau_d, 2);
+    ne.drift_prior_scale = tau_d;
     ne.effective_parameters = gamma;
     double ss = 0, nw = 0;
     for (std::size_t i = 0; i < m.size(); ++i) {
       Vector3d rp, rr;
-      raw_residual(M, m[i], rp, rr);
+      raw_residual(M, m[i], i, rp, rr);
       double e2 = rp.cwiseQuotient(noise[i].pos).squaredNorm();
       if (m[i].has_orientation) e2 += (rr / noise[i].rot).squaredNorm();
       ss += noise[i].weight * e2 / (ne.position_m * ne.position_m);
@@ -828,6 +1025,13 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     r.covariance = Eigen::MatrixXd::Zero(cs.size(), cs.size());
     r.parameter_std = ParamVector::Zero(cs.size());
     r.tool = L.tool(x);
+    r.drift = s.drift;
+    if (blocks > 0) {
+      r.drift.centre_m = drift_rows.centre;
+      r.drift.values.assign(static_cast<std::size_t>(blocks) + 1, DriftVector::Zero());
+      r.drift.stds.assign(static_cast<std::size_t>(blocks) + 1, DriftVector::Zero());
+      for (int b = 0; b < blocks; ++b) r.drift.values[static_cast<std::size_t>(b)] = x.segment<7>(L.drift0 + 7 * b);
+    }
     for (Eigen::Index a = 0; a < n; ++a) {
       const double sa = std::sqrt(std::max(sref2 * f2 * Cs(a, a), 0.0)) / D[a];
       if (free[a] < L.chain) {
@@ -835,6 +1039,9 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
         for (Eigen::Index b = 0; b < n; ++b) {
           if (free[b] < L.chain) r.covariance(free[a], free[b]) = sref2 * f2 * Cs(a, b) / (D[a] * D[b]);
         }
+      } else if (free[a] >= L.drift0) {
+        const int t = static_cast<int>(free[a] - L.drift0);
+        r.drift.stds[static_cast<std::size_t>(t / 7)][t % 7] = sa;
       } else {
         const int t = static_cast<int>(free[a] - L.chain);
         if (t < 3 * static_cast<int>(r.tool.smr.size())) {
@@ -847,7 +1054,7 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     r.rows.resize(m.size());
     for (std::size_t i = 0; i < m.size(); ++i) {
       RowFit& rf = r.rows[i];
-      raw_residual(M, m[i], rf.residual_m, rf.rotation_residual_rad);
+      raw_residual(M, m[i], i, rf.residual_m, rf.rotation_residual_rad);
       rf.dof = dof(m[i]);
       rf.standardized = e[i] / scale;
       rf.weight = noise[i].weight;
@@ -855,7 +1062,7 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     flag_gross_errors(r.rows, m);
   }
   r.parameters = x.head(L.chain);
-  r.after = model_errors(r.model(), as_primary(r.model(), r.tool, m));
+  r.after = model_errors(r.model(), as_primary(r.model(), r.tool, blocks > 0 ? remove_drift(r.drift, m) : m));
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
@@ -896,7 +1103,7 @@ Eigen::MatrixXd design_jacobian(const KinematicModel& model, const Tool& tool, c
   for (int i = 0; i < L.total; ++i) all[static_cast<std::size_t>(i)] = i;
   Eigen::VectorXd res;
   Eigen::MatrixXd B;
-  equations(L, x, m, noise, all, res, &B);
+  equations(L, x, m, nullptr, noise, all, res, &B);
   return B;
 }
 

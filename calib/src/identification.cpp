@@ -234,6 +234,7 @@ FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measur
     ls.prior_noise_m = std::max(geometric.after.rms / std::sqrt(3.0), 1e-9);
   }
   ls.tool = geometric.tool;  // the tool as the geometric stage found it
+  ls.drift = geometric.drift;  // the drift's kind and times, its values the start: fitted again with the rest
   ls.estimate_noise = false; // the noise is what the geometric stage leaves (above), the prior's counterweight
   return fit_parameters(geometric.model(), m, geometric.structure.full_mask(), ls);
 }

@@ -53,7 +53,11 @@ void say_weights(const std::string& stage, const FitResult& f, const std::vector
 
 Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Measurement>& m, const CalibrateOptions& o,
                            std::vector<RowFit>* rows, std::string* rows_model) {
-  const std::vector<std::string> methods = o.cv_methods.empty() ? calibration_methods() : o.cv_methods;
+  std::vector<std::string> methods = o.cv_methods.empty() ? calibration_methods() : o.cv_methods;
+  if (o.cv_methods.empty() && (io::time_column_of(m).empty() || parse_drift_choice(o.drift).kind == DriftChoice::Kind::kOff)) {
+    // Without time, the methods that need one are no candidates (rather than a row "left out").
+    methods.erase(std::remove(methods.begin(), methods.end(), "residual_time"), methods.end());
+  }
   if (std::find(methods.begin(), methods.end(), "geometric") == methods.end()) {
     throw Error("--method auto compares against geometric: it must be among the candidates");
   }
@@ -76,16 +80,20 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
     c.fit.cross_validation = cv;
     return c;
   }
-  CrossValidation cv = cross_validate(robot, m, o, methods);
+  CalibrateOptions od = o;
+  CrossValidation drift_cv;
+  od.drift = resolve_drift(robot, m, o, &drift_cv).to_string();
+  CrossValidation cv = cross_validate(robot, m, od, methods);
   for (const auto& r : cv.rows) {
     if (r.method == "geometric" && !r.error.empty()) throw Error("cross-validation: geometric: " + r.error);
   }
   decide_shipped(cv);
   if (o.verbose) log::info("calibrate", "auto: ships " + cv.shipped + ": " + cv.reason);
-  CalibrateOptions final_o = o;
+  CalibrateOptions final_o = od;
   final_o.method = cv.shipped;
   Calibration c = calibrate(robot, m, final_o, rows, rows_model);
   c.fit.cross_validation = cv;
+  if (!drift_cv.rows.empty()) c.fit.drift_selection = drift_cv;
   return c;
 }
 
@@ -124,6 +132,111 @@ LmOptions fit_settings(const CalibrateOptions& o) {
   return l;
 }
 
+DriftChoice resolve_drift(const RobotDescription& robot, const std::vector<Measurement>& m, const CalibrateOptions& o,
+                          CrossValidation* selection) {
+  DriftChoice c = parse_drift_choice(o.drift);
+  const std::string col = io::time_column_of(m);
+  if (c.kind == DriftChoice::Kind::kOff) return c;
+  if (col.empty() && c.kind == DriftChoice::Kind::kNone) return DriftChoice{DriftChoice::Kind::kOff, 0};
+  if (col.empty()) {
+    if (c.kind != DriftChoice::Kind::kAuto) {
+      throw Error("--drift " + c.to_string() + ": the measurements carry no time (a pose_id or t_s column in every row)");
+    }
+    return DriftChoice{DriftChoice::Kind::kOff, 0};
+  }
+  if (c.kind != DriftChoice::Kind::kAuto) return c;
+  if (m.size() < 4 * static_cast<std::size_t>(o.cv_folds)) return DriftChoice{DriftChoice::Kind::kNone, 0};
+  // The candidates, each the geometric model's cross-validation with the pose's own time.
+  std::vector<DriftChoice> cands{{DriftChoice::Kind::kNone, 0}, {DriftChoice::Kind::kSessions, 0}};
+  std::vector<double> distinct;
+  for (const auto& y : m) distinct.push_back(io::time_of(y, col));
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  for (int k : {2, 4, 8}) {
+    if (static_cast<int>(distinct.size()) >= 10 * k) cands.push_back({DriftChoice::Kind::kSpline, k});
+  }
+  CrossValidation cv;
+  cv.folds = o.cv_folds;
+  cv.poses = static_cast<int>(m.size());
+  cv.seed = o.cv_seed;
+  std::vector<std::vector<double>> errs;
+  for (const auto& cand : cands) {
+    CalibrateOptions co = o;
+    co.drift = cand.to_string();
+    co.verbose = false;
+    std::vector<std::vector<double>> e;
+    const auto t0 = std::chrono::steady_clock::now();
+    CrossValidation one = cross_validate(robot, m, co, {"geometric"}, &e);
+    CvRow r = one.rows.front();
+    r.method = cand.to_string();
+    r.seconds = seconds_since(t0);
+    errs.push_back(e.front());
+    cv.rows.push_back(r);
+    if (o.verbose) {
+      char b[200];
+      std::snprintf(b, sizeof b, "drift: %-9s geometric CV mean %.3f mm, median %.3f mm (%.1f s)", r.method.c_str(), r.mean_mm, r.median_mm, r.seconds);
+      log::info("calibrate", b);
+    }
+  }
+  // Paired against none; the same rule as the methods' (decide_shipped).
+  const double n = static_cast<double>(m.size());
+  for (std::size_t k = 0; k < cv.rows.size(); ++k) {
+    double mean = 0, ss = 0;
+    for (std::size_t i = 0; i < m.size(); ++i) mean += (errs[k][i] - errs[0][i]) / n;
+    for (std::size_t i = 0; i < m.size(); ++i) ss += std::pow(errs[k][i] - errs[0][i] - mean, 2);
+    cv.rows[k].paired_diff_mm = mean * 1e3;
+    cv.rows[k].paired_se_mm = std::sqrt(ss / (n - 1) / n) * 1e3;
+  }
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < cv.rows.size(); ++k) {
+    const CvRow& r = cv.rows[k];
+    if (!r.error.empty() || -r.paired_diff_mm <= r.paired_se_mm) continue;
+    if (best == 0 || r.mean_mm < cv.rows[best].mean_mm) best = k;
+  }
+  cv.shipped = cv.rows[best].method;
+  char why[200];
+  if (best == 0) {
+    std::snprintf(why, sizeof why, "no drift model beats a rigid registration by more than its paired standard error");
+  } else {
+    std::snprintf(why, sizeof why, "%s beats a rigid registration by %.3f mm (paired standard error %.3f mm) in the geometric model's %d-fold CV",
+                  cv.shipped.c_str(), -cv.rows[best].paired_diff_mm, cv.rows[best].paired_se_mm, cv.folds);
+  }
+  cv.reason = why;
+  if (o.verbose) log::info("calibrate", "drift: " + cv.shipped + ": " + cv.reason);
+  if (selection) *selection = cv;
+  return cands[best];
+}
+
+FitResult geometric_stage(const RobotDescription& robot, const std::vector<Measurement>& m, const LmOptions& gs, const DriftChoice& choice,
+                          const CalibrateOptions& o, const std::function<void(const std::string&)>& say) {
+  if (choice.kind == DriftChoice::Kind::kAuto) throw Error("geometric_stage: the drift must be resolved (resolve_drift) first");
+  const FitResult rigid = calibrate_geometric(robot, m, gs);
+  if (choice.kind == DriftChoice::Kind::kOff || choice.kind == DriftChoice::Kind::kNone) return rigid;
+  const std::string col = io::time_column_of(m);
+  if (col.empty()) throw Error("--drift " + choice.to_string() + ": the measurements carry no time (a pose_id or t_s column in every row)");
+  Drift spec;
+  if (choice.kind == DriftChoice::Kind::kSessions) {
+    const bool marked = std::all_of(m.begin(), m.end(), [](const Measurement& y) { return y.session >= 0; });
+    spec = marked ? sessions_from_column(m, col) : detect_sessions(m, rigid.rows, col, o.change_points);
+  } else {
+    spec = spline_drift(m, col, choice.intervals > 0 ? choice.intervals : 4);
+  }
+  if (spec.kind == Drift::Kind::kNone) {
+    say("drift: " + spec.source + ": one session, a rigid registration");
+    return rigid;
+  }
+  spec.scale = o.drift_scale;
+  double last = -std::numeric_limits<double>::infinity();
+  for (const auto& y : m) last = std::max(last, io::time_of(y, col));
+  spec.reference_time = last;
+  LmOptions s = gs;
+  s.drift = spec;
+  const FitResult f = calibrate_geometric(robot, m, s);
+  say("drift: " + spec.source + "; geometric mean error " + std::to_string(rigid.after.mean * 1e3) + " mm rigid, " +
+      std::to_string(f.after.mean * 1e3) + " mm with the drift");
+  return f;
+}
+
 Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& m,
                       const CalibrateOptions& options, std::vector<RowFit>* rows_out, std::string* rows_model_out) {
   const std::function<void(const std::string&)> say = [&](const std::string& s) {
@@ -142,7 +255,10 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   // The geometric stage's settings, once: with the description's tolerances, a regularised fit.
   const LmOptions gs = geometric_settings(robot, o.lm);
   const bool regularised = gs.prior_noise_m > 0;
-  const FitResult geo = calibrate_geometric(robot, m, gs);
+  CrossValidation drift_cv;
+  const DriftChoice drift = resolve_drift(robot, m, o, &drift_cv);
+  if (!drift_cv.rows.empty()) c.fit.drift_selection = drift_cv;
+  const FitResult geo = geometric_stage(robot, m, gs, drift, o, say);
   if (regularised && o.lm.use_tolerances && robot.tolerances.present()) {
     char b[300];
     if (gs.estimate_noise) {
@@ -182,8 +298,10 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   c.parameter_std = geo.parameter_std;
   c.parameter_covariance = geo.covariance;
   c.tool = geo.tool;
-  // What the method adds to the geometric stage (calib/src/methods/).
-  const std::vector<Measurement> primary = as_primary(geo.model(), geo.tool, m);
+  c.drift = geo.drift;
+  // What the method adds to the geometric stage (calib/src/methods/). The position-only models
+  // learn in the reference time's frame: the drift taken out of every reading.
+  const std::vector<Measurement> primary = as_primary(geo.model(), geo.tool, remove_drift(geo.drift, m));
   std::vector<RowFit> rows = geo.rows;
   std::string rows_model = "geometric";
   const MethodContext ctx{robot, m, primary, o, geo, rows, rows_model, say};
@@ -238,7 +356,10 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
         // Every kind of row as the chain's reflector would have read it (the fold's own tool).
         const std::vector<Measurement> tp = as_primary(c.model(), c.tool, test);
         for (std::size_t t = 0; t < test.size(); ++t) {
-          err[mi][test_idx[t]] = (predict(*params, tp[t].q_rad) - tp[t].p_tracker_m).norm();
+          // Where the calibration expects the reading at the pose's own time (the drift's; the
+          // reference time's registration for a calibration without one).
+          const Vector3d p = predict_at(c, *params, tp[t]);
+          err[mi][test_idx[t]] = (p - tp[t].p_tracker_m).norm();
         }
       } catch (const Error& e) {  // a method that cannot be fitted on a fold is out of the comparison
         failed[mi] = "fold " + std::to_string(f + 1) + ": " + e.what();
@@ -283,6 +404,17 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
   }
   if (errors_out) *errors_out = std::move(err);
   return cv;
+}
+
+Vector3d predict_at(const Calibration& c, const CompensatorParams& p, const Measurement& x) {
+  if (c.temporal_residual) {
+    const double t = io::time_of(x, c.temporal_residual->time_column);
+    if (std::isfinite(t)) {
+      const Vector3d at_ref = c.model().position(x.q_rad) + temporal_residual(*c.temporal_residual, c.model(), x.q_rad, t);
+      return c.drift.apply(at_ref, io::time_of(x, c.drift.time_column));
+    }
+  }
+  return c.drift.apply(predict(p, x.q_rad), io::time_of(x, c.drift.time_column));
 }
 
 Vector3d predict(const CompensatorParams& p, const JointVector& q, double* distance) {

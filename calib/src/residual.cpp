@@ -221,23 +221,40 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
   const int max_support = std::min(s.max_support, kResidualMaxSupport);
   if (max_support < 1) throw Error("residual model: max_support must be >= 1");
   r.inputs = choose_inputs(m, s.position_input, s.varying_threshold_rad, &model);
-  const Eigen::Index n = static_cast<Eigen::Index>(m.size()), d = r.inputs.count();
-  if (d == 0) throw Error("residual model: no joint varies in the measurements");
+  const bool temporal = !s.time_column.empty();
+  // The inputs: f(q), and the time where the model is temporal (its own length scale, last).
+  const Eigen::Index n = static_cast<Eigen::Index>(m.size()), dq = r.inputs.count(), d = dq + (temporal ? 1 : 0);
+  if (dq == 0) throw Error("residual model: no joint varies in the measurements");
   r.support_q.resize(n, r.inputs.joints);
   Eigen::MatrixXd Y(n, 3);
   for (Eigen::Index i = 0; i < n; ++i) {
     r.support_q.row(i) = m[i].q_rad.transpose();
     Y.row(i) = (m[i].p_tracker_m - model.position(m[i].q_rad)).transpose();
   }
-  const Eigen::MatrixXd F = feature_matrix(r.inputs, model, r.support_q);
+  Eigen::MatrixXd F = feature_matrix(r.inputs, model, r.support_q);
+  double span = 1;
+  if (temporal) {
+    r.time_column = s.time_column;
+    r.support_t.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      r.support_t[i] = io::time_of(m[static_cast<std::size_t>(i)], s.time_column);
+      if (!std::isfinite(r.support_t[i])) throw Error("residual model: the measurement of line " + std::to_string(m[static_cast<std::size_t>(i)].line) + " has no " + s.time_column);
+    }
+    span = std::max(r.support_t.maxCoeff() - r.support_t.minCoeff(), 1e-9);
+    F.conservativeResize(n, d);
+    F.col(dq) = r.support_t / span;  // the campaign's fraction: the length scale's bounds hold in any unit
+  }
   const double rms = std::sqrt(Y.squaredNorm() / static_cast<double>(Y.size()));
   Eigen::VectorXd theta(d + 2);
-  for (Eigen::Index c = 0; c < d; ++c) {
-    const bool pos = r.inputs.position_used && c >= d - 3;
+  for (Eigen::Index c = 0; c < dq; ++c) {
+    const bool pos = r.inputs.position_used && c >= dq - 3;
     theta[c] = -std::log(pos ? s.initial_length_position_m : s.initial_length_joint);
   }
-  theta[d] = std::log(std::max(rms, 1e-9));
-  theta[d + 1] = std::log(std::max(0.3 * rms, 1e-9));
+  if (temporal) theta[dq] = -std::log(s.initial_length_time_fraction);
+  const bool warm = s.start && s.start->has_mean() && s.start->inverse_length.size() == dq;
+  if (warm) theta.head(dq) = s.start->inverse_length.array().log();
+  theta[d] = std::log(std::max(warm ? s.start->signal_std_m : rms, 1e-9));
+  theta[d + 1] = std::log(std::max(warm ? s.start->noise_std_m : 0.3 * rms, 1e-9));
   Eigen::VectorXd inv_w = Eigen::VectorXd::Ones(n);
   double best_L = 0;
   Eigen::VectorXd best = maximise_log_ml(F, Y, theta, inv_w, s.max_iterations, 0.1, r.iterations, best_L);
@@ -303,14 +320,15 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
     }
     flag_gross_errors(*rows_out, all);
   }
-  r.inverse_length = best.head(d).array().exp();
+  r.inverse_length = best.head(dq).array().exp();
+  if (temporal) r.time_inverse_length = std::exp(best[dq]) / span;
   r.signal_std_m = std::exp(best[d]);
   r.noise_std_m = std::exp(best[d + 1]);
   r.log_marginal_likelihood = best_L;
-  const Eigen::MatrixXd Z = F * r.inverse_length.asDiagonal();
+  const Eigen::MatrixXd Z = F * best.head(d).array().exp().matrix().asDiagonal();
   const double sf2 = r.signal_std_m * r.signal_std_m, sn2 = r.noise_std_m * r.noise_std_m;
   const Eigen::VectorXd w = inv_w.cwiseInverse();
-  if (n <= max_support) {
+  if (n <= max_support || temporal) {
     // Exact GP: every fitted pose is a support pose.
     Eigen::MatrixXd K = kernel(Z, Z, sf2);
     K.diagonal().array() += sn2 * inv_w.array();
@@ -347,6 +365,19 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
   }
   r.coverage_radius = coverage_radius(r, model);
   return r;
+}
+
+Vector3d temporal_residual(const ResidualModel& r, const KinematicModel& model, const JointVector& q, double t) {
+  if (!r.temporal() || !r.has_mean()) throw Error("temporal_residual: not a residual model over joints and time");
+  const Eigen::MatrixXd Q = q.transpose();
+  const Eigen::RowVectorXd z = (feature_matrix(r.inputs, model, Q) * r.inverse_length.asDiagonal()).row(0);
+  const Eigen::MatrixXd Zs = feature_matrix(r.inputs, model, r.support_q) * r.inverse_length.asDiagonal();
+  Vector3d out = Vector3d::Zero();
+  for (Eigen::Index i = 0; i < Zs.rows(); ++i) {
+    const double dt = (t - r.support_t[i]) * r.time_inverse_length;
+    out += std::exp(-0.5 * ((Zs.row(i) - z).squaredNorm() + dt * dt)) * r.alpha.row(i).transpose();
+  }
+  return out;
 }
 
 ResidualModel data_region(const std::vector<Measurement>& all, double length, double threshold) {

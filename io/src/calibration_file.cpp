@@ -95,10 +95,15 @@ json residual_json(const ResidualModel& r) {
     j["iterations"] = r.iterations;
     j["log_marginal_likelihood"] = r.log_marginal_likelihood;
   }
+  if (r.temporal()) {
+    j["time_column"] = r.time_column;
+    j["time_inverse_length"] = r.time_inverse_length;
+    j["support_t"] = vector_json(r.support_t);
+  }
   return j;
 }
 
-ResidualModel read_residual(const Reader& rd, const json& j, const std::string& path, bool with_mean, int joints) {
+ResidualModel read_residual(const Reader& rd, const json& j, const std::string& path, bool with_mean, int joints, int max_support = kResidualMaxSupport) {
   ResidualModel r;
   const json& in = rd.at(j, "inputs", path);
   const json& ju = rd.at(in, "joints_used", path + ".inputs");
@@ -120,8 +125,9 @@ ResidualModel read_residual(const Reader& rd, const json& j, const std::string& 
   r.coverage_radius = rd.number(rd.at(j, "coverage_radius", path), path + ".coverage_radius");
   if (r.coverage_radius < 0) rd.fail(path + ".coverage_radius", "must be >= 0");
   const json& sq = rd.at(j, "support_q_rad", path);
-  if (!sq.is_array() || sq.size() > static_cast<std::size_t>(kResidualMaxSupport)) {
-    rd.fail(path + ".support_q_rad", "expected up to " + std::to_string(kResidualMaxSupport) + " rows (PA10_RESIDUAL_MAX_SUPPORT)");
+  if (!sq.is_array() || sq.size() > static_cast<std::size_t>(max_support)) {
+    rd.fail(path + ".support_q_rad", "expected up to " + std::to_string(max_support) + " rows" +
+                                         (max_support == kResidualMaxSupport ? " (PA10_RESIDUAL_MAX_SUPPORT)" : ""));
   }
   const Eigen::Index n = static_cast<Eigen::Index>(sq.size());
   r.support_q = rd.mat(sq, n, joints, path + ".support_q_rad");
@@ -175,6 +181,73 @@ json tool_json(const Tool& t) {
   }
   return j;
 }
+json drift_json(const Drift& d) {
+  json sessions = json::array();
+  for (std::size_t k = 0; k < d.values.size(); ++k) {
+    const DriftVector& v = d.values[k];
+    const DriftVector sd = k < d.stds.size() ? d.stds[k] : DriftVector::Zero();
+    sessions.push_back({{"translation_m", {v[0], v[1], v[2]}},
+                        {"rotation_rad", {v[3], v[4], v[5]}},
+                        {"scale", v[6]},
+                        {"translation_std_m", {sd[0], sd[1], sd[2]}},
+                        {"rotation_std_rad", {sd[3], sd[4], sd[5]}},
+                        {"scale_std", sd[6]}});
+  }
+  return {{"kind", to_string(d.kind)},
+          {"time_column", d.time_column},
+          {"reference_time", d.reference_time},
+          {"centre_m", {d.centre_m[0], d.centre_m[1], d.centre_m[2]}},
+          {"scale", d.scale},
+          {"times", d.times},
+          {"values", sessions},
+          {"source", d.source},
+          {"model", "p_t = p + d + w x (p - centre) + s (p - centre); sessions: values[k] from times[k-1]; "
+                    "spline: linear between the knots times[k]; the last value is the reference (0)"}};
+}
+
+Drift read_drift(const Reader& rd, const json& j) {
+  Drift d;
+  const json& kind = rd.at(j, "kind", "drift");
+  if (kind == "sessions") d.kind = Drift::Kind::kSessions;
+  else if (kind == "spline") d.kind = Drift::Kind::kSpline;
+  else if (kind == "none") d.kind = Drift::Kind::kNone;
+  else rd.fail("drift.kind", "expected none, sessions or spline");
+  const json& col = rd.at(j, "time_column", "drift");
+  if (col != "pose_id" && col != "t_s") rd.fail("drift.time_column", "expected pose_id or t_s");
+  d.time_column = col.get<std::string>();
+  d.reference_time = rd.number(rd.at(j, "reference_time", "drift"), "drift.reference_time");
+  d.centre_m = rd.vec(rd.at(j, "centre_m", "drift"), 3, "drift.centre_m");
+  const json& sc = rd.at(j, "scale", "drift");
+  if (!sc.is_boolean()) rd.fail("drift.scale", "expected true/false");
+  d.scale = sc.get<bool>();
+  const json& times = rd.at(j, "times", "drift");
+  if (!times.is_array()) rd.fail("drift.times", "expected an array of numbers");
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    d.times.push_back(rd.number(times[k], "drift.times[" + std::to_string(k) + "]"));
+    if (k > 0 && !(d.times[k] > d.times[k - 1])) rd.fail("drift.times[" + std::to_string(k) + "]", "the times must increase");
+  }
+  const json& vals = rd.at(j, "values", "drift");
+  if (!vals.is_array()) rd.fail("drift.values", "expected an array");
+  const std::size_t want = d.kind == Drift::Kind::kSessions ? d.times.size() + 1 : d.kind == Drift::Kind::kSpline ? d.times.size() : 0;
+  if (d.kind == Drift::Kind::kSpline && d.times.size() < 2) rd.fail("drift.times", "a spline needs two knots at least");
+  if (vals.size() != want) rd.fail("drift.values", "expected " + std::to_string(want) + " values for " + std::to_string(d.times.size()) + " times");
+  for (std::size_t k = 0; k < vals.size(); ++k) {
+    const std::string path = "drift.values[" + std::to_string(k) + "]";
+    DriftVector v, sd = DriftVector::Zero();
+    v.head<3>() = rd.vec(rd.at(vals[k], "translation_m", path), 3, path + ".translation_m");
+    v.segment<3>(3) = rd.vec(rd.at(vals[k], "rotation_rad", path), 3, path + ".rotation_rad");
+    v[6] = rd.number(rd.at(vals[k], "scale", path), path + ".scale");
+    if (vals[k].contains("translation_std_m")) sd.head<3>() = rd.vec(vals[k]["translation_std_m"], 3, path + ".translation_std_m");
+    if (vals[k].contains("rotation_std_rad")) sd.segment<3>(3) = rd.vec(vals[k]["rotation_std_rad"], 3, path + ".rotation_std_rad");
+    if (vals[k].contains("scale_std")) sd[6] = rd.number(vals[k]["scale_std"], path + ".scale_std");
+    if (v.segment<3>(3).norm() > 0.05 || std::abs(v[6]) > 0.01) rd.fail(path, "a drift of more than 50 mrad or 1 % is not a drift (the model is first order)");
+    d.values.push_back(v);
+    d.stds.push_back(sd);
+  }
+  if (j.contains("source") && j["source"].is_string()) d.source = j["source"].get<std::string>();
+  return d;
+}
+
 }  // namespace
 
 json to_json(const Calibration& c) {
@@ -223,6 +296,7 @@ json to_json(const Calibration& c) {
   }
   j["residual_model"] = c.residual ? residual_json(*c.residual) : json(nullptr);
   j["data_region"] = c.data_region ? residual_json(*c.data_region) : json(nullptr);
+  if (c.temporal_residual) j["temporal_residual_model"] = residual_json(*c.temporal_residual);
   json fit = json::object();
   if (c.fit.geometric) fit["geometric"] = *c.fit.geometric;
   if (c.fit.method1) fit["method1"] = *c.fit.method1;
@@ -231,8 +305,10 @@ json to_json(const Calibration& c) {
   if (c.fit.residual) fit["residual"] = *c.fit.residual;
   if (c.fit.cross_validation) fit["cross_validation"] = *c.fit.cross_validation;
   if (c.fit.unmodelled_field) fit["unmodelled_field"] = *c.fit.unmodelled_field;
-  j["fit"] = fit;
   if (!c.tool.empty()) j["tool"] = tool_json(c.tool);
+  if (c.drift.active()) j["drift"] = drift_json(c.drift);
+  if (c.fit.drift_selection) fit["drift_selection"] = *c.fit.drift_selection;
+  j["fit"] = fit;
   return j;
 }
 
@@ -340,6 +416,17 @@ Calibration from_json(const json& j, const std::string& origin) {
   if (j.contains("residual_model") && !j["residual_model"].is_null()) {
     c.residual = read_residual(rd, j["residual_model"], "residual_model", true, nj);
   }
+  if (j.contains("temporal_residual_model") && !j["temporal_residual_model"].is_null()) {
+    const json& tj = j["temporal_residual_model"];
+    ResidualModel r = read_residual(rd, tj, "temporal_residual_model", true, nj, 1500);
+    const json& col = rd.at(tj, "time_column", "temporal_residual_model");
+    if (col != "pose_id" && col != "t_s") rd.fail("temporal_residual_model.time_column", "expected pose_id or t_s");
+    r.time_column = col.get<std::string>();
+    r.time_inverse_length = rd.number(rd.at(tj, "time_inverse_length", "temporal_residual_model"), "temporal_residual_model.time_inverse_length");
+    if (!(r.time_inverse_length > 0)) rd.fail("temporal_residual_model.time_inverse_length", "must be > 0");
+    r.support_t = rd.vec(rd.at(tj, "support_t", "temporal_residual_model"), r.support_q.rows(), "temporal_residual_model.support_t");
+    c.temporal_residual = std::move(r);
+  }
   if (j.contains("data_region") && !j["data_region"].is_null()) {
     c.data_region = read_residual(rd, j["data_region"], "data_region", false, nj);
   }
@@ -365,6 +452,7 @@ Calibration from_json(const json& j, const std::string& origin) {
       if (tj["probe"].contains("std_rad")) c.tool.probe_std_rad = rd.vec(tj["probe"]["std_rad"], 3, "tool.probe.std_rad");
     }
   }
+  if (j.contains("drift") && !j["drift"].is_null()) c.drift = read_drift(rd, j["drift"]);
   // "fit" is informative (statistics of how the file was made): read what is there, typed (a
   // missing key keeps its default); a value of the wrong type is an error naming its path.
   if (j.contains("fit") && j["fit"].is_object()) {
@@ -384,6 +472,7 @@ Calibration from_json(const json& j, const std::string& origin) {
     read("residual", c.fit.residual);
     read("cross_validation", c.fit.cross_validation);
     read("unmodelled_field", c.fit.unmodelled_field);
+    read("drift_selection", c.fit.drift_selection);
   }
   return c;
 }

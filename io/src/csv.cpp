@@ -180,7 +180,7 @@ std::vector<Vector3d> positions_from(const CsvTable& t) {
 }
 
 std::vector<std::string> optional_measurement_columns() {
-  return {"smr", "qw", "qx", "qy", "qz", "u_mm", "ux_mm", "uy_mm", "uz_mm", "urot_mrad", "pose_id", "t_s", "drift_check"};
+  return {"smr", "qw", "qx", "qy", "qz", "u_mm", "ux_mm", "uy_mm", "uz_mm", "urot_mrad", "pose_id", "t_s", "drift_check", "session"};
 }
 
 namespace {
@@ -221,6 +221,7 @@ std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescrip
   const int pid = optional_column(t, "pose_id");
   const int ts = optional_column(t, "t_s");
   const int dc = optional_column(t, "drift_check");
+  const int ses = optional_column(t, "session");
   if (urot >= 0 && quat.empty()) throw FileError(t.origin, 1, "urot_mrad", "an orientation uncertainty without an orientation (qw,qx,qy,qz)");
   std::vector<Measurement> m(t.size());
   for (std::size_t r = 0; r < t.size(); ++r) {
@@ -262,6 +263,13 @@ std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescrip
       const double v = t.number(r, dc);
       if (v != 0 && v != 1) throw FileError(t.origin, t.lines[r], "drift_check", "is 0 or 1, not " + t.cells[r][static_cast<std::size_t>(dc)]);
       x.drift_check = v == 1;
+    }
+    if (ses >= 0) {
+      const double v = t.number(r, ses);
+      if (v < 0 || v != std::floor(v) || v > 1e6) {
+        throw FileError(t.origin, t.lines[r], "session", "a session is a non-negative integer, not " + t.cells[r][static_cast<std::size_t>(ses)]);
+      }
+      x.session = static_cast<int>(v);
     }
   }
   return m;
@@ -321,6 +329,7 @@ void write_measurements(const std::string& path, const std::vector<Measurement>&
   const bool pid = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.pose_id >= 0; });
   const bool ts = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.has_time(); });
   const bool dc = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.drift_check; });
+  const bool ses = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.session >= 0; });
   if (smr) cols.push_back("smr");
   if (rot) cols.insert(cols.end(), {"qw", "qx", "qy", "qz"});
   if (unc) cols.insert(cols.end(), {"ux_mm", "uy_mm", "uz_mm"});
@@ -328,6 +337,7 @@ void write_measurements(const std::string& path, const std::vector<Measurement>&
   if (pid) cols.push_back("pose_id");
   if (ts) cols.push_back("t_s");
   if (dc) cols.push_back("drift_check");
+  if (ses) cols.push_back("session");
   CsvWriter w(path, cols);
   if (!comment.empty()) w.comment(comment);
   for (const auto& x : m) {
@@ -344,6 +354,10 @@ void write_measurements(const std::string& path, const std::vector<Measurement>&
     if (pid) r.push_back(x.pose_id);
     if (ts) r.push_back(x.t_s);
     if (dc) r.push_back(x.drift_check ? 1.0 : 0.0);
+    if (ses) {
+      if (x.session < 0) throw Error("write_measurements(" + path + "): a file with sessions needs one in every row (line " + std::to_string(x.line) + " has none)");
+      r.push_back(x.session);
+    }
     w.row(r);
   }
 }

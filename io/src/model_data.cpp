@@ -24,6 +24,7 @@ Eigen::MatrixXd feature_matrix(const ResidualInputs& in, const KinematicModel& m
 }
 
 ResidualField make_residual_field(const ResidualModel& r, const KinematicModel& model) {
+  if (r.temporal()) throw Error("residual model: a model over joints and time is offline only (the loop has no time)");
   ResidualField f;
   if (r.support_q.rows() == 0) return f;
   if (r.support_q.rows() > kResidualMaxSupport) {

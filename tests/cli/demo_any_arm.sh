@@ -23,7 +23,7 @@ if grep -q 'q7_' "$tmp/r/trial1_geometric_cycles.csv"; then fail "cycle log with
 # Table II rows: trial 1 mean of nominal and of the shipped method (mm).
 nominal=$(awk '$1 == "nominal" {print $2; exit}' "$log")
 geometric=$(awk '$1 == "geometric" {print $2; exit}' "$log")
-shipped=$(sed -n 's/^demo: cross-validation ships \([a-z0-9]*\) .*/\1/p' "$log")
+shipped=$(sed -n 's/^demo: cross-validation ships \([a-z0-9_]*\) .*/\1/p' "$log")
 [ -n "$shipped" ] || fail "no shipped method"
 shipped_mm=$(awk -v m="$shipped" '$1 == m {print $2; exit}' "$log")
 awk -v n="$nominal" -v g="$geometric" -v s="$shipped_mm" 'BEGIN { exit !(n > 1.0 && g < n / 10 && s <= g) }' \

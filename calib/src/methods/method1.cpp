@@ -27,6 +27,7 @@ void Method1::fit(const MethodContext& ctx, Calibration& c) const {
   c.parameters = m1.parameters;
   c.identified = m1.identified;
   c.tool = m1.tool;
+  c.drift = m1.drift;
   ctx.rows = m1.rows;
   ctx.rows_model = "method1";
   c.parameter_std = m1.parameter_std;

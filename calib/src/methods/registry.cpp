@@ -10,9 +10,10 @@ const CalibrationMethod& geometric_method();  // methods/geometric.cpp
 const CalibrationMethod& method1_method();    // methods/method1.cpp
 const CalibrationMethod& network_method();    // methods/nn.cpp
 const CalibrationMethod& residual_method();   // methods/residual.cpp
+const CalibrationMethod& residual_time_method();  // methods/residual.cpp
 
 const std::vector<const CalibrationMethod*>& calibration_method_registry() {
-  static const std::vector<const CalibrationMethod*> r{&geometric_method(), &method1_method(), &network_method(), &residual_method()};
+  static const std::vector<const CalibrationMethod*> r{&geometric_method(), &method1_method(), &network_method(), &residual_method(), &residual_time_method()};
   return r;
 }
 

@@ -3,6 +3,7 @@
 
 #include "pa10/calib/pipeline.hpp"
 #include "method_util.hpp"
+#include "pa10/compensator/errors.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -59,10 +60,43 @@ void ResidualMethod::fit(const MethodContext& ctx, Calibration& c) const {
   c.fit.residual = rs;
 }
 
+/// The residual model over the joints and time: the joint-space model for the loop (as
+/// "residual"), and beside it the same residuals modelled with the acquisition time as one more
+/// input, for predictions at a time (a pose measured near others in time shares their state of
+/// the cell: what the drift model's registration does not carry).
+class ResidualTimeMethod final : public CalibrationMethod {
+ public:
+  std::string name() const override { return "residual_time"; }
+  std::string label() const override { return "residual model over joints and time (GP)"; }
+  void fit(const MethodContext& ctx, Calibration& c) const override {
+    const CalibrateOptions& o = ctx.options;
+    const std::string col = c.drift.active() ? c.drift.time_column : io::time_column_of(ctx.primary);
+    if (parse_drift_choice(o.drift).kind == DriftChoice::Kind::kOff) throw Error("residual_time: --drift off uses no time");
+    if (col.empty()) throw Error("residual_time: the measurements carry no time (pose_id or t_s in every row)");
+    ResidualMethod().fit(ctx, c);
+    const auto t0 = std::chrono::steady_clock::now();
+    ResidualOptions ro = o.residual;
+    ro.loss = o.lm.loss;
+    ro.time_column = col;
+    ro.start = &*c.residual;  // its hyperparameters the start: the time's length is what is new
+    ro.max_iterations = std::max(1, o.residual.max_iterations / 2);
+    c.temporal_residual = fit_residual(c.model(), ctx.primary, ro);
+    const ResidualModel& r = *c.temporal_residual;
+    ctx.say("residual model over joints and time: time length " + std::to_string(1.0 / r.time_inverse_length) + " " + col + ", signal " +
+            mm(r.signal_std_m) + ", noise " + mm(r.noise_std_m) + " per axis, " + std::to_string(r.iterations) + " iterations, " +
+            std::to_string(seconds_since(t0)) + " s");
+  }
+};
+
 }  // namespace
 
 const CalibrationMethod& residual_method() {
   static const ResidualMethod m;
+  return m;
+}
+
+const CalibrationMethod& residual_time_method() {
+  static const ResidualTimeMethod m;
   return m;
 }
 

@@ -3,6 +3,7 @@
 /// Geometric and Method I identification of any chain (the PA10: 37 and 68 parameters) by Levenberg-Marquardt with column scaling,
 /// preceded by a rigid registration, with automatic identifiability analysis.
 #include "pa10/calib/io_types.hpp"
+#include "pa10/io/drift.hpp"
 #include "pa10/compensator/stats.hpp"
 #include "pa10/compensator/kinematics.hpp"
 #include "pa10/compensator/robot.hpp"
@@ -109,6 +110,13 @@ NoisePrior parse_noise_prior(const std::string& name);
 std::string to_string(NoisePrior p);
 
 using io::Tool;
+using io::Drift;
+using io::DriftVector;
+
+/// Measurements moved to the reference time's tracker frame (io/drift.hpp: Drift::remove for the
+/// positions, exp(-w) for the orientations); `m` as it is for an inactive drift. Every
+/// measurement needs a time in the drift's column.
+std::vector<Measurement> remove_drift(const Drift& d, const std::vector<Measurement>& m);
 
 /// The tool a set of measurements needs (every reflector id beyond 0, an orientation if any row
 /// has one), started at the chain's reflector offset (the other nests are estimated from there)
@@ -167,6 +175,10 @@ struct NoiseEstimate {
   double effective_parameters = 0;  ///< gamma
   double prior_gamma = 0;       ///< the parameters the prior constrains that the data determine
   double prior_scale = 1;       ///< tau: the tolerances' scale the evidence chose (auto)
+  /// The drift's prior: its rows, sum of their squared whitened values, the parameters it
+  /// constrains that the data determine, and the scale of drift_prior_std the evidence chose.
+  int drift_rows = 0;
+  double drift_w2 = 0, drift_gamma = 0, drift_prior_scale = 1;
   double weighted_ssr_m2 = 0;   ///< sum of w_i e_i^2 sigma^2 (position-equivalent)
   double weighted_rows = 0;     ///< sum of w_i d_i
   int rounds = 0;               ///< reweighting rounds
@@ -212,6 +224,15 @@ struct LmOptions {
   /// The tool to start from (empty: tool_for the measurements).
   Tool tool;
   int max_rounds = 30;  ///< reweighting rounds at most
+  /// The registration's drift, estimated with the chain (io/drift.hpp): its kind, time column,
+  /// session starts or knots and whether a scale; values of the right count the start (else 0).
+  /// Kind none: one rigid registration (the centre: the measurements' centroid where 0).
+  Drift drift;
+  /// The drift's prior, 1 sigma of [d (m), w (rad), s]: of each session's offset from the
+  /// reference session; of the spline's change over the whole campaign (a random walk between
+  /// knots): the physical bound of a laser tracker's drift over a campaign. The evidence
+  /// (MacKay's fixed point) tightens it where the data do not ask for a drift, never widens it.
+  DriftVector drift_prior_std = (DriftVector() << 1e-3, 1e-3, 1e-3, 0.5e-3, 0.5e-3, 0.5e-3, 2e-5).finished();
 };
 
 /// The prior of a geometric calibration: the description's tolerances per parameter (base
@@ -233,6 +254,7 @@ struct FitResult {
   std::string termination;       ///< human message
   double seconds = 0;
   Tool tool;                     ///< the tool's estimated parameters (empty for one reflector)
+  Drift drift;                   ///< the drift's estimate (kind none: a rigid registration)
   std::string loss = "squared";  ///< to_string(LmOptions::loss)
   std::vector<RowFit> rows;      ///< per measurement: residual, weight, flag
   NoiseEstimate noise;

@@ -3,6 +3,7 @@
 /// The calibration chain as used by the CLI: calibrate by method, predict, correct.
 #include "pa10/calib/io_types.hpp"
 #include "pa10/calib/identification.hpp"
+#include "pa10/calib/drift.hpp"
 #include "pa10/calib/method.hpp"
 #include "pa10/calib/network.hpp"
 #include "pa10/calib/residual.hpp"
@@ -32,7 +33,30 @@ struct CalibrateOptions {
   /// description's `unmodelled` the first guess) | description (fixed) | off (no prior: the
   /// plain fit).
   std::string prior = "auto";
+  /// The campaign's drift (drift.hpp, docs/calibration.md "Drift"):
+  ///  - none (the default): one rigid registration; the time, where the measurements carry
+  ///    pose_id or t_s, is still an input of the methods that take one (residual_time);
+  ///  - off: no time used at all (the model for new poses);
+  ///  - sessions: one registration per session (the file's session column, else change points);
+  ///  - spline | spline:K: a smooth registration over time, K intervals (spline alone: 4);
+  ///  - auto: none, sessions and spline:2/4/8 compared by the geometric model's
+  ///    cross-validation, the best that beats none by more than its paired standard error.
+  /// The default is none because on real data (the shared right arm) the temporal residual
+  /// model on a rigid registration predicts best, and a drift chosen by the geometric model's CV
+  /// takes some of the arm's own error into the registration (docs/calibration.md has the table).
+  std::string drift = "none";
+  bool drift_scale = true;               ///< estimate the tracker's scale with the drift
+  ChangePointOptions change_points;      ///< sessions: the detection's settings
 };
+
+/// The drift `o.drift` resolves to for measurements `m`: off where they carry no time; auto
+/// decided by the geometric model's cross-validation (its table in `selection`, optional).
+DriftChoice resolve_drift(const RobotDescription& robot, const std::vector<Measurement>& m, const CalibrateOptions& o,
+                          CrossValidation* selection = nullptr);
+/// The geometric stage with the drift `choice` (not auto): the rigid fit, then the sessions or the
+/// spline fitted with the robot where the choice asks for them.
+FitResult geometric_stage(const RobotDescription& robot, const std::vector<Measurement>& m, const LmOptions& gs, const DriftChoice& choice,
+                          const CalibrateOptions& o, const std::function<void(const std::string&)>& say);
 
 /// `o.lm` with the loss and the noise prior of `o` applied (what every method's fit uses).
 LmOptions fit_settings(const CalibrateOptions& o);
@@ -63,9 +87,14 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
 void decide_shipped(CrossValidation& cv);
 
 /// Positions the calibration expects for commands q (model + residual model or network
-/// compensation) [m]; `distance` (optional) gets the distance of q to the calibration data
+/// compensation) [m], at the drift's reference time (pa10::io::Drift::apply moves them to a time); `distance` (optional) gets the distance of q to the calibration data
 /// [length scales, ResidualField], 0 when the calibration carries no data region.
 Vector3d predict(const CompensatorParams& p, const JointVector& q, double* distance = nullptr);
+
+/// Where the calibration expects the reading of a measurement row (its q, and its time where it
+/// has one): predict() at the reference time, plus the drift to the row's time (io/drift.hpp), and
+/// with the temporal residual model (method residual_time) in place of the joint-space one.
+Vector3d predict_at(const Calibration& c, const CompensatorParams& p, const Measurement& x);
 
 struct Correction {
   JointVector q_rad;

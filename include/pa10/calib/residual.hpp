@@ -37,6 +37,13 @@ struct ResidualOptions {
   /// The loss on the model's leave-one-out residuals (identification.hpp, Loss): a pose the others
   /// do not predict gets its noise variance divided by the loss's weight.
   Loss loss = Loss::kSquared;
+  /// A model over the joints and time (offline: predictions at a time): the measurements'
+  /// `pose_id` or `t_s` as one more input; empty: the joint-space model the loop evaluates.
+  std::string time_column;
+  double initial_length_time_fraction = 0.1;  ///< of the campaign's span
+  /// Hyperparameters to start from (the joint-space model of the same residuals; its inputs must
+  /// be the ones chosen here): fewer marginal-likelihood iterations. Null: the initial lengths.
+  const io::ResidualModel* start = nullptr;
 };
 
 using io::ResidualModel;
@@ -53,6 +60,10 @@ std::vector<Measurement> without_gross_errors(const KinematicModel& model, const
 /// flag (the kinematic model's gross errors, not fitted: weight 0).
 ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& m,
                            const ResidualOptions& s = {}, std::vector<RowFit>* rows = nullptr);
+
+/// A temporal residual model's prediction at q and time t [m] (exact GP over every fitted pose;
+/// offline). Throws pa10::Error for a joint-space model.
+Vector3d temporal_residual(const ResidualModel& r, const KinematicModel& model, const JointVector& q, double t);
 
 /// The data region only (no mean): sin/cos of the joints that vary, a length scale of
 /// `length` on them; used for the coverage status of calibrations without a residual model.

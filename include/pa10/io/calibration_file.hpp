@@ -4,6 +4,7 @@
 /// and its conversions: to the compensator's parameters, and to a C++ header for builds that
 /// compile the weights in.
 #include "pa10/io/csv.hpp"
+#include "pa10/io/drift.hpp"
 #include "pa10/io/model_data.hpp"
 #include "pa10/compensator/compensator.hpp"
 #include "pa10/compensator/robot.hpp"
@@ -90,6 +91,9 @@ struct FitReport {
   std::optional<NetworkSummary> network;
   std::optional<ResidualSummary> residual;
   std::optional<CrossValidation> cross_validation;
+  /// How the drift model was chosen (`--drift auto`): the geometric model's CV with each drift
+  /// candidate as a row ("none", "sessions", "spline:4"), shipped the chosen one.
+  std::optional<CrossValidation> drift_selection;
   std::optional<UnmodelledFieldSummary> unmodelled_field;  ///< of the geometric fit's residuals
   std::optional<double> mean_after_mm;  ///< the registered nominal model (method "nominal")
   /// The last identification: Method I's when there is one, else the geometric one.
@@ -130,8 +134,14 @@ struct Calibration {
   KinematicModel nominal_model() const { return KinematicModel(robot.structure(), nominal_registered); }
   std::optional<ResidualModel> residual;     ///< method "residual"
   std::optional<ResidualModel> data_region;  ///< the calibration poses (coverage), other methods
+  /// Method "residual_time": the residual model over the joints and time, for predictions at a
+  /// time (offline; the loop uses `residual`, the joint-space model of the same residuals).
+  std::optional<ResidualModel> temporal_residual;
   FitReport fit;                  ///< fit statistics ("fit" in the file)
   Tool tool;                      ///< further reflectors and the probe ("tool"; absent: none)
+  /// The registration's drift over the campaign ("drift"; absent: rigid). `parameters` hold the
+  /// registration at drift.reference_time; predictions for a time add drift.at(t).
+  Drift drift;
 };
 
 /// The calibration of `method` among `cals`; throws pa10::Error naming it when there is none.

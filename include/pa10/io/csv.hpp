@@ -81,13 +81,17 @@ struct Measurement {
   /// A reading of the campaign's reference posture (`drift_check` 1), taken every N points to
   /// see the campaign's drift, not a calibration pose of its own.
   bool drift_check = false;
+  /// The measuring session it belongs to (`session`, a non-negative integer; -1: not in the file):
+  /// the tracker set up again, a break, a warm-up. The drift model (io/drift.hpp) gives each
+  /// session its own registration when the file marks them.
+  int session = -1;
   bool has_uncertainty() const { return sigma_m.squaredNorm() > 0; }
   bool has_time() const { return std::isfinite(t_s); }
 };
 /// The optional columns a measurements file may carry beside the joints and x_mm,y_mm,z_mm.
 std::vector<std::string> optional_measurement_columns();
 /// Measurements from a table: the robot's joints, the position, and the optional columns
-/// (`smr`, `qw,qx,qy,qz`, `u_mm` or `ux_mm,uy_mm,uz_mm`, `urot_mrad`, `pose_id`, `t_s`). A malformed optional
+/// (`smr`, `qw,qx,qy,qz`, `u_mm` or `ux_mm,uy_mm,uz_mm`, `urot_mrad`, `pose_id`, `t_s`, `drift_check`, `session`). A malformed optional
 /// column (a negative uncertainty, a quaternion that is not of unit norm, an incomplete group,
 /// a reflector id that is not a small non-negative integer) is an error naming the column and
 /// the line.

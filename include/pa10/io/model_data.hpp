@@ -40,7 +40,14 @@ struct ResidualModel {
   int excluded = 0;                ///< poses left out as outliers
   int iterations = 0;
   double log_marginal_likelihood = 0;
+  /// A residual model over the joints and time (offline only, `predict` with a time): the
+  /// acquisition time in `time_column` is an input beside f(q), with its own inverse length
+  /// scale; support_t the support poses' times. Empty time_column: the joint-space model.
+  std::string time_column;
+  double time_inverse_length = 0;
+  Eigen::VectorXd support_t;
   bool has_mean() const { return alpha.size() > 0; }
+  bool temporal() const { return !time_column.empty(); }
 };
 
 /// The features f(q) of the poses Q (rows), one row each.
