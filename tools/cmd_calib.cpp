@@ -11,6 +11,7 @@
 #include "pa10/compensator/errors.hpp"
 #include "pa10/vcan/twin.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -28,6 +29,18 @@ void write_text(const std::string& path, const std::string& text) {
   f << text;
   if (!f) throw FileError(path, 0, "", "cannot write");
 }
+/// The calibration's time column ("" if it models no time) and, where table `t` has it, each
+/// row's time (NaN: at the reference time). A value that is not a number is an error naming it.
+std::vector<double> row_times(const io::Calibration& c, const io::CsvTable& t) {
+  std::string col = c.drift.active() ? c.drift.time_column : "";
+  if (col.empty() && c.temporal_residual) col = c.temporal_residual->time_column;
+  std::vector<double> out(t.size(), std::nan(""));
+  if (col.empty() || !t.has_column(col)) return out;
+  const int k = t.column(col);
+  for (std::size_t r = 0; r < t.size(); ++r) out[r] = t.number(r, k);
+  return out;
+}
+
 /// The drift the calibration found, against time: one line per session or knot (mm, mrad, ppm).
 void print_drift(const io::Drift& d, const std::vector<io::Measurement>& m) {
   if (!d.active()) {
@@ -245,7 +258,9 @@ void add_calib_commands(CLI::App& app, Action& run) {
                                   "Positions the calibrated model (with its compensation) expects for joint commands: "
                                   "joints CSV -> positions CSV (tracker frame) with the predicted 1-sigma uncertainty per "
                                   "axis (sigma_mm: the residual model's posterior, or the parameter covariance "
-                                  "propagated) and whether the pose lies inside the calibration data (covered, 1/0).");
+                                  "propagated) and whether the pose lies inside the calibration data (covered, 1/0). A calibration "
+                                  "with a drift or a model over time predicts each row at its own time where the joints file has "
+                                  "the calibration's time column (pose_id or t_s), else at the reference time (the campaign's end).");
   pred->add_option("--calibration", o->calibration, "Calibration JSON")->required();
   pred->add_option("--joints", o->joints, "Joints CSV")->required();
   pred->add_option("--out", o->out, "Positions CSV, '-' = stdout")->capture_default_str();
@@ -253,14 +268,22 @@ void add_calib_commands(CLI::App& app, Action& run) {
     run = [o] {
       const auto c = io::load_calibration(o->calibration);
       const auto p = std::make_unique<CompensatorParams>(io::make_compensator_params(c));
-      const auto qs = io::joints_from(io::read_csv(o->joints), c.robot);
+      const auto table = io::read_csv(o->joints);
+      const auto qs = io::joints_from(table, c.robot);
+      const auto times = row_times(c, table);
       const auto sigma = calib::predicted_sigma_m(c, qs);
       io::CsvWriter w(o->out, {"x_mm", "y_mm", "z_mm", "sigma_mm", "covered"});
       w.comment("predicted by a '" + c.method + "' calibration; sigma_mm: 1-sigma per axis; covered: inside the data");
       int outside = 0;
       for (std::size_t i = 0; i < qs.size(); ++i) {
         double d = 0;
-        const Vector3d x = calib::predict(*p, qs[i], &d);
+        Vector3d x = calib::predict(*p, qs[i], &d);
+        if (std::isfinite(times[i])) {
+          io::Measurement row{qs[i], Vector3d::Zero(), 0};
+          row.pose_id = static_cast<int>(times[i]);
+          row.t_s = times[i];
+          x = calib::predict_at(c, *p, row);
+        }
         const bool covered = p->residual.covers(d);
         outside += !covered;
         w.row({x[0] * 1e3, x[1] * 1e3, x[2] * 1e3, sigma[i] * 1e3, covered ? 1.0 : 0.0});
@@ -276,7 +299,8 @@ void add_calib_commands(CLI::App& app, Action& run) {
       "code the control loop runs (posture-keeping: the smallest step from the nominal-IK posture): targets CSV "
       "-> joints CSV with a 'status' column (0 ok, 1 iteration limit, 2 unreachable, 3 input invalid, 4 output "
       "clamped, 5 correction too large) and a 'coverage' column (1 inside the calibration data, 2 outside: an "
-      "extrapolation, 0 unknown). Exits 1 if any target was refused.");
+      "extrapolation, 0 unknown). Targets with the calibration's time column (pose_id or t_s) are read in the tracker "
+      "frame of that time: the drift to it is taken out first. Exits 1 if any target was refused.");
   cor->add_option("--calibration", o->calibration, "Calibration JSON")->required();
   cor->add_option("--targets", o->targets, "Targets CSV (x_mm,y_mm,z_mm, tracker frame)")->required();
   cor->add_option("--out", o->out, "Joints CSV, '-' = stdout")->capture_default_str();
@@ -284,7 +308,13 @@ void add_calib_commands(CLI::App& app, Action& run) {
     run = [o] {
       const auto c = io::load_calibration(o->calibration);
       const auto p = std::make_unique<CompensatorParams>(io::make_compensator_params(c));
-      const auto res = calib::correct_targets(*p, io::positions_from(io::read_csv(o->targets)));
+      const auto table = io::read_csv(o->targets);
+      auto targets = io::positions_from(table);
+      const auto times = row_times(c, table);
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        if (std::isfinite(times[i])) targets[i] = c.drift.remove(targets[i], times[i]);
+      }
+      const auto res = calib::correct_targets(*p, targets);
       auto cols = io::joint_columns(c.robot.joint_count());
       cols.push_back("status");
       cols.push_back("coverage");
