@@ -235,3 +235,25 @@ TEST_CASE("a twin that warms up: three steps of 0.5-1 mm in the first quarter ar
   for (std::size_t s = 0; s < at.size(); ++s) CHECK(std::abs(cal.drift.times[s] - (at[s] - 0.5)) <= 3);
   CHECK(drift_error_m(cal.drift, truth, c) < 30e-6);
 }
+
+TEST_CASE("sessions from the file's session column: each starts midway, interleaved sessions refused by line, no time refused", "[drift]") {
+  std::vector<io::Measurement> m;
+  for (int k = 0; k < 12; ++k) {
+    io::Measurement x{JointVector::Zero(7), Vector3d::Zero(), k + 2};
+    x.pose_id = 2 * k;
+    x.session = k < 4 ? 0 : k < 9 ? 1 : 2;
+    m.push_back(x);
+  }
+  const io::Drift d = calib::sessions_from_column(m, "pose_id");
+  REQUIRE(d.kind == io::Drift::Kind::kSessions);
+  CHECK(d.times == std::vector<double>{7, 17});  // between poses 6 | 8 and 16 | 18
+  CHECK_THAT(d.source, Catch::Contains("3 sessions"));
+  m[5].session = 2;  // session 2 now begins (pose 10) before session 1 has ended (pose 16)
+  CHECK_THROWS_WITH(calib::sessions_from_column(m, "pose_id"), Catch::Contains("line 7") && Catch::Contains("session 2"));
+  m[5].session = 1;
+  m[3].pose_id = -1;
+  CHECK_THROWS_WITH(calib::sessions_from_column(m, "pose_id"), Catch::Contains("line 5") && Catch::Contains("no pose_id"));
+  for (auto& x : m) x.session = 0;
+  m[3].pose_id = 6;
+  CHECK(calib::sessions_from_column(m, "pose_id").kind == io::Drift::Kind::kNone);  // one session: rigid
+}

@@ -237,16 +237,23 @@ FitResult geometric_stage(const RobotDescription& robot, const std::vector<Measu
   return f;
 }
 
-Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& m,
-                      const CalibrateOptions& options, std::vector<RowFit>* rows_out, std::string* rows_model_out) {
-  const std::function<void(const std::string&)> say = [&](const std::string& s) {
-    if (options.verbose) log::info("calibrate", s);
-  };
-  if (options.method == "auto") return calibrate_auto(robot, m, options, rows_out, rows_model_out);
-  CalibrateOptions o = options;
-  o.lm = fit_settings(options);
-  const CalibrationMethod* method = &calibration_method(o.method);  // (throws naming the known ones)
+namespace {
+
+/// What every method starts from (registration, drift, geometric fit), made once: calibrate()
+/// for one method, cross_validate() once per fold for all of them.
+struct GeometricStage {
+  CalibrateOptions o;
   Calibration c;
+  FitResult geo;
+  std::vector<Measurement> primary;
+};
+
+void geometric_part(const RobotDescription& robot, const std::vector<Measurement>& m, const CalibrateOptions& options,
+                    const std::function<void(const std::string&)>& say, GeometricStage& st) {
+  CalibrateOptions& o = st.o;
+  Calibration& c = st.c;
+  o = options;
+  o.lm = fit_settings(options);
   c.robot = robot;
   c.method = o.method;
   c.nominal_registered = register_base(robot.nominal_model(), m).parameters();
@@ -258,7 +265,8 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   CrossValidation drift_cv;
   const DriftChoice drift = resolve_drift(robot, m, o, &drift_cv);
   if (!drift_cv.rows.empty()) c.fit.drift_selection = drift_cv;
-  const FitResult geo = geometric_stage(robot, m, gs, drift, o, say);
+  st.geo = geometric_stage(robot, m, gs, drift, o, say);
+  const FitResult& geo = st.geo;
   if (regularised && o.lm.use_tolerances && robot.tolerances.present()) {
     char b[300];
     if (gs.estimate_noise) {
@@ -301,15 +309,39 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
   c.drift = geo.drift;
   // What the method adds to the geometric stage (calib/src/methods/). The position-only models
   // learn in the reference time's frame: the drift taken out of every reading.
-  const std::vector<Measurement> primary = as_primary(geo.model(), geo.tool, remove_drift(geo.drift, m));
-  std::vector<RowFit> rows = geo.rows;
+  st.primary = as_primary(geo.model(), geo.tool, remove_drift(geo.drift, m));
+}
+
+/// The stage's calibration with method `name` added.
+Calibration method_part(const GeometricStage& st, const RobotDescription& robot, const std::vector<Measurement>& m, const std::string& name,
+                        const std::function<void(const std::string&)>& say, std::vector<RowFit>* rows_out, std::string* rows_model_out) {
+  const CalibrationMethod* method = &calibration_method(name);  // (throws naming the known ones)
+  Calibration c = st.c;
+  c.method = name;
+  CalibrateOptions o = st.o;
+  o.method = name;
+  std::vector<RowFit> rows = st.geo.rows;
   std::string rows_model = "geometric";
-  const MethodContext ctx{robot, m, primary, o, geo, rows, rows_model, say};
+  const MethodContext ctx{robot, m, st.primary, o, st.geo, rows, rows_model, say};
   method->fit(ctx, c);
   if (rows_out) *rows_out = std::move(rows);
   if (rows_model_out) *rows_model_out = rows_model;
   if (!c.residual) c.data_region = data_region(m);
   return c;
+}
+
+}  // namespace
+
+Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& m,
+                      const CalibrateOptions& options, std::vector<RowFit>* rows_out, std::string* rows_model_out) {
+  const std::function<void(const std::string&)> say = [&](const std::string& s) {
+    if (options.verbose) log::info("calibrate", s);
+  };
+  if (options.method == "auto") return calibrate_auto(robot, m, options, rows_out, rows_model_out);
+  (void)calibration_method(options.method);  // an unknown name refused before any work
+  GeometricStage st;
+  geometric_part(robot, m, options, say, st);
+  return method_part(st, robot, m, options.method, say, rows_out, rows_model_out);
 }
 
 CrossValidation cross_validate(const RobotDescription& robot, const std::vector<Measurement>& m,
@@ -344,14 +376,27 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
         train.push_back(m[i]);
       }
     }
+    // The geometric stage once per fold (every method starts from it), its time shared out.
+    CalibrateOptions fo = o;
+    fo.method = "geometric";
+    fo.verbose = false;
+    const std::function<void(const std::string&)> quiet = [](const std::string&) {};
+    GeometricStage stage;
+    std::string stage_error;
+    const auto ts = std::chrono::steady_clock::now();
+    try {
+      geometric_part(robot, train, fo, quiet, stage);
+    } catch (const Error& e) {
+      stage_error = e.what();
+    }
+    const double stage_seconds = seconds_since(ts) / static_cast<double>(methods.size());
     for (std::size_t mi = 0; mi < methods.size(); ++mi) {
       if (!failed[mi].empty()) continue;
       const auto t0 = std::chrono::steady_clock::now();
-      CalibrateOptions fo = o;
-      fo.method = methods[mi];
-      fo.verbose = false;
+      secs[mi] += stage_seconds;
       try {
-        const Calibration c = calibrate(robot, train, fo);
+        if (!stage_error.empty()) throw Error(stage_error);
+        const Calibration c = method_part(stage, robot, train, methods[mi], quiet, nullptr, nullptr);
         const auto params = std::make_unique<CompensatorParams>(make_compensator_params(c));
         // Every kind of row as the chain's reflector would have read it (the fold's own tool).
         const std::vector<Measurement> tp = as_primary(c.model(), c.tool, test);
