@@ -72,14 +72,7 @@ std::vector<std::size_t> detect_change_points(const std::vector<Vector3d>& x, co
 
 namespace {
 
-std::vector<double> times_of(const std::vector<Measurement>& m, const std::string& col) {
-  std::vector<double> t(m.size());
-  for (std::size_t i = 0; i < m.size(); ++i) {
-    t[i] = io::time_of(m[i], col);
-    if (!std::isfinite(t[i])) throw Error("drift: the measurement of line " + std::to_string(m[i].line) + " has no " + col);
-  }
-  return t;
-}
+using io::times_of;
 
 std::vector<double> distinct(std::vector<double> t) {
   std::sort(t.begin(), t.end());

@@ -221,11 +221,7 @@ int drift_layout(const Drift& d, const std::vector<Measurement>& m, DriftRows& o
     for (const auto& y : m) out.centre += y.p_tracker_m;
     out.centre /= static_cast<double>(m.size());
   }
-  std::vector<double> t(m.size());
-  for (std::size_t i = 0; i < m.size(); ++i) {
-    t[i] = io::time_of(m[i], d.time_column);
-    if (!std::isfinite(t[i])) throw Error("drift: the measurement of line " + std::to_string(m[i].line) + " has no " + d.time_column);
-  }
+  const std::vector<double> t = io::times_of(m, d.time_column);
   if (!std::is_sorted(d.times.begin(), d.times.end())) throw Error("drift: the session starts or knots are not in order");
   if (d.kind == Drift::Kind::kSessions) {
     const int blocks = static_cast<int>(d.times.size());  // sessions 0..K-1, the last the reference
@@ -277,9 +273,7 @@ struct Models {
   Vector3d position(const Measurement& y, std::size_t i) const {
     const Vector3d p = of(y.smr).position(y.q_rad);
     if (!drift || L.drift_blocks == 0) return p;
-    const DriftVector v = drift_at(i);
-    const Vector3d r = p - drift->centre;
-    return p + v.head<3>() + v.segment<3>(3).cross(r) + v[6] * r;
+    return io::drifted(drift_at(i), drift->centre, p);
   }
   /// The probe's orientation as read at measurement i's time.
   Matrix3d orientation(const Measurement& y, std::size_t i) const {
@@ -443,9 +437,10 @@ double ml_share(const std::vector<double>& r2, const std::vector<double>& shape,
 std::vector<Measurement> remove_drift(const Drift& d, const std::vector<Measurement>& m) {
   if (!d.active()) return m;
   std::vector<Measurement> out = m;
-  for (auto& y : out) {
-    const double t = io::time_of(y, d.time_column);
-    if (!std::isfinite(t)) throw Error("drift: the measurement of line " + std::to_string(y.line) + " has no " + d.time_column);
+  const std::vector<double> times = io::times_of(m, d.time_column);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    Measurement& y = out[i];
+    const double t = times[i];
     y.p_tracker_m = d.remove(y.p_tracker_m, t);
     if (y.has_orientation) {
       y.orientation = Eigen::Quaterniond(rotation_exp(-d.at(t).segment<3>(3)) * y.orientation.toRotationMatrix());
@@ -741,6 +736,10 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
       }
     }
   }
+  // A drift prior row's whitened value (before the noise factor) at x.
+  auto drift_prior_value = [&](const DriftPriorRow& d, const Eigen::VectorXd& x) {
+    return (x[free[d.a]] - (d.b >= 0 ? x[free[d.b]] : 0.0)) * d.inv_std / tau_d;
+  };
   const Eigen::Index chain_priors = static_cast<Eigen::Index>(prior_cols.size());
   const Eigen::Index total = rows + chain_priors + static_cast<Eigen::Index>(drift_prior.size());
   auto residuals = [&](const Eigen::VectorXd& x, Eigen::VectorXd& res) {
@@ -753,9 +752,7 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
       res[rows + static_cast<Eigen::Index>(k)] = ne.position_m * (x[pi] - centre[pi]) / prior_std(pi);
     }
     for (std::size_t k = 0; k < drift_prior.size(); ++k) {
-      const DriftPriorRow& d = drift_prior[k];
-      const double xb = d.b >= 0 ? x[free[d.b]] : 0.0;
-      res[rows + chain_priors + static_cast<Eigen::Index>(k)] = ne.position_m * (x[free[d.a]] - xb) * d.inv_std / tau_d;
+      res[rows + chain_priors + static_cast<Eigen::Index>(k)] = ne.position_m * drift_prior_value(drift_prior[k], x);
     }
   };
   auto jacobian = [&](const Eigen::VectorXd& x, Eigen::MatrixXd& Jr) {
@@ -927,7 +924,7 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     const double old_tau_d = tau_d;
     if (!drift_prior.empty()) {
       double w2 = 0;  // at the current scale
-      for (const auto& d : drift_prior) w2 += std::pow((x[free[d.a]] - (d.b >= 0 ? x[free[d.b]] : 0.0)) * d.inv_std / tau_d, 2);
+      for (const auto& d : drift_prior) w2 += std::pow(drift_prior_value(d, x), 2);
       // Never wider than drift_prior_std: the prior is the physical bound of a tracker's drift
       // (where the robot's own error sweeps with time, the data would ask for more, and get the
       // robot's error as a drift).
@@ -997,7 +994,7 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     const double gamma = effective_parameters(x, &Cs, &D, &ne.prior_gamma, &ne.drift_gamma);
     ne.drift_rows = static_cast<int>(drift_prior.size());
     ne.drift_w2 = 0;
-    for (const auto& d : drift_prior) ne.drift_w2 += std::pow((x[free[d.a]] - (d.b >= 0 ? x[free[d.b]] : 0.0)) * d.inv_std / tau_d, 2);
+    for (const auto& d : drift_prior) ne.drift_w2 += std::pow(drift_prior_value(d, x), 2);
     ne.drift_prior_scale = tau_d;
     ne.effective_parameters = gamma;
     double ss = 0, nw = 0;

@@ -210,20 +210,25 @@ DriftChoice resolve_drift(const RobotDescription& robot, const std::vector<Measu
 FitResult geometric_stage(const RobotDescription& robot, const std::vector<Measurement>& m, const LmOptions& gs, const DriftChoice& choice,
                           const CalibrateOptions& o, const std::function<void(const std::string&)>& say) {
   if (choice.kind == DriftChoice::Kind::kAuto) throw Error("geometric_stage: the drift must be resolved (resolve_drift) first");
-  const FitResult rigid = calibrate_geometric(robot, m, gs);
-  if (choice.kind == DriftChoice::Kind::kOff || choice.kind == DriftChoice::Kind::kNone) return rigid;
+  if (choice.kind == DriftChoice::Kind::kOff || choice.kind == DriftChoice::Kind::kNone) return calibrate_geometric(robot, m, gs);
   const std::string col = io::time_column_of(m);
   if (col.empty()) throw Error("--drift " + choice.to_string() + ": the measurements carry no time (a pose_id or t_s column in every row)");
+  // The rigid fit only where the sessions are found on its residuals (a spline needs none).
   Drift spec;
-  if (choice.kind == DriftChoice::Kind::kSessions) {
-    const bool marked = std::all_of(m.begin(), m.end(), [](const Measurement& y) { return y.session >= 0; });
-    spec = marked ? sessions_from_column(m, col) : detect_sessions(m, rigid.rows, col, o.change_points);
+  const bool marked = std::all_of(m.begin(), m.end(), [](const Measurement& y) { return y.session >= 0; });
+  if (choice.kind == DriftChoice::Kind::kSessions && !marked) {
+    const FitResult rigid = calibrate_geometric(robot, m, gs);
+    spec = detect_sessions(m, rigid.rows, col, o.change_points);
+    if (spec.kind == Drift::Kind::kNone) {
+      say("drift: " + spec.source + ": one session, a rigid registration");
+      return rigid;
+    }
   } else {
-    spec = spline_drift(m, col, choice.intervals > 0 ? choice.intervals : 4);
-  }
-  if (spec.kind == Drift::Kind::kNone) {
-    say("drift: " + spec.source + ": one session, a rigid registration");
-    return rigid;
+    spec = choice.kind == DriftChoice::Kind::kSessions ? sessions_from_column(m, col) : spline_drift(m, col, choice.intervals > 0 ? choice.intervals : 4);
+    if (spec.kind == Drift::Kind::kNone) {
+      say("drift: " + spec.source + ": one session, a rigid registration");
+      return calibrate_geometric(robot, m, gs);
+    }
   }
   spec.scale = o.drift_scale;
   double last = -std::numeric_limits<double>::infinity();
@@ -232,8 +237,7 @@ FitResult geometric_stage(const RobotDescription& robot, const std::vector<Measu
   LmOptions s = gs;
   s.drift = spec;
   const FitResult f = calibrate_geometric(robot, m, s);
-  say("drift: " + spec.source + "; geometric mean error " + std::to_string(rigid.after.mean * 1e3) + " mm rigid, " +
-      std::to_string(f.after.mean * 1e3) + " mm with the drift");
+  say("drift: " + spec.source + "; geometric mean error " + std::to_string(f.after.mean * 1e3) + " mm with the drift");
   return f;
 }
 

@@ -235,11 +235,8 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
   double span = 1;
   if (temporal) {
     r.time_column = s.time_column;
-    r.support_t.resize(n);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      r.support_t[i] = io::time_of(m[static_cast<std::size_t>(i)], s.time_column);
-      if (!std::isfinite(r.support_t[i])) throw Error("residual model: the measurement of line " + std::to_string(m[static_cast<std::size_t>(i)].line) + " has no " + s.time_column);
-    }
+    const std::vector<double> t = io::times_of(m, s.time_column);
+    r.support_t = Eigen::Map<const Eigen::VectorXd>(t.data(), n);
     span = std::max(r.support_t.maxCoeff() - r.support_t.minCoeff(), 1e-9);
     F.conservativeResize(n, d);
     F.col(dq) = r.support_t / span;  // the campaign's fraction: the length scale's bounds hold in any unit

@@ -20,6 +20,7 @@
 ///    session is the reference (v = 0);
 ///  - spline: linear between knots times[0..K] (constant beyond), the last knot the reference.
 #include "pa10/io/csv.hpp"
+#include "pa10/compensator/errors.hpp"
 
 #include <Eigen/Core>
 
@@ -31,6 +32,12 @@
 namespace pa10::io {
 
 using DriftVector = Eigen::Matrix<double, 7, 1>;  ///< [dx, dy, dz (m), wx, wy, wz (rad), s]
+
+/// A point p of the reference frame as read under drift v about centre c: p + d + w x (p - c) + s (p - c).
+inline Vector3d drifted(const DriftVector& v, const Vector3d& c, const Vector3d& p) {
+  const Vector3d r = p - c;
+  return p + v.head<3>() + v.segment<3>(3).cross(r) + v[6] * r;
+}
 
 struct Drift {
   enum class Kind { kNone, kSessions, kSpline };
@@ -62,11 +69,7 @@ struct Drift {
     return (1 - a) * values[k] + a * values[k + 1];
   }
   /// A point of the reference frame as the tracker reads it at t.
-  Vector3d apply(const Vector3d& p, double t) const {
-    const DriftVector v = at(t);
-    const Vector3d r = p - centre_m;
-    return p + v.head<3>() + v.segment<3>(3).cross(r) + v[6] * r;
-  }
+  Vector3d apply(const Vector3d& p, double t) const { return drifted(at(t), centre_m, p); }
   /// A reading at t moved to the reference frame (the inverse of apply, exact for the model).
   Vector3d remove(const Vector3d& p_t, double t) const {
     const DriftVector v = at(t);
@@ -85,6 +88,16 @@ inline double time_of(const Measurement& m, const std::string& column) {
   if (column == "t_s") return m.t_s;
   if (column == "pose_id") return m.pose_id >= 0 ? static_cast<double>(m.pose_id) : std::nan("");
   return std::nan("");
+}
+
+/// Every measurement's time in `column`; throws pa10::Error naming the line of one without.
+inline std::vector<double> times_of(const std::vector<Measurement>& m, const std::string& column) {
+  std::vector<double> t(m.size());
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    t[i] = time_of(m[i], column);
+    if (!std::isfinite(t[i])) throw Error("the measurement of line " + std::to_string(m[i].line) + " has no " + column);
+  }
+  return t;
 }
 
 /// The time column every measurement has: "t_s" where all have it, else "pose_id", else "".
