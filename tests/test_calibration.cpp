@@ -256,6 +256,8 @@ TEST_CASE("calibration methods are objects in one registry: names, order, labels
   }
   CHECK(calib::calibration_method("method1").estimates_non_geometric());
   CHECK_FALSE(calib::calibration_method("residual").estimates_non_geometric());
+  CHECK(calib::calibration_method("residual_time").needs_time());
+  CHECK_FALSE(calib::calibration_method("residual").needs_time());
   CHECK(calib::method_label("nominal") == "nominal (registered)");
   try {
     calib::calibration_method("gp");

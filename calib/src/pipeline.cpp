@@ -56,7 +56,8 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
   std::vector<std::string> methods = o.cv_methods.empty() ? calibration_methods() : o.cv_methods;
   if (o.cv_methods.empty() && (io::time_column_of(m).empty() || parse_drift_choice(o.drift).kind == DriftChoice::Kind::kOff)) {
     // Without time, the methods that need one are no candidates (rather than a row "left out").
-    methods.erase(std::remove(methods.begin(), methods.end(), "residual_time"), methods.end());
+    methods.erase(std::remove_if(methods.begin(), methods.end(), [](const std::string& n) { return calibration_method(n).needs_time(); }),
+                  methods.end());
   }
   if (std::find(methods.begin(), methods.end(), "geometric") == methods.end()) {
     throw Error("--method auto compares against geometric: it must be among the candidates");

@@ -68,6 +68,7 @@ class ResidualTimeMethod final : public CalibrationMethod {
  public:
   std::string name() const override { return "residual_time"; }
   std::string label() const override { return "residual model over joints and time (GP)"; }
+  bool needs_time() const override { return true; }
   void fit(const MethodContext& ctx, Calibration& c) const override {
     const CalibrateOptions& o = ctx.options;
     const std::string col = c.drift.active() ? c.drift.time_column : io::time_column_of(ctx.primary);

@@ -50,6 +50,9 @@ class CalibrationMethod {
   /// It estimates the chain's non-geometric parameters too (the report's parameter table shows
   /// the whole layout, not only the geometric part).
   virtual bool estimates_non_geometric() const { return false; }
+  /// It needs the measurements' acquisition time (pose_id or t_s): no candidate of `auto` where
+  /// they carry none or `--drift off` says not to use it.
+  virtual bool needs_time() const { return false; }
   /// Add the method's model to `c`, which holds the geometric stage's result (parameters, their
   /// σ and covariance, the identified set, fit.geometric). Throws pa10::Error on bad options.
   virtual void fit(const MethodContext& ctx, Calibration& c) const = 0;
