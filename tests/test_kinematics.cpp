@@ -36,22 +36,31 @@ Vector3d reference_fk(const ChainStructure& s, const ParamVector& p, const Joint
     const int k = s.joint_offset(j);
     const bool pr = s.joint(j).type == JointType::kPrismatic;
     const double th = p[k] + (pr ? 0.0 : qe[j]);
+    // The wobble: Txyz(e) Rx Ry Rz before the motion, e_c = sum_k s sin(k qe) + c cos(k qe).
+    double e[6] = {0, 0, 0, 0, 0, 0};
+    for (int h = 1; h <= s.joint(j).wobble; ++h) {
+      for (int c = 0; c < 6; ++c) {
+        const int i = s.wobble(j) + 12 * (h - 1) + 2 * c;
+        e[c] += p[i] * std::sin(h * qe[j]) + p[i + 1] * std::cos(h * qe[j]);
+      }
+    }
+    const Eigen::Isometry3d W(Translation3d(e[0], e[1], e[2]) * AngleAxisd(e[3], X) * AngleAxisd(e[4], Y) * AngleAxisd(e[5], Z));
     switch (s.joint(j).convention) {
       case Convention::kStandardDh:
-        T = T * AngleAxisd(th, Z) * Translation3d(0, 0, p[k + 1] + (pr ? qe[j] : 0.0)) * Translation3d(p[k + 2], 0, 0) *
+        T = T * W * AngleAxisd(th, Z) * Translation3d(0, 0, p[k + 1] + (pr ? qe[j] : 0.0)) * Translation3d(p[k + 2], 0, 0) *
             AngleAxisd(p[k + 3], X);
         break;
       case Convention::kHayati:
-        T = T * AngleAxisd(th, Z) * Translation3d(0, 0, p[k + 1] + (pr ? qe[j] : 0.0)) * Translation3d(p[k + 2], 0, 0) *
+        T = T * W * AngleAxisd(th, Z) * Translation3d(0, 0, p[k + 1] + (pr ? qe[j] : 0.0)) * Translation3d(p[k + 2], 0, 0) *
             AngleAxisd(p[k + 3], X) * AngleAxisd(p[k + 4], Y);
         break;
       case Convention::kModifiedDh:
-        T = T * AngleAxisd(p[k + 3], X) * Translation3d(p[k + 2], 0, 0) * AngleAxisd(th, Z) *
+        T = T * AngleAxisd(p[k + 3], X) * Translation3d(p[k + 2], 0, 0) * W * AngleAxisd(th, Z) *
             Translation3d(0, 0, p[k + 1] + (pr ? qe[j] : 0.0));
         break;
       case Convention::kPlacement: {
         const Vector3d u = s.joint(j).axis;
-        T = T * Translation3d(p[k], p[k + 1], p[k + 2]) * AngleAxisd(p[k + 5], Z) * AngleAxisd(p[k + 4], Y) * AngleAxisd(p[k + 3], X);
+        T = T * Translation3d(p[k], p[k + 1], p[k + 2]) * AngleAxisd(p[k + 5], Z) * AngleAxisd(p[k + 4], Y) * AngleAxisd(p[k + 3], X) * W;
         T = pr ? Eigen::Isometry3d(T * Translation3d(u * qe[j])) : Eigen::Isometry3d(T * AngleAxisd(qe[j], u));
         break;
       }
@@ -227,4 +236,86 @@ TEST_CASE("a chain's structure is checked: joint count, axis, compliance on a lo
   CHECK(s.gear(0) == -1);  // a locked joint has no transmission terms
   CHECK(s.driven_joints() == 2);
   CHECK(s.size() == 6 + 12 + 3 + 2 * 4);
+}
+
+TEST_CASE("joint wobble: the layout, its names, and FK and Jacobians against the reference in every convention", "[fk][jacobian][wobble]") {
+  // The mixed chain with a wobble on its revolute joints: MDH order 2, Hayati 1, placement (a
+  // general axis) 3, standard DH 2.
+  std::array<JointStructure, kMaxJoints> j{};
+  const ChainStructure base = mixed_chain();
+  for (int i = 0; i < 6; ++i) j[static_cast<std::size_t>(i)] = base.joint(i);
+  j[0].wobble = 2;
+  j[1].wobble = 1;
+  j[2].wobble = 3;
+  j[5].wobble = 2;
+  const ChainStructure s(6, j, ChainStructure::compliance_terms({1, 5}));
+  REQUIRE(s.size() == base.size() + 12 * 8);
+  REQUIRE(s.wobble_harmonics() == 8);
+  CHECK(s.wobble(0) == base.size());  // after the compliance terms: every earlier index unchanged
+  CHECK(s.wobble(3) == -1);
+  const auto t = s.parameter_table();
+  CHECK(t[static_cast<std::size_t>(s.wobble(0))].name == "j1_w1s_x");
+  CHECK(t[static_cast<std::size_t>(s.wobble(0) + 1)].name == "j1_w1c_x");
+  CHECK(t[static_cast<std::size_t>(s.wobble(0) + 12 + 11)].name == "j1_w2c_rz");
+  CHECK(t[static_cast<std::size_t>(s.wobble(2) + 24 + 6)].name == "j3_w3s_rx");
+  CHECK(t[static_cast<std::size_t>(s.wobble(2) + 24 + 6)].unit == ParamUnit::kRadian);
+  CHECK(t[static_cast<std::size_t>(s.wobble(5) + 4)].unit == ParamUnit::kMetre);
+  CHECK(!t[static_cast<std::size_t>(s.wobble(5))].geometric);
+  CHECK(s.parameter_index("j6_w2s_ry") == s.wobble(5) + 12 + 8);
+  CHECK(s != base);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double h = 1e-6;
+  for (int trial = 0; trial < 30; ++trial) {
+    ParamVector p(s.size());
+    for (int i = 0; i < s.size(); ++i) p[i] = (i < s.geometric_size() ? 0.3 : i < s.wobble(0) ? 2e-3 : 0.02) * n(rng);
+    const KinematicModel m(s, p);
+    REQUIRE(m.has_nongeometric());
+    JointVector q(6);
+    for (int k = 0; k < 6; ++k) q[k] = 1.5 * n(rng);
+    INFO("trial " << trial);
+    CHECK((m.position(q) - reference_fk(s, p, q)).norm() < 1e-13);
+    Vector3d x, y;
+    JointJacobian J;
+    ParamJacobian JP;
+    m.position_and_jacobian(q, x, J);
+    m.parameter_jacobian(q, y, JP);
+    CHECK((x - reference_fk(s, p, q)).norm() < 1e-13);
+    CHECK((y - x).norm() < 1e-13);
+    for (int k = 0; k < 6; ++k) {
+      JointVector qp = q, qm = q;
+      qp[k] += h;
+      qm[k] -= h;
+      INFO("joint " << k + 1);
+      CHECK((J.col(k) - (m.position(qp) - m.position(qm)) / (2 * h)).norm() < 1e-6);
+    }
+    for (int i = 0; i < s.size(); ++i) {
+      ParamVector pp = p, pm = p;
+      pp[i] += h;
+      pm[i] -= h;
+      INFO("parameter " << t[static_cast<std::size_t>(i)].name);
+      CHECK((JP.col(i) - (KinematicModel(s, pp).position(q) - KinematicModel(s, pm).position(q)) / (2 * h)).norm() < 1e-6);
+    }
+    // chain_only keeps the wobble and drops the deflections: the chain at the effective angles.
+    const JointVector qe = q + m.joint_deflection(q);
+    CHECK((m.chain_only().position(qe) - m.position(q)).norm() < 1e-13);
+  }
+}
+
+TEST_CASE("joint wobble: orders are checked (revolute, driven, 0..4, at most 12 harmonics in a chain)", "[params][wobble]") {
+  std::array<JointStructure, kMaxJoints> j{};
+  j[0].wobble = 5;
+  CHECK_THROWS_WITH(ChainStructure(3, j, {}), Catch::Contains("joint 1: wobble order 0 to 4"));
+  j[0].wobble = 2;
+  j[1].type = JointType::kPrismatic;
+  j[1].wobble = 1;
+  CHECK_THROWS_WITH(ChainStructure(3, j, {}), Catch::Contains("joint 2: a wobble is a Fourier series") && Catch::Contains("prismatic"));
+  j[1].type = JointType::kRevolute;
+  j[1].locked = true;
+  CHECK_THROWS_WITH(ChainStructure(3, j, {}), Catch::Contains("locked"));
+  j[1].locked = false;
+  for (int i = 0; i < 4; ++i) j[static_cast<std::size_t>(i)].wobble = 4;
+  CHECK_THROWS_WITH(ChainStructure(4, j, {}), Catch::Contains("sum to 16, at most 12"));
+  j[3].wobble = 0;
+  CHECK(ChainStructure(4, j, {}).size() == 6 + 16 + 3 + 4 * 4 + 12 * 12);
 }

@@ -74,6 +74,7 @@ std::string export_urdf(const Calibration& c, const UrdfOptions& o) {
   using Op = KinematicModel::Op;
   for (int i = 0; i < model.op_count(); ++i) {
     const Op& op = model.op(i);
+    if (op.wobble) continue;  // not a URDF quantity: like the other non-geometric terms, not exported
     if (op.motion) {
       const int j = op.joint;
       const JointStructure& js = cs.joint(j);

@@ -34,6 +34,20 @@ double reach_bound_m(const KinematicModel& model, const JointLimits& limits, Vec
   for (int i = 0; i < model.op_count(); ++i) {
     const Op& op = model.op(i);
     const bool rotation = op.kind == Op::kRx || op.kind == Op::kRy || op.kind == Op::kRz || op.kind == Op::kRu;
+    if (op.wobble) {
+      // A joint's wobble: a translation adds at most the sum of its coefficients; a (small)
+      // rotation ends the run of translations as any rotation does (which only widens the bound).
+      if (!rotation) {
+        for (int k = 0; k < op.harmonics; ++k) {
+          const int ix = op.param + 2 * kWobbleComponents * k;
+          bound += std::abs(model.parameters()[ix]) + std::abs(model.parameters()[ix + 1]);
+        }
+      } else if (started) {
+        bound += run.norm();
+        run.setZero();
+      }
+      continue;
+    }
     if (!started) {
       if (op.motion && !model.structure().joint(op.joint).locked) {
         started = true;

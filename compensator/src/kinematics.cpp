@@ -54,9 +54,22 @@ KinematicModel::KinematicModel(const ChainStructure& s, const ParamVector& p) : 
     const JointStructure& js = s.joint(j);
     const int k = s.joint_offset(j);
     const bool prismatic = js.type == JointType::kPrismatic;
+    // The wobble's six ops, just before the joint's motion (parameters.hpp).
+    auto add_wobble = [&] {
+      if (js.wobble == 0) return;
+      static constexpr Op::Kind kinds[kWobbleComponents] = {Op::kTx, Op::kTy, Op::kTz, Op::kRx, Op::kRy, Op::kRz};
+      for (int c = 0; c < kWobbleComponents; ++c) {
+        Op o = constant(kinds[c], 0.0, s.wobble(j) + 2 * c);
+        o.wobble = true;
+        o.joint = static_cast<std::int8_t>(j);
+        o.harmonics = static_cast<std::int8_t>(js.wobble);
+        add(o);
+      }
+    };
     switch (js.convention) {
       case Convention::kStandardDh:
       case Convention::kHayati:
+        add_wobble();
         add(prismatic ? constant(Op::kRz, p[k], k) : motion(Op::kRz, j, p[k], k));
         add(prismatic ? motion(Op::kTz, j, p[k + 1], k + 1) : constant(Op::kTz, p[k + 1], k + 1));
         add(constant(Op::kTx, p[k + 2], k + 2));
@@ -66,6 +79,7 @@ KinematicModel::KinematicModel(const ChainStructure& s, const ParamVector& p) : 
       case Convention::kModifiedDh:
         add(constant(Op::kRx, p[k + 3], k + 3));
         add(constant(Op::kTx, p[k + 2], k + 2));
+        add_wobble();
         add(prismatic ? constant(Op::kRz, p[k], k) : motion(Op::kRz, j, p[k], k));
         add(prismatic ? motion(Op::kTz, j, p[k + 1], k + 1) : constant(Op::kTz, p[k + 1], k + 1));
         break;
@@ -76,6 +90,7 @@ KinematicModel::KinematicModel(const ChainStructure& s, const ParamVector& p) : 
         add(constant(Op::kRz, p[k + 5], k + 5));
         add(constant(Op::kRy, p[k + 4], k + 4));
         add(constant(Op::kRx, p[k + 3], k + 3));
+        add_wobble();
         const bool z = js.axis == Vector3d::UnitZ();
         add(motion(prismatic ? (z ? Op::kTz : Op::kTu) : (z ? Op::kRz : Op::kRu), j, 0.0, -1));
         break;
@@ -85,6 +100,31 @@ KinematicModel::KinematicModel(const ChainStructure& s, const ParamVector& p) : 
   }
   reflector_ = p.segment<3>(s.reflector());
   nongeometric_ = s.size() > s.geometric_size() && !p.tail(s.size() - s.geometric_size()).isZero(0.0);
+}
+
+double KinematicModel::wobble_value(const Op& op, double qe, double* derivative) const noexcept {
+  // sin(k q), cos(k q) by the angle-sum recurrence from one sincos.
+  const double s1 = std::sin(qe), c1 = std::cos(qe);
+  double sk = s1, ck = c1, v = 0, dv = 0;
+  for (int k = 1; k <= op.harmonics; ++k) {
+    const int i = op.param + 2 * kWobbleComponents * (k - 1);
+    v += p_[i] * sk + p_[i + 1] * ck;
+    dv += k * (p_[i] * ck - p_[i + 1] * sk);
+    const double sn = sk * c1 + ck * s1, cn = ck * c1 - sk * s1;
+    sk = sn;
+    ck = cn;
+  }
+  if (derivative) *derivative = dv;
+  return v;
+}
+
+KinematicModel KinematicModel::chain_only() const {
+  ParamVector p = p_;
+  for (int j = 0; j < s_.joints(); ++j) {
+    if (s_.gear(j) >= 0) p.segment(s_.gear(j), 2 * s_.joint(j).periods).setZero();
+  }
+  p.segment(s_.compliance(), s_.compliance_terms()).setZero();
+  return KinematicModel(s_, p);
 }
 
 KinematicModel KinematicModel::geometric() const {
@@ -102,12 +142,12 @@ void KinematicModel::walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vec
   for (int i = 0; i < nops_; ++i) {
     const Op& op = ops_[static_cast<std::size_t>(i)];
     visit(i, R, o);
-    const double v = op.motion ? op.value + qe[op.joint] : op.value;
+    const double v = op.motion ? op.value + qe[op.joint] : op.wobble ? wobble_value(op, qe[op.joint]) : op.value;
     switch (op.kind) {
       case Op::kRx:
       case Op::kRy:
       case Op::kRz:
-        if (op.motion) {
+        if (op.motion || op.wobble) {
           rotate(R, op.kind - Op::kRx, std::cos(v), std::sin(v));
         } else {
           rotate(R, op.kind - Op::kRx, op.c, op.s);
@@ -323,8 +363,27 @@ void KinematicModel::position_and_jacobian(const JointVector& q, Vector3d& p, Jo
   Vector3d o;
   JointVector dq;
   JointMatrix D;
+  std::array<Vector3d, kMaxOps> wobble_axis, wobble_origin;  // (only with a wobble)
   if (nongeometric_) deflection_and_jacobian(q, dq, D);
-  axes_and_flange(nongeometric_ ? JointVector(q + dq) : q, origin, axis, R, o);
+  const JointVector qe = nongeometric_ ? JointVector(q + dq) : q;
+  if (!s_.has_wobble()) {
+    axes_and_flange(qe, origin, axis, R, o);
+  } else {
+    // The wobble's ops turn with their joint's angle too: record them (axis, point, d value / d q).
+    walk(
+        qe,
+        [&](int i, const Matrix3d& Rb, const Vector3d& ob) {
+          const Op& op = ops_[static_cast<std::size_t>(i)];
+          if (op.motion) {
+            axis[static_cast<std::size_t>(op.joint)] = op_axis(op, Rb, s_);
+            origin[static_cast<std::size_t>(op.joint)] = ob;
+          } else if (op.wobble) {
+            wobble_axis[static_cast<std::size_t>(i)] = op_axis(op, Rb, s_);
+            wobble_origin[static_cast<std::size_t>(i)] = ob;
+          }
+        },
+        R, o);
+  }
   p = o + R * reflector_;
   J.resize(3, n);
   for (int j = 0; j < n; ++j) {
@@ -333,6 +392,16 @@ void KinematicModel::position_and_jacobian(const JointVector& q, Vector3d& p, Jo
       J.col(j) = axis[u];
     } else {
       J.col(j) = axis[u].cross(p - origin[u]);
+    }
+  }
+  if (s_.has_wobble()) {
+    for (int i = 0; i < nops_; ++i) {
+      const Op& op = ops_[static_cast<std::size_t>(i)];
+      if (!op.wobble) continue;
+      double dv = 0;
+      wobble_value(op, qe[op.joint], &dv);
+      const std::size_t u = static_cast<std::size_t>(i);
+      J.col(op.joint) += dv * (is_rotation(op) ? Vector3d(wobble_axis[u].cross(p - wobble_origin[u])) : wobble_axis[u]);
     }
   }
   if (nongeometric_) J = J + J * D;
@@ -347,11 +416,12 @@ void KinematicModel::zero_locked(JointJacobian& J) const noexcept {
 void KinematicModel::parameter_jacobian(const JointVector& q, Vector3d& p, ParamJacobian& J) const noexcept {
   // Every parameter is one elementary op: a rotation about (or translation along) a known axis
   // through a known point; record them on the way out, form the columns at the tip.
-  std::array<Vector3d, 6 + 7 * kMaxJoints> axis, origin;
+  std::array<Vector3d, kMaxOps> axis, origin;
   Matrix3d R;
   Vector3d o;
+  const JointVector qe = q + joint_deflection(q);
   walk(
-      q + joint_deflection(q),
+      qe,
       [&](int i, const Matrix3d& Rb, const Vector3d& ob) {
         axis[static_cast<std::size_t>(i)] = op_axis(ops_[static_cast<std::size_t>(i)], Rb, s_);
         origin[static_cast<std::size_t>(i)] = ob;
@@ -359,13 +429,28 @@ void KinematicModel::parameter_jacobian(const JointVector& q, Vector3d& p, Param
       R, o);
   p = o + R * reflector_;
   J.setZero(3, s_.size());
-  std::array<Vector3d, kMaxJoints> jt{};
+  std::array<Vector3d, kMaxJoints> jt;
+  for (auto& v : jt) v.setZero();
   for (int i = 0; i < nops_; ++i) {
     const Op& op = ops_[static_cast<std::size_t>(i)];
     const std::size_t u = static_cast<std::size_t>(i);
     const Vector3d col = is_rotation(op) ? Vector3d(axis[u].cross(p - origin[u])) : axis[u];
+    if (op.wobble) {
+      // Harmonic k's coefficients multiply sin(k qe), cos(k qe); the value's change with the
+      // angle belongs to the joint's own column (what a transmission or compliance term moves).
+      const double a = qe[op.joint];
+      for (int k = 1; k <= op.harmonics; ++k) {
+        const int c = op.param + 2 * kWobbleComponents * (k - 1);
+        J.col(c) = col * std::sin(k * a);
+        J.col(c + 1) = col * std::cos(k * a);
+      }
+      double dv = 0;
+      wobble_value(op, a, &dv);
+      jt[static_cast<std::size_t>(op.joint)] += dv * col;
+      continue;
+    }
     if (op.param >= 0) J.col(op.param) = col;
-    if (op.motion) jt[static_cast<std::size_t>(op.joint)] = col;
+    if (op.motion) jt[static_cast<std::size_t>(op.joint)] += col;
   }
   J.block<3, 3>(0, s_.reflector()) = R;
   // Transmission sinusoids and compliance act through the joint variable.

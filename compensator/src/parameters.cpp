@@ -70,6 +70,13 @@ ChainStructure::ChainStructure(int joints, const std::array<JointStructure, kMax
         throw std::invalid_argument(where + "transmission periods must be positive");
       }
     }
+    if (s.wobble < 0 || s.wobble > kMaxWobble) {
+      throw std::invalid_argument(where + "wobble order 0 to " + std::to_string(kMaxWobble) + ", not " + std::to_string(s.wobble));
+    }
+    if (s.wobble > 0 && (s.locked || s.type != JointType::kRevolute)) {
+      throw std::invalid_argument(where + "a wobble is a Fourier series of a driven revolute joint's angle (this joint is " +
+                                  (s.locked ? std::string("locked") : std::string("prismatic")) + ")");
+    }
     if (!s.axis.allFinite() || std::abs(s.axis.norm() - 1.0) > 1e-9) {
       throw std::invalid_argument(where + "axis must be a unit vector");
     }
@@ -77,6 +84,12 @@ ChainStructure::ChainStructure(int joints, const std::array<JointStructure, kMax
     if (!std::isfinite(s.locked_value) || !std::isfinite(s.gravity_offset_rad)) {
       throw std::invalid_argument(where + "non-finite locked value or gravity offset");
     }
+  }
+  int harmonics = 0;
+  for (int i = 0; i < n_; ++i) harmonics += j_[static_cast<std::size_t>(i)].wobble;
+  if (harmonics > kMaxWobbleHarmonics) {
+    throw std::invalid_argument("the joints' wobble orders sum to " + std::to_string(harmonics) + ", at most " +
+                                std::to_string(kMaxWobbleHarmonics) + " in one chain");
   }
   if (compliance.size() > static_cast<std::size_t>(kMaxCompliance)) {
     throw std::invalid_argument("at most " + std::to_string(kMaxCompliance) + " compliance terms");
@@ -116,7 +129,19 @@ void ChainStructure::layout() {
     }
   }
   compliance_ = k;
-  size_ = k + nc_;
+  k += nc_;
+  for (int i = 0; i < n_; ++i) {
+    const int w = j_[static_cast<std::size_t>(i)].wobble;
+    wobble_[static_cast<std::size_t>(i)] = w > 0 ? k : -1;
+    k += 2 * kWobbleComponents * w;
+  }
+  size_ = k;
+}
+
+int ChainStructure::wobble_harmonics() const {
+  int h = 0;
+  for (int i = 0; i < n_; ++i) h += j_[static_cast<std::size_t>(i)].wobble;
+  return h;
 }
 
 std::vector<ComplianceTerm> ChainStructure::compliance_terms(const std::vector<int>& joints) {
@@ -191,6 +216,21 @@ std::vector<ParamInfo> ChainStructure::parameter_table() const {
     c += std::to_string(i + 1);
     t[static_cast<std::size_t>(compliance_ + i)] = {c, ParamUnit::kRadian, false};
   }
+  static const char* comp[kWobbleComponents] = {"x", "y", "z", "rx", "ry", "rz"};
+  for (int j = 0; j < n_; ++j) {
+    for (int k = 1; k <= joint(j).wobble; ++k) {
+      for (int c = 0; c < kWobbleComponents; ++c) {
+        for (int cs = 0; cs < 2; ++cs) {
+          std::string w = "w";
+          w += std::to_string(k);
+          w += cs ? "c_" : "s_";
+          w += comp[c];
+          t[static_cast<std::size_t>(wobble(j) + 2 * kWobbleComponents * (k - 1) + 2 * c + cs)] = {
+              joint_field_name(j, w), c < 3 ? ParamUnit::kMetre : ParamUnit::kRadian, false};
+        }
+      }
+    }
+  }
   return t;
 }
 
@@ -219,7 +259,7 @@ bool ChainStructure::operator==(const ChainStructure& o) const {
   for (int i = 0; i < n_; ++i) {
     const JointStructure &a = j_[static_cast<std::size_t>(i)], &b = o.j_[static_cast<std::size_t>(i)];
     if (a.type != b.type || a.convention != b.convention || a.locked != b.locked || a.locked_value != b.locked_value ||
-        a.axis != b.axis || a.periods != b.periods || a.gravity_offset_rad != b.gravity_offset_rad ||
+        a.axis != b.axis || a.periods != b.periods || a.wobble != b.wobble || a.gravity_offset_rad != b.gravity_offset_rad ||
         a.gravity_sign != b.gravity_sign || a.mass_kg != b.mass_kg || a.com_m != b.com_m || a.torque_scale_nm != b.torque_scale_nm) {
       return false;
     }

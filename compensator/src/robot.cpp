@@ -28,6 +28,7 @@ ChainStructure RobotDescription::structure() const {
     }
     s.periods = static_cast<int>(d.periods.size());
     for (std::size_t k = 0; k < d.periods.size(); ++k) s.period[k] = d.periods[k];
+    s.wobble = d.wobble;
     s.mass_kg = d.mass_kg;
     s.com_m = d.com_m;
   }

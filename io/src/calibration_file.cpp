@@ -551,7 +551,7 @@ std::string export_header(const Calibration& c) {
   const ChainStructure cs = c.robot.structure();
   const int nj = cs.joints();
   o << "inline constexpr int kJoints = " << nj << ";  // " << c.robot.name << "\n";
-  std::vector<double> type, conv, locked, locked_value, axis, periods, period, gravity, gravity_sign, mass, com, torque_scale;
+  std::vector<double> type, conv, locked, locked_value, axis, periods, wobble, period, gravity, gravity_sign, mass, com, torque_scale;
   for (int j = 0; j < nj; ++j) {
     const JointStructure& js = cs.joint(j);
     type.push_back(static_cast<double>(js.type));
@@ -560,6 +560,7 @@ std::string export_header(const Calibration& c) {
     locked_value.push_back(js.locked_value);
     for (int k = 0; k < 3; ++k) axis.push_back(js.axis[k]);
     periods.push_back(js.periods);
+    wobble.push_back(js.wobble);
     for (int k = 0; k < kMaxPeriods; ++k) period.push_back(js.period[static_cast<std::size_t>(k)]);
     gravity.push_back(js.gravity_offset_rad);
     gravity_sign.push_back(js.gravity_sign);
@@ -579,6 +580,7 @@ std::string export_header(const Calibration& c) {
   arr("kJointLockedValue", locked_value.data(), nj);
   arr("kJointAxis", axis.data(), 3 * nj);
   arr("kJointPeriods", periods.data(), nj);
+  arr("kJointWobble", wobble.data(), nj);
   arr("kJointPeriod", period.data(), kMaxPeriods * nj);
   arr("kJointGravityOffset", gravity.data(), nj);
   arr("kJointGravitySign", gravity_sign.data(), nj);

@@ -140,7 +140,7 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
     check_keys(c, jn, where,
                {"name", "type", "convention", "theta", "theta_deg", "d", "a", "alpha", "alpha_deg", "beta", "beta_deg",
                 "xyz", "rpy", "rpy_deg", "axis", "lower", "lower_deg", "upper", "upper_deg", "gear_ratio", "locked",
-                "value", "value_deg", "periods", "gravity_offset", "gravity_offset_deg", "mass", "com"});
+                "value", "value_deg", "periods", "wobble", "gravity_offset", "gravity_offset_deg", "mass", "com"});
     JointDescription& jd = r.joints[static_cast<std::size_t>(j)];
     if (jn["name"]) jd.name = jn["name"].as<std::string>();
     if (const YAML::Node t = jn["type"]) {
@@ -226,6 +226,17 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
         const double v = gear ? jd.gear_ratio : number(c, ps[k], where + ".periods[" + std::to_string(k + 1) + "]");
         if (!(v > 0)) c.fail(ps[k], where + ".periods[" + std::to_string(k + 1) + "]", "must be > 0 (cycles per joint turn)");
         jd.periods.push_back(v);
+      }
+    }
+    if (const YAML::Node w = jn["wobble"]) {
+      const double v = number(c, w, where + ".wobble");
+      if (!(v >= 0 && v <= kMaxWobble) || v != std::floor(v)) {
+        c.fail(w, where + ".wobble", "the axis wobble's order: an integer 0 to " + std::to_string(kMaxWobble) + " (harmonics of the joint's angle)");
+      }
+      jd.wobble = static_cast<int>(v);
+      if (jd.wobble > 0 && (jd.locked || prismatic)) {
+        c.fail(w, where + ".wobble", std::string("a wobble is a Fourier series of a driven revolute joint's angle; this joint is ") +
+                                         (jd.locked ? "locked" : "prismatic"));
       }
     }
     jd.gravity_offset_rad = angle(c, jn, "gravity_offset", where, true);
@@ -384,6 +395,7 @@ std::string robot_to_yaml(const RobotDescription& r) {
       for (double v : j.periods) e << v;
       e << YAML::EndSeq;
     }
+ if (j.wobble > 0) e << YAML::Key << "wobble" << YAML::Value << j.wobble;
     if (j.gravity_offset_rad != 0) e << YAML::Key << "gravity_offset" << YAML::Value << j.gravity_offset_rad;
     if (j.mass_kg > 0) {
       e << YAML::Key << "mass" << YAML::Value << j.mass_kg << YAML::Key << "com" << YAML::Value << YAML::Flow << YAML::BeginSeq

@@ -18,12 +18,22 @@ namespace pa10::vcan {
 
 DigitalTwin::DigitalTwin(const RobotDescription& nominal, const TwinConfig& cfg)
     : nominal_(nominal), cfg_(cfg) {
-  const ChainStructure cs = nominal.structure();
+  // The truth's chain: the description's, with the config's wobble harmonics on top.
+  RobotDescription truth = nominal;
+  for (const auto& w : cfg.wobble) {
+    if (w.joint < 0 || w.joint >= nominal.joint_count()) {
+      throw Error("twin: wobble on joint " + std::to_string(w.joint + 1) + ", which " + nominal.name + " does not have");
+    }
+    if (w.order < 1 || w.order > kMaxWobble) throw Error("twin: wobble order 1 to " + std::to_string(kMaxWobble));
+    auto& jd = truth.joints[static_cast<std::size_t>(w.joint)];
+    jd.wobble = std::max(jd.wobble, w.order);
+  }
+  const ChainStructure cs = truth.structure();
   const int n = cs.joints();
   std::mt19937_64 rng(cfg.seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   std::uniform_real_distribution<double> uphase(-std::numbers::pi, std::numbers::pi);
-  ParamVector p = nominal.nominal_parameters();
+  ParamVector p = truth.nominal_parameters();
   const auto table = cs.parameter_table();
   const double g = cfg.geometric_scale;
   for (int i = 0; i < 3; ++i) p[i] += g * cfg.base_length_sigma_m * n01(rng);
@@ -59,9 +69,19 @@ DigitalTwin::DigitalTwin(const RobotDescription& nominal, const TwinConfig& cfg)
                                                 : cfg.compliance_rad[std::min(static_cast<std::size_t>(t), cfg.compliance_rad.size() - 1)];
     p[cs.compliance() + t] = cfg.compliance_scale * v;
   }
+  std::mt19937_64 wrng(cfg.seed * 0x9E3779B97F4A7C15ull + 0x3017);
+  for (const auto& w : cfg.wobble) {
+    for (int k = 1; k <= w.order; ++k) {
+      for (int c = 0; c < kWobbleComponents; ++c) {
+        for (int sc = 0; sc < 2; ++sc) {
+          p[cs.wobble(w.joint) + 2 * kWobbleComponents * (k - 1) + 2 * c + sc] = (c < 3 ? w.translation_m : w.rotation_rad) / k * n01(wrng);
+        }
+      }
+    }
+  }
   p_true_ = p;
   model_ = KinematicModel(cs, p_true_);
-  geometric_ = model_.geometric();
+  geometric_ = model_.chain_only();  // the chain the deflections act on (its wobble included)
   nterms_ = cfg.unmodelled_terms;
   for (int j = 0; j < n; ++j) {
     if (cs.joint(j).locked) continue;

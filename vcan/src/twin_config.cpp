@@ -59,6 +59,31 @@ TwinConfig parse_twin_config(const std::string& text, const std::string& path) {
           if (!std::isfinite(x) || x < 0) throw FileError(path, line, key, "must be finite numbers >= 0");
           c.compliance_rad.push_back(x);
         }
+      } else if (key == "wobble") {
+        // wobble: [{joint: 2, order: 2, translation_m: 5e-5, rotation_rad: 1e-4}, ...] (joint 1-based)
+        if (!kv.second.IsSequence()) throw FileError(path, line, key, "expected a list of {joint, order, translation_m, rotation_rad}");
+        for (const auto& w : kv.second) {
+          TwinConfig::Wobble x;
+          for (const auto& f : w) {
+            const std::string k = f.first.Scalar();
+            if (k == "joint") {
+              x.joint = f.second.as<int>() - 1;
+            } else if (k == "order") {
+              x.order = f.second.as<int>();
+            } else if (k == "translation_m") {
+              x.translation_m = f.second.as<double>();
+            } else if (k == "rotation_rad") {
+              x.rotation_rad = f.second.as<double>();
+            } else {
+              throw FileError(path, f.first.Mark().line + 1, key + "." + k, "unknown key (joint, order, translation_m, rotation_rad)");
+            }
+          }
+          if (x.joint < 0 || x.order < 1 || x.order > kMaxWobble || !(x.translation_m >= 0) || !(x.rotation_rad >= 0) ||
+              !std::isfinite(x.translation_m) || !std::isfinite(x.rotation_rad)) {
+            throw FileError(path, w.Mark().line + 1, key, "joint >= 1, order 1.." + std::to_string(kMaxWobble) + ", amplitudes finite and >= 0");
+          }
+          c.wobble.push_back(x);
+        }
       } else if (key == "compliance_j2_rad" || key == "compliance_j2_forearm_rad" || key == "compliance_j4_rad") {
         throw FileError(path, line, key, "replaced by compliance_rad: [c1, c2, c3] (one value per compliance term, docs/digital-twin.md)");
       } else if (key == "unmodelled_terms") {

@@ -24,6 +24,7 @@ bool make_compiled_params(CompensatorParams& p, const CompensatorOptions& s = {}
     s_j.locked_value = c::kJointLockedValue[j];
     s_j.axis = Vector3d(c::kJointAxis[3 * j], c::kJointAxis[3 * j + 1], c::kJointAxis[3 * j + 2]);
     s_j.periods = static_cast<int>(c::kJointPeriods[j]);
+    s_j.wobble = static_cast<int>(c::kJointWobble[j]);
     for (int k = 0; k < kMaxPeriods; ++k) s_j.period[static_cast<std::size_t>(k)] = c::kJointPeriod[kMaxPeriods * j + k];
     s_j.gravity_offset_rad = c::kJointGravityOffset[j];
     s_j.gravity_sign = c::kJointGravitySign[j];

@@ -52,6 +52,9 @@ class KinematicModel {
   bool has_nongeometric() const { return nongeometric_; }
   /// This model with its non-geometric parameters set to 0.
   KinematicModel geometric() const;
+  /// This model with its joint deflection (transmission sinusoids, compliance) set to 0: the
+  /// chain alone, its joints' wobble kept (what position_of_effective evaluates).
+  KinematicModel chain_only() const;
 
   /// Reflector position in the tracker frame [m].
   Vector3d position(const JointVector& q) const noexcept;
@@ -90,7 +93,14 @@ class KinematicModel {
     std::int16_t param = -1;  ///< parameter whose value it is, or -1 (a constant or the motion alone)
     double value = 0;         ///< the angle or length (for motion: the offset added to q)
     double c = 1, s = 0;      ///< cos, sin of a constant rotation
+    /// A wobble component of joint `joint` (parameters.hpp): its value is the Fourier series of
+    /// the joint's effective angle whose harmonic k's sine coefficient is parameter
+    /// param + 12 (k - 1) (its cosine's the next); `harmonics` of them.
+    bool wobble = false;
+    std::int8_t harmonics = 0;
   };
+  /// The wobble value of op `op` at effective joint angle qe_j, and its derivative in qe_j.
+  double wobble_value(const Op& op, double qe_j, double* derivative = nullptr) const noexcept;
   int op_count() const { return nops_; }
   const Op& op(int i) const { return ops_[static_cast<std::size_t>(i)]; }
 
@@ -113,9 +123,10 @@ class KinematicModel {
 
   ChainStructure s_;
   ParamVector p_;
-  std::array<Op, 6 + 7 * kMaxJoints> ops_{};
+  static constexpr int kMaxOps = 6 + (7 + kWobbleComponents) * kMaxJoints;
+  std::array<Op, kMaxOps> ops_{};
   /// link_at_op_[i] = l: the frame before op i is link l's (the end of joint l's transforms); -1 else.
-  std::array<std::int8_t, 6 + 7 * kMaxJoints> link_at_op_{};
+  std::array<std::int8_t, kMaxOps> link_at_op_{};
   int nops_ = 0;
   Vector3d reflector_ = Vector3d::Zero();
   bool nongeometric_ = false;

@@ -30,6 +30,15 @@
 ///    For a compliance list (j_1 < ... < j_k) joint j_i gets one term per segment beyond it,
 ///    S = {j_1 .. j_m} for m = i..k. The PA10 (joints 2, 4): c1 sin q2 + c2 sin(q2 + q4) on
 ///    joint 2, c3 sin(q2 + q4) on joint 4: the paper's 68 parameters (`ChainStructure::pa10()`).
+///  - per revolute joint with a wobble of order W > 0 (JointStructure::wobble), the joint axis's
+///    placement as a Fourier series of its own angle: a small transform just before the joint's
+///    motion (in the frame the joint turns in; for the DH forms the frame Rz(q + theta) acts in),
+///            W(q) = Txyz(e_x, e_y, e_z) Rx(e_rx) Ry(e_ry) Rz(e_rz),
+///            e_c(q) = sum_{k=1..W} w{k}s_c sin(k q) + w{k}c_c cos(k q)    [m; rad]
+///    12 per harmonic, in the order k, then x y z rx ry rz, then s c ("j2_w1s_x", "j2_w1c_x", ...).
+///    The general form of the transmission sinusoids: e_rz at an integer period is one of them
+///    (the identifiability analysis fixes the duplicate), and the order 0 term is the joint's
+///    geometric placement. Evaluated at the joint's effective angle.
 #include <Eigen/Core>
 
 #include <array>
@@ -44,7 +53,11 @@ namespace pa10 {
 inline constexpr int kMaxJoints = 8;
 inline constexpr int kMaxPeriods = 3;     ///< transmission sinusoid periods per joint
 inline constexpr int kMaxCompliance = 16; ///< compliance terms
-inline constexpr int kMaxParams = 6 + 6 * kMaxJoints + 3 + 2 * kMaxPeriods * kMaxJoints + kMaxCompliance;
+inline constexpr int kMaxWobble = 4;      ///< wobble harmonics of one joint
+inline constexpr int kMaxWobbleHarmonics = 12;  ///< wobble harmonics of a whole chain (12 parameters each)
+inline constexpr int kWobbleComponents = 6;     ///< x y z rx ry rz
+inline constexpr int kMaxParams =
+    6 + 6 * kMaxJoints + 3 + 2 * kMaxPeriods * kMaxJoints + kMaxCompliance + 2 * kWobbleComponents * kMaxWobbleHarmonics;
 
 /// The PA10-7C's joint count (its CAN protocol and driver are 7-axis).
 inline constexpr int kNumJoints = 7;
@@ -81,6 +94,7 @@ struct JointStructure {
   double locked_value = 0.0;         ///< its variable [rad or m] when locked
   Vector3d axis = Vector3d::UnitZ(); ///< placement convention: motion axis in the joint frame (unit)
   int periods = 2;                   ///< transmission sinusoids (0..kMaxPeriods)
+  int wobble = 0;                    ///< axis wobble harmonics (0 = off .. kMaxWobble; revolute, driven)
   std::array<double, kMaxPeriods> period{1.0, 2.0, 0.0};  ///< cycles per joint turn
   double gravity_offset_rad = 0.0;   ///< phi: the joint's share of a segment's inclination at q = 0
   /// +1, or -1 when this joint's axis is anti-parallel to the first compliant joint's (its q then
@@ -144,6 +158,11 @@ class ChainStructure {
   int reflector() const { return reflector_; }      ///< x at reflector(), y, z after
   /// First transmission parameter of joint j (s, c for each period in order), -1 for none.
   int gear(int j) const { return gear_[static_cast<std::size_t>(j)]; }
+  /// First wobble parameter of joint j, -1 for none; harmonic k (1-based), component c (x y z
+  /// rx ry rz: 0..5), sine (0) or cosine (1): wobble(j) + 12 (k - 1) + 2 c + cs.
+  int wobble(int j) const { return wobble_[static_cast<std::size_t>(j)]; }
+  bool has_wobble() const { return wobble_harmonics() > 0; }
+  int wobble_harmonics() const;  ///< summed over the joints
   int compliance() const { return compliance_; }    ///< first compliance parameter
   int compliance_terms() const { return nc_; }
   const ComplianceTerm& compliance_term(int t) const { return c_[static_cast<std::size_t>(t)]; }
@@ -164,7 +183,7 @@ class ChainStructure {
   std::array<JointStructure, kMaxJoints> j_{};
   std::array<ComplianceTerm, kMaxCompliance> c_{};
   int nc_ = 0;
-  std::array<int, kMaxJoints> joint_{}, gear_{};
+  std::array<int, kMaxJoints> joint_{}, gear_{}, wobble_{};
   int reflector_ = 6, compliance_ = 9, size_ = 9;
   Vector3d gravity_ = Vector3d(0, 0, -9.81);
 };

@@ -34,6 +34,9 @@ struct JointDescription {
   double locked_value = 0.0;
   /// Transmission sinusoids (cycles per joint turn), default one and two per turn.
   std::vector<double> periods{1.0, 2.0};
+  /// Axis wobble: harmonics of the joint's 6-DoF placement over its own angle (parameters.hpp),
+  /// 0 (default) = none; a driven revolute joint only, at most kMaxWobble.
+  int wobble = 0;
   double gravity_offset_rad = 0.0;  ///< phi of the compliance terms (parameters.hpp)
   /// The link after this joint: mass [kg] and centre of mass in its frame [m] (where given, the
   /// compliance is driven by the gravity torque of the links, parameters.hpp).

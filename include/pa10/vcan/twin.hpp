@@ -54,6 +54,16 @@ struct TwinConfig {
   // Fewer values than terms: the last one repeats; none: no compliance.
   std::vector<double> compliance_rad{2.0e-4, 1.0e-4, 1.5e-4};
   double compliance_scale = 1.0;
+  // Axis wobble (parameters.hpp): joints whose 6-DoF placement varies with their own angle.
+  // Harmonic k's coefficients are drawn N(0, 1) times amplitude / k, from a stream of their own
+  // (a twin without a wobble draws what it drew before).
+  struct Wobble {
+    int joint = 0;               ///< 0-based
+    int order = 1;               ///< harmonics 1..order (1..kMaxWobble)
+    double translation_m = 0;    ///< per translation coefficient (1 sigma, first harmonic)
+    double rotation_rad = 0;     ///< per rotation coefficient
+  };
+  std::vector<Wobble> wobble;
   // Unmodelled smooth errors (amplitude per term, 1 sigma).
   double unmodelled_amplitude_rad = 3e-5;
   int unmodelled_terms = 3;
@@ -87,7 +97,8 @@ class DigitalTwin {
   DigitalTwin(const RobotDescription& nominal, const TwinConfig& cfg);
 
   const RobotDescription& nominal() const { return nominal_; }
-  /// The twin's true parameters (geometric deviations + Eq. 2-4 terms; the robot's chain).
+  /// The twin's true parameters (geometric deviations + Eq. 2-4 terms + a wobble; the robot's
+  /// chain, with the wobble's harmonics where the config gives one: true_model().structure()).
   const ParamVector& true_parameters() const { return p_true_; }
   const KinematicModel& true_model() const { return model_; }
   /// Joint deflection that no model names (motor ripple + unmodelled terms) [rad].
