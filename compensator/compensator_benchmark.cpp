@@ -234,6 +234,27 @@ int main(int argc, char** argv) {
   }
   const Row res_eval = eval_row(*rparams);
   const Row res_eval_max = eval_row(*rparams_max);
+  // (h) Wobble + residual (issue 22): the same twin with joint 1's axis wobbling (order 2), the
+  // grid postures measured on it, calibrated by Method I with wobble orders 1:4, 2:2, 4:2 (8
+  // harmonics, 96 wobble parameters) and the residual model of what it leaves, in the loop.
+  vcan::TwinConfig wcfg = cfg;
+  wcfg.wobble.push_back({0, 2, 0.1e-3, 0.2e-3});
+  const vcan::DigitalTwin wtwin(robot, wcfg);
+  std::vector<io::Measurement> wm;
+  {
+    std::mt19937_64 rng(9);
+    for (const auto& x : m) wm.push_back({x.q_rad, wtwin.measure(x.q_rad, rng), 0});
+  }
+  calib::CalibrateOptions wo;
+  wo.method = "method1_residual";
+  wo.wobble = "1:4,2:2,4:2";
+  const auto wcal = calib::calibrate(robot, wm, wo);
+  const auto wparams = std::make_unique<CompensatorParams>(io::make_compensator_params(wcal));
+  const Row wob_warm = loop_row(*wparams);
+  const Row wob_fk = measure(reps, [&](int i) {
+    sink = sink + wparams->model.position(qs[i % qs.size()])[0];
+    return 0.0;
+  });
   // (g) Any arm: the same loop for a 6-axis (UR5e) and the 7-axis PA10, side by side. Each arm's
   // twin (default deviations) measured at 200 postures around its reference posture, a residual
   // calibration, and a 10 s circle (r = 0.1 m) around the reference posture's tip.
@@ -302,7 +323,9 @@ int main(int argc, char** argv) {
         "\"n6_residual_median_us\":%.4f,\"n6_residual_p99_us\":%.4f,\"n6_method1_median_us\":%.4f,\"n6_method1_p99_us\":%.4f,"
         "\"n6_allocations_per_cycle\":%.4f,"
         "\"n7_geometric_median_us\":%.4f,\"n7_geometric_p99_us\":%.4f,\"n7_residual_median_us\":%.4f,"
-        "\"n7_residual_p99_us\":%.4f,\"n7_allocations_per_cycle\":%.4f}\n",
+        "\"n7_residual_p99_us\":%.4f,\"n7_allocations_per_cycle\":%.4f,\"wobble_residual_median_us\":%.4f,"
+        "\"wobble_residual_p99_us\":%.4f,\"wobble_residual_max_us\":%.4f,\"wobble_residual_allocations_per_cycle\":%.4f,"
+        "\"wobble_fk_median_us\":%.4f}\n",
         warm.t.median, warm.t.p99, warm.t.max, warm.allocs_per_call, warm.iterations, cold.t.median,
         kdl_warm.t.median, kdl_warm.t.p99, kdl_warm.allocs_per_call, kdl_cold.t.median, speedup, mlp.t.median,
         mlp_d.t.median, mlp_scalar.t.median, fk.t.median, rparams->residual.support(), res_warm.t.median,
@@ -311,7 +334,8 @@ int main(int argc, char** argv) {
         six.geometric.t.median, six.geometric.t.p99, six.residual.t.median, six.residual.t.p99,
         six.method1.t.median, six.method1.t.p99,
         std::max({six.geometric.allocs_per_call, six.method1.allocs_per_call, six.residual.allocs_per_call}), seven.geometric.t.median, seven.geometric.t.p99,
-        seven.residual.t.median, seven.residual.t.p99, std::max(seven.geometric.allocs_per_call, seven.residual.allocs_per_call));
+        seven.residual.t.median, seven.residual.t.p99, std::max(seven.geometric.allocs_per_call, seven.residual.allocs_per_call),
+        wob_warm.t.median, wob_warm.t.p99, wob_warm.t.max, wob_warm.allocs_per_call, wob_fk.t.median);
     return 0;
   }
   std::printf("pa10cal compensator benchmark: Method II calibration of the default twin, Trial 1 circle\n");
@@ -342,6 +366,10 @@ int main(int argc, char** argv) {
   row(label, res_eval_max);
   std::printf("float vs double residual model: max difference %.2e m over the circle (%d poses)\n", res_float_vs_double,
               rparams_max->residual.support());
+  std::snprintf(label, sizeof label, "(h) compensator: Method I + wobble (8 harmonics) + residual (%d poses) + IK, warm",
+                wparams->residual.support());
+  row(label, wob_warm);
+  row("(h) FK alone, with the wobble", wob_fk);
   std::printf("(g) any arm, side by side: the loop (warm) on each arm's twin, a circle around its reference posture\n");
   for (const ArmRow* a : {&six, &seven}) {
     std::snprintf(label, sizeof label, "(g) N = %d (%s): geometric + IK", a->joints, a->name.c_str());

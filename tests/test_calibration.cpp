@@ -249,7 +249,7 @@ TEST_CASE("the paper's experiment on the default twin: ordering and bounds", "[e
 
 TEST_CASE("calibration methods are objects in one registry: names, order, labels, unknown names refused by name", "[calibration]") {
   const auto& names = calib::calibration_methods();
-  REQUIRE(names == std::vector<std::string>{"geometric", "method1", "nn", "residual", "residual_time"});
+  REQUIRE(names == std::vector<std::string>{"geometric", "method1", "nn", "residual", "method1_residual", "residual_time"});
   for (const auto* m : calib::calibration_method_registry()) {
     CHECK(&calib::calibration_method(m->name()) == m);
     CHECK(calib::method_label(m->name()) == m->label());

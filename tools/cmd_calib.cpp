@@ -77,7 +77,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
     unsigned seed = 1, cv_seed = 1, twin_seed = 0;
     int cv_folds = 5;
     std::string loss = "tip";
-    std::string fit_loss = "huber", prior = "auto", outliers, drift = "none";
+    std::string fit_loss = "huber", prior = "auto", outliers, drift = "none", wobble = "description";
     int residual_support = kResidualMaxSupport;
     bool no_drift_scale = false;
     std::vector<std::string> cv_methods;
@@ -164,6 +164,11 @@ void add_calib_commands(CLI::App& app, Action& run) {
                   "whichever the geometric model's cross-validation prefers)")
       ->capture_default_str();
   cal->add_flag("--no-drift-scale", o->no_drift_scale, "The drift without the tracker's scale (rigid only)");
+  cal->add_option("--wobble", o->wobble,
+                  "The joints' axis wobble, a Fourier series of each joint's angle fitted by method1 and method1_residual "
+                  "(docs/calibration.md \"Joint wobble\"): description (the robot's `wobble:` orders) | off | a list JOINT:ORDER "
+                  "such as S:4,L:2 (a joint's name or number, orders 0-4) | auto (chosen by Method I's cross-validation)")
+      ->capture_default_str();
   cal->add_option("--outliers", o->outliers,
                   "Write every measurement the loss down-weighted as CSV (line, residual, weight, likely cause); '-' = stdout");
   cal->add_option("--out", o->out, "Calibration JSON")->required();
@@ -181,6 +186,8 @@ void add_calib_commands(CLI::App& app, Action& run) {
       co.loss = o->fit_loss;
       co.prior = o->prior;
       co.drift = o->drift;
+      co.wobble = o->wobble;
+      if (co.wobble != "auto") (void)calib::with_wobble(robot, co.wobble);  // a bad value named before any work
       co.drift_scale = !o->no_drift_scale;
       calib::parse_drift_choice(co.drift);  // a bad value named before any work
       co.residual.max_support = o->residual_support;
@@ -213,6 +220,19 @@ void add_calib_commands(CLI::App& app, Action& run) {
         }
         std::printf("drift: %s (%s)\n", dv.shipped.c_str(), dv.reason.c_str());
       }
+      if (c.fit.wobble_selection) {
+        const auto& wv = *c.fit.wobble_selection;
+        std::printf("wobble: Method I's %d-fold cross-validation with each joint's orders, mm:\n", wv.folds);
+        std::printf("%-14s %8s %8s %8s %26s\n", "orders", "mean", "+-se", "median", "vs the orders before");
+        for (const auto& r : wv.rows) {
+          if (!r.error.empty()) {
+            std::printf("%-14s left out (%s)\n", r.method.c_str(), r.error.c_str());
+            continue;
+          }
+          std::printf("%-14s %8.3f %8.3f %8.3f %17.3f +- %5.3f\n", r.method.c_str(), r.mean_mm, r.se_mm, r.median_mm, r.paired_diff_mm, r.paired_se_mm);
+        }
+        std::printf("wobble: %s (%s)\n", wv.shipped.c_str(), wv.reason.c_str());
+      }
       print_drift(c.drift, m);
       // Report: identifiability and singular values.
       const io::FitSummary& g = *c.fit.geometric;
@@ -224,7 +244,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
       for (double s : g.singular_values_scaled) std::printf(" %.3g", s);
       std::printf("\n");
       if (c.fit.method1) {
-        std::printf("method1: rank %d of 68; fixed:", c.fit.method1->effective_rank);
+        std::printf("method1: rank %d of %d; fixed:", c.fit.method1->effective_rank, c.fit.method1->candidates);
         for (const auto& n : c.fit.method1->unidentifiable) std::printf(" %s", n.c_str());
         std::printf("\n");
       }

@@ -14,6 +14,7 @@
 #include <numeric>
 #include <random>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace pa10::calib {
@@ -337,16 +338,168 @@ Calibration method_part(const GeometricStage& st, const RobotDescription& robot,
 
 }  // namespace
 
-Calibration calibrate(const RobotDescription& robot, const std::vector<Measurement>& m,
-                      const CalibrateOptions& options, std::vector<RowFit>* rows_out, std::string* rows_model_out) {
+Calibration calibrate(const RobotDescription& robot_in, const std::vector<Measurement>& m,
+                      const CalibrateOptions& options_in, std::vector<RowFit>* rows_out, std::string* rows_model_out) {
+  if (options_in.method != "auto") (void)calibration_method(options_in.method);  // an unknown name refused before any work
+  // The wobble orders first: every fold and method below works on the resolved robot.
+  CrossValidation wobble_cv;
+  const RobotDescription robot = resolve_wobble(robot_in, m, options_in, &wobble_cv);
+  CalibrateOptions options = options_in;
+  options.wobble = "description";
   const std::function<void(const std::string&)> say = [&](const std::string& s) {
     if (options.verbose) log::info("calibrate", s);
   };
-  if (options.method == "auto") return calibrate_auto(robot, m, options, rows_out, rows_model_out);
-  (void)calibration_method(options.method);  // an unknown name refused before any work
-  GeometricStage st;
-  geometric_part(robot, m, options, say, st);
-  return method_part(st, robot, m, options.method, say, rows_out, rows_model_out);
+  Calibration c;
+  if (options.method == "auto") {
+    c = calibrate_auto(robot, m, options, rows_out, rows_model_out);
+  } else {
+    GeometricStage st;
+    geometric_part(robot, m, options, say, st);
+    c = method_part(st, robot, m, options.method, say, rows_out, rows_model_out);
+  }
+  if (!wobble_cv.rows.empty()) c.fit.wobble_selection = wobble_cv;
+  return c;
+}
+
+namespace {
+/// The joint a wobble entry names: a joint's name, else its 1-based number.
+int wobble_joint(const RobotDescription& robot, const std::string& key) {
+  for (int j = 0; j < robot.joint_count(); ++j) {
+    if (!robot.joints[static_cast<std::size_t>(j)].name.empty() && robot.joints[static_cast<std::size_t>(j)].name == key) return j;
+  }
+  char* end = nullptr;
+  const long v = std::strtol(key.c_str(), &end, 10);
+  if (key.empty() || *end != '\0' || v < 1 || v > robot.joint_count()) {
+    throw Error("--wobble: '" + key + "' is not a joint of " + robot.name + " (a joint's name or its number 1.." +
+                std::to_string(robot.joint_count()) + ")");
+  }
+  return static_cast<int>(v) - 1;
+}
+
+std::string joint_label(const RobotDescription& robot, int j) {
+  const std::string& n = robot.joints[static_cast<std::size_t>(j)].name;
+  return n.empty() ? std::to_string(j + 1) : n;
+}
+}  // namespace
+
+RobotDescription with_wobble(const RobotDescription& robot, const std::string& spec) {
+  if (spec == "description" || spec.empty()) return robot;
+  if (spec == "auto") throw Error("with_wobble: auto is resolved by resolve_wobble");
+  RobotDescription r = robot;
+  for (auto& j : r.joints) j.wobble = 0;
+  if (spec == "off" || spec == "none") return r;
+  std::size_t at = 0;
+  while (at <= spec.size()) {
+    const std::size_t comma = std::min(spec.find(',', at), spec.size());
+    const std::string item = spec.substr(at, comma - at);
+    const std::size_t colon = item.find(':');
+    if (colon == std::string::npos) {
+      throw Error("--wobble: '" + item + "' is not JOINT:ORDER (description, off, auto, or a list such as S:4,L:2)");
+    }
+    const int j = wobble_joint(robot, item.substr(0, colon));
+    const std::string ord = item.substr(colon + 1);
+    char* end = nullptr;
+    const long k = std::strtol(ord.c_str(), &end, 10);
+    if (ord.empty() || *end != '\0' || k < 0 || k > kMaxWobble) {
+      throw Error("--wobble: '" + item + "': the order is an integer 0 to " + std::to_string(kMaxWobble));
+    }
+    r.joints[static_cast<std::size_t>(j)].wobble = static_cast<int>(k);
+    at = comma + 1;
+  }
+  try {
+    (void)r.structure();
+  } catch (const std::invalid_argument& e) {
+    throw Error(std::string("--wobble ") + spec + ": " + e.what());
+  }
+  return r;
+}
+
+std::string wobble_spec(const RobotDescription& robot) {
+  std::string s;
+  for (int j = 0; j < robot.joint_count(); ++j) {
+    const int w = robot.joints[static_cast<std::size_t>(j)].wobble;
+    if (w > 0) s += (s.empty() ? "" : ",") + joint_label(robot, j) + ":" + std::to_string(w);
+  }
+  return s.empty() ? "off" : s;
+}
+
+RobotDescription resolve_wobble(const RobotDescription& robot, const std::vector<Measurement>& m, const CalibrateOptions& o,
+                                CrossValidation* selection) {
+  if (o.wobble != "auto") return with_wobble(robot, o.wobble);
+  if (m.size() < 4 * static_cast<std::size_t>(o.cv_folds)) {
+    if (o.verbose) log::info("calibrate", "wobble: " + std::to_string(m.size()) + " measurements are too few to choose orders by cross-validation; none");
+    return with_wobble(robot, "off");
+  }
+  // Greedy, base to tip: each driven revolute joint's best order among 1, 2, 4 against the
+  // orders chosen so far, kept where it beats them by more than the paired standard error.
+  CalibrateOptions co = o;
+  co.wobble = "description";
+  co.verbose = false;
+  co.method = "method1";
+  CrossValidation cv;
+  cv.folds = o.cv_folds;
+  cv.poses = static_cast<int>(m.size());
+  cv.seed = o.cv_seed;
+  const double n = static_cast<double>(m.size());
+  auto run = [&](const RobotDescription& r, const std::string& label, const std::vector<double>* against, std::vector<double>& e) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::vector<double>> errs;
+    CvRow row = cross_validate(r, m, co, {"method1"}, &errs).rows.front();
+    row.method = label;
+    row.seconds = seconds_since(t0);
+    e = errs.front();
+    if (against) {
+      double mean = 0, ss = 0;
+      for (std::size_t i = 0; i < m.size(); ++i) mean += (e[i] - (*against)[i]) / n;
+      for (std::size_t i = 0; i < m.size(); ++i) ss += std::pow(e[i] - (*against)[i] - mean, 2);
+      row.paired_diff_mm = mean * 1e3;
+      row.paired_se_mm = std::sqrt(ss / (n - 1) / n) * 1e3;
+    }
+    if (o.verbose) {
+      char b[240];
+      std::snprintf(b, sizeof b, "wobble: %-14s Method I CV mean %.3f mm, median %.3f mm, %+.3f +- %.3f mm against the orders before (%.1f s)",
+                    label.c_str(), row.mean_mm, row.median_mm, row.paired_diff_mm, row.paired_se_mm, row.seconds);
+      log::info("calibrate", b);
+    }
+    cv.rows.push_back(row);
+    return row;
+  };
+  RobotDescription current = with_wobble(robot, "off");
+  std::vector<double> cur_err;
+  run(current, "none", nullptr, cur_err);
+  for (int j = 0; j < current.joint_count(); ++j) {
+    const auto& jd = current.joints[static_cast<std::size_t>(j)];
+    if (jd.locked || jd.type != JointType::kRevolute) continue;
+    int used = 0;
+    for (const auto& x : current.joints) used += x.wobble;
+    int best_k = 0;
+    double best_mean = 0;
+    std::vector<double> best_err;
+    for (int k : {1, 2, 4}) {
+      if (used + k > kMaxWobbleHarmonics) continue;
+      RobotDescription cand = current;
+      cand.joints[static_cast<std::size_t>(j)].wobble = k;
+      std::vector<double> e;
+      const CvRow r = run(cand, joint_label(robot, j) + ":" + std::to_string(k), &cur_err, e);
+      if (!r.error.empty() || -r.paired_diff_mm <= r.paired_se_mm) continue;
+      if (best_k == 0 || r.mean_mm < best_mean) {
+        best_k = k;
+        best_mean = r.mean_mm;
+        best_err = e;
+      }
+    }
+    if (best_k > 0) {
+      current.joints[static_cast<std::size_t>(j)].wobble = best_k;
+      cur_err = best_err;
+    }
+  }
+  cv.shipped = wobble_spec(current);
+  cv.reason = cv.shipped == "off" ? "no joint's wobble beats Method I without it by more than its paired standard error"
+                                  : "each order beat the orders before it by more than its paired standard error in Method I's " +
+                                        std::to_string(cv.folds) + "-fold CV";
+  if (o.verbose) log::info("calibrate", "wobble: " + cv.shipped + ": " + cv.reason);
+  if (selection) *selection = cv;
+  return current;
 }
 
 CrossValidation cross_validate(const RobotDescription& robot, const std::vector<Measurement>& m,

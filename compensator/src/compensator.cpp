@@ -94,11 +94,17 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
   double distance = 0.0;
   IkResult ik;
   const int passes = p.residual.has_mean ? (warm ? s.residual_iterations_warm : s.residual_iterations_cold) : 1;
+  // The model's position at q: kept from the IK that found q (the last cycle's, warm) rather
+  // than evaluated again.
+  bool have_pq = warm && w.have_p_cal;
+  Vector3d pq = w.p_cal;
   for (int i = 0; i < passes; ++i) {
-    if (p.residual.has_mean) r = p.residual.evaluate(q, p.model.position(q), &distance);
+    if (p.residual.has_mean) r = p.residual.evaluate(q, have_pq ? pq : p.model.position(q), &distance);
     ik = solve_position_ik(p.model, p.limits, target - r, q, q_posture, s.ik);
     if (ik.status != IkStatus::kConverged) break;
     q = ik.q_rad;
+    have_pq = ik.has_position;
+    pq = ik.position_m;
   }
   w.last_iterations = ik.iterations;
   if (ik.status != IkStatus::kConverged) {
@@ -109,6 +115,8 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
                   q_out);
   }
   w.q_cal = ik.q_rad;
+  w.have_p_cal = ik.has_position;
+  w.p_cal = ik.position_m;
   w.warm = true;
   w.last_residual_m = r;
   if (!r.allFinite() || r.norm() > s.max_residual_m) {

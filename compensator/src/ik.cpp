@@ -114,10 +114,11 @@ double reach_bound_m(const KinematicModel& model, const JointLimits& limits, Vec
 }
 
 JointVector ik_step(const KinematicModel& model, const Vector3d& target, const JointVector& q, const JointVector& qref,
-                    const IkOptions& s, double* error_m) noexcept {
+                    const IkOptions& s, double* error_m, Vector3d* position_m) noexcept {
   Vector3d p;
   JointJacobian J;
   model.position_and_jacobian(q, p, J);
+  if (position_m) *position_m = p;
   model.zero_locked(J);  // a locked axis is not driven
   const Vector3d e = target - p;
   if (error_m) *error_m = e.norm();
@@ -173,10 +174,13 @@ IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limit
   int stall = 0;
   int it = 0;
   for (; it <= s.max_iterations; ++it) {
-    JointVector dq = ik_step(model, target, q, qref, s, &err);
+    Vector3d at;
+    JointVector dq = ik_step(model, target, q, qref, s, &err, &at);
     const double step = dq.cwiseAbs().maxCoeff();
     if (err <= s.tolerance_m && step <= s.step_tolerance_rad) {
       r.status = IkStatus::kConverged;
+      r.has_position = true;  // q is where the last step evaluated the model
+      r.position_m = at;
       break;
     }
     if (it == s.max_iterations) break;

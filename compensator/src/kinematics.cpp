@@ -43,6 +43,7 @@ KinematicModel::KinematicModel(const ChainStructure& s, const ParamVector& p) : 
   }
   auto add = [this](const Op& o) { ops_[static_cast<std::size_t>(nops_++)] = o; };
   link_at_op_.fill(-1);
+  for (auto& C : wobble_coef_) C.setZero();
   // Base pose: Txyz then Rz(yaw) Ry(pitch) Rx(roll).
   add(constant(Op::kTx, p[0], 0));
   add(constant(Op::kTy, p[1], 1));
@@ -63,6 +64,15 @@ KinematicModel::KinematicModel(const ChainStructure& s, const ParamVector& p) : 
         o.wobble = true;
         o.joint = static_cast<std::int8_t>(j);
         o.harmonics = static_cast<std::int8_t>(js.wobble);
+        o.component = static_cast<std::int8_t>(c);
+        auto& C = wobble_coef_[static_cast<std::size_t>(j)];
+        for (int h = 0; h < js.wobble; ++h) {
+          const int i = s.wobble(j) + 2 * kWobbleComponents * h + 2 * c;
+          C(c, 2 * h) = p[i];
+          C(c, 2 * h + 1) = p[i + 1];
+          o.active = o.active || p[i] != 0.0 || p[i + 1] != 0.0;
+        }
+        wobble_active_ = wobble_active_ || o.active;
         add(o);
       }
     };
@@ -102,21 +112,45 @@ KinematicModel::KinematicModel(const ChainStructure& s, const ParamVector& p) : 
   nongeometric_ = s.size() > s.geometric_size() && !p.tail(s.size() - s.geometric_size()).isZero(0.0);
 }
 
-double KinematicModel::wobble_value(const Op& op, double qe, double* derivative) const noexcept {
-  // sin(k q), cos(k q) by the angle-sum recurrence from one sincos.
-  const double s1 = std::sin(qe), c1 = std::cos(qe);
-  double sk = s1, ck = c1, v = 0, dv = 0;
-  for (int k = 1; k <= op.harmonics; ++k) {
-    const int i = op.param + 2 * kWobbleComponents * (k - 1);
-    v += p_[i] * sk + p_[i + 1] * ck;
-    dv += k * (p_[i] * ck - p_[i + 1] * sk);
+void KinematicModel::wobble_at(int j, double a, Harmonics& h) const noexcept {
+  h.joint = j;
+  const int n = s_.joint(j).wobble;
+  const double s1 = std::sin(a), c1 = std::cos(a);
+  Eigen::Matrix<double, 2 * kMaxWobble, 1> b, db;
+  b.setZero();
+  db.setZero();
+  double sk = s1, ck = c1;
+  for (int k = 1; k <= n; ++k) {
+    const std::size_t u = static_cast<std::size_t>(k - 1);
+    h.s[u] = sk;
+    h.c[u] = ck;
+    b[2 * (k - 1)] = sk;
+    b[2 * (k - 1) + 1] = ck;
+    db[2 * (k - 1)] = k * ck;
+    db[2 * (k - 1) + 1] = -k * sk;
     const double sn = sk * c1 + ck * s1, cn = ck * c1 - sk * s1;
     sk = sn;
     ck = cn;
   }
-  if (derivative) *derivative = dv;
-  return v;
+  const auto& C = wobble_coef_[static_cast<std::size_t>(j)];
+  h.v.noalias() = C * b;
+  h.dv.noalias() = C * db;
 }
+
+namespace {
+/// sin and cos of an angle that is usually tiny (a wobble's): the series below 1e-3 rad (its
+/// remainder < 1e-24, far below double rounding), the library beyond.
+inline void small_sincos(double v, double& s, double& c) {
+  if (std::abs(v) < 1e-3) {
+    const double v2 = v * v;
+    s = v * (1.0 - v2 / 6.0 * (1.0 - v2 / 20.0));
+    c = 1.0 - v2 / 2.0 * (1.0 - v2 / 12.0 * (1.0 - v2 / 30.0));
+  } else {
+    s = std::sin(v);
+    c = std::cos(v);
+  }
+}
+}  // namespace
 
 KinematicModel KinematicModel::chain_only() const {
   ParamVector p = p_;
@@ -134,20 +168,38 @@ KinematicModel KinematicModel::geometric() const {
 }
 
 /// Walk the elementary transforms from the tracker frame to the flange; visit(op, R, o) is
-/// called before each op with the frame it acts in.
+/// called before each op with the frame it acts in (and, for an active wobble op, `*harmonics`
+/// already its joint's).
 template <class Visit>
-void KinematicModel::walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o) const noexcept {
+void KinematicModel::walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o, Harmonics* harmonics) const noexcept {
   R.setIdentity();
   o.setZero();
+  Harmonics local;
+  Harmonics& h = harmonics ? *harmonics : local;
+  h.joint = -1;
   for (int i = 0; i < nops_; ++i) {
     const Op& op = ops_[static_cast<std::size_t>(i)];
+    // (A joint's six wobble ops are consecutive: its harmonics once for them all.)
+    if (op.wobble && op.active && h.joint != op.joint) wobble_at(op.joint, qe[op.joint], h);
     visit(i, R, o);
-    const double v = op.motion ? op.value + qe[op.joint] : op.wobble ? wobble_value(op, qe[op.joint]) : op.value;
+    if (op.wobble) {
+      if (!op.active) continue;  // all its coefficients 0: the identity
+      const double v = h.v[op.component];
+      if (op.kind >= Op::kTx) {
+        o += R.col(op.kind - Op::kTx) * v;
+      } else {
+        double sv, cv;
+        small_sincos(v, sv, cv);
+        rotate(R, op.kind - Op::kRx, cv, sv);
+      }
+      continue;
+    }
+    const double v = op.motion ? op.value + qe[op.joint] : op.value;
     switch (op.kind) {
       case Op::kRx:
       case Op::kRy:
       case Op::kRz:
-        if (op.motion || op.wobble) {
+        if (op.motion) {
           rotate(R, op.kind - Op::kRx, std::cos(v), std::sin(v));
         } else {
           rotate(R, op.kind - Op::kRx, op.c, op.s);
@@ -184,9 +236,23 @@ void KinematicModel::for_each_harmonic(const JointVector& q, F&& f) const noexce
     const int g = s_.gear(j);
     if (g < 0) continue;
     const JointStructure& js = s_.joint(j);
+    // Integer periods up to 8 (the usual 1 and 2 per turn) from one sincos of q by the
+    // angle-sum recurrence; any other period by its own.
+    const double s1 = std::sin(q[j]), c1 = std::cos(q[j]);
     for (int k = 0; k < js.periods; ++k) {
-      const double w = js.period[static_cast<std::size_t>(k)], a = w * q[j];
-      f(g + 2 * k, j, w, std::sin(a), std::cos(a));
+      const double w = js.period[static_cast<std::size_t>(k)];
+      if (w == std::floor(w) && w >= 1 && w <= 8) {
+        double sk = s1, ck = c1;
+        for (int m = 1; m < static_cast<int>(w); ++m) {
+          const double sn = sk * c1 + ck * s1;
+          ck = ck * c1 - sk * s1;
+          sk = sn;
+        }
+        f(g + 2 * k, j, w, sk, ck);
+      } else {
+        const double a = w * q[j];
+        f(g + 2 * k, j, w, std::sin(a), std::cos(a));
+      }
     }
   }
 }
@@ -363,26 +429,40 @@ void KinematicModel::position_and_jacobian(const JointVector& q, Vector3d& p, Jo
   Vector3d o;
   JointVector dq;
   JointMatrix D;
-  std::array<Vector3d, kMaxOps> wobble_axis, wobble_origin;  // (only with a wobble)
   if (nongeometric_) deflection_and_jacobian(q, dq, D);
   const JointVector qe = nongeometric_ ? JointVector(q + dq) : q;
-  if (!s_.has_wobble()) {
+  // The wobble's ops turn with their joint's angle too. Their share of joint j's column is
+  // sum dv (a x (p - o)) over the rotations + sum dv a over the translations (a, o the op's axis
+  // and point, dv its value's derivative), = A_j x p - B_j + T_j summed on the way out.
+  std::array<Vector3d, kMaxJoints> A, B, T;
+  if (!wobble_active_) {
     axes_and_flange(qe, origin, axis, R, o);
   } else {
-    // The wobble's ops turn with their joint's angle too: record them (axis, point, d value / d q).
+    for (int j = 0; j < n; ++j) {
+      A[static_cast<std::size_t>(j)].setZero();
+      B[static_cast<std::size_t>(j)].setZero();
+      T[static_cast<std::size_t>(j)].setZero();
+    }
+    Harmonics h;
     walk(
         qe,
         [&](int i, const Matrix3d& Rb, const Vector3d& ob) {
           const Op& op = ops_[static_cast<std::size_t>(i)];
+          const std::size_t u = static_cast<std::size_t>(op.joint);
           if (op.motion) {
-            axis[static_cast<std::size_t>(op.joint)] = op_axis(op, Rb, s_);
-            origin[static_cast<std::size_t>(op.joint)] = ob;
-          } else if (op.wobble) {
-            wobble_axis[static_cast<std::size_t>(i)] = op_axis(op, Rb, s_);
-            wobble_origin[static_cast<std::size_t>(i)] = ob;
+            axis[u] = op_axis(op, Rb, s_);
+            origin[u] = ob;
+          } else if (op.wobble && op.active) {
+            const Vector3d a = h.dv[op.component] * op_axis(op, Rb, s_);
+            if (is_rotation(op)) {
+              A[u] += a;
+              B[u] += a.cross(ob);
+            } else {
+              T[u] += a;
+            }
           }
         },
-        R, o);
+        R, o, &h);
   }
   p = o + R * reflector_;
   J.resize(3, n);
@@ -394,14 +474,10 @@ void KinematicModel::position_and_jacobian(const JointVector& q, Vector3d& p, Jo
       J.col(j) = axis[u].cross(p - origin[u]);
     }
   }
-  if (s_.has_wobble()) {
-    for (int i = 0; i < nops_; ++i) {
-      const Op& op = ops_[static_cast<std::size_t>(i)];
-      if (!op.wobble) continue;
-      double dv = 0;
-      wobble_value(op, qe[op.joint], &dv);
-      const std::size_t u = static_cast<std::size_t>(i);
-      J.col(op.joint) += dv * (is_rotation(op) ? Vector3d(wobble_axis[u].cross(p - wobble_origin[u])) : wobble_axis[u]);
+  if (wobble_active_) {
+    for (int j = 0; j < n; ++j) {
+      const std::size_t u = static_cast<std::size_t>(j);
+      if (s_.joint(j).wobble > 0) J.col(j) += A[u].cross(p) - B[u] + T[u];
     }
   }
   if (nongeometric_) J = J + J * D;
@@ -431,6 +507,7 @@ void KinematicModel::parameter_jacobian(const JointVector& q, Vector3d& p, Param
   J.setZero(3, s_.size());
   std::array<Vector3d, kMaxJoints> jt;
   for (auto& v : jt) v.setZero();
+  Harmonics h;
   for (int i = 0; i < nops_; ++i) {
     const Op& op = ops_[static_cast<std::size_t>(i)];
     const std::size_t u = static_cast<std::size_t>(i);
@@ -438,14 +515,13 @@ void KinematicModel::parameter_jacobian(const JointVector& q, Vector3d& p, Param
     if (op.wobble) {
       // Harmonic k's coefficients multiply sin(k qe), cos(k qe); the value's change with the
       // angle belongs to the joint's own column (what a transmission or compliance term moves).
-      const double a = qe[op.joint];
+      if (h.joint != op.joint) wobble_at(op.joint, qe[op.joint], h);
       for (int k = 1; k <= op.harmonics; ++k) {
         const int c = op.param + 2 * kWobbleComponents * (k - 1);
-        J.col(c) = col * std::sin(k * a);
-        J.col(c + 1) = col * std::cos(k * a);
+        J.col(c) = col * h.s[static_cast<std::size_t>(k - 1)];
+        J.col(c + 1) = col * h.c[static_cast<std::size_t>(k - 1)];
       }
-      double dv = 0;
-      wobble_value(op, a, &dv);
+      const double dv = h.dv[op.component];
       jt[static_cast<std::size_t>(op.joint)] += dv * col;
       continue;
     }

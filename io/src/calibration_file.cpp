@@ -308,6 +308,7 @@ json to_json(const Calibration& c) {
   if (!c.tool.empty()) j["tool"] = tool_json(c.tool);
   if (c.drift.active()) j["drift"] = drift_json(c.drift);
   if (c.fit.drift_selection) fit["drift_selection"] = *c.fit.drift_selection;
+  if (c.fit.wobble_selection) fit["wobble_selection"] = *c.fit.wobble_selection;
   j["fit"] = fit;
   return j;
 }
@@ -473,6 +474,7 @@ Calibration from_json(const json& j, const std::string& origin) {
     read("cross_validation", c.fit.cross_validation);
     read("unmodelled_field", c.fit.unmodelled_field);
     read("drift_selection", c.fit.drift_selection);
+    read("wobble_selection", c.fit.wobble_selection);
   }
   return c;
 }

@@ -18,7 +18,7 @@ import json, sys
 c = json.load(open(sys.argv[1]))
 cv = c["fit"]["cross_validation"]
 assert cv["shipped"] == c["method"], (cv["shipped"], c["method"])
-assert {r["method"] for r in cv["rows"]} == {"geometric", "method1", "nn", "residual"}
+assert {r["method"] for r in cv["rows"]} == {"geometric", "method1", "nn", "residual", "method1_residual"}
 assert all(p["std"] > 0 for p in c["parameters"] if p["identified"])
 PY
 # predict: sigma_mm and covered columns.

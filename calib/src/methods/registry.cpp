@@ -11,9 +11,10 @@ const CalibrationMethod& method1_method();    // methods/method1.cpp
 const CalibrationMethod& network_method();    // methods/nn.cpp
 const CalibrationMethod& residual_method();   // methods/residual.cpp
 const CalibrationMethod& residual_time_method();  // methods/residual.cpp
+const CalibrationMethod& method1_residual_method();  // methods/residual.cpp
 
 const std::vector<const CalibrationMethod*>& calibration_method_registry() {
-  static const std::vector<const CalibrationMethod*> r{&geometric_method(), &method1_method(), &network_method(), &residual_method(), &residual_time_method()};
+  static const std::vector<const CalibrationMethod*> r{&geometric_method(), &method1_method(), &network_method(), &residual_method(), &method1_residual_method(), &residual_time_method()};
   return r;
 }
 

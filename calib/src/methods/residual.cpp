@@ -9,22 +9,18 @@
 #include <chrono>
 
 namespace pa10::calib {
+
+const CalibrationMethod& method1_method();  // methods/method1.cpp
+
 namespace {
 
-class ResidualMethod final : public CalibrationMethod {
- public:
-  std::string name() const override { return "residual"; }
-  std::string label() const override { return "residual model (GP)"; }
-  void fit(const MethodContext& ctx, Calibration& c) const override;
-};
-
-void ResidualMethod::fit(const MethodContext& ctx, Calibration& c) const {
-  const FitResult& geo = ctx.geometric;
+/// The residual GP of what `c`'s kinematic model (named `base`) leaves, added to `c`.
+void fit_residual_on(const MethodContext& ctx, Calibration& c, const std::string& base) {
   const std::vector<Measurement>& m = ctx.primary;
   const CalibrateOptions& o = ctx.options;
   const auto& say = ctx.say;
   const auto t0 = std::chrono::steady_clock::now();
-  const KinematicModel model = geo.model();
+  const KinematicModel model = c.model();
   ResidualOptions ro = o.residual;
   ro.loss = o.lm.loss;
   std::vector<RowFit> loo;
@@ -36,7 +32,7 @@ void ResidualMethod::fit(const MethodContext& ctx, Calibration& c) const {
   ctx.rows = std::move(loo);
   ctx.rows_model = "residual (leave-one-out)";
   ResidualSummary rs;
-  rs.base = "geometric";
+  rs.base = base;
   rs.support = static_cast<int>(r.support_q.rows());
   rs.excluded = r.excluded;
   rs.iterations = r.iterations;
@@ -59,6 +55,26 @@ void ResidualMethod::fit(const MethodContext& ctx, Calibration& c) const {
   c.residual = std::move(r);
   c.fit.residual = rs;
 }
+
+class ResidualMethod final : public CalibrationMethod {
+ public:
+  std::string name() const override { return "residual"; }
+  std::string label() const override { return "residual model (GP)"; }
+  void fit(const MethodContext& ctx, Calibration& c) const override { fit_residual_on(ctx, c, "geometric"); }
+};
+
+/// Method I (its transmission, compliance and wobble terms), and the residual GP of what it
+/// leaves: the physical model carries what it can name, the GP the rest.
+class Method1ResidualMethod final : public CalibrationMethod {
+ public:
+  std::string name() const override { return "method1_residual"; }
+  std::string label() const override { return "Method I + residual model (GP)"; }
+  bool estimates_non_geometric() const override { return true; }
+  void fit(const MethodContext& ctx, Calibration& c) const override {
+    method1_method().fit(ctx, c);
+    fit_residual_on(ctx, c, "method1");
+  }
+};
 
 /// The residual model over the joints and time: the joint-space model for the loop (as
 /// "residual"), and beside it the same residuals modelled with the acquisition time as one more
@@ -93,6 +109,11 @@ class ResidualTimeMethod final : public CalibrationMethod {
 
 const CalibrationMethod& residual_method() {
   static const ResidualMethod m;
+  return m;
+}
+
+const CalibrationMethod& method1_residual_method() {
+  static const Method1ResidualMethod m;
   return m;
 }
 

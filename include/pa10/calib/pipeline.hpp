@@ -47,7 +47,27 @@ struct CalibrateOptions {
   std::string drift = "none";
   bool drift_scale = true;               ///< estimate the tracker's scale with the drift
   ChangePointOptions change_points;      ///< sessions: the detection's settings
+  /// The joints' axis wobble (parameters.hpp; fitted by the methods that estimate the
+  /// non-geometric terms, method1 and method1_residual):
+  ///  - description (the default): the orders the robot description gives (`wobble:` per joint);
+  ///  - off: none;
+  ///  - a list "S:4,L:2" or "2:4,3:2": those joints' orders (by name or 1-based number), the
+  ///    others none;
+  ///  - auto: chosen by Method I's cross-validation, joint by joint from the base to the tip,
+  ///    orders 1, 2 and 4, each kept only where it beats the orders before it by more than the
+  ///    paired standard error (the table in fit.wobble_selection).
+  std::string wobble = "description";
 };
+
+/// The robot with the wobble orders `spec` gives (description, off or a list; not auto).
+/// Throws pa10::Error naming the bad entry.
+RobotDescription with_wobble(const RobotDescription& robot, const std::string& spec);
+/// "S:4,L:2" for the robot's wobble orders ("off" for none).
+std::string wobble_spec(const RobotDescription& robot);
+/// The robot with the wobble `o.wobble` resolves to for measurements `m` (auto: Method I's
+/// cross-validation, its table in `selection`, optional).
+RobotDescription resolve_wobble(const RobotDescription& robot, const std::vector<Measurement>& m, const CalibrateOptions& o,
+                                CrossValidation* selection = nullptr);
 
 /// The drift `o.drift` resolves to for measurements `m`: off where they carry no time; auto
 /// decided by the geometric model's cross-validation (its table in `selection`, optional).

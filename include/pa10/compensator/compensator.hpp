@@ -88,6 +88,8 @@ struct CompensatorParams {
 struct CompensatorWorkspace {
   JointVector q_nom;   ///< previous posture (nominal IK or taught joints)
   JointVector q_cal;   ///< previous IK solution on the calibrated model (warm start)
+  Vector3d p_cal = Vector3d::Zero();  ///< the calibrated model's position at q_cal (when have_p_cal)
+  bool have_p_cal = false;
   JointVector q_sent;  ///< previous accepted command
   bool warm = false;
   bool have_sent = false;

@@ -37,6 +37,10 @@ struct IkResult {
   JointVector q_rad;
   double error_m = 0.0;
   int iterations = 0;
+  /// The model's position at q_rad where the solver has it (converged on its last evaluation):
+  /// a caller that needs it next (the compensator's residual model) need not evaluate it again.
+  bool has_position = false;
+  Vector3d position_m = Vector3d::Zero();
 };
 
 struct JointLimits {
@@ -49,10 +53,10 @@ struct JointLimits {
 };
 
 /// One iteration of the solver below from q: dq = J+ e + (I - J+ J) gain (q_ref - q), e the
-/// position error (returned in *error_m, before the step). No limits applied; locked joints
-/// do not move.
+/// position error (returned in *error_m, before the step; the position at q in *position_m).
+/// No limits applied; locked joints do not move.
 JointVector ik_step(const KinematicModel& model, const Vector3d& target_m, const JointVector& q, const JointVector& reference,
-                 const IkOptions& settings, double* error_m = nullptr) noexcept;
+                 const IkOptions& settings, double* error_m = nullptr, Vector3d* position_m = nullptr) noexcept;
 
 /// Solve model.position(q) = target (tracker frame, m) starting from `seed`.
 /// Joints are kept within `limits`. The seed is clamped into the limits first.

@@ -98,15 +98,24 @@ class KinematicModel {
     /// param + 12 (k - 1) (its cosine's the next); `harmonics` of them.
     bool wobble = false;
     std::int8_t harmonics = 0;
+    bool active = false;  ///< a wobble op with some coefficient non-zero (else the walk skips it)
+    std::int8_t component = 0;  ///< a wobble op's component: x y z rx ry rz (0..5)
   };
-  /// The wobble value of op `op` at effective joint angle qe_j, and its derivative in qe_j.
-  double wobble_value(const Op& op, double qe_j, double* derivative = nullptr) const noexcept;
+  /// One joint's wobble at an angle a: sin(k a), cos(k a) for k = 1..n (one sincos and the
+  /// angle-sum recurrence), the six components' values and their derivatives in a.
+  struct Harmonics {
+    int joint = -1;
+    std::array<double, kMaxWobble> s{}, c{};
+    Eigen::Matrix<double, kWobbleComponents, 1> v, dv;
+  };
+  /// Joint j's harmonics and wobble at angle a (into h).
+  void wobble_at(int j, double a, Harmonics& h) const noexcept;
   int op_count() const { return nops_; }
   const Op& op(int i) const { return ops_[static_cast<std::size_t>(i)]; }
 
  private:
   template <class Visit>
-  void walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o) const noexcept;
+  void walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o, Harmonics* harmonics = nullptr) const noexcept;
   /// f(first parameter (its s; its c follows), joint, cycles per turn, sin, cos) for every
   /// transmission harmonic of every driven joint at q.
   template <class F>
@@ -125,11 +134,14 @@ class KinematicModel {
   ParamVector p_;
   static constexpr int kMaxOps = 6 + (7 + kWobbleComponents) * kMaxJoints;
   std::array<Op, kMaxOps> ops_{};
+  /// Per joint, its wobble coefficients as a matrix: row = component, columns s1 c1 s2 c2 ...
+  std::array<Eigen::Matrix<double, kWobbleComponents, 2 * kMaxWobble>, kMaxJoints> wobble_coef_{};
   /// link_at_op_[i] = l: the frame before op i is link l's (the end of joint l's transforms); -1 else.
   std::array<std::int8_t, kMaxOps> link_at_op_{};
   int nops_ = 0;
   Vector3d reflector_ = Vector3d::Zero();
   bool nongeometric_ = false;
+  bool wobble_active_ = false;  ///< some wobble coefficient is non-zero
 };
 
 }  // namespace pa10

@@ -94,6 +94,9 @@ struct FitReport {
   /// How the drift model was chosen (`--drift auto`): the geometric model's CV with each drift
   /// candidate as a row ("none", "sessions", "spline:4"), shipped the chosen one.
   std::optional<CrossValidation> drift_selection;
+  /// How the joints' wobble orders were chosen (`--wobble auto`): Method I's CV, a row per
+  /// candidate ("none", "S:2", ...), shipped the chosen orders ("S:4,L:2").
+  std::optional<CrossValidation> wobble_selection;
   std::optional<UnmodelledFieldSummary> unmodelled_field;  ///< of the geometric fit's residuals
   std::optional<double> mean_after_mm;  ///< the registered nominal model (method "nominal")
   /// The last identification: Method I's when there is one, else the geometric one.
