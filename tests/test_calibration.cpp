@@ -263,6 +263,6 @@ TEST_CASE("calibration methods are objects in one registry: names, order, labels
     calib::calibration_method("gp");
     FAIL("an unknown method was found");
   } catch (const Error& e) {
-    CHECK_THAT(std::string(e.what()), Catch::Contains("unknown method 'gp' (geometric, method1, nn, residual, residual_time, auto)"));
+    CHECK_THAT(std::string(e.what()), Catch::Contains("unknown method 'gp' (geometric, method1, nn, residual, method1_residual, residual_time, auto)"));
   }
 }

@@ -6,7 +6,8 @@ pa10cal=$1 gen=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
-"$pa10cal" calibrate --help | grep -q -- "--cv-folds" || fail "calibrate --help lacks --cv-folds"
+# (grep reads the whole help: grep -q on a pipe may exit first and, under pipefail, fail the writer by SIGPIPE)
+grep -q -- "--cv-folds" <<<"$("$pa10cal" calibrate --help)" || fail "calibrate --help lacks --cv-folds"
 # The default is auto: the table, the shipped method and the reason.
 "$pa10cal" calibrate --measurements "$gen/grid_m.csv" --out "$tmp/c.json" > "$tmp/cal.log" 2> "$tmp/cal.err" \
   || fail "calibrate: $(tail -3 "$tmp/cal.err")"

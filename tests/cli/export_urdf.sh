@@ -6,7 +6,7 @@ pa10cal=$1 cal=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
-"$pa10cal" export-urdf --help | grep -q -- "--calibration" || fail "no --help"
+grep -q -- "--calibration" <<<"$("$pa10cal" export-urdf --help)" || fail "no --help"
 "$pa10cal" export-urdf --calibration "$cal" --out "$tmp/r.urdf" 2> "$tmp/err.log"
 check_urdf "$tmp/r.urdf" > "$tmp/check.log" || fail "check_urdf: $(cat "$tmp/check.log")"
 grep -q "root Link: tracker" "$tmp/check.log" || fail "root link is not the tracker frame"

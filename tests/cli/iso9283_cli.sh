@@ -7,8 +7,8 @@ pa10cal=$1 cal=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
-"$pa10cal" iso9283 plan --help | grep -q -- "--cube-side" || fail "plan --help lacks --cube-side"
-"$pa10cal" iso9283 report --help | grep -q -- "--compensated-plan" || fail "report --help lacks --compensated-plan"
+grep -q -- "--cube-side" <<<"$("$pa10cal" iso9283 plan --help)" || fail "plan --help lacks --cube-side"
+grep -q -- "--compensated-plan" <<<"$("$pa10cal" iso9283 report --help)" || fail "report --help lacks --compensated-plan"
 cycles=5
 "$pa10cal" iso9283 plan --calibration "$cal" --cycles $cycles --out "$tmp/plan.csv" > /dev/null
 "$pa10cal" iso9283 plan --calibration "$cal" --compensate --cycles $cycles --out "$tmp/plan_c.csv" > /dev/null

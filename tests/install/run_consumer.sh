@@ -17,7 +17,10 @@ printf 'q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad\n0,0.5,0,1.2,0,0.4,0\n'
 (cd / && "$tmp/prefix/bin/pa10cal" fk --joints "$tmp/q.csv")
 grep -q "$tmp/prefix/share/pa10cal/robots/pa10-7c.yaml" <("$tmp/prefix/bin/pa10cal" fk --help) ||
   { echo "FAIL: the installed pa10cal does not default to the installed robot"; exit 1; }
-if strings "$tmp/prefix/bin/pa10cal" "$tmp/prefix/bin/pa10rt" | grep -qF "$(cd "$here/../.." && pwd)/robots"; then
+# (into a file: grep -q on the pipe may exit at its first match and, under pipefail, the pipe's
+# status would then be strings' SIGPIPE, which the `if` would read as "not found")
+strings "$tmp/prefix/bin/pa10cal" "$tmp/prefix/bin/pa10rt" > "$tmp/strings.txt"
+if grep -qF "$(cd "$here/../.." && pwd)/robots" "$tmp/strings.txt"; then
   echo "FAIL: an installed program embeds the source directory"; exit 1
 fi
 echo "install: consumer built with find_package(pa10cal) and ran; installed pa10cal uses $tmp/prefix/share/pa10cal"
