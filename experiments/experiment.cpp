@@ -115,7 +115,7 @@ std::string format_table(const ExperimentResult& r) {
   std::ostringstream o;
   char buf[256];
   o << "Table II equivalent: positioning error on the twin, commands from each method's compensation\n";
-  std::snprintf(buf, sizeof buf, "%-15s %19s %19s %19s\n", "method", "Trial 1 mean/max", "Trial 2 mean/max",
+  std::snprintf(buf, sizeof buf, "%-17s %19s %19s %19s\n", "method", "Trial 1 mean/max", "Trial 2 mean/max",
                 "Trial 3 mean/max");
   o << buf;
   std::vector<std::string> rows = r.labels;
@@ -126,7 +126,7 @@ std::string format_table(const ExperimentResult& r) {
     const std::string& m = rows[i];
     // rows[i] labels calibrations[i]; auto's row says what it shipped.
     const std::string label = m == "auto" ? "auto: " + r.calibrations[i].method : m;
-    std::snprintf(buf, sizeof buf, "%-15s", label.c_str());
+    std::snprintf(buf, sizeof buf, "%-17s", label.c_str());
     o << buf;
     for (int t = 1; t <= 3; ++t) {
       const auto& e = r.at(m, t);

@@ -200,13 +200,13 @@ void add_calib_commands(CLI::App& app, Action& run) {
         const auto& cv = *c.fit.cross_validation;
         std::printf("%d-fold cross-validation over %d poses (seed %u), errors of the left-out poses in mm:\n", cv.folds,
                     cv.poses, cv.seed);
-        std::printf("%-10s %8s %8s %8s %8s %8s %18s\n", "method", "mean", "+-se", "median", "p95", "max", "vs geometric");
+        std::printf("%-16s %8s %8s %8s %8s %8s %18s\n", "method", "mean", "+-se", "median", "p95", "max", "vs geometric");
         for (const auto& r : cv.rows) {
           if (!r.error.empty()) {
-            std::printf("%-10s left out (%s)\n", r.method.c_str(), r.error.c_str());
+            std::printf("%-16s left out (%s)\n", r.method.c_str(), r.error.c_str());
             continue;
           }
-          std::printf("%-10s %8.3f %8.3f %8.3f %8.3f %8.3f %9.3f +- %5.3f\n", r.method.c_str(), r.mean_mm, r.se_mm, r.median_mm,
+          std::printf("%-16s %8.3f %8.3f %8.3f %8.3f %8.3f %9.3f +- %5.3f\n", r.method.c_str(), r.mean_mm, r.se_mm, r.median_mm,
                       r.p95_mm, r.max_mm, r.paired_diff_mm, r.paired_se_mm);
         }
         std::printf("shipped: %s (%s)\n", cv.shipped.c_str(), cv.reason.c_str());

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <random>
@@ -320,7 +321,8 @@ void geometric_part(const RobotDescription& robot, const std::vector<Measurement
 
 /// The stage's calibration with method `name` added.
 Calibration method_part(const GeometricStage& st, const RobotDescription& robot, const std::vector<Measurement>& m, const std::string& name,
-                        const std::function<void(const std::string&)>& say, std::vector<RowFit>* rows_out, std::string* rows_model_out) {
+                        const std::function<void(const std::string&)>& say, std::vector<RowFit>* rows_out, std::string* rows_model_out,
+                        const std::map<std::string, Calibration>* done = nullptr) {
   const CalibrationMethod* method = &calibration_method(name);  // (throws naming the known ones)
   Calibration c = st.c;
   c.method = name;
@@ -328,7 +330,7 @@ Calibration method_part(const GeometricStage& st, const RobotDescription& robot,
   o.method = name;
   std::vector<RowFit> rows = st.geo.rows;
   std::string rows_model = "geometric";
-  const MethodContext ctx{robot, m, st.primary, o, st.geo, rows, rows_model, say};
+  const MethodContext ctx{robot, m, st.primary, o, st.geo, rows, rows_model, say, done};
   method->fit(ctx, c);
   if (rows_out) *rows_out = std::move(rows);
   if (rows_model_out) *rows_model_out = rows_model;
@@ -548,13 +550,14 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
       stage_error = e.what();
     }
     const double stage_seconds = seconds_since(ts) / static_cast<double>(methods.size());
+    std::map<std::string, Calibration> done;  // this fold's calibrations (a method may extend another's)
     for (std::size_t mi = 0; mi < methods.size(); ++mi) {
       if (!failed[mi].empty()) continue;
       const auto t0 = std::chrono::steady_clock::now();
       secs[mi] += stage_seconds;
       try {
         if (!stage_error.empty()) throw Error(stage_error);
-        const Calibration c = method_part(stage, robot, train, methods[mi], quiet, nullptr, nullptr);
+        const Calibration& c = done[methods[mi]] = method_part(stage, robot, train, methods[mi], quiet, nullptr, nullptr, &done);
         const auto params = std::make_unique<CompensatorParams>(make_compensator_params(c));
         // Every kind of row as the chain's reflector would have read it (the fold's own tool).
         const std::vector<Measurement> tp = as_primary(c.model(), c.tool, test);

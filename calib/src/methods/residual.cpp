@@ -90,7 +90,17 @@ class ResidualTimeMethod final : public CalibrationMethod {
     const std::string col = c.drift.active() ? c.drift.time_column : io::time_column_of(ctx.primary);
     if (parse_drift_choice(o.drift).kind == DriftChoice::Kind::kOff) throw Error("residual_time: --drift off uses no time");
     if (col.empty()) throw Error("residual_time: the measurements carry no time (pose_id or t_s in every row)");
-    ResidualMethod().fit(ctx, c);
+    const Calibration* same = nullptr;  // the joint-space model of the same fold, fitted already
+    if (ctx.done) {
+      const auto it = ctx.done->find("residual");
+      if (it != ctx.done->end() && it->second.residual) same = &it->second;
+    }
+    if (same) {
+      c.residual = same->residual;
+      c.fit.residual = same->fit.residual;
+    } else {
+      ResidualMethod().fit(ctx, c);
+    }
     const auto t0 = std::chrono::steady_clock::now();
     ResidualOptions ro = o.residual;
     ro.loss = o.lm.loss;

@@ -7,7 +7,9 @@
 ///  - method1: the chain's non-geometric parameters (transmission sinusoids per joint, gravity
 ///    compliance of the joints the description lists), one LM over the whole layout;
 ///  - nn: Method II's network, tip position (or joints) -> N joint corrections;
-///  - residual: a Gaussian process of what the geometric model leaves, in the robot's joint space.
+///  - residual: a Gaussian process of what the geometric model leaves, in the robot's joint space;
+///  - method1_residual: Method I (with the joints' wobble), then that GP of what it leaves;
+///  - residual_time: the residual GP with the acquisition time as one more input (offline).
 /// A new method is one new file (a CalibrationMethod and a function returning it) and its line
 /// in the registry (calib/src/methods/registry.cpp): `calibrate --method`, `auto`'s
 /// cross-validation, the report's labels and the CLI's choices all read the registry. What a
@@ -17,6 +19,7 @@
 #include "pa10/calib/io_types.hpp"
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -38,6 +41,11 @@ struct MethodContext {
   std::vector<RowFit>& rows;
   std::string& rows_model;
   const std::function<void(const std::string&)>& say;  ///< progress lines (verbose runs)
+  /// The calibrations other methods already made from the same geometric stage and data, by
+  /// name (the cross-validation's fold; null elsewhere): a method that extends another may take
+  /// its result instead of fitting it again (the same inputs give the same result). Only the
+  /// calibration: `rows` then stays the stage's (the cross-validation does not read it).
+  const std::map<std::string, Calibration>* done = nullptr;
 };
 
 class CalibrationMethod {
