@@ -62,3 +62,47 @@ TEST_CASE("FK, Jacobians and IK allocate nothing", "[alloc]") {
   CHECK(n == 0);
   CHECK(std::isfinite(sink));
 }
+
+TEST_CASE("FK, Jacobians and IK with a joint wobble allocate nothing", "[alloc][wobble]") {
+  auto r = test::pa10_robot();
+  r.joints[0].wobble = 4;
+  r.joints[1].wobble = 2;
+  r.joints[3].wobble = 2;
+  const ChainStructure cs = r.structure();
+  std::mt19937 rng(4);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  ParamVector pv = test::perturbed(r.nominal_parameters(), rng, true, cs);
+  for (int i = cs.wobble(0); i < cs.size(); ++i) pv[i] = 1e-4 * n01(rng);
+  const KinematicModel m(cs, pv);
+  REQUIRE(m.has_nongeometric());
+  const JointLimits lim{r.lower_limits(), r.upper_limits()};
+  const auto T = calib::tracker_from_base(r.nominal_parameters());
+  std::vector<Vector3d> targets = calib::transform(T, calib::paper_grid_base());
+  std::vector<JointVector> qs;
+  for (int i = 0; i < 100; ++i) qs.push_back(test::random_joints(r, rng));
+  Vector3d p;
+  JointJacobian J;
+  ParamJacobian JP;
+  double sink = 0.0;
+  Eigen::internal::set_is_malloc_allowed(false);
+  test::start_counting();
+  for (const auto& q : qs) {
+    sink += m.position(q).sum();
+    m.position_and_jacobian(q, p, J);
+    m.parameter_jacobian(q, p, JP);
+    sink += J.sum() + JP.sum();
+  }
+  Vector7d seed = r.reference_posture_rad;
+  int converged = 0;
+  for (const auto& t : targets) {
+    const IkResult res = solve_position_ik(m, lim, t, seed, r.reference_posture_rad);
+    sink += res.error_m;
+    converged += res.status == IkStatus::kConverged;
+    seed = res.q_rad;
+  }
+  const std::size_t n = test::stop_counting();
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(n == 0);
+  CHECK(converged == static_cast<int>(targets.size()));
+  CHECK(std::isfinite(sink));
+}

@@ -20,6 +20,40 @@
 
 namespace pa10::calib {
 
+namespace {
+/// Mean and standard error of the mean of v.
+void mean_and_se(const std::vector<double>& v, double& mean, double& se) {
+  const double n = static_cast<double>(v.size());
+  mean = std::accumulate(v.begin(), v.end(), 0.0) / n;
+  double ss = 0;
+  for (double x : v) ss += (x - mean) * (x - mean);
+  se = n > 1 ? std::sqrt(ss / (n - 1) / n) : 0.0;
+}
+
+/// Row r's paired difference against `base` (the same poses in the same folds): its mean and
+/// standard error [mm] from the per-pose errors e and base [m].
+void set_paired(CvRow& r, const std::vector<double>& e, const std::vector<double>& base) {
+  std::vector<double> d(e.size());
+  for (std::size_t i = 0; i < e.size(); ++i) d[i] = e[i] - base[i];
+  mean_and_se(d, r.paired_diff_mm, r.paired_se_mm);
+  r.paired_diff_mm *= 1e3;
+  r.paired_se_mm *= 1e3;
+}
+
+/// The shipping rule: among the rows other than `base`, the lowest mean of those that beat the
+/// base by more than their paired standard error; `base` when none does (a smaller mean within
+/// the noise of the folds is not a reason to ship a model that can extrapolate worse).
+std::size_t best_beyond_paired_se(const std::vector<CvRow>& rows, std::size_t base) {
+  std::size_t best = base;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const CvRow& r = rows[k];
+    if (k == base || !r.error.empty() || -r.paired_diff_mm <= r.paired_se_mm) continue;
+    if (best == base || r.mean_mm < rows[best].mean_mm) best = k;
+  }
+  return best;
+}
+}  // namespace
+
 Calibration nominal_calibration(const RobotDescription& robot, const std::vector<Measurement>& m) {
   Calibration c;
   c.robot = robot;
@@ -103,25 +137,21 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
 }  // namespace
 
 void decide_shipped(CrossValidation& cv) {
-  // The best method that beats geometric by more than the paired standard error, else
-  // geometric: a smaller mean that is within the noise of the folds is not a reason to ship a
-  // model that can extrapolate worse.
-  const CvRow* best = nullptr;
-  const CvRow* geo = nullptr;
-  for (const auto& r : cv.rows) {
-    if (r.method == "geometric") geo = &r;
-    if (r.method == "geometric" || !r.error.empty() || -r.paired_diff_mm <= r.paired_se_mm) continue;
-    if (!best || r.mean_mm < best->mean_mm) best = &r;
+  std::size_t geo = cv.rows.size();
+  for (std::size_t k = 0; k < cv.rows.size(); ++k) {
+    if (cv.rows[k].method == "geometric") geo = k;
   }
+  if (geo == cv.rows.size()) throw Error("decide_shipped: the cross-validation has no geometric row");
+  const std::size_t best = best_beyond_paired_se(cv.rows, geo);
   char why[256];
-  if (best) {
-    cv.shipped = best->method;
+  if (best != geo) {
+    cv.shipped = cv.rows[best].method;
     std::snprintf(why, sizeof why, "%s beats geometric by %.3f mm (paired standard error %.3f mm) in %d-fold cross-validation",
-                  best->method.c_str(), -best->paired_diff_mm, best->paired_se_mm, cv.folds);
+                  cv.shipped.c_str(), -cv.rows[best].paired_diff_mm, cv.rows[best].paired_se_mm, cv.folds);
   } else {
     cv.shipped = "geometric";
     std::snprintf(why, sizeof why, "no method beats geometric (CV mean %.3f mm) by more than its paired standard error",
-                  geo ? geo->mean_mm : 0.0);
+                  cv.rows[geo].mean_mm);
   }
   cv.reason = why;
 }
@@ -182,20 +212,8 @@ DriftChoice resolve_drift(const RobotDescription& robot, const std::vector<Measu
     }
   }
   // Paired against none; the same rule as the methods' (decide_shipped).
-  const double n = static_cast<double>(m.size());
-  for (std::size_t k = 0; k < cv.rows.size(); ++k) {
-    double mean = 0, ss = 0;
-    for (std::size_t i = 0; i < m.size(); ++i) mean += (errs[k][i] - errs[0][i]) / n;
-    for (std::size_t i = 0; i < m.size(); ++i) ss += std::pow(errs[k][i] - errs[0][i] - mean, 2);
-    cv.rows[k].paired_diff_mm = mean * 1e3;
-    cv.rows[k].paired_se_mm = std::sqrt(ss / (n - 1) / n) * 1e3;
-  }
-  std::size_t best = 0;
-  for (std::size_t k = 1; k < cv.rows.size(); ++k) {
-    const CvRow& r = cv.rows[k];
-    if (!r.error.empty() || -r.paired_diff_mm <= r.paired_se_mm) continue;
-    if (best == 0 || r.mean_mm < cv.rows[best].mean_mm) best = k;
-  }
+  for (std::size_t k = 0; k < cv.rows.size(); ++k) set_paired(cv.rows[k], errs[k], errs[0]);
+  const std::size_t best = best_beyond_paired_se(cv.rows, 0);
   cv.shipped = cv.rows[best].method;
   char why[200];
   if (best == 0) {
@@ -442,7 +460,6 @@ RobotDescription resolve_wobble(const RobotDescription& robot, const std::vector
   cv.folds = o.cv_folds;
   cv.poses = static_cast<int>(m.size());
   cv.seed = o.cv_seed;
-  const double n = static_cast<double>(m.size());
   auto run = [&](const RobotDescription& r, const std::string& label, const std::vector<double>* against, std::vector<double>& e) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::vector<double>> errs;
@@ -450,13 +467,7 @@ RobotDescription resolve_wobble(const RobotDescription& robot, const std::vector
     row.method = label;
     row.seconds = seconds_since(t0);
     e = errs.front();
-    if (against) {
-      double mean = 0, ss = 0;
-      for (std::size_t i = 0; i < m.size(); ++i) mean += (e[i] - (*against)[i]) / n;
-      for (std::size_t i = 0; i < m.size(); ++i) ss += std::pow(e[i] - (*against)[i] - mean, 2);
-      row.paired_diff_mm = mean * 1e3;
-      row.paired_se_mm = std::sqrt(ss / (n - 1) / n) * 1e3;
-    }
+    if (against) set_paired(row, e, *against);
     if (o.verbose) {
       char b[240];
       std::snprintf(b, sizeof b, "wobble: %-14s Method I CV mean %.3f mm, median %.3f mm, %+.3f +- %.3f mm against the orders before (%.1f s)",
@@ -580,30 +591,17 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
   }
   const auto geo_it = std::find(methods.begin(), methods.end(), "geometric");
   const std::vector<double>* geo = geo_it == methods.end() ? nullptr : &err[geo_it - methods.begin()];
-  const double n = static_cast<double>(m.size());
-  auto mean_se = [&](const std::vector<double>& v, double& mean, double& se) {
-    mean = std::accumulate(v.begin(), v.end(), 0.0) / n;
-    double ss = 0;
-    for (double x : v) ss += (x - mean) * (x - mean);
-    se = std::sqrt(ss / (n - 1) / n);
-  };
   for (std::size_t mi = 0; mi < methods.size(); ++mi) {
     CvRow r;
     r.method = methods[mi];
     const Summary sum = summarize(err[mi]);
-    mean_se(err[mi], r.mean_mm, r.se_mm);
+    mean_and_se(err[mi], r.mean_mm, r.se_mm);
     r.mean_mm *= 1e3;
     r.se_mm *= 1e3;
     r.median_mm = sum.median * 1e3;
     r.p95_mm = sum.p95 * 1e3;
     r.max_mm = sum.max * 1e3;
-    if (geo) {
-      std::vector<double> d(m.size());
-      for (std::size_t i = 0; i < m.size(); ++i) d[i] = err[mi][i] - (*geo)[i];
-      mean_se(d, r.paired_diff_mm, r.paired_se_mm);
-      r.paired_diff_mm *= 1e3;
-      r.paired_se_mm *= 1e3;
-    }
+    if (geo) set_paired(r, err[mi], *geo);
     r.seconds = secs[mi];
     r.error = failed[mi];
     cv.rows.push_back(r);
