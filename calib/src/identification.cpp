@@ -230,6 +230,7 @@ FitResult calibrate_method1(const FitResult& geometric, const std::vector<Measur
       ps.head(std::min<Eigen::Index>(ls.prior_std.size(), cs.size())) = ls.prior_std.head(std::min<Eigen::Index>(ls.prior_std.size(), cs.size()));
       ls.prior_std = ps;
     }
+    // (A wobble's translations [m] take the same number: 5 mrad is 5 mm at a metre.)
     for (int i = cs.geometric_size(); i < cs.size(); ++i) ls.prior_std[i] = s.nongeometric_prior_rad;
     ls.prior_noise_m = std::max(geometric.after.rms / std::sqrt(3.0), 1e-9);
   }
