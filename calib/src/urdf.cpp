@@ -46,7 +46,7 @@ std::string export_urdf(const Calibration& c, const UrdfOptions& o) {
     << "     parameters, each an exact translation and rotation (no Euler conversion); flange is the last link frame and\n"
     << "     reflector the calibrated reflector offset in it. Lengths m, angles rad.\n"
     << "     Not in this file (a URDF cannot hold them):"
-    << (nongeometric ? " this calibration's Method I terms (gear transmission sinusoids, joint compliance) are NOT applied here;" : "")
+    << (nongeometric ? " this calibration's Method I terms (gear transmission sinusoids, joint compliance, axis wobble) are NOT applied here;" : "")
     << (c.network ? " the learned network (Method II) is NOT applied here;" : "")
     << " use the calibration file with the compensator (pa10cal correct, pa10rt) for the full model.\n"
     << "     Joint velocity/effort limits are placeholders: the robot description gives position limits only. -->\n";
