@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -58,7 +59,7 @@ TEST_CASE("a twin with a wobbling joint: Method I recovers the 6-DoF wobble with
   // first harmonics of x, y, rx, ry in the joint's frame are partly that); so compared with that
   // constant (the turn's mean) removed, over the joint's range.
   auto turning = [&](const ParamVector& p, double a) {
-    const auto e = wobble_at(s, p, joint, a);
+    const Eigen::Matrix<double, 6, 1> e = wobble_at(s, p, joint, a);
     const Eigen::Matrix3d Rt = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix().transpose();
     Eigen::Matrix<double, 6, 1> r;
     r << Rt * e.head<3>(), Rt * e.tail<3>();
@@ -70,13 +71,13 @@ TEST_CASE("a twin with a wobbling joint: Method I recovers the 6-DoF wobble with
     return mean;
   };
   const ParamVector& pt = twin.true_parameters();
-  const auto mt = turn_mean(pt), mf = turn_mean(c.parameters);
+  const Eigen::Matrix<double, 6, 1> mt = turn_mean(pt), mf = turn_mean(c.parameters);
   const double lo = robot.joints[joint].lower_rad, hi = robot.joints[joint].upper_rad;
   double tt = 0, tr = 0, et = 0, er = 0;
   const int steps = 200;
   for (int i = 0; i <= steps; ++i) {
     const double a = lo + (hi - lo) * i / steps;
-    const auto t = turning(pt, a) - mt, f = turning(c.parameters, a) - mf;
+    const Eigen::Matrix<double, 6, 1> t = turning(pt, a) - mt, f = turning(c.parameters, a) - mf;  // (not auto: an Eigen expression of temporaries)
     tt += t.head<3>().squaredNorm();
     tr += t.tail<3>().squaredNorm();
     et += (f - t).head<3>().squaredNorm();
@@ -111,4 +112,39 @@ TEST_CASE("the wobble option: description, off, a list by name or number, refuse
   CHECK_THROWS_WITH(calib::with_wobble(r, "9:1"), Catch::Contains("'9' is not a joint"));
   CHECK_THROWS_WITH(calib::with_wobble(r, "2"), Catch::Contains("JOINT:ORDER"));
   CHECK_THROWS_WITH(calib::with_wobble(r, "2:4,3:4,4:4,5:1"), Catch::Contains("at most 12"));
+}
+
+TEST_CASE("wobble auto: Method I's cross-validation finds the wobbling joint and its order", "[wobble][calib]") {
+  const RobotDescription robot = test::pa10_robot();
+  vcan::TwinConfig cfg;
+  cfg.wobble.push_back({0, 2, 0.1e-3, 0.2e-3});
+  const vcan::DigitalTwin twin(robot, cfg);
+  std::mt19937 rng(11);
+  std::mt19937_64 noise(12);
+  std::vector<io::Measurement> m;
+  for (int k = 0; k < 120; ++k) {
+    const JointVector q = test::random_joints(robot, rng);
+    m.push_back(io::Measurement{q, twin.measure(q, noise), k + 2});
+  }
+  calib::CalibrateOptions co;
+  co.wobble = "auto";
+  co.cv_folds = 3;  // (22 cross-validations of Method I: kept short)
+  io::CrossValidation sel;
+  const RobotDescription chosen = calib::resolve_wobble(robot, m, co, &sel);
+  std::printf("wobble auto on the PA10 twin (joint 1 wobbling, order 2): %s; Method I CV %.1f um without, ", sel.shipped.c_str(),
+              sel.rows.front().mean_mm * 1e3);
+  // The row of the joint-1 order chosen, and the table: none, then three orders per driven joint.
+  REQUIRE(sel.rows.size() == 1 + 3 * 7);
+  CHECK(sel.rows.front().method == "none");
+  CHECK(chosen.joints[0].wobble >= 2);
+  const std::string j1 = (robot.joints[0].name.empty() ? "1" : robot.joints[0].name) + ":" + std::to_string(chosen.joints[0].wobble);
+  const auto it = std::find_if(sel.rows.begin(), sel.rows.end(), [&](const io::CvRow& r) { return r.method == j1; });
+  REQUIRE(it != sel.rows.end());
+  std::printf("%.1f um with %s\n", it->mean_mm * 1e3, j1.c_str());
+  CHECK(it->mean_mm < 0.5 * sel.rows.front().mean_mm);
+  CHECK(-it->paired_diff_mm > 3 * it->paired_se_mm);
+  CHECK(calib::wobble_spec(chosen) == sel.shipped);
+  // Too few poses for a 5-fold CV: no wobble, said so.
+  const std::vector<io::Measurement> few(m.begin(), m.begin() + 11);
+  CHECK(calib::wobble_spec(calib::resolve_wobble(robot, few, co)) == "off");
 }
