@@ -30,10 +30,16 @@ TEST_CASE("the hook counts allocations (it can fail)", "[alloc]") {
   // because it aborts); the counting hook is the test that can fail.
 }
 
-TEST_CASE("FK, Jacobians and IK allocate nothing", "[alloc]") {
-  const auto r = test::pa10_robot();
-  std::mt19937 rng(3);
-  const KinematicModel m(r.structure(), test::perturbed(r.nominal_parameters(), rng, true));
+namespace {
+struct AllocRun {
+  std::size_t allocations = 0;
+  int targets = 0, converged = 0;
+  double sink = 0.0;
+};
+
+/// FK, both Jacobians at 100 random postures (from rng) and the IK of the paper's grid, with the
+/// heap watched (the counting hook and Eigen's malloc check).
+AllocRun fk_jacobians_ik(const RobotDescription& r, const KinematicModel& m, std::mt19937& rng) {
   const JointLimits lim{r.lower_limits(), r.upper_limits()};
   const auto T = calib::tracker_from_base(r.nominal_parameters());
   std::vector<Vector3d> targets = calib::transform(T, calib::paper_grid_base());
@@ -42,25 +48,36 @@ TEST_CASE("FK, Jacobians and IK allocate nothing", "[alloc]") {
   Vector3d p;
   JointJacobian J;
   ParamJacobian JP;
-  double sink = 0.0;
+  AllocRun run;
+  run.targets = static_cast<int>(targets.size());
   Eigen::internal::set_is_malloc_allowed(false);
   test::start_counting();
   for (const auto& q : qs) {
-    sink += m.position(q).sum();
+    run.sink += m.position(q).sum();
     m.position_and_jacobian(q, p, J);
     m.parameter_jacobian(q, p, JP);
-    sink += J.sum() + JP.sum();
+    run.sink += J.sum() + JP.sum();
   }
   Vector7d seed = r.reference_posture_rad;
   for (const auto& t : targets) {
     const IkResult res = solve_position_ik(m, lim, t, seed, r.reference_posture_rad);
-    sink += res.error_m;
+    run.sink += res.error_m;
+    run.converged += res.status == IkStatus::kConverged;
     seed = res.q_rad;
   }
-  const std::size_t n = test::stop_counting();
+  run.allocations = test::stop_counting();
   Eigen::internal::set_is_malloc_allowed(true);
-  CHECK(n == 0);
-  CHECK(std::isfinite(sink));
+  return run;
+}
+}  // namespace
+
+TEST_CASE("FK, Jacobians and IK allocate nothing", "[alloc]") {
+  const auto r = test::pa10_robot();
+  std::mt19937 rng(3);
+  const KinematicModel m(r.structure(), test::perturbed(r.nominal_parameters(), rng, true));
+  const AllocRun run = fk_jacobians_ik(r, m, rng);
+  CHECK(run.allocations == 0);
+  CHECK(std::isfinite(run.sink));
 }
 
 TEST_CASE("FK, Jacobians and IK with a joint wobble allocate nothing", "[alloc][wobble]") {
@@ -75,34 +92,8 @@ TEST_CASE("FK, Jacobians and IK with a joint wobble allocate nothing", "[alloc][
   for (int i = cs.wobble(0); i < cs.size(); ++i) pv[i] = 1e-4 * n01(rng);
   const KinematicModel m(cs, pv);
   REQUIRE(m.has_nongeometric());
-  const JointLimits lim{r.lower_limits(), r.upper_limits()};
-  const auto T = calib::tracker_from_base(r.nominal_parameters());
-  std::vector<Vector3d> targets = calib::transform(T, calib::paper_grid_base());
-  std::vector<JointVector> qs;
-  for (int i = 0; i < 100; ++i) qs.push_back(test::random_joints(r, rng));
-  Vector3d p;
-  JointJacobian J;
-  ParamJacobian JP;
-  double sink = 0.0;
-  Eigen::internal::set_is_malloc_allowed(false);
-  test::start_counting();
-  for (const auto& q : qs) {
-    sink += m.position(q).sum();
-    m.position_and_jacobian(q, p, J);
-    m.parameter_jacobian(q, p, JP);
-    sink += J.sum() + JP.sum();
-  }
-  Vector7d seed = r.reference_posture_rad;
-  int converged = 0;
-  for (const auto& t : targets) {
-    const IkResult res = solve_position_ik(m, lim, t, seed, r.reference_posture_rad);
-    sink += res.error_m;
-    converged += res.status == IkStatus::kConverged;
-    seed = res.q_rad;
-  }
-  const std::size_t n = test::stop_counting();
-  Eigen::internal::set_is_malloc_allowed(true);
-  CHECK(n == 0);
-  CHECK(converged == static_cast<int>(targets.size()));
-  CHECK(std::isfinite(sink));
+  const AllocRun run = fk_jacobians_ik(r, m, rng);
+  CHECK(run.allocations == 0);
+  CHECK(run.converged == run.targets);
+  CHECK(std::isfinite(run.sink));
 }

@@ -32,6 +32,18 @@ Eigen::Matrix<double, 6, 1> wobble_at(const ChainStructure& s, const ParamVector
   }
   return e;
 }
+
+/// n random postures of the twin's robot measured by the twin (postures and noise from the seeds).
+std::vector<io::Measurement> random_campaign(const vcan::DigitalTwin& twin, int n, unsigned posture_seed, unsigned noise_seed) {
+  std::mt19937 rng(posture_seed);
+  std::mt19937_64 noise(noise_seed);
+  std::vector<io::Measurement> m;
+  for (int k = 0; k < n; ++k) {
+    const JointVector q = test::random_joints(twin.nominal(), rng);
+    m.push_back(io::Measurement{q, twin.measure(q, noise), k + 2});
+  }
+  return m;
+}
 }  // namespace
 
 TEST_CASE("a twin with a wobbling joint: Method I recovers the 6-DoF wobble within 10 % of its amplitude", "[wobble][calib]") {
@@ -41,13 +53,7 @@ TEST_CASE("a twin with a wobbling joint: Method I recovers the 6-DoF wobble with
   cfg.wobble.push_back({joint, 2, 0.1e-3, 0.2e-3});  // 0.1 mm, 0.2 mrad per coefficient (first harmonic)
   const vcan::DigitalTwin twin(robot, cfg);
   REQUIRE(twin.true_model().structure().joint(joint).wobble == 2);
-  std::mt19937 rng(7);
-  std::mt19937_64 noise(8);
-  std::vector<io::Measurement> m;
-  for (int k = 0; k < 300; ++k) {
-    const JointVector q = test::random_joints(robot, rng);
-    m.push_back(io::Measurement{q, twin.measure(q, noise), k + 2});
-  }
+  const std::vector<io::Measurement> m = random_campaign(twin, 300, 7, 8);
   calib::CalibrateOptions co;
   co.method = "method1";
   co.wobble = "1:2";
@@ -119,13 +125,7 @@ TEST_CASE("wobble auto: Method I's cross-validation finds the wobbling joint and
   vcan::TwinConfig cfg;
   cfg.wobble.push_back({0, 2, 0.1e-3, 0.2e-3});
   const vcan::DigitalTwin twin(robot, cfg);
-  std::mt19937 rng(11);
-  std::mt19937_64 noise(12);
-  std::vector<io::Measurement> m;
-  for (int k = 0; k < 120; ++k) {
-    const JointVector q = test::random_joints(robot, rng);
-    m.push_back(io::Measurement{q, twin.measure(q, noise), k + 2});
-  }
+  const std::vector<io::Measurement> m = random_campaign(twin, 120, 11, 12);
   calib::CalibrateOptions co;
   co.wobble = "auto";
   co.cv_folds = 3;  // (22 cross-validations of Method I: kept short)
