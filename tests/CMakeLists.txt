@@ -10,7 +10,7 @@ add_executable(pa10_unit_tests
   test_robot_io.cpp test_csv.cpp test_kinematics.cpp test_ik.cpp test_observability.cpp test_iso9283.cpp)
 target_link_libraries(pa10_unit_tests PRIVATE pa10_catch_main pa10::calib pa10::compensator pa10::options)
 target_compile_definitions(pa10_unit_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  PA10_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 # Every test runs with "-w NoTests": a test whose name CTest mangled (a ";" splits it) fails
 # instead of silently running nothing.
 catch_discover_tests(pa10_unit_tests TEST_PREFIX "unit: " EXTRA_ARGS -w NoTests)
@@ -19,7 +19,7 @@ catch_discover_tests(pa10_unit_tests TEST_PREFIX "unit: " EXTRA_ARGS -w NoTests)
 add_executable(pa10_calib_tests test_calibration.cpp test_any_arm.cpp test_measurements.cpp test_drift.cpp test_wobble.cpp)
 target_link_libraries(pa10_calib_tests PRIVATE pa10_catch_main pa10::experiments pa10::calib pa10::vcan)
 target_compile_definitions(pa10_calib_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  PA10_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: " EXTRA_ARGS -w NoTests)
 
 # CAN protocol, and the driver against the controller emulator in lockstep on simulated time at
@@ -28,7 +28,7 @@ catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: " EXTRA_ARGS -w NoTest
 add_executable(pa10_accuracy_tests test_accuracy.cpp)
 target_link_libraries(pa10_accuracy_tests PRIVATE pa10_catch_main pa10::experiments pa10::calib pa10::vcan)
 target_compile_definitions(pa10_accuracy_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  PA10_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  PA10_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 catch_discover_tests(pa10_accuracy_tests TEST_PREFIX "accuracy: " EXTRA_ARGS -w NoTests)
 
 add_executable(pa10_can_tests test_can.cpp)
@@ -142,7 +142,7 @@ add_test(NAME "dbc: canmatrix decodes generated and captured frames as the C++ d
 # pa10cal select-points --candidates on the real Motoman poses (rows verbatim, seeded, errors named).
 add_test(NAME "cli: select-points chooses among candidate poses, campaign --joints measures them"
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/select_points.sh $<TARGET_FILE:pa10cal> ${PROJECT_SOURCE_DIR}
-          ${PROJECT_SOURCE_DIR}/../shared)
+          ${PROJECT_SOURCE_DIR}/data)
 set_tests_properties("cli: select-points chooses among candidate poses, campaign --joints measures them" PROPERTIES TIMEOUT 120)
 
 # The 1000-fault soak on the embedded arm in simulated time: >= 300 points, 0 lost, 0 twice,

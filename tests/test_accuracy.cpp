@@ -15,9 +15,9 @@
 using namespace pa10;
 
 namespace {
-// ../shared is present wherever the project is built (CI included): a missing file fails.
-std::string shared_data(const std::string& set) {
-  const std::string p = std::string(PA10_SHARED_DIR) + "/data/" + set + "/measurements.csv";
+// The real data are in the repository (data/): a missing file fails.
+std::string real_data(const std::string& set) {
+  const std::string p = std::string(PA10_DATA_DIR) + "/" + set + "/measurements.csv";
   REQUIRE(std::filesystem::exists(p));
   return p;
 }
@@ -31,7 +31,7 @@ const io::CvRow& row(const io::CrossValidation& cv, const std::string& m) {
 }  // namespace
 
 TEST_CASE("real data: Motoman right, 5-fold CV: auto ships the residual model, <= 1.0 mm mean", "[accuracy][real]") {
-  const std::string csv = shared_data("motoman-right-leica");
+  const std::string csv = real_data("motoman-right-leica");
   const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
   const auto m = io::measurements_from(io::read_csv(csv), robot);
   REQUIRE(m.size() == 391);
@@ -59,7 +59,7 @@ TEST_CASE("real data: Motoman right, 5-fold CV: auto ships the residual model, <
 }
 
 TEST_CASE("real data: Motoman right, 5-fold CV: the fixed Method II (joint input) <= 1.3 mm", "[accuracy][real]") {
-  const std::string csv = shared_data("motoman-right-leica");
+  const std::string csv = real_data("motoman-right-leica");
   const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
   const auto m = io::measurements_from(io::read_csv(csv), robot);
   calib::CalibrateOptions o;
@@ -72,7 +72,7 @@ TEST_CASE("real data: Motoman right, 5-fold CV: the fixed Method II (joint input
 
 TEST_CASE("real data: Motoman right, Method I's non-geometric terms stay physical under the prior", "[accuracy][real]") {
   const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
-  const auto m = io::measurements_from(io::read_csv(shared_data("motoman-right-leica")), robot);
+  const auto m = io::measurements_from(io::read_csv(real_data("motoman-right-leica")), robot);
   calib::CalibrateOptions o;
   o.method = "method1";
   const auto largest_nongeometric = [](const io::Calibration& cal) {
@@ -94,7 +94,7 @@ TEST_CASE("real data: Motoman right, Method I's non-geometric terms stay physica
 }
 
 TEST_CASE("real data: Motoman left, geometric stays <= 0.09 mm held out and auto never loses to it", "[accuracy][real]") {
-  const std::string csv = shared_data("motoman-left-leica");
+  const std::string csv = real_data("motoman-left-leica");
   const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-left.yaml"));
   const auto m = io::measurements_from(io::read_csv(csv), robot);
   calib::CalibrateOptions o;
@@ -146,7 +146,7 @@ namespace {
 experiments::CandidateExperimentResult few_pose_experiment(const std::string& robot_path, const std::string& set, std::vector<int> ks) {
   experiments::CandidateExperimentOptions o;
   o.robot_path = robot_path;
-  o.measurements_path = shared_data(set);
+  o.measurements_path = real_data(set);
   o.ks = std::move(ks);
   o.random_sets = 60;
   o.optimiser_runs = 3;

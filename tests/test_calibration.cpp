@@ -100,7 +100,7 @@ TEST_CASE("too few measurements: the calibration says so and returns nothing", "
 TEST_CASE("real data: Motoman left arm geometric calibration on a 2/3 - 1/3 split", "[calib][real]") {
   const auto robot = test::motoman_robot();
   const auto all = io::measurements_from(
-      io::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-left-leica/measurements.csv"), robot);
+      io::read_csv(std::string(PA10_DATA_DIR) + "/motoman-left-leica/measurements.csv"), robot);
   REQUIRE(all.size() == 208);
   std::vector<std::size_t> idx(all.size());
   std::iota(idx.begin(), idx.end(), 0);
@@ -130,7 +130,7 @@ TEST_CASE("real data: points chosen by O1 among the Motoman poses calibrate bett
   // (10 seeds) against 0.132 mm for random sets and 0.072 mm for all 139 (1.41x).
   experiments::CandidateExperimentOptions o;
   o.robot_path = test::source_path("robots/motoman-left.yaml");
-  o.measurements_path = std::string(PA10_SHARED_DIR) + "/data/motoman-left-leica/measurements.csv";
+  o.measurements_path = std::string(PA10_DATA_DIR) + "/motoman-left-leica/measurements.csv";
   o.ks = {8};
   o.o4 = false;
   o.quiet = true;

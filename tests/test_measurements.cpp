@@ -107,7 +107,7 @@ TEST_CASE("measurement files: the optional columns are read, written back and re
   CHECK(timed_back[0].t_s == 12.5);
   std::remove(tf.c_str());
   // The shared right-arm file's acquisition order.
-  const auto right = io::measurements_from(io::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-right-leica/measurements-uncertainty.csv"), shipped("motoman-right"));
+  const auto right = io::measurements_from(io::read_csv(std::string(PA10_DATA_DIR) + "/motoman-right-leica/measurements-uncertainty.csv"), shipped("motoman-right"));
   CHECK(right.front().pose_id == 1);
   CHECK(std::all_of(right.begin(), right.end(), [](const io::Measurement& x) { return x.pose_id >= 1; }));
 }

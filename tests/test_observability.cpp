@@ -263,7 +263,7 @@ TEST_CASE("accuracy criterion: equals the posterior variance computed directly, 
 
 TEST_CASE("regularised geometric fit: defined for fewer equations than parameters, unchanged with many poses", "[calib]") {
   const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
-  const auto m = io::measurements_from(io::read_csv(std::string(PA10_SHARED_DIR) + "/data/motoman-right-leica/measurements.csv"), robot);
+  const auto m = io::measurements_from(io::read_csv(std::string(PA10_DATA_DIR) + "/motoman-right-leica/measurements.csv"), robot);
   // 5 poses: 15 equations for the workspace's parameters. Unregularised this is refused; with
   // the prior it is an estimate that is no worse than the registered nominal model elsewhere.
   const std::vector<io::Measurement> few(m.begin(), m.begin() + 5), rest(m.begin() + 5, m.end());

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # pa10cal select-points --candidates on the real Motoman poses: the chosen rows are rows of the
 # input, verbatim and distinct; the same seed gives the same file; bad input names the file.
-# Usage: select_points.sh PA10CAL SOURCE_DIR SHARED_DIR
+# Usage: select_points.sh PA10CAL SOURCE_DIR DATA_DIR (the real measurements: data/)
 set -euo pipefail
-pa10cal=$1 src=$2 shared=$3
-data=$shared/data/motoman-left-leica/measurements.csv
+pa10cal=$1 src=$2 datadir=$3
+data=$datadir/motoman-left-leica/measurements.csv
 robot=$src/robots/motoman-left.yaml
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -56,7 +56,7 @@ grep -q "unmodelled $want mm per coordinate" "$tmp/floor.log" || fail "floor-fro
 grep -q "the unmodelled error as a smooth field from $tmp/cv.json" "$tmp/floor.log" ||
   fail "floor-from: the field of the file is not used: $(head -4 "$tmp/floor.log")"
 # Motoman right's description carries a smooth unmodelled field: the plan names it; k = 12 of its 391 poses.
-"$pa10cal" select-points --robot "$src/robots/motoman-right.yaml" --candidates "$shared/data/motoman-right-leica/measurements.csv" \
+"$pa10cal" select-points --robot "$src/robots/motoman-right.yaml" --candidates "$datadir/motoman-right-leica/measurements.csv" \
   --target-accuracy-mm 2.6 --max-count 30 --out "$tmp/right.csv" 2>"$tmp/right.log" || fail "right: $(tail -3 "$tmp/right.log")"
 grep -q "a smooth field, correlation length 380 mm, nugget 0.30" "$tmp/right.log" || fail "right: no field: $(head -3 "$tmp/right.log")"
 grep -q "and the exchange" "$tmp/right.log" || fail "right: the default among candidates is not the GA + exchange: $(tail -2 "$tmp/right.log")"
