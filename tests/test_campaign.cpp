@@ -19,6 +19,8 @@
 #include <map>
 #include <thread>
 
+#include <unistd.h>
+
 using namespace pa10;
 
 namespace {
@@ -453,4 +455,51 @@ TEST_CASE("campaign with drift checks: the reference posture every N points, mar
   CHECK(bounded.interrupted);
   CHECK(bounded.measured == 2);
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("measurement log: a row cut by a crash is removed on resume and measured again, the others read back unchanged",
+          "[campaign][measurements]") {
+  const std::string path = "/tmp/pa10_log_torn_" + std::to_string(::getpid()) + ".csv";
+  std::filesystem::remove(path);
+  io::MeasurementColumns cols;
+  cols.uncertainty = cols.smr = cols.orientation = cols.rot_uncertainty = true;
+  cols.pose_id = cols.t_s = cols.drift_check = true;
+  auto reading = [](int i) {
+    drivers::TrackerMeasurement m;
+    m.p_tracker_m = Vector3d(0.1 * i + 1.0 / 3.0, -0.2, 1.0 / (i + 7));
+    m.std_m = Vector3d(1e-6, 2e-6 / 3.0, 3e-6);
+    m.has_orientation = true;
+    m.q_tracker_probe = Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * i, Vector3d::UnitZ()));
+    m.rot_std_rad = 5e-5;
+    return m;
+  };
+  auto joints = [](int i) { return JointVector::Constant(6, 0.01 * i + 1.0 / 7.0); };
+  {
+    runtime::MeasurementLog log(path, false, 6, cols);
+    for (int i = 0; i < 3; ++i) log.append(i, i % 2, joints(i), reading(i), 100 + i, 5.0 + i / 3.0, i == 1);
+  }
+  const auto whole = io::measurements_from(io::read_csv(path), 6);
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) - 9);  // row 3 cut 9 bytes before its end
+  runtime::MeasurementLog log(path, true, 6, cols);
+  CHECK_FALSE(log.dropped_torn_row().empty());
+  REQUIRE(log.rows().size() == 2);
+  CHECK(log.contains(1, 1));
+  CHECK_FALSE(log.contains(2, 0));  // measured again
+  log.append(2, 0, joints(2), reading(2), 102, 5.0 + 2 / 3.0, false);
+  const auto back = io::measurements_from(io::read_csv(path), 6);
+  REQUIRE(back.size() == whole.size());
+  for (std::size_t i = 0; i < back.size(); ++i) {
+    INFO("row " << i);
+    CHECK(back[i].point_id == whole[i].point_id);
+    CHECK(back[i].q_rad == whole[i].q_rad);
+    CHECK(back[i].p_tracker_m == whole[i].p_tracker_m);
+    CHECK(back[i].smr == whole[i].smr);
+    CHECK(back[i].orientation.coeffs() == whole[i].orientation.coeffs());
+    CHECK(back[i].sigma_m == whole[i].sigma_m);
+    CHECK(back[i].sigma_rot_rad == whole[i].sigma_rot_rad);
+    CHECK(back[i].pose_id == whole[i].pose_id);
+    CHECK(back[i].t_s == whole[i].t_s);
+    CHECK(back[i].drift_check == whole[i].drift_check);
+  }
+  std::filesystem::remove(path);
 }

@@ -14,6 +14,10 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <unistd.h>
 #include <cstdio>
 #include <random>
 #include <set>
@@ -394,4 +398,88 @@ TEST_CASE("the twin's per-reading uncertainty: honest, and its weights pay where
               "reported sigma (tracker share %.2f)\n",
               ep * 1e3, ew * 1e3, cw.fit.geometric ? cw.fit.geometric->tracker_share : -1.0);
   CHECK(ew < 0.8 * ep);
+}
+
+TEST_CASE("measurement codec: every optional column written, the file cut mid-row, continued, every value read back unchanged",
+          "[measurements]") {
+  // Rows with every column the writer knows, values that need all 17 digits.
+  const int nj = 7;
+  io::MeasurementColumns all;
+  all.point_id = all.smr = all.orientation = all.uncertainty = all.rot_uncertainty = true;
+  all.pose_id = all.t_s = all.drift_check = all.session = true;
+  std::vector<io::Measurement> rows;
+  for (int i = 0; i < 6; ++i) {
+    io::Measurement m;
+    m.q_rad = JointVector::Zero(nj);
+    for (int j = 0; j < nj; ++j) m.q_rad[j] = 0.1 * (j + 1) + 1e-13 * i + 1.0 / 3.0;
+    m.p_tracker_m = Vector3d(0.5 + i / 7.0, -0.25 + i / 11.0, 1.0 / (i + 3));
+    m.point_id = i % 2 ? -(i + 1) : i;
+    m.smr = i % 3;
+    m.has_orientation = true;
+    m.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * i + 0.1, Vector3d(1, 2, 3).normalized()));
+    m.sigma_m = Vector3d(1e-6 * (i + 1) / 3.0, 2e-6, 3e-6 / 7.0);
+    m.sigma_rot_rad = 1e-4 / (i + 1);
+    m.pose_id = 10 + i;
+    m.t_s = 1700000000.0 + i / 3.0;
+    m.drift_check = i % 2 == 1;
+    m.session = i / 3;
+    rows.push_back(m);
+  }
+  const std::string path = "/tmp/pa10_codec_" + std::to_string(::getpid()) + ".csv";
+  {
+    io::MeasurementWriter w(path, nj, all);
+    for (int i = 0; i < 4; ++i) w.write(rows[static_cast<std::size_t>(i)]);
+    w.sync();
+  }
+  // Cut in the middle of row 4 (the 4th data row): a crash while writing it.
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  const std::size_t row4 = text.rfind('\n', text.size() - 2) + 1;
+  std::filesystem::resize_file(path, row4 + 25);
+  const std::string torn = io::drop_torn_last_row(path);
+  CHECK(torn == text.substr(row4, 25));
+  CHECK(io::drop_torn_last_row(path).empty());  // a whole file is left as it is
+  {
+    io::MeasurementWriter w(path, nj, io::measurement_columns_of(io::read_csv(path)), true);
+    for (std::size_t i = 3; i < rows.size(); ++i) w.write(rows[i]);
+  }
+  const auto t = io::read_csv(path);
+  const auto cols = io::measurement_columns_of(t);
+  CHECK(io::measurement_header(nj, cols) == t.columns);
+  CHECK(t.columns == io::measurement_header(nj, all));
+  const auto back = io::measurements_from(t, nj);
+  REQUIRE(back.size() == rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    INFO("row " << i);
+    const auto &a = rows[i], &b = back[i];
+    CHECK(b.q_rad == a.q_rad);
+    // mm in the file: the value survives to the last bit of the mm figure.
+    for (int k = 0; k < 3; ++k) CHECK(b.p_tracker_m[k] == (a.p_tracker_m[k] * 1e3) * 1e-3);
+    CHECK(b.point_id == a.point_id);
+    CHECK(b.smr == a.smr);
+    CHECK(b.has_orientation);
+    CHECK(b.orientation.coeffs() == a.orientation.normalized().coeffs());
+    for (int k = 0; k < 3; ++k) CHECK(b.sigma_m[k] == (a.sigma_m[k] * 1e3) * 1e-3);
+    CHECK(b.sigma_rot_rad == (a.sigma_rot_rad * 1e3) * 1e-3);
+    CHECK(b.pose_id == a.pose_id);
+    CHECK(b.t_s == a.t_s);
+    CHECK(b.drift_check == a.drift_check);
+    CHECK(b.session == a.session);
+  }
+  // write_measurements is the same writer: the same file from the same rows.
+  const std::string again = path + ".again";
+  io::write_measurements(again, rows);
+  std::ifstream a1(path), a2(again);
+  CHECK(std::string((std::istreambuf_iterator<char>(a1)), {}) == std::string((std::istreambuf_iterator<char>(a2)), {}));
+  // A row that lacks a column the file has, or has one it has not, is refused naming the file.
+  io::MeasurementColumns plain;
+  io::MeasurementWriter w(again, nj, plain);
+  CHECK_THROWS_WITH(w.write(rows[1]), Catch::Contains(again) && Catch::Contains("reflector"));
+  io::Measurement no_time = rows[0];
+  no_time.t_s = std::numeric_limits<double>::quiet_NaN();
+  io::MeasurementWriter wt(again, nj, all);
+  CHECK_THROWS_WITH(wt.write(no_time), Catch::Contains("acquisition times"));
+  std::remove(path.c_str());
+  std::remove(again.c_str());
 }

@@ -203,41 +203,35 @@ std::vector<Visit> measured_visits(const std::vector<PlanRow>& plan, const std::
     }
   }
   const Eigen::Isometry3d base_from_tracker = T.inverse();
-  const int id = m.column("point_id");
-  const int nj = plan.empty() ? kNumJoints : static_cast<int>(plan.front().q_rad.size());
-  const auto q = joints_from(m, nj);
-  const auto x = positions_from(m);
-  const int smr = m.has_column("smr") ? m.column("smr") : -1;
-  std::array<int, 4> quat{-1, -1, -1, -1};
-  if (m.has_column("qw")) quat = {m.column("qw"), m.column("qx"), m.column("qy"), m.column("qz")};
+  (void)m.column("point_id");
+  const int nj = plan.empty() ? 0 : static_cast<int>(plan.front().q_rad.size());
+  const auto rows = measurements_from(m, nj);  // the one codec: columns, quaternions, ids checked
   const Matrix3d R_base_tracker = T.linear().transpose();
   std::vector<bool> seen(plan.size(), false);
   std::vector<Visit> v;
   if (others) *others = 0;
-  for (std::size_t r = 0; r < m.size(); ++r) {
-    if (smr >= 0 && m.number(r, smr) != 0) {
+  for (const Measurement& row : rows) {
+    if (row.smr != 0) {
       if (others) ++*others;
       continue;
     }
-    const double pid = m.number(r, id);
-    if (pid != std::floor(pid) || pid < 0 || pid >= static_cast<double>(plan.size())) {
-      throw FileError(m.origin, m.lines[r], "point_id", "is not a visit of " + plan_origin + " (0.." + std::to_string(plan.size() - 1) + ")");
+    const int pid = *row.point_id;
+    if (pid < 0 || pid >= static_cast<int>(plan.size())) {
+      throw FileError(m.origin, row.line, "point_id", "is not a visit of " + plan_origin + " (0.." + std::to_string(plan.size() - 1) + ")");
     }
     const auto& p = plan[static_cast<std::size_t>(pid)];
-    const double dq = (q[r] - p.q_rad).cwiseAbs().maxCoeff();
+    const double dq = (row.q_rad - p.q_rad).cwiseAbs().maxCoeff();
     if (dq > 1e-3) {
-      throw FileError(m.origin, m.lines[r], "q1_rad..q" + std::to_string(nj) + "_rad",
+      throw FileError(m.origin, row.line, "q1_rad..q" + std::to_string(nj) + "_rad",
                       "the joints differ from visit " + std::to_string(p.visit) + " of " + plan_origin + " by " + std::to_string(dq) +
                           " rad: these are not measurements of this plan");
     }
-    if (seen[p.visit]) throw FileError(m.origin, m.lines[r], "point_id", "visit " + std::to_string(p.visit) + " measured twice");
+    if (seen[p.visit]) throw FileError(m.origin, row.line, "point_id", "visit " + std::to_string(p.visit) + " measured twice");
     seen[p.visit] = true;
-    Visit vi{p.cycle, p.pose, p.commanded_base_m, base_from_tracker * x[r]};
-    if (quat[0] >= 0) {
-      const Eigen::Quaterniond qr(m.number(r, quat[0]), m.number(r, quat[1]), m.number(r, quat[2]), m.number(r, quat[3]));
-      if (std::abs(qr.norm() - 1.0) > 1e-3) throw FileError(m.origin, m.lines[r], "qw", "not a unit quaternion");
+    Visit vi{p.cycle, p.pose, p.commanded_base_m, base_from_tracker * row.p_tracker_m};
+    if (row.has_orientation) {
       vi.has_orientation = true;
-      vi.attained_R_base = R_base_tracker * qr.normalized().toRotationMatrix();
+      vi.attained_R_base = R_base_tracker * row.orientation.toRotationMatrix();
       if (commanded_R_tracker) {
         vi.has_commanded_orientation = true;
         vi.commanded_R_base = R_base_tracker * commanded_R_tracker(p.q_rad);

@@ -10,7 +10,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <iostream>
 #include <set>
 
@@ -180,7 +182,53 @@ std::vector<Vector3d> positions_from(const CsvTable& t) {
 }
 
 std::vector<std::string> optional_measurement_columns() {
-  return {"smr", "qw", "qx", "qy", "qz", "u_mm", "ux_mm", "uy_mm", "uz_mm", "urot_mrad", "pose_id", "t_s", "drift_check", "session"};
+  return {"point_id", "smr", "qw", "qx", "qy", "qz", "u_mm", "ux_mm", "uy_mm", "uz_mm", "urot_mrad", "pose_id", "t_s", "drift_check", "session"};
+}
+
+std::vector<std::string> measurement_header(int joints, const MeasurementColumns& c) {
+  std::vector<std::string> h;
+  if (c.point_id) h.push_back("point_id");
+  for (auto& n : joint_columns(joints)) h.push_back(n);
+  for (auto& n : position_columns()) h.push_back(n);
+  if (c.smr) h.push_back("smr");
+  if (c.orientation) h.insert(h.end(), {"qw", "qx", "qy", "qz"});
+  if (c.uncertainty) h.insert(h.end(), {"ux_mm", "uy_mm", "uz_mm"});
+  if (c.rot_uncertainty) h.push_back("urot_mrad");
+  if (c.pose_id) h.push_back("pose_id");
+  if (c.t_s) h.push_back("t_s");
+  if (c.drift_check) h.push_back("drift_check");
+  if (c.session) h.push_back("session");
+  return h;
+}
+
+MeasurementColumns measurement_columns_of(const CsvTable& t) {
+  MeasurementColumns c;
+  c.point_id = t.has_column("point_id");
+  c.smr = t.has_column("smr");
+  c.orientation = t.has_column("qw");
+  c.uncertainty = t.has_column("ux_mm") || t.has_column("u_mm");
+  c.rot_uncertainty = t.has_column("urot_mrad");
+  c.pose_id = t.has_column("pose_id");
+  c.t_s = t.has_column("t_s");
+  c.drift_check = t.has_column("drift_check");
+  c.session = t.has_column("session");
+  return c;
+}
+
+MeasurementColumns measurement_columns_of(const std::vector<Measurement>& m) {
+  auto any = [&](auto pred) { return std::any_of(m.begin(), m.end(), pred); };
+  MeasurementColumns c;
+  c.point_id = any([](const Measurement& x) { return x.point_id.has_value(); });
+  // The optional columns only where some row has them (a plain campaign's file stays as it was).
+  c.smr = any([](const Measurement& x) { return x.smr != 0; });
+  c.orientation = any([](const Measurement& x) { return x.has_orientation; });
+  c.uncertainty = any([](const Measurement& x) { return x.has_uncertainty(); });
+  c.rot_uncertainty = c.orientation && any([](const Measurement& x) { return x.sigma_rot_rad > 0; });
+  c.pose_id = any([](const Measurement& x) { return x.pose_id >= 0; });
+  c.t_s = any([](const Measurement& x) { return x.has_time(); });
+  c.drift_check = any([](const Measurement& x) { return x.drift_check; });
+  c.session = any([](const Measurement& x) { return x.session >= 0; });
+  return c;
 }
 
 namespace {
@@ -208,11 +256,20 @@ double non_negative(const CsvTable& t, std::size_t r, int col) {
   if (v < 0) throw FileError(t.origin, t.lines[r], t.columns[static_cast<std::size_t>(col)], "an uncertainty is not negative: " + t.cells[r][static_cast<std::size_t>(col)]);
   return v;
 }
-}  // namespace
 
-std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescription& robot) {
-  const auto q = joints_from(t, robot);
+/// An integer cell in [lo, hi]; else an error naming the column: "<what>, not <cell>".
+int integer_cell(const CsvTable& t, std::size_t r, int col, double lo, double hi, const std::string& what) {
+  const double v = t.number(r, col);
+  if (v < lo || v > hi || v != std::floor(v)) {
+    throw FileError(t.origin, t.lines[r], t.columns[static_cast<std::size_t>(col)], what + ", not " + t.cells[r][static_cast<std::size_t>(col)]);
+  }
+  return static_cast<int>(v);
+}
+
+/// The optional columns of every row (the joints and positions are read by the caller).
+std::vector<Measurement> measurements_with(const CsvTable& t, const std::vector<JointVector>& q) {
   const auto p = positions_from(t);
+  const int point = optional_column(t, "point_id");
   const int smr = optional_column(t, "smr");
   const std::vector<int> quat = column_group(t, {"qw", "qx", "qy", "qz"});
   const std::vector<int> u3 = column_group(t, {"ux_mm", "uy_mm", "uz_mm"});
@@ -229,13 +286,8 @@ std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescrip
     x.q_rad = q[r];
     x.p_tracker_m = p[r];
     x.line = t.lines[r];
-    if (smr >= 0) {
-      const double v = t.number(r, smr);
-      if (v < 0 || v > kMaxReflectors - 1 || v != std::floor(v)) {
-        throw FileError(t.origin, t.lines[r], "smr", "a reflector id is an integer from 0 to " + std::to_string(kMaxReflectors - 1) + ", not " + t.cells[r][static_cast<std::size_t>(smr)]);
-      }
-      x.smr = static_cast<int>(v);
-    }
+    if (point >= 0) x.point_id = integer_cell(t, r, point, -2e9, 2e9, "a point id is an integer");
+    if (smr >= 0) x.smr = integer_cell(t, r, smr, 0, kMaxReflectors - 1, "a reflector id is an integer from 0 to " + std::to_string(kMaxReflectors - 1));
     if (!quat.empty()) {
       const Eigen::Vector4d wxyz(t.number(r, quat[0]), t.number(r, quat[1]), t.number(r, quat[2]), t.number(r, quat[3]));
       // A tracker writes its quaternion to a few digits; anything further from unit norm is not one.
@@ -251,39 +303,34 @@ std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescrip
       x.sigma_m.setConstant(non_negative(t, r, u) * 1e-3 / std::sqrt(3.0));
     }
     if (urot >= 0) x.sigma_rot_rad = non_negative(t, r, urot) * 1e-3;
-    if (pid >= 0) {
-      const double v = t.number(r, pid);
-      if (v < 0 || v != std::floor(v) || v > 2e9) {
-        throw FileError(t.origin, t.lines[r], "pose_id", "the acquisition order is a non-negative integer, not " + t.cells[r][static_cast<std::size_t>(pid)]);
-      }
-      x.pose_id = static_cast<int>(v);
-    }
+    if (pid >= 0) x.pose_id = integer_cell(t, r, pid, 0, 2e9, "the acquisition order is a non-negative integer");
     if (ts >= 0) x.t_s = t.number(r, ts);
-    if (dc >= 0) {
-      const double v = t.number(r, dc);
-      if (v != 0 && v != 1) throw FileError(t.origin, t.lines[r], "drift_check", "is 0 or 1, not " + t.cells[r][static_cast<std::size_t>(dc)]);
-      x.drift_check = v == 1;
-    }
-    if (ses >= 0) {
-      const double v = t.number(r, ses);
-      if (v < 0 || v != std::floor(v) || v > 1e6) {
-        throw FileError(t.origin, t.lines[r], "session", "a session is a non-negative integer, not " + t.cells[r][static_cast<std::size_t>(ses)]);
-      }
-      x.session = static_cast<int>(v);
-    }
+    if (dc >= 0) x.drift_check = integer_cell(t, r, dc, 0, 1, "is 0 or 1") == 1;
+    if (ses >= 0) x.session = integer_cell(t, r, ses, 0, 1e6, "a session is a non-negative integer");
   }
   return m;
 }
+}  // namespace
 
-CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
+std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescription& robot) {
+  return measurements_with(t, joints_from(t, robot));
+}
+
+std::vector<Measurement> measurements_from(const CsvTable& t, int joints) { return measurements_with(t, joints_from(t, joints)); }
+
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns) : CsvWriter(path, columns, false) {}
+
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns, bool append)
     : path_(path), ncols_(columns.size()) {
   if (path == "-") {
+    if (append) throw Error("CsvWriter: stdout cannot be continued");
     f_ = stdout;
   } else {
-    f_ = std::fopen(path.c_str(), "w");
+    f_ = std::fopen(path.c_str(), append ? "a" : "w");
     if (!f_) throw FileError(path, 0, "", std::string("cannot write: ") + std::strerror(errno));
     own_ = true;
   }
+  if (append) return;
   std::string h;
   for (std::size_t i = 0; i < columns.size(); ++i) h += (i ? "," : "") + columns[i];
   std::fprintf(f_, "%s\n", h.c_str());
@@ -313,53 +360,57 @@ void CsvWriter::row(const std::vector<double>& v) {
 }
 
 void CsvWriter::sync() {
-  std::fflush(f_);
-  if (own_) ::fsync(::fileno(f_));
+  if (std::fflush(f_) != 0 || (own_ && ::fsync(::fileno(f_)) != 0)) throw FileError(path_, 0, "", "write failed (disk full?)");
 }
 
-void write_measurements(const std::string& path, const std::vector<Measurement>& m,
-                        const std::string& comment) {
-  auto cols = joint_columns(m.empty() ? kNumJoints : static_cast<int>(m.front().q_rad.size()));
-  for (const auto& c : position_columns()) cols.push_back(c);
-  // The optional columns only where some row has them (a plain campaign's file stays as it was).
-  const bool smr = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.smr != 0; });
-  const bool rot = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.has_orientation; });
-  const bool unc = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.has_uncertainty(); });
-  const bool urot = rot && std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.sigma_rot_rad > 0; });
-  const bool pid = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.pose_id >= 0; });
-  const bool ts = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.has_time(); });
-  const bool dc = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.drift_check; });
-  const bool ses = std::any_of(m.begin(), m.end(), [](const Measurement& x) { return x.session >= 0; });
-  if (smr) cols.push_back("smr");
-  if (rot) cols.insert(cols.end(), {"qw", "qx", "qy", "qz"});
-  if (unc) cols.insert(cols.end(), {"ux_mm", "uy_mm", "uz_mm"});
-  if (urot) cols.push_back("urot_mrad");
-  if (pid) cols.push_back("pose_id");
-  if (ts) cols.push_back("t_s");
-  if (dc) cols.push_back("drift_check");
-  if (ses) cols.push_back("session");
-  CsvWriter w(path, cols);
-  if (!comment.empty()) w.comment(comment);
-  for (const auto& x : m) {
-    if (rot && !x.has_orientation) throw Error("write_measurements(" + path + "): a file with orientations needs one in every row (line " + std::to_string(x.line) + " has none)");
-    std::vector<double> r(x.q_rad.data(), x.q_rad.data() + x.q_rad.size());
-    for (int k = 0; k < 3; ++k) r.push_back(x.p_tracker_m[k] * 1e3);
-    if (smr) r.push_back(x.smr);
-    if (rot) r.insert(r.end(), {x.orientation.w(), x.orientation.x(), x.orientation.y(), x.orientation.z()});
-    if (unc) r.insert(r.end(), {x.sigma_m[0] * 1e3, x.sigma_m[1] * 1e3, x.sigma_m[2] * 1e3});
-    if (urot) r.push_back(x.sigma_rot_rad * 1e3);
-    if ((pid && x.pose_id < 0) || (ts && !x.has_time())) {
-      throw Error("write_measurements(" + path + "): a file with acquisition times needs them in every row (line " + std::to_string(x.line) + " has none)");
-    }
-    if (pid) r.push_back(x.pose_id);
-    if (ts) r.push_back(x.t_s);
-    if (dc) r.push_back(x.drift_check ? 1.0 : 0.0);
-    if (ses) {
-      if (x.session < 0) throw Error("write_measurements(" + path + "): a file with sessions needs one in every row (line " + std::to_string(x.line) + " has none)");
-      r.push_back(x.session);
-    }
-    w.row(r);
+MeasurementWriter::MeasurementWriter(const std::string& path, int joints, const MeasurementColumns& columns, bool append)
+    : path_(path), joints_(joints), cols_(columns), w_(path, measurement_header(joints, columns), append) {}
+
+void MeasurementWriter::write(const Measurement& x) {
+  const std::string where = path_ + (x.line > 0 ? " (the row of line " + std::to_string(x.line) + ")" : std::string());
+  auto refuse = [&](const std::string& why) { throw Error("measurements " + where + ": " + why); };
+  if (x.q_rad.size() != joints_) refuse("a row of " + std::to_string(x.q_rad.size()) + " joints for a file of " + std::to_string(joints_));
+  if (cols_.point_id && !x.point_id) refuse("a file with point_id needs one in every row");
+  if (x.smr != 0 && !cols_.smr) refuse("a row of reflector " + std::to_string(x.smr) + " for a file without an smr column");
+  if (x.has_orientation != cols_.orientation) {
+    refuse(cols_.orientation ? "a file with orientations needs one in every row" : "a 6-DoF row for a file without orientation columns");
   }
+  if ((cols_.pose_id && x.pose_id < 0) || (cols_.t_s && !x.has_time())) refuse("a file with acquisition times needs them in every row");
+  if (x.drift_check && !cols_.drift_check) refuse("a drift check for a file without a drift_check column");
+  if (cols_.session && x.session < 0) refuse("a file with sessions needs one in every row");
+  std::vector<double> r;
+  r.reserve(static_cast<std::size_t>(joints_) + 16);
+  if (cols_.point_id) r.push_back(*x.point_id);
+  r.insert(r.end(), x.q_rad.data(), x.q_rad.data() + x.q_rad.size());
+  for (int k = 0; k < 3; ++k) r.push_back(x.p_tracker_m[k] * 1e3);
+  if (cols_.smr) r.push_back(x.smr);
+  if (cols_.orientation) r.insert(r.end(), {x.orientation.w(), x.orientation.x(), x.orientation.y(), x.orientation.z()});
+  if (cols_.uncertainty) r.insert(r.end(), {x.sigma_m[0] * 1e3, x.sigma_m[1] * 1e3, x.sigma_m[2] * 1e3});  // 0: none reported
+  if (cols_.rot_uncertainty) r.push_back(x.sigma_rot_rad * 1e3);
+  if (cols_.pose_id) r.push_back(x.pose_id);
+  if (cols_.t_s) r.push_back(x.t_s);
+  if (cols_.drift_check) r.push_back(x.drift_check ? 1.0 : 0.0);
+  if (cols_.session) r.push_back(x.session);
+  w_.row(r);
+}
+
+std::string drop_torn_last_row(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path, 0, "", std::string("cannot open: ") + std::strerror(errno));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  if (text.empty() || text.back() == '\n') return {};
+  const std::size_t keep = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
+  std::error_code ec;
+  std::filesystem::resize_file(path, keep, ec);
+  if (ec) throw FileError(path, 0, "", "cannot remove the row cut at its end: " + ec.message());
+  return text.substr(keep);
+}
+
+void write_measurements(const std::string& path, const std::vector<Measurement>& m, const std::string& comment) {
+  MeasurementWriter w(path, m.empty() ? 0 : static_cast<int>(m.front().q_rad.size()), measurement_columns_of(m));
+  if (!comment.empty()) w.comment(comment);
+  for (const auto& x : m) w.write(x);
 }
 
 void write_joints(const std::string& path, const std::vector<JointVector>& q,

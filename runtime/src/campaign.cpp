@@ -94,18 +94,20 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
   const std::vector<CampaignTarget> targets = o.targets.empty() ? std::vector<CampaignTarget>{{0, false}} : o.targets;
   const bool aiming = targets.size() > 1;
   if (aiming && !o.aim) throw Error("campaign: several reflectors per point need CampaignOptions::aim");
-  LogColumns cols;
-  cols.time = true;
+  io::MeasurementColumns cols;
+  cols.uncertainty = true;
+  cols.pose_id = cols.t_s = true;
   cols.drift_check = o.drift_check_every > 0;
   for (const auto& t : targets) {
     cols.smr = cols.smr || t.smr != 0;
     cols.orientation = cols.orientation || t.six_dof;
   }
+  cols.rot_uncertainty = cols.orientation;
   MeasurementLog log(out_csv, resume, link.joints, cols);
   std::optional<Aimer> aimer;
   if (aiming) {
     aimer.emplace(o.aim);
-    for (const auto& row : log.rows()) aimer->add(row.point_id, row.smr, row.q_rad, row.p_m);
+    for (const auto& row : log.rows()) aimer->add(*row.point_id, row.smr, row.q_rad, row.p_tracker_m);
   }
   int following = 0;  // the reflector the beam is on (-1: not known)
   // When: the acquisition order continues the file's, and the time only moves forward. On the
@@ -160,8 +162,8 @@ CampaignResult run_campaign(const std::vector<CampaignPoint>& points, const std:
   std::map<int, Vector3d> first_check;  // per reflector: the first check's reading
   for (const auto& row : log.rows()) {
     if (!row.drift_check) continue;
-    next_check = std::max(next_check, -row.point_id);
-    if (!first_check.count(row.smr)) first_check[row.smr] = row.p_m;
+    next_check = std::max(next_check, -*row.point_id);
+    if (!first_check.count(row.smr)) first_check[row.smr] = row.p_tracker_m;
   }
   // Move to q and settle there; false: stopped or not settled (`settled` says which).
   auto move_to = [&](const JointVector& q, bool& settled) {

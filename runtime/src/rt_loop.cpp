@@ -109,7 +109,11 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
   // declared in this order, the session's guard (hold, servo off) runs first on every way out,
   // then the worker is joined, then the file is closed.
   std::unique_ptr<MeasurementLog> mlog;
-  if (!o.measurements_csv.empty() && !stop_index.empty()) mlog = std::make_unique<MeasurementLog>(o.measurements_csv, true, link.joints);
+  if (!o.measurements_csv.empty() && !stop_index.empty()) {
+    io::MeasurementColumns cols;
+    cols.uncertainty = true;
+    mlog = std::make_unique<MeasurementLog>(o.measurements_csv, true, link.joints, cols);
+  }
   std::unique_ptr<TrackerWorker> tracker;
   if (!stop_index.empty()) {
     if (link.tracker.empty()) throw Error("rt: the program has measurement stops: give --tracker (tcp://HOST:PORT or serial:/dev/…)");

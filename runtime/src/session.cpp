@@ -1,6 +1,7 @@
 #include "pa10/runtime/session.hpp"
 #include "pa10/compensator/errors.hpp"
 
+#include "pa10/compensator/log.hpp"
 #include "pa10/io/csv.hpp"
 
 #include <pthread.h>
@@ -37,60 +38,28 @@ SocketCanLink open_socketcan_link(const RobotDescription& robot, const RunOption
 
 // ---------------------------------------------------------------------------------------------
 
-MeasurementLog::MeasurementLog(const std::string& path, bool resume, int joints, LogColumns cols)
-    : path_(path), joints_(joints), cols_(cols) {
+MeasurementLog::MeasurementLog(const std::string& path, bool resume, int joints, io::MeasurementColumns cols) : path_(path) {
+  cols.point_id = true;
   const bool exists = std::filesystem::exists(path);
   if (exists && !resume) throw Error(path + ": exists; use --resume to continue it or choose another --out");
   if (exists) {
+    torn_ = io::drop_torn_last_row(path);
+    if (!torn_.empty()) log::warn("measurements", path + ": the last row was cut while it was written; it is removed and measured again");
     const auto t = io::read_csv(path);
-    const int c = t.column("point_id");
-    (void)io::joints_from(t, joints);  // its joint columns are this arm's (a column beyond them is named)
+    (void)t.column("point_id");
     // It is continued with the columns it has; those this run needs must be there.
     if (cols.smr && !t.has_column("smr")) throw FileError(path, 1, "smr", "missing: this run measures several reflectors per point");
     if (cols.orientation && !t.has_column("qw")) throw FileError(path, 1, "qw", "missing: this run measures a 6-DoF probe");
-    cols_.smr = t.has_column("smr");
-    cols_.orientation = t.has_column("qw");
-    cols_.uncertainty = t.has_column("ux_mm");
-    cols_.time = t.has_column("pose_id") && t.has_column("t_s");
     if (cols.drift_check && !t.has_column("drift_check")) {
       throw FileError(path, 1, "drift_check", "missing: this run takes drift checks (a campaign without them wrote the file)");
     }
-    cols_.drift_check = t.has_column("drift_check");
-    const int sc = cols_.smr ? t.column("smr") : -1;
-    const auto q = io::joints_from(t, joints);
-    const auto p = io::positions_from(t);
-    const int pc = cols_.time ? t.column("pose_id") : -1, tc = cols_.time ? t.column("t_s") : -1;
-    for (std::size_t r = 0; r < t.size(); ++r) {
-      Row row{static_cast<int>(t.number(r, c)), sc >= 0 ? static_cast<int>(t.number(r, sc)) : 0, q[r], p[r]};
-      if (cols_.time) {
-        row.pose_id = static_cast<int>(t.number(r, pc));
-        row.t_s = t.number(r, tc);
-      }
-      if (cols_.drift_check) row.drift_check = t.number(r, t.column("drift_check")) == 1;
-      rows_.insert({row.point_id, row.smr});
-      list_.push_back(row);
-    }
+    cols = io::measurement_columns_of(t);
+    if (t.has_column("u_mm") && !t.has_column("ux_mm")) cols.uncertainty = false;  // (u_mm is read, never written)
+    list_ = io::measurements_from(t, joints);  // its joint columns are this arm's (a column beyond them is named)
+    for (const auto& row : list_) rows_.insert({*row.point_id, row.smr});
   }
-  f_ = std::fopen(path.c_str(), exists ? "a" : "w");
-  if (!f_) throw FileError(path, 0, "", "cannot open for writing");
-  if (!exists) {
-    std::fprintf(f_, "point_id");
-    for (const auto& c : io::joint_columns(joints_)) std::fprintf(f_, ",%s", c.c_str());
-    for (const auto& c : io::position_columns()) std::fprintf(f_, ",%s", c.c_str());
-    if (cols_.smr) std::fprintf(f_, ",smr");
-    if (cols_.orientation) std::fprintf(f_, ",qw,qx,qy,qz");
-    if (cols_.uncertainty) std::fprintf(f_, ",ux_mm,uy_mm,uz_mm");
-    if (cols_.orientation) std::fprintf(f_, ",urot_mrad");
-    if (cols_.time) std::fprintf(f_, ",pose_id,t_s");
-    if (cols_.drift_check) std::fprintf(f_, ",drift_check");
-    std::fprintf(f_, "\n");
-    std::fflush(f_);
-    ::fsync(::fileno(f_));
-  }
-}
-
-MeasurementLog::~MeasurementLog() {
-  if (f_) std::fclose(f_);
+  writer_ = std::make_unique<io::MeasurementWriter>(path, joints, cols, exists);
+  writer_->sync();
 }
 
 void MeasurementLog::append(int point_id, const JointVector& q, const Vector3d& p_m) {
@@ -101,31 +70,20 @@ void MeasurementLog::append(int point_id, const JointVector& q, const Vector3d& 
 
 void MeasurementLog::append(int point_id, int smr, const JointVector& q, const drivers::TrackerMeasurement& m, int pose_id, double t_s,
                             bool drift_check) {
-  if (drift_check && !cols_.drift_check) throw Error(path_ + ": a drift check for a file without a drift_check column");
-  if (q.size() != joints_) throw Error(path_ + ": a row of " + std::to_string(q.size()) + " joints for a file of " + std::to_string(joints_));
-  if (smr != 0 && !cols_.smr) throw Error(path_ + ": a row of reflector " + std::to_string(smr) + " for a file without an smr column");
-  if (m.has_orientation && !cols_.orientation) throw Error(path_ + ": a 6-DoF row for a file without orientation columns");
-  std::fprintf(f_, "%d", point_id);
-  for (int j = 0; j < joints_; ++j) std::fprintf(f_, ",%.17g", q[j]);
-  for (int k = 0; k < 3; ++k) std::fprintf(f_, ",%.17g", m.p_tracker_m[k] * 1e3);
-  if (cols_.smr) std::fprintf(f_, ",%d", smr);
-  if (cols_.orientation) {
-    if (!m.has_orientation) throw Error(path_ + ": a file of 6-DoF rows needs an orientation in every row");
-    const auto& o = m.q_tracker_probe;
-    std::fprintf(f_, ",%.17g,%.17g,%.17g,%.17g", o.w(), o.x(), o.y(), o.z());
-  }
-  // 0: the tracker reported none.
-  if (cols_.uncertainty) std::fprintf(f_, ",%.17g,%.17g,%.17g", m.std_m[0] * 1e3, m.std_m[1] * 1e3, m.std_m[2] * 1e3);
-  if (cols_.orientation) std::fprintf(f_, ",%.17g", m.rot_std_rad * 1e3);
-  if (cols_.time) {
-    if (pose_id < 0 || !std::isfinite(t_s)) throw Error(path_ + ": a row without its acquisition time for a file with pose_id,t_s");
-    std::fprintf(f_, ",%d,%.17g", pose_id, t_s);
-  }
-  if (cols_.drift_check) std::fprintf(f_, ",%d", drift_check ? 1 : 0);
-  std::fprintf(f_, "\n");
-  if (std::fflush(f_) != 0 || ::fsync(::fileno(f_)) != 0) throw FileError(path_, 0, "", "write failed (disk full?)");
+  io::Measurement row{q, m.p_tracker_m, 0};
+  row.point_id = point_id;
+  row.smr = smr;
+  row.has_orientation = m.has_orientation;
+  row.orientation = m.q_tracker_probe;
+  row.sigma_m = m.std_m;  // 0: the tracker reported none
+  row.sigma_rot_rad = m.has_orientation ? m.rot_std_rad : 0.0;
+  row.pose_id = pose_id;
+  row.t_s = t_s;
+  row.drift_check = drift_check;
+  writer_->write(row);
+  writer_->sync();
   rows_.insert({point_id, smr});
-  list_.push_back({point_id, smr, q, m.p_tracker_m, pose_id, t_s, drift_check});
+  list_.push_back(row);
 }
 
 // ---------------------------------------------------------------------------------------------

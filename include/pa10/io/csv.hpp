@@ -11,6 +11,7 @@
 #include <iosfwd>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -85,23 +86,53 @@ struct Measurement {
   /// the tracker set up again, a break, a warm-up. The drift model (io/drift.hpp) gives each
   /// session its own registration when the file marks them.
   int session = -1;
+  /// The campaign's point (`point_id`; a drift check's are -1, -2, ...); absent: not in the file.
+  std::optional<int> point_id = std::nullopt;
   bool has_uncertainty() const { return sigma_m.squaredNorm() > 0; }
   bool has_time() const { return std::isfinite(t_s); }
 };
 /// The optional columns a measurements file may carry beside the joints and x_mm,y_mm,z_mm.
 std::vector<std::string> optional_measurement_columns();
+
+/// Which of the optional columns a measurement file has (docs/file-formats.md, "Measurements").
+/// One table for the reader, the writer and the campaign's log: the columns come in this order,
+/// `point_id` first, then the joints and the position, then the others.
+struct MeasurementColumns {
+  bool point_id = false;         ///< `point_id`: the campaign's point
+  bool smr = false;              ///< `smr`: the reflector of the row (a tool with several)
+  bool orientation = false;      ///< `qw,qx,qy,qz`: a 6-DoF probe
+  bool uncertainty = false;      ///< `ux_mm,uy_mm,uz_mm`: the tracker's reported uncertainty
+  bool rot_uncertainty = false;  ///< `urot_mrad` (with an orientation only)
+  bool pose_id = false;          ///< `pose_id`: the acquisition order
+  bool t_s = false;              ///< `t_s`: the acquisition time
+  bool drift_check = false;      ///< `drift_check`: the rows of the campaign's reference posture
+  bool session = false;          ///< `session`: the measuring session
+};
+/// The header of a measurement file of `joints` joints with the columns `c`.
+std::vector<std::string> measurement_header(int joints, const MeasurementColumns& c);
+/// The columns a table has (`u_mm` alone counts as an uncertainty: it is read, not written).
+MeasurementColumns measurement_columns_of(const CsvTable& t);
+/// The columns rows need: each optional column where some row has it.
+MeasurementColumns measurement_columns_of(const std::vector<Measurement>& m);
+
 /// Measurements from a table: the robot's joints, the position, and the optional columns
-/// (`smr`, `qw,qx,qy,qz`, `u_mm` or `ux_mm,uy_mm,uz_mm`, `urot_mrad`, `pose_id`, `t_s`, `drift_check`, `session`). A malformed optional
-/// column (a negative uncertainty, a quaternion that is not of unit norm, an incomplete group,
-/// a reflector id that is not a small non-negative integer) is an error naming the column and
+/// (`point_id`, `smr`, `qw,qx,qy,qz`, `u_mm` or `ux_mm,uy_mm,uz_mm`, `urot_mrad`, `pose_id`, `t_s`,
+/// `drift_check`, `session`). A malformed optional column (a negative uncertainty, a quaternion
+/// that is not of unit norm, an incomplete group, a reflector id that is not a small
+/// non-negative integer, a point id that is not an integer) is an error naming the column and
 /// the line.
 std::vector<Measurement> measurements_from(const CsvTable& t, const RobotDescription& robot);
+/// The same with the joint columns q1_rad..q<joints>_rad as they are (no description to check
+/// them against: a campaign's log on resume, an ISO 9283 plan's measurements).
+std::vector<Measurement> measurements_from(const CsvTable& t, int joints);
 
 /// A writer that goes to a file or, for "-", to stdout. Numbers are written with 17 significant
 /// digits, so a double survives a write and a read exactly.
 class CsvWriter {
  public:
   CsvWriter(const std::string& path, const std::vector<std::string>& columns);
+  /// With `append`, continue an existing file ("a"), its header not written again.
+  CsvWriter(const std::string& path, const std::vector<std::string>& columns, bool append);
   ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
@@ -117,7 +148,37 @@ class CsvWriter {
   bool own_ = false;
 };
 
-/// Convenience: rows of joints + positions (m → mm) as a measurement file.
+/// The one writer of measurement files: the header of `columns`, then one row per
+/// measurement, each column from its field (positions m -> mm). A row that lacks a column the
+/// file has (an orientation, a time, a session), or has what the file has no column for (a
+/// reflector id, an orientation, a drift check), is an error naming the file. A point id or an
+/// uncertainty the file has no column for is left out (a file continued without them).
+class MeasurementWriter {
+ public:
+  /// Create `path` ("-": stdout), or with `append` continue it: the header is then the file's
+  /// and is not written again (a last row cut by a crash must be removed first:
+  /// drop_torn_last_row).
+  MeasurementWriter(const std::string& path, int joints, const MeasurementColumns& columns, bool append = false);
+  void comment(const std::string& text) { w_.comment(text); }
+  void write(const Measurement& m);
+  /// Flush and fsync: the rows written survive a crash.
+  void sync() { w_.sync(); }
+  const MeasurementColumns& columns() const { return cols_; }
+
+ private:
+  std::string path_;
+  int joints_;
+  MeasurementColumns cols_;
+  CsvWriter w_;
+};
+
+/// A file whose last line does not end in a newline was cut in the middle of a row (a crash,
+/// power lost while writing): that row is removed from the file, so that it can be continued.
+/// Returns the removed text (empty: the file ended with a whole row).
+std::string drop_torn_last_row(const std::string& path);
+
+/// All of `m` as a measurement file, with the optional columns some row has
+/// (measurement_columns_of(m)).
 void write_measurements(const std::string& path, const std::vector<Measurement>& m,
                         const std::string& comment = {});
 void write_joints(const std::string& path, const std::vector<JointVector>& q,

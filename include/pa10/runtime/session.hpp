@@ -19,6 +19,7 @@
 #include "pa10/drivers/clock.hpp"
 #include "pa10/drivers/pa10_driver.hpp"
 #include "pa10/drivers/tracker_client.hpp"
+#include "pa10/io/csv.hpp"
 
 #include <atomic>
 #include <functional>
@@ -82,27 +83,20 @@ struct SocketCanLink {
 };
 SocketCanLink open_socketcan_link(const RobotDescription& robot, const RunOptions& o);
 
-/// The optional columns of a measurement file (docs/file-formats.md).
-struct LogColumns {
-  bool smr = false;          ///< `smr`: the reflector of the row (a tool with several)
-  bool orientation = false;  ///< `qw,qx,qy,qz` and `urot_mrad`: a 6-DoF probe
-  bool uncertainty = true;   ///< `ux_mm,uy_mm,uz_mm`: the tracker's reported uncertainty
-  bool time = false;         ///< `pose_id,t_s`: when each row was measured (the campaign's)
-  bool drift_check = false;  ///< `drift_check`: the rows of the campaign's reference posture
-};
-
 /// The measurement file of a run (columns point_id, q1_rad..qN_rad, x_mm, y_mm, z_mm and the
-/// optional ones): appended one fsync'ed row at a time, so that a run stopped at any point
-/// loses nothing it measured. A row is one reading of one reflector at one point: (point_id,
-/// smr) is unique in the file.
+/// optional ones of io::MeasurementColumns), read and written by the io layer's one codec:
+/// appended one fsync'ed row at a time, so that a run stopped at any point loses nothing it
+/// measured. A row is one reading of one reflector at one point: (point_id, smr) is unique in
+/// the file.
 class MeasurementLog {
  public:
-  /// Create `path` for an arm of `joints` joints, or with `resume` continue it (the rows already
-  /// in it are read first; its joint columns must be the arm's, and it must have the columns
-  /// `cols.smr` / `cols.orientation` ask for; without `ux_mm..` none are written to it); an
-  /// existing file without `resume` is an error, as is an unreadable one.
-  MeasurementLog(const std::string& path, bool resume, int joints = kNumJoints, LogColumns cols = {});
-  ~MeasurementLog();
+  /// Create `path` for an arm of `joints` joints with the columns `cols` (point_id always), or
+  /// with `resume` continue it: a last row cut by a crash is removed (that point is measured
+  /// again), the rows already in it are read and checked by the codec; its joint columns must be
+  /// the arm's, and it must have the columns `cols.smr` / `cols.orientation` /
+  /// `cols.drift_check` ask for; it is continued with the columns it has. An existing file
+  /// without `resume` is an error, as is an unreadable one.
+  MeasurementLog(const std::string& path, bool resume, int joints, io::MeasurementColumns cols);
   MeasurementLog(const MeasurementLog&) = delete;
   MeasurementLog& operator=(const MeasurementLog&) = delete;
   bool contains(int point_id, int smr = 0) const { return rows_.count({point_id, smr}) > 0; }
@@ -113,25 +107,18 @@ class MeasurementLog {
   void append(int point_id, int smr, const JointVector& q_rad, const drivers::TrackerMeasurement& m, int pose_id = -1,
               double t_s = std::numeric_limits<double>::quiet_NaN(), bool drift_check = false);
   const std::string& path() const { return path_; }
-  const LogColumns& columns() const { return cols_; }
-  /// Every row in the file (read at resume, then appended), in file order.
-  struct Row {
-    int point_id = 0, smr = 0;
-    JointVector q_rad;
-    Vector3d p_m = Vector3d::Zero();
-    int pose_id = -1;
-    double t_s = std::numeric_limits<double>::quiet_NaN();
-    bool drift_check = false;
-  };
-  const std::vector<Row>& rows() const { return list_; }
+  const io::MeasurementColumns& columns() const { return writer_->columns(); }
+  /// Every row in the file (read at resume, then appended), in file order; point_id is set in each.
+  const std::vector<io::Measurement>& rows() const { return list_; }
+  /// What a resume removed of a row cut at the file's end (empty: nothing).
+  const std::string& dropped_torn_row() const { return torn_; }
 
  private:
   std::string path_;
-  std::FILE* f_ = nullptr;
+  std::string torn_;
   std::set<std::pair<int, int>> rows_;  ///< (point_id, smr)
-  std::vector<Row> list_;
-  int joints_ = kNumJoints;
-  LogColumns cols_;
+  std::vector<io::Measurement> list_;
+  std::unique_ptr<io::MeasurementWriter> writer_;
 };
 
 /// One stop's measurement, as the tracker worker left it.
