@@ -18,7 +18,8 @@ EmbeddedArm::EmbeddedArm(const RobotDescription& robot, const runtime::RunOption
     throw Error("embedded arm: the twin's robot " + twin_->nominal().name + " has " + std::to_string(twin_->nominal().joint_count()) +
                 " joints, the run's " + robot.name + " " + std::to_string(robot.joint_count()));
   }
-  const std::string kind = e.arm == "auto" ? (robot.joint_count() == kNumJoints ? "pa10-can" : "simulated") : e.arm;
+  // auto: the driver the description names (never the joint count); an arm without one is simulated.
+  const std::string kind = e.arm == "auto" ? (robot.driver == "pa10-can" ? "pa10-can" : "simulated") : e.arm;
   if (kind != "pa10-can" && kind != "simulated") throw Error("embedded arm: unknown arm '" + e.arm + "' (auto, pa10-can, simulated)");
   if (kind == "simulated" && e.wall_clock) throw Error("embedded arm: the simulated arm of " + robot.name + " runs on simulated time only (--clock sim)");
   if (!e.wall_clock) {  // simulated time, either arm

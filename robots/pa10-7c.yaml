@@ -2,6 +2,8 @@
 # Lengths in m; angles in rad, or in degrees where the key ends in _deg.
 # Frames: docs/frames.md. Format: docs/robot-description.md.
 name: PA10-7C
+# Moved by pa10cal's PA10 driver over CAN (drivers/; docs/can-protocol.md).
+driver: pa10-can
 convention: standard_dh
 notes: >
   Link lengths d1 = 317, d3 = 450, d5 = 480, d7 = 70 mm (PA10-7C). Some sources give

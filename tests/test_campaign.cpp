@@ -503,3 +503,41 @@ TEST_CASE("measurement log: a row cut by a crash is removed on resume and measur
   }
   std::filesystem::remove(path);
 }
+
+TEST_CASE("the description picks the driver: a 7-joint arm without `driver: pa10-can` is never given the PA10 driver",
+          "[campaign][driver]") {
+  const RobotDescription pa10 = io::load_robot_yaml(std::string(PA10_SOURCE_DIR) + "/robots/pa10-7c.yaml");
+  REQUIRE(pa10.driver == "pa10-can");
+  // The same 7 joints, described without a driver (an iiwa or a Panda is such a description).
+  RobotDescription other = pa10;
+  other.name = "seven-joint arm";
+  other.driver.clear();
+  REQUIRE(other.joint_count() == 7);
+  CHECK_THROWS_WITH(runtime::driver_config(other, 2000), Catch::Contains("seven-joint arm") && Catch::Contains("driver: pa10-can"));
+  CHECK_NOTHROW(runtime::driver_config(pa10, 2000));
+  // Read from YAML: `driver: none` and no key are the same; an unknown driver is named.
+  const std::string yaml = io::robot_to_yaml(pa10);
+  REQUIRE(yaml.find("driver: pa10-can") != std::string::npos);
+  std::string none = yaml;
+  none.replace(none.find("driver: pa10-can"), 16, "driver: none");
+  CHECK(io::parse_robot_yaml(none, "none.yaml").driver.empty());
+  std::string bad = yaml;
+  bad.replace(bad.find("driver: pa10-can"), 16, "driver: kuka-rsi");
+  CHECK_THROWS_WITH(io::parse_robot_yaml(bad, "bad.yaml"), Catch::Contains("bad.yaml") && Catch::Contains("driver") && Catch::Contains("kuka-rsi"));
+  // The embedded default: the PA10 controller emulator for the PA10, the simulated arm for the other.
+  runtime::RunOptions run;
+  run.quiet = true;
+  auto e = embedded();
+  e.twin_of_robot = true;
+  {
+    experiments::EmbeddedArm arm(other, run, e, false);
+    CHECK(arm.plant() != nullptr);
+    CHECK_THROWS(arm.controller());
+    CHECK(arm.link().make_arm);
+  }
+  {
+    experiments::EmbeddedArm arm(pa10, run, e, false);
+    CHECK(arm.plant() == nullptr);
+    CHECK_NOTHROW(arm.controller());
+  }
+}

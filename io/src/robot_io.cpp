@@ -119,10 +119,15 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
   if (!root || !root.IsMap()) throw FileError(origin, 1, "", "expected a YAML mapping at the top level");
   check_keys(c, root, "",
              {"name", "convention", "notes", "joints", "compliance", "base_in_tracker", "reflector_in_flange",
-              "reference_posture", "reference_posture_deg", "tolerances", "workspace", "gravity"});
+              "reference_posture", "reference_posture_deg", "tolerances", "workspace", "gravity", "driver"});
   RobotDescription r;
   if (!root["name"]) c.fail(root, "name", "missing");
   r.name = root["name"].as<std::string>();
+  if (const YAML::Node d = root["driver"]) {
+    const std::string v = d.IsScalar() ? d.as<std::string>() : std::string();
+    if (v != "pa10-can" && v != "none") c.fail(d, "driver", "unknown driver '" + v + "' (pa10-can, none)");
+    if (v != "none") r.driver = v;
+  }
   const YAML::Node conv = root["convention"];
   if (!conv) c.fail(root, "convention", "missing (" + std::string(kConventions) + ")");
   const Convention robot_convention = convention(c, conv, "convention");
@@ -370,6 +375,7 @@ std::string robot_to_yaml(const RobotDescription& r) {
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << YAML::BeginMap << YAML::Key << "name" << YAML::Value << r.name;
+  if (!r.driver.empty()) e << YAML::Key << "driver" << YAML::Value << r.driver;
   e << YAML::Key << "convention" << YAML::Value << "standard_dh";
   e << YAML::Key << "joints" << YAML::Value << YAML::BeginSeq;
   for (const auto& j : r.joints) {

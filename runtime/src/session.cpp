@@ -1,5 +1,6 @@
 #include "pa10/runtime/session.hpp"
 #include "pa10/compensator/errors.hpp"
+#include "pa10/firmware_iface/protocol.hpp"
 
 #include "pa10/compensator/log.hpp"
 #include "pa10/io/csv.hpp"
@@ -14,10 +15,15 @@
 namespace pa10::runtime {
 
 drivers::DriverOptions driver_config(const RobotDescription& robot, int cycle_us) {
-  // The PA10 driver speaks the PA10's 7-axis CAN protocol; another arm has no driver yet.
-  if (robot.joint_count() != kNumJoints) {
-    throw Error(robot.name + " has " + std::to_string(robot.joint_count()) +
-                " joints: the arm session drives the PA10's 7 axes over CAN (a driver for another arm is not written yet)");
+  // The description says which driver moves the arm; the joint count never decides it.
+  if (robot.driver != "pa10-can") {
+    throw Error(robot.name + ": its description does not say `driver: pa10-can`, and the PA10's CAN driver is the only "
+                "driver here (" + (robot.driver.empty() ? std::string("none given") : "driver: " + robot.driver) +
+                "); move it with its own controller, or run the embedded simulated arm (--can loopback)");
+  }
+  if (robot.joint_count() != fw::kJoints) {
+    throw Error(robot.name + " has " + std::to_string(robot.joint_count()) + " joints: `driver: pa10-can` drives the PA10's " +
+                std::to_string(fw::kJoints) + " axes");
   }
   drivers::DriverOptions c;
   c.lower_rad = robot.lower_limits();

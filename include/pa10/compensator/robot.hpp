@@ -78,6 +78,10 @@ struct RobotDescription {
     Vector3d lo_m = Vector3d::Zero(), hi_m = Vector3d::Zero();
   };
   std::optional<Box> workspace;
+  /// Which driver moves this arm (YAML `driver`): `pa10-can` (the PA10's servo controller over
+  /// CAN, drivers::Pa10Arm), or empty (`none`: no driver here; the user's own controller moves
+  /// it, and the embedded default simulates it). Never inferred from the joint count.
+  std::string driver;
   /// Gravity in the base frame [m/s^2] (YAML `gravity`; a wall- or ceiling-mounted arm).
   Vector3d gravity_base = Vector3d(0, 0, -9.81);
   /// Some link has a mass: compliance is the torque form.
