@@ -192,3 +192,8 @@ set_tests_properties("cli: demo --robot robots/ur5e.yaml runs the whole pipeline
 add_test(NAME "architecture: the online rooms link the io layer, not the offline calibration or a stand-in"
   COMMAND ${PROJECT_SOURCE_DIR}/scripts/architecture.sh check)
 set_tests_properties("architecture: the online rooms link the io layer, not the offline calibration or a stand-in" PROPERTIES TIMEOUT 120)
+
+add_test(NAME "cli: --version, the help grouped (measure, calibrate, compensate, analyse, hardware), --quiet before or after the subcommand"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_version.sh $<TARGET_FILE:pa10cal> $<TARGET_FILE:pa10rt> ${PROJECT_SOURCE_DIR})
+set_tests_properties("cli: --version, the help grouped (measure, calibrate, compensate, analyse, hardware), --quiet before or after the subcommand"
+  PROPERTIES TIMEOUT 120)

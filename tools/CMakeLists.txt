@@ -13,3 +13,7 @@ target_link_libraries(pa10rt PRIVATE pa10::runtime pa10::io pa10::compensator pa
 # The programs find the shipped robots and twins in <build>/share/pa10cal: built with them.
 add_dependencies(pa10cal pa10_data)
 add_dependencies(pa10rt pa10_data)
+
+# `--version` prints the project's version.
+target_compile_definitions(pa10cal PRIVATE PA10CAL_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(pa10rt PRIVATE PA10CAL_VERSION="${PROJECT_VERSION}")

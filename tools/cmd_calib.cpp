@@ -86,7 +86,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
 
   auto* sim = app.add_subcommand("simulate",
                                  "Measure joint configurations on the digital twin: joints CSV -> measurements CSV "
-                                 "(q1_rad..q7_rad,x_mm,y_mm,z_mm; reflector in the tracker frame, with tracker noise).");
+                                 "(q1_rad..qN_rad,x_mm,y_mm,z_mm; reflector in the tracker frame, with tracker noise).");
   sim->add_option("--twin", o->twin, "Twin file (YAML, docs/digital-twin.md)")->capture_default_str();
   sim->add_option("--joints", o->joints, "Joints CSV")->required();
   sim->add_option("--out", o->out, "Measurements CSV, '-' = stdout")->capture_default_str();

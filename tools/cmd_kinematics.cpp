@@ -42,12 +42,12 @@ void add_kinematics_commands(CLI::App& app, Action& run) {
   auto o = std::make_shared<Opts>();
 
   auto* fk = app.add_subcommand(
-      "fk", "Forward kinematics of the nominal model: joints CSV (q1_rad..q7_rad) -> reflector "
+      "fk", "Forward kinematics of the nominal model: joints CSV (q1_rad..qN_rad) -> reflector "
             "positions CSV (x_mm,y_mm,z_mm) in the tracker frame.");
   auto fk_robot = std::make_shared<RobotSource>();
   fk_robot->path = o->robot;
   add_robot_options(*fk, *fk_robot, "Robot description");
-  fk->add_option("--joints", o->joints, "Joints CSV (q1_rad..q7_rad)")->required();
+  fk->add_option("--joints", o->joints, "Joints CSV (q1_rad..qN_rad)")->required();
   fk->add_option("--out", o->out, "Output positions CSV, '-' = stdout")->capture_default_str();
   fk->callback([o, fk_robot, &run] {
     run = [o, fk_robot] {
@@ -63,7 +63,7 @@ void add_kinematics_commands(CLI::App& app, Action& run) {
 
   auto* ik = app.add_subcommand(
       "ik", "Position IK of the nominal model: targets CSV (x_mm,y_mm,z_mm) -> joints CSV "
-            "(q1_rad..q7_rad). Damped least squares with a null-space pull toward the reference "
+            "(q1_rad..qN_rad). Damped least squares with a null-space pull toward the reference "
             "posture; adds a 'status' column (0 converged, 1 iteration limit, 2 unreachable, "
             "3 limit-bound) and 'error_mm'. Exits 1 if any target did not converge.");
   auto ik_robot = robot_option(*ik, o->robot, "Robot description");

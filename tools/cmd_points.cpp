@@ -262,7 +262,7 @@ void add_points_commands(CLI::App& app, Action& run) {
             "(minimum singular value), O4 (noise amplification), the singular values of the column-scaled "
             "parameter Jacobian and its effective rank (docs/observability.md).");
   auto oi_robot = robot_option(*oi, o->robot, "Robot description");
-  auto* jo = oi->add_option("--joints", o->joints, "Joints CSV (q1_rad..q7_rad)");
+  auto* jo = oi->add_option("--joints", o->joints, "Joints CSV (q1_rad..qN_rad)");
   oi->add_option("--targets", o->targets, "Targets CSV (x_mm,y_mm,z_mm), solved by nominal IK")->excludes(jo);
   oi->add_option("--frame", o->frame, "Frame of --targets: base or tracker")
       ->check(CLI::IsMember({"tracker", "base"}))
@@ -347,7 +347,7 @@ void add_points_commands(CLI::App& app, Action& run) {
   sp->add_option("--history", o->history, "OI history CSV (generation,evaluations,best_oi,mean_oi)");
   sp->add_option("--out", o->out, "Targets CSV, '-' = stdout (with --candidates: the chosen rows)")->capture_default_str();
   sp->add_option("--candidates", o->candidates,
-                 "Choose among these postures instead of a box: a joints CSV (q1_rad..q7_rad, e.g. poses planned "
+                 "Choose among these postures instead of a box: a joints CSV (q1_rad..qN_rad, e.g. poses planned "
                  "collision-free, or a campaign already measured); --out gets the chosen rows verbatim");
   sp->add_option("--criterion", o->criterion,
                  "With --candidates: o1 (the paper's observability index), accuracy (the predicted position variance of the "
@@ -410,7 +410,7 @@ void add_points_commands(CLI::App& app, Action& run) {
       "out, sets are chosen among the others and verified on the held-out poses (docs/observability.md).");
   se->add_option("--twin", o->twin, "Twin file")->capture_default_str();
   auto* mo = se->add_option("--measurements", o->measurements,
-                            "Real measurements CSV (q1_rad..q7_rad, x_mm,y_mm,z_mm): choose among them instead of the twin");
+                            "Real measurements CSV (q1_rad..qN_rad, x_mm,y_mm,z_mm): choose among them instead of the twin");
   se->add_option("--robot", o->robot, "Robot description (with --measurements)")->needs(mo)->capture_default_str();
   se->add_option("--seed", o->seed, "Seed")->capture_default_str();
   se->add_option("--splits", o->splits,

@@ -45,7 +45,7 @@ void setup_run_command(CLI::App& cmd, Action& run, const RunCommandContext& ctx)
   cmd.add_option("--log", o->r.log_csv, "Write the cycle log (ring buffer) here after the run");
   cmd.add_option("--log-capacity", o->r.log_capacity, "Cycles kept in the ring buffer")->check(CLI::Range(16, 1 << 24))->capture_default_str();
   cmd.add_option("--measurements", o->r.measurements_csv,
-                 "Measured stops (point_id, q1_rad..q7_rad, x_mm..z_mm), fsync'ed per row; an existing file is continued");
+                 "Measured stops (point_id, q1_rad..qN_rad, x_mm..z_mm), fsync'ed per row; an existing file is continued");
   const Connector connect = ctx.connect;
   cmd.callback([o, &run, connect, robot_src] {
     run = [o, connect, robot_src] {

@@ -48,6 +48,13 @@ RunCommandContext embedded_run_context();
 /// The options every command that moves the arm shares (--can, --tracker, --cycle-us, speeds).
 void add_run_options(CLI::App& cmd, runtime::RunOptions& o, const std::string& can_help);
 
+/// --version, and --quiet (warnings and errors only: no progress, no information messages),
+/// valid before or after the subcommand.
+void add_global_options(CLI::App& app, const std::string& program);
+/// The help grouped: every subcommand under measure, calibrate, compensate, analyse or hardware
+/// (a subcommand without a group is a programming error, refused at start-up).
+void group_commands(CLI::App& app);
+
 /// Parse, run the selected action, and turn errors into one line on stderr and an exit code
 /// (2: any pa10::Error: CAN, tracker, file or set-up; 3: anything unexpected).
 int parse_and_run(CLI::App& app, Action& run, int argc, char** argv, const char* program);

@@ -6,7 +6,11 @@
 #include "pa10/drivers/can_bus.hpp"
 #include "pa10/drivers/tracker_client.hpp"
 
+#include "pa10/compensator/log.hpp"
+
 #include <cstdio>
+#include <map>
+#include <stdexcept>
 #include <exception>
 
 namespace pa10::tools {
@@ -81,6 +85,52 @@ void add_run_options(CLI::App& cmd, runtime::RunOptions& o, const std::string& c
       ->check(CLI::Range(0.01, 3.0))
       ->capture_default_str();
   cmd.add_option("--readings", o.readings, "Tracker readings averaged per measured point")->check(CLI::Range(1, 100))->capture_default_str();
+}
+
+void add_global_options(CLI::App& app, const std::string& program) {
+  app.set_version_flag("--version", program + " " + PA10CAL_VERSION);
+  app.add_flag_callback("-q,--quiet", [] { log::set_level(log::Level::kWarning); },
+                        "Print warnings and errors only (no progress, no information messages)");
+  app.fallthrough();  // --quiet after the subcommand too
+}
+
+namespace {
+const char* const kGroups[] = {"Measure", "Calibrate", "Compensate", "Analyse", "Hardware"};
+
+/// The main help lists the groups in the order of the work (CLI11 lists them in the order of
+/// their first subcommand).
+class GroupedFormatter : public CLI::Formatter {
+ public:
+  std::string make_subcommands(const CLI::App* app, CLI::AppFormatMode mode) const override {
+    if (mode != CLI::AppFormatMode::Normal || app->get_parent() != nullptr) return CLI::Formatter::make_subcommands(app, mode);
+    std::string out;
+    for (const char* g : kGroups) {
+      const auto subs = app->get_subcommands([g](const CLI::App* s) { return s->get_group() == g; });
+      if (subs.empty()) continue;
+      out += std::string("\n") + g + ":\n";
+      for (const CLI::App* s : subs) out += make_subcommand(s);
+    }
+    return out;
+  }
+};
+}  // namespace
+
+void group_commands(CLI::App& app) {
+  static const std::map<std::string, std::string> kGroup{
+      {"points", "Measure"},          {"select-points", "Measure"},      {"oi", "Measure"},
+      {"ik", "Measure"},              {"campaign", "Measure"},           {"simulate", "Measure"},
+      {"calibrate", "Calibrate"},     {"robustness", "Calibrate"},       {"predict", "Calibrate"},
+      {"correct", "Compensate"},      {"program", "Compensate"},         {"run", "Compensate"},
+      {"export-header", "Compensate"}, {"export-urdf", "Compensate"},
+      {"fk", "Analyse"},              {"iso9283", "Analyse"},            {"experiment", "Analyse"},
+      {"select-experiment", "Analyse"}, {"kinematics-demo", "Analyse"},  {"demo", "Analyse"},
+      {"drive", "Hardware"},          {"soak", "Hardware"}};
+  for (CLI::App* sub : app.get_subcommands({})) {
+    const auto it = kGroup.find(sub->get_name());
+    if (it == kGroup.end()) throw std::logic_error("pa10cal: subcommand " + sub->get_name() + " has no help group");
+    sub->group(it->second);
+  }
+  app.formatter(std::make_shared<GroupedFormatter>());
 }
 
 int parse_and_run(CLI::App& app, Action& run, int argc, char** argv, const char* program) {
