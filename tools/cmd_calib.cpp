@@ -429,7 +429,7 @@ void add_calib_commands(CLI::App& app, Action& run) {
       std::printf("Fig. 10: %s\n", png.empty() ? (o->out_dir + "/fig10_trial1.csv (gnuplot missing)").c_str() : png.c_str());
       ReportInput ri;
       ri.title = "pa10cal experiment: the paper's Table II on the digital twin";
-      ri.setup = "The teaching grid (5 x 5 x 4, 100 poses) measured on the twin (" + o->twin +
+      ri.setup = "The teaching grid (5 x 5 x 4, 100 poses) measured on the twin (" + display_path(o->twin) +
                  (o->twin_seed ? ", seed " + std::to_string(o->twin_seed) : std::string()) +
                  "); every method calibrated on it; each method's compensation executed on the twin along the full Trial "
                  "circles (100 points each) and measured.";

@@ -408,7 +408,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
         ReportInput ri;
         ri.title = "pa10cal demo: " + arm_label + ", digital twin";
         const bool pa10_can = c.run.can != "loopback" || o->e.arm == "pa10-can" || (o->e.arm == "auto" && robot.driver == "pa10-can");
-        ri.setup = "The arm: " + arm_label + ", its digital twin (" + o->e.twin_path + "). A measurement campaign on 100 teaching "
+        ri.setup = "The arm: " + arm_label + ", its digital twin (" + display_path(o->e.twin_path) + "). A measurement campaign on 100 teaching "
                    "points (a 5 x 5 x 4 grid over the working box) through " +
                    (pa10_can ? "the PA10 driver (controller emulator on CAN " + c.run.can + ")"
                              : std::string("the embedded simulated arm (no bus; simulated time)")) +

@@ -55,6 +55,10 @@ void add_global_options(CLI::App& app, const std::string& program);
 /// (a subcommand without a group is a programming error, refused at start-up).
 void group_commands(CLI::App& app);
 
+/// A path as a page or a message shows it: a shipped file relative to the shipped data
+/// ("twins/default.yaml (shipped)"), anything else as given. No machine's absolute path.
+std::string display_path(const std::string& path);
+
 /// Parse, run the selected action, and turn errors into one line on stderr and an exit code
 /// (2: any pa10::Error: CAN, tracker, file or set-up; 3: anything unexpected).
 int parse_and_run(CLI::App& app, Action& run, int argc, char** argv, const char* program);

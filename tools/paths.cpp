@@ -115,6 +115,26 @@ class GroupedFormatter : public CLI::Formatter {
 };
 }  // namespace
 
+std::string display_path(const std::string& path) {
+  try {
+    const std::string share = io::shipped_data_dir() + "/";
+    if (path.compare(0, share.size(), share) == 0) return path.substr(share.size()) + " (shipped)";
+  } catch (const Error&) {
+  }
+  return path;
+}
+
+namespace {
+/// The help shows a shipped file's default as the file, not as this machine's path to it.
+void relative_defaults(CLI::App& app) {
+  for (CLI::Option* opt : app.get_options()) {
+    const std::string d = opt->get_default_str();
+    if (!d.empty() && display_path(d) != d) opt->default_str(display_path(d));
+  }
+  for (CLI::App* sub : app.get_subcommands({})) relative_defaults(*sub);
+}
+}  // namespace
+
 void group_commands(CLI::App& app) {
   static const std::map<std::string, std::string> kGroup{
       {"points", "Measure"},          {"select-points", "Measure"},      {"oi", "Measure"},
@@ -131,6 +151,7 @@ void group_commands(CLI::App& app) {
     sub->group(it->second);
   }
   app.formatter(std::make_shared<GroupedFormatter>());
+  relative_defaults(app);
 }
 
 int parse_and_run(CLI::App& app, Action& run, int argc, char** argv, const char* program) {

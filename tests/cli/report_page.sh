@@ -16,6 +16,10 @@ grep -o "src='[^']*'" "$page" | sed "s/src='//;s/'$//" | while read -r f; do
   case "$f" in /*|http*) fail "absolute link $f";; esac
   [ -s "$tmp/report/$f" ] || fail "missing $f"
 done
+# No machine path on the page: the shipped twin is named as shipped, not by this machine's path to it.
+share=$(cd "$(dirname "$pa10cal")/../share/pa10cal" 2>/dev/null && pwd || true)
+if [ -n "$share" ] && grep -q "$share" "$page"; then fail "the page shows a machine path: $(grep -o "$share[^ <]*" "$page" | head -1)"; fi
+grep -q 'twins/default.yaml (shipped)' "$page" || fail "the page does not name the twin"
 dom="$tmp/dom.html"
 timeout 120 "$browser" --headless --no-sandbox --disable-gpu --user-data-dir="$tmp/profile" \
   --virtual-time-budget=5000 --dump-dom "file://$page" > "$dom" 2> "$tmp/chromium.log" \
