@@ -1,5 +1,6 @@
 // Building the drift model: sessions, change points, spline knots (pa10/calib/drift.hpp).
 #include "pa10/calib/drift.hpp"
+#include "robust.hpp"
 
 #include "pa10/compensator/errors.hpp"
 

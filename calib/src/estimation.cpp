@@ -4,6 +4,7 @@
 // level from the data, and Levenberg-Marquardt underneath. docs/calibration.md, "Weights and
 // robust loss", has the formulas.
 #include "pa10/calib/identification.hpp"
+#include "robust.hpp"
 
 #include "pa10/compensator/errors.hpp"
 #include "pa10/compensator/rotation.hpp"
@@ -18,6 +19,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 
 namespace pa10::calib {
@@ -507,242 +509,121 @@ void flag_gross_errors(std::vector<RowFit>& rows, const std::vector<Measurement>
   }
 }
 
-FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Measurement>& m, const ParamMask& mask,
-                         const LmOptions& s) {
-  if (s.estimate_noise && s.prior_noise_m > 0) {
-    // The noise from the data: the residual variance of the unregularised fit of the parameters
-    // the measured postures identify, sigma^2 = weighted SSR / (N - p), where its N - p degrees
-    // of freedom are at least p (else the data cannot tell, and the declared value stays). The
-    // regularised fit then balances the prior against that level. (Maximising the evidence over
-    // the noise instead runs away to "the prior explains everything" when the tolerances are
-    // tighter than the arm's real errors: a UR5e twin's 40 poses went from 0.08 to 3.2 mm.)
-    LmOptions plain = s;
-    plain.estimate_noise = false;
-    plain.prior_noise_m = 0;
-    plain.prior_std = ParamVector();
-    plain.design_postures.clear();
-    double sigma = s.prior_noise_m;
-    std::string source = "description (too few measurements to tell: " + std::to_string(m.size()) + ")";
-    try {
-      const FitResult pf = fit_parameters(start_model, m, mask, plain);
-      Eigen::Index rows = 0;
-      for (const auto& y : m) rows += dof(y);
-      const double p = static_cast<double>(pf.identifiability.identifiable.size());
-      if (static_cast<double>(rows) - p >= p) {
-        sigma = pf.noise.position_m;
-        source = "data (the unregularised fit's residual, " + std::to_string(static_cast<int>(static_cast<double>(rows) - p)) + " degrees of freedom)";
-      }
-    } catch (const NumericalError&) {
-      // The plain fit cannot be made from these measurements: the declared level stays.
-    }
-    LmOptions main = s;
-    main.estimate_noise = false;
-    main.prior_noise_m = sigma;
-    main.prior_centre = s.prior_centre.size() == start_model.parameters().size() ? s.prior_centre : start_model.parameters();
-    FitResult r = fit_parameters(start_model, m, mask, main);
-    main.drift.values = r.drift.values;
-    double tau = 1;
-    if (source.rfind("data", 0) == 0) {
-      // The evidence maximum over the noise sigma and the prior's scale tau (the tolerances times
-      // tau): MacKay's fixed point, sigma^2 = weighted SSR / (N - gamma), tau^2 = |(p - p0) /
-      // tolerance|^2 / gamma_prior (gamma: the parameters the data determine; gamma_prior: those
-      // of them the prior constrains). Tolerances tighter than the arm's real deviations give
-      // tau > 1 instead of a noise that swallows the model.
-      const ParamVector& c0 = main.prior_centre;
-      // With a drift the fixed point settles to the fit's own noise only (the loss's weights and
-      // the drift trade a little from round to round): a looser tolerance and fewer rounds.
-      const bool drifting = s.drift.kind != Drift::Kind::kNone;
-      const double tol = drifting ? 2e-2 : 1e-3;
-      for (int round = 0; round < (drifting ? 12 : 30); ++round) {
-        const NoiseEstimate& e = r.noise;
-        double w2 = 0;
-        for (int i = 0; i < s.prior_std.size() && i < r.parameters.size(); ++i) {
-          if (s.prior_std[i] > 0 && r.identified.test(static_cast<std::size_t>(i))) {
-            w2 += std::pow((r.parameters[i] - c0[i]) / s.prior_std[i], 2);
-          }
-        }
-        const double sigma_new = std::sqrt(e.weighted_ssr_m2 / std::max(e.weighted_rows - e.effective_parameters, 1.0));
-        const double tau_new = std::clamp(std::sqrt(w2 / std::max(e.prior_gamma, 1e-3)), 1e-2, 1e3);
-        const bool settled = std::abs(std::log(sigma_new / sigma)) < tol && std::abs(std::log(tau_new / tau)) < tol;
-        sigma = sigma_new;
-        tau = tau_new;
-        main.prior_noise_m = sigma;
-        main.prior_std = s.prior_std * tau;
-        main.drift.values = r.drift.values;
-        r = fit_parameters(r.model(), m, mask, main);
-        if (settled) break;
-      }
-      source = "data (the evidence maximum over the noise and the tolerances' scale, x" + std::to_string(tau).substr(0, 5) + ")";
-    }
-    r.noise.source = source;
-    r.noise.first_guess_m = s.prior_noise_m;
-    r.noise.prior_scale = tau;
-    return r;
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  FitResult r;
-  const ChainStructure& cs = start_model.structure();
-  r.structure = cs;
-  r.loss = to_string(s.loss);
-  for (const auto& x : m) {
-    if (x.q_rad.size() != cs.joints()) {
-      throw Error("calibration: a measurement (line " + std::to_string(x.line) + ") has " + std::to_string(x.q_rad.size()) +
-                  " joint values for a chain of " + std::to_string(cs.joints()));
-    }
-  }
-  const Tool wanted = tool_for(start_model, m);
-  // The drift's blocks and where each measurement's time falls among them (io/drift.hpp).
-  DriftRows drift_rows;
-  const int blocks = drift_layout(s.drift, m, drift_rows);
-  const DriftRows* drows = blocks > 0 ? &drift_rows : nullptr;
-  const Layout L(cs, s.tool.empty() ? wanted : s.tool, blocks);
-  for (int id : wanted.smr) {
-    if (L.tool0.index_of(id) < 0) throw Error("calibration: the measurements use reflector " + std::to_string(id) + ", the start tool has none");
-  }
-  if (wanted.probe && !L.tool0.probe) throw Error("calibration: the measurements carry orientations, the start tool has no probe");
-  const Eigen::VectorXd x0 = L.start(start_model.parameters(), s.drift.values);
-  const ParamVector centre = s.prior_centre.size() == cs.size() ? s.prior_centre : start_model.parameters();
-  const auto prior_std = [&](int i) { return i < s.prior_std.size() ? s.prior_std[i] : 0.0; };
-  const bool has_rot = L.tool0.probe;
-  const UncertaintyShape shape = uncertainty_shape(m, s.use_uncertainty);
+namespace {
 
-  // The noise per kind: the declared value where there is one, else the start's residuals (a
-  // robust RMS: the median's chi quantile). It is re-estimated below unless it is declared and
-  // fixed (NoisePrior::kDescription).
-  const bool fixed_pos = s.prior_noise_m > 0;
-  NoiseEstimate& ne = r.noise;
-  std::vector<RowNoise> noise(m.size());
-  {
-    const Models M(L, x0, drows);
-    std::vector<double> ep, er;
-    for (std::size_t i = 0; i < m.size(); ++i) {
-      const Measurement& y = m[i];
-      Vector3d rp, rr;
-      raw_residual(M, y, i, rp, rr);
-      ep.push_back(rp.norm());
-      if (y.has_orientation) er.push_back(rr.norm());
+/// The noise from the data (LmOptions::estimate_noise): the residual variance of the
+/// unregularised fit of the parameters the measured postures identify, sigma^2 = weighted SSR /
+/// (N - p), where its N - p degrees of freedom are at least p (else the data cannot tell, and the
+/// declared value stays). The regularised fit then balances the prior against that level, and
+/// the evidence maximum over the noise and the prior's scale refines both. (Maximising the
+/// evidence over the noise alone runs away to "the prior explains everything" when the
+/// tolerances are tighter than the arm's real errors: a UR5e twin's 40 poses went from 0.08 to
+/// 3.2 mm.)
+FitResult fit_noise_from_data(const KinematicModel& start_model, const std::vector<Measurement>& m, const ParamMask& mask,
+                              const LmOptions& s) {
+  LmOptions plain = s;
+  plain.estimate_noise = false;
+  plain.prior_noise_m = 0;
+  plain.prior_std = ParamVector();
+  plain.design_postures.clear();
+  double sigma = s.prior_noise_m;
+  std::string source = "description (too few measurements to tell: " + std::to_string(m.size()) + ")";
+  try {
+    const FitResult pf = fit_parameters(start_model, m, mask, plain);
+    Eigen::Index rows = 0;
+    for (const auto& y : m) rows += dof(y);
+    const double p = static_cast<double>(pf.identifiability.identifiable.size());
+    if (static_cast<double>(rows) - p >= p) {
+      sigma = pf.noise.position_m;
+      source = "data (the unregularised fit's residual, " + std::to_string(static_cast<int>(static_cast<double>(rows) - p)) + " degrees of freedom)";
     }
-    ne.position_m = s.prior_noise_m > 0 ? s.prior_noise_m : std::max(median_of(ep) / chi_median(3), 1e-9);
-    ne.rotation_rad = has_rot ? std::max(median_of(er) / chi_median(3), 1e-9) : 0.0;
-    ne.first_guess_m = s.prior_noise_m;
+  } catch (const NumericalError&) {
+    // The plain fit cannot be made from these measurements: the declared level stays.
   }
-  auto set_sigmas = [&]() {
-    for (std::size_t i = 0; i < m.size(); ++i) {
-      noise[i].pos = ne.tracker_share > 0 ? Vector3d(((1 - ne.tracker_share) * Vector3d::Ones() + ne.tracker_share * shape.pos[i]).cwiseSqrt())
-                                          : Vector3d::Ones();
-      noise[i].rot = has_rot ? ne.rotation_rad / ne.position_m * std::sqrt((1 - ne.rotation_share) + ne.rotation_share * shape.rot[i]) : 1.0;
-    }
-  };
-  set_sigmas();
-
-  // The candidates: the chain's masked parameters and every tool parameter. Which of them the
-  // postures determine, from the whitened equations of the design postures (every kind of row the
-  // measurements have, at each posture).
-  std::vector<int> candidates;
-  for (int i = 0; i < cs.size(); ++i) {
-    if (mask.test(i)) candidates.push_back(i);
-  }
-  for (int i = L.chain; i < L.drift0; ++i) candidates.push_back(i);
-  {
-    std::vector<Measurement> design;
-    std::vector<RowNoise> dn;
-    if (s.design_postures.empty()) {
-      design = m;
-      dn = noise;
-    } else {
-      std::set<std::pair<int, bool>> kinds;
-      for (const auto& y : m) kinds.insert({y.smr, y.has_orientation});
-      for (const auto& q : s.design_postures) {
-        for (const auto& [smr, rot] : kinds) {
-          Measurement y;
-          y.q_rad = q;
-          y.p_tracker_m.setZero();
-          y.smr = smr;
-          y.has_orientation = rot;
-          // Where the model puts it (the Jacobian does not depend on the reading, but the
-          // orientation's logarithm must stay away from pi).
-          if (rot) y.orientation = Eigen::Quaterniond(predicted_orientation(start_model, L.tool0, q));
-          design.push_back(y);
-          RowNoise n;
-          n.rot = has_rot ? ne.rotation_rad / ne.position_m : 1.0;
-          dn.push_back(n);
+  LmOptions main = s;
+  main.estimate_noise = false;
+  main.prior_noise_m = sigma;
+  main.prior_centre = s.prior_centre.size() == start_model.parameters().size() ? s.prior_centre : start_model.parameters();
+  FitResult r = fit_parameters(start_model, m, mask, main);
+  main.drift.values = r.drift.values;
+  double tau = 1;
+  if (source.rfind("data", 0) == 0) {
+    // The evidence maximum over the noise sigma and the prior's scale tau (the tolerances times
+    // tau): MacKay's fixed point, sigma^2 = weighted SSR / (N - gamma), tau^2 = |(p - p0) /
+    // tolerance|^2 / gamma_prior (gamma: the parameters the data determine; gamma_prior: those
+    // of them the prior constrains). Tolerances tighter than the arm's real deviations give
+    // tau > 1 instead of a noise that swallows the model.
+    const ParamVector& c0 = main.prior_centre;
+    // With a drift the fixed point settles to the fit's own noise only (the loss's weights and
+    // the drift trade a little from round to round): a looser tolerance and fewer rounds.
+    const bool drifting = s.drift.kind != Drift::Kind::kNone;
+    const double tol = drifting ? 2e-2 : 1e-3;
+    for (int round = 0; round < (drifting ? 12 : 30); ++round) {
+      const NoiseEstimate& e = r.noise;
+      double w2 = 0;
+      for (int i = 0; i < s.prior_std.size() && i < r.parameters.size(); ++i) {
+        if (s.prior_std[i] > 0 && r.identified.test(static_cast<std::size_t>(i))) {
+          w2 += std::pow((r.parameters[i] - c0[i]) / s.prior_std[i], 2);
         }
       }
+      const double sigma_new = std::sqrt(e.weighted_ssr_m2 / std::max(e.weighted_rows - e.effective_parameters, 1.0));
+      const double tau_new = std::clamp(std::sqrt(w2 / std::max(e.prior_gamma, 1e-3)), 1e-2, 1e3);
+      const bool settled = std::abs(std::log(sigma_new / sigma)) < tol && std::abs(std::log(tau_new / tau)) < tol;
+      sigma = sigma_new;
+      tau = tau_new;
+      main.prior_noise_m = sigma;
+      main.prior_std = s.prior_std * tau;
+      main.drift.values = r.drift.values;
+      r = fit_parameters(r.model(), m, mask, main);
+      if (settled) break;
     }
-    std::vector<Eigen::Index> all(static_cast<std::size_t>(L.total));
-    for (int i = 0; i < L.total; ++i) all[static_cast<std::size_t>(i)] = i;
-    Eigen::VectorXd dummy;
-    Eigen::MatrixXd B;
-    equations(L, x0, design, nullptr, dn, all, dummy, &B);
-    r.identifiability = identifiability_of_columns(B, candidates, s.relative_threshold);
+    source = "data (the evidence maximum over the noise and the tolerances' scale, x" + std::to_string(tau).substr(0, 5) + ")";
   }
+  r.noise.source = source;
+  r.noise.first_guess_m = s.prior_noise_m;
+  r.noise.prior_scale = tau;
+  return r;
+}
+
+/// A row of the drift's prior: sigma (x_a - x_b) / std, a and b the columns' places among the
+/// free ones (b = -1: none).
+struct DriftPriorRow {
+  Eigen::Index a = -1, b = -1;
+  double inv_std = 0;
+};
+
+/// The estimation problem at fixed row weights (as Ceres separates its Problem from the solver):
+/// the unknowns that are estimated (`free`, columns of the Layout), the whitened measurement
+/// equations, the prior rows (the chain's MAP prior, the drift's), their residuals and Jacobian.
+struct Problem {
+  Problem(const Layout& layout, const std::vector<Measurement>& meas, const DriftRows* drift, const std::vector<RowNoise>& row_noise,
+          const NoiseEstimate& noise_estimate, ParamVector prior_centre, ParamVector prior_std, double threshold)
+      : L(layout), m(meas), drows(drift), noise(row_noise), ne(noise_estimate), centre(std::move(prior_centre)),
+        prior_std_of(std::move(prior_std)), relative_threshold(threshold) {}
+  const Layout& L;
+  const std::vector<Measurement>& m;
+  const DriftRows* drows;
+  const std::vector<RowNoise>& noise;  ///< the rows' sigmas and the loss's weights (the reweighting sets them)
+  const NoiseEstimate& ne;             ///< its position noise scales the prior rows
+  ParamVector centre;                  ///< the chain prior's centre
+  ParamVector prior_std_of;            ///< the chain prior's sigmas (empty or 0: none)
+  double relative_threshold = 1e-3;    ///< the identifiability threshold (scaled singular values)
   std::vector<Eigen::Index> free;
-  for (int i : r.identifiability.identifiable) free.push_back(i);
-  // The drift's columns are always estimated (their prior keeps every one defined); the scale where asked.
-  for (int b = 0; b < blocks; ++b) {
-    for (int k = 0; k < (s.drift.scale ? 7 : 6); ++k) free.push_back(L.drift0 + 7 * b + k);
-  }
-  std::sort(free.begin(), free.end());
-  const Eigen::Index n = static_cast<Eigen::Index>(free.size());
-  Eigen::Index rows = 0;
-  for (const auto& y : m) rows += dof(y);
-  const bool all_priors = s.prior_noise_m > 0 && std::all_of(free.begin(), free.end(), [&](Eigen::Index i) {
-    return i >= L.drift0 || (i < L.chain && prior_std(static_cast<int>(i)) > 0);
-  });
-  if (rows < n && !all_priors) {
-    throw NumericalError("calibration: " + std::to_string(m.size()) + " measurements give " + std::to_string(rows) + " equations for " +
-                         std::to_string(n) + " parameters");
-  }
-  for (Eigen::Index i : free) {
-    if (i < L.chain) r.identified.set(static_cast<std::size_t>(i));
-  }
-  // A Gaussian prior on some chain parameters (MAP): one whitened row each, (p - centre) / prior_std.
-  // Without a declared noise level there is no prior (the plain fit).
-  std::vector<Eigen::Index> prior_cols;
-  if (s.prior_noise_m > 0) {
-    for (Eigen::Index k = 0; k < n; ++k) {
-      if (free[k] < L.chain && prior_std(static_cast<int>(free[k])) > 0) prior_cols.push_back(k);
-    }
-  }
-  // The drift's prior (io/drift.hpp): sessions, each block's [d, w, s] about 0 (the reference
-  // session's); spline, each step between neighbouring knots (the last knot 0), with a variance
-  // in proportion to the time between them (a random walk: the whole campaign's change has
-  // drift_prior_std). Rows sigma (x_a - x_b) / std, in the columns' places among `free`.
-  struct DriftPriorRow {
-    Eigen::Index a = -1, b = -1;
-    double inv_std = 0;
-  };
+  Eigen::Index n = 0, rows = 0;
+  std::vector<Eigen::Index> prior_cols;  ///< the free columns with a chain prior row, in `free`'s places
   std::vector<DriftPriorRow> drift_prior;
-  // The prior's scale (x drift_prior_std), from the evidence in the reweighting rounds below
-  // (MacKay's fixed point): where the data do not ask for a drift, it tightens and the
-  // registration stays rigid.
+  /// The drift prior's scale (x drift_prior_std), from the evidence in the reweighting rounds
+  /// (MacKay's fixed point): where the data do not ask for a drift, it tightens and the
+  /// registration stays rigid.
   double tau_d = 1;
-  if (blocks > 0) {
-    std::vector<Eigen::Index> at(static_cast<std::size_t>(L.total), -1);
-    for (Eigen::Index k = 0; k < n; ++k) at[static_cast<std::size_t>(free[k])] = k;
-    const double span = s.drift.kind == io::Drift::Kind::kSpline ? s.drift.times.back() - s.drift.times.front() : 1.0;
-    for (int bl = 0; bl < blocks; ++bl) {
-      const double share = s.drift.kind == io::Drift::Kind::kSpline
-                               ? std::sqrt((s.drift.times[static_cast<std::size_t>(bl) + 1] - s.drift.times[static_cast<std::size_t>(bl)]) / span)
-                               : 1.0;
-      for (int k = 0; k < 7; ++k) {
-        const Eigen::Index a = at[static_cast<std::size_t>(L.drift0 + 7 * bl + k)];
-        if (a < 0) continue;
-        DriftPriorRow pr;
-        pr.a = a;
-        if (s.drift.kind == io::Drift::Kind::kSpline && bl + 1 < blocks) pr.b = at[static_cast<std::size_t>(L.drift0 + 7 * (bl + 1) + k)];
-        pr.inv_std = 1.0 / (s.drift_prior_std[k] * share);
-        drift_prior.push_back(pr);
-      }
-    }
-  }
-  // A drift prior row's whitened value (before the noise factor) at x.
-  auto drift_prior_value = [&](const DriftPriorRow& d, const Eigen::VectorXd& x) {
+  Eigen::Index chain_priors = 0, total = 0;
+
+  double prior_std(int i) const { return i < prior_std_of.size() ? prior_std_of[i] : 0.0; }
+  /// A drift prior row's whitened value (before the noise factor) at x.
+  double drift_prior_value(const DriftPriorRow& d, const Eigen::VectorXd& x) const {
     return (x[free[d.a]] - (d.b >= 0 ? x[free[d.b]] : 0.0)) * d.inv_std / tau_d;
-  };
-  const Eigen::Index chain_priors = static_cast<Eigen::Index>(prior_cols.size());
-  const Eigen::Index total = rows + chain_priors + static_cast<Eigen::Index>(drift_prior.size());
-  auto residuals = [&](const Eigen::VectorXd& x, Eigen::VectorXd& res) {
+  }
+  void residuals(const Eigen::VectorXd& x, Eigen::VectorXd& res) const {
     Eigen::VectorXd eq;
     equations(L, x, m, drows, noise, free, eq, nullptr);
     res.resize(total);
@@ -754,8 +635,8 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     for (std::size_t k = 0; k < drift_prior.size(); ++k) {
       res[rows + chain_priors + static_cast<Eigen::Index>(k)] = ne.position_m * drift_prior_value(drift_prior[k], x);
     }
-  };
-  auto jacobian = [&](const Eigen::VectorXd& x, Eigen::MatrixXd& Jr) {
+  }
+  void jacobian(const Eigen::VectorXd& x, Eigen::MatrixXd& Jr) const {
     Eigen::VectorXd eq;
     Eigen::MatrixXd Je;
     equations(L, x, m, drows, noise, free, eq, &Je);
@@ -770,98 +651,18 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
       Jr(row, d.a) = ne.position_m * d.inv_std / tau_d;
       if (d.b >= 0) Jr(row, d.b) = -ne.position_m * d.inv_std / tau_d;
     }
-  };
-  auto unwhitened_rms_mm = [&](const Eigen::VectorXd& x) {
+  }
+  double unwhitened_rms_mm(const Eigen::VectorXd& x) const {
     const Models M(L, x, drows);
     double ss = 0;
     for (std::size_t i = 0; i < m.size(); ++i) ss += (m[i].p_tracker_m - M.position(m[i], i)).squaredNorm();
     return std::sqrt(ss / std::max<double>(1.0, 3.0 * static_cast<double>(m.size()))) * 1e3;
-  };
-
-  // One Levenberg-Marquardt run at fixed row weights, from x.
-  int total_iterations = 0;
-  auto lm = [&](Eigen::VectorXd& x) {
-    Eigen::VectorXd res, res_new;
-    Eigen::MatrixXd Jr;
-    residuals(x, res);
-    double cost = 0.5 * res.squaredNorm();
-    jacobian(x, Jr);
-    // Column scaling from the start Jacobian (fixed for the whole run, like MINPACK's diag).
-    const Eigen::VectorXd D = column_scales(Jr);
-    double mu = s.initial_mu;
-    bool converged = false;
-    r.termination = "iteration limit reached";
-    int it = 0;
-    for (; it < s.max_iterations; ++it) {
-      const Eigen::MatrixXd Js = Jr * D.cwiseInverse().asDiagonal();
-      const Eigen::MatrixXd H = Js.transpose() * Js;
-      const Eigen::VectorXd g = Js.transpose() * res;
-      if (g.lpNorm<Eigen::Infinity>() < 1e-15 * std::max(1.0, res.norm())) {
-        converged = true;
-        r.termination = "gradient vanished";
-        break;
-      }
-      // Step in the eigenbasis of the (scaled) normal matrix, truncated: directions whose singular
-      // value is below the identifiability threshold get no step at all (they would only crawl
-      // along a flat valley, driven by noise), the rest a Levenberg-damped Gauss-Newton step.
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
-      const Eigen::VectorXd lam = eig.eigenvalues().cwiseMax(0.0);
-      const double lmax = lam.maxCoeff();
-      const double cut = r.identifiability.relative_threshold * r.identifiability.relative_threshold * lmax;
-      const Eigen::VectorXd vg = eig.eigenvectors().transpose() * g;
-      bool accepted = false;
-      for (int tries = 0; tries < 30 && !accepted; ++tries) {
-        Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
-        for (Eigen::Index k = 0; k < n; ++k) {
-          if (lam[k] > cut) c[k] = -vg[k] / (lam[k] + mu * lmax);
-        }
-        const Eigen::VectorXd dz = eig.eigenvectors() * c;
-        const Eigen::VectorXd dx = D.cwiseInverse().cwiseProduct(dz);
-        Eigen::VectorXd xn = x;
-        for (Eigen::Index k = 0; k < n; ++k) xn[free[k]] += dx[k];
-        residuals(xn, res_new);
-        const double cost_new = 0.5 * res_new.squaredNorm();
-        if (std::isfinite(cost_new) && cost_new < cost) {
-          const double rel_decrease = (cost - cost_new) / std::max(cost, 1e-300);
-          Eigen::VectorXd z(n);
-          for (Eigen::Index k = 0; k < n; ++k) z[k] = D[k] * x[free[k]];
-          const double rel_step = dz.norm() / (z.norm() + s.step_tolerance);
-          x = xn;
-          res = res_new;
-          cost = cost_new;
-          mu = std::max(mu / 10.0, 1e-18);
-          accepted = true;
-          if (rel_decrease < s.function_tolerance || rel_step < s.step_tolerance) {
-            converged = true;
-            r.termination = "converged (relative cost decrease " + std::to_string(rel_decrease) + ")";
-          }
-        } else {
-          mu *= 10.0;
-        }
-      }
-      if (!accepted) {
-        // No step reduces the cost: we are at a minimum to machine precision.
-        converged = true;
-        r.termination = "converged (no further decrease possible)";
-        break;
-      }
-      if (converged) {
-        ++it;
-        break;
-      }
-      jacobian(x, Jr);
-    }
-    total_iterations += std::min(it, s.max_iterations);
-    if (!converged) {
-      throw NumericalError("calibration did not converge after " + std::to_string(it) + " iterations (RMS residual " +
-                           std::to_string(unwhitened_rms_mm(x)) + " mm); nothing written");
-    }
-  };
-
-  // The effective number of parameters the data determine, gamma = tr(A^-1 B^T B) with A the
-  // whole (data + prior) normal matrix, in scaled coordinates; without a prior, the rank.
-  auto effective_parameters = [&](const Eigen::VectorXd& x, Eigen::MatrixXd* covariance_scaled, Eigen::VectorXd* scales,
-                                  double* prior_gamma = nullptr, double* drift_gamma = nullptr) {
+  }
+  /// The effective number of parameters the data determine, gamma = tr(A^-1 B^T B) with A the
+  /// whole (data + prior) normal matrix, in scaled coordinates; without a prior, the rank. Also,
+  /// where asked, the scaled covariance A^-1 and its column scales, and the prior rows' shares.
+  double effective_parameters(const Eigen::VectorXd& x, Eigen::MatrixXd* covariance_scaled, Eigen::VectorXd* scales,
+                              double* prior_gamma = nullptr, double* drift_gamma = nullptr) const {
     Eigen::MatrixXd Jr;
     jacobian(x, Jr);
     const Eigen::VectorXd D = column_scales(Jr);
@@ -872,7 +673,7 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
     const Eigen::VectorXd lam = eig.eigenvalues();
     const double lmax = lam.size() ? lam.maxCoeff() : 0.0;
     Eigen::VectorXd inv = Eigen::VectorXd::Zero(n);
-    const double rel = r.identifiability.relative_threshold;
+    const double rel = relative_threshold;
     for (Eigen::Index k = 0; k < n; ++k) {
       if (lam[k] > rel * rel * lmax) inv[k] = 1.0 / lam[k];
     }
@@ -889,179 +690,499 @@ FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Me
       *drift_gamma = static_cast<double>(drift_prior.size()) - (Ainv * (Jd.transpose() * Jd)).trace();
     }
     return (Ainv * (Bd.transpose() * Bd)).trace();
-  };
+  }
+};
 
-  // Reweighting rounds: fit at fixed weights, then the noise per kind (unless declared and fixed),
-  // the uncertainty's share, the robust scale and the loss's weights, until they settle.
-  Eigen::VectorXd x = x0;
-  const bool reweight = s.loss != Loss::kSquared || has_rot || shape.has_pos || shape.has_rot || blocks > 0;
-  const int max_rounds = reweight ? std::max(1, s.max_rounds) : 1;
-  std::vector<double> e(m.size());
-  double scale = 1;
-  auto standardise = [&](const Eigen::VectorXd& xs) {
-    const Models M(L, xs, drows);
-    for (std::size_t i = 0; i < m.size(); ++i) {
+/// What one solver run did (as Ceres' Solver::Summary).
+struct LmSummary {
+  int iterations = 0;
+  std::string termination;
+};
+
+/// One Levenberg-Marquardt run of `P` at fixed row weights, from x (left at the minimum). The
+/// step is taken in the eigenbasis of the column-scaled normal matrix, truncated below the
+/// identifiability threshold. Throws NumericalError if it does not converge.
+LmSummary solve_lm(const Problem& P, Eigen::VectorXd& x, const LmOptions& s) {
+  LmSummary sum;
+  const Eigen::Index n = P.n;
+  Eigen::VectorXd res, res_new;
+  Eigen::MatrixXd Jr;
+  P.residuals(x, res);
+  double cost = 0.5 * res.squaredNorm();
+  P.jacobian(x, Jr);
+  // Column scaling from the start Jacobian (fixed for the whole run, like MINPACK's diag).
+  const Eigen::VectorXd D = column_scales(Jr);
+  double mu = s.initial_mu;
+  bool converged = false;
+  sum.termination = "iteration limit reached";
+  int it = 0;
+  for (; it < s.max_iterations; ++it) {
+    const Eigen::MatrixXd Js = Jr * D.cwiseInverse().asDiagonal();
+    const Eigen::MatrixXd H = Js.transpose() * Js;
+    const Eigen::VectorXd g = Js.transpose() * res;
+    if (g.lpNorm<Eigen::Infinity>() < 1e-15 * std::max(1.0, res.norm())) {
+      converged = true;
+      sum.termination = "gradient vanished";
+      break;
+    }
+    // Step in the eigenbasis of the (scaled) normal matrix, truncated: directions whose singular
+    // value is below the identifiability threshold get no step at all (they would only crawl
+    // along a flat valley, driven by noise), the rest a Levenberg-damped Gauss-Newton step.
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
+    const Eigen::VectorXd lam = eig.eigenvalues().cwiseMax(0.0);
+    const double lmax = lam.maxCoeff();
+    const double cut = P.relative_threshold * P.relative_threshold * lmax;
+    const Eigen::VectorXd vg = eig.eigenvectors().transpose() * g;
+    bool accepted = false;
+    for (int tries = 0; tries < 30 && !accepted; ++tries) {
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        if (lam[k] > cut) c[k] = -vg[k] / (lam[k] + mu * lmax);
+      }
+      const Eigen::VectorXd dz = eig.eigenvectors() * c;
+      const Eigen::VectorXd dx = D.cwiseInverse().cwiseProduct(dz);
+      Eigen::VectorXd xn = x;
+      for (Eigen::Index k = 0; k < n; ++k) xn[P.free[k]] += dx[k];
+      P.residuals(xn, res_new);
+      const double cost_new = 0.5 * res_new.squaredNorm();
+      if (std::isfinite(cost_new) && cost_new < cost) {
+        const double rel_decrease = (cost - cost_new) / std::max(cost, 1e-300);
+        Eigen::VectorXd z(n);
+        for (Eigen::Index k = 0; k < n; ++k) z[k] = D[k] * x[P.free[k]];
+        const double rel_step = dz.norm() / (z.norm() + s.step_tolerance);
+        x = xn;
+        res = res_new;
+        cost = cost_new;
+        mu = std::max(mu / 10.0, 1e-18);
+        accepted = true;
+        if (rel_decrease < s.function_tolerance || rel_step < s.step_tolerance) {
+          converged = true;
+          sum.termination = "converged (relative cost decrease " + std::to_string(rel_decrease) + ")";
+        }
+      } else {
+        mu *= 10.0;
+      }
+    }
+    if (!accepted) {
+      // No step reduces the cost: we are at a minimum to machine precision.
+      converged = true;
+      sum.termination = "converged (no further decrease possible)";
+      break;
+    }
+    if (converged) {
+      ++it;
+      break;
+    }
+    P.jacobian(x, Jr);
+  }
+  sum.iterations = std::min(it, s.max_iterations);
+  if (!converged) {
+    throw NumericalError("calibration did not converge after " + std::to_string(it) + " iterations (RMS residual " +
+                         std::to_string(P.unwhitened_rms_mm(x)) + " mm); nothing written");
+  }
+  return sum;
+}
+
+/// One fit at a given noise prior: the problem set up from the measurements (the noise's first
+/// guess, the identifiable columns, the prior rows), the solver, and the robust reweighting /
+/// noise-level loop around it (docs/calibration.md, "Weights and robust loss").
+class Estimator {
+ public:
+  Estimator(const KinematicModel& start_model, const std::vector<Measurement>& m, const ParamMask& mask, const LmOptions& s)
+      : start_model_(start_model), m_(m), mask_(mask), s_(s), t0_(std::chrono::steady_clock::now()) {}
+
+  FitResult run() {
+    check_and_lay_out();
+    first_noise();
+    set_sigmas();
+    identify();
+    set_up_priors();
+    // Reweighting rounds: fit at fixed weights, then the noise per kind (unless declared and
+    // fixed), the uncertainty's share, the robust scale and the loss's weights, until they settle.
+    Eigen::VectorXd x = x0_;
+    const bool reweight = s_.loss != Loss::kSquared || has_rot_ || shape_.has_pos || shape_.has_rot || blocks_ > 0;
+    const int max_rounds = reweight ? std::max(1, s_.max_rounds) : 1;
+    e_.assign(m_.size(), 0.0);
+    r_.before = model_errors(start_model_, as_primary(start_model_, L().tool0, m_));
+    for (ne_.rounds = 1;; ++ne_.rounds) {
+      lm(x);
+      if (ne_.rounds >= max_rounds) break;
+      if (reweighting_round(x) < 1e-4) {
+        lm(x);
+        break;
+      }
+    }
+    r_.iterations = total_iterations_;
+    r_.converged = true;
+    if (ne_.rounds > 1) r_.termination += ", " + std::to_string(ne_.rounds) + " reweighting rounds";
+    standardise(x);
+    finish(x);
+    r_.parameters = x.head(L().chain);
+    r_.after = model_errors(r_.model(), as_primary(r_.model(), r_.tool, blocks_ > 0 ? remove_drift(r_.drift, m_) : m_));
+    r_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    return std::move(r_);
+  }
+
+ private:
+  const Layout& L() const { return *layout_; }
+
+  /// The measurements fit the chain and the tool; the unknowns' layout and their start.
+  void check_and_lay_out() {
+    const ChainStructure& cs = start_model_.structure();
+    r_.structure = cs;
+    r_.loss = to_string(s_.loss);
+    for (const auto& x : m_) {
+      if (x.q_rad.size() != cs.joints()) {
+        throw Error("calibration: a measurement (line " + std::to_string(x.line) + ") has " + std::to_string(x.q_rad.size()) +
+                    " joint values for a chain of " + std::to_string(cs.joints()));
+      }
+    }
+    const Tool wanted = tool_for(start_model_, m_);
+    // The drift's blocks and where each measurement's time falls among them (io/drift.hpp).
+    blocks_ = drift_layout(s_.drift, m_, drift_rows_);
+    drows_ = blocks_ > 0 ? &drift_rows_ : nullptr;
+    layout_.emplace(cs, s_.tool.empty() ? wanted : s_.tool, blocks_);
+    for (int id : wanted.smr) {
+      if (L().tool0.index_of(id) < 0) throw Error("calibration: the measurements use reflector " + std::to_string(id) + ", the start tool has none");
+    }
+    if (wanted.probe && !L().tool0.probe) throw Error("calibration: the measurements carry orientations, the start tool has no probe");
+    x0_ = L().start(start_model_.parameters(), s_.drift.values);
+    centre_ = s_.prior_centre.size() == cs.size() ? s_.prior_centre : start_model_.parameters();
+    has_rot_ = L().tool0.probe;
+    shape_ = uncertainty_shape(m_, s_.use_uncertainty);
+  }
+
+  /// The noise per kind: the declared value where there is one, else the start's residuals (a
+  /// robust RMS: the median's chi quantile). It is re-estimated by the reweighting unless it is
+  /// declared and fixed (NoisePrior::kDescription).
+  void first_noise() {
+    fixed_pos_ = s_.prior_noise_m > 0;
+    noise_.assign(m_.size(), RowNoise{});
+    const Models M(L(), x0_, drows_);
+    std::vector<double> ep, er;
+    for (std::size_t i = 0; i < m_.size(); ++i) {
+      const Measurement& y = m_[i];
       Vector3d rp, rr;
-      raw_residual(M, m[i], i, rp, rr);
-      double e2 = rp.cwiseQuotient(noise[i].pos).squaredNorm();
-      if (m[i].has_orientation) e2 += (rr / noise[i].rot).squaredNorm();
-      e[i] = std::sqrt(e2) / ne.position_m;
+      raw_residual(M, y, i, rp, rr);
+      ep.push_back(rp.norm());
+      if (y.has_orientation) er.push_back(rr.norm());
+    }
+    ne_.position_m = s_.prior_noise_m > 0 ? s_.prior_noise_m : std::max(median_of(ep) / chi_median(3), 1e-9);
+    ne_.rotation_rad = has_rot_ ? std::max(median_of(er) / chi_median(3), 1e-9) : 0.0;
+    ne_.first_guess_m = s_.prior_noise_m;
+  }
+
+  /// Every row's sigmas from the noise per kind and the tracker uncertainty's share.
+  void set_sigmas() {
+    for (std::size_t i = 0; i < m_.size(); ++i) {
+      noise_[i].pos = ne_.tracker_share > 0
+                          ? Vector3d(((1 - ne_.tracker_share) * Vector3d::Ones() + ne_.tracker_share * shape_.pos[i]).cwiseSqrt())
+                          : Vector3d::Ones();
+      noise_[i].rot =
+          has_rot_ ? ne_.rotation_rad / ne_.position_m * std::sqrt((1 - ne_.rotation_share) + ne_.rotation_share * shape_.rot[i]) : 1.0;
+    }
+  }
+
+  /// The design measurements: the measured ones, or every kind of row the measurements have at
+  /// each design posture (and their row noise).
+  void design_rows(std::vector<Measurement>& design, std::vector<RowNoise>& dn) const {
+    if (s_.design_postures.empty()) {
+      design = m_;
+      dn = noise_;
+      return;
+    }
+    std::set<std::pair<int, bool>> kinds;
+    for (const auto& y : m_) kinds.insert({y.smr, y.has_orientation});
+    for (const auto& q : s_.design_postures) {
+      for (const auto& [smr, rot] : kinds) {
+        Measurement y;
+        y.q_rad = q;
+        y.p_tracker_m.setZero();
+        y.smr = smr;
+        y.has_orientation = rot;
+        // Where the model puts it (the Jacobian does not depend on the reading, but the
+        // orientation's logarithm must stay away from pi).
+        if (rot) y.orientation = Eigen::Quaterniond(predicted_orientation(start_model_, L().tool0, q));
+        design.push_back(y);
+        RowNoise n;
+        n.rot = has_rot_ ? ne_.rotation_rad / ne_.position_m : 1.0;
+        dn.push_back(n);
+      }
+    }
+  }
+
+  /// The candidates: the chain's masked parameters and every tool parameter. Which of them the
+  /// postures determine, from the whitened equations of the design postures; the free columns.
+  void identify() {
+    const ChainStructure& cs = L().cs;
+    std::vector<int> candidates;
+    for (int i = 0; i < cs.size(); ++i) {
+      if (mask_.test(i)) candidates.push_back(i);
+    }
+    for (int i = L().chain; i < L().drift0; ++i) candidates.push_back(i);
+    {
+      std::vector<Measurement> design;
+      std::vector<RowNoise> dn;
+      design_rows(design, dn);
+      std::vector<Eigen::Index> all(static_cast<std::size_t>(L().total));
+      for (int i = 0; i < L().total; ++i) all[static_cast<std::size_t>(i)] = i;
+      Eigen::VectorXd dummy;
+      Eigen::MatrixXd B;
+      equations(L(), x0_, design, nullptr, dn, all, dummy, &B);
+      r_.identifiability = identifiability_of_columns(B, candidates, s_.relative_threshold);
+    }
+    problem_.emplace(L(), m_, drows_, noise_, ne_, centre_, s_.prior_std, r_.identifiability.relative_threshold);
+    Problem& P = *problem_;
+    for (int i : r_.identifiability.identifiable) P.free.push_back(i);
+    // The drift's columns are always estimated (their prior keeps every one defined); the scale where asked.
+    for (int b = 0; b < blocks_; ++b) {
+      for (int k = 0; k < (s_.drift.scale ? 7 : 6); ++k) P.free.push_back(L().drift0 + 7 * b + k);
+    }
+    std::sort(P.free.begin(), P.free.end());
+    P.n = static_cast<Eigen::Index>(P.free.size());
+    for (const auto& y : m_) P.rows += dof(y);
+    const bool all_priors = s_.prior_noise_m > 0 && std::all_of(P.free.begin(), P.free.end(), [&](Eigen::Index i) {
+      return i >= L().drift0 || (i < L().chain && P.prior_std(static_cast<int>(i)) > 0);
+    });
+    if (P.rows < P.n && !all_priors) {
+      throw NumericalError("calibration: " + std::to_string(m_.size()) + " measurements give " + std::to_string(P.rows) +
+                           " equations for " + std::to_string(P.n) + " parameters");
+    }
+    for (Eigen::Index i : P.free) {
+      if (i < L().chain) r_.identified.set(static_cast<std::size_t>(i));
+    }
+  }
+
+  /// A Gaussian prior on some chain parameters (MAP): one whitened row each, (p - centre) /
+  /// prior_std; without a declared noise level there is none (the plain fit). The drift's prior
+  /// (io/drift.hpp): sessions, each block's [d, w, s] about 0 (the reference session's); spline,
+  /// each step between neighbouring knots (the last knot 0), with a variance in proportion to the
+  /// time between them (a random walk: the whole campaign's change has drift_prior_std).
+  void set_up_priors() {
+    Problem& P = *problem_;
+    if (s_.prior_noise_m > 0) {
+      for (Eigen::Index k = 0; k < P.n; ++k) {
+        if (P.free[k] < L().chain && P.prior_std(static_cast<int>(P.free[k])) > 0) P.prior_cols.push_back(k);
+      }
+    }
+    if (blocks_ > 0) {
+      std::vector<Eigen::Index> at(static_cast<std::size_t>(L().total), -1);
+      for (Eigen::Index k = 0; k < P.n; ++k) at[static_cast<std::size_t>(P.free[k])] = k;
+      const Drift& d = s_.drift;
+      const double span = d.kind == io::Drift::Kind::kSpline ? d.times.back() - d.times.front() : 1.0;
+      for (int bl = 0; bl < blocks_; ++bl) {
+        const double share = d.kind == io::Drift::Kind::kSpline
+                                 ? std::sqrt((d.times[static_cast<std::size_t>(bl) + 1] - d.times[static_cast<std::size_t>(bl)]) / span)
+                                 : 1.0;
+        for (int k = 0; k < 7; ++k) {
+          const Eigen::Index a = at[static_cast<std::size_t>(L().drift0 + 7 * bl + k)];
+          if (a < 0) continue;
+          DriftPriorRow pr;
+          pr.a = a;
+          if (d.kind == io::Drift::Kind::kSpline && bl + 1 < blocks_) pr.b = at[static_cast<std::size_t>(L().drift0 + 7 * (bl + 1) + k)];
+          pr.inv_std = 1.0 / (s_.drift_prior_std[k] * share);
+          P.drift_prior.push_back(pr);
+        }
+      }
+    }
+    P.chain_priors = static_cast<Eigen::Index>(P.prior_cols.size());
+    P.total = P.rows + P.chain_priors + static_cast<Eigen::Index>(P.drift_prior.size());
+  }
+
+  void lm(Eigen::VectorXd& x) {
+    const LmSummary sum = solve_lm(*problem_, x, s_);
+    r_.termination = sum.termination;
+    total_iterations_ += sum.iterations;
+  }
+
+  /// Every row's standardised residual e_i at xs and the robust scale (median of e_i / m_d).
+  void standardise(const Eigen::VectorXd& xs) {
+    const Models M(L(), xs, drows_);
+    for (std::size_t i = 0; i < m_.size(); ++i) {
+      Vector3d rp, rr;
+      raw_residual(M, m_[i], i, rp, rr);
+      double e2 = rp.cwiseQuotient(noise_[i].pos).squaredNorm();
+      if (m_[i].has_orientation) e2 += (rr / noise_[i].rot).squaredNorm();
+      e_[i] = std::sqrt(e2) / ne_.position_m;
     }
     std::vector<double> u;
-    for (std::size_t i = 0; i < m.size(); ++i) u.push_back(e[i] / chi_median(dof(m[i])));
-    scale = std::max(median_of(u), 1e-12);
-  };
-  r.before = model_errors(start_model, as_primary(start_model, L.tool0, m));
-  for (ne.rounds = 1;; ++ne.rounds) {
-    lm(x);
-    if (ne.rounds >= max_rounds) break;
-    // The noise level of each kind (the position's unless declared): sigma^2 = weighted SSR /
-    // (N_w - gamma), gamma the effective number of parameters, shared between the kinds by rows.
-    const Models M(L, x, drows);
+    for (std::size_t i = 0; i < m_.size(); ++i) u.push_back(e_[i] / chi_median(dof(m_[i])));
+    scale_ = std::max(median_of(u), 1e-12);
+  }
+
+  /// One round: the noise level of each kind (the position's unless declared: sigma^2 = weighted
+  /// SSR / (N_w - gamma), gamma the effective number of parameters, shared between the kinds by
+  /// rows), the drift prior's scale, the uncertainty's shares, then the loss's weights. Returns
+  /// how much they changed.
+  double reweighting_round(const Eigen::VectorXd& x) {
+    Problem& P = *problem_;
+    const Models M(L(), x, drows_);
     double drift_gamma = 0;
-    const double gamma = effective_parameters(x, nullptr, nullptr, nullptr, &drift_gamma);
-    ne.effective_parameters = gamma;
-    const double old_tau_d = tau_d;
-    if (!drift_prior.empty()) {
+    const double gamma = P.effective_parameters(x, nullptr, nullptr, nullptr, &drift_gamma);
+    ne_.effective_parameters = gamma;
+    const double old_tau_d = P.tau_d;
+    if (!P.drift_prior.empty()) {
       double w2 = 0;  // at the current scale
-      for (const auto& d : drift_prior) w2 += std::pow(drift_prior_value(d, x), 2);
+      for (const auto& d : P.drift_prior) w2 += std::pow(P.drift_prior_value(d, x), 2);
       // Never wider than drift_prior_std: the prior is the physical bound of a tracker's drift
       // (where the robot's own error sweeps with time, the data would ask for more, and get the
       // robot's error as a drift).
-      tau_d = std::clamp(tau_d * std::sqrt(w2 / std::max(drift_gamma, 1e-3)), 1e-4, 1.0);
+      P.tau_d = std::clamp(P.tau_d * std::sqrt(w2 / std::max(drift_gamma, 1e-3)), 1e-4, 1.0);
     }
     std::vector<double> rp2, rr2, wp, wr, shp, shr;
     double ssp = 0, ssr = 0, np = 0, nr = 0;
-    for (std::size_t i = 0; i < m.size(); ++i) {
+    for (std::size_t i = 0; i < m_.size(); ++i) {
       Vector3d rp, rr;
-      raw_residual(M, m[i], i, rp, rr);
-      const double w = noise[i].weight;
+      raw_residual(M, m_[i], i, rp, rr);
+      const double w = noise_[i].weight;
       for (int a = 0; a < 3; ++a) {
         rp2.push_back(rp[a] * rp[a]);
         wp.push_back(w);
-        shp.push_back(shape.pos[i][a]);
+        shp.push_back(shape_.pos[i][a]);
       }
-      const Vector3d pos_shape = ((1 - ne.tracker_share) * Vector3d::Ones() + ne.tracker_share * shape.pos[i]);
+      const Vector3d pos_shape = ((1 - ne_.tracker_share) * Vector3d::Ones() + ne_.tracker_share * shape_.pos[i]);
       ssp += w * rp.cwiseAbs2().cwiseQuotient(pos_shape).sum();
       np += 3 * w;
-      if (m[i].has_orientation) {
-        const double rs = (1 - ne.rotation_share) + ne.rotation_share * shape.rot[i];
+      if (m_[i].has_orientation) {
+        const double rs = (1 - ne_.rotation_share) + ne_.rotation_share * shape_.rot[i];
         for (int a = 0; a < 3; ++a) {
           rr2.push_back(rr[a] * rr[a]);
           wr.push_back(w);
-          shr.push_back(shape.rot[i]);
+          shr.push_back(shape_.rot[i]);
         }
         ssr += w * rr.squaredNorm() / rs;
         nr += 3 * w;
       }
     }
-    const double old_pos = ne.position_m, old_rot = ne.rotation_rad, old_f = ne.tracker_share, old_fr = ne.rotation_share;
+    const double old_pos = ne_.position_m, old_rot = ne_.rotation_rad, old_f = ne_.tracker_share, old_fr = ne_.rotation_share;
     const double gp = gamma * np / std::max(np + nr, 1e-300), gr = gamma - gp;
-    if (!fixed_pos) ne.position_m = std::max(std::sqrt(ssp / std::max(np - gp, 1.0)), 1e-9);
-    if (has_rot) ne.rotation_rad = std::max(std::sqrt(ssr / std::max(nr - gr, 1.0)), 1e-12);
-    if (shape.has_pos) ne.tracker_share = ml_share(rp2, shp, wp);
-    if (shape.has_rot) ne.rotation_share = ml_share(rr2, shr, wr);
+    if (!fixed_pos_) ne_.position_m = std::max(std::sqrt(ssp / std::max(np - gp, 1.0)), 1e-9);
+    if (has_rot_) ne_.rotation_rad = std::max(std::sqrt(ssr / std::max(nr - gr, 1.0)), 1e-12);
+    if (shape_.has_pos) ne_.tracker_share = ml_share(rp2, shp, wp);
+    if (shape_.has_rot) ne_.rotation_share = ml_share(rr2, shr, wr);
     set_sigmas();
     // The loss's weights from the standardised residuals at the new noise.
     standardise(x);
-    double change = std::abs(std::log(ne.position_m / old_pos)) + (has_rot ? std::abs(std::log(ne.rotation_rad / old_rot)) : 0.0) +
-                    std::abs(ne.tracker_share - old_f) + std::abs(ne.rotation_share - old_fr) + std::abs(std::log(tau_d / old_tau_d)) / 10;
-    for (std::size_t i = 0; i < m.size(); ++i) {
-      const double u = e[i] / scale, k = loss_threshold(dof(m[i]));
+    double change = std::abs(std::log(ne_.position_m / old_pos)) + (has_rot_ ? std::abs(std::log(ne_.rotation_rad / old_rot)) : 0.0) +
+                    std::abs(ne_.tracker_share - old_f) + std::abs(ne_.rotation_share - old_fr) + std::abs(std::log(P.tau_d / old_tau_d)) / 10;
+    for (std::size_t i = 0; i < m_.size(); ++i) {
+      const double u = e_[i] / scale_, k = loss_threshold(dof(m_[i]));
       double w = 1;
-      if (s.loss == Loss::kHuber) w = u <= k ? 1.0 : k / u;
-      if (s.loss == Loss::kCauchy) w = 1.0 / (1.0 + (u / k) * (u / k));
-      change = std::max(change, std::abs(w - noise[i].weight));
-      noise[i].weight = w;
+      if (s_.loss == Loss::kHuber) w = u <= k ? 1.0 : k / u;
+      if (s_.loss == Loss::kCauchy) w = 1.0 / (1.0 + (u / k) * (u / k));
+      change = std::max(change, std::abs(w - noise_[i].weight));
+      noise_[i].weight = w;
     }
-    if (change < 1e-4) {
-      lm(x);
-      break;
-    }
+    return change;
   }
-  r.iterations = total_iterations;
-  r.converged = true;
-  if (ne.rounds > 1) r.termination += ", " + std::to_string(ne.rounds) + " reweighting rounds";
 
-  // The final noise of the covariance: where the level is not declared, the weighted residual
-  // variance with gamma's degrees of freedom (for one kind and plain least squares: s^2 =
-  // SSR / (3m - p), the classical estimate).
-  standardise(x);
-  {
-    const Models M(L, x, drows);
+  /// The final noise of the covariance: where the level is not declared, the weighted residual
+  /// variance with gamma's degrees of freedom (for one kind and plain least squares: s^2 =
+  /// SSR / (3m - p), the classical estimate); the covariance, the tool and the drift with their
+  /// sigmas, every row's residual and weight.
+  void finish(const Eigen::VectorXd& x) {
+    const Problem& P = *problem_;
+    const ChainStructure& cs = L().cs;
+    const Models M(L(), x, drows_);
     Eigen::MatrixXd Cs;
     Eigen::VectorXd D;
-    const double gamma = effective_parameters(x, &Cs, &D, &ne.prior_gamma, &ne.drift_gamma);
-    ne.drift_rows = static_cast<int>(drift_prior.size());
-    ne.drift_w2 = 0;
-    for (const auto& d : drift_prior) ne.drift_w2 += std::pow(drift_prior_value(d, x), 2);
-    ne.drift_prior_scale = tau_d;
-    ne.effective_parameters = gamma;
+    const double gamma = P.effective_parameters(x, &Cs, &D, &ne_.prior_gamma, &ne_.drift_gamma);
+    ne_.drift_rows = static_cast<int>(P.drift_prior.size());
+    ne_.drift_w2 = 0;
+    for (const auto& d : P.drift_prior) ne_.drift_w2 += std::pow(P.drift_prior_value(d, x), 2);
+    ne_.drift_prior_scale = P.tau_d;
+    ne_.effective_parameters = gamma;
     double ss = 0, nw = 0;
-    for (std::size_t i = 0; i < m.size(); ++i) {
+    for (std::size_t i = 0; i < m_.size(); ++i) {
       Vector3d rp, rr;
-      raw_residual(M, m[i], i, rp, rr);
-      double e2 = rp.cwiseQuotient(noise[i].pos).squaredNorm();
-      if (m[i].has_orientation) e2 += (rr / noise[i].rot).squaredNorm();
-      ss += noise[i].weight * e2 / (ne.position_m * ne.position_m);
-      nw += noise[i].weight * dof(m[i]);
+      raw_residual(M, m_[i], i, rp, rr);
+      double e2 = rp.cwiseQuotient(noise_[i].pos).squaredNorm();
+      if (m_[i].has_orientation) e2 += (rr / noise_[i].rot).squaredNorm();
+      ss += noise_[i].weight * e2 / (ne_.position_m * ne_.position_m);
+      nw += noise_[i].weight * dof(m_[i]);
     }
     // Whitened residuals of unit variance have ss / (nw - gamma) = 1; the factor corrects the
     // covariance where the level was assumed rather than declared.
-    ne.weighted_ssr_m2 = ss * ne.position_m * ne.position_m;
-    ne.weighted_rows = nw;
-    const double f2 = fixed_pos ? 1.0 : (nw > gamma ? ss / (nw - gamma) : 1.0);
+    ne_.weighted_ssr_m2 = ss * ne_.position_m * ne_.position_m;
+    ne_.weighted_rows = nw;
+    const double f2 = fixed_pos_ ? 1.0 : (nw > gamma ? ss / (nw - gamma) : 1.0);
     // The equations are whitened relative to sigma_ref = the position noise: Cov = sigma_ref^2 A^-1.
-    const double sref2 = ne.position_m * ne.position_m;
-    if (!fixed_pos) {
-      ne.position_m *= std::sqrt(f2);
-      ne.rotation_rad *= std::sqrt(f2);
+    const double sref2 = ne_.position_m * ne_.position_m;
+    if (!fixed_pos_) {
+      ne_.position_m *= std::sqrt(f2);
+      ne_.rotation_rad *= std::sqrt(f2);
     }
-    ne.source = fixed_pos ? "description" : "data (residual RMS)";
-    ne.scale = scale;
-    r.covariance = Eigen::MatrixXd::Zero(cs.size(), cs.size());
-    r.parameter_std = ParamVector::Zero(cs.size());
-    r.tool = L.tool(x);
-    r.drift = s.drift;
-    if (blocks > 0) {
-      r.drift.centre_m = drift_rows.centre;
-      r.drift.values.assign(static_cast<std::size_t>(blocks) + 1, DriftVector::Zero());
-      r.drift.stds.assign(static_cast<std::size_t>(blocks) + 1, DriftVector::Zero());
-      for (int b = 0; b < blocks; ++b) r.drift.values[static_cast<std::size_t>(b)] = x.segment<7>(L.drift0 + 7 * b);
+    ne_.source = fixed_pos_ ? "description" : "data (residual RMS)";
+    ne_.scale = scale_;
+    r_.covariance = Eigen::MatrixXd::Zero(cs.size(), cs.size());
+    r_.parameter_std = ParamVector::Zero(cs.size());
+    r_.tool = L().tool(x);
+    r_.drift = s_.drift;
+    if (blocks_ > 0) {
+      r_.drift.centre_m = drift_rows_.centre;
+      r_.drift.values.assign(static_cast<std::size_t>(blocks_) + 1, DriftVector::Zero());
+      r_.drift.stds.assign(static_cast<std::size_t>(blocks_) + 1, DriftVector::Zero());
+      for (int b = 0; b < blocks_; ++b) r_.drift.values[static_cast<std::size_t>(b)] = x.segment<7>(L().drift0 + 7 * b);
     }
-    for (Eigen::Index a = 0; a < n; ++a) {
+    const auto& free = P.free;
+    for (Eigen::Index a = 0; a < P.n; ++a) {
       const double sa = std::sqrt(std::max(sref2 * f2 * Cs(a, a), 0.0)) / D[a];
-      if (free[a] < L.chain) {
-        r.parameter_std[free[a]] = sa;
-        for (Eigen::Index b = 0; b < n; ++b) {
-          if (free[b] < L.chain) r.covariance(free[a], free[b]) = sref2 * f2 * Cs(a, b) / (D[a] * D[b]);
+      if (free[a] < L().chain) {
+        r_.parameter_std[free[a]] = sa;
+        for (Eigen::Index b = 0; b < P.n; ++b) {
+          if (free[b] < L().chain) r_.covariance(free[a], free[b]) = sref2 * f2 * Cs(a, b) / (D[a] * D[b]);
         }
-      } else if (free[a] >= L.drift0) {
-        const int t = static_cast<int>(free[a] - L.drift0);
-        r.drift.stds[static_cast<std::size_t>(t / 7)][t % 7] = sa;
+      } else if (free[a] >= L().drift0) {
+        const int t = static_cast<int>(free[a] - L().drift0);
+        r_.drift.stds[static_cast<std::size_t>(t / 7)][t % 7] = sa;
       } else {
-        const int t = static_cast<int>(free[a] - L.chain);
-        if (t < 3 * static_cast<int>(r.tool.smr.size())) {
-          r.tool.offset_std_m[static_cast<std::size_t>(t / 3)][t % 3] = sa;
+        const int t = static_cast<int>(free[a] - L().chain);
+        if (t < 3 * static_cast<int>(r_.tool.smr.size())) {
+          r_.tool.offset_std_m[static_cast<std::size_t>(t / 3)][t % 3] = sa;
         } else {
-          r.tool.probe_std_rad[t - 3 * static_cast<int>(r.tool.smr.size())] = sa;
+          r_.tool.probe_std_rad[t - 3 * static_cast<int>(r_.tool.smr.size())] = sa;
         }
       }
     }
-    r.rows.resize(m.size());
-    for (std::size_t i = 0; i < m.size(); ++i) {
-      RowFit& rf = r.rows[i];
-      raw_residual(M, m[i], i, rf.residual_m, rf.rotation_residual_rad);
-      rf.dof = dof(m[i]);
-      rf.standardized = e[i] / scale;
-      rf.weight = noise[i].weight;
+    r_.rows.resize(m_.size());
+    for (std::size_t i = 0; i < m_.size(); ++i) {
+      RowFit& rf = r_.rows[i];
+      raw_residual(M, m_[i], i, rf.residual_m, rf.rotation_residual_rad);
+      rf.dof = dof(m_[i]);
+      rf.standardized = e_[i] / scale_;
+      rf.weight = noise_[i].weight;
     }
-    flag_gross_errors(r.rows, m);
+    flag_gross_errors(r_.rows, m_);
   }
-  r.parameters = x.head(L.chain);
-  r.after = model_errors(r.model(), as_primary(r.model(), r.tool, blocks > 0 ? remove_drift(r.drift, m) : m));
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return r;
+
+  const KinematicModel& start_model_;
+  const std::vector<Measurement>& m_;
+  const ParamMask& mask_;
+  const LmOptions& s_;
+  std::chrono::steady_clock::time_point t0_;
+  FitResult r_;
+  NoiseEstimate& ne_ = r_.noise;
+  DriftRows drift_rows_;
+  int blocks_ = 0;
+  const DriftRows* drows_ = nullptr;
+  std::optional<Layout> layout_;
+  Eigen::VectorXd x0_;
+  ParamVector centre_;
+  bool has_rot_ = false, fixed_pos_ = false;
+  UncertaintyShape shape_;
+  std::vector<RowNoise> noise_;
+  std::vector<double> e_;
+  double scale_ = 1;
+  int total_iterations_ = 0;
+  std::optional<Problem> problem_;
+};
+
+}  // namespace
+
+FitResult fit_parameters(const KinematicModel& start_model, const std::vector<Measurement>& m, const ParamMask& mask,
+                         const LmOptions& s) {
+  if (s.estimate_noise && s.prior_noise_m > 0) return fit_noise_from_data(start_model, m, mask, s);
+  return Estimator(start_model, m, mask, s).run();
 }
 
 std::vector<Measurement> design_measurements(const KinematicModel& model, const Tool& tool, const std::vector<JointVector>& q) {

@@ -1,4 +1,5 @@
 #include "pa10/calib/residual.hpp"
+#include "robust.hpp"
 
 #include "pa10/compensator/errors.hpp"
 

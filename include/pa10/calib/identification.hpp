@@ -90,14 +90,6 @@ enum class Loss { kSquared, kHuber, kCauchy };
 /// "squared" | "huber" | "cauchy"; throws pa10::Error naming the choices.
 Loss parse_loss(const std::string& name);
 std::string to_string(Loss loss);
-/// sqrt of chi2_d's median (d = 3 or 6): the median of |residual| / sigma for clean rows.
-double chi_median(int dof);
-/// The median of v (its upper middle element for an even count); 0 for none.
-double median_of(std::vector<double> v);
-/// sqrt(chi2_d(0.95)), the loss's threshold in units of the scale; d = 3 or 6.
-double loss_threshold(int dof);
-/// sqrt(chi2_d(0.999)): a measurement beyond this many scales is flagged a gross error.
-double gross_error_threshold(int dof);
 
 /// Where the noise level of the measurement equations comes from (`--prior`):
 ///  - description: the description's `unmodelled` (fixed), as the prior's counterweight;
@@ -152,7 +144,7 @@ struct RowFit {
 };
 
 /// A measurement is flagged a gross error when both hold:
-///  - globally: its standardised residual is beyond gross_error_threshold (a clean row of the
+///  - globally: its standardised residual is beyond sqrt(chi2_d(0.999)) (a clean row of the
 ///    assumed noise is there once in a thousand);
 ///  - locally: its residual is more than kGrossLocalRatio times the median residual of the
 ///    kGrossNeighbours nearest postures (joint space), itself excluded (for clean rows of one
