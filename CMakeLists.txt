@@ -52,6 +52,9 @@ add_subdirectory(runtime)
 add_subdirectory(vcan)
 add_subdirectory(experiments)
 add_subdirectory(tools)
+if(PA10_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
 
 # The installable package: libraries, headers, programs, data, pa10calConfig.cmake with pa10::
 # targets (find_package(pa10cal); tests/install builds a consumer against it).

@@ -7,9 +7,3 @@ add_library(pa10_calib STATIC
 add_library(pa10::calib ALIAS pa10_calib)
 target_include_directories(pa10_calib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(pa10_calib PUBLIC pa10::io pa10::compensator PRIVATE pa10::options)
-
-if(PA10_BUILD_BENCHMARKS)
-  add_executable(pa10_bench_calibration calibration_benchmark.cpp)
-  target_link_libraries(pa10_bench_calibration PRIVATE pa10::calib pa10::vcan)
-  target_compile_definitions(pa10_bench_calibration PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()

@@ -4,8 +4,3 @@ add_library(pa10_drivers STATIC src/clock.cpp src/can_bus.cpp src/pa10_driver.cp
 add_library(pa10::drivers ALIAS pa10_drivers)
 target_include_directories(pa10_drivers PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(pa10_drivers PUBLIC pa10::firmware_iface pa10::compensator Boost::boost Threads::Threads PRIVATE pa10::options)
-
-if(PA10_BUILD_BENCHMARKS)
-  add_executable(pa10_bench_tracker tracker_benchmark.cpp)
-  target_link_libraries(pa10_bench_tracker PRIVATE pa10::drivers pa10::vcan)
-endif()

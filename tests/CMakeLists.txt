@@ -197,3 +197,7 @@ add_test(NAME "cli: --version, the help grouped (measure, calibrate, compensate,
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_version.sh $<TARGET_FILE:pa10cal> $<TARGET_FILE:pa10rt> ${PROJECT_SOURCE_DIR})
 set_tests_properties("cli: --version, the help grouped (measure, calibrate, compensate, analyse, hardware), --quiet before or after the subcommand"
   PROPERTIES TIMEOUT 120)
+add_test(NAME "architecture: the include check refuses an upward include (a room's source or header, a benchmark in a room, pa10rt)"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/architecture_includes.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties("architecture: the include check refuses an upward include (a room's source or header, a benchmark in a room, pa10rt)"
+  PROPERTIES TIMEOUT 60)
