@@ -50,6 +50,7 @@ EmbeddedArm::EmbeddedArm(const RobotDescription& robot, const runtime::RunOption
     ec.max_velocity_rad_s = 2 * run.max_velocity_rad_s;
     ec.max_acceleration_rad_s2 = 4 * run.max_acceleration_rad_s2;
     link_.driver = runtime::driver_config(robot, fw::kCycleUs);  // the embedded arm always runs the PA10's cycle
+    link_.joints = robot.joint_count();
     if (e.wall_clock) {
       ec.watchdog_cycles = e.wall_timing_cycles;
       link_.driver.max_missed = e.wall_timing_cycles;

@@ -4,6 +4,7 @@
 #include "pa10/runtime/session.hpp"
 #include "pa10/compensator/stats.hpp"
 #include "pa10/drivers/pa10_driver.hpp"
+#include "pa10/firmware_iface/protocol.hpp"
 
 #include <csignal>
 #include <cmath>
@@ -48,6 +49,7 @@ void add_drive_commands(CLI::App& app, Action& run) {
       runtime::ArmLink link;
       link.bus = bus.get();
       link.driver = cfg;
+      link.joints = fw::kJoints;  // drive is the PA10's command
       // Everything the loop touches is allocated and paged in before the arm is enabled: a page
       // fault costs milliseconds under user-mode Linux, and the controller allows 3 cycles.
       const int n = static_cast<int>(o->seconds / dt);

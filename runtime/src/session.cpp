@@ -38,6 +38,7 @@ SocketCanLink open_socketcan_link(const RobotDescription& robot, const RunOption
   s.bus = drivers::open_socketcan(o.can);
   s.link.bus = s.bus.get();
   s.link.driver = driver_config(robot, o.cycle_us);
+  s.link.joints = robot.joint_count();
   s.link.tracker = o.tracker;
   return s;
 }

@@ -68,7 +68,7 @@ struct ArmLink {
   /// Another arm (the embedded simulated arm of any description): when set, every session moves
   /// the arm this makes (on the link's clock) instead of a PA10 on `bus`.
   std::function<std::unique_ptr<drivers::Arm>()> make_arm;
-  int joints = kNumJoints;  ///< the arm's joint count (the measurement file's columns)
+  int joints = 0;  ///< the arm's joint count (the measurement file's columns), set by whoever makes the link
   std::string tracker;  ///< address; empty: no tracker
   bool simulated = false;  ///< simulated time (the embedded default): no real-time policy applies
 };
