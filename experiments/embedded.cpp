@@ -19,7 +19,7 @@ EmbeddedArm::EmbeddedArm(const RobotDescription& robot, const runtime::RunOption
                 " joints, the run's " + robot.name + " " + std::to_string(robot.joint_count()));
   }
   // auto: the driver the description names (never the joint count); an arm without one is simulated.
-  const std::string kind = e.arm == "auto" ? (robot.driver == "pa10-can" ? "pa10-can" : "simulated") : e.arm;
+  const std::string kind = e.arm == "auto" ? (robot.pa10_can() ? "pa10-can" : "simulated") : e.arm;
   if (kind != "pa10-can" && kind != "simulated") throw Error("embedded arm: unknown arm '" + e.arm + "' (auto, pa10-can, simulated)");
   if (kind == "simulated" && e.wall_clock) throw Error("embedded arm: the simulated arm of " + robot.name + " runs on simulated time only (--clock sim)");
   if (!e.wall_clock) {  // simulated time, either arm

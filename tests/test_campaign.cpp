@@ -502,6 +502,16 @@ TEST_CASE("measurement log: a row cut by a crash is removed on resume and measur
     CHECK(back[i].drift_check == whole[i].drift_check);
   }
   std::filesystem::remove(path);
+  // A file in another column order (or with columns the writer does not know) is not continued:
+  // its rows would be misaligned.
+  {
+    std::ofstream f(path);
+    f << "point_id,q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,y_mm,x_mm,z_mm\n0,0,0,0,0,0,0,1,2,3\n";
+  }
+  io::MeasurementColumns plain;
+  plain.uncertainty = true;
+  CHECK_THROWS_WITH(runtime::MeasurementLog(path, true, 6, plain), Catch::Contains(path) && Catch::Contains("cannot be continued"));
+  std::filesystem::remove(path);
 }
 
 TEST_CASE("the description picks the driver: a 7-joint arm without `driver: pa10-can` is never given the PA10 driver",

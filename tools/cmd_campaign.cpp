@@ -407,7 +407,7 @@ void add_campaign_commands(CLI::App& app, Action& run) {
       {
         ReportInput ri;
         ri.title = "pa10cal demo: " + arm_label + ", digital twin";
-        const bool pa10_can = c.run.can != "loopback" || o->e.arm == "pa10-can" || (o->e.arm == "auto" && robot.driver == "pa10-can");
+        const bool pa10_can = c.run.can != "loopback" || o->e.arm == "pa10-can" || (o->e.arm == "auto" && robot.pa10_can());
         ri.setup = "The arm: " + arm_label + ", its digital twin (" + display_path(o->e.twin_path) + "). A measurement campaign on 100 teaching "
                    "points (a 5 x 5 x 4 grid over the working box) through " +
                    (pa10_can ? "the PA10 driver (controller emulator on CAN " + c.run.can + ")"

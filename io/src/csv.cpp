@@ -206,7 +206,7 @@ MeasurementColumns measurement_columns_of(const CsvTable& t) {
   c.point_id = t.has_column("point_id");
   c.smr = t.has_column("smr");
   c.orientation = t.has_column("qw");
-  c.uncertainty = t.has_column("ux_mm") || t.has_column("u_mm");
+  c.uncertainty = t.has_column("ux_mm");
   c.rot_uncertainty = t.has_column("urot_mrad");
   c.pose_id = t.has_column("pose_id");
   c.t_s = t.has_column("t_s");
@@ -367,8 +367,9 @@ MeasurementWriter::MeasurementWriter(const std::string& path, int joints, const 
     : path_(path), joints_(joints), cols_(columns), w_(path, measurement_header(joints, columns), append) {}
 
 void MeasurementWriter::write(const Measurement& x) {
-  const std::string where = path_ + (x.line > 0 ? " (the row of line " + std::to_string(x.line) + ")" : std::string());
-  auto refuse = [&](const std::string& why) { throw Error("measurements " + where + ": " + why); };
+  auto refuse = [&](const std::string& why) {
+    throw Error("measurements " + path_ + (x.line > 0 ? " (the row of line " + std::to_string(x.line) + ")" : std::string()) + ": " + why);
+  };
   if (x.q_rad.size() != joints_) refuse("a row of " + std::to_string(x.q_rad.size()) + " joints for a file of " + std::to_string(joints_));
   if (cols_.point_id && !x.point_id) refuse("a file with point_id needs one in every row");
   if (x.smr != 0 && !cols_.smr) refuse("a row of reflector " + std::to_string(x.smr) + " for a file without an smr column");

@@ -16,7 +16,7 @@ namespace pa10::runtime {
 
 drivers::DriverOptions driver_config(const RobotDescription& robot, int cycle_us) {
   // The description says which driver moves the arm; the joint count never decides it.
-  if (robot.driver != "pa10-can") {
+  if (!robot.pa10_can()) {
     throw Error(robot.name + ": its description does not say `driver: pa10-can`, and the PA10's CAN driver is the only "
                 "driver here (" + (robot.driver.empty() ? std::string("none given") : "driver: " + robot.driver) +
                 "); move it with its own controller, or run the embedded simulated arm (--can loopback)");
@@ -61,8 +61,14 @@ MeasurementLog::MeasurementLog(const std::string& path, bool resume, int joints,
       throw FileError(path, 1, "drift_check", "missing: this run takes drift checks (a campaign without them wrote the file)");
     }
     cols = io::measurement_columns_of(t);
-    if (t.has_column("u_mm") && !t.has_column("ux_mm")) cols.uncertainty = false;  // (u_mm is read, never written)
     list_ = io::measurements_from(t, joints);  // its joint columns are this arm's (a column beyond them is named)
+    // Rows are appended in the writer's column order: a file in another order, or with columns
+    // the writer does not know, would get misaligned rows.
+    if (t.columns != io::measurement_header(joints, cols)) {
+      std::string have;
+      for (const auto& c : t.columns) have += (have.empty() ? "" : ",") + c;
+      throw FileError(path, 1, "", "cannot be continued: its columns (" + have + ") are not those a campaign of this arm writes");
+    }
     for (const auto& row : list_) rows_.insert({*row.point_id, row.smr});
   }
   writer_ = std::make_unique<io::MeasurementWriter>(path, joints, cols, exists);

@@ -82,6 +82,8 @@ struct RobotDescription {
   /// CAN, drivers::Pa10Arm), or empty (`none`: no driver here; the user's own controller moves
   /// it, and the embedded default simulates it). Never inferred from the joint count.
   std::string driver;
+  /// The description names the PA10's CAN driver (`driver: pa10-can`).
+  bool pa10_can() const { return driver == "pa10-can"; }
   /// Gravity in the base frame [m/s^2] (YAML `gravity`; a wall- or ceiling-mounted arm).
   Vector3d gravity_base = Vector3d(0, 0, -9.81);
   /// Some link has a mass: compliance is the torque form.

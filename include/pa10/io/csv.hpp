@@ -110,7 +110,8 @@ struct MeasurementColumns {
 };
 /// The header of a measurement file of `joints` joints with the columns `c`.
 std::vector<std::string> measurement_header(int joints, const MeasurementColumns& c);
-/// The columns a table has (`u_mm` alone counts as an uncertainty: it is read, not written).
+/// The writer's columns a table has, to continue it with (`u_mm` is read, never written: a file
+/// with only `u_mm` is continued without an uncertainty).
 MeasurementColumns measurement_columns_of(const CsvTable& t);
 /// The columns rows need: each optional column where some row has it.
 MeasurementColumns measurement_columns_of(const std::vector<Measurement>& m);
