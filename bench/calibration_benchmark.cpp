@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   calib::CalibrateOptions o;
   o.method = "nn";
   time("method II (geometric + targets + RPROP)", std::max(1, reps / 4), [&] { (void)calib::calibrate(robot, m, o); });
-  o.network_input = "joints";
+  o.network_input = NetworkInput::kJoints;
   time("method II, joint-space input", std::max(1, reps / 4), [&] { (void)calib::calibrate(robot, m, o); });
 
   // select-points --candidates --count 12 (the default optimiser among candidates: GA + exchange).

@@ -1,4 +1,5 @@
 #include "pa10/experiments/experiment.hpp"
+#include "pa10/experiments/plot.hpp"
 #include "pa10/compensator/log.hpp"
 #include "pa10/compensator/stats.hpp"
 
@@ -165,11 +166,10 @@ std::string write_fig10(const ExperimentResult& r, const std::string& dir) {
       f << "\n";
     }
   }
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return "";
   const std::string png = dir + "/fig10_trial1.png";
   const std::string gp = dir + "/fig10_trial1.gp";
+  std::ostringstream g;
   {
-    std::ofstream g(gp);
     g << "set terminal pngcairo size 900,500 noenhanced\nset output '" << png << "'\n"
       << "set datafile separator ','\nset title 'Fig. 10: position error along the Trial 1 circle (digital twin)'\n"
       << "set xlabel 'point on the circle'\nset ylabel 'error [mm]'\nset logscale y\nset key outside\nplot ";
@@ -179,8 +179,7 @@ std::string write_fig10(const ExperimentResult& r, const std::string& dir) {
     }
     g << "\n";
   }
-  if (std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str()) != 0) return "";
-  return png;
+  return run_gnuplot(gp, g.str()) ? png : "";
 }
 
 }  // namespace pa10::experiments
@@ -492,9 +491,8 @@ std::vector<std::string> write_fig12_13(const SelectionExperimentResult& r, cons
     g << "x_mm,y_mm,z_mm\n";
     for (const auto& p : r.ga8_points_base) g << p.x() * 1e3 << "," << p.y() * 1e3 << "," << p.z() * 1e3 << "\n";
   }
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return {};
+  std::ostringstream g;
   {
-    std::ofstream g(dir + "/fig12_13.gp");
     g << "set terminal pngcairo size 800,550 noenhanced\nset datafile separator ','\n"
       << "set output '" << dir << "/fig12.png'\nset title 'Fig. 12: observability index vs verification error'\n"
       << "set xlabel 'O1'\nset ylabel 'Trial 1 mean error [mm]'\nset logscale xy\nset key outside\n"
@@ -505,7 +503,7 @@ std::vector<std::string> write_fig12_13(const SelectionExperimentResult& r, cons
       << "set xlabel 'x [mm]'\nset ylabel 'y [mm]'\nset zlabel 'z [mm]'\nset xrange [300:700]\nset yrange [-100:300]\n"
       << "set zrange [450:750]\nset ticslevel 0\nsplot '" << dir << "/fig13.csv' every ::1 using 1:2:3 with points pt 7 ps 2 title 'GA points'\n";
   }
-  if (std::system(("gnuplot '" + dir + "/fig12_13.gp' 2>/dev/null").c_str()) != 0) return {};
+  if (!run_gnuplot(dir + "/fig12_13.gp", g.str())) return {};
   return {dir + "/fig12.png", dir + "/fig13.png"};
 }
 
@@ -783,11 +781,10 @@ std::string write_candidate_fig12(const CandidateExperimentResult& r, const std:
       f.row({double(p.k), code, p.oi, p.error_m * 1e3});
     }
   }
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return "";
   const std::string png = dir + "/fig12_real.png";
   const double every_mm = r.find(static_cast<int>(r.candidates), "all").error_mean_m * 1e3;
+  std::ostringstream g;
   {
-    std::ofstream g(dir + "/fig12_real.gp");
     g << "set terminal pngcairo size 800,550 noenhanced\nset datafile separator ','\n"
       << "set output '" << png << "'\nset title 'Fig. 12 on real measurements: O1 vs held-out error (" << r.candidates
       << " candidates, " << r.test << " held out)'\n"
@@ -800,8 +797,7 @@ std::string write_candidate_fig12(const CandidateExperimentResult& r, const std:
       << " '' using ($2 == 4 ? $3 : 1/0):4 with points pt 11 title 'O4 (GA, exchange)',"
       << " 1/0 with lines dt 2 lc black title 'all candidates'\n";
   }
-  if (std::system(("gnuplot '" + dir + "/fig12_real.gp' 2>/dev/null").c_str()) != 0) return "";
-  return png;
+  return run_gnuplot(dir + "/fig12_real.gp", g.str()) ? png : "";
 }
 
 void write_plan_curve(const std::string& csv, const std::vector<calib::SelectionPlanPoint>& curve, double floor_m) {
@@ -828,10 +824,9 @@ std::string write_plan_plot(const PlanPlot& p, const std::string& csv, const std
       w.row({double(m.k), i, m.error_m * 1e3});
     }
   }
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return "";
   const std::string gp = png + ".gp";
+  std::ostringstream g;
   {
-    std::ofstream g(gp);
     g << "set terminal pngcairo size 850,550 noenhanced\nset datafile separator ','\nset output '" << png << "'\n"
       << "set title '" << p.title << "'\nset xlabel 'number of poses k'\nset ylabel 'mean verification error [mm]'\n"
       << "set logscale y\nset key top right\nset grid\n";
@@ -848,8 +843,7 @@ std::string write_plan_plot(const PlanPlot& p, const std::string& csv, const std
     }
     g << "\n";
   }
-  if (std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str()) != 0) return "";
-  return png;
+  return run_gnuplot(gp, g.str()) ? png : "";
 }
 
 std::string write_candidate_plan(const CandidateExperimentResult& r, const std::string& dir) {

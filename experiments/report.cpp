@@ -129,6 +129,62 @@ std::string format_iso9283(const calib::iso9283::Result& a, const calib::iso9283
   return o.str();
 }
 
+namespace {
+/// The real-time loop during the trials.
+void rt_section(std::ostream& h, const ReportInput& in) {
+  if (in.rt.empty()) return;
+  h << "<h2>The real-time loop during the trials</h2>\n<p>" << xml_escape(in.rt_note) << "</p>\n"
+    << "<table id='rt'><tr><th>trial</th><th>method</th><th>cycles</th><th>period p99</th><th>period max</th>"
+       "<th>overruns</th><th>missed feedback</th><th>refused</th><th>compensator median</th><th>p99</th><th>max</th></tr>\n";
+  for (const auto& x : in.rt) {
+    const runtime::RtResult& rt = x.r;
+    h << "<tr><td>" << x.trial << "</td><td>" << xml_escape(method_name(x.method)) << (rt.completed ? "" : " (aborted)") << "</td><td>"
+      << rt.cycles << "</td><td>" << num(rt.period_us.p99, 0) << " &micro;s</td><td>" << num(rt.period_us.max, 0)
+      << " &micro;s</td><td>" << rt.overruns << "</td><td>" << rt.missed_feedback << "</td><td>" << rt.refused << "</td><td>"
+      << num(rt.compensator_us.median, 2) << " &micro;s</td><td>" << num(rt.compensator_us.p99, 2) << " &micro;s</td><td>"
+      << num(rt.compensator_us.max, 2) << " &micro;s</td></tr>\n";
+  }
+  h << "</table>\n";
+}
+
+/// ISO 9283 before and after the compensation.
+void iso_section(std::ostream& h, const ReportInput& in) {
+  if (!(in.iso_before && in.iso_after)) return;
+  const auto& a = *in.iso_before;
+  const auto& b = *in.iso_after;
+  h << "<h2>ISO 9283 pose accuracy and repeatability</h2>\n<p>" << xml_escape(in.iso_note)
+    << " AP<sub>P</sub>: distance of the barycentre of the attained positions from the commanded one (ISO 9283:1998, "
+       "7.2.1); RP<sub>l</sub> = l&#772; + 3 S<sub>l</sub> (7.2.2); AD/RD between P2 and P4 (7.4). Positions only, "
+       "robot base frame, mm.</p>\n<table id='iso9283'><tr><th rowspan='2'>pose</th><th colspan='5'>uncompensated</th>"
+       "<th colspan='5'>compensated</th></tr>\n<tr>";
+  for (int i = 0; i < 2; ++i) h << "<th>AP<sub>P</sub></th><th>AP<sub>x</sub></th><th>AP<sub>y</sub></th><th>AP<sub>z</sub></th><th>RP<sub>l</sub></th>";
+  h << "</tr>\n";
+  const auto cells = [&](const calib::iso9283::PoseResult& p) {
+    return "<td>" + num(p.ap_m * 1e3, 4) + "</td><td>" + num(p.ap_xyz_m.x() * 1e3, 4) + "</td><td>" + num(p.ap_xyz_m.y() * 1e3, 4) +
+           "</td><td>" + num(p.ap_xyz_m.z() * 1e3, 4) + "</td><td>" + num(p.rp_m * 1e3, 4) + "</td>";
+  };
+  for (int k = 0; k < 5; ++k) h << "<tr><td>P" << k + 1 << "</td>" << cells(a.poses[k]) << cells(b.poses[k]) << "</tr>\n";
+  const auto dcells = [&](const calib::iso9283::DistanceResult& d) {
+    return "<td colspan='3'>AD<sub>P</sub> " + num(d.ad_m * 1e3, 4) + "</td><td colspan='2'>RD &plusmn;" + num(d.rd_m * 1e3, 4) + "</td>";
+  };
+  h << "<tr><td>P2&ndash;P4</td>" << dcells(a.distance) << dcells(b.distance) << "</tr>\n</table>\n";
+}
+
+/// Choosing measuring points (Fig. 12).
+void selection_section(std::ostream& h, const ReportInput& in) {
+  if (!in.selection) return;
+  h << "<h2>Choosing measuring points (Fig. 12)</h2>\n<p>Observability index O1 of point sets and the Trial 1 error "
+       "of a geometric calibration from them, on the digital twin.</p>\n<table id='selection'><tr><th>points</th>"
+       "<th>set</th><th>O1</th><th>Trial 1 mean</th></tr>\n";
+  for (const auto& row : in.selection->rows) {
+    h << "<tr><td>" << row.k << "</td><td>" << xml_escape(row.stage) << "</td><td>" << num(row.oi) << "</td><td>"
+      << (row.error_mean_m < 0 ? std::string("failed") : num(row.error_mean_m * 1e3) + " mm") << "</td></tr>\n";
+  }
+  h << "</table>\n";
+}
+
+}  // namespace
+
 std::string report_html(const ReportInput& in) {
   if (!in.experiment) throw Error("report: no trial results");
   const ExperimentResult& r = *in.experiment;
@@ -220,53 +276,9 @@ std::string report_html(const ReportInput& in) {
         << " mm per axis (docs/residual-model.md).</p>\n";
     }
   }
-  // Real-time loop.
-  if (!in.rt.empty()) {
-    h << "<h2>The real-time loop during the trials</h2>\n<p>" << xml_escape(in.rt_note) << "</p>\n"
-      << "<table id='rt'><tr><th>trial</th><th>method</th><th>cycles</th><th>period p99</th><th>period max</th>"
-         "<th>overruns</th><th>missed feedback</th><th>refused</th><th>compensator median</th><th>p99</th><th>max</th></tr>\n";
-    for (const auto& x : in.rt) {
-      const runtime::RtResult& rt = x.r;
-      h << "<tr><td>" << x.trial << "</td><td>" << xml_escape(method_name(x.method)) << (rt.completed ? "" : " (aborted)") << "</td><td>"
-        << rt.cycles << "</td><td>" << num(rt.period_us.p99, 0) << " &micro;s</td><td>" << num(rt.period_us.max, 0)
-        << " &micro;s</td><td>" << rt.overruns << "</td><td>" << rt.missed_feedback << "</td><td>" << rt.refused << "</td><td>"
-        << num(rt.compensator_us.median, 2) << " &micro;s</td><td>" << num(rt.compensator_us.p99, 2) << " &micro;s</td><td>"
-        << num(rt.compensator_us.max, 2) << " &micro;s</td></tr>\n";
-    }
-    h << "</table>\n";
-  }
-  // ISO 9283.
-  if (in.iso_before && in.iso_after) {
-    const auto& a = *in.iso_before;
-    const auto& b = *in.iso_after;
-    h << "<h2>ISO 9283 pose accuracy and repeatability</h2>\n<p>" << xml_escape(in.iso_note)
-      << " AP<sub>P</sub>: distance of the barycentre of the attained positions from the commanded one (ISO 9283:1998, "
-         "7.2.1); RP<sub>l</sub> = l&#772; + 3 S<sub>l</sub> (7.2.2); AD/RD between P2 and P4 (7.4). Positions only, "
-         "robot base frame, mm.</p>\n<table id='iso9283'><tr><th rowspan='2'>pose</th><th colspan='5'>uncompensated</th>"
-         "<th colspan='5'>compensated</th></tr>\n<tr>";
-    for (int i = 0; i < 2; ++i) h << "<th>AP<sub>P</sub></th><th>AP<sub>x</sub></th><th>AP<sub>y</sub></th><th>AP<sub>z</sub></th><th>RP<sub>l</sub></th>";
-    h << "</tr>\n";
-    const auto cells = [&](const calib::iso9283::PoseResult& p) {
-      return "<td>" + num(p.ap_m * 1e3, 4) + "</td><td>" + num(p.ap_xyz_m.x() * 1e3, 4) + "</td><td>" + num(p.ap_xyz_m.y() * 1e3, 4) +
-             "</td><td>" + num(p.ap_xyz_m.z() * 1e3, 4) + "</td><td>" + num(p.rp_m * 1e3, 4) + "</td>";
-    };
-    for (int k = 0; k < 5; ++k) h << "<tr><td>P" << k + 1 << "</td>" << cells(a.poses[k]) << cells(b.poses[k]) << "</tr>\n";
-    const auto dcells = [&](const calib::iso9283::DistanceResult& d) {
-      return "<td colspan='3'>AD<sub>P</sub> " + num(d.ad_m * 1e3, 4) + "</td><td colspan='2'>RD &plusmn;" + num(d.rd_m * 1e3, 4) + "</td>";
-    };
-    h << "<tr><td>P2&ndash;P4</td>" << dcells(a.distance) << dcells(b.distance) << "</tr>\n</table>\n";
-  }
-  // Point selection.
-  if (in.selection) {
-    h << "<h2>Choosing measuring points (Fig. 12)</h2>\n<p>Observability index O1 of point sets and the Trial 1 error "
-         "of a geometric calibration from them, on the digital twin.</p>\n<table id='selection'><tr><th>points</th>"
-         "<th>set</th><th>O1</th><th>Trial 1 mean</th></tr>\n";
-    for (const auto& row : in.selection->rows) {
-      h << "<tr><td>" << row.k << "</td><td>" << xml_escape(row.stage) << "</td><td>" << num(row.oi) << "</td><td>"
-        << (row.error_mean_m < 0 ? std::string("failed") : num(row.error_mean_m * 1e3) + " mm") << "</td></tr>\n";
-    }
-    h << "</table>\n";
-  }
+  rt_section(h, in);
+  iso_section(h, in);
+  selection_section(h, in);
   for (const auto& f : in.figures) {
     h << "<figure><img src='" << xml_escape(f.file) << "' alt='" << xml_escape(f.caption) << "'><figcaption>" << xml_escape(f.caption)
       << "</figcaption></figure>\n";

@@ -36,13 +36,13 @@ RobustnessResult run_robustness(const RobotDescription& robot, const std::vector
     bad[static_cast<std::size_t>(i)].p_tracker_m += dir * size(rng) * 1e-3;
   }
   const std::vector<std::string> methods = o.methods.empty() ? calib::calibration_methods() : o.methods;
-  const std::string robust = o.calibrate.loss == "squared" ? "huber" : o.calibrate.loss;
-  for (const std::string& loss : {robust, std::string("squared")}) {
+  const calib::Loss robust = o.calibrate.loss == calib::Loss::kSquared ? calib::Loss::kHuber : o.calibrate.loss;
+  for (const calib::Loss loss : {robust, calib::Loss::kSquared}) {
     for (const bool corrupted : {false, true}) {
       RobustnessRow row;
-      row.loss = loss;
+      row.loss = calib::to_string(loss);
       row.data = corrupted ? "corrupted" : "clean";
-      say("cross-validation: " + loss + " loss, " + row.data + " data");
+      say("cross-validation: " + row.loss + " loss, " + row.data + " data");
       calib::CalibrateOptions co = o.calibrate;
       co.loss = loss;
       co.verbose = false;

@@ -30,7 +30,7 @@ check_includes() {
   for room in "${!may[@]}"; do
     allowed=" ${may[$room]} "
     if [ "$room" = pa10rt ]; then
-      files="tools/pa10rt.cpp tools/cmd_run.cpp tools/paths.cpp tools/commands.hpp"
+      files="tools/pa10rt.cpp $(cd "$src" && ls tools/common/*)"
     else
       files=$(cd "$src" && find "$room" "include/pa10/$room" \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' \) 2>/dev/null | sort)
     fi

@@ -63,7 +63,7 @@ TEST_CASE("real data: Motoman right, 5-fold CV: the fixed Method II (joint input
   const auto robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
   const auto m = io::measurements_from(io::read_csv(csv), robot);
   calib::CalibrateOptions o;
-  o.network_input = "joints";
+  o.network_input = NetworkInput::kJoints;
   const auto cv = calib::cross_validate(robot, m, o, {"geometric", "nn"});
   INFO("nn: mean " << row(cv, "nn").mean_mm << " geometric " << row(cv, "geometric").mean_mm);
   CHECK(row(cv, "nn").mean_mm <= 1.3);

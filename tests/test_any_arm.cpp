@@ -240,7 +240,7 @@ TEST_CASE("a 6-axis calibration survives its file and the exported header's stru
     DYNAMIC_SECTION(method) {
       calib::CalibrateOptions o;
       o.method = method;
-      o.network_input = "joints";
+      o.network_input = NetworkInput::kJoints;
       const auto c = calib::calibrate(robot, m, o);
       const std::string path = "/tmp/pa10_any_arm_" + std::string(method) + ".json";
       io::save_calibration(path, c);

@@ -240,7 +240,7 @@ TEST_CASE("the noise from the data: a description whose unmodelled is 30x the re
   const auto train = draw(216, 1), test = draw(300, 2);
   calib::CalibrateOptions co;
   co.method = "geometric";
-  co.prior = "off";
+  co.prior = calib::NoisePrior::kOff;
   const auto plain = calib::calibrate(robot, train, co);
   const double residual = plain.fit.geometric->rms_after_mm * 1e-3 / std::sqrt(3.0);
   // The description's tolerances (typical of this class), `unmodelled` 30x what is left.
@@ -251,9 +251,9 @@ TEST_CASE("the noise from the data: a description whose unmodelled is 30x the re
   robot.tolerances.reflector_m = 1e-3;
   robot.tolerances.unmodelled_m = 30 * residual;
   REQUIRE(robot.tolerances.present());
-  co.prior = "description";
+  co.prior = calib::NoisePrior::kDescription;
   const auto fixed = calib::calibrate(robot, train, co);
-  co.prior = "auto";
+  co.prior = calib::NoisePrior::kAuto;
   const auto automatic = calib::calibrate(robot, train, co);
   const double e_plain = mean_error(plain.model(), test), e_fixed = mean_error(fixed.model(), test),
                e_auto = mean_error(automatic.model(), test);
@@ -299,7 +299,7 @@ TEST_CASE("gross errors on a twin: 5 % of the poses moved 2-20 mm, the robust fi
   std::string model;
   const double e_clean = mean_error(calib::calibrate(robot, clean, co).model(), test);
   const double e_robust = mean_error(calib::calibrate(robot, bad, co, &rows, &model).model(), test);
-  co.loss = "squared";
+  co.loss = calib::Loss::kSquared;
   const double e_squared = mean_error(calib::calibrate(robot, bad, co).model(), test);
   const calib::OutlierReport rep = calib::outlier_report(rows, bad, model);
   int named = 0, false_flags = 0;
@@ -324,7 +324,7 @@ TEST_CASE("gross errors on a twin: 5 % of the poses moved 2-20 mm, the robust fi
   for (int i = 100; i < 108; ++i) run[static_cast<std::size_t>(i)].p_tracker_m += Vector3d(3e-3, -2e-3, 1e-3);
   std::vector<calib::RowFit> rrows;
   std::string rmodel;
-  co.loss = "huber";
+  co.loss = calib::Loss::kHuber;
   (void)calib::calibrate(robot, run, co, &rrows, &rmodel);
   const calib::OutlierReport rr = calib::outlier_report(rrows, run, rmodel);
   int in_run = 0;
@@ -391,7 +391,7 @@ TEST_CASE("the twin's per-reading uncertainty: honest, and its weights pay where
     return e / static_cast<double>(verify.size());
   };
   calib::CalibrateOptions co;
-  co.loss = "squared";  // the weights alone
+  co.loss = calib::Loss::kSquared;  // the weights alone
   const auto cw = calib::calibrate(robot, weighted, co), cp = calib::calibrate(robot, plain, co);
   const double ew = held_out(cw), ep = held_out(cp);
   std::printf("twin with per-stop tracker noise (spread 1, 60 poses): held-out mean error %.4f mm unweighted, %.4f mm weighted by the "

@@ -1,13 +1,17 @@
 # The command-line programs only: parse the options, wire the libraries, print.
+# common/: what pa10cal and pa10rt share (the online rooms only); commands/: pa10cal's
+# subcommands, one file each, listed with their help group in pa10cal.cpp.
 
-add_executable(pa10cal pa10cal.cpp cmd_kinematics.cpp cmd_calib.cpp cmd_points.cpp cmd_drive.cpp cmd_campaign.cpp cmd_run.cpp
-               cmd_embedded.cpp cmd_iso9283.cpp paths.cpp)
+file(GLOB PA10CAL_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+set(PA10_TOOLS_COMMON common/cli.cpp common/run_command.cpp)
+
+add_executable(pa10cal pa10cal.cpp ${PA10CAL_COMMANDS} ${PA10_TOOLS_COMMON})
 target_link_libraries(pa10cal PRIVATE pa10::experiments pa10::runtime pa10::calib pa10::io pa10::compensator pa10::vcan pa10::drivers
                       CLI11::CLI11 pa10::options)
 
 # The real-time loop as its own program (= pa10cal run on SocketCAN): no emulator, no twin, no
 # offline calibration (the io layer reads the calibration file).
-add_executable(pa10rt pa10rt.cpp cmd_run.cpp paths.cpp)
+add_executable(pa10rt pa10rt.cpp ${PA10_TOOLS_COMMON})
 target_link_libraries(pa10rt PRIVATE pa10::runtime pa10::io pa10::compensator pa10::drivers CLI11::CLI11 pa10::options)
 
 # The programs find the shipped robots and twins in <build>/share/pa10cal: built with them.

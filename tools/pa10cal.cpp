@@ -1,5 +1,26 @@
 // pa10cal: calibration and compensation of a serial arm measured with a laser tracker.
-#include "commands.hpp"
+#include "commands/commands.hpp"
+
+namespace {
+using namespace pa10::tools;
+
+/// Every subcommand with its help group, in the order the help lists them (tools/commands/, one
+/// file each).
+struct Command {
+  const char* group;
+  AddCommand add;
+};
+const Command kCommands[] = {
+    {"Measure", add_ik},         {"Measure", add_points},          {"Measure", add_simulate},
+    {"Measure", add_oi},         {"Measure", add_select_points},   {"Measure", add_campaign},
+    {"Calibrate", add_calibrate}, {"Calibrate", add_predict},      {"Calibrate", add_robustness},
+    {"Compensate", add_correct}, {"Compensate", add_export_header}, {"Compensate", add_export_urdf},
+    {"Compensate", add_run},     {"Compensate", add_program},
+    {"Analyse", add_fk},         {"Analyse", add_kinematics_demo}, {"Analyse", add_experiment},
+    {"Analyse", add_select_experiment}, {"Analyse", add_demo},     {"Analyse", add_iso9283},
+    {"Hardware", add_drive},     {"Hardware", add_soak},
+};
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -8,15 +29,9 @@ int main(int argc, char** argv) {
       "Files: joints CSV (q1_rad..qN_rad, N the arm's joints: q1 is the first joint of the description, the base's), "
       "positions CSV (x_mm,y_mm,z_mm, tracker frame), measurements CSV (both in one row). Frames and formats: docs/."};
   app.require_subcommand(1);
-  pa10::tools::add_global_options(app, "pa10cal");
-  pa10::tools::Action run;
-  pa10::tools::add_kinematics_commands(app, run);
-  pa10::tools::add_calib_commands(app, run);
-  pa10::tools::add_points_commands(app, run);
-  pa10::tools::add_drive_commands(app, run);
-  pa10::tools::add_campaign_commands(app, run);
-  pa10::tools::add_run_commands(app, run);
-  pa10::tools::add_iso9283_commands(app, run);
-  pa10::tools::group_commands(app);
-  return pa10::tools::parse_and_run(app, run, argc, argv, "pa10cal");
+  add_global_options(app, "pa10cal");
+  Action run;
+  for (const Command& c : kCommands) c.add(app, run)->group(c.group);
+  group_commands(app, {"Measure", "Calibrate", "Compensate", "Analyse", "Hardware"});
+  return parse_and_run(app, run, argc, argv, "pa10cal");
 }

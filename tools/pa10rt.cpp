@@ -1,5 +1,5 @@
 // pa10rt: the real-time correction loop as its own program (= pa10cal run).
-#include "commands.hpp"
+#include "common/cli.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"pa10rt: execute a Cartesian program on the PA10 at 2 ms with the calibrated compensator in the loop "

@@ -24,37 +24,19 @@
 
 namespace pa10::calib {
 
-Loss parse_loss(const std::string& name) {
-  if (name == "squared") return Loss::kSquared;
-  if (name == "huber") return Loss::kHuber;
-  if (name == "cauchy") return Loss::kCauchy;
-  throw Error("unknown loss '" + name + "' (squared | huber | cauchy)");
+const EnumNames<Loss>& loss_names() {
+  static const EnumNames<Loss> names{"loss", {{"squared", Loss::kSquared}, {"huber", Loss::kHuber}, {"cauchy", Loss::kCauchy}}};
+  return names;
 }
+Loss parse_loss(const std::string& name) { return loss_names().parse(name); }
+std::string to_string(Loss loss) { return loss_names().name(loss); }
 
-std::string to_string(Loss loss) {
-  switch (loss) {
-    case Loss::kSquared: return "squared";
-    case Loss::kHuber: return "huber";
-    case Loss::kCauchy: return "cauchy";
-  }
-  return "?";
+const EnumNames<NoisePrior>& noise_prior_names() {
+  static const EnumNames<NoisePrior> names{"prior", {{"auto", NoisePrior::kAuto}, {"description", NoisePrior::kDescription}, {"off", NoisePrior::kOff}}};
+  return names;
 }
-
-NoisePrior parse_noise_prior(const std::string& name) {
-  if (name == "auto") return NoisePrior::kAuto;
-  if (name == "description") return NoisePrior::kDescription;
-  if (name == "off") return NoisePrior::kOff;
-  throw Error("unknown prior '" + name + "' (auto | description | off)");
-}
-
-std::string to_string(NoisePrior p) {
-  switch (p) {
-    case NoisePrior::kAuto: return "auto";
-    case NoisePrior::kDescription: return "description";
-    case NoisePrior::kOff: return "off";
-  }
-  return "?";
-}
+NoisePrior parse_noise_prior(const std::string& name) { return noise_prior_names().parse(name); }
+std::string to_string(NoisePrior p) { return noise_prior_names().name(p); }
 
 // Quantiles of the chi distribution with 3 and 6 degrees of freedom (a position row, a position
 // and an orientation): sqrt of chi-square's median, 95 % and 99.9 % points.

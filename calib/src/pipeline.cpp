@@ -156,10 +156,16 @@ void decide_shipped(CrossValidation& cv) {
   cv.reason = why;
 }
 
+const EnumNames<NetworkLoss>& network_loss_names() {
+  static const EnumNames<NetworkLoss> names{"network loss", {{"tip", NetworkLoss::kTip}, {"joint", NetworkLoss::kJoint}}};
+  return names;
+}
+std::string to_string(NetworkLoss l) { return network_loss_names().name(l); }
+
 LmOptions fit_settings(const CalibrateOptions& o) {
   LmOptions l = o.lm;
-  l.loss = parse_loss(o.loss);
-  const NoisePrior p = parse_noise_prior(o.prior);
+  l.loss = o.loss;
+  const NoisePrior p = o.prior;
   if (p == NoisePrior::kOff) l.use_tolerances = false;
   l.estimate_noise = p == NoisePrior::kAuto;
   return l;

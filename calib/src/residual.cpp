@@ -200,6 +200,77 @@ void leave_one_out(const Eigen::MatrixXd& Kf, const Eigen::MatrixXd& Y, double s
 
 }  // namespace
 
+namespace {
+/// Every measurement's fate: the fitted ones (`index`) with their leave-one-out residual and
+/// weight, the kinematic model's gross errors (and a subset's left-out poses) with weight 0.
+void report_rows(const KinematicModel& model, const std::vector<Measurement>& all, const std::vector<std::size_t>& index,
+                 const Eigen::MatrixXd& loo, const Eigen::VectorXd& e, double scale, const Eigen::VectorXd& inv_w, std::vector<RowFit>& rows) {
+  const Eigen::Index n = static_cast<Eigen::Index>(index.size());
+  // Every measurement's fate: the fitted ones with their leave-one-out residual and weight, the
+  // kinematic model's gross errors (and a subset's left-out poses) with weight 0.
+  rows.assign(all.size(), RowFit{});
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    RowFit& rf = rows[i];
+    rf.residual_m = all[i].p_tracker_m - model.position(all[i].q_rad);
+    rf.weight = 0;
+    rf.gross = true;
+    rf.standardized = INFINITY;
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    RowFit& rf = rows[index[static_cast<std::size_t>(i)]];
+    rf.residual_m = loo.row(i).transpose();
+    rf.standardized = e[i] / scale;
+    rf.weight = 1.0 / inv_w[i];
+  }
+  flag_gross_errors(rows, all);
+}
+
+/// The model's weights alpha at the fitted hyperparameters (scaled inputs Z, per-pose loss
+/// weights 1/inv_w): the exact GP (max_support 0: every fitted pose a support pose), or a subset
+/// of regressors on max_support inducing poses.
+void solve_weights(const Eigen::MatrixXd& Z, const Eigen::MatrixXd& Y, double sf2, double sn2, const Eigen::VectorXd& inv_w, int max_support,
+                   ResidualModel& r) {
+  const Eigen::Index n = Z.rows(), d = Z.cols();
+  const Eigen::VectorXd w = inv_w.cwiseInverse();
+  if (max_support == 0) {
+    // Exact GP: every fitted pose is a support pose.
+    Eigen::MatrixXd K = kernel(Z, Z, sf2);
+    K.diagonal().array() += sn2 * inv_w.array();
+    const Eigen::LLT<Eigen::MatrixXd> llt(K);
+    if (llt.info() != Eigen::Success) throw NumericalError("residual model: kernel matrix not positive definite");
+    r.alpha = sf2 * llt.solve(Y);
+  } else {
+    // Subset of regressors on `max_support` inducing poses chosen by farthest-point sampling in
+    // the scaled inputs (they cover the data evenly); every pose still informs the weights (by
+    // its loss weight w):
+    //   alpha = sf^2 (Kmn W Knm + sn^2 Kmm)^-1 Kmn W Y.
+    std::vector<Eigen::Index> chosen;
+    Eigen::VectorXd nearest = Eigen::VectorXd::Constant(n, INFINITY);
+    Eigen::Index next = 0;
+    (Z.rowwise() - Z.colwise().mean()).rowwise().squaredNorm().minCoeff(&next);
+    for (int k = 0; k < max_support; ++k) {
+      chosen.push_back(next);
+      nearest = nearest.cwiseMin((Z.rowwise() - Z.row(next)).rowwise().squaredNorm());
+      nearest.maxCoeff(&next);
+    }
+    Eigen::MatrixXd Zm(max_support, d);
+    for (int k = 0; k < max_support; ++k) Zm.row(k) = Z.row(chosen[static_cast<std::size_t>(k)]);
+    const Eigen::MatrixXd Kmn = kernel(Zm, Z, sf2);
+    const Eigen::MatrixXd KmnW = Kmn * w.asDiagonal();
+    Eigen::MatrixXd A = KmnW * Kmn.transpose() + sn2 * kernel(Zm, Zm, sf2);
+    A.diagonal().array() += 1e-10 * A.trace() / static_cast<double>(max_support);  // jitter
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+    if (ldlt.info() != Eigen::Success) throw NumericalError("residual model: inducing-point system not solvable");
+    r.alpha = sf2 * ldlt.solve(KmnW * Y);
+    r.data_q = r.support_q;  // all fitted poses (offline variance, coverage)
+    Eigen::MatrixXd sq(max_support, r.inputs.joints);
+    for (int k = 0; k < max_support; ++k) sq.row(k) = r.data_q.row(chosen[static_cast<std::size_t>(k)]);
+    r.support_q = sq;
+  }
+}
+
+}  // namespace
+
 ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& all,
                            const ResidualOptions& s, std::vector<RowFit>* rows_out) {
   if (all.size() < 10) throw Error("residual model: needs at least 10 measurements, got " + std::to_string(all.size()));
@@ -299,25 +370,7 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
     r.iterations += more;
     reweight(best);
   }
-  if (rows_out) {
-    // Every measurement's fate: the fitted ones with their leave-one-out residual and weight, the
-    // kinematic model's gross errors (and a subset's left-out poses) with weight 0.
-    rows_out->assign(all.size(), RowFit{});
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      RowFit& rf = (*rows_out)[i];
-      rf.residual_m = all[i].p_tracker_m - model.position(all[i].q_rad);
-      rf.weight = 0;
-      rf.gross = true;
-      rf.standardized = INFINITY;
-    }
-    for (Eigen::Index i = 0; i < n; ++i) {
-      RowFit& rf = (*rows_out)[index[static_cast<std::size_t>(i)]];
-      rf.residual_m = loo.row(i).transpose();
-      rf.standardized = e[i] / scale;
-      rf.weight = 1.0 / inv_w[i];
-    }
-    flag_gross_errors(*rows_out, all);
-  }
+  if (rows_out) report_rows(model, all, index, loo, e, scale, inv_w, *rows_out);
   r.inverse_length = best.head(dq).array().exp();
   if (temporal) r.time_inverse_length = std::exp(best[dq]) / span;
   r.signal_std_m = std::exp(best[d]);
@@ -325,42 +378,7 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
   r.log_marginal_likelihood = best_L;
   const Eigen::MatrixXd Z = F * best.head(d).array().exp().matrix().asDiagonal();
   const double sf2 = r.signal_std_m * r.signal_std_m, sn2 = r.noise_std_m * r.noise_std_m;
-  const Eigen::VectorXd w = inv_w.cwiseInverse();
-  if (n <= max_support || temporal) {
-    // Exact GP: every fitted pose is a support pose.
-    Eigen::MatrixXd K = kernel(Z, Z, sf2);
-    K.diagonal().array() += sn2 * inv_w.array();
-    const Eigen::LLT<Eigen::MatrixXd> llt(K);
-    if (llt.info() != Eigen::Success) throw NumericalError("residual model: kernel matrix not positive definite");
-    r.alpha = sf2 * llt.solve(Y);
-  } else {
-    // Subset of regressors on `max_support` inducing poses chosen by farthest-point sampling in
-    // the scaled inputs (they cover the data evenly); every pose still informs the weights (by
-    // its loss weight w):
-    //   alpha = sf^2 (Kmn W Knm + sn^2 Kmm)^-1 Kmn W Y.
-    std::vector<Eigen::Index> chosen;
-    Eigen::VectorXd nearest = Eigen::VectorXd::Constant(n, INFINITY);
-    Eigen::Index next = 0;
-    (Z.rowwise() - Z.colwise().mean()).rowwise().squaredNorm().minCoeff(&next);
-    for (int k = 0; k < max_support; ++k) {
-      chosen.push_back(next);
-      nearest = nearest.cwiseMin((Z.rowwise() - Z.row(next)).rowwise().squaredNorm());
-      nearest.maxCoeff(&next);
-    }
-    Eigen::MatrixXd Zm(max_support, d);
-    for (int k = 0; k < max_support; ++k) Zm.row(k) = Z.row(chosen[static_cast<std::size_t>(k)]);
-    const Eigen::MatrixXd Kmn = kernel(Zm, Z, sf2);
-    const Eigen::MatrixXd KmnW = Kmn * w.asDiagonal();
-    Eigen::MatrixXd A = KmnW * Kmn.transpose() + sn2 * kernel(Zm, Zm, sf2);
-    A.diagonal().array() += 1e-10 * A.trace() / static_cast<double>(max_support);  // jitter
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
-    if (ldlt.info() != Eigen::Success) throw NumericalError("residual model: inducing-point system not solvable");
-    r.alpha = sf2 * ldlt.solve(KmnW * Y);
-    r.data_q = r.support_q;  // all fitted poses (offline variance, coverage)
-    Eigen::MatrixXd sq(max_support, r.inputs.joints);
-    for (int k = 0; k < max_support; ++k) sq.row(k) = r.data_q.row(chosen[static_cast<std::size_t>(k)]);
-    r.support_q = sq;
-  }
+  solve_weights(Z, Y, sf2, sn2, inv_w, n <= max_support || temporal ? 0 : max_support, r);
   r.coverage_radius = coverage_radius(r, model);
   return r;
 }

@@ -321,6 +321,56 @@ const Calibration& find_method(const std::vector<Calibration>& cals, const std::
   throw Error("no '" + method + "' calibration among the " + std::to_string(cals.size()) + " given");
 }
 
+/// The Method II network (`network`; null: none) of a chain of nj joints.
+static std::optional<NetworkWeights> read_network(const Reader& rd, const json& net, int nj) {
+  if (net.is_null()) return std::nullopt;
+  NetworkWeights n;
+  const json& inp = rd.at(net, "input", "network");
+  if (!inp.is_string() || (inp != "position" && inp != "joints")) rd.fail("network.input", "must be 'position' or 'joints'");
+  n.input = inp.get<std::string>();
+  if (rd.at(net, "activation", "network") != "tanh") rd.fail("network.activation", "only 'tanh' is supported");
+  const Eigen::Index in = n.input == "position" ? 3 : nj;
+  const json& hj = rd.at(net, "hidden", "network");
+  if (!hj.is_number_integer() || hj.get<int>() < 1 || hj.get<int>() > 10000) rd.fail("network.hidden", "expected 1..10000");
+  const Eigen::Index h = hj.get<int>();
+  n.W1 = rd.mat(rd.at(net, "W1", "network"), h, in, "network.W1");
+  n.b1 = rd.vec(rd.at(net, "b1", "network"), h, "network.b1");
+  n.W2 = rd.mat(rd.at(net, "W2", "network"), nj, h, "network.W2");
+  n.b2 = rd.vec(rd.at(net, "b2", "network"), nj, "network.b2");
+  n.in_mean = rd.vec(rd.at(net, "input_mean", "network"), in, "network.input_mean");
+  n.in_scale = rd.vec(rd.at(net, "input_scale", "network"), in, "network.input_scale");
+  n.out_mean = rd.vec(rd.at(net, "output_mean", "network"), nj, "network.output_mean");
+  n.out_scale = rd.vec(rd.at(net, "output_scale", "network"), nj, "network.output_scale");
+  if ((n.in_scale.array() <= 0).any()) rd.fail("network.input_scale", "must be > 0");
+  if ((n.out_scale.array() <= 0).any()) rd.fail("network.output_scale", "must be > 0");
+  return n;
+}
+
+/// The tool on the flange (`tool`): its reflectors and 6-DoF probe.
+static Tool read_tool(const Reader& rd, const json& tj) {
+  Tool t;
+  const json& refl = rd.at(tj, "reflectors", "tool");
+  if (!refl.is_array()) rd.fail("tool.reflectors", "expected an array");
+  for (std::size_t k = 0; k < refl.size(); ++k) {
+    const std::string path = "tool.reflectors[" + std::to_string(k) + "]";
+    const json& id = rd.at(refl[k], "smr", path);
+    if (!id.is_number_integer() || id.get<int>() < 1 || id.get<int>() >= kMaxReflectors || t.index_of(id.get<int>()) >= 0) {
+      rd.fail(path + ".smr", "expected a reflector id from 1 to " + std::to_string(kMaxReflectors - 1) + ", each once");
+    }
+    t.smr.push_back(id.get<int>());
+    t.offset_m.push_back(rd.vec(rd.at(refl[k], "offset_in_flange_m", path), 3, path + ".offset_in_flange_m"));
+    t.offset_std_m.push_back(refl[k].contains("std_m") ? Vector3d(rd.vec(refl[k]["std_m"], 3, path + ".std_m")) : Vector3d::Zero());
+  }
+  if (tj.contains("probe") && !tj["probe"].is_null()) {
+    const Eigen::VectorXd q = rd.vec(rd.at(tj["probe"], "orientation_in_flange_wxyz", "tool.probe"), 4, "tool.probe.orientation_in_flange_wxyz");
+    if (std::abs(q.norm() - 1) > 1e-6) rd.fail("tool.probe.orientation_in_flange_wxyz", "not a unit quaternion");
+    t.probe = true;
+    t.R_flange_probe = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+    if (tj["probe"].contains("std_rad")) t.probe_std_rad = rd.vec(tj["probe"]["std_rad"], 3, "tool.probe.std_rad");
+  }
+  return t;
+}
+
 Calibration from_json(const json& j, const std::string& origin) {
   const Reader rd{origin};
   Calibration c;
@@ -374,29 +424,7 @@ Calibration from_json(const json& j, const std::string& origin) {
       if (c.parameter_std[i] < 0) rd.fail(path + ".std", "must be >= 0");
     }
   }
-  const json& net = rd.at(j, "network", "");
-  if (!net.is_null()) {
-    NetworkWeights n;
-    const json& inp = rd.at(net, "input", "network");
-    if (!inp.is_string() || (inp != "position" && inp != "joints")) rd.fail("network.input", "must be 'position' or 'joints'");
-    n.input = inp.get<std::string>();
-    if (rd.at(net, "activation", "network") != "tanh") rd.fail("network.activation", "only 'tanh' is supported");
-    const Eigen::Index in = n.input == "position" ? 3 : nj;
-    const json& hj = rd.at(net, "hidden", "network");
-    if (!hj.is_number_integer() || hj.get<int>() < 1 || hj.get<int>() > 10000) rd.fail("network.hidden", "expected 1..10000");
-    const Eigen::Index h = hj.get<int>();
-    n.W1 = rd.mat(rd.at(net, "W1", "network"), h, in, "network.W1");
-    n.b1 = rd.vec(rd.at(net, "b1", "network"), h, "network.b1");
-    n.W2 = rd.mat(rd.at(net, "W2", "network"), nj, h, "network.W2");
-    n.b2 = rd.vec(rd.at(net, "b2", "network"), nj, "network.b2");
-    n.in_mean = rd.vec(rd.at(net, "input_mean", "network"), in, "network.input_mean");
-    n.in_scale = rd.vec(rd.at(net, "input_scale", "network"), in, "network.input_scale");
-    n.out_mean = rd.vec(rd.at(net, "output_mean", "network"), nj, "network.output_mean");
-    n.out_scale = rd.vec(rd.at(net, "output_scale", "network"), nj, "network.output_scale");
-    if ((n.in_scale.array() <= 0).any()) rd.fail("network.input_scale", "must be > 0");
-    if ((n.out_scale.array() <= 0).any()) rd.fail("network.output_scale", "must be > 0");
-    c.network = n;
-  }
+  c.network = read_network(rd, rd.at(j, "network", ""), nj);
   if (j.contains("parameter_covariance") && !j["parameter_covariance"].is_null()) {
     const json& pc = j["parameter_covariance"];
     const json& names = rd.at(pc, "names", "parameter_covariance");
@@ -431,28 +459,7 @@ Calibration from_json(const json& j, const std::string& origin) {
   if (j.contains("data_region") && !j["data_region"].is_null()) {
     c.data_region = read_residual(rd, j["data_region"], "data_region", false, nj);
   }
-  if (j.contains("tool") && !j["tool"].is_null()) {
-    const json& tj = j["tool"];
-    const json& refl = rd.at(tj, "reflectors", "tool");
-    if (!refl.is_array()) rd.fail("tool.reflectors", "expected an array");
-    for (std::size_t k = 0; k < refl.size(); ++k) {
-      const std::string path = "tool.reflectors[" + std::to_string(k) + "]";
-      const json& id = rd.at(refl[k], "smr", path);
-      if (!id.is_number_integer() || id.get<int>() < 1 || id.get<int>() >= kMaxReflectors || c.tool.index_of(id.get<int>()) >= 0) {
-        rd.fail(path + ".smr", "expected a reflector id from 1 to " + std::to_string(kMaxReflectors - 1) + ", each once");
-      }
-      c.tool.smr.push_back(id.get<int>());
-      c.tool.offset_m.push_back(rd.vec(rd.at(refl[k], "offset_in_flange_m", path), 3, path + ".offset_in_flange_m"));
-      c.tool.offset_std_m.push_back(refl[k].contains("std_m") ? Vector3d(rd.vec(refl[k]["std_m"], 3, path + ".std_m")) : Vector3d::Zero());
-    }
-    if (tj.contains("probe") && !tj["probe"].is_null()) {
-      const Eigen::VectorXd q = rd.vec(rd.at(tj["probe"], "orientation_in_flange_wxyz", "tool.probe"), 4, "tool.probe.orientation_in_flange_wxyz");
-      if (std::abs(q.norm() - 1) > 1e-6) rd.fail("tool.probe.orientation_in_flange_wxyz", "not a unit quaternion");
-      c.tool.probe = true;
-      c.tool.R_flange_probe = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
-      if (tj["probe"].contains("std_rad")) c.tool.probe_std_rad = rd.vec(tj["probe"]["std_rad"], 3, "tool.probe.std_rad");
-    }
-  }
+  if (j.contains("tool") && !j["tool"].is_null()) c.tool = read_tool(rd, j["tool"]);
   if (j.contains("drift") && !j["drift"].is_null()) c.drift = read_drift(rd, j["drift"]);
   // "fit" is informative (statistics of how the file was made): read what is there, typed (a
   // missing key keeps its default); a value of the wrong type is an error naming its path.

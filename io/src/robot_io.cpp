@@ -108,6 +108,243 @@ RobotDescription parse_robot_yaml(const std::string& text, const std::string& or
   }
 }
 
+/// A joint's type, convention and geometry (DH, Hayati or placement keys) from its node.
+static void parse_joint_geometry(const Ctx& c, const YAML::Node& jn, const std::string& where, Convention robot_convention, JointDescription& jd) {
+  if (jn["name"]) jd.name = jn["name"].as<std::string>();
+  if (const YAML::Node t = jn["type"]) {
+    const std::string ts = t.as<std::string>();
+    if (ts == "revolute") {
+      jd.type = JointType::kRevolute;
+    } else if (ts == "prismatic") {
+      jd.type = JointType::kPrismatic;
+    } else {
+      c.fail(t, where + ".type", "unknown joint type '" + ts + "' (revolute, prismatic)");
+    }
+  }
+  jd.convention = jn["convention"] ? convention(c, jn["convention"], where + ".convention") : robot_convention;
+  if (jd.convention == Convention::kPlacement) {
+    for (const char* k : {"theta", "theta_deg", "d", "a", "alpha", "alpha_deg", "beta", "beta_deg"}) {
+      if (jn[k]) c.fail(jn[k], where + "." + k, "not a key of the placement convention (xyz, rpy, axis)");
+    }
+    const auto xyz = triple(c, jn, "xyz", where, 1.0, false);
+    const bool deg = jn["rpy_deg"].IsDefined();
+    if (deg && jn["rpy"]) c.fail(jn["rpy_deg"], where + ".rpy", "given both as 'rpy' and 'rpy_deg'");
+    const auto rpy = triple(c, jn, deg ? "rpy_deg" : "rpy", where, deg ? kDeg : 1.0, false);
+    for (int k = 0; k < 3; ++k) {
+      jd.placement[static_cast<std::size_t>(k)] = xyz[static_cast<std::size_t>(k)];
+      jd.placement[static_cast<std::size_t>(k + 3)] = rpy[static_cast<std::size_t>(k)];
+    }
+    if (jn["axis"]) {
+      const auto ax = triple(c, jn, "axis", where, 1.0, false);
+      const Vector3d a(ax[0], ax[1], ax[2]);
+      if (!(a.norm() > 1e-9)) c.fail(jn["axis"], where + ".axis", "must not be zero");
+      jd.axis = a.normalized();
+    }
+  } else {
+    if (jn["xyz"] || jn["rpy"] || jn["rpy_deg"] || jn["axis"]) {
+      c.fail(jn, where, "xyz / rpy / axis belong to the placement convention, not " + std::string(to_string(jd.convention)));
+    }
+    jd.theta_offset_rad = angle(c, jn, "theta", where, true);
+    jd.d_m = length(c, jn, "d", where);
+    jd.a_m = length(c, jn, "a", where);
+    jd.alpha_rad = angle(c, jn, "alpha", where, false);
+    if (jd.convention == Convention::kHayati) {
+      jd.beta_rad = angle(c, jn, "beta", where, true);
+    } else if (jn["beta"] || jn["beta_deg"]) {
+      c.fail(jn["beta"] ? jn["beta"] : jn["beta_deg"], where + ".beta", "only the hayati convention has beta");
+    }
+  }
+}
+
+/// Joint `j` (0-based) of the description: every key checked, errors naming joints[j+1].KEY.
+static JointDescription parse_joint(const Ctx& c, const YAML::Node& jn, int j, Convention robot_convention) {
+  const std::string where = "joints[" + std::to_string(j + 1) + "]";
+  check_keys(c, jn, where,
+             {"name", "type", "convention", "theta", "theta_deg", "d", "a", "alpha", "alpha_deg", "beta", "beta_deg",
+              "xyz", "rpy", "rpy_deg", "axis", "lower", "lower_deg", "upper", "upper_deg", "gear_ratio", "locked",
+              "value", "value_deg", "periods", "wobble", "gravity_offset", "gravity_offset_deg", "mass", "com"});
+  JointDescription jd;
+  parse_joint_geometry(c, jn, where, robot_convention, jd);
+  const bool prismatic = jd.type == JointType::kPrismatic;
+  if (prismatic) {
+    for (const char* k : {"lower_deg", "upper_deg", "value_deg"}) {
+      if (jn[k]) c.fail(jn[k], where + "." + k, "a prismatic joint's limits and value are lengths (m)");
+    }
+    jd.lower_rad = length(c, jn, "lower", where);
+    jd.upper_rad = length(c, jn, "upper", where);
+  } else {
+    jd.lower_rad = angle(c, jn, "lower", where, false);
+    jd.upper_rad = angle(c, jn, "upper", where, false);
+  }
+  if (!(jd.lower_rad < jd.upper_rad)) {
+    c.fail(jn, where + ".lower", "limits reversed or empty: lower must be < upper");
+  }
+  const YAML::Node g = jn["gear_ratio"];
+  if (!g) c.fail(jn, where + ".gear_ratio", "missing (reduction ratio motor:joint)");
+  jd.gear_ratio = number(c, g, where + ".gear_ratio");
+  if (!(jd.gear_ratio > 0)) c.fail(g, where + ".gear_ratio", "must be > 0");
+  if (const YAML::Node l = jn["locked"]) {
+    if (!l.IsScalar() || (l.Scalar() != "true" && l.Scalar() != "false")) c.fail(l, where + ".locked", "expected true or false");
+    jd.locked = l.Scalar() == "true";
+  }
+  if (jn["value"] || jn["value_deg"]) {
+    if (!jd.locked) c.fail(jn["value"] ? jn["value"] : jn["value_deg"], where + ".value", "only a locked joint has a value");
+    jd.locked_value = prismatic ? number(c, jn["value"], where + ".value") : angle(c, jn, "value", where, true);
+  }
+  if (jd.locked && (jd.locked_value < jd.lower_rad || jd.locked_value > jd.upper_rad)) {
+    c.fail(jn, where + ".value", "outside the joint limits");
+  }
+  if (const YAML::Node ps = jn["periods"]) {
+    if (!ps.IsSequence() || ps.size() > static_cast<std::size_t>(kMaxPeriods)) {
+      c.fail(ps, where + ".periods", "expected a list of at most " + std::to_string(kMaxPeriods) + " periods per turn");
+    }
+    jd.periods.clear();
+    for (std::size_t k = 0; k < ps.size(); ++k) {
+      // `gear`: the joint's gear ratio (the motor turns once per 1/ratio of a joint turn).
+      const bool gear = ps[k].IsScalar() && ps[k].Scalar() == "gear";
+      const double v = gear ? jd.gear_ratio : number(c, ps[k], where + ".periods[" + std::to_string(k + 1) + "]");
+      if (!(v > 0)) c.fail(ps[k], where + ".periods[" + std::to_string(k + 1) + "]", "must be > 0 (cycles per joint turn)");
+      jd.periods.push_back(v);
+    }
+  }
+  if (const YAML::Node w = jn["wobble"]) {
+    const double v = number(c, w, where + ".wobble");
+    if (!(v >= 0 && v <= kMaxWobble) || v != std::floor(v)) {
+      c.fail(w, where + ".wobble", "the axis wobble's order: an integer 0 to " + std::to_string(kMaxWobble) + " (harmonics of the joint's angle)");
+    }
+    jd.wobble = static_cast<int>(v);
+    if (jd.wobble > 0 && (jd.locked || prismatic)) {
+      c.fail(w, where + ".wobble", std::string("a wobble is a Fourier series of a driven revolute joint's angle; this joint is ") +
+                                       (jd.locked ? "locked" : "prismatic"));
+    }
+  }
+  jd.gravity_offset_rad = angle(c, jn, "gravity_offset", where, true);
+  if (const YAML::Node ms = jn["mass"]) {
+    jd.mass_kg = number(c, ms, where + ".mass");
+    if (!(jd.mass_kg >= 0)) c.fail(ms, where + ".mass", "must be >= 0 (kg)");
+  }
+  if (jn["com"]) {
+    if (!jn["mass"]) c.fail(jn["com"], where + ".com", "a centre of mass without its link's mass");
+    const auto com = triple(c, jn, "com", where, 1.0, false);
+    jd.com_m = Vector3d(com[0], com[1], com[2]);
+  }
+  return jd;
+}
+
+/// The compliant joints (`compliance`: 1-based joint numbers, increasing).
+static void parse_compliance(const Ctx& c, const YAML::Node& root, RobotDescription& r) {
+  const int nj = r.joint_count();
+  if (const YAML::Node cm = root["compliance"]) {
+    if (!cm.IsSequence()) c.fail(cm, "compliance", "expected a list of joint numbers (1-based, increasing)");
+    for (std::size_t k = 0; k < cm.size(); ++k) {
+      const std::string f = "compliance[" + std::to_string(k + 1) + "]";
+      const double v = number(c, cm[k], f);
+      if (v != std::floor(v) || v < 1 || v > nj) c.fail(cm[k], f, "not a joint number 1.." + std::to_string(nj));
+      const int j = static_cast<int>(v) - 1;
+      if (!r.compliance.empty() && j <= r.compliance.back()) c.fail(cm[k], f, "joint numbers must increase");
+      if (r.joints[static_cast<std::size_t>(j)].locked) c.fail(cm[k], f, "joint " + std::to_string(j + 1) + " is locked");
+      if (r.joints[static_cast<std::size_t>(j)].type != JointType::kRevolute) c.fail(cm[k], f, "joint " + std::to_string(j + 1) + " is not revolute");
+      r.compliance.push_back(j);
+    }
+  }
+}
+
+/// Where the base stands in the tracker frame and the reflector sits on the flange.
+static void parse_placement(const Ctx& c, const YAML::Node& root, RobotDescription& r) {
+  const YAML::Node b = root["base_in_tracker"];
+  if (b) {
+    check_keys(c, b, "base_in_tracker",
+               {"x", "y", "z", "roll", "roll_deg", "pitch", "pitch_deg", "yaw", "yaw_deg"});
+    r.base_in_tracker[0] = length(c, b, "x", "base_in_tracker");
+    r.base_in_tracker[1] = length(c, b, "y", "base_in_tracker");
+    r.base_in_tracker[2] = length(c, b, "z", "base_in_tracker");
+    r.base_in_tracker[3] = angle(c, b, "roll", "base_in_tracker", false);
+    r.base_in_tracker[4] = angle(c, b, "pitch", "base_in_tracker", false);
+    r.base_in_tracker[5] = angle(c, b, "yaw", "base_in_tracker", false);
+  } else {
+    c.fail(root, "base_in_tracker", "missing (nominal pose of the base in the tracker frame)");
+  }
+  const YAML::Node rf = root["reflector_in_flange"];
+  if (!rf) c.fail(root, "reflector_in_flange", "missing (reflector offset in the flange frame, m)");
+  check_keys(c, rf, "reflector_in_flange", {"x", "y", "z"});
+  for (int i = 0; i < 3; ++i) {
+    r.reflector_in_flange_m[i] = length(c, rf, std::string(1, "xyz"[i]), "reflector_in_flange");
+  }
+}
+
+/// The reference posture (rad or deg; within the limits), else the limits' middle.
+static void parse_reference_posture(const Ctx& c, const YAML::Node& root, RobotDescription& r) {
+  const YAML::Node pr = root["reference_posture"], pd = root["reference_posture_deg"];
+  if (pr && pd) c.fail(pd, "reference_posture", "given both in rad and in deg");
+  if (pr || pd) {
+    const YAML::Node n = pr ? pr : pd;
+    const std::string f = pr ? "reference_posture" : "reference_posture_deg";
+    if (!n.IsSequence() || n.size() != r.joints.size()) {
+      c.fail(n, f, "expected a list of " + std::to_string(r.joints.size()) + " joint values (one per joint)");
+    }
+    r.reference_posture_rad = JointVector::Zero(r.joint_count());
+    for (int j = 0; j < r.joint_count(); ++j) {
+      if (pd && r.joints[static_cast<std::size_t>(j)].type == JointType::kPrismatic) {
+        c.fail(n[j], f + "[" + std::to_string(j + 1) + "]", "joint " + std::to_string(j + 1) + " is prismatic: give the posture in rad / m");
+      }
+      r.reference_posture_rad[j] =
+          number(c, n[j], f + "[" + std::to_string(j + 1) + "]") * (pd ? kDeg : 1.0);
+      if (r.reference_posture_rad[j] < r.joints[static_cast<std::size_t>(j)].lower_rad ||
+          r.reference_posture_rad[j] > r.joints[static_cast<std::size_t>(j)].upper_rad) {
+        c.fail(n[j], f + "[" + std::to_string(j + 1) + "]", "outside the joint limits");
+      }
+    }
+  } else {
+    r.reference_posture_rad = r.reference();
+  }
+}
+
+/// The working box (`workspace`: lo, hi in m, base frame).
+static void parse_workspace(const Ctx& c, const YAML::Node& root, RobotDescription& r) {
+  if (const YAML::Node w = root["workspace"]) {
+    check_keys(c, w, "workspace", {"lo", "hi"});
+    RobotDescription::Box box;
+    for (const char* k : {"lo", "hi"}) {
+      const YAML::Node v = w[k];
+      const std::string f = std::string("workspace.") + k;
+      if (!v || !v.IsSequence() || v.size() != 3) c.fail(v ? v : w, f, "expected [x, y, z] in m (base frame)");
+      for (int i = 0; i < 3; ++i) (k[0] == 'l' ? box.lo_m : box.hi_m)[i] = number(c, v[i], f + "[" + std::to_string(i + 1) + "]");
+    }
+    if (!((box.hi_m - box.lo_m).array() > 0).all()) c.fail(w, "workspace", "hi must exceed lo on every axis");
+    r.workspace = box;
+  }
+}
+
+/// The tolerances of the nominal geometry (the prior) and of what the model leaves out.
+static void parse_tolerances(const Ctx& c, const YAML::Node& root, RobotDescription& r) {
+  if (const YAML::Node t = root["tolerances"]) {
+    check_keys(c, t, "tolerances", {"dh_length", "dh_angle", "dh_angle_deg", "base_length", "base_angle", "base_angle_deg", "reflector",
+                                    "unmodelled", "unmodelled_length", "unmodelled_nugget"});
+    auto& g = r.tolerances;
+    const auto positive = [&](const std::string& key, bool is_angle) {
+      const YAML::Node n = t[key].IsDefined() ? t[key] : t[key + "_deg"];
+      const double v = is_angle ? angle(c, t, key, "tolerances", false) : length(c, t, key, "tolerances");
+      if (!(v > 0)) c.fail(n, "tolerances." + key, "must be > 0 (a 1-sigma tolerance)");
+      return v;
+    };
+    g.dh_length_m = positive("dh_length", false);
+    g.dh_angle_rad = positive("dh_angle", true);
+    g.base_length_m = positive("base_length", false);
+    g.base_angle_rad = positive("base_angle", true);
+    g.reflector_m = positive("reflector", false);
+    g.unmodelled_m = positive("unmodelled", false);
+    if (t["unmodelled_length"]) {
+      g.unmodelled_length_m = positive("unmodelled_length", false);
+      g.unmodelled_nugget = t["unmodelled_nugget"] ? number(c, t["unmodelled_nugget"], "tolerances.unmodelled_nugget") : 0.0;
+      if (!(g.unmodelled_nugget >= 0 && g.unmodelled_nugget <= 1)) {
+        c.fail(t["unmodelled_nugget"], "tolerances.unmodelled_nugget", "must be in [0, 1] (the share of the unmodelled variance that is independent per pose)");
+      }
+    } else if (t["unmodelled_nugget"]) {
+      c.fail(t["unmodelled_nugget"], "tolerances.unmodelled_nugget", "needs tolerances.unmodelled_length (the correlation length)");
+    }
+  }
+}
+
 RobotDescription parse_robot_yaml_checked(const std::string& text, const std::string& origin) {
   const Ctx c{origin};
   YAML::Node root;
@@ -139,225 +376,22 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
   }
   const int nj = static_cast<int>(joints.size());
   r.joints.resize(static_cast<std::size_t>(nj));
-  for (int j = 0; j < nj; ++j) {
-    const YAML::Node jn = joints[j];
-    const std::string where = "joints[" + std::to_string(j + 1) + "]";
-    check_keys(c, jn, where,
-               {"name", "type", "convention", "theta", "theta_deg", "d", "a", "alpha", "alpha_deg", "beta", "beta_deg",
-                "xyz", "rpy", "rpy_deg", "axis", "lower", "lower_deg", "upper", "upper_deg", "gear_ratio", "locked",
-                "value", "value_deg", "periods", "wobble", "gravity_offset", "gravity_offset_deg", "mass", "com"});
-    JointDescription& jd = r.joints[static_cast<std::size_t>(j)];
-    if (jn["name"]) jd.name = jn["name"].as<std::string>();
-    if (const YAML::Node t = jn["type"]) {
-      const std::string ts = t.as<std::string>();
-      if (ts == "revolute") {
-        jd.type = JointType::kRevolute;
-      } else if (ts == "prismatic") {
-        jd.type = JointType::kPrismatic;
-      } else {
-        c.fail(t, where + ".type", "unknown joint type '" + ts + "' (revolute, prismatic)");
-      }
-    }
-    const bool prismatic = jd.type == JointType::kPrismatic;
-    jd.convention = jn["convention"] ? convention(c, jn["convention"], where + ".convention") : robot_convention;
-    if (jd.convention == Convention::kPlacement) {
-      for (const char* k : {"theta", "theta_deg", "d", "a", "alpha", "alpha_deg", "beta", "beta_deg"}) {
-        if (jn[k]) c.fail(jn[k], where + "." + k, "not a key of the placement convention (xyz, rpy, axis)");
-      }
-      const auto xyz = triple(c, jn, "xyz", where, 1.0, false);
-      const bool deg = jn["rpy_deg"].IsDefined();
-      if (deg && jn["rpy"]) c.fail(jn["rpy_deg"], where + ".rpy", "given both as 'rpy' and 'rpy_deg'");
-      const auto rpy = triple(c, jn, deg ? "rpy_deg" : "rpy", where, deg ? kDeg : 1.0, false);
-      for (int k = 0; k < 3; ++k) {
-        jd.placement[static_cast<std::size_t>(k)] = xyz[static_cast<std::size_t>(k)];
-        jd.placement[static_cast<std::size_t>(k + 3)] = rpy[static_cast<std::size_t>(k)];
-      }
-      if (jn["axis"]) {
-        const auto ax = triple(c, jn, "axis", where, 1.0, false);
-        const Vector3d a(ax[0], ax[1], ax[2]);
-        if (!(a.norm() > 1e-9)) c.fail(jn["axis"], where + ".axis", "must not be zero");
-        jd.axis = a.normalized();
-      }
-    } else {
-      if (jn["xyz"] || jn["rpy"] || jn["rpy_deg"] || jn["axis"]) {
-        c.fail(jn, where, "xyz / rpy / axis belong to the placement convention, not " + std::string(to_string(jd.convention)));
-      }
-      jd.theta_offset_rad = angle(c, jn, "theta", where, true);
-      jd.d_m = length(c, jn, "d", where);
-      jd.a_m = length(c, jn, "a", where);
-      jd.alpha_rad = angle(c, jn, "alpha", where, false);
-      if (jd.convention == Convention::kHayati) {
-        jd.beta_rad = angle(c, jn, "beta", where, true);
-      } else if (jn["beta"] || jn["beta_deg"]) {
-        c.fail(jn["beta"] ? jn["beta"] : jn["beta_deg"], where + ".beta", "only the hayati convention has beta");
-      }
-    }
-    if (prismatic) {
-      for (const char* k : {"lower_deg", "upper_deg", "value_deg"}) {
-        if (jn[k]) c.fail(jn[k], where + "." + k, "a prismatic joint's limits and value are lengths (m)");
-      }
-      jd.lower_rad = length(c, jn, "lower", where);
-      jd.upper_rad = length(c, jn, "upper", where);
-    } else {
-      jd.lower_rad = angle(c, jn, "lower", where, false);
-      jd.upper_rad = angle(c, jn, "upper", where, false);
-    }
-    if (!(jd.lower_rad < jd.upper_rad)) {
-      c.fail(jn, where + ".lower", "limits reversed or empty: lower must be < upper");
-    }
-    const YAML::Node g = jn["gear_ratio"];
-    if (!g) c.fail(jn, where + ".gear_ratio", "missing (reduction ratio motor:joint)");
-    jd.gear_ratio = number(c, g, where + ".gear_ratio");
-    if (!(jd.gear_ratio > 0)) c.fail(g, where + ".gear_ratio", "must be > 0");
-    if (const YAML::Node l = jn["locked"]) {
-      if (!l.IsScalar() || (l.Scalar() != "true" && l.Scalar() != "false")) c.fail(l, where + ".locked", "expected true or false");
-      jd.locked = l.Scalar() == "true";
-    }
-    if (jn["value"] || jn["value_deg"]) {
-      if (!jd.locked) c.fail(jn["value"] ? jn["value"] : jn["value_deg"], where + ".value", "only a locked joint has a value");
-      jd.locked_value = prismatic ? number(c, jn["value"], where + ".value") : angle(c, jn, "value", where, true);
-    }
-    if (jd.locked && (jd.locked_value < jd.lower_rad || jd.locked_value > jd.upper_rad)) {
-      c.fail(jn, where + ".value", "outside the joint limits");
-    }
-    if (const YAML::Node ps = jn["periods"]) {
-      if (!ps.IsSequence() || ps.size() > static_cast<std::size_t>(kMaxPeriods)) {
-        c.fail(ps, where + ".periods", "expected a list of at most " + std::to_string(kMaxPeriods) + " periods per turn");
-      }
-      jd.periods.clear();
-      for (std::size_t k = 0; k < ps.size(); ++k) {
-        // `gear`: the joint's gear ratio (the motor turns once per 1/ratio of a joint turn).
-        const bool gear = ps[k].IsScalar() && ps[k].Scalar() == "gear";
-        const double v = gear ? jd.gear_ratio : number(c, ps[k], where + ".periods[" + std::to_string(k + 1) + "]");
-        if (!(v > 0)) c.fail(ps[k], where + ".periods[" + std::to_string(k + 1) + "]", "must be > 0 (cycles per joint turn)");
-        jd.periods.push_back(v);
-      }
-    }
-    if (const YAML::Node w = jn["wobble"]) {
-      const double v = number(c, w, where + ".wobble");
-      if (!(v >= 0 && v <= kMaxWobble) || v != std::floor(v)) {
-        c.fail(w, where + ".wobble", "the axis wobble's order: an integer 0 to " + std::to_string(kMaxWobble) + " (harmonics of the joint's angle)");
-      }
-      jd.wobble = static_cast<int>(v);
-      if (jd.wobble > 0 && (jd.locked || prismatic)) {
-        c.fail(w, where + ".wobble", std::string("a wobble is a Fourier series of a driven revolute joint's angle; this joint is ") +
-                                         (jd.locked ? "locked" : "prismatic"));
-      }
-    }
-    jd.gravity_offset_rad = angle(c, jn, "gravity_offset", where, true);
-    if (const YAML::Node ms = jn["mass"]) {
-      jd.mass_kg = number(c, ms, where + ".mass");
-      if (!(jd.mass_kg >= 0)) c.fail(ms, where + ".mass", "must be >= 0 (kg)");
-    }
-    if (jn["com"]) {
-      if (!jn["mass"]) c.fail(jn["com"], where + ".com", "a centre of mass without its link's mass");
-      const auto com = triple(c, jn, "com", where, 1.0, false);
-      jd.com_m = Vector3d(com[0], com[1], com[2]);
-    }
-  }
-  if (const YAML::Node cm = root["compliance"]) {
-    if (!cm.IsSequence()) c.fail(cm, "compliance", "expected a list of joint numbers (1-based, increasing)");
-    for (std::size_t k = 0; k < cm.size(); ++k) {
-      const std::string f = "compliance[" + std::to_string(k + 1) + "]";
-      const double v = number(c, cm[k], f);
-      if (v != std::floor(v) || v < 1 || v > nj) c.fail(cm[k], f, "not a joint number 1.." + std::to_string(nj));
-      const int j = static_cast<int>(v) - 1;
-      if (!r.compliance.empty() && j <= r.compliance.back()) c.fail(cm[k], f, "joint numbers must increase");
-      if (r.joints[static_cast<std::size_t>(j)].locked) c.fail(cm[k], f, "joint " + std::to_string(j + 1) + " is locked");
-      if (r.joints[static_cast<std::size_t>(j)].type != JointType::kRevolute) c.fail(cm[k], f, "joint " + std::to_string(j + 1) + " is not revolute");
-      r.compliance.push_back(j);
-    }
-  }
+  for (int j = 0; j < nj; ++j) r.joints[static_cast<std::size_t>(j)] = parse_joint(c, joints[j], j, robot_convention);
+  parse_compliance(c, root, r);
   try {
     (void)r.structure();
   } catch (const std::invalid_argument& e) {
     c.fail(joints, "joints", e.what());
   }
-  const YAML::Node b = root["base_in_tracker"];
-  if (b) {
-    check_keys(c, b, "base_in_tracker",
-               {"x", "y", "z", "roll", "roll_deg", "pitch", "pitch_deg", "yaw", "yaw_deg"});
-    r.base_in_tracker[0] = length(c, b, "x", "base_in_tracker");
-    r.base_in_tracker[1] = length(c, b, "y", "base_in_tracker");
-    r.base_in_tracker[2] = length(c, b, "z", "base_in_tracker");
-    r.base_in_tracker[3] = angle(c, b, "roll", "base_in_tracker", false);
-    r.base_in_tracker[4] = angle(c, b, "pitch", "base_in_tracker", false);
-    r.base_in_tracker[5] = angle(c, b, "yaw", "base_in_tracker", false);
-  } else {
-    c.fail(root, "base_in_tracker", "missing (nominal pose of the base in the tracker frame)");
-  }
-  const YAML::Node rf = root["reflector_in_flange"];
-  if (!rf) c.fail(root, "reflector_in_flange", "missing (reflector offset in the flange frame, m)");
-  check_keys(c, rf, "reflector_in_flange", {"x", "y", "z"});
-  for (int i = 0; i < 3; ++i) {
-    r.reflector_in_flange_m[i] = length(c, rf, std::string(1, "xyz"[i]), "reflector_in_flange");
-  }
-  const YAML::Node pr = root["reference_posture"], pd = root["reference_posture_deg"];
-  if (pr && pd) c.fail(pd, "reference_posture", "given both in rad and in deg");
-  if (pr || pd) {
-    const YAML::Node n = pr ? pr : pd;
-    const std::string f = pr ? "reference_posture" : "reference_posture_deg";
-    if (!n.IsSequence() || n.size() != r.joints.size()) {
-      c.fail(n, f, "expected a list of " + std::to_string(r.joints.size()) + " joint values (one per joint)");
-    }
-    r.reference_posture_rad = JointVector::Zero(r.joint_count());
-    for (int j = 0; j < r.joint_count(); ++j) {
-      if (pd && r.joints[static_cast<std::size_t>(j)].type == JointType::kPrismatic) {
-        c.fail(n[j], f + "[" + std::to_string(j + 1) + "]", "joint " + std::to_string(j + 1) + " is prismatic: give the posture in rad / m");
-      }
-      r.reference_posture_rad[j] =
-          number(c, n[j], f + "[" + std::to_string(j + 1) + "]") * (pd ? kDeg : 1.0);
-      if (r.reference_posture_rad[j] < r.joints[static_cast<std::size_t>(j)].lower_rad ||
-          r.reference_posture_rad[j] > r.joints[static_cast<std::size_t>(j)].upper_rad) {
-        c.fail(n[j], f + "[" + std::to_string(j + 1) + "]", "outside the joint limits");
-      }
-    }
-  } else {
-    r.reference_posture_rad = r.reference();
-  }
+  parse_placement(c, root, r);
+  parse_reference_posture(c, root, r);
   if (const YAML::Node gn = root["gravity"]) {
     if (!gn.IsSequence() || gn.size() != 3) c.fail(gn, "gravity", "expected [gx, gy, gz] in m/s^2 (base frame)");
     for (int i = 0; i < 3; ++i) r.gravity_base[i] = number(c, gn[i], "gravity[" + std::to_string(i + 1) + "]");
     if (!(r.gravity_base.norm() > 0)) c.fail(root["gravity"], "gravity", "must not be zero (m/s^2, base frame)");
   }
-  if (const YAML::Node w = root["workspace"]) {
-    check_keys(c, w, "workspace", {"lo", "hi"});
-    RobotDescription::Box box;
-    for (const char* k : {"lo", "hi"}) {
-      const YAML::Node v = w[k];
-      const std::string f = std::string("workspace.") + k;
-      if (!v || !v.IsSequence() || v.size() != 3) c.fail(v ? v : w, f, "expected [x, y, z] in m (base frame)");
-      for (int i = 0; i < 3; ++i) (k[0] == 'l' ? box.lo_m : box.hi_m)[i] = number(c, v[i], f + "[" + std::to_string(i + 1) + "]");
-    }
-    if (!((box.hi_m - box.lo_m).array() > 0).all()) c.fail(w, "workspace", "hi must exceed lo on every axis");
-    r.workspace = box;
-  }
-  if (const YAML::Node t = root["tolerances"]) {
-    check_keys(c, t, "tolerances", {"dh_length", "dh_angle", "dh_angle_deg", "base_length", "base_angle", "base_angle_deg", "reflector",
-                                    "unmodelled", "unmodelled_length", "unmodelled_nugget"});
-    auto& g = r.tolerances;
-    const auto positive = [&](const std::string& key, bool is_angle) {
-      const YAML::Node n = t[key].IsDefined() ? t[key] : t[key + "_deg"];
-      const double v = is_angle ? angle(c, t, key, "tolerances", false) : length(c, t, key, "tolerances");
-      if (!(v > 0)) c.fail(n, "tolerances." + key, "must be > 0 (a 1-sigma tolerance)");
-      return v;
-    };
-    g.dh_length_m = positive("dh_length", false);
-    g.dh_angle_rad = positive("dh_angle", true);
-    g.base_length_m = positive("base_length", false);
-    g.base_angle_rad = positive("base_angle", true);
-    g.reflector_m = positive("reflector", false);
-    g.unmodelled_m = positive("unmodelled", false);
-    if (t["unmodelled_length"]) {
-      g.unmodelled_length_m = positive("unmodelled_length", false);
-      g.unmodelled_nugget = t["unmodelled_nugget"] ? number(c, t["unmodelled_nugget"], "tolerances.unmodelled_nugget") : 0.0;
-      if (!(g.unmodelled_nugget >= 0 && g.unmodelled_nugget <= 1)) {
-        c.fail(t["unmodelled_nugget"], "tolerances.unmodelled_nugget", "must be in [0, 1] (the share of the unmodelled variance that is independent per pose)");
-      }
-    } else if (t["unmodelled_nugget"]) {
-      c.fail(t["unmodelled_nugget"], "tolerances.unmodelled_nugget", "needs tolerances.unmodelled_length (the correlation length)");
-    }
-  }
+  parse_workspace(c, root, r);
+  parse_tolerances(c, root, r);
   return r;
 }
 
@@ -471,5 +505,13 @@ std::string shipped_data_dir() {
   const fs::path up = exe.parent_path().parent_path().parent_path() / "share" / "pa10cal";
   if (!ec && fs::is_directory(up / "robots")) return up.lexically_normal().string();
   throw Error("no shipped robot descriptions found (looked in " + dir.string() + "); give --robot/--twin or set PA10CAL_DATA_DIR");
+}
+std::string display_path(const std::string& path) {
+  try {
+    const std::string share = shipped_data_dir() + "/";
+    if (path.compare(0, share.size(), share) == 0) return path.substr(share.size()) + " (shipped)";
+  } catch (const Error&) {
+  }
+  return path;
 }
 }  // namespace pa10::io

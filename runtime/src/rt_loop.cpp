@@ -57,6 +57,109 @@ void write_log(const std::string& path, const std::vector<CycleRecord>& ring, st
   w.sync();
 }
 
+/// The waypoints that are measurement stops.
+std::vector<std::size_t> stop_indices(const CartesianProgram& program) {
+  std::vector<std::size_t> idx;
+  for (std::size_t i = 0; i < program.waypoints.size(); ++i) {
+    if (program.waypoints[i].measure) idx.push_back(i);
+  }
+  return idx;
+}
+
+/// Without real-time scheduling: refused (enforce) or said (ignore).
+void apply_policy(const RealtimeScope& realtime, const RtOptions& o) {
+  if (o.policy == RtPolicy::kEnforce) {
+    throw Error("rt: real-time policy enforce: " + realtime.why_not() +
+                ". Run as root or grant rtprio and memlock (/etc/security/limits.conf), or use --rt-policy ignore.");
+  }
+  if (!o.run.quiet) log::warn("rt", realtime.why_not() + "; running anyway (--rt-policy ignore)");
+}
+
+/// A program with measurement stops: the measurement file (continued) and the tracker worker.
+void open_stops(const ArmLink& link, const RtOptions& o, std::unique_ptr<MeasurementLog>& mlog, std::unique_ptr<TrackerWorker>& tracker) {
+  if (!o.measurements_csv.empty()) {
+    io::MeasurementColumns cols;
+    cols.uncertainty = true;
+    mlog = std::make_unique<MeasurementLog>(o.measurements_csv, true, link.joints, cols);
+  }
+  if (link.tracker.empty()) throw Error("rt: the program has measurement stops: give --tracker (tcp://HOST:PORT or serial:/dev/…)");
+  tracker = std::make_unique<TrackerWorker>(link.tracker, o.run, mlog.get());
+}
+
+/// The approach: the compensated command of the first waypoint, reached by a joint-space quintic
+/// from where the arm is. Returns why it stopped (nullptr: arrived).
+const char* approach(ArmSession& session, const JointVector& q_first, const RtOptions& o, const std::atomic<bool>& stop, bool& fault) {
+  const JointVector q0 = session.arm().position();
+  const double T = quintic_duration(q0, q_first, o.run.max_velocity_rad_s, o.run.max_acceleration_rad_s2);
+  const int steps = static_cast<int>(std::ceil(T / session.cycle_s()));
+  for (int k = 1; k <= steps; ++k) {
+    if (stop) return "interrupted";
+    const double s = quintic(static_cast<double>(k) / steps);
+    if (session.step(q0 + s * (q_first - q0)) == drivers::CycleStatus::kFaulted) {
+      fault = true;
+      return "driver fault during the approach";
+    }
+  }
+  return nullptr;
+}
+
+/// One cycle into its (preallocated) ring record: no allocation.
+inline void record_cycle(CycleRecord& r, std::int64_t t_ns, std::int64_t period_ns, std::int64_t compensator_ns, CorrectionStatus cs,
+                         drivers::CycleStatus ds, double t_prog, const Vector3d& target, const JointVector& q_cmd, const JointVector& fb) {
+  r.t_ns = t_ns;
+  r.period_ns = static_cast<std::int32_t>(std::min<std::int64_t>(period_ns, INT32_MAX));
+  r.compensator_ns = static_cast<std::int32_t>(compensator_ns);
+  r.compensator_status = static_cast<std::int16_t>(cs);
+  r.driver_status = static_cast<std::int16_t>(ds);
+  r.program_t_s = static_cast<float>(t_prog);
+  for (int k = 0; k < 3; ++k) r.target_m[k] = static_cast<float>(target[k]);
+  for (Eigen::Index j = 0; j < q_cmd.size(); ++j) {
+    r.q_cmd_rad[j] = static_cast<float>(q_cmd[j]);
+    r.q_fb_rad[j] = static_cast<float>(fb[j]);
+  }
+}
+
+/// Why each stop was not measured: the tracker's error, or the run's end before it.
+void stop_errors(const TrackerWorker* tracker, std::vector<MeasuredStop>& stops) {
+  if (tracker) {
+    const auto h = tracker->history();
+    for (std::size_t i = 0; i < h.size() && i < stops.size(); ++i) {
+      if (!h[i].ok) stops[i].error = h[i].error;
+    }
+  }
+  for (auto& st : stops) {
+    if (!st.ok && st.error.empty()) st.error = "not measured (the run ended before this stop)";
+  }
+}
+
+/// The run's statistics from the ring's `n` cycles (the last ring.size() of them kept).
+void cycle_statistics(const std::vector<CycleRecord>& ring, std::size_t n, std::int64_t period_ns, RtResult& res) {
+  res.logged = std::min(n, ring.size());
+  res.log_overwritten = n - res.logged;
+  std::vector<double> per, jit, comp;
+  const std::size_t first = n - res.logged;
+  for (std::size_t k = first; k < n; ++k) {
+    const auto& r = ring[k % ring.size()];
+    comp.push_back(r.compensator_ns * 1e-3);
+    if (k == 0) continue;  // the first cycle has no predecessor
+    per.push_back(r.period_ns * 1e-3);
+    jit.push_back(static_cast<double>(std::abs(r.period_ns - period_ns)) * 1e-3);
+  }
+  res.period_us = summarize(per);
+  res.jitter_us = summarize(jit);
+  res.compensator_us = summarize(comp);
+}
+
+/// The abort reason: what stopped the loop, the compensator's status, the driver's fault, when.
+std::string abort_text(const char* what, CorrectionStatus status, const drivers::Arm& arm, bool in_approach, double t_prog) {
+  std::string abort = what;
+  if (status != CorrectionStatus::kOk) abort += std::string(": ") + std::string(to_string(status));
+  if (arm.fault() != drivers::DriverFault::kNone) abort += ": " + arm.fault_message();
+  char b[96];
+  std::snprintf(b, sizeof b, in_approach ? " (before the program started)" : " (program time %.3f s)", t_prog);
+  return abort + b;
+}
+
 }  // namespace
 
 std::string format_rt_stats(const RtResult& r) {
@@ -89,19 +192,10 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
   // end. (On simulated time there is no deadline to keep: the policy does not apply.)
   const RealtimeScope realtime(o.priority);
   res.realtime = realtime.realtime();
-  if (!res.realtime && !link.simulated) {
-    if (o.policy == RtPolicy::kEnforce) {
-      throw Error("rt: real-time policy enforce: " + realtime.why_not() +
-                  ". Run as root or grant rtprio and memlock (/etc/security/limits.conf), or use --rt-policy ignore.");
-    }
-    if (!o.run.quiet) log::warn("rt", realtime.why_not() + "; running anyway (--rt-policy ignore)");
-  }
+  if (!res.realtime && !link.simulated) apply_policy(realtime, o);
   // --- Everything the loop touches, allocated now.
   std::vector<CycleRecord> ring(std::max<std::size_t>(o.log_capacity, 16));
-  std::vector<std::size_t> stop_index;  // waypoint index of each measurement stop
-  for (std::size_t i = 0; i < program.waypoints.size(); ++i) {
-    if (program.waypoints[i].measure) stop_index.push_back(i);
-  }
+  const std::vector<std::size_t> stop_index = stop_indices(program);  // waypoint index of each measurement stop
   res.stops.resize(stop_index.size());
   prefault_stack();
 
@@ -109,16 +203,8 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
   // declared in this order, the session's guard (hold, servo off) runs first on every way out,
   // then the worker is joined, then the file is closed.
   std::unique_ptr<MeasurementLog> mlog;
-  if (!o.measurements_csv.empty() && !stop_index.empty()) {
-    io::MeasurementColumns cols;
-    cols.uncertainty = true;
-    mlog = std::make_unique<MeasurementLog>(o.measurements_csv, true, link.joints, cols);
-  }
   std::unique_ptr<TrackerWorker> tracker;
-  if (!stop_index.empty()) {
-    if (link.tracker.empty()) throw Error("rt: the program has measurement stops: give --tracker (tcp://HOST:PORT or serial:/dev/…)");
-    tracker = std::make_unique<TrackerWorker>(link.tracker, o.run, mlog.get());
-  }
+  if (!stop_index.empty()) open_stops(link, o, mlog, tracker);
   ArmSession session(link);
   const std::int64_t kPeriodNs = std::chrono::duration_cast<std::chrono::nanoseconds>(link.driver.cycle_period).count();
   drivers::Arm& arm = session.arm();
@@ -144,20 +230,7 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
   if (s_first != CorrectionStatus::kOk) {
     abort = "the first waypoint cannot be corrected: " + std::string(to_string(s_first));
   } else {
-    const JointVector q0 = arm.position();
-    const double T = quintic_duration(q0, q_first, o.run.max_velocity_rad_s, o.run.max_acceleration_rad_s2);
-    const int steps = static_cast<int>(std::ceil(T / dt));
-    for (int k = 1; k <= steps && !abort_what; ++k) {
-      if (stop) {
-        abort_what = "interrupted";
-        break;
-      }
-      const double s = quintic(static_cast<double>(k) / steps);
-      if (session.step(q0 + s * (q_first - q0)) == drivers::CycleStatus::kFaulted) {
-        abort_what = "driver fault during the approach";
-        fault_in_approach = true;
-      }
-    }
+    abort_what = approach(session, q_first, o, stop, fault_in_approach);
   }
 
   // --- The program: one correction and one bus cycle per cycle, nothing else.
@@ -191,19 +264,8 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
     const drivers::CycleStatus ds = arm.cycle(q_cmd);
     if (ds == drivers::CycleStatus::kFaulted) abort_what = "driver fault";
     // Log (preallocated ring).
-    CycleRecord& r = ring[n % ring.size()];
-    r.t_ns = c0 - t_start;
-    r.period_ns = static_cast<std::int32_t>(std::min<std::int64_t>(c0 - prev_start, INT32_MAX));
-    r.compensator_ns = static_cast<std::int32_t>(k1 - k0);
-    r.compensator_status = static_cast<std::int16_t>(cs);
-    r.driver_status = static_cast<std::int16_t>(ds);
-    r.program_t_s = static_cast<float>(t_prog);
-    for (int k = 0; k < 3; ++k) r.target_m[k] = static_cast<float>(target[k]);
     const JointVector& fb = arm.position();
-    for (int j = 0; j < nj; ++j) {
-      r.q_cmd_rad[j] = static_cast<float>(q_cmd[j]);
-      r.q_fb_rad[j] = static_cast<float>(fb[j]);
-    }
+    record_cycle(ring[n % ring.size()], c0 - t_start, c0 - prev_start, k1 - k0, cs, ds, t_prog, target, q_cmd, fb);
     ++n;
     prev_start = c0;
     if (abort_what) break;
@@ -256,45 +318,15 @@ RtResult run_program(const CompensatorParams& params, const CartesianProgram& pr
     st.ok = tracker->result().ok;
     st.measured_m = tracker->result().m.p_tracker_m;
   }
-  if (tracker) {
-    const auto h = tracker->history();
-    for (std::size_t i = 0; i < h.size() && i < res.stops.size(); ++i) {
-      if (!h[i].ok) res.stops[i].error = h[i].error;
-    }
-  }
+  stop_errors(tracker.get(), res.stops);
   tracker.reset();
-  for (auto& st : res.stops) {
-    if (!st.ok && st.error.empty()) st.error = "not measured (the run ended before this stop)";
-  }
-  if (abort.empty() && abort_what) {
-    abort = abort_what;
-    if (abort_status != CorrectionStatus::kOk) abort += std::string(": ") + std::string(to_string(abort_status));
-    if (arm.fault() != drivers::DriverFault::kNone) abort += ": " + arm.fault_message();
-    char b[96];
-    std::snprintf(b, sizeof b, fault_in_approach ? " (before the program started)" : " (program time %.3f s)", t_prog);
-    abort += b;
-  }
+  if (abort.empty() && abort_what) abort = abort_text(abort_what, abort_status, arm, fault_in_approach, t_prog);
   res.completed = abort.empty() && next_stop == stop_index.size();
   res.abort_reason = abort;
   res.cycles = static_cast<long>(n);
   res.missed_feedback = arm.stats().missed;
   res.late_feedback = arm.stats().late;
-  res.logged = std::min(n, ring.size());
-  res.log_overwritten = n - res.logged;
-  {
-    std::vector<double> per, jit, comp;
-    const std::size_t first = n - res.logged;
-    for (std::size_t k = first; k < n; ++k) {
-      const auto& r = ring[k % ring.size()];
-      comp.push_back(r.compensator_ns * 1e-3);
-      if (k == 0) continue;  // the first cycle has no predecessor
-      per.push_back(r.period_ns * 1e-3);
-      jit.push_back(static_cast<double>(std::abs(r.period_ns - kPeriodNs)) * 1e-3);
-    }
-    res.period_us = summarize(per);
-    res.jitter_us = summarize(jit);
-    res.compensator_us = summarize(comp);
-  }
+  cycle_statistics(ring, n, kPeriodNs, res);
   if (!o.log_csv.empty()) write_log(o.log_csv, ring, n, nj);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

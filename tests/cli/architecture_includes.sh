@@ -20,7 +20,7 @@ expect_refused runtime/src/session.cpp pa10/calib/pipeline.hpp
 expect_refused include/pa10/io/csv.hpp pa10/vcan/twin.hpp
 expect_refused compensator/src/kinematics.cpp pa10/io/csv.hpp
 expect_refused include/pa10/drivers/arm.hpp pa10/runtime/session.hpp
-expect_refused tools/cmd_run.cpp pa10/experiments/embedded.hpp
+expect_refused tools/common/run_command.cpp pa10/experiments/embedded.hpp
 # A benchmark back in a room's folder is a room's file.
 copy
 cp "$tmp/t/bench/compensator_benchmark.cpp" "$tmp/t/compensator/"

@@ -11,7 +11,7 @@ trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 for method in ga exchange; do
-  "$pa10cal" select-points --robot "$robot" --candidates "$data" --count 8 --method $method --seed 3 --criterion o1 \
+  "$pa10cal" select-points --robot "$robot" --candidates "$data" --count 8 --optimiser $method --seed 3 --criterion o1 \
     --out "$tmp/$method.csv" --history "$tmp/$method-history.csv" 2>"$tmp/$method.log"
   head -1 "$tmp/$method.csv" | cmp -s - <(head -1 "$data") || fail "$method: header differs from the input's"
   rows=$(grep -vc '^#' "$tmp/$method.csv" || true)
@@ -23,7 +23,7 @@ for method in ga exchange; do
   grep -q 'O1 0\.1' "$tmp/$method.log" || fail "$method: no O1 on stderr: $(cat "$tmp/$method.log")"
   [ "$(wc -l < "$tmp/$method-history.csv")" -gt 1 ] || fail "$method: empty history"
   # Same seed, same choice.
-  "$pa10cal" select-points --robot "$robot" --candidates "$data" --count 8 --method $method --seed 3 --criterion o1 \
+  "$pa10cal" select-points --robot "$robot" --candidates "$data" --count 8 --optimiser $method --seed 3 --criterion o1 \
     --out "$tmp/$method-again.csv" 2>/dev/null
   cmp -s "$tmp/$method.csv" "$tmp/$method-again.csv" || fail "$method: the same seed chose differently"
   # The chosen rows are a valid joints file for `pa10cal oi`.

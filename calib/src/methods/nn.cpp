@@ -30,8 +30,8 @@ void NetworkMethod::fit(const MethodContext& ctx, Calibration& c) const {
   // the poses are sparse in joint space, its local test cannot tell them from the measurement's
   // (a UR5e twin's compliance error lost the network its training poses).
   const std::vector<Measurement> mt = without_gross_errors(model, m, o.residual.outlier_factor, &excluded);
-  const bool pos = o.network_input == "position";
-  if (!pos && o.network_input != "joints") throw Error("unknown network input '" + o.network_input + "' (position, joints)");
+  const bool pos = o.network_input == NetworkInput::kPosition;
+  const std::string input = to_string(o.network_input), loss = to_string(o.network_loss);
   const Eigen::Index nj = model.joints();
   Eigen::MatrixXd X(mt.size(), pos ? 3 : nj), Y(mt.size(), nj);
   double worst = 0;
@@ -49,8 +49,7 @@ void NetworkMethod::fit(const MethodContext& ctx, Calibration& c) const {
   TrainOptions ts = o.train;
   ts.seed = o.seed;
   ts.hidden = kHidden;
-  const bool tip_loss = o.network_loss == "tip";
-  if (!tip_loss && o.network_loss != "joint") throw Error("unknown network loss '" + o.network_loss + "' (tip, joint)");
+  const bool tip_loss = o.network_loss == NetworkLoss::kTip;
   TrainResult tr;
   if (tip_loss) {
     TipTargets tt;
@@ -62,21 +61,21 @@ void NetworkMethod::fit(const MethodContext& ctx, Calibration& c) const {
       tt.J.push_back(J);
       tt.E.row(static_cast<Eigen::Index>(i)) = (mt[i].p_tracker_m - p).transpose();
     }
-    tr = train_network_tip(X, Y, tt, o.network_input, ts);
+    tr = train_network_tip(X, Y, tt, input, ts);
   } else {
-    tr = train_network(X, Y, o.network_input, ts);
+    tr = train_network(X, Y, input, ts);
   }
   char line[256];
   std::snprintf(line, sizeof line,
                 "network (%s input, %d-%d-%d, %s loss): %d epochs, best at %d, weight decay %g, validation RMSE %.4f %s, "
                 "%.2f s",
-                o.network_input.c_str(), static_cast<int>(X.cols()), ts.hidden, static_cast<int>(Y.cols()), o.network_loss.c_str(), tr.epochs,
+                input.c_str(), static_cast<int>(X.cols()), ts.hidden, static_cast<int>(Y.cols()), loss.c_str(), tr.epochs,
                 tr.best_epoch, tr.weight_decay, tr.validation_rmse * 1e3, tip_loss ? "mm per axis" : "mrad", tr.seconds);
   say(line);
   c.network = tr.weights;
   NetworkSummary ns;
-  ns.input = o.network_input;
-  ns.loss = o.network_loss;
+  ns.input = input;
+  ns.loss = loss;
   ns.epochs = tr.epochs;
   ns.best_epoch = tr.best_epoch;
   ns.weight_decay = tr.weight_decay;

@@ -2,6 +2,7 @@
 /// @file identification.hpp
 /// Geometric and Method I identification of any chain (the PA10: 37 and 68 parameters) by Levenberg-Marquardt with column scaling,
 /// preceded by a rigid registration, with automatic identifiability analysis.
+#include "pa10/compensator/names.hpp"
 #include "pa10/calib/io_types.hpp"
 #include "pa10/io/drift.hpp"
 #include "pa10/compensator/stats.hpp"
@@ -88,6 +89,8 @@ Identifiability identifiability_of_columns(const Eigen::MatrixXd& B, const std::
 ///  - cauchy:  w = 1 / (1 + (u / k_d)^2).
 enum class Loss { kSquared, kHuber, kCauchy };
 /// "squared" | "huber" | "cauchy"; throws pa10::Error naming the choices.
+/// squared | huber | cauchy
+const EnumNames<Loss>& loss_names();
 Loss parse_loss(const std::string& name);
 std::string to_string(Loss loss);
 
@@ -98,6 +101,8 @@ std::string to_string(Loss loss);
 ///    likelihood with N - p degrees of freedom), where N - p >= p; else the description's;
 ///  - off: no prior at all (the unregularised fit of the paper).
 enum class NoisePrior { kAuto, kDescription, kOff };
+/// auto | description | off
+const EnumNames<NoisePrior>& noise_prior_names();
 NoisePrior parse_noise_prior(const std::string& name);
 std::string to_string(NoisePrior p);
 

@@ -15,10 +15,16 @@
 namespace pa10::calib {
 
 
+/// The Method II network's training loss: tip (position-space, through the model's Jacobian) |
+/// joint (the standardised joint corrections, the original formulation).
+enum class NetworkLoss { kTip, kJoint };
+const EnumNames<NetworkLoss>& network_loss_names();
+std::string to_string(NetworkLoss l);
+
 struct CalibrateOptions {
   std::string method = "geometric";       ///< a registered method (calibration_methods()) or auto
-  std::string network_input = "position"; ///< nn only: position (the paper's) | joints
-  std::string network_loss = "tip";       ///< nn only: tip (position space) | joint (standardised dq)
+  NetworkInput network_input = NetworkInput::kPosition;  ///< nn only: position (the paper's) | joints
+  NetworkLoss network_loss = NetworkLoss::kTip;          ///< nn only
   unsigned seed = 1;
   TrainOptions train;
   LmOptions lm;
@@ -28,11 +34,11 @@ struct CalibrateOptions {
   std::vector<std::string> cv_methods;     ///< auto: the candidates (empty: all)
   bool verbose = false;                    ///< progress lines through pa10::log (source "calibrate")
   /// The loss of every method's fit (identification.hpp, Loss): squared | huber | cauchy.
-  std::string loss = "huber";
+  Loss loss = Loss::kHuber;
   /// Where the noise level comes from (NoisePrior): auto (the default: from the data, the
   /// description's `unmodelled` the first guess) | description (fixed) | off (no prior: the
   /// plain fit).
-  std::string prior = "auto";
+  NoisePrior prior = NoisePrior::kAuto;
   /// The campaign's drift (drift.hpp, docs/calibration.md "Drift"):
   ///  - none (the default): one rigid registration; the time, where the measurements carry
   ///    pose_id or t_s, is still an input of the methods that take one (residual_time);

@@ -12,6 +12,7 @@
 /// carried between cycles). `correct()` never throws, never allocates, and runs a bounded
 /// number of operations: at most `ik.max_iterations` IK iterations, and for the joint-input
 /// network `joint_fixed_point_iterations` network evaluations.
+#include "pa10/compensator/names.hpp"
 #include "pa10/compensator/ik.hpp"
 #include "pa10/compensator/mlp.hpp"
 #include "pa10/compensator/residual.hpp"
@@ -21,6 +22,13 @@
 namespace pa10 {
 
 enum class NetworkInput : int { kNone = 0, kPosition = 1, kJoints = 2 };
+/// The names of a network's inputs (a calibration file's `network.input`, the options'):
+/// position (x, y, z in the tracker frame, the paper's) | joints.
+inline const EnumNames<NetworkInput>& network_input_names() {
+  static const EnumNames<NetworkInput> names{"network input", {{"position", NetworkInput::kPosition}, {"joints", NetworkInput::kJoints}}};
+  return names;
+}
+inline std::string to_string(NetworkInput i) { return network_input_names().name(i); }
 
 enum class CorrectionStatus : int {
   kOk = 0,

@@ -15,7 +15,7 @@ struct ExperimentOptions {
   std::string twin_path;
   unsigned seed = 1;                       ///< measurement noise and network seed
   unsigned twin_seed = 0;                  ///< > 0: replaces the twin file's seed (other error draws)
-  std::string network_input = "position";  ///< the paper's network input
+  NetworkInput network_input = NetworkInput::kPosition;  ///< the paper's network input
   bool quiet = false;
   /// Methods calibrated beside the registered nominal model ("auto": the one it ships).
   std::vector<std::string> methods{"geometric", "method1", "nn", "residual", "auto"};

@@ -21,5 +21,8 @@ std::string robot_to_yaml(const RobotDescription& r);
 /// (bin/ beside share/pa10cal/) and the build tree's (the build copies them to
 /// <build>/share/pa10cal). Throws Error naming the places it looked when neither exists.
 std::string shipped_data_dir();
+/// A path as a page or a message shows it: a shipped file relative to the shipped data
+/// ("twins/default.yaml (shipped)"), anything else as given. No machine's absolute path.
+std::string display_path(const std::string& path);
 
 }  // namespace pa10::io

@@ -66,6 +66,14 @@ struct CampaignPoint {
   JointVector q_rad;  ///< commanded joints (the arm's joint count)
 };
 
+/// The campaign's points for targets (tracker frame): each solved by the nominal IK from the
+/// description's reference posture, ids 0, 1, ...; an unreachable target is an error naming it.
+std::vector<CampaignPoint> points_from_targets(const RobotDescription& robot, const std::vector<Vector3d>& targets);
+/// Postures straight from a joints CSV (e.g. `select-points --candidates` output), each within the
+/// joint limits (else an error naming the file, line and column); ids are the row numbers, so a
+/// resumed campaign on the same file skips the same points.
+std::vector<CampaignPoint> points_from_joints(const RobotDescription& robot, const io::CsvTable& t);
+
 struct CampaignResult {
   int measured = 0, skipped = 0, failed = 0;  ///< readings (one per target and point)
   bool interrupted = false;

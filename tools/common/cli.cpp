@@ -1,5 +1,5 @@
 // What the pa10cal and pa10rt programs share: the shipped files' paths, the error handling.
-#include "commands.hpp"
+#include "cli.hpp"
 #include "pa10/io/robot_io.hpp"
 #include "pa10/io/urdf_io.hpp"
 #include "pa10/compensator/errors.hpp"
@@ -8,6 +8,8 @@
 
 #include "pa10/compensator/log.hpp"
 
+#include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <map>
 #include <stdexcept>
@@ -46,18 +48,19 @@ void add_robot_options(CLI::App& cmd, RobotSource& r, const std::string& help) {
       ->delimiter(',');
 }
 
-std::shared_ptr<RobotSource> robot_option(CLI::App& cmd, const std::string& default_path, const std::string& help) {
+std::shared_ptr<RobotSource> robot_option(CLI::App& cmd, const std::string& help) {
   auto r = std::make_shared<RobotSource>();
-  r->path = default_path;
+  r->path = default_robot();
   add_robot_options(cmd, *r, help);
   return r;
 }
 
-std::string shipped_robot(const std::string& name) {
+std::string default_robot() {
+  const std::string file = "robots/pa10-7c.yaml";
   try {
-    return io::shipped_data_dir() + "/robots/" + name + ".yaml";
+    return io::shipped_data_dir() + "/" + file;
   } catch (const Error&) {
-    return "robots/" + name + ".yaml";  // the default shown by --help; using it names the missing file
+    return file;  // the default shown by --help; using it names the missing file
   }
 }
 std::string shipped_twin() {
@@ -95,16 +98,15 @@ void add_global_options(CLI::App& app, const std::string& program) {
 }
 
 namespace {
-const char* const kGroups[] = {"Measure", "Calibrate", "Compensate", "Analyse", "Hardware"};
-
 /// The main help lists the groups in the order of the work (CLI11 lists them in the order of
 /// their first subcommand).
 class GroupedFormatter : public CLI::Formatter {
  public:
+  explicit GroupedFormatter(std::vector<std::string> groups) : groups_(std::move(groups)) {}
   std::string make_subcommands(const CLI::App* app, CLI::AppFormatMode mode) const override {
     if (mode != CLI::AppFormatMode::Normal || app->get_parent() != nullptr) return CLI::Formatter::make_subcommands(app, mode);
     std::string out;
-    for (const char* g : kGroups) {
+    for (const std::string& g : groups_) {
       const auto subs = app->get_subcommands([g](const CLI::App* s) { return s->get_group() == g; });
       if (subs.empty()) continue;
       out += std::string("\n") + g + ":\n";
@@ -112,46 +114,42 @@ class GroupedFormatter : public CLI::Formatter {
     }
     return out;
   }
+
+ private:
+  std::vector<std::string> groups_;
 };
 }  // namespace
-
-std::string display_path(const std::string& path) {
-  try {
-    const std::string share = io::shipped_data_dir() + "/";
-    if (path.compare(0, share.size(), share) == 0) return path.substr(share.size()) + " (shipped)";
-  } catch (const Error&) {
-  }
-  return path;
-}
 
 namespace {
 /// The help shows a shipped file's default as the file, not as this machine's path to it.
 void relative_defaults(CLI::App& app) {
   for (CLI::Option* opt : app.get_options()) {
     const std::string d = opt->get_default_str();
-    if (!d.empty() && display_path(d) != d) opt->default_str(display_path(d));
+    if (!d.empty() && io::display_path(d) != d) opt->default_str(io::display_path(d));
   }
   for (CLI::App* sub : app.get_subcommands({})) relative_defaults(*sub);
 }
 }  // namespace
 
-void group_commands(CLI::App& app) {
-  static const std::map<std::string, std::string> kGroup{
-      {"points", "Measure"},          {"select-points", "Measure"},      {"oi", "Measure"},
-      {"ik", "Measure"},              {"campaign", "Measure"},           {"simulate", "Measure"},
-      {"calibrate", "Calibrate"},     {"robustness", "Calibrate"},       {"predict", "Calibrate"},
-      {"correct", "Compensate"},      {"program", "Compensate"},         {"run", "Compensate"},
-      {"export-header", "Compensate"}, {"export-urdf", "Compensate"},
-      {"fk", "Analyse"},              {"iso9283", "Analyse"},            {"experiment", "Analyse"},
-      {"select-experiment", "Analyse"}, {"kinematics-demo", "Analyse"},  {"demo", "Analyse"},
-      {"drive", "Hardware"},          {"soak", "Hardware"}};
+void group_commands(CLI::App& app, const std::vector<std::string>& groups) {
   for (CLI::App* sub : app.get_subcommands({})) {
-    const auto it = kGroup.find(sub->get_name());
-    if (it == kGroup.end()) throw std::logic_error("pa10cal: subcommand " + sub->get_name() + " has no help group");
-    sub->group(it->second);
+    if (std::find(groups.begin(), groups.end(), sub->get_group()) == groups.end()) {
+      throw std::logic_error(app.get_name() + ": subcommand " + sub->get_name() + " has no help group");
+    }
   }
-  app.formatter(std::make_shared<GroupedFormatter>());
+  app.formatter(std::make_shared<GroupedFormatter>(groups));
   relative_defaults(app);
+}
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_stop_signal(int) { g_stop = true; }
+}  // namespace
+
+const std::atomic<bool>& stop_on_signals() {
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  return g_stop;
 }
 
 int parse_and_run(CLI::App& app, Action& run, int argc, char** argv, const char* program) {

@@ -1,5 +1,5 @@
 // pa10cal run / pa10rt: the real-time correction loop; pa10cal program: make a Cartesian program.
-#include "commands.hpp"
+#include "cli.hpp"
 #include "pa10/runtime/rt_loop.hpp"
 
 #include <algorithm>
@@ -16,19 +16,15 @@ namespace pa10::tools {
 using namespace runtime;
 
 
-namespace {
-std::atomic<bool> g_stop{false};
-void on_sigint(int) { g_stop = true; }
-}  // namespace
-
 void setup_run_command(CLI::App& cmd, Action& run, const RunCommandContext& ctx) {
   struct Opts {
-    std::string robot = shipped_robot("pa10-7c"), calibration, program, policy = "enforce";
+    std::string calibration, program;
     RtOptions r;
   };
   auto o = std::make_shared<Opts>();
   o->r.run.can = ctx.default_can;
-  auto robot_src = robot_option(cmd, o->robot, "Robot description (the arm's joint limits and the tracker's place)");
+  o->r.policy = RtPolicy::kEnforce;  // the program refuses a machine that cannot run it in real time unless told
+  auto robot_src = robot_option(cmd, "Robot description (the arm's joint limits and the tracker's place)");
   cmd.add_option("--calibration", o->calibration, "Calibration file (pa10cal calibrate --out); its compensator corrects every cycle")
       ->required()
       ->check(CLI::ExistingFile);
@@ -37,10 +33,8 @@ void setup_run_command(CLI::App& cmd, Action& run, const RunCommandContext& ctx)
       ->check(CLI::ExistingFile);
   add_run_options(cmd, o->r.run, ctx.can_help);
   if (ctx.add_options) ctx.add_options(cmd);
-  cmd.add_option("--rt-policy", o->policy,
-                 "enforce: refuse to start without SCHED_FIFO and mlockall; ignore: warn and run (CI, developer machines)")
-      ->check(CLI::IsMember({"enforce", "ignore"}))
-      ->capture_default_str();
+  add_enum_option(cmd, "--rt-policy", o->r.policy, {{"enforce", RtPolicy::kEnforce}, {"ignore", RtPolicy::kIgnore}},
+                  "enforce: refuse to start without SCHED_FIFO and mlockall; ignore: warn and run (CI, developer machines)");
   cmd.add_option("--priority", o->r.priority, "SCHED_FIFO priority of the loop")->check(CLI::Range(1, 99))->capture_default_str();
   cmd.add_option("--log", o->r.log_csv, "Write the cycle log (ring buffer) here after the run");
   cmd.add_option("--log-capacity", o->r.log_capacity, "Cycles kept in the ring buffer")->check(CLI::Range(16, 1 << 24))->capture_default_str();
@@ -49,9 +43,7 @@ void setup_run_command(CLI::App& cmd, Action& run, const RunCommandContext& ctx)
   const Connector connect = ctx.connect;
   cmd.callback([o, &run, connect, robot_src] {
     run = [o, connect, robot_src] {
-      std::signal(SIGINT, on_sigint);
-      std::signal(SIGTERM, on_sigint);
-      o->r.policy = o->policy == "enforce" ? RtPolicy::kEnforce : RtPolicy::kIgnore;
+      const auto& stop = stop_on_signals();
       const auto robot = robot_src->load();
       const auto cal = io::load_calibration(o->calibration);
       const auto params = io::make_compensator_params(cal);
@@ -61,7 +53,7 @@ void setup_run_command(CLI::App& cmd, Action& run, const RunCommandContext& ctx)
                   cal.method.c_str(), o->r.run.can.c_str());
       std::fflush(stdout);
       const auto link = connect(robot, o->r.run, stops);
-      const auto res = run_program(params, program, *link, o->r, g_stop);
+      const auto res = run_program(params, program, *link, o->r, stop);
       std::printf("%s", format_rt_stats(res).c_str());
       for (const auto& s : res.stops) {
         if (!s.ok) std::printf("rt: stop %d not measured: %s\n", s.point_id, s.error.c_str());

@@ -16,7 +16,7 @@
 
 namespace pa10::tools {
 
-void add_drive_commands(CLI::App& app, Action& run) {
+CLI::App* add_drive(CLI::App& app, Action& run) {
   struct Opts {
     std::string can = "vcan0";
     double seconds = 10, amplitude_deg = 10;
@@ -99,6 +99,7 @@ void add_drive_commands(CLI::App& app, Action& run) {
       return 0;
     };
   });
+  return d;
 }
 
 }  // namespace pa10::tools

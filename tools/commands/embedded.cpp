@@ -1,12 +1,9 @@
 // pa10cal's embedded default for the commands that move the arm (pa10rt links none of this):
 // the --twin/--seed/--clock options and the connector that picks the embedded arm or SocketCAN;
-// `pa10cal run` and `pa10cal program`.
+// `pa10cal run`, `campaign`, `demo`.
 #include "commands.hpp"
 #include "pa10/experiments/embedded.hpp"
-#include "pa10/io/csv.hpp"
-#include "pa10/runtime/rt_loop.hpp"
 
-#include <cstdio>
 #include <memory>
 
 namespace pa10::tools {
@@ -23,7 +20,7 @@ void add_embedded_options(CLI::App& cmd, EmbeddedOptions& e) {
       ->capture_default_str();
   cmd.add_option("--arm", e.arm,
                  "Embedded arm: pa10-can (the PA10 controller emulator on an in-process CAN bus, 7 joints), simulated (any "
-                 "description, no bus), auto (pa10-can for 7 joints, else simulated)")
+                 "description, no bus), auto (pa10-can where the description says `driver: pa10-can`, else simulated)")
       ->check(CLI::IsMember({"auto", "pa10-can", "simulated"}))
       ->capture_default_str();
   cmd.add_option("--clock", e.wall_clock,
@@ -49,37 +46,6 @@ RunCommandContext embedded_run_context() {
   ctx.add_options = [e](CLI::App& cmd) { add_embedded_options(cmd, *e); };
   ctx.connect = embedded_connector(e);
   return ctx;
-}
-
-void add_run_commands(CLI::App& app, Action& run) {
-  auto* r = app.add_subcommand("run",
-                               "The real-time loop (same as the pa10rt program): execute a Cartesian program at 2 ms, the "
-                               "compensator correcting every cycle, joint targets through the PA10 driver; measurement stops "
-                               "measured by the tracker. Prints cycle statistics (period jitter, overruns, compensator time, "
-                               "missed feedback).");
-  setup_run_command(*r, run, embedded_run_context());
-
-  struct ProgOpts {
-    std::string targets, out;
-    double speed = 0.1;
-    int measure_every = 0;
-  };
-  auto po = std::make_shared<ProgOpts>();
-  auto* p = app.add_subcommand("program",
-                               "Make a Cartesian program from a targets CSV (x_mm,y_mm,z_mm): straight lines through the "
-                               "targets, smooth (quintic) start and stop at every measurement stop, peak speed --speed.");
-  p->add_option("--targets", po->targets, "Targets CSV (tracker frame), e.g. pa10cal points --set circle1")->required()->check(CLI::ExistingFile);
-  p->add_option("--speed", po->speed, "Peak Cartesian speed, m/s")->check(CLI::Range(1e-3, 1.0))->capture_default_str();
-  p->add_option("--measure-every", po->measure_every, "Stop and measure at every N-th target (0: never)")->check(CLI::Range(0, 100000))->capture_default_str();
-  p->add_option("--out", po->out, "Program CSV")->required();
-  p->callback([po, &run] {
-    run = [po] {
-      const auto prog = program_through(io::positions_from(io::read_csv(po->targets)), po->speed, po->measure_every);
-      save_program(po->out, prog);
-      std::printf("program: %zu waypoints, %.2f s -> %s\n", prog.waypoints.size(), prog.duration_s(), po->out.c_str());
-      return 0;
-    };
-  });
 }
 
 }  // namespace pa10::tools

@@ -1,0 +1,62 @@
+// What several of pa10cal's subcommands share: the frame of a targets file, text output, a
+// calibration's time column, a posture from the command line.
+#include "commands.hpp"
+#include "pa10/calib/workspace.hpp"
+#include "pa10/compensator/errors.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace pa10::tools {
+
+CLI::Option* add_frame_option(CLI::App& cmd, Frame& f, const std::string& help) {
+  return add_enum_option(cmd, "--frame", f, {{"tracker", Frame::kTracker}, {"base", Frame::kBase}}, help);
+}
+
+std::vector<Vector3d> in_tracker_frame(const RobotDescription& robot, std::vector<Vector3d> points, Frame f) {
+  if (f == Frame::kBase) points = calib::transform(calib::tracker_from_base(robot.nominal_parameters()), points);
+  return points;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::fputs(text.c_str(), stdout);
+    return;
+  }
+  std::ofstream f(path);
+  f << text;
+  if (!f) throw FileError(path, 0, "", "cannot write");
+}
+
+std::vector<double> row_times(const io::Calibration& c, const io::CsvTable& t) {
+  std::string col = c.drift.active() ? c.drift.time_column : "";
+  if (col.empty() && c.temporal_residual) col = c.temporal_residual->time_column;
+  std::vector<double> out(t.size(), std::nan(""));
+  if (col.empty() || !t.has_column(col)) return out;
+  const int k = t.column(col);
+  for (std::size_t r = 0; r < t.size(); ++r) out[r] = t.number(r, k);
+  return out;
+}
+
+JointVector parse_posture(const std::string& s, const RobotDescription& r, const std::string& flag) {
+  if (s.empty()) return r.reference();
+  std::stringstream ss(s);
+  std::string item;
+  const int nj = r.joint_count();
+  JointVector q(nj);
+  int n = 0;
+  while (std::getline(ss, item, ',')) {
+    if (n >= nj) throw Error(flag + ": more than " + std::to_string(nj) + " values (" + r.name + ")");
+    try {
+      q[n++] = std::stod(item);
+    } catch (const std::exception&) {
+      throw Error(flag + ": not a number: '" + item + "'");
+    }
+  }
+  if (n != nj) throw Error(flag + ": expected " + std::to_string(nj) + " comma-separated joint values (rad, m)");
+  return q;
+}
+
+}  // namespace pa10::tools
