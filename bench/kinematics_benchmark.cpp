@@ -38,9 +38,9 @@ int main() {
   const KinematicModel m = r.nominal_model();
   const JointLimits lim{r.lower_limits(), r.upper_limits()};
   std::mt19937 rng(1);
-  std::vector<Vector7d> qs(4096);
+  std::vector<JointVector> qs(4096, JointVector::Zero(r.joint_count()));
   for (auto& q : qs) {
-    for (int j = 0; j < kNumJoints; ++j) {
+    for (int j = 0; j < r.joint_count(); ++j) {
       q[j] = std::uniform_real_distribution<double>(r.joints[j].lower_rad, r.joints[j].upper_rad)(rng);
     }
   }
@@ -48,7 +48,7 @@ int main() {
   const auto circle = calib::transform(T, calib::trial_circle_base(1));
   const auto grid = calib::transform(T, calib::paper_grid_base());
   // Warm-start chain along the circle (the control-loop case), prepared answers for seeds.
-  std::vector<Vector7d> circle_q(circle.size());
+  std::vector<JointVector> circle_q(circle.size());
   for (std::size_t i = 0; i < circle.size(); ++i) {
     circle_q[i] = solve_position_ik(m, lim, circle[i], r.reference_posture_rad, r.reference_posture_rad).q_rad;
   }

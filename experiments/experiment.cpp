@@ -207,203 +207,249 @@ double SelectionExperimentResult::mean_random_oi(int k) const {
   return n ? s / n : 0;
 }
 
-SelectionExperimentResult run_selection_experiment(const SelectionExperimentOptions& o) {
-  vcan::TwinConfig cfg = vcan::load_twin_config(o.twin_path);
-  const RobotDescription robot = o.robot ? *o.robot : io::load_robot_yaml(cfg.robot_path);
-  if (o.robot) cfg = vcan::for_robot(cfg, robot);  // (as the embedded arm's twin)
-  const vcan::DigitalTwin twin(robot, cfg);
-  const KinematicModel nominal = robot.nominal_model();
-  const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
-  const auto T = calib::tracker_from_base(robot.nominal_parameters());
-  const RobotDescription::Box work_box = calib::working_box(robot);  // the PA10's: the paper's 400x400x300 mm
-  const calib::Box box{work_box.lo_m, work_box.hi_m};
-  calib::PointSelectionProblem prob(nominal, lim, robot.reference_posture_rad, T, box, {});
-  const auto targets = calib::transform(T, calib::trial_circle_base(work_box, 1));
-  std::mt19937_64 noise(o.seed * 7919u);
-  auto verify_with = [&](const RobotDescription& description, const std::vector<JointVector>& qs, std::string& note,
-                         std::mt19937_64& rng) -> double {
+namespace {
+/// Mean O1 and the spread of the verification errors over runs of (O1, error) (error < 0: failed).
+RunSummary summarise_runs(const std::vector<std::pair<double, double>>& v) {
+  RunSummary s;
+  s.runs = static_cast<int>(v.size());
+  std::vector<double> ok;
+  for (const auto& [oi, e] : v) {
+    s.oi_mean += oi / static_cast<double>(v.size());
+    if (e < 0) {
+      ++s.failed;
+    } else {
+      ok.push_back(e);
+    }
+  }
+  const Summary e = spread_of(ok);
+  s.error_mean_m = e.mean;
+  s.error_median_m = e.median;
+  s.error_min_m = e.min;
+  s.error_max_m = e.max;
+  return s;
+}
+
+/// The point-selection experiment on the twin: what every step shares (the twin, the box's
+/// problem, the verification targets, the measurement noise's one stream, in the order the steps
+/// draw from it).
+class SelectionRun {
+ public:
+  explicit SelectionRun(const SelectionExperimentOptions& o)
+      : o_(o),
+        cfg_(load_config(o)),
+        robot_(o.robot ? *o.robot : io::load_robot_yaml(cfg_.robot_path)),
+        twin_(robot_, o.robot ? vcan::for_robot(cfg_, robot_) : cfg_),  // (as the embedded arm's twin)
+        nominal_(robot_.nominal_model()),
+        lim_{robot_.lower_limits(), robot_.upper_limits()},
+        T_(calib::tracker_from_base(robot_.nominal_parameters())),
+        work_box_(calib::working_box(robot_)),  // the PA10's: the paper's 400x400x300 mm
+        box_{work_box_.lo_m, work_box_.hi_m},
+        prob_(nominal_, lim_, robot_.reference_posture_rad, T_, box_, {}),
+        targets_(calib::transform(T_, calib::trial_circle_base(work_box_, 1))),
+        noise_(o.seed * 7919u) {
+    if (o.robot) cfg_ = vcan::for_robot(cfg_, robot_);
+  }
+
+  SelectionExperimentResult run() {
+    SelectionExperimentResult r;
+    grid_row(r);
+    dense_grid(r);
+    k8_over_seeds(r);
+    for (int k : o_.ks) rows_for(k, r);
+    return r;
+  }
+
+ private:
+  static vcan::TwinConfig load_config(const SelectionExperimentOptions& o) { return vcan::load_twin_config(o.twin_path); }
+
+  /// The Trial 1 error of a geometric calibration from the poses qs measured on the twin (-1: failed, `note` says why).
+  double verify_with(const RobotDescription& description, const std::vector<JointVector>& qs, std::string& note, std::mt19937_64& rng) const {
     std::vector<io::Measurement> m;
-    for (const auto& q : qs) m.push_back({q, twin.measure(q, rng), 0});
+    for (const auto& q : qs) m.push_back({q, twin_.measure(q, rng), 0});
     try {
       calib::CalibrateOptions co;
       const auto cal = calib::calibrate(description, m, co);
       const auto params = io::make_compensator_params(cal);
-      const auto cmds = calib::correct_targets(params, targets);
+      const auto cmds = calib::correct_targets(params, targets_);
       std::vector<double> e;
-      for (std::size_t i = 0; i < targets.size(); ++i) {
-        if (cmds[i].status == CorrectionStatus::kOk) e.push_back((twin.measure(cmds[i].q_rad, rng) - targets[i]).norm());
+      for (std::size_t i = 0; i < targets_.size(); ++i) {
+        if (cmds[i].status == CorrectionStatus::kOk) e.push_back((twin_.measure(cmds[i].q_rad, rng) - targets_[i]).norm());
       }
-      if (e.size() < targets.size()) note = std::to_string(targets.size() - e.size()) + " targets refused";
+      if (e.size() < targets_.size()) note = std::to_string(targets_.size() - e.size()) + " targets refused";
       return calib::error_stats(e).mean;
     } catch (const Error& ex) {
       note = ex.what();
       return -1;
     }
-  };
-  auto verify = [&](const std::vector<JointVector>& qs, std::string& note) { return verify_with(robot, qs, note, noise); };
-  auto joints_of = [&](const std::vector<std::uint32_t>& codes) {
+  }
+  double verify(const std::vector<JointVector>& qs, std::string& note) { return verify_with(robot_, qs, note, noise_); }
+  std::vector<JointVector> joints_of(const std::vector<std::uint32_t>& codes) {
     std::vector<JointVector> qs;
     for (auto c : codes) {
-      JointVector q(robot.joint_count());
-      if (prob.joints(c, q)) qs.push_back(q);
+      JointVector q(robot_.joint_count());
+      if (prob_.joints(c, q)) qs.push_back(q);
     }
     return qs;
-  };
-  SelectionExperimentResult r;
-  // Reference: the 100-point grid.
-  std::vector<std::uint32_t> grid;
-  for (const auto& p : calib::teaching_grid_base(work_box)) grid.push_back(prob.encode(p));
-  {
-    SelectionRow row{100, "grid", prob.fitness(grid), 0, ""};
-    row.error_mean_m = verify(joints_of(grid), row.note);
+  }
+  /// The GA settings of run t, 8 points; `offset` keeps the criteria's seed streams apart.
+  calib::GaOptions ga8(unsigned offset, int t) const {
+    calib::GaOptions gs;
+    gs.points = 8;
+    gs.generations = o_.generations;
+    gs.seed = o_.seed * 1000u + offset + static_cast<unsigned>(t);
+    return gs;
+  }
+
+  /// Reference: the 100-point grid.
+  void grid_row(SelectionExperimentResult& r) {
+    for (const auto& p : calib::teaching_grid_base(work_box_)) grid_.push_back(prob_.encode(p));
+    SelectionRow row{100, "grid", prob_.fitness(grid_), 0, ""};
+    row.error_mean_m = verify(joints_of(grid_), row.note);
     r.rows.push_back(row);
   }
-  std::vector<io::Measurement> dense;
-  {
+
+  /// A dense grid measured (7 x 7 x 6): the structure of what a geometric model leaves.
+  void dense_grid(SelectionExperimentResult& r) {
     for (int i = 0; i < 7; ++i) {
       for (int j = 0; j < 7; ++j) {
         for (int l = 0; l < 6; ++l) {
-          const Vector3d p = box.lo_m + (box.hi_m - box.lo_m).cwiseProduct(Vector3d(i / 6.0, j / 6.0, l / 5.0));
-          const std::uint32_t c = prob.encode(p);
-          JointVector q(robot.joint_count());
-          if (prob.joints(c, q)) dense.push_back({q, twin.measure(q, noise), 0});
+          const Vector3d p = box_.lo_m + (box_.hi_m - box_.lo_m).cwiseProduct(Vector3d(i / 6.0, j / 6.0, l / 5.0));
+          const std::uint32_t c = prob_.encode(p);
+          JointVector q(robot_.joint_count());
+          if (prob_.joints(c, q)) dense_.push_back({q, twin_.measure(q, noise_), 0});
         }
       }
     }
-    r.residuals = calib::residual_structure(calib::calibrate_geometric(robot, dense).model(), dense);
+    r.residuals = calib::residual_structure(calib::calibrate_geometric(robot_, dense_).model(), dense_);
   }
-  // k = 8 over many seeds: one GA run and ten random sets say little about either.
-  {
-    auto summarise = [](const std::vector<std::pair<double, double>>& v) {  // (O1, error)
-      RunSummary s;
-      s.runs = static_cast<int>(v.size());
-      std::vector<double> ok;
-      for (const auto& [oi, e] : v) {
-        s.oi_mean += oi / static_cast<double>(v.size());
-        if (e < 0) {
-          ++s.failed;
-        } else {
-          ok.push_back(e);
-        }
-      }
-      const Summary e = spread_of(ok);
-      s.error_mean_m = e.mean;
-      s.error_median_m = e.median;
-      s.error_min_m = e.min;
-      s.error_max_m = e.max;
-      return s;
-    };
+
+  /// k = 8 over many seeds: one GA run and ten random sets say little about either.
+  void k8_over_seeds(SelectionExperimentResult& r) {
     std::vector<std::pair<double, double>> ga, rnd;
     std::string note;
-    // The GA settings of run t, 8 points; `offset` keeps the criteria's seed streams apart.
-    auto ga8 = [&](unsigned offset, int t) {
-      calib::GaOptions gs;
-      gs.points = 8;
-      gs.generations = o.generations;
-      gs.seed = o.seed * 1000u + offset + static_cast<unsigned>(t);
-      return gs;
-    };
-    for (int t = 0; t < o.seed_runs; ++t) {
-      const auto res = calib::select_points_ga(prob, ga8(500u, t));
+    for (int t = 0; t < o_.seed_runs; ++t) {
+      const auto res = calib::select_points_ga(prob_, ga8(500u, t));
       ga.emplace_back(res.oi, verify(joints_of(res.codes), note));
     }
-    std::mt19937_64 rng(o.seed * 1000u + 777u);
-    for (int t = 0; t < 2 * o.seed_runs; ++t) {
+    std::mt19937_64 rng(o_.seed * 1000u + 777u);
+    for (int t = 0; t < 2 * o_.seed_runs; ++t) {
       const auto codes = calib::random_codes(8, rng);
-      rnd.emplace_back(prob.fitness(codes), verify(joints_of(codes), note));
+      rnd.emplace_back(prob_.fitness(codes), verify(joints_of(codes), note));
     }
-    r.ga8_seeds = summarise(ga);
-    r.random8_sets = summarise(rnd);
-    if (o.accuracy) {
-      // Few poses that pay off (issue 15): the prior is the twin's own error distribution, the
-      // noise what a geometric model leaves on the dense grid; choose among that grid's postures
-      // for the Trial 1 circle (the work), calibrate every set with the prior.
-      TwinAccuracySummary& a = r.accuracy8;
-      std::mt19937_64 acc_noise(o.seed * 7919u + 1u);  // its own stream: the rows above and below are unchanged
-      const double g = cfg.geometric_scale;
-      a.tolerances = {cfg.dh_length_sigma_m * g, cfg.dh_angle_sigma_rad * g, cfg.base_length_sigma_m * g,
-                      cfg.base_angle_sigma_rad * g, cfg.reflector_sigma_m * g, r.residuals.rms_per_axis_m};
-      RobotDescription prior_robot = robot;
-      prior_robot.tolerances = a.tolerances;
-      std::vector<JointVector> cand, work;
-      for (const auto& d : dense) cand.push_back(d.q_rad);
-      for (const auto& p : calib::trial_circle_base(work_box, 1)) {
-        JointVector q(robot.joint_count());
-        if (prob.joints(prob.encode(p), q)) work.push_back(q);
-      }
-      a.candidates = cand.size();
-      auto acc = calib::accuracy_problem(prior_robot, nominal, cand, work);
-      auto cand_joints = [&](const std::vector<std::uint32_t>& codes) {
-        std::vector<JointVector> qs;
-        for (auto i : acc.distinct(codes)) qs.push_back(cand[i]);
-        return qs;
-      };
-      std::vector<std::pair<double, double>> chosen, rmap, rplain;
-      double pred = 0;
-      for (int t = 0; t < o.seed_runs; ++t) {
-        const auto res = calib::select_points_ga(acc, ga8(900u, t));
-        pred += calib::predicted_mean_error_m(acc.predicted_rms_m(res.codes), a.tolerances.unmodelled_m) / o.seed_runs;
-        chosen.emplace_back(0.0, verify_with(prior_robot, cand_joints(res.codes), note, acc_noise));
-      }
-      std::mt19937_64 pick(o.seed * 1000u + 999u);
-      for (int t = 0; t < 2 * o.seed_runs; ++t) {
-        std::vector<std::uint32_t> codes;
-        for (auto i : calib::sample_distinct(cand.size(), 8, pick)) codes.push_back(acc.code_of(i));
-        const auto qs = cand_joints(codes);
-        rmap.emplace_back(0.0, verify_with(prior_robot, qs, note, acc_noise));
-        rplain.emplace_back(0.0, verify_with(robot, qs, note, acc_noise));
-      }
-      a.chosen = summarise(chosen);
-      a.random_map = summarise(rmap);
-      a.random_plain = summarise(rplain);
-      a.predicted_m = pred;
-      a.grid_map_m = verify_with(prior_robot, joints_of(grid), note, acc_noise);
-    }
+    r.ga8_seeds = summarise_runs(ga);
+    r.random8_sets = summarise_runs(rnd);
+    if (o_.accuracy) accuracy8(r);
   }
-  const std::vector<int> snaps{0, 10, 30, 100, 300, o.generations};
-  for (int k : o.ks) {
-    std::mt19937_64 rng(o.seed * 31u + static_cast<unsigned>(k));
-    for (int i = 0; i < o.random_sets; ++i) {
+
+  /// Few poses that pay off (issue 15): the prior is the twin's own error distribution, the
+  /// noise what a geometric model leaves on the dense grid; choose among that grid's postures
+  /// for the Trial 1 circle (the work), calibrate every set with the prior.
+  void accuracy8(SelectionExperimentResult& r) {
+    TwinAccuracySummary& a = r.accuracy8;
+    std::string note;
+    std::mt19937_64 acc_noise(o_.seed * 7919u + 1u);  // its own stream: the rows above and below are unchanged
+    const double g = cfg_.geometric_scale;
+    a.tolerances = {cfg_.dh_length_sigma_m * g, cfg_.dh_angle_sigma_rad * g, cfg_.base_length_sigma_m * g,
+                    cfg_.base_angle_sigma_rad * g, cfg_.reflector_sigma_m * g, r.residuals.rms_per_axis_m};
+    RobotDescription prior_robot = robot_;
+    prior_robot.tolerances = a.tolerances;
+    std::vector<JointVector> cand, work;
+    for (const auto& d : dense_) cand.push_back(d.q_rad);
+    for (const auto& p : calib::trial_circle_base(work_box_, 1)) {
+      JointVector q(robot_.joint_count());
+      if (prob_.joints(prob_.encode(p), q)) work.push_back(q);
+    }
+    a.candidates = cand.size();
+    auto acc = calib::accuracy_problem(prior_robot, nominal_, cand, work);
+    auto cand_joints = [&](const std::vector<std::uint32_t>& codes) {
+      std::vector<JointVector> qs;
+      for (auto i : acc.distinct(codes)) qs.push_back(cand[i]);
+      return qs;
+    };
+    std::vector<std::pair<double, double>> chosen, rmap, rplain;
+    double pred = 0;
+    for (int t = 0; t < o_.seed_runs; ++t) {
+      const auto res = calib::select_points_ga(acc, ga8(900u, t));
+      pred += calib::predicted_mean_error_m(acc.predicted_rms_m(res.codes), a.tolerances.unmodelled_m) / o_.seed_runs;
+      chosen.emplace_back(0.0, verify_with(prior_robot, cand_joints(res.codes), note, acc_noise));
+    }
+    std::mt19937_64 pick(o_.seed * 1000u + 999u);
+    for (int t = 0; t < 2 * o_.seed_runs; ++t) {
+      std::vector<std::uint32_t> codes;
+      for (auto i : calib::sample_distinct(cand.size(), 8, pick)) codes.push_back(acc.code_of(i));
+      const auto qs = cand_joints(codes);
+      rmap.emplace_back(0.0, verify_with(prior_robot, qs, note, acc_noise));
+      rplain.emplace_back(0.0, verify_with(robot_, qs, note, acc_noise));
+    }
+    a.chosen = summarise_runs(chosen);
+    a.random_map = summarise_runs(rmap);
+    a.random_plain = summarise_runs(rplain);
+    a.predicted_m = pred;
+    a.grid_map_m = verify_with(prior_robot, joints_of(grid_), note, acc_noise);
+  }
+
+  /// k points: random sets, the GA's stages, the exchange and the (1+1)-ES on the GA's budget.
+  void rows_for(int k, SelectionExperimentResult& r) {
+    const std::vector<int> snaps{0, 10, 30, 100, 300, o_.generations};
+    std::mt19937_64 rng(o_.seed * 31u + static_cast<unsigned>(k));
+    for (int i = 0; i < o_.random_sets; ++i) {
       const auto codes = calib::random_codes(k, rng);
-      SelectionRow row{k, "random", prob.fitness(codes), 0, ""};
+      SelectionRow row{k, "random", prob_.fitness(codes), 0, ""};
       row.error_mean_m = verify(joints_of(codes), row.note);
       r.rows.push_back(row);
     }
     calib::GaOptions gs;
     gs.points = k;
-    gs.generations = o.generations;
-    gs.seed = o.seed + static_cast<unsigned>(k);
-    const std::size_t ev0 = prob.evaluations();
-    const auto ga = calib::select_points_ga(prob, gs, snaps);
+    gs.generations = o_.generations;
+    gs.seed = o_.seed + static_cast<unsigned>(k);
+    const std::size_t ev0 = prob_.evaluations();
+    const auto ga = calib::select_points_ga(prob_, gs, snaps);
     if (k == 8) {
       r.ga_seconds_k8 = ga.seconds;
       for (const auto& h : ga.history) r.ga_curve_k8.emplace_back(h.evaluations - ev0, h.best);
-      for (auto c : ga.codes) r.ga8_points_base.push_back(prob.decode(c));
+      for (auto c : ga.codes) r.ga8_points_base.push_back(prob_.decode(c));
     }
     for (const auto& [gen, codes] : ga.snapshots) {
-      SelectionRow row{k, "ga gen " + std::to_string(gen), prob.fitness(codes), 0, ""};
+      SelectionRow row{k, "ga gen " + std::to_string(gen), prob_.fitness(codes), 0, ""};
       row.error_mean_m = verify(joints_of(codes), row.note);
       r.rows.push_back(row);
     }
     const std::size_t budget = gs.evaluations();
-    const auto ex = calib::select_points_exchange(prob, k, 9, budget, o.seed + 100u + static_cast<unsigned>(k));
+    const auto ex = calib::select_points_exchange(prob_, k, 9, budget, o_.seed + 100u + static_cast<unsigned>(k));
     if (k == 8) {
       for (const auto& h : ex.history) r.exchange_curve_k8.emplace_back(h.evaluations, h.best);
     }
     SelectionRow row{k, "exchange", ex.oi, 0, ""};
     row.error_mean_m = verify(joints_of(ex.codes), row.note);
     r.rows.push_back(row);
-    const auto es = calib::select_points_es(prob, k, budget, o.seed + 200u + static_cast<unsigned>(k));
+    const auto es = calib::select_points_es(prob_, k, budget, o_.seed + 200u + static_cast<unsigned>(k));
     if (k == 8) {
       for (const auto& h : es.history) r.es_curve_k8.emplace_back(h.evaluations, h.best);
     }
     SelectionRow row2{k, "es", es.oi, 0, ""};
     row2.error_mean_m = verify(joints_of(es.codes), row2.note);
     r.rows.push_back(row2);
-    if (!o.quiet) log::info("select-experiment", "k = " + std::to_string(k) + " done");
+    if (!o_.quiet) log::info("select-experiment", "k = " + std::to_string(k) + " done");
   }
-  return r;
-}
+
+  const SelectionExperimentOptions& o_;
+  vcan::TwinConfig cfg_;
+  const RobotDescription robot_;
+  const vcan::DigitalTwin twin_;
+  const KinematicModel nominal_;
+  const JointLimits lim_;
+  const Eigen::Isometry3d T_;
+  const RobotDescription::Box work_box_;
+  const calib::Box box_;
+  calib::PointSelectionProblem prob_;
+  const std::vector<Vector3d> targets_;
+  std::mt19937_64 noise_;
+  std::vector<std::uint32_t> grid_;
+  std::vector<io::Measurement> dense_;
+};
+}  // namespace
+
+SelectionExperimentResult run_selection_experiment(const SelectionExperimentOptions& o) { return SelectionRun(o).run(); }
 
 std::string format_selection_table(const SelectionExperimentResult& r) {
   std::ostringstream o;
@@ -514,22 +560,31 @@ const CandidateRow& CandidateExperimentResult::find(int k, const std::string& se
   throw Error("candidate experiment: no row for k = " + std::to_string(k) + ", " + set);
 }
 
-CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOptions& o) {
-  const RobotDescription robot = io::load_robot_yaml(o.robot_path);
-  const auto all = io::measurements_from(io::read_csv(o.measurements_path), robot);
+namespace {
+/// A seeded split of the poses: the candidates, and the held-out test_fraction.
+void split_candidates(const std::vector<io::Measurement>& all, const CandidateExperimentOptions& o, std::vector<io::Measurement>& cand,
+                      std::vector<io::Measurement>& test) {
   if (!(o.test_fraction > 0 && o.test_fraction < 1)) throw Error("candidate experiment: the test fraction must be in (0, 1)");
   std::vector<std::size_t> idx(all.size());
   std::iota(idx.begin(), idx.end(), 0);
   std::mt19937_64 rng(o.seed);
   std::shuffle(idx.begin(), idx.end(), rng);
   const auto ntest = static_cast<std::size_t>(std::lround(o.test_fraction * static_cast<double>(all.size())));
-  std::vector<io::Measurement> cand, test;
   for (std::size_t i = 0; i < idx.size(); ++i) (i < all.size() - ntest ? cand : test).push_back(all[idx[i]]);
   const int kmax = o.ks.empty() ? 0 : *std::max_element(o.ks.begin(), o.ks.end());
   if (test.empty() || cand.size() < static_cast<std::size_t>(kmax) + 1) {
     throw Error("candidate experiment: " + o.measurements_path + ": " + std::to_string(all.size()) +
                 " poses are too few for k = " + std::to_string(kmax) + " and a test set");
   }
+}
+}  // namespace
+
+CandidateExperimentResult run_candidate_experiment(const CandidateExperimentOptions& o) {
+  const RobotDescription robot = io::load_robot_yaml(o.robot_path);
+  const auto all = io::measurements_from(io::read_csv(o.measurements_path), robot);
+  std::vector<io::Measurement> cand, test;
+  split_candidates(all, o, cand, test);
+  const int kmax = o.ks.empty() ? 0 : *std::max_element(o.ks.begin(), o.ks.end());
   // O1 over the parameters all candidates identify, on the registered nominal model.
   const KinematicModel model = calib::register_base(robot.nominal_model(), cand);
   std::vector<JointVector> qs;

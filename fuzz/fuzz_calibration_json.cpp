@@ -1,5 +1,6 @@
 // libFuzzer harness: the calibration file loader (JSON) and the compensator set-up from it.
 // Bad input must be a pa10::Error naming the file and the JSON path, nothing else.
+#include <nlohmann/json.hpp>
 #include "pa10/io/calibration_file.hpp"
 #include "pa10/compensator/errors.hpp"
 

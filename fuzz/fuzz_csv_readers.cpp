@@ -14,7 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const RobotDescription robot = [] {
     RobotDescription r;
     r.name = "fuzz";
-    r.joints.resize(kNumJoints);
+    r.joints.resize(7);  // seven joints, one locked: the PA10's count, any arm's columns
     for (auto& j : r.joints) {
       j.lower_rad = -3;
       j.upper_rad = 3;

@@ -53,7 +53,7 @@ TEST_CASE("real data: Motoman right, 5-fold CV: auto ships the residual model, <
   CHECK(best.median_mm <= 0.55);
   CHECK(row(cv, "geometric").mean_mm > 2.0);  // the data set is what its README says
   // The shipped file's uncertainty is usable: every estimated parameter has a finite sigma.
-  for (int i = 0; i < ChainStructure::pa10().size(); ++i) {
+  for (int i = 0; i < test::pa10_chain().size(); ++i) {
     if (c.identified.test(i)) CHECK((c.parameter_std[i] > 0 && std::isfinite(c.parameter_std[i])));
   }
 }

@@ -1,3 +1,4 @@
+#include <nlohmann/json.hpp>
 #include "pa10/experiments/experiment.hpp"
 #include "pa10/io/calibration_file.hpp"
 #include "pa10/io/csv.hpp"
@@ -76,7 +77,7 @@ TEST_CASE("identifiability on the 100-point grid names the unidentifiable parame
   CHECK(id.singular_values.size() == 37);
   // Structural redundancies that hold for any data: base yaw vs joint 1 offset, base z vs d1.
   auto fixed = [&](const char* n) {
-    return std::count(id.unidentifiable.begin(), id.unidentifiable.end(), ChainStructure::pa10().parameter_index(n)) == 1;
+    return std::count(id.unidentifiable.begin(), id.unidentifiable.end(), test::pa10_chain().parameter_index(n)) == 1;
   };
   CHECK((fixed("base_yaw") || fixed("j1_theta")));
   CHECK((fixed("base_z") || fixed("j1_d")));
@@ -119,8 +120,8 @@ TEST_CASE("real data: Motoman left arm geometric calibration on a 2/3 - 1/3 spli
   CHECK(after.mean <= 0.09e-3);
   // The turntable never moves in this set: its offset cannot be identified.
   CHECK(std::count(fit.identifiability.unidentifiable.begin(), fit.identifiability.unidentifiable.end(),
-                   ChainStructure::pa10().parameter_index("j1_theta")) + std::count(fit.identifiability.unidentifiable.begin(),
-                   fit.identifiability.unidentifiable.end(), ChainStructure::pa10().parameter_index("base_yaw")) >= 1);
+                   test::pa10_chain().parameter_index("j1_theta")) + std::count(fit.identifiability.unidentifiable.begin(),
+                   fit.identifiability.unidentifiable.end(), test::pa10_chain().parameter_index("base_yaw")) >= 1);
 }
 
 TEST_CASE("real data: points chosen by O1 among the Motoman poses calibrate better than random ones", "[calib][real][ga]") {

@@ -1,5 +1,6 @@
 // The real-time compensator: allocation-free over 1e5 cycles, randomized robustness over 1e6
 // inputs, guards, and equality with `pa10cal correct` and with the compiled-in weights.
+#include <nlohmann/json.hpp>
 #include "alloc_hook.hpp"
 #include "pa10/io/calibration_file.hpp"
 #include "pa10/io/csv.hpp"
@@ -58,10 +59,14 @@ TEST_CASE("zero allocations across 1e5 cycles over the verification circle", "[c
       // The joint-space variant with weights of the same size (seeded random, small outputs).
       std::srand(3);
       p.input = NetworkInput::kJoints;
-      p.net_joints.W1.setRandom();
+      const int nj = calibration().robot.joint_count();  // (a network has the arm's size: no default)
+      p.net_joints.W1.setRandom(kHidden, nj);
       p.net_joints.b1.setRandom();
-      p.net_joints.W2.setRandom();
-      p.net_joints.out_scale.setConstant(1e-5);
+      p.net_joints.W2.setRandom(nj, kHidden);
+      p.net_joints.b2.setZero(nj);
+      p.net_joints.in_scale.setOnes(nj);
+      p.net_joints.out_mean.setZero(nj);
+      p.net_joints.out_scale.setConstant(nj, 1e-5);
       p.net_joints.in_mean = calibration().robot.reference_posture_rad;
       REQUIRE(p.finalize());
     }

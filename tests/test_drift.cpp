@@ -1,5 +1,6 @@
 // The campaign's drift, separated from the arm's own error (issue 22): the drift model, its file
 // form, change points, and calibrations of twins whose tracker drifts in a known way.
+#include <nlohmann/json.hpp>
 #include "pa10/calib/drift.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/compensator/errors.hpp"

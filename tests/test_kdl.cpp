@@ -18,8 +18,8 @@ KDL::Chain to_kdl(const ParamVector& p) {
                                        KDL::Vector(p[0], p[1], p[2]))));
   for (int j = 0; j < kNumJoints; ++j) {
     c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ),
-                              KDL::Frame::DH(p[ChainStructure::pa10().joint_param(j, "a")], p[ChainStructure::pa10().joint_param(j, "alpha")],
-                                             p[ChainStructure::pa10().joint_param(j, "d")], p[ChainStructure::pa10().joint_param(j, "theta")])));
+                              KDL::Frame::DH(p[test::pa10_chain().joint_param(j, "a")], p[test::pa10_chain().joint_param(j, "alpha")],
+                                             p[test::pa10_chain().joint_param(j, "d")], p[test::pa10_chain().joint_param(j, "theta")])));
   }
   c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
                             KDL::Frame(KDL::Vector(p[34], p[35], p[36]))));

@@ -89,7 +89,7 @@ ChainStructure mixed_chain() {
 }  // namespace
 
 TEST_CASE("parameter table: 68 named parameters in the documented order", "[params]") {
-  const ChainStructure s = ChainStructure::pa10();
+  const ChainStructure s = test::pa10_chain();
   const auto t = s.parameter_table();
   REQUIRE(t.size() == 68u);
   CHECK(t[0].name == "base_x");

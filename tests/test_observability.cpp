@@ -45,7 +45,7 @@ TEST_CASE("indices from hand-computed singular values", "[oi]") {
 TEST_CASE("indices agree with a brute-force SVD of a finite-difference Jacobian", "[oi]") {
   Setup s;
   const auto q = s.grid_q();
-  const auto id = calib::analyse_identifiability(s.m, q, ChainStructure::pa10().geometric_mask(), 1e-3);
+  const auto id = calib::analyse_identifiability(s.m, q, test::pa10_chain().geometric_mask(), 1e-3);
   const auto sc = calib::column_scaling(s.m, q, id.identifiable);
   const auto o = calib::observability(s.m, q, sc);
   // Independent: finite differences of FK, own scaling, Eigen's BDC SVD.
@@ -212,7 +212,7 @@ TEST_CASE("accuracy criterion: equals the posterior variance computed directly, 
   auto p = calib::accuracy_problem(robot, model, cand);
   // Direct: C = (B^T B / u^2 + diag(1/t^2))^-1 over the fit's parameters, V = mean_w trace(J_w C J_w^T).
   const calib::LmOptions s = calib::geometric_settings(robot, {});
-  const auto params = calib::analyse_identifiability(model, s.design_postures, ChainStructure::pa10().geometric_mask(), s.relative_threshold).identifiable;
+  const auto params = calib::analyse_identifiability(model, s.design_postures, test::pa10_chain().geometric_mask(), s.relative_threshold).identifiable;
   const auto n = static_cast<Eigen::Index>(params.size());
   const auto B = [&](const std::vector<JointVector>& q) {
     const Eigen::MatrixXd full = calib::stacked_parameter_jacobian(model, q);
@@ -279,7 +279,7 @@ TEST_CASE("regularised geometric fit: defined for fewer equations than parameter
   // The posterior sigma: positive, and never above the prior (data can only tighten it).
   const ParamVector prior = calib::geometric_settings(robot, {}).prior_std;
   const auto sd = calib::posterior_parameter_std(fit.model(), few, fit.identified, prior, robot.tolerances.unmodelled_m);
-  for (int i = 0; i < ChainStructure::pa10().geometric_size(); ++i) {
+  for (int i = 0; i < test::pa10_chain().geometric_size(); ++i) {
     if (fit.identified.test(i)) {
       CHECK(sd[i] > 0);
       CHECK(sd[i] <= prior[i] * (1 + 1e-9));
@@ -361,7 +361,7 @@ TEST_CASE("accuracy criterion with a correlated field: equals a Monte Carlo of t
   auto p = calib::accuracy_problem(robot, model, cand);
   REQUIRE(p.correlated());
   const calib::LmOptions s = calib::geometric_settings(robot, {});
-  const auto params = calib::analyse_identifiability(model, s.design_postures, ChainStructure::pa10().geometric_mask(), s.relative_threshold).identifiable;
+  const auto params = calib::analyse_identifiability(model, s.design_postures, test::pa10_chain().geometric_mask(), s.relative_threshold).identifiable;
   const auto n = static_cast<Eigen::Index>(params.size());
   const Eigen::MatrixXd full = calib::stacked_parameter_jacobian(model, cand);
   Eigen::MatrixXd J(full.rows(), n);

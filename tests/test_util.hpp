@@ -3,6 +3,7 @@
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/ik.hpp"
 #include "pa10/compensator/robot.hpp"
+#include "pa10/drivers/pa10_driver.hpp"  // kNumJoints, Vector7d: the PA10's sizes
 
 #include <random>
 #include <string>
@@ -10,6 +11,15 @@
 namespace pa10::test {
 
 inline std::string source_path(const std::string& rel) { return std::string(PA10_SOURCE_DIR) + "/" + rel; }
+/// The PA10-7C's chain as the paper lays it out: 7 revolute standard-DH joints, periods 1 and 2,
+/// compliance of joints 2 and 4: the paper's 37 / 68 parameters in the paper's order (the core
+/// has no default arm; the tests' reference chain is this one).
+inline ChainStructure pa10_chain() {
+  std::array<JointStructure, kMaxJoints> j{};
+  return ChainStructure(kNumJoints, j, ChainStructure::compliance_terms({1, 3}));
+}
+/// The PA10-7C's chain with every parameter 0.
+inline KinematicModel pa10_model() { return KinematicModel(pa10_chain(), ParamVector::Zero(pa10_chain().size())); }
 inline RobotDescription pa10_robot() { return io::load_robot_yaml(source_path("robots/pa10-7c.yaml")); }
 inline RobotDescription motoman_robot() {
   return io::load_robot_yaml(source_path("robots/motoman-left.yaml"));
@@ -27,7 +37,7 @@ inline JointVector random_joints(const RobotDescription& r, std::mt19937& rng) {
 /// Parameters perturbed by random deviations (lengths ~ mm, angles ~ mrad, non-geometric ~ mrad),
 /// so that tests never run only on the special case of the nominal values.
 inline ParamVector perturbed(const ParamVector& p, std::mt19937& rng, bool nongeometric,
-                             const ChainStructure& s = ChainStructure::pa10()) {
+                             const ChainStructure& s = pa10_chain()) {
   std::normal_distribution<double> n(0.0, 1.0);
   ParamVector out = p;
   for (int i = 0; i < s.size(); ++i) {

@@ -9,6 +9,9 @@ add_executable(pa10cal pa10cal.cpp ${PA10CAL_COMMANDS} ${PA10_TOOLS_COMMON})
 target_link_libraries(pa10cal PRIVATE pa10::experiments pa10::runtime pa10::calib pa10::io pa10::compensator pa10::vcan pa10::drivers
                       CLI11::CLI11 pa10::options)
 
+# Thirty files include CLI11 (header-only, ~5 s of the compiler's time each): compiled once.
+target_precompile_headers(pa10cal PRIVATE <CLI/CLI.hpp> <Eigen/Dense>)
+
 # The real-time loop as its own program (= pa10cal run on SocketCAN): no emulator, no twin, no
 # offline calibration (the io layer reads the calibration file).
 add_executable(pa10rt pa10rt.cpp ${PA10_TOOLS_COMMON})

@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
     if (!tool_path.empty()) cfg.tool = pa10::io::load_tool_yaml(tool_path);
     const pa10::vcan::DigitalTwin twin(pa10::io::load_robot_yaml(cfg.robot_path), cfg);
     std::mutex m;
-    pa10::Vector7d q = twin.nominal().reference_posture_rad;
+    pa10::JointVector q = twin.nominal().reference_posture_rad;
     pa10::vcan::VisitScatter scatter(twin, pa10::vcan::scatter_seed(seed));
     const auto tc = pa10::vcan::twin_tracker_options(twin, scatter, [&] {
       std::lock_guard<std::mutex> l(m);

@@ -134,7 +134,8 @@ int joint_count_of(const CsvTable& t) {
 }  // namespace
 
 void write_plan(const std::string& path, const std::vector<PlanRow>& plan, const std::string& comment) {
-  CsvWriter w(path, plan_columns(plan.empty() ? kNumJoints : static_cast<int>(plan.front().q_rad.size())));
+  if (plan.empty()) throw FileError(path, 0, "", "an empty plan (no visits to write)");
+  CsvWriter w(path, plan_columns(static_cast<int>(plan.front().q_rad.size())));
   if (!comment.empty()) w.comment(comment);
   for (const auto& r : plan) {
     std::vector<double> v{static_cast<double>(r.visit), static_cast<double>(r.cycle), static_cast<double>(r.pose)};

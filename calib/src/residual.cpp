@@ -22,7 +22,7 @@ constexpr double kLeftOutWeight = 1e-6;
 ResidualInputs choose_inputs(const std::vector<Measurement>& m, bool position, double threshold,
                              const KinematicModel* model) {
   ResidualInputs in;
-  in.joints = m.empty() ? kNumJoints : static_cast<int>(m.front().q_rad.size());
+  in.joints = m.empty() ? 0 : static_cast<int>(m.front().q_rad.size());
   for (int j = 0; j < in.joints; ++j) {
     double mean = 0;
     for (const auto& x : m) mean += x.q_rad[j];

@@ -34,7 +34,7 @@ inline void rotate(Matrix3d& R, int axis, double c, double s) {
 }
 }  // namespace
 
-KinematicModel::KinematicModel() : KinematicModel(ChainStructure::pa10(), ParamVector::Zero(ChainStructure::pa10().size())) {}
+KinematicModel::KinematicModel() : KinematicModel(ChainStructure(), ParamVector::Zero(ChainStructure().size())) {}
 
 KinematicModel::KinematicModel(const ChainStructure& s, const ParamVector& p) : s_(s), p_(p) {
   if (p.size() != s.size()) {

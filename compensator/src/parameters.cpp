@@ -168,11 +168,6 @@ std::vector<ComplianceTerm> ChainStructure::torque_compliance_terms(const std::v
   return terms;
 }
 
-ChainStructure ChainStructure::pa10() {
-  std::array<JointStructure, kMaxJoints> j{};
-  return ChainStructure(kNumJoints, j, compliance_terms({1, 3}));
-}
-
 int ChainStructure::driven_joints() const {
   int d = 0;
   for (int i = 0; i < n_; ++i) d += j_[static_cast<std::size_t>(i)].locked ? 0 : 1;

@@ -1,3 +1,4 @@
+#include <nlohmann/json.hpp>
 #include "pa10/io/calibration_file.hpp"
 
 #include <Eigen/Geometry>

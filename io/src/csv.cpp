@@ -416,7 +416,8 @@ void write_measurements(const std::string& path, const std::vector<Measurement>&
 
 void write_joints(const std::string& path, const std::vector<JointVector>& q,
                   const std::string& comment) {
-  CsvWriter w(path, joint_columns(q.empty() ? kNumJoints : static_cast<int>(q.front().size())));
+  if (q.empty()) throw FileError(path, 0, "", "no postures to write (the joint count comes from them)");
+  CsvWriter w(path, joint_columns(static_cast<int>(q.front().size())));
   if (!comment.empty()) w.comment(comment);
   for (const auto& x : q) w.row(std::vector<double>(x.data(), x.data() + x.size()));
 }

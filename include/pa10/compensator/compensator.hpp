@@ -77,8 +77,8 @@ struct CompensatorOptions {
 struct CompensatorParams {
   KinematicModel model;          ///< calibrated (geometric or Method I)
   KinematicModel nominal;        ///< nominal model (registered), for joint-space targets
-  JointLimits limits{JointVector::Constant(kNumJoints, -3.0), JointVector::Constant(kNumJoints, 3.0)};
-  JointVector reference = JointVector::Zero(kNumJoints);  ///< IK reference posture (posture family)
+  JointLimits limits;     ///< the arm's (its description's)
+  JointVector reference;  ///< IK reference posture (posture family)
   NetworkInput input = NetworkInput::kNone;
   Mlp<3> net_position;
   Mlp<kJointInput> net_joints;

@@ -40,7 +40,7 @@ Eigen::Matrix<T, 3, 3> rpy_to_matrix(const T& roll, const T& pitch, const T& yaw
 /// Read-only after construction (build it once, share it).
 class KinematicModel {
  public:
-  /// The PA10's structure with all parameters 0.
+  /// The empty chain (no joints): a placeholder until a description's model is assigned.
   KinematicModel();
   /// Throws std::invalid_argument if p's size is not the structure's.
   KinematicModel(const ChainStructure& s, const ParamVector& p);

@@ -39,12 +39,12 @@ struct Mlp {
   Hidden b1 = Hidden::Zero();
   /// Row-major so that W2 * h is N dot products of length kHidden (vectorises; measured).
   Eigen::Matrix<Scalar, Eigen::Dynamic, kHidden, Eigen::RowMajor, kMaxJoints, kHidden> W2 =
-      Eigen::Matrix<Scalar, Eigen::Dynamic, kHidden, Eigen::RowMajor, kMaxJoints, kHidden>::Zero(kNumJoints, kHidden);
-  Output b2 = Output::Zero(kNumJoints);
+      Eigen::Matrix<Scalar, Eigen::Dynamic, kHidden, Eigen::RowMajor, kMaxJoints, kHidden>::Zero(0, kHidden);
+  Output b2 = Output::Zero(0);
   Input in_mean = zero_in();
   Input in_scale = Input::Ones(in_mean.size());
-  Output out_mean = Output::Zero(kNumJoints);
-  Output out_scale = Output::Ones(kNumJoints);
+  Output out_mean = Output::Zero(0);
+  Output out_scale = Output::Ones(0);
 
   int outputs() const { return static_cast<int>(b2.size()); }
 
@@ -94,9 +94,9 @@ struct Mlp {
     for (Eigen::Index i = 0; i < y.size(); ++i) y[i] = static_cast<double>(W2.row(i).dot(h.transpose())) + b2[i];
     return y;
   }
-  static Input zero_in() { return Input::Zero(In == Eigen::Dynamic ? kNumJoints : In); }
+  static Input zero_in() { return Input::Zero(In == Eigen::Dynamic ? 0 : In); }
   static Eigen::Matrix<Scalar, kHidden, In, 0, kHidden, kMaxIn> zero_w1() {
-    return Eigen::Matrix<Scalar, kHidden, In, 0, kHidden, kMaxIn>::Zero(kHidden, In == Eigen::Dynamic ? kNumJoints : In);
+    return Eigen::Matrix<Scalar, kHidden, In, 0, kHidden, kMaxIn>::Zero(kHidden, In == Eigen::Dynamic ? 0 : In);
   }
 };
 

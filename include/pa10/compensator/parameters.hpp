@@ -29,7 +29,7 @@
 ///    (s_l = -1 for an axis anti-parallel to the first compliant one, else +1)
 ///    For a compliance list (j_1 < ... < j_k) joint j_i gets one term per segment beyond it,
 ///    S = {j_1 .. j_m} for m = i..k. The PA10 (joints 2, 4): c1 sin q2 + c2 sin(q2 + q4) on
-///    joint 2, c3 sin(q2 + q4) on joint 4: the paper's 68 parameters (`ChainStructure::pa10()`).
+///    joint 2, c3 sin(q2 + q4) on joint 4: the paper's 68 parameters (robots/pa10-7c.yaml).
 ///  - per revolute joint with a wobble of order W > 0 (JointStructure::wobble), the joint axis's
 ///    placement as a Fourier series of its own angle: a small transform just before the joint's
 ///    motion (in the frame the joint turns in; for the DH forms the frame Rz(q + theta) acts in),
@@ -59,11 +59,7 @@ inline constexpr int kWobbleComponents = 6;     ///< x y z rx ry rz
 inline constexpr int kMaxParams =
     6 + 6 * kMaxJoints + 3 + 2 * kMaxPeriods * kMaxJoints + kMaxCompliance + 2 * kWobbleComponents * kMaxWobbleHarmonics;
 
-/// The PA10-7C's joint count (its CAN protocol and driver are 7-axis).
-inline constexpr int kNumJoints = 7;
-
 using Vector3d = Eigen::Matrix<double, 3, 1>;
-using Vector7d = Eigen::Matrix<double, kNumJoints, 1>;
 /// Joint vector of any supported arm: runtime size N, storage fixed (no allocation).
 using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
 /// Parameter vector of any supported chain: runtime size, storage fixed.
@@ -126,9 +122,6 @@ class ChainStructure {
   /// Validate and compute the layout. Throws std::invalid_argument naming the joint.
   ChainStructure(int joints, const std::array<JointStructure, kMaxJoints>& j,
                  const std::vector<ComplianceTerm>& compliance);
-  /// The PA10-7C's chain: 7 revolute standard-DH joints, periods 1 and 2, compliance of
-  /// joints 2 and 4: the paper's 37 / 68 parameters in the paper's order.
-  static ChainStructure pa10();
   /// The compliance terms of a list of (0-based, increasing) compliant joints (rule above).
   static std::vector<ComplianceTerm> compliance_terms(const std::vector<int>& joints);
   /// The torque form's terms: one per compliant joint.

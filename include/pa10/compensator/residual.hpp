@@ -36,7 +36,7 @@ inline constexpr int kResidualMaxInputs = 2 * kMaxJoints + 3;
 /// Which inputs the residual model reads, and how it scales them (shared by the fit and the
 /// evaluation so that both compute the same z).
 struct ResidualInputs {
-  int joints = kNumJoints;                    ///< the arm's joint count
+  int joints = 0;                             ///< the arm's joint count
   std::array<bool, kMaxJoints> joint_used{};  ///< sin/cos of q_j are inputs
   bool position_used = false;                 ///< the model's position is an input
   Vector3d position_center_m = Vector3d::Zero();

@@ -14,6 +14,14 @@
 #include <string>
 #include <string_view>
 
+namespace pa10 {
+/// The PA10-7C's joint count (its servo controller's protocol, fw::kJoints: 7 axes) and a vector
+/// of its joints: the sizes of the PA10 driver, its emulator and their tests. Everything else
+/// takes its size from the robot description (JointVector).
+inline constexpr int kNumJoints = fw::kJoints;
+using Vector7d = Eigen::Matrix<double, kNumJoints, 1>;
+}  // namespace pa10
+
 namespace pa10::drivers {
 
 struct DriverOptions {

@@ -9,7 +9,7 @@
 #include "pa10/compensator/compensator.hpp"
 #include "pa10/compensator/robot.hpp"
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>  // the full header where to_json / from_json are called
 
 #include <map>
 #include <optional>

@@ -6,6 +6,7 @@
 /// handling; fault injection on request (in-process or by a kIdFaultInject frame).
 #include "pa10/compensator/parameters.hpp"
 #include "pa10/drivers/can_bus.hpp"
+#include "pa10/drivers/pa10_driver.hpp"  // the PA10 sizes (kNumJoints, Vector7d)
 #include "pa10/drivers/clock.hpp"
 
 #include <atomic>
