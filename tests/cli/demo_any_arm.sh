@@ -8,7 +8,7 @@ src=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
-"$pa10cal" demo --robot "$src/robots/ur5e.yaml" --sim-pace 0 --iso-cycles 3 --report "$tmp/r" > "$tmp/demo.log" 2>&1 \
+"$pa10cal" demo --robot "$src/robots/ur5e.yaml" --sim-pace 0 --iso-cycles 3 --out-dir "$tmp/r" > "$tmp/demo.log" 2>&1 \
   || fail "demo: $(tail -5 "$tmp/demo.log")"
 log="$tmp/demo.log"
 grep -q '^demo: UR5e (6 joints), working box' "$log" || fail "the demo does not name the arm and its joint count"

@@ -18,7 +18,7 @@ p1=$!
 "$pa10cal" campaign --joints "$tmp/plan_c.csv" --out "$tmp/after.csv" > "$tmp/c2.log" 2>&1 || fail "campaign (compensated): $(tail -3 "$tmp/c2.log")"
 wait $p1 || fail "campaign: $(tail -3 "$tmp/c1.log")"
 "$pa10cal" iso9283 report --calibration "$cal" --plan "$tmp/plan.csv" --measurements "$tmp/before.csv" \
-  --compensated-plan "$tmp/plan_c.csv" --compensated "$tmp/after.csv" --json "$tmp/iso.json" > "$tmp/report.txt"
+  --compensated-plan "$tmp/plan_c.csv" --compensated-measurements "$tmp/after.csv" --json "$tmp/iso.json" > "$tmp/report.txt"
 cat "$tmp/report.txt"
 grep -q "^P5 " "$tmp/report.txt" || fail "no P5 row"
 grep -q "distance P2-P4" "$tmp/report.txt" || fail "no distance row"

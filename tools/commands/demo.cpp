@@ -20,7 +20,7 @@ CLI::App* add_demo(CLI::App& app, Action& run) {
       "in-process, CAN loopback, tracker on 127.0.0.1 TCP) -> calibration with every method -> Trials 1-3 executed on the "
       "emulated arm with each method's compensation and measured by the emulated tracker -> the Table II equivalent and a "
       "report folder (index.html with plots).");
-  demo->add_option("--report", o->d.report_dir, "Report folder")->capture_default_str();
+  demo->add_option("--out-dir", o->d.report_dir, "Folder of the report (index.html), its figures and data")->capture_default_str();
   add_robot_options(*demo, o->robot,
                     "The demo's arm, any serial arm (default: the twin's robot, the PA10-7C); the twin's errors are applied to it");
   demo->add_option("--iso-cycles", o->d.iso_cycles,

@@ -47,11 +47,11 @@ void add_iso9283_report(CLI::App& iso9283, Action& run) {
       "report",
       "Evaluate a measured ISO 9283 plan: per pose AP_P with its x/y/z components (7.2.1) and RP_l = mean l + 3 S_l "
       "(7.2.2), and the distance accuracy AD_P and repeatability RD between P2 and P4 (7.4), in the base frame; with "
-      "--compensated-plan/--compensated also the compensated run, side by side.");
+      "--compensated-plan/--compensated-measurements also the compensated run, side by side.");
   rep->add_option("--plan", ro->plan, "The plan the measurements were taken of (iso9283 plan --out)")->required()->check(CLI::ExistingFile);
   rep->add_option("--measurements", ro->measurements, "Its measurements (campaign --joints PLAN --out)")->required()->check(CLI::ExistingFile);
   auto* pc = rep->add_option("--compensated-plan", ro->plan_c, "The compensated plan (iso9283 plan --compensate)")->check(CLI::ExistingFile);
-  auto* mc = rep->add_option("--compensated", ro->measurements_c, "Its measurements")->check(CLI::ExistingFile);
+  auto* mc = rep->add_option("--compensated-measurements", ro->measurements_c, "Its measurements (campaign --joints COMPENSATED_PLAN --out)")->check(CLI::ExistingFile);
   pc->needs(mc);
   mc->needs(pc);
   rep->add_option("--calibration", ro->calibration, "The calibration given to plan (its registration maps tracker into base frame)")
