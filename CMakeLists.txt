@@ -58,7 +58,7 @@ endif()
 
 # The installable package: libraries, headers, programs, data, pa10calConfig.cmake with pa10::
 # targets (find_package(pa10cal); tests/install builds a consumer against it).
-set(PA10_EXPORTED pa10_options pa10_hot pa10_firmware_iface pa10_compensator pa10_io pa10_calib pa10_drivers pa10_runtime)
+set(PA10_EXPORTED pa10_options pa10_hot pa10_firmware_iface pa10_compensator pa10_io pa10_urdf pa10_calib pa10_drivers pa10_runtime)
 foreach(t IN LISTS PA10_EXPORTED)
   string(REGEX REPLACE "^pa10_" "" _n ${t})
   set_target_properties(${t} PROPERTIES EXPORT_NAME ${_n})

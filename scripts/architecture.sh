@@ -70,7 +70,7 @@ case "$mode" in
       [ -f "$f" ] || { echo "architecture: no dependency graph for $t" >&2; exit 1; }
       reached=$(sed -n 's/.*label = "\([A-Za-z0-9_-]*\).*/\1/p' "$f" | sort -u | grep -v "^$t\$" | tr '\n' ' ')
       echo "architecture: $t links: $reached"
-      for forbidden in pa10_calib pa10_vcan pa10_experiments; do
+      for forbidden in pa10_calib pa10_vcan pa10_experiments pa10_urdf; do
         if echo " $reached " | grep -q " $forbidden "; then
           echo "architecture: FAIL: $t reaches $forbidden" >&2
           bad=1
@@ -79,7 +79,7 @@ case "$mode" in
     done
     echo " $(sed -n 's/.*label = "\([A-Za-z0-9_-]*\).*/\1/p' "$work/deps.dot.pa10_runtime" | tr '\n' ' ') " | grep -q " pa10_io " ||
       { echo "architecture: FAIL: pa10_runtime does not link the io layer" >&2; bad=1; }
-    [ $bad -eq 0 ] && echo "architecture: the runtime, the drivers and pa10rt link the io layer, never calib, vcan or the experiments"
+    [ $bad -eq 0 ] && echo "architecture: the runtime, the drivers and pa10rt link the io layer, never calib, vcan, the experiments or URDF import (urdfdom)"
     check_includes || bad=1
     exit $bad ;;
   graph)

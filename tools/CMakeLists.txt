@@ -6,7 +6,7 @@ file(GLOB PA10CAL_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/command
 set(PA10_TOOLS_COMMON common/cli.cpp common/run_command.cpp)
 
 add_executable(pa10cal pa10cal.cpp ${PA10CAL_COMMANDS} ${PA10_TOOLS_COMMON})
-target_link_libraries(pa10cal PRIVATE pa10::experiments pa10::runtime pa10::calib pa10::io pa10::compensator pa10::vcan pa10::drivers
+target_link_libraries(pa10cal PRIVATE pa10::experiments pa10::runtime pa10::calib pa10::io pa10::urdf pa10::compensator pa10::vcan pa10::drivers
                       CLI11::CLI11 pa10::options)
 
 # Thirty files include CLI11 (header-only, ~5 s of the compiler's time each): compiled once.

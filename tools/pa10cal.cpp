@@ -1,5 +1,6 @@
 // pa10cal: calibration and compensation of a serial arm measured with a laser tracker.
 #include "commands/commands.hpp"
+#include "pa10/io/urdf_io.hpp"
 
 namespace {
 using namespace pa10::tools;
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
       "positions CSV (x_mm,y_mm,z_mm, tracker frame), measurements CSV (both in one row). Frames and formats: docs/."};
   app.require_subcommand(1);
   add_global_options(app, "pa10cal");
+  RobotSource::urdf_loader = pa10::io::load_robot_urdf;
   Action run;
   for (const Command& c : kCommands) c.add(app, run)->group(c.group);
   group_commands(app, {"Measure", "Calibrate", "Compensate", "Analyse", "Hardware"});

@@ -33,7 +33,11 @@ RobotDescription RobotSource::load() const {
     if (reflector_in_tip_m.size() != 3) throw Error("--reflector-in-tip: give x,y,z in m");
     o.reflector_in_tip_m = Vector3d(reflector_in_tip_m[0], reflector_in_tip_m[1], reflector_in_tip_m[2]);
   }
-  return io::load_robot_urdf(path, o);
+  if (!urdf_loader) {
+    throw Error("--robot " + path + ": this program reads YAML descriptions only (it links no URDF parser); "
+                "`pa10cal` reads the URDF, and the calibration file carries the description it made");
+  }
+  return urdf_loader(path, o);
 }
 
 void add_robot_options(CLI::App& cmd, RobotSource& r, const std::string& help) {

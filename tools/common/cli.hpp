@@ -4,6 +4,7 @@
 // and tools/pa10rt.cpp) may use only the online rooms (docs/architecture.md).
 #include "pa10/compensator/names.hpp"
 #include "pa10/compensator/robot.hpp"
+#include "pa10/io/urdf_io.hpp"  // UrdfImportOptions (the declarations only: no urdfdom)
 #include "pa10/runtime/session.hpp"
 
 #include <CLI/CLI.hpp>
@@ -78,6 +79,9 @@ struct RobotSource {
   std::vector<double> reflector_in_tip_m;
   std::vector<int> compliance;  ///< URDF: compliant joints (1-based)
   RobotDescription load() const;
+  /// How a URDF is read: set by a program that links URDF import (pa10cal: io::load_robot_urdf);
+  /// without one (pa10rt, online: no urdfdom) a URDF --robot is refused with the way out.
+  static inline RobotDescription (*urdf_loader)(const std::string& path, const io::UrdfImportOptions& o) = nullptr;
 };
 /// --robot (with `help`), --base-link, --tip-link, --reflector-in-tip on `cmd`.
 void add_robot_options(CLI::App& cmd, RobotSource& r, const std::string& help);
