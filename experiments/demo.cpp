@@ -126,14 +126,7 @@ TrialErrors run_trial(const Demo& d, int trial, const io::Calibration& cal, cons
 /// Step 3: Trials 1-3 with every method; false when interrupted.
 bool run_trials(const Demo& d, ExperimentResult& er, std::vector<ReportRtRun>& rt_stats) {
   d.out("demo: 3/3 trials on the emulated arm, commands from each method's compensator\n");
-  const io::FitSummary& g = *io::find_method(er.calibrations, "geometric").fit.geometric;
-  er.effective_rank_geometric = g.effective_rank;
-  er.geometric_candidates = g.candidates;
-  er.unidentifiable_geometric = g.unidentifiable;
-  er.geometric_seconds = g.seconds;
-  for (const auto& cal : er.calibrations) {
-    if (cal.fit.network) er.network_seconds = cal.fit.network->seconds;
-  }
+  summarise_fits(er);
   for (int trial = 1; trial <= 3; ++trial) {
     const auto targets = calib::transform(d.T, calib::trial_circle_base(d.box, trial));
     for (const auto& cal : er.calibrations) {

@@ -48,6 +48,17 @@ const TrialErrors& ExperimentResult::at(const std::string& method, int trial) co
   throw Error("experiment: no result for " + method + " trial " + std::to_string(trial));
 }
 
+void summarise_fits(ExperimentResult& r) {
+  const io::FitSummary& g = *io::find_method(r.calibrations, "geometric").fit.geometric;
+  r.effective_rank_geometric = g.effective_rank;
+  r.geometric_candidates = g.candidates;
+  r.unidentifiable_geometric = g.unidentifiable;
+  r.geometric_seconds = g.seconds;
+  for (const auto& c : r.calibrations) {
+    if (c.fit.network) r.network_seconds = c.fit.network->seconds;
+  }
+}
+
 ExperimentResult run_experiment(const ExperimentOptions& o) {
   vcan::TwinConfig cfg = vcan::load_twin_config(o.twin_path);
   if (o.twin_seed > 0) cfg.seed = o.twin_seed;
@@ -72,16 +83,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     r.calibrations.push_back(calib::calibrate(robot, teach, co));
     r.labels.push_back(method);
   }
-  {
-    const io::FitSummary& g = *io::find_method(r.calibrations, "geometric").fit.geometric;
-    r.effective_rank_geometric = g.effective_rank;
-    r.geometric_candidates = g.candidates;
-    r.unidentifiable_geometric = g.unidentifiable;
-    r.geometric_seconds = g.seconds;
-    for (const auto& c : r.calibrations) {
-      if (c.fit.network) r.network_seconds = c.fit.network->seconds;
-    }
-  }
+  summarise_fits(r);
   // Verification: targets in the tracker (world) frame; each method computes the commands through
   // the compensator, the twin executes them and the tracker measures where the tip went.
   const RobotDescription::Box work_box = calib::working_box(robot);

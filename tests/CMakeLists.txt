@@ -117,7 +117,18 @@ set(PA10_VCAN_TEST "vcan: driver, emulators, campaign and fault soak as processe
 add_test(NAME "${PA10_VCAN_TEST}"
   COMMAND ${PROJECT_SOURCE_DIR}/vcan/scripts/run-with-vcan.sh
           "${PROJECT_SOURCE_DIR}/tests/vcan/run_vcan_tests.sh ${CMAKE_BINARY_DIR}")
-set_tests_properties("${PA10_VCAN_TEST}" PROPERTIES TIMEOUT 2400 RUN_SERIAL TRUE LABELS vcan SKIP_RETURN_CODE 77)
+set_tests_properties("${PA10_VCAN_TEST}" PROPERTIES TIMEOUT 2400 LABELS vcan SKIP_RETURN_CODE 77)
+# Where it will run in the QEMU guest (no CAN in this kernel, QEMU and the guest kernel here) the
+# guest's clock is its instruction counter: the tests beside it cannot fake a fault in it
+# (docs/can-protocol.md), so the longest test starts first and runs beside the others. Natively
+# or under user-mode Linux the bus timing is the host's: there it runs alone.
+find_program(PA10_QEMU qemu-system-x86_64)
+execute_process(COMMAND sh -c "ip link show vcan0 >/dev/null 2>&1 || modprobe -n vcan >/dev/null 2>&1" RESULT_VARIABLE PA10_NO_NATIVE_CAN)
+if(PA10_QEMU AND PA10_NO_NATIVE_CAN AND EXISTS "/var/cache/pa10cal/guest-kernel")
+  set_tests_properties("${PA10_VCAN_TEST}" PROPERTIES COST 100000)
+else()
+  set_tests_properties("${PA10_VCAN_TEST}" PROPERTIES RUN_SERIAL TRUE)
+endif()
 endif()
 
 # libFuzzer runs of every input the programs read (clang, address + undefined), bounded in time:
@@ -127,7 +138,7 @@ set(PA10_FUZZ_SECONDS 30 CACHE STRING "Seconds per fuzzer in the test run (the l
 foreach(fz fuzz_tcp_packets fuzz_serial_lines fuzz_can_frames fuzz_csv_readers fuzz_calibration_json fuzz_yaml_loaders)
   add_test(NAME "fuzz: ${fz} (${PA10_FUZZ_SECONDS} s)"
     COMMAND ${PROJECT_SOURCE_DIR}/fuzz/run_fuzzers.sh ${fz} ${PA10_FUZZ_SECONDS} ${CMAKE_BINARY_DIR}/fuzz)
-  set_tests_properties("fuzz: ${fz} (${PA10_FUZZ_SECONDS} s)" PROPERTIES TIMEOUT 600 LABELS fuzz)
+  set_tests_properties("fuzz: ${fz} (${PA10_FUZZ_SECONDS} s)" PROPERTIES TIMEOUT 600 LABELS fuzz COST 1000)
 endforeach()
 
 # The DBC file against the C++ decoder: frames at every field boundary plus random ones, and a

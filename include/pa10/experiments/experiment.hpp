@@ -43,6 +43,9 @@ struct ExperimentResult {
 };
 
 ExperimentResult run_experiment(const ExperimentOptions& o);
+/// The summary fields of `r` from its calibrations: the geometric fit's rank, candidates,
+/// unidentifiable parameters and time, the network's training time.
+void summarise_fits(ExperimentResult& r);
 /// The Table II equivalent as text.
 std::string format_table(const ExperimentResult& r);
 /// A method's name for tables and plots ("geometric" -> "geometric (37 parameters)").
