@@ -6,6 +6,7 @@
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/compensator/log.hpp"
+#include "pa10/compensator/text.hpp"
 #include "pa10/experiments/experiment.hpp"
 #include "pa10/experiments/plot.hpp"
 #include "pa10/experiments/report.hpp"
@@ -13,7 +14,6 @@
 #include "pa10/runtime/rt_loop.hpp"
 
 #include <chrono>
-#include <cstdarg>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -24,19 +24,6 @@ namespace {
 using runtime::CampaignOptions;
 using runtime::CampaignResult;
 namespace iso = calib::iso9283;
-
-std::string printf_string(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-std::string printf_string(const char* fmt, ...) {
-  va_list a, b;
-  va_start(a, fmt);
-  va_copy(b, a);
-  const int n = std::vsnprintf(nullptr, 0, fmt, a);
-  va_end(a);
-  std::string s(static_cast<std::size_t>(n > 0 ? n : 0), '\0');
-  if (n > 0) std::vsnprintf(s.data(), s.size() + 1, fmt, b);
-  va_end(b);
-  return s;
-}
 
 /// What every step of the demo shares: the arm, its working box, the campaign's settings.
 struct Demo {
@@ -56,7 +43,7 @@ CampaignResult grid_campaign(Demo& d) {
   const std::string grid_csv = d.o.report_dir + "/grid_measurements.csv";
   std::filesystem::remove(grid_csv);
   const auto& run = d.c.run;
-  d.out(printf_string("demo: 1/3 campaign on the 100-point teaching grid (CAN %s%s, tracker %s)\n", run.can.c_str(),
+  d.out(format_text("demo: 1/3 campaign on the 100-point teaching grid (CAN %s%s, tracker %s)\n", run.can.c_str(),
                       run.can == "loopback" ? (d.e.wall_clock ? ", wall clock" : ", simulated time") : "",
                       run.tracker.empty() ? "tcp://127.0.0.1 (embedded)" : run.tracker.c_str()));
   const auto conn = connect(d.robot, run, d.e, true);
@@ -76,7 +63,7 @@ std::vector<io::Calibration> calibrate_all(const Demo& d, const std::vector<io::
   }
   cv = calib::cross_validate(d.robot, rows, calib::CalibrateOptions{}, calib::calibration_methods());
   calib::decide_shipped(cv);
-  d.out(printf_string("demo: cross-validation ships %s (%s)\n", cv.shipped.c_str(), cv.reason.c_str()));
+  d.out(format_text("demo: cross-validation ships %s (%s)\n", cv.shipped.c_str(), cv.reason.c_str()));
   for (auto& cal : cals) {
     if (cal.method == cv.shipped) cal.fit.cross_validation = cv;
     if (cal.method != "nominal") io::save_calibration(d.o.report_dir + "/calibration_" + cal.method + ".json", cal);
@@ -108,7 +95,7 @@ TrialErrors run_trial(const Demo& d, int trial, const io::Calibration& cal, cons
   te.method = cal.method;
   te.trial = trial;
   if (d.stop) return te;
-  if (!r.completed) d.out(printf_string("demo: trial %d, %s: %s\n", trial, cal.method.c_str(), r.abort_reason.c_str()));
+  if (!r.completed) d.out(format_text("demo: trial %d, %s: %s\n", trial, cal.method.c_str(), r.abort_reason.c_str()));
   for (const auto& st : r.stops) {
     if (st.ok) {
       te.errors_m.push_back((st.measured_m - targets[static_cast<std::size_t>(st.point_id)]).norm());
@@ -136,7 +123,7 @@ bool run_trials(const Demo& d, ExperimentResult& er, std::vector<ReportRtRun>& r
       rt_stats.push_back({trial, cal.method, r});
       er.trials.push_back(te);
     }
-    d.out(printf_string("demo: trial %d done\n", trial));
+    d.out(format_text("demo: trial %d done\n", trial));
   }
   return true;
 }
@@ -149,7 +136,7 @@ std::string rt_table(const Demo& d, const std::vector<ReportRtRun>& rt_stats, bo
                              : "; this machine is not a real-time one):\n") +
                   "trial method      cycles  period p99/max [us]  overruns  missed fb  compensator median/p99/max [us]\n";
   for (const auto& x : rt_stats) {
-    t += printf_string("%5d %-10s %7ld  %8.0f /%8.0f  %8ld  %9ld  %6.2f /%6.2f /%7.2f%s\n", x.trial, x.method.c_str(), x.r.cycles,
+    t += format_text("%5d %-10s %7ld  %8.0f /%8.0f  %8ld  %9ld  %6.2f /%6.2f /%7.2f%s\n", x.trial, x.method.c_str(), x.r.cycles,
                        x.r.period_us.p99, x.r.period_us.max, x.r.overruns, x.r.missed_feedback, x.r.compensator_us.median,
                        x.r.compensator_us.p99, x.r.compensator_us.max, x.r.completed ? "" : "  ABORTED");
   }
@@ -159,7 +146,7 @@ std::string rt_table(const Demo& d, const std::vector<ReportRtRun>& rt_stats, bo
 /// ISO 9283 with the shipped calibration: the uncompensated (k = 0) and the compensated plan
 /// (k = 1), measured by the campaign; false when interrupted.
 bool iso_before_after(const Demo& d, const io::Calibration& shipped, std::optional<iso::Result>& before, std::optional<iso::Result>& after) {
-  d.out(printf_string("demo: ISO 9283, %d cycles of P1-P5 before and after the %s compensation\n", d.o.iso_cycles, shipped.method.c_str()));
+  d.out(format_text("demo: ISO 9283, %d cycles of P1-P5 before and after the %s compensation\n", d.o.iso_cycles, shipped.method.c_str()));
   iso::PlanOptions s;
   s.robot = d.robot;
   s.registration = shipped.nominal_registered;
@@ -217,7 +204,7 @@ std::string setup_text(const Demo& d) {
 /// The ISO 9283 paragraph of the page.
 std::string iso_text(const Demo& d, const std::string& shipped) {
   const auto cube = iso::cube_in(d.box);
-  const std::string where = printf_string("a %.0f mm cube centred at (%.0f, %.0f, %.0f) mm", cube.side_m * 1e3, cube.center_base_m.x() * 1e3,
+  const std::string where = format_text("a %.0f mm cube centred at (%.0f, %.0f, %.0f) mm", cube.side_m * 1e3, cube.center_base_m.x() * 1e3,
                                           cube.center_base_m.y() * 1e3, cube.center_base_m.z() * 1e3);
   return "The five ISO 9283 test poses on the diagonal plane of " + where + " (base frame), " + std::to_string(d.o.iso_cycles) +
          " cycles each measured by the campaign with the nominal IK's joints (uncompensated) and with the joints compensated by the "
@@ -286,12 +273,12 @@ DemoResult run_demo(const DemoOptions& o, const TextSink& out, const std::atomic
   d.c.run.max_acceleration_rad_s2 = 10.0;
   d.T = calib::tracker_from_base(d.robot.nominal_parameters());
   if (d.c.run.can != "loopback" && d.c.run.tracker.empty()) throw Error("demo: with --can " + d.c.run.can + " give --tracker tcp://HOST:PORT");
-  out(printf_string("demo: %s, working box [%.0f %.0f %.0f] .. [%.0f %.0f %.0f] mm (base frame)\n", d.arm_label.c_str(), d.box.lo_m.x() * 1e3,
+  out(format_text("demo: %s, working box [%.0f %.0f %.0f] .. [%.0f %.0f %.0f] mm (base frame)\n", d.arm_label.c_str(), d.box.lo_m.x() * 1e3,
                     d.box.lo_m.y() * 1e3, d.box.lo_m.z() * 1e3, d.box.hi_m.x() * 1e3, d.box.hi_m.y() * 1e3, d.box.hi_m.z() * 1e3));
   DemoResult result;
   const CampaignResult grid = grid_campaign(d);
   if ((result.interrupted = grid.interrupted)) return result;
-  out(printf_string("demo: %d points measured in %.1f s -> %s\n", grid.measured, grid.seconds, (o.report_dir + "/grid_measurements.csv").c_str()));
+  out(format_text("demo: %d points measured in %.1f s -> %s\n", grid.measured, grid.seconds, (o.report_dir + "/grid_measurements.csv").c_str()));
   io::CrossValidation cv;
   ExperimentResult er;
   er.calibrations = calibrate_all(d, grid.rows, cv);
@@ -313,7 +300,7 @@ DemoResult run_demo(const DemoOptions& o, const TextSink& out, const std::atomic
   result.report = write_demo_report(d, er, cv.shipped, rt_stats, simulated, sel, iso_before, iso_after);
   result.plots = !png.empty();
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  out(printf_string("demo: report in %s/index.html (%.0f s)%s\n", o.report_dir.c_str(), secs, png.empty() ? " (gnuplot missing: no plots)" : ""));
+  out(format_text("demo: report in %s/index.html (%.0f s)%s\n", o.report_dir.c_str(), secs, png.empty() ? " (gnuplot missing: no plots)" : ""));
   return result;
 }
 
