@@ -16,7 +16,8 @@ target_compile_definitions(pa10_unit_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SO
 catch_discover_tests(pa10_unit_tests TEST_PREFIX "unit: " EXTRA_ARGS -w NoTests)
 
 # Calibration chain (twin, identification, file, experiment, real data).
-add_executable(pa10_calib_tests test_calibration.cpp test_any_arm.cpp test_measurements.cpp test_drift.cpp test_wobble.cpp)
+add_executable(pa10_calib_tests test_calibration.cpp test_any_arm.cpp test_measurements.cpp test_drift.cpp test_wobble.cpp
+  test_validation.cpp)
 target_link_libraries(pa10_calib_tests PRIVATE pa10_catch_main pa10::experiments pa10::calib pa10::urdf pa10::vcan)
 target_compile_definitions(pa10_calib_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -44,6 +44,21 @@ std::pair<double, double> mean_std(const std::vector<double>& v) {
 }
 }  // namespace
 
+PositionResult position_characteristics(const Vector3d& commanded, const std::vector<Vector3d>& attained) {
+  PositionResult pr;
+  pr.n = static_cast<int>(attained.size());
+  pr.commanded_base_m = commanded;
+  for (const auto& a : attained) pr.mean_base_m += a;
+  pr.mean_base_m /= std::max(pr.n, 1);
+  pr.ap_xyz_m = pr.mean_base_m - pr.commanded_base_m;  // 7.2.1
+  pr.ap_m = pr.ap_xyz_m.norm();
+  std::vector<double> l;  // 7.2.2
+  for (const auto& a : attained) l.push_back((a - pr.mean_base_m).norm());
+  std::tie(pr.l_mean_m, pr.s_l_m) = mean_std(l);
+  pr.rp_m = pr.l_mean_m + 3.0 * pr.s_l_m;
+  return pr;
+}
+
 Result evaluate(const std::vector<Visit>& visits) {
   Result r;
   std::array<std::vector<const Visit*>, 5> by_pose;
@@ -64,21 +79,16 @@ Result evaluate(const std::vector<Visit>& visits) {
     const auto& vs = by_pose[k];
     pr.n = static_cast<int>(vs.size());
     if (pr.n < 2) throw Error("iso9283: P" + std::to_string(k + 1) + " has " + std::to_string(pr.n) + " visit(s); at least 2 are needed");
-    pr.commanded_base_m = vs.front()->commanded_base_m;
+    std::vector<Vector3d> attained;
     for (const auto* v : vs) {
-      if ((v->commanded_base_m - pr.commanded_base_m).norm() > 1e-9) {
+      if ((v->commanded_base_m - vs.front()->commanded_base_m).norm() > 1e-9) {
         throw Error("iso9283: P" + std::to_string(k + 1) + " has different commanded positions in cycles " +
                     std::to_string(vs.front()->cycle) + " and " + std::to_string(v->cycle));
       }
-      pr.mean_base_m += v->attained_base_m;
+      attained.push_back(v->attained_base_m);
     }
-    pr.mean_base_m /= pr.n;
-    pr.ap_xyz_m = pr.mean_base_m - pr.commanded_base_m;  // 7.2.1
-    pr.ap_m = pr.ap_xyz_m.norm();
-    std::vector<double> l;  // 7.2.2
-    for (const auto* v : vs) l.push_back((v->attained_base_m - pr.mean_base_m).norm());
-    std::tie(pr.l_mean_m, pr.s_l_m) = mean_std(l);
-    pr.rp_m = pr.l_mean_m + 3.0 * pr.s_l_m;
+    static_cast<PositionResult&>(pr) = position_characteristics(vs.front()->commanded_base_m, attained);
+    pr.pose = k + 1;
     // Orientation, when every visit has one.
     pr.orientation = std::all_of(vs.begin(), vs.end(), [](const Visit* v) { return v->has_orientation; });
     if (pr.orientation) {

@@ -30,6 +30,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CvRow, method, mean_mm, median_m
                                                 paired_se_mm, seconds, error)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CrossValidation, folds, poses, seed, rows, shipped, reason)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(UnmodelledFieldSummary, rms_per_axis_mm, length_mm, nugget, pairs)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StationSummary, registration, measurements, poses, rms_mm, chi2_dof, sigma_mean_mm,
+                                                sigma_max_mm, rotation_sigma_mrad, reflector_shift_mm)
 
 namespace {
 
@@ -83,6 +85,7 @@ json residual_json(const ResidualModel& r) {
   json in = {{"joints_used", std::vector<bool>(r.inputs.joint_used.begin(), r.inputs.joint_used.begin() + r.inputs.joints)},
              {"position_used", r.inputs.position_used},
              {"position_center_m", vector_json(r.inputs.position_center_m)}};
+  if (!r.inputs.position_axes.isIdentity(0.0)) in["position_axes"] = matrix_json(r.inputs.position_axes);
   json j = {{"inputs", in},
             {"inverse_length_scales", vector_json(r.inverse_length)},
             {"coverage_radius", r.coverage_radius},
@@ -120,6 +123,11 @@ ResidualModel read_residual(const Reader& rd, const json& j, const std::string& 
   if (!pu.is_boolean()) rd.fail(path + ".inputs.position_used", "expected true/false");
   r.inputs.position_used = pu.get<bool>();
   r.inputs.position_center_m = rd.vec(rd.at(in, "position_center_m", path + ".inputs"), 3, path + ".inputs.position_center_m");
+  if (in.contains("position_axes")) {
+    const Eigen::Matrix3d A = rd.mat(in["position_axes"], 3, 3, path + ".inputs.position_axes");
+    if (!(A * A.transpose()).isIdentity(1e-9) || A.determinant() < 0) rd.fail(path + ".inputs.position_axes", "expected a rotation matrix");
+    r.inputs.position_axes = A;
+  }
   const Eigen::Index d = r.inputs.count();
   r.inverse_length = rd.vec(rd.at(j, "inverse_length_scales", path), d, path + ".inverse_length_scales");
   if ((r.inverse_length.array() <= 0).any()) rd.fail(path + ".inverse_length_scales", "must be > 0");
@@ -310,6 +318,7 @@ json to_json(const Calibration& c) {
   if (c.drift.active()) j["drift"] = drift_json(c.drift);
   if (c.fit.drift_selection) fit["drift_selection"] = *c.fit.drift_selection;
   if (c.fit.wobble_selection) fit["wobble_selection"] = *c.fit.wobble_selection;
+  if (c.fit.station) fit["station"] = *c.fit.station;
   j["fit"] = fit;
   return j;
 }
@@ -483,6 +492,7 @@ Calibration from_json(const json& j, const std::string& origin) {
     read("unmodelled_field", c.fit.unmodelled_field);
     read("drift_selection", c.fit.drift_selection);
     read("wobble_selection", c.fit.wobble_selection);
+    read("station", c.fit.station);
   }
   return c;
 }

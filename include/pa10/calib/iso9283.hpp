@@ -59,7 +59,9 @@ struct Visit {
   Matrix3d commanded_R_base = Matrix3d::Identity();
 };
 
-struct PoseResult {
+/// The position characteristics of one pose visited n times: AP_P (7.2.1) and RP_l (7.2.2).
+/// The frame is the caller's (the base frame here; `validate` uses the tracker's).
+struct PositionResult {
   int pose = 0;
   int n = 0;                              ///< visits
   Vector3d commanded_base_m = Vector3d::Zero();
@@ -69,6 +71,11 @@ struct PoseResult {
   double l_mean_m = 0.0;                  ///< mean distance of the attained from the barycentre
   double s_l_m = 0.0;                     ///< their standard deviation (n - 1)
   double rp_m = 0.0;                      ///< RP_l = l_mean + 3 S_l
+};
+/// AP and RP of the visits `attained` of a pose commanded at `commanded` (pose 0).
+PositionResult position_characteristics(const Vector3d& commanded, const std::vector<Vector3d>& attained);
+
+struct PoseResult : PositionResult {
   /// Orientation (every visit of the pose a 6-DoF reading): the deviations as small rotations
   /// about the base axes (a, b, c about x, y, z), of the visits from their mean orientation (the
   /// chordal mean) and of the mean from the commanded one.

@@ -40,6 +40,10 @@ struct ResidualInputs {
   std::array<bool, kMaxJoints> joint_used{};  ///< sin/cos of q_j are inputs
   bool position_used = false;                 ///< the model's position is an input
   Vector3d position_center_m = Vector3d::Zero();
+  /// The axes the position input is taken along: f = A (x - center), x in the tracker frame.
+  /// The identity where the model was fitted; a calibration moved to a new tracker station
+  /// (calib/station.hpp) carries the rotation back to the frame it was fitted in.
+  Eigen::Matrix3d position_axes = Eigen::Matrix3d::Identity();
   int count() const {
     int n = position_used ? 3 : 0;
     for (bool b : joint_used) n += b ? 2 : 0;
@@ -55,7 +59,8 @@ struct ResidualInputs {
       f[k++] = std::cos(q[j]);
     }
     if (position_used) {
-      for (int c = 0; c < 3; ++c) f[k++] = x_model[c] - position_center_m[c];
+      const Vector3d v = position_axes * (x_model - position_center_m);  // exact for the identity
+      for (int c = 0; c < 3; ++c) f[k++] = v[c];
     }
   }
 };

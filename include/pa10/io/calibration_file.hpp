@@ -85,6 +85,18 @@ struct CrossValidation {
   std::string shipped;  ///< the method the file carries
   std::string reason;   ///< why
 };
+/// A calibration moved to another tracker station (calib/station.hpp, `pa10cal restation`): how
+/// the station was fitted and how well its poses pin it.
+struct StationSummary {
+  std::string registration;        ///< rigid | rigid+tool
+  std::string measurements;        ///< the file it was fitted on
+  int poses = 0;
+  double rms_mm = 0;               ///< RMS per axis of the fitted poses' residuals
+  double chi2_dof = 0;             ///< their reduced chi-square against the expected sigma
+  double sigma_mean_mm = 0, sigma_max_mm = 0;  ///< the station's 1 sigma per axis over the data poses
+  double rotation_sigma_mrad = 0;  ///< the station rotation's largest 1 sigma
+  std::vector<double> reflector_shift_mm;  ///< rigid+tool: the reflector's shift (flange frame)
+};
 /// What a calibration reports about its fits: typed here, JSON only in the file.
 struct FitReport {
   std::optional<FitSummary> geometric, method1;
@@ -99,6 +111,7 @@ struct FitReport {
   std::optional<CrossValidation> wobble_selection;
   std::optional<UnmodelledFieldSummary> unmodelled_field;  ///< of the geometric fit's residuals
   std::optional<double> mean_after_mm;  ///< the registered nominal model (method "nominal")
+  std::optional<StationSummary> station;  ///< set where the calibration was moved to a new station
   /// The last identification: Method I's when there is one, else the geometric one.
   const FitSummary* last() const { return method1 ? &*method1 : geometric ? &*geometric : nullptr; }
 };
