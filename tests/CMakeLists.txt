@@ -213,3 +213,8 @@ add_test(NAME "architecture: the include check refuses an upward include (a room
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/architecture_includes.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties("architecture: the include check refuses an upward include (a room's source or header, a benchmark in a room, pa10rt)"
   PROPERTIES TIMEOUT 60)
+
+add_test(NAME "cli: validate a calibration on a re-stationed campaign, name a joint whose zero moved, restation it for predict and correct"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/validate_cli.sh $<TARGET_FILE:pa10cal> ${PA10_GEN})
+set_tests_properties("cli: validate a calibration on a re-stationed campaign, name a joint whose zero moved, restation it for predict and correct"
+  PROPERTIES TIMEOUT 300)

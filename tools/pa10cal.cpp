@@ -15,6 +15,7 @@ const Command kCommands[] = {
     {"Measure", add_ik},         {"Measure", add_points},          {"Measure", add_simulate},
     {"Measure", add_oi},         {"Measure", add_select_points},   {"Measure", add_campaign},
     {"Calibrate", add_calibrate}, {"Calibrate", add_predict},      {"Calibrate", add_robustness},
+    {"Calibrate", add_validate}, {"Calibrate", add_restation},
     {"Compensate", add_correct}, {"Compensate", add_export_header}, {"Compensate", add_export_urdf},
     {"Compensate", add_run},     {"Compensate", add_program},
     {"Analyse", add_fk},         {"Analyse", add_kinematics_demo}, {"Analyse", add_experiment},

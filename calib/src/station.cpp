@@ -29,6 +29,10 @@ Matrix3d skew(const Vector3d& v) {
   return S;
 }
 
+/// The station's 1 sigma beyond which a set of poses does not pin it (at the expected sigma).
+constexpr double kMaxRotationSigma_rad = 1e-3;
+constexpr double kMaxShiftSigma_m = 1e-3;
+
 int unknowns(Registration r) { return r == Registration::kRigidTool ? 9 : r == Registration::kRigid ? 6 : 0; }
 
 /// What to add, from the (column-scaled, unit) direction the poses leave free.
@@ -136,7 +140,7 @@ Station fit_station(const Expected& e, const std::vector<int>& use, Registration
     // Degenerate sets: the column-scaled normal matrix's smallest eigenvalue against its largest.
     const Eigen::VectorXd d = N.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * N * d.asDiagonal());
-    if (eig.eigenvalues()[0] < 1e-9 * eig.eigenvalues()[n - 1]) {
+    if (eig.eigenvalues()[0] < 1e-12 * eig.eigenvalues()[n - 1]) {
       throw NumericalError("the " + std::to_string(use.size()) + " poses do not pin the station: " +
                            degenerate_advice(eig.eigenvectors().col(0), r));
     }
@@ -162,7 +166,18 @@ Station fit_station(const Expected& e, const std::vector<int>& use, Registration
   const int dof = 3 * static_cast<int>(use.size()) - n;
   s.rms_m = std::sqrt(ss / (3.0 * static_cast<double>(use.size())));
   s.chi2_dof = dof > 0 ? chi2 / dof : 0.0;
-  s.covariance = N.inverse() * std::max(1.0, s.chi2_dof);
+  const Eigen::MatrixXd C = N.inverse();
+  // Pinned in name only: a station whose rotation or reflector shift the poses leave this
+  // uncertain (at the expected sigma) moves the working box by more than any calibration is worth.
+  const double rot = std::sqrt(C.block<3, 3>(3, 3).diagonal().maxCoeff());
+  if (r == Registration::kRigidTool && std::sqrt(C.bottomRightCorner<3, 3>().diagonal().maxCoeff()) > kMaxShiftSigma_m) {
+    throw NumericalError("the " + std::to_string(use.size()) + " poses do not pin the station: " + degenerate_advice(Eigen::VectorXd::Unit(n, n - 1), r));
+  }
+  if (rot > kMaxRotationSigma_rad) {
+    throw NumericalError("the " + std::to_string(use.size()) + " poses do not pin the station (its rotation 1 sigma " +
+                         std::to_string(rot * 1e3).substr(0, 6) + " mrad): " + degenerate_advice(Eigen::VectorXd::Unit(n, 3), r));
+  }
+  s.covariance = C * std::max(1.0, s.chi2_dof);
   return s;
 }
 

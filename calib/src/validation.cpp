@@ -239,8 +239,6 @@ ChangeTest test_group(const Group& g, const Eigen::MatrixXd& Q, const Eigen::Vec
   const Eigen::VectorXd& sv = svd.singularValues();
   // A direction is testable where at least 1e-3 of its unit column survives the projection.
   while (t.rank < sv.size() && sv[t.rank] > 1e-3) ++t.rank;
-  const double rms_before = std::sqrt(r.squaredNorm() / static_cast<double>(r.size()));
-  t.rms_before_m = t.rms_after_m = rms_before;
   if (t.rank == 0) return t;
   const Eigen::MatrixXd U = svd.matrixU().leftCols(t.rank);
   const Eigen::MatrixXd V = svd.matrixV().leftCols(t.rank);
@@ -261,7 +259,7 @@ ChangeTest test_group(const Group& g, const Eigen::MatrixXd& Q, const Eigen::Vec
   }
   t.statistic = y.dot(Cy.ldlt().solve(y));
   t.p_value = boost::math::cdf(boost::math::complement(boost::math::chi_squared(t.rank), t.statistic));
-  t.rms_after_m = std::sqrt(std::max(0.0, r.squaredNorm() - y.squaredNorm()) / static_cast<double>(r.size()));
+  t.explained = r.squaredNorm() > 0 ? y.squaredNorm() / r.squaredNorm() : 0.0;
   return t;
 }
 
@@ -286,59 +284,60 @@ void detect_changes(const Calibration& c, const std::vector<Measurement>& m, con
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
     JC = full * eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
   }
-  Eigen::MatrixXd nuisance = station_columns(e, s);
-  std::vector<int> named;
-  for (int round = 0; round <= o.max_changes; ++round) {
-    const Eigen::MatrixXd Q = basis(nuisance);
-    const Eigen::VectorXd res = r - Q * (Q.transpose() * r);
-    std::vector<ChangeTest> tests;
-    int testable = 0, best = -1;
-    for (std::size_t k = 0; k < groups.size(); ++k) {
-      tests.push_back(test_group(groups[k], Q, res, JC));
-      if (std::find(named.begin(), named.end(), static_cast<int>(k)) != named.end()) continue;
-      testable += tests.back().rank > 0;
-      if (tests.back().rank > 0 && (best < 0 || tests.back().p_value < tests[static_cast<std::size_t>(best)].p_value)) {
-        best = static_cast<int>(k);
-      }
-    }
-    if (round == 0) {
-      v.tests = tests;
-      v.p_threshold = testable ? o.change_alpha / testable : 0.0;
-    }
-    if (round == o.max_changes || best < 0 || tests[static_cast<std::size_t>(best)].p_value >= v.p_threshold) break;
-    named.push_back(best);
-    v.tests[static_cast<std::size_t>(best)].named = true;
-    Eigen::MatrixXd grown(nuisance.rows(), nuisance.cols() + groups[static_cast<std::size_t>(best)].X.cols());
-    grown << nuisance, groups[static_cast<std::size_t>(best)].X;
-    nuisance = grown;
-  }
-  // The named groups' sizes, each beside the station and the others; a group the others explain
-  // as well (a change forward selection took first that was another's) is dropped, the least
-  // significant first.
-  auto beside_others = [&](int k) {
-    Eigen::MatrixXd others = station_columns(e, s);
+  // Every group's test beside the station and the groups `named` (group `skip` left out of them).
+  const Eigen::MatrixXd A0 = station_columns(e, s);
+  auto tests_beside = [&](const std::vector<int>& named, int skip) {
+    Eigen::Index cols = A0.cols();
+    for (int j : named) cols += j == skip ? 0 : groups[static_cast<std::size_t>(j)].X.cols();
+    Eigen::MatrixXd A(A0.rows(), cols);
+    A.leftCols(A0.cols()) = A0;
+    Eigen::Index at = A0.cols();
     for (int j : named) {
-      if (j == k) continue;
-      Eigen::MatrixXd grown(others.rows(), others.cols() + groups[static_cast<std::size_t>(j)].X.cols());
-      grown << others, groups[static_cast<std::size_t>(j)].X;
-      others = grown;
+      if (j == skip) continue;
+      const auto& X = groups[static_cast<std::size_t>(j)].X;
+      A.middleCols(at, X.cols()) = X;
+      at += X.cols();
     }
-    const Eigen::MatrixXd Q = basis(others);
-    ChangeTest t = test_group(groups[static_cast<std::size_t>(k)], Q, r - Q * (Q.transpose() * r), JC);
-    t.named = true;
+    const Eigen::MatrixXd Q = basis(A);
+    const Eigen::VectorXd res = r - Q * (Q.transpose() * r);
+    std::vector<ChangeTest> t;
+    for (const auto& g : groups) t.push_back(test_group(g, Q, res, JC));
     return t;
   };
-  while (!named.empty()) {
-    std::vector<ChangeTest> fits;
-    for (int k : named) fits.push_back(beside_others(k));
-    const auto worst = std::max_element(fits.begin(), fits.end(), [](const ChangeTest& a, const ChangeTest& b) { return a.p_value < b.p_value; });
-    if (worst->p_value < v.p_threshold) {
-      v.changes = fits;
-      break;
+  auto is_named = [](const std::vector<int>& named, std::size_t k) { return std::find(named.begin(), named.end(), static_cast<int>(k)) != named.end(); };
+  // Forward: name the most significant group while it is below the threshold.
+  std::vector<int> named;
+  std::vector<ChangeTest> tests = tests_beside(named, -1);
+  int testable = 0;
+  for (const auto& t : tests) testable += t.rank > 0;
+  v.p_threshold = testable ? o.change_alpha / testable : 0.0;
+  while (static_cast<int>(named.size()) < o.max_changes) {
+    int best = -1;
+    for (std::size_t k = 0; k < tests.size(); ++k) {
+      if (is_named(named, k) || tests[k].rank == 0) continue;
+      if (best < 0 || tests[k].p_value < tests[static_cast<std::size_t>(best)].p_value) best = static_cast<int>(k);
     }
-    const auto k = named[static_cast<std::size_t>(worst - fits.begin())];
-    v.tests[static_cast<std::size_t>(k)].named = false;
+    if (best < 0 || tests[static_cast<std::size_t>(best)].p_value >= v.p_threshold) break;
+    named.push_back(best);
+    tests = tests_beside(named, -1);
+  }
+  // Backward: each named group beside the others; one the others explain as well (forward
+  // selection took it first for another's change) is dropped, the least significant first.
+  std::vector<ChangeTest> fits;
+  while (!named.empty()) {
+    fits.clear();
+    for (int k : named) fits.push_back(tests_beside(named, k)[static_cast<std::size_t>(k)]);
+    const auto worst = std::max_element(fits.begin(), fits.end(), [](const ChangeTest& a, const ChangeTest& b) { return a.p_value < b.p_value; });
+    if (worst->p_value < v.p_threshold) break;
     named.erase(named.begin() + (worst - fits.begin()));
+    fits.clear();
+  }
+  // The report: the others beside the named, the named beside the others.
+  v.tests = tests_beside(named, -1);
+  for (std::size_t k = 0; k < named.size(); ++k) {
+    fits[k].named = true;
+    v.tests[static_cast<std::size_t>(named[k])] = fits[k];
+    v.changes.push_back(fits[k]);
   }
 }
 

@@ -29,6 +29,8 @@ CLI::App* add_campaign(CLI::App& app, Action& run);
 CLI::App* add_calibrate(CLI::App& app, Action& run);
 CLI::App* add_predict(CLI::App& app, Action& run);
 CLI::App* add_robustness(CLI::App& app, Action& run);
+CLI::App* add_validate(CLI::App& app, Action& run);
+CLI::App* add_restation(CLI::App& app, Action& run);
 // Compensate
 CLI::App* add_correct(CLI::App& app, Action& run);
 CLI::App* add_export_header(CLI::App& app, Action& run);

@@ -75,7 +75,8 @@ double calibration_noise_m(const Calibration& c);
 /// weighted Gauss-Newton (1 / sigma^2) from the unweighted closed form (Umeyama). Throws
 /// pa10::NumericalError saying what to add when the rows cannot pin it: fewer than 3 poses,
 /// poses on one line (the rotation about it), or for rigid+tool flange orientations that do
-/// not vary (the reflector's shift is then a translation).
+/// not vary (the reflector's shift is then a translation); "pinned" means a rotation 1 sigma
+/// within 1 mrad and a reflector shift within 1 mm at the expected sigma.
 Station fit_station(const Expected& e, const std::vector<int>& use, Registration r);
 /// All rows.
 Station fit_station(const Expected& e, Registration r);

@@ -45,7 +45,7 @@ struct ChangeTest {
   double statistic = 0;  ///< chi-square with `rank` degrees of freedom
   double p_value = 1;
   bool named = false;
-  double rms_before_m = 0, rms_after_m = 0;  ///< per axis, the evaluated poses without / with it
+  double explained = 0;  ///< the share of the residual's (whitened) sum of squares it explains
 };
 
 struct Validation {
@@ -61,7 +61,7 @@ struct Validation {
   /// Poses measured more than once (the same point_id, or the same joints): AP and RP in the
   /// tracker frame against the calibration's prediction there.
   std::vector<iso9283::PositionResult> repeated;
-  std::vector<ChangeTest> tests;    ///< every group, the first round
+  std::vector<ChangeTest> tests;    ///< every group, beside the station and the named ones
   std::vector<ChangeTest> changes;  ///< the named ones, fitted together
   double p_threshold = 0;           ///< change_alpha / the testable groups
 };
@@ -72,5 +72,20 @@ Validation validate(const Calibration& c, const std::vector<Measurement>& m, con
 /// that most lowers the station's mean position variance over the campaign's readings), sorted:
 /// `--register-on N`.
 std::vector<int> spread_rows(const std::vector<Measurement>& m, int n);
+
+}  // namespace pa10::calib
+
+namespace pa10::calib {
+
+/// What `pa10cal validate` prints: the station, the errors (mean, median, p95, max), the
+/// predicted sigma's honesty, AP and RP of the repeated poses, and the change tests (the named
+/// groups with their sizes, then the closest of the others).
+std::string format_validation(const Validation& v);
+/// A per-pose CSV: row, line, pose_id, the reading and the error (mm), |error|, the predicted
+/// sigma, whether the pose fitted the station.
+void write_validation_poses(const std::string& path, const Validation& v);
+/// A self-contained HTML page (inline SVG, no scripts): the summary and a map of the error over
+/// the workspace (the readings seen from above and from the side, coloured by |error|).
+std::string validation_page(const Validation& v, const std::string& title);
 
 }  // namespace pa10::calib
