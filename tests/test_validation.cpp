@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <numeric>
 #include <random>
 
 using namespace pa10;
@@ -281,4 +282,45 @@ TEST_CASE("real right arm split by acquisition order: re-stationed on 6 poses of
     CHECK(D.translation().norm() < 1e-9);
     CHECK(rotation_log(D.linear()).norm() < 1e-12);
   }
+}
+
+TEST_CASE("blocked folds: contiguous runs of the acquisition order; auto ships by them where there is time, the random table beside",
+          "[validation][cv]") {
+  const RobotDescription robot = ur5e();
+  const vcan::DigitalTwin twin(robot, twin_config(robot, 3));
+  auto m = campaign(twin, poses(robot, 60, 1), 101, Eigen::Isometry3d::Identity()).m;
+  // Acquired in a shuffled order: pose_id is the order, not the row.
+  std::vector<int> ids(m.size());
+  std::iota(ids.begin(), ids.end(), 1);
+  std::mt19937 rng(4);
+  std::shuffle(ids.begin(), ids.end(), rng);
+  for (std::size_t i = 0; i < m.size(); ++i) m[i].pose_id = ids[i];
+  calib::CalibrateOptions o;
+  o.cv_fold_kind = calib::CvFolds::kBlocked;
+  const auto fold = calib::fold_assignment(m, 5, o);
+  for (std::size_t i = 0; i < m.size(); ++i) CHECK(fold[i] == (m[i].pose_id - 1) * 5 / 60);
+  o.cv_fold_kind = calib::CvFolds::kRandom;
+  CHECK(calib::fold_assignment(m, 5, o) != fold);
+  // auto: blocked decides, random beside; without time, random only.
+  o.method = "auto";
+  o.cv_fold_kind = calib::CvFolds::kAuto;
+  o.cv_methods = {"geometric", "residual"};
+  const io::Calibration c = calib::calibrate(robot, m, o);
+  REQUIRE(c.fit.cross_validation);
+  REQUIRE(c.fit.cross_validation_random);
+  CHECK(c.fit.cross_validation->fold_kind == "blocked");
+  CHECK(c.fit.cross_validation_random->fold_kind == "random");
+  CHECK(c.method == c.fit.cross_validation->shipped);
+  CHECK_THAT(c.fit.cross_validation->reason, Catch::Contains("blocked cross-validation"));
+  io::save_calibration("validation_blocked.json", c);
+  const io::Calibration back = io::load_calibration("validation_blocked.json");
+  REQUIRE(back.fit.cross_validation_random);
+  CHECK(back.fit.cross_validation_random->rows.size() == 2);
+  CHECK(back.fit.cross_validation->fold_kind == "blocked");
+  for (auto& x : m) x.pose_id = -1;
+  const io::Calibration untimed = calib::calibrate(robot, m, o);
+  CHECK(untimed.fit.cross_validation->fold_kind == "random");
+  CHECK(!untimed.fit.cross_validation_random);
+  o.cv_fold_kind = calib::CvFolds::kBlocked;
+  CHECK_THROWS_WITH(calib::calibrate(robot, m, o), Catch::Contains("carry no time"));
 }

@@ -1,4 +1,5 @@
 #include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/validation.hpp"
 
 #include "methods/method_util.hpp"
 #include "pa10/calib/method.hpp"
@@ -120,16 +121,37 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
   CalibrateOptions od = o;
   CrossValidation drift_cv;
   od.drift = resolve_drift(robot, m, o, &drift_cv).to_string();
-  CrossValidation cv = cross_validate(robot, m, od, methods);
-  for (const auto& r : cv.rows) {
-    if (r.method == "geometric" && !r.error.empty()) throw Error("cross-validation: geometric: " + r.error);
+  // The folds: blocked (the next campaign) where the data carry time and the choice is auto,
+  // random beside them; what ships is decided by the first.
+  const bool timed = !io::time_column_of(m).empty();
+  if (o.cv_fold_kind == CvFolds::kBlocked && !timed) throw Error("--cv-fold-kind blocked: the measurements carry no time (pose_id or t_s)");
+  std::vector<CvFolds> kinds;
+  if (o.cv_fold_kind == CvFolds::kBlocked || (o.cv_fold_kind == CvFolds::kAuto && timed)) kinds.push_back(CvFolds::kBlocked);
+  if (o.cv_fold_kind != CvFolds::kBlocked) kinds.push_back(CvFolds::kRandom);
+  std::vector<CrossValidation> cvs;
+  for (CvFolds kind : kinds) {
+    CalibrateOptions ok = od;
+    ok.cv_fold_kind = kind;
+    if (o.verbose && kinds.size() > 1) log::info("calibrate", "auto: " + cv_fold_names().name(kind) + " folds");
+    CrossValidation cv = cross_validate(robot, m, ok, methods);
+    for (const auto& r : cv.rows) {
+      if (r.method == "geometric" && !r.error.empty()) throw Error("cross-validation: geometric: " + r.error);
+    }
+    decide_shipped(cv);
+    cvs.push_back(cv);
   }
-  decide_shipped(cv);
+  const CrossValidation& cv = cvs.front();
   if (o.verbose) log::info("calibrate", "auto: ships " + cv.shipped + ": " + cv.reason);
   CalibrateOptions final_o = od;
   final_o.method = cv.shipped;
   Calibration c = calibrate(robot, m, final_o, rows, rows_model);
   c.fit.cross_validation = cv;
+  if (cvs.size() > 1) {
+    c.fit.cross_validation_random = cvs[1];
+    c.fit.cross_validation_random->reason = "shown beside the blocked folds, which decide (this table would ship " +
+                                            cvs[1].shipped + ")";
+    c.fit.cross_validation_random->shipped = c.method;
+  }
   if (!drift_cv.rows.empty()) c.fit.drift_selection = drift_cv;
   return c;
 }
@@ -146,8 +168,9 @@ void decide_shipped(CrossValidation& cv) {
   char why[256];
   if (best != geo) {
     cv.shipped = cv.rows[best].method;
-    std::snprintf(why, sizeof why, "%s beats geometric by %.3f mm (paired standard error %.3f mm) in %d-fold cross-validation",
-                  cv.shipped.c_str(), -cv.rows[best].paired_diff_mm, cv.rows[best].paired_se_mm, cv.folds);
+    std::snprintf(why, sizeof why, "%s beats geometric by %.3f mm (paired standard error %.3f mm) in %d-fold %scross-validation",
+                  cv.shipped.c_str(), -cv.rows[best].paired_diff_mm, cv.rows[best].paired_se_mm, cv.folds,
+                  cv.fold_kind == "blocked" ? "blocked " : "");
   } else {
     cv.shipped = "geometric";
     std::snprintf(why, sizeof why, "no method beats geometric (CV mean %.3f mm) by more than its paired standard error",
@@ -521,6 +544,31 @@ RobotDescription resolve_wobble(const RobotDescription& robot, const std::vector
   return current;
 }
 
+const EnumNames<CvFolds>& cv_fold_names() {
+  static const EnumNames<CvFolds> names{"fold kind", {{"auto", CvFolds::kAuto}, {"random", CvFolds::kRandom}, {"blocked", CvFolds::kBlocked}}};
+  return names;
+}
+
+std::vector<int> fold_assignment(const std::vector<Measurement>& m, int k, const CalibrateOptions& o) {
+  std::vector<int> fold(m.size());
+  std::mt19937_64 rng(o.cv_seed);
+  if (o.cv_fold_kind != CvFolds::kBlocked) {
+    std::vector<int> order(m.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    for (std::size_t i = 0; i < order.size(); ++i) fold[order[i]] = static_cast<int>(i % k);
+    return fold;
+  }
+  const std::string col = io::time_column_of(m);
+  if (col.empty()) throw Error("cross-validation: blocked folds need the acquisition order (pose_id or t_s in every row)");
+  std::vector<int> order(m.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return io::time_of(m[a], col) < io::time_of(m[b], col); });
+  // Fold f: the poses [f n / k, (f + 1) n / k) of the acquisition order.
+  for (std::size_t i = 0; i < order.size(); ++i) fold[static_cast<std::size_t>(order[i])] = static_cast<int>(i * static_cast<std::size_t>(k) / order.size());
+  return fold;
+}
+
 CrossValidation cross_validate(const RobotDescription& robot, const std::vector<Measurement>& m,
                                const CalibrateOptions& o, const std::vector<std::string>& methods,
                                std::vector<std::vector<double>>* errors_out, const std::vector<Measurement>* truth) {
@@ -533,12 +581,8 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
   cv.folds = k;
   cv.poses = static_cast<int>(m.size());
   cv.seed = o.cv_seed;
-  std::vector<int> order(m.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::mt19937_64 rng(o.cv_seed);
-  std::shuffle(order.begin(), order.end(), rng);
-  std::vector<int> fold(m.size());
-  for (std::size_t i = 0; i < order.size(); ++i) fold[order[i]] = static_cast<int>(i % k);
+  const std::vector<int> fold = fold_assignment(m, k, o);
+  cv.fold_kind = o.cv_fold_kind == CvFolds::kBlocked ? "blocked" : "random";
   std::vector<std::vector<double>> err(methods.size(), std::vector<double>(m.size(), 0.0));
   std::vector<double> secs(methods.size(), 0.0);
   std::vector<std::string> failed(methods.size());
@@ -576,13 +620,22 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
         if (!stage_error.empty()) throw Error(stage_error);
         const Calibration& c = done[methods[mi]] = method_part(stage, robot, train, methods[mi], quiet, nullptr, nullptr, &done);
         const auto params = std::make_unique<CompensatorParams>(make_compensator_params(c));
-        // Every kind of row as the chain's reflector would have read it (the fold's own tool).
-        const std::vector<Measurement> tp = as_primary(c.model(), c.tool, test);
-        for (std::size_t t = 0; t < test.size(); ++t) {
-          // Where the calibration expects the reading at the pose's own time (the drift's; the
-          // reference time's registration for a calibration without one).
-          const Vector3d p = predict_at(c, *params, tp[t]);
-          err[mi][test_idx[t]] = (p - tp[t].p_tracker_m).norm();
+        if (o.cv_fold_kind == CvFolds::kBlocked) {
+          // The left-out run as the next campaign: predicted at no time, read in a tracker
+          // frame of its own (each pose by a station fitted on the run's other poses).
+          ValidationOptions vo;
+          vo.detect_changes = false;
+          const Validation v = validate(c, test, vo);
+          for (std::size_t t = 0; t < test.size(); ++t) err[mi][test_idx[t]] = v.poses[t].error_m.norm();
+        } else {
+          // Every kind of row as the chain's reflector would have read it (the fold's own tool).
+          const std::vector<Measurement> tp = as_primary(c.model(), c.tool, test);
+          for (std::size_t t = 0; t < test.size(); ++t) {
+            // Where the calibration expects the reading at the pose's own time (the drift's; the
+            // reference time's registration for a calibration without one).
+            const Vector3d p = predict_at(c, *params, tp[t]);
+            err[mi][test_idx[t]] = (p - tp[t].p_tracker_m).norm();
+          }
         }
       } catch (const Error& e) {  // a method that cannot be fitted on a fold is out of the comparison
         failed[mi] = "fold " + std::to_string(f + 1) + ": " + e.what();

@@ -10,9 +10,14 @@ namespace pa10::calib {
 
 std::string format_selection_tables(const io::Calibration& c) {
   std::string s;
-  if (c.fit.cross_validation) {
-    const auto& cv = *c.fit.cross_validation;
-    s += format_text("%d-fold cross-validation over %d poses (seed %u), errors of the left-out poses in mm:\n", cv.folds, cv.poses, cv.seed);
+  auto table = [&s](const io::CrossValidation& cv, bool ships) {
+    if (cv.fold_kind == "blocked") {
+      s += format_text("%d-fold blocked cross-validation over %d poses (contiguous runs of the acquisition order, each predicted at no "
+                       "time in a tracker frame of its own: the next campaign), errors of the left-out poses in mm:\n",
+                       cv.folds, cv.poses);
+    } else {
+      s += format_text("%d-fold cross-validation over %d poses (seed %u), errors of the left-out poses in mm:\n", cv.folds, cv.poses, cv.seed);
+    }
     s += format_text("%-16s %8s %8s %8s %8s %8s %18s\n", "method", "mean", "+-se", "median", "p95", "max", "vs geometric");
     for (const auto& r : cv.rows) {
       if (!r.error.empty()) {
@@ -22,8 +27,11 @@ std::string format_selection_tables(const io::Calibration& c) {
       s += format_text("%-16s %8.3f %8.3f %8.3f %8.3f %8.3f %9.3f +- %5.3f\n", r.method.c_str(), r.mean_mm, r.se_mm, r.median_mm, r.p95_mm, r.max_mm,
           r.paired_diff_mm, r.paired_se_mm);
     }
-    s += format_text("shipped: %s (%s)\n", cv.shipped.c_str(), cv.reason.c_str());
-  }
+    if (ships) s += format_text("shipped: %s (%s)\n", cv.shipped.c_str(), cv.reason.c_str());
+    else s += format_text("random folds: %s\n", cv.reason.c_str());
+  };
+  if (c.fit.cross_validation) table(*c.fit.cross_validation, true);
+  if (c.fit.cross_validation_random) table(*c.fit.cross_validation_random, false);
   if (c.fit.drift_selection) {
     const auto& dv = *c.fit.drift_selection;
     s += format_text("drift: the geometric model's %d-fold cross-validation with each drift model, mm:\n", dv.folds);

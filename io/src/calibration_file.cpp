@@ -28,7 +28,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ResidualSummary, base, support, 
                                                 noise_std_mm, log_marginal_likelihood, seconds, train_mean_mm)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CvRow, method, mean_mm, median_mm, p95_mm, max_mm, se_mm, paired_diff_mm,
                                                 paired_se_mm, seconds, error)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CrossValidation, folds, poses, seed, rows, shipped, reason)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CrossValidation, folds, poses, seed, fold_kind, rows, shipped, reason)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(UnmodelledFieldSummary, rms_per_axis_mm, length_mm, nugget, pairs)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StationSummary, registration, measurements, poses, rms_mm, chi2_dof, sigma_mean_mm,
                                                 sigma_max_mm, rotation_sigma_mrad, reflector_shift_mm)
@@ -313,6 +313,7 @@ json to_json(const Calibration& c) {
   if (c.fit.mean_after_mm) fit["mean_after_mm"] = *c.fit.mean_after_mm;
   if (c.fit.residual) fit["residual"] = *c.fit.residual;
   if (c.fit.cross_validation) fit["cross_validation"] = *c.fit.cross_validation;
+  if (c.fit.cross_validation_random) fit["cross_validation_random"] = *c.fit.cross_validation_random;
   if (c.fit.unmodelled_field) fit["unmodelled_field"] = *c.fit.unmodelled_field;
   if (!c.tool.empty()) j["tool"] = tool_json(c.tool);
   if (c.drift.active()) j["drift"] = drift_json(c.drift);
@@ -489,6 +490,7 @@ Calibration from_json(const json& j, const std::string& origin) {
     read("mean_after_mm", c.fit.mean_after_mm);
     read("residual", c.fit.residual);
     read("cross_validation", c.fit.cross_validation);
+    read("cross_validation_random", c.fit.cross_validation_random);
     read("unmodelled_field", c.fit.unmodelled_field);
     read("drift_selection", c.fit.drift_selection);
     read("wobble_selection", c.fit.wobble_selection);

@@ -38,6 +38,10 @@ CLI::App* add_calibrate(CLI::App& app, Action& run) {
   cal->add_option("--method", o->co.method, names)->check(CLI::IsMember(with_auto))->capture_default_str();
   cal->add_option("--cv-folds", o->co.cv_folds, "auto: folds of the cross-validation")->check(CLI::Range(2, 100))->capture_default_str();
   cal->add_option("--cv-seed", o->co.cv_seed, "auto: seed of the fold assignment")->capture_default_str();
+  add_enum_option(*cal, "--cv-fold-kind", o->co.cv_fold_kind, calib::cv_fold_names(),
+                  "auto: the folds. blocked: contiguous runs of the acquisition order, each predicted at no time in a tracker frame "
+                  "of its own (the next campaign); random: a seeded shuffle; auto: both where the measurements carry time (pose_id "
+                  "or t_s), the model shipped by the blocked folds, else random");
   cal->add_option("--cv-methods", o->co.cv_methods, "auto: the candidates (default: all; geometric must be among them)")
       ->delimiter(',')
       ->check(CLI::IsMember(methods));

@@ -21,6 +21,21 @@ enum class NetworkLoss { kTip, kJoint };
 const EnumNames<NetworkLoss>& network_loss_names();
 std::string to_string(NetworkLoss l);
 
+/// How cross-validation deals the poses into folds:
+///  - random: a seeded shuffle (every fold a sample of the whole campaign);
+///  - blocked: fold f is the f-th of k contiguous runs of the acquisition order (the
+///    measurements' time column), and each run is evaluated as the next campaign would be: its
+///    poses predicted at no time (the arm's own error, without the campaign's drift), read in a
+///    tracker frame of their own (each pose by a station fitted on the run's other poses,
+///    calib::validate). Poses near in time share the campaign's drift; random folds let a model
+///    that follows the drift interpolate it from a pose's neighbours, which no next campaign
+///    allows.
+///  - auto (`--method auto` only): where the measurements carry time, both, the model shipped
+///    by the blocked folds; else random. cross_validate takes it as random.
+enum class CvFolds { kAuto, kRandom, kBlocked };
+/// auto | random | blocked
+const EnumNames<CvFolds>& cv_fold_names();
+
 struct CalibrateOptions {
   std::string method = "geometric";       ///< a registered method (calibration_methods()) or auto
   NetworkInput network_input = NetworkInput::kPosition;  ///< nn only: position (the paper's) | joints
@@ -31,6 +46,7 @@ struct CalibrateOptions {
   ResidualOptions residual;
   int cv_folds = 5;                        ///< auto: k of the k-fold cross-validation
   unsigned cv_seed = 1;                    ///< auto: the fold assignment
+  CvFolds cv_fold_kind = CvFolds::kAuto;   ///< the folds (auto: both where there is time, shipped by blocked)
   std::vector<std::string> cv_methods;     ///< auto: the candidates (empty: all)
   bool verbose = false;                    ///< progress lines through pa10::log (source "calibrate")
   /// The loss of every method's fit (identification.hpp, Loss): squared | huber | cauchy.
@@ -98,7 +114,11 @@ Calibration calibrate(const RobotDescription& robot, const std::vector<Measureme
 /// The registered nominal model as a calibration (method "nominal"), for comparisons.
 Calibration nominal_calibration(const RobotDescription& robot, const std::vector<Measurement>& m);
 
-/// k-fold cross-validation of the whole pipeline for each method: folds from a seeded shuffle;
+/// Each measurement's fold (0..k-1) under o.cv_fold_kind and o.cv_seed (throws for blocked
+/// folds without a time column).
+std::vector<int> fold_assignment(const std::vector<Measurement>& m, int k, const CalibrateOptions& o);
+
+/// k-fold cross-validation of the whole pipeline for each method: folds by fold_assignment;
 /// each fold calibrates on the others (registration included) and predicts its own poses.
 /// `errors` (optional) gets every method's left-out errors [m], in pose order.
 /// `truth` (optional, one per measurement): what the left-out poses are compared with instead of

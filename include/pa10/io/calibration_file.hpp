@@ -81,6 +81,7 @@ struct CvRow {
 struct CrossValidation {
   int folds = 0, poses = 0;
   unsigned seed = 0;
+  std::string fold_kind = "random";  ///< random | blocked (calib::CvFolds: runs of the acquisition order, re-registered)
   std::vector<CvRow> rows;
   std::string shipped;  ///< the method the file carries
   std::string reason;   ///< why
@@ -103,6 +104,9 @@ struct FitReport {
   std::optional<NetworkSummary> network;
   std::optional<ResidualSummary> residual;
   std::optional<CrossValidation> cross_validation;
+  /// Where `cross_validation` is the blocked folds' (the data carry time): the random folds'
+  /// table, shown beside it (it does not decide).
+  std::optional<CrossValidation> cross_validation_random;
   /// How the drift model was chosen (`--drift auto`): the geometric model's CV with each drift
   /// candidate as a row ("none", "sessions", "spline:4"), shipped the chosen one.
   std::optional<CrossValidation> drift_selection;
