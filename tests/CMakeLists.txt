@@ -26,7 +26,7 @@ catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: " EXTRA_ARGS -w NoTest
 # CAN protocol, and the driver against the controller emulator in lockstep on simulated time at
 # the 2 ms cycle (deterministic: no wall clock, no repeats).
 # Accuracy on real data and across twin seeds (issue 12): seconds of fitting, not sanitized.
-add_executable(pa10_accuracy_tests test_accuracy.cpp)
+add_executable(pa10_accuracy_tests test_accuracy.cpp test_validation_accuracy.cpp)
 target_link_libraries(pa10_accuracy_tests PRIVATE pa10_catch_main pa10::experiments pa10::calib pa10::vcan)
 target_compile_definitions(pa10_accuracy_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
