@@ -20,3 +20,7 @@ if(PA10_BUILD_TESTS)
     ${orocos_kdl_LIBRARIES})
   target_compile_definitions(pa10_bench_compensator PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+add_executable(pa10_bench_scaling scaling_benchmark.cpp)
+target_link_libraries(pa10_bench_scaling PRIVATE pa10::calib pa10::vcan)
+target_compile_definitions(pa10_bench_scaling PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

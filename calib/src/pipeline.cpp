@@ -8,6 +8,11 @@
 #include "pa10/compensator/errors.hpp"
 #include "pa10/compensator/log.hpp"
 
+#include <sys/resource.h>
+
+#include <atomic>
+#include <mutex>
+#include <thread>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -583,10 +588,15 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
   cv.seed = o.cv_seed;
   const std::vector<int> fold = fold_assignment(m, k, o);
   cv.fold_kind = o.cv_fold_kind == CvFolds::kBlocked ? "blocked" : "random";
+  // One fold: every method calibrated on the others, its poses predicted. The folds share
+  // nothing, so they run on the cores there are (o.threads), each writing its own poses' errors;
+  // the outcome is the same in any order.
   std::vector<std::vector<double>> err(methods.size(), std::vector<double>(m.size(), 0.0));
-  std::vector<double> secs(methods.size(), 0.0);
-  std::vector<std::string> failed(methods.size());
-  for (int f = 0; f < k; ++f) {
+  std::vector<std::vector<double>> fold_secs(static_cast<std::size_t>(k), std::vector<double>(methods.size(), 0.0));
+  std::vector<std::vector<std::string>> fold_failed(static_cast<std::size_t>(k), std::vector<std::string>(methods.size()));
+  auto run_fold = [&](int f) {
+    std::vector<double>& secs = fold_secs[static_cast<std::size_t>(f)];
+    std::vector<std::string>& failed = fold_failed[static_cast<std::size_t>(f)];
     std::vector<Measurement> train, test;
     std::vector<int> test_idx;
     for (std::size_t i = 0; i < m.size(); ++i) {
@@ -613,7 +623,6 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
     const double stage_seconds = seconds_since(ts) / static_cast<double>(methods.size());
     std::map<std::string, Calibration> done;  // this fold's calibrations (a method may extend another's)
     for (std::size_t mi = 0; mi < methods.size(); ++mi) {
-      if (!failed[mi].empty()) continue;
       const auto t0 = std::chrono::steady_clock::now();
       secs[mi] += stage_seconds;
       try {
@@ -639,13 +648,46 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
         }
       } catch (const Error& e) {  // a method that cannot be fitted on a fold is out of the comparison
         failed[mi] = "fold " + std::to_string(f + 1) + ": " + e.what();
-        if (o.verbose) log::info("calibrate", "cross-validation: " + methods[mi] + " left out: " + failed[mi]);
       }
       secs[mi] += seconds_since(t0);
     }
-    if (o.verbose) {
-      log::info("calibrate", "cross-validation: fold " + std::to_string(f + 1) + " of " + std::to_string(k) + " done (" +
-                 std::to_string(static_cast<int>(std::accumulate(secs.begin(), secs.end(), 0.0))) + " s)");
+  };
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::atomic<int> next{0}, finished{0};
+  std::mutex progress;
+  auto worker = [&] {
+    for (int f = next++; f < k; f = next++) {
+      run_fold(f);
+      if (o.verbose) {
+        std::lock_guard<std::mutex> lock(progress);
+        double total = 0;
+        for (const auto& fs : fold_secs) total += std::accumulate(fs.begin(), fs.end(), 0.0);
+        log::info("calibrate", "cross-validation: fold " + std::to_string(++finished) + " of " + std::to_string(k) + " done (" +
+                                   std::to_string(static_cast<int>(total)) + " s)");
+      }
+    }
+  };
+  const int threads = std::max(1, std::min(k, o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  cv.wall_seconds = seconds_since(wall0);
+  cv.threads = threads;
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) == 0) cv.peak_memory_mib = static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: KiB
+  // A method fails where it failed on any fold (the first such fold's reason); its time is all folds'.
+  std::vector<double> secs(methods.size(), 0.0);
+  std::vector<std::string> failed(methods.size());
+  for (int f = 0; f < k; ++f) {
+    for (std::size_t mi = 0; mi < methods.size(); ++mi) {
+      secs[mi] += fold_secs[static_cast<std::size_t>(f)][mi];
+      if (failed[mi].empty()) failed[mi] = fold_failed[static_cast<std::size_t>(f)][mi];
+    }
+  }
+  if (o.verbose) {
+    for (std::size_t mi = 0; mi < methods.size(); ++mi) {
+      if (!failed[mi].empty()) log::info("calibrate", "cross-validation: " + methods[mi] + " left out: " + failed[mi]);
     }
   }
   const auto geo_it = std::find(methods.begin(), methods.end(), "geometric");

@@ -269,6 +269,44 @@ void solve_weights(const Eigen::MatrixXd& Z, const Eigen::MatrixXd& Y, double sf
   }
 }
 
+/// Every fitted pose's residual as the hyperparameter subset leaves it: the subset's own
+/// leave-one-out residuals (loo_h, e_h) at their rows, and for the other poses the subset GP's
+/// prediction error, standardised by its predictive sigma with a trusted pose's noise.
+void held_out_residuals(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Y, const std::vector<Eigen::Index>& hyper,
+                        const Eigen::VectorXd& log_w, double sf2, double sn2, const Eigen::MatrixXd& Zh, const Eigen::MatrixXd& Kf,
+                        const Eigen::MatrixXd& Yh, const Eigen::VectorXd& inv_wh, const Eigen::MatrixXd& loo_h, const Eigen::VectorXd& e_h,
+                        Eigen::MatrixXd& loo, Eigen::VectorXd& e) {
+  const Eigen::Index n = F.rows(), h = Zh.rows();
+  std::vector<bool> in_h(static_cast<std::size_t>(n), false);
+  for (Eigen::Index k = 0; k < h; ++k) {
+    const Eigen::Index i = hyper[static_cast<std::size_t>(k)];
+    in_h[static_cast<std::size_t>(i)] = true;
+    loo.row(i) = loo_h.row(k);
+    e[i] = e_h[k];
+  }
+  if (h == n) return;
+  std::vector<Eigen::Index> out;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!in_h[static_cast<std::size_t>(i)]) out.push_back(i);
+  }
+  Eigen::MatrixXd Zo(static_cast<Eigen::Index>(out.size()), F.cols());
+  for (std::size_t k = 0; k < out.size(); ++k) Zo.row(static_cast<Eigen::Index>(k)) = F.row(out[k]);
+  Zo = Zo * log_w.array().exp().matrix().asDiagonal();
+  Eigen::MatrixXd K = Kf;
+  K.diagonal().array() += sn2 * inv_wh.array();
+  const Eigen::LLT<Eigen::MatrixXd> llt(K);
+  if (llt.info() != Eigen::Success) throw NumericalError("residual model: kernel matrix not positive definite");
+  const Eigen::MatrixXd Koh = kernel(Zo, Zh, sf2);
+  const Eigen::MatrixXd mean = Koh * llt.solve(Yh);
+  const Eigen::MatrixXd V = llt.matrixL().solve(Koh.transpose());
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const Eigen::Index i = out[k];
+    loo.row(i) = Y.row(i) - mean.row(static_cast<Eigen::Index>(k));
+    const double var = std::max(sf2 - V.col(static_cast<Eigen::Index>(k)).squaredNorm(), 0.0) + sn2;
+    e[i] = loo.row(i).norm() / std::sqrt(var);
+  }
+}
+
 }  // namespace
 
 ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measurement>& all,
@@ -276,11 +314,12 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
   if (all.size() < 10) throw Error("residual model: needs at least 10 measurements, got " + std::to_string(all.size()));
   ResidualModel r;
   // The poses fitted: all but the gross errors of the kinematic model (`outlier_factor` x the
-  // median error), and beyond kMaxFitted an evenly spaced subset (the hyperparameter fit is
-  // O(n^3) per iteration); `index` maps them back to `all`.
+  // median error), and beyond kMaxFitted an evenly spaced subset (the offline predictor's
+  // variance is O(n^3) once); `index` maps them back to `all`.
   std::vector<std::size_t> index = within_gross_error_limit(model, all, s.outlier_factor);
   r.excluded = static_cast<int>(all.size() - index.size());
   constexpr std::size_t kMaxFitted = 1500;
+  constexpr Eigen::Index kHyperPoses = 500;
   if (index.size() > kMaxFitted) {
     std::vector<std::size_t> sub;
     const double step = static_cast<double>(index.size()) / static_cast<double>(kMaxFitted);
@@ -324,22 +363,40 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
   if (warm) theta.head(dq) = s.start->inverse_length.array().log();
   theta[d] = std::log(std::max(warm ? s.start->signal_std_m : rms, 1e-9));
   theta[d + 1] = std::log(std::max(warm ? s.start->noise_std_m : 0.3 * rms, 1e-9));
-  Eigen::VectorXd inv_w = Eigen::VectorXd::Ones(n);
+  // The hyperparameters from at most kHyperPoses of the fitted poses (evenly spaced in the
+  // measurement order; each marginal-likelihood iteration is O(h^3)); the others are held out
+  // of that fit, their loss weights from the residual its GP leaves them, and every fitted pose
+  // informs the weights (solve_weights: the subset of regressors is O(n m^2)).
+  std::vector<Eigen::Index> hyper;
+  const Eigen::Index h = std::min<Eigen::Index>(n, kHyperPoses);
+  for (Eigen::Index k = 0; k < h; ++k) hyper.push_back(k * n / h);
+  Eigen::MatrixXd Fh(h, d), Yh(h, 3);
+  std::vector<Measurement> mh;
+  for (Eigen::Index k = 0; k < h; ++k) {
+    Fh.row(k) = F.row(hyper[static_cast<std::size_t>(k)]);
+    Yh.row(k) = Y.row(hyper[static_cast<std::size_t>(k)]);
+    mh.push_back(m[static_cast<std::size_t>(hyper[static_cast<std::size_t>(k)])]);
+  }
+  Eigen::VectorXd inv_w = Eigen::VectorXd::Ones(n), inv_wh = Eigen::VectorXd::Ones(h);
   double best_L = 0;
-  Eigen::VectorXd best = maximise_log_ml(F, Y, theta, inv_w, s.max_iterations, 0.1, r.iterations, best_L);
+  Eigen::VectorXd best = maximise_log_ml(Fh, Yh, theta, inv_wh, s.max_iterations, 0.1, r.iterations, best_L);
 
-  // The robust loss on the model's own leave-one-out residuals: a pose its neighbours do not
-  // predict gets its noise variance divided by the loss's weight (iteratively reweighted at the
-  // fitted hyperparameters, which are then refitted once with the weights).
-  Eigen::MatrixXd loo;
-  Eigen::VectorXd e;
+  // The robust loss on the model's own leave-one-out residuals (the held-out poses: the
+  // hyperparameter subset's GP's residual): a pose its neighbours do not predict gets its noise
+  // variance divided by the loss's weight (iteratively reweighted at the fitted
+  // hyperparameters, which are then refitted once with the weights).
+  Eigen::MatrixXd loo(n, 3);
+  Eigen::VectorXd e(n);
   double scale = 1;
   auto reweight = [&](const Eigen::VectorXd& th) {
-    const Eigen::MatrixXd Z = F * th.head(d).array().exp().matrix().asDiagonal();
-    const Eigen::MatrixXd Kf = kernel(Z, Z, std::exp(2 * th[d]));
-    const double sn2 = std::exp(2 * th[d + 1]);
+    const Eigen::MatrixXd Zh = Fh * th.head(d).array().exp().matrix().asDiagonal();
+    const double sf2 = std::exp(2 * th[d]), sn2 = std::exp(2 * th[d + 1]);
+    const Eigen::MatrixXd Kf = kernel(Zh, Zh, sf2);
+    Eigen::MatrixXd loo_h;
+    Eigen::VectorXd e_h;
     for (int round = 0; round < 30; ++round) {
-      leave_one_out(Kf, Y, sn2, inv_w, loo, e);
+      leave_one_out(Kf, Yh, sn2, inv_wh, loo_h, e_h);
+      held_out_residuals(F, Y, hyper, th.head(d), sf2, sn2, Zh, Kf, Yh, inv_wh, loo_h, e_h, loo, e);
       scale = std::max(median_of(std::vector<double>(e.data(), e.data() + e.size())) / chi_median(3), 1e-12);
       if (s.loss == Loss::kSquared) return;
       double change = 0;
@@ -360,13 +417,14 @@ ResidualModel fit_residual(const KinematicModel& model, const std::vector<Measur
         change = std::max(change, std::abs(1.0 / inv_w[i] - w));
         inv_w[i] = 1.0 / w;
       }
+      for (Eigen::Index k2 = 0; k2 < h; ++k2) inv_wh[k2] = inv_w[hyper[static_cast<std::size_t>(k2)]];
       if (change < 1e-4) return;
     }
   };
   reweight(best);
-  if (s.loss != Loss::kSquared && (inv_w.array() > 1.0).any()) {
+  if (s.loss != Loss::kSquared && (inv_wh.array() > 1.0).any()) {
     int more = 0;
-    best = maximise_log_ml(F, Y, best, inv_w, s.max_iterations / 3, 0.02, more, best_L);
+    best = maximise_log_ml(Fh, Yh, best, inv_wh, s.max_iterations / 3, 0.02, more, best_L);
     r.iterations += more;
     reweight(best);
   }

@@ -27,6 +27,10 @@ std::string format_selection_tables(const io::Calibration& c) {
       s += format_text("%-16s %8.3f %8.3f %8.3f %8.3f %8.3f %9.3f +- %5.3f\n", r.method.c_str(), r.mean_mm, r.se_mm, r.median_mm, r.p95_mm, r.max_mm,
           r.paired_diff_mm, r.paired_se_mm);
     }
+    if (cv.wall_seconds > 0) {
+      s += format_text("(%.1f s on %d thread%s, peak memory %.0f MiB)\n", cv.wall_seconds, cv.threads, cv.threads == 1 ? "" : "s",
+                       cv.peak_memory_mib);
+    }
     if (ships) s += format_text("shipped: %s (%s)\n", cv.shipped.c_str(), cv.reason.c_str());
     else s += format_text("random folds: %s\n", cv.reason.c_str());
   };

@@ -28,7 +28,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ResidualSummary, base, support, 
                                                 noise_std_mm, log_marginal_likelihood, seconds, train_mean_mm)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CvRow, method, mean_mm, median_mm, p95_mm, max_mm, se_mm, paired_diff_mm,
                                                 paired_se_mm, seconds, error)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CrossValidation, folds, poses, seed, fold_kind, rows, shipped, reason)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CrossValidation, folds, poses, seed, fold_kind, wall_seconds, threads, peak_memory_mib, rows, shipped, reason)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(UnmodelledFieldSummary, rms_per_axis_mm, length_mm, nugget, pairs)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StationSummary, registration, measurements, poses, rms_mm, chi2_dof, sigma_mean_mm,
                                                 sigma_max_mm, rotation_sigma_mrad, reflector_shift_mm)

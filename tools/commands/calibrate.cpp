@@ -38,6 +38,9 @@ CLI::App* add_calibrate(CLI::App& app, Action& run) {
   cal->add_option("--method", o->co.method, names)->check(CLI::IsMember(with_auto))->capture_default_str();
   cal->add_option("--cv-folds", o->co.cv_folds, "auto: folds of the cross-validation")->check(CLI::Range(2, 100))->capture_default_str();
   cal->add_option("--cv-seed", o->co.cv_seed, "auto: seed of the fold assignment")->capture_default_str();
+  cal->add_option("--cv-threads", o->co.threads, "auto: folds cross-validated at once (0: one per core; the outcome is the same)")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
   add_enum_option(*cal, "--cv-fold-kind", o->co.cv_fold_kind, calib::cv_fold_names(),
                   "auto: the folds. blocked: contiguous runs of the acquisition order, each predicted at no time in a tracker frame "
                   "of its own (the next campaign); random: a seeded shuffle; auto: both where the measurements carry time (pose_id "

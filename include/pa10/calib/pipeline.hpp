@@ -47,6 +47,8 @@ struct CalibrateOptions {
   int cv_folds = 5;                        ///< auto: k of the k-fold cross-validation
   unsigned cv_seed = 1;                    ///< auto: the fold assignment
   CvFolds cv_fold_kind = CvFolds::kAuto;   ///< the folds (auto: both where there is time, shipped by blocked)
+  /// Folds cross-validated at once (0: one per core). The outcome does not depend on it.
+  int threads = 0;
   std::vector<std::string> cv_methods;     ///< auto: the candidates (empty: all)
   bool verbose = false;                    ///< progress lines through pa10::log (source "calibrate")
   /// The loss of every method's fit (identification.hpp, Loss): squared | huber | cauchy.

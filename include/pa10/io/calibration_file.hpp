@@ -82,6 +82,9 @@ struct CrossValidation {
   int folds = 0, poses = 0;
   unsigned seed = 0;
   std::string fold_kind = "random";  ///< random | blocked (calib::CvFolds: runs of the acquisition order, re-registered)
+  double wall_seconds = 0;           ///< the whole cross-validation, wall clock
+  int threads = 1;                   ///< folds run at once
+  double peak_memory_mib = 0;        ///< the process's peak resident memory when it ended
   std::vector<CvRow> rows;
   std::string shipped;  ///< the method the file carries
   std::string reason;   ///< why
