@@ -78,7 +78,7 @@ TEST_CASE("restation refuses sets that do not pin the station, saying what to ad
   CHECK_THROWS_WITH(calib::fit_station(e, calib::Registration::kRigidTool), Catch::Contains("wrist turned differently"));
 }
 
-TEST_CASE("blocked folds: contiguous runs of the acquisition order; auto ships by them where there is time, the random table beside",
+TEST_CASE("blocked folds: contiguous runs of the acquisition order, auto ships by them where there is time, the random table beside",
           "[validation][cv]") {
   const RobotDescription robot = ur5e();
   const vcan::DigitalTwin twin(robot, twin_config(robot, 3));

@@ -12,7 +12,7 @@
 using namespace pa10;
 using namespace pa10::test;
 
-TEST_CASE("validate on a re-stationed twin reports the error the true station gives; 6 registration poses stay near leave-one-out",
+TEST_CASE("validate on a re-stationed twin reports the error the true station gives, 6 registration poses stay near leave-one-out",
           "[validation]") {
   const RobotDescription robot = ur5e();
   const vcan::DigitalTwin twin(robot, twin_config(robot, 3));
