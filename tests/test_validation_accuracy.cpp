@@ -132,4 +132,3 @@ TEST_CASE("real right arm split by acquisition order: re-stationed on 6 poses of
     CHECK(rotation_log(D.linear()).norm() < 1e-12);
   }
 }
-

@@ -5,6 +5,7 @@
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/residual.hpp"
 #include "pa10/compensator/rotation.hpp"
+#include "pa10/compensator/text.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -122,47 +123,42 @@ Station fit_station(const Expected& e, const std::vector<int>& use, Registration
     dst.col(static_cast<Eigen::Index>(k)) = e.measured_m[use[k]];
   }
   s.T_new_cal = Eigen::Isometry3d(Eigen::umeyama(src, dst, false));
-  Eigen::MatrixXd N(n, n);
-  double chi2 = 0;
-  for (int it = 0; it < 20; ++it) {
-    N.setZero();
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
-    chi2 = 0;
+  // The weighted normal equations of the rows at station s: N, J^T W r, chi-square, sum of r^2.
+  struct Normal {
+    Eigen::MatrixXd N;
+    Eigen::VectorXd g;
+    double chi2 = 0, ss = 0;
+  };
+  auto normal = [&](const Station& at) {
+    Normal q{Eigen::MatrixXd::Zero(n, n), Eigen::VectorXd::Zero(n)};
     for (int i : use) {
-      const Vector3d x = s.apply(e.position_cal_m[i], e.R_cal_flange[i]);
-      const Vector3d res = e.measured_m[i] - x;
+      const Vector3d res = e.measured_m[i] - at.apply(e.position_cal_m[i], e.R_cal_flange[i]);
       const double w = 1.0 / std::max(e.sigma_m[i] * e.sigma_m[i], 1e-24);
-      const auto J = s.jacobian(e.position_cal_m[i], e.R_cal_flange[i]);
-      N.noalias() += w * J.transpose() * J;
-      g.noalias() += w * J.transpose() * res;
-      chi2 += w * res.squaredNorm();
+      const auto J = at.jacobian(e.position_cal_m[i], e.R_cal_flange[i]);
+      q.N.noalias() += w * J.transpose() * J;
+      q.g.noalias() += w * J.transpose() * res;
+      q.chi2 += w * res.squaredNorm();
+      q.ss += res.squaredNorm();
     }
+    return q;
+  };
+  const std::string poses = "the " + std::to_string(use.size()) + " poses do not pin the station";
+  for (int it = 0; it < 20; ++it) {
+    const Normal q = normal(s);
     // Degenerate sets: the column-scaled normal matrix's smallest eigenvalue against its largest.
-    const Eigen::VectorXd d = N.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * N * d.asDiagonal());
-    if (eig.eigenvalues()[0] < 1e-12 * eig.eigenvalues()[n - 1]) {
-      throw NumericalError("the " + std::to_string(use.size()) + " poses do not pin the station: " +
-                           degenerate_advice(eig.eigenvectors().col(0), r));
-    }
-    const Eigen::VectorXd step = N.ldlt().solve(g);
+    const Eigen::VectorXd d = q.N.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * q.N * d.asDiagonal());
+    if (eig.eigenvalues()[0] < 1e-12 * eig.eigenvalues()[n - 1]) throw NumericalError(poses + ": " + degenerate_advice(eig.eigenvectors().col(0), r));
+    const Eigen::VectorXd step = q.N.ldlt().solve(q.g);
     const Eigen::Isometry3d D(Eigen::Translation3d(step.head<3>()) * Eigen::AngleAxisd(rotation_exp(step.segment<3>(3))));
     s.T_new_cal = D * s.T_new_cal;
     if (r == Registration::kRigidTool) s.reflector_shift_m += step.tail<3>();
     if (step.head<3>().norm() < 1e-12 && step.segment<3>(3).norm() < 1e-12 && step.tail(n - 6).norm() < 1e-12) break;
   }
-  // The last round's residuals and information (at the converged station).
-  double ss = 0;
-  chi2 = 0;
-  N.setZero();
-  for (int i : use) {
-    const Vector3d x = s.apply(e.position_cal_m[i], e.R_cal_flange[i]);
-    const Vector3d res = e.measured_m[i] - x;
-    const double w = 1.0 / std::max(e.sigma_m[i] * e.sigma_m[i], 1e-24);
-    const auto J = s.jacobian(e.position_cal_m[i], e.R_cal_flange[i]);
-    N.noalias() += w * J.transpose() * J;
-    ss += res.squaredNorm();
-    chi2 += w * res.squaredNorm();
-  }
+  // The residuals and the information at the converged station.
+  const Normal q = normal(s);
+  const double chi2 = q.chi2, ss = q.ss;
+  const Eigen::MatrixXd& N = q.N;
   const int dof = 3 * static_cast<int>(use.size()) - n;
   s.rms_m = std::sqrt(ss / (3.0 * static_cast<double>(use.size())));
   s.chi2_dof = dof > 0 ? chi2 / dof : 0.0;
@@ -171,11 +167,10 @@ Station fit_station(const Expected& e, const std::vector<int>& use, Registration
   // uncertain (at the expected sigma) moves the working box by more than any calibration is worth.
   const double rot = std::sqrt(C.block<3, 3>(3, 3).diagonal().maxCoeff());
   if (r == Registration::kRigidTool && std::sqrt(C.bottomRightCorner<3, 3>().diagonal().maxCoeff()) > kMaxShiftSigma_m) {
-    throw NumericalError("the " + std::to_string(use.size()) + " poses do not pin the station: " + degenerate_advice(Eigen::VectorXd::Unit(n, n - 1), r));
+    throw NumericalError(poses + ": " + degenerate_advice(Eigen::VectorXd::Unit(n, n - 1), r));
   }
   if (rot > kMaxRotationSigma_rad) {
-    throw NumericalError("the " + std::to_string(use.size()) + " poses do not pin the station (its rotation 1 sigma " +
-                         std::to_string(rot * 1e3).substr(0, 6) + " mrad): " + degenerate_advice(Eigen::VectorXd::Unit(n, 3), r));
+    throw NumericalError(poses + format_text(" (its rotation 1 sigma %.3f mrad): ", rot * 1e3) + degenerate_advice(Eigen::VectorXd::Unit(n, 3), r));
   }
   s.covariance = C * std::max(1.0, s.chi2_dof);
   return s;
