@@ -118,3 +118,28 @@ TEST_CASE("blocked folds: contiguous runs of the acquisition order, auto ships b
   o.cv_fold_kind = calib::CvFolds::kBlocked;
   CHECK_THROWS_WITH(calib::calibrate(robot, m, o), Catch::Contains("carry no time"));
 }
+
+TEST_CASE("restation rigid+tool recovers a reflector put back 1 mm off, and the moved file predicts with it", "[validation]") {
+  const RobotDescription robot = ur5e();
+  const vcan::DigitalTwin twin(robot, twin_config(robot, 3));
+  const io::Calibration cal = calibrated(robot, twin, "geometric", 1);
+  const Vector3d shift(1.0e-3, -0.5e-3, 0.8e-3);  // flange frame
+  std::mt19937_64 noise(8);
+  std::vector<io::Measurement> m;
+  for (const auto& q : poses(robot, 30, 4)) {
+    const Matrix3d R = calib::predicted_orientation(twin.true_model(), io::Tool{}, q);
+    m.push_back({q, moved_tracker() * (twin.measure(q, noise) + R * shift), static_cast<int>(m.size()) + 2});
+  }
+  const calib::Restation r = calib::restation(cal, m, calib::Registration::kRigidTool);
+  REQUIRE(r.station.covariance.rows() == 9);
+  const Vector3d sigma = r.station.covariance.bottomRightCorner<3, 3>().diagonal().cwiseSqrt();
+  std::printf("rigid+tool: shift found %.4f %.4f %.4f mm (true 1, -0.5, 0.8), 1 sigma %.4f %.4f %.4f mm\n", r.station.reflector_shift_m[0] * 1e3,
+              r.station.reflector_shift_m[1] * 1e3, r.station.reflector_shift_m[2] * 1e3, sigma[0] * 1e3, sigma[1] * 1e3, sigma[2] * 1e3);
+  for (int a = 0; a < 3; ++a) CHECK(std::abs(r.station.reflector_shift_m[a] - shift[a]) < 3 * sigma[a]);
+  CHECK((r.station.reflector_shift_m - shift).norm() < 0.25e-3);
+  // Without the tool the shift is left in the residuals.
+  const calib::Restation rigid = calib::restation(cal, m, calib::Registration::kRigid);
+  CHECK(rigid.station.rms_m > 2 * r.station.rms_m);
+  const int refl = cal.robot.structure().reflector();
+  CHECK((r.calibration.parameters.segment<3>(refl) - cal.parameters.segment<3>(refl) - r.station.reflector_shift_m).norm() < 1e-12);
+}
