@@ -143,3 +143,23 @@ TEST_CASE("restation rigid+tool recovers a reflector put back 1 mm off, and the 
   const int refl = cal.robot.structure().reflector();
   CHECK((r.calibration.parameters.segment<3>(refl) - cal.parameters.segment<3>(refl) - r.station.reflector_shift_m).norm() < 1e-12);
 }
+
+TEST_CASE("auto: where a blocked run cannot place its own tracker frame, the random folds decide and say so", "[validation][cv]") {
+  const RobotDescription robot = ur5e();
+  const vcan::DigitalTwin twin(robot, twin_config(robot, 3));
+  // 5 postures, each measured 6 times in a row: every contiguous run is one or two points.
+  const auto q5 = poses(robot, 5, 2);
+  std::vector<JointVector> q;
+  for (const auto& x : q5) q.insert(q.end(), 6, x);
+  auto m = campaign(twin, q, 31, Eigen::Isometry3d::Identity()).m;
+  for (std::size_t i = 0; i < m.size(); ++i) m[i].pose_id = static_cast<int>(i) + 1;
+  calib::CalibrateOptions o;
+  o.method = "auto";
+  o.cv_methods = {"geometric", "method1"};
+  const io::Calibration c = calib::calibrate(robot, m, o);
+  REQUIRE(c.fit.cross_validation);
+  CHECK(c.fit.cross_validation->fold_kind == "random");
+  CHECK(!c.fit.cross_validation_random);
+  o.cv_fold_kind = calib::CvFolds::kBlocked;
+  CHECK_THROWS_WITH(calib::calibrate(robot, m, o), Catch::Contains("do not pin the station"));
+}

@@ -139,9 +139,18 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
     ok.cv_fold_kind = kind;
     if (o.verbose && kinds.size() > 1) log::info("calibrate", "auto: " + cv_fold_names().name(kind) + " folds");
     CrossValidation cv = cross_validate(robot, m, ok, methods);
+    bool usable = true;
     for (const auto& r : cv.rows) {
-      if (r.method == "geometric" && !r.error.empty()) throw Error("cross-validation: geometric: " + r.error);
+      if (r.method != "geometric" || r.error.empty()) continue;
+      // A run too small or too straight to place its own tracker frame: the random folds decide.
+      if (kind == CvFolds::kBlocked && o.cv_fold_kind == CvFolds::kAuto) {
+        log::info("calibrate", "auto: the blocked folds cannot be evaluated (" + r.error + "); the random folds decide");
+        usable = false;
+      } else {
+        throw Error("cross-validation: geometric: " + r.error);
+      }
     }
+    if (!usable) continue;
     decide_shipped(cv);
     cvs.push_back(cv);
   }
@@ -151,7 +160,7 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
   final_o.method = cv.shipped;
   Calibration c = calibrate(robot, m, final_o, rows, rows_model);
   c.fit.cross_validation = cv;
-  if (cvs.size() > 1) {
+  if (cvs.size() > 1) {  // blocked, then random
     c.fit.cross_validation_random = cvs[1];
     c.fit.cross_validation_random->reason = "shown beside the blocked folds, which decide (this table would ship " +
                                             cvs[1].shipped + ")";
