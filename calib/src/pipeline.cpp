@@ -637,7 +637,6 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
       try {
         if (!stage_error.empty()) throw Error(stage_error);
         const Calibration& c = done[methods[mi]] = method_part(stage, robot, train, methods[mi], quiet, nullptr, nullptr, &done);
-        const auto params = std::make_unique<CompensatorParams>(make_compensator_params(c));
         if (o.cv_fold_kind == CvFolds::kBlocked) {
           // The left-out run as the next campaign: predicted at no time, read in a tracker
           // frame of its own (each pose by a station fitted on the run's other poses).
@@ -646,6 +645,7 @@ CrossValidation cross_validate(const RobotDescription& robot, const std::vector<
           const Validation v = validate(c, test, vo);
           for (std::size_t t = 0; t < test.size(); ++t) err[mi][test_idx[t]] = v.poses[t].error_m.norm();
         } else {
+          const auto params = std::make_unique<CompensatorParams>(make_compensator_params(c));
           // Every kind of row as the chain's reflector would have read it (the fold's own tool).
           const std::vector<Measurement> tp = as_primary(c.model(), c.tool, test);
           for (std::size_t t = 0; t < test.size(); ++t) {

@@ -25,13 +25,12 @@ std::vector<int> spread_rows(const std::vector<Measurement>& m, int n) {
   for (const auto& x : m) c += x.p_tracker_m;
   c /= static_cast<double>(m.size());
   using J6 = Eigen::Matrix<double, 3, 6>;
-  auto jac = [&](std::size_t i) {
-    J6 J;
+  std::vector<J6> jac(m.size());
+  for (std::size_t i = 0; i < m.size(); ++i) {
     const Vector3d x = m[i].p_tracker_m - c;  // about the centroid: better conditioned
-    J.leftCols<3>().setIdentity();
-    J.rightCols<3>() << 0, x.z(), -x.y(), -x.z(), 0, x.x(), x.y(), -x.x(), 0;
-    return J;
-  };
+    jac[i].leftCols<3>().setIdentity();
+    jac[i].rightCols<3>() << 0, x.z(), -x.y(), -x.z(), 0, x.x(), x.y(), -x.x(), 0;
+  }
   std::vector<std::size_t> eval;
   const std::size_t stride = std::max<std::size_t>(1, m.size() / 400);
   for (std::size_t i = 0; i < m.size(); i += stride) eval.push_back(i);
@@ -42,11 +41,11 @@ std::vector<int> spread_rows(const std::vector<Measurement>& m, int n) {
     double best_v = 0;
     for (std::size_t i = 0; i < m.size(); ++i) {
       if (taken[i]) continue;
-      const J6 Ji = jac(i);
+      const J6& Ji = jac[i];
       const Eigen::Matrix<double, 6, 6> Ninv = (N + Ji.transpose() * Ji).inverse();
       double v = 0;
       for (std::size_t j : eval) {
-        const J6 Jj = jac(j);
+        const J6& Jj = jac[j];
         v += (Jj * Ninv * Jj.transpose()).trace();
       }
       if (best < 0 || v < best_v) {
@@ -55,7 +54,7 @@ std::vector<int> spread_rows(const std::vector<Measurement>& m, int n) {
       }
     }
     taken[static_cast<std::size_t>(best)] = true;
-    const J6 Jb = jac(static_cast<std::size_t>(best));
+    const J6& Jb = jac[static_cast<std::size_t>(best)];
     N += Jb.transpose() * Jb;
     out.push_back(best);
   }
