@@ -13,9 +13,21 @@ bash scripts/setup.sh
 # -O1 -g1 (what the sanitizers' authors recommend: line tables are enough for their reports)
 # compiles these builds in less than half the time of -O2 -g; the arithmetic is the same (no
 # fast-math, no FMA contraction on x86-64 without -march), so are the tests' outcomes.
+# The compensator and real-time tests load a Method II calibration trained by the CLI. Where the
+# release build (scripts/test.sh) has made it, these builds take its files and its pa10cal instead
+# of building the whole CLI again under each sanitizer to train the same network (about 4 min of
+# CI each); the library code those tests exercise is still the sanitized one.
+RELEASE_DIR=$(realpath -m "${PA10_BUILD_DIR:-build}")
+REUSE=()
+if [[ -f "$RELEASE_DIR/tests/generated/compiled_calibration.hpp" && -x "$RELEASE_DIR/tools/pa10cal" ]]; then
+  REUSE=(-DPA10_REUSE_GENERATED_DIR="$RELEASE_DIR/tests/generated" -DPA10_REUSE_PA10CAL="$RELEASE_DIR/tools/pa10cal")
+  echo "test-sanitizers: reusing the calibration and pa10cal of $RELEASE_DIR"
+else
+  REUSE=(-DPA10_REUSE_GENERATED_DIR= -DPA10_REUSE_PA10CAL=)
+fi
 configure() {  # dir sanitizers
   cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-    -DPA10_SANITIZE="$2" -DPA10_VCAN_TESTS=OFF -DPA10_BUILD_BENCHMARKS=OFF >/dev/null
+    -DPA10_SANITIZE="$2" -DPA10_VCAN_TESTS=OFF -DPA10_BUILD_BENCHMARKS=OFF "${REUSE[@]}" >/dev/null
 }
 
 ASAN_DIR=${PA10_ASAN_BUILD_DIR:-build-asan}

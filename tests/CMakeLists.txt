@@ -64,33 +64,58 @@ catch_discover_tests(pa10_alloc_tests TEST_PREFIX "alloc: " EXTRA_ARGS -w NoTest
 
 # A Method II calibration made at build time with the CLI (points -> ik -> simulate -> calibrate ->
 # export-header): the compensator tests load it from JSON and compile it in.
-set(PA10_GEN ${CMAKE_CURRENT_BINARY_DIR}/generated)
-add_custom_command(
-  OUTPUT ${PA10_GEN}/calibration_nn.json ${PA10_GEN}/compiled_calibration.hpp ${PA10_GEN}/calibration_residual.json
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${PA10_GEN}
-  COMMAND $<TARGET_FILE:pa10cal> points --set grid --out ${PA10_GEN}/grid.csv
-  COMMAND $<TARGET_FILE:pa10cal> ik --targets ${PA10_GEN}/grid.csv --out ${PA10_GEN}/grid_q.csv
-  COMMAND $<TARGET_FILE:pa10cal> simulate --joints ${PA10_GEN}/grid_q.csv --out ${PA10_GEN}/grid_m.csv
-  COMMAND $<TARGET_FILE:pa10cal> calibrate --method nn --measurements ${PA10_GEN}/grid_m.csv
-          --out ${PA10_GEN}/calibration_nn.json > ${PA10_GEN}/calibrate.log 2>&1
-  COMMAND $<TARGET_FILE:pa10cal> export-header --calibration ${PA10_GEN}/calibration_nn.json
-          --out ${PA10_GEN}/compiled_calibration.hpp
-  COMMAND $<TARGET_FILE:pa10cal> calibrate --method residual --measurements ${PA10_GEN}/grid_m.csv
-          --out ${PA10_GEN}/calibration_residual.json > ${PA10_GEN}/calibrate_residual.log 2>&1
-  DEPENDS pa10cal ${PROJECT_SOURCE_DIR}/twins/default.yaml ${PROJECT_SOURCE_DIR}/robots/pa10-7c.yaml
-  COMMENT "pa10cal: generating a Method II calibration for the compensator tests"
-  VERBATIM)
-add_custom_target(pa10_generated_calibration DEPENDS ${PA10_GEN}/compiled_calibration.hpp)
+# PA10_REUSE_GENERATED_DIR names a build's tests/generated and PA10_REUSE_PA10CAL its pa10cal:
+# a sanitizer build (scripts/test-sanitizers.sh) takes the release build's calibration and CLI
+# instead of building the whole CLI a second time to train the same network (4 min a build).
+set(PA10_REUSE_GENERATED_DIR "" CACHE PATH "reuse another build's tests/generated (calibration files)")
+set(PA10_REUSE_PA10CAL "" CACHE FILEPATH "reuse another build's pa10cal executable in the tests")
+if(PA10_REUSE_GENERATED_DIR)
+  foreach(f calibration_nn.json calibration_residual.json compiled_calibration.hpp)
+    if(NOT EXISTS "${PA10_REUSE_GENERATED_DIR}/${f}")
+      message(FATAL_ERROR "PA10_REUSE_GENERATED_DIR=${PA10_REUSE_GENERATED_DIR} has no ${f}: "
+        "build the release tests first (scripts/test.sh) or leave the option empty")
+    endif()
+  endforeach()
+  if(NOT PA10_REUSE_PA10CAL OR NOT EXISTS "${PA10_REUSE_PA10CAL}")
+    message(FATAL_ERROR "PA10_REUSE_GENERATED_DIR needs PA10_REUSE_PA10CAL, an existing pa10cal "
+      "(got '${PA10_REUSE_PA10CAL}')")
+  endif()
+  set(PA10_GEN ${PA10_REUSE_GENERATED_DIR})
+  set(PA10_TEST_PA10CAL ${PA10_REUSE_PA10CAL})
+  add_custom_target(pa10_generated_calibration)
+else()
+  set(PA10_GEN ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  set(PA10_TEST_PA10CAL $<TARGET_FILE:pa10cal>)
+  add_custom_command(
+    OUTPUT ${PA10_GEN}/calibration_nn.json ${PA10_GEN}/compiled_calibration.hpp ${PA10_GEN}/calibration_residual.json
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${PA10_GEN}
+    COMMAND $<TARGET_FILE:pa10cal> points --set grid --out ${PA10_GEN}/grid.csv
+    COMMAND $<TARGET_FILE:pa10cal> ik --targets ${PA10_GEN}/grid.csv --out ${PA10_GEN}/grid_q.csv
+    COMMAND $<TARGET_FILE:pa10cal> simulate --joints ${PA10_GEN}/grid_q.csv --out ${PA10_GEN}/grid_m.csv
+    COMMAND $<TARGET_FILE:pa10cal> calibrate --method nn --measurements ${PA10_GEN}/grid_m.csv
+            --out ${PA10_GEN}/calibration_nn.json > ${PA10_GEN}/calibrate.log 2>&1
+    COMMAND $<TARGET_FILE:pa10cal> export-header --calibration ${PA10_GEN}/calibration_nn.json
+            --out ${PA10_GEN}/compiled_calibration.hpp
+    COMMAND $<TARGET_FILE:pa10cal> calibrate --method residual --measurements ${PA10_GEN}/grid_m.csv
+            --out ${PA10_GEN}/calibration_residual.json > ${PA10_GEN}/calibrate_residual.log 2>&1
+    DEPENDS pa10cal ${PROJECT_SOURCE_DIR}/twins/default.yaml ${PROJECT_SOURCE_DIR}/robots/pa10-7c.yaml
+    COMMENT "pa10cal: generating a Method II calibration for the compensator tests"
+    VERBATIM)
+  add_custom_target(pa10_generated_calibration DEPENDS ${PA10_GEN}/compiled_calibration.hpp)
+endif()
 
 add_executable(pa10_compensator_tests test_compensator.cpp)
-add_dependencies(pa10_compensator_tests pa10_generated_calibration pa10cal)
+add_dependencies(pa10_compensator_tests pa10_generated_calibration)
+if(NOT PA10_REUSE_GENERATED_DIR)
+  add_dependencies(pa10_compensator_tests pa10cal)
+endif()
 target_compile_options(pa10_compensator_tests PRIVATE -UNDEBUG)
 target_compile_definitions(pa10_compensator_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
   PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_GENERATED_CALIBRATION="${PA10_GEN}/calibration_nn.json"
   PA10_GENERATED_RESIDUAL="${PA10_GEN}/calibration_residual.json"
   PA10_COMPILED_HEADER="${PA10_GEN}/compiled_calibration.hpp"
-  PA10CAL_EXE="$<TARGET_FILE:pa10cal>")
+  PA10CAL_EXE="${PA10_TEST_PA10CAL}")
 target_link_libraries(pa10_compensator_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10::calib pa10::compensator)
 catch_discover_tests(pa10_compensator_tests TEST_PREFIX "compensator: " EXTRA_ARGS -w NoTests)
 
