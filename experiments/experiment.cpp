@@ -254,6 +254,7 @@ class SelectionRun {
 
   SelectionExperimentResult run() {
     SelectionExperimentResult r;
+    r.box_base = work_box_;
     grid_row(r);
     dense_grid(r);
     k8_over_seeds(r);
@@ -548,8 +549,14 @@ std::vector<std::string> write_fig12_13(const SelectionExperimentResult& r, cons
       << " '' using (strcol(2) ne 'random' && strcol(2) ne 'grid' ? $3 : 1/0):4 with points pt 7 title 'GA / exchange',"
       << " '' using (strcol(2) eq 'grid' ? $3 : 1/0):4 with points pt 5 ps 2 title '100-point grid'\n"
       << "unset logscale\nset output '" << dir << "/fig13.png'\nset title 'Fig. 13: 8 points chosen by the GA (base frame)'\n"
-      << "set xlabel 'x [mm]'\nset ylabel 'y [mm]'\nset zlabel 'z [mm]'\nset xrange [300:700]\nset yrange [-100:300]\n"
-      << "set zrange [450:750]\nset ticslevel 0\nsplot '" << dir << "/fig13.csv' every ::1 using 1:2:3 with points pt 7 ps 2 title 'GA points'\n";
+      << "set xlabel 'x [mm]'\nset ylabel 'y [mm]'\nset zlabel 'z [mm]'\n";
+    // The arm's own working box (the PA10's: the paper's 300..700, -100..300, 450..750 mm).
+    const Vector3d lo = 1e3 * r.box_base.lo_m, hi = 1e3 * r.box_base.hi_m;
+    char ranges[256];
+    std::snprintf(ranges, sizeof ranges, "set xrange [%.0f:%.0f]\nset yrange [%.0f:%.0f]\nset zrange [%.0f:%.0f]\n", std::floor(lo.x()),
+                  std::ceil(hi.x()), std::floor(lo.y()), std::ceil(hi.y()), std::floor(lo.z()), std::ceil(hi.z()));
+    g << ranges << "set ticslevel 0\nsplot '" << dir
+      << "/fig13.csv' every ::1 using 1:2:3 with points pt 7 ps 2 title 'GA points'\n";
   }
   if (!run_gnuplot(dir + "/fig12_13.gp", g.str())) return {};
   return {dir + "/fig12.png", dir + "/fig13.png"};

@@ -223,6 +223,14 @@ add_test(NAME "cli: demo --robot robots/ur5e.yaml runs the whole pipeline on a 6
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/demo_any_arm.sh $<TARGET_FILE:pa10cal> ${PROJECT_SOURCE_DIR})
 set_tests_properties("cli: demo --robot robots/ur5e.yaml runs the whole pipeline on a 6-axis twin, the report names the arm"
   PROPERTIES TIMEOUT 600)
+add_test(NAME "cli: calibrate names metres under x_mm, degrees under q_rad and a reflector on the last axis with file and column"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/input_checks.sh $<TARGET_FILE:pa10cal> ${PA10_GEN} ${PROJECT_SOURCE_DIR})
+set_tests_properties("cli: calibrate names metres under x_mm, degrees under q_rad and a reflector on the last axis with file and column"
+  PROPERTIES TIMEOUT 120)
+add_test(NAME "cli: a public URDF (Panda) runs the demo with a chosen posture and box, correct gives status 0 on its grid, bad postures and xacro are named"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/urdf_arm.sh $<TARGET_FILE:pa10cal> ${PROJECT_SOURCE_DIR})
+set_tests_properties("cli: a public URDF (Panda) runs the demo with a chosen posture and box, correct gives status 0 on its grid, bad postures and xacro are named"
+  PROPERTIES TIMEOUT 600)
 
 # The rooms: the runtime, the drivers and pa10rt link the io layer, never calib, vcan or the
 # experiments (read from the CMake targets by cmake --graphviz; docs/architecture.md).

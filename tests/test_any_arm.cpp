@@ -2,7 +2,9 @@
 // parallel-axes acceptance (a twin whose every joint carries a full 6-DoF placement error), a
 // prismatic joint, the Motoman's locked turntable, and files that speak the robot's joint count.
 #include "pa10/calib/identification.hpp"
+#include "pa10/calib/input_checks.hpp"
 #include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/compensator.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/io/calibration_file.hpp"
@@ -560,4 +562,113 @@ TEST_CASE("URDF import: the links' <inertial> masses and centres (fixed links fo
   CHECK(std::abs(tau[0]) < 1e-9 + 9.81 * 0.5 * 0.1);  // only the tool's 0.1 m offset is off the vertical
   o.compliance = {2, 1};
   CHECK_THROWS_WITH(io::parse_robot_urdf(urdf, "planar.urdf", o), Catch::Contains("--compliance"));
+}
+
+// ---- Public URDFs nobody here wrote (robots/public, issue 35) ----
+namespace {
+struct PublicArm {
+  const char* file;
+  const char* base;
+  const char* tip;
+  double min_box_m;  // the acceptance's 300 mm for the UR5, UR10, iiwa and Panda
+};
+const PublicArm kPublicArms[] = {
+    {"ur5_robot.urdf", "base_link", "tool0", 0.3},          {"ur10_robot.urdf", "base_link", "tool0", 0.3},
+    {"panda.urdf", "panda_link0", "panda_link8", 0.3},      {"iiwa14.urdf", "iiwa_link_0", "iiwa_link_ee", 0.3},
+    {"kinova.urdf", "base", "j2s6s200_end_effector", 0.0},  {"z1.urdf", "link00", "link06", 0.0},
+};
+RobotDescription public_arm(const PublicArm& a) {
+  io::UrdfImportOptions o;
+  o.base_link = a.base;
+  o.tip_link = a.tip;
+  return io::load_robot_urdf(test::source_path(std::string("robots/public/") + a.file), o);
+}
+}  // namespace
+
+TEST_CASE("public URDFs: q = 0 is named as outside the limits or singular, a working posture and box are chosen inside the limits", "[arm][urdf]") {
+  using Catch::Contains;
+  // The Panda's joint 4 range is [-3.07, -0.07]: q = 0 is outside it.
+  const RobotDescription panda = public_arm(kPublicArms[2]);
+  CHECK_THAT(posture_problem(panda, JointVector::Zero(7)), Contains("joint 4 (panda_joint4)") && Contains("outside its limits"));
+  // The iiwa at q = 0 stands straight up, the flange on the first axis: the position Jacobian
+  // loses rank; bending one joint alone removes it, and the message says which.
+  const RobotDescription iiwa = public_arm(kPublicArms[3]);
+  CHECK(position_conditioning(iiwa.nominal_model(), JointVector::Zero(7)) < 1e-6);
+  CHECK_THAT(posture_problem(iiwa, JointVector::Zero(7)), Contains("singular") && Contains("moving joint"));
+  // The UR5's q = 0 is stretched out but not singular for the flange's position (the wrist's
+  // offsets keep the rank); a bent posture is fine too.
+  const RobotDescription ur5 = public_arm(kPublicArms[0]);
+  CHECK(posture_problem(ur5, JointVector::Zero(6)).empty());
+  JointVector bent = JointVector::Zero(6);
+  bent[1] = -1.2, bent[2] = 1.5, bent[3] = -1.0;
+  CHECK(posture_problem(ur5, bent).empty());
+
+  for (const auto& a : kPublicArms) {
+    RobotDescription r = public_arm(a);
+    const auto c = calib::choose_working_posture(r);
+    const Vector3d side = c.box.hi_m - c.box.lo_m;
+    INFO(a.file << ": box " << side.transpose() * 1e3 << " mm, conditioning " << c.conditioning << ", posture "
+                << c.posture_rad.transpose());
+    CHECK(posture_problem(r, c.posture_rad).empty());
+    CHECK(c.conditioning > 0.05);
+    CHECK(side.minCoeff() >= a.min_box_m);
+    CHECK(c.box.lo_m.z() > 0);  // above the base plane
+    // The box is what the demo lays its grid, trials and ISO cube in: reachable from the posture.
+    r.reference_posture_rad = c.posture_rad;
+    r.workspace = c.box;
+    CHECK(calib::working_box(r).lo_m == c.box.lo_m);
+    CHECK(calib::reachable(r, calib::teaching_grid_base(c.box)));
+    // Deterministic: the same seed, the same choice.
+    CHECK(calib::choose_working_posture(public_arm(a)).posture_rad == c.posture_rad);
+  }
+}
+
+TEST_CASE("a YAML reference posture that is singular is a FileError naming the field and the joint to move", "[arm][yaml]") {
+  // The iiwa written as YAML, its reference posture the arm standing straight up (all zeros).
+  std::string text = io::robot_to_yaml(public_arm(kPublicArms[3]));
+  REQUIRE(text.find("reference_posture:") == std::string::npos);  // none given: none written
+  text += "\nreference_posture: [0, 0, 0, 0, 0, 0, 0]\n";
+  CHECK_THROWS_WITH(io::parse_robot_yaml(text, "stretched.yaml"),
+                    Catch::Contains("stretched.yaml") && Catch::Contains("reference_posture") && Catch::Contains("singular") &&
+                        Catch::Contains("moving joint"));
+}
+
+TEST_CASE("input checks: metres under x_mm, degrees under q_rad and a reflector on the last axis are named, clean data passes", "[arm][inputs]") {
+  using Catch::Contains;
+  // The shipped UR5e's reflector sits on the flange's origin, on joint 6's axis (its demo keeps
+  // that); here it is on a 60 mm bracket, as a user should mount it.
+  RobotDescription ur5e = shipped("ur5e");
+  ur5e.reflector_in_flange_m = Vector3d(0.06, 0.0, 0.03);
+  const KinematicModel nominal = ur5e.nominal_model();
+  std::mt19937 rng(5);
+  std::vector<io::Measurement> m;
+  for (int i = 0; i < 40; ++i) {
+    io::Measurement x;
+    x.q_rad = test::random_joints(ur5e, rng);
+    x.p_tracker_m = nominal.position(x.q_rad) + Vector3d(1e-4, -2e-4, 5e-5);  // a real arm is near its nominal
+    x.line = i + 2;
+    m.push_back(x);
+  }
+  CHECK(calib::check_inputs(ur5e, m).empty());
+
+  auto metres = m;  // a file in m read as mm: every position a thousand times too small
+  for (auto& x : metres) x.p_tracker_m *= 1e-3;
+  auto p = calib::check_inputs(ur5e, metres);
+  REQUIRE(p.size() == 1);
+  CHECK(p[0].column == "x_mm,y_mm,z_mm");
+  CHECK_THAT(p[0].message, Contains("0.001 times the model's") && Contains("metres under x_mm"));
+
+  auto degrees = m;  // joints in degrees read as rad
+  for (auto& x : degrees) x.q_rad *= 180.0 / std::numbers::pi;
+  p = calib::check_inputs(ur5e, degrees);
+  REQUIRE(!p.empty());
+  CHECK(p[0].column.rfind("q", 0) == 0);
+  CHECK_THAT(p[0].message, Contains("outside joint") && Contains("degrees under q") && Contains("line"));
+
+  RobotDescription on_axis = ur5e;  // the reflector at the flange's origin: on joint 6's axis
+  on_axis.reflector_in_flange_m = Vector3d::Zero();
+  p = calib::check_inputs(on_axis, m);
+  REQUIRE(p.size() == 1);
+  CHECK(p[0].column == "reflector_in_flange");
+  CHECK_THAT(p[0].message, Contains("joint 6's axis") && Contains("--reflector-in-tip"));
 }

@@ -1,5 +1,6 @@
 // pa10cal: calibration and compensation of a serial arm measured with a laser tracker.
 #include "commands/commands.hpp"
+#include "pa10/calib/workspace.hpp"
 #include "pa10/io/urdf_io.hpp"
 
 namespace {
@@ -18,7 +19,7 @@ const Command kCommands[] = {
     {"Calibrate", add_validate}, {"Calibrate", add_restation},
     {"Compensate", add_correct}, {"Compensate", add_export_header}, {"Compensate", add_export_urdf},
     {"Compensate", add_run},     {"Compensate", add_program},
-    {"Analyse", add_fk},         {"Analyse", add_kinematics_demo}, {"Analyse", add_experiment},
+    {"Analyse", add_fk},         {"Analyse", add_describe},        {"Analyse", add_kinematics_demo}, {"Analyse", add_experiment},
     {"Analyse", add_select_experiment}, {"Analyse", add_demo},     {"Analyse", add_iso9283},
     {"Hardware", add_drive},     {"Hardware", add_soak},
 };
@@ -33,6 +34,11 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   add_global_options(app, "pa10cal");
   RobotSource::urdf_loader = pa10::io::load_robot_urdf;
+  RobotSource::posture_chooser = [](pa10::RobotDescription& r) {
+    const auto c = pa10::calib::choose_working_posture(r);
+    r.reference_posture_rad = c.posture_rad;
+    r.workspace = c.box;
+  };
   Action run;
   for (const Command& c : kCommands) c.add(app, run)->group(c.group);
   group_commands(app, {"Measure", "Calibrate", "Compensate", "Analyse", "Hardware"});

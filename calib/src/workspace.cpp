@@ -4,8 +4,10 @@
 #include "pa10/compensator/errors.hpp"
 #include "pa10/compensator/ik.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 
 namespace pa10::calib {
 
@@ -41,6 +43,20 @@ std::vector<Vector3d> trial_circle_base(const RobotDescription::Box& box, int tr
 std::vector<Vector3d> paper_grid_base() { return teaching_grid_base(kPaperWorkspace); }
 std::vector<Vector3d> trial_circle_base(int trial) { return trial_circle_base(kPaperWorkspace, trial); }
 
+namespace {
+/// The points a working box must reach: the teaching grid, trials 1 and 3, the ISO 9283 cube.
+std::vector<Vector3d> box_points(const RobotDescription::Box& b) {
+  std::vector<Vector3d> pts = teaching_grid_base(b);
+  for (int trial : {1, 3}) {
+    const auto c = trial_circle_base(b, trial);
+    pts.insert(pts.end(), c.begin(), c.end());
+  }
+  const auto cube = iso9283::test_poses(iso9283::cube_in(b));
+  pts.insert(pts.end(), cube.begin(), cube.end());
+  return pts;
+}
+}  // namespace
+
 bool reachable(const RobotDescription& robot, const std::vector<Vector3d>& points_base) {
   const KinematicModel nominal = robot.nominal_model();
   const JointLimits lim{robot.lower_limits(), robot.upper_limits()};
@@ -66,16 +82,105 @@ RobotDescription::Box working_box(const RobotDescription& robot) {
   for (double s = 1.0; s >= 0.05; s *= 0.8) {
     const Vector3d half = 0.5 * s * reach * Vector3d(0.4, 0.4, 0.3);
     const RobotDescription::Box b{tip - half, tip + half};
-    std::vector<Vector3d> pts = teaching_grid_base(b);
-    for (int trial : {1, 3}) {
-      const auto c = trial_circle_base(b, trial);
-      pts.insert(pts.end(), c.begin(), c.end());
-    }
-    const auto cube = iso9283::test_poses(iso9283::cube_in(b));
-    pts.insert(pts.end(), cube.begin(), cube.end());
-    if (reachable(robot, pts)) return b;
+    if (reachable(robot, box_points(b))) return b;
   }
   throw Error(robot.name + ": no working box around the reference posture is reachable by the nominal IK (give `workspace` in the description)");
+}
+
+
+PostureChoice choose_working_posture(const RobotDescription& robot, std::uint64_t seed, int samples, int candidates) {
+  const int n = robot.joint_count();
+  const KinematicModel nominal = robot.nominal_model();
+  const Eigen::Isometry3d T = tracker_from_base(robot.nominal_parameters());
+  const Eigen::Isometry3d Tinv = T.inverse();
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  struct Sample {
+    JointVector q;
+    Vector3d tip;  // base frame
+    double first_dist = 0, score = 0, conditioning = 0;
+  };
+  std::vector<Sample> all;
+  double reach = 0;
+  for (int i = 0; i < samples; ++i) {
+    Sample s;
+    s.q = JointVector::Zero(n);
+    double margin = 1.0;
+    for (int j = 0; j < n; ++j) {
+      const auto& d = robot.joints[static_cast<std::size_t>(j)];
+      if (d.locked) {
+        s.q[j] = d.locked_value;
+        continue;
+      }
+      const bool rev = d.type == JointType::kRevolute;
+      const double lo = rev ? std::max(d.lower_rad, -std::numbers::pi) : d.lower_rad;
+      const double hi = rev ? std::min(d.upper_rad, std::numbers::pi) : d.upper_rad;
+      s.q[j] = lo + (hi - lo) * u(rng);
+      const double range = d.upper_rad - d.lower_rad;
+      margin = std::min(margin, std::min(s.q[j] - d.lower_rad, d.upper_rad - s.q[j]) / range);
+    }
+    s.tip = Tinv * nominal.position(s.q);
+    std::array<Vector3d, kMaxJoints> origin, axis;
+    nominal.joint_axes(s.q, origin, axis);
+    const Vector3d o = Tinv * origin[0], a = Tinv.linear() * axis[0];
+    const Vector3d r = s.tip - o;
+    s.first_dist = (r - r.dot(a) * a).norm();  // from the first axis
+    reach = std::max(reach, (s.tip - o).norm());
+    s.conditioning = position_conditioning(nominal, s.q);
+    // Conditioning first; a joint within 10 % of its range from a limit costs in proportion.
+    s.score = s.conditioning * std::min(1.0, margin / 0.1);
+    all.push_back(s);
+  }
+  if (!(reach > 1e-3)) throw Error(robot.name + ": no working posture: the reflector never leaves the first axis");
+  std::vector<Sample> ok;
+  for (const auto& s : all) {
+    if (s.tip.z() > 0 && s.first_dist > 0.35 * reach && s.first_dist < 0.8 * reach && s.score > 0) ok.push_back(s);
+  }
+  if (ok.empty()) ok = all;  // an arm hung from a ceiling or that never rises above its base: rank all
+  std::sort(ok.begin(), ok.end(), [](const Sample& a, const Sample& b) { return a.score > b.score; });
+  PostureChoice best;
+  double best_side = 0;
+  RobotDescription trial = robot;
+  trial.workspace.reset();
+  for (int k = 0; k < std::min<int>(candidates, static_cast<int>(ok.size())); ++k) {
+    const Sample& s = ok[static_cast<std::size_t>(k)];
+    trial.reference_posture_rad = s.q;
+    ++best.candidates;
+    const auto fits = [&](double side, RobotDescription::Box& b) {
+      const Vector3d half = Vector3d::Constant(0.5 * side);
+      b = RobotDescription::Box{s.tip - half, s.tip + half};
+      if (b.lo_m.z() < 0.05 * reach && s.tip.z() > 0) return false;  // the floor of the box on or below the base plane
+      return reachable(trial, box_points(b));
+    };
+    RobotDescription::Box b;
+    for (double side = 0.6 * reach; side > best_side && side >= 0.02 * reach; side *= 0.85) {
+      if (!fits(side, b)) continue;
+      // Between this side and the one 15 % larger that failed: four halvings.
+      double lo = side, hi = side / 0.85;
+      RobotDescription::Box found = b;
+      for (int it = 0; it < 4 && side < 0.6 * reach; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        if (fits(mid, b)) {
+          lo = mid;
+          found = b;
+        } else {
+          hi = mid;
+        }
+      }
+      if (lo > best_side) {
+        best_side = lo;
+        best.posture_rad = s.q;
+        best.box = found;
+        best.conditioning = s.conditioning;
+      }
+      break;
+    }
+  }
+  if (best_side <= 0) {
+    throw Error(robot.name + ": no working posture found: no box around any of " + std::to_string(best.candidates) +
+                " well-conditioned postures is reachable by the nominal IK (give --reference-posture and --workspace)");
+  }
+  return best;
 }
 
 Eigen::Isometry3d tracker_from_base(const ParamVector& p) {

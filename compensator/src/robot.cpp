@@ -1,8 +1,11 @@
 #include "pa10/compensator/robot.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace pa10 {
@@ -186,6 +189,68 @@ RobotDescription placement_form(const RobotDescription& robot) {
   }
   out.reflector_in_flange_m = carry * robot.reflector_in_flange_m;
   return out;
+}
+
+double position_conditioning(const KinematicModel& model, const JointVector& q) {
+  Vector3d p;
+  JointJacobian J(3, model.joints());
+  model.position_and_jacobian(q, p, J);
+  model.zero_locked(J);
+  if (J.cols() < 3) return 0.0;  // fewer than 3 joints never span the space: not a position posture
+  const Eigen::JacobiSVD<JointJacobian> svd(J);
+  const auto& s = svd.singularValues();
+  return s[0] > 0 ? s[2] / s[0] : 0.0;
+}
+
+namespace {
+std::string joint_label(const RobotDescription& r, int j) {
+  const auto& d = r.joints[static_cast<std::size_t>(j)];
+  return "joint " + std::to_string(j + 1) + (d.name.empty() ? "" : " (" + d.name + ")");
+}
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+}  // namespace
+
+std::string posture_problem(const RobotDescription& robot, const JointVector& q, double min_conditioning) {
+  const int n = robot.joint_count();
+  if (q.size() != n) return std::to_string(q.size()) + " values for " + std::to_string(n) + " joints";
+  for (int j = 0; j < n; ++j) {
+    const auto& d = robot.joints[static_cast<std::size_t>(j)];
+    const bool prismatic = d.type == JointType::kPrismatic;
+    if (!std::isfinite(q[j]) || q[j] < d.lower_rad || q[j] > d.upper_rad) {
+      return joint_label(robot, j) + " = " + num(q[j]) + (prismatic ? " m" : " rad") + " is outside its limits [" +
+             num(d.lower_rad) + ", " + num(d.upper_rad) + "]";
+    }
+  }
+  if (n < 3) return {};  // a chain of one or two joints reaches a curve or a surface: no rank to lose
+  const KinematicModel model = robot.nominal_model();
+  const double c = position_conditioning(model, q);
+  if (c >= min_conditioning) return {};
+  // Which joint, moved alone by a fifth of a radian (or 2 cm) inside its limits, removes it.
+  int best = -1;
+  double best_c = c, best_to = 0;
+  for (int j = 0; j < n; ++j) {
+    const auto& d = robot.joints[static_cast<std::size_t>(j)];
+    if (d.locked) continue;
+    const double step = d.type == JointType::kPrismatic ? 0.02 : 0.2;
+    for (double s : {step, -step}) {
+      JointVector t = q;
+      t[j] = std::clamp(q[j] + s, d.lower_rad, d.upper_rad);
+      const double ct = position_conditioning(model, t);
+      if (ct > best_c) best_c = ct, best = j, best_to = t[j];
+    }
+  }
+  std::string m = "a singular posture (the reflector's position Jacobian loses rank: sigma3/sigma1 = " + num(c) +
+                  "; the inverse kinematics cannot work around it)";
+  if (best >= 0 && best_c >= min_conditioning) {
+    m += "; moving " + joint_label(robot, best) + " from " + num(q[best]) + " to " + num(best_to) + " removes it";
+  } else {
+    m += "; no single joint moved by 0.2 rad removes it: bend the elbow and the wrist";
+  }
+  return m;
 }
 
 }  // namespace pa10

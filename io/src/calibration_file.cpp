@@ -403,7 +403,7 @@ Calibration from_json(const json& j, const std::string& origin) {
   }
   const json& ry = rd.at(j, "robot_yaml", "");
   if (!ry.is_string()) rd.fail("robot_yaml", "expected a string");
-  c.robot = parse_robot_yaml(ry.get<std::string>(), origin + ":robot_yaml");
+  c.robot = parse_robot_yaml(ry.get<std::string>(), origin + ":robot_yaml", /*check_singularity=*/false);
   ChainStructure cs;
   try {
     cs = c.robot.structure();

@@ -96,13 +96,13 @@ std::array<double, 3> triple(const Ctx& c, const YAML::Node& map, const std::str
 
 }  // namespace
 
-RobotDescription parse_robot_yaml_checked(const std::string& text, const std::string& origin);
+RobotDescription parse_robot_yaml_checked(const std::string& text, const std::string& origin, bool check_singularity);
 
-RobotDescription parse_robot_yaml(const std::string& text, const std::string& origin) {
+RobotDescription parse_robot_yaml(const std::string& text, const std::string& origin, bool check_singularity) {
   // Every YAML conversion the checks below do not anticipate (a list where a name belongs, …)
   // is still an error that names the file and the line, not a yaml-cpp exception.
   try {
-    return parse_robot_yaml_checked(text, origin);
+    return parse_robot_yaml_checked(text, origin, check_singularity);
   } catch (const YAML::Exception& e) {
     throw FileError(origin, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "bad value: " + e.msg);
   }
@@ -273,7 +273,7 @@ static void parse_placement(const Ctx& c, const YAML::Node& root, RobotDescripti
 }
 
 /// The reference posture (rad or deg; within the limits), else the limits' middle.
-static void parse_reference_posture(const Ctx& c, const YAML::Node& root, RobotDescription& r) {
+static void parse_reference_posture(const Ctx& c, const YAML::Node& root, RobotDescription& r, bool check_singularity) {
   const YAML::Node pr = root["reference_posture"], pd = root["reference_posture_deg"];
   if (pr && pd) c.fail(pd, "reference_posture", "given both in rad and in deg");
   if (pr || pd) {
@@ -293,6 +293,9 @@ static void parse_reference_posture(const Ctx& c, const YAML::Node& root, RobotD
           r.reference_posture_rad[j] > r.joints[static_cast<std::size_t>(j)].upper_rad) {
         c.fail(n[j], f + "[" + std::to_string(j + 1) + "]", "outside the joint limits");
       }
+    }
+    if (check_singularity) {
+      if (const std::string why = posture_problem(r, r.reference_posture_rad); !why.empty()) c.fail(n, f, why);
     }
   } else {
     r.reference_posture_rad = r.reference();
@@ -345,7 +348,7 @@ static void parse_tolerances(const Ctx& c, const YAML::Node& root, RobotDescript
   }
 }
 
-RobotDescription parse_robot_yaml_checked(const std::string& text, const std::string& origin) {
+RobotDescription parse_robot_yaml_checked(const std::string& text, const std::string& origin, bool check_singularity) {
   const Ctx c{origin};
   YAML::Node root;
   try {
@@ -384,7 +387,7 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
     c.fail(joints, "joints", e.what());
   }
   parse_placement(c, root, r);
-  parse_reference_posture(c, root, r);
+  parse_reference_posture(c, root, r, check_singularity);
   if (const YAML::Node gn = root["gravity"]) {
     if (!gn.IsSequence() || gn.size() != 3) c.fail(gn, "gravity", "expected [gx, gy, gz] in m/s^2 (base frame)");
     for (int i = 0; i < 3; ++i) r.gravity_base[i] = number(c, gn[i], "gravity[" + std::to_string(i + 1) + "]");
@@ -456,10 +459,16 @@ std::string robot_to_yaml(const RobotDescription& r) {
   e << YAML::Key << "reflector_in_flange" << YAML::Value << YAML::Flow << YAML::BeginMap;
   for (int i = 0; i < 3; ++i) e << YAML::Key << bn[i] << YAML::Value << r.reflector_in_flange_m[i];
   e << YAML::EndMap;
-  e << YAML::Key << "reference_posture" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  // The posture where one was given; the default (zeros, locked joints at their value) is what
+  // reading a file without the key gives, and writing it would make it a posture to check.
   const JointVector ref = r.reference();
-  for (int j = 0; j < ref.size(); ++j) e << ref[j];
-  e << YAML::EndSeq;
+  RobotDescription no_posture = r;
+  no_posture.reference_posture_rad.resize(0);
+  if (ref != no_posture.reference()) {
+    e << YAML::Key << "reference_posture" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int j = 0; j < ref.size(); ++j) e << ref[j];
+    e << YAML::EndSeq;
+  }
   if (r.gravity_base != Vector3d(0, 0, -9.81)) {
     e << YAML::Key << "gravity" << YAML::Value << YAML::Flow << YAML::BeginSeq << r.gravity_base.x() << r.gravity_base.y()
       << r.gravity_base.z() << YAML::EndSeq;

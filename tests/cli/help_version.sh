@@ -38,4 +38,9 @@ grep -q "info" "$tmp/loud.err" || grep -q "calibrate:" "$tmp/loud.err" || fail "
 [ "$(wc -l < "$tmp/q1.err")" -lt "$(wc -l < "$tmp/loud.err")" ] || fail "--quiet (before) printed as much as without it"
 cmp -s "$tmp/q1.err" "$tmp/q2.err" || fail "--quiet after the subcommand differs from before it"
 diff <(sed "s/c1.json//" "$tmp/loud.out") <(sed "s/c2.json//" "$tmp/q1.out") > /dev/null || fail "--quiet changed the output"
+# An unknown command is an error naming it, with or without --help.
+for args in "nosuchcommand --help" "nosuchcommand"; do
+  if "$pa10cal" $args > "$tmp/u.out" 2> "$tmp/u.err"; then fail "pa10cal $args exited 0"; fi
+  grep -q "unknown command 'nosuchcommand'" "$tmp/u.err" || fail "pa10cal $args: $(cat "$tmp/u.err")"
+done
 echo "help_version: ok"

@@ -1,8 +1,10 @@
 // pa10cal calibrate: identify the model from measurements and write the calibration file.
 #include "commands.hpp"
+#include "pa10/calib/input_checks.hpp"
 #include "pa10/calib/outliers.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/summary_text.hpp"
+#include "pa10/compensator/log.hpp"
 
 #include <cstdio>
 #include <memory>
@@ -12,6 +14,7 @@ namespace pa10::tools {
 CLI::App* add_calibrate(CLI::App& app, Action& run) {
   struct Opts {
     std::string measurements, out, outliers;
+    bool force = false;
     calib::CalibrateOptions co;
     bool no_drift_scale = false;
   };
@@ -30,6 +33,9 @@ CLI::App* add_calibrate(CLI::App& app, Action& run) {
       "writes nothing if the fit fails.");
   auto robot = robot_option(*cal, "Robot description");
   cal->add_option("--measurements", o->measurements, "Measurements CSV")->required();
+  cal->add_flag("--force", o->force,
+                "Calibrate even where the inputs look wrong (positions not in mm, joints outside the limits, the reflector on the "
+                "last joint's axis): each is then a warning instead of an error");
   const auto& methods = calib::calibration_methods();
   std::vector<std::string> with_auto{"auto"};
   with_auto.insert(with_auto.end(), methods.begin(), methods.end());
@@ -84,6 +90,19 @@ CLI::App* add_calibrate(CLI::App& app, Action& run) {
     run = [o, robot] {
       const auto r = robot->load();
       const auto m = io::measurements_from(io::read_csv(o->measurements), r);
+      // Unit mistakes and an unidentifiable last joint, before any work.
+      const auto problems = calib::check_inputs(r, m);
+      std::string why;
+      for (const auto& p : problems) {
+        const bool in_description = p.column == "reflector_in_flange";
+        const std::string where = in_description ? "--robot " + robot->path + ", " + p.column : o->measurements + ", column " + p.column;
+        if (o->force) {
+          log::warn("calibrate", where + ": " + p.message + " (--force: calibrating anyway)");
+        } else {
+          why += (why.empty() ? "" : "\n") + where + ": " + p.message;
+        }
+      }
+      if (!why.empty()) throw Error(why + "\n(--force calibrates anyway)");
       calib::CalibrateOptions co = o->co;
       if (co.wobble != "auto") (void)calib::with_wobble(r, co.wobble);  // a bad value named before any work
       co.drift_scale = !o->no_drift_scale;

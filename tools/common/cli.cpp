@@ -9,6 +9,9 @@
 #include "pa10/compensator/log.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <sstream>
 #include <csignal>
 #include <cstdio>
 #include <map>
@@ -16,28 +19,99 @@
 #include <exception>
 
 namespace pa10::tools {
+namespace {
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+std::string joined(const JointVector& q) {
+  std::string s;
+  char b[32];
+  for (int j = 0; j < q.size(); ++j) {
+    std::snprintf(b, sizeof b, "%s%.4f", j ? "," : "", q[j]);
+    s += b;
+  }
+  return s;
+}
+}  // namespace
+
+bool is_urdf_file(const std::string& path) {
+  const std::string l = lower(path);
+  const std::string xacro_way_out =
+      ": a xacro file; pa10cal reads URDF. Expand it first (with ROS: `xacro " + path +
+      " > arm.urdf`, giving the macro's arguments), then give the .urdf to --robot";
+  if (ends_with(l, ".xacro")) throw Error("--robot " + path + xacro_way_out);
+  // The whole text (a description is small): a URDF written by xacro keeps its xmlns:xacro
+  // declaration; what xacro must still expand is an element <xacro:...> or a ${...}.
+  std::ifstream in(path);
+  std::stringstream ss;
+  if (in) ss << in.rdbuf();
+  const std::string text = ss.str();
+  const auto first = text.find_first_not_of(" \t\r\n");
+  const bool xml = first != std::string::npos && text[first] == '<';
+  if ((xml || ends_with(l, ".urdf") || ends_with(l, ".xml")) &&
+      (text.find("<xacro:") != std::string::npos || text.find("${") != std::string::npos)) {
+    throw Error("--robot " + path + xacro_way_out);
+  }
+  return ends_with(l, ".urdf") || ends_with(l, ".xml") || xml;
+}
+
 RobotDescription RobotSource::load() const {
-  const bool urdf = path.size() > 5 && path.compare(path.size() - 5, 5, ".urdf") == 0;
+  const bool urdf = is_urdf_file(path);
+  RobotDescription r;
   if (!urdf) {
     if (!base_link.empty() || !tip_link.empty() || !reflector_in_tip_m.empty() || !compliance.empty()) {
       throw Error("--base-link, --tip-link, --reflector-in-tip and --compliance are for a URDF --robot (" + path +
                   " is a YAML description: its `compliance` key)");
     }
-    return io::load_robot_yaml(path);
+    r = io::load_robot_yaml(path);
+  } else {
+    io::UrdfImportOptions o;
+    o.base_link = base_link;
+    o.tip_link = tip_link;
+    o.compliance = compliance;
+    if (!reflector_in_tip_m.empty()) {
+      if (reflector_in_tip_m.size() != 3) throw Error("--reflector-in-tip: give x,y,z in m");
+      o.reflector_in_tip_m = Vector3d(reflector_in_tip_m[0], reflector_in_tip_m[1], reflector_in_tip_m[2]);
+    }
+    if (!urdf_loader) {
+      throw Error("--robot " + path + ": this program reads YAML descriptions only (it links no URDF parser); "
+                  "`pa10cal` reads the URDF, and the calibration file carries the description it made");
+    }
+    r = urdf_loader(path, o);
   }
-  io::UrdfImportOptions o;
-  o.base_link = base_link;
-  o.tip_link = tip_link;
-  o.compliance = compliance;
-  if (!reflector_in_tip_m.empty()) {
-    if (reflector_in_tip_m.size() != 3) throw Error("--reflector-in-tip: give x,y,z in m");
-    o.reflector_in_tip_m = Vector3d(reflector_in_tip_m[0], reflector_in_tip_m[1], reflector_in_tip_m[2]);
+  if (!workspace.empty()) {
+    if (workspace.size() != 6) throw Error("--workspace: give lo_x,lo_y,lo_z,hi_x,hi_y,hi_z in m (base frame)");
+    RobotDescription::Box b{Vector3d(workspace[0], workspace[1], workspace[2]), Vector3d(workspace[3], workspace[4], workspace[5])};
+    if (!((b.hi_m - b.lo_m).array() > 0).all()) throw Error("--workspace: hi must exceed lo on every axis (lo_x,lo_y,lo_z,hi_x,hi_y,hi_z in m)");
+    r.workspace = b;
   }
-  if (!urdf_loader) {
-    throw Error("--robot " + path + ": this program reads YAML descriptions only (it links no URDF parser); "
-                "`pa10cal` reads the URDF, and the calibration file carries the description it made");
+  if (!reference_posture.empty()) {
+    if (static_cast<int>(reference_posture.size()) != r.joint_count()) {
+      throw Error("--reference-posture: " + std::to_string(reference_posture.size()) + " values for the " +
+                  std::to_string(r.joint_count()) + " joints of " + path + " (q1 is the first moving joint from the base; rad, m for a prismatic joint)");
+    }
+    r.reference_posture_rad = Eigen::Map<const Eigen::VectorXd>(reference_posture.data(), r.joint_count());
+    if (const std::string why = posture_problem(r, r.reference_posture_rad); !why.empty()) throw Error("--reference-posture: " + why);
+  } else if (urdf) {
+    // A URDF has no working posture; its q = 0 is often outside the limits or singular.
+    if (!posture_chooser) throw Error("--robot " + path + ": a URDF needs --reference-posture in this program");
+    const auto had_box = r.workspace;
+    posture_chooser(r);
+    if (had_box) r.workspace = had_box;
+    const RobotDescription::Box& b = *r.workspace;
+    const Vector3d lo = 1e3 * b.lo_m, hi = 1e3 * b.hi_m;
+    char box[256];
+    std::snprintf(box, sizeof box, "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f (m, base frame; %.0f x %.0f x %.0f mm)", b.lo_m.x(), b.lo_m.y(),
+                  b.lo_m.z(), b.hi_m.x(), b.hi_m.y(), b.hi_m.z(), hi.x() - lo.x(), hi.y() - lo.y(), hi.z() - lo.z());
+    log::info("robot", path + ": a URDF has no reference posture: chose --reference-posture " + joined(r.reference_posture_rad) +
+                           " (rad) and " + (had_box ? "kept" : "chose") + " --workspace " + box +
+                           "; give them to choose your own");
   }
-  return urdf_loader(path, o);
+  return r;
 }
 
 void add_robot_options(CLI::App& cmd, RobotSource& r, const std::string& help) {
@@ -50,6 +124,15 @@ void add_robot_options(CLI::App& cmd, RobotSource& r, const std::string& help) {
   cmd.add_option("--compliance", r.compliance,
                  "URDF --robot: compliant joints, 1-based (their deflection follows the gravity torque of the links' <inertial> masses)")
       ->delimiter(',');
+  cmd.add_option("--reference-posture", r.reference_posture,
+                 "The arm's working posture, q1..qN in rad (m for a prismatic joint; q1 is the first moving joint from the base): "
+                 "the IK's seed and the working box's centre. Default: the description's; a URDF has none, so one is chosen and printed")
+      ->delimiter(',');
+  cmd.add_option("--workspace", r.workspace,
+                 "The working box, lo_x,lo_y,lo_z,hi_x,hi_y,hi_z in m, base frame (default: the description's, else one found around "
+                 "the reference posture)")
+      ->delimiter(',')
+      ->expected(6);
 }
 
 std::shared_ptr<RobotSource> robot_option(CLI::App& cmd, const std::string& help) {
@@ -157,6 +240,23 @@ const std::atomic<bool>& stop_on_signals() {
 }
 
 int parse_and_run(CLI::App& app, Action& run, int argc, char** argv, const char* program) {
+  // The first word that is not an option must be a command: `pa10cal nosuchcommand --help` is an
+  // error, not the main help (CLI11 answers --help before it looks at the word).
+  // (A program without commands, pa10rt, has option values here instead.) The global options
+  // before the command are flags (--quiet, --version): no value to mistake for a word.
+  for (int i = 1; i < argc && !app.get_subcommands({}).empty(); ++i) {
+    const std::string a = argv[i];
+    if (a.empty() || a[0] == '-') continue;
+    const auto named = app.get_subcommands([&](const CLI::App* c) { return c->check_name(a); });
+    if (named.empty()) {
+      std::string names;
+      for (const CLI::App* c : app.get_subcommands([](const CLI::App*) { return true; })) names += (names.empty() ? "" : ", ") + c->get_name();
+      std::fprintf(stderr, "%s: error: unknown command '%s' (commands: %s; `%s --help` says what each does)\n", program, a.c_str(),
+                   names.c_str(), program);
+      return 2;
+    }
+    break;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

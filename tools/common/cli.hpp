@@ -72,17 +72,30 @@ CLI::Option* add_enum_option(CLI::App& cmd, const std::string& flag, E& value, c
 }
 
 /// A robot description given on the command line: a YAML file, or a URDF chain (`--robot
-/// arm.urdf --base-link B --tip-link T [--reflector-in-tip x,y,z]`).
+/// arm.urdf --base-link B --tip-link T [--reflector-in-tip x,y,z]`; a file named .urdf or .xml,
+/// or whose text starts with `<`), with the reference posture and the working box given on the
+/// command line for either kind.
 struct RobotSource {
   std::string path;
   std::string base_link, tip_link;
   std::vector<double> reflector_in_tip_m;
   std::vector<int> compliance;  ///< URDF: compliant joints (1-based)
+  std::vector<double> reference_posture;  ///< --reference-posture: N values, rad (m for a prismatic joint)
+  std::vector<double> workspace;          ///< --workspace: lo x,y,z then hi x,y,z, m, base frame
+  /// Load, apply the flags, check the reference posture (limits, singularity). A URDF gives no
+  /// reference posture: without --reference-posture one is chosen (posture_chooser) and said.
   RobotDescription load() const;
   /// How a URDF is read: set by a program that links URDF import (pa10cal: io::load_robot_urdf);
   /// without one (pa10rt, online: no urdfdom) a URDF --robot is refused with the way out.
   static inline RobotDescription (*urdf_loader)(const std::string& path, const io::UrdfImportOptions& o) = nullptr;
+  /// How a working posture and box are chosen for a URDF without --reference-posture (pa10cal:
+  /// calib::choose_working_posture); it sets the description's reference posture and, unless
+  /// --workspace gave one, its workspace.
+  static inline void (*posture_chooser)(RobotDescription& r) = nullptr;
 };
+/// The file names a URDF: .urdf or .xml (any case), or text starting with `<`. A xacro file
+/// (.xacro, or `xacro:` elements) is refused with the way out.
+bool is_urdf_file(const std::string& path);
 /// --robot (with `help`), --base-link, --tip-link, --reflector-in-tip on `cmd`.
 void add_robot_options(CLI::App& cmd, RobotSource& r, const std::string& help);
 /// The same on a source of its own (the shipped default arm its default): load it in the

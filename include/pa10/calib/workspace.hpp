@@ -6,6 +6,7 @@
 #include "pa10/compensator/kinematics.hpp"
 #include "pa10/compensator/robot.hpp"
 
+#include <cstdint>
 #include <vector>
 
 namespace pa10::calib {
@@ -31,6 +32,23 @@ std::vector<Vector3d> trial_circle_base(int trial);
 /// posture reaches the teaching grid, the trial circles and the ISO 9283 cube. Throws
 /// pa10::Error naming the arm when no box down to 1/20 of that size is reachable.
 RobotDescription::Box working_box(const RobotDescription& robot);
+/// A working posture and box chosen for an arm whose description gives neither (a URDF).
+struct PostureChoice {
+  JointVector posture_rad;      ///< inside the limits, away from singularities
+  RobotDescription::Box box;    ///< base frame [m], a cube centred on the reflector at the posture
+  double conditioning = 0;      ///< position_conditioning at the posture
+  int candidates = 0;           ///< postures whose working box was searched
+};
+/// Choose the reference posture and working box for `robot` (its own ones ignored): of `samples`
+/// postures drawn uniformly inside the limits (continuous joints within +-pi; seeded), those
+/// with the reflector above the base plane (z > 0 in the base frame), between 35 % and 80 % of
+/// the arm's reach from the first axis, a well-conditioned position Jacobian and every joint
+/// away from its limits are ranked; for the best `candidates` the largest cube (from 0.6 of the
+/// reach down by 15 % steps, then refined by halving) whose teaching grid, trial circles and ISO 9283 cube the nominal IK
+/// from that posture reaches, with its floor 5 % of the reach above the base plane, is found; the largest cube
+/// wins. Throws pa10::Error naming the arm when none is reachable.
+PostureChoice choose_working_posture(const RobotDescription& robot, std::uint64_t seed = 1, int samples = 2000, int candidates = 24);
+
 /// The nominal IK from the reference posture reaches every one of `points` (base frame).
 bool reachable(const RobotDescription& robot, const std::vector<Vector3d>& points_base);
 

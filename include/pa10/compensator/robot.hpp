@@ -110,6 +110,18 @@ struct RobotDescription {
   ParamVector nominal_parameters_of(const ChainStructure& s) const;
 };
 
+/// How far the reflector's position Jacobian (3 x N, locked joints zeroed) at `q` is from losing
+/// rank: sigma_3 / sigma_1, 0 at a singular posture (the arm stretched, the reflector on the
+/// first axis), at most 1.
+double position_conditioning(const KinematicModel& model, const JointVector& q);
+
+/// Why `q` is not a working posture of `robot`, or empty when it is one: a joint outside its
+/// limits (named, 1-based, with its value and range), or a posture where the reflector's
+/// position Jacobian loses rank (position_conditioning below `min_conditioning`), naming the
+/// joint whose motion alone removes the singularity and where to move it. The caller names the
+/// posture (the flag, the file and field).
+std::string posture_problem(const RobotDescription& robot, const JointVector& q, double min_conditioning = 1e-3);
+
 /// x y z [m] roll pitch yaw [rad] of a rigid transform (R = Rz(yaw) Ry(pitch) Rx(roll)).
 std::array<double, 6> xyz_rpy(const Eigen::Isometry3d& T);
 

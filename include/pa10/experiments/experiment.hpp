@@ -102,6 +102,7 @@ struct SelectionRow {
 struct SelectionExperimentResult {
   std::vector<SelectionRow> rows;
   std::vector<Vector3d> ga8_points_base;  ///< the GA's final 8 points (Fig. 13)
+  RobotDescription::Box box_base;          ///< the working box they were chosen in (Fig. 13's axes)
   double ga_seconds_k8 = 0;
   RunSummary ga8_seeds, random8_sets;  ///< k = 8 over seed_runs GA seeds and 2 x seed_runs random sets
   TwinAccuracySummary accuracy8;  ///< empty (runs 0) unless options.accuracy

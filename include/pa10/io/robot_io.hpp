@@ -11,8 +11,11 @@ namespace pa10::io {
 RobotDescription load_robot_yaml(const std::string& path);
 /// The whole text of a file; a file that cannot be opened is a FileError "cannot open `what`".
 std::string read_text_file(const std::string& path, const std::string& what);
-/// Same, from text (`origin` names it in error messages).
-RobotDescription parse_robot_yaml(const std::string& text, const std::string& origin);
+/// Same, from text (`origin` names it in error messages). A reference posture outside the limits
+/// is an error; one where the position Jacobian loses rank (posture_problem) too, unless
+/// `check_singularity` is false (a calibration file's own description: it is what the
+/// calibration was made with, and files written before the check must still load).
+RobotDescription parse_robot_yaml(const std::string& text, const std::string& origin, bool check_singularity = true);
 /// Write a description back as YAML (rad and m, full precision).
 std::string robot_to_yaml(const RobotDescription& r);
 
