@@ -7,7 +7,7 @@ target_link_libraries(pa10_catch_main PUBLIC Catch2::Catch2)
 
 # Unit tests: one executable, every TEST_CASE registered with CTest.
 add_executable(pa10_unit_tests
-  test_robot_io.cpp test_csv.cpp test_kinematics.cpp test_ik.cpp test_observability.cpp test_iso9283.cpp)
+  test_robot_io.cpp test_csv.cpp test_import.cpp test_kinematics.cpp test_ik.cpp test_observability.cpp test_iso9283.cpp)
 target_link_libraries(pa10_unit_tests PRIVATE pa10_catch_main pa10::calib pa10::compensator pa10::options)
 target_compile_definitions(pa10_unit_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -226,6 +226,10 @@ set_tests_properties("cli: demo --robot robots/ur5e.yaml runs the whole pipeline
 add_test(NAME "cli: calibrate names metres under x_mm, degrees under q_rad and a reflector on the last axis with file and column"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/input_checks.sh $<TARGET_FILE:pa10cal> ${PA10_GEN} ${PROJECT_SOURCE_DIR})
 set_tests_properties("cli: calibrate names metres under x_mm, degrees under q_rad and a reflector on the last axis with file and column"
+  PROPERTIES TIMEOUT 120)
+add_test(NAME "cli: import of a controller log and a tracker export gives the measurements back row for row, by name and by order"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/import_cli.sh $<TARGET_FILE:pa10cal> ${PA10_GEN})
+set_tests_properties("cli: import of a controller log and a tracker export gives the measurements back row for row, by name and by order"
   PROPERTIES TIMEOUT 120)
 add_test(NAME "cli: a public URDF (Panda) runs the demo with a chosen posture and box, correct gives status 0 on its grid, bad postures and xacro are named"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/urdf_arm.sh $<TARGET_FILE:pa10cal> ${PROJECT_SOURCE_DIR})
