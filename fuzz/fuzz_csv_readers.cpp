@@ -3,7 +3,6 @@
 // tracker's point export) and their matching. Bad input must be a pa10::Error (which names file, line and column), nothing else.
 #include "pa10/io/csv.hpp"
 #include "pa10/io/import.hpp"
-#include "pa10/io/robot_program.hpp"
 #include "pa10/calib/iso9283.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/runtime/rt_loop.hpp"
@@ -29,30 +28,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::vector<io::TrackerPoint> points;
   try {
     points = io::parse_tracker_export(text, "fuzz.txt");
-  } catch (const Error&) {
-  }
-  // The text as a URScript program: read for its targets, each written back in place.
-  try {
-    const auto prog = io::parse_urscript(text, "fuzz.script");
-    std::vector<io::Replacement> edits;
-    for (const auto& x : prog.items) {
-      if (x.end < x.begin || x.end > text.size()) __builtin_trap();
-      if (x.kind == io::ProgramItem::Kind::kPose) edits.push_back({x.begin, x.end, io::urscript_pose(x.pose, x.rotation_vector, x.separator)});
-      if (x.kind == io::ProgramItem::Kind::kJoints) edits.push_back({x.begin, x.end, io::urscript_joints(x.joints, x.separator)});
-    }
-    (void)io::replace_ranges(text, edits);
-  } catch (const Error&) {
-  }
-  // And as an ABB RAPID module.
-  try {
-    const auto prog = io::parse_rapid(text, "fuzz.mod");
-    std::vector<io::Replacement> edits;
-    for (const auto& x : prog.items) {
-      if (x.end < x.begin || x.end > text.size()) __builtin_trap();
-      if (x.kind == io::ProgramItem::Kind::kPose) edits.push_back({x.begin, x.end, io::rapid_pose(x.pose, x.quaternion, x.separator, x.middle)});
-      if (x.kind == io::ProgramItem::Kind::kJoints) edits.push_back({x.begin, x.end, io::rapid_joints(x.joints, {}, x.separator)});
-    }
-    (void)io::replace_ranges(text, edits);
   } catch (const Error&) {
   }
   std::istringstream in(text);

@@ -15,7 +15,8 @@ libs=()
 case "$name" in
   fuzz_tcp_packets|fuzz_serial_lines) sources=("$src/drivers/src/tracker_protocol.cpp") ;;
   fuzz_can_frames) sources=("$src/drivers/src/pa10_driver.cpp" "$src/drivers/src/can_bus.cpp" "$src/drivers/src/clock.cpp"); libs=(-lpthread) ;;
-  fuzz_csv_readers) sources=("$src/io/src/csv.cpp" "$src/io/src/import.cpp" "$src/io/src/robot_program.cpp" "$src/calib/src/iso9283.cpp" "$src/runtime/src/program.cpp") ;;
+  fuzz_csv_readers) sources=("$src/io/src/csv.cpp" "$src/io/src/import.cpp" "$src/calib/src/iso9283.cpp" "$src/runtime/src/program.cpp") ;;
+  fuzz_robot_programs) sources=("$src/io/src/robot_program.cpp" "$src"/io/src/program_*.cpp) ;;
   fuzz_calibration_json) sources=("$src/io/src/calibration_file.cpp" "$src/io/src/robot_io.cpp" "$src/io/src/model_data.cpp"
                                   "${compensator[@]}"); libs=(-lyaml-cpp) ;;
   fuzz_yaml_loaders) sources=("$src/io/src/robot_io.cpp" "$src/io/src/tool_io.cpp" "$src/io/src/calibration_file.cpp"
@@ -32,7 +33,8 @@ for f in "$src/fuzz/$name.cpp" "${sources[@]}"; do
   o="$work/obj/${rel//\//_}.o"
   (
     flock 9
-    if [ ! -f "$o" ] || [ -n "$(find "$f" "$src/include" -newer "$o" -print -quit)" ]; then
+    if [ ! -f "$o" ] || [ -n "$(find "$f" "$src/include" "$(dirname "$f")" -name '*.hpp' -newer "$o" -print -quit)" ] ||
+       [ "$f" -nt "$o" ]; then
       clang++ "${flags[@]}" -fsanitize=fuzzer-no-link,address,undefined -c "$f" -o "$o.tmp" && mv "$o.tmp" "$o"
     fi
   ) 9>"$o.lock"

@@ -101,7 +101,7 @@ TEST_CASE("filter: an identity calibration gives the sample program back byte fo
     const auto r = calib::filter_program(prog, identity);
     CHECK(r.refused == 0);
     CHECK(r.targets.size() == 7);
-    CHECK(r.text == prog.text);
+    CHECK(r.text() == prog.text());
   }
   const calib::ProgramCorrector corrector(cal);
   const auto r = calib::filter_program(prog, corrector);
@@ -115,12 +115,12 @@ TEST_CASE("filter: an identity calibration gives the sample program back byte fo
     std::size_t at = 0;
     for (const auto& x : items) {
       if (x.kind == io::ProgramItem::Kind::kTool) continue;
-      kept += p.text.substr(at, x.begin - at);
+      kept += p.text().substr(at, x.begin - at);
       at = x.end;
     }
-    return kept + p.text.substr(at);
+    return kept + p.text().substr(at);
   };
-  const io::RobotProgram out = io::parse_urscript(r.text, "out.script");
+  const io::RobotProgram out = io::parse_urscript(r.text(), "out.script");
   REQUIRE(out.items.size() == prog.items.size());
   CHECK(outside_targets(prog) == outside_targets(out));
   for (const auto& t : r.targets) {
@@ -141,6 +141,70 @@ struct TwinRun {
   int refused = 0;
 };
 
+/// The 50 targets (base frame) as a program in `format` (module.., its files).
+std::vector<io::ProgramSource> fifty_program(io::ProgramFormat format, const std::vector<Eigen::Isometry3d>& targets,
+                                             const Eigen::Isometry3d& tcp, const Eigen::Isometry3d& wobj,
+                                             const calib::ProgramCorrector& corrector, const JointVector& reference) {
+  char b[512];
+  switch (format) {
+    case io::ProgramFormat::kUrScript: {
+      const Vector3d rv = rotation_log(tcp.linear());
+      std::snprintf(b, sizeof b, "def prog():\n  set_tcp(p[%.6f, %.6f, %.6f, %.6f, %.6f, %.6f])\n", tcp.translation().x(),
+                    tcp.translation().y(), tcp.translation().z(), rv.x(), rv.y(), rv.z());
+      std::string text = b;
+      for (const auto& T : targets) text += "  movel(" + io::urscript_pose(T, rotation_log(T.linear())) + ", a=1.2, v=0.25)\n";
+      return {{"fifty.script", text + "end\n"}};
+    }
+    case io::ProgramFormat::kRapid: {
+      const Eigen::Quaterniond qt(tcp.linear()), qw(wobj.linear());
+      std::snprintf(b, sizeof b,
+                    "MODULE Fifty\n  PERS tooldata tTool:=[TRUE,[[%.6f,%.6f,%.6f],[%.9f,%.9f,%.9f,%.9f]],[1,[0,0,50],[1,0,0,0],0,0,0]];\n"
+                    "  PERS wobjdata wObj:=[FALSE,TRUE,\"\",[[%.6f,%.6f,%.6f],[%.9f,%.9f,%.9f,%.9f]],[[0,0,0],[1,0,0,0]]];\n"
+                    "  PROC main()\n",
+                    tcp.translation().x() * 1e3, tcp.translation().y() * 1e3, tcp.translation().z() * 1e3, qt.w(), qt.x(), qt.y(), qt.z(),
+                    wobj.translation().x() * 1e3, wobj.translation().y() * 1e3, wobj.translation().z() * 1e3, qw.w(), qw.x(), qw.y(), qw.z());
+      std::string text = b;
+      for (const auto& T : targets) {
+        const Eigen::Isometry3d in_wobj = wobj.inverse() * T;
+        text += "    MoveL [" + io::rapid_pose(in_wobj, Eigen::Quaterniond(in_wobj.linear()), ",", ",") +
+                ",[0,0,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]], v500, z10, tTool\\WObj:=wObj;\n";
+      }
+      return {{"fifty.mod", text + "  ENDPROC\nENDMODULE\n"}};
+    }
+    case io::ProgramFormat::kKrl: {
+      auto frame = [&](const Eigen::Isometry3d& T) {
+        const Vector3d p = T.translation() * 1e3, abc = io::krl_abc(T.linear()) * 180 / std::numbers::pi;
+        std::snprintf(b, sizeof b, "{X %.4f,Y %.4f,Z %.4f,A %.5f,B %.5f,C %.5f", p.x(), p.y(), p.z(), abc.x(), abc.y(), abc.z());
+        return std::string(b);
+      };
+      const std::string config = "DEFDAT $CONFIG\nDECL FRAME TOOL_DATA[16]\nTOOL_DATA[1]=" + frame(tcp) + "}\nBASE_DATA[1]=" + frame(wobj) +
+                                 "}\nENDDAT\n";
+      std::string src = "DEF fifty( )\n  $TOOL=TOOL_DATA[1]\n  BAS(#BASE, 1)\n", dat = "DEFDAT fifty\n";
+      JointVector q = reference;
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        q = corrector.pose_target(targets[i], tcp, q).q_nominal_rad;
+        int turn = 0;
+        for (int j = 0; j < 6; ++j) turn |= (q[j] < 0 ? 1 : 0) << j;
+        const std::string p = "XP" + std::to_string(i + 1);
+        src += "  LIN " + p + " C_DIS\n";
+        dat += "DECL E6POS " + p + "=" + frame(wobj.inverse() * targets[i]) + ",S 2,T " + std::to_string(turn) + ",E1 0.0,E2 0.0}\n";
+      }
+      return {{"fifty.src", src + "END\n"}, {"fifty.dat", dat + "ENDDAT\n"}, {"$config.dat", config, true}};
+    }
+    case io::ProgramFormat::kCsv: {
+      std::string text = "# fifty poses\nname,x_mm,y_mm,z_mm,qw,qx,qy,qz,speed_mm_s\n";
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        const Vector3d p = targets[i].translation() * 1e3;
+        const Eigen::Quaterniond q(targets[i].linear());
+        std::snprintf(b, sizeof b, "P%zu,%.4f,%.4f,%.4f,%.9f,%.9f,%.9f,%.9f,250\n", i + 1, p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z());
+        text += b;
+      }
+      return {{"fifty.csv", text}};
+    }
+  }
+  return {};
+}
+
 /// 50 movel targets in the working box with the TCP `tcp`, orientations the reference posture's
 /// turned by up to 30 degrees about a random axis; filtered, then both programs executed as the
 /// controller would (the nominal IK from the previous posture) and the real TCP taken from the
@@ -153,26 +217,14 @@ TwinRun fifty_movel(const RobotDescription& robot, const vcan::DigitalTwin& twin
   std::mt19937_64 rng(17);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::normal_distribution<double> n01(0.0, 1.0);
-  const Vector3d rv = rotation_log(tcp.linear());
-  char set_tcp[160];
-  std::snprintf(set_tcp, sizeof set_tcp, "  set_tcp(p[%.6f, %.6f, %.6f, %.6f, %.6f, %.6f])\n", tcp.translation().x(),
-                tcp.translation().y(), tcp.translation().z(), rv.x(), rv.y(), rv.z());
-  std::string text = std::string("def prog():\n") + set_tcp;
-  // RAPID: the targets in a work object turned 10 degrees and moved, the tool a tooldata.
+  // RAPID: the targets in a work object turned 10 degrees and moved, the tool a tooldata; KRL:
+  // the same frame as BASE_DATA[1] and the tool as TOOL_DATA[1] of a $config.dat, the points in
+  // the .dat with the Turn of the configuration the controller reaches them in; URScript: the
+  // tool by set_tcp; CSV: the tool given to the filter.
   Eigen::Isometry3d wobj = Eigen::Isometry3d::Identity();
   wobj.translation() = Vector3d(0.05, -0.04, 0.03);
   wobj.linear() = rotation_exp(Vector3d(0, 0, 10.0 * std::numbers::pi / 180));
-  if (format == io::ProgramFormat::kRapid) {
-    const Eigen::Quaterniond qt(tcp.linear()), qw(wobj.linear());
-    char b[512];
-    std::snprintf(b, sizeof b,
-                  "MODULE Fifty\n  PERS tooldata tTool:=[TRUE,[[%.6f,%.6f,%.6f],[%.9f,%.9f,%.9f,%.9f]],[1,[0,0,50],[1,0,0,0],0,0,0]];\n"
-                  "  PERS wobjdata wObj:=[FALSE,TRUE,\"\",[[%.6f,%.6f,%.6f],[%.9f,%.9f,%.9f,%.9f]],[[0,0,0],[1,0,0,0]]];\n"
-                  "  PROC main()\n",
-                  tcp.translation().x() * 1e3, tcp.translation().y() * 1e3, tcp.translation().z() * 1e3, qt.w(), qt.x(), qt.y(), qt.z(),
-                  wobj.translation().x() * 1e3, wobj.translation().y() * 1e3, wobj.translation().z() * 1e3, qw.w(), qw.x(), qw.y(), qw.z());
-    text = b;
-  }
+  std::vector<Eigen::Isometry3d> targets;
   for (int i = 0; i < 50; ++i) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     // The box is the reflector's; a TCP further out needs room: the middle 60 % of it.
@@ -180,22 +232,21 @@ TwinRun fifty_movel(const RobotDescription& robot, const vcan::DigitalTwin& twin
     T.translation() = lo + (hi - lo).cwiseProduct(Vector3d(u(rng), u(rng), u(rng)));
     const Vector3d axis = Vector3d(n01(rng), n01(rng), n01(rng)).normalized();
     T.linear() = rotation_exp(axis * (u(rng) * 30.0 * std::numbers::pi / 180)) * ref.linear();
-    if (format == io::ProgramFormat::kRapid) {
-      const Eigen::Isometry3d in_wobj = wobj.inverse() * T;
-      text += "    MoveL [" + io::rapid_pose(in_wobj, Eigen::Quaterniond(in_wobj.linear()), ",", ",") +
-              ",[0,0,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]], v500, z10, tTool\\WObj:=wObj;\n";
-    } else {
-      text += "  movel(" + io::urscript_pose(T, rotation_log(T.linear())) + ", a=1.2, v=0.25)\n";
-    }
+    targets.push_back(T);
   }
-  const bool rapid = format == io::ProgramFormat::kRapid;
-  text += rapid ? "  ENDPROC\nENDMODULE\n" : "end\n";
-  auto parse = [&](const std::string& x, const std::string& name) { return rapid ? io::parse_rapid(x, name) : io::parse_urscript(x, name); };
-  const io::RobotProgram prog = parse(text, "fifty");
-  REQUIRE(prog.items.size() == (rapid ? 50 : 51));
+  const std::vector<io::ProgramSource> sources = fifty_program(format, targets, tcp, wobj, corrector, robot.reference_posture_rad);
+  const io::ProgramLanguage& language = io::program_language(format);
+  const io::RobotProgram prog = language.parse(sources);
+  REQUIRE(prog.items.size() == (format == io::ProgramFormat::kUrScript ? 51 : 50));
   REQUIRE(prog.gaps.empty());
-  const auto r = calib::filter_program(prog, corrector);
-  const io::RobotProgram filtered = parse(r.text, "fifty_filtered");
+  calib::ProgramFilterOptions fo;
+  fo.T_flange_tcp = tcp;  // CSV: the program declares none
+  const auto r = calib::filter_program(prog, corrector, fo);
+  std::vector<io::ProgramSource> out = r.files;
+  for (const auto& s : sources) {
+    if (s.reference) out.push_back(s);
+  }
+  const io::RobotProgram filtered = language.parse(out);
   REQUIRE(filtered.items.size() == prog.items.size());
   const Eigen::Isometry3d T_prog_tracker = calib::tracker_from_base(cal.nominal_registered).inverse();
   // The tool is rigid with the reflector: on the twin it sits where the true reflector offset
@@ -287,6 +338,14 @@ TEST_CASE("filter on the UR5e twin: 50 movel targets with orientations varied by
   CHECK(b.after_mm <= 1.3 * b.own_mm);
   CHECK(b.after_mm < b.before_mm);
   CHECK(b.after_mrad <= 1.01 * b.before_mrad);
+  // The same targets as a CSV of poses (mm, quaternions), the TCP given to the filter.
+  const TwinRun c = fifty_movel(robot, twin, cal, corrector, at_reflector, io::ProgramFormat::kCsv);
+  std::printf("filter, UR5e twin, CSV of 50 poses, TCP at the reflector: %.3f -> %.3f mm (the calibration's own %.3f mm), %.3f -> %.3f mrad\n",
+              c.before_mm, c.after_mm, c.own_mm, c.before_mrad, c.after_mrad);
+  CHECK(c.refused == 0);
+  CHECK(c.after_mm <= 1.3 * c.own_mm);
+  CHECK(c.after_mm <= 0.1 * c.before_mm);
+  CHECK(c.after_mrad <= 1.01 * c.before_mrad);
 }
 
 TEST_CASE("RAPID: robtargets, jointtargets, tooldata and wobjdata read as RobotStudio writes them, computed targets named",
@@ -299,14 +358,14 @@ TEST_CASE("RAPID: robtargets, jointtargets, tooldata and wobjdata read as RobotS
   CHECK(home.kind == io::ProgramItem::Kind::kJoints);
   CHECK(home.name == "jHome");
   CHECK(home.joints == std::vector<double>{0, 20, -10, 0, 60, 0});
-  CHECK(p.text.substr(home.begin, home.end - home.begin) == "[0,20,-10,0,60,0]");
+  CHECK(p.text().substr(home.begin, home.end - home.begin) == "[0,20,-10,0,60,0]");
   CHECK(home.tcp.translation().isApprox(Vector3d(0, 0, 0.12)));
   const io::ProgramItem& pick = p.items[2];
   CHECK(pick.name == "pPick");
   CHECK(pick.config == std::vector<int>{0, 0, 0, 0});
   CHECK(pick.frame.translation().isApprox(Vector3d(0.5, 0, 0.3)));
   CHECK((pick.frame * pick.pose).translation().isApprox(Vector3d(0.63063, 0, 0.45046)));
-  CHECK(p.text.substr(pick.begin, pick.end - pick.begin) == "[130.63,0.00,150.46],[0.173648,0,0.984808,0]");
+  CHECK(p.text().substr(pick.begin, pick.end - pick.begin) == "[130.63,0.00,150.46],[0.173648,0,0.984808,0]");
   CHECK(p.items[1].config == std::vector<int>{0, 0, -1, 0});
   CHECK(p.items[3].name.empty());
   REQUIRE(p.gaps.size() == 1);
@@ -350,5 +409,126 @@ TEST_CASE("filter on the IRB 140 twin: a RAPID module of 50 MoveL targets in a w
   // The sample module: an identity calibration gives it back byte for byte.
   const io::RobotProgram sample = io::read_program(test::source_path("programs/irb140_pick.mod"));
   const calib::ProgramCorrector identity(identity_of(cal));
-  CHECK(calib::filter_program(sample, identity).text == sample.text);
+  CHECK(calib::filter_program(sample, identity).text() == sample.text());
+}
+
+TEST_CASE("KRL: points in the .dat and inline, tools and bases by inline forms, $TOOL, BAS and a $config.dat, computed targets named",
+          "[program][krl]") {
+  const std::string src_path = test::source_path("programs/kr6_pick.src");
+  const io::RobotProgram p = io::read_program(src_path);
+  CHECK(p.format == io::ProgramFormat::kKrl);
+  REQUIRE(p.sources.size() == 2);  // the .src and the .dat beside it
+  CHECK(p.sources[1].path.find("kr6_pick.dat") != std::string::npos);
+  // XP1, XP2, XP3, the CIRC's XP4 and XP5 (in the .dat), the inline axis point (in the .src).
+  REQUIRE(p.items.size() == 6);
+  const io::ProgramItem& p1 = p.items[0];
+  CHECK(p1.name == "XP1");
+  CHECK(p1.source == 1);
+  CHECK(p1.kind == io::ProgramItem::Kind::kPose);
+  CHECK(p1.tool_ref == "TOOL_DATA[1]");  // no $config.dat: --tcp stands for it
+  CHECK_FALSE(p1.has_tcp);
+  CHECK(p1.has_frame);  // BASE_NO 0: the null frame
+  CHECK(p1.config == std::vector<int>{2, 2});
+  CHECK(p1.pose.translation().isApprox(Vector3d(0.58767, -0.103622, 0.350882)));
+  CHECK(p.sources[1].text.substr(p1.begin, p1.end - p1.begin).rfind("{X 587.670,Y -103.622", 0) == 0);
+  CHECK(p.items[3].command == "CIRC");
+  CHECK(p.items[4].name == "XP5");
+  const io::ProgramItem& axes = p.items[5];
+  CHECK(axes.kind == io::ProgramItem::Kind::kJoints);
+  CHECK(axes.source == 0);
+  CHECK(axes.joints == std::vector<double>{5, -60, 100, 0, 50, 0});
+  CHECK(axes.joint_units == io::JointUnits::kDeg);
+  // XHOME (the controller's, in $config.dat: not read here) and XP2:{X -50} (computed).
+  REQUIRE(p.gaps.size() == 2);
+  CHECK(p.gaps[0].line == 25);  // PTP XHOME, moved with the tool FHOME names
+  CHECK(p.gaps[0].why.find("FDAT_ACT = FHOME (line 22), which no file read declares") != std::string::npos);
+  CHECK(p.gaps[1].why.find("XP2:{X -50}") != std::string::npos);
+  CHECK(p.where(p.gaps[1].source, p.gaps[1].line) == src_path + ":44");
+  // With the controller's $config.dat: TOOL_DATA[1] is known, and XHOME is named as declared
+  // there (read, never rewritten).
+  const std::string config = "DEFDAT $CONFIG\nTOOL_DATA[1]={X 120.0,Y 0.0,Z 0.0,A 0.0,B 0.0,C 0.0}\n"
+                             "DECL E6AXIS XHOME={A1 0,A2 -90,A3 90,A4 0,A5 0,A6 0}\n"
+                             "DECL FDAT FHOME={TOOL_NO 0,BASE_NO 0,IPO_FRAME #BASE}\nENDDAT\n";
+  const io::RobotProgram c = io::parse_krl(p.sources[0].text, "kr6_pick.src", p.sources[1].text, "kr6_pick.dat", config, "$config.dat");
+  REQUIRE(c.items.size() == 6);
+  CHECK(c.items[0].has_tcp);
+  CHECK(c.items[0].tcp.translation().isApprox(Vector3d(0.12, 0, 0)));
+  REQUIRE(c.gaps.size() == 2);
+  CHECK(c.gaps[0].why.find("declared in $config.dat, which pa10cal reads but does not rewrite") != std::string::npos);
+  // A, B, C: R = Rz(A) Ry(B) Rx(C), the solution nearest the written one.
+  const Vector3d abc(0.3, -0.4, 2.9);
+  CHECK(io::krl_abc(io::krl_rotation(abc), abc).isApprox(abc));
+  const Vector3d other = io::krl_abc(io::krl_rotation(abc), Vector3d(0.3 + std::numbers::pi, std::numbers::pi + 0.4, 2.9 - std::numbers::pi));
+  CHECK(io::krl_rotation(other).isApprox(io::krl_rotation(abc)));
+  CHECK((other - abc).norm() > 1);
+  CHECK(io::krl_rotation(io::krl_abc(io::krl_rotation(Vector3d(0, std::numbers::pi / 2, 0.2)))).isApprox(
+      io::krl_rotation(Vector3d(0, std::numbers::pi / 2, 0.2))));
+  // Errors with the file and line.
+  CHECK_THROWS_WITH(io::parse_krl("DEF a( )\nPTP XP1\nEND\n", "a.src", "DEFDAT a\nDECL E6POS XP1={X 1,Y 2,Z 3,A 0,B 0,C 0,T}\nENDDAT\n", "a.dat"),
+                    Catch::Contains("a.dat:2"));
+  CHECK_THROWS_WITH(io::parse_krl("DEF a( )\nPTP {A1 0,A2 -90,A4 0}\nEND\n", "b.src"), Catch::Contains("b.src:2") && Catch::Contains("A3"));
+  CHECK_THROWS_WITH(io::parse_krl("DEF a( )\nPTP {X 1\nEND\n", "c.src"), Catch::Contains("c.src:2") && Catch::Contains("not closed"));
+  // Two tools the files do not declare: --tcp cannot stand for both.
+  const io::RobotProgram two = io::parse_krl("DEF a( )\n$TOOL=TOOL_DATA[1]\nPTP {X 500,Y 0,Z 400,A 0,B 90,C 0}\n$TOOL=TOOL_DATA[2]\n"
+                                             "PTP {X 500,Y 0,Z 450,A 0,B 90,C 0}\nEND\n", "two.src");
+  REQUIRE(two.items.size() == 2);
+  CHECK(two.items[1].tool_ref == "TOOL_DATA[2]");
+}
+
+TEST_CASE("filter on a KUKA KR 6 twin: a KRL program of 50 LIN points in a base, with a tool from $config.dat, executed by the nominal IK",
+          "[program][filter][krl]") {
+  const RobotDescription robot = io::load_robot_yaml(test::source_path("robots/kr6r900sixx.yaml"));
+  const vcan::DigitalTwin twin(robot, test::twin_config(robot, 8));
+  const io::Calibration cal = wrist_campaign_calibration(robot, twin, 9, 10, 109);
+  const calib::ProgramCorrector corrector(cal, twin_bounds());
+  Eigen::Isometry3d at_reflector = Eigen::Isometry3d::Identity();
+  at_reflector.translation() = robot.reflector_in_flange_m;
+  const TwinRun a = fifty_movel(robot, twin, cal, corrector, at_reflector, io::ProgramFormat::kKrl);
+  std::printf("filter, KR 6 R900 twin, KRL, 50 LIN in a base, TCP at the reflector: %.3f -> %.3f mm (the calibration's own "
+              "%.3f mm), %.3f -> %.3f mrad\n",
+              a.before_mm, a.after_mm, a.own_mm, a.before_mrad, a.after_mrad);
+  CHECK(a.refused == 0);
+  CHECK(a.after_mm <= 1.3 * a.own_mm);
+  CHECK(a.after_mm <= 0.1 * a.before_mm);
+  CHECK(a.after_mrad <= 1.01 * a.before_mrad);
+  // The sample program: an identity calibration gives both files back byte for byte; the twin's
+  // calibration rewrites only the points' values (--tcp standing for TOOL_DATA[1]).
+  const io::RobotProgram sample = io::read_program(test::source_path("programs/kr6_pick.src"));
+  const calib::ProgramCorrector identity(identity_of(cal));
+  calib::ProgramFilterOptions fo;
+  fo.T_flange_tcp.translation() = Vector3d(0.12, 0, 0);
+  const auto same = calib::filter_program(sample, identity, fo);
+  REQUIRE(same.files.size() == 2);
+  CHECK(same.files[0].text == sample.sources[0].text);
+  CHECK(same.files[1].text == sample.sources[1].text);
+  const auto r = calib::filter_program(sample, corrector, fo);
+  CHECK(r.refused == 0);
+  CHECK(r.files[0].text.size() > 0);
+  int changed_lines = 0;
+  for (std::size_t k = 0; k < 2; ++k) {
+    std::istringstream a_in(sample.sources[k].text), b_in(r.files[k].text);
+    std::string la, lb;
+    while (std::getline(a_in, la) && std::getline(b_in, lb)) changed_lines += la != lb;
+  }
+  CHECK(changed_lines == 6);  // five points' lines in the .dat, the inline axis point's in the .src
+}
+
+TEST_CASE("CSV programs: poses and joints by their columns, other cells kept, errors named", "[program][csv]") {
+  const std::string text = "# a program\nname,x_mm,y_mm,z_mm,qw,qx,qy,qz,q1_deg,q2_deg,q3_deg,q4_deg,q5_deg,q6_deg,speed\n"
+                           "\"pick, 1\",500.0,0,300,0,0,1,0,0,20,-10,0,60,0,250\n";
+  const io::RobotProgram p = io::parse_program_csv(text, "p.csv");
+  REQUIRE(p.items.size() == 1);
+  CHECK(p.items[0].name == "pick, 1");
+  CHECK(p.items[0].kind == io::ProgramItem::Kind::kPose);
+  CHECK(p.items[0].pose.translation().isApprox(Vector3d(0.5, 0, 0.3)));
+  CHECK(p.items[0].joints.size() == 6);  // the configuration
+  CHECK(p.items[0].line == 3);
+  const io::RobotProgram j = io::parse_program_csv("q1_rad,q2_rad,q3_rad\n0.1,0.2,0.3\n", "j.csv");
+  REQUIRE(j.items.size() == 1);
+  CHECK(j.items[0].kind == io::ProgramItem::Kind::kJoints);
+  CHECK_THROWS_WITH(io::parse_program_csv("x_mm,y_mm,z_mm,qw,qx,qy,qz\n1,2,3,1,0,0,0\n1,2,x,1,0,0,0\n", "e.csv"),
+                    Catch::Contains("e.csv:3") && Catch::Contains("z_mm"));
+  CHECK_THROWS_WITH(io::parse_program_csv("x_mm,y_mm,z_mm\n1,2,3\n", "o.csv"), Catch::Contains("o.csv:1") && Catch::Contains("orientation"));
+  CHECK_THROWS_WITH(io::parse_program_csv("x_mm,y_mm,z_mm,qw,qx,qy,qz\n1,2,3,2,0,0,0\n", "u.csv"), Catch::Contains("u.csv:2") && Catch::Contains("unit"));
+  CHECK_THROWS_WITH(io::parse_program_csv("speed\n1\n", "n.csv"), Catch::Contains("n.csv:1"));
 }

@@ -246,6 +246,7 @@ FilteredTarget ProgramCorrector::joint_target(const JointVector& q_nominal, cons
 
 ProgramFilterResult filter_program(const io::RobotProgram& program, const ProgramCorrector& corrector,
                                    const ProgramFilterOptions& options) {
+  const io::ProgramLanguage& language = io::program_language(program.format);
   ProgramFilterResult r;
   r.gaps = program.gaps;
   const int n = corrector.joints();
@@ -253,36 +254,42 @@ ProgramFilterResult filter_program(const io::RobotProgram& program, const Progra
   JointVector previous = corrector.reference();
   std::vector<io::Replacement> edits;
   const auto& prismatic = corrector.prismatic();
+  // The one undeclared tool (and frame) the options stand for.
+  std::string tool_ref, frame_ref;
+  auto stand_in = [&](const io::ProgramItem& x, const std::string& ref, std::string& held, const char* option) {
+    if (ref.empty()) return;
+    if (!held.empty() && held != ref) {
+      throw FileError(program.sources.at(x.source).path, x.line, x.command,
+                      "moves with " + ref + " after " + held + ", neither declared in the files read: " + option +
+                          " stands for one (give the controller's $config.dat)");
+    }
+    held = ref;
+  };
   for (const io::ProgramItem& x : program.items) {
     if (x.kind == io::ProgramItem::Kind::kTool) {
       tcp = x.pose;
       continue;
     }
-    const Eigen::Isometry3d& tool = x.has_tcp ? x.tcp : tcp;
+    stand_in(x, x.tool_ref, tool_ref, "--tcp");
+    stand_in(x, x.frame_ref, frame_ref, "--frame");
+    const Eigen::Isometry3d& tool = x.has_tcp ? x.tcp : x.tool_ref.empty() ? tcp : options.T_flange_tcp;
+    const Eigen::Isometry3d& frame = x.has_frame ? x.frame : options.T_base_frame;
     FilteredItem f;
     f.item = x;
     if (x.kind == io::ProgramItem::Kind::kJoints) {
       if (static_cast<int>(x.joints.size()) != n) {
-        throw FileError(program.origin, x.line, x.command,
+        throw FileError(program.sources.at(x.source).path, x.line, x.command,
                         "a joint list of " + std::to_string(x.joints.size()) + " values; the calibration's arm has " +
                             std::to_string(n) + " joints");
       }
-      JointVector q = Eigen::Map<const Eigen::VectorXd>(x.joints.data(), n);
-      if (program.format == io::ProgramFormat::kRapid) {  // degrees, mm for a linear axis
-        for (int j = 0; j < n; ++j) q[j] *= prismatic[static_cast<std::size_t>(j)] ? 1e-3 : std::numbers::pi / 180;
-      }
-      f.result = corrector.joint_target(q, tool);
+      const std::vector<double> q = io::joints_si(x, prismatic);
+      f.result = corrector.joint_target(Eigen::Map<const Eigen::VectorXd>(q.data(), n), tool);
     } else {
-      JointVector seed = previous;
-      if (static_cast<int>(x.seed.size()) == n) seed = Eigen::Map<const Eigen::VectorXd>(x.seed.data(), n);
-      // RAPID's confdata: the quadrants of axes 1, 4 and 6 the controller picks; a seed outside
-      // one starts at its middle.
-      if (x.config.size() == 4 && n >= 6) {
-        for (const auto& [j, cf] : {std::pair{0, x.config[0]}, std::pair{3, x.config[1]}, std::pair{5, x.config[2]}}) {
-          if (static_cast<int>(std::floor(seed[j] / (std::numbers::pi / 2))) != cf) seed[j] = (cf + 0.5) * std::numbers::pi / 2;
-        }
-      }
-      f.result = corrector.pose_target(x.frame * x.pose, tool, seed);
+      std::vector<double> seed(previous.data(), previous.data() + n);
+      if (static_cast<int>(x.seed.size()) == n) seed = x.seed;
+      if (static_cast<int>(x.joints.size()) == n) seed = io::joints_si(x, prismatic);  // a CSV row's configuration
+      language.seed_configuration(x, seed);
+      f.result = corrector.pose_target(frame * x.pose, tool, Eigen::Map<const Eigen::VectorXd>(seed.data(), n));
     }
     if (refused(f.result.status)) {
       ++r.refused;
@@ -290,24 +297,15 @@ ProgramFilterResult filter_program(const io::RobotProgram& program, const Progra
       previous = f.result.q_nominal_rad;
       if (f.result.correction_m >= options.unchanged_below_m || f.result.correction_rad >= options.unchanged_below_rad) {
         const std::vector<double> q(f.result.q_rad.data(), f.result.q_rad.data() + n);
-        const bool joints = x.kind == io::ProgramItem::Kind::kJoints;
-        std::string literal;
-        switch (program.format) {
-          case io::ProgramFormat::kUrScript:
-            literal = joints ? io::urscript_joints(q, x.separator) : io::urscript_pose(f.result.pose, x.rotation_vector, x.separator);
-            break;
-          case io::ProgramFormat::kRapid:
-            literal = joints ? io::rapid_joints(q, prismatic, x.separator)
-                             : io::rapid_pose(x.frame.inverse() * f.result.pose, x.quaternion, x.separator, x.middle);
-            break;
-        }
-        edits.push_back({x.begin, x.end, literal});
+        const auto e = x.kind == io::ProgramItem::Kind::kJoints ? language.write_joints(x, q, prismatic)
+                                                                : language.write_pose(x, frame.inverse() * f.result.pose, q);
+        edits.insert(edits.end(), e.begin(), e.end());
         f.rewritten = true;
       }
     }
     r.targets.push_back(std::move(f));
   }
-  r.text = io::replace_ranges(program.text, edits);
+  r.files = io::apply(program, edits);
   return r;
 }
 

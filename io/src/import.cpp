@@ -113,7 +113,7 @@ std::vector<Stop> parse_controller_log(const CsvTable& t, const RobotDescription
     for (int j = 0; j < joints; ++j) {
       const double v = t.number(r, col[static_cast<std::size_t>(j)]);
       const bool prismatic = robot.joints[static_cast<std::size_t>(j)].type == JointType::kPrismatic;
-      s.q_rad[j] = o.units == JointUnits::kRad ? v : prismatic ? v * 1e-3 : v * std::numbers::pi / 180.0;
+      s.q_rad[j] = joint_si(v, o.units, prismatic);
     }
     if (name_col >= 0) {
       s.name = trim(t.cells[r][static_cast<std::size_t>(name_col)]);

@@ -102,6 +102,9 @@ class ProgramCorrector {
 
 struct ProgramFilterOptions {
   Eigen::Isometry3d T_flange_tcp = Eigen::Isometry3d::Identity();  ///< the TCP where the program declares none (--tcp)
+  /// The frame the program's targets are written in, in the base frame, where the program
+  /// declares none (--frame: a user frame, a KRL base without its $config.dat).
+  Eigen::Isometry3d T_base_frame = Eigen::Isometry3d::Identity();
   /// A target whose correction is below both stays as the file writes it (an identity
   /// calibration gives the file back byte for byte).
   double unchanged_below_m = 1e-9;
@@ -116,7 +119,8 @@ struct FilteredItem {
 };
 
 struct ProgramFilterResult {
-  std::string text;                   ///< the filtered program: refused targets as they were
+  std::vector<io::ProgramSource> files;  ///< the filtered program's files (refused targets as they were), as the program's
+  const std::string& text() const { return files.at(0).text; }
   std::vector<FilteredItem> targets;  ///< in the order of execution (used_at)
   std::vector<io::ProgramGap> gaps;   ///< targets computed at run time, left as they are
   int refused = 0;                    ///< targets whose status is refused()
@@ -124,8 +128,10 @@ struct ProgramFilterResult {
 
 /// Filter a program: each target in the order it is moved to, a Cartesian one from the previous
 /// target's configuration (or its own qnear, or the reference posture for the first), with the
-/// TCP the program declares before it (else options.T_flange_tcp). Throws pa10::FileError
-/// (file:line) for a joint list whose length is not the arm's joint count.
+/// TCP the program declares before it (else options.T_flange_tcp) and the frame it names (else
+/// options.T_base_frame), the configuration its language's data name. Throws pa10::FileError
+/// (file:line) for a joint list whose length is not the arm's joint count, and for two tools (or
+/// two frames) the program names without declaring them (one option cannot stand for both).
 ProgramFilterResult filter_program(const io::RobotProgram& program, const ProgramCorrector& corrector,
                                    const ProgramFilterOptions& options = {});
 

@@ -6,13 +6,12 @@
 /// name or by order into the measurements pa10cal calibrates from (docs/file-formats.md,
 /// "Import").
 #include "pa10/io/csv.hpp"
+#include "pa10/io/joint_units.hpp"
 
 #include <string>
 #include <vector>
 
 namespace pa10::io {
-
-enum class JointUnits { kRad, kDeg };  ///< kDeg: revolute joints in degrees, prismatic in mm
 
 struct ControllerLogOptions {
   /// The log's column of each joint, q1 first; empty: q1_rad..qN_rad.

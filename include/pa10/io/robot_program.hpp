@@ -1,8 +1,10 @@
 #pragma once
 /// @file robot_program.hpp
 /// Robot programs in a vendor's language, read for their targets and written back with only
-/// those targets' literals changed (docs/program-filter.md). Everything else in the file (names,
-/// speeds, zones, comments, blank lines, line ends) stays byte for byte.
+/// those targets' literals changed (docs/program-filter.md). Everything else in the files (names,
+/// speeds, zones, comments, blank lines, line ends) stays byte for byte. Each language is one
+/// object (ProgramLanguage): how its files are named and read, how it writes a target, how its
+/// configuration data picks among the IK's solutions, and how it writes a campaign's stops.
 ///
 /// URScript (Universal Robots, "The URScript Programming Language", SW 5.x, "Module motion":
 /// movej, movel, movep, movec, servoj, set_tcp, get_inverse_kin): a pose `p[x, y, z, rx, ry, rz]`
@@ -23,88 +25,197 @@
 /// the flange; tool0 the flange), its `\WObj` a `wobjdata` (uframe * oframe in the world,
 /// which pa10cal takes as the base frame). Only the position and the orientation of a
 /// robtarget are rewritten; its confdata and external axes stay as written.
+///
+/// KUKA KRL (KUKA System Software 8.x, "Operating and Programming Instructions for System
+/// Integrators": "Motion programming: KRL syntax" (PTP, LIN, CIRC, SPTP, SLIN, SCIRC), "Data
+/// types" (E6POS, POS, E6AXIS, AXIS, FRAME, FDAT), "Status and Turn"): a program is its `.src`
+/// (the motions) and the `.dat` of the same name beside it (the points, as the teach pendant's
+/// inline forms write them: `DECL E6POS XP1={X 500.0,Y 0.0,Z 800.0,A 0.0,B 90.0,C 0.0,S 2,T 35,...}`
+/// and `DECL FDAT FP1={TOOL_NO 1,BASE_NO 0,...}`). A Cartesian point is the TCP in mm in the
+/// active base, its orientation A, B, C in degrees with R = Rz(A) Ry(B) Rx(C); an axis point
+/// the axes A1..A6 (E1.. the external axes) in degrees (mm for a linear axis). The tool and the
+/// base are `$TOOL = TOOL_DATA[n]` / `$BASE = BASE_DATA[n]`, `BAS(#TOOL, n)` / `BAS(#BASE, n)`, or
+/// the `FDAT_ACT` of an inline form (its TOOL_NO, BASE_NO), sequential in the file's order; the
+/// frames TOOL_DATA[n] / BASE_DATA[n] are read from the controller's `$config.dat` where one is
+/// given (KrlOptions), else the program's TCP and frame options stand for them. BASE_DATA[0] and
+/// TOOL_DATA[0] are the null frame (the world, which pa10cal takes as $ROBROOT, the base; the
+/// flange). Only X, Y, Z, A, B, C of a point are rewritten, and its T where the corrected joints
+/// change a sign (Turn bit n is set when axis n+1 is negative); S and the external axes stay.
+///
+/// CSV (a program of poses or joints as any tool exports them; docs/program-filter.md): a
+/// header row, one target per row in the order moved to, `#` comments; the pose columns
+/// x_m|x_mm, y_.., z_.. with an orientation qw, qx, qy, qz or rx_rad, ry_rad, rz_rad (a rotation
+/// vector), or joint columns q1_rad|q1_deg ..; both: the pose is the target and the joints its
+/// configuration, rewritten to the command. Other columns (a name, a speed) stay as written.
 #include "pa10/compensator/kinematics.hpp"
+#include "pa10/io/joint_units.hpp"
 
 #include <Eigen/Geometry>
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace pa10::io {
 
-enum class ProgramFormat { kUrScript, kRapid };
+enum class ProgramFormat { kUrScript, kRapid, kKrl, kCsv };
+
+/// One file of a program (KRL: the .src and its .dat).
+struct ProgramSource {
+  std::string path;
+  std::string text;
+  bool reference = false;  ///< read for its declarations only (KRL's $config.dat), never rewritten
+};
+
+/// A value of a literal the writer rewrites in place (KRL's components, a CSV's cells).
+struct ProgramField {
+  std::string name;  ///< as the language names it (KRL "X", "A1"; CSV the column)
+  std::size_t begin = 0, end = 0;
+};
 
 /// One literal of a program that pa10cal reads: a target, or a tool declaration.
 struct ProgramItem {
   enum class Kind { kPose, kJoints, kTool };
   Kind kind = Kind::kPose;
-  int line = 0;                  ///< 1-based line of the literal
-  std::size_t begin = 0, end = 0;  ///< the literal's bytes [begin, end) in the text
-  std::size_t used_at = 0;       ///< where the command that moves to it (or sets the tool) starts: the order of execution
+  std::size_t source = 0;        ///< the file (RobotProgram::sources) that holds the literal
+  int line = 0;                  ///< 1-based line of the literal in that file
+  std::size_t begin = 0, end = 0;  ///< the literal's bytes [begin, end) in that file
+  std::size_t used_at = 0;       ///< the order of execution (where the command that moves to it starts)
   std::string name;              ///< the variable it is assigned to ("" for a literal in a call)
   std::string command;           ///< the command it is the target of (movel, ...; set_tcp)
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< kPose, kTool [m]
-  Vector3d rotation_vector = Vector3d::Zero();  ///< the pose's own rotation vector (kept on its branch)
-  std::vector<double> joints;    ///< kJoints [rad]
-  std::vector<double> seed;      ///< the configuration the controller picks (qnear), empty if none
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< kPose, kTool [m], in `frame`
+  Vector3d rotation_vector = Vector3d::Zero();  ///< URScript, CSV: the pose's own rotation vector (kept on its branch)
+  std::vector<double> joints;    ///< kJoints: as written, in `joint_units`
+  JointUnits joint_units = JointUnits::kRad;
+  std::vector<double> seed;      ///< the configuration the controller picks (qnear; CSV's joints) [rad], empty if none
   std::string separator = ", ";  ///< between the literal's values, as the file writes them
-  /// RAPID: the frame the pose is written in (the work object's uframe * oframe, in the base
-  /// frame; the identity for wobj0), the TCP the move names (tooldata; unset: the program's
-  /// sequential tool, URScript), the confdata (cf1, cf4, cf6, cfx; empty if none) and the
-  /// literal's text between its position and its orientation.
+  /// The frame the pose is written in (RAPID's work object uframe * oframe, KRL's base, in the
+  /// base frame; the identity for none), the TCP the move names (RAPID's tooldata, KRL's tool;
+  /// unset: the program's sequential tool, URScript), the configuration data (RAPID's cf1, cf4,
+  /// cf6, cfx; KRL's S and T; empty if none), the literal's text between its position and its
+  /// orientation (RAPID), the quaternion as written (its sign kept), the Euler angles as written
+  /// (KRL's A, B, C, rad), and the values written in place (KRL, CSV).
   Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
-  bool has_tcp = false;
+  bool has_frame = false;        ///< unset: the frame the filter is given (--frame)
+  bool has_tcp = false;          ///< unset: the program's sequential tool, else the one the filter is given (--tcp)
   Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+  /// The tool and the frame the move names where the program does not declare them (KRL's
+  /// TOOL_DATA[n] and BASE_DATA[n] without a $config.dat): the filter's --tcp and --frame stand
+  /// for them, for one of each only.
+  std::string tool_ref, frame_ref;
   std::vector<int> config;
   std::string middle = ",";
-  Eigen::Quaterniond quaternion = Eigen::Quaterniond::Identity();  ///< RAPID: as written (its sign kept)
+  Eigen::Quaterniond quaternion = Eigen::Quaterniond::Identity();
+  Vector3d euler = Vector3d::Zero();
+  std::vector<ProgramField> fields;
 };
 
 /// A target pa10cal cannot rewrite (computed at run time), with its place.
 struct ProgramGap {
+  std::size_t source = 0;
   int line = 0;
   std::string command;
   std::string why;
 };
 
 struct RobotProgram {
-  std::string origin;
-  std::string text;
   ProgramFormat format = ProgramFormat::kUrScript;
-  std::vector<ProgramItem> items;  ///< in the order of used_at
-  std::vector<ProgramGap> gaps;    ///< targets that are not literals
+  std::vector<ProgramSource> sources;  ///< [0] the program; KRL: [1] its .dat where it has one
+  std::vector<ProgramItem> items;      ///< in the order of used_at
+  std::vector<ProgramGap> gaps;        ///< targets that are not literals
+  const std::string& origin() const { return sources.at(0).path; }
+  const std::string& text() const { return sources.at(0).text; }
+  /// "file:line" of an item or a gap.
+  std::string where(std::size_t source, int line) const;
 };
 
-/// The format of a program file by its name: .script / .urscript (URScript). Throws pa10::Error
-/// naming the file and the formats known.
-ProgramFormat program_format_of(const std::string& path);
-/// Read a URScript program. Throws pa10::FileError (origin:line) for what it cannot read: a
-/// pose literal without 6 numbers, an unterminated string or bracket.
-RobotProgram parse_urscript(const std::string& text, const std::string& origin);
-/// Read an ABB RAPID module. Errors as parse_urscript's.
-RobotProgram parse_rapid(const std::string& text, const std::string& origin);
-/// Read a program file in its format (program_format_of).
-RobotProgram read_program(const std::string& path);
+/// A literal's new text.
+struct Replacement {
+  std::size_t begin = 0, end = 0;
+  std::string text;
+  std::size_t source = 0;
+};
+/// The text with each [begin, end) replaced (non-overlapping, any order); every other byte kept.
+std::string replace_ranges(const std::string& text, std::vector<Replacement> r);
+/// Each of the program's files with the replacements that name it.
+std::vector<ProgramSource> apply(const RobotProgram& p, const std::vector<Replacement>& r);
 
-/// The literals as a program writes them. Pose: `p[x, y, z, rx, ry, rz]` (7 decimals: 0.1 um,
-/// 0.1 urad) with the rotation vector nearest to `near_rv`; joints: `[q1, ...]`.
+/// A stop of a planned campaign (ProgramLanguage::plan).
+struct PlannedStop {
+  std::string name;
+  std::vector<double> q_rad;
+};
+struct PlanOptions {
+  std::string name = "pa10cal_plan";  ///< the program's (module's, KRL's DEF's) name
+  double dwell_s = 2.0;               ///< the stop at each pose: the tracker's stable-point measurement
+  double speed_fraction = 0.2;        ///< of the joints' speed (URScript rad/s, RAPID's v, KRL's %)
+  std::vector<bool> prismatic;        ///< per joint
+};
+
+/// One robot programming language.
+class ProgramLanguage {
+ public:
+  virtual ~ProgramLanguage() = default;
+  virtual ProgramFormat format() const = 0;
+  virtual std::string_view name() const = 0;
+  /// The file names it reads (".script", ...).
+  virtual std::vector<std::string_view> extensions() const = 0;
+  /// Read a program from its text(s); throws pa10::FileError (file:line) for what it cannot
+  /// read: a pose literal without its numbers, an unterminated string or bracket.
+  virtual RobotProgram parse(std::vector<ProgramSource> sources) const = 0;
+  /// Read the program file at `path`, what the language reads with it (KRL's .dat of the same
+  /// name beside it) and `references` (files read for their declarations: KRL's $config.dat).
+  virtual RobotProgram read(const std::string& path, const std::vector<std::string>& references = {}) const;
+  /// The replacements that write a pose target (T in the item's frame; q the joints the
+  /// controller reaches it with) or a joint target (q in rad, m) in place of the item's.
+  virtual std::vector<Replacement> write_pose(const ProgramItem& x, const Eigen::Isometry3d& T_frame_tcp,
+                                              const std::vector<double>& q_rad) const = 0;
+  virtual std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q_rad,
+                                                const std::vector<bool>& prismatic) const = 0;
+  /// The seed of the controller's IK for a Cartesian target, moved into the configuration the
+  /// item's data names (RAPID's confdata, KRL's Turn); the default keeps it.
+  virtual void seed_configuration(const ProgramItem& x, std::vector<double>& seed_rad) const;
+  /// A program that drives a campaign's stops (joint moves, a dwell at each for the tracker) and
+  /// names each stop as it reaches it; its files, named from `stem` (a path without extension).
+  virtual std::vector<ProgramSource> plan(const std::vector<PlannedStop>& stops, const PlanOptions& o,
+                                          const std::string& stem) const = 0;
+};
+
+/// The language of a format; of a file by its name (throws pa10::Error naming the file and the
+/// names known); every one.
+const ProgramLanguage& program_language(ProgramFormat f);
+const ProgramLanguage& program_language_of(const std::string& path);
+std::vector<const ProgramLanguage*> program_languages();
+/// The format of a program file by its name (program_language_of).
+ProgramFormat program_format_of(const std::string& path);
+
+/// Read a program of one language from a text (tests, the fuzzer): parse({{origin, text}}).
+RobotProgram parse_urscript(const std::string& text, const std::string& origin);
+RobotProgram parse_rapid(const std::string& text, const std::string& origin);
+/// KRL: the .src, its .dat (empty: none) and a $config.dat (empty: none).
+RobotProgram parse_krl(const std::string& src, const std::string& src_origin, const std::string& dat = {},
+                       const std::string& dat_origin = {}, const std::string& config = {}, const std::string& config_origin = {});
+RobotProgram parse_program_csv(const std::string& text, const std::string& origin);
+/// Read a program file in its language (program_language_of).
+RobotProgram read_program(const std::string& path, const std::vector<std::string>& references = {});
+
+/// The joints of a joint target in rad (m for a prismatic joint).
+std::vector<double> joints_si(const ProgramItem& x, const std::vector<bool>& prismatic);
+
+/// The literals as a program writes them. URScript pose: `p[x, y, z, rx, ry, rz]` (7 decimals:
+/// 0.1 um, 0.1 urad) with the rotation vector nearest to `near_rv`; joints: `[q1, ...]`.
 std::string urscript_pose(const Eigen::Isometry3d& pose, const Vector3d& near_rv, const std::string& separator = ", ");
 std::string urscript_joints(const std::vector<double>& q, const std::string& separator = ", ");
-
 /// RAPID: a robtarget's position and orientation `[x, y, z],[q1, q2, q3, q4]` (mm, 4 decimals;
 /// the quaternion with the sign of `near`, 9 decimals) with `middle` between them; a jointtarget's
 /// robax `[a1, ...]` in degrees (5 decimals; mm for a prismatic joint).
 std::string rapid_pose(const Eigen::Isometry3d& pose, const Eigen::Quaterniond& near, const std::string& separator,
                        const std::string& middle);
 std::string rapid_joints(const std::vector<double>& q_rad, const std::vector<bool>& prismatic, const std::string& separator);
-
-/// A literal's new text.
-struct Replacement {
-  std::size_t begin = 0, end = 0;
-  std::string text;
-};
-/// The text with each [begin, end) replaced (non-overlapping, any order); every other byte kept.
-std::string replace_ranges(const std::string& text, std::vector<Replacement> r);
+/// KRL: a frame's A, B, C (rad) with R = Rz(A) Ry(B) Rx(C), the solution nearest to `near`
+/// (each angle within 2 pi of it); and its rotation.
+Vector3d krl_abc(const Eigen::Matrix3d& R, const Vector3d& near = Vector3d::Zero());
+Eigen::Matrix3d krl_rotation(const Vector3d& abc_rad);
 
 }  // namespace pa10::io

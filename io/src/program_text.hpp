@@ -1,0 +1,63 @@
+#pragma once
+// The pieces every program reader shares (robot_program.hpp): tokens with their bytes and lines,
+// matched brackets, literal numbers, and the number formats the writers use. Private to io.
+#include "pa10/io/robot_program.hpp"
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pa10::io::program_text {
+
+std::string lower(std::string s);
+bool ends_with(const std::string& s, const std::string& tail);
+
+struct Token {
+  enum class Kind { kIdent, kNumber, kString, kPunct };
+  Kind kind;
+  std::string text;
+  std::size_t begin, end;
+  int line;
+};
+
+struct Lexicon {
+  char comment = '#';           ///< to the end of the line
+  bool dollar_in_names = false;  ///< KRL's system variables ($TOOL)
+};
+/// The tokens of a text; throws FileError (origin:line) for a string not closed.
+std::vector<Token> tokenize(const std::string& s, const std::string& origin, const Lexicon& lex = {});
+
+bool punct(const std::vector<Token>& t, std::size_t i, char c);
+bool ident(const std::vector<Token>& t, std::size_t i, const char* name = nullptr);
+/// The same name, case ignored (RAPID, KRL).
+bool keyword(const std::vector<Token>& t, std::size_t i, const char* lower_name);
+
+/// For every opening bracket ( [ { its closing one (and back); unbalanced brackets are errors.
+std::vector<std::size_t> match_brackets(const std::vector<Token>& t, const std::string& origin);
+
+/// A signed number at tokens [i, ...): its value and the token after it, or nothing.
+std::optional<double> signed_number(const std::vector<Token>& t, std::size_t& i);
+
+/// A whole number of a configuration or an index (|x| < 1e6), or nothing.
+std::optional<int> whole(double x);
+std::optional<int> whole(const Token& t);
+
+/// The rotation vector of R on the branch nearest to `near` (a rotation of angle a about u is
+/// also one of a - 2 pi about u): a program's literal keeps its own.
+Vector3d rotation_vector_near(const Eigen::Matrix3d& R, const Vector3d& near);
+
+/// Numbers with `decimals` places, no "-0.000".
+std::string fixed(double x, int decimals);
+
+}  // namespace pa10::io::program_text
+
+namespace pa10::io {
+/// The languages (one object each), for the registry in robot_program.cpp.
+const ProgramLanguage& urscript_language();
+const ProgramLanguage& rapid_language();
+const ProgramLanguage& krl_language();
+const ProgramLanguage& csv_language();
+/// A file's text; throws pa10::Error naming it.
+std::string read_text(const std::string& path, const char* what);
+}  // namespace pa10::io
