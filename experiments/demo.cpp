@@ -3,19 +3,24 @@
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/iso9283.hpp"
 #include "pa10/calib/pipeline.hpp"
+#include "pa10/calib/program_filter.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/errors.hpp"
+#include "pa10/compensator/ik.hpp"
 #include "pa10/compensator/log.hpp"
+#include "pa10/compensator/rotation.hpp"
 #include "pa10/compensator/text.hpp"
 #include "pa10/experiments/experiment.hpp"
 #include "pa10/experiments/plot.hpp"
 #include "pa10/experiments/report.hpp"
 #include "pa10/io/robot_io.hpp"
+#include "pa10/io/robot_program.hpp"
 #include "pa10/runtime/rt_loop.hpp"
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <sstream>
 
@@ -172,6 +177,123 @@ bool iso_before_after(const Demo& d, const io::Calibration& shipped, std::option
   return true;
 }
 
+void write_text_file(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+  if (!f) throw FileError(path, 0, "", "cannot write");
+}
+
+/// The joints the arm's own controller commands for a program's Cartesian targets: its nominal
+/// IK, each from the previous target's posture (the first from the reference posture); empty
+/// where it does not reach the target.
+std::vector<std::optional<JointVector>> controller_joints(const calib::ProgramCorrector& c, const io::RobotProgram& p,
+                                                          const Eigen::Isometry3d& tcp, const JointVector& reference) {
+  std::vector<std::optional<JointVector>> q;
+  JointVector prev = reference;
+  for (const auto& x : p.items) {
+    if (x.kind != io::ProgramItem::Kind::kPose) continue;
+    const auto f = c.pose_target(x.pose, tcp, prev);
+    if (f.status == calib::TargetStatus::kUnreachable) {
+      q.emplace_back();
+      continue;
+    }
+    prev = f.q_nominal_rad;
+    q.emplace_back(prev);
+  }
+  return q;
+}
+
+/// A robot program for the arm's own controller (an arm on its vendor's controller executes
+/// programs through its nominal kinematics): the Trial 1 circle as 25 URScript movel targets with
+/// the TCP at the reflector, each with the orientation the arm has there in its working posture
+/// (the nominal position IK from the reference posture: a program taught by jogging the arm
+/// through the circle, in the postures the grid campaign measured), filtered with the shipped
+/// calibration; both programs executed as the controller would (its nominal IK) on the emulated
+/// arm and measured; false when interrupted.
+bool program_step(const Demo& d, const io::Calibration& shipped, ReportProgram& out) {
+  d.out(format_text("demo: a URScript program of the Trial 1 circle, filtered with the %s calibration, executed by the nominal "
+                    "controller before and after\n", shipped.method.c_str()));
+  calib::PoseFilterOptions po;
+  po.max_correction_m = 0.05;  // the default twin's errors are about ten times a real arm's
+  po.max_correction_rad = 0.15;
+  const calib::ProgramCorrector corrector(shipped, po);
+  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+  tcp.translation() = d.robot.reflector_in_flange_m;
+  const auto circle = calib::trial_circle_base(d.box, 1);
+  std::string text = "# pa10cal demo: the Trial 1 circle of " + d.arm_label +
+                     " as a URScript program (every 4th of its 100 points; the TCP at the reflector, the orientation of the "
+                     "arm's working posture there; base frame)\ndef demo_program():\n  set_tcp(" +
+                     io::urscript_pose(tcp, Vector3d::Zero()) + ")\n";
+  const KinematicModel nominal = d.robot.nominal_model();
+  const JointLimits lim{d.robot.lower_limits(), d.robot.upper_limits()};
+  const JointVector& qref = d.robot.reference_posture_rad;
+  for (std::size_t i = 0; i < circle.size(); i += 4) {
+    const auto ik = solve_position_ik(nominal, lim, d.T * circle[i], qref, qref);
+    if (ik.status != IkStatus::kConverged) continue;
+    const Eigen::Isometry3d T = corrector.nominal_tcp(ik.q_rad, tcp);
+    text += "  movel(" + io::urscript_pose(T, rotation_log(T.linear())) + ", a=1.2, v=0.25)\n";
+  }
+  text += "end\n";
+  out.program = "program.script";
+  out.filtered = "program_filtered.script";
+  write_text_file(d.o.report_dir + "/" + out.program, text);
+  const io::RobotProgram prog = io::read_program(d.o.report_dir + "/" + out.program);
+  const auto r = calib::filter_program(prog, corrector);
+  write_text_file(d.o.report_dir + "/" + out.filtered, r.text());
+  const io::RobotProgram filtered = io::parse_urscript(r.text(), out.filtered);
+  const Eigen::Isometry3d T_tracker_prog = calib::tracker_from_base(shipped.nominal_registered);
+  std::vector<std::vector<double>> errors(2);
+  std::vector<std::vector<bool>> reached(2);
+  for (int k = 0; k < 2; ++k) {
+    const auto q = controller_joints(corrector, k ? filtered : prog, tcp, d.robot.reference_posture_rad);
+    std::vector<runtime::CampaignPoint> pts;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      if (q[i]) pts.push_back({static_cast<int>(i), *q[i]});
+    }
+    const std::string csv = d.o.report_dir + (k ? "/program_filtered_measured.csv" : "/program_measured.csv");
+    std::filesystem::remove(csv);
+    EmbeddedOptions pe = d.e;
+    pe.sim_pace = 0;
+    const auto conn = connect(d.robot, d.c.run, pe, true);
+    const auto cr = runtime::run_campaign(pts, csv, false, conn.link, d.c, d.stop);
+    if (cr.interrupted) return false;
+    errors[k].assign(q.size(), 0.0);
+    reached[k].assign(q.size(), false);
+    for (std::size_t j = 0; j < cr.rows.size() && j < pts.size(); ++j) {
+      const std::size_t i = static_cast<std::size_t>(pts[j].id);
+      const Vector3d goal = prog.items[i + 1].pose.translation();  // items[0] is set_tcp
+      errors[k][i] = (T_tracker_prog.inverse() * cr.rows[j].p_tracker_m - goal).norm() * 1e3;
+      reached[k][i] = true;
+    }
+  }
+  double sb = 0, sa = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < r.targets.size(); ++i) {
+    const auto& t = r.targets[i];
+    ReportProgramTarget rt;
+    rt.line = t.item.line;
+    rt.command = t.item.command;
+    rt.status = std::string(calib::to_string(t.result.status));
+    rt.correction_mm = t.result.correction_m * 1e3;
+    rt.measured = i < errors[0].size() && reached[0][i] && reached[1][i];
+    if (rt.measured) {
+      rt.before_mm = errors[0][i];
+      rt.after_mm = errors[1][i];
+      sb += rt.before_mm;
+      sa += rt.after_mm;
+      ++n;
+    }
+    out.targets.push_back(rt);
+  }
+  out.note = "The Trial 1 circle as a URScript program of " + std::to_string(r.targets.size()) +
+             " movel targets (TCP at the reflector), filtered by `pa10cal filter` with the shipped calibration (" + shipped.method +
+             "; corrections up to 50 mm allowed: the default twin's errors are about ten times a real arm's); the original and "
+             "the filtered program executed as the arm's own controller would, through the nominal IK, on the emulated arm and "
+             "measured by the tracker. The program's frame is the nominal model's base registered on the calibration's data.";
+  if (n > 0) d.out(format_text("demo: program of %d targets: error %.3f mm before filter, %.3f mm after (mean)\n", n, sb / n, sa / n));
+  return true;
+}
+
 /// The Trial 1 error histograms of every method (gnuplot, from Fig. 10's data).
 void write_histogram(const std::string& dir) {
   std::ostringstream h;
@@ -214,7 +336,7 @@ std::string iso_text(const Demo& d, const std::string& shipped) {
 /// The report folder's page.
 std::string write_demo_report(const Demo& d, const ExperimentResult& er, const std::string& shipped, const std::vector<ReportRtRun>& rt,
                               bool simulated, const SelectionExperimentResult& sel, const std::optional<iso::Result>& iso_before,
-                              const std::optional<iso::Result>& iso_after) {
+                              const std::optional<iso::Result>& iso_after, const std::optional<ReportProgram>& program) {
   ReportInput ri;
   ri.title = "pa10cal demo: " + d.arm_label + ", digital twin";
   ri.setup = setup_text(d);
@@ -234,11 +356,19 @@ std::string write_demo_report(const Demo& d, const ExperimentResult& er, const s
     ri.iso_after = &*iso_after;
     ri.iso_note = iso_text(d, shipped);
   }
+  if (program) {
+    ri.program = &*program;
+  }
   ri.data_files = {"grid_measurements.csv"};
   for (const std::string& m : calib::calibration_methods()) ri.data_files.push_back("calibration_" + m + ".json");
   ri.data_files.push_back("fig10_trial1.csv");
   if (iso_before) {
     for (const char* f : {"iso9283_uncompensated_plan.csv", "iso9283_uncompensated.csv", "iso9283_compensated_plan.csv", "iso9283_compensated.csv"}) {
+      ri.data_files.push_back(f);
+    }
+  }
+  if (program) {
+    for (const char* f : {"program.script", "program_filtered.script", "program_measured.csv", "program_filtered_measured.csv"}) {
       ri.data_files.push_back(f);
     }
   }
@@ -292,12 +422,18 @@ DemoResult run_demo(const DemoOptions& o, const TextSink& out, const std::atomic
     if ((result.interrupted = !iso_before_after(d, io::find_method(er.calibrations, cv.shipped), iso_before, iso_after))) return result;
     out(format_iso9283(*iso_before, &*iso_after, "the calibration's registration"));
   }
+  // An arm on its vendor's controller (not the PA10's CAN driver) gets a filtered program.
+  std::optional<ReportProgram> program;
+  if (!d.robot.pa10_can()) {
+    program.emplace();
+    if ((result.interrupted = !program_step(d, io::find_method(er.calibrations, cv.shipped), *program))) return result;
+  }
   const std::string png = write_fig10(er, o.report_dir);
   const auto sel = selection_step(d);
   (void)write_fig12_13(sel, o.report_dir);
   out(format_selection_table(sel));
   write_histogram(o.report_dir);
-  result.report = write_demo_report(d, er, cv.shipped, rt_stats, simulated, sel, iso_before, iso_after);
+  result.report = write_demo_report(d, er, cv.shipped, rt_stats, simulated, sel, iso_before, iso_after, program);
   result.plots = !png.empty();
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out(format_text("demo: report in %s/index.html (%.0f s)%s\n", o.report_dir.c_str(), secs, png.empty() ? " (gnuplot missing: no plots)" : ""));

@@ -170,6 +170,35 @@ void iso_section(std::ostream& h, const ReportInput& in) {
   h << "<tr><td>P2&ndash;P4</td>" << dcells(a.distance) << dcells(b.distance) << "</tr>\n</table>\n";
 }
 
+/// The robot program before and after filter.
+void program_section(std::ostream& h, const ReportInput& in) {
+  if (!in.program) return;
+  const ReportProgram& p = *in.program;
+  h << "<h2>A robot program for the arm's own controller, filtered</h2>\n<p>" << xml_escape(p.note) << " Program: <a href='"
+    << xml_escape(p.program) << "'>" << xml_escape(p.program) << "</a>; filtered: <a href='" << xml_escape(p.filtered) << "'>"
+    << xml_escape(p.filtered) << "</a>. Error: the measured TCP from the programmed one, mm.</p>\n"
+    << "<table id='program'><tr><th>line</th><th>command</th><th>status</th><th>correction</th><th>error before</th>"
+       "<th>error after</th></tr>\n";
+  double sb = 0, sa = 0, mb = 0, ma = 0;
+  int n = 0;
+  for (const auto& t : p.targets) {
+    h << "<tr><td>" << t.line << "</td><td>" << xml_escape(t.command) << "</td><td>" << xml_escape(t.status) << "</td><td>"
+      << num(t.correction_mm, 3) << "</td><td>" << (t.measured ? num(t.before_mm, 3) : "&ndash;") << "</td><td>"
+      << (t.measured ? num(t.after_mm, 3) : "&ndash;") << "</td></tr>\n";
+    if (!t.measured) continue;
+    ++n;
+    sb += t.before_mm;
+    sa += t.after_mm;
+    mb = std::max(mb, t.before_mm);
+    ma = std::max(ma, t.after_mm);
+  }
+  if (n > 0) {
+    h << "<tr><th colspan='4'>mean / max of " << n << "</th><th>" << num(sb / n, 3) << " / " << num(mb, 3) << "</th><th>"
+      << num(sa / n, 3) << " / " << num(ma, 3) << "</th></tr>\n";
+  }
+  h << "</table>\n";
+}
+
 /// Choosing measuring points (Fig. 12).
 void selection_section(std::ostream& h, const ReportInput& in) {
   if (!in.selection) return;
@@ -278,6 +307,7 @@ std::string report_html(const ReportInput& in) {
   }
   rt_section(h, in);
   iso_section(h, in);
+  program_section(h, in);
   selection_section(h, in);
   for (const auto& f : in.figures) {
     h << "<figure><img src='" << xml_escape(f.file) << "' alt='" << xml_escape(f.caption) << "'><figcaption>" << xml_escape(f.caption)

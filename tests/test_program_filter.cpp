@@ -3,6 +3,7 @@
 #include "pa10/calib/program_filter.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/compensator/rotation.hpp"
+#include "pa10/io/import.hpp"
 #include "pa10/io/robot_program.hpp"
 #include "validation_util.hpp"
 
@@ -531,4 +532,55 @@ TEST_CASE("CSV programs: poses and joints by their columns, other cells kept, er
   CHECK_THROWS_WITH(io::parse_program_csv("x_mm,y_mm,z_mm\n1,2,3\n", "o.csv"), Catch::Contains("o.csv:1") && Catch::Contains("orientation"));
   CHECK_THROWS_WITH(io::parse_program_csv("x_mm,y_mm,z_mm,qw,qx,qy,qz\n1,2,3,2,0,0,0\n", "u.csv"), Catch::Contains("u.csv:2") && Catch::Contains("unit"));
   CHECK_THROWS_WITH(io::parse_program_csv("speed\n1\n", "n.csv"), Catch::Contains("n.csv:1"));
+}
+
+TEST_CASE("plan then import on the twin: each language's program drives the planned poses, and the measured ones import back",
+          "[program][plan]") {
+  const RobotDescription robot = io::load_robot_yaml(test::source_path("robots/kr6r900sixx.yaml"));
+  const vcan::DigitalTwin twin(robot, test::twin_config(robot, 11));
+  const auto q = test::poses(robot, 20, 12);
+  std::vector<io::PlannedStop> stops;
+  for (std::size_t i = 0; i < q.size(); ++i) stops.push_back({"P" + std::to_string(i + 1), std::vector<double>(q[i].data(), q[i].data() + 6)});
+  io::PlanOptions po;
+  po.prismatic.assign(6, false);
+  const std::vector<bool> prismatic(6, false);
+  // The controller log every plan comes with (the CSV language's plan): import's --stops.
+  const auto log = io::program_language(io::ProgramFormat::kCsv).plan(stops, po, "plan_stops");
+  for (const io::ProgramLanguage* l : io::program_languages()) {
+    INFO(l->name());
+    const auto files = l->plan(stops, po, "plan");
+    const io::RobotProgram p = l->parse(files);
+    REQUIRE(p.gaps.empty());
+    REQUIRE(p.items.size() == stops.size());
+    // The robot executes the program: its joint targets in order, measured by the tracker.
+    std::mt19937_64 rng(13);
+    std::string export_text = "// SpatialAnalyzer export\n";
+    double worst_rad = 0;
+    for (std::size_t i = 0; i < p.items.size(); ++i) {
+      REQUIRE(p.items[i].kind == io::ProgramItem::Kind::kJoints);
+      const std::vector<double> qi = io::joints_si(p.items[i], prismatic);
+      REQUIRE(qi.size() == 6);
+      const JointVector qe = Eigen::Map<const Eigen::VectorXd>(qi.data(), 6);
+      worst_rad = std::max(worst_rad, (qe - q[i]).cwiseAbs().maxCoeff());
+      const Vector3d m = twin.measure(qe, rng) * 1e3;
+      char b[160];
+      std::snprintf(b, sizeof b, "A::B::%s %.6f %.6f %.6f\n", stops[i].name.c_str(), m.x(), m.y(), m.z());
+      export_text += b;
+    }
+    // The joints as written: degrees with 5 decimals (RAPID, KRL: 1e-5 deg / 2 = 8.7e-8 rad).
+    CHECK(worst_rad < 1e-7);
+    const auto points = io::parse_tracker_export(export_text, "export.txt");
+    std::istringstream log_in(log.at(0).text);
+    const auto stops_read = io::parse_controller_log(io::parse_csv(log_in, "plan_stops.csv"), robot, {});
+    const auto imported = io::match_stops(stops_read, points, io::MatchBy::kName, "plan_stops.csv", "export.txt");
+    REQUIRE(imported.measurements.size() == stops.size());
+    CHECK(imported.unmatched_points.empty());
+    double pose_err = 0, pos_err = 0;
+    for (std::size_t i = 0; i < stops.size(); ++i) {
+      pose_err = std::max(pose_err, (imported.measurements[i].q_rad - q[i]).cwiseAbs().maxCoeff());
+      pos_err = std::max(pos_err, (imported.measurements[i].p_tracker_m - twin.true_position(q[i])).norm());
+    }
+    CHECK(pose_err < 1e-9);  // the log's 9 decimals of rad
+    CHECK(pos_err < 1e-4);   // the tracker's noise (about 10 um), nothing more
+  }
 }

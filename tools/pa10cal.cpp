@@ -15,7 +15,7 @@ struct Command {
 const Command kCommands[] = {
     {"Measure", add_ik},         {"Measure", add_points},          {"Measure", add_simulate},
     {"Measure", add_oi},         {"Measure", add_select_points},   {"Measure", add_campaign},
-    {"Measure", add_import},
+    {"Measure", add_plan},       {"Measure", add_import},
     {"Calibrate", add_calibrate}, {"Calibrate", add_predict},      {"Calibrate", add_robustness},
     {"Calibrate", add_validate}, {"Calibrate", add_restation},
     {"Compensate", add_correct}, {"Compensate", add_filter},        {"Compensate", add_export_header}, {"Compensate", add_export_urdf},

@@ -21,20 +21,27 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
+struct Component;
 /// A KRL value: an aggregate `{[TYPE:] NAME value, ...}` or a scalar, as token ranges.
 struct Value {
   std::size_t first = 0, last = 0;  // tokens, inclusive
   bool aggregate = false;
-  std::string type;                          // an aggregate's `TYPE:` prefix (lower case), if any
-  std::vector<std::pair<std::string, Value>> fields;  // by upper-case component name
+  std::string type;                 // an aggregate's `TYPE:` prefix (lower case), if any
+  std::vector<Component> fields;    // in the file's order
   std::optional<double> number;
-  const Value* field(const std::string& name) const {
-    for (const auto& [n, v] : fields) {
-      if (n == name) return &v;
-    }
-    return nullptr;
-  }
+  const Value* field(const std::string& name) const;
 };
+/// An aggregate's component, by its upper-case name.
+struct Component {
+  std::string name;
+  Value value;
+};
+const Value* Value::field(const std::string& name) const {
+  for (const auto& c : fields) {
+    if (c.name == name) return &c.value;
+  }
+  return nullptr;
+}
 
 std::string upper(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -89,7 +96,7 @@ struct KrlFile {
         if (k >= v.last || punct(t, k, ',')) throw FileError(origin, t[k < t.size() ? k : k - 1].line, name, "a component without a value");
         Value c = value_at(k, v.last, depth + 1);
         k = c.last + 1;
-        v.fields.emplace_back(std::move(name), std::move(c));
+        v.fields.push_back({std::move(name), std::move(c)});
         if (punct(t, k, ',')) ++k;
       }
       return v;

@@ -1,20 +1,25 @@
 #!/usr/bin/env bash
-# pa10cal filter on the sample URScript program with a UR5e twin's calibration: the computed
-# target stops it with its line and nothing is written; --allow-partial writes it with only the
-# targets' lines changed; the report names every target; --out = --program is refused.
+# pa10cal filter on the sample programs with their twins' calibrations (URScript on a UR5e,
+# RAPID on an IRB 140, KRL on a KR 6): the computed target stops it with its line and nothing is
+# written; --allow-partial writes it with only the targets' lines changed; the report names every
+# target; --out = --program is refused.
 # Usage: filter_cli.sh PA10CAL SOURCE_DIR
 set -euo pipefail
 pa10cal=$1 src=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
-robot=(--robot "$src/robots/ur5e.yaml")
+# A twin campaign of the arm's grid and its calibration: calibration ROBOT_YAML OUT_JSON.
+calibration() {
+  local robot=(--robot "$1") w="$tmp/$(basename "$1" .yaml)"
+  "$pa10cal" points "${robot[@]}" --set grid --frame base --out "$w-grid.csv" 2> /dev/null
+  "$pa10cal" ik "${robot[@]}" --targets "$w-grid.csv" --frame base --out "$w-q.csv" 2> /dev/null
+  cut -d, -f1-6 "$w-q.csv" > "$w-q6.csv"
+  "$pa10cal" simulate "${robot[@]}" --joints "$w-q6.csv" --out "$w-m.csv" 2> /dev/null
+  "$pa10cal" calibrate "${robot[@]}" --method residual --measurements "$w-m.csv" --out "$2" > /dev/null 2>&1 || fail "calibrate $1"
+}
 prog="$src/programs/ur5e_pick_place.script"
-"$pa10cal" points "${robot[@]}" --set grid --frame base --out "$tmp/grid.csv" 2> /dev/null
-"$pa10cal" ik "${robot[@]}" --targets "$tmp/grid.csv" --frame base --out "$tmp/q.csv" 2> /dev/null
-cut -d, -f1-6 "$tmp/q.csv" > "$tmp/q6.csv"
-"$pa10cal" simulate "${robot[@]}" --joints "$tmp/q6.csv" --out "$tmp/m.csv" 2> /dev/null
-"$pa10cal" calibrate "${robot[@]}" --method residual --measurements "$tmp/m.csv" --out "$tmp/c.json" > /dev/null 2>&1 || fail "calibrate"
+calibration "$src/robots/ur5e.yaml" "$tmp/c.json"
 if "$pa10cal" filter --calibration "$tmp/c.json" --program "$prog" --out "$tmp/f.script" > "$tmp/o1" 2> "$tmp/e1"; then
   fail "a computed target passed without --allow-partial"
 fi
@@ -37,13 +42,8 @@ grep -q 'is the input program' "$tmp/e3" || fail "overwrite message: $(cat "$tmp
 cmp -s "$prog" "$tmp/p.script" || fail "the input was changed"
 # RAPID on an IRB 140 calibration: the module's Offs target named at its line; with
 # --allow-partial exactly the 5 targets' lines change.
-irb=(--robot "$src/robots/irb140.yaml")
 mod="$src/programs/irb140_pick.mod"
-"$pa10cal" points "${irb[@]}" --set grid --frame base --out "$tmp/ig.csv" 2> /dev/null
-"$pa10cal" ik "${irb[@]}" --targets "$tmp/ig.csv" --frame base --out "$tmp/iq.csv" 2> /dev/null
-cut -d, -f1-6 "$tmp/iq.csv" > "$tmp/iq6.csv"
-"$pa10cal" simulate "${irb[@]}" --joints "$tmp/iq6.csv" --out "$tmp/im.csv" 2> /dev/null
-"$pa10cal" calibrate "${irb[@]}" --method residual --measurements "$tmp/im.csv" --out "$tmp/ic.json" > /dev/null 2>&1 || fail "calibrate the IRB 140"
+calibration "$src/robots/irb140.yaml" "$tmp/ic.json"
 if "$pa10cal" filter --calibration "$tmp/ic.json" --program "$mod" --out "$tmp/f.mod" > /dev/null 2> "$tmp/e4"; then
   fail "RAPID: a computed target passed"
 fi
@@ -52,4 +52,26 @@ grep -q 'irb140_pick.mod:19: MoveL: its target `Offs(pApproach,0,0,50)` is compu
 grep -q '^filter: 5 targets (4 poses, 1 joint lists): 5 corrected, 0 refused, 1 computed at run time$' "$tmp/o5" || fail "RAPID summary: $(cat "$tmp/o5")"
 changed=$(diff "$mod" "$tmp/f.mod" | grep -c '^>' || true)
 [ "$changed" -eq 5 ] || fail "RAPID: $changed lines changed, not the 5 targets' lines"
-echo "PASS: filter: URScript 7 targets and RAPID 5 corrected, the computed ones named and stopping, only the targets' lines changed"
+# KRL on a KR 6 calibration: the .src and its .dat; without the controller's $config.dat the
+# XHOME move (its tool from FHOME, declared there) and the computed XP2:{X -50} are named;
+# --tcp stands for TOOL_DATA[1]; the .dat is written beside --out, 5 points' lines change there
+# and the inline axis point's in the .src.
+krl="$src/programs/kr6_pick.src"
+calibration "$src/robots/kr6r900sixx.yaml" "$tmp/kc.json"
+mkdir -p "$tmp/kout"
+if "$pa10cal" filter --calibration "$tmp/kc.json" --program "$krl" --out "$tmp/kout/kr6_pick.src" --tcp 0.12,0,0,0,0,0 > /dev/null 2> "$tmp/e6"; then
+  fail "KRL: computed targets passed"
+fi
+grep -q 'kr6_pick.src:25: PTP: its tool is set by FDAT_ACT = FHOME (line 22), which no file read declares' "$tmp/e6" || fail "KRL gap: $(cat "$tmp/e6")"
+grep -q 'kr6_pick.src:44: LIN: its target `XP2:{X -50}` is computed at run time' "$tmp/e6" || fail "KRL gap: $(cat "$tmp/e6")"
+"$pa10cal" filter --calibration "$tmp/kc.json" --program "$krl" --out "$tmp/kout/kr6_pick.src" --tcp 0.12,0,0,0,0,0 --allow-partial \
+  --report "$tmp/kr.csv" > "$tmp/o7" 2> "$tmp/e7" || fail "KRL: $(cat "$tmp/e7")"
+grep -q '^filter: 6 targets (5 poses, 1 joint lists): 6 corrected, 0 refused, 2 computed at run time$' "$tmp/o7" || fail "KRL summary: $(cat "$tmp/o7")"
+[ "$(diff "$src/programs/kr6_pick.dat" "$tmp/kout/kr6_pick.dat" | grep -c '^>' || true)" -eq 5 ] || fail "KRL: the .dat's changed lines"
+[ "$(diff "$krl" "$tmp/kout/kr6_pick.src" | grep -c '^>' || true)" -eq 1 ] || fail "KRL: the .src's changed lines"
+grep -q '^14,pose,XP1,PTP,ok,.*kr6_pick.dat$' "$tmp/kr.csv" || fail "KRL report: $(cat "$tmp/kr.csv")"
+cp "$krl" "$src/programs/kr6_pick.dat" "$tmp/"
+if "$pa10cal" filter --calibration "$tmp/kc.json" --program "$tmp/kr6_pick.src" --out "$tmp/kr6_pick.src" --allow-partial 2> "$tmp/e8"; then
+  fail "KRL: --out = --program accepted"
+fi
+echo "PASS: filter: URScript 7 targets, RAPID 5 and KRL 6 corrected, the computed ones named and stopping, only the targets' lines changed"

@@ -25,6 +25,7 @@ CLI::App* add_simulate(CLI::App& app, Action& run);
 CLI::App* add_oi(CLI::App& app, Action& run);
 CLI::App* add_select_points(CLI::App& app, Action& run);
 CLI::App* add_campaign(CLI::App& app, Action& run);
+CLI::App* add_plan(CLI::App& app, Action& run);
 // Calibrate
 CLI::App* add_calibrate(CLI::App& app, Action& run);
 CLI::App* add_predict(CLI::App& app, Action& run);

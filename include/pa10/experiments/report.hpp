@@ -25,6 +25,20 @@ struct ReportFigure {
   std::string caption;
 };
 
+/// A robot program for the arm's own controller, before and after `filter`, each target executed
+/// by the nominal controller on the arm and measured (the demo's program step).
+struct ReportProgramTarget {
+  int line = 0;
+  std::string command, status;
+  double before_mm = 0, after_mm = 0, correction_mm = 0;
+  bool measured = false;  ///< both programs reached it
+};
+struct ReportProgram {
+  std::string note;                      ///< what the program is, which calibration filtered it
+  std::string program, filtered;         ///< the files (relative)
+  std::vector<ReportProgramTarget> targets;
+};
+
 struct ReportInput {
   std::string title;             ///< e.g. "pa10cal demo: PA10-7C digital twin"
   std::string setup;             ///< one paragraph: what was measured, how
@@ -37,6 +51,7 @@ struct ReportInput {
   const calib::iso9283::Result* iso_before = nullptr;
   const calib::iso9283::Result* iso_after = nullptr;
   std::string iso_note;          ///< which calibration compensated, how many cycles
+  const ReportProgram* program = nullptr;  ///< optional
   std::vector<ReportFigure> figures;
   std::vector<std::string> data_files;  ///< listed at the end (relative)
 };

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# pa10cal plan on the KR 6 R900: a grid's stops written as a KRL program (.src, .dat) and the
+# stops CSV; the twin measures them; import matches the tracker's points back by name, the
+# joints those planned and the points those measured. Each language writes its files; a stop the
+# IK did not reach is refused with its line.
+# Usage: plan_cli.sh PA10CAL SOURCE_DIR
+set -euo pipefail
+pa10cal=$1 src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+robot=(--robot "$src/robots/kr6r900sixx.yaml")
+"$pa10cal" points "${robot[@]}" --set grid --frame base --out "$tmp/grid.csv" 2> /dev/null
+"$pa10cal" ik "${robot[@]}" --targets "$tmp/grid.csv" --frame base --out "$tmp/q.csv" 2> /dev/null
+"$pa10cal" plan "${robot[@]}" --joints "$tmp/q.csv" --out "$tmp/kr6_grid.src" --dwell 1.5 > "$tmp/o1" || fail "plan: $(cat "$tmp/o1")"
+for f in kr6_grid.src kr6_grid.dat kr6_grid_stops.csv; do [ -s "$tmp/$f" ] || fail "$f not written"; done
+[ "$(grep -c '^  PTP XS' "$tmp/kr6_grid.src")" -eq 100 ] || fail "the .src has not 100 PTP"
+[ "$(grep -c '^  WAIT SEC 1.500$' "$tmp/kr6_grid.src")" -eq 100 ] || fail "the dwell"
+[ "$(grep -c '^  DECL E6AXIS XS' "$tmp/kr6_grid.dat")" -eq 100 ] || fail "the .dat has not 100 points"
+grep -q '^DEF kr6_grid( )$' "$tmp/kr6_grid.src" || fail "the DEF is not the file's name"
+# The twin measures the stops; the tracker software names its points by the stop (S001, ...).
+"$pa10cal" simulate "${robot[@]}" --joints "$tmp/kr6_grid_stops.csv" --out "$tmp/m.csv" 2> /dev/null
+awk -F, '!/^#/ && NR > 1 && $1 != "q1_rad" { n++; printf "Plan::Grid::S%03d %s %s %s\n", n, $7, $8, $9 }' "$tmp/m.csv" > "$tmp/export.txt"
+[ "$(wc -l < "$tmp/export.txt")" -eq 100 ] || fail "export: $(head -3 "$tmp/export.txt")"
+"$pa10cal" import "${robot[@]}" --stops "$tmp/kr6_grid_stops.csv" --points "$tmp/export.txt" --out "$tmp/imported.csv" > "$tmp/o2" 2>&1 \
+  || fail "import: $(cat "$tmp/o2")"
+# The imported rows: the joints planned (the ik's, to the log's 9 decimals) and the points measured.
+paste -d, <(grep -v '^#' "$tmp/q.csv" | tail -n +2 | cut -d, -f1-6) <(grep -v '^#' "$tmp/imported.csv" | tail -n +2 | cut -d, -f1-9) \
+  <(grep -v '^#' "$tmp/m.csv" | tail -n +2 | cut -d, -f7-9) |
+  awk -F, '{ for (j = 1; j <= 6; j++) { d = $j - $(j + 6); if (d < 0) d = -d; if (d > 1e-8) bad++ }
+             for (k = 0; k < 3; k++) { d = $(13 + k) - $(16 + k); if (d < 0) d = -d; if (d > 1e-3) bad++ } ; rows++ }
+           END { if (rows != 100 || bad) { print rows " rows, " bad " values differ"; exit 1 } }' || fail "the round trip"
+# Each language writes its program.
+for ext in script mod csv; do
+  "$pa10cal" plan "${robot[@]}" --joints "$tmp/q.csv" --out "$tmp/p.$ext" > /dev/null || fail "plan .$ext"
+  [ -s "$tmp/p.$ext" ] || fail "p.$ext not written"
+done
+[ "$(grep -c '^  movej(\[' "$tmp/p.script")" -eq 100 ] || fail "URScript movej count"
+[ "$(grep -c 'MoveAbsJ j' "$tmp/p.mod")" -eq 100 ] || fail "RAPID MoveAbsJ count"
+# A stop the IK did not reach is refused with its line.
+awk -F, 'BEGIN { OFS = "," } !/^#/ && NR > 1 && $1 != "q1_rad" && ++n == 7 { $7 = 2 } { print }' "$tmp/q.csv" > "$tmp/bad.csv"
+if "$pa10cal" plan "${robot[@]}" --joints "$tmp/bad.csv" --out "$tmp/bad.src" 2> "$tmp/e3"; then fail "a status-2 stop planned"; fi
+grep -q 'bad.csv:[0-9]*: status' "$tmp/e3" || fail "the refused stop is not named: $(cat "$tmp/e3")"
+echo "PASS: plan: 100 stops as KRL (.src/.dat), URScript, RAPID and CSV; the twin's measurements import back to the planned joints"
