@@ -142,6 +142,22 @@ struct TwinRun {
   int refused = 0;
 };
 
+/// The tool is rigid with the reflectors: on the twin it moves with them, from their nominal
+/// places to their true ones (the rigid motion of the nests, flange frame; one reflector: its shift).
+Eigen::Isometry3d true_tool_motion(const RobotDescription& robot, const vcan::DigitalTwin& twin) {
+  const Vector3d n0 = robot.reflector_in_flange_m, t0 = twin.true_parameters().segment<3>(robot.structure().reflector());
+  const io::Tool &nom = twin.nominal_tool(), &truth = twin.true_tool();
+  if (nom.smr.size() < 2) return Eigen::Isometry3d(Eigen::Translation3d(t0 - n0));
+  Eigen::Matrix3Xd a(3, static_cast<Eigen::Index>(nom.smr.size()) + 1), b(3, a.cols());
+  a.col(0) = n0;
+  b.col(0) = t0;
+  for (std::size_t k = 0; k < nom.smr.size(); ++k) {
+    a.col(static_cast<Eigen::Index>(k) + 1) = nom.offset_m[k];
+    b.col(static_cast<Eigen::Index>(k) + 1) = truth.offset_m[static_cast<std::size_t>(truth.index_of(nom.smr[k]))];
+  }
+  return Eigen::Isometry3d(Eigen::umeyama(a, b, false));
+}
+
 /// The 50 targets (base frame) as a program in `format` (module.., its files).
 std::vector<io::ProgramSource> fifty_program(io::ProgramFormat format, const std::vector<Eigen::Isometry3d>& targets,
                                              const Eigen::Isometry3d& tcp, const Eigen::Isometry3d& wobj,
@@ -250,10 +266,8 @@ TwinRun fifty_movel(const RobotDescription& robot, const vcan::DigitalTwin& twin
   const io::RobotProgram filtered = language.parse(out);
   REQUIRE(filtered.items.size() == prog.items.size());
   const Eigen::Isometry3d T_prog_tracker = calib::tracker_from_base(cal.nominal_registered).inverse();
-  // The tool is rigid with the reflector: on the twin it sits where the true reflector offset
-  // moves it from the nominal one.
-  const Vector3d shift = twin.true_parameters().segment<3>(robot.structure().reflector()) - robot.reflector_in_flange_m;
-  auto true_tcp = [&](const JointVector& q) { return T_prog_tracker * twin.true_flange_pose(q) * Eigen::Translation3d(shift) * tcp; };
+  const Eigen::Isometry3d B = true_tool_motion(robot, twin);
+  auto true_tcp = [&](const JointVector& q) { return T_prog_tracker * twin.true_flange_pose(q) * B * tcp; };
   TwinRun run;
   run.refused = r.refused;
   for (const auto& t : r.targets) {
@@ -583,4 +597,52 @@ TEST_CASE("plan then import on the twin: each language's program drives the plan
     CHECK(pose_err < 1e-9);  // the log's 9 decimals of rad
     CHECK(pos_err < 1e-4);   // the tracker's noise (about 10 um), nothing more
   }
+}
+
+TEST_CASE("filter on the UR5e twin after a three-reflector campaign: the tool's orientation corrected as well as its position",
+          "[program][filter][tool]") {
+  const RobotDescription robot = shipped_ur5e();
+  // Three nests on the flange: the chain's reflector (40 mm off axis 6, 50 mm out) and two more
+  // completing a triangle about the flange axis; each pose measured at all three.
+  vcan::TwinConfig cfg = test::twin_config(robot, 6);
+  cfg.tool.smr = {1, 2};
+  cfg.tool.offset_m = {Vector3d(-0.02, 0.034641, 0.05), Vector3d(-0.02, -0.034641, 0.05)};
+  // One bracket carries the three nests: the chain's nest deviates from its drawing as the
+  // others do (the twin's tool_sigma, 0.3 mm), not by the 10 mm of a reflector glued anywhere.
+  cfg.reflector_sigma_m = cfg.tool_sigma_m / cfg.geometric_scale;
+  const vcan::DigitalTwin twin(robot, cfg);
+  auto q = test::poses(robot, 150, 3);
+  std::mt19937_64 wr(4), noise(103);
+  std::uniform_real_distribution<double> wrist(-0.6, 0.6);
+  std::vector<io::Measurement> m;
+  for (auto& x : q) {
+    for (int j = 3; j < 6; ++j) x[j] += wrist(wr);
+    for (int id = 0; id <= 2; ++id) {
+      io::Measurement r;
+      r.q_rad = x;
+      r.p_tracker_m = twin.tracker_reading(twin.true_position(x, id), noise);
+      r.smr = id;
+      r.line = static_cast<int>(m.size()) + 2;
+      m.push_back(r);
+    }
+  }
+  calib::CalibrateOptions co;
+  co.method = "method1";
+  const io::Calibration cal = calib::calibrate(robot, m, co);
+  REQUIRE(cal.tool.smr.size() == 2);
+  CHECK_THROWS_WITH(calib::ProgramCorrector(cal, twin_bounds()), Catch::Contains("tool file"));
+  // The TCP 150 mm out turns with the twin's 100 mrad orientation error: corrections reach 52 mm.
+  calib::PoseFilterOptions bounds = twin_bounds();
+  bounds.max_correction_m = 0.08;
+  const calib::ProgramCorrector corrector(cal, bounds, &cfg.tool);
+  // A TCP 150 mm out along the flange's z, 110 mm beyond the nests: its orientation now counts.
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.translation() = Vector3d(0, 0, 0.15);
+  const TwinRun b = fifty_movel(robot, twin, cal, corrector, out);
+  std::printf("filter, UR5e twin, three reflectors (%s), 50 movel, TCP 150 mm out: %.3f -> %.3f mm (the calibration's own %.3f mm), "
+              "%.3f -> %.3f mrad\n", cal.method.c_str(), b.before_mm, b.after_mm, b.own_mm, b.before_mrad, b.after_mrad);
+  CHECK(b.refused == 0);
+  CHECK(b.after_mm <= 1.3 * b.own_mm);
+  CHECK(b.after_mm <= 0.1 * b.before_mm);
+  CHECK(b.after_mrad <= 0.2 * b.before_mrad);
 }

@@ -30,11 +30,13 @@ struct ProgramCorrector::Impl {
   KinematicModel nominal;          // the controller's chain, base frame
   Eigen::Isometry3d T_base_tracker;
   Vector3d reflector_shift = Vector3d::Zero();  // calibrated minus nominal reflector offset (flange frame)
+  Eigen::Isometry3d tool_motion = Eigen::Isometry3d::Identity();  // nominal nests -> calibrated ones (flange frame)
   bool orientation_measured = false;  // three reflectors or a probe: the flange's orientation identified
   std::vector<bool> locked, prismatic;
 };
 
-ProgramCorrector::ProgramCorrector(const Calibration& c, PoseFilterOptions o) : m_(std::make_unique<Impl>()), o_(o) {
+ProgramCorrector::ProgramCorrector(const Calibration& c, PoseFilterOptions o, const io::Tool* nominal_tool)
+    : m_(std::make_unique<Impl>()), o_(o) {
   m_->c = c;
   m_->p = io::make_compensator_params(c);
   // The program's base frame is where the controller's nominal model places the base: the
@@ -52,6 +54,29 @@ ProgramCorrector::ProgramCorrector(const Calibration& c, PoseFilterOptions o) : 
   }
   m_->reflector_shift = c.parameters.segment<3>(s.reflector()) - c.robot.reflector_in_flange_m;
   m_->orientation_measured = c.tool.probe || c.tool.smr.size() >= 2;
+  m_->tool_motion = Eigen::Translation3d(m_->reflector_shift) * Eigen::Isometry3d::Identity();
+  if (!m_->orientation_measured) return;
+  if (!nominal_tool) {
+    throw Error("the calibration measured " + std::string(c.tool.probe ? "a 6-DoF probe" : std::to_string(c.tool.smr.size() + 1) + " reflectors") +
+                ": give the campaign's tool file (the nests' nominal places on the flange, which the TCP is rigid with)");
+  }
+  const Vector3d c0 = c.parameters.segment<3>(s.reflector()), n0 = c.robot.reflector_in_flange_m;
+  if (c.tool.probe) {
+    // The probe's calibrated orientation against its nominal one, about its centre (the reflector).
+    m_->tool_motion.linear() = c.tool.R_flange_probe * nominal_tool->R_flange_probe.transpose();
+    m_->tool_motion.translation() = c0 - m_->tool_motion.linear() * n0;
+    return;
+  }
+  Eigen::Matrix3Xd nom(3, static_cast<Eigen::Index>(c.tool.smr.size()) + 1), cal(3, nom.cols());
+  nom.col(0) = n0;
+  cal.col(0) = c0;
+  for (std::size_t k = 0; k < c.tool.smr.size(); ++k) {
+    const int at = nominal_tool->index_of(c.tool.smr[k]);
+    if (at < 0) throw Error("the tool file has no reflector " + std::to_string(c.tool.smr[k]) + ", which the calibration measured");
+    nom.col(static_cast<Eigen::Index>(k) + 1) = nominal_tool->offset_m[static_cast<std::size_t>(at)];
+    cal.col(static_cast<Eigen::Index>(k) + 1) = c.tool.offset_m[k];
+  }
+  m_->tool_motion = Eigen::Isometry3d(Eigen::umeyama(nom, cal, false));
 }
 
 ProgramCorrector::~ProgramCorrector() = default;
@@ -101,9 +126,9 @@ Eigen::Isometry3d ProgramCorrector::real_tcp(const JointVector& q, const Eigen::
   Matrix3d R;
   Vector3d t;
   p.model.flange_pose(qr + p.model.joint_deflection(qr), R, t);
-  // The tool carries the reflector: the calibrated offset, which holds what positions cannot
-  // tell of the flange (the last joint's offset along and about its axis), moves the TCP with it.
-  Eigen::Isometry3d T = pose_of(R, t) * Eigen::Translation3d(m_->reflector_shift) * T_flange_tcp;
+  // The tool carries the nests: their calibrated against their nominal places (which hold what
+  // the flange's calibrated orientation trades with them) move the TCP with them.
+  Eigen::Isometry3d T = pose_of(R, t) * m_->tool_motion * T_flange_tcp;
   if (p.residual.has_mean) T.translation() += p.residual.evaluate(qr, p.model.position(qr));
   return m_->T_base_tracker * T;
 }

@@ -4,17 +4,19 @@
 #include "pa10/calib/program_filter.hpp"
 #include "pa10/compensator/rotation.hpp"
 #include "pa10/io/robot_program.hpp"
+#include "pa10/io/tool_io.hpp"
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 namespace pa10::tools {
 
 CLI::App* add_filter(CLI::App& app, Action& run) {
   struct Opts {
-    std::string calibration, program, out, report;
+    std::string calibration, program, out, report, tool;
     std::vector<double> tcp, frame;
     std::vector<std::string> data;
     bool allow_partial = false;
@@ -38,6 +40,9 @@ CLI::App* add_filter(CLI::App& app, Action& run) {
                 "The filtered program to write (never the input; KRL: its .dat is written beside it with the same name: keep the "
                 "input's name, which is the DEF's, in another directory)")
       ->required();
+  f->add_option("--tool", o->tool,
+                "The campaign's tool file, for a calibration measured with several reflectors or a 6-DoF probe: the nests' "
+                "nominal places on the flange, which the TCP is rigid with (docs/program-filter.md)");
   f->add_option("--data", o->data,
                 "Files read for their declarations only, never rewritten: KRL's $config.dat (TOOL_DATA, BASE_DATA, XHOME)");
   f->add_option("--tcp", o->tcp,
@@ -79,7 +84,9 @@ CLI::App* add_filter(CLI::App& app, Action& run) {
       calib::PoseFilterOptions po;
       po.max_correction_m = o->max_mm * 1e-3;
       po.max_correction_rad = o->max_mrad * 1e-3;
-      const calib::ProgramCorrector corrector(c, po);
+      std::optional<io::Tool> tool;
+      if (!o->tool.empty()) tool = io::load_tool_yaml(o->tool);
+      const calib::ProgramCorrector corrector(c, po, tool ? &*tool : nullptr);
       calib::ProgramFilterOptions fo;
       auto pose_of = [](const std::vector<double>& v) {
         Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

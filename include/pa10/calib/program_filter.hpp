@@ -59,7 +59,10 @@ struct FilteredTarget {
 /// The calibration's model of the real arm, and the controller's nominal one, for whole TCP poses.
 class ProgramCorrector {
  public:
-  explicit ProgramCorrector(const Calibration& c, PoseFilterOptions o = {});
+  /// `nominal_tool`: the tool file of a campaign with several reflectors or a probe (the nests'
+  /// or the probe's nominal place on the flange, which the TCP is rigid with); required for
+  /// such a calibration (throws pa10::Error without it), ignored for one reflector.
+  explicit ProgramCorrector(const Calibration& c, PoseFilterOptions o = {}, const io::Tool* nominal_tool = nullptr);
   ~ProgramCorrector();
   ProgramCorrector(const ProgramCorrector&) = delete;
   ProgramCorrector& operator=(const ProgramCorrector&) = delete;
@@ -76,10 +79,11 @@ class ProgramCorrector {
   /// model), and the tool's orientation and lever arm from the reflector as the nominal chain has
   /// them. After three reflectors or a 6-DoF probe (the orientation measured): the calibrated chain
   /// at the command's effective joints (Method I's deflection, the network's correction), the
-  /// TCP moved with the reflector (T_flange_tcp shifted by the calibrated minus the nominal
-  /// reflector offset: the tool carries both, and the offset holds what positions cannot tell
-  /// of the flange, the last joint's offset along its axis), the residual model's translation
-  /// added (it is the reflector's: exact for a TCP near it).
+  /// TCP moved with the tool that carries the nests (T_flange_tcp moved by the rigid motion that
+  /// takes the nominal nests onto the calibrated ones, in the flange frame; a probe: its
+  /// calibrated against its nominal orientation, about its centre; the calibrated flange's
+  /// orientation is a gauge the nests' offsets trade with, their motion is not), the residual
+  /// model's translation added (it is the reflector's: exact for a TCP near it).
   Eigen::Isometry3d real_tcp(const JointVector& q, const Eigen::Isometry3d& T_flange_tcp) const;
   /// A Cartesian target: the controller's nominal IK from `seed` (its configuration), then the
   /// command nearest to it that puts the real TCP on the pose (6 joints: the whole pose; 7: the
