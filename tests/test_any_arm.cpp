@@ -580,6 +580,7 @@ const PublicArm kPublicArms[] = {
     {"ur5_robot.urdf", "base_link", "tool0", 0.3},          {"ur10_robot.urdf", "base_link", "tool0", 0.3},
     {"panda.urdf", "panda_link0", "panda_link8", 0.3},      {"iiwa14.urdf", "iiwa_link_0", "iiwa_link_ee", 0.3},
     {"kinova.urdf", "base", "j2s6s200_end_effector", 0.0},  {"z1.urdf", "link00", "link06", 0.0},
+    {"kr6r900sixx.urdf", "base_link", "flange", 0.3},
 };
 RobotDescription public_arm(const PublicArm& a) {
   io::UrdfImportOptions o;
