@@ -319,6 +319,23 @@ calib::PoseFilterOptions twin_bounds() {
   return po;
 }
 
+/// The 50 targets with the TCP at the reflector in `format`, filtered and executed: the position
+/// as good as the calibration there and a tenth of the unfiltered error; the orientation, one
+/// reflector's, the nominal chain's one step away (measured: +0.007 % on the UR5e, +0.85 % on the
+/// IRB 140).
+void check_fifty_at_reflector(const RobotDescription& robot, const vcan::DigitalTwin& twin, const io::Calibration& cal,
+                              const calib::ProgramCorrector& corrector, io::ProgramFormat format, const std::string& label) {
+  Eigen::Isometry3d at_reflector = Eigen::Isometry3d::Identity();
+  at_reflector.translation() = robot.reflector_in_flange_m;
+  const TwinRun a = fifty_movel(robot, twin, cal, corrector, at_reflector, format);
+  std::printf("filter, %s, TCP at the reflector: %.3f -> %.3f mm (the calibration's own %.3f mm), %.3f -> %.3f mrad\n", label.c_str(),
+              a.before_mm, a.after_mm, a.own_mm, a.before_mrad, a.after_mrad);
+  CHECK(a.refused == 0);
+  CHECK(a.after_mm <= 1.3 * a.own_mm);
+  CHECK(a.after_mm <= 0.1 * a.before_mm);
+  CHECK(a.after_mrad <= 1.01 * a.before_mrad);
+}
+
 }  // namespace
 
 TEST_CASE("filter on the UR5e twin: 50 movel targets with orientations varied by 30 degrees, executed by the nominal IK",
@@ -354,13 +371,7 @@ TEST_CASE("filter on the UR5e twin: 50 movel targets with orientations varied by
   CHECK(b.after_mm < b.before_mm);
   CHECK(b.after_mrad <= 1.01 * b.before_mrad);
   // The same targets as a CSV of poses (mm, quaternions), the TCP given to the filter.
-  const TwinRun c = fifty_movel(robot, twin, cal, corrector, at_reflector, io::ProgramFormat::kCsv);
-  std::printf("filter, UR5e twin, CSV of 50 poses, TCP at the reflector: %.3f -> %.3f mm (the calibration's own %.3f mm), %.3f -> %.3f mrad\n",
-              c.before_mm, c.after_mm, c.own_mm, c.before_mrad, c.after_mrad);
-  CHECK(c.refused == 0);
-  CHECK(c.after_mm <= 1.3 * c.own_mm);
-  CHECK(c.after_mm <= 0.1 * c.before_mm);
-  CHECK(c.after_mrad <= 1.01 * c.before_mrad);
+  check_fifty_at_reflector(robot, twin, cal, corrector, io::ProgramFormat::kCsv, "UR5e twin, CSV of 50 poses");
 }
 
 TEST_CASE("RAPID: robtargets, jointtargets, tooldata and wobjdata read as RobotStudio writes them, computed targets named",
@@ -411,16 +422,7 @@ TEST_CASE("filter on the IRB 140 twin: a RAPID module of 50 MoveL targets in a w
   const vcan::DigitalTwin twin(robot, test::twin_config(robot, 7));
   const io::Calibration cal = wrist_campaign_calibration(robot, twin, 5, 6, 105);
   const calib::ProgramCorrector corrector(cal, twin_bounds());
-  Eigen::Isometry3d at_reflector = Eigen::Isometry3d::Identity();
-  at_reflector.translation() = robot.reflector_in_flange_m;
-  const TwinRun a = fifty_movel(robot, twin, cal, corrector, at_reflector, io::ProgramFormat::kRapid);
-  std::printf("filter, IRB 140 twin, RAPID, 50 MoveL in a work object, TCP at the reflector: %.3f -> %.3f mm (the calibration's own "
-              "%.3f mm), %.3f -> %.3f mrad\n",
-              a.before_mm, a.after_mm, a.own_mm, a.before_mrad, a.after_mrad);
-  CHECK(a.refused == 0);
-  CHECK(a.after_mm <= 1.3 * a.own_mm);
-  CHECK(a.after_mm <= 0.1 * a.before_mm);
-  CHECK(a.after_mrad <= 1.01 * a.before_mrad);  // as on the UR5e: the nominal chain's orientation one step away
+  check_fifty_at_reflector(robot, twin, cal, corrector, io::ProgramFormat::kRapid, "IRB 140 twin, RAPID, 50 MoveL in a work object");
   // The sample module: an identity calibration gives it back byte for byte.
   const io::RobotProgram sample = io::read_program(test::source_path("programs/irb140_pick.mod"));
   const calib::ProgramCorrector identity(identity_of(cal));
@@ -496,16 +498,7 @@ TEST_CASE("filter on a KUKA KR 6 twin: a KRL program of 50 LIN points in a base,
   const vcan::DigitalTwin twin(robot, test::twin_config(robot, 8));
   const io::Calibration cal = wrist_campaign_calibration(robot, twin, 9, 10, 109);
   const calib::ProgramCorrector corrector(cal, twin_bounds());
-  Eigen::Isometry3d at_reflector = Eigen::Isometry3d::Identity();
-  at_reflector.translation() = robot.reflector_in_flange_m;
-  const TwinRun a = fifty_movel(robot, twin, cal, corrector, at_reflector, io::ProgramFormat::kKrl);
-  std::printf("filter, KR 6 R900 twin, KRL, 50 LIN in a base, TCP at the reflector: %.3f -> %.3f mm (the calibration's own "
-              "%.3f mm), %.3f -> %.3f mrad\n",
-              a.before_mm, a.after_mm, a.own_mm, a.before_mrad, a.after_mrad);
-  CHECK(a.refused == 0);
-  CHECK(a.after_mm <= 1.3 * a.own_mm);
-  CHECK(a.after_mm <= 0.1 * a.before_mm);
-  CHECK(a.after_mrad <= 1.01 * a.before_mrad);
+  check_fifty_at_reflector(robot, twin, cal, corrector, io::ProgramFormat::kKrl, "KR 6 R900 twin, KRL, 50 LIN in a base");
   // The sample program: an identity calibration gives both files back byte for byte; the twin's
   // calibration rewrites only the points' values (--tcp standing for TOOL_DATA[1]).
   const io::RobotProgram sample = io::read_program(test::source_path("programs/kr6_pick.src"));

@@ -61,7 +61,7 @@ struct KrlFile {
   std::size_t end_of(std::size_t i) const {
     std::size_t k = i;
     while (k + 1 < t.size()) {
-      if (punct(t, k, '(') || punct(t, k, '[') || punct(t, k, '{')) {
+      if (opens(t, k)) {
         k = m[k];
         continue;
       }
@@ -101,15 +101,9 @@ struct KrlFile {
       }
       return v;
     }
-    std::size_t k = i;
-    while (k < end && !punct(t, k, ',') && !punct(t, k, '}')) {
-      if (punct(t, k, '(') || punct(t, k, '[') || punct(t, k, '{')) k = m[k];
-      ++k;
-    }
-    v.last = k > i ? k - 1 : i;
-    std::size_t j = i;
-    const auto x = signed_number(t, j);
-    if (x && j == v.last + 1) v.number = *x;
+    const Scalar x = scalar_at(t, m, i, end, ",}");
+    v.last = x.last;
+    v.number = x.number;
     return v;
   }
 };
@@ -310,7 +304,7 @@ class KrlReader {
     auto term = [&](std::size_t j) {
       std::size_t e = j;
       for (;;) {
-        if (punct(t, e, '(') || punct(t, e, '[') || punct(t, e, '{')) e = f.m[e];
+        if (opens(t, e)) e = f.m[e];
         if (e + 1 <= end && (punct(t, e + 1, '[') || punct(t, e + 1, '('))) {
           e = f.m[e + 1];
         } else if (e + 2 <= end && punct(t, e + 1, ':')) {

@@ -47,16 +47,9 @@ Node parse_node(const std::vector<Token>& t, const std::vector<std::size_t>& m, 
     }
     return n;
   }
-  std::size_t k = i;
-  while (k < end && !punct(t, k, ',') && !punct(t, k, ']') && !punct(t, k, ';')) {
-    if (punct(t, k, '(') || punct(t, k, '[') || punct(t, k, '{')) k = m[k];
-    ++k;
-  }
-  n.last = k > i ? k - 1 : i;
-  // A number: an optional sign and a numeric token, nothing else.
-  std::size_t j = i;
-  const auto x = signed_number(t, j);
-  if (x && j == n.last + 1) n.number = *x;
+  const Scalar x = scalar_at(t, m, i, end, ",];");
+  n.last = x.last;
+  n.number = x.number;
   return n;
 }
 
@@ -114,7 +107,7 @@ class RapidReader {
 
   std::size_t statement_end(std::size_t i) const {
     while (i < t_.size() && !punct(t_, i, ';')) {
-      if (punct(t_, i, '(') || punct(t_, i, '[') || punct(t_, i, '{')) i = m_[i];
+      if (opens(t_, i)) i = m_[i];
       ++i;
     }
     return i;
@@ -192,7 +185,7 @@ class RapidReader {
     auto close_arg = [&](std::size_t e) {  // tokens [b, e)
       std::size_t stop = e;
       for (std::size_t j = b; j < e; ++j) {
-        if (punct(t_, j, '(') || punct(t_, j, '[') || punct(t_, j, '{')) {
+        if (opens(t_, j)) {
           j = m_[j];
           continue;
         }
@@ -204,7 +197,7 @@ class RapidReader {
       if (b < stop) args.emplace_back(b, stop - 1);
     };
     for (std::size_t j = i + 1; j < end; ++j) {
-      if (punct(t_, j, '(') || punct(t_, j, '[') || punct(t_, j, '{')) {
+      if (opens(t_, j)) {
         j = m_[j];
       } else if (punct(t_, j, ',')) {
         close_arg(j);

@@ -82,6 +82,22 @@ bool keyword(const std::vector<Token>& t, std::size_t i, const char* lower_name)
   return ident(t, i) && lower(t[i].text) == lower_name;
 }
 
+bool opens(const std::vector<Token>& t, std::size_t i) { return punct(t, i, '(') || punct(t, i, '[') || punct(t, i, '{'); }
+
+Scalar scalar_at(const std::vector<Token>& t, const std::vector<std::size_t>& m, std::size_t i, std::size_t end, const char* stops) {
+  std::size_t k = i;
+  while (k < end && k < t.size() && !(t[k].kind == Token::Kind::kPunct && std::string(stops).find(t[k].text[0]) != std::string::npos)) {
+    if (opens(t, k)) k = m[k];
+    ++k;
+  }
+  Scalar s;
+  s.last = k > i ? k - 1 : i;
+  std::size_t j = i;
+  const auto x = signed_number(t, j);
+  if (x && j == s.last + 1) s.number = *x;
+  return s;
+}
+
 std::vector<std::size_t> match_brackets(const std::vector<Token>& t, const std::string& origin) {
   std::vector<std::size_t> m(t.size(), std::string::npos), stack;
   for (std::size_t i = 0; i < t.size(); ++i) {

@@ -33,8 +33,18 @@ bool ident(const std::vector<Token>& t, std::size_t i, const char* name = nullpt
 /// The same name, case ignored (RAPID, KRL).
 bool keyword(const std::vector<Token>& t, std::size_t i, const char* lower_name);
 
+/// An opening bracket ( [ { at token i.
+bool opens(const std::vector<Token>& t, std::size_t i);
 /// For every opening bracket ( [ { its closing one (and back); unbalanced brackets are errors.
 std::vector<std::size_t> match_brackets(const std::vector<Token>& t, const std::string& origin);
+
+/// A scalar value from token i to `end` (exclusive) or the first top-level token that is one of
+/// `stops` (brackets skipped whole): its last token, and its number where it is one signed number.
+struct Scalar {
+  std::size_t last = 0;
+  std::optional<double> number;
+};
+Scalar scalar_at(const std::vector<Token>& t, const std::vector<std::size_t>& m, std::size_t i, std::size_t end, const char* stops);
 
 /// A signed number at tokens [i, ...): its value and the token after it, or nothing.
 std::optional<double> signed_number(const std::vector<Token>& t, std::size_t& i);
