@@ -103,6 +103,23 @@ TEST_CASE("filter: an identity calibration gives the sample program back byte fo
     CHECK(r.refused == 0);
     CHECK(r.targets.size() == 7);
     CHECK(r.text() == prog.text());
+    // The sample's poses as a CSV program (mm, quaternions, a name and a speed column): the same.
+    std::string csv = "# the sample's poses\nname,x_mm,y_mm,z_mm,qw,qx,qy,qz,speed_mm_s\n";
+    for (const auto& x : prog.items) {
+      if (x.kind != io::ProgramItem::Kind::kPose) continue;
+      const Eigen::Quaterniond qq(x.pose.linear());
+      char b[200];
+      std::snprintf(b, sizeof b, "\"%s, line %d\",%.4f,%.4f,%.4f,%.9f,%.9f,%.9f,%.9f,250\r\n", x.name.c_str(), x.line, x.pose.translation().x() * 1e3,
+                    x.pose.translation().y() * 1e3, x.pose.translation().z() * 1e3, qq.w(), qq.x(), qq.y(), qq.z());
+      csv += b;
+    }
+    const io::RobotProgram cp = io::parse_program_csv(csv, "sample.csv");
+    CHECK(cp.items.size() == 5);
+    calib::ProgramFilterOptions fo;
+    fo.T_flange_tcp = prog.items[0].pose;  // the sample's set_tcp
+    const auto rc = calib::filter_program(cp, identity, fo);
+    CHECK(rc.refused == 0);
+    CHECK(rc.text() == csv);
   }
   const calib::ProgramCorrector corrector(cal);
   const auto r = calib::filter_program(prog, corrector);
@@ -147,6 +164,12 @@ struct TwinRun {
 Eigen::Isometry3d true_tool_motion(const RobotDescription& robot, const vcan::DigitalTwin& twin) {
   const Vector3d n0 = robot.reflector_in_flange_m, t0 = twin.true_parameters().segment<3>(robot.structure().reflector());
   const io::Tool &nom = twin.nominal_tool(), &truth = twin.true_tool();
+  if (nom.probe) {  // the probe turned on the flange about its centre, the reflector
+    Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
+    B.linear() = truth.R_flange_probe * nom.R_flange_probe.transpose();
+    B.translation() = t0 - B.linear() * n0;
+    return B;
+  }
   if (nom.smr.size() < 2) return Eigen::Isometry3d(Eigen::Translation3d(t0 - n0));
   Eigen::Matrix3Xd a(3, static_cast<Eigen::Index>(nom.smr.size()) + 1), b(3, a.cols());
   a.col(0) = n0;
@@ -592,50 +615,65 @@ TEST_CASE("plan then import on the twin: each language's program drives the plan
   }
 }
 
-TEST_CASE("filter on the UR5e twin after a three-reflector campaign: the tool's orientation corrected as well as its position",
+TEST_CASE("filter on the UR5e twin after a three-reflector or a 6-DoF probe campaign: the tool's orientation corrected as well as its position",
           "[program][filter][tool]") {
   const RobotDescription robot = shipped_ur5e();
-  // Three nests on the flange: the chain's reflector (40 mm off axis 6, 50 mm out) and two more
-  // completing a triangle about the flange axis; each pose measured at all three.
-  vcan::TwinConfig cfg = test::twin_config(robot, 6);
-  cfg.tool.smr = {1, 2};
-  cfg.tool.offset_m = {Vector3d(-0.02, 0.034641, 0.05), Vector3d(-0.02, -0.034641, 0.05)};
-  // One bracket carries the three nests: the chain's nest deviates from its drawing as the
-  // others do (the twin's tool_sigma, 0.3 mm), not by the 10 mm of a reflector glued anywhere.
-  cfg.reflector_sigma_m = cfg.tool_sigma_m / cfg.geometric_scale;
-  const vcan::DigitalTwin twin(robot, cfg);
-  auto q = test::poses(robot, 150, 3);
-  std::mt19937_64 wr(4), noise(103);
-  std::uniform_real_distribution<double> wrist(-0.6, 0.6);
-  std::vector<io::Measurement> m;
-  for (auto& x : q) {
-    for (int j = 3; j < 6; ++j) x[j] += wrist(wr);
-    for (int id = 0; id <= 2; ++id) {
-      io::Measurement r;
-      r.q_rad = x;
-      r.p_tracker_m = twin.tracker_reading(twin.true_position(x, id), noise);
-      r.smr = id;
-      r.line = static_cast<int>(m.size()) + 2;
-      m.push_back(r);
+  for (const bool probe : {false, true}) {
+    INFO((probe ? "probe" : "three reflectors"));
+    // Three nests on one bracket: the chain's reflector (40 mm off axis 6, 50 mm out) and two
+    // more completing a triangle about the flange axis; or a T-Mac class probe at the chain's
+    // reflector, its axes nominally the flange's. Each pose measured at every nest, or the probe's
+    // position and orientation.
+    vcan::TwinConfig cfg = test::twin_config(robot, 6);
+    if (probe) {
+      cfg.tool.probe = true;
+    } else {
+      cfg.tool.smr = {1, 2};
+      cfg.tool.offset_m = {Vector3d(-0.02, 0.034641, 0.05), Vector3d(-0.02, -0.034641, 0.05)};
     }
+    // The chain's nest deviates from its drawing as the bracket's others do (the twin's
+    // tool_sigma, 0.3 mm), not by the 10 mm of a reflector glued anywhere.
+    cfg.reflector_sigma_m = cfg.tool_sigma_m / cfg.geometric_scale;
+    const vcan::DigitalTwin twin(robot, cfg);
+    auto q = test::poses(robot, 150, 3);
+    std::mt19937_64 wr(4), noise(103);
+    std::uniform_real_distribution<double> wrist(-0.6, 0.6);
+    std::vector<io::Measurement> m;
+    for (auto& x : q) {
+      for (int j = 3; j < 6; ++j) x[j] += wrist(wr);
+      for (int id = 0; id <= (probe ? 0 : 2); ++id) {
+        io::Measurement r;
+        r.q_rad = x;
+        r.p_tracker_m = twin.tracker_reading(twin.true_position(x, id), noise);
+        r.smr = id;
+        r.line = static_cast<int>(m.size()) + 2;
+        if (probe) {
+          r.has_orientation = true;
+          r.orientation = Eigen::Quaterniond(twin.orientation_reading(twin.true_orientation(x), noise));
+        }
+        m.push_back(r);
+      }
+    }
+    calib::CalibrateOptions co;
+    co.method = "method1";
+    const io::Calibration cal = calib::calibrate(robot, m, co);
+    REQUIRE(cal.tool.probe == probe);
+    REQUIRE(cal.tool.smr.size() == (probe ? 0u : 2u));
+    CHECK_THROWS_WITH(calib::ProgramCorrector(cal, twin_bounds()), Catch::Contains("tool file"));
+    // The TCP 150 mm out turns with the twin's 100 mrad orientation error: corrections reach 52 mm.
+    calib::PoseFilterOptions bounds = twin_bounds();
+    bounds.max_correction_m = 0.08;
+    const calib::ProgramCorrector corrector(cal, bounds, &cfg.tool);
+    // A TCP 150 mm out along the flange's z, 100 mm beyond the nests: its orientation now counts.
+    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+    out.translation() = Vector3d(0, 0, 0.15);
+    const TwinRun b = fifty_movel(robot, twin, cal, corrector, out);
+    std::printf("filter, UR5e twin, %s (%s), 50 movel, TCP 150 mm out: %.3f -> %.3f mm (the calibration's own %.3f mm), "
+                "%.3f -> %.3f mrad\n", probe ? "6-DoF probe" : "three reflectors", cal.method.c_str(), b.before_mm, b.after_mm, b.own_mm,
+                b.before_mrad, b.after_mrad);
+    CHECK(b.refused == 0);
+    CHECK(b.after_mm <= 1.3 * b.own_mm);
+    CHECK(b.after_mm <= 0.1 * b.before_mm);
+    CHECK(b.after_mrad <= 0.2 * b.before_mrad);
   }
-  calib::CalibrateOptions co;
-  co.method = "method1";
-  const io::Calibration cal = calib::calibrate(robot, m, co);
-  REQUIRE(cal.tool.smr.size() == 2);
-  CHECK_THROWS_WITH(calib::ProgramCorrector(cal, twin_bounds()), Catch::Contains("tool file"));
-  // The TCP 150 mm out turns with the twin's 100 mrad orientation error: corrections reach 52 mm.
-  calib::PoseFilterOptions bounds = twin_bounds();
-  bounds.max_correction_m = 0.08;
-  const calib::ProgramCorrector corrector(cal, bounds, &cfg.tool);
-  // A TCP 150 mm out along the flange's z, 110 mm beyond the nests: its orientation now counts.
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  out.translation() = Vector3d(0, 0, 0.15);
-  const TwinRun b = fifty_movel(robot, twin, cal, corrector, out);
-  std::printf("filter, UR5e twin, three reflectors (%s), 50 movel, TCP 150 mm out: %.3f -> %.3f mm (the calibration's own %.3f mm), "
-              "%.3f -> %.3f mrad\n", cal.method.c_str(), b.before_mm, b.after_mm, b.own_mm, b.before_mrad, b.after_mrad);
-  CHECK(b.refused == 0);
-  CHECK(b.after_mm <= 1.3 * b.own_mm);
-  CHECK(b.after_mm <= 0.1 * b.before_mm);
-  CHECK(b.after_mrad <= 0.2 * b.before_mrad);
 }
