@@ -102,30 +102,45 @@ Eigen::Isometry3d ProgramCorrector::nominal_tcp(const JointVector& q, const Eige
   return pose_of(R, t) * T_flange_tcp;
 }
 
-Eigen::Isometry3d ProgramCorrector::real_tcp(const JointVector& q, const Eigen::Isometry3d& T_flange_tcp) const {
+Eigen::Isometry3d ProgramCorrector::real_tcp(const JointVector& q, const Eigen::Isometry3d& T_flange_tcp, const JointVector* from) const {
   const CompensatorParams& p = m_->p;
   // The real arm at command q is the calibrated model at q + dq (the network's correction) plus
   // the residual (docs/calibration.md, "Compensation").
-  JointVector qr = q;
-  if (p.input == NetworkInput::kPosition) {
-    qr += p.net_position.evaluate(p.model.position(q));
-  } else if (p.input == NetworkInput::kJoints) {
-    qr += p.net_joints.evaluate(q);
-  }
+  auto effective = [&](const JointVector& x) {
+    JointVector e = x;
+    if (p.input == NetworkInput::kPosition) {
+      e += p.net_position.evaluate(p.model.position(x));
+    } else if (p.input == NetworkInput::kJoints) {
+      e += p.net_joints.evaluate(x);
+    }
+    return e;
+  };
+  // The calibrated flange at command x (Method I's deflection at its effective joints).
+  auto flange = [&](const JointVector& qe, Matrix3d& R, Vector3d& t) { p.model.flange_pose(qe + p.model.joint_deflection(qe), R, t); };
+  const JointVector qr = effective(q);
   if (!m_->orientation_measured) {
     // One reflector: the campaign measured a point, not the flange's orientation (which the fit
-    // leaves free about that point). The reflector where the calibration puts it, the tool's
-    // orientation and its lever arm from the reflector as the nominal chain has them.
+    // leaves free about that point). The reflector where the calibration puts it, its lever arm
+    // to the TCP as the nominal chain has it; the orientation the nominal chain's, or from
+    // `from` on turned as the calibrated chain turns.
     Vector3d x = p.model.position(qr);
     if (p.residual.has_mean) x += p.residual.evaluate(qr, x);
     const Eigen::Isometry3d F = nominal_tcp(q, Eigen::Isometry3d::Identity());
     Eigen::Isometry3d T = F * T_flange_tcp;
+    if (from) {
+      Matrix3d R, R0;
+      Vector3d t;
+      flange(qr, R, t);
+      flange(effective(*from), R0, t);
+      const Matrix3d& B = m_->T_base_tracker.linear();
+      T.linear() = B * R * R0.transpose() * B.transpose() * nominal_tcp(*from, T_flange_tcp).linear();
+    }
     T.translation() = m_->T_base_tracker * x + F.linear() * (T_flange_tcp.translation() - m_->c.robot.reflector_in_flange_m);
     return T;
   }
   Matrix3d R;
   Vector3d t;
-  p.model.flange_pose(qr + p.model.joint_deflection(qr), R, t);
+  flange(qr, R, t);
   // The tool carries the nests: their calibrated against their nominal places (which hold what
   // the flange's calibrated orientation trades with them) move the TCP with them.
   Eigen::Isometry3d T = pose_of(R, t) * m_->tool_motion * T_flange_tcp;
@@ -137,7 +152,7 @@ bool ProgramCorrector::solve(bool real, const Eigen::Isometry3d& T, const Eigen:
                              JointVector& q, std::string* why) const {
   const int n = joints();
   const double L = o_.orientation_length_m;
-  auto pose = [&](const JointVector& x) { return real ? real_tcp(x, T_flange_tcp) : nominal_tcp(x, T_flange_tcp); };
+  auto pose = [&](const JointVector& x) { return real ? real_tcp(x, T_flange_tcp, &q0) : nominal_tcp(x, T_flange_tcp); };
   auto error = [&](const Eigen::Isometry3d& X) {
     Eigen::Matrix<double, 6, 1> e;
     e.head<3>() = T.translation() - X.translation();
