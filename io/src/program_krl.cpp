@@ -518,7 +518,14 @@ class Krl final : public ProgramLanguage {
     }
   }
   std::vector<ProgramSource> plan(const std::vector<PlannedStop>& stops, const PlanOptions& o, const std::string& stem) const override {
+    // The controller requires a module's file name to be its DEF's and DEFDAT's name.
     const std::string name = std::filesystem::path(stem).filename().string();
+    const bool valid = !name.empty() && name.size() <= 24 && !std::isdigit(static_cast<unsigned char>(name[0])) &&
+                       std::all_of(name.begin(), name.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+    if (!valid) {
+      throw Error(stem + ".src: a KRL module's file name is its DEF's name: letters, digits and _ (up to 24, not starting with a "
+                         "digit); name the output so");
+    }
     std::string src = "&ACCESS RVP\n&REL 1\nDEF " + name + "( )\n"
                       "; A measuring campaign of " + std::to_string(stops.size()) + " stops written by pa10cal plan (docs/campaign.md,\n"
                       "; \"Your own controller\"). At each stop the arm stands still for the dwell while the tracker\n"

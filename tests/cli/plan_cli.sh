@@ -41,4 +41,7 @@ done
 awk -F, 'BEGIN { OFS = "," } !/^#/ && NR > 1 && $1 != "q1_rad" && ++n == 7 { $7 = 2 } { print }' "$tmp/q.csv" > "$tmp/bad.csv"
 if "$pa10cal" plan "${robot[@]}" --joints "$tmp/bad.csv" --out "$tmp/bad.src" 2> "$tmp/e3"; then fail "a status-2 stop planned"; fi
 grep -q 'bad.csv:[0-9]*: status' "$tmp/e3" || fail "the refused stop is not named: $(cat "$tmp/e3")"
+# A KRL module's file name is its DEF's: one KRL cannot name is refused.
+if "$pa10cal" plan "${robot[@]}" --joints "$tmp/q.csv" --out "$tmp/kr6-grid.src" 2> "$tmp/e4"; then fail "a KRL file name with '-' accepted"; fi
+grep -q "file name is its DEF's name" "$tmp/e4" || fail "the KRL name: $(cat "$tmp/e4")"
 echo "PASS: plan: 100 stops as KRL (.src/.dat), URScript, RAPID and CSV; the twin's measurements import back to the planned joints"
