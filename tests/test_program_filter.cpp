@@ -345,7 +345,7 @@ calib::PoseFilterOptions twin_bounds() {
 /// The 50 targets with the TCP at the reflector in `format`, filtered and executed: the position
 /// as good as the calibration there and a tenth of the unfiltered error; the orientation, one
 /// reflector's, kept as the calibrated chain turns from the unfiltered posture (measured: -0.006 %
-/// on the UR5e, +0.26 % on the IRB 140, +0.06 % on the KR 6: the gear error the chain does not turn with).
+/// on the UR5e, +0.26 % on the IRB 140, +0.06 % on the KR 6: what the chain's rotations miss).
 void check_fifty_at_reflector(const RobotDescription& robot, const vcan::DigitalTwin& twin, const io::Calibration& cal,
                               const calib::ProgramCorrector& corrector, io::ProgramFormat format, const std::string& label) {
   Eigen::Isometry3d at_reflector = Eigen::Isometry3d::Identity();
@@ -378,8 +378,8 @@ TEST_CASE("filter on the UR5e twin: 50 movel targets with orientations varied by
   CHECK(a.after_mm <= 1.3 * a.own_mm);
   CHECK(a.after_mm <= 0.1 * a.before_mm);
   // One reflector: the orientation kept as the calibrated chain turns from the unfiltered posture
-  // (the arm's, but for the twin's gear error, which the shipped residual's chain does not turn
-  // with: measured -0.006 % here, +0.26 % on the IRB 140).
+  // (the arm's, but for what the chain's rotations miss: measured -0.006 % here, +0.26 % on the
+  // IRB 140).
   CHECK(a.after_mrad <= 1.01 * a.before_mrad);
   // A TCP 150 mm out along the flange's z, 110 mm from the reflector: the orientation a
   // one-reflector campaign leaves (the flange's tilt about the reflector, which positions do not
