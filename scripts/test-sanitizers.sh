@@ -10,7 +10,12 @@
 #    same code many times over for a statistic (`wobble auto`: Method I's CV over wobble orders,
 #    157 s under ASan; `points chosen by O1 among the Motoman poses`: 89 s), whose code the
 #    smaller tests run under the sanitizers (the wobbling twin, blocked folds and auto, the GA
-#    and candidate-selection units); the release run keeps them. CI runs this after scripts/test.sh.
+#    and candidate-selection units); and the program filter after a three-reflector and a probe
+#    campaign (two calibrations and 200 pose solves, 70 s under ASan before it was cut to 60
+#    poses), whose tool campaigns and calibrations run under the sanitizers in `three reflectors
+#    or a 6-DoF probe against one reflector` and whose filter in the one-reflector filter tests
+#    (what it adds is Eigen's umeyama on the three nests); the release run keeps them. CI runs
+#    this after scripts/test.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -42,7 +47,7 @@ cmake --build "$ASAN_DIR" -j"$(nproc)" --target pa10_unit_tests pa10_calib_tests
   cd "$ASAN_DIR"
   ASAN_OPTIONS=detect_leaks=1:check_initialization_order=1:strict_init_order=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --output-on-failure -j"$(nproc)" -R '^(unit|calib|compensator|kdl|tracker|rt|can|campaign):' \
-      -E '^calib:(wobble auto|real data: points chosen by O1)'
+      -E '^calib:(wobble auto|real data: points chosen by O1|filter on the UR5e twin after a three-reflector)'
 )
 
 TSAN_DIR=${PA10_TSAN_BUILD_DIR:-build-tsan}

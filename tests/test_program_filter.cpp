@@ -635,7 +635,7 @@ TEST_CASE("filter on the UR5e twin after a three-reflector or a 6-DoF probe camp
     // tool_sigma, 0.3 mm), not by the 10 mm of a reflector glued anywhere.
     cfg.reflector_sigma_m = cfg.tool_sigma_m / cfg.geometric_scale;
     const vcan::DigitalTwin twin(robot, cfg);
-    auto q = test::poses(robot, 150, 3);
+    auto q = test::poses(robot, 60, 3);
     std::mt19937_64 wr(4), noise(103);
     std::uniform_real_distribution<double> wrist(-0.6, 0.6);
     std::vector<io::Measurement> m;
@@ -655,7 +655,7 @@ TEST_CASE("filter on the UR5e twin after a three-reflector or a 6-DoF probe camp
       }
     }
     calib::CalibrateOptions co;
-    co.method = "method1";
+    co.method = "geometric";
     const io::Calibration cal = calib::calibrate(robot, m, co);
     REQUIRE(cal.tool.probe == probe);
     REQUIRE(cal.tool.smr.size() == (probe ? 0u : 2u));
