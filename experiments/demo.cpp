@@ -237,7 +237,7 @@ bool program_step(const Demo& d, const io::Calibration& shipped, ReportProgram& 
   out.program = "program.script";
   out.filtered = "program_filtered.script";
   write_text_file(d.o.report_dir + "/" + out.program, text);
-  const io::RobotProgram prog = io::read_program(d.o.report_dir + "/" + out.program);
+  const io::RobotProgram prog = io::parse_urscript(text, d.o.report_dir + "/" + out.program);
   const auto r = calib::filter_program(prog, corrector);
   write_text_file(d.o.report_dir + "/" + out.filtered, r.text());
   const io::RobotProgram filtered = io::parse_urscript(r.text(), out.filtered);

@@ -29,8 +29,9 @@ struct ProgramCorrector::Impl {
   CompensatorParams p;
   KinematicModel nominal;          // the controller's chain, base frame
   Eigen::Isometry3d T_base_tracker;
-  Vector3d reflector_shift = Vector3d::Zero();  // calibrated minus nominal reflector offset (flange frame)
-  Eigen::Isometry3d tool_motion = Eigen::Isometry3d::Identity();  // nominal nests -> calibrated ones (flange frame)
+  // The tool's motion on the flange, nominal to calibrated: the reflector's shift (one reflector),
+  // the nests' rigid motion, the probe's turn about its centre.
+  Eigen::Isometry3d tool_motion = Eigen::Isometry3d::Identity();
   bool orientation_measured = false;  // three reflectors or a probe: the flange's orientation identified
   std::vector<bool> locked, prismatic;
 };
@@ -52,15 +53,14 @@ ProgramCorrector::ProgramCorrector(const Calibration& c, PoseFilterOptions o, co
     m_->locked.push_back(s.joint(j).locked);
     m_->prismatic.push_back(s.joint(j).type == JointType::kPrismatic);
   }
-  m_->reflector_shift = c.parameters.segment<3>(s.reflector()) - c.robot.reflector_in_flange_m;
+  const Vector3d c0 = c.parameters.segment<3>(s.reflector()), n0 = c.robot.reflector_in_flange_m;
   m_->orientation_measured = c.tool.probe || c.tool.smr.size() >= 2;
-  m_->tool_motion = Eigen::Translation3d(m_->reflector_shift) * Eigen::Isometry3d::Identity();
+  m_->tool_motion = Eigen::Translation3d(c0 - n0) * Eigen::Isometry3d::Identity();
   if (!m_->orientation_measured) return;
   if (!nominal_tool) {
     throw Error("the calibration measured " + std::string(c.tool.probe ? "a 6-DoF probe" : std::to_string(c.tool.smr.size() + 1) + " reflectors") +
                 ": give the campaign's tool file (the nests' nominal places on the flange, which the TCP is rigid with)");
   }
-  const Vector3d c0 = c.parameters.segment<3>(s.reflector()), n0 = c.robot.reflector_in_flange_m;
   if (c.tool.probe) {
     // The probe's calibrated orientation against its nominal one, about its centre (the reflector).
     m_->tool_motion.linear() = c.tool.R_flange_probe * nominal_tool->R_flange_probe.transpose();
