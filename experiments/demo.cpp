@@ -15,6 +15,7 @@
 #include "pa10/experiments/report.hpp"
 #include "pa10/io/robot_io.hpp"
 #include "pa10/io/robot_program.hpp"
+#include "pa10/io/text_file.hpp"
 #include "pa10/runtime/rt_loop.hpp"
 
 #include <chrono>
@@ -177,12 +178,6 @@ bool iso_before_after(const Demo& d, const io::Calibration& shipped, std::option
   return true;
 }
 
-void write_text_file(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary);
-  f << text;
-  if (!f) throw FileError(path, 0, "", "cannot write");
-}
-
 /// The joints the arm's own controller commands for a program's Cartesian targets: its nominal
 /// IK, each from the previous target's posture (the first from the reference posture); empty
 /// where it does not reach the target.
@@ -236,10 +231,10 @@ bool program_step(const Demo& d, const io::Calibration& shipped, ReportProgram& 
   text += "end\n";
   out.program = "program.script";
   out.filtered = "program_filtered.script";
-  write_text_file(d.o.report_dir + "/" + out.program, text);
+  io::write_text_file(d.o.report_dir + "/" + out.program, text);
   const io::RobotProgram prog = io::parse_urscript(text, d.o.report_dir + "/" + out.program);
   const auto r = calib::filter_program(prog, corrector);
-  write_text_file(d.o.report_dir + "/" + out.filtered, r.text());
+  io::write_text_file(d.o.report_dir + "/" + out.filtered, r.text());
   const io::RobotProgram filtered = io::parse_urscript(r.text(), out.filtered);
   const Eigen::Isometry3d T_tracker_prog = calib::tracker_from_base(shipped.nominal_registered);
   std::vector<std::vector<double>> errors(2);

@@ -15,11 +15,11 @@ libs=()
 case "$name" in
   fuzz_tcp_packets|fuzz_serial_lines) sources=("$src/drivers/src/tracker_protocol.cpp") ;;
   fuzz_can_frames) sources=("$src/drivers/src/pa10_driver.cpp" "$src/drivers/src/can_bus.cpp" "$src/drivers/src/clock.cpp"); libs=(-lpthread) ;;
-  fuzz_csv_readers) sources=("$src/io/src/csv.cpp" "$src/io/src/import.cpp" "$src/calib/src/iso9283.cpp" "$src/runtime/src/program.cpp") ;;
-  fuzz_robot_programs) sources=("$src/io/src/robot_program.cpp" "$src"/io/src/program_*.cpp) ;;
-  fuzz_calibration_json) sources=("$src/io/src/calibration_file.cpp" "$src/io/src/robot_io.cpp" "$src/io/src/model_data.cpp"
+  fuzz_csv_readers) sources=("$src/io/src/csv.cpp" "$src/io/src/import.cpp" "$src/io/src/text_file.cpp" "$src/calib/src/iso9283.cpp" "$src/runtime/src/program.cpp") ;;
+  fuzz_robot_programs) sources=("$src/io/src/robot_program.cpp" "$src"/io/src/program_*.cpp "$src/io/src/text_file.cpp") ;;
+  fuzz_calibration_json) sources=("$src/io/src/calibration_file.cpp" "$src/io/src/robot_io.cpp" "$src/io/src/model_data.cpp" "$src/io/src/text_file.cpp"
                                   "${compensator[@]}"); libs=(-lyaml-cpp) ;;
-  fuzz_yaml_loaders) sources=("$src/io/src/robot_io.cpp" "$src/io/src/tool_io.cpp" "$src/io/src/calibration_file.cpp"
+  fuzz_yaml_loaders) sources=("$src/io/src/robot_io.cpp" "$src/io/src/tool_io.cpp" "$src/io/src/calibration_file.cpp" "$src/io/src/text_file.cpp"
                               "$src/io/src/model_data.cpp" "$src/vcan/src/twin_config.cpp" "${compensator[@]}"); libs=(-lyaml-cpp) ;;
   *) echo "fuzz: unknown harness $name" >&2; exit 2 ;;
 esac

@@ -1,6 +1,7 @@
 #include "pa10/io/import.hpp"
 
 #include "pa10/compensator/errors.hpp"
+#include "pa10/io/text_file.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -14,10 +15,6 @@
 namespace pa10::io {
 namespace {
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r\n");
   if (b == std::string::npos) return {};
@@ -26,7 +23,7 @@ std::string trim(const std::string& s) {
 }
 /// A column name without case, spaces, underscores and a unit in brackets: "X [mm]" -> "x".
 std::string key(const std::string& name) {
-  std::string s = lower(trim(name));
+  std::string s = ascii_lower(trim(name));
   const auto br = s.find_first_of("[(");
   if (br != std::string::npos) s = s.substr(0, br);
   std::string out;

@@ -72,7 +72,7 @@ Columns columns_of(const std::vector<Cell>& h, const std::string& origin, int li
   Columns c;
   std::map<std::string, int> at;
   for (std::size_t k = 0; k < h.size(); ++k) {
-    const std::string n = lower(h[k].text);
+    const std::string n = ascii_lower(h[k].text);
     if (at.count(n)) throw FileError(origin, line, h[k].text, "a column named twice");
     at[n] = static_cast<int>(k);
     c.names.push_back(n);

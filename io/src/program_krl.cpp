@@ -85,7 +85,7 @@ struct KrlFile {
       v.last = m[i];
       std::size_t k = i + 1;
       if (ident(t, k) && punct(t, k + 1, ':') && !punct(t, k + 2, '=')) {
-        v.type = lower(t[k].text);
+        v.type = ascii_lower(t[k].text);
         k += 2;
       }
       while (k < v.last) {
@@ -186,14 +186,14 @@ class KrlReader {
       if (decl) ++j;
       if (keyword(t, j, "global")) ++j;
       if (decl && ident(t, j) && ident(t, j + 1) && punct(t, j + 2, '=') && j + 3 <= end) {
-        decl_[lower(t[j + 1].text)] = {lower(t[j].text), k, f.value_at(j + 3, end + 1)};
+        decl_[ascii_lower(t[j + 1].text)] = {ascii_lower(t[j].text), k, f.value_at(j + 3, end + 1)};
       } else if (!decl && k > 0 && ident(t, j) && punct(t, j + 1, '[') && f.m[j + 1] + 2 <= end && punct(t, f.m[j + 1] + 1, '=') &&
                  punct(t, f.m[j + 1] + 2, '{')) {
         // An array element with a value (TOOL_DATA[1]={X ...} in $config.dat).
-        const std::string name = lower(t[j].text + f.text_of(j + 1, f.m[j + 1]));
+        const std::string name = ascii_lower(t[j].text + f.text_of(j + 1, f.m[j + 1]));
         decl_[name] = {"frame", k, f.value_at(f.m[j + 1] + 2, end + 1)};
       } else if (!decl && k == 0 && ident(t, j) && punct(t, j + 1, '=') && !punct(t, j + 2, '=')) {
-        assigned_.insert(lower(t[j].text));  // a point given a value in the .src: computed at run time
+        assigned_.insert(ascii_lower(t[j].text));  // a point given a value in the .src: computed at run time
       }
       i = end;
     }
@@ -205,7 +205,7 @@ class KrlReader {
     fr.set = true;
     if (n == 0) return fr;
     const std::string name = array + "[" + std::to_string(n) + "]";
-    const auto it = decl_.find(lower(name));
+    const auto it = decl_.find(ascii_lower(name));
     if (it != decl_.end()) {
       if (const auto T = frame_of(it->second.value)) {
         fr.T = *T;
@@ -251,12 +251,12 @@ class KrlReader {
     for (std::size_t i = 0; i < t.size(); ++i) {
       if (!f.starts(i) || !ident(t, i)) continue;
       const std::size_t end = f.end_of(i);
-      const std::string w = lower(t[i].text);
+      const std::string w = ascii_lower(t[i].text);
       if ((w == "$tool" || w == "$base") && punct(t, i + 1, '=') && i + 2 <= end) {
         (w == "$tool" ? tool_ : base_) = frame_rhs(f, i + 2, end, w == "$tool" ? "tool_data" : "base_data");
       } else if (w == "bas" && punct(t, i + 1, '(') && punct(t, i + 2, '#') && ident(t, i + 3) && punct(t, i + 4, ',') &&
                  i + 5 < t.size() && whole(t[i + 5]) && punct(t, i + 6, ')')) {
-        const std::string what = lower(t[i + 3].text);
+        const std::string what = ascii_lower(t[i + 3].text);
         const int n = *whole(t[i + 5]);
         if (what == "tool") tool_ = numbered("tool_data", n);
         if (what == "base") base_ = numbered("base_data", n);
@@ -273,7 +273,7 @@ class KrlReader {
 
   /// FDAT_ACT = name: the inline form's tool and base (BAS(#PTP_PARAMS) / BAS(#CP_PARAMS) set them).
   void fdat(const std::string& name, int line) {
-    const auto it = decl_.find(lower(name));
+    const auto it = decl_.find(ascii_lower(name));
     if (it == decl_.end() || it->second.type != "fdat" || !it->second.value.aggregate) {
       tool_ = base_ = Frame{false, Eigen::Isometry3d::Identity(), "", "set by FDAT_ACT = " + name + " (line " + std::to_string(line) +
                                  "), which no file read declares (the controller's $config.dat: --data)", true};
@@ -281,7 +281,7 @@ class KrlReader {
     }
     const Value& v = it->second.value;
     const Value *tn = v.field("TOOL_NO"), *bn = v.field("BASE_NO"), *ipo = v.field("IPO_FRAME");
-    if (ipo && lower(files_[it->second.file].text_of(ipo->first, ipo->last)) == "#tcp") {
+    if (ipo && ascii_lower(files_[it->second.file].text_of(ipo->first, ipo->last)) == "#tcp") {
       tool_ = base_ = Frame{false, Eigen::Isometry3d::Identity(), "", "given by " + name + " with IPO_FRAME #TCP (a fixed tool, the part on the flange): pa10cal filters robot-held tools", true};
       return;
     }
@@ -341,12 +341,12 @@ class KrlReader {
       type = inline_value.type;
     } else if (ab == ae && ident(t, ab)) {
       name = t[ab].text;
-      const auto it = decl_.find(lower(name));
+      const auto it = decl_.find(ascii_lower(name));
       if (it == decl_.end()) {
         gap(f, call, command, "its target `" + name + "` is not declared with a value in the .src or its .dat (computed at run time)");
         return;
       }
-      if (assigned_.count(lower(name))) {
+      if (assigned_.count(ascii_lower(name))) {
         gap(f, call, command, "its target `" + name + "` is given a value in the .src (computed at run time)");
         return;
       }

@@ -91,7 +91,7 @@ class RapidReader {
     read_declarations();
     static const std::set<std::string> moves = {"movej", "movel", "movec", "moveabsj"};
     for (std::size_t i = 0; i < t_.size(); ++i) {
-      if (ident(t_, i) && moves.count(lower(t_[i].text))) i = read_move(i);
+      if (ident(t_, i) && moves.count(ascii_lower(t_[i].text))) i = read_move(i);
     }
     for (auto& [b0, x] : items_) prog_.items.push_back(std::move(x));
     std::stable_sort(prog_.items.begin(), prog_.items.end(), [](const ProgramItem& a, const ProgramItem& b) { return a.used_at < b.used_at; });
@@ -122,7 +122,7 @@ class RapidReader {
     for (std::size_t i = 0; i + 3 < t_.size(); ++i) {
       if (!(keyword(t_, i, "const") || keyword(t_, i, "pers") || keyword(t_, i, "var"))) continue;
       if (!ident(t_, i + 1) || !ident(t_, i + 2)) continue;
-      const std::string type = lower(t_[i + 1].text), name = lower(t_[i + 2].text);
+      const std::string type = ascii_lower(t_[i + 1].text), name = ascii_lower(t_[i + 2].text);
       std::size_t k = i + 3;
       bool array = false;
       if (punct(t_, k, '{')) {
@@ -139,7 +139,7 @@ class RapidReader {
 
   /// A tool by name: its tframe, or why not.
   std::string tool_frame(const std::string& name, Eigen::Isometry3d& T) const {
-    const std::string n = lower(name);
+    const std::string n = ascii_lower(name);
     T.setIdentity();
     if (n == "tool0") return "";
     const auto it = decl_.find(n);
@@ -148,7 +148,7 @@ class RapidReader {
     if (!v.aggregate || v.items.size() < 2 || !v.items[1].aggregate || v.items[1].items.size() != 2) {
       return "its tool `" + name + "` is not a tooldata literal";
     }
-    if (lower(text_of(v.items[0].first, v.items[0].last)) != "true") {
+    if (ascii_lower(text_of(v.items[0].first, v.items[0].last)) != "true") {
       return "its tool `" + name + "` is stationary (robhold FALSE): pa10cal filters robot-held tools";
     }
     const auto T0 = pose_of(v.items[1].items[0], v.items[1].items[1]);
@@ -158,14 +158,14 @@ class RapidReader {
   }
   /// A work object by name: uframe * oframe, or why not.
   std::string wobj_frame(const std::string& name, Eigen::Isometry3d& T) const {
-    const std::string n = lower(name);
+    const std::string n = ascii_lower(name);
     T.setIdentity();
     if (n.empty() || n == "wobj0") return "";
     const auto it = decl_.find(n);
     if (it == decl_.end() || it->second.type != "wobjdata") return "its work object `" + name + "` is not declared in this module";
     const Node& v = it->second.value;
     if (!v.aggregate || v.items.size() < 5) return "its work object `" + name + "` is not a wobjdata literal";
-    if (lower(text_of(v.items[0].first, v.items[0].last)) != "false" ||
+    if (ascii_lower(text_of(v.items[0].first, v.items[0].last)) != "false" ||
         text_of(v.items[2].first, v.items[2].last).find_first_not_of("\" ") != std::string::npos) {
       return "its work object `" + name + "` is robot-held or moved by a mechanical unit: pa10cal filters fixed work objects";
     }
@@ -210,7 +210,7 @@ class RapidReader {
 
   /// MoveJ/L/C/AbsJ at token i; returns the statement's last token.
   std::size_t read_move(std::size_t i) {
-    const std::string command = t_[i].text, cmd = lower(command);
+    const std::string command = t_[i].text, cmd = ascii_lower(command);
     const std::size_t end = statement_end(i + 1);
     std::string wobj;
     const auto args = move_arguments(i, end, wobj);
@@ -236,7 +236,7 @@ class RapidReader {
         node = &inline_node;
       } else if (ab == ae && ident(t_, ab)) {
         name = t_[ab].text;
-        const auto it = decl_.find(lower(name));
+        const auto it = decl_.find(ascii_lower(name));
         if (it == decl_.end() || it->second.array || it->second.type != (joints ? "jointtarget" : "robtarget")) {
           gap(i, command, "its target `" + name + "` is not a " + (joints ? "jointtarget" : "robtarget") +
                               " declared with a literal in this module (computed at run time)");

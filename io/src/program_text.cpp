@@ -12,15 +12,6 @@
 
 namespace pa10::io::program_text {
 
-std::string lower(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
 std::vector<Token> tokenize(const std::string& s, const std::string& origin, const Lexicon& lex) {
   std::vector<Token> t;
   int line = 1;
@@ -79,7 +70,7 @@ bool ident(const std::vector<Token>& t, std::size_t i, const char* name) {
   return i < t.size() && t[i].kind == Token::Kind::kIdent && (!name || t[i].text == name);
 }
 bool keyword(const std::vector<Token>& t, std::size_t i, const char* lower_name) {
-  return ident(t, i) && lower(t[i].text) == lower_name;
+  return ident(t, i) && ascii_lower(t[i].text) == lower_name;
 }
 
 bool opens(const std::vector<Token>& t, std::size_t i) { return punct(t, i, '(') || punct(t, i, '[') || punct(t, i, '{'); }

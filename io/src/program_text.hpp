@@ -2,6 +2,7 @@
 // The pieces every program reader shares (robot_program.hpp): tokens with their bytes and lines,
 // matched brackets, literal numbers, and the number formats the writers use. Private to io.
 #include "pa10/io/robot_program.hpp"
+#include "pa10/io/text_file.hpp"  // ascii_lower
 
 #include <cstddef>
 #include <optional>
@@ -9,9 +10,6 @@
 #include <vector>
 
 namespace pa10::io::program_text {
-
-std::string lower(std::string s);
-bool ends_with(const std::string& s, const std::string& tail);
 
 struct Token {
   enum class Kind { kIdent, kNumber, kString, kPunct };

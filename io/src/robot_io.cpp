@@ -398,14 +398,6 @@ RobotDescription parse_robot_yaml_checked(const std::string& text, const std::st
   return r;
 }
 
-std::string read_text_file(const std::string& path, const std::string& what) {
-  std::ifstream in(path);
-  if (!in) throw FileError(path, 0, "", "cannot open " + what);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 RobotDescription load_robot_yaml(const std::string& path) { return parse_robot_yaml(read_text_file(path, "robot description"), path); }
 
 std::string robot_to_yaml(const RobotDescription& r) {

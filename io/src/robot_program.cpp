@@ -45,12 +45,12 @@ const ProgramLanguage& program_language(ProgramFormat f) {
 }
 
 const ProgramLanguage& program_language_of(const std::string& path) {
-  const std::string p = program_text::lower(path);
+  const std::string p = ascii_lower(path);
   std::string known;
   for (const ProgramLanguage* l : program_languages()) {
     std::string names;
     for (const auto e : l->extensions()) {
-      if (program_text::ends_with(p, std::string(e))) return *l;
+      if (p.ends_with(e)) return *l;
       names += (names.empty() ? "" : ", ") + std::string(e);
     }
     known += (known.empty() ? "" : "; ") + names + " for " + std::string(l->name());

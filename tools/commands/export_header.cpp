@@ -1,5 +1,6 @@
 // pa10cal export-header: a calibration as a C++ header of constexpr arrays.
 #include "commands.hpp"
+#include "pa10/io/text_file.hpp"
 
 #include <memory>
 
@@ -17,7 +18,7 @@ CLI::App* add_export_header(CLI::App& app, Action& run) {
   exp->add_option("--out", o->out, "Header file, '-' = stdout")->capture_default_str();
   exp->callback([o, &run] {
     run = [o] {
-      write_text(o->out, io::export_header(io::load_calibration(o->calibration)));
+      io::write_text_file(o->out, io::export_header(io::load_calibration(o->calibration)));
       return 0;
     };
   });

@@ -1,5 +1,6 @@
 // pa10cal export-urdf: the calibrated geometric chain as a URDF.
 #include "commands.hpp"
+#include "pa10/io/text_file.hpp"
 #include "pa10/calib/urdf.hpp"
 
 #include <cstdio>
@@ -36,7 +37,7 @@ CLI::App* add_export_urdf(CLI::App& app, Action& run) {
                      "(the compensator applies them: pa10cal correct, pa10rt)\n",
                      o->calibration.c_str(), c.network ? "network is" : "Method I terms are");
       }
-      write_text(o->out, x);
+      io::write_text_file(o->out, x);
       return 0;
     };
   });

@@ -1,6 +1,7 @@
 // pa10cal plan: a campaign's stops as a program in the arm's own controller language, for an arm
 // pa10cal does not drive (io/robot_program.hpp, docs/campaign.md "Your own controller").
 #include "commands.hpp"
+#include "pa10/io/text_file.hpp"
 #include "pa10/io/robot_program.hpp"
 
 #include <cctype>
@@ -69,13 +70,13 @@ CLI::App* add_plan(CLI::App& app, Action& run) {
       }
       if (po.name.empty() || std::isdigit(static_cast<unsigned char>(po.name[0]))) po.name = "p" + po.name;
       for (const auto& f : language.plan(stops, po, stem.string())) {
-        write_text(f.path, f.text);
+        io::write_text_file(f.path, f.text);
         std::printf("wrote %s\n", f.path.c_str());
       }
       if (language.format() != io::ProgramFormat::kCsv) {
         // The controller log import reads: the stops' names and joints.
         const auto log = io::program_language(io::ProgramFormat::kCsv).plan(stops, po, stem.string() + "_stops");
-        write_text(log.at(0).path, log.at(0).text);
+        io::write_text_file(log.at(0).path, log.at(0).text);
         std::printf("wrote %s (the stops: pa10cal import --stops)\n", log.at(0).path.c_str());
       }
       std::printf("plan: %zu stops in %s, %.1f s still at each\n", stops.size(), std::string(language.name()).c_str(), o->dwell_s);

@@ -1,5 +1,6 @@
 // pa10cal validate: a calibration checked against a new campaign (docs/validation.md).
 #include "commands.hpp"
+#include "pa10/io/text_file.hpp"
 #include "pa10/calib/validation.hpp"
 
 #include <cstdio>
@@ -86,7 +87,7 @@ CLI::App* add_validate(CLI::App& app, Action& run) {
       if (!o->out_dir.empty()) {
         std::filesystem::create_directories(o->out_dir);
         const std::string page = o->out_dir + "/validation.html";
-        write_text(page, calib::validation_page(v, "Validation of " + o->calibration + " on " + o->measurements));
+        io::write_text_file(page, calib::validation_page(v, "Validation of " + o->calibration + " on " + o->measurements));
         std::printf("report: %s\n", page.c_str());
       }
       const double stat = o->statistic == "median" ? v.errors.median : o->statistic == "p95" ? v.errors.p95

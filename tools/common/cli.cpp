@@ -1,6 +1,7 @@
 // What the pa10cal and pa10rt programs share: the shipped files' paths, the error handling.
 #include "cli.hpp"
 #include "pa10/io/robot_io.hpp"
+#include "pa10/io/text_file.hpp"
 #include "pa10/io/urdf_io.hpp"
 #include "pa10/compensator/errors.hpp"
 #include "pa10/drivers/can_bus.hpp"
@@ -20,13 +21,6 @@
 
 namespace pa10::tools {
 namespace {
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
 std::string joined(const JointVector& q) {
   std::string s;
   char b[32];
@@ -39,11 +33,11 @@ std::string joined(const JointVector& q) {
 }  // namespace
 
 bool is_urdf_file(const std::string& path) {
-  const std::string l = lower(path);
+  const std::string l = io::ascii_lower(path);
   const std::string xacro_way_out =
       ": a xacro file; pa10cal reads URDF. Expand it first (with ROS: `xacro " + path +
       " > arm.urdf`, giving the macro's arguments), then give the .urdf to --robot";
-  if (ends_with(l, ".xacro")) throw Error("--robot " + path + xacro_way_out);
+  if (l.ends_with(".xacro")) throw Error("--robot " + path + xacro_way_out);
   // The whole text (a description is small): a URDF written by xacro keeps its xmlns:xacro
   // declaration; what xacro must still expand is an element <xacro:...> or a ${...}.
   std::ifstream in(path);
@@ -52,11 +46,11 @@ bool is_urdf_file(const std::string& path) {
   const std::string text = ss.str();
   const auto first = text.find_first_not_of(" \t\r\n");
   const bool xml = first != std::string::npos && text[first] == '<';
-  if ((xml || ends_with(l, ".urdf") || ends_with(l, ".xml")) &&
+  if ((xml || l.ends_with(".urdf") || l.ends_with(".xml")) &&
       (text.find("<xacro:") != std::string::npos || text.find("${") != std::string::npos)) {
     throw Error("--robot " + path + xacro_way_out);
   }
-  return ends_with(l, ".urdf") || ends_with(l, ".xml") || xml;
+  return l.ends_with(".urdf") || l.ends_with(".xml") || xml;
 }
 
 RobotDescription RobotSource::load() const {

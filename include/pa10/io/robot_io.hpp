@@ -2,6 +2,7 @@
 /// @file robot_io.hpp
 /// Robot descriptions in YAML (format: docs/robot-description.md).
 #include "pa10/compensator/robot.hpp"
+#include "pa10/io/text_file.hpp"  // read_text_file
 
 #include <string>
 
@@ -9,8 +10,6 @@ namespace pa10::io {
 
 /// Load and validate a description; throws pa10::FileError naming file, line and field.
 RobotDescription load_robot_yaml(const std::string& path);
-/// The whole text of a file; a file that cannot be opened is a FileError "cannot open `what`".
-std::string read_text_file(const std::string& path, const std::string& what);
 /// Same, from text (`origin` names it in error messages). A reference posture outside the limits
 /// is an error; one where the position Jacobian loses rank (posture_problem) too, unless
 /// `check_singularity` is false (a calibration file's own description: it is what the
