@@ -65,11 +65,7 @@ CLI::Option* add_frame_option(CLI::App& cmd, Frame& f, const std::string& help);
 /// nominal base pose.
 std::vector<Vector3d> in_tracker_frame(const RobotDescription& robot, std::vector<Vector3d> points, Frame f);
 
-/// `text` to `path` ('-': stdout); a failed write names the file.
-void write_text(const std::string& path, const std::string& text);
 /// Each row's time where table `t` has the calibration's time column (NaN: at the reference time).
 std::vector<double> row_times(const io::Calibration& c, const io::CsvTable& t);
-/// N comma-separated joint values of `robot` (rad, m) from option `flag`; empty: the reference.
-JointVector parse_posture(const std::string& s, const RobotDescription& robot, const std::string& flag);
 
 }  // namespace pa10::tools

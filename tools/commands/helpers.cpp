@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 
 namespace pa10::tools {
 
@@ -20,16 +19,6 @@ std::vector<Vector3d> in_tracker_frame(const RobotDescription& robot, std::vecto
   return points;
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  if (path == "-") {
-    std::fputs(text.c_str(), stdout);
-    return;
-  }
-  std::ofstream f(path);
-  f << text;
-  if (!f) throw FileError(path, 0, "", "cannot write");
-}
-
 std::vector<double> row_times(const io::Calibration& c, const io::CsvTable& t) {
   std::string col = c.drift.active() ? c.drift.time_column : "";
   if (col.empty() && c.temporal_residual) col = c.temporal_residual->time_column;
@@ -38,25 +27,6 @@ std::vector<double> row_times(const io::Calibration& c, const io::CsvTable& t) {
   const int k = t.column(col);
   for (std::size_t r = 0; r < t.size(); ++r) out[r] = t.number(r, k);
   return out;
-}
-
-JointVector parse_posture(const std::string& s, const RobotDescription& r, const std::string& flag) {
-  if (s.empty()) return r.reference();
-  std::stringstream ss(s);
-  std::string item;
-  const int nj = r.joint_count();
-  JointVector q(nj);
-  int n = 0;
-  while (std::getline(ss, item, ',')) {
-    if (n >= nj) throw Error(flag + ": more than " + std::to_string(nj) + " values (" + r.name + ")");
-    try {
-      q[n++] = std::stod(item);
-    } catch (const std::exception&) {
-      throw Error(flag + ": not a number: '" + item + "'");
-    }
-  }
-  if (n != nj) throw Error(flag + ": expected " + std::to_string(nj) + " comma-separated joint values (rad, m)");
-  return q;
 }
 
 }  // namespace pa10::tools

@@ -9,26 +9,25 @@ namespace pa10::tools {
 
 CLI::App* add_ik(CLI::App& app, Action& run) {
   struct Opts {
-    std::string targets, out = "-", posture;
+    std::string targets, out = "-";
     Frame frame = Frame::kTracker;
   };
   auto o = std::make_shared<Opts>();
   auto* ik = app.add_subcommand(
       "ik", "Position IK of the nominal model: targets CSV (x_mm,y_mm,z_mm) -> joints CSV "
-            "(q1_rad..qN_rad). Damped least squares with a null-space pull toward the reference "
-            "posture; adds a 'status' column (0 converged, 1 iteration limit, 2 unreachable, "
+            "(q1_rad..qN_rad). Damped least squares from the reference posture (the description's, or "
+            "--reference-posture) with a null-space pull toward it; adds a 'status' column (0 converged, 1 iteration limit, 2 unreachable, "
             "3 limit-bound) and 'error_mm'. Exits 1 if any target did not converge.");
   auto robot = robot_option(*ik, "Robot description");
   ik->add_option("--targets", o->targets, "Targets CSV (x_mm,y_mm,z_mm)")->required();
   add_frame_option(*ik, o->frame, "Frame of the targets");
-  ik->add_option("--seed-posture", o->posture, "Reference/seed posture, N comma-separated rad (default: the description's)");
   ik->add_option("--out", o->out, "Output joints CSV, '-' = stdout")->capture_default_str();
   ik->callback([o, robot, &run] {
     run = [o, robot] {
       const auto r = robot->load();
       const KinematicModel model = r.nominal_model();
       const auto targets = in_tracker_frame(r, io::positions_from(io::read_csv(o->targets)), o->frame);
-      const JointVector ref = parse_posture(o->posture, r, "--seed-posture");
+      const JointVector ref = r.reference();  // the seed and the null-space pull (--reference-posture)
       const JointLimits lim{r.lower_limits(), r.upper_limits()};
       auto cols = io::joint_columns(r.joint_count());
       cols.push_back("status");
