@@ -38,7 +38,7 @@ TEST_CASE("the twin is deterministic per seed and differs from the nominal model
   CHECK((a.true_parameters().head(s.geometric_size()) - nominal.head(s.geometric_size())).norm() > 1e-3);
   CHECK(a.true_parameters().tail(s.size() - s.geometric_size()).norm() > 1e-4);
   std::mt19937_64 r1(5), r2(5);
-  const Vector7d q = a.nominal().reference_posture_rad;
+  const JointVector q = a.nominal().reference_posture_rad;
   CHECK(a.measure(q, r1) == b.measure(q, r2));
   // Tracker noise of the SMART310 class: about 5 ppm of ~2 m, i.e. ~10 um, not mm.
   std::mt19937_64 r3(9);
@@ -184,7 +184,7 @@ TEST_CASE("calibration file round-trips and rejects broken content by field", "[
   const auto p2 = io::make_compensator_params(back);
   const Vector3d target = m[10].p_tracker_m;
   CompensatorWorkspace w1, w2;
-  JointVector q1(kNumJoints), q2(kNumJoints);
+  JointVector q1(p1.model.joints()), q2(p2.model.joints());
   CHECK(correct(p1, w1, target, q1) == CorrectionStatus::kOk);
   CHECK(correct(p2, w2, target, q2) == CorrectionStatus::kOk);
   CHECK(q1 == q2);

@@ -31,7 +31,7 @@ const io::Calibration& calibration() {
 /// `ok` gets the number of accepted commands.
 std::size_t allocations_over(const CompensatorParams& p, const std::vector<Vector3d>& targets, int cycles, int& ok) {
   CompensatorWorkspace w;
-  JointVector q(kNumJoints);
+  JointVector q(p.model.joints());
   ok = 0;
   Eigen::internal::set_is_malloc_allowed(false);
   test::start_counting();
@@ -83,7 +83,7 @@ TEST_CASE("corrected commands put the calibrated model + network on the target",
   const auto p = io::make_compensator_params(calibration());
   CompensatorWorkspace w;
   for (const auto& t : circle_targets(200)) {
-    JointVector q(kNumJoints);
+    JointVector q(p.model.joints());
     REQUIRE(correct(p, w, t, q) == CorrectionStatus::kOk);
     // The real arm at q reaches model(q + dq(t)) by the network's definition.
     CHECK((p.model.position(q + p.net_position.evaluate(t)) - t).norm() < 1e-6);
@@ -113,7 +113,7 @@ TEST_CASE("randomized: 1e6 inputs, no NaN leaves, never outside limits, statuses
       default: break;                                                       // on the program
     }
     if (k == 2 && !std::isfinite(t[i % 3])) invalid = true;
-    JointVector q(kNumJoints);
+    JointVector q(p.model.joints());
     const CorrectionStatus s = correct(p, w, t, q);
     ++counts[static_cast<int>(s)];
     REQUIRE(q.allFinite());
@@ -158,13 +158,13 @@ TEST_CASE("guards: large corrections and large steps are refused and the arm hol
   SECTION("correction above the bound") {
     p.settings.max_correction_rad = 1e-9;
     CompensatorWorkspace w;
-    JointVector q(kNumJoints);
+    JointVector q(p.model.joints());
     CHECK(correct(p, w, circle[0], q) == CorrectionStatus::kCorrectionTooLarge);
     CHECK(q == p.reference);
   }
   SECTION("a jump of the target beyond the per-cycle step") {
     CompensatorWorkspace w;
-    JointVector q0(kNumJoints), q1(kNumJoints);
+    JointVector q0(p.model.joints()), q1(p.model.joints());
     REQUIRE(correct(p, w, circle[0], q0) == CorrectionStatus::kOk);
     CHECK(correct(p, w, circle[2500], q1) == CorrectionStatus::kOutputClamped);  // opposite side
     CHECK(q1 == q0);
@@ -181,7 +181,7 @@ TEST_CASE("the compensator equals `pa10cal correct --posture-from reference` (sa
   const std::string cmd = std::string(PA10CAL_EXE) + " correct --calibration " + PA10_GENERATED_CALIBRATION +
                           " --targets " + dir + "/t.csv --posture-from reference --out " + dir + "/q.csv";
   REQUIRE(std::system(cmd.c_str()) == 0);
-  const auto q_cli = io::joints_from(io::read_csv(dir + "/q.csv"), kNumJoints);
+  const auto q_cli = io::joints_from(io::read_csv(dir + "/q.csv"), calibration().robot.joint_count());
   const auto targets_read = io::positions_from(io::read_csv(dir + "/t.csv"));  // what the CLI saw
   const auto p = io::make_compensator_params(calibration());
   REQUIRE(q_cli.size() == targets.size());
@@ -189,7 +189,7 @@ TEST_CASE("the compensator equals `pa10cal correct --posture-from reference` (sa
     CompensatorWorkspace w;  // `correct` treats each target on its own (cold)
     CompensatorParams offline = p;
     offline.settings.max_step_rad = std::numeric_limits<double>::infinity();
-    JointVector q(kNumJoints);
+    JointVector q(offline.model.joints());
     REQUIRE(correct(offline, w, targets_read[i], q) == CorrectionStatus::kOk);
     CHECK(q == q_cli[i]);  // CSV numbers are written with 17 significant digits: lossless
   }
@@ -203,7 +203,7 @@ TEST_CASE("compiled-in weights give the same commands as the calibration file", 
   const auto loaded = io::make_compensator_params(calibration());
   CompensatorWorkspace w1, w2;
   for (const auto& t : circle_targets(500)) {
-    JointVector a(kNumJoints), b(kNumJoints);
+    JointVector a(compiled.model.joints()), b(loaded.model.joints());
     REQUIRE(correct(compiled, w1, t, a) == CorrectionStatus::kOk);
     REQUIRE(correct(loaded, w2, t, b) == CorrectionStatus::kOk);
     CHECK(a == b);
@@ -229,7 +229,7 @@ TEST_CASE("residual model: 1e5 cycles allocate nothing, and every command puts m
   int ok = 0;
   CHECK(allocations_over(p, targets, 100000, ok) == 0);
   CHECK(ok == 100000);
-  JointVector q(kNumJoints);
+  JointVector q(p.model.joints());
   // Warm, the residual is evaluated once per cycle at the previous posture: the loop's fixed point
   // error stays far below the IK tolerance's scale of interest (1 um).
   CompensatorWorkspace w2;
@@ -252,9 +252,9 @@ TEST_CASE("posture-keeping: a taught joint target is corrected by the smallest s
   int checked = 0;
   double worst_step = 0, worst_fresh = 0;
   for (Eigen::Index i = 0; i < support.rows(); i += 3) {
-    const Vector7d qt = support.row(i).transpose();
+    const JointVector qt = support.row(i).transpose();
     CompensatorWorkspace w;  // cold: every target on its own
-    JointVector q(kNumJoints);
+    JointVector q(p.model.joints());
     REQUIRE(correct_joint_target(p, w, qt, q) == CorrectionStatus::kOk);
     const Vector3d target = p.nominal.position(qt);
     const Vector3d x = p.model.position(q);
@@ -263,8 +263,8 @@ TEST_CASE("posture-keeping: a taught joint target is corrected by the smallest s
     Vector3d pos;
     JointJacobian J;
     p.model.position_and_jacobian(q, pos, J);
-    const Vector7d dq = q - qt;
-    const Vector7d in_row_space = J.transpose() * (J * J.transpose()).ldlt().solve(J * dq);
+    const JointVector dq = q - qt;
+    const JointVector in_row_space = J.transpose() * (J * J.transpose()).ldlt().solve(J * dq);
     CHECK((dq - in_row_space).norm() <= 1e-3 * dq.norm() + 1e-9);
     // Not a new posture: an IK of the same tip position pulled toward the reference posture (what
     // the compensator did before) lands farther from the taught joints.
@@ -289,13 +289,14 @@ TEST_CASE("coverage: the calibration poses are inside, a posture far from them i
   const CompensatorParams& p = *pp;
   const auto& support = residual_calibration().residual->support_q;
   CompensatorWorkspace w;
-  JointVector q(kNumJoints);
+  JointVector q(p.model.joints());
   REQUIRE(correct_joint_target(p, w, support.row(0).transpose(), q) == CorrectionStatus::kOk);
   CHECK(w.coverage == Coverage::kInside);
   // The wrist turned far from every teaching posture: the same tip region, other joints.
-  Vector7d far = support.row(0).transpose();
-  far[4] += 1.2;
-  far[6] -= 1.5;
+  JointVector far = support.row(0).transpose();
+  const Eigen::Index n = far.size();  // the PA10: joints 5 and 7
+  far[n - 3] += 1.2;
+  far[n - 1] -= 1.5;
   far = far.cwiseMax(p.limits.lower_rad).cwiseMin(p.limits.upper_rad);
   CompensatorWorkspace w2;
   const CorrectionStatus s = correct_joint_target(p, w2, far, q);
@@ -311,7 +312,7 @@ TEST_CASE("residual calibration: the file round-trips and predicts the same", "[
   const auto a = std::make_unique<CompensatorParams>(io::make_compensator_params(c));
   const auto b = std::make_unique<CompensatorParams>(io::make_compensator_params(back));
   for (Eigen::Index i = 0; i < c.residual->support_q.rows(); ++i) {
-    const Vector7d q = c.residual->support_q.row(i).transpose();
+    const JointVector q = c.residual->support_q.row(i).transpose();
     CHECK(calib::predict(*a, q) == calib::predict(*b, q));
   }
   // A broken weight matrix is named by its JSON path.

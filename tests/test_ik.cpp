@@ -42,12 +42,12 @@ TEST_CASE("IK converges on the verification circles", "[ik]") {
 TEST_CASE("IK is a smooth, deterministic function of the target", "[ik]") {
   Setup s;
   const auto circle = calib::trial_circle_base(1);
-  Vector7d prev = JointVector::Zero(kNumJoints);
+  JointVector prev = JointVector::Zero(s.m.joints());
   for (std::size_t i = 0; i < circle.size(); ++i) {
     const Vector3d t = s.T * circle[i];
     const auto a = solve_position_ik(s.m, s.lim, t, s.r.reference_posture_rad, s.r.reference_posture_rad);
     // Warm start from another posture of the same family gives the same answer.
-    const Vector7d other = s.r.reference_posture_rad + Vector7d::Constant(0.05);
+    const JointVector other = s.r.reference_posture_rad + JointVector::Constant(s.m.joints(), 0.05);
     const auto b = solve_position_ik(s.m, s.lim, t, other, s.r.reference_posture_rad);
     REQUIRE(a.status == IkStatus::kConverged);
     REQUIRE(b.status == IkStatus::kConverged);
@@ -60,7 +60,7 @@ TEST_CASE("IK is a smooth, deterministic function of the target", "[ik]") {
 
 TEST_CASE("IK reports unreachable and invalid targets instead of garbage", "[ik]") {
   Setup s;
-  const Vector7d ref = s.r.reference_posture_rad;
+  const JointVector ref = s.r.reference_posture_rad;
   SECTION("far outside the reach") {
     const auto r = solve_position_ik(s.m, s.lim, s.T * Vector3d(3.0, 0, 0.5), ref, ref);
     CHECK(r.status == IkStatus::kUnreachable);
@@ -81,7 +81,7 @@ TEST_CASE("IK reports unreachable and invalid targets instead of garbage", "[ik]
   SECTION("non-finite input") {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     CHECK(solve_position_ik(s.m, s.lim, Vector3d(nan, 0, 0), ref, ref).status == IkStatus::kInvalidInput);
-    Vector7d bad = ref;
+    JointVector bad = ref;
     bad[3] = std::numeric_limits<double>::infinity();
     CHECK(solve_position_ik(s.m, s.lim, s.T * Vector3d(0.5, 0, 0.6), bad, ref).status == IkStatus::kInvalidInput);
     JointLimits rev = s.lim;

@@ -97,7 +97,7 @@ TEST_CASE("GA: deterministic per seed, far above random sets, exchange as good o
   CHECK(es.oi > 0.97 * a.oi);
   // Every chosen point is reachable.
   for (auto c : a.codes) {
-    JointVector q(kNumJoints);
+    JointVector q(s.m.joints());
     CHECK(prob.joints(c, q));
   }
 }
@@ -112,7 +112,7 @@ TEST_CASE("GA: a box out of reach is refused, partly unreachable points are pena
   calib::PointSelectionProblem prob(s.m, s.lim, s.r.reference_posture_rad, s.T, big, {});
   // A point out of reach is repaired toward the centre, into reach.
   const std::uint32_t out = prob.encode(Vector3d(1.3, 0.3, 0.75));
-  JointVector q(kNumJoints);
+  JointVector q(s.m.joints());
   REQUIRE(prob.joints(out, q));
   CHECK(prob.repaired(out) != out);
   CHECK((s.m.position(q) - s.T * prob.decode(prob.repaired(out))).norm() < 1e-9);
