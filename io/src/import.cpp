@@ -7,7 +7,6 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -226,11 +225,7 @@ std::vector<TrackerPoint> parse_tracker_export(const std::string& text, const st
 }
 
 std::vector<TrackerPoint> read_tracker_export(const std::string& path, const TrackerExportOptions& o) {
-  std::ifstream in(path);
-  if (!in) throw FileError(path, 0, "", "cannot open the tracker export");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_tracker_export(ss.str(), path, o);
+  return parse_tracker_export(read_text_file(path, "the tracker export"), path, o);
 }
 
 namespace {

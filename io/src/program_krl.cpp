@@ -475,13 +475,13 @@ class Krl final : public ProgramLanguage {
   std::vector<std::string_view> extensions() const override { return {".src"}; }
   RobotProgram parse(std::vector<ProgramSource> s) const override { return KrlReader(std::move(s)).read(); }
   RobotProgram read(const std::string& path, const std::vector<std::string>& references) const override {
-    std::vector<ProgramSource> s = {{path, read_text(path, "the program"), false}};
+    std::vector<ProgramSource> s = {{path, read_text_file(path, "the program"), false}};
     // The .dat of the same name beside it (KRL: the module's data list), where there is one.
     std::filesystem::path dat(path);
     dat.replace_extension(".dat");
     if (!std::filesystem::exists(dat)) dat.replace_extension(".DAT");
-    if (std::filesystem::exists(dat)) s.push_back({dat.string(), read_text(dat.string(), "the program's .dat"), false});
-    for (const auto& r : references) s.push_back({r, read_text(r, "the controller's data"), true});
+    if (std::filesystem::exists(dat)) s.push_back({dat.string(), read_text_file(dat.string(), "the program's .dat"), false});
+    for (const auto& r : references) s.push_back({r, read_text_file(r, "the controller's data"), true});
     return parse(std::move(s));
   }
   std::vector<Replacement> write_pose(const ProgramItem& x, const Eigen::Isometry3d& T, const std::vector<double>& q) const override {

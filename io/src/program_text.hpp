@@ -66,6 +66,4 @@ const ProgramLanguage& urscript_language();
 const ProgramLanguage& rapid_language();
 const ProgramLanguage& krl_language();
 const ProgramLanguage& csv_language();
-/// A file's text; throws pa10::Error naming it.
-std::string read_text(const std::string& path, const char* what);
 }  // namespace pa10::io

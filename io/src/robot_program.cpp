@@ -8,26 +8,16 @@
 #include "pa10/compensator/errors.hpp"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
 namespace pa10::io {
-
-std::string read_text(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open " + what);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string RobotProgram::where(std::size_t source, int line) const {
   return (source < sources.size() ? sources[source].path : std::string("?")) + ":" + std::to_string(line);
 }
 
 RobotProgram ProgramLanguage::read(const std::string& path, const std::vector<std::string>& references) const {
-  std::vector<ProgramSource> s = {{path, read_text(path, "the program"), false}};
-  for (const auto& r : references) s.push_back({r, read_text(r, "the controller's data"), true});
+  std::vector<ProgramSource> s = {{path, read_text_file(path, "the program"), false}};
+  for (const auto& r : references) s.push_back({r, read_text_file(r, "the controller's data"), true});
   return parse(std::move(s));
 }
 
