@@ -102,48 +102,51 @@ Eigen::Isometry3d ProgramCorrector::nominal_tcp(const JointVector& q, const Eige
   return pose_of(R, t) * T_flange_tcp;
 }
 
-Eigen::Isometry3d ProgramCorrector::real_tcp(const JointVector& q, const Eigen::Isometry3d& T_flange_tcp, const JointVector* from) const {
+JointVector ProgramCorrector::effective(const JointVector& x) const {
+  const CompensatorParams& p = m_->p;
+  JointVector e = x;
+  if (p.input == NetworkInput::kPosition) {
+    e += p.net_position.evaluate(p.model.position(x));
+  } else if (p.input == NetworkInput::kJoints) {
+    e += p.net_joints.evaluate(x);
+  }
+  return e;
+}
+
+Eigen::Isometry3d ProgramCorrector::calibrated_flange(const JointVector& qe) const {
+  const CompensatorParams& p = m_->p;
+  Matrix3d R;
+  Vector3d t;
+  p.model.flange_pose(qe + p.model.joint_deflection(qe), R, t);  // Method I's deflection at its effective joints
+  return pose_of(R, t);
+}
+
+Matrix3d ProgramCorrector::flange_turn(const JointVector& from) const {
+  return (m_->T_base_tracker.linear() * calibrated_flange(effective(from)).linear()).transpose() *
+         nominal_tcp(from, Eigen::Isometry3d::Identity()).linear();
+}
+
+Eigen::Isometry3d ProgramCorrector::real_tcp(const JointVector& q, const Eigen::Isometry3d& T_flange_tcp, const Matrix3d* flange_turn) const {
   const CompensatorParams& p = m_->p;
   // The real arm at command q is the calibrated model at q + dq (the network's correction) plus
   // the residual (docs/calibration.md, "Compensation").
-  auto effective = [&](const JointVector& x) {
-    JointVector e = x;
-    if (p.input == NetworkInput::kPosition) {
-      e += p.net_position.evaluate(p.model.position(x));
-    } else if (p.input == NetworkInput::kJoints) {
-      e += p.net_joints.evaluate(x);
-    }
-    return e;
-  };
-  // The calibrated flange at command x (Method I's deflection at its effective joints).
-  auto flange = [&](const JointVector& qe, Matrix3d& R, Vector3d& t) { p.model.flange_pose(qe + p.model.joint_deflection(qe), R, t); };
   const JointVector qr = effective(q);
   if (!m_->orientation_measured) {
     // One reflector: the campaign measured a point, not the flange's orientation (which the fit
     // leaves free about that point). The reflector where the calibration puts it, its lever arm
-    // to the TCP as the nominal chain has it; the orientation the nominal chain's, or from
-    // `from` on turned as the calibrated chain turns.
+    // to the TCP as the nominal chain has it; the orientation the nominal chain's, or the
+    // calibrated flange's turned by flange_turn.
     Vector3d x = p.model.position(qr);
     if (p.residual.has_mean) x += p.residual.evaluate(qr, x);
     const Eigen::Isometry3d F = nominal_tcp(q, Eigen::Isometry3d::Identity());
     Eigen::Isometry3d T = F * T_flange_tcp;
-    if (from) {
-      Matrix3d R, R0;
-      Vector3d t;
-      flange(qr, R, t);
-      flange(effective(*from), R0, t);
-      const Matrix3d& B = m_->T_base_tracker.linear();
-      T.linear() = B * R * R0.transpose() * B.transpose() * nominal_tcp(*from, T_flange_tcp).linear();
-    }
+    if (flange_turn) T.linear() = m_->T_base_tracker.linear() * calibrated_flange(qr).linear() * *flange_turn * T_flange_tcp.linear();
     T.translation() = m_->T_base_tracker * x + F.linear() * (T_flange_tcp.translation() - m_->c.robot.reflector_in_flange_m);
     return T;
   }
-  Matrix3d R;
-  Vector3d t;
-  flange(qr, R, t);
   // The tool carries the nests: their calibrated against their nominal places (which hold what
   // the flange's calibrated orientation trades with them) move the TCP with them.
-  Eigen::Isometry3d T = pose_of(R, t) * m_->tool_motion * T_flange_tcp;
+  Eigen::Isometry3d T = calibrated_flange(qr) * m_->tool_motion * T_flange_tcp;
   if (p.residual.has_mean) T.translation() += p.residual.evaluate(qr, p.model.position(qr));
   return m_->T_base_tracker * T;
 }
@@ -152,7 +155,8 @@ bool ProgramCorrector::solve(bool real, const Eigen::Isometry3d& T, const Eigen:
                              JointVector& q, std::string* why) const {
   const int n = joints();
   const double L = o_.orientation_length_m;
-  auto pose = [&](const JointVector& x) { return real ? real_tcp(x, T_flange_tcp, &q0) : nominal_tcp(x, T_flange_tcp); };
+  const Matrix3d G = real && !m_->orientation_measured ? flange_turn(q0) : Matrix3d::Identity();  // one reflector: from q0 on
+  auto pose = [&](const JointVector& x) { return real ? real_tcp(x, T_flange_tcp, &G) : nominal_tcp(x, T_flange_tcp); };
   auto error = [&](const Eigen::Isometry3d& X) {
     Eigen::Matrix<double, 6, 1> e;
     e.head<3>() = T.translation() - X.translation();

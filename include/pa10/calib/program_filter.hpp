@@ -77,19 +77,23 @@ class ProgramCorrector {
   /// campaign (positions of one point: the flange's orientation about it is not measured) the
   /// reflector where the calibration puts it (its chain, Method I, the network, the residual
   /// model), the tool's lever arm from the reflector as the nominal chain has it, and its
-  /// orientation the nominal chain's (see `orientation_from`). After three reflectors or a 6-DoF probe (the orientation measured): the calibrated chain
-  /// at the command's effective joints (Method I's deflection, the network's correction), the
-  /// TCP moved with the tool that carries the nests (T_flange_tcp moved by the rigid motion that
-  /// takes the nominal nests onto the calibrated ones, in the flange frame; a probe: its
-  /// calibrated against its nominal orientation, about its centre; the calibrated flange's
-  /// orientation is a gauge the nests' offsets trade with, their motion is not), the residual
-  /// model's translation added (it is the reflector's: exact for a TCP near it).
-  /// `orientation_from` (one reflector): the orientation is the nominal chain's at that command
-  /// turned by the calibrated chain's rotation from there to q. The calibrated flange is the true
-  /// one up to a constant turn on the flange about the reflector (what positions cannot show),
-  /// which that rotation does not see: at the command solved from q_nom the tool's true
-  /// orientation is what it was at q_nom, the unfiltered program's.
-  Eigen::Isometry3d real_tcp(const JointVector& q, const Eigen::Isometry3d& T_flange_tcp, const JointVector* orientation_from = nullptr) const;
+  /// orientation the nominal chain's, or with `flange_turn` (see flange_turn()) the calibrated
+  /// flange's turned by it. After three reflectors or a 6-DoF probe (the orientation measured):
+  /// the calibrated chain at the command's effective joints (Method I's deflection, the network's
+  /// correction), the TCP moved with the tool that carries the nests (T_flange_tcp moved by the
+  /// rigid motion that takes the nominal nests onto the calibrated ones, in the flange frame; a
+  /// probe: its calibrated against its nominal orientation, about its centre; the calibrated
+  /// flange's orientation is a gauge the nests' offsets trade with, their motion is not), the
+  /// residual model's translation added (it is the reflector's: exact for a TCP near it);
+  /// `flange_turn` is not used.
+  Eigen::Isometry3d real_tcp(const JointVector& q, const Eigen::Isometry3d& T_flange_tcp, const Matrix3d* flange_turn = nullptr) const;
+  /// One reflector: the turn G on the flange that takes the calibrated flange's orientation at
+  /// command `from` onto the nominal chain's there. The calibrated flange is the true one up to a
+  /// constant turn on the flange about the reflector (what positions cannot show), so
+  /// real_tcp(q, tcp, &G)'s orientation turns from `from` to q as the calibrated chain does: at
+  /// the command solved from the unfiltered q_nom the tool's true orientation is what it was at
+  /// q_nom, the unfiltered program's.
+  Matrix3d flange_turn(const JointVector& from) const;
   /// A Cartesian target: the controller's nominal IK from `seed` (its configuration), then the
   /// command nearest to it that puts the real TCP on the pose (6 joints: the whole pose; 7: the
   /// posture-keeping solution; fewer: the pose in least squares, position first).
@@ -100,6 +104,10 @@ class ProgramCorrector {
   FilteredTarget joint_target(const JointVector& q_nominal, const Eigen::Isometry3d& T_flange_tcp) const;
 
  private:
+  /// The joints the calibrated chain is at for command x (the network's correction).
+  JointVector effective(const JointVector& x) const;
+  /// The calibrated flange at effective joints qe (Method I's deflection), tracker frame.
+  Eigen::Isometry3d calibrated_flange(const JointVector& qe) const;
   /// Solve pose(q) = T from seed q0, keeping close to q0; false if not reached.
   bool solve(bool real, const Eigen::Isometry3d& T, const Eigen::Isometry3d& T_flange_tcp, const JointVector& q0,
              JointVector& q, std::string* why) const;
