@@ -8,6 +8,7 @@
 #include "validation_util.hpp"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -331,6 +332,13 @@ io::Calibration wrist_campaign_calibration(const RobotDescription& robot, const 
   calib::CalibrateOptions co;
   co.method = "residual";
   return calib::calibrate(robot, test::campaign(twin, q, noise_seed, Eigen::Isometry3d::Identity()).m, co);
+}
+
+/// A TCP 150 mm out along the flange's z.
+Eigen::Isometry3d out_tcp() {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Vector3d(0, 0, 0.15);
+  return T;
 }
 
 /// The default twin's errors (12 mm, 12 mrad per DH parameter: about ten times a real arm's)
@@ -664,10 +672,30 @@ TEST_CASE("filter on the UR5e twin after a three-reflector or a 6-DoF probe camp
     calib::PoseFilterOptions bounds = twin_bounds();
     bounds.max_correction_m = 0.08;
     const calib::ProgramCorrector corrector(cal, bounds, &cfg.tool);
+    // Calibrated with the tool file (calibrate --tool): the nests start at their nominal places and
+    // reach the same fit; the calibration keeps the file, and the filter needs it no more.
+    co.nominal_tool = cfg.tool;
+    const io::Calibration kept = io::from_json(io::to_json(calib::calibrate(robot, m, co)), "kept");
+    REQUIRE(kept.nominal_tool);
+    CHECK(kept.nominal_tool->smr == cfg.tool.smr);
+    CHECK(kept.nominal_tool->probe == probe);
+    const calib::ProgramCorrector own(kept, bounds), given(kept, bounds, &cfg.tool);
+    double moved_m = 0, moved_rad = 0;
+    for (const auto& x : q) {
+      const Eigen::Isometry3d a = own.real_tcp(x, out_tcp()), b0 = corrector.real_tcp(x, out_tcp());
+      CHECK(a.matrix() == given.real_tcp(x, out_tcp()).matrix());
+      // The fit from the other start: its parameters differ by the gauge the nests' offsets trade
+      // with the flange's orientation, the TCP it predicts does not.
+      moved_m = std::max(moved_m, (a.translation() - b0.translation()).norm());
+      moved_rad = std::max(moved_rad, rotation_log(a.linear() * b0.linear().transpose()).norm());
+    }
+    INFO("the TCP from the nominal nests' start against the chain reflector's: " << moved_m * 1e6 << " um, " << moved_rad * 1e6 << " urad");
+    // Below one tracker reading's noise (5 ppm at 2 m) and a tenth of the orientation error the
+    // filter leaves (about 1 mrad): measured 1.5 um and 9 urad (three nests), 0.5 um and 2.5 urad (probe).
+    CHECK(moved_m < 1e-5);
+    CHECK(moved_rad < 1e-4);
     // A TCP 150 mm out along the flange's z, 100 mm beyond the nests: its orientation now counts.
-    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-    out.translation() = Vector3d(0, 0, 0.15);
-    const TwinRun b = fifty_movel(robot, twin, cal, corrector, out);
+    const TwinRun b = fifty_movel(robot, twin, cal, corrector, out_tcp());
     std::printf("filter, UR5e twin, %s (%s), 50 movel, TCP 150 mm out: %.3f -> %.3f mm (the calibration's own %.3f mm), "
                 "%.3f -> %.3f mrad\n", probe ? "6-DoF probe" : "three reflectors", cal.method.c_str(), b.before_mm, b.after_mm, b.own_mm,
                 b.before_mrad, b.after_mrad);

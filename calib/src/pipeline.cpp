@@ -328,7 +328,18 @@ void geometric_part(const RobotDescription& robot, const std::vector<Measurement
   say("registration: mean error of the registered nominal model " +
       std::to_string(model_errors(c.nominal_model(), m).mean * 1e3) + " mm");
   // The geometric stage's settings, once: with the description's tolerances, a regularised fit.
-  const LmOptions gs = geometric_settings(robot, o.lm);
+  LmOptions gs = geometric_settings(robot, o.lm);
+  if (o.nominal_tool && gs.tool.empty()) {
+    // The nests start where the tool file puts them (those the measurements use).
+    gs.tool = tool_for(robot.nominal_model(), m);
+    for (std::size_t k = 0; k < gs.tool.smr.size(); ++k) {
+      const int at = o.nominal_tool->index_of(gs.tool.smr[k]);
+      if (at < 0) throw Error("calibrate: the measurements use reflector " + std::to_string(gs.tool.smr[k]) + ", which the tool file does not place");
+      gs.tool.offset_m[k] = o.nominal_tool->offset_m[static_cast<std::size_t>(at)];
+    }
+    if (gs.tool.probe && !o.nominal_tool->probe) throw Error("calibrate: the measurements carry orientations, the tool file has no probe");
+  }
+  c.nominal_tool = o.nominal_tool;
   const bool regularised = gs.prior_noise_m > 0;
   CrossValidation drift_cv;
   const DriftChoice drift = resolve_drift(robot, m, o, &drift_cv);

@@ -57,9 +57,11 @@ ProgramCorrector::ProgramCorrector(const Calibration& c, PoseFilterOptions o, co
   m_->orientation_measured = c.tool.probe || c.tool.smr.size() >= 2;
   m_->tool_motion = Eigen::Translation3d(c0 - n0) * Eigen::Isometry3d::Identity();
   if (!m_->orientation_measured) return;
+  if (!nominal_tool && c.nominal_tool) nominal_tool = &*c.nominal_tool;  // the one calibrate --tool kept
   if (!nominal_tool) {
     throw Error("the calibration measured " + std::string(c.tool.probe ? "a 6-DoF probe" : std::to_string(c.tool.smr.size() + 1) + " reflectors") +
-                ": give the campaign's tool file (the nests' nominal places on the flange, which the TCP is rigid with)");
+                ": give the campaign's tool file (the nests' nominal places on the flange, which the TCP is rigid with), or "
+                "calibrate with --tool to keep it in the calibration");
   }
   if (c.tool.probe) {
     // The probe's calibrated orientation against its nominal one, about its centre (the reflector).

@@ -178,9 +178,10 @@ namespace {
 json tool_json(const Tool& t) {
   json r = json::array();
   for (std::size_t k = 0; k < t.smr.size(); ++k) {
+    const Vector3d sd = k < t.offset_std_m.size() ? t.offset_std_m[k] : Vector3d::Zero();  // a tool file's: none
     r.push_back({{"smr", t.smr[k]},
                  {"offset_in_flange_m", {t.offset_m[k][0], t.offset_m[k][1], t.offset_m[k][2]}},
-                 {"std_m", {t.offset_std_m[k][0], t.offset_std_m[k][1], t.offset_std_m[k][2]}}});
+                 {"std_m", {sd[0], sd[1], sd[2]}}});
   }
   json j = {{"reflectors", r}};
   if (t.probe) {
@@ -316,6 +317,7 @@ json to_json(const Calibration& c) {
   if (c.fit.cross_validation_random) fit["cross_validation_random"] = *c.fit.cross_validation_random;
   if (c.fit.unmodelled_field) fit["unmodelled_field"] = *c.fit.unmodelled_field;
   if (!c.tool.empty()) j["tool"] = tool_json(c.tool);
+  if (c.nominal_tool) j["tool_nominal"] = tool_json(*c.nominal_tool);
   if (c.drift.active()) j["drift"] = drift_json(c.drift);
   if (c.fit.drift_selection) fit["drift_selection"] = *c.fit.drift_selection;
   if (c.fit.wobble_selection) fit["wobble_selection"] = *c.fit.wobble_selection;
@@ -357,13 +359,13 @@ static std::optional<NetworkWeights> read_network(const Reader& rd, const json& 
   return n;
 }
 
-/// The tool on the flange (`tool`): its reflectors and 6-DoF probe.
-static Tool read_tool(const Reader& rd, const json& tj) {
+/// A tool on the flange (`key`: "tool", "tool_nominal"): its reflectors and 6-DoF probe.
+static Tool read_tool(const Reader& rd, const json& tj, const std::string& key) {
   Tool t;
-  const json& refl = rd.at(tj, "reflectors", "tool");
-  if (!refl.is_array()) rd.fail("tool.reflectors", "expected an array");
+  const json& refl = rd.at(tj, "reflectors", key);
+  if (!refl.is_array()) rd.fail(key + ".reflectors", "expected an array");
   for (std::size_t k = 0; k < refl.size(); ++k) {
-    const std::string path = "tool.reflectors[" + std::to_string(k) + "]";
+    const std::string path = key + ".reflectors[" + std::to_string(k) + "]";
     const json& id = rd.at(refl[k], "smr", path);
     if (!id.is_number_integer() || id.get<int>() < 1 || id.get<int>() >= kMaxReflectors || t.index_of(id.get<int>()) >= 0) {
       rd.fail(path + ".smr", "expected a reflector id from 1 to " + std::to_string(kMaxReflectors - 1) + ", each once");
@@ -373,11 +375,11 @@ static Tool read_tool(const Reader& rd, const json& tj) {
     t.offset_std_m.push_back(refl[k].contains("std_m") ? Vector3d(rd.vec(refl[k]["std_m"], 3, path + ".std_m")) : Vector3d::Zero());
   }
   if (tj.contains("probe") && !tj["probe"].is_null()) {
-    const Eigen::VectorXd q = rd.vec(rd.at(tj["probe"], "orientation_in_flange_wxyz", "tool.probe"), 4, "tool.probe.orientation_in_flange_wxyz");
-    if (std::abs(q.norm() - 1) > 1e-6) rd.fail("tool.probe.orientation_in_flange_wxyz", "not a unit quaternion");
+    const Eigen::VectorXd q = rd.vec(rd.at(tj["probe"], "orientation_in_flange_wxyz", key + ".probe"), 4, key + ".probe.orientation_in_flange_wxyz");
+    if (std::abs(q.norm() - 1) > 1e-6) rd.fail(key + ".probe.orientation_in_flange_wxyz", "not a unit quaternion");
     t.probe = true;
     t.R_flange_probe = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
-    if (tj["probe"].contains("std_rad")) t.probe_std_rad = rd.vec(tj["probe"]["std_rad"], 3, "tool.probe.std_rad");
+    if (tj["probe"].contains("std_rad")) t.probe_std_rad = rd.vec(tj["probe"]["std_rad"], 3, key + ".probe.std_rad");
   }
   return t;
 }
@@ -470,7 +472,8 @@ Calibration from_json(const json& j, const std::string& origin) {
   if (j.contains("data_region") && !j["data_region"].is_null()) {
     c.data_region = read_residual(rd, j["data_region"], "data_region", false, nj);
   }
-  if (j.contains("tool") && !j["tool"].is_null()) c.tool = read_tool(rd, j["tool"]);
+  if (j.contains("tool") && !j["tool"].is_null()) c.tool = read_tool(rd, j["tool"], "tool");
+  if (j.contains("tool_nominal") && !j["tool_nominal"].is_null()) c.nominal_tool = read_tool(rd, j["tool_nominal"], "tool_nominal");
   if (j.contains("drift") && !j["drift"].is_null()) c.drift = read_drift(rd, j["drift"]);
   // "fit" is informative (statistics of how the file was made): read what is there, typed (a
   // missing key keeps its default); a value of the wrong type is an error naming its path.

@@ -1,5 +1,6 @@
 // pa10cal calibrate: identify the model from measurements and write the calibration file.
 #include "commands.hpp"
+#include "pa10/io/tool_io.hpp"
 #include "pa10/calib/input_checks.hpp"
 #include "pa10/calib/outliers.hpp"
 #include "pa10/calib/pipeline.hpp"
@@ -13,7 +14,7 @@ namespace pa10::tools {
 
 CLI::App* add_calibrate(CLI::App& app, Action& run) {
   struct Opts {
-    std::string measurements, out, outliers;
+    std::string measurements, out, outliers, tool;
     bool force = false;
     calib::CalibrateOptions co;
     bool no_drift_scale = false;
@@ -33,6 +34,9 @@ CLI::App* add_calibrate(CLI::App& app, Action& run) {
       "writes nothing if the fit fails.");
   auto robot = robot_option(*cal, "Robot description");
   cal->add_option("--measurements", o->measurements, "Measurements CSV")->required();
+  cal->add_option("--tool", o->tool,
+                  "The campaign's tool file (several reflectors or a 6-DoF probe): the nests' first guess, kept in the calibration "
+                  "for filter (docs/program-filter.md)");
   cal->add_flag("--force", o->force,
                 "Calibrate even where the inputs look wrong (positions not in mm, joints outside the limits, the reflector on the "
                 "last joint's axis): each is then a warning instead of an error");
@@ -106,6 +110,7 @@ CLI::App* add_calibrate(CLI::App& app, Action& run) {
       calib::CalibrateOptions co = o->co;
       if (co.wobble != "auto") (void)calib::with_wobble(r, co.wobble);  // a bad value named before any work
       co.drift_scale = !o->no_drift_scale;
+      if (!o->tool.empty()) co.nominal_tool = io::load_tool_yaml(o->tool);
       calib::parse_drift_choice(co.drift);  // a bad value named before any work
       std::vector<calib::RowFit> rows;
       std::string rows_model;

@@ -42,7 +42,8 @@ CLI::App* add_filter(CLI::App& app, Action& run) {
       ->required();
   f->add_option("--tool", o->tool,
                 "The campaign's tool file, for a calibration measured with several reflectors or a 6-DoF probe: the nests' "
-                "nominal places on the flange, which the TCP is rigid with (docs/program-filter.md)");
+                "nominal places on the flange, which the TCP is rigid with (default: the one calibrate --tool kept; "
+                "docs/program-filter.md)");
   f->add_option("--data", o->data,
                 "Files read for their declarations only, never rewritten: KRL's $config.dat (TOOL_DATA, BASE_DATA, XHOME)");
   f->add_option("--tcp", o->tcp,

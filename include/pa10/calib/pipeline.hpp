@@ -9,6 +9,7 @@
 #include "pa10/calib/residual.hpp"
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,9 @@ const EnumNames<CvFolds>& cv_fold_names();
 
 struct CalibrateOptions {
   std::string method = "geometric";       ///< a registered method (calibration_methods()) or auto
+  /// The campaign's tool file (its nests' and probe's nominal places): the nests' first guess
+  /// in the fit (else the chain's reflector offset), kept in the calibration (nominal_tool).
+  std::optional<Tool> nominal_tool;
   NetworkInput network_input = NetworkInput::kPosition;  ///< nn only: position (the paper's) | joints
   NetworkLoss network_loss = NetworkLoss::kTip;          ///< nn only
   unsigned seed = 1;

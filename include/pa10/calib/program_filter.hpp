@@ -60,8 +60,9 @@ struct FilteredTarget {
 class ProgramCorrector {
  public:
   /// `nominal_tool`: the tool file of a campaign with several reflectors or a probe (the nests'
-  /// or the probe's nominal place on the flange, which the TCP is rigid with); required for
-  /// such a calibration (throws pa10::Error without it), ignored for one reflector.
+  /// or the probe's nominal place on the flange, which the TCP is rigid with); for such a
+  /// calibration, this or the one it kept (Calibration::nominal_tool; throws pa10::Error
+  /// without either), ignored for one reflector.
   explicit ProgramCorrector(const Calibration& c, PoseFilterOptions o = {}, const io::Tool* nominal_tool = nullptr);
   ~ProgramCorrector();
   ProgramCorrector(const ProgramCorrector&) = delete;

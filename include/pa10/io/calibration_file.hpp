@@ -162,6 +162,10 @@ struct Calibration {
   std::optional<ResidualModel> temporal_residual;
   FitReport fit;                  ///< fit statistics ("fit" in the file)
   Tool tool;                      ///< further reflectors and the probe ("tool"; absent: none)
+  /// The campaign's tool file (`calibrate --tool`; "tool_nominal"): the nests' and the probe's
+  /// nominal places on the flange, which a TCP rigid with them is moved from (the program
+  /// filter). Absent: not given.
+  std::optional<Tool> nominal_tool;
   /// The registration's drift over the campaign ("drift"; absent: rigid). `parameters` hold the
   /// registration at drift.reference_time; predictions for a time add drift.at(t).
   Drift drift;
