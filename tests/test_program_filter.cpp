@@ -691,7 +691,7 @@ TEST_CASE("filter on the UR5e twin after a three-reflector or a 6-DoF probe camp
     }
     INFO("the TCP from the nominal nests' start against the chain reflector's: " << moved_m * 1e6 << " um, " << moved_rad * 1e6 << " urad");
     // Below one tracker reading's noise (5 ppm at 2 m) and a tenth of the orientation error the
-    // filter leaves (about 1 mrad): measured 1.5 um and 9 urad (three nests), 0.5 um and 2.5 urad (probe).
+    // filter leaves (about 1 mrad): measured 1.5 um and 9 urad (three nests), 0.6 um and 2.7 urad (probe).
     CHECK(moved_m < 1e-5);
     CHECK(moved_rad < 1e-4);
     // A TCP 150 mm out along the flange's z, 100 mm beyond the nests: its orientation now counts.

@@ -331,7 +331,7 @@ void geometric_part(const RobotDescription& robot, const std::vector<Measurement
   LmOptions gs = geometric_settings(robot, o.lm);
   if (o.nominal_tool && gs.tool.empty()) {
     // The nests start where the tool file puts them (those the measurements use).
-    gs.tool = tool_for(robot.nominal_model(), m);
+    gs.tool = tool_for(c.nominal_model(), m);  // the registered nominal chain, as the fit's own start
     for (std::size_t k = 0; k < gs.tool.smr.size(); ++k) {
       const int at = o.nominal_tool->index_of(gs.tool.smr[k]);
       if (at < 0) throw Error("calibrate: the measurements use reflector " + std::to_string(gs.tool.smr[k]) + ", which the tool file does not place");
