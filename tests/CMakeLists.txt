@@ -2,12 +2,16 @@ find_package(Catch2 2.13 REQUIRED)
 find_package(orocos_kdl REQUIRED)
 include(Catch)
 
+# Tests by room (tests/<room>/, the room they test: compensator, io, calib, experiments, drivers,
+# runtime; cli/ and vcan/ the programs and the guest kernel); the helpers they share sit here.
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
+
 add_library(pa10_catch_main STATIC catch_main.cpp)
 target_link_libraries(pa10_catch_main PUBLIC Catch2::Catch2)
 
 # Unit tests: one executable, every TEST_CASE registered with CTest.
 add_executable(pa10_unit_tests
-  test_robot_io.cpp test_csv.cpp test_import.cpp test_kinematics.cpp test_ik.cpp test_observability.cpp test_iso9283.cpp)
+  io/test_robot_io.cpp io/test_csv.cpp io/test_import.cpp compensator/test_kinematics.cpp compensator/test_ik.cpp calib/test_observability.cpp calib/test_iso9283.cpp)
 target_link_libraries(pa10_unit_tests PRIVATE pa10_catch_main pa10::calib pa10::compensator pa10::options)
 target_compile_definitions(pa10_unit_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -16,8 +20,8 @@ target_compile_definitions(pa10_unit_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SO
 catch_discover_tests(pa10_unit_tests TEST_PREFIX "unit: " EXTRA_ARGS -w NoTests)
 
 # Calibration chain (twin, identification, file, experiment, real data).
-add_executable(pa10_calib_tests test_calibration.cpp test_any_arm.cpp test_measurements.cpp test_drift.cpp test_wobble.cpp
-  test_validation.cpp test_program_filter.cpp)
+add_executable(pa10_calib_tests calib/test_calibration.cpp calib/test_any_arm.cpp calib/test_measurements.cpp calib/test_drift.cpp calib/test_wobble.cpp
+  calib/test_validation.cpp calib/test_program_filter.cpp)
 target_link_libraries(pa10_calib_tests PRIVATE pa10_catch_main pa10::experiments pa10::calib pa10::urdf pa10::vcan)
 target_compile_definitions(pa10_calib_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -26,29 +30,29 @@ catch_discover_tests(pa10_calib_tests TEST_PREFIX "calib: " EXTRA_ARGS -w NoTest
 # CAN protocol, and the driver against the controller emulator in lockstep on simulated time at
 # the 2 ms cycle (deterministic: no wall clock, no repeats).
 # Accuracy on real data and across twin seeds (issue 12): seconds of fitting, not sanitized.
-add_executable(pa10_accuracy_tests test_accuracy.cpp test_validation_accuracy.cpp)
+add_executable(pa10_accuracy_tests experiments/test_accuracy.cpp experiments/test_validation_accuracy.cpp)
 target_link_libraries(pa10_accuracy_tests PRIVATE pa10_catch_main pa10::experiments pa10::calib pa10::vcan)
 target_compile_definitions(pa10_accuracy_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PA10_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 catch_discover_tests(pa10_accuracy_tests TEST_PREFIX "accuracy: " EXTRA_ARGS -w NoTests)
 
-add_executable(pa10_can_tests test_can.cpp)
+add_executable(pa10_can_tests drivers/test_can.cpp)
 target_link_libraries(pa10_can_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan pa10::firmware_iface)
 catch_discover_tests(pa10_can_tests TEST_PREFIX "can: " EXTRA_ARGS -w NoTests)
 
 # SMART310 client and emulator over loopback TCP and a pty.
-add_executable(pa10_tracker_tests test_tracker.cpp)
+add_executable(pa10_tracker_tests drivers/test_tracker.cpp)
 target_link_libraries(pa10_tracker_tests PRIVATE pa10_catch_main pa10::drivers pa10::vcan)
 catch_discover_tests(pa10_tracker_tests TEST_PREFIX "tracker: " EXTRA_ARGS -w NoTests)
 
 # Campaign on the embedded arm in simulated time (127.0.0.1 TCP tracker): deterministic.
-add_executable(pa10_campaign_tests test_campaign.cpp test_simulated_arm.cpp)
+add_executable(pa10_campaign_tests runtime/test_campaign.cpp runtime/test_simulated_arm.cpp)
 target_link_libraries(pa10_campaign_tests PRIVATE pa10_catch_main pa10::experiments pa10::runtime pa10::vcan)
 target_compile_definitions(pa10_campaign_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(pa10_campaign_tests TEST_PREFIX "campaign: " EXTRA_ARGS -w NoTests)
 
 # FK cross-check against KDL (an implementation nobody here wrote).
-add_executable(pa10_kdl_tests test_kdl.cpp)
+add_executable(pa10_kdl_tests compensator/test_kdl.cpp)
 target_include_directories(pa10_kdl_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(pa10_kdl_tests PRIVATE pa10_catch_main pa10::calib pa10::compensator ${orocos_kdl_LIBRARIES})
 target_compile_definitions(pa10_kdl_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -56,7 +60,7 @@ catch_discover_tests(pa10_kdl_tests TEST_PREFIX "kdl: " EXTRA_ARGS -w NoTests)
 
 # Allocation tests: a counting global operator new/malloc hook, Eigen's malloc check on,
 # NDEBUG off (so Eigen's check is active whatever the build type).
-add_executable(pa10_alloc_tests test_allocations.cpp)
+add_executable(pa10_alloc_tests compensator/test_allocations.cpp)
 target_compile_options(pa10_alloc_tests PRIVATE -UNDEBUG)
 target_compile_definitions(pa10_alloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(pa10_alloc_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10::calib pa10::compensator)
@@ -104,7 +108,7 @@ else()
   add_custom_target(pa10_generated_calibration DEPENDS ${PA10_GEN}/compiled_calibration.hpp)
 endif()
 
-add_executable(pa10_compensator_tests test_compensator.cpp)
+add_executable(pa10_compensator_tests compensator/test_compensator.cpp)
 add_dependencies(pa10_compensator_tests pa10_generated_calibration)
 if(NOT PA10_REUSE_GENERATED_DIR)
   add_dependencies(pa10_compensator_tests pa10cal)
@@ -120,7 +124,7 @@ target_link_libraries(pa10_compensator_tests PRIVATE pa10_catch_main pa10_alloc_
 catch_discover_tests(pa10_compensator_tests TEST_PREFIX "compensator: " EXTRA_ARGS -w NoTests)
 
 # The real-time loop over the embedded emulators (uses the generated calibration).
-add_executable(pa10_rt_tests test_rt_loop.cpp)
+add_executable(pa10_rt_tests runtime/test_rt_loop.cpp)
 add_dependencies(pa10_rt_tests pa10_generated_calibration)
 target_link_libraries(pa10_rt_tests PRIVATE pa10_catch_main pa10_alloc_hook pa10::experiments pa10::runtime pa10::vcan)
 target_compile_definitions(pa10_rt_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -199,7 +203,7 @@ set_tests_properties("install: find_package(pa10cal) consumer builds and runs, i
 # (The library and header directly: kdl_parser's CMake package pulls in ROS 2's ament machinery.)
 find_path(PA10_KDL_PARSER_INCLUDE kdl_parser/kdl_parser.hpp REQUIRED)
 find_library(PA10_KDL_PARSER_LIB kdl_parser REQUIRED)
-add_executable(pa10_urdf_tests test_urdf.cpp)
+add_executable(pa10_urdf_tests io/test_urdf.cpp)
 target_include_directories(pa10_urdf_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${PA10_KDL_PARSER_INCLUDE})
 target_link_libraries(pa10_urdf_tests PRIVATE pa10_catch_main pa10::calib pa10::vcan ${PA10_KDL_PARSER_LIB} ${orocos_kdl_LIBRARIES})
 target_compile_definitions(pa10_urdf_tests PRIVATE PA10_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
