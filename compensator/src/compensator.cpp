@@ -66,6 +66,7 @@ bool CompensatorParams::finalize(std::string* why) {
     return fail("residual model not finite");
   }
   reach_m = reach_bound_m(model, limits, shoulder_m);
+  nominal_reach.bound_m = reach_bound_m(nominal, limits, nominal_reach.shoulder_m);
   return true;
 }
 
@@ -100,7 +101,7 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
   Vector3d pq = w.p_cal;
   for (int i = 0; i < passes; ++i) {
     if (p.residual.has_mean) r = p.residual.evaluate(q, have_pq ? pq : p.model.position(q), &distance);
-    ik = solve_position_ik(p.model, p.limits, target - r, q, q_posture, s.ik);
+    ik = solve_position_ik(p.model, p.limits, target - r, q, q_posture, s.ik, ReachBound{p.shoulder_m, p.reach_m});
     if (ik.status != IkStatus::kConverged) break;
     q = ik.q_rad;
     have_pq = ik.has_position;
@@ -181,7 +182,8 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
     }
   }
   if (!solved) {
-    posture = solve_position_ik(p.nominal, p.limits, target, w.warm ? w.q_nom : p.reference, p.reference, s.posture_ik);
+    posture = solve_position_ik(p.nominal, p.limits, target, w.warm ? w.q_nom : p.reference, p.reference, s.posture_ik,
+                                p.nominal_reach);
   }
   if (posture.status != IkStatus::kConverged) {
     w.warm = false;

@@ -120,9 +120,22 @@ JointVector ik_step(const KinematicModel& model, const Vector3d& target, const J
   model.position_and_jacobian(q, p, J);
   if (position_m) *position_m = p;
   model.zero_locked(J);  // a locked axis is not driven
+  const int n = static_cast<int>(J.cols());
+  if (n == 0) return JointVector();  // the empty chain: nothing to move
   const Vector3d e = target - p;
   if (error_m) *error_m = e.norm();
-  const Matrix3d JJt = J * J.transpose();
+  // The products with J are written out over the joints: each sum in the order Eigen's
+  // dynamic-size products take (the same doubles, bit for bit; the test "ik_step's written-out
+  // products" compares them), without their size dispatch in the loop.
+  Matrix3d JJt;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = a; b < 3; ++b) {
+      double sum = J(a, 0) * J(b, 0);
+      for (int k = 1; k < n; ++k) sum += J(a, k) * J(b, k);
+      JJt(a, b) = sum;
+      JJt(b, a) = sum;
+    }
+  }
   // Damping only near a singularity. sigma_min^2 = lambda_min(J J^T) >= 4 det / trace^2
   // (since lambda_mid * lambda_max <= (trace / 2)^2): when that cheap bound clears the
   // threshold, no eigen-decomposition is needed.
@@ -136,19 +149,40 @@ JointVector ik_step(const KinematicModel& model, const Vector3d& target, const J
     if (smin2 < thr2) lambda2 = s.damping * s.damping * (1.0 - smin2 / thr2);
   }
   const Eigen::LDLT<Matrix3d> ldlt(JJt + lambda2 * Matrix3d::Identity());
-  const JointVector dq_task = J.transpose() * ldlt.solve(e);
+  // dq = J^T y1 (the task) + v - J^T y2 (the null space's share of the pull toward qref).
+  const Vector3d y1 = ldlt.solve(e);
   JointVector v = s.nullspace_gain * (qref - q);
   const ChainStructure& cs = model.structure();
-  for (int j = 0; j < cs.joints(); ++j) {
-    if (cs.joint(j).locked) v[j] = 0.0;  // J's column is zero there: dq_task is 0 too
+  for (int j = 0; j < n; ++j) {
+    if (cs.joint(j).locked) v[j] = 0.0;  // J's column is zero there: the task's share is 0 too
   }
-  const JointVector dq_null = v - J.transpose() * ldlt.solve(J * v);
-  return dq_task + dq_null;
+  Vector3d Jv = J.col(0) * v[0];
+  for (int k = 1; k < n; ++k) Jv += J.col(k) * v[k];
+  const Vector3d y2 = ldlt.solve(Jv);
+  JointVector dq(n);
+  for (int k = 0; k < n; ++k) {
+    const double task = J(0, k) * y1[0] + J(1, k) * y1[1] + J(2, k) * y1[2];
+    const double null = v[k] - (J(0, k) * y2[0] + J(1, k) * y2[1] + J(2, k) * y2[2]);
+    dq[k] = task + null;
+  }
+  return dq;
 }
 
 IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
                            const Vector3d& target, const JointVector& seed,
                            const JointVector& reference, const IkOptions& s) {
+  ReachBound reach;
+  // (Invalid limits are refused by the solve below before the bound is used.)
+  if (limits.lower_rad.allFinite() && limits.upper_rad.allFinite() && limits.lower_rad.size() == model.joints() &&
+      limits.upper_rad.size() == model.joints()) {
+    reach.bound_m = reach_bound_m(model, limits, reach.shoulder_m);
+  }
+  return solve_position_ik(model, limits, target, seed, reference, s, reach);
+}
+
+IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
+                           const Vector3d& target, const JointVector& seed,
+                           const JointVector& reference, const IkOptions& s, const ReachBound& reach) {
   IkResult r;
   if (!target.allFinite() || !seed.allFinite() || !reference.allFinite() ||
       !limits.lower_rad.allFinite() || !limits.upper_rad.allFinite() ||
@@ -159,10 +193,8 @@ IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limit
     r.error_m = std::numeric_limits<double>::infinity();
     return r;
   }
-  Vector3d shoulder;
-  const double reach = reach_bound_m(model, limits, shoulder);
   JointVector q = seed.cwiseMax(limits.lower_rad).cwiseMin(limits.upper_rad);
-  if ((target - shoulder).norm() > reach * 1.05) {
+  if ((target - reach.shoulder_m).norm() > reach.bound_m * 1.05) {
     r.status = IkStatus::kUnreachable;
     r.q_rad = q;
     r.error_m = (model.position(q) - target).norm();

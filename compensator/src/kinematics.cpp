@@ -109,6 +109,30 @@ KinematicModel::KinematicModel(const ChainStructure& s, const ParamVector& p) : 
     if (j + 1 < s.joints()) link_at_op_[static_cast<std::size_t>(nops_)] = static_cast<std::int8_t>(j);  // (the last link: the flange frame)
   }
   reflector_ = p.segment<3>(s.reflector());
+  dh_only_ = true;
+  for (int j = 0; j < s.joints(); ++j) {
+    const JointStructure& js = s.joint(j);
+    if (js.convention != Convention::kStandardDh || js.type != JointType::kRevolute || js.wobble != 0) {
+      dh_only_ = false;
+      break;
+    }
+    const int k = s.joint_offset(j);
+    dh_[static_cast<std::size_t>(j)] = DhJoint{p[k], p[k + 1], p[k + 2], std::cos(p[k + 3]), std::sin(p[k + 3])};
+  }
+  {
+    Matrix3d R;
+    Vector3d o;
+    walk(JointVector::Zero(s.joints()), [this](int i, const Matrix3d& Rb, const Vector3d& ob) {
+      if (i == kBaseOps) {
+        base_R_ = Rb;
+        base_o_ = ob;
+      }
+    }, R, o);
+    if (nops_ == kBaseOps) {  // no joints: the base frame is the walk's end
+      base_R_ = R;
+      base_o_ = o;
+    }
+  }
   nongeometric_ = s.size() > s.geometric_size() && !p.tail(s.size() - s.geometric_size()).isZero(0.0);
 }
 
@@ -171,13 +195,19 @@ KinematicModel KinematicModel::geometric() const {
 /// called before each op with the frame it acts in (and, for an active wobble op, `*harmonics`
 /// already its joint's).
 template <class Visit>
-void KinematicModel::walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o, Harmonics* harmonics) const noexcept {
-  R.setIdentity();
-  o.setZero();
+void KinematicModel::walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o, Harmonics* harmonics,
+                          bool from_base) const noexcept {
+  if (from_base) {
+    R = base_R_;
+    o = base_o_;
+  } else {
+    R.setIdentity();
+    o.setZero();
+  }
   Harmonics local;
   Harmonics& h = harmonics ? *harmonics : local;
   h.joint = -1;
-  for (int i = 0; i < nops_; ++i) {
+  for (int i = from_base ? kBaseOps : 0; i < nops_; ++i) {
     const Op& op = ops_[static_cast<std::size_t>(i)];
     // (A joint's six wobble ops are consecutive: its harmonics once for them all.)
     if (op.wobble && op.active && h.joint != op.joint) wobble_at(op.joint, qe[op.joint], h);
@@ -211,6 +241,22 @@ void KinematicModel::walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vec
       case Op::kRu: R = R * Eigen::AngleAxisd(v, s_.joint(op.joint).axis).toRotationMatrix(); break;
       case Op::kTu: o += R * (s_.joint(op.joint).axis * v); break;
     }
+  }
+}
+
+template <class Visit>
+void KinematicModel::walk_dh(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o) const noexcept {
+  // The ops of a revolute standard-DH joint: Rz(theta + q) Tz(d) Tx(a) Rx(alpha).
+  R = base_R_;
+  o = base_o_;
+  for (int j = 0; j < s_.joints(); ++j) {
+    const DhJoint& d = dh_[static_cast<std::size_t>(j)];
+    visit(j, R, o);
+    const double v = d.theta + qe[j];
+    rotate(R, 2, std::cos(v), std::sin(v));
+    o += R.col(2) * d.d;
+    o += R.col(0) * d.a;
+    rotate(R, 0, d.ca, d.sa);
   }
 }
 
@@ -282,7 +328,7 @@ void KinematicModel::mass_centres(const JointVector& q, std::array<Vector3d, kMa
       q,
       [&](int i, const Matrix3d& Rb, const Vector3d& ob) {
         const std::size_t u = static_cast<std::size_t>(i);
-        if (i == 6) g = Rb * s_.gravity();  // the base frame: the frame after the base pose's six ops
+        if (i == kBaseOps) g = Rb * s_.gravity();  // the base frame: the frame after the base pose's ops
         const Op& op = ops_[u];
         if (op.motion) {
           z[static_cast<std::size_t>(op.joint)] = op_axis(op, Rb, s_);
@@ -290,7 +336,7 @@ void KinematicModel::mass_centres(const JointVector& q, std::array<Vector3d, kMa
         }
         if (link_at_op_[u] >= 0) pc[static_cast<std::size_t>(link_at_op_[u])] = ob + Rb * s_.joint(link_at_op_[u]).com_m;
       },
-      R, t);
+      R, t, nullptr, true);
   pc[static_cast<std::size_t>(n - 1)] = t + R * s_.joint(n - 1).com_m;
 }
 
@@ -389,16 +435,30 @@ void KinematicModel::deflection_and_jacobian(const JointVector& q, JointVector& 
 Vector3d KinematicModel::position_of_effective(const JointVector& qe) const noexcept {
   Matrix3d R;
   Vector3d o;
-  walk(qe, [](int, const Matrix3d&, const Vector3d&) {}, R, o);
+  flange_pose(qe, R, o);
   return o + R * reflector_;
 }
 
 void KinematicModel::flange_pose(const JointVector& qe, Matrix3d& R, Vector3d& t) const noexcept {
-  walk(qe, [](int, const Matrix3d&, const Vector3d&) {}, R, t);
+  if (dh_only_) {
+    walk_dh(qe, [](int, const Matrix3d&, const Vector3d&) {}, R, t);
+    return;
+  }
+  walk(qe, [](int, const Matrix3d&, const Vector3d&) {}, R, t, nullptr, true);
 }
 
 void KinematicModel::axes_and_flange(const JointVector& qe, std::array<Vector3d, kMaxJoints>& origin,
                                      std::array<Vector3d, kMaxJoints>& axis, Matrix3d& R, Vector3d& o) const noexcept {
+  if (dh_only_) {
+    walk_dh(
+        qe,
+        [&](int j, const Matrix3d& Rb, const Vector3d& ob) {
+          axis[static_cast<std::size_t>(j)] = Rb.col(2);
+          origin[static_cast<std::size_t>(j)] = ob;
+        },
+        R, o);
+    return;
+  }
   walk(
       qe,
       [&](int i, const Matrix3d& Rb, const Vector3d& ob) {
@@ -407,7 +467,7 @@ void KinematicModel::axes_and_flange(const JointVector& qe, std::array<Vector3d,
         axis[static_cast<std::size_t>(op.joint)] = op_axis(op, Rb, s_);
         origin[static_cast<std::size_t>(op.joint)] = ob;
       },
-      R, o);
+      R, o, nullptr, true);
 }
 
 void KinematicModel::joint_axes(const JointVector& qe, std::array<Vector3d, kMaxJoints>& origin,
@@ -462,7 +522,7 @@ void KinematicModel::position_and_jacobian(const JointVector& q, Vector3d& p, Jo
             }
           }
         },
-        R, o, &h);
+        R, o, &h, true);
   }
   p = o + R * reflector_;
   J.resize(3, n);

@@ -4,6 +4,12 @@
 
 #include <catch2/catch.hpp>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+#include <cstring>
+#include <random>
+
 using namespace pa10;
 
 namespace {
@@ -88,4 +94,63 @@ TEST_CASE("IK reports unreachable and invalid targets instead of garbage", "[ik]
     std::swap(rev.lower_rad[2], rev.upper_rad[2]);
     CHECK(solve_position_ik(s.m, rev, s.T * Vector3d(0.5, 0, 0.6), ref, ref).status == IkStatus::kInvalidInput);
   }
+}
+
+TEST_CASE("ik_step's written-out products equal Eigen's dynamic-size products bit for bit", "[ik]") {
+  // ik_step forms J J^T, J^T y and J v over the joints by hand (compensator/src/ik.cpp) for
+  // speed; the reference here is the same step in Eigen's own products. Both must give the same
+  // doubles, on 6 and 7 joints, with a locked joint, and near a singularity (the damped path).
+  auto reference_step = [](const KinematicModel& model, const Vector3d& target, const JointVector& q, const JointVector& qref,
+                           const IkOptions& s) {
+    Vector3d p;
+    JointJacobian J;
+    model.position_and_jacobian(q, p, J);
+    model.zero_locked(J);
+    const Vector3d e = target - p;
+    const Matrix3d JJt = J * J.transpose();
+    double lambda2 = 0.0;
+    const double thr2 = s.singular_threshold * s.singular_threshold;
+    const double tr = JJt.trace();
+    if (4.0 * JJt.determinant() < thr2 * tr * tr) {
+      Eigen::SelfAdjointEigenSolver<Matrix3d> eig;
+      eig.computeDirect(JJt, Eigen::EigenvaluesOnly);
+      const double smin2 = std::max(eig.eigenvalues()[0], 0.0);
+      if (smin2 < thr2) lambda2 = s.damping * s.damping * (1.0 - smin2 / thr2);
+    }
+    const Eigen::LDLT<Matrix3d> ldlt(JJt + lambda2 * Matrix3d::Identity());
+    const JointVector dq_task = J.transpose() * ldlt.solve(e);
+    JointVector v = s.nullspace_gain * (qref - q);
+    for (int j = 0; j < model.joints(); ++j) {
+      if (model.structure().joint(j).locked) v[j] = 0.0;
+    }
+    const JointVector dq_null = v - J.transpose() * ldlt.solve(J * v);
+    return JointVector(dq_task + dq_null);
+  };
+  std::mt19937 rng(21);
+  std::normal_distribution<double> n(0.0, 1.0);
+  RobotDescription locked = test::pa10_robot();
+  locked.joints[2].locked = true;
+  int damped = 0;
+  for (const auto& r : {test::pa10_robot(), io::load_robot_yaml(test::source_path("robots/ur5e.yaml")), locked}) {
+    ParamVector p = r.nominal_parameters();
+    for (int i = 0; i < r.structure().geometric_size(); ++i) p[i] += 1e-3 * n(rng);
+    const KinematicModel m(r.structure(), p);
+    for (int trial = 0; trial < 60; ++trial) {
+      IkOptions o;
+      if (trial % 3 == 0) o.singular_threshold = 0.5;  // every posture "near a singularity": the damped step
+      const JointVector q = test::random_joints(r, rng);
+      const Vector3d target = m.position(test::random_joints(r, rng));
+      const JointVector a = ik_step(m, target, q, r.reference_posture_rad, o);
+      const JointVector b = reference_step(m, target, q, r.reference_posture_rad, o);
+      INFO(r.name << " trial " << trial);
+      REQUIRE(a.size() == b.size());
+      CHECK(std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0);
+      Vector3d pp;
+      JointJacobian J;
+      m.position_and_jacobian(q, pp, J);
+      const Eigen::JacobiSVD<JointJacobian> svd(J);
+      damped += svd.singularValues()[2] < o.singular_threshold;
+    }
+  }
+  CHECK(damped >= 10);  // the damped path was taken
 }

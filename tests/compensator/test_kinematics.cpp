@@ -3,6 +3,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <cstring>
+
 using namespace pa10;
 
 namespace {
@@ -236,6 +238,48 @@ TEST_CASE("a chain's structure is checked: joint count, axis, compliance on a lo
   CHECK(s.gear(0) == -1);  // a locked joint has no transmission terms
   CHECK(s.driven_joints() == 2);
   CHECK(s.size() == 6 + 12 + 3 + 2 * 4);
+}
+
+TEST_CASE("the standard-DH kernel equals the general walk bit for bit", "[fk][jacobian]") {
+  // A revolute standard-DH chain without wobble takes the kernel (walk_dh); the same chain with a
+  // wobble whose coefficients are all zero takes the general walk over the same ops (a wobble op
+  // with zero coefficients is skipped). Both must give the same doubles, not just close ones:
+  // the kernel is a faster path, never a different model.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (const auto& r : {test::pa10_robot(), io::load_robot_yaml(test::source_path("robots/ur5e.yaml"))}) {
+    const ChainStructure s = r.structure();
+    std::array<JointStructure, kMaxJoints> j{};
+    for (int i = 0; i < s.joints(); ++i) j[static_cast<std::size_t>(i)] = s.joint(i);
+    j[1].wobble = 1;
+    const ChainStructure sw(s.joints(), j, {});
+    REQUIRE(sw.size() > s.size());
+    REQUIRE(sw.wobble(1) >= s.geometric_size());
+    for (int trial = 0; trial < 20; ++trial) {
+      ParamVector p = r.nominal_parameters();
+      for (int i = 0; i < s.geometric_size(); ++i) p[i] += 1e-3 * n(rng);
+      ParamVector pw = ParamVector::Zero(sw.size());
+      pw.head(s.geometric_size()) = p.head(s.geometric_size());
+      const KinematicModel fast(s, p), general(sw, pw);
+      REQUIRE(!general.has_nongeometric());
+      const JointVector q = test::random_joints(r, rng);
+      INFO(r.name << " trial " << trial);
+      Matrix3d Ra, Rb;
+      Vector3d ta, tb, xa, xb;
+      fast.flange_pose(q, Ra, ta);
+      general.flange_pose(q, Rb, tb);
+      CHECK(std::memcmp(Ra.data(), Rb.data(), sizeof(double) * 9) == 0);
+      CHECK(std::memcmp(ta.data(), tb.data(), sizeof(double) * 3) == 0);
+      JointJacobian Ja, Jb;
+      fast.position_and_jacobian(q, xa, Ja);
+      general.position_and_jacobian(q, xb, Jb);
+      CHECK(std::memcmp(xa.data(), xb.data(), sizeof(double) * 3) == 0);
+      REQUIRE(Ja.cols() == Jb.cols());
+      CHECK(std::memcmp(Ja.data(), Jb.data(), sizeof(double) * static_cast<std::size_t>(Ja.size())) == 0);
+      // And both agree with the reference FK.
+      CHECK((fast.position(q) - reference_fk(s, p, q)).norm() < 1e-13);
+    }
+  }
 }
 
 TEST_CASE("joint wobble: the layout, its names, and FK and Jacobians against the reference in every convention", "[fk][jacobian][wobble]") {

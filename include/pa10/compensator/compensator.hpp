@@ -86,8 +86,9 @@ struct CompensatorParams {
   /// empty: no coverage information.
   ResidualField residual;
   CompensatorOptions settings;
-  Vector3d shoulder_m = Vector3d::Zero();  ///< set by finalize()
+  Vector3d shoulder_m = Vector3d::Zero();  ///< set by finalize(): the calibrated model's reach bound
   double reach_m = 0.0;
+  ReachBound nominal_reach;  ///< set by finalize(): the nominal model's (its cold posture solve)
 
   /// Derive the cached quantities and validate; returns false with a reason if invalid.
   bool finalize(std::string* why = nullptr);

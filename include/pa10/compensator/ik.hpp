@@ -64,6 +64,17 @@ IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limit
                            const Vector3d& target_m, const JointVector& seed,
                            const JointVector& reference, const IkOptions& settings = {});
 
+/// The reach bound below, for a caller that solves every cycle on one model and limits (the
+/// compensator): computed once, not per solve.
+struct ReachBound {
+  Vector3d shoulder_m = Vector3d::Zero();
+  double bound_m = 0.0;
+};
+/// The same solve with the model's reach bound given (it must be `model`'s within `limits`).
+IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
+                           const Vector3d& target_m, const JointVector& seed,
+                           const JointVector& reference, const IkOptions& settings, const ReachBound& reach);
+
 /// A bound on the distance from a point on joint 1's axis (the shoulder) to any reachable tip
 /// position [m] (prismatic travel from `limits`), used to declare far targets unreachable at once.
 double reach_bound_m(const KinematicModel& model, const JointLimits& limits, Vector3d& shoulder_m);

@@ -114,8 +114,11 @@ class KinematicModel {
   const Op& op(int i) const { return ops_[static_cast<std::size_t>(i)]; }
 
  private:
+  /// The walk of the elementary transforms (kinematics.cpp); `from_base`: start at the base
+  /// frame kept by the constructor, skipping (and not visiting) the base pose's ops.
   template <class Visit>
-  void walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o, Harmonics* harmonics = nullptr) const noexcept;
+  void walk(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o, Harmonics* harmonics = nullptr,
+            bool from_base = false) const noexcept;
   /// f(first parameter (its s; its c follows), joint, cycles per turn, sin, cos) for every
   /// transmission harmonic of every driven joint at q.
   template <class F>
@@ -129,6 +132,11 @@ class KinematicModel {
   void deflection_and_jacobian(const JointVector& q, JointVector& dq, JointMatrix& D) const noexcept;
   void axes_and_flange(const JointVector& qe, std::array<Vector3d, kMaxJoints>& origin, std::array<Vector3d, kMaxJoints>& axis,
                        Matrix3d& R, Vector3d& o) const noexcept;
+  /// The walk from the base for a chain of revolute standard-DH joints without wobble (most
+  /// arms): the same arithmetic in the same order as the ops' walk (a test compares them bit for
+  /// bit), without their dispatch. visit(j, R, o) before joint j's rotation.
+  template <class Visit>
+  void walk_dh(const JointVector& qe, Visit&& visit, Matrix3d& R, Vector3d& o) const noexcept;
 
   ChainStructure s_;
   ParamVector p_;
@@ -139,6 +147,16 @@ class KinematicModel {
   /// link_at_op_[i] = l: the frame before op i is link l's (the end of joint l's transforms); -1 else.
   std::array<std::int8_t, kMaxOps> link_at_op_{};
   int nops_ = 0;
+  static constexpr int kBaseOps = 6;  ///< the base pose's ops, first in ops_
+  /// The frame after the base pose's ops (tracker <- base), the same arithmetic as the walk's.
+  Matrix3d base_R_ = Matrix3d::Identity();
+  Vector3d base_o_ = Vector3d::Zero();
+  /// Per joint of a revolute standard-DH chain: theta offset, d, a, cos and sin of alpha.
+  struct DhJoint {
+    double theta = 0, d = 0, a = 0, ca = 1, sa = 0;
+  };
+  std::array<DhJoint, kMaxJoints> dh_{};
+  bool dh_only_ = false;  ///< every joint revolute standard DH without wobble: walk_dh serves
   Vector3d reflector_ = Vector3d::Zero();
   bool nongeometric_ = false;
   bool wobble_active_ = false;  ///< some wobble coefficient is non-zero
