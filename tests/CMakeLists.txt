@@ -242,6 +242,8 @@ set_tests_properties("cli: a public URDF (Panda) runs the demo with a chosen pos
   PROPERTIES TIMEOUT 600)
 add_test(NAME "cli: filter rewrites the sample URScript program's targets only, names the computed one, never overwrites the input"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/filter_cli.sh $<TARGET_FILE:pa10cal> ${PROJECT_SOURCE_DIR})
+add_test(NAME "cli: calibrate --tool keeps the tool file in the calibration, filter then needs no --tool and gives what --tool FILE gives"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/calibrate_tool.sh $<TARGET_FILE:pa10cal> ${PROJECT_SOURCE_DIR})
 add_test(NAME "cli: plan writes a campaign's stops as KRL, URScript, RAPID and CSV programs, and the twin's measurements import back"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plan_cli.sh $<TARGET_FILE:pa10cal> ${PROJECT_SOURCE_DIR})
 set_tests_properties("cli: filter rewrites the sample URScript program's targets only, names the computed one, never overwrites the input"
