@@ -96,7 +96,7 @@ void say_weights(const std::string& stage, const FitResult& f, const std::vector
 Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Measurement>& m, const CalibrateOptions& o,
                            std::vector<RowFit>* rows, std::string* rows_model) {
   std::vector<std::string> methods = o.cv_methods.empty() ? calibration_methods() : o.cv_methods;
-  if (o.cv_methods.empty() && (io::time_column_of(m).empty() || parse_drift_choice(o.drift).kind == DriftChoice::Kind::kOff)) {
+  if (o.cv_methods.empty() && (io::time_column_of(m).empty() || o.drift.kind == DriftChoice::Kind::kOff)) {
     // Without time, the methods that need one are no candidates (rather than a row "left out").
     methods.erase(std::remove_if(methods.begin(), methods.end(), [](const std::string& n) { return calibration_method(n).needs_time(); }),
                   methods.end());
@@ -125,7 +125,7 @@ Calibration calibrate_auto(const RobotDescription& robot, const std::vector<Meas
   }
   CalibrateOptions od = o;
   CrossValidation drift_cv;
-  od.drift = resolve_drift(robot, m, o, &drift_cv).to_string();
+  od.drift = resolve_drift(robot, m, o, &drift_cv);
   // The folds: blocked (the next campaign) where the data carry time and the choice is auto,
   // random beside them; what ships is decided by the first.
   const bool timed = !io::time_column_of(m).empty();
@@ -210,7 +210,7 @@ LmOptions fit_settings(const CalibrateOptions& o) {
 
 DriftChoice resolve_drift(const RobotDescription& robot, const std::vector<Measurement>& m, const CalibrateOptions& o,
                           CrossValidation* selection) {
-  DriftChoice c = parse_drift_choice(o.drift);
+  const DriftChoice c = o.drift;
   const std::string col = io::time_column_of(m);
   if (c.kind == DriftChoice::Kind::kOff) return c;
   if (col.empty() && c.kind == DriftChoice::Kind::kNone) return DriftChoice{DriftChoice::Kind::kOff, 0};
@@ -238,7 +238,7 @@ DriftChoice resolve_drift(const RobotDescription& robot, const std::vector<Measu
   std::vector<std::vector<double>> errs;
   for (const auto& cand : cands) {
     CalibrateOptions co = o;
-    co.drift = cand.to_string();
+    co.drift = cand;
     co.verbose = false;
     std::vector<std::vector<double>> e;
     const auto t0 = std::chrono::steady_clock::now();

@@ -173,9 +173,9 @@ TEST_CASE("a twin whose tracker drifts 0.3 mm / 0.2 mrad over the campaign: the 
   const Campaign drifting = campaign(twin, n, 3, truth), still = campaign(twin, n, 3, TrueDrift{});
   calib::CalibrateOptions co;
   co.method = "method1";
-  co.drift = "spline:4";
+  co.drift = calib::parse_drift_choice("spline:4");
   const io::Calibration with = calib::calibrate(robot, drifting.m, co);
-  co.drift = "off";
+  co.drift = calib::parse_drift_choice("off");
   const io::Calibration rigid_on_still = calib::calibrate(robot, still.m, co);
   REQUIRE(with.drift.active());
   const double err = drift_error_m(with.drift, truth, drifting);
@@ -199,7 +199,7 @@ TEST_CASE("a twin whose tracker drifts 0.3 mm / 0.2 mrad over the campaign: the 
   CHECK(err < 20e-6);
   CHECK(diff < sigma);
   // Without a drift, the same spline stays rigid.
-  co.drift = "spline:4";
+  co.drift = calib::parse_drift_choice("spline:4");
   const io::Calibration spline_on_still = calib::calibrate(robot, still.m, co);
   const double rest = drift_rms_m(spline_on_still.drift, still);
   std::printf("the same campaign without drift, spline:4: %.2f um of drift recovered (RMS)\n", rest * 1e6);
@@ -225,7 +225,7 @@ TEST_CASE("a twin that warms up: three steps of 0.5-1 mm in the first quarter ar
   const Campaign c = campaign(twin, n, 4, truth);
   calib::CalibrateOptions co;
   co.method = "geometric";
-  co.drift = "sessions";
+  co.drift = calib::parse_drift_choice("sessions");
   const io::Calibration cal = calib::calibrate(robot, c.m, co);
   REQUIRE(cal.drift.kind == io::Drift::Kind::kSessions);
   std::string found;

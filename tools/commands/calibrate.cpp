@@ -75,12 +75,11 @@ CLI::App* add_calibrate(CLI::App& app, Action& run) {
                   "The noise level against the description's tolerances: description (its `unmodelled`, fixed) | auto (from the "
                   "data: the unregularised fit's residual, then the evidence maximum over the noise and the tolerances' scale; the "
                   "description's value the first guess) | off (no prior)");
-  cal->add_option("--drift", o->co.drift,
+  add_parsed_option(*cal, "--drift", o->co.drift, calib::parse_drift_choice,
                   "The campaign's drift (the registration over time, docs/calibration.md \"Drift\"): none (a rigid registration; the "
                   "file's pose_id or t_s still an input of residual_time) | off (no time used: the model for new poses) | sessions (the "
                   "file's session column, else change points) | spline | spline:K (K intervals) | auto (none, sessions or a spline, "
-                  "whichever the geometric model's cross-validation prefers)")
-      ->capture_default_str();
+                  "whichever the geometric model's cross-validation prefers)");
   cal->add_flag("--no-drift-scale", o->no_drift_scale, "The drift without the tracker's scale (rigid only)");
   cal->add_option("--wobble", o->co.wobble,
                   "The joints' axis wobble, a Fourier series of each joint's angle fitted by method1 and method1_residual "
@@ -111,7 +110,6 @@ CLI::App* add_calibrate(CLI::App& app, Action& run) {
       if (co.wobble != "auto") (void)calib::with_wobble(r, co.wobble);  // a bad value named before any work
       co.drift_scale = !o->no_drift_scale;
       if (!o->tool.empty()) co.nominal_tool = io::load_tool_yaml(o->tool);
-      calib::parse_drift_choice(co.drift);  // a bad value named before any work
       std::vector<calib::RowFit> rows;
       std::string rows_model;
       const auto c = calib::calibrate(r, m, co, &rows, &rows_model);

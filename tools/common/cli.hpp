@@ -71,6 +71,25 @@ CLI::Option* add_enum_option(CLI::App& cmd, const std::string& flag, E& value, c
   return add_enum_option(cmd, flag, value, names.table, help);
 }
 
+/// An option a library parser reads (a small grammar such as --drift's), bound straight into the
+/// options: a bad text is refused by CLI11 naming the flag and the parser's message; the help's
+/// default is the value's to_string().
+template <class T, class Parse>
+CLI::Option* add_parsed_option(CLI::App& cmd, const std::string& flag, T& value, Parse parse, const std::string& help) {
+  return cmd
+      .add_option_function<std::string>(
+          flag,
+          [&value, parse, flag](const std::string& s) {
+            try {
+              value = parse(s);
+            } catch (const std::exception& e) {
+              throw CLI::ValidationError(flag, e.what());
+            }
+          },
+          help)
+      ->default_str(value.to_string());
+}
+
 /// A robot description given on the command line: a YAML file, or a URDF chain (`--robot
 /// arm.urdf --base-link B --tip-link T [--reflector-in-tip x,y,z]`; a file named .urdf or .xml,
 /// or whose text starts with `<`), with the reference posture and the working box given on the

@@ -88,7 +88,7 @@ class ResidualTimeMethod final : public CalibrationMethod {
   void fit(const MethodContext& ctx, Calibration& c) const override {
     const CalibrateOptions& o = ctx.options;
     const std::string col = c.drift.active() ? c.drift.time_column : io::time_column_of(ctx.primary);
-    if (parse_drift_choice(o.drift).kind == DriftChoice::Kind::kOff) throw Error("residual_time: --drift off uses no time");
+    if (o.drift.kind == DriftChoice::Kind::kOff) throw Error("residual_time: --drift off uses no time");
     if (col.empty()) throw Error("residual_time: the measurements carry no time (pose_id or t_s in every row)");
     const Calibration* same = nullptr;  // the joint-space model of the same fold, fitted already
     if (ctx.done) {

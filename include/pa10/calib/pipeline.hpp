@@ -61,7 +61,7 @@ struct CalibrateOptions {
   /// description's `unmodelled` the first guess) | description (fixed) | off (no prior: the
   /// plain fit).
   NoisePrior prior = NoisePrior::kAuto;
-  /// The campaign's drift (drift.hpp, docs/calibration.md "Drift"):
+  /// The campaign's drift (drift.hpp, docs/calibration.md "Drift"; parse_drift_choice reads the text):
   ///  - none (the default): one rigid registration; the time, where the measurements carry
   ///    pose_id or t_s, is still an input of the methods that take one (residual_time);
   ///  - off: no time used at all (the model for new poses);
@@ -72,7 +72,7 @@ struct CalibrateOptions {
   /// The default is none because on real data (the shared right arm) the temporal residual
   /// model on a rigid registration predicts best, and a drift chosen by the geometric model's CV
   /// takes some of the arm's own error into the registration (docs/calibration.md has the table).
-  std::string drift = "none";
+  DriftChoice drift{DriftChoice::Kind::kNone, 0};
   bool drift_scale = true;               ///< estimate the tracker's scale with the drift
   ChangePointOptions change_points;      ///< sessions: the detection's settings
   /// The joints' axis wobble (parameters.hpp; fitted by the methods that estimate the
