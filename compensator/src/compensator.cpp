@@ -65,8 +65,8 @@ bool CompensatorParams::finalize(std::string* why) {
                             !residual.inverse_length.allFinite() || !std::isfinite(residual.coverage_radius))) {
     return fail("residual model not finite");
   }
-  reach_m = reach_bound_m(model, limits, shoulder_m);
-  nominal_reach.bound_m = reach_bound_m(nominal, limits, nominal_reach.shoulder_m);
+  reach = reach_bound(model, limits);
+  nominal_reach = reach_bound(nominal, limits);
   return true;
 }
 
@@ -101,7 +101,7 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
   Vector3d pq = w.p_cal;
   for (int i = 0; i < passes; ++i) {
     if (p.residual.has_mean) r = p.residual.evaluate(q, have_pq ? pq : p.model.position(q), &distance);
-    ik = solve_position_ik(p.model, p.limits, target - r, q, q_posture, s.ik, ReachBound{p.shoulder_m, p.reach_m});
+    ik = solve_position_ik(p.model, p.limits, target - r, q, q_posture, s.ik, p.reach);
     if (ik.status != IkStatus::kConverged) break;
     q = ik.q_rad;
     have_pq = ik.has_position;
@@ -163,7 +163,7 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
                          JointVector& q_out) noexcept {
   const CompensatorOptions& s = p.settings;
   if (!target.allFinite()) return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
-  if ((target - p.shoulder_m).norm() > s.workspace_margin * p.reach_m) {
+  if ((target - p.reach.shoulder_m).norm() > s.workspace_margin * p.reach.bound_m) {
     return refuse(p, w, CorrectionStatus::kUnreachable, q_out);
   }
   // The posture the uncorrected arm takes for this target (the calibration's posture family).

@@ -20,7 +20,16 @@ std::string_view to_string(IkStatus s) {
   return "unknown";
 }
 
-double reach_bound_m(const KinematicModel& model, const JointLimits& limits, Vector3d& shoulder_m) {
+namespace {
+/// Limits a solve on `model` can use: one finite, ordered bound pair per joint.
+bool limits_fit(const KinematicModel& model, const JointLimits& limits) {
+  return limits.lower_rad.size() == model.joints() && limits.upper_rad.size() == model.joints() &&
+         limits.lower_rad.allFinite() && limits.upper_rad.allFinite() &&
+         !(limits.lower_rad.array() > limits.upper_rad.array()).any();
+}
+}  // namespace
+
+ReachBound reach_bound(const KinematicModel& model, const JointLimits& limits) {
   // Walk the chain at q = 0: the shoulder is joint 1's axis point moved along that axis by the
   // translations right after it; from there every run of translations between two rotations
   // adds its length (it keeps that length whatever the joints do), prismatic travel adds its
@@ -108,9 +117,8 @@ double reach_bound_m(const KinematicModel& model, const JointLimits& limits, Vec
     }
   }
   bound += run.norm();
-  shoulder_m = o;
   bound += model.parameters().segment<3>(model.structure().reflector()).norm();
-  return bound;
+  return ReachBound{o, bound};
 }
 
 JointVector ik_step(const KinematicModel& model, const Vector3d& target, const JointVector& q, const JointVector& qref,
@@ -171,12 +179,8 @@ JointVector ik_step(const KinematicModel& model, const Vector3d& target, const J
 IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
                            const Vector3d& target, const JointVector& seed,
                            const JointVector& reference, const IkOptions& s) {
-  ReachBound reach;
-  // (Invalid limits are refused by the solve below before the bound is used.)
-  if (limits.lower_rad.allFinite() && limits.upper_rad.allFinite() && limits.lower_rad.size() == model.joints() &&
-      limits.upper_rad.size() == model.joints()) {
-    reach.bound_m = reach_bound_m(model, limits, reach.shoulder_m);
-  }
+  // Limits that do not fit the model are refused by the solve below before the bound is used.
+  const ReachBound reach = limits_fit(model, limits) ? reach_bound(model, limits) : ReachBound{};
   return solve_position_ik(model, limits, target, seed, reference, s, reach);
 }
 
@@ -184,10 +188,8 @@ IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limit
                            const Vector3d& target, const JointVector& seed,
                            const JointVector& reference, const IkOptions& s, const ReachBound& reach) {
   IkResult r;
-  if (!target.allFinite() || !seed.allFinite() || !reference.allFinite() ||
-      !limits.lower_rad.allFinite() || !limits.upper_rad.allFinite() ||
-      seed.size() != model.joints() || reference.size() != model.joints() || limits.lower_rad.size() != model.joints() ||
-      limits.upper_rad.size() != model.joints() || (limits.lower_rad.array() > limits.upper_rad.array()).any()) {
+  if (!target.allFinite() || !seed.allFinite() || !reference.allFinite() || seed.size() != model.joints() ||
+      reference.size() != model.joints() || !limits_fit(model, limits)) {
     r.status = IkStatus::kInvalidInput;
     r.q_rad = seed.allFinite() ? seed : JointVector(JointVector::Zero(model.joints()));
     r.error_m = std::numeric_limits<double>::infinity();

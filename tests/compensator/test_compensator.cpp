@@ -107,7 +107,7 @@ TEST_CASE("randomized: 1e6 inputs, no NaN leaves, never outside limits, statuses
       case 0: t[i % 3] = nan; invalid = true; break;
       case 1: t[i % 3] = (i & 1) ? inf : -inf; invalid = true; break;
       case 2: t[i % 3] = u(rng) * 1e300; far = true; break;               // huge
-      case 3: t = p.shoulder_m + Vector3d(u(rng), u(rng), u(rng)).normalized() * (p.reach_m * (1.01 + std::abs(u(rng)))); far = true; break;
+      case 3: t = p.reach.shoulder_m + Vector3d(u(rng), u(rng), u(rng)).normalized() * (p.reach.bound_m * (1.01 + std::abs(u(rng)))); far = true; break;
       case 4: t += Vector3d(u(rng), u(rng), u(rng)) * 0.3; break;          // anywhere nearby, maybe reachable
       case 5: t += Vector3d(u(rng), u(rng), u(rng)) * 1e-3; break;         // jitter
       default: break;                                                       // on the program

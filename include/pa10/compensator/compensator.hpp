@@ -86,8 +86,7 @@ struct CompensatorParams {
   /// empty: no coverage information.
   ResidualField residual;
   CompensatorOptions settings;
-  Vector3d shoulder_m = Vector3d::Zero();  ///< set by finalize(): the calibrated model's reach bound
-  double reach_m = 0.0;
+  ReachBound reach;          ///< set by finalize(): the calibrated model's reach bound
   ReachBound nominal_reach;  ///< set by finalize(): the nominal model's (its cold posture solve)
 
   /// Derive the cached quantities and validate; returns false with a reason if invalid.

@@ -77,6 +77,7 @@ IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limit
 
 /// A bound on the distance from a point on joint 1's axis (the shoulder) to any reachable tip
 /// position [m] (prismatic travel from `limits`), used to declare far targets unreachable at once.
-double reach_bound_m(const KinematicModel& model, const JointLimits& limits, Vector3d& shoulder_m);
+/// `limits` must fit the model (model.joints() finite bounds).
+ReachBound reach_bound(const KinematicModel& model, const JointLimits& limits);
 
 }  // namespace pa10
