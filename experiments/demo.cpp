@@ -309,7 +309,7 @@ void write_histogram(const std::string& dir) {
 /// What the report page says the demo did.
 std::string setup_text(const Demo& d) {
   const auto& run = d.c.run;
-  const bool pa10_can = run.can != "loopback" || d.e.arm == "pa10-can" || (d.e.arm == "auto" && d.robot.pa10_can());
+  const bool pa10_can = run.can != "loopback" || resolve(d.e.arm, d.robot) == EmbeddedArmKind::kPa10Can;
   return "The arm: " + d.arm_label + ", its digital twin (" + io::display_path(d.e.twin_path) +
          "). A measurement campaign on 100 teaching points (a 5 x 5 x 4 grid over the working box) through " +
          (pa10_can ? "the PA10 driver (controller emulator on CAN " + run.can + ")" : std::string("the embedded simulated arm (no bus; simulated time)")) +

@@ -6,6 +6,17 @@
 
 namespace pa10::experiments {
 
+const EnumNames<EmbeddedArmKind>& embedded_arm_names() {
+  static const EnumNames<EmbeddedArmKind> t{
+      "embedded arm", {{"auto", EmbeddedArmKind::kAuto}, {"pa10-can", EmbeddedArmKind::kPa10Can}, {"simulated", EmbeddedArmKind::kSimulated}}};
+  return t;
+}
+
+EmbeddedArmKind resolve(EmbeddedArmKind kind, const RobotDescription& robot) {
+  if (kind != EmbeddedArmKind::kAuto) return kind;
+  return robot.pa10_can() ? EmbeddedArmKind::kPa10Can : EmbeddedArmKind::kSimulated;
+}
+
 EmbeddedArm::EmbeddedArm(const RobotDescription& robot, const runtime::RunOptions& run, const EmbeddedOptions& e, bool need_tracker) {
   auto cfg = vcan::load_twin_config(e.twin_path);
   if (e.tool) cfg.tool = *e.tool;  // the campaign's tool, with the twin's own deviations
@@ -18,17 +29,15 @@ EmbeddedArm::EmbeddedArm(const RobotDescription& robot, const runtime::RunOption
     throw Error("embedded arm: the twin's robot " + twin_->nominal().name + " has " + std::to_string(twin_->nominal().joint_count()) +
                 " joints, the run's " + robot.name + " " + std::to_string(robot.joint_count()));
   }
-  // auto: the driver the description names (never the joint count); an arm without one is simulated.
-  const std::string kind = e.arm == "auto" ? (robot.pa10_can() ? "pa10-can" : "simulated") : e.arm;
-  if (kind != "pa10-can" && kind != "simulated") throw Error("embedded arm: unknown arm '" + e.arm + "' (auto, pa10-can, simulated)");
-  if (kind == "simulated" && e.wall_clock) throw Error("embedded arm: the simulated arm of " + robot.name + " runs on simulated time only (--clock sim)");
+  const bool simulated = resolve(e.arm, robot) == EmbeddedArmKind::kSimulated;
+  if (simulated && e.wall_clock) throw Error("embedded arm: the simulated arm of " + robot.name + " runs on simulated time only (--clock sim)");
   if (!e.wall_clock) {  // simulated time, either arm
     clock_ = std::make_unique<vcan::SimClock>();
     clock_->set_pace(e.sim_pace);
     link_.clock = clock_.get();
     link_.simulated = true;
   }
-  if (kind == "simulated") {
+  if (simulated) {
     vcan::SimulatedArmOptions so;
     so.name = "simulated " + robot.name + " (" + std::to_string(robot.joint_count()) + " joints)";
     so.lower = robot.lower_limits();

@@ -18,14 +18,12 @@ void add_embedded_options(CLI::App& cmd, EmbeddedOptions& e) {
                  "(the same run, sooner)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  cmd.add_option("--arm", e.arm,
-                 "Embedded arm: pa10-can (the PA10 controller emulator on an in-process CAN bus, 7 joints), simulated (any "
-                 "description, no bus), auto (pa10-can where the description says `driver: pa10-can`, else simulated)")
-      ->check(CLI::IsMember({"auto", "pa10-can", "simulated"}))
-      ->capture_default_str();
+  add_enum_option(cmd, "--arm", e.arm, experiments::embedded_arm_names(),
+                  "Embedded arm: pa10-can (the PA10 controller emulator on an in-process CAN bus, 7 joints), simulated (any "
+                  "description, no bus), auto (pa10-can where the description says `driver: pa10-can`, else simulated)");
   cmd.add_option("--clock", e.wall_clock,
-                 "Embedded arm's time: false = simulated, in lockstep with the driver (deterministic, the protocol's 3-cycle "
-                 "limits); true = the wall clock, the emulator on its own thread (timing limits widened to 25 cycles)")
+                 "Embedded arm's time: sim = simulated, in lockstep with the driver (deterministic, the protocol's 3-cycle "
+                 "limits); wall = the wall clock, the emulator on its own thread (timing limits widened to 25 cycles)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"sim", false}, {"wall", true}}, CLI::ignore_case))
       ->option_text("sim|wall (default sim)");
 }

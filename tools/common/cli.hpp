@@ -55,7 +55,8 @@ int parse_and_run(CLI::App& app, Action& run, int argc, char** argv, const char*
 const std::atomic<bool>& stop_on_signals();
 
 /// An enum option bound straight into `value`, its names from the library's table (name ->
-/// value); the help lists them and the default, a name not in it is refused naming the allowed ones.
+/// value); the help lists them and the default, a name not in it is refused naming the allowed
+/// ones ("--arm: unknown name 'x' (auto|pa10-can|simulated)").
 template <class E>
 CLI::Option* add_enum_option(CLI::App& cmd, const std::string& flag, E& value, const std::vector<std::pair<std::string, E>>& names,
                              const std::string& help) {
@@ -64,7 +65,20 @@ CLI::Option* add_enum_option(CLI::App& cmd, const std::string& flag, E& value, c
     list += (list.empty() ? "" : "|") + n;
     if (v == value && current.empty()) current = n;
   }
-  return cmd.add_option(flag, value, help + " (default: " + current + ")")->transform(CLI::CheckedTransformer(names))->option_text(list);
+  return cmd
+      .add_option_function<std::string>(
+          flag,
+          [&value, names, list, flag](const std::string& s) {
+            for (const auto& [n, v] : names) {
+              if (n == s) {
+                value = v;
+                return;
+              }
+            }
+            throw CLI::ValidationError(flag, "unknown name '" + s + "' (" + list + ")");
+          },
+          help + " (default: " + current + ")")
+      ->option_text(list);
 }
 template <class E>
 CLI::Option* add_enum_option(CLI::App& cmd, const std::string& flag, E& value, const EnumNames<E>& names, const std::string& help) {

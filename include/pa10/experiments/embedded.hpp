@@ -10,6 +10,7 @@
 // clock instead; this machine is not a real-time one (a plain 2 ms sleep loop here sees 14-16 ms
 // stalls), so that mode widens the driver's and the emulator's timing limits to
 // `wall_timing_cycles`.
+#include "pa10/compensator/names.hpp"
 #include "pa10/compensator/robot.hpp"
 #include "pa10/drivers/can_bus.hpp"
 #include "pa10/runtime/session.hpp"
@@ -27,6 +28,15 @@
 
 namespace pa10::experiments {
 
+/// Which arm stands in for the hardware: kPa10Can (the PA10 controller emulator on an in-process
+/// CAN bus: the PA10's 7-axis protocol), kSimulated (vcan::SimulatedArm, any description,
+/// simulated time only), or kAuto: pa10-can where the description names that driver
+/// (`driver: pa10-can`, never the joint count), else simulated.
+enum class EmbeddedArmKind { kAuto, kPa10Can, kSimulated };
+const EnumNames<EmbeddedArmKind>& embedded_arm_names();
+/// The arm `kind` gives for `robot` (kAuto resolved; the others as they are).
+EmbeddedArmKind resolve(EmbeddedArmKind kind, const RobotDescription& robot);
+
 struct EmbeddedOptions {
   std::string twin_path;   ///< the emulators' digital twin
   unsigned seed = 1;       ///< tracker noise
@@ -39,11 +49,7 @@ struct EmbeddedOptions {
   /// The twin's errors on the run's own robot instead of the twin file's (`demo --robot`): the
   /// twin's magnitudes, drawn for this chain from the twin's seed.
   bool twin_of_robot = false;
-  /// Which arm stands in for the hardware: "pa10-can" (the PA10 controller emulator on an
-  /// in-process CAN bus: the PA10's 7-axis protocol), "simulated" (vcan::SimulatedArm, any
-  /// description, simulated time only), or "auto": pa10-can for a 7-joint description, else
-  /// simulated.
-  std::string arm = "auto";
+  EmbeddedArmKind arm = EmbeddedArmKind::kAuto;  ///< which arm stands in for the hardware
   /// The tool on the flange (the campaign's --tool): the twin carries it, its nests and probe
   /// deviating by the twin's tool_sigma_m / probe_sigma_rad. Empty: the twin file's tool.
   std::optional<io::Tool> tool;
