@@ -259,9 +259,9 @@ add_test(NAME "architecture: the online rooms link the io layer, not the offline
   COMMAND ${PROJECT_SOURCE_DIR}/scripts/architecture.sh check)
 set_tests_properties("architecture: the online rooms link the io layer, not the offline calibration or a stand-in" PROPERTIES TIMEOUT 120)
 
-add_test(NAME "cli: --version, the help grouped (measure, calibrate, compensate, analyse, hardware), --quiet before or after the subcommand"
+add_test(NAME "cli: --version, the help grouped (measure, calibrate, compensate, analyse, hardware), --quiet before or after the subcommand, a bad enum name refused by its table"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_version.sh $<TARGET_FILE:pa10cal> $<TARGET_FILE:pa10rt> ${PROJECT_SOURCE_DIR})
-set_tests_properties("cli: --version, the help grouped (measure, calibrate, compensate, analyse, hardware), --quiet before or after the subcommand"
+set_tests_properties("cli: --version, the help grouped (measure, calibrate, compensate, analyse, hardware), --quiet before or after the subcommand, a bad enum name refused by its table"
   PROPERTIES TIMEOUT 120)
 add_test(NAME "architecture: the include check refuses an upward include (a room's source or header, a benchmark in a room, pa10rt)"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/architecture_includes.sh ${PROJECT_SOURCE_DIR})

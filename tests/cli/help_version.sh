@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # pa10cal --version, the grouped help (measure, calibrate, compensate, analyse, hardware: every
-# subcommand under one), --quiet before or after the subcommand, joint columns named for any arm.
+# subcommand under one), --quiet before or after the subcommand, joint columns named for any arm,
+# an enum option's bad name refused naming the flag and the names of its table.
 # Usage: help_version.sh PA10CAL PA10RT SOURCE_DIR
 set -euo pipefail
 pa10cal=$1 pa10rt=$2 src=$3
@@ -43,4 +44,12 @@ for args in "nosuchcommand --help" "nosuchcommand"; do
   if "$pa10cal" $args > "$tmp/u.out" 2> "$tmp/u.err"; then fail "pa10cal $args exited 0"; fi
   grep -q "unknown command 'nosuchcommand'" "$tmp/u.err" || fail "pa10cal $args: $(cat "$tmp/u.err")"
 done
+# An enum option refuses a name outside its table naming the flag and every allowed name, and
+# writes nothing.
+for args in "demo --arm bogus --out-dir $tmp/never" "calibrate --loss bogus --measurements $tmp/m.csv --out $tmp/never.json"; do
+  if "$pa10cal" $args > "$tmp/e.out" 2> "$tmp/e.err"; then fail "pa10cal $args exited 0"; fi
+  grep -q -- "--arm: unknown name 'bogus' (auto|pa10-can|simulated)\|--loss: unknown name 'bogus' (squared|huber|cauchy)" "$tmp/e.err" ||
+    fail "pa10cal $args: $(cat "$tmp/e.err")"
+done
+[ ! -e "$tmp/never" ] && [ ! -e "$tmp/never.json" ] || fail "a refused enum option wrote output"
 echo "help_version: ok"
