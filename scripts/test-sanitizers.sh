@@ -41,8 +41,9 @@ configure() {  # dir sanitizers
 
 ASAN_DIR=${PA10_ASAN_BUILD_DIR:-build-asan}
 configure "$ASAN_DIR" "address;undefined"
-cmake --build "$ASAN_DIR" -j"$(nproc)" --target pa10_unit_tests pa10_calib_tests pa10_compensator_tests \
-  pa10_kdl_tests pa10_tracker_tests pa10_rt_tests pa10_can_tests pa10_campaign_tests
+# One goal (tests/CMakeLists.txt: pa10_asan_test_set): the unit, calib, compensator, KDL, tracker,
+# rt, CAN and campaign tests, built in parallel across targets.
+cmake --build "$ASAN_DIR" -j"$(nproc)" --target pa10_asan_test_set
 (
   cd "$ASAN_DIR"
   ASAN_OPTIONS=detect_leaks=1:check_initialization_order=1:strict_init_order=1 UBSAN_OPTIONS=print_stacktrace=1 \
@@ -52,7 +53,7 @@ cmake --build "$ASAN_DIR" -j"$(nproc)" --target pa10_unit_tests pa10_calib_tests
 
 TSAN_DIR=${PA10_TSAN_BUILD_DIR:-build-tsan}
 configure "$TSAN_DIR" "thread"
-cmake --build "$TSAN_DIR" -j"$(nproc)" --target pa10_tracker_tests pa10_rt_tests pa10_campaign_tests pa10_can_tests
+cmake --build "$TSAN_DIR" -j"$(nproc)" --target pa10_tsan_test_set  # tracker, rt, campaign, CAN
 (
   cd "$TSAN_DIR"
   TSAN_OPTIONS=second_deadlock_stack=1 ctest --output-on-failure -j"$(nproc)" -R '^(tracker|rt|campaign|can):'

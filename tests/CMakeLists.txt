@@ -272,3 +272,12 @@ add_test(NAME "cli: validate a calibration on a re-stationed campaign, name a jo
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/validate_cli.sh $<TARGET_FILE:pa10cal> ${PA10_GEN})
 set_tests_properties("cli: validate a calibration on a re-stationed campaign, name a joint whose zero moved, restation it for predict and correct"
   PROPERTIES TIMEOUT 300)
+
+# The executables each sanitizer build runs (scripts/test-sanitizers.sh), one target each: CMake's
+# Makefiles build the goals of one `cmake --build --target a b c` one after the other (.NOTPARALLEL),
+# so every goal's last compile and link ran on one core; one goal builds them all in parallel.
+add_custom_target(pa10_asan_test_set)
+add_dependencies(pa10_asan_test_set pa10_unit_tests pa10_calib_tests pa10_compensator_tests pa10_kdl_tests
+  pa10_tracker_tests pa10_rt_tests pa10_can_tests pa10_campaign_tests)
+add_custom_target(pa10_tsan_test_set)
+add_dependencies(pa10_tsan_test_set pa10_tracker_tests pa10_rt_tests pa10_campaign_tests pa10_can_tests)
