@@ -25,11 +25,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::vector<io::Replacement> edits;
         for (const auto& x : prog.items) {
           if (x.source >= prog.sources.size() || x.end < x.begin || x.end > prog.sources[x.source].text.size()) __builtin_trap();
+          for (const auto& f : x.external_fields) {
+            if (f.end < f.begin || f.end > prog.sources[x.source].text.size()) __builtin_trap();
+          }
+          // A seven-joint arm where the language has external axes (its third joint one of them),
+          // else the joints as the item lists them.
+          const bool seven = l->robot_axes() > 0 && (x.kind == io::ProgramItem::Kind::kPose || x.joints.size() == 6);
+          const io::AxisMap m = seven ? l->axes(std::vector<bool>(7, false)) : io::chain_order(std::vector<bool>(x.joints.size(), false));
           std::vector<io::Replacement> e;
-          if (x.kind == io::ProgramItem::Kind::kPose) e = l->write_pose(x, x.pose, x.joints);
-          if (x.kind == io::ProgramItem::Kind::kJoints) e = l->write_joints(x, io::joints_si(x, {}), {});
-          std::vector<double> seed(6, 0.1);
-          l->seed_configuration(x, seed);
+          if (x.kind == io::ProgramItem::Kind::kPose) e = l->write_pose(x, x.pose, seven ? std::vector<double>(7, -0.1) : x.joints, m);
+          if (x.kind == io::ProgramItem::Kind::kJoints) e = l->write_joints(x, io::chain_joints(x, m), m);
+          std::vector<double> seed(static_cast<std::size_t>(m.joints()), 0.1);
+          io::seed_external(x, m, seed);
+          l->seed_configuration(x, m, seed);
           edits.insert(edits.end(), e.begin(), e.end());
         }
         (void)io::apply(prog, edits);

@@ -299,7 +299,8 @@ ProgramFilterResult filter_program(const io::RobotProgram& program, const Progra
   Eigen::Isometry3d tcp = options.T_flange_tcp;
   JointVector previous = corrector.reference();
   std::vector<io::Replacement> edits;
-  const auto& prismatic = corrector.prismatic();
+  // Which of the arm's joints each of the language's axes is (a seven-joint arm's external axis).
+  const io::AxisMap axes = language.axes(corrector.prismatic(), options.external_joints);
   // The one undeclared tool (and frame) the options stand for.
   std::string tool_ref, frame_ref;
   auto stand_in = [&](const io::ProgramItem& x, const std::string& ref, std::string& held, const char* option) {
@@ -323,18 +324,19 @@ ProgramFilterResult filter_program(const io::RobotProgram& program, const Progra
     FilteredItem f;
     f.item = x;
     if (x.kind == io::ProgramItem::Kind::kJoints) {
-      if (static_cast<int>(x.joints.size()) != n) {
-        throw FileError(program.sources.at(x.source).path, x.line, x.command,
-                        "a joint list of " + std::to_string(x.joints.size()) + " values; the calibration's arm has " +
-                            std::to_string(n) + " joints");
+      std::vector<double> q;
+      try {
+        q = io::chain_joints(x, axes);
+      } catch (const Error& e) {
+        throw FileError(program.sources.at(x.source).path, x.line, x.command, std::string(e.what()) + " (the calibration's arm)");
       }
-      const std::vector<double> q = io::joints_si(x, prismatic);
       f.result = corrector.joint_target(Eigen::Map<const Eigen::VectorXd>(q.data(), n), tool);
     } else {
       std::vector<double> seed(previous.data(), previous.data() + n);
       if (static_cast<int>(x.seed.size()) == n) seed = x.seed;
-      if (static_cast<int>(x.joints.size()) == n) seed = io::joints_si(x, prismatic);  // a CSV row's configuration
-      language.seed_configuration(x, seed);
+      if (static_cast<int>(x.joints.size()) == n) seed = io::chain_joints(x, axes);  // a CSV row's configuration
+      io::seed_external(x, axes, seed);  // RAPID's eax_a of a seven-axis arm: the joint the controller keeps
+      language.seed_configuration(x, axes, seed);
       f.result = corrector.pose_target(frame * x.pose, tool, Eigen::Map<const Eigen::VectorXd>(seed.data(), n));
     }
     if (refused(f.result.status)) {
@@ -343,8 +345,8 @@ ProgramFilterResult filter_program(const io::RobotProgram& program, const Progra
       previous = f.result.q_nominal_rad;
       if (f.result.correction_m >= options.unchanged_below_m || f.result.correction_rad >= options.unchanged_below_rad) {
         const std::vector<double> q(f.result.q_rad.data(), f.result.q_rad.data() + n);
-        const auto e = x.kind == io::ProgramItem::Kind::kJoints ? language.write_joints(x, q, prismatic)
-                                                                : language.write_pose(x, frame.inverse() * f.result.pose, q);
+        const auto e = x.kind == io::ProgramItem::Kind::kJoints ? language.write_joints(x, q, axes)
+                                                                : language.write_pose(x, frame.inverse() * f.result.pose, q, axes);
         edits.insert(edits.end(), e.begin(), e.end());
         f.rewritten = true;
       }

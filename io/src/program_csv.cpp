@@ -197,7 +197,7 @@ class Csv final : public ProgramLanguage {
   std::string_view name() const override { return "CSV"; }
   std::vector<std::string_view> extensions() const override { return {".csv"}; }
   RobotProgram parse(std::vector<ProgramSource> s) const override { return parse_csv_text(s.at(0).text, s.at(0).path); }
-  std::vector<Replacement> write_pose(const ProgramItem& x, const Eigen::Isometry3d& T, const std::vector<double>& q) const override {
+  std::vector<Replacement> write_pose(const ProgramItem& x, const Eigen::Isometry3d& T, const std::vector<double>& q, const AxisMap& m) const override {
     Eigen::Quaterniond qq(T.linear());
     qq.normalize();
     if (qq.coeffs().dot(x.quaternion.coeffs()) < 0) qq.coeffs() = -qq.coeffs();
@@ -214,16 +214,16 @@ class Csv final : public ProgramLanguage {
       if (n[0] == 'q' && std::isdigit(static_cast<unsigned char>(n[1]))) {
         // The configuration columns become the command the controller reaches the pose with.
         const std::size_t j = static_cast<std::size_t>(std::stoi(n.substr(1)) - 1);
-        if (j < q.size()) v = joint_cell(q[j], x.joint_units, false);
+        if (j < q.size()) v = joint_cell(q[j], x.joint_units, j < m.prismatic.size() && m.prismatic[j]);
       }
       if (!v.empty()) r.push_back({f.begin, f.end, v, x.source});
     }
     return r;
   }
-  std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q, const std::vector<bool>& prismatic) const override {
+  std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q, const AxisMap& m) const override {
     std::vector<Replacement> r;
     for (std::size_t j = 0; j < q.size() && j < x.fields.size(); ++j) {
-      r.push_back({x.fields[j].begin, x.fields[j].end, joint_cell(q[j], x.joint_units, j < prismatic.size() && prismatic[j]), x.source});
+      r.push_back({x.fields[j].begin, x.fields[j].end, joint_cell(q[j], x.joint_units, j < m.prismatic.size() && m.prismatic[j]), x.source});
     }
     return r;
   }

@@ -411,6 +411,7 @@ class KrlReader {
         x.fields.push_back(field_of("A" + std::to_string(a), *c));
       }
       if (x.joints.empty()) throw FileError(in->origin, x.line, command, "an axis point without A1");
+      external_of(*v, x, field_of);
       for (int a = static_cast<int>(x.joints.size()) + 1; a <= 6; ++a) {
         if (v->field("A" + std::to_string(a))) {
           throw FileError(in->origin, x.line, "A" + std::to_string(x.joints.size() + 1), "missing between the axes given");
@@ -433,8 +434,21 @@ class KrlReader {
         x.config = {*whole(*s->number), *whole(*tu->number)};
         x.fields.push_back(field_of("T", *tu));
       }
+      external_of(*v, x, field_of);
     }
     items_.emplace(key, std::move(x));
+  }
+
+  /// E1..E6: the external axes as far as they run (deg, mm for a linear axis).
+  template <class FieldOf>
+  static void external_of(const Value& v, ProgramItem& x, FieldOf field_of) {
+    x.joint_units = JointUnits::kDeg;
+    for (int e = 1; e <= 6; ++e) {
+      const Value* c = v.field("E" + std::to_string(e));
+      if (!c || !c->number) break;
+      x.external.push_back(*c->number);
+      x.external_fields.push_back(field_of("E" + std::to_string(e), *c));
+    }
   }
 
   RobotProgram prog_;
@@ -452,19 +466,24 @@ const ProgramField* field(const ProgramItem& x, const char* name) {
   return nullptr;
 }
 
-/// Turn: bit n set where axis n+1 is negative.
-int turn_of(const std::vector<double>& q) {
+/// Turn: bit n set where robot axis n+1 is negative (q in the chain's order).
+int turn_of(const std::vector<double>& q, const AxisMap& m) {
   int t = 0;
-  for (std::size_t j = 0; j < q.size() && j < 6; ++j) t |= (q[j] < 0 ? 1 : 0) << j;
+  for (std::size_t a = 0; a < m.robot.size() && a < 6; ++a) t |= (q.at(static_cast<std::size_t>(m.robot[a])) < 0 ? 1 : 0) << a;
   return t;
 }
 
-std::string axis_values(const std::vector<double>& q, const std::vector<bool>& prismatic) {
+/// Joint j of q as an axis value: degrees, mm for a linear axis.
+std::string axis_value(const std::vector<double>& q, const AxisMap& m, int j) {
+  const auto i = static_cast<std::size_t>(j);
+  return fixed(joint_written(q.at(i), JointUnits::kDeg, m.prismatic.at(i)), 5);
+}
+
+/// An E6AXIS's components: A1.. the robot axes, E1..E6 the external axes (0 where not used).
+std::string axis_values(const std::vector<double>& q, const AxisMap& m) {
   std::string s;
-  for (std::size_t j = 0; j < q.size(); ++j) {
-    const bool lin = j < prismatic.size() && prismatic[j];
-    s += (j ? "," : "") + std::string("A") + std::to_string(j + 1) + " " + fixed(joint_written(q[j], JointUnits::kDeg, lin), 5);
-  }
+  for (std::size_t a = 0; a < m.robot.size(); ++a) s += (a ? "," : "") + std::string("A") + std::to_string(a + 1) + " " + axis_value(q, m, m.robot[a]);
+  for (std::size_t k = 0; k < 6; ++k) s += ",E" + std::to_string(k + 1) + " " + (k < m.external.size() ? axis_value(q, m, m.external[k]) : std::string("0.0"));
   return s;
 }
 
@@ -484,7 +503,9 @@ class Krl final : public ProgramLanguage {
     for (const auto& r : references) s.push_back({r, read_text_file(r, "the controller's data"), true});
     return parse(std::move(s));
   }
-  std::vector<Replacement> write_pose(const ProgramItem& x, const Eigen::Isometry3d& T, const std::vector<double>& q) const override {
+  int robot_axes() const override { return 6; }
+  const char* first_external_axis() const override { return "E1"; }
+  std::vector<Replacement> write_pose(const ProgramItem& x, const Eigen::Isometry3d& T, const std::vector<double>& q, const AxisMap& m) const override {
     const Vector3d p = T.translation() * 1e3, abc = krl_abc(T.linear(), x.euler) / kDeg;
     const double v[6] = {p[0], p[1], p[2], abc[0], abc[1], abc[2]};
     const char* names[6] = {"X", "Y", "Z", "A", "B", "C"};
@@ -496,25 +517,32 @@ class Krl final : public ProgramLanguage {
     }
     // The Turn the corrected joints have, where it differs from the one written (a joint the
     // correction moved across zero): the controller picks its solution by S and T.
-    if (const ProgramField* tf = field(x, "T"); tf && x.config.size() == 2 && turn_of(q) != x.config[1]) {
-      r.push_back({tf->begin, tf->end, std::to_string(turn_of(q)), x.source});
+    if (const ProgramField* tf = field(x, "T"); tf && x.config.size() == 2 && turn_of(q, m) != x.config[1]) {
+      r.push_back({tf->begin, tf->end, std::to_string(turn_of(q, m)), x.source});
+    }
+    // The joints the external axes drive (a seven-joint arm's E1), where the point writes them.
+    for (std::size_t k = 0; k < m.external.size() && k < x.external_fields.size(); ++k) {
+      r.push_back({x.external_fields[k].begin, x.external_fields[k].end, axis_value(q, m, m.external[k]), x.source});
     }
     return r;
   }
-  std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q, const std::vector<bool>& prismatic) const override {
+  std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q, const AxisMap& m) const override {
     std::vector<Replacement> r;
-    for (std::size_t j = 0; j < q.size() && j < x.fields.size(); ++j) {
-      const bool lin = j < prismatic.size() && prismatic[j];
-      r.push_back({x.fields[j].begin, x.fields[j].end, fixed(joint_written(q[j], JointUnits::kDeg, lin), 5), x.source});
+    for (std::size_t a = 0; a < m.robot.size() && a < x.fields.size(); ++a) {
+      r.push_back({x.fields[a].begin, x.fields[a].end, axis_value(q, m, m.robot[a]), x.source});
+    }
+    for (std::size_t k = 0; k < m.external.size() && k < x.external_fields.size(); ++k) {
+      r.push_back({x.external_fields[k].begin, x.external_fields[k].end, axis_value(q, m, m.external[k]), x.source});
     }
     return r;
   }
   /// Turn: a seed joint on the other side of zero than T says starts mirrored.
-  void seed_configuration(const ProgramItem& x, std::vector<double>& seed) const override {
-    if (x.config.size() != 2) return;
-    for (std::size_t j = 0; j < seed.size() && j < 6; ++j) {
-      const bool negative = (x.config[1] >> j) & 1;
-      if ((seed[j] < 0) != negative) seed[j] = seed[j] == 0 ? (negative ? -1e-3 : 1e-3) : -seed[j];
+  void seed_configuration(const ProgramItem& x, const AxisMap& m, std::vector<double>& seed) const override {
+    if (x.config.size() != 2 || seed.size() != m.prismatic.size()) return;
+    for (std::size_t a = 0; a < m.robot.size() && a < 6; ++a) {
+      double& s = seed[static_cast<std::size_t>(m.robot[a])];
+      const bool negative = (x.config[1] >> a) & 1;
+      if ((s < 0) != negative) s = s == 0 ? (negative ? -1e-3 : 1e-3) : -s;
     }
   }
   std::vector<ProgramSource> plan(const std::vector<PlannedStop>& stops, const PlanOptions& o, const std::string& stem) const override {
@@ -534,14 +562,12 @@ class Krl final : public ProgramLanguage {
                       "  BAS(#VEL_PTP, " + std::to_string(std::max(1, static_cast<int>(std::lround(100 * o.speed_fraction)))) + ")\n"
                       "  BAS(#ACC_PTP, " + std::to_string(std::max(1, static_cast<int>(std::lround(100 * o.speed_fraction)))) + ")\n";
     std::string dat = "&ACCESS RVP\n&REL 1\nDEFDAT " + name + "\n";
+    const AxisMap m = axes(plan_prismatic(stops, o), o.external_joints);
+    if (!m.external.empty()) src += "; the arm's joints driven as external axes: " + m.describe(first_external_axis()) + "\n";
     for (std::size_t i = 0; i < stops.size(); ++i) {
-      if (stops[i].q_rad.size() > 6) {
-        throw Error(stem + ".src: an E6AXIS holds axes A1..A6; the " + std::to_string(stops[i].q_rad.size()) +
-                    " joints of this arm need its external axes, which pa10cal does not write");
-      }
       const std::string p = "XS" + std::to_string(i + 1);
       src += "  ; stop " + stops[i].name + "\n  PTP " + p + "\n  WAIT SEC " + fixed(o.dwell_s, 3) + "\n";
-      dat += "  DECL E6AXIS " + p + "={" + axis_values(stops[i].q_rad, o.prismatic) + ",E1 0.0,E2 0.0,E3 0.0,E4 0.0,E5 0.0,E6 0.0}\n";
+      dat += "  DECL E6AXIS " + p + "={" + axis_values(stops[i].q_rad, m) + "}\n";
     }
     return {{stem + ".src", src + "END\n"}, {stem + ".dat", dat + "ENDDAT\n"}};
   }

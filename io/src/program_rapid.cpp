@@ -284,6 +284,7 @@ class RapidReader {
       x.begin = t_[robax.first].begin;
       x.end = t_[robax.last].end;
       x.separator = robax.items.size() > 1 ? between(robax.items[0], robax.items[1]) : ",";
+      if (node.items.size() > 1) external_of(node.items[1], x);
     } else {
       if (!node.aggregate || node.items.size() < 3) {
         throw FileError(origin_, x.line, command, "a robtarget is [[x, y, z], [q1, q2, q3, q4], [cf1, cf4, cf6, cfx], [eax_a, ...]]");
@@ -297,6 +298,7 @@ class RapidReader {
       if (const auto cf = numbers_of(node.items[2], 4)) {
         for (double c : *cf) x.config.push_back(whole(std::round(c)).value_or(0));
       }
+      if (node.items.size() > 3) external_of(node.items[3], x);
       const Node &tr = node.items[0], &ro = node.items[1];
       x.begin = t_[tr.first].begin;
       x.end = t_[ro.last].end;
@@ -304,6 +306,18 @@ class RapidReader {
       x.separator = between(tr.items[0], tr.items[1]);
     }
     items_.emplace(at, std::move(x));
+  }
+
+  /// extax [eax_a, ..., eax_f]: the numbers as far as they run (deg, mm for a linear axis; 9E9 not used).
+  void external_of(const Node& extax, ProgramItem& x) const {
+    if (!extax.aggregate) return;
+    x.joint_units = JointUnits::kDeg;
+    for (std::size_t k = 0; k < extax.items.size() && k < 6; ++k) {
+      const Node& c = extax.items[k];
+      if (!c.number) break;
+      x.external.push_back(*c.number);
+      x.external_fields.push_back({"eax_" + std::string(1, static_cast<char>('a' + k)), t_[c.first].begin, t_[c.last].end});
+    }
   }
 
   const std::string& text_;
@@ -321,17 +335,32 @@ class Rapid final : public ProgramLanguage {
   std::string_view name() const override { return "ABB RAPID"; }
   std::vector<std::string_view> extensions() const override { return {".mod", ".modx", ".prg", ".sys"}; }
   RobotProgram parse(std::vector<ProgramSource> s) const override { return RapidReader(s.at(0).text, s.at(0).path).read(); }
-  std::vector<Replacement> write_pose(const ProgramItem& x, const Eigen::Isometry3d& T, const std::vector<double>&) const override {
-    return {{x.begin, x.end, rapid_pose(T, x.quaternion, x.separator, x.middle), x.source}};
+  int robot_axes() const override { return 6; }
+  const char* first_external_axis() const override { return "eax_a"; }
+  std::vector<Replacement> write_pose(const ProgramItem& x, const Eigen::Isometry3d& T, const std::vector<double>& q, const AxisMap& m) const override {
+    std::vector<Replacement> r = {{x.begin, x.end, rapid_pose(T, x.quaternion, x.separator, x.middle), x.source}};
+    // A seven-axis arm's robtarget holds the joint its eax_a names (the arm angle the controller keeps).
+    for (std::size_t k = 0; k < m.external.size() && k < x.external.size(); ++k) {
+      if (std::abs(x.external[k]) < 9e8) r.push_back(external_value(x, k, q, m));
+    }
+    return r;
   }
-  std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q, const std::vector<bool>& prismatic) const override {
-    return {{x.begin, x.end, rapid_joints(q, prismatic, x.separator), x.source}};
+  std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q, const AxisMap& m) const override {
+    std::vector<double> robax;
+    std::vector<bool> linear;
+    for (const int j : m.robot) {
+      robax.push_back(q.at(static_cast<std::size_t>(j)));
+      linear.push_back(m.prismatic.at(static_cast<std::size_t>(j)));
+    }
+    std::vector<Replacement> r = {{x.begin, x.end, rapid_joints(robax, linear, x.separator), x.source}};
+    for (std::size_t k = 0; k < m.external.size() && k < x.external_fields.size(); ++k) r.push_back(external_value(x, k, q, m));
+    return r;
   }
   /// confdata: the quadrants of axes 1, 4 and 6 the controller picks; a seed outside one starts at its middle.
-  void seed_configuration(const ProgramItem& x, std::vector<double>& seed) const override {
-    if (x.config.size() != 4 || seed.size() < 6) return;
-    for (const auto& [j, cf] : {std::pair{0, x.config[0]}, std::pair{3, x.config[1]}, std::pair{5, x.config[2]}}) {
-      double& s = seed[static_cast<std::size_t>(j)];
+  void seed_configuration(const ProgramItem& x, const AxisMap& m, std::vector<double>& seed) const override {
+    if (x.config.size() != 4 || m.robot.size() < 6 || seed.size() != m.prismatic.size()) return;
+    for (const auto& [a, cf] : {std::pair{0, x.config[0]}, std::pair{3, x.config[1]}, std::pair{5, x.config[2]}}) {
+      double& s = seed[static_cast<std::size_t>(m.robot[static_cast<std::size_t>(a)])];
       if (static_cast<int>(std::floor(s / (std::numbers::pi / 2))) != cf) s = (cf + 0.5) * std::numbers::pi / 2;
     }
   }
@@ -340,15 +369,25 @@ class Rapid final : public ProgramLanguage {
                     "  ! A measuring campaign of " + std::to_string(stops.size()) + " stops written by pa10cal plan (docs/campaign.md,\n"
                     "  ! \"Your own controller\"). At each stop the arm stands still for the dwell while the tracker\n"
                     "  ! measures the reflector; TPWrite names the stop, the name the tracker's point takes.\n";
-    const std::string eax = "[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]";
+    const AxisMap m = axes(plan_prismatic(stops, o), o.external_joints);
+    if (!m.external.empty()) {
+      s += "  ! the arm's joints driven as external axes: " + m.describe(first_external_axis()) + "\n";
+    }
     for (std::size_t i = 0; i < stops.size(); ++i) {
-      std::vector<double> q = stops[i].q_rad;
-      if (q.size() > 6) {
-        throw Error(stem + ".mod: a jointtarget's robax holds 6 axes; the " + std::to_string(q.size()) +
-                    " joints of this arm need its external axes, which pa10cal does not write");
+      const std::vector<double>& q = stops[i].q_rad;
+      std::vector<double> robax(6, 0.0);  // an arm with fewer axes leaves the rest at 0
+      std::vector<bool> linear(6, false);
+      for (std::size_t a = 0; a < m.robot.size(); ++a) {
+        robax[a] = q.at(static_cast<std::size_t>(m.robot[a]));
+        linear[a] = m.prismatic[static_cast<std::size_t>(m.robot[a])];
       }
-      q.resize(6, 0.0);  // an arm with fewer axes leaves the rest at 0
-      s += "  CONST jointtarget j" + std::to_string(i + 1) + ":=[" + rapid_joints(q, o.prismatic, ",") + "," + eax + "];\n";
+      std::string eax;
+      for (std::size_t k = 0; k < 6; ++k) {
+        const bool used = k < m.external.size();
+        const auto j = used ? static_cast<std::size_t>(m.external[k]) : 0;
+        eax += (k ? "," : "") + (used ? fixed(joint_written(q.at(j), JointUnits::kDeg, m.prismatic[j]), 5) : std::string("9E+09"));
+      }
+      s += "  CONST jointtarget j" + std::to_string(i + 1) + ":=[" + rapid_joints(robax, linear, ",") + ",[" + eax + "]];\n";
     }
     // The predefined speeddata nearest to the fraction of v1000 (mm/s; MoveAbsJ's axes follow it).
     std::string v = "v5";
@@ -361,6 +400,14 @@ class Rapid final : public ProgramLanguage {
            "    TPWrite \"pa10cal stop " + stops[i].name + "\";\n    WaitTime " + fixed(o.dwell_s, 3) + ";\n";
     }
     return {{stem + ".mod", s + "  ENDPROC\nENDMODULE\n"}};
+  }
+
+ private:
+  /// The external axis k's new value: the chain joint it drives, in degrees (mm for a linear axis).
+  static Replacement external_value(const ProgramItem& x, std::size_t k, const std::vector<double>& q, const AxisMap& m) {
+    const auto j = static_cast<std::size_t>(m.external[k]);
+    const ProgramField& f = x.external_fields.at(k);
+    return {f.begin, f.end, fixed(joint_written(q.at(j), JointUnits::kDeg, m.prismatic[j]), 5), x.source};
   }
 };
 

@@ -301,10 +301,10 @@ class UrScript final : public ProgramLanguage {
   std::string_view name() const override { return "URScript"; }
   std::vector<std::string_view> extensions() const override { return {".script", ".urscript"}; }
   RobotProgram parse(std::vector<ProgramSource> s) const override { return parse_text(s.at(0).text, s.at(0).path); }
-  std::vector<Replacement> write_pose(const ProgramItem& x, const Eigen::Isometry3d& T, const std::vector<double>&) const override {
+  std::vector<Replacement> write_pose(const ProgramItem& x, const Eigen::Isometry3d& T, const std::vector<double>&, const AxisMap&) const override {
     return {{x.begin, x.end, urscript_pose(T, x.rotation_vector, x.separator), x.source}};
   }
-  std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q, const std::vector<bool>&) const override {
+  std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q, const AxisMap&) const override {
     return {{x.begin, x.end, urscript_joints(q, x.separator), x.source}};
   }
   std::vector<ProgramSource> plan(const std::vector<PlannedStop>& stops, const PlanOptions& o, const std::string& stem) const override {

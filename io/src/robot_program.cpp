@@ -8,6 +8,7 @@
 #include "pa10/compensator/errors.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace pa10::io {
 
@@ -21,7 +22,91 @@ RobotProgram ProgramLanguage::read(const std::string& path, const std::vector<st
   return parse(std::move(s));
 }
 
-void ProgramLanguage::seed_configuration(const ProgramItem&, std::vector<double>&) const {}
+void ProgramLanguage::seed_configuration(const ProgramItem&, const AxisMap&, std::vector<double>&) const {}
+
+AxisMap ProgramLanguage::axes(const std::vector<bool>& prismatic, const std::vector<int>& external_joints) const {
+  if (robot_axes() > 0) return axis_map(robot_axes(), prismatic, external_joints);
+  if (!external_joints.empty()) throw Error(std::string(name()) + " lists every joint of the arm: it has no external axes to name");
+  return chain_order(prismatic);
+}
+
+AxisMap chain_order(const std::vector<bool>& prismatic) {
+  AxisMap m;
+  m.prismatic = prismatic;
+  for (int j = 0; j < m.joints(); ++j) m.robot.push_back(j);
+  return m;
+}
+
+AxisMap axis_map(int robot_axes, const std::vector<bool>& prismatic, const std::vector<int>& external_joints) {
+  AxisMap m;
+  m.prismatic = prismatic;
+  const int n = m.joints();
+  std::vector<int> ext = external_joints;
+  if (ext.empty() && n == robot_axes + 1) {
+    // A track: the first prismatic joint; else a seven-axis arm's third joint (ABB's joint 7 in
+    // eax_a, KUKA LBR's E1).
+    const auto p = std::find(prismatic.begin(), prismatic.end(), true);
+    ext = {p != prismatic.end() ? static_cast<int>(p - prismatic.begin()) : std::min(2, n - 1)};
+  }
+  std::vector<bool> taken(static_cast<std::size_t>(n), false);
+  for (const int j : ext) {
+    if (j < 0 || j >= n) {
+      throw Error("external joint " + std::to_string(j + 1) + ": the arm has joints 1.." + std::to_string(n));
+    }
+    if (taken[static_cast<std::size_t>(j)]) throw Error("external joint " + std::to_string(j + 1) + " named twice");
+    taken[static_cast<std::size_t>(j)] = true;
+  }
+  m.external = ext;
+  for (int j = 0; j < n; ++j) {
+    if (!taken[static_cast<std::size_t>(j)]) m.robot.push_back(j);
+  }
+  if (static_cast<int>(m.robot.size()) > robot_axes) {
+    throw Error("the arm's " + std::to_string(n) + " joints leave " + std::to_string(m.robot.size()) + " robot axes; the controller has " +
+                std::to_string(robot_axes) + ": name the joints its external axes drive (--external-joints)");
+  }
+  return m;
+}
+
+std::string AxisMap::describe(const char* first) const {
+  std::string s;
+  if (!first || !*first) return s;
+  for (std::size_t k = 0; k < external.size(); ++k) {
+    std::string axis(first);
+    axis.back() = static_cast<char>(axis.back() + static_cast<char>(k));  // eax_a, eax_b; E1, E2
+    s += (k ? ", " : "") + std::string("joint ") + std::to_string(external[k] + 1) + " is " + axis;
+  }
+  return s;
+}
+
+namespace {
+bool unused_external(double v) { return std::abs(v) >= 9e8; }  // RAPID's 9E9: not used
+}  // namespace
+
+std::vector<double> chain_joints(const ProgramItem& x, const AxisMap& m) {
+  if (x.joints.size() != m.robot.size()) {
+    throw Error("a joint list of " + std::to_string(x.joints.size()) + " values; the arm has " + std::to_string(m.joints()) + " joints" +
+                (m.external.empty() ? std::string() : ", " + std::to_string(m.robot.size()) + " of them robot axes"));
+  }
+  std::vector<double> q(static_cast<std::size_t>(m.joints()), 0.0);
+  auto si = [&](double v, int j) { return joint_si(v, x.joint_units, m.prismatic[static_cast<std::size_t>(j)]); };
+  for (std::size_t i = 0; i < m.robot.size(); ++i) q[static_cast<std::size_t>(m.robot[i])] = si(x.joints[i], m.robot[i]);
+  for (std::size_t k = 0; k < m.external.size(); ++k) {
+    const std::string axis = k < x.external_fields.size() ? x.external_fields[k].name : "external axis " + std::to_string(k + 1);
+    if (k >= x.external.size() || unused_external(x.external[k])) {
+      throw Error(axis + " (the arm's joint " + std::to_string(m.external[k] + 1) + ") is " +
+                  (k >= x.external.size() ? "not written" : "written as not used (9E9)"));
+    }
+    q[static_cast<std::size_t>(m.external[k])] = si(x.external[k], m.external[k]);
+  }
+  return q;
+}
+
+void seed_external(const ProgramItem& x, const AxisMap& m, std::vector<double>& seed) {
+  for (std::size_t k = 0; k < m.external.size() && k < x.external.size(); ++k) {
+    const auto j = static_cast<std::size_t>(m.external[k]);
+    if (!unused_external(x.external[k]) && j < seed.size()) seed[j] = joint_si(x.external[k], x.joint_units, m.prismatic[j]);
+  }
+}
 
 std::vector<const ProgramLanguage*> program_languages() {
   return {&urscript_language(), &rapid_language(), &krl_language(), &csv_language()};
@@ -52,12 +137,6 @@ ProgramFormat program_format_of(const std::string& path) { return program_langua
 
 RobotProgram read_program(const std::string& path, const std::vector<std::string>& references) {
   return program_language_of(path).read(path, references);
-}
-
-std::vector<double> joints_si(const ProgramItem& x, const std::vector<bool>& prismatic) {
-  std::vector<double> q(x.joints.size());
-  for (std::size_t j = 0; j < q.size(); ++j) q[j] = joint_si(x.joints[j], x.joint_units, j < prismatic.size() && prismatic[j]);
-  return q;
 }
 
 std::string replace_ranges(const std::string& text, std::vector<Replacement> r) {

@@ -596,7 +596,7 @@ TEST_CASE("plan then import on the twin: each language's program drives the plan
     double worst_rad = 0;
     for (std::size_t i = 0; i < p.items.size(); ++i) {
       REQUIRE(p.items[i].kind == io::ProgramItem::Kind::kJoints);
-      const std::vector<double> qi = io::joints_si(p.items[i], prismatic);
+      const std::vector<double> qi = io::chain_joints(p.items[i], l->axes(prismatic));
       REQUIRE(qi.size() == 6);
       const JointVector qe = Eigen::Map<const Eigen::VectorXd>(qi.data(), 6);
       worst_rad = std::max(worst_rad, (qe - q[i]).cwiseAbs().maxCoeff());
@@ -704,4 +704,139 @@ TEST_CASE("filter on the UR5e twin after a three-reflector or a 6-DoF probe camp
     CHECK(b.after_mm <= 0.1 * b.before_mm);
     CHECK(b.after_mrad <= 0.2 * b.before_mrad);
   }
+}
+
+namespace {
+
+std::string deg5(double rad) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.5f", rad * 180 / std::numbers::pi);
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE("seven joints: RAPID's eax_a and KRL's E1 carry the arm's third joint (a track: its first), planned and read back",
+          "[program][plan][seven]") {
+  // The maps: six robot axes, then the external ones.
+  const std::vector<bool> seven(7, false);
+  const io::AxisMap arm = io::axis_map(6, seven);
+  CHECK(arm.robot == std::vector<int>{0, 1, 3, 4, 5, 6});
+  CHECK(arm.external == std::vector<int>{2});
+  CHECK(arm.describe("eax_a") == "joint 3 is eax_a");
+  std::vector<bool> track(7, false);
+  track[0] = true;  // a six-axis arm on a linear track
+  CHECK(io::axis_map(6, track).external == std::vector<int>{0});
+  CHECK(io::axis_map(6, seven, {6}).robot == std::vector<int>{0, 1, 2, 3, 4, 5});
+  const io::AxisMap eight = io::axis_map(6, std::vector<bool>(8, false), {0, 2});
+  CHECK(eight.robot == std::vector<int>{1, 3, 4, 5, 6, 7});
+  CHECK(eight.describe("E1") == "joint 1 is E1, joint 3 is E2");
+  CHECK(io::axis_map(6, std::vector<bool>(6, false)).external.empty());
+  CHECK_THROWS_WITH(io::axis_map(6, std::vector<bool>(8, false)), Catch::Contains("--external-joints") && Catch::Contains("8 robot axes"));
+  CHECK_THROWS_WITH(io::axis_map(6, seven, {7}), Catch::Contains("external joint 8") && Catch::Contains("1..7"));
+  CHECK_THROWS_WITH(io::axis_map(6, std::vector<bool>(8, false), {2, 2}), Catch::Contains("named twice"));
+  CHECK_THROWS_WITH(io::program_language(io::ProgramFormat::kUrScript).axes(seven, {2}), Catch::Contains("no external axes"));
+
+  // The PA10's stops in each language, read back in the chain's order.
+  const RobotDescription robot = io::load_robot_yaml(test::source_path("robots/pa10-7c.yaml"));
+  REQUIRE(robot.joint_count() == 7);
+  const auto q = test::poses(robot, 12, 21);
+  std::vector<io::PlannedStop> stops;
+  for (std::size_t i = 0; i < q.size(); ++i) stops.push_back({"P" + std::to_string(i + 1), std::vector<double>(q[i].data(), q[i].data() + 7)});
+  io::PlanOptions po;
+  po.prismatic = seven;
+  for (const io::ProgramLanguage* l : io::program_languages()) {
+    INFO(l->name());
+    const auto files = l->plan(stops, po, "seven");
+    const io::RobotProgram p = l->parse(files);
+    REQUIRE(p.items.size() == stops.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < stops.size(); ++i) {
+      const std::vector<double> qi = io::chain_joints(p.items[i], l->axes(seven));
+      REQUIRE(qi.size() == 7);
+      for (int j = 0; j < 7; ++j) worst = std::max(worst, std::abs(qi[static_cast<std::size_t>(j)] - q[i][j]));
+    }
+    CHECK(worst < 1e-7);  // 5 decimals of a degree
+  }
+  // As written: RAPID's robax joints 1, 2, 4-7, eax_a joint 3; KRL's A3 joint 4, E1 joint 3.
+  const JointVector& q0 = q[0];
+  const std::string mod = io::program_language(io::ProgramFormat::kRapid).plan(stops, po, "seven").at(0).text;
+  const std::string robax = "[" + deg5(q0[0]) + "," + deg5(q0[1]) + "," + deg5(q0[3]) + "," + deg5(q0[4]) + "," + deg5(q0[5]) + "," + deg5(q0[6]) + "]";
+  CHECK(mod.find("CONST jointtarget j1:=[" + robax + ",[" + deg5(q0[2]) + ",9E+09,9E+09,9E+09,9E+09,9E+09]];") != std::string::npos);
+  CHECK(mod.find("! the arm's joints driven as external axes: joint 3 is eax_a\n") != std::string::npos);
+  const auto krl = io::program_language(io::ProgramFormat::kKrl).plan(stops, po, "seven");
+  CHECK(krl.at(1).text.find("DECL E6AXIS XS1={A1 " + deg5(q0[0]) + ",A2 " + deg5(q0[1]) + ",A3 " + deg5(q0[3])) != std::string::npos);
+  CHECK(krl.at(1).text.find(",E1 " + deg5(q0[2]) + ",E2 0.0") != std::string::npos);
+  CHECK(krl.at(0).text.find("; the arm's joints driven as external axes: joint 3 is E1\n") != std::string::npos);
+  // A seven-joint program whose external axis is not used, or a six-axis list for seven joints.
+  const io::RobotProgram unused = io::parse_rapid("MODULE M\nPROC main()\nMoveAbsJ [[0,0,0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]], v100, fine, tool0;\n"
+                                                  "ENDPROC\nENDMODULE\n", "u.mod");
+  REQUIRE(unused.items.size() == 1);
+  CHECK_THROWS_WITH(io::chain_joints(unused.items[0], arm), Catch::Contains("eax_a") && Catch::Contains("joint 3") && Catch::Contains("9E9"));
+  CHECK_THROWS_WITH(io::chain_joints(unused.items[0], io::chain_order(seven)), Catch::Contains("6 values") && Catch::Contains("7 joints"));
+}
+
+TEST_CASE("seven joints: filtered joint targets on the PA10 twin, RAPID's and URScript's the same command, the error a tenth",
+          "[program][filter][seven]") {
+  const RobotDescription robot = io::load_robot_yaml(test::source_path("robots/pa10-7c.yaml"));
+  const vcan::DigitalTwin twin(robot, test::twin_config(robot, 8));
+  const io::Calibration cal = test::calibrated(robot, twin, "geometric", 9);
+  const calib::ProgramCorrector corrector(cal, twin_bounds());
+  const auto q = test::poses(robot, 20, 23);
+  std::vector<io::PlannedStop> stops;
+  for (std::size_t i = 0; i < q.size(); ++i) stops.push_back({"P" + std::to_string(i + 1), std::vector<double>(q[i].data(), q[i].data() + 7)});
+  io::PlanOptions po;
+  po.prismatic.assign(7, false);
+  // The same joint moves as a RAPID module (MoveAbsJ, joint 3 in eax_a) and as URScript (movej).
+  std::vector<std::vector<std::vector<double>>> commands;
+  Eigen::Isometry3d at_reflector = Eigen::Isometry3d::Identity();
+  at_reflector.translation() = robot.reflector_in_flange_m;
+  const Eigen::Isometry3d T_prog_tracker = calib::tracker_from_base(cal.nominal_registered).inverse();
+  for (const io::ProgramFormat f : {io::ProgramFormat::kRapid, io::ProgramFormat::kUrScript}) {
+    const io::ProgramLanguage& l = io::program_language(f);
+    INFO(l.name());
+    std::vector<io::ProgramSource> files = l.plan(stops, po, "seven");
+    if (f == io::ProgramFormat::kRapid) {  // the moves with a tooldata at the reflector, as the URScript's TCP
+      std::string& t = files.at(0).text;
+      const Vector3d r_mm = robot.reflector_in_flange_m * 1e3;
+      char decl[160];
+      std::snprintf(decl, sizeof decl, "  PERS tooldata tRefl:=[TRUE,[[%.4f,%.4f,%.4f],[1,0,0,0]],[1,[0,0,50],[1,0,0,0],0,0,0]];\n", r_mm.x(),
+                    r_mm.y(), r_mm.z());
+      t.insert(t.find('\n') + 1, decl);
+      for (std::size_t at = t.find("tool0;"); at != std::string::npos; at = t.find("tool0;", at)) t.replace(at, 5, "tRefl");
+    }
+    const io::RobotProgram prog = l.parse(files);
+    calib::ProgramFilterOptions fo;
+    fo.T_flange_tcp = at_reflector;
+    const auto r = calib::filter_program(prog, corrector, fo);
+    REQUIRE(r.refused == 0);
+    const io::RobotProgram out = l.parse(r.files);
+    REQUIRE(out.items.size() == stops.size());
+
+    commands.emplace_back();
+    double before = 0, after = 0, own = 0;
+    for (std::size_t i = 0; i < stops.size(); ++i) {
+      const std::vector<double> c = io::chain_joints(out.items[i], l.axes(po.prismatic));
+      commands.back().push_back(c);
+      const JointVector qc = Eigen::Map<const Eigen::VectorXd>(c.data(), 7);
+      // A joint target means the pose the nominal model gives its joints.
+      const Vector3d goal = corrector.nominal_tcp(q[i], at_reflector).translation();
+      before += (T_prog_tracker * twin.true_position(q[i]) - goal).norm() * 1e3 / 20;
+      after += (T_prog_tracker * twin.true_position(qc) - goal).norm() * 1e3 / 20;
+      own += (corrector.real_tcp(qc, at_reflector).translation() - T_prog_tracker * twin.true_position(qc)).norm() * 1e3 / 20;
+    }
+    std::printf("filter, PA10 twin, %s, 20 joint targets: %.3f -> %.3f mm (the calibration's own %.3f mm)\n", std::string(l.name()).c_str(),
+                before, after, own);
+    CHECK(after <= 0.1 * before);
+    CHECK(after <= 1.3 * own + 0.002);  // + the joints as written (5 decimals of a degree: 1 um at 1 m)
+  }
+  // The two languages command the same joints: to what RAPID's 5 decimals of a degree keep
+  // (8.7e-8 rad in the program read, again in the one written, carried through the solve; a
+  // joint put on the wrong axis would differ by degrees). Measured 2.0e-7 rad.
+  double worst = 0;
+  for (std::size_t i = 0; i < stops.size(); ++i) {
+    for (std::size_t j = 0; j < 7; ++j) worst = std::max(worst, std::abs(commands[0][i][j] - commands[1][i][j]));
+  }
+  INFO("RAPID's command against URScript's: " << worst << " rad");
+  CHECK(worst < 1e-6);
 }

@@ -44,4 +44,26 @@ grep -q 'bad.csv:[0-9]*: status' "$tmp/e3" || fail "the refused stop is not name
 # A KRL module's file name is its DEF's: one KRL cannot name is refused.
 if "$pa10cal" plan "${robot[@]}" --joints "$tmp/q.csv" --out "$tmp/kr6-grid.src" 2> "$tmp/e4"; then fail "a KRL file name with '-' accepted"; fi
 grep -q "file name is its DEF's name" "$tmp/e4" || fail "the KRL name: $(cat "$tmp/e4")"
-echo "PASS: plan: 100 stops as KRL (.src/.dat), URScript, RAPID and CSV; the twin's measurements import back to the planned joints"
+# Seven joints (the PA10): RAPID's jointtarget holds joints 1, 2, 4-7 in robax and joint 3 in eax_a,
+# KRL's E6AXIS joint 3 in E1 by default; --external-joints picks another; URScript has none.
+pa10=(--robot "$src/robots/pa10-7c.yaml")
+"$pa10cal" points "${pa10[@]}" --set grid --frame base --out "$tmp/g7.csv" 2> /dev/null
+"$pa10cal" ik "${pa10[@]}" --targets "$tmp/g7.csv" --frame base --out "$tmp/q7.csv" 2> /dev/null
+"$pa10cal" plan "${pa10[@]}" --joints "$tmp/q7.csv" --out "$tmp/p7.mod" > "$tmp/o7" || fail "plan, 7 joints, RAPID: $(cat "$tmp/o7")"
+grep -q '^plan: joint 3 is eax_a' "$tmp/o7" || fail "plan does not say which joint is eax_a: $(cat "$tmp/o7")"
+row=$(awk -F, '!/^#/ && $1 != "name" && NR > 1 { print; exit }' "$tmp/p7_stops.csv")
+line=$(grep -m1 'CONST jointtarget j1:=' "$tmp/p7.mod"); line=${line#*:=}
+awk -F, -v row="$row" -v line="$line" 'BEGIN {
+    n = split(row, q, ","); gsub(/[^-0-9.,E+]/, "", line); m = split(line, v, ",")
+    order[1] = 2; order[2] = 3; order[3] = 5; order[4] = 6; order[5] = 7; order[6] = 8; order[7] = 4  # robax 1,2,4-7; eax_a 3
+    for (k = 1; k <= 7; k++) { d = v[k] - q[order[k]] * 180 / 3.14159265358979; if (d < 0) d = -d; if (d > 1e-4) bad++ }
+    if (m != 12 || v[8] != "9E+09" || bad) { print "robax/extax: " line " for " row; exit 1 } }' || fail "the PA10's jointtarget"
+"$pa10cal" plan "${pa10[@]}" --joints "$tmp/q7.csv" --out "$tmp/p7.src" --external-joints 7 > "$tmp/o8" || fail "plan, 7 joints, KRL: $(cat "$tmp/o8")"
+grep -q '^plan: joint 7 is E1' "$tmp/o8" || fail "plan --external-joints 7: $(cat "$tmp/o8")"
+grep -q '^  DECL E6AXIS XS1={A1 [^,]*,A2 [^,]*,A3 [^,]*,A4 [^,]*,A5 [^,]*,A6 [^,]*,E1 [^,]*,E2 0.0' "$tmp/p7.dat" || fail "the PA10's E6AXIS: $(grep -m1 E6AXIS "$tmp/p7.dat")"
+if "$pa10cal" plan "${pa10[@]}" --joints "$tmp/q7.csv" --out "$tmp/x7.mod" --external-joints 9 2> "$tmp/e7"; then fail "--external-joints 9 of 7 accepted"; fi
+grep -q 'external joint 9: the arm has joints 1..7' "$tmp/e7" || fail "--external-joints 9: $(cat "$tmp/e7")"
+[ ! -e "$tmp/x7.mod" ] || fail "a refused plan was written"
+if "$pa10cal" plan "${pa10[@]}" --joints "$tmp/q7.csv" --out "$tmp/x7.script" --external-joints 3 2> "$tmp/e8"; then fail "URScript with external joints"; fi
+grep -q 'no external axes' "$tmp/e8" || fail "URScript --external-joints: $(cat "$tmp/e8")"
+echo "PASS: plan: 100 stops as KRL (.src/.dat), URScript, RAPID and CSV; the twin's measurements import back to the planned joints; seven joints with eax_a / E1"

@@ -14,6 +14,22 @@ CLI::Option* add_frame_option(CLI::App& cmd, Frame& f, const std::string& help) 
   return add_enum_option(cmd, "--frame", f, {{"tracker", Frame::kTracker}, {"base", Frame::kBase}}, help);
 }
 
+CLI::Option* add_external_joints_option(CLI::App& cmd, std::vector<int>& joints) {
+  return cmd
+      .add_option_function<std::vector<int>>(
+          "--external-joints",
+          [&joints](const std::vector<int>& v) {
+            joints.clear();
+            for (const int j : v) joints.push_back(j - 1);
+          },
+          "For RAPID and KRL, whose joint targets hold six robot axes and then external ones: the arm's joints (1-based, "
+          "comma-separated) the controller drives as its external axes (eax_a.., E1..), in its order. Default for an arm of "
+          "seven joints: its first prismatic joint (a track), else its third (ABB's seven-axis arms hold it in eax_a, KUKA's "
+          "LBR calls it E1)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+}
+
 std::vector<Vector3d> in_tracker_frame(const RobotDescription& robot, std::vector<Vector3d> points, Frame f) {
   if (f == Frame::kBase) points = calib::transform(calib::tracker_from_base(robot.nominal_parameters()), points);
   return points;

@@ -15,6 +15,7 @@ CLI::App* add_plan(CLI::App& app, Action& run) {
   struct Opts {
     std::string joints, out;
     double dwell_s = 2.0, speed = 0.2;
+    std::vector<int> external_joints;
   };
   auto o = std::make_shared<Opts>();
   auto* p = app.add_subcommand(
@@ -32,6 +33,7 @@ CLI::App* add_plan(CLI::App& app, Action& run) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 600.0));
   p->add_option("--speed", o->speed, "Fraction of the joints' speed between stops (0..1]")->capture_default_str()->check(CLI::Range(0.01, 1.0));
+  add_external_joints_option(*p, o->external_joints);
   p->callback([o, robot, &run] {
     run = [o, robot] {
       const auto r = robot->load();
@@ -62,6 +64,13 @@ CLI::App* add_plan(CLI::App& app, Action& run) {
       po.dwell_s = o->dwell_s;
       po.speed_fraction = o->speed;
       for (const auto& j : r.joints) po.prismatic.push_back(j.type == JointType::kPrismatic);
+      po.external_joints = o->external_joints;
+      // Which of the arm's joints the language's external axes are (a seven-joint arm in RAPID, KRL).
+      const io::AxisMap axes = language.axes(po.prismatic, po.external_joints);
+      if (!axes.external.empty()) {
+        std::printf("plan: %s (--external-joints to choose)\n",
+                    axes.describe(language.first_external_axis()).c_str());
+      }
       std::filesystem::path stem(o->out);
       stem.replace_extension();
       po.name = stem.filename().string();

@@ -127,6 +127,9 @@ struct ProgramFilterOptions {
   /// calibration gives the file back byte for byte).
   double unchanged_below_m = 1e-9;
   double unchanged_below_rad = 1e-9;
+  /// The arm's joints (0-based) the controller counts as external axes, in its order (RAPID's
+  /// eax_a, KRL's E1; io::axis_map; empty: its default, the third joint of a seven-joint arm).
+  std::vector<int> external_joints;
 };
 
 /// One target of a program and what the filter made of it.
@@ -148,7 +151,7 @@ struct ProgramFilterResult {
 /// target's configuration (or its own qnear, or the reference posture for the first), with the
 /// TCP the program declares before it (else options.T_flange_tcp) and the frame it names (else
 /// options.T_base_frame), the configuration its language's data name. Throws pa10::FileError
-/// (file:line) for a joint list whose length is not the arm's joint count, and for two tools (or
+/// (file:line) for a joint list that does not hold the arm's joints (io::chain_joints), and for two tools (or
 /// two frames) the program names without declaring them (one option cannot stand for both).
 ProgramFilterResult filter_program(const io::RobotProgram& program, const ProgramCorrector& corrector,
                                    const ProgramFilterOptions& options = {});

@@ -24,7 +24,8 @@
 /// CONST, PERS or VAR with a literal value; its tool names a `tooldata` (its tframe the TCP on
 /// the flange; tool0 the flange), its `\WObj` a `wobjdata` (uframe * oframe in the world,
 /// which pa10cal takes as the base frame). Only the position and the orientation of a
-/// robtarget are rewritten; its confdata and external axes stay as written.
+/// robtarget are rewritten; its confdata and external axes stay as written, but for the external
+/// axis that drives a joint of the arm (AxisMap: a seven-axis arm's eax_a).
 ///
 /// KUKA KRL (KUKA System Software 8.x, "Operating and Programming Instructions for System
 /// Integrators": "Motion programming: KRL syntax" (PTP, LIN, CIRC, SPTP, SLIN, SCIRC), "Data
@@ -40,7 +41,8 @@
 /// given (KrlOptions), else the program's TCP and frame options stand for them. BASE_DATA[0] and
 /// TOOL_DATA[0] are the null frame (the world, which pa10cal takes as $ROBROOT, the base; the
 /// flange). Only X, Y, Z, A, B, C of a point are rewritten, and its T where the corrected joints
-/// change a sign (Turn bit n is set when axis n+1 is negative); S and the external axes stay.
+/// change a sign (Turn bit n is set when axis n+1 is negative); S and the external axes stay, but
+/// for those that drive a joint of the arm (AxisMap: a seven-joint arm's E1).
 ///
 /// CSV (a program of poses or joints as any tool exports them; docs/program-filter.md): a
 /// header row, one target per row in the order moved to, `#` comments; the pose columns
@@ -109,6 +111,11 @@ struct ProgramItem {
   Eigen::Quaterniond quaternion = Eigen::Quaterniond::Identity();
   Vector3d euler = Vector3d::Zero();
   std::vector<ProgramField> fields;
+  /// The external axes as written (RAPID's eax_a..eax_f, 9E9 where not used; KRL's E1..E6), in
+  /// joint_units, and where each is (named "eax_a", "E1", ...). A joint target's and a Cartesian
+  /// one's: the joints the controller counts past its six robot axes (AxisMap).
+  std::vector<double> external;
+  std::vector<ProgramField> external_fields;
 };
 
 /// A target pa10cal cannot rewrite (computed at run time), with its place.
@@ -141,6 +148,38 @@ std::string replace_ranges(const std::string& text, std::vector<Replacement> r);
 /// Each of the program's files with the replacements that name it.
 std::vector<ProgramSource> apply(const RobotProgram& p, const std::vector<Replacement>& r);
 
+/// How a controller numbers a chain's joints (docs/program-filter.md, "Seven joints"). RAPID's
+/// jointtarget and KRL's E6AXIS hold six robot axes, then external axes (eax_a, ...; E1, ...): an
+/// arm of more joints gives the controller some of its joints as external axes. ABB's seven-axis
+/// arms (IRB 14000, IRB 14050) number their third joint 7 and hold it in eax_a; KUKA's LBR under
+/// KRL calls its third joint E1; a six-axis arm on a track has the track as its first external axis.
+struct AxisMap {
+  std::vector<int> robot;       ///< the chain joint (0-based) of each robot axis, in the controller's order
+  std::vector<int> external;    ///< the chain joint of each external axis, in the controller's order
+  std::vector<bool> prismatic;  ///< per chain joint
+  int joints() const { return static_cast<int>(prismatic.size()); }
+  /// "joint 3 is eax_a" for the program's comment and the command's output ("" for none).
+  std::string describe(const char* first_external_name) const;
+};
+/// The map of a chain (`prismatic`: its joints) on a controller of `robot_axes` robot axes: the
+/// chain's order up to that many joints; past them `external_joints` (0-based, in the
+/// controller's order) are its external axes, the rest its robot axes in the chain's order.
+/// Where none are named and the chain has one joint more: its first prismatic joint (a track),
+/// else its third (a seven-axis arm's). Throws pa10::Error for a joint named that is not the
+/// chain's or is named twice, for more robot axes than the controller has, and for two or more
+/// joints past them not named.
+AxisMap axis_map(int robot_axes, const std::vector<bool>& prismatic, const std::vector<int>& external_joints = {});
+/// Every joint a robot axis, in the chain's order (URScript, CSV).
+AxisMap chain_order(const std::vector<bool>& prismatic);
+
+/// A joint target's joints in the chain's order (m's order), rad (m for a prismatic joint).
+/// Throws pa10::Error saying what does not match: the count of robot axes, an external axis not
+/// written or written as unused (9E9).
+std::vector<double> chain_joints(const ProgramItem& x, const AxisMap& m);
+/// The external axes a Cartesian target writes (RAPID's eax_a of a seven-axis arm: the joint the
+/// controller holds there) put into a seed in the chain's order; unused ones (9E9) leave it.
+void seed_external(const ProgramItem& x, const AxisMap& m, std::vector<double>& seed_rad);
+
 /// A stop of a planned campaign (ProgramLanguage::plan).
 struct PlannedStop {
   std::string name;
@@ -151,6 +190,9 @@ struct PlanOptions {
   double dwell_s = 2.0;               ///< the stop at each pose: the tracker's stable-point measurement
   double speed_fraction = 0.2;        ///< of the joints' speed (URScript rad/s, RAPID's v, KRL's %)
   std::vector<bool> prismatic;        ///< per joint
+  /// The chain joints (0-based) the controller counts as its external axes, in its order
+  /// (axis_map; empty: its default).
+  std::vector<int> external_joints;
 };
 
 /// One robot programming language.
@@ -161,6 +203,13 @@ class ProgramLanguage {
   virtual std::string_view name() const = 0;
   /// The file names it reads (".script", ...).
   virtual std::vector<std::string_view> extensions() const = 0;
+  /// How many robot axes its joint targets hold before its external axes (RAPID, KRL: 6); a
+  /// language whose joint lists hold every joint returns 0 (URScript, CSV).
+  virtual int robot_axes() const { return 0; }
+  /// The name of its first external axis (RAPID "eax_a", KRL "E1"; AxisMap::describe), "" for none.
+  virtual const char* first_external_axis() const { return ""; }
+  /// The map of an arm's joints on this language's axes (axis_map; chain_order where robot_axes() is 0).
+  AxisMap axes(const std::vector<bool>& prismatic, const std::vector<int>& external_joints = {}) const;
   /// Read a program from its text(s); throws pa10::FileError (file:line) for what it cannot
   /// read: a pose literal without its numbers, an unterminated string or bracket.
   virtual RobotProgram parse(std::vector<ProgramSource> sources) const = 0;
@@ -168,14 +217,15 @@ class ProgramLanguage {
   /// name beside it) and `references` (files read for their declarations: KRL's $config.dat).
   virtual RobotProgram read(const std::string& path, const std::vector<std::string>& references = {}) const;
   /// The replacements that write a pose target (T in the item's frame; q the joints the
-  /// controller reaches it with) or a joint target (q in rad, m) in place of the item's.
+  /// controller reaches it with, in the chain's order) or a joint target (q in rad, m, in the
+  /// chain's order) in place of the item's; `m` (axes()) says which axis each joint is.
   virtual std::vector<Replacement> write_pose(const ProgramItem& x, const Eigen::Isometry3d& T_frame_tcp,
-                                              const std::vector<double>& q_rad) const = 0;
-  virtual std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q_rad,
-                                                const std::vector<bool>& prismatic) const = 0;
-  /// The seed of the controller's IK for a Cartesian target, moved into the configuration the
-  /// item's data names (RAPID's confdata, KRL's Turn); the default keeps it.
-  virtual void seed_configuration(const ProgramItem& x, std::vector<double>& seed_rad) const;
+                                              const std::vector<double>& q_rad, const AxisMap& m) const = 0;
+  virtual std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q_rad, const AxisMap& m) const = 0;
+  /// The seed of the controller's IK for a Cartesian target (the chain's order), moved into the
+  /// configuration the item's data names (RAPID's confdata, KRL's Turn, of its robot axes); the
+  /// default keeps it.
+  virtual void seed_configuration(const ProgramItem& x, const AxisMap& m, std::vector<double>& seed_rad) const;
   /// A program that drives a campaign's stops (joint moves, a dwell at each for the tracker) and
   /// names each stop as it reaches it; its files, named from `stem` (a path without extension).
   virtual std::vector<ProgramSource> plan(const std::vector<PlannedStop>& stops, const PlanOptions& o,
@@ -199,9 +249,6 @@ RobotProgram parse_krl(const std::string& src, const std::string& src_origin, co
 RobotProgram parse_program_csv(const std::string& text, const std::string& origin);
 /// Read a program file in its language (program_language_of).
 RobotProgram read_program(const std::string& path, const std::vector<std::string>& references = {});
-
-/// The joints of a joint target in rad (m for a prismatic joint).
-std::vector<double> joints_si(const ProgramItem& x, const std::vector<bool>& prismatic);
 
 /// The literals as a program writes them. URScript pose: `p[x, y, z, rx, ry, rz]` (7 decimals:
 /// 0.1 um, 0.1 urad) with the rotation vector nearest to `near_rv`; joints: `[q1, ...]`.
