@@ -31,7 +31,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
           // A seven-joint arm where the language has external axes (its third joint one of them),
           // else the joints as the item lists them.
           const bool seven = l->robot_axes() > 0 && (x.kind == io::ProgramItem::Kind::kPose || x.joints.size() == 6);
-          const io::AxisMap m = seven ? l->axes(std::vector<bool>(7, false)) : io::chain_order(std::vector<bool>(x.joints.size(), false));
+          io::ArmAxes arm;
+          arm.prismatic.assign(seven ? 7 : x.joints.size(), false);
+          if (seven) arm.pulses_per_unit.assign(7, 100.0);  // INFORM's pulses: every axis, E last
+          const io::AxisMap m = seven ? l->axes(arm) : io::chain_order(arm.prismatic);
           std::vector<io::Replacement> e;
           if (x.kind == io::ProgramItem::Kind::kPose) e = l->write_pose(x, x.pose, seven ? std::vector<double>(7, -0.1) : x.joints, m);
           if (x.kind == io::ProgramItem::Kind::kJoints) e = l->write_joints(x, io::chain_joints(x, m), m);

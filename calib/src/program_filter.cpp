@@ -34,6 +34,7 @@ struct ProgramCorrector::Impl {
   Eigen::Isometry3d tool_motion = Eigen::Isometry3d::Identity();
   bool orientation_measured = false;  // three reflectors or a probe: the flange's orientation identified
   std::vector<bool> locked, prismatic;
+  std::vector<double> held;  // per joint: a locked joint's value, NaN for a driven one
 };
 
 ProgramCorrector::ProgramCorrector(const Calibration& c, PoseFilterOptions o, const io::Tool* nominal_tool)
@@ -52,6 +53,7 @@ ProgramCorrector::ProgramCorrector(const Calibration& c, PoseFilterOptions o, co
   for (int j = 0; j < s.joints(); ++j) {
     m_->locked.push_back(s.joint(j).locked);
     m_->prismatic.push_back(s.joint(j).type == JointType::kPrismatic);
+    m_->held.push_back(s.joint(j).locked ? s.joint(j).locked_value : std::nan(""));
   }
   const Vector3d c0 = c.parameters.segment<3>(s.reflector()), n0 = c.robot.reflector_in_flange_m;
   m_->orientation_measured = c.tool.probe || c.tool.smr.size() >= 2;
@@ -85,6 +87,7 @@ ProgramCorrector::~ProgramCorrector() = default;
 
 int ProgramCorrector::joints() const { return m_->p.model.joints(); }
 const std::vector<bool>& ProgramCorrector::prismatic() const { return m_->prismatic; }
+const std::vector<double>& ProgramCorrector::held() const { return m_->held; }
 const JointVector& ProgramCorrector::reference() const { return m_->p.reference; }
 const JointLimits& ProgramCorrector::limits() const { return m_->p.limits; }
 
@@ -300,7 +303,12 @@ ProgramFilterResult filter_program(const io::RobotProgram& program, const Progra
   JointVector previous = corrector.reference();
   std::vector<io::Replacement> edits;
   // Which of the arm's joints each of the language's axes is (a seven-joint arm's external axis).
-  const io::AxisMap axes = language.axes(corrector.prismatic(), options.external_joints);
+  io::ArmAxes arm;
+  arm.prismatic = corrector.prismatic();
+  arm.held = corrector.held();
+  arm.external_joints = options.external_joints;
+  arm.pulses_per_unit = options.pulses_per_unit;
+  const io::AxisMap axes = language.axes(arm);
   // The one undeclared tool (and frame) the options stand for.
   std::string tool_ref, frame_ref;
   auto stand_in = [&](const io::ProgramItem& x, const std::string& ref, std::string& held, const char* option) {

@@ -562,7 +562,7 @@ class Krl final : public ProgramLanguage {
                       "  BAS(#VEL_PTP, " + std::to_string(std::max(1, static_cast<int>(std::lround(100 * o.speed_fraction)))) + ")\n"
                       "  BAS(#ACC_PTP, " + std::to_string(std::max(1, static_cast<int>(std::lround(100 * o.speed_fraction)))) + ")\n";
     std::string dat = "&ACCESS RVP\n&REL 1\nDEFDAT " + name + "\n";
-    const AxisMap m = axes(plan_prismatic(stops, o), o.external_joints);
+    const AxisMap m = axes(plan_arm(stops, o));
     if (!m.external.empty()) src += "; the arm's joints driven as external axes: " + m.describe(first_external_axis()) + "\n";
     for (std::size_t i = 0; i < stops.size(); ++i) {
       const std::string p = "XS" + std::to_string(i + 1);

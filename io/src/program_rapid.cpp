@@ -369,7 +369,7 @@ class Rapid final : public ProgramLanguage {
                     "  ! A measuring campaign of " + std::to_string(stops.size()) + " stops written by pa10cal plan (docs/campaign.md,\n"
                     "  ! \"Your own controller\"). At each stop the arm stands still for the dwell while the tracker\n"
                     "  ! measures the reflector; TPWrite names the stop, the name the tracker's point takes.\n";
-    const AxisMap m = axes(plan_prismatic(stops, o), o.external_joints);
+    const AxisMap m = axes(plan_arm(stops, o));
     if (!m.external.empty()) {
       s += "  ! the arm's joints driven as external axes: " + m.describe(first_external_axis()) + "\n";
     }

@@ -154,10 +154,10 @@ std::string fixed(double x, int decimals) {
   return s;
 }
 
-std::vector<bool> plan_prismatic(const std::vector<PlannedStop>& stops, const PlanOptions& o) {
-  std::vector<bool> p = o.prismatic;
-  p.resize(stops.empty() ? 0 : stops.front().q_rad.size(), false);
-  return p;
+ArmAxes plan_arm(const std::vector<PlannedStop>& stops, const PlanOptions& o) {
+  ArmAxes a = o.arm;
+  a.prismatic.resize(stops.empty() ? 0 : stops.front().q_rad.size(), false);
+  return a;
 }
 
 }  // namespace pa10::io::program_text

@@ -58,8 +58,8 @@ Vector3d rotation_vector_near(const Eigen::Matrix3d& R, const Vector3d& near);
 /// Numbers with `decimals` places, no "-0.000".
 std::string fixed(double x, int decimals);
 
-/// A plan's joint types, one per joint of its stops (PlanOptions::prismatic, revolute where it says none).
-std::vector<bool> plan_prismatic(const std::vector<PlannedStop>& stops, const PlanOptions& o);
+/// A plan's arm, one joint type per joint of its stops (PlanOptions::arm, revolute where it says none).
+ArmAxes plan_arm(const std::vector<PlannedStop>& stops, const PlanOptions& o);
 
 }  // namespace pa10::io::program_text
 

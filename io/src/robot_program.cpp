@@ -24,47 +24,78 @@ RobotProgram ProgramLanguage::read(const std::string& path, const std::vector<st
 
 void ProgramLanguage::seed_configuration(const ProgramItem&, const AxisMap&, std::vector<double>&) const {}
 
-AxisMap ProgramLanguage::axes(const std::vector<bool>& prismatic, const std::vector<int>& external_joints) const {
-  if (robot_axes() > 0) return axis_map(robot_axes(), prismatic, external_joints);
-  if (!external_joints.empty()) throw Error(std::string(name()) + " lists every joint of the arm: it has no external axes to name");
-  return chain_order(prismatic);
+AxisMap ProgramLanguage::axes(const ArmAxes& a) const {
+  if (robot_axes() > 0) return axis_map(robot_axes(), a);
+  if (!a.external_joints.empty()) throw Error(std::string(name()) + " lists every joint of the arm: it has no external axes to name");
+  if (!a.pulses_per_unit.empty()) throw Error(std::string(name()) + " writes joints in degrees or rad, not in pulses");
+  return chain_order(a.prismatic);
 }
 
 AxisMap chain_order(const std::vector<bool>& prismatic) {
   AxisMap m;
   m.prismatic = prismatic;
+  m.held.assign(prismatic.size(), std::nan(""));
   for (int j = 0; j < m.joints(); ++j) m.robot.push_back(j);
   return m;
 }
 
-AxisMap axis_map(int robot_axes, const std::vector<bool>& prismatic, const std::vector<int>& external_joints) {
+AxisMap axis_map(int robot_axes, const ArmAxes& a) {
   AxisMap m;
-  m.prismatic = prismatic;
+  m.prismatic = a.prismatic;
   const int n = m.joints();
-  std::vector<int> ext = external_joints;
-  if (ext.empty() && n == robot_axes + 1) {
-    // A track: the first prismatic joint; else a seven-axis arm's third joint (ABB's joint 7 in
-    // eax_a, KUKA LBR's E1).
-    const auto p = std::find(prismatic.begin(), prismatic.end(), true);
-    ext = {p != prismatic.end() ? static_cast<int>(p - prismatic.begin()) : std::min(2, n - 1)};
+  m.held.assign(static_cast<std::size_t>(n), std::nan(""));
+  std::vector<int> driven;
+  for (int j = 0; j < n; ++j) {
+    if (a.is_held(j)) {
+      m.held[static_cast<std::size_t>(j)] = a.held[static_cast<std::size_t>(j)];
+    } else {
+      driven.push_back(j);
+    }
+  }
+  std::vector<int> ext = a.external_joints;
+  if (ext.empty() && static_cast<int>(driven.size()) == robot_axes + 1) {
+    // A track: the first prismatic driven joint; else a seven-axis arm's third joint (ABB's
+    // joint 7 in eax_a, KUKA LBR's E1, Yaskawa's E).
+    const auto p = std::find_if(driven.begin(), driven.end(), [&](int j) { return a.prismatic[static_cast<std::size_t>(j)]; });
+    ext = {p != driven.end() ? *p : driven[std::min<std::size_t>(2, driven.size() - 1)]};
   }
   std::vector<bool> taken(static_cast<std::size_t>(n), false);
   for (const int j : ext) {
-    if (j < 0 || j >= n) {
-      throw Error("external joint " + std::to_string(j + 1) + ": the arm has joints 1.." + std::to_string(n));
-    }
+    if (j < 0 || j >= n) throw Error("external joint " + std::to_string(j + 1) + ": the arm has joints 1.." + std::to_string(n));
+    if (a.is_held(j)) throw Error("external joint " + std::to_string(j + 1) + " is locked: no axis of the controller's program drives it");
     if (taken[static_cast<std::size_t>(j)]) throw Error("external joint " + std::to_string(j + 1) + " named twice");
     taken[static_cast<std::size_t>(j)] = true;
   }
   m.external = ext;
-  for (int j = 0; j < n; ++j) {
+  for (const int j : driven) {
     if (!taken[static_cast<std::size_t>(j)]) m.robot.push_back(j);
   }
   if (static_cast<int>(m.robot.size()) > robot_axes) {
-    throw Error("the arm's " + std::to_string(n) + " joints leave " + std::to_string(m.robot.size()) + " robot axes; the controller has " +
-                std::to_string(robot_axes) + ": name the joints its external axes drive (--external-joints)");
+    throw Error("the arm's " + std::to_string(driven.size()) + " driven joints leave " + std::to_string(m.robot.size()) +
+                " robot axes; the controller has " + std::to_string(robot_axes) +
+                ": name the joints its external axes drive (--external-joints)");
+  }
+  if (!a.pulses_per_unit.empty()) {
+    const std::vector<int> order = m.axes();
+    if (a.pulses_per_unit.size() != order.size()) {
+      throw Error("--pulses-per-degree gives " + std::to_string(a.pulses_per_unit.size()) + " values; the controller has " +
+                  std::to_string(order.size()) + " axes (its robot axes, then " + std::to_string(m.external.size()) + " external)");
+    }
+    m.pulses_per_si.assign(static_cast<std::size_t>(n), 0.0);
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const double u = a.pulses_per_unit[k];
+      if (!(u > 0) || !std::isfinite(u)) throw Error("--pulses-per-degree: axis " + std::to_string(k + 1) + " is not a positive number");
+      const auto j = static_cast<std::size_t>(order[k]);
+      m.pulses_per_si[j] = joint_written(u, JointUnits::kDeg, m.prismatic[j]);  // per degree -> per rad; per mm -> per m
+    }
   }
   return m;
+}
+
+std::vector<int> AxisMap::axes() const {
+  std::vector<int> v = robot;
+  v.insert(v.end(), external.begin(), external.end());
+  return v;
 }
 
 std::string AxisMap::describe(const char* first) const {
@@ -83,12 +114,29 @@ bool unused_external(double v) { return std::abs(v) >= 9e8; }  // RAPID's 9E9: n
 }  // namespace
 
 std::vector<double> chain_joints(const ProgramItem& x, const AxisMap& m) {
+  std::vector<double> q(m.held.begin(), m.held.end());
+  q.resize(static_cast<std::size_t>(m.joints()), 0.0);
+  auto si = [&](double v, int j) { return joint_si(v, x.joint_units, m.prismatic[static_cast<std::size_t>(j)]); };
+  if (x.pulses) {  // INFORM: every axis in the pulse list, the robot axes then E
+    const std::vector<int> order = m.axes();
+    if (x.joints.size() != order.size()) {
+      throw Error("a pulse position of " + std::to_string(x.joints.size()) + " axes; the controller drives " +
+                  std::to_string(order.size()) + " of the arm's joints");
+    }
+    if (m.pulses_per_si.empty()) {
+      throw Error("a pulse position: give the controller's pulses per degree of each axis (--pulses-per-degree S,L,U,R,B,T)");
+    }
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const auto j = static_cast<std::size_t>(order[k]);
+      q[j] = x.joints[k] / m.pulses_per_si[j];
+    }
+    return q;
+  }
   if (x.joints.size() != m.robot.size()) {
     throw Error("a joint list of " + std::to_string(x.joints.size()) + " values; the arm has " + std::to_string(m.joints()) + " joints" +
-                (m.external.empty() ? std::string() : ", " + std::to_string(m.robot.size()) + " of them robot axes"));
+                (m.robot.size() == static_cast<std::size_t>(m.joints()) ? std::string()
+                                                                         : ", " + std::to_string(m.robot.size()) + " of them robot axes"));
   }
-  std::vector<double> q(static_cast<std::size_t>(m.joints()), 0.0);
-  auto si = [&](double v, int j) { return joint_si(v, x.joint_units, m.prismatic[static_cast<std::size_t>(j)]); };
   for (std::size_t i = 0; i < m.robot.size(); ++i) q[static_cast<std::size_t>(m.robot[i])] = si(x.joints[i], m.robot[i]);
   for (std::size_t k = 0; k < m.external.size(); ++k) {
     const std::string axis = k < x.external_fields.size() ? x.external_fields[k].name : "external axis " + std::to_string(k + 1);

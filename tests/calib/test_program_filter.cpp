@@ -580,7 +580,7 @@ TEST_CASE("plan then import on the twin: each language's program drives the plan
   std::vector<io::PlannedStop> stops;
   for (std::size_t i = 0; i < q.size(); ++i) stops.push_back({"P" + std::to_string(i + 1), std::vector<double>(q[i].data(), q[i].data() + 6)});
   io::PlanOptions po;
-  po.prismatic.assign(6, false);
+  po.arm.prismatic.assign(6, false);
   const std::vector<bool> prismatic(6, false);
   // The controller log every plan comes with (the CSV language's plan): import's --stops.
   const auto log = io::program_language(io::ProgramFormat::kCsv).plan(stops, po, "plan_stops");
@@ -596,7 +596,7 @@ TEST_CASE("plan then import on the twin: each language's program drives the plan
     double worst_rad = 0;
     for (std::size_t i = 0; i < p.items.size(); ++i) {
       REQUIRE(p.items[i].kind == io::ProgramItem::Kind::kJoints);
-      const std::vector<double> qi = io::chain_joints(p.items[i], l->axes(prismatic));
+      const std::vector<double> qi = io::chain_joints(p.items[i], l->axes(po.arm));
       REQUIRE(qi.size() == 6);
       const JointVector qe = Eigen::Map<const Eigen::VectorXd>(qi.data(), 6);
       worst_rad = std::max(worst_rad, (qe - q[i]).cwiseAbs().maxCoeff());
@@ -719,23 +719,36 @@ std::string deg5(double rad) {
 TEST_CASE("seven joints: RAPID's eax_a and KRL's E1 carry the arm's third joint (a track: its first), planned and read back",
           "[program][plan][seven]") {
   // The maps: six robot axes, then the external ones.
+  auto arm_of = [](std::vector<bool> prismatic, std::vector<int> external = {}, std::vector<double> held = {}) {
+    io::ArmAxes a;
+    a.prismatic = std::move(prismatic);
+    a.external_joints = std::move(external);
+    a.held = std::move(held);
+    return a;
+  };
   const std::vector<bool> seven(7, false);
-  const io::AxisMap arm = io::axis_map(6, seven);
+  const io::AxisMap arm = io::axis_map(6, arm_of(seven));
   CHECK(arm.robot == std::vector<int>{0, 1, 3, 4, 5, 6});
   CHECK(arm.external == std::vector<int>{2});
   CHECK(arm.describe("eax_a") == "joint 3 is eax_a");
   std::vector<bool> track(7, false);
   track[0] = true;  // a six-axis arm on a linear track
-  CHECK(io::axis_map(6, track).external == std::vector<int>{0});
-  CHECK(io::axis_map(6, seven, {6}).robot == std::vector<int>{0, 1, 2, 3, 4, 5});
-  const io::AxisMap eight = io::axis_map(6, std::vector<bool>(8, false), {0, 2});
+  CHECK(io::axis_map(6, arm_of(track)).external == std::vector<int>{0});
+  CHECK(io::axis_map(6, arm_of(seven, {6})).robot == std::vector<int>{0, 1, 2, 3, 4, 5});
+  const io::AxisMap eight = io::axis_map(6, arm_of(std::vector<bool>(8, false), {0, 2}));
   CHECK(eight.robot == std::vector<int>{1, 3, 4, 5, 6, 7});
   CHECK(eight.describe("E1") == "joint 1 is E1, joint 3 is E2");
-  CHECK(io::axis_map(6, std::vector<bool>(6, false)).external.empty());
-  CHECK_THROWS_WITH(io::axis_map(6, std::vector<bool>(8, false)), Catch::Contains("--external-joints") && Catch::Contains("8 robot axes"));
-  CHECK_THROWS_WITH(io::axis_map(6, seven, {7}), Catch::Contains("external joint 8") && Catch::Contains("1..7"));
-  CHECK_THROWS_WITH(io::axis_map(6, std::vector<bool>(8, false), {2, 2}), Catch::Contains("named twice"));
-  CHECK_THROWS_WITH(io::program_language(io::ProgramFormat::kUrScript).axes(seven, {2}), Catch::Contains("no external axes"));
+  CHECK(io::axis_map(6, arm_of(std::vector<bool>(6, false))).external.empty());
+  // A locked joint (the Motoman's turntable) is no axis: six driven joints, no external one.
+  const double nan = std::nan("");
+  const io::AxisMap turntable = io::axis_map(6, arm_of(seven, {}, {0.25, nan, nan, nan, nan, nan, nan}));
+  CHECK(turntable.robot == std::vector<int>{1, 2, 3, 4, 5, 6});
+  CHECK(turntable.external.empty());
+  CHECK_THROWS_WITH(io::axis_map(6, arm_of(seven, {0}, {0.25, nan, nan, nan, nan, nan, nan})), Catch::Contains("locked"));
+  CHECK_THROWS_WITH(io::axis_map(6, arm_of(std::vector<bool>(8, false))), Catch::Contains("--external-joints") && Catch::Contains("8 robot axes"));
+  CHECK_THROWS_WITH(io::axis_map(6, arm_of(seven, {7})), Catch::Contains("external joint 8") && Catch::Contains("1..7"));
+  CHECK_THROWS_WITH(io::axis_map(6, arm_of(std::vector<bool>(8, false), {2, 2})), Catch::Contains("named twice"));
+  CHECK_THROWS_WITH(io::program_language(io::ProgramFormat::kUrScript).axes(arm_of(seven, {2})), Catch::Contains("no external axes"));
 
   // The PA10's stops in each language, read back in the chain's order.
   const RobotDescription robot = io::load_robot_yaml(test::source_path("robots/pa10-7c.yaml"));
@@ -744,7 +757,7 @@ TEST_CASE("seven joints: RAPID's eax_a and KRL's E1 carry the arm's third joint 
   std::vector<io::PlannedStop> stops;
   for (std::size_t i = 0; i < q.size(); ++i) stops.push_back({"P" + std::to_string(i + 1), std::vector<double>(q[i].data(), q[i].data() + 7)});
   io::PlanOptions po;
-  po.prismatic = seven;
+  po.arm.prismatic = seven;
   for (const io::ProgramLanguage* l : io::program_languages()) {
     INFO(l->name());
     const auto files = l->plan(stops, po, "seven");
@@ -752,7 +765,7 @@ TEST_CASE("seven joints: RAPID's eax_a and KRL's E1 carry the arm's third joint 
     REQUIRE(p.items.size() == stops.size());
     double worst = 0;
     for (std::size_t i = 0; i < stops.size(); ++i) {
-      const std::vector<double> qi = io::chain_joints(p.items[i], l->axes(seven));
+      const std::vector<double> qi = io::chain_joints(p.items[i], l->axes(po.arm));
       REQUIRE(qi.size() == 7);
       for (int j = 0; j < 7; ++j) worst = std::max(worst, std::abs(qi[static_cast<std::size_t>(j)] - q[i][j]));
     }
@@ -773,6 +786,9 @@ TEST_CASE("seven joints: RAPID's eax_a and KRL's E1 carry the arm's third joint 
                                                   "ENDPROC\nENDMODULE\n", "u.mod");
   REQUIRE(unused.items.size() == 1);
   CHECK_THROWS_WITH(io::chain_joints(unused.items[0], arm), Catch::Contains("eax_a") && Catch::Contains("joint 3") && Catch::Contains("9E9"));
+  // The turntable's joint at its held value, the six axes on the others.
+  const std::vector<double> on_turntable = io::chain_joints(unused.items[0], turntable);
+  CHECK(on_turntable == std::vector<double>{0.25, 0, 0, 0, 0, 0, 0});
   CHECK_THROWS_WITH(io::chain_joints(unused.items[0], io::chain_order(seven)), Catch::Contains("6 values") && Catch::Contains("7 joints"));
 }
 
@@ -786,7 +802,7 @@ TEST_CASE("seven joints: filtered joint targets on the PA10 twin, RAPID's and UR
   std::vector<io::PlannedStop> stops;
   for (std::size_t i = 0; i < q.size(); ++i) stops.push_back({"P" + std::to_string(i + 1), std::vector<double>(q[i].data(), q[i].data() + 7)});
   io::PlanOptions po;
-  po.prismatic.assign(7, false);
+  po.arm.prismatic.assign(7, false);
   // The same joint moves as a RAPID module (MoveAbsJ, joint 3 in eax_a) and as URScript (movej).
   std::vector<std::vector<std::vector<double>>> commands;
   Eigen::Isometry3d at_reflector = Eigen::Isometry3d::Identity();
@@ -816,7 +832,7 @@ TEST_CASE("seven joints: filtered joint targets on the PA10 twin, RAPID's and UR
     commands.emplace_back();
     double before = 0, after = 0, own = 0;
     for (std::size_t i = 0; i < stops.size(); ++i) {
-      const std::vector<double> c = io::chain_joints(out.items[i], l.axes(po.prismatic));
+      const std::vector<double> c = io::chain_joints(out.items[i], l.axes(po.arm));
       commands.back().push_back(c);
       const JointVector qc = Eigen::Map<const Eigen::VectorXd>(c.data(), 7);
       // A joint target means the pose the nominal model gives its joints.

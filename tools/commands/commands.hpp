@@ -65,10 +65,10 @@ CLI::Option* add_frame_option(CLI::App& cmd, Frame& f, const std::string& help);
 /// nominal base pose.
 std::vector<Vector3d> in_tracker_frame(const RobotDescription& robot, std::vector<Vector3d> points, Frame f);
 
-/// --external-joints on `cmd` (plan, filter): the arm's joints, 1-based, that a controller of six
-/// robot axes (RAPID, KRL) drives as its external axes, in its order; bound into `joints`
-/// 0-based when parsed (io::axis_map).
-CLI::Option* add_external_joints_option(CLI::App& cmd, std::vector<int>& joints);
+/// --external-joints and --pulses-per-degree on `cmd` (plan, filter): the arm's joints, 1-based,
+/// that a controller of six robot axes (RAPID, KRL, INFORM) drives as its external axes, in its
+/// order, bound into `joints` 0-based (io::axis_map); INFORM's pulses per degree of each axis.
+void add_controller_axes_options(CLI::App& cmd, std::vector<int>& joints, std::vector<double>& pulses_per_unit);
 
 /// Each row's time where table `t` has the calibration's time column (NaN: at the reference time).
 std::vector<double> row_times(const io::Calibration& c, const io::CsvTable& t);

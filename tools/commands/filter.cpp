@@ -20,6 +20,7 @@ CLI::App* add_filter(CLI::App& app, Action& run) {
     std::vector<double> tcp, frame;
     std::vector<std::string> data;
     std::vector<int> external_joints;
+    std::vector<double> pulses_per_unit;
     bool allow_partial = false;
     double max_mm = 20, max_mrad = 50;
   };
@@ -62,7 +63,7 @@ CLI::App* add_filter(CLI::App& app, Action& run) {
                 "Per-target CSV: line, kind, name, command, status, correction_mm, correction_mrad, sigma_mm, coverage, file");
   f->add_option("--max-correction-mm", o->max_mm, "A larger correction is refused (beyond_bound)")->capture_default_str();
   f->add_option("--max-correction-mrad", o->max_mrad, "A larger rotation correction is refused")->capture_default_str();
-  add_external_joints_option(*f, o->external_joints);
+  add_controller_axes_options(*f, o->external_joints, o->pulses_per_unit);
   f->add_flag("--allow-partial", o->allow_partial,
               "Write the program even where targets were refused or are computed at run time (those stay as they are)");
   f->callback([o, &run] {
@@ -102,6 +103,7 @@ CLI::App* add_filter(CLI::App& app, Action& run) {
       fo.T_flange_tcp = pose_of(o->tcp);
       fo.T_base_frame = pose_of(o->frame);
       fo.external_joints = o->external_joints;
+      fo.pulses_per_unit = o->pulses_per_unit;
       const calib::ProgramFilterResult r = calib::filter_program(prog, corrector, fo);
       int poses = 0, lists = 0, rewritten = 0, outside = 0;
       double sum_mm = 0, max_mm = 0, sum_mrad = 0, max_mrad = 0;

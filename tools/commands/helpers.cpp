@@ -14,18 +14,22 @@ CLI::Option* add_frame_option(CLI::App& cmd, Frame& f, const std::string& help) 
   return add_enum_option(cmd, "--frame", f, {{"tracker", Frame::kTracker}, {"base", Frame::kBase}}, help);
 }
 
-CLI::Option* add_external_joints_option(CLI::App& cmd, std::vector<int>& joints) {
-  return cmd
-      .add_option_function<std::vector<int>>(
-          "--external-joints",
-          [&joints](const std::vector<int>& v) {
-            joints.clear();
-            for (const int j : v) joints.push_back(j - 1);
-          },
-          "For RAPID and KRL, whose joint targets hold six robot axes and then external ones: the arm's joints (1-based, "
-          "comma-separated) the controller drives as its external axes (eax_a.., E1..), in its order. Default for an arm of "
-          "seven joints: its first prismatic joint (a track), else its third (ABB's seven-axis arms hold it in eax_a, KUKA's "
-          "LBR calls it E1)")
+void add_controller_axes_options(CLI::App& cmd, std::vector<int>& joints, std::vector<double>& pulses_per_unit) {
+  cmd.add_option_function<std::vector<int>>(
+         "--external-joints",
+         [&joints](const std::vector<int>& v) {
+           joints.clear();
+           for (const int j : v) joints.push_back(j - 1);
+         },
+         "For RAPID, KRL and INFORM, whose joint targets hold six robot axes and then external ones: the arm's joints "
+         "(1-based, comma-separated) the controller drives as its external axes (eax_a.., E1.., Yaskawa's E), in its order. "
+         "Default for an arm of seven driven joints: its first prismatic joint (a track), else its third (ABB's seven-axis arms "
+         "hold it in eax_a, KUKA's LBR calls it E1, Yaskawa's seven-axis arms E); locked joints are no axis")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--pulses-per-degree", pulses_per_unit,
+                 "INFORM (.JBI) pulse positions: the encoder pulses per degree (per mm for a linear axis) of each of the "
+                 "controller's axes, comma-separated in its order (S, L, U, R, B, T, then E): its pulse-to-angle parameters")
       ->delimiter(',')
       ->check(CLI::PositiveNumber);
 }

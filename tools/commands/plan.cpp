@@ -5,6 +5,7 @@
 #include "pa10/io/robot_program.hpp"
 
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -16,6 +17,7 @@ CLI::App* add_plan(CLI::App& app, Action& run) {
     std::string joints, out;
     double dwell_s = 2.0, speed = 0.2;
     std::vector<int> external_joints;
+    std::vector<double> pulses_per_unit;
   };
   auto o = std::make_shared<Opts>();
   auto* p = app.add_subcommand(
@@ -33,7 +35,7 @@ CLI::App* add_plan(CLI::App& app, Action& run) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 600.0));
   p->add_option("--speed", o->speed, "Fraction of the joints' speed between stops (0..1]")->capture_default_str()->check(CLI::Range(0.01, 1.0));
-  add_external_joints_option(*p, o->external_joints);
+  add_controller_axes_options(*p, o->external_joints, o->pulses_per_unit);
   p->callback([o, robot, &run] {
     run = [o, robot] {
       const auto r = robot->load();
@@ -63,10 +65,14 @@ CLI::App* add_plan(CLI::App& app, Action& run) {
       io::PlanOptions po;
       po.dwell_s = o->dwell_s;
       po.speed_fraction = o->speed;
-      for (const auto& j : r.joints) po.prismatic.push_back(j.type == JointType::kPrismatic);
-      po.external_joints = o->external_joints;
-      // Which of the arm's joints the language's external axes are (a seven-joint arm in RAPID, KRL).
-      const io::AxisMap axes = language.axes(po.prismatic, po.external_joints);
+      for (const auto& j : r.joints) {
+        po.arm.prismatic.push_back(j.type == JointType::kPrismatic);
+        po.arm.held.push_back(j.locked ? j.locked_value : std::nan(""));
+      }
+      po.arm.external_joints = o->external_joints;
+      po.arm.pulses_per_unit = o->pulses_per_unit;
+      // Which of the arm's joints the language's external axes are (a seven-joint arm in RAPID, KRL, INFORM).
+      const io::AxisMap axes = language.axes(po.arm);
       if (!axes.external.empty()) {
         std::printf("plan: %s (--external-joints to choose)\n",
                     axes.describe(language.first_external_axis()).c_str());

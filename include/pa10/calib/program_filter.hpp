@@ -70,6 +70,7 @@ class ProgramCorrector {
 
   int joints() const;
   const std::vector<bool>& prismatic() const;  ///< per joint
+  const std::vector<double>& held() const;     ///< per joint: a locked joint's value, NaN for a driven one
   const JointVector& reference() const;
   const JointLimits& limits() const;
   /// The controller's TCP pose at command q (nominal chain, base frame).
@@ -130,6 +131,9 @@ struct ProgramFilterOptions {
   /// The arm's joints (0-based) the controller counts as external axes, in its order (RAPID's
   /// eax_a, KRL's E1; io::axis_map; empty: its default, the third joint of a seven-joint arm).
   std::vector<int> external_joints;
+  /// INFORM's pulse positions: the pulses per degree (per mm) of each of the controller's axes,
+  /// in its order (io::ArmAxes::pulses_per_unit; empty: a pulse position is refused).
+  std::vector<double> pulses_per_unit;
 };
 
 /// One target of a program and what the filter made of it.

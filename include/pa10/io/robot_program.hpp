@@ -116,6 +116,9 @@ struct ProgramItem {
   /// one's: the joints the controller counts past its six robot axes (AxisMap).
   std::vector<double> external;
   std::vector<ProgramField> external_fields;
+  /// INFORM's pulse positions: `joints` (with E, a seven-axis arm's) are encoder pulses, which
+  /// AxisMap::pulses_per_si converts.
+  bool pulses = false;
 };
 
 /// A target pa10cal cannot rewrite (computed at run time), with its place.
@@ -148,33 +151,56 @@ std::string replace_ranges(const std::string& text, std::vector<Replacement> r);
 /// Each of the program's files with the replacements that name it.
 std::vector<ProgramSource> apply(const RobotProgram& p, const std::vector<Replacement>& r);
 
+/// An arm's joints as a program sees them, and what the controller's axes are where the program
+/// does not say (plan's and filter's options).
+struct ArmAxes {
+  std::vector<bool> prismatic;  ///< per joint
+  /// Per joint: the value a locked joint is held at (rad, m; NaN for a driven joint); empty:
+  /// every joint driven. A locked joint is none of a controller's axes (RAPID, KRL, INFORM).
+  std::vector<double> held;
+  /// The joints (0-based) the controller drives as its external axes, in its order; empty: the
+  /// default (axis_map).
+  std::vector<int> external_joints;
+  /// INFORM: the encoder pulses per degree (per mm for a linear axis) of each of the
+  /// controller's axes, in its order (S, L, U, R, B, T, then E); empty: not known.
+  std::vector<double> pulses_per_unit;
+  bool is_held(int j) const { return j < static_cast<int>(held.size()) && held[static_cast<std::size_t>(j)] == held[static_cast<std::size_t>(j)]; }
+};
+
 /// How a controller numbers a chain's joints (docs/program-filter.md, "Seven joints"). RAPID's
-/// jointtarget and KRL's E6AXIS hold six robot axes, then external axes (eax_a, ...; E1, ...): an
-/// arm of more joints gives the controller some of its joints as external axes. ABB's seven-axis
-/// arms (IRB 14000, IRB 14050) number their third joint 7 and hold it in eax_a; KUKA's LBR under
-/// KRL calls its third joint E1; a six-axis arm on a track has the track as its first external axis.
+/// jointtarget, KRL's E6AXIS and INFORM's pulse positions hold six robot axes, then external
+/// axes (eax_a, ...; E1, ...; Yaskawa's E): an arm of more joints gives the controller some of
+/// them as external axes. ABB's seven-axis arms (IRB 14000, IRB 14050) number their third joint 7
+/// and hold it in eax_a; KUKA's LBR under KRL calls its third joint E1; Yaskawa's seven-axis arms
+/// order their pulses S, L, U, R, B, T, E with E their third joint; a six-axis arm on a track has
+/// the track as its first external axis.
 struct AxisMap {
   std::vector<int> robot;       ///< the chain joint (0-based) of each robot axis, in the controller's order
   std::vector<int> external;    ///< the chain joint of each external axis, in the controller's order
   std::vector<bool> prismatic;  ///< per chain joint
+  std::vector<double> held;     ///< per chain joint: a locked joint's value, NaN where driven (ArmAxes::held)
+  /// Per chain joint: INFORM's pulses per rad (per m); empty where not known.
+  std::vector<double> pulses_per_si;
   int joints() const { return static_cast<int>(prismatic.size()); }
+  /// The controller's axes in its order: the robot axes, then the external ones.
+  std::vector<int> axes() const;
   /// "joint 3 is eax_a" for the program's comment and the command's output ("" for none).
   std::string describe(const char* first_external_name) const;
 };
-/// The map of a chain (`prismatic`: its joints) on a controller of `robot_axes` robot axes: the
-/// chain's order up to that many joints; past them `external_joints` (0-based, in the
-/// controller's order) are its external axes, the rest its robot axes in the chain's order.
-/// Where none are named and the chain has one joint more: its first prismatic joint (a track),
-/// else its third (a seven-axis arm's). Throws pa10::Error for a joint named that is not the
-/// chain's or is named twice, for more robot axes than the controller has, and for two or more
-/// joints past them not named.
-AxisMap axis_map(int robot_axes, const std::vector<bool>& prismatic, const std::vector<int>& external_joints = {});
-/// Every joint a robot axis, in the chain's order (URScript, CSV).
+/// The map of an arm on a controller of `robot_axes` robot axes. Its driven joints (the locked
+/// ones are no axis) in the chain's order, up to that many; past them `a.external_joints` are the
+/// external axes and the rest the robot axes in the chain's order. Where none are named and one
+/// driven joint is past them: the first prismatic driven joint (a track), else the third driven
+/// joint (a seven-axis arm's). Throws pa10::Error for a joint named that is not the arm's, is
+/// locked or is named twice, for more robot axes than the controller has (two joints past them
+/// not named), and for pulses per unit not one per axis or not positive.
+AxisMap axis_map(int robot_axes, const ArmAxes& a);
+/// Every joint a robot axis, in the chain's order (URScript, CSV: a joint list holds every joint).
 AxisMap chain_order(const std::vector<bool>& prismatic);
 
-/// A joint target's joints in the chain's order (m's order), rad (m for a prismatic joint).
-/// Throws pa10::Error saying what does not match: the count of robot axes, an external axis not
-/// written or written as unused (9E9).
+/// A joint target's joints in the chain's order, rad (m for a prismatic joint); a locked joint at
+/// its held value. Throws pa10::Error saying what does not match: the count of axes, an external
+/// axis not written or written as unused (9E9), pulses without their pulses per unit.
 std::vector<double> chain_joints(const ProgramItem& x, const AxisMap& m);
 /// The external axes a Cartesian target writes (RAPID's eax_a of a seven-axis arm: the joint the
 /// controller holds there) put into a seed in the chain's order; unused ones (9E9) leave it.
@@ -189,10 +215,7 @@ struct PlanOptions {
   std::string name = "pa10cal_plan";  ///< the program's (module's, KRL's DEF's) name
   double dwell_s = 2.0;               ///< the stop at each pose: the tracker's stable-point measurement
   double speed_fraction = 0.2;        ///< of the joints' speed (URScript rad/s, RAPID's v, KRL's %)
-  std::vector<bool> prismatic;        ///< per joint
-  /// The chain joints (0-based) the controller counts as its external axes, in its order
-  /// (axis_map; empty: its default).
-  std::vector<int> external_joints;
+  ArmAxes arm;                        ///< the arm's joints (its types per joint: arm.prismatic)
 };
 
 /// One robot programming language.
@@ -209,7 +232,7 @@ class ProgramLanguage {
   /// The name of its first external axis (RAPID "eax_a", KRL "E1"; AxisMap::describe), "" for none.
   virtual const char* first_external_axis() const { return ""; }
   /// The map of an arm's joints on this language's axes (axis_map; chain_order where robot_axes() is 0).
-  AxisMap axes(const std::vector<bool>& prismatic, const std::vector<int>& external_joints = {}) const;
+  AxisMap axes(const ArmAxes& a) const;
   /// Read a program from its text(s); throws pa10::FileError (file:line) for what it cannot
   /// read: a pose literal without its numbers, an unterminated string or bracket.
   virtual RobotProgram parse(std::vector<ProgramSource> sources) const = 0;
