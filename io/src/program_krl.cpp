@@ -459,13 +459,6 @@ class KrlReader {
   Frame tool_{true, Eigen::Isometry3d::Identity(), "", "", false}, base_{true, Eigen::Isometry3d::Identity(), "", "", false};
 };
 
-const ProgramField* field(const ProgramItem& x, const char* name) {
-  for (const auto& f : x.fields) {
-    if (f.name == name) return &f;
-  }
-  return nullptr;
-}
-
 /// Turn: bit n set where robot axis n+1 is negative (q in the chain's order).
 int turn_of(const std::vector<double>& q, const AxisMap& m) {
   int t = 0;
@@ -508,16 +501,11 @@ class Krl final : public ProgramLanguage {
   std::vector<Replacement> write_pose(const ProgramItem& x, const Eigen::Isometry3d& T, const std::vector<double>& q, const AxisMap& m) const override {
     const Vector3d p = T.translation() * 1e3, abc = krl_abc(T.linear(), x.euler) / kDeg;
     const double v[6] = {p[0], p[1], p[2], abc[0], abc[1], abc[2]};
-    const char* names[6] = {"X", "Y", "Z", "A", "B", "C"};
-    std::vector<Replacement> r;
-    for (int k = 0; k < 6; ++k) {
-      const ProgramField* f = field(x, names[k]);
-      if (!f) throw Error("KRL: a point without " + std::string(names[k]));  // the reader gives all six
-      r.push_back({f->begin, f->end, fixed(v[k], k < 3 ? 4 : 5), x.source});
-    }
+    static const char* const names[6] = {"X", "Y", "Z", "A", "B", "C"};
+    std::vector<Replacement> r = write_six(x, names, v, 4, 5, "KRL");
     // The Turn the corrected joints have, where it differs from the one written (a joint the
     // correction moved across zero): the controller picks its solution by S and T.
-    if (const ProgramField* tf = field(x, "T"); tf && x.config.size() == 2 && turn_of(q, m) != x.config[1]) {
+    if (const ProgramField* tf = field_named(x, "T"); tf && x.config.size() == 2 && turn_of(q, m) != x.config[1]) {
       r.push_back({tf->begin, tf->end, std::to_string(turn_of(q, m)), x.source});
     }
     // The joints the external axes drive (a seven-joint arm's E1), where the point writes them.

@@ -154,6 +154,24 @@ std::string fixed(double x, int decimals) {
   return s;
 }
 
+const ProgramField* field_named(const ProgramItem& x, const char* name) {
+  for (const auto& f : x.fields) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+std::vector<Replacement> write_six(const ProgramItem& x, const char* const (&names)[6], const double (&values)[6], int mm_decimals,
+                                   int deg_decimals, const char* language) {
+  std::vector<Replacement> r;
+  for (int k = 0; k < 6; ++k) {
+    const ProgramField* f = field_named(x, names[k]);
+    if (!f) throw Error(std::string(language) + ": a point without " + names[k]);
+    r.push_back({f->begin, f->end, fixed(values[k], k < 3 ? mm_decimals : deg_decimals), x.source});
+  }
+  return r;
+}
+
 ArmAxes plan_arm(const std::vector<PlannedStop>& stops, const PlanOptions& o) {
   ArmAxes a = o.arm;
   a.prismatic.resize(stops.empty() ? 0 : stops.front().q_rad.size(), false);

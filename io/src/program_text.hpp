@@ -58,6 +58,14 @@ Vector3d rotation_vector_near(const Eigen::Matrix3d& R, const Vector3d& near);
 /// Numbers with `decimals` places, no "-0.000".
 std::string fixed(double x, int decimals);
 
+/// The field of a literal the reader named `name` (KRL's "X", INFORM's "Rx"), or nothing.
+const ProgramField* field_named(const ProgramItem& x, const char* name);
+/// A Cartesian point's six values (mm, deg) written into its fields `names` (the reader gives
+/// all six; `language` names a missing one): the position with `mm_decimals`, the angles with
+/// `deg_decimals`.
+std::vector<Replacement> write_six(const ProgramItem& x, const char* const (&names)[6], const double (&values)[6], int mm_decimals,
+                                   int deg_decimals, const char* language);
+
 /// A plan's arm, one joint type per joint of its stops (PlanOptions::arm, revolute where it says none).
 ArmAxes plan_arm(const std::vector<PlannedStop>& stops, const PlanOptions& o);
 
@@ -69,4 +77,5 @@ const ProgramLanguage& urscript_language();
 const ProgramLanguage& rapid_language();
 const ProgramLanguage& krl_language();
 const ProgramLanguage& csv_language();
+const ProgramLanguage& inform_language();
 }  // namespace pa10::io

@@ -1,6 +1,6 @@
 // Robot programs: the languages' registry, reading a program file, and writing the rewritten
 // literals back into its files (robot_program.hpp). Each language is its own file:
-// program_urscript.cpp, program_rapid.cpp, program_krl.cpp, program_csv.cpp.
+// program_urscript.cpp, program_rapid.cpp, program_krl.cpp, program_inform.cpp, program_csv.cpp.
 #include "pa10/io/robot_program.hpp"
 
 #include "program_text.hpp"
@@ -157,7 +157,7 @@ void seed_external(const ProgramItem& x, const AxisMap& m, std::vector<double>& 
 }
 
 std::vector<const ProgramLanguage*> program_languages() {
-  return {&urscript_language(), &rapid_language(), &krl_language(), &csv_language()};
+  return {&urscript_language(), &rapid_language(), &krl_language(), &inform_language(), &csv_language()};
 }
 
 const ProgramLanguage& program_language(ProgramFormat f) {

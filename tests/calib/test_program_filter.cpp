@@ -232,6 +232,20 @@ std::vector<io::ProgramSource> fifty_program(io::ProgramFormat format, const std
       }
       return {{"fifty.src", src + "END\n"}, {"fifty.dat", dat + "ENDDAT\n"}, {"$config.dat", config, true}};
     }
+    case io::ProgramFormat::kInform: {
+      // The robot frame (POSTYPE ROBOT), a tool file the filter's --tcp stands for.
+      std::string text = "/JOB\r\n//NAME FIFTY\r\n//POS\r\n///NPOS 50,0,0,0,0,0\r\n///TOOL 1\r\n///POSTYPE ROBOT\r\n///RECTAN\r\n"
+                         "///RCONF 0,0,0,0,0,0,0,0\r\n";
+      std::string inst = "//INST\r\n///DATE 2026/12/25 00:00\r\n///ATTR SC,RW\r\n///GROUP1 RB1\r\nNOP\r\n";
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        const Vector3d p = targets[i].translation() * 1e3, abc = io::krl_abc(targets[i].linear()) * 180 / std::numbers::pi;
+        std::snprintf(b, sizeof b, "C%05zu=%.3f,%.3f,%.3f,%.4f,%.4f,%.4f\r\n", i, p.x(), p.y(), p.z(), abc[2], abc[1], abc[0]);
+        text += b;
+        std::snprintf(b, sizeof b, "MOVL C%05zu V=100.0 PL=0\r\n", i);
+        inst += b;
+      }
+      return {{"fifty.jbi", text + inst + "END\r\n"}};
+    }
     case io::ProgramFormat::kCsv: {
       std::string text = "# fifty poses\nname,x_mm,y_mm,z_mm,qw,qx,qy,qz,speed_mm_s\n";
       for (std::size_t i = 0; i < targets.size(); ++i) {
@@ -530,6 +544,9 @@ TEST_CASE("filter on a KUKA KR 6 twin: a KRL program of 50 LIN points in a base,
   const io::Calibration cal = wrist_campaign_calibration(robot, twin, 9, 10, 109);
   const calib::ProgramCorrector corrector(cal, twin_bounds());
   check_fifty_at_reflector(robot, twin, cal, corrector, io::ProgramFormat::kKrl, "KR 6 R900 twin, KRL, 50 LIN in a base");
+  // The same targets as a Yaskawa INFORM job (the KR 6 stands for a six-axis arm: the language's
+  // reading and writing is what differs).
+  check_fifty_at_reflector(robot, twin, cal, corrector, io::ProgramFormat::kInform, "KR 6 R900 twin, INFORM, 50 MOVL in the robot frame");
   // The sample program: an identity calibration gives both files back byte for byte; the twin's
   // calibration rewrites only the points' values (--tcp standing for TOOL_DATA[1]).
   const io::RobotProgram sample = io::read_program(test::source_path("programs/kr6_pick.src"));
@@ -586,7 +603,10 @@ TEST_CASE("plan then import on the twin: each language's program drives the plan
   const auto log = io::program_language(io::ProgramFormat::kCsv).plan(stops, po, "plan_stops");
   for (const io::ProgramLanguage* l : io::program_languages()) {
     INFO(l->name());
-    const auto files = l->plan(stops, po, "plan");
+    // INFORM's pulses: a Yaskawa arm's pulses per degree are about a thousand (its parameters').
+    io::PlanOptions lo = po;
+    if (l->format() == io::ProgramFormat::kInform) lo.arm.pulses_per_unit = {1341, 1341, 1092, 775, 775, 443};
+    const auto files = l->plan(stops, lo, "plan");
     const io::RobotProgram p = l->parse(files);
     REQUIRE(p.gaps.empty());
     REQUIRE(p.items.size() == stops.size());
@@ -596,7 +616,7 @@ TEST_CASE("plan then import on the twin: each language's program drives the plan
     double worst_rad = 0;
     for (std::size_t i = 0; i < p.items.size(); ++i) {
       REQUIRE(p.items[i].kind == io::ProgramItem::Kind::kJoints);
-      const std::vector<double> qi = io::chain_joints(p.items[i], l->axes(po.arm));
+      const std::vector<double> qi = io::chain_joints(p.items[i], l->axes(lo.arm));
       REQUIRE(qi.size() == 6);
       const JointVector qe = Eigen::Map<const Eigen::VectorXd>(qi.data(), 6);
       worst_rad = std::max(worst_rad, (qe - q[i]).cwiseAbs().maxCoeff());
@@ -605,8 +625,9 @@ TEST_CASE("plan then import on the twin: each language's program drives the plan
       std::snprintf(b, sizeof b, "A::B::%s %.6f %.6f %.6f\n", stops[i].name.c_str(), m.x(), m.y(), m.z());
       export_text += b;
     }
-    // The joints as written: degrees with 5 decimals (RAPID, KRL: 1e-5 deg / 2 = 8.7e-8 rad).
-    CHECK(worst_rad < 1e-7);
+    // The joints as written: degrees with 5 decimals (RAPID, KRL: 1e-5 deg / 2 = 8.7e-8 rad);
+    // INFORM's whole pulses (half a pulse of 1/443 degree: 2.0e-5 rad).
+    CHECK(worst_rad < (l->format() == io::ProgramFormat::kInform ? 0.5 / 443 * std::numbers::pi / 180 + 1e-12 : 1e-7));
     const auto points = io::parse_tracker_export(export_text, "export.txt");
     std::istringstream log_in(log.at(0).text);
     const auto stops_read = io::parse_controller_log(io::parse_csv(log_in, "plan_stops.csv"), robot, {});
@@ -760,17 +781,33 @@ TEST_CASE("seven joints: RAPID's eax_a and KRL's E1 carry the arm's third joint 
   po.arm.prismatic = seven;
   for (const io::ProgramLanguage* l : io::program_languages()) {
     INFO(l->name());
-    const auto files = l->plan(stops, po, "seven");
+    io::PlanOptions lo = po;  // INFORM: S, L, U, R, B, T, E's pulses per degree
+    if (l->format() == io::ProgramFormat::kInform) lo.arm.pulses_per_unit = {1000, 1000, 900, 800, 700, 600, 1100};
+    const auto files = l->plan(stops, lo, "seven");
     const io::RobotProgram p = l->parse(files);
     REQUIRE(p.items.size() == stops.size());
     double worst = 0;
     for (std::size_t i = 0; i < stops.size(); ++i) {
-      const std::vector<double> qi = io::chain_joints(p.items[i], l->axes(po.arm));
+      const std::vector<double> qi = io::chain_joints(p.items[i], l->axes(lo.arm));
       REQUIRE(qi.size() == 7);
       for (int j = 0; j < 7; ++j) worst = std::max(worst, std::abs(qi[static_cast<std::size_t>(j)] - q[i][j]));
     }
-    CHECK(worst < 1e-7);  // 5 decimals of a degree
+    // 5 decimals of a degree; INFORM: half a pulse of 1/600 degree.
+    CHECK(worst < (l->format() == io::ProgramFormat::kInform ? 0.5 / 600 * std::numbers::pi / 180 + 1e-12 : 1e-7));
   }
+  // INFORM's pulses: S, L, U, R, B, T, then E (Yaskawa's seven-axis arms: E is the third joint).
+  io::PlanOptions jo = po;
+  jo.arm.pulses_per_unit = {1000, 1000, 900, 800, 700, 600, 1100};
+  const std::string jbi = io::program_language(io::ProgramFormat::kInform).plan(stops, jo, "seven").at(0).text;
+  auto pulse = [](double rad, double per_deg) { return std::to_string(std::llround(rad * 180 / std::numbers::pi * per_deg)); };
+  const JointVector& qa = q[0];
+  CHECK(jbi.find("C00000=" + pulse(qa[0], 1000) + "," + pulse(qa[1], 1000) + "," + pulse(qa[3], 900) + "," + pulse(qa[4], 800) + "," +
+                 pulse(qa[5], 700) + "," + pulse(qa[6], 600) + "," + pulse(qa[2], 1100) + "\r\n") != std::string::npos);
+  CHECK(jbi.find("'the arm's joints driven as external axes: joint 3 is E\r\n") != std::string::npos);
+  CHECK_THROWS_WITH(io::program_language(io::ProgramFormat::kInform).plan(stops, po, "seven"), Catch::Contains("--pulses-per-degree"));
+  jo.arm.pulses_per_unit.pop_back();
+  CHECK_THROWS_WITH(io::program_language(io::ProgramFormat::kInform).plan(stops, jo, "seven"),
+                    Catch::Contains("gives 6 values") && Catch::Contains("7 axes"));
   // As written: RAPID's robax joints 1, 2, 4-7, eax_a joint 3; KRL's A3 joint 4, E1 joint 3.
   const JointVector& q0 = q[0];
   const std::string mod = io::program_language(io::ProgramFormat::kRapid).plan(stops, po, "seven").at(0).text;
@@ -808,10 +845,12 @@ TEST_CASE("seven joints: filtered joint targets on the PA10 twin, RAPID's and UR
   Eigen::Isometry3d at_reflector = Eigen::Isometry3d::Identity();
   at_reflector.translation() = robot.reflector_in_flange_m;
   const Eigen::Isometry3d T_prog_tracker = calib::tracker_from_base(cal.nominal_registered).inverse();
-  for (const io::ProgramFormat f : {io::ProgramFormat::kRapid, io::ProgramFormat::kUrScript}) {
+  for (const io::ProgramFormat f : {io::ProgramFormat::kRapid, io::ProgramFormat::kUrScript, io::ProgramFormat::kInform}) {
     const io::ProgramLanguage& l = io::program_language(f);
     INFO(l.name());
-    std::vector<io::ProgramSource> files = l.plan(stops, po, "seven");
+    io::PlanOptions lo = po;
+    if (f == io::ProgramFormat::kInform) lo.arm.pulses_per_unit = {4000, 4000, 4000, 4000, 4000, 4000, 4000};
+    std::vector<io::ProgramSource> files = l.plan(stops, lo, "seven");
     if (f == io::ProgramFormat::kRapid) {  // the moves with a tooldata at the reflector, as the URScript's TCP
       std::string& t = files.at(0).text;
       const Vector3d r_mm = robot.reflector_in_flange_m * 1e3;
@@ -824,6 +863,7 @@ TEST_CASE("seven joints: filtered joint targets on the PA10 twin, RAPID's and UR
     const io::RobotProgram prog = l.parse(files);
     calib::ProgramFilterOptions fo;
     fo.T_flange_tcp = at_reflector;
+    fo.pulses_per_unit = lo.arm.pulses_per_unit;
     const auto r = calib::filter_program(prog, corrector, fo);
     REQUIRE(r.refused == 0);
     const io::RobotProgram out = l.parse(r.files);
@@ -832,7 +872,7 @@ TEST_CASE("seven joints: filtered joint targets on the PA10 twin, RAPID's and UR
     commands.emplace_back();
     double before = 0, after = 0, own = 0;
     for (std::size_t i = 0; i < stops.size(); ++i) {
-      const std::vector<double> c = io::chain_joints(out.items[i], l.axes(po.arm));
+      const std::vector<double> c = io::chain_joints(out.items[i], l.axes(lo.arm));
       commands.back().push_back(c);
       const JointVector qc = Eigen::Map<const Eigen::VectorXd>(c.data(), 7);
       // A joint target means the pose the nominal model gives its joints.
@@ -846,13 +886,102 @@ TEST_CASE("seven joints: filtered joint targets on the PA10 twin, RAPID's and UR
     CHECK(after <= 0.1 * before);
     CHECK(after <= 1.3 * own + 0.002);  // + the joints as written (5 decimals of a degree: 1 um at 1 m)
   }
-  // The two languages command the same joints: to what RAPID's 5 decimals of a degree keep
-  // (8.7e-8 rad in the program read, again in the one written, carried through the solve; a
-  // joint put on the wrong axis would differ by degrees). Measured 2.0e-7 rad.
-  double worst = 0;
+  // The languages command the same joints: to what RAPID's 5 decimals of a degree keep (8.7e-8
+  // rad in the program read, again in the one written, carried through the solve; a joint put on
+  // the wrong axis would differ by degrees; measured 2.0e-7 rad), INFORM's whole pulses of 1/4000
+  // degree (2.2e-6 rad each way).
+  double worst = 0, worst_pulses = 0;
   for (std::size_t i = 0; i < stops.size(); ++i) {
-    for (std::size_t j = 0; j < 7; ++j) worst = std::max(worst, std::abs(commands[0][i][j] - commands[1][i][j]));
+    for (std::size_t j = 0; j < 7; ++j) {
+      worst = std::max(worst, std::abs(commands[0][i][j] - commands[1][i][j]));
+      worst_pulses = std::max(worst_pulses, std::abs(commands[2][i][j] - commands[1][i][j]));
+    }
   }
-  INFO("RAPID's command against URScript's: " << worst << " rad");
+  INFO("RAPID's command against URScript's: " << worst << " rad; INFORM's: " << worst_pulses << " rad");
   CHECK(worst < 1e-6);
+  CHECK(worst_pulses < 2e-5);
+}
+
+TEST_CASE("INFORM: a job's positions read as the controller writes them, pulses in its order, computed targets named, "
+          "an identity calibration gives the job back byte for byte",
+          "[program][inform]") {
+  const io::RobotProgram p = io::read_program(test::source_path("programs/motoman_pick.jbi"));
+  CHECK(p.format == io::ProgramFormat::kInform);
+  // C00000 (twice: one target), C00001 (twice), C00002, C00003, C00004 in the user frame.
+  REQUIRE(p.items.size() == 5);
+  const io::ProgramItem& home = p.items[0];
+  CHECK(home.kind == io::ProgramItem::Kind::kJoints);
+  CHECK(home.pulses);
+  CHECK(home.name == "C00000");
+  CHECK(home.line == 8);
+  CHECK(home.joints == std::vector<double>{-19889, 73275, 33398, -400, 58497, 738});
+  CHECK(home.tool_ref == "tool 1");
+  const io::ProgramItem& a = p.items[1];
+  CHECK(a.kind == io::ProgramItem::Kind::kPose);
+  CHECK(a.has_frame);  // POSTYPE ROBOT: the base
+  CHECK(p.text().substr(a.begin, a.end - a.begin) == "-783.605,-1517.724,1110.309,23.0783,-135.2675,56.5523");
+  CHECK(a.pose.translation().isApprox(Vector3d(-0.783605, -1.517724, 1.110309)));
+  // R = Rz Ry Rx of Rx, Ry, Rz in degrees.
+  const double d = std::numbers::pi / 180;
+  const Matrix3d R = (Eigen::AngleAxisd(56.5523 * d, Vector3d::UnitZ()) * Eigen::AngleAxisd(-135.2675 * d, Vector3d::UnitY()) *
+                      Eigen::AngleAxisd(23.0783 * d, Vector3d::UnitX())).toRotationMatrix();
+  CHECK((a.pose.linear() - R).norm() < 1e-12);
+  CHECK(a.config == std::vector<int>{0, 0, 0, 0, 0, 0, 0, 0});
+  CHECK(p.items[4].frame_ref == "user frame 1");
+  CHECK_FALSE(p.items[4].has_frame);
+  REQUIRE(p.gaps.size() == 2);
+  CHECK(p.gaps[0].line == 35);
+  CHECK(p.gaps[0].why.find("P001") != std::string::npos);
+  CHECK(p.gaps[1].command == "IMOV");
+  // The pulses in the chain's order: the locked turntable held, S L U R B T by their pulses per degree.
+  const RobotDescription robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  io::ArmAxes arm;
+  for (const auto& j : robot.joints) {
+    arm.prismatic.push_back(j.type == JointType::kPrismatic);
+    arm.held.push_back(j.locked ? j.locked_value : std::nan(""));
+  }
+  arm.pulses_per_unit = {1341, 1341, 1092, 775, 775, 443};
+  const io::AxisMap m = io::program_language(io::ProgramFormat::kInform).axes(arm);
+  const std::vector<double> q = io::chain_joints(home, m);
+  REQUIRE(q.size() == 7);
+  CHECK(q[0] == robot.joints[0].locked_value);
+  CHECK(q[1] == Approx(-19889.0 / 1341 * d).epsilon(1e-12));
+  CHECK(q[6] == Approx(738.0 / 443 * d).epsilon(1e-12));
+  io::ArmAxes no_pulses = arm;
+  no_pulses.pulses_per_unit.clear();
+  CHECK_THROWS_WITH(io::chain_joints(home, io::program_language(io::ProgramFormat::kInform).axes(no_pulses)),
+                    Catch::Contains("--pulses-per-degree"));
+  // Errors with the line and the position.
+  CHECK_THROWS_WITH(io::parse_inform("/JOB\r\n//POS\r\n///RECTAN\r\nC00001=1,2,x,0,0,0\r\n//INST\r\nMOVL C00001\r\nEND\r\n", "e.jbi"),
+                    Catch::Contains("e.jbi:4") && Catch::Contains("C00001") && Catch::Contains("value 3"));
+  CHECK_THROWS_WITH(io::parse_inform("/JOB\r\n//POS\r\n///RECTAN\r\nC00001=1,2,3\r\n//INST\r\nEND\r\n", "r.jbi"),
+                    Catch::Contains("r.jbi:4") && Catch::Contains("X, Y, Z"));
+  const io::RobotProgram undeclared = io::parse_inform("/JOB\r\n//POS\r\n//INST\r\nNOP\r\nMOVL C00007 V=10.0\r\nEND\r\n", "u.jbi");
+  REQUIRE(undeclared.gaps.size() == 1);
+  CHECK(undeclared.gaps[0].why.find("not declared") != std::string::npos);
+  // A calibration of the Motoman twin that says the arm is its nominal model gives the job back
+  // byte for byte (CR LF kept); the twin's own rewrites only the positions' values.
+  const vcan::DigitalTwin twin(robot, test::twin_config(robot, 12));
+  const io::Calibration cal = test::calibrated(robot, twin, "geometric", 13);
+  calib::ProgramFilterOptions fo;
+  fo.T_flange_tcp.translation() = Vector3d(0, 0, 0.1);
+  fo.T_base_frame.translation() = Vector3d(0.1, 0, 0);
+  fo.pulses_per_unit = arm.pulses_per_unit;
+  const calib::ProgramCorrector identity(identity_of(cal));
+  CHECK(calib::filter_program(p, identity, fo).text() == p.text());
+  const auto r = calib::filter_program(p, calib::ProgramCorrector(cal, twin_bounds()), fo);
+  CHECK(r.refused == 0);
+  std::istringstream a_in(p.text()), b_in(r.text());
+  std::string la, lb;
+  int changed = 0, lines = 0;
+  while (std::getline(a_in, la) && std::getline(b_in, lb)) {
+    ++lines;
+    if (la != lb) {
+      ++changed;
+      CHECK(la.substr(0, 7) == lb.substr(0, 7));  // C0000n= kept
+      CHECK(lb.back() == '\r');
+    }
+  }
+  CHECK(lines == 41);
+  CHECK(changed == 5);  // the five positions' lines
 }

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # pa10cal filter on the sample programs with their twins' calibrations (URScript on a UR5e,
-# RAPID on an IRB 140, KRL on a KR 6): the computed target stops it with its line and nothing is
+# RAPID on an IRB 140, KRL on a KR 6) and INFORM with the real Motoman right arm's: the computed target stops it with its line and nothing is
 # written; --allow-partial writes it with only the targets' lines changed; the report names every
 # target; --out = --program is refused.
 # Usage: filter_cli.sh PA10CAL SOURCE_DIR
@@ -74,4 +74,23 @@ cp "$krl" "$src/programs/kr6_pick.dat" "$tmp/"
 if "$pa10cal" filter --calibration "$tmp/kc.json" --program "$tmp/kr6_pick.src" --out "$tmp/kr6_pick.src" --allow-partial 2> "$tmp/e8"; then
   fail "KRL: --out = --program accepted"
 fi
-echo "PASS: filter: URScript 7 targets, RAPID 5 and KRL 6 corrected, the computed ones named and stopping, only the targets' lines changed"
+# INFORM on the real Motoman right arm (data/, a geometric calibration): the job's P001 and IMOV
+# named at their lines; a pulse position needs the controller's pulses per degree; with them,
+# --tcp for its tool file 1 and --frame for its user frame 1, exactly the 5 positions' lines
+# change and the CR LF line ends stay.
+jbi="$src/programs/motoman_pick.jbi"
+"$pa10cal" calibrate --robot "$src/robots/motoman-right.yaml" --measurements "$src/data/motoman-right-leica/measurements.csv" \
+  --method geometric --out "$tmp/mc.json" > /dev/null 2>&1 || fail "calibrate the Motoman right arm"
+if "$pa10cal" filter --calibration "$tmp/mc.json" --program "$jbi" --out "$tmp/f.jbi" --tcp 0,0,0.1,0,0,0 --frame 0.1,0,0,0,0,0 \
+  --allow-partial 2> "$tmp/e9"; then fail "INFORM: a pulse position without --pulses-per-degree passed"; fi
+grep -q 'motoman_pick.jbi:8: MOVJ: a pulse position: give the controller.s pulses per degree' "$tmp/e9" || fail "INFORM pulses: $(cat "$tmp/e9")"
+if "$pa10cal" filter --calibration "$tmp/mc.json" --program "$jbi" --out "$tmp/f.jbi" --tcp 0,0,0.1,0,0,0 --frame 0.1,0,0,0,0,0 \
+  --pulses-per-degree 1341,1341,1092,775,775,443 > /dev/null 2> "$tmp/e10"; then fail "INFORM: the computed targets passed"; fi
+grep -q 'motoman_pick.jbi:35: MOVJ: its target `P001` is not one of the job.s positions' "$tmp/e10" || fail "INFORM gap: $(cat "$tmp/e10")"
+grep -q 'motoman_pick.jbi:39: IMOV: a relative motion' "$tmp/e10" || fail "INFORM gap: $(cat "$tmp/e10")"
+"$pa10cal" filter --calibration "$tmp/mc.json" --program "$jbi" --out "$tmp/f.jbi" --tcp 0,0,0.1,0,0,0 --frame 0.1,0,0,0,0,0 \
+  --pulses-per-degree 1341,1341,1092,775,775,443 --allow-partial > "$tmp/o11" 2> "$tmp/e11" || fail "INFORM: $(cat "$tmp/e11")"
+grep -q '^filter: 5 targets (4 poses, 1 joint lists): 5 corrected, 0 refused, 2 computed at run time$' "$tmp/o11" || fail "INFORM summary: $(cat "$tmp/o11")"
+[ "$(diff "$jbi" "$tmp/f.jbi" | grep -c '^>' || true)" -eq 5 ] || fail "INFORM: the changed lines"
+[ "$(grep -c $'\r$' "$tmp/f.jbi")" -eq "$(wc -l < "$jbi")" ] || fail "INFORM: the CR LF line ends"
+echo "PASS: filter: URScript 7 targets, RAPID 5, KRL 6 and INFORM 5 corrected, the computed ones named and stopping, only the targets' lines changed"

@@ -66,4 +66,19 @@ grep -q 'external joint 9: the arm has joints 1..7' "$tmp/e7" || fail "--externa
 [ ! -e "$tmp/x7.mod" ] || fail "a refused plan was written"
 if "$pa10cal" plan "${pa10[@]}" --joints "$tmp/q7.csv" --out "$tmp/x7.script" --external-joints 3 2> "$tmp/e8"; then fail "URScript with external joints"; fi
 grep -q 'no external axes' "$tmp/e8" || fail "URScript --external-joints: $(cat "$tmp/e8")"
-echo "PASS: plan: 100 stops as KRL (.src/.dat), URScript, RAPID and CSV; the twin's measurements import back to the planned joints; seven joints with eax_a / E1"
+# INFORM: pulse positions by the controller's pulses per degree, E (joint 3) last; without them refused.
+if "$pa10cal" plan "${pa10[@]}" --joints "$tmp/q7.csv" --out "$tmp/x7.jbi" > /dev/null 2> "$tmp/e9"; then fail "INFORM without pulses"; fi
+grep -q -- '--pulses-per-degree' "$tmp/e9" || fail "INFORM without pulses: $(cat "$tmp/e9")"
+"$pa10cal" plan "${pa10[@]}" --joints "$tmp/q7.csv" --out "$tmp/p7.jbi" --pulses-per-degree 1000,1000,900,800,700,600,1100 > "$tmp/o9" \
+  || fail "plan INFORM: $(cat "$tmp/o9")"
+[ -s "$tmp/p7.jbi" ] || fail "p7.jbi not written: $(cat "$tmp/o9")"
+grep -q $'^//NAME P7\r$' "$tmp/p7.jbi" || fail "INFORM job name"
+[ "$(grep -c $'^MOVJ C[0-9]\\{5\\} VJ=20.00 PL=0\r$' "$tmp/p7.jbi")" -eq 100 ] || fail "INFORM: 100 MOVJ"
+[ "$(grep -c $'^TIMER T=2.00\r$' "$tmp/p7.jbi")" -eq 100 ] || fail "INFORM: the dwell"
+awk -F, -v row="$row" 'BEGIN { split(row, q, ",") } /^C00000=/ { sub(/^C00000=/, ""); sub(/\r$/, ""); n = split($0, v, ",")
+    per[1] = 1000; per[2] = 1000; per[3] = 900; per[4] = 800; per[5] = 700; per[6] = 600; per[7] = 1100
+    order[1] = 2; order[2] = 3; order[3] = 5; order[4] = 6; order[5] = 7; order[6] = 8; order[7] = 4  # S L U R B T, then E = joint 3
+    for (k = 1; k <= 7; k++) { d = v[k] - q[order[k]] * 180 / 3.14159265358979 * per[k]; if (d < 0) d = -d; if (d > 0.5 + 1e-6) bad++ }
+    if (n != 7 || bad) { print "C00000: " $0 " for " row; exit 1 } ; found = 1 }
+    END { if (!found) exit 1 }' "$tmp/p7.jbi" || fail "the PA10's pulse position"
+echo "PASS: plan: 100 stops as KRL (.src/.dat), URScript, RAPID, INFORM and CSV; the twin's measurements import back to the planned joints; seven joints with eax_a / E1 / E"

@@ -36,7 +36,7 @@ CLI::App* add_filter(CLI::App& app, Action& run) {
       "AXIS; TOOL_DATA/BASE_DATA from --data $config.dat) and CSV (poses or joints); docs/program-filter.md. A target that cannot be corrected, or one computed at run time, stops the "
       "filter with its line unless --allow-partial.");
   f->add_option("--calibration", o->calibration, "Calibration JSON")->required();
-  f->add_option("--program", o->program, "The program (by its name: .script / .urscript, .mod / .modx / .prg / .sys, .src, .csv)")
+  f->add_option("--program", o->program, "The program (by its name: .script / .urscript, .mod / .modx / .prg / .sys, .src, .jbi, .csv)")
       ->required();
   f->add_option("--out", o->out,
                 "The filtered program to write (never the input; KRL: its .dat is written beside it with the same name: keep the "

@@ -24,9 +24,10 @@ CLI::App* add_plan(CLI::App& app, Action& run) {
       "plan",
       "Write a campaign's stops (a joints CSV: `ik` of `points` or `select-points`) as a program for the arm's own controller, "
       "so that the robot drives them while the tracker measures: joint moves, a still dwell at each stop for the tracker's "
-      "stable-point measurement, each stop named (URScript textmsg, RAPID TPWrite, a KRL comment and point name). Beside it, "
+      "stable-point measurement, each stop named (URScript textmsg, RAPID TPWrite, a KRL comment and point name, an INFORM comment). Beside it, "
       "STEM_stops.csv: the stops' names and joints, the controller log `import` matches the tracker's points with. The "
-      "language by --out's name: .script (URScript), .mod (ABB RAPID), .src (KUKA KRL, with its .dat), .csv.");
+      "language by --out's name: .script (URScript), .mod (ABB RAPID), .src (KUKA KRL, with its .dat), .jbi (Yaskawa INFORM, "
+      "pulse positions: --pulses-per-degree), .csv.");
   auto robot = robot_option(*p, "Robot description (its joint count and types)");
   p->add_option("--joints", o->joints, "The stops: joints CSV (q1_rad..qN_rad; a `status` column from ik must be 0; a `name` column names them)")
       ->required();
@@ -84,7 +85,9 @@ CLI::App* add_plan(CLI::App& app, Action& run) {
         if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
       }
       if (po.name.empty() || std::isdigit(static_cast<unsigned char>(po.name[0]))) po.name = "p" + po.name;
-      for (const auto& f : language.plan(stops, po, stem.string())) {
+      auto files = language.plan(stops, po, stem.string());
+      files.at(0).path = o->out;  // the program as named (INFORM's own name is STEM.JBI)
+      for (const auto& f : files) {
         io::write_text_file(f.path, f.text);
         std::printf("wrote %s\n", f.path.c_str());
       }

@@ -44,6 +44,17 @@
 /// change a sign (Turn bit n is set when axis n+1 is negative); S and the external axes stay, but
 /// for those that drive a joint of the arm (AxisMap: a seven-joint arm's E1).
 ///
+/// Yaskawa INFORM (a job file, .JBI, as the YRC1000, DX200, FS100 and DX100 write it to their
+/// external memory; YASKAWA, "INFORM language" manuals: MOVJ, MOVL, MOVC, MOVS; the job's
+/// positions, ///POSTYPE, ///PULSE, ///RECTAN, ///TOOL, ///USER): a move's target is one of the
+/// job's positions `C00000=...` (a position variable P/LP is the controller's at run time, named
+/// as a gap). A pulse position lists every axis in the controller's order (S, L, U, R, B, T, and E,
+/// a seven-axis arm's third joint) in encoder pulses, which the controller's pulses per degree
+/// convert (ArmAxes::pulses_per_unit); a rectangular one is X, Y, Z in mm and Rx, Ry, Rz in degrees,
+/// R = Rz Ry Rx, of the TCP in the robot frame (POSTYPE ROBOT, BASE: the base) or in a user frame
+/// (POSTYPE USER: --frame stands for it). The tool is a tool file of the controller (///TOOL n:
+/// --tcp stands for it). Only the values are rewritten; ///RCONF stays as written.
+///
 /// CSV (a program of poses or joints as any tool exports them; docs/program-filter.md): a
 /// header row, one target per row in the order moved to, `#` comments; the pose columns
 /// x_m|x_mm, y_.., z_.. with an orientation qw, qx, qy, qz or rx_rad, ry_rad, rz_rad (a rotation
@@ -61,7 +72,7 @@
 
 namespace pa10::io {
 
-enum class ProgramFormat { kUrScript, kRapid, kKrl, kCsv };
+enum class ProgramFormat { kUrScript, kRapid, kKrl, kCsv, kInform };
 
 /// One file of a program (KRL: the .src and its .dat).
 struct ProgramSource {
@@ -270,6 +281,7 @@ RobotProgram parse_rapid(const std::string& text, const std::string& origin);
 RobotProgram parse_krl(const std::string& src, const std::string& src_origin, const std::string& dat = {},
                        const std::string& dat_origin = {}, const std::string& config = {}, const std::string& config_origin = {});
 RobotProgram parse_program_csv(const std::string& text, const std::string& origin);
+RobotProgram parse_inform(const std::string& text, const std::string& origin);
 /// Read a program file in its language (program_language_of).
 RobotProgram read_program(const std::string& path, const std::vector<std::string>& references = {});
 
