@@ -60,22 +60,17 @@ const std::atomic<bool>& stop_on_signals();
 template <class E>
 CLI::Option* add_enum_option(CLI::App& cmd, const std::string& flag, E& value, const std::vector<std::pair<std::string, E>>& names,
                              const std::string& help) {
-  std::string list, current;
-  for (const auto& [n, v] : names) {
-    list += (list.empty() ? "" : "|") + n;
-    if (v == value && current.empty()) current = n;
-  }
+  const EnumNames<E> table{"name", names};
+  std::string list;
+  for (const auto& [n, v] : names) list += (list.empty() ? "" : "|") + n;
+  const std::string current = table.name(value);
   return cmd
       .add_option_function<std::string>(
           flag,
-          [&value, names, list, flag](const std::string& s) {
-            for (const auto& [n, v] : names) {
-              if (n == s) {
-                value = v;
-                return;
-              }
-            }
-            throw CLI::ValidationError(flag, "unknown name '" + s + "' (" + list + ")");
+          [&value, table, list, flag](const std::string& s) {
+            const E* v = table.find(s);
+            if (!v) throw CLI::ValidationError(flag, "unknown name '" + s + "' (" + list + ")");
+            value = *v;
           },
           help + " (default: " + current + ")")
       ->option_text(list);

@@ -21,10 +21,15 @@ struct EnumNames {
     for (const auto& [n, v] : table) s += (s.empty() ? "" : " | ") + n;
     return s;
   }
-  E parse(const std::string& name) const {
+  /// The value of `name`, or nullptr where the table has none.
+  const E* find(const std::string& name) const {
     for (const auto& [n, v] : table) {
-      if (n == name) return v;
+      if (n == name) return &v;
     }
+    return nullptr;
+  }
+  E parse(const std::string& name) const {
+    if (const E* v = find(name)) return *v;
     throw Error("unknown " + what + " '" + name + "' (" + list() + ")");
   }
   std::string name(E value) const {
