@@ -21,6 +21,7 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <set>
 #include <string_view>
 
 namespace pa10::io {
@@ -141,6 +142,10 @@ class InformReader {
         if (const auto v = number_of(s.substr(at, c - at)); v && whole(*v)) block.rconf.push_back(*whole(*v));
         at = c + 1;
       }
+    } else if (s.size() > 1 && s[0] == 'P' && std::isdigit(static_cast<unsigned char>(s[1]))) {
+      // P00001=...: a position variable's value saved with the job (the controller's global
+      // variable, which other jobs and the pendant share): named where a move uses it.
+      saved_variables_.insert(number_key(s.substr(0, std::min(s.find('='), s.size()))));
     } else if (s.size() > 1 && s[0] == 'C' && std::isdigit(static_cast<unsigned char>(s[1]))) {
       // C00000=v1,v2,...: the robot's position, its values as the block says.
       const std::size_t eq = s.find('=');
@@ -164,11 +169,12 @@ class InformReader {
     }
   }
 
-  /// C00003 and C3 name one position.
+  /// C00003 and C3 name one position (P00001 and P001 one variable): the letter and the number.
   static std::string number_key(std::string_view name) {
+    if (name.empty()) return {};
     std::size_t k = 1;
     while (k + 1 < name.size() && name[k] == '0') ++k;
-    return "C" + std::string(name.substr(k));
+    return std::string(name.substr(0, 1)) + std::string(name.substr(k));
   }
 
   void instruction(const Line& l, std::string_view s) {
@@ -190,9 +196,13 @@ class InformReader {
       return;
     }
     if (target.size() < 2 || target[0] != 'C' || !std::isdigit(static_cast<unsigned char>(target[1]))) {
+      const bool saved = saved_variables_.count(number_key(target)) > 0;
       prog_.gaps.push_back({0, l.number, command,
-                            "its target `" + target + "` is not one of the job's positions (a position variable P, LP or a " +
-                                "computed one is the controller's value at run time)"});
+                            "its target `" + target + "` is not one of the job's positions (" +
+                                (saved ? std::string("a position variable: the job saves its value, but the variable is the controller's, "
+                                                     "shared with other jobs; teach it as a job position C to filter it")
+                                       : std::string("a position variable P, LP or a computed one is the controller's value at run time")) +
+                                ")"});
       return;
     }
     const auto it = positions_.find(number_key(target));
@@ -249,6 +259,7 @@ class InformReader {
   RobotProgram prog_;
   std::map<std::string, Position> positions_;  // by C and its number without leading zeros
   std::map<std::size_t, ProgramItem> items_;   // by the declaration's first byte: one item per position
+  std::set<std::string> saved_variables_;      // the position variables //POS saves (P and its number)
 };
 
 /// Joint j of q in pulses (the nearest whole pulse).

@@ -959,6 +959,17 @@ TEST_CASE("INFORM: a job's positions read as the controller writes them, pulses 
   const io::RobotProgram undeclared = io::parse_inform("/JOB\r\n//POS\r\n//INST\r\nNOP\r\nMOVL C00007 V=10.0\r\nEND\r\n", "u.jbi");
   REQUIRE(undeclared.gaps.size() == 1);
   CHECK(undeclared.gaps[0].why.find("not declared") != std::string::npos);
+  // A position variable the job saves in //POS (P00001, used as P001; the teach pendant's jobs do)
+  // is still the controller's, shared with other jobs: named, with what to do; a move without a
+  // target is named too.
+  const io::RobotProgram saved = io::parse_inform("/JOB\r\n//POS\r\n///NPOS 0,0,0,1,0,0\r\n///POSTYPE PULSE\r\n///PULSE\r\n"
+                                                  "P00001=1,2,3,4,5,6\r\n//INST\r\nNOP\r\nMOVJ P001 VJ=20.00\r\nMOVJ\r\nEND\r\n", "s.jbi");
+  CHECK(saved.items.empty());
+  REQUIRE(saved.gaps.size() == 2);
+  CHECK(saved.gaps[0].line == 9);
+  CHECK(saved.gaps[0].why.find("the job saves its value") != std::string::npos);
+  CHECK(saved.gaps[0].why.find("job position C") != std::string::npos);
+  CHECK(saved.gaps[1].line == 10);
   // A calibration of the Motoman twin that says the arm is its nominal model gives the job back
   // byte for byte (CR LF kept); the twin's own rewrites only the positions' values.
   const vcan::DigitalTwin twin(robot, test::twin_config(robot, 12));
