@@ -466,17 +466,11 @@ int turn_of(const std::vector<double>& q, const AxisMap& m) {
   return t;
 }
 
-/// Joint j of q as an axis value: degrees, mm for a linear axis.
-std::string axis_value(const std::vector<double>& q, const AxisMap& m, int j) {
-  const auto i = static_cast<std::size_t>(j);
-  return fixed(joint_written(q.at(i), JointUnits::kDeg, m.prismatic.at(i)), 5);
-}
-
 /// An E6AXIS's components: A1.. the robot axes, E1..E6 the external axes (0 where not used).
 std::string axis_values(const std::vector<double>& q, const AxisMap& m) {
   std::string s;
-  for (std::size_t a = 0; a < m.robot.size(); ++a) s += (a ? "," : "") + std::string("A") + std::to_string(a + 1) + " " + axis_value(q, m, m.robot[a]);
-  for (std::size_t k = 0; k < 6; ++k) s += ",E" + std::to_string(k + 1) + " " + (k < m.external.size() ? axis_value(q, m, m.external[k]) : std::string("0.0"));
+  for (std::size_t a = 0; a < m.robot.size(); ++a) s += (a ? "," : "") + std::string("A") + std::to_string(a + 1) + " " + axis_degrees(q, m, m.robot[a]);
+  for (std::size_t k = 0; k < 6; ++k) s += ",E" + std::to_string(k + 1) + " " + (k < m.external.size() ? axis_degrees(q, m, m.external[k]) : std::string("0.0"));
   return s;
 }
 
@@ -510,17 +504,17 @@ class Krl final : public ProgramLanguage {
     }
     // The joints the external axes drive (a seven-joint arm's E1), where the point writes them.
     for (std::size_t k = 0; k < m.external.size() && k < x.external_fields.size(); ++k) {
-      r.push_back({x.external_fields[k].begin, x.external_fields[k].end, axis_value(q, m, m.external[k]), x.source});
+      r.push_back({x.external_fields[k].begin, x.external_fields[k].end, axis_degrees(q, m, m.external[k]), x.source});
     }
     return r;
   }
   std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q, const AxisMap& m) const override {
     std::vector<Replacement> r;
     for (std::size_t a = 0; a < m.robot.size() && a < x.fields.size(); ++a) {
-      r.push_back({x.fields[a].begin, x.fields[a].end, axis_value(q, m, m.robot[a]), x.source});
+      r.push_back({x.fields[a].begin, x.fields[a].end, axis_degrees(q, m, m.robot[a]), x.source});
     }
     for (std::size_t k = 0; k < m.external.size() && k < x.external_fields.size(); ++k) {
-      r.push_back({x.external_fields[k].begin, x.external_fields[k].end, axis_value(q, m, m.external[k]), x.source});
+      r.push_back({x.external_fields[k].begin, x.external_fields[k].end, axis_degrees(q, m, m.external[k]), x.source});
     }
     return r;
   }

@@ -341,18 +341,12 @@ class Rapid final : public ProgramLanguage {
     std::vector<Replacement> r = {{x.begin, x.end, rapid_pose(T, x.quaternion, x.separator, x.middle), x.source}};
     // A seven-axis arm's robtarget holds the joint its eax_a names (the arm angle the controller keeps).
     for (std::size_t k = 0; k < m.external.size() && k < x.external.size(); ++k) {
-      if (std::abs(x.external[k]) < 9e8) r.push_back(external_value(x, k, q, m));
+      if (!unused_external(x.external[k])) r.push_back(external_value(x, k, q, m));
     }
     return r;
   }
   std::vector<Replacement> write_joints(const ProgramItem& x, const std::vector<double>& q, const AxisMap& m) const override {
-    std::vector<double> robax;
-    std::vector<bool> linear;
-    for (const int j : m.robot) {
-      robax.push_back(q.at(static_cast<std::size_t>(j)));
-      linear.push_back(m.prismatic.at(static_cast<std::size_t>(j)));
-    }
-    std::vector<Replacement> r = {{x.begin, x.end, rapid_joints(robax, linear, x.separator), x.source}};
+    std::vector<Replacement> r = {{x.begin, x.end, robax(q, m, x.separator, m.robot.size()), x.source}};
     for (std::size_t k = 0; k < m.external.size() && k < x.external_fields.size(); ++k) r.push_back(external_value(x, k, q, m));
     return r;
   }
@@ -375,19 +369,10 @@ class Rapid final : public ProgramLanguage {
     }
     for (std::size_t i = 0; i < stops.size(); ++i) {
       const std::vector<double>& q = stops[i].q_rad;
-      std::vector<double> robax(6, 0.0);  // an arm with fewer axes leaves the rest at 0
-      std::vector<bool> linear(6, false);
-      for (std::size_t a = 0; a < m.robot.size(); ++a) {
-        robax[a] = q.at(static_cast<std::size_t>(m.robot[a]));
-        linear[a] = m.prismatic[static_cast<std::size_t>(m.robot[a])];
-      }
       std::string eax;
-      for (std::size_t k = 0; k < 6; ++k) {
-        const bool used = k < m.external.size();
-        const auto j = used ? static_cast<std::size_t>(m.external[k]) : 0;
-        eax += (k ? "," : "") + (used ? fixed(joint_written(q.at(j), JointUnits::kDeg, m.prismatic[j]), 5) : std::string("9E+09"));
-      }
-      s += "  CONST jointtarget j" + std::to_string(i + 1) + ":=[" + rapid_joints(robax, linear, ",") + ",[" + eax + "]];\n";
+      for (std::size_t k = 0; k < 6; ++k) eax += (k ? "," : "") + (k < m.external.size() ? axis_degrees(q, m, m.external[k]) : "9E+09");
+      // An arm with fewer axes leaves the rest of robax at 0.
+      s += "  CONST jointtarget j" + std::to_string(i + 1) + ":=[" + robax(q, m, ",", 6) + ",[" + eax + "]];\n";
     }
     // The predefined speeddata nearest to the fraction of v1000 (mm/s; MoveAbsJ's axes follow it).
     std::string v = "v5";
@@ -405,9 +390,18 @@ class Rapid final : public ProgramLanguage {
  private:
   /// The external axis k's new value: the chain joint it drives, in degrees (mm for a linear axis).
   static Replacement external_value(const ProgramItem& x, std::size_t k, const std::vector<double>& q, const AxisMap& m) {
-    const auto j = static_cast<std::size_t>(m.external[k]);
     const ProgramField& f = x.external_fields.at(k);
-    return {f.begin, f.end, fixed(joint_written(q.at(j), JointUnits::kDeg, m.prismatic[j]), 5), x.source};
+    return {f.begin, f.end, axis_degrees(q, m, m.external[k]), x.source};
+  }
+  /// robax: the robot axes' joints of q (the chain's order), `count` of them (0 past the arm's).
+  static std::string robax(const std::vector<double>& q, const AxisMap& m, const std::string& separator, std::size_t count) {
+    std::vector<double> v(count, 0.0);
+    std::vector<bool> linear(count, false);
+    for (std::size_t a = 0; a < m.robot.size() && a < count; ++a) {
+      v[a] = q.at(static_cast<std::size_t>(m.robot[a]));
+      linear[a] = m.prismatic.at(static_cast<std::size_t>(m.robot[a]));
+    }
+    return rapid_joints(v, linear, separator);
   }
 };
 

@@ -172,6 +172,11 @@ std::vector<Replacement> write_six(const ProgramItem& x, const char* const (&nam
   return r;
 }
 
+std::string axis_degrees(const std::vector<double>& q, const AxisMap& m, int j) {
+  const auto i = static_cast<std::size_t>(j);
+  return fixed(joint_written(q.at(i), JointUnits::kDeg, m.prismatic.at(i)), 5);
+}
+
 ArmAxes plan_arm(const std::vector<PlannedStop>& stops, const PlanOptions& o) {
   ArmAxes a = o.arm;
   a.prismatic.resize(stops.empty() ? 0 : stops.front().q_rad.size(), false);

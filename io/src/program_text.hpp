@@ -4,6 +4,7 @@
 #include "pa10/io/robot_program.hpp"
 #include "pa10/io/text_file.hpp"  // ascii_lower
 
+#include <cmath>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -65,6 +66,12 @@ const ProgramField* field_named(const ProgramItem& x, const char* name);
 /// `deg_decimals`.
 std::vector<Replacement> write_six(const ProgramItem& x, const char* const (&names)[6], const double (&values)[6], int mm_decimals,
                                    int deg_decimals, const char* language);
+
+/// Joint j of q (the chain's order, SI) as RAPID and KRL write an axis: degrees, mm for a linear
+/// axis, 5 decimals.
+std::string axis_degrees(const std::vector<double>& q, const AxisMap& m, int j);
+/// RAPID's 9E9 in an external axis: not used.
+inline bool unused_external(double v) { return std::abs(v) >= 9e8; }
 
 /// A plan's arm, one joint type per joint of its stops (PlanOptions::arm, revolute where it says none).
 ArmAxes plan_arm(const std::vector<PlannedStop>& stops, const PlanOptions& o);

@@ -12,6 +12,8 @@
 
 namespace pa10::io {
 
+using program_text::unused_external;
+
 std::string RobotProgram::where(std::size_t source, int line) const {
   return (source < sources.size() ? sources[source].path : std::string("?")) + ":" + std::to_string(line);
 }
@@ -108,10 +110,6 @@ std::string AxisMap::describe(const char* first) const {
   }
   return s;
 }
-
-namespace {
-bool unused_external(double v) { return std::abs(v) >= 9e8; }  // RAPID's 9E9: not used
-}  // namespace
 
 std::vector<double> chain_joints(const ProgramItem& x, const AxisMap& m) {
   std::vector<double> q(m.held.begin(), m.held.end());
