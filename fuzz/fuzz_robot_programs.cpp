@@ -1,6 +1,7 @@
 // libFuzzer harness: the robot program readers (URScript, ABB RAPID, KUKA KRL as a .src and as
-// the .dat of a .src that moves to its points, CSV programs), each target written back in place
-// by its language's writer. Bad input must be a pa10::Error (which names file, line and field),
+// the .dat of a .src that moves to its points, Yaskawa INFORM, CSV programs), each target written
+// back in place by its language's writer and its configuration data applied to a seed and to a
+// solution. Bad input must be a pa10::Error (which names file, line and field),
 // nothing else; every literal's bytes lie inside its file.
 #include "pa10/compensator/errors.hpp"
 #include "pa10/io/robot_program.hpp"
@@ -41,6 +42,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
           std::vector<double> seed(static_cast<std::size_t>(m.joints()), 0.1);
           io::seed_external(x, m, seed);
           l->seed_configuration(x, m, seed);
+          (void)l->turn_solution(x, m, seed);
           edits.insert(edits.end(), e.begin(), e.end());
         }
         (void)io::apply(prog, edits);

@@ -346,6 +346,11 @@ ProgramFilterResult filter_program(const io::RobotProgram& program, const Progra
       io::seed_external(x, axes, seed);  // RAPID's eax_a of a seven-axis arm: the joint the controller keeps
       language.seed_configuration(x, axes, seed);
       f.result = corrector.pose_target(frame * x.pose, tool, Eigen::Map<const Eigen::VectorXd>(seed.data(), n));
+      // The turn the item names (INFORM's RCONF), of the same posture: solved again from there.
+      std::vector<double> turned(f.result.q_nominal_rad.data(), f.result.q_nominal_rad.data() + n);
+      if (f.result.status != TargetStatus::kUnreachable && language.turn_solution(x, axes, turned)) {
+        f.result = corrector.pose_target(frame * x.pose, tool, Eigen::Map<const Eigen::VectorXd>(turned.data(), n));
+      }
     }
     if (refused(f.result.status)) {
       ++r.refused;

@@ -293,6 +293,26 @@ class Inform final : public ProgramLanguage {
     }
     return r;
   }
+  /// RCONF's turns (its 4th, 5th and 6th flags: R, T and S at 180 degrees or more, the angle
+  /// from the axis's home position): the solution's angle moved by whole turns to the one the
+  /// flag names within a turn either side of home, -180..180 degrees for 0, 180..360 or
+  /// -360..-180 for 1 (10 degrees with the flag set: -350). Flip, upper or lower arm and front or
+  /// back (the 1st to 3rd) are the posture the IK keeps from the previous target.
+  bool turn_solution(const ProgramItem& x, const AxisMap& m, std::vector<double>& q) const override {
+    if (x.config.size() < 6 || m.robot.size() < 6 || q.size() != m.prismatic.size()) return false;
+    constexpr double kTurn = 2 * std::numbers::pi;
+    bool moved = false;
+    for (const auto& [axis, flag] : {std::pair{3, x.config[3]}, std::pair{5, x.config[4]}, std::pair{0, x.config[5]}}) {
+      const auto j = static_cast<std::size_t>(m.robot[static_cast<std::size_t>(axis)]);
+      if (m.prismatic[j]) continue;
+      double v = std::remainder(q[j], kTurn);  // -180..180 degrees
+      if (flag != 0) v -= std::copysign(kTurn, v);
+      if (std::abs(v - q[j]) < 1e-9) continue;
+      q[j] = v;
+      moved = true;
+    }
+    return moved;
+  }
   std::vector<ProgramSource> plan(const std::vector<PlannedStop>& stops, const PlanOptions& o, const std::string& stem) const override {
     // The job's name: letters, digits, _ and - (up to 32, the YRC1000's and DX200's), upper case.
     std::string name = std::filesystem::path(stem).filename().string();

@@ -25,6 +25,7 @@ RobotProgram ProgramLanguage::read(const std::string& path, const std::vector<st
 }
 
 void ProgramLanguage::seed_configuration(const ProgramItem&, const AxisMap&, std::vector<double>&) const {}
+bool ProgramLanguage::turn_solution(const ProgramItem&, const AxisMap&, std::vector<double>&) const { return false; }
 
 AxisMap ProgramLanguage::axes(const ArmAxes& a) const {
   if (robot_axes() > 0) return axis_map(robot_axes(), a);

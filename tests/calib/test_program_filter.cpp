@@ -996,3 +996,71 @@ TEST_CASE("INFORM: a job's positions read as the controller writes them, pulses 
   CHECK(lines == 41);
   CHECK(changed == 5);  // the five positions' lines
 }
+
+TEST_CASE("INFORM: RCONF's turns pick the controller's solution: R, T and S at 180 degrees or more, the same posture",
+          "[program][inform]") {
+  // The Motoman right arm with S, R and T free over two turns, so that both turns of each are
+  // within its limits.
+  RobotDescription robot = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  const double d = std::numbers::pi / 180;
+  for (const int j : {1, 4, 6}) {
+    robot.joints[static_cast<std::size_t>(j)].lower_rad = -360 * d;
+    robot.joints[static_cast<std::size_t>(j)].upper_rad = 360 * d;
+  }
+  const vcan::DigitalTwin twin(robot, test::twin_config(robot, 12));
+  const io::Calibration cal = test::calibrated(robot, twin, "geometric", 13);
+  // S half a turn from the campaign's poses (outside its data): the twin's correction there is
+  // about 0.1 m, which is not what this test is about.
+  calib::PoseFilterOptions po = twin_bounds();
+  po.max_correction_m = 0.5;
+  const calib::ProgramCorrector corrector(cal, po);
+  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+  tcp.translation() = Vector3d(0, 0, 0.1);
+  // A target the arm reaches with S = -190, R = -190 and T = 190 degrees, or with each a turn
+  // back (170, 170, -170): the IK from the reference posture finds the second.
+  JointVector q = robot.reference_posture_rad;
+  q[1] = -190 * d;
+  q[4] = -190 * d;
+  q[6] = 190 * d;
+  const Eigen::Isometry3d T = corrector.nominal_tcp(q, tcp);
+  char b[160];
+  const Vector3d p = T.translation() * 1e3, abc = io::krl_abc(T.linear()) * 180 / std::numbers::pi;
+  std::snprintf(b, sizeof b, "C00000=%.3f,%.3f,%.3f,%.4f,%.4f,%.4f\r\n", p.x(), p.y(), p.z(), abc[2], abc[1], abc[0]);
+  auto job = [&](const std::string& rconf) {
+    return io::parse_inform("/JOB\r\n//NAME TURN\r\n//POS\r\n///NPOS 1,0,0,0,0,0\r\n///TOOL 1\r\n///POSTYPE ROBOT\r\n///RECTAN\r\n///RCONF " +
+                                rconf + "\r\n" + b + "//INST\r\n///DATE 2026/12/25 00:00\r\n///ATTR SC,RW\r\n///GROUP1 RB1\r\nNOP\r\n"
+                                "MOVL C00000 V=100.0\r\nEND\r\n",
+                            "turn.jbi");
+  };
+  calib::ProgramFilterOptions fo;
+  fo.T_flange_tcp = tcp;
+  // Flags 4-6 (R, T, S at 180 or more) set: the controller's solution is the one of those turns.
+  const auto beyond = calib::filter_program(job("0,0,0,1,1,1,0,0"), corrector, fo);
+  REQUIRE(beyond.targets.size() == 1);
+  INFO(beyond.targets[0].result.detail);
+  REQUIRE_FALSE(calib::refused(beyond.targets[0].result.status));  // outside the campaign's data, not refused
+  const JointVector& qb = beyond.targets[0].result.q_nominal_rad;
+  CHECK((qb - q).norm() < 2e-5);  // the job's values: 1e-3 mm and 1e-4 degrees
+  // The corrected joints on the same turns.
+  CHECK((beyond.targets[0].result.q_rad - q).cwiseAbs().maxCoeff() < 0.2);
+  // Cleared: a turn back, the same posture; the command the same pose.
+  const auto within = calib::filter_program(job("0,0,0,0,0,0,0,0"), corrector, fo);
+  REQUIRE_FALSE(calib::refused(within.targets[0].result.status));
+  const JointVector& qw = within.targets[0].result.q_nominal_rad;
+  for (const int j : {1, 4, 6}) CHECK(qw[j] == Approx(q[j] + (q[j] < 0 ? 360 : -360) * d).margin(2e-5));
+  CHECK(std::abs(qw[2] - q[2]) + std::abs(qw[3] - q[3]) + std::abs(qw[5] - q[5]) < 2e-5);
+  CHECK((beyond.targets[0].result.pose.translation() - within.targets[0].result.pose.translation()).norm() < 1e-9);
+  CHECK(beyond.targets[0].result.correction_m == Approx(within.targets[0].result.correction_m).margin(1e-9));
+  // Only T set: S and R as the IK found them.
+  const JointVector& qt = calib::filter_program(job("0,0,0,0,1,0,0,0"), corrector, fo).targets[0].result.q_nominal_rad;
+  CHECK(qt[6] == Approx(q[6]).margin(1e-6));
+  CHECK(qt[4] == Approx(qw[4]).margin(1e-6));
+  CHECK(qt[1] == Approx(qw[1]).margin(1e-6));
+  // The arm's own limits (T within +-180 degrees): the turn the job names is outside them, refused.
+  RobotDescription shipped = io::load_robot_yaml(test::source_path("robots/motoman-right.yaml"));
+  io::Calibration narrow = cal;
+  narrow.robot = shipped;
+  const auto refused = calib::filter_program(job("0,0,0,0,1,0,0,0"), calib::ProgramCorrector(narrow, po), fo);
+  CHECK(refused.refused == 1);
+  CHECK(refused.targets[0].result.status == calib::TargetStatus::kOutsideLimits);
+}

@@ -106,7 +106,7 @@ struct ProgramItem {
   /// The frame the pose is written in (RAPID's work object uframe * oframe, KRL's base, in the
   /// base frame; the identity for none), the TCP the move names (RAPID's tooldata, KRL's tool;
   /// unset: the program's sequential tool, URScript), the configuration data (RAPID's cf1, cf4,
-  /// cf6, cfx; KRL's S and T; empty if none), the literal's text between its position and its
+  /// cf6, cfx; KRL's S and T; INFORM's RCONF; empty if none), the literal's text between its position and its
   /// orientation (RAPID), the quaternion as written (its sign kept), the Euler angles as written
   /// (KRL's A, B, C, rad), and the values written in place (KRL, CSV).
   Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
@@ -260,6 +260,10 @@ class ProgramLanguage {
   /// configuration the item's data names (RAPID's confdata, KRL's Turn, of its robot axes); the
   /// default keeps it.
   virtual void seed_configuration(const ProgramItem& x, const AxisMap& m, std::vector<double>& seed_rad) const;
+  /// The controller's IK solution of a Cartesian target (the chain's order) moved by whole turns
+  /// to the turn the item's data names (INFORM's RCONF: R, T and S at 180 degrees or more), the
+  /// same posture; whether it moved a joint. The default moves none.
+  virtual bool turn_solution(const ProgramItem& x, const AxisMap& m, std::vector<double>& q_rad) const;
   /// A program that drives a campaign's stops (joint moves, a dwell at each for the tracker) and
   /// names each stop as it reaches it; its files, named from `stem` (a path without extension).
   virtual std::vector<ProgramSource> plan(const std::vector<PlannedStop>& stops, const PlanOptions& o,
