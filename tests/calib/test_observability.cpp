@@ -14,7 +14,7 @@
 #include <random>
 #include <set>
 
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 
 using namespace pa10;
 
@@ -48,7 +48,7 @@ TEST_CASE("indices agree with a brute-force SVD of a finite-difference Jacobian"
   const auto id = calib::analyse_identifiability(s.m, q, test::pa10_chain().geometric_mask(), 1e-3);
   const auto sc = calib::column_scaling(s.m, q, id.identifiable);
   const auto o = calib::observability(s.m, q, sc);
-  // Independent: finite differences of FK, own scaling, Eigen's BDC SVD.
+  // Independent: finite differences of FK, own scaling, the singular values from B^T B.
   const Eigen::Index n = static_cast<Eigen::Index>(id.identifiable.size());
   Eigen::MatrixXd B(3 * q.size(), n);
   const double h = 1e-6;
@@ -60,7 +60,12 @@ TEST_CASE("indices agree with a brute-force SVD of a finite-difference Jacobian"
     for (std::size_t i = 0; i < q.size(); ++i) B.block<3, 1>(3 * i, k) = (mp.position(q[i]) - mm.position(q[i])) / (2 * h);
     B.col(k) /= std::sqrt(B.col(k).squaredNorm() / static_cast<double>(q.size()));
   }
-  const Eigen::VectorXd sv = Eigen::BDCSVD<Eigen::MatrixXd>(B).singularValues();
+  // The singular values as the roots of B^T B's eigenvalues (an algorithm apart from the
+  // library's Jacobi SVD; B is well enough conditioned here, its squared condition under 1e8),
+  // largest first.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(B.transpose() * B, Eigen::EigenvaluesOnly);
+  const Eigen::VectorXd sv = eig.eigenvalues().reverse().cwiseMax(0).cwiseSqrt();
+  CHECK(sv[0] * sv[0] / (sv[n - 1] * sv[n - 1]) < 1e8);
   double logsum = 0;
   for (Eigen::Index i = 0; i < n; ++i) logsum += std::log(sv[i]);
   const double O1 = std::exp(logsum / static_cast<double>(n)) / std::sqrt(static_cast<double>(q.size()));
