@@ -258,9 +258,23 @@ TrainResult train(const Eigen::MatrixXd& Xin, const Eigen::MatrixXd& Yin, const 
   std::mt19937_64 rng(s.seed);
   std::vector<int> idx(static_cast<std::size_t>(N));
   std::iota(idx.begin(), idx.end(), 0);
-  std::shuffle(idx.begin(), idx.end(), rng);
-  const Eigen::Index nval =
-      std::max<Eigen::Index>(1, static_cast<Eigen::Index>(std::lround(s.validation_fraction * static_cast<double>(N))));
+  Eigen::Index nval = 0;
+  if (s.groups.empty()) {
+    std::shuffle(idx.begin(), idx.end(), rng);
+    nval = std::max<Eigen::Index>(1, static_cast<Eigen::Index>(std::lround(s.validation_fraction * static_cast<double>(N))));
+  } else {
+    // The poses shuffled, the last of them (their every sample) the validation split.
+    if (static_cast<Eigen::Index>(s.groups.size()) != N) throw Error("train_network: one group per sample");
+    const int G = *std::max_element(s.groups.begin(), s.groups.end()) + 1;
+    std::vector<int> order(static_cast<std::size_t>(G)), rank(static_cast<std::size_t>(G));
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    for (int g = 0; g < G; ++g) rank[static_cast<std::size_t>(order[static_cast<std::size_t>(g)])] = g;
+    const auto group_rank = [&](int i) { return rank[static_cast<std::size_t>(s.groups[static_cast<std::size_t>(i)])]; };
+    std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) { return group_rank(a) < group_rank(b); });
+    const int gval = std::max(1, static_cast<int>(std::lround(s.validation_fraction * G)));
+    nval = std::count_if(idx.begin(), idx.end(), [&](int i) { return group_rank(i) >= G - gval; });
+  }
   const Eigen::Index ntr = N - nval;
   const Data tr = subset(all, std::vector<int>(idx.begin(), idx.begin() + ntr));
   const Data va = subset(all, std::vector<int>(idx.begin() + ntr, idx.end()));

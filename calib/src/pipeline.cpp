@@ -199,6 +199,12 @@ const EnumNames<NetworkLoss>& network_loss_names() {
 }
 std::string to_string(NetworkLoss l) { return network_loss_names().name(l); }
 
+const EnumNames<NetworkTeacher>& network_teacher_names() {
+  static const EnumNames<NetworkTeacher> names{"network teacher", {{"none", NetworkTeacher::kNone}, {"residual", NetworkTeacher::kResidual}}};
+  return names;
+}
+std::string to_string(NetworkTeacher t) { return network_teacher_names().name(t); }
+
 LmOptions fit_settings(const CalibrateOptions& o) {
   LmOptions l = o.lm;
   l.loss = o.loss;

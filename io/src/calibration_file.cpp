@@ -20,7 +20,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FitSummary, iterations, terminat
                                                 rms_after_mm, mean_after_mm, max_after_mm, candidates, effective_rank,
                                                 relative_threshold, unidentifiable, singular_values_scaled, loss, noise_source,
                                                 noise_mm, noise_mrad, tracker_share, robust_scale, downweighted, gross)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NetworkSummary, input, loss, epochs, best_epoch, n_train, n_validation,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NetworkSummary, input, loss, teacher, teacher_samples, teacher_sigma_rad, epochs, best_epoch, n_train, n_validation,
                                                 train_rmse_rad, validation_rmse_rad, train_rmse_tip_mm,
                                                 validation_rmse_tip_mm, weight_decay, dropped_inputs, refit_on_all, excluded, seconds,
                                                 target_solve_worst_residual_m, seed)

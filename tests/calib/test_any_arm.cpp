@@ -3,6 +3,7 @@
 // prismatic joint, the Motoman's locked turntable, and files that speak the robot's joint count.
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/input_checks.hpp"
+#include "pa10/calib/network.hpp"
 #include "pa10/calib/pipeline.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/compensator/compensator.hpp"
@@ -20,6 +21,8 @@
 #include <numbers>
 #include <random>
 #include <sstream>
+
+#include <unistd.h>
 
 using namespace pa10;
 
@@ -732,4 +735,58 @@ TEST_CASE("correct keeps the posture family the calibration's data were taken in
   // The reference posture's cold start takes the other family: the case the seeds are for.
   CHECK(flipped_back >= 30);
   CHECK(outside_from_reference >= 30);
+}
+
+TEST_CASE("Method II taught by the residual model: the measured poses and poses near each, a pose's samples on one side of the "
+          "validation split, the teacher in the file", "[arm][calib][nn]") {
+  // The split by pose: 30 poses of 4 samples each, 20 % of the poses (6) held out whole.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n01(0, 1);
+  Eigen::MatrixXd X(120, 6), Y(120, 6);
+  for (Eigen::Index i = 0; i < X.size(); ++i) X(i) = n01(rng);
+  Y = 1e-3 * X.array().sin().matrix();
+  calib::TrainOptions t;
+  t.max_epochs = 50;
+  t.weight_decays = {1e-3};
+  t.refit_on_all = false;
+  for (int i = 0; i < 120; ++i) t.groups.push_back(i / 4);
+  const auto r = calib::train_network(X, Y, "joints", t);
+  CHECK(r.n_validation == 24);
+  CHECK(r.n_train == 96);
+  t.groups.pop_back();
+  CHECK_THROWS_WITH(calib::train_network(X, Y, "joints", t), Catch::Contains("one group per sample"));
+  // On a 6-axis twin: the samples, the file.
+  const auto robot = shipped("ur5e");
+  vcan::TwinConfig cfg = geometric_twin_config(3);
+  cfg.compliance_scale = 1;
+  cfg.compliance_rad = {1e-3, 8e-4};
+  const vcan::DigitalTwin twin(robot, cfg);
+  const auto m = measure(twin, robot, 60, 9);
+  calib::CalibrateOptions o;
+  o.method = "nn";
+  o.network_input = NetworkInput::kJoints;
+  o.network_teacher = calib::NetworkTeacher::kResidual;
+  o.network_teacher_samples = 3;
+  o.train.max_epochs = 300;
+  const auto c = calib::calibrate(robot, m, o);
+  REQUIRE(c.fit.network);
+  const io::NetworkSummary& ns = *c.fit.network;
+  CHECK(ns.teacher == "residual");
+  CHECK(ns.teacher_samples == 3);
+  CHECK(ns.teacher_sigma_rad == 0.2);
+  CHECK(ns.n_train + ns.n_validation == 4 * (60 - ns.excluded));
+  CHECK(ns.n_validation % 4 == 0);
+  const std::string path = "/tmp/pa10_taught_" + std::to_string(::getpid()) + ".json";
+  io::save_calibration(path, c);
+  const auto back = io::load_calibration(path);
+  std::remove(path.c_str());
+  REQUIRE(back.fit.network);
+  CHECK(back.fit.network->teacher == "residual");
+  CHECK(back.fit.network->teacher_samples == 3);
+  CHECK(back.fit.network->teacher_sigma_rad == 0.2);
+  // Untaught: as before, every measured pose once.
+  o.network_teacher = calib::NetworkTeacher::kNone;
+  const auto plain = calib::calibrate(robot, m, o);
+  CHECK(plain.fit.network->teacher == "none");
+  CHECK(plain.fit.network->n_train + plain.fit.network->n_validation == 60 - plain.fit.network->excluded);
 }

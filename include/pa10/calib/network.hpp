@@ -36,6 +36,9 @@ struct TrainOptions {
   bool refit_on_all = true;        ///< final network trained on every sample for the chosen epochs
   double constant_input = 1e-3;    ///< inputs with a standard deviation below this are dropped
   double delta0 = 0.01, delta_min = 1e-8, delta_max = 1.0, eta_plus = 1.2, eta_minus = 0.5;
+  /// Per sample, the pose it stands for (0-based): the validation split keeps a pose's samples
+  /// together (a taught network's samples near a pose). Empty: each sample its own.
+  std::vector<int> groups;
 };
 
 struct TrainResult {

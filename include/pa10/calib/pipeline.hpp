@@ -22,6 +22,15 @@ enum class NetworkLoss { kTip, kJoint };
 const EnumNames<NetworkLoss>& network_loss_names();
 std::string to_string(NetworkLoss l);
 
+/// Where the Method II network's samples come from: none (the measured poses, each labelled by
+/// its own measurement: the paper's) | residual (the residual model's GP, fitted on the same
+/// measurements, teaches: every measured pose labelled by the GP's posterior mean, and
+/// `network_teacher_samples` poses more near each, each driven revolute joint moved by a normal
+/// of `network_teacher_sigma_rad` within its limits, labelled the same way).
+enum class NetworkTeacher { kNone, kResidual };
+const EnumNames<NetworkTeacher>& network_teacher_names();
+std::string to_string(NetworkTeacher t);
+
 /// How cross-validation deals the poses into folds:
 ///  - random: a seeded shuffle (every fold a sample of the whole campaign);
 ///  - blocked: fold f is the f-th of k contiguous runs of the acquisition order (the
@@ -44,6 +53,9 @@ struct CalibrateOptions {
   std::optional<Tool> nominal_tool;
   NetworkInput network_input = NetworkInput::kPosition;  ///< nn only: position (the paper's) | joints
   NetworkLoss network_loss = NetworkLoss::kTip;          ///< nn only
+  NetworkTeacher network_teacher = NetworkTeacher::kNone;  ///< nn only
+  int network_teacher_samples = 10;                      ///< nn, teacher residual: poses added per measured one
+  double network_teacher_sigma_rad = 0.2;                ///< nn, teacher residual: their joints' spread [rad]
   unsigned seed = 1;
   TrainOptions train;
   LmOptions lm;

@@ -43,6 +43,11 @@ struct FitSummary {
 struct NetworkSummary {
   std::string input;
   std::string loss = "joint";  ///< "tip" (position space) or "joint" (standardised dq)
+  /// "none" (trained on the measurements) or "residual" (taught by the residual GP: the measured
+  /// poses and `teacher_samples` near each, their joints spread by `teacher_sigma_rad`)
+  std::string teacher = "none";
+  int teacher_samples = 0;
+  double teacher_sigma_rad = 0;
   int epochs = 0, best_epoch = 0, n_train = 0, n_validation = 0;
   int excluded = 0;  ///< measurements left out as gross errors
   double train_rmse_rad = 0, validation_rmse_rad = 0;          ///< joint loss
