@@ -1052,7 +1052,8 @@ TEST_CASE("INFORM: RCONF's turns pick the controller's solution: R, T and S at 1
   CHECK((beyond.targets[0].result.pose.translation() - within.targets[0].result.pose.translation()).norm() < 1e-9);
   CHECK(beyond.targets[0].result.correction_m == Approx(within.targets[0].result.correction_m).margin(1e-9));
   // Only T set: S and R as the IK found them.
-  const JointVector& qt = calib::filter_program(job("0,0,0,0,1,0,0,0"), corrector, fo).targets[0].result.q_nominal_rad;
+  const auto only_t = calib::filter_program(job("0,0,0,0,1,0,0,0"), corrector, fo);
+  const JointVector& qt = only_t.targets[0].result.q_nominal_rad;
   CHECK(qt[6] == Approx(q[6]).margin(1e-6));
   CHECK(qt[4] == Approx(qw[4]).margin(1e-6));
   CHECK(qt[1] == Approx(qw[1]).margin(1e-6));
