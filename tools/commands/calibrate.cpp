@@ -60,7 +60,8 @@ CLI::App* add_calibrate(CLI::App& app, Action& run) {
       ->check(CLI::IsMember(methods));
   add_enum_option(*cal, "--network-teacher", o->co.network_teacher, calib::network_teacher_names(),
                   "nn: none (trained on the measurements, the paper's) | residual (the residual model's GP teaches: the measured "
-                  "poses and 10 near each, their joints spread by 0.2 rad, labelled by its posterior mean)");
+                  "poses and " + std::to_string(o->co.network_teacher_samples) + " near each, their joints spread by " +
+                      CLI::detail::to_string(o->co.network_teacher_sigma_rad) + " rad, labelled by its posterior mean)");
   add_enum_option(*cal, "--network-loss", o->co.network_loss, calib::network_loss_names(),
                   "nn: tip (position-space loss through the model's Jacobian) | joint (standardised joint corrections, the original formulation)");
   cal->add_option("--residual-support", o->co.residual.max_support,

@@ -2,12 +2,21 @@
 // Helpers the calibration methods share (calib/src/methods/*.cpp and the pipeline); internal.
 #include "pa10/calib/identification.hpp"
 #include "pa10/calib/io_types.hpp"
+#include "pa10/calib/method.hpp"
 
 #include <chrono>
 #include <cstdio>
 #include <string>
 
 namespace pa10::calib {
+
+/// The calibration the method `name` made already from the same stage and data (the
+/// cross-validation's fold, MethodContext::done), or null.
+inline const Calibration* done_in_fold(const MethodContext& ctx, const std::string& name) {
+  if (!ctx.done) return nullptr;
+  const auto it = ctx.done->find(name);
+  return it == ctx.done->end() ? nullptr : &it->second;
+}
 
 /// The file's summary of a fit (names of the unidentifiable parameters, errors in mm, ...).
 inline FitSummary summary_of(const FitResult& f) {

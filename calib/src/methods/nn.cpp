@@ -21,11 +21,8 @@ namespace {
 std::vector<Measurement> taught_samples(const MethodContext& ctx, const KinematicModel& model, const std::vector<Measurement>& mt,
                                         std::vector<int>& groups) {
   const CalibrateOptions& o = ctx.options;
-  const ResidualModel* fitted = nullptr;
-  if (ctx.done) {
-    const auto it = ctx.done->find("residual");
-    if (it != ctx.done->end() && it->second.residual) fitted = &*it->second.residual;
-  }
+  const Calibration* same = done_in_fold(ctx, "residual");
+  const ResidualModel* fitted = same && same->residual ? &*same->residual : nullptr;
   std::optional<ResidualModel> own;
   if (!fitted) {
     ResidualOptions ro = o.residual;

@@ -90,12 +90,8 @@ class ResidualTimeMethod final : public CalibrationMethod {
     const std::string col = c.drift.active() ? c.drift.time_column : io::time_column_of(ctx.primary);
     if (o.drift.kind == DriftChoice::Kind::kOff) throw Error("residual_time: --drift off uses no time");
     if (col.empty()) throw Error("residual_time: the measurements carry no time (pose_id or t_s in every row)");
-    const Calibration* same = nullptr;  // the joint-space model of the same fold, fitted already
-    if (ctx.done) {
-      const auto it = ctx.done->find("residual");
-      if (it != ctx.done->end() && it->second.residual) same = &it->second;
-    }
-    if (same) {
+    const Calibration* same = done_in_fold(ctx, "residual");  // the joint-space model of the same fold, fitted already
+    if (same && same->residual) {
       c.residual = same->residual;
       c.fit.residual = same->fit.residual;
     } else {
