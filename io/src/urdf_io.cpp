@@ -49,11 +49,40 @@ std::string type_name(int t) {
   }
 }
 
+/// What to give for a missing --base-link or --tip-link: the tree's root and the chains from it,
+/// the links that end one with the count of moving joints on the way (the longest first, at most
+/// kShown), e.g. "the root is 'world'; the chains from it end at 'tool0' (6 moving joints), ...".
+std::string chains_of(const urdf::ModelInterface& model) {
+  constexpr std::size_t kShown = 12;
+  const auto root = model.getRoot();
+  if (!root) return "the URDF has no root link";
+  std::vector<std::pair<int, std::string>> leaves;
+  std::vector<std::pair<urdf::LinkConstSharedPtr, int>> todo{{root, 0}};
+  std::set<std::string> seen;
+  while (!todo.empty()) {
+    const auto [l, moving] = todo.back();
+    todo.pop_back();
+    if (!seen.insert(l->name).second) continue;
+    if (l->child_links.empty() && moving > 0) leaves.emplace_back(moving, l->name);
+    for (const auto& j : l->child_joints) {
+      const auto c = model.getLink(j->child_link_name);
+      if (c) todo.emplace_back(c, moving + (j->type == urdf::Joint::FIXED ? 0 : 1));
+    }
+  }
+  std::sort(leaves.begin(), leaves.end(), [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+  std::string s = "the root is '" + root->name + "'";
+  if (leaves.empty()) return s + "; no link below it is reached through a moving joint";
+  s += "; the chains from it end at";
+  for (std::size_t i = 0; i < std::min(leaves.size(), kShown); ++i) {
+    s += (i ? ", '" : " '") + leaves[i].second + "' (" + std::to_string(leaves[i].first) + " moving joint" + (leaves[i].first == 1 ? "" : "s") + ")";
+  }
+  if (leaves.size() > kShown) s += " and " + std::to_string(leaves.size() - kShown) + " more";
+  return s + " (a tip may also be a link inside a chain, a base any link above it)";
+}
+
 }  // namespace
 
 RobotDescription parse_robot_urdf(const std::string& xml, const std::string& origin, const UrdfImportOptions& o) {
-  if (o.base_link.empty()) throw FileError(origin, 0, "--base-link", "missing: the link the robot's base frame is");
-  if (o.tip_link.empty()) throw FileError(origin, 0, "--tip-link", "missing: the link the reflector is fixed to");
   urdf::ModelInterfaceSharedPtr model;
   std::string why;
   {
@@ -77,6 +106,11 @@ RobotDescription parse_robot_urdf(const std::string& xml, const std::string& ori
       }
     }
   } untangle{model};
+  if (o.base_link.empty() || o.tip_link.empty()) {
+    const bool base = o.base_link.empty();
+    throw FileError(origin, 0, base ? "--base-link" : "--tip-link",
+                    std::string("missing: the link ") + (base ? "the robot's base frame is" : "the reflector is fixed to") + "; " + chains_of(*model));
+  }
   const auto base = model->getLink(o.base_link), tip = model->getLink(o.tip_link);
   auto names = [&] {
     std::vector<urdf::LinkSharedPtr> links;
@@ -146,6 +180,12 @@ RobotDescription parse_robot_urdf(const std::string& xml, const std::string& ori
       if (!j->limits) throw FileError(origin, 0, "joint " + j->name, "no <limit> (a " + type_name(j->type) + " joint needs its range)");
       d.lower_rad = j->limits->lower;
       d.upper_rad = j->limits->upper;
+      if (d.lower_rad == 0 && d.upper_rad == 0) {
+        // What an exporter writes for "no range given" (URDF's defaults are 0 and 0).
+        throw FileError(origin, 0, "joint " + j->name,
+                        "limits 0 and 0: an empty range (lower and upper absent or written as 0); give the joint's range in its "
+                        "<limit lower=... upper=...>, or type=\"continuous\" for a joint that turns freely");
+      }
       if (!(d.lower_rad < d.upper_rad)) throw FileError(origin, 0, "joint " + j->name, "limits reversed or empty: lower must be < upper");
     }
     d.gear_ratio = o.gear_ratio;

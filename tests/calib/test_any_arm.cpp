@@ -400,6 +400,25 @@ TEST_CASE("URDF import: a chain with a prismatic joint calibrates on a twin, and
   io::UrdfImportOptions missing = o;
   missing.tip_link = "gripper";
   CHECK_THAT(error_of(head + "</robot>", missing), Contains("--tip-link") && Contains("no link 'gripper'"));
+  // Without a base or a tip link: the error says which links could be (the root, the chains'
+  // ends with their moving joints), not only that one is missing.
+  io::UrdfImportOptions none = o;
+  none.base_link.clear();
+  CHECK_THAT(error_of(head + "</robot>", none),
+             Contains("--base-link") && Contains("missing") && Contains("the root is 'base'") && Contains("'tool' (3 moving joints)"));
+  none = o;
+  none.tip_link.clear();
+  CHECK_THAT(error_of(head + "</robot>", none), Contains("--tip-link") && Contains("'tool' (3 moving joints)"));
+  // Limits of 0 and 0 (an exporter's "no range", as in example-robot-data's double pendulum):
+  // named as such, with the two ways out.
+  std::string zero = head;
+  zero.replace(zero.find("lower=\"-3\" upper=\"3\""), 20, "lower=\"0\" upper=\"0\"");
+  CHECK_THAT(error_of(zero + "</robot>", o), Contains("joint j1") && Contains("limits 0 and 0") && Contains("continuous"));
+  // Two driven joints move the reflector on a surface: no working box exists for them, and the
+  // message says so instead of asking for a posture and a box that cannot help.
+  RobotDescription two = robot;
+  two.joints.pop_back();
+  CHECK_THROWS_WITH(calib::choose_working_posture(two), Contains("2 driven joints") && Contains("surface") && Contains("calibrate"));
 }
 
 TEST_CASE("a joint's periods may name its gear ratio (gear): the transmission terms at the motor side's period", "[arm]") {

@@ -661,8 +661,8 @@ TEST_CASE("filter on the UR5e twin after a three-reflector or a 6-DoF probe camp
       cfg.tool.offset_m = {Vector3d(-0.02, 0.034641, 0.05), Vector3d(-0.02, -0.034641, 0.05)};
     }
     // The chain's nest deviates from its drawing as the bracket's others do (the twin's
-    // tool_sigma, 0.3 mm), not by the 10 mm of a reflector glued anywhere.
-    cfg.reflector_sigma_m = cfg.tool_sigma_m / cfg.geometric_scale;
+    // tool_sigma, 0.3 mm), not by the 10 mm of a reflector glued anywhere: the twin does so
+    // when it has a tool.
     const vcan::DigitalTwin twin(robot, cfg);
     auto q = test::poses(robot, 60, 3);
     std::mt19937_64 wr(4), noise(103);

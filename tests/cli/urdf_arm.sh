@@ -70,6 +70,15 @@ for f in "$tmp/arm.urdf.xacro" "$tmp/arm.urdf"; do
   if "$pa10cal" fk --robot "$f" --joints "$tmp/q7.csv" 2> "$tmp/e5"; then fail "$f: a xacro file was accepted"; fi
   grep -q 'a xacro file; pa10cal reads URDF. Expand it first' "$tmp/e5" || fail "xacro message: $(cat "$tmp/e5")"
 done
+# A URDF xacro wrote keeps its namespace, and often a macro call or a ${...} in a comment
+# (example-robot-data's Talos, TIAGo, PR2): it is a URDF, and is read.
+# (panda.urdf declares xmlns:xacro already.)
+sed -e '0,/<link /s|<link |<!-- <xacro:property name="M_PI" value="${pi}"/> --><link |' "$urdf" > "$tmp/expanded.urdf"
+grep -q '<!-- <xacro:property' "$tmp/expanded.urdf" || fail "the expanded URDF's comment was not written"
+"$pa10cal" fk --robot "$tmp/expanded.urdf" "${links[@]}" --joints "$tmp/q7.csv" --out "$tmp/p_x.csv" 2> "$tmp/e8" || fail "an expanded URDF with xacro in a comment: $(cat "$tmp/e8")"
+# No --base-link: the error names the root and the chains' ends.
+if "$pa10cal" fk --robot "$urdf" --joints "$tmp/q7.csv" 2> "$tmp/e9"; then fail "a URDF without --base-link was accepted"; fi
+grep -q -- "--base-link.*missing.*the root is 'panda_link0'.*moving joints" "$tmp/e9" || fail "missing base link message: $(cat "$tmp/e9")"
 # describe: the YAML of the URDF chain loads as --robot and has the URDF's FK (and its posture).
 "$pa10cal" describe --robot "$urdf" "${links[@]}" --out "$tmp/panda.yaml" > /dev/null 2> "$tmp/e6" || fail "describe: $(cat "$tmp/e6")"
 grep -q '^#  - tolerances' "$tmp/panda.yaml" || fail "describe: no guidance for what to complete"

@@ -30,6 +30,24 @@ std::string joined(const JointVector& q) {
   }
   return s;
 }
+/// The text with every XML comment (<!-- ... -->, an unterminated one to the end) removed.
+std::string without_xml_comments(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const std::size_t open = text.find("<!--", at);
+    if (open == std::string::npos) {
+      out.append(text, at, std::string::npos);
+      break;
+    }
+    out.append(text, at, open - at);
+    const std::size_t close = text.find("-->", open + 4);
+    if (close == std::string::npos) break;
+    at = close + 3;
+  }
+  return out;
+}
 }  // namespace
 
 bool is_urdf_file(const std::string& path) {
@@ -39,11 +57,13 @@ bool is_urdf_file(const std::string& path) {
       " > arm.urdf`, giving the macro's arguments), then give the .urdf to --robot";
   if (l.ends_with(".xacro")) throw Error("--robot " + path + xacro_way_out);
   // The whole text (a description is small): a URDF written by xacro keeps its xmlns:xacro
-  // declaration; what xacro must still expand is an element <xacro:...> or a ${...}.
+  // declaration, and often a macro call or a ${...} in a comment (example-robot-data's Talos,
+  // TIAGo and PR2); what xacro must still expand is an element <xacro:...> or a ${...} outside
+  // the comments.
   std::ifstream in(path);
   std::stringstream ss;
   if (in) ss << in.rdbuf();
-  const std::string text = ss.str();
+  const std::string text = without_xml_comments(ss.str());
   const auto first = text.find_first_not_of(" \t\r\n");
   const bool xml = first != std::string::npos && text[first] == '<';
   if ((xml || l.ends_with(".urdf") || l.ends_with(".xml")) &&

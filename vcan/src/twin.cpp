@@ -42,7 +42,10 @@ DigitalTwin::DigitalTwin(const RobotDescription& nominal, const TwinConfig& cfg)
   for (int i = 6; i < cs.reflector(); ++i) {
     p[i] += g * (table[static_cast<std::size_t>(i)].unit == ParamUnit::kMetre ? cfg.dh_length_sigma_m : cfg.dh_angle_sigma_rad) * n01(rng);
   }
-  for (int i = 0; i < 3; ++i) p[cs.reflector() + i] += g * cfg.reflector_sigma_m * n01(rng);
+  // The chain's reflector: glued where the drawing says, within reflector_sigma_m (scaled with
+  // the chain's errors); on a tool's bracket it is one of the nests and deviates as they do.
+  const double reflector_sigma = cfg.tool.empty() ? g * cfg.reflector_sigma_m : cfg.tool_sigma_m;
+  for (int i = 0; i < 3; ++i) p[cs.reflector() + i] += reflector_sigma * n01(rng);
   for (int j = 0; j < n; ++j) {
     const int gi = cs.gear(j);
     if (gi < 0) continue;  // locked: no transmission error, no ripple

@@ -45,7 +45,7 @@ struct TwinConfig {
   double dh_angle_sigma_rad = 0.6e-3;
   double base_length_sigma_m = 2e-3;
   double base_angle_sigma_rad = 2e-3;
-  double reflector_sigma_m = 0.5e-3;
+  double reflector_sigma_m = 0.5e-3;  ///< times geometric_scale; with a tool: tool_sigma_m
   double geometric_scale = 1.0;
   // Gear transmission (amplitude of the first harmonic, 1 sigma; second is half).
   double gear_amplitude_rad = 1.0e-4;
