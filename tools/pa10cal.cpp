@@ -1,5 +1,6 @@
 // pa10cal: calibration and compensation of a serial arm measured with a laser tracker.
 #include "commands/commands.hpp"
+#include "pa10/calib/input_checks.hpp"
 #include "pa10/calib/workspace.hpp"
 #include "pa10/io/urdf_io.hpp"
 
@@ -39,6 +40,12 @@ int main(int argc, char** argv) {
     const auto c = pa10::calib::choose_working_posture(r);
     r.reference_posture_rad = c.posture_rad;
     r.workspace = c.box;
+  };
+  RobotSource::reflector_mover = [](pa10::RobotDescription& r, double offset_m) {
+    const auto axis = pa10::calib::last_axis_of(r);
+    if (!axis || axis->reflector_distance_m >= pa10::calib::InputCheckOptions{}.min_reflector_offset_m) return -1;
+    r.reflector_in_flange_m = pa10::calib::reflector_off_axis(r, offset_m);
+    return axis->joint;
   };
   Action run;
   for (const Command& c : kCommands) c.add(app, run)->group(c.group);

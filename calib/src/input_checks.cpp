@@ -92,6 +92,19 @@ void check_limits(const RobotDescription& robot, const std::vector<io::Measureme
 }
 
 void check_reflector(const RobotDescription& robot, const InputCheckOptions& o, std::vector<InputProblem>& out) {
+  const auto axis = last_axis_of(robot);
+  if (!axis || axis->reflector_distance_m >= o.min_reflector_offset_m) return;
+  out.push_back({"reflector_in_flange",
+                 fmt("the reflector sits on joint %d's axis (%.3g mm from it): that joint's angle moves nothing the tracker "
+                     "sees, so its zero and axis cannot be calibrated. Give the reflector's offset on the flange (YAML "
+                     "reflector_in_flange; a URDF: --reflector-in-tip x,y,z in m, in the tip link's frame), measured or from "
+                     "its drawing; a calibration estimates it from there",
+                     axis->joint + 1, axis->reflector_distance_m * 1e3)});
+}
+
+}  // namespace
+
+std::optional<LastAxis> last_axis_of(const RobotDescription& robot) {
   // The last driven joint: its angle must move the reflector.
   int last = -1;
   for (int j = robot.joint_count() - 1; j >= 0; --j) {
@@ -100,24 +113,34 @@ void check_reflector(const RobotDescription& robot, const InputCheckOptions& o, 
       break;
     }
   }
-  if (last < 0 || robot.joints[static_cast<std::size_t>(last)].type != JointType::kRevolute) return;
+  if (last < 0 || robot.joints[static_cast<std::size_t>(last)].type != JointType::kRevolute) return std::nullopt;
   const KinematicModel nominal = robot.nominal_model();
   const JointVector q = robot.reference();
   std::array<Vector3d, kMaxJoints> origin, axis;
   nominal.joint_axes(q, origin, axis);
   const Vector3d r = nominal.position(q) - origin[static_cast<std::size_t>(last)];
   const Vector3d a = axis[static_cast<std::size_t>(last)].normalized();
-  const double dist = (r - r.dot(a) * a).norm();
-  if (dist >= o.min_reflector_offset_m) return;
-  out.push_back({"reflector_in_flange",
-                 fmt("the reflector sits on joint %d's axis (%.3g mm from it): that joint's angle moves nothing the tracker "
-                     "sees, so its zero and axis cannot be calibrated. Give the reflector's offset on the flange (YAML "
-                     "reflector_in_flange; a URDF: --reflector-in-tip x,y,z in m, in the tip link's frame), measured or from "
-                     "its drawing; a calibration estimates it from there",
-                     last + 1, dist * 1e3)});
+  Matrix3d R;
+  Vector3d t;
+  nominal.flange_pose(q, R, t);
+  LastAxis out;
+  out.joint = last;
+  out.reflector_distance_m = (r - r.dot(a) * a).norm();
+  out.axis_in_flange = R.transpose() * a;  // a rotation of the arm turns both alike: the same at any q
+  return out;
 }
 
-}  // namespace
+Vector3d reflector_off_axis(const RobotDescription& robot, double offset_m) {
+  const auto axis = last_axis_of(robot);
+  if (!axis) return robot.reflector_in_flange_m;
+  const Vector3d a = axis->axis_in_flange.normalized();
+  // The flange axis most perpendicular to the joint's, made exactly perpendicular.
+  Eigen::Index k = 0;
+  a.cwiseAbs().minCoeff(&k);
+  Vector3d u = Vector3d::Unit(k) - a[k] * a;
+  u.normalize();
+  return robot.reflector_in_flange_m + offset_m * u;
+}
 
 std::vector<InputProblem> check_inputs(const RobotDescription& robot, const std::vector<io::Measurement>& m, const InputCheckOptions& o) {
   std::vector<InputProblem> out;

@@ -698,6 +698,19 @@ TEST_CASE("input checks: metres under x_mm, degrees under q_rad and a reflector 
   REQUIRE(p.size() == 1);
   CHECK(p[0].column == "reflector_in_flange");
   CHECK_THAT(p[0].message, Contains("joint 6's axis") && Contains("--reflector-in-tip"));
+  // Where the demo puts such a reflector: 50 mm off the axis, perpendicular to it, which the
+  // check then passes; one already off the axis is not on it.
+  const auto axis = calib::last_axis_of(on_axis);
+  REQUIRE(axis);
+  CHECK(axis->joint == 5);
+  CHECK(axis->reflector_distance_m < 1e-9);
+  RobotDescription moved = on_axis;
+  moved.reflector_in_flange_m = calib::reflector_off_axis(on_axis, 0.05);
+  CHECK(std::abs(moved.reflector_in_flange_m.dot(axis->axis_in_flange.normalized())) < 1e-12);  // perpendicular
+  CHECK(calib::last_axis_of(moved)->reflector_distance_m == Approx(0.05).margin(1e-9));
+  CHECK(calib::check_inputs(moved, m).size() <= 1);  // no reflector problem (m was measured with another reflector)
+  for (const auto& q : calib::check_inputs(moved, m)) CHECK(q.column != "reflector_in_flange");
+  CHECK(calib::last_axis_of(ur5e)->reflector_distance_m == Approx(0.06).margin(1e-9));
 }
 
 TEST_CASE("correct keeps the posture family the calibration's data were taken in, where the reference posture is another",

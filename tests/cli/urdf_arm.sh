@@ -29,8 +29,12 @@ awk -v s="$shipped_mm" -v n="$nominal" 'BEGIN { exit !(s <= 0.05 && n > 1) }' ||
 # Fig. 13's axes are the arm's box (the chosen one), not the PA10's 300..700 mm.
 if grep -q 'xrange \[300:700\]' "$tmp/r/fig12_13.gp"; then fail "Fig. 13 drawn in the PA10's box"; fi
 
-# points lays its sets in the arm's box (the chosen one), not in the PA10's.
-"$pa10cal" points --robot "$urdf" "${links[@]}" --set grid --frame base --out "$tmp/grid_base.csv" 2> /dev/null || fail "points on the URDF"
+# panda_link8 lies on joint 7's axis: the demo's reflector went 50 mm off it, along the flange's x
+# (the axis is its z), and the demo said so.
+grep -q "sits on joint 7's axis, which no campaign can calibrate; here it is 50 mm off that axis, at (50.0, 0.0, 107.0) mm" "$log" \
+  || fail "the demo's reflector move is not said: $(grep '^robot:' "$log" | head -2)"
+# points lays its sets in the arm's box (the chosen one, for the demo's reflector), not in the PA10's.
+"$pa10cal" points --robot "$urdf" "${links[@]}" --reflector-in-tip 0.05,0,0 --set grid --frame base --out "$tmp/grid_base.csv" 2> /dev/null || fail "points on the URDF"
 span=$(awk -F, '/^#/ || NR == 1 { next } { if (n++ == 0 || $1 < lo) lo = $1; if (n == 1 || $1 > hi) hi = $1 } END { printf "%.0f", hi - lo }' "$tmp/grid_base.csv")
 [ "$span" -eq "${side%% *}" ] || fail "points: grid spans $span mm in x, the chosen box ${side%% *} mm"
 

@@ -7,6 +7,12 @@
 
 namespace pa10::tools {
 
+namespace {
+/// The demo's reflector off the last joint's axis where the description puts it on it [m]: an
+/// SMR glued on a flange's rim (docs/own-arm.md).
+constexpr double kDemoReflectorOffsetM = 0.05;
+}  // namespace
+
 CLI::App* add_demo(CLI::App& app, Action& run) {
   struct Opts {
     experiments::DemoOptions d;
@@ -36,7 +42,15 @@ CLI::App* add_demo(CLI::App& app, Action& run) {
     run = [o] {
       const auto& stop = stop_on_signals();
       experiments::DemoOptions d = o->d;
-      if (!o->robot.path.empty()) d.robot = o->robot.load();
+      if (!o->robot.path.empty()) {
+        // A URDF's tip link often lies on the last joint's axis, and a URDF names no reflector:
+        // unless --reflector-in-tip placed one, the demo's goes kDemoReflectorOffsetM off that
+        // axis, where a campaign can calibrate the joint. A YAML description's reflector is the
+        // one it names (the shipped UR5e's, on its flange's origin, stays there).
+        RobotSource source = o->robot;
+        if (source.reflector_in_tip_m.empty() && is_urdf_file(source.path)) source.off_axis_reflector_m = kDemoReflectorOffsetM;
+        d.robot = source.load();
+      }
       const auto text = [](const std::string& s) {
         std::fputs(s.c_str(), stdout);
         std::fflush(stdout);

@@ -97,6 +97,19 @@ RobotDescription RobotSource::load() const {
     }
     r = urdf_loader(path, o);
   }
+  if (off_axis_reflector_m > 0 && reflector_mover) {
+    const Vector3d before = r.reflector_in_flange_m;
+    if (const int joint = reflector_mover(r, off_axis_reflector_m); joint >= 0) {
+      const Vector3d& after = r.reflector_in_flange_m;
+      char b[512];
+      std::snprintf(b, sizeof b,
+                    ": the reflector at (%.1f, %.1f, %.1f) mm on the flange sits on joint %d's axis, which no campaign can "
+                    "calibrate; here it is %.0f mm off that axis, at (%.1f, %.1f, %.1f) mm (%s)",
+                    before.x() * 1e3, before.y() * 1e3, before.z() * 1e3, joint + 1, off_axis_reflector_m * 1e3, after.x() * 1e3,
+                    after.y() * 1e3, after.z() * 1e3, urdf ? "--reflector-in-tip gives your own" : "its reflector_in_flange gives your own");
+      log::info("robot", path + b);
+    }
+  }
   if (!workspace.empty()) {
     if (workspace.size() != 6) throw Error("--workspace: give lo_x,lo_y,lo_z,hi_x,hi_y,hi_z in m (base frame)");
     RobotDescription::Box b{Vector3d(workspace[0], workspace[1], workspace[2]), Vector3d(workspace[3], workspace[4], workspace[5])};

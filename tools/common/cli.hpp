@@ -110,6 +110,10 @@ struct RobotSource {
   std::vector<int> compliance;  ///< URDF: compliant joints (1-based)
   std::vector<double> reference_posture;  ///< --reference-posture: N values, rad (m for a prismatic joint)
   std::vector<double> workspace;          ///< --workspace: lo x,y,z then hi x,y,z, m, base frame
+  /// > 0 (the demo): a reflector on the last joint's axis, which no campaign can calibrate and
+  /// `calibrate` refuses, is moved this far off it (calib::reflector_off_axis) and the move said,
+  /// before a working posture is chosen. 0: the description's reflector as it is.
+  double off_axis_reflector_m = 0;
   /// Load, apply the flags, check the reference posture (limits, singularity). A URDF gives no
   /// reference posture: without --reference-posture one is chosen (posture_chooser) and said.
   RobotDescription load() const;
@@ -120,6 +124,9 @@ struct RobotSource {
   /// calib::choose_working_posture); it sets the description's reference posture and, unless
   /// --workspace gave one, its workspace.
   static inline void (*posture_chooser)(RobotDescription& r) = nullptr;
+  /// How off_axis_reflector_m moves a reflector on the last joint's axis (pa10cal:
+  /// calib::reflector_off_axis); returns the joint whose axis it was on, or -1 (not on one: unchanged).
+  static inline int (*reflector_mover)(RobotDescription& r, double offset_m) = nullptr;
 };
 /// The file names a URDF: .urdf or .xml (any case), or text starting with `<`. A xacro file
 /// (.xacro, or `xacro:` elements) is refused with the way out.

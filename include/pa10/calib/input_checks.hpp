@@ -7,6 +7,7 @@
 #include "pa10/compensator/robot.hpp"
 #include "pa10/io/csv.hpp"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,20 @@ struct InputProblem {
   std::string column;   ///< the columns it is about ("x_mm,y_mm,z_mm", "q3_rad"), or the description's field
   std::string message;  ///< what is wrong and what to do, without the file's name
 };
+
+/// The last driven joint, where it is revolute: its index, the reflector's distance from its axis
+/// at the reference posture [m] (0: its angle moves nothing the tracker sees) and the axis in the
+/// flange frame.
+struct LastAxis {
+  int joint = -1;
+  double reflector_distance_m = 0;
+  Vector3d axis_in_flange = Vector3d::UnitZ();
+};
+std::optional<LastAxis> last_axis_of(const RobotDescription& robot);
+
+/// The reflector moved `offset_m` off the last joint's axis, perpendicular to it along the flange
+/// axis most perpendicular to it (the flange frame) [m]: where a campaign can calibrate that joint.
+Vector3d reflector_off_axis(const RobotDescription& robot, double offset_m);
 
 /// Every problem found in `m` against `robot` (empty: none). Rows of further reflectors (smr > 0)
 /// are left out of the scale check (their offsets are unknown before the fit).
