@@ -21,6 +21,8 @@ case "$name" in
                                   "${compensator[@]}"); libs=(-lyaml-cpp) ;;
   fuzz_yaml_loaders) sources=("$src/io/src/robot_io.cpp" "$src/io/src/tool_io.cpp" "$src/io/src/calibration_file.cpp" "$src/io/src/text_file.cpp"
                               "$src/io/src/model_data.cpp" "$src/vcan/src/twin_config.cpp" "${compensator[@]}"); libs=(-lyaml-cpp) ;;
+  fuzz_urdf_import) sources=("$src/io/src/urdf_io.cpp" "$src/io/src/robot_io.cpp" "$src/io/src/text_file.cpp" "${compensator[@]}")
+                    libs=(-lurdfdom_model -lconsole_bridge -ltinyxml2 -lyaml-cpp) ;;
   *) echo "fuzz: unknown harness $name" >&2; exit 2 ;;
 esac
 # Each source is compiled once per work folder into obj/ (the harnesses share the compensator and

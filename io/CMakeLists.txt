@@ -9,8 +9,11 @@ target_link_libraries(pa10_io PUBLIC pa10::compensator nlohmann_json::nlohmann_j
 # URDF import (include/pa10/io/urdf_io.hpp) in a library of its own, pa10::urdf: what runs online
 # (pa10rt, the runtime, the drivers) never links urdfdom. urdfdom through its CMake package
 # (Debian liburdfdom-dev: urdfdom::urdfdom_model), so that the installed package finds it too.
+# tinyxml2 (Debian libtinyxml2-dev) reads the joints' parents and children first: urdfdom leaks
+# the tree it built when it refuses one with a loop (urdf_io.cpp).
 find_package(urdfdom REQUIRED)
+find_package(tinyxml2 REQUIRED)
 add_library(pa10_urdf STATIC src/urdf_io.cpp)
 add_library(pa10::urdf ALIAS pa10_urdf)
 target_include_directories(pa10_urdf PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(pa10_urdf PUBLIC pa10::io PRIVATE urdfdom::urdfdom_model pa10::options)
+target_link_libraries(pa10_urdf PUBLIC pa10::io PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 pa10::options)

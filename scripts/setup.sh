@@ -5,7 +5,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev libboost-dev libboost-system-dev
   catch2 libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
-  liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev libconsole-bridge-dev liburdfdom-tools
+  liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev libconsole-bridge-dev liburdfdom-tools libtinyxml2-dev
   can-utils user-mode-linux kmod iproute2
   qemu-system-x86 busybox-static cpio
   gnuplot-nox python3 python3-canmatrix

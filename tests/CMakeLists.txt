@@ -166,7 +166,7 @@ endif()
 # (measurements, joints, targets, Cartesian programs, controller logs), the robot programs
 # (URScript, RAPID, KRL, CSV), the calibration JSON, the robot and twin YAML.
 set(PA10_FUZZ_SECONDS 25 CACHE STRING "Seconds per fuzzer in the test run (the longer runs: docs/fuzzing.md)")
-foreach(fz fuzz_tcp_packets fuzz_serial_lines fuzz_can_frames fuzz_csv_readers fuzz_robot_programs fuzz_calibration_json fuzz_yaml_loaders)
+foreach(fz fuzz_tcp_packets fuzz_serial_lines fuzz_can_frames fuzz_csv_readers fuzz_robot_programs fuzz_calibration_json fuzz_yaml_loaders fuzz_urdf_import)
   add_test(NAME "fuzz: ${fz} (${PA10_FUZZ_SECONDS} s)"
     COMMAND ${PROJECT_SOURCE_DIR}/fuzz/run_fuzzers.sh ${fz} ${PA10_FUZZ_SECONDS} ${CMAKE_BINARY_DIR}/fuzz)
   set_tests_properties("fuzz: ${fz} (${PA10_FUZZ_SECONDS} s)" PROPERTIES TIMEOUT 600 LABELS fuzz COST 1000)

@@ -4,10 +4,13 @@
 #include "pa10/io/robot_io.hpp"
 
 #include <console_bridge/console.h>
+#include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
+#include <map>
 #include <set>
+#include <string_view>
 #include <vector>
 
 namespace pa10::io {
@@ -49,6 +52,69 @@ std::string type_name(int t) {
   }
 }
 
+/// The <robot> element as urdfdom is to read it, after a check of its joints: a loop among them
+/// (a link its own ancestor, through the joints' <parent> and <child>) is refused here, naming the
+/// joint that closes it and its line. urdfdom builds its tree of shared pointers before it checks
+/// it and, refusing a loop, leaks that tree (the URDF fuzzer found it), and it names no joint.
+/// Text that is not well-formed XML, or whose root element is not <robot>, is refused too; and
+/// urdfdom reads the element as TinyXML2 printed it, not the text, because its own TinyXML reads
+/// some malformed text (a byte 0x7f in a name, a second root) otherwise than this check did.
+std::string checked_robot_xml(const std::string& xml, const std::string& origin) {
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) {
+    throw FileError(origin, doc.ErrorLineNum(), "", std::string("not well-formed XML: ") + (doc.ErrorStr() ? doc.ErrorStr() : doc.ErrorName()));
+  }
+  const tinyxml2::XMLElement* robot = doc.RootElement();
+  if (!robot || std::string_view(robot->Name()) != "robot") {
+    throw FileError(origin, robot ? robot->GetLineNum() : 0, "", "not a URDF: its root element is not <robot>");
+  }
+  struct Edge {
+    std::string child, joint;
+    int line = 0;
+  };
+  std::map<std::string, std::vector<Edge>> children;  // parent link -> its joints
+  for (const auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const auto* p = j->FirstChildElement("parent");
+    const auto* c = j->FirstChildElement("child");
+    const char* pn = p ? p->Attribute("link") : nullptr;
+    const char* cn = c ? c->Attribute("link") : nullptr;
+    const char* name = j->Attribute("name");
+    if (pn && cn) children[pn].push_back({cn, name ? name : "", j->GetLineNum()});
+  }
+  // Depth-first from every link, without recursion: a joint to a link on the current path closes a loop.
+  enum class Mark { kNew, kOnPath, kDone };
+  std::map<std::string, Mark> mark;
+  for (const auto& [start, unused] : children) {
+    if (mark[start] != Mark::kNew) continue;
+    std::vector<std::pair<std::string, std::size_t>> path{{start, 0}};
+    mark[start] = Mark::kOnPath;
+    while (!path.empty()) {
+      auto& [link, next] = path.back();
+      const auto it = children.find(link);
+      if (it == children.end() || next >= it->second.size()) {
+        mark[link] = Mark::kDone;
+        path.pop_back();
+        continue;
+      }
+      const Edge e = it->second[next++];
+      Mark& m = mark[e.child];
+      if (m == Mark::kOnPath) {
+        throw FileError(origin, e.line, "joint " + e.joint,
+                        "a loop: its child link '" + e.child + "' is already above it (" +
+                            (e.child == link ? "its own parent" : "'" + link + "' hangs below '" + e.child + "'") +
+                            "); a URDF is a tree");
+      }
+      if (m == Mark::kNew) {
+        m = Mark::kOnPath;
+        path.push_back({e.child, 0});
+      }
+    }
+  }
+  tinyxml2::XMLPrinter printer;
+  robot->Accept(&printer);
+  return std::string(printer.CStr(), static_cast<std::size_t>(std::max(printer.CStrSize() - 1, 0)));
+}
+
 /// What to give for a missing --base-link or --tip-link: the tree's root and the chains from it,
 /// the links that end one with the count of moving joints on the way (the longest first, at most
 /// kShown), e.g. "the root is 'world'; the chains from it end at 'tool0' (6 moving joints), ...".
@@ -83,11 +149,12 @@ std::string chains_of(const urdf::ModelInterface& model) {
 }  // namespace
 
 RobotDescription parse_robot_urdf(const std::string& xml, const std::string& origin, const UrdfImportOptions& o) {
+  const std::string checked = checked_robot_xml(xml, origin);
   urdf::ModelInterfaceSharedPtr model;
   std::string why;
   {
     Capture c;
-    model = urdf::parseURDF(xml);
+    model = urdf::parseURDF(checked);
     why = c.text();
   }
   if (!model) {

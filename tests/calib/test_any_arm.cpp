@@ -387,6 +387,13 @@ TEST_CASE("URDF import: a chain with a prismatic joint calibrates on a twin, and
              Contains("bad.urdf") && Contains("not a URDF urdfdom accepts") && Contains("nowhere"));
   CHECK_THAT(error_of(head + R"(<joint name="loop" type="fixed"><parent link="tool"/><child link="l1"/></joint></robot>)", o),
              Contains("bad.urdf") && Contains("loop"));
+  // A loop is refused before urdfdom sees it (urdfdom leaks the tree it built when it refuses
+  // one, which the URDF fuzzer found), naming the joint that closes it and its line.
+  CHECK_THAT(error_of(head + "\n" + R"(<joint name="back" type="fixed"><parent link="tool"/><child link="l1"/></joint></robot>)", o),
+             Contains("bad.urdf:8") && Contains("joint back") && Contains("child link 'l1' is already above it"));
+  std::string self = head;
+  self.replace(self.find("<child link=\"l3\"/>"), 19, "<child link=\"l2\"/>");  // j3: l2 -> l2
+  CHECK_THAT(error_of(self + "</robot>", o), Contains("bad.urdf:5") && Contains("joint j3") && Contains("its own parent"));
   std::string mimic = head;
   mimic.replace(mimic.find("<limit lower=\"-2\""), 0, "<mimic joint=\"j1\"/>");
   CHECK_THAT(error_of(mimic + "</robot>", o), Contains("joint j3") && Contains("mimic"));
