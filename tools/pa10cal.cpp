@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   RobotSource::reflector_mover = [](pa10::RobotDescription& r, double offset_m) {
     const auto axis = pa10::calib::last_axis_of(r);
     if (!axis || axis->reflector_distance_m >= pa10::calib::InputCheckOptions{}.min_reflector_offset_m) return -1;
-    r.reflector_in_flange_m = pa10::calib::reflector_off_axis(r, offset_m);
+    r.reflector_in_flange_m = pa10::calib::reflector_off_axis(r, *axis, offset_m);
     return axis->joint;
   };
   Action run;

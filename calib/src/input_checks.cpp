@@ -130,10 +130,8 @@ std::optional<LastAxis> last_axis_of(const RobotDescription& robot) {
   return out;
 }
 
-Vector3d reflector_off_axis(const RobotDescription& robot, double offset_m) {
-  const auto axis = last_axis_of(robot);
-  if (!axis) return robot.reflector_in_flange_m;
-  const Vector3d a = axis->axis_in_flange.normalized();
+Vector3d reflector_off_axis(const RobotDescription& robot, const LastAxis& axis, double offset_m) {
+  const Vector3d a = axis.axis_in_flange.normalized();
   // The flange axis most perpendicular to the joint's, made exactly perpendicular.
   Eigen::Index k = 0;
   a.cwiseAbs().minCoeff(&k);

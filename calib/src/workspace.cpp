@@ -90,8 +90,8 @@ RobotDescription::Box working_box(const RobotDescription& robot) {
 
 PostureChoice choose_working_posture(const RobotDescription& robot, std::uint64_t seed, int samples, int candidates) {
   const int n = robot.joint_count();
-  int driven = 0;
-  for (const auto& d : robot.joints) driven += d.locked ? 0 : 1;
+  const KinematicModel nominal = robot.nominal_model();
+  const int driven = nominal.structure().driven_joints();
   if (driven < 3) {
     // Its reflector moves on a curve or a surface: no cube of targets is reachable, whatever the
     // posture, so searching would only end in the message below with a way out that cannot work.
@@ -100,7 +100,6 @@ PostureChoice choose_working_posture(const RobotDescription& robot, std::uint64_
                 ", not through a volume; the demo's trials and the planned grids are cubes of targets (3 driven joints or more). "
                 "Calibrate such an arm from postures you choose (measurements of them, `pa10cal calibrate`)");
   }
-  const KinematicModel nominal = robot.nominal_model();
   const Eigen::Isometry3d T = tracker_from_base(robot.nominal_parameters());
   const Eigen::Isometry3d Tinv = T.inverse();
   std::mt19937_64 rng(seed);

@@ -161,8 +161,9 @@ RobotDescription parse_robot_urdf(const std::string& xml, const std::string& ori
     throw FileError(origin, 0, "", "not a URDF urdfdom accepts (a loop, a link with two parents, a joint naming a missing link, bad XML): " +
                                        (why.empty() ? std::string("no reason given") : why));
   }
-  // A URDF with a loop makes urdfdom's links own each other (shared pointers in a cycle): break
-  // the tree's links whatever happens below, or the model leaks.
+  // A URDF with a loop makes urdfdom's links own each other (shared pointers in a cycle):
+  // checked_robot_xml refuses one before urdfdom reads it; should one pass, break the tree's
+  // links whatever happens below, or the model leaks.
   struct Untangle {
     urdf::ModelInterfaceSharedPtr m;
     ~Untangle() {

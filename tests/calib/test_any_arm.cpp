@@ -712,7 +712,7 @@ TEST_CASE("input checks: metres under x_mm, degrees under q_rad and a reflector 
   CHECK(axis->joint == 5);
   CHECK(axis->reflector_distance_m < 1e-9);
   RobotDescription moved = on_axis;
-  moved.reflector_in_flange_m = calib::reflector_off_axis(on_axis, 0.05);
+  moved.reflector_in_flange_m = calib::reflector_off_axis(on_axis, *axis, 0.05);
   CHECK(std::abs(moved.reflector_in_flange_m.dot(axis->axis_in_flange.normalized())) < 1e-12);  // perpendicular
   CHECK(calib::last_axis_of(moved)->reflector_distance_m == Approx(0.05).margin(1e-9));
   CHECK(calib::check_inputs(moved, m).size() <= 1);  // no reflector problem (m was measured with another reflector)

@@ -40,9 +40,10 @@ struct LastAxis {
 };
 std::optional<LastAxis> last_axis_of(const RobotDescription& robot);
 
-/// The reflector moved `offset_m` off the last joint's axis, perpendicular to it along the flange
-/// axis most perpendicular to it (the flange frame) [m]: where a campaign can calibrate that joint.
-Vector3d reflector_off_axis(const RobotDescription& robot, double offset_m);
+/// The reflector moved `offset_m` off the last joint's axis (`axis`, last_axis_of(robot)),
+/// perpendicular to it along the flange axis most perpendicular to it (the flange frame) [m]:
+/// where a campaign can calibrate that joint.
+Vector3d reflector_off_axis(const RobotDescription& robot, const LastAxis& axis, double offset_m);
 
 /// Every problem found in `m` against `robot` (empty: none). Rows of further reflectors (smr > 0)
 /// are left out of the scale check (their offsets are unknown before the fit).
