@@ -57,7 +57,7 @@ bool CompensatorParams::finalize(std::string* why) {
       settings.joint_fixed_point_iterations < 1 || settings.joint_fixed_point_iterations > 20 ||
       settings.residual_iterations_cold < 1 || settings.residual_iterations_cold > 20 ||
       settings.residual_iterations_warm < 1 || settings.residual_iterations_warm > 20 ||
-      !(settings.max_residual_m > 0) || !(settings.posture_step_rad > 0) || settings.posture_ik.max_iterations < 1 ||
+      !(settings.max_residual_m > 0) || settings.posture_ik.max_iterations < 1 ||
       settings.posture_ik.max_iterations > 1000) {
     return fail("compensator settings out of range");
   }
@@ -83,14 +83,25 @@ CorrectionStatus refuse(const CompensatorParams& p, const CompensatorWorkspace& 
 
 namespace {
 
-/// The shared body: q_posture is the posture to keep (nominal IK of the target, or the taught
-/// joints); the command is the smallest step from it that reaches the target on the calibrated
-/// model with its residual, minus the network correction.
+/// How the calibrated IK resolves the redundancy of a position target.
+enum class Keep {
+  kFamily,   ///< the nominal IK's posture family: the posture it takes for some target (a Cartesian target)
+  kPosture,  ///< the smallest step from q_posture (a taught joint target: its own posture)
+};
+
+/// The shared body: q_posture is the posture to start from (nominal IK of the target, or the
+/// taught joints); the command reaches the target on the calibrated model with its residual, in
+/// the posture `keep` says, minus the network correction.
 CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& w, const Vector3d& target,
-                              const JointVector& q_posture, JointVector& q_out) noexcept {
+                              const JointVector& q_posture, Keep keep, JointVector& q_out) noexcept {
   const CompensatorOptions& s = p.settings;
   const bool warm = w.warm;
   JointVector q = warm ? w.q_cal : q_posture;
+  // A Cartesian target warm: the solve starts from the last two solutions extrapolated (the
+  // target moves smoothly; the family's condition is met to first order only per step, since the
+  // pull toward the reference is long, so a seed off by a cycle's motion would take a step more).
+  JointVector seed = q;
+  if (warm && keep == Keep::kFamily && w.have_cal_before) seed = 2.0 * w.q_cal - w.q_cal_before;
   Vector3d r = Vector3d::Zero();
   double distance = 0.0;
   IkResult ik;
@@ -101,9 +112,11 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
   Vector3d pq = w.p_cal;
   for (int i = 0; i < passes; ++i) {
     if (p.residual.has_mean) r = p.residual.evaluate(q, have_pq ? pq : p.model.position(q), &distance);
-    ik = solve_position_ik(p.model, p.limits, target - r, q, q_posture, s.ik, p.reach);
+    ik = keep == Keep::kFamily ? solve_position_ik(p.model, p.limits, target - r, seed, p.reference, s.ik, p.reach, &p.nominal)
+                               : solve_position_ik(p.model, p.limits, target - r, seed, q_posture, s.ik, p.reach);
     if (ik.status != IkStatus::kConverged) break;
     q = ik.q_rad;
+    seed = q;
     have_pq = ik.has_position;
     pq = ik.position_m;
   }
@@ -115,6 +128,10 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
                                                          : CorrectionStatus::kUnreachable,
                   q_out);
   }
+  // Two consecutive solutions in the family: their extrapolation seeds the next one.
+  w.have_cal_before = warm && keep == Keep::kFamily && w.cal_in_family;
+  w.cal_in_family = keep == Keep::kFamily;
+  if (w.have_cal_before) w.q_cal_before = w.q_cal;
   w.q_cal = ik.q_rad;
   w.have_p_cal = ik.has_position;
   w.p_cal = ik.position_m;
@@ -166,25 +183,12 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
   if ((target - p.reach.shoulder_m).norm() > s.workspace_margin * p.reach.bound_m) {
     return refuse(p, w, CorrectionStatus::kUnreachable, q_out);
   }
-  // The posture the uncorrected arm takes for this target (the calibration's posture family).
-  // Warm (the target moved a little since the last cycle): one Newton step of the same solver
-  // from the last posture, whose error is quadratic in the move (~1e-8 m for the 0.13 mm of a
-  // cycle); a larger step, a limit or a cold start: the full solve.
-  IkResult posture;
-  bool solved = false;
-  if (w.warm) {
-    const JointVector dq = ik_step(p.nominal, target, w.q_nom, p.reference, s.posture_ik);
-    const JointVector qn = w.q_nom + dq;
-    if (dq.cwiseAbs().maxCoeff() <= s.posture_step_rad && p.limits.contains(qn)) {
-      posture.status = IkStatus::kConverged;
-      posture.q_rad = qn;
-      solved = true;
-    }
-  }
-  if (!solved) {
-    posture = solve_position_ik(p.nominal, p.limits, target, w.warm ? w.q_nom : p.reference, p.reference, s.posture_ik,
-                                p.nominal_reach);
-  }
+  // Warm (the target moved a little since the last cycle): the calibrated solve starts from the
+  // last command's posture, already in the family, and needs no nominal posture. Cold: the
+  // posture the uncorrected arm takes for this target, q_nom = IK_nominal(target) (the
+  // calibration's posture family), is where it starts.
+  if (w.warm) return correct_from(p, w, target, w.q_cal, Keep::kFamily, q_out);
+  const IkResult posture = solve_position_ik(p.nominal, p.limits, target, p.reference, p.reference, s.posture_ik, p.nominal_reach);
   if (posture.status != IkStatus::kConverged) {
     w.warm = false;
     return refuse(p, w,
@@ -192,8 +196,7 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
                                                               : CorrectionStatus::kUnreachable,
                   q_out);
   }
-  w.q_nom = posture.q_rad;
-  return correct_from(p, w, target, posture.q_rad, q_out);
+  return correct_from(p, w, target, posture.q_rad, Keep::kFamily, q_out);
 }
 
 CorrectionStatus correct_joint_target(const CompensatorParams& p, CompensatorWorkspace& w,
@@ -202,8 +205,7 @@ CorrectionStatus correct_joint_target(const CompensatorParams& p, CompensatorWor
   if (!p.limits.contains(q_nominal)) {
     return refuse(p, w, CorrectionStatus::kInputInvalid, q_out);
   }
-  w.q_nom = q_nominal;
-  return correct_from(p, w, p.nominal.position(q_nominal), q_nominal, q_out);
+  return correct_from(p, w, p.nominal.position(q_nominal), q_nominal, Keep::kPosture, q_out);
 }
 
 }  // namespace pa10

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <cmath>
@@ -121,8 +122,54 @@ ReachBound reach_bound(const KinematicModel& model, const JointLimits& limits) {
   return ReachBound{o, bound};
 }
 
+namespace {
+/// A B^T of two 3 x n Jacobians, each sum in the order Eigen's dynamic-size products take (the
+/// same doubles, bit for bit; the test "ik_step's written-out products" compares them), without
+/// their size dispatch in the loop.
+Matrix3d product_t(const JointJacobian& A, const JointJacobian& B) noexcept {
+  const int n = static_cast<int>(A.cols());
+  Matrix3d M;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) {
+      double sum = A(a, 0) * B(b, 0);
+      for (int k = 1; k < n; ++k) sum += A(a, k) * B(b, k);
+      M(a, b) = sum;
+    }
+  }
+  return M;
+}
+
+/// lambda^2 for the Gram matrix J J^T: damping only near a singularity. sigma_min^2 =
+/// lambda_min(J J^T) >= 4 det / trace^2 (since lambda_mid * lambda_max <= (trace / 2)^2): when
+/// that cheap bound clears the threshold, no eigen-decomposition is needed.
+double damping2(const Matrix3d& JJt, const IkOptions& s) noexcept {
+  const double thr2 = s.singular_threshold * s.singular_threshold;
+  const double tr = JJt.trace();
+  if (4.0 * JJt.determinant() >= thr2 * tr * tr) return 0.0;
+  Eigen::SelfAdjointEigenSolver<Matrix3d> eig;
+  eig.computeDirect(JJt, Eigen::EigenvaluesOnly);
+  const double smin2 = std::max(eig.eigenvalues()[0], 0.0);
+  return smin2 < thr2 ? s.damping * s.damping * (1.0 - smin2 / thr2) : 0.0;
+}
+
+/// J^T y for a 3-vector y, written out over the joints.
+JointVector transpose_times(const JointJacobian& J, const Vector3d& y) noexcept {
+  const int n = static_cast<int>(J.cols());
+  JointVector out(n);
+  for (int k = 0; k < n; ++k) out[k] = J(0, k) * y[0] + J(1, k) * y[1] + J(2, k) * y[2];
+  return out;
+}
+
+Vector3d times(const JointJacobian& J, const JointVector& v) noexcept {
+  const int n = static_cast<int>(J.cols());
+  Vector3d Jv = J.col(0) * v[0];
+  for (int k = 1; k < n; ++k) Jv += J.col(k) * v[k];
+  return Jv;
+}
+}  // namespace
+
 JointVector ik_step(const KinematicModel& model, const Vector3d& target, const JointVector& q, const JointVector& qref,
-                    const IkOptions& s, double* error_m, Vector3d* position_m) noexcept {
+                    const IkOptions& s, double* error_m, Vector3d* position_m, const KinematicModel* family) noexcept {
   Vector3d p;
   JointJacobian J;
   model.position_and_jacobian(q, p, J);
@@ -132,48 +179,39 @@ JointVector ik_step(const KinematicModel& model, const Vector3d& target, const J
   if (n == 0) return JointVector();  // the empty chain: nothing to move
   const Vector3d e = target - p;
   if (error_m) *error_m = e.norm();
-  // The products with J are written out over the joints: each sum in the order Eigen's
-  // dynamic-size products take (the same doubles, bit for bit; the test "ik_step's written-out
-  // products" compares them), without their size dispatch in the loop.
-  Matrix3d JJt;
-  for (int a = 0; a < 3; ++a) {
-    for (int b = a; b < 3; ++b) {
-      double sum = J(a, 0) * J(b, 0);
-      for (int k = 1; k < n; ++k) sum += J(a, k) * J(b, k);
-      JJt(a, b) = sum;
-      JJt(b, a) = sum;
-    }
-  }
-  // Damping only near a singularity. sigma_min^2 = lambda_min(J J^T) >= 4 det / trace^2
-  // (since lambda_mid * lambda_max <= (trace / 2)^2): when that cheap bound clears the
-  // threshold, no eigen-decomposition is needed.
-  double lambda2 = 0.0;
-  const double thr2 = s.singular_threshold * s.singular_threshold;
-  const double tr = JJt.trace();
-  if (4.0 * JJt.determinant() < thr2 * tr * tr) {
-    Eigen::SelfAdjointEigenSolver<Matrix3d> eig;
-    eig.computeDirect(JJt, Eigen::EigenvaluesOnly);
-    const double smin2 = std::max(eig.eigenvalues()[0], 0.0);
-    if (smin2 < thr2) lambda2 = s.damping * s.damping * (1.0 - smin2 / thr2);
-  }
-  const Eigen::LDLT<Matrix3d> ldlt(JJt + lambda2 * Matrix3d::Identity());
-  // dq = J^T y1 (the task) + v - J^T y2 (the null space's share of the pull toward qref).
-  const Vector3d y1 = ldlt.solve(e);
   JointVector v = s.nullspace_gain * (qref - q);
   const ChainStructure& cs = model.structure();
   for (int j = 0; j < n; ++j) {
     if (cs.joint(j).locked) v[j] = 0.0;  // J's column is zero there: the task's share is 0 too
   }
-  Vector3d Jv = J.col(0) * v[0];
-  for (int k = 1; k < n; ++k) Jv += J.col(k) * v[k];
-  const Vector3d y2 = ldlt.solve(Jv);
-  JointVector dq(n);
-  for (int k = 0; k < n; ++k) {
-    const double task = J(0, k) * y1[0] + J(1, k) * y1[1] + J(2, k) * y1[2];
-    const double null = v[k] - (J(0, k) * y2[0] + J(1, k) * y2[1] + J(2, k) * y2[2]);
-    dq[k] = task + null;
+  const Matrix3d JJt = product_t(J, J);
+  if (family == nullptr) {
+    // dq = J^T y1 (the task) + v - J^T y2 (the null space's share of the pull toward qref).
+    const Eigen::LDLT<Matrix3d> ldlt(JJt + damping2(JJt, s) * Matrix3d::Identity());
+    const Vector3d y1 = ldlt.solve(e);
+    const Vector3d y2 = ldlt.solve(times(J, v));
+    JointVector dq(n);
+    for (int k = 0; k < n; ++k) {
+      const double task = J(0, k) * y1[0] + J(1, k) * y1[1] + J(2, k) * y1[2];
+      const double null = v[k] - (J(0, k) * y2[0] + J(1, k) * y2[1] + J(2, k) * y2[2]);
+      dq[k] = task + null;
+    }
+    return dq;
   }
-  return dq;
+  // In the family: the step b = Nf v along the family's null space (Nf = I - Jf+ Jf) brings the
+  // posture to the family's stationarity, and a = Jf^T y in the family's row space puts the model
+  // on the target with it: J (a + b) = e, i.e. (J Jf^T) y = e - J b. Both to first order, so the
+  // iteration converges as fast as the plain one (it is the plain one when the family is the model).
+  Vector3d pf;
+  JointJacobian Jf;
+  family->position_and_jacobian(q, pf, Jf);
+  family->zero_locked(Jf);
+  const Matrix3d Gf = product_t(Jf, Jf);
+  const Eigen::LDLT<Matrix3d> ldlt_f(Gf + damping2(Gf, s) * Matrix3d::Identity());
+  JointVector b = v - transpose_times(Jf, ldlt_f.solve(times(Jf, v)));
+  const Matrix3d M = product_t(J, Jf) + damping2(JJt, s) * Matrix3d::Identity();
+  const Vector3d y = M.partialPivLu().solve(e - times(J, b));
+  return transpose_times(Jf, y) + b;
 }
 
 IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
@@ -186,10 +224,12 @@ IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limit
 
 IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
                            const Vector3d& target, const JointVector& seed,
-                           const JointVector& reference, const IkOptions& s, const ReachBound& reach) {
+                           const JointVector& reference, const IkOptions& s, const ReachBound& reach,
+                           const KinematicModel* family) {
   IkResult r;
   if (!target.allFinite() || !seed.allFinite() || !reference.allFinite() || seed.size() != model.joints() ||
-      reference.size() != model.joints() || !limits_fit(model, limits)) {
+      reference.size() != model.joints() || !limits_fit(model, limits) ||
+      (family != nullptr && family->joints() != model.joints())) {
     r.status = IkStatus::kInvalidInput;
     r.q_rad = seed.allFinite() ? seed : JointVector(JointVector::Zero(model.joints()));
     r.error_m = std::numeric_limits<double>::infinity();
@@ -209,7 +249,7 @@ IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limit
   int it = 0;
   for (; it <= s.max_iterations; ++it) {
     Vector3d at;
-    JointVector dq = ik_step(model, target, q, qref, s, &err, &at);
+    JointVector dq = ik_step(model, target, q, qref, s, &err, &at, family);
     const double step = dq.cwiseAbs().maxCoeff();
     if (err <= s.tolerance_m && step <= s.step_tolerance_rad) {
       r.status = IkStatus::kConverged;

@@ -8,6 +8,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <string_view>
@@ -64,9 +65,15 @@ std::string checked_robot_xml(const std::string& xml, const std::string& origin)
   if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) {
     throw FileError(origin, doc.ErrorLineNum(), "", std::string("not well-formed XML: ") + (doc.ErrorStr() ? doc.ErrorStr() : doc.ErrorName()));
   }
-  const tinyxml2::XMLElement* robot = doc.RootElement();
+  tinyxml2::XMLElement* robot = doc.RootElement();
   if (!robot || std::string_view(robot->Name()) != "robot") {
     throw FileError(origin, robot ? robot->GetLineNum() : 0, "", "not a URDF: its root element is not <robot>");
+  }
+  // urdfdom refuses a <robot> without a name (example-robot-data's UR3 has none); the file's
+  // name is the arm's then, as a user would call it.
+  if (const char* name = robot->Attribute("name"); name == nullptr || *name == '\0') {
+    const std::string stem = std::filesystem::path(origin).stem().string();
+    robot->SetAttribute("name", stem.empty() ? "robot" : stem.c_str());
   }
   struct Edge {
     std::string child, joint;

@@ -363,6 +363,14 @@ TEST_CASE("URDF import: a chain with a prismatic joint calibrates on a twin, and
   REQUIRE(robot.joint_count() == 3);
   CHECK(robot.joints[1].type == JointType::kPrismatic);
   CHECK(robot.joints[2].axis == Vector3d::UnitY());
+  // A <robot> without a name (urdfdom refuses one; example-robot-data's files have some) takes the file's.
+  {
+    std::string unnamed = head + "</robot>\n";
+    unnamed.replace(unnamed.find(" name=\"rpr\""), 11, "");
+    const RobotDescription u = io::parse_robot_urdf(unnamed, "dir/my_arm.urdf", o);
+    CHECK(u.name == "my_arm");
+    CHECK(u.joint_count() == 3);
+  }
   robot.base_in_tracker = {1.5, 0.2, -0.3, 0, 0, 3.0};
   const vcan::DigitalTwin twin(robot, geometric_twin_config(12));
   const auto train = measure(twin, robot, 100, 5), test = measure(twin, robot, 200, 6);

@@ -283,6 +283,58 @@ TEST_CASE("posture-keeping: a taught joint target is corrected by the smallest s
   CHECK(worst_step < 0.1);
 }
 
+namespace {
+/// How far q is from the nominal IK's posture family (the postures the IK toward `reference`
+/// takes, where the campaign measured): the part of the pull toward the reference that the
+/// nominal position Jacobian at q does not see, which the IK's fixed point makes zero [rad].
+double off_family(const CompensatorParams& p, const JointVector& q) {
+  Vector3d pos;
+  JointJacobian J;
+  p.nominal.position_and_jacobian(q, pos, J);
+  const JointVector v = p.reference - q;
+  return (v - J.transpose() * (J * J.transpose()).ldlt().solve(J * v)).norm();
+}
+}  // namespace
+
+TEST_CASE("posture family: a Cartesian target is commanded in the posture the nominal IK would take for some target",
+          "[compensator][residual]") {
+  // The campaign measured the arm at the nominal IK's postures of its targets; a learned model
+  // is only known there. The command for a Cartesian target therefore stays in that family (the
+  // posture the nominal controller would take for a shifted target), instead of the smallest
+  // joint step from the nominal posture, which leaves it by about the step times the distance
+  // to the reference posture (on a twin with ten times a real arm's errors, 0.016 rad away the
+  // UR3e's learned models erred by 0.13 mm instead of 0.011: the demo's Trial 1 0.078 mm).
+  const auto pp = std::make_unique<CompensatorParams>(io::make_compensator_params(residual_calibration()));
+  const CompensatorParams& p = *pp;
+  double worst = 0, smallest_step_off = 0;
+  int n = 0;
+  for (const auto& t : circle_targets(60)) {
+    CompensatorWorkspace w;  // cold: the residual's fixed point solved to its end
+    JointVector q(p.model.joints());
+    REQUIRE(correct(p, w, t, q) == CorrectionStatus::kOk);
+    const Vector3d x = p.model.position(q);
+    const Vector3d r = p.residual.evaluate(q, x);
+    CHECK((x + r - t).norm() < 1e-6);
+    worst = std::max(worst, off_family(p, q));
+    // The nominal IK of the command's own nominal position, solved tight, gives the command back
+    // (to the loop's null-space tolerance).
+    const IkResult back = solve_position_ik(p.nominal, p.limits, p.nominal.position(q), q, p.reference, IkOptions{});
+    REQUIRE(back.status == IkStatus::kConverged);
+    CHECK((back.q_rad - q).cwiseAbs().maxCoeff() < 1e-5);
+    // What the smallest step from the nominal posture gives instead (the compensator before).
+    const IkResult nom = solve_position_ik(p.nominal, p.limits, t, p.reference, p.reference, p.settings.ik);
+    REQUIRE(nom.status == IkStatus::kConverged);
+    const IkResult step = solve_position_ik(p.model, p.limits, t - r, nom.q_rad, nom.q_rad, p.settings.ik);
+    REQUIRE(step.status == IkStatus::kConverged);
+    smallest_step_off = std::max(smallest_step_off, off_family(p, step.q_rad));
+    ++n;
+  }
+  INFO("off the family: the command " << worst << " rad, the smallest step " << smallest_step_off << " rad");
+  CHECK(n == 60);
+  CHECK(worst < 2 * p.settings.ik.step_tolerance_rad);  // the loop's IK settles its null space to that
+  CHECK(smallest_step_off > 100 * worst);
+}
+
 TEST_CASE("coverage: the calibration poses are inside, a posture far from them is flagged outside",
           "[compensator][residual]") {
   const auto pp = std::make_unique<CompensatorParams>(io::make_compensator_params(residual_calibration()));

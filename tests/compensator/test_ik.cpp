@@ -154,3 +154,44 @@ TEST_CASE("ik_step's written-out products equal Eigen's dynamic-size products bi
   }
   CHECK(damped >= 10);  // the damped path was taken
 }
+
+TEST_CASE("IK in a posture family: on a perturbed model, the posture the nominal IK takes for some target", "[ik]") {
+  Setup s;
+  // The arm as calibrated: every parameter off by up to a few mm or mrad (seeded).
+  ParamVector pc = s.m.parameters();
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (Eigen::Index i = 0; i < s.m.structure().reflector(); ++i) pc[i] += 3e-3 * n01(rng);
+  const KinematicModel cal(s.m.structure(), pc);
+  const ReachBound reach = reach_bound(cal, s.lim);
+  const JointVector& ref = s.r.reference_posture_rad;
+  const IkOptions tight{};
+  double worst_back = 0, worst_plain = 0;
+  for (const auto& pb : calib::trial_circle_base(1)) {
+    const Vector3d t = s.T * pb;
+    const IkResult a = solve_position_ik(cal, s.lim, t, ref, ref, tight, reach, &s.m);
+    REQUIRE(a.status == IkStatus::kConverged);
+    CHECK((cal.position(a.q_rad) - t).norm() < 1e-9);
+    // The nominal IK (cold, from the reference) of the posture's own nominal position returns it.
+    const IkResult back = solve_position_ik(s.m, s.lim, s.m.position(a.q_rad), ref, ref, tight);
+    REQUIRE(back.status == IkStatus::kConverged);
+    worst_back = std::max(worst_back, (back.q_rad - a.q_rad).cwiseAbs().maxCoeff());
+    // The model's own closest posture to the reference is not (what the family changes).
+    const IkResult plain = solve_position_ik(cal, s.lim, t, ref, ref, tight, reach);
+    REQUIRE(plain.status == IkStatus::kConverged);
+    const IkResult plain_back = solve_position_ik(s.m, s.lim, s.m.position(plain.q_rad), ref, ref, tight);
+    worst_plain = std::max(worst_plain, (plain_back.q_rad - plain.q_rad).cwiseAbs().maxCoeff());
+    // A family that is the model itself is no family: the same posture (another step formula).
+    const IkResult self = solve_position_ik(cal, s.lim, t, ref, ref, tight, reach, &cal);
+    REQUIRE(self.status == IkStatus::kConverged);
+    CHECK((self.q_rad - plain.q_rad).cwiseAbs().maxCoeff() < 1e-9);
+  }
+  INFO("back from the nominal IK: in the family " << worst_back << " rad, the model's own posture " << worst_plain << " rad");
+  CHECK(worst_back < 1e-8);
+  CHECK(worst_plain > 1e3 * worst_back);
+  // A family of another joint count is refused.
+  const RobotDescription six = io::load_robot_yaml(test::source_path("robots/ur5e.yaml"));
+  const KinematicModel other = six.nominal_model();
+  CHECK(solve_position_ik(cal, s.lim, s.T * calib::trial_circle_base(1)[0], ref, ref, tight, reach, &other).status ==
+        IkStatus::kInvalidInput);
+}

@@ -19,8 +19,9 @@ CLI::App* add_correct(CLI::App& app, Action& run) {
   auto* cor = app.add_subcommand(
       "correct",
       "Joint commands that put the real tip on each target (tracker frame), computed by the compensator "
-      "code the control loop runs (posture-keeping: the smallest step from the nominal-IK posture, found from the "
-      "calibration's data pose nearest to the target, so that the arm keeps the configuration it was measured in): targets CSV "
+      "code the control loop runs (in the nominal IK's posture family: the posture the nominal IK pulled toward the "
+      "calibration's data pose nearest to the target takes for some target, so that the arm keeps the configuration it was "
+      "measured in): targets CSV "
       "-> joints CSV with a 'status' column (0 ok, 1 iteration limit, 2 unreachable, 3 input invalid, 4 output "
       "clamped, 5 correction too large) and a 'coverage' column (1 inside the calibration data, 2 outside: an "
       "extrapolation, 0 unknown). Targets with the calibration's time column (pose_id or t_s) are read in the tracker "

@@ -1,12 +1,15 @@
 #pragma once
 /// @file compensator.hpp
-/// The per-cycle correction (paper Fig. 7, posture-keeping): target X_r (tracker frame) ->
-/// the posture the uncorrected arm would take, q_nom = IK_nominal(X_r) (the posture family the
-/// calibration data were measured in) -> the smallest joint step from q_nom that puts the
-/// calibrated model (with its residual model r(q), when there is one) on the target,
-/// IK_cal(X_r - r) from and toward q_nom -> minus the network correction dq(X_r), when there is
-/// one: q = IK_cal - dq. (The network was trained so that the real arm at command q reaches
-/// model(q + dq).) For a taught joint target q_nom is the taught posture itself.
+/// The per-cycle correction (paper Fig. 7): target X_r (tracker frame) -> the command that puts
+/// the calibrated model (with its residual model r(q), when there is one) on the target, IK_cal(X_r - r),
+/// in the nominal IK's posture family: the posture the nominal IK toward the reference posture
+/// takes for some target (the postures a campaign planned by that IK was measured in, where the
+/// learned models are known), not the calibrated model's own closest posture to the reference,
+/// which leaves that family by about the correction times the distance to the reference (ik.hpp,
+/// `family`) -> minus the network correction dq(X_r), when there is one: q = IK_cal - dq. (The
+/// network was trained so that the real arm at command q reaches model(q + dq).) A cold call
+/// starts from q_nom = IK_nominal(X_r), a warm one from the last two commands extrapolated. For
+/// a taught joint target the command is the smallest step from the taught posture itself.
 ///
 /// Parameters (read-only, validated once) are separate from the workspace (fixed-size state
 /// carried between cycles). `correct()` never throws, never allocates, and runs a bounded
@@ -48,10 +51,11 @@ enum class Coverage : int { kUnknown = 0, kInside = 1, kOutside = 2 };
 std::string_view to_string(Coverage c);
 
 struct CompensatorOptions {
-  /// IK to 0.1 um (the loop's requirement is < 1 um), null space settled to 1e-6 rad.
+  /// IK to 0.1 um (the loop's requirement is < 1 um), null space settled to 1e-7 rad (the
+  /// posture family's condition converges linearly: a solve from another seed lands within it).
   IkOptions ik{.max_iterations = 20,
                 .tolerance_m = 1e-7,
-                .step_tolerance_rad = 1e-6,
+                .step_tolerance_rad = 1e-7,
                 .damping = 1e-4,
                 .singular_threshold = 1e-2,
                 .max_step_rad = 0.4,
@@ -60,12 +64,8 @@ struct CompensatorOptions {
   double max_step_rad = 0.02;         ///< largest change of the command per cycle (inf-norm);
                                       ///< infinity disables the check (offline use)
   int joint_fixed_point_iterations = 3;
-  /// The posture IK on the nominal model chooses the posture the command keeps; by default it is
-  /// solved as tightly as the command (a looser posture would move the command in the null space
-  /// by as much, and make the loop's command depend on the history).
+  /// The posture IK on the nominal model: a cold call's start, q_nom = IK_nominal(X_r).
   IkOptions posture_ik = ik;
-  /// Warm cycles track the posture with one solver step when it moves less than this [rad].
-  double posture_step_rad = 1e-2;
   /// Residual-model fixed point X_r - r(q): evaluations of r per call, from a cold start and
   /// warm (r at the previous cycle's posture, which moves by far less than r's length scales).
   int residual_iterations_cold = 3;
@@ -94,8 +94,11 @@ struct CompensatorParams {
 };
 
 struct CompensatorWorkspace {
-  JointVector q_nom;   ///< previous posture (nominal IK or taught joints)
   JointVector q_cal;   ///< previous IK solution on the calibrated model (warm start)
+  JointVector q_cal_before;  ///< the one before it (when have_cal_before): a Cartesian target's
+                             ///< warm solve starts from their extrapolation
+  bool have_cal_before = false;
+  bool cal_in_family = false;  ///< q_cal solved a Cartesian target (in the posture family)
   Vector3d p_cal = Vector3d::Zero();  ///< the calibrated model's position at q_cal (when have_p_cal)
   bool have_p_cal = false;
   JointVector q_sent;  ///< previous accepted command

@@ -55,8 +55,17 @@ struct JointLimits {
 /// One iteration of the solver below from q: dq = J+ e + (I - J+ J) gain (q_ref - q), e the
 /// position error (returned in *error_m, before the step; the position at q in *position_m).
 /// No limits applied; locked joints do not move.
+///
+/// With a `family` (another model of the same chain, the nominal one), the pull toward q_ref is
+/// projected on the family's null space instead, (I - Jf+ Jf) gain (q_ref - q): the fixed point
+/// reaches the target on `model` in the posture the family's own IK toward q_ref takes for some
+/// target (its stationarity, Jf's null space orthogonal to q_ref - q), i.e. in the posture family
+/// of the postures that IK chose, rather than the closest posture to q_ref on `model`. The two
+/// null spaces differ by the models' difference, so the iteration still contracts (by about
+/// |P_f - P| per step, P the row-space projectors).
 JointVector ik_step(const KinematicModel& model, const Vector3d& target_m, const JointVector& q, const JointVector& reference,
-                 const IkOptions& settings, double* error_m = nullptr, Vector3d* position_m = nullptr) noexcept;
+                 const IkOptions& settings, double* error_m = nullptr, Vector3d* position_m = nullptr,
+                 const KinematicModel* family = nullptr) noexcept;
 
 /// Solve model.position(q) = target (tracker frame, m) starting from `seed`.
 /// Joints are kept within `limits`. The seed is clamped into the limits first.
@@ -70,10 +79,13 @@ struct ReachBound {
   Vector3d shoulder_m = Vector3d::Zero();
   double bound_m = 0.0;
 };
-/// The same solve with the model's reach bound given (it must be `model`'s within `limits`).
+/// The same solve with the model's reach bound given (it must be `model`'s within `limits`), and
+/// optionally the posture family whose null space the pull toward `reference` uses (ik_step;
+/// it must be a model of the same joints, else kInvalidInput).
 IkResult solve_position_ik(const KinematicModel& model, const JointLimits& limits,
                            const Vector3d& target_m, const JointVector& seed,
-                           const JointVector& reference, const IkOptions& settings, const ReachBound& reach);
+                           const JointVector& reference, const IkOptions& settings, const ReachBound& reach,
+                           const KinematicModel* family = nullptr);
 
 /// A bound on the distance from a point on joint 1's axis (the shoulder) to any reachable tip
 /// position [m] (prismatic travel from `limits`), used to declare far targets unreachable at once.
