@@ -102,6 +102,10 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
   // pull toward the reference is long, so a seed off by a cycle's motion would take a step more).
   JointVector seed = q;
   if (warm && keep == Keep::kFamily && w.have_cal_before) seed = 2.0 * w.q_cal - w.q_cal_before;
+  // The family: the pull toward the reference on the nominal model's null space; a taught
+  // posture: the pull toward it on the calibrated model's own.
+  const JointVector& pull_toward = keep == Keep::kFamily ? p.reference : q_posture;
+  const KinematicModel* family = keep == Keep::kFamily ? &p.nominal : nullptr;
   Vector3d r = Vector3d::Zero();
   double distance = 0.0;
   IkResult ik;
@@ -112,8 +116,7 @@ CorrectionStatus correct_from(const CompensatorParams& p, CompensatorWorkspace& 
   Vector3d pq = w.p_cal;
   for (int i = 0; i < passes; ++i) {
     if (p.residual.has_mean) r = p.residual.evaluate(q, have_pq ? pq : p.model.position(q), &distance);
-    ik = keep == Keep::kFamily ? solve_position_ik(p.model, p.limits, target - r, seed, p.reference, s.ik, p.reach, &p.nominal)
-                               : solve_position_ik(p.model, p.limits, target - r, seed, q_posture, s.ik, p.reach);
+    ik = solve_position_ik(p.model, p.limits, target - r, seed, pull_toward, s.ik, p.reach, family);
     if (ik.status != IkStatus::kConverged) break;
     q = ik.q_rad;
     seed = q;
@@ -184,7 +187,8 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
     return refuse(p, w, CorrectionStatus::kUnreachable, q_out);
   }
   // Warm (the target moved a little since the last cycle): the calibrated solve starts from the
-  // last command's posture, already in the family, and needs no nominal posture. Cold: the
+  // last command's posture (in the family when it was a Cartesian target's) and needs no nominal
+  // posture. Cold: the
   // posture the uncorrected arm takes for this target, q_nom = IK_nominal(target) (the
   // calibration's posture family), is where it starts.
   if (w.warm) return correct_from(p, w, target, w.q_cal, Keep::kFamily, q_out);

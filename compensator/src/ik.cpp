@@ -188,27 +188,22 @@ JointVector ik_step(const KinematicModel& model, const Vector3d& target, const J
   if (family == nullptr) {
     // dq = J^T y1 (the task) + v - J^T y2 (the null space's share of the pull toward qref).
     const Eigen::LDLT<Matrix3d> ldlt(JJt + damping2(JJt, s) * Matrix3d::Identity());
-    const Vector3d y1 = ldlt.solve(e);
-    const Vector3d y2 = ldlt.solve(times(J, v));
-    JointVector dq(n);
-    for (int k = 0; k < n; ++k) {
-      const double task = J(0, k) * y1[0] + J(1, k) * y1[1] + J(2, k) * y1[2];
-      const double null = v[k] - (J(0, k) * y2[0] + J(1, k) * y2[1] + J(2, k) * y2[2]);
-      dq[k] = task + null;
-    }
-    return dq;
+    const JointVector task = transpose_times(J, ldlt.solve(e));
+    const JointVector null = v - transpose_times(J, ldlt.solve(times(J, v)));
+    return task + null;
   }
   // In the family: the step b = Nf v along the family's null space (Nf = I - Jf+ Jf) brings the
   // posture to the family's stationarity, and a = Jf^T y in the family's row space puts the model
-  // on the target with it: J (a + b) = e, i.e. (J Jf^T) y = e - J b. Both to first order, so the
-  // iteration converges as fast as the plain one (it is the plain one when the family is the model).
+  // on the target with it: J (a + b) = e, i.e. (J Jf^T) y = e - J b. Both hold to first order in
+  // the step (it is the plain step when the family is the model); what is left, the family's
+  // curvature over the step times the pull, shrinks by that factor each iteration.
   Vector3d pf;
   JointJacobian Jf;
   family->position_and_jacobian(q, pf, Jf);
   family->zero_locked(Jf);
   const Matrix3d Gf = product_t(Jf, Jf);
   const Eigen::LDLT<Matrix3d> ldlt_f(Gf + damping2(Gf, s) * Matrix3d::Identity());
-  JointVector b = v - transpose_times(Jf, ldlt_f.solve(times(Jf, v)));
+  const JointVector b = v - transpose_times(Jf, ldlt_f.solve(times(Jf, v)));
   const Matrix3d M = product_t(J, Jf) + damping2(JJt, s) * Matrix3d::Identity();
   const Vector3d y = M.partialPivLu().solve(e - times(J, b));
   return transpose_times(Jf, y) + b;
