@@ -188,9 +188,8 @@ CorrectionStatus correct(const CompensatorParams& p, CompensatorWorkspace& w, co
   }
   // Warm (the target moved a little since the last cycle): the calibrated solve starts from the
   // last command's posture (in the family when it was a Cartesian target's) and needs no nominal
-  // posture. Cold: the
-  // posture the uncorrected arm takes for this target, q_nom = IK_nominal(target) (the
-  // calibration's posture family), is where it starts.
+  // posture. Cold: it starts from the posture the uncorrected arm takes for this target,
+  // q_nom = IK_nominal(target), in the calibration's posture family.
   if (w.warm) return correct_from(p, w, target, w.q_cal, Keep::kFamily, q_out);
   const IkResult posture = solve_position_ik(p.nominal, p.limits, target, p.reference, p.reference, s.posture_ik, p.nominal_reach);
   if (posture.status != IkStatus::kConverged) {

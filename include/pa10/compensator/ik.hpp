@@ -56,13 +56,14 @@ struct JointLimits {
 /// position error (returned in *error_m, before the step; the position at q in *position_m).
 /// No limits applied; locked joints do not move.
 ///
-/// With a `family` (another model of the same chain, the nominal one), the pull toward q_ref is
-/// projected on the family's null space instead, (I - Jf+ Jf) gain (q_ref - q): the fixed point
-/// reaches the target on `model` in the posture the family's own IK toward q_ref takes for some
-/// target (its stationarity, Jf's null space orthogonal to q_ref - q), i.e. in the posture family
-/// of the postures that IK chose, rather than the closest posture to q_ref on `model`. The two
-/// null spaces differ by the models' difference, so the iteration still contracts (by about
-/// |P_f - P| per step, P the row-space projectors).
+/// With a `family` (another model of the same joints, the nominal one), the pull toward q_ref
+/// is taken along the family's null space, b = (I - Jf+ Jf) gain (q_ref - q), and the task along
+/// the family's row space, a = Jf^T y with (J Jf^T) y = e - J b (an oblique step; both hold to
+/// first order). The fixed point reaches the target on `model` in the posture the family's own
+/// IK toward q_ref takes for some target (its stationarity: Jf's null space orthogonal to
+/// q_ref - q), i.e. in the posture family of the postures that IK chose, rather than the closest
+/// posture to q_ref on `model`. What a step leaves, the family's curvature over the step times
+/// the pull, shrinks linearly: a long pull takes a step or two more than the plain solve.
 JointVector ik_step(const KinematicModel& model, const Vector3d& target_m, const JointVector& q, const JointVector& reference,
                  const IkOptions& settings, double* error_m = nullptr, Vector3d* position_m = nullptr,
                  const KinematicModel* family = nullptr) noexcept;
